@@ -114,12 +114,27 @@ pub enum EnvelopeError {
     },
 }
 
+/// What a straight glide holding one ground track does at one altitude: the table's integrand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackGlide {
+    /// Ground distance per metre of height, g = V_ground / Vs_T (≥ 0).
+    pub ground_glide_ratio: f64,
+    /// Crab angle (rad, heading minus track) that holds the track (§14.2).
+    pub crab_rad: f64,
+}
+
 /// Cumulative ground distance per bearing and altitude, plus the turn table; see the module docs.
 #[derive(Debug, Clone)]
 pub struct GlideTable {
     grid: TableGrid,
     /// `cum_m[i * n_alts + k]` = C(χ_i, h_k).
     cum_m: Vec<f64>,
+    /// `g_node[i * n_alts + k]` = g(χ_i, h_k) (0 where the track cannot be held).
+    g_node: Vec<f64>,
+    /// `crab_rad[i * n_alts + k]` = crab angle holding χ_i at h_k (0 where it cannot be held).
+    crab_rad: Vec<f64>,
+    /// Largest |∂crab/∂χ| between neighbouring bearing columns (for the reach scan's step bound).
+    crab_slope_max: f64,
     /// `blocked[i * n_alts + k]` = number of infeasible layers below node k on bearing i.
     blocked: Vec<u32>,
     /// Largest g over the grid: distance / g_max is a lower bound on the height for a distance.
@@ -135,30 +150,63 @@ impl GlideTable {
         grid: TableGrid,
         g: impl Fn(f64, f64) -> Option<f64>,
     ) -> Result<Self, EnvelopeError> {
+        Self::from_track_glides(grid, |chi, h| {
+            g(chi, h).map(|ground_glide_ratio| TrackGlide {
+                ground_glide_ratio,
+                crab_rad: 0.0,
+            })
+        })
+    }
+
+    /// Build the table from `glide(track_rad, alt_m)`, the straight glide holding `track_rad` at
+    /// `alt_m` (`None` where the track cannot be held); its crab angles are tabled too.
+    pub fn from_track_glides(
+        grid: TableGrid,
+        glide: impl Fn(f64, f64) -> Option<TrackGlide>,
+    ) -> Result<Self, EnvelopeError> {
         grid.validate()?;
         let (nb, na, dh) = (grid.n_bearings, grid.n_alts, grid.alt_step_m);
         let mut cum_m = vec![0.0; nb * na];
+        let mut g_node = vec![0.0; nb * na];
+        let mut crab_rad = vec![0.0; nb * na];
         let mut blocked = vec![0u32; nb * na];
         let mut g_max: f64 = 0.0;
-        let checked = |chi: f64, h: f64| -> Result<Option<f64>, EnvelopeError> {
-            match g(chi, h) {
-                Some(v) if v.is_finite() && v >= 0.0 => Ok(Some(v)),
-                Some(value) => Err(EnvelopeError::Integrand {
+        let checked = |chi: f64, h: f64| -> Result<Option<TrackGlide>, EnvelopeError> {
+            match glide(chi, h) {
+                Some(v)
+                    if v.ground_glide_ratio.is_finite()
+                        && v.ground_glide_ratio >= 0.0
+                        && v.crab_rad.is_finite() =>
+                {
+                    Ok(Some(v))
+                }
+                Some(v) => Err(EnvelopeError::Integrand {
                     track_rad: chi,
                     alt_m: h,
-                    value,
+                    value: v.ground_glide_ratio,
                 }),
                 None => Ok(None),
             }
         };
+        let store =
+            |g_node: &mut [f64], crab_rad: &mut [f64], idx: usize, v: Option<TrackGlide>| {
+                if let Some(v) = v {
+                    g_node[idx] = v.ground_glide_ratio;
+                    crab_rad[idx] = v.crab_rad;
+                }
+            };
         for i in 0..nb {
             let chi = TAU * i as f64 / nb as f64;
-            let mut lower = checked(chi, grid.alt_min_m)?;
+            let first = checked(chi, grid.alt_min_m)?;
+            store(&mut g_node, &mut crab_rad, i * na, first);
+            let mut lower = first.map(|v| v.ground_glide_ratio);
             for k in 1..na {
                 let h_hi = grid.alt_min_m + dh * k as f64;
-                let mid = checked(chi, h_hi - 0.5 * dh)?;
-                let upper = checked(chi, h_hi)?;
+                let mid = checked(chi, h_hi - 0.5 * dh)?.map(|v| v.ground_glide_ratio);
+                let top = checked(chi, h_hi)?;
                 let idx = i * na + k;
+                store(&mut g_node, &mut crab_rad, idx, top);
+                let upper = top.map(|v| v.ground_glide_ratio);
                 match (lower, mid, upper) {
                     (Some(a), Some(m), Some(b)) => {
                         cum_m[idx] = cum_m[idx - 1] + dh * (a + 4.0 * m + b) / 6.0;
@@ -173,9 +221,19 @@ impl GlideTable {
                 lower = upper;
             }
         }
+        let dchi = TAU / nb as f64;
+        let crab_slope_max = (0..nb * na)
+            .map(|idx| {
+                let next = ((idx / na + 1) % nb) * na + idx % na;
+                (crab_rad[next] - crab_rad[idx]).abs() / dchi
+            })
+            .fold(0.0, f64::max);
         Ok(GlideTable {
             grid,
             cum_m,
+            g_node,
+            crab_rad,
+            crab_slope_max,
             blocked,
             g_max,
             turn_loss_m_per_rad: Vec::new(),
@@ -195,14 +253,17 @@ impl GlideTable {
         grid: TableGrid,
     ) -> Result<Self, EnvelopeError> {
         wind.validated()?;
-        let table = GlideTable::from_integrand(grid, |chi, h| {
+        let table = GlideTable::from_track_glides(grid, |chi, h| {
             let w = wind.at(h);
             let tail = w.dot(Vec2::heading(chi));
             let cross = w.dot(Vec2::right_of(chi));
             speed_to_fly(polar, atmosphere.sigma(h), tail, cross, policy)
                 .ok()
                 .filter(|s| s.ground_speed_mps > 0.0)
-                .map(|s| s.ground_glide_ratio())
+                .map(|s| TrackGlide {
+                    ground_glide_ratio: s.ground_glide_ratio(),
+                    crab_rad: s.crab_rad,
+                })
         })?;
         Ok(table.with_turn_table(|h| {
             turn(polar, turn_model, atmosphere.sigma(h), 1.0, Side::Right)
@@ -286,6 +347,81 @@ impl GlideTable {
         let (c_hi, b_hi) = self.at(cell, alt_from_m);
         let (c_lo, b_lo) = self.at(cell, alt_to_m);
         (b_hi - b_lo < 1e-9).then_some(c_hi - c_lo)
+    }
+
+    /// Bilinear value of a node grid (`g_node` or `crab_rad`) at `(track_rad, alt_m)`.
+    fn node_value(&self, values: &[f64], track_rad: f64, alt_m: f64) -> f64 {
+        let na = self.grid.n_alts;
+        let (i, j, s) = self.bearing_cell(track_rad);
+        let (k, t) = self.alt_cell(alt_m);
+        let col = |c: usize| {
+            let v = &values[c * na + k..c * na + k + 2];
+            v[0] + t * (v[1] - v[0])
+        };
+        let (a, b) = (col(i), col(j));
+        a + s * (b - a)
+    }
+
+    /// Ground distance per metre of height holding `track_rad` at `alt_m` (bilinear between
+    /// nodes; 0 where the track cannot be held).
+    pub fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> f64 {
+        self.node_value(&self.g_node, track_rad, alt_m)
+    }
+
+    /// Crab angle (rad, heading minus track) holding `track_rad` at `alt_m` (§14.2; bilinear
+    /// between nodes, 0 in still air).
+    pub fn crab_rad(&self, track_rad: f64, alt_m: f64) -> f64 {
+        self.node_value(&self.crab_rad, track_rad, alt_m)
+    }
+
+    /// Largest |∂crab/∂χ| of the table (0 in still air): bounds how fast the heading that holds a
+    /// track turns as the track does.
+    pub fn crab_slope_max(&self) -> f64 {
+        self.crab_slope_max
+    }
+
+    /// The altitude at which a straight glide along `track_rad` from `alt_from_m` has covered
+    /// `distance_m` of ground — [`GlideTable::distance_m`] inverted for its lower end
+    /// (`glide.rs` `height_for_track_distance` is the exact reference). `None` if the glide
+    /// reaches the bottom of the grid first or crosses a layer that cannot hold the track.
+    pub fn end_alt_m(&self, track_rad: f64, alt_from_m: f64, distance_m: f64) -> Option<f64> {
+        if !(distance_m >= 0.0 && track_rad.is_finite() && alt_from_m.is_finite()) {
+            return None;
+        }
+        let cell = self.bearing_cell(track_rad);
+        let (c_hi, b_hi) = self.at(cell, alt_from_m);
+        let target = c_hi - distance_m;
+        let na = self.grid.n_alts;
+        let (i, j, s) = cell;
+        let node = |k: usize| {
+            let c0 = self.cum_m[i * na + k];
+            let c1 = self.cum_m[j * na + k];
+            c0 + s * (c1 - c0)
+        };
+        if node(0) > target {
+            return None;
+        }
+        // Last node whose C is at or below the target, at or below alt_from_m.
+        let (k_hi, _) = self.alt_cell(alt_from_m);
+        let (mut lo, mut hi) = (0, k_hi + 1);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if node(mid) <= target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let (c_a, c_b) = (node(lo), node(hi));
+        let frac = if c_b > c_a {
+            ((target - c_a) / (c_b - c_a)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let alt_m =
+            (self.grid.alt_min_m + self.grid.alt_step_m * (lo as f64 + frac)).min(alt_from_m);
+        let (_, b_lo) = self.at(cell, alt_m);
+        (b_hi - b_lo < 1e-9).then_some(alt_m)
     }
 
     /// The altitude from which a straight glide along `track_rad` covers `distance_m` of ground
@@ -537,6 +673,56 @@ mod tests {
         .unwrap();
         assert!((t.turn_loss_m_per_rad(0.0) * std::f64::consts::PI - 101.9).abs() < 0.1);
         assert!((t.g_max() - 13.3731).abs() < 1e-3);
+    }
+
+    #[test]
+    fn end_alt_inverts_distance_from_the_top() {
+        // g(h) = 10 + h/1000 again: from b = 2345 m the glide covering d lands at a = 123 m.
+        let t = GlideTable::from_integrand(TableGrid::standard(), |_, h| Some(10.0 + h / 1000.0))
+            .unwrap();
+        let (a, b) = (123.0_f64, 2345.0_f64);
+        let d = 10.0 * (b - a) + (b * b - a * a) / 2000.0;
+        assert!((t.end_alt_m(0.3, b, d).unwrap() - a).abs() < 0.05);
+        assert_eq!(t.end_alt_m(0.3, b, 0.0), Some(b));
+        assert!(t.end_alt_m(0.3, b, 1e7).is_none());
+        assert!(t.end_alt_m(f64::NAN, b, 1.0).is_none());
+    }
+
+    #[test]
+    fn blocked_layers_stop_a_glide_from_the_top() {
+        let t = GlideTable::from_integrand(TableGrid::standard(), |_, h| {
+            (!(1000.0..=1500.0).contains(&h)).then_some(12.0)
+        })
+        .unwrap();
+        assert!((t.end_alt_m(0.0, 2500.0, 900.0 * 12.0).unwrap() - 1600.0).abs() < 1e-6);
+        assert!(t.end_alt_m(0.0, 2500.0, 1600.0 * 12.0).is_none());
+    }
+
+    #[test]
+    fn crab_and_glide_ratio_match_the_crosswind_closed_form() {
+        // C182 best glide (EAS 46.115 m/s) in a 10 m/s wind from the west at sea level, BestGlide
+        // policy so the airspeed is fixed: on a northerly track the wind pushes 10 m/s to the
+        // right, so the heading is asin(10/V) left of the track (crab < 0), V_g = √(V² − 10²),
+        // g = V_g/Vs.
+        let polar = c182();
+        let t = GlideTable::for_aircraft(
+            &polar,
+            &Wind::Constant(from_met(270f64.to_radians(), 10.0)),
+            Atmosphere::SeaLevel,
+            SpeedPolicy::BestGlide,
+            &TurnModel::default(),
+            TableGrid::standard(),
+        )
+        .unwrap();
+        let best = polar.best_glide();
+        let v = best.v_eas_mps;
+        let want_crab = -(10.0 / v).asin();
+        assert!((t.crab_rad(0.0, 500.0) - want_crab).abs() < 1e-9);
+        let want_g = (v * v - 100.0).sqrt() / best.sink_eas_mps;
+        assert!((t.ground_glide_ratio(0.0, 500.0) - want_g).abs() < 1e-9);
+        // East track: pure tailwind, no crab, V_g = V + 10.
+        assert!(t.crab_rad(std::f64::consts::FRAC_PI_2, 10.0).abs() < 1e-9);
+        assert!(t.crab_slope_max() > 0.0);
     }
 
     #[test]

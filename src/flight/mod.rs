@@ -18,6 +18,7 @@ pub mod polar;
 pub mod polar_fit;
 pub mod reach;
 pub mod reach_height;
+pub mod reach_table;
 mod root;
 pub mod speed_to_fly;
 pub mod turn;

@@ -123,16 +123,28 @@ pub enum ReachError {
     OutOfRange(#[from] OutOfRange),
 }
 
-/// The best way found to a target point.
+/// The best way found to a target point: the answer of a [`PathSolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Path {
-    required_height_m: f64,
-    turn_rad: f64,
-    track_rad: f64,
+pub(crate) struct Path {
+    /// Height from the solver's start state down to the join point's arrival (m).
+    pub(crate) required_height_m: f64,
+    /// Signed turn (rad, positive = right).
+    pub(crate) turn_rad: f64,
+    /// Ground track of the straight glide to the target (rad).
+    pub(crate) track_rad: f64,
+}
+
+/// The §11 target-directed solve from one start state: exactly ([`ExactSolver`]) or with the
+/// straight glide read off a lookup table (`reach_table`).
+pub(crate) trait PathSolver {
+    /// The lowest-height turn-then-straight path to `p` over both turn directions, if any.
+    fn best_path(&self, p: Vec2) -> Result<Option<Path>, DescentError>;
+    /// Ground distance per metre of height holding `track_rad` at `alt_m`.
+    fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError>;
 }
 
 /// Signed angle wrapped to (−π, π].
-fn wrap_pi(x: f64) -> f64 {
+pub(crate) fn wrap_pi(x: f64) -> f64 {
     let y = (x + PI).rem_euclid(TAU) - PI;
     if y == -PI {
         PI
@@ -141,88 +153,107 @@ fn wrap_pi(x: f64) -> f64 {
     }
 }
 
-/// The target-directed solve of §11 for target `p` on one side's turns: the lowest required
-/// height over the roots of the heading mismatch, or `None` if no root exists.
-fn solve_side(
-    descent: &Descent,
-    path: &TurnPath<'_>,
-    p: Vec2,
-) -> Result<Option<Path>, DescentError> {
-    let start_alt = path.start().alt_m;
-    let heading0 = path.start().heading_rad;
-    let sign = path.side().sign();
-    // Heading mismatch after turning a: the turn's heading minus the heading that holds the
-    // track from the turn's end to p.
-    let mismatch = |a: f64| -> Result<(f64, f64, f64), DescentError> {
-        let t = path.at(a)?;
-        let v = p - t.state.position;
-        let track = v.bearing();
-        let stf = descent.track_speed(track, t.state.alt_m)?;
-        let f = wrap_pi(heading0 + sign * a - (track + stf.crab_rad));
-        Ok((f, track, v.norm()))
-    };
-    let mut best: Option<Path> = None;
-    let (mut a0, (mut f0, _, _)) = (0.0, mismatch(0.0)?);
-    for k in 1..=360 {
-        let a1 = (f64::from(k) * SCAN_RAD).min(TAU);
-        let (f1, _, _) = mismatch(a1)?;
-        // A sign change, not the ±π wrap of the mismatch (which is the target behind the track).
-        if f0 * f1 <= 0.0 && (f1 - f0).abs() < PI {
-            let a = brent_root(
-                |a| Ok::<f64, DescentError>(mismatch(a)?.0),
-                a0,
-                a1,
-                f0,
-                f1,
-                ROOT_TOL_RAD,
-            )?;
+/// The exact solve: the speed to fly on the straight leg is solved at every scan point (§14.2).
+struct ExactSolver<'a> {
+    descent: &'a Descent,
+    paths: [TurnPath<'a>; 2],
+}
+
+impl<'a> ExactSolver<'a> {
+    fn new(descent: &'a Descent, s: State) -> Result<Self, DescentError> {
+        Ok(ExactSolver {
+            descent,
+            paths: [
+                descent.turn_path(s, Side::Right)?,
+                descent.turn_path(s, Side::Left)?,
+            ],
+        })
+    }
+
+    /// The target-directed solve of §11 for target `p` on one side's turns: the lowest required
+    /// height over the roots of the heading mismatch, or `None` if no root exists.
+    fn solve_side(&self, path: &TurnPath<'_>, p: Vec2) -> Result<Option<Path>, DescentError> {
+        let descent = self.descent;
+        let start_alt = path.start().alt_m;
+        let heading0 = path.start().heading_rad;
+        let sign = path.side().sign();
+        // Heading mismatch after turning a: the turn's heading minus the heading that holds the
+        // track from the turn's end to p.
+        let mismatch = |a: f64| -> Result<(f64, f64, f64), DescentError> {
             let t = path.at(a)?;
-            let (_, track, dist) = mismatch(a)?;
-            let straight = height_for_track_distance(
-                &descent.polar,
-                &descent.wind,
-                track,
-                t.state.alt_m,
-                dist,
-                descent.policy,
-                descent.atmosphere,
-            );
-            // A glide that cannot be covered within the glide model's height range is no path.
-            if let Ok(h) = straight {
-                let required = start_alt - t.state.alt_m + h;
-                if best.is_none_or(|b| required < b.required_height_m) {
-                    best = Some(Path {
-                        required_height_m: required,
-                        turn_rad: sign * a,
-                        track_rad: track,
-                    });
+            let v = p - t.state.position;
+            let track = v.bearing();
+            let stf = descent.track_speed(track, t.state.alt_m)?;
+            let f = wrap_pi(heading0 + sign * a - (track + stf.crab_rad));
+            Ok((f, track, v.norm()))
+        };
+        let mut best: Option<Path> = None;
+        let (mut a0, (mut f0, _, _)) = (0.0, mismatch(0.0)?);
+        for k in 1..=360 {
+            let a1 = (f64::from(k) * SCAN_RAD).min(TAU);
+            let (f1, _, _) = mismatch(a1)?;
+            // A sign change, not the ±π wrap of the mismatch (which is the target behind the track).
+            if f0 * f1 <= 0.0 && (f1 - f0).abs() < PI {
+                let a = brent_root(
+                    |a| Ok::<f64, DescentError>(mismatch(a)?.0),
+                    a0,
+                    a1,
+                    f0,
+                    f1,
+                    ROOT_TOL_RAD,
+                )?;
+                let t = path.at(a)?;
+                let (_, track, dist) = mismatch(a)?;
+                let straight = height_for_track_distance(
+                    &descent.polar,
+                    &descent.wind,
+                    track,
+                    t.state.alt_m,
+                    dist,
+                    descent.policy,
+                    descent.atmosphere,
+                );
+                // A glide that cannot be covered within the glide model's height range is no path.
+                if let Ok(h) = straight {
+                    let required = start_alt - t.state.alt_m + h;
+                    if best.is_none_or(|b| required < b.required_height_m) {
+                        best = Some(Path {
+                            required_height_m: required,
+                            turn_rad: sign * a,
+                            track_rad: track,
+                        });
+                    }
+                }
+            }
+            a0 = a1;
+            f0 = f1;
+        }
+        Ok(best)
+    }
+}
+
+impl PathSolver for ExactSolver<'_> {
+    fn best_path(&self, p: Vec2) -> Result<Option<Path>, DescentError> {
+        let mut best = None;
+        for path in &self.paths {
+            if let Some(s) = self.solve_side(path, p)? {
+                if best.is_none_or(|b: Path| s.required_height_m < b.required_height_m) {
+                    best = Some(s);
                 }
             }
         }
-        a0 = a1;
-        f0 = f1;
+        Ok(best)
     }
-    Ok(best)
+
+    fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
+        Ok(self
+            .descent
+            .track_speed(track_rad, alt_m)?
+            .ground_glide_ratio())
+    }
 }
 
-/// The best path over both turn directions.
-fn solve(
-    descent: &Descent,
-    paths: &[TurnPath<'_>; 2],
-    p: Vec2,
-) -> Result<Option<Path>, DescentError> {
-    let mut best = None;
-    for path in paths {
-        if let Some(s) = solve_side(descent, path, p)? {
-            if best.is_none_or(|b: Path| s.required_height_m < b.required_height_m) {
-                best = Some(s);
-            }
-        }
-    }
-    Ok(best)
-}
-
-fn check_margins(m: &Margins) -> Result<(), ReachError> {
+pub(crate) fn check_margins(m: &Margins) -> Result<(), ReachError> {
     let bad = |field, value, allowed| {
         Err(ReachError::OutOfRange(OutOfRange {
             field,
@@ -258,23 +289,33 @@ pub fn reach(
     options: &[LandingOption],
 ) -> Result<Vec<ReachResult>, ReachError> {
     check_margins(&query.margins)?;
+    let s = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
+    let raw = ExactSolver::new(descent, s)?;
+    if query.margins.glide_ratio_factor == 1.0 {
+        return evaluate(descent, query, options, s, &raw, None);
+    }
     let degraded = Descent {
         polar: descent
             .polar
             .with_glide_ratio_factor(query.margins.glide_ratio_factor)?,
         ..descent.clone()
     };
-    let floor = f64::NEG_INFINITY;
-    let s = descent.delay(query.start, query.delay_s, floor)?;
-    let s_deg = degraded.delay(query.start, query.delay_s, floor)?;
-    let paths = [
-        descent.turn_path(s, Side::Right)?,
-        descent.turn_path(s, Side::Left)?,
-    ];
-    let paths_deg = [
-        degraded.turn_path(s_deg, Side::Right)?,
-        degraded.turn_path(s_deg, Side::Left)?,
-    ];
+    let s_deg = degraded.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
+    let deg = ExactSolver::new(&degraded, s_deg)?;
+    evaluate(descent, query, options, s, &raw, Some((&deg, s_deg)))
+}
+
+/// Rank `options` with `raw` solving from `s` (the state after the reaction delay) and, when the
+/// glide-ratio margin is not 1, `degraded` solving from its own delayed state for the margins.
+/// With no degraded solver the margins are taken off the raw path (the polar is the same).
+pub(crate) fn evaluate(
+    descent: &Descent,
+    query: &ReachQuery,
+    options: &[LandingOption],
+    s: State,
+    raw: &dyn PathSolver,
+    degraded: Option<(&dyn PathSolver, State)>,
+) -> Result<Vec<ReachResult>, ReachError> {
     let best = descent.polar.best_glide();
     Circuit::at_bank(
         best.v_eas_mps,
@@ -304,21 +345,28 @@ pub fn reach(
             .wind
             .at(o.elevation_m)
             .dot(Vec2::heading(o.landing_heading_rad));
-        let raw = solve(descent, &paths, join.point)?;
-        let excess =
-            |d: &Descent, p: &Path, h_av: f64, arrival: f64| -> Result<f64, DescentError> {
-                let g = d.track_speed(p.track_rad, join_alt_m)?.ground_glide_ratio();
-                Ok((h_av - p.required_height_m - arrival) * g)
-            };
-        let excess_m = raw
-            .map(|p| excess(descent, &p, s.alt_m - join_alt_m, 0.0))
+        let excess = |solver: &dyn PathSolver,
+                      p: &Path,
+                      h_av: f64,
+                      arrival: f64|
+         -> Result<f64, DescentError> {
+            let g = solver.ground_glide_ratio(p.track_rad, join_alt_m)?;
+            Ok((h_av - p.required_height_m - arrival) * g)
+        };
+        let raw_path = raw.best_path(join.point)?;
+        let excess_m = raw_path
+            .map(|p| excess(raw, &p, s.alt_m - join_alt_m, 0.0))
             .transpose()?;
-        let after = solve(&degraded, &paths_deg, join.point)?
+        let (margin_solver, margin_path, margin_alt) = match degraded {
+            Some((solver, s_deg)) => (solver, solver.best_path(join.point)?, s_deg.alt_m),
+            None => (raw, raw_path, s.alt_m),
+        };
+        let after = margin_path
             .map(|p| {
                 let e = excess(
-                    &degraded,
+                    margin_solver,
                     &p,
-                    s_deg.alt_m - join_alt_m,
+                    margin_alt - join_alt_m,
                     query.margins.arrival_height_m,
                 )?;
                 Ok::<_, DescentError>(e - query.margins.distance_fraction * distance_m)
@@ -329,11 +377,11 @@ pub fn reach(
             join,
             join_alt_m,
             distance_m,
-            required_height_m: raw.map(|p| query.start.alt_m - s.alt_m + p.required_height_m),
+            required_height_m: raw_path.map(|p| query.start.alt_m - s.alt_m + p.required_height_m),
             excess_m,
             excess_after_margins_m: after,
             reachable: after.is_some_and(|e| e >= 0.0) && s.alt_m > join_alt_m,
-            turn_rad: raw.map(|p| p.turn_rad),
+            turn_rad: raw_path.map(|p| p.turn_rad),
             headwind_mps,
         });
     }
@@ -414,11 +462,7 @@ mod tests {
     #[test]
     fn still_air_matches_the_tangent_closed_form() {
         let d = paper_still_air(30.0);
-        let s = start(2000.0);
-        let paths = [
-            d.turn_path(s, Side::Right).unwrap(),
-            d.turn_path(s, Side::Left).unwrap(),
-        ];
+        let solver = ExactSolver::new(&d, start(2000.0)).unwrap();
         for p in [
             Vec2::new(3000.0, 4000.0),
             Vec2::new(-2500.0, 100.0),
@@ -426,7 +470,7 @@ mod tests {
             Vec2::new(-50.0, -6000.0),
             Vec2::new(1500.0, 300.0),
         ] {
-            let got = solve(&d, &paths, p).unwrap().unwrap().required_height_m;
+            let got = solver.best_path(p).unwrap().unwrap().required_height_m;
             let want = closed_form(&d, p);
             assert!((got - want).abs() < 1e-3, "{p:?}: {got} vs {want}");
         }
@@ -538,11 +582,11 @@ mod tests {
             position: Vec2::new(0.0, 6000.0),
             ..start(1088.0)
         };
-        let paths = [
-            d.turn_path(s, Side::Right).unwrap(),
-            d.turn_path(s, Side::Left).unwrap(),
-        ];
-        let p = solve(&d, &paths, join).unwrap().unwrap();
+        let p = ExactSolver::new(&d, s)
+            .unwrap()
+            .best_path(join)
+            .unwrap()
+            .unwrap();
         let h_av = 1088.0 - (93.0 + 304.8);
         let g_ground = d
             .track_speed(p.track_rad, 93.0 + 304.8)

@@ -1,0 +1,476 @@
+//! Reachability with the straight glide read off a [`GlideTable`] (issue 6 item 2): the same §11
+//! target-directed solve as [`reach`](super::reach::reach), in microseconds instead of
+//! milliseconds per landing option.
+//!
+//! The turn is flown exactly once per query and sampled every 1° of heading on both sides. For a
+//! join point p the heading mismatch after turning a is
+//!
+//!   f(a) = ψ₀ ± a − (χ(a) + c(χ(a), h(a))),  χ(a) = bearing of p from the turn's end,
+//!
+//! with the crab angle c from the table. Its roots are the turn angles after which the straight
+//! leg holds its track to p (§11, §14.2). Where p is far from the turn, f is monotone and one
+//! sign test per 8° block finds the root: a block whose turn moves the aircraft at most ds per
+//! radian of heading, seen from at least a distance d, turns the bearing χ by at most ds/d per
+//! radian, and the crab by at most |∂c/∂χ|·ds/d, so f′ keeps its sign while
+//! (1 + |∂c/∂χ|)·ds/d < 1. Other blocks are scanned at 1°, as the exact solver does. Each root is
+//! refined on the 1° samples interpolated linearly (the chord of a 1° arc departs from the arc by
+//! R(1 − cos 0.5°) ≈ 4·10⁻⁵ R), and the straight glide's height and the ground glide ratio at the
+//! join come from the table.
+//!
+//! The table must be the one of the descent's polar, wind, atmosphere and speed policy
+//! ([`GlideTable::for_aircraft`]); the turn model (bank, roll rate) and the reaction delay are
+//! the descent's own and are flown exactly.
+
+use std::f64::consts::TAU;
+
+use super::descent::{Descent, DescentError, State, TurnPath};
+use super::envelope::GlideTable;
+use super::glide::MIN_ALT_M;
+use super::reach::{
+    check_margins, evaluate, reach, wrap_pi, LandingOption, Path, PathSolver, ReachError,
+    ReachQuery, ReachResult,
+};
+use super::root::brent_root;
+use super::turn::Side;
+use super::Vec2;
+
+/// Samples over a full turn (the scan grid is 1°).
+const SAMPLES: usize = 360;
+/// 1° scan step (rad).
+const STEP_RAD: f64 = TAU / SAMPLES as f64;
+/// Samples per coarse block (8°).
+const BLOCK: usize = 8;
+/// Fraction of the monotonicity bound a block may use (the rest covers arc-over-chord and
+/// interpolation slack).
+const MONOTONE_SAFETY: f64 = 0.8;
+/// Root tolerance on the turn angle (rad).
+const ROOT_TOL_RAD: f64 = 1e-9;
+
+/// One side's turn sampled every 1° of heading, with per-block bounds for the scan.
+#[derive(Debug, Clone)]
+struct Samples {
+    /// +1 right, −1 left.
+    sign: f64,
+    /// States after 0°, 1°, …, 360° of turn.
+    states: Vec<State>,
+    /// Per block: largest ground distance moved per radian of heading in the block (m/rad),
+    /// scaled by 1 + |∂c/∂χ| and the safety factor, and the largest distance from the block's
+    /// first sample to any of its samples (m).
+    blocks: Vec<(f64, f64)>,
+}
+
+impl Samples {
+    fn new(path: &TurnPath<'_>, crab_slope: f64) -> Result<Self, DescentError> {
+        let states = (0..=SAMPLES)
+            .map(|k| Ok(path.at((k as f64 * STEP_RAD).min(TAU))?.state))
+            .collect::<Result<Vec<_>, DescentError>>()?;
+        let blocks = (0..SAMPLES / BLOCK)
+            .map(|b| {
+                let seg = &states[b * BLOCK..=(b + 1) * BLOCK];
+                let per_rad = seg
+                    .windows(2)
+                    .map(|w| (w[1].position - w[0].position).norm() / STEP_RAD)
+                    .fold(0.0, f64::max);
+                let reach = seg
+                    .iter()
+                    .map(|s| (s.position - seg[0].position).norm())
+                    .fold(0.0, f64::max);
+                (per_rad * (1.0 + crab_slope) / MONOTONE_SAFETY, reach)
+            })
+            .collect();
+        Ok(Samples {
+            sign: path.side().sign(),
+            states,
+            blocks,
+        })
+    }
+
+    /// The turn's end after `k` samples plus a fraction `t` of the next, interpolated linearly.
+    fn interpolated(&self, k: usize, t: f64) -> State {
+        let (a, b) = (self.states[k], self.states[(k + 1).min(SAMPLES)]);
+        State {
+            position: a.position + (b.position - a.position) * t,
+            alt_m: a.alt_m + t * (b.alt_m - a.alt_m),
+            heading_rad: a.heading_rad + t * (b.heading_rad - a.heading_rad),
+            time_s: a.time_s + t * (b.time_s - a.time_s),
+        }
+    }
+}
+
+/// The table-driven solver of one query: both sides' samples and the table.
+struct TableSolver<'a> {
+    table: &'a GlideTable,
+    start: State,
+    sides: [Samples; 2],
+}
+
+impl<'a> TableSolver<'a> {
+    fn new(descent: &Descent, table: &'a GlideTable, s: State) -> Result<Self, DescentError> {
+        let slope = table.crab_slope_max();
+        Ok(TableSolver {
+            table,
+            start: s,
+            sides: [
+                Samples::new(&descent.turn_path(s, Side::Right)?, slope)?,
+                Samples::new(&descent.turn_path(s, Side::Left)?, slope)?,
+            ],
+        })
+    }
+
+    /// Mismatch f and (track, distance) to `p` from a turn end `e` after turning `a`.
+    fn mismatch(&self, side: &Samples, e: &State, a: f64, p: Vec2) -> (f64, f64, f64) {
+        let v = p - e.position;
+        let track = v.bearing();
+        let heading = self.start.heading_rad + side.sign * a;
+        let f = wrap_pi(heading - (track + self.table.crab_rad(track, e.alt_m)));
+        (f, track, v.norm())
+    }
+
+    /// Mismatch at sample `k`.
+    fn at_sample(&self, side: &Samples, k: usize, p: Vec2) -> f64 {
+        self.mismatch(side, &side.states[k], k as f64 * STEP_RAD, p)
+            .0
+    }
+
+    /// A 1° bracket [k, k + 1] with a sign change of f (not the ±π wrap): the root's path.
+    fn root_path(&self, side: &Samples, k: usize, f0: f64, f1: f64, p: Vec2) -> Option<Path> {
+        let f_of = |t: f64| {
+            let e = side.interpolated(k, t);
+            Ok::<f64, DescentError>(self.mismatch(side, &e, (k as f64 + t) * STEP_RAD, p).0)
+        };
+        let t = brent_root(f_of, 0.0, 1.0, f0, f1, ROOT_TOL_RAD / STEP_RAD).ok()?;
+        let e = side.interpolated(k, t);
+        let a = (k as f64 + t) * STEP_RAD;
+        let (_, track, dist) = self.mismatch(side, &e, a, p);
+        let end_alt = match self.table.end_alt_m(track, e.alt_m, dist) {
+            Some(alt) => alt,
+            None => self.below_grid_end_alt_m(track, e.alt_m, dist)?,
+        };
+        Some(Path {
+            required_height_m: self.start.alt_m - end_alt,
+            turn_rad: side.sign * a,
+            track_rad: track,
+        })
+    }
+
+    /// Where a glide that runs out of the table's bottom ends: the rest of the distance at the
+    /// bottom node's glide ratio, down to the exact glide's floor ([`MIN_ALT_M`]). Such a site is
+    /// out of reach; its required height still says by how much.
+    fn below_grid_end_alt_m(&self, track: f64, alt_from_m: f64, distance_m: f64) -> Option<f64> {
+        let bottom = self.table.grid().alt_min_m;
+        let covered = self.table.distance_m(track, alt_from_m, bottom)?;
+        let g = self.table.ground_glide_ratio(track, bottom);
+        let end = bottom - (distance_m - covered) / g;
+        (g > 0.0 && covered <= distance_m && end >= MIN_ALT_M).then_some(end)
+    }
+
+    /// The best root on one side.
+    fn solve_side(&self, side: &Samples, p: Vec2) -> Option<Path> {
+        let mut best: Option<Path> = None;
+        let mut consider = |k: usize, f0: f64, f1: f64| {
+            if f0 * f1 <= 0.0 && (f1 - f0).abs() < std::f64::consts::PI {
+                if let Some(path) = self.root_path(side, k, f0, f1, p) {
+                    if best.is_none_or(|b| path.required_height_m < b.required_height_m) {
+                        best = Some(path);
+                    }
+                }
+            }
+        };
+        let mut f_first = self.at_sample(side, 0, p);
+        for (b, &(spread_per_rad, reach_m)) in side.blocks.iter().enumerate() {
+            let k0 = b * BLOCK;
+            let d_min = (p - side.states[k0].position).norm() - reach_m;
+            let f_last = self.at_sample(side, k0 + BLOCK, p);
+            if d_min > spread_per_rad {
+                // f is monotone over the block: at most one root, found by bisection on samples.
+                if f_first * f_last <= 0.0 && (f_last - f_first).abs() < std::f64::consts::PI {
+                    let (mut lo, mut hi, mut f_lo, mut f_hi) = (k0, k0 + BLOCK, f_first, f_last);
+                    while hi - lo > 1 {
+                        let mid = (lo + hi) / 2;
+                        let f_mid = self.at_sample(side, mid, p);
+                        if f_lo * f_mid <= 0.0 {
+                            (hi, f_hi) = (mid, f_mid);
+                        } else {
+                            (lo, f_lo) = (mid, f_mid);
+                        }
+                    }
+                    consider(lo, f_lo, f_hi);
+                }
+            } else {
+                let mut f0 = f_first;
+                for k in k0..k0 + BLOCK {
+                    let f1 = if k + 1 == k0 + BLOCK {
+                        f_last
+                    } else {
+                        self.at_sample(side, k + 1, p)
+                    };
+                    consider(k, f0, f1);
+                    f0 = f1;
+                }
+            }
+            f_first = f_last;
+        }
+        best
+    }
+}
+
+impl PathSolver for TableSolver<'_> {
+    fn best_path(&self, p: Vec2) -> Result<Option<Path>, DescentError> {
+        let mut best: Option<Path> = None;
+        for side in &self.sides {
+            if let Some(s) = self.solve_side(side, p) {
+                if best.is_none_or(|b| s.required_height_m < b.required_height_m) {
+                    best = Some(s);
+                }
+            }
+        }
+        Ok(best)
+    }
+
+    fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
+        Ok(self.table.ground_glide_ratio(track_rad, alt_m))
+    }
+}
+
+/// [`reach`] with the straight glides read off `table`, which must be `descent`'s
+/// ([`GlideTable::for_aircraft`] of its polar, wind, atmosphere and policy). Agrees with the exact
+/// solver within the table's accuracy (max(5 m, 0.5 %) of the required height; see tests).
+///
+/// A glide-ratio margin other than 1 changes the polar, which the table does not cover: those
+/// queries are solved exactly.
+pub fn reach_with_table(
+    descent: &Descent,
+    table: &GlideTable,
+    query: &ReachQuery,
+    options: &[LandingOption],
+) -> Result<Vec<ReachResult>, ReachError> {
+    check_margins(&query.margins)?;
+    if query.margins.glide_ratio_factor != 1.0 {
+        return reach(descent, query, options);
+    }
+    let s = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
+    let solver = TableSolver::new(descent, table, s)?;
+    evaluate(descent, query, options, s, &solver, None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight::atmosphere::Atmosphere;
+    use crate::flight::descent::tests::c182;
+    use crate::flight::envelope::TableGrid;
+    use crate::flight::reach::Margins;
+    use crate::flight::speed_to_fly::SpeedPolicy;
+    use crate::flight::turn::TurnModel;
+    use crate::flight::units::KT_MPS as KT;
+    use crate::flight::wind::{from_met, Hemisphere, Wind, WindProfile};
+
+    fn descent(wind: Wind, turn_model: TurnModel) -> Descent {
+        Descent {
+            polar: c182(),
+            wind,
+            turn_model,
+            atmosphere: Atmosphere::Isa,
+            policy: SpeedPolicy::Optimal,
+        }
+    }
+
+    fn table(d: &Descent) -> GlideTable {
+        GlideTable::for_aircraft(
+            &d.polar,
+            &d.wind,
+            d.atmosphere,
+            d.policy,
+            &d.turn_model,
+            TableGrid::standard(),
+        )
+        .unwrap()
+    }
+
+    /// Landing options on a ring around the origin: distances × bearings × two landing headings.
+    fn ring(elevation_m: f64) -> Vec<LandingOption> {
+        let mut out = Vec::new();
+        for (i, dist) in [600.0, 2_500.0, 7_000.0, 15_000.0].iter().enumerate() {
+            for k in 0..12 {
+                let b = (k as f64 * 30.0 + 7.0 * i as f64).to_radians();
+                for heading_deg in [40.0, 220.0 + 13.0 * k as f64] {
+                    out.push(LandingOption {
+                        site_index: out.len(),
+                        iap: Vec2::heading(b) * *dist,
+                        landing_heading_rad: f64::to_radians(heading_deg),
+                        elevation_m,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    fn query(alt_m: f64, heading_deg: f64, delay_s: f64) -> ReachQuery {
+        ReachQuery {
+            start: State {
+                position: Vec2::new(120.0, -340.0),
+                alt_m,
+                heading_rad: heading_deg.to_radians(),
+                time_s: 0.0,
+            },
+            delay_s,
+            circuit_bank_rad: 45f64.to_radians(),
+            margins: Margins::default(),
+        }
+    }
+
+    /// The issue's tolerance on required height: max(5 m, 0.5 %).
+    fn tol(h: f64) -> f64 {
+        5f64.max(0.005 * h.abs())
+    }
+
+    /// Every option's required height and excess against the exact solver; returns how many
+    /// options had a path and the worst height error as a fraction of the tolerance.
+    fn agrees(d: &Descent, q: &ReachQuery, options: &[LandingOption]) -> (usize, f64) {
+        let t = table(d);
+        let exact = reach(d, q, options).unwrap();
+        let fast = reach_with_table(d, &t, q, options).unwrap();
+        assert_eq!(exact.len(), fast.len());
+        let by_index =
+            |rs: &[ReachResult], i: usize| *rs.iter().find(|r| r.option.site_index == i).unwrap();
+        let mut compared = 0;
+        let mut worst: f64 = 0.0;
+        for o in options {
+            let (e, f) = (
+                by_index(&exact, o.site_index),
+                by_index(&fast, o.site_index),
+            );
+            match (e.required_height_m, f.required_height_m) {
+                (Some(he), Some(hf)) => {
+                    assert!(
+                        (he - hf).abs() < tol(he),
+                        "{:?} option {}: required {hf} vs exact {he}",
+                        d.wind,
+                        o.site_index
+                    );
+                    worst = worst.max((he - hf).abs() / tol(he));
+                    let (xe, xf) = (e.excess_m.unwrap(), f.excess_m.unwrap());
+                    // The excess is the spare height times G_g: the height tolerance scaled.
+                    let g = d.polar.best_glide().glide_ratio * 2.0;
+                    assert!((xe - xf).abs() < tol(he) * g, "excess {xf} vs {xe}");
+                    if xe.abs() > tol(he) * g {
+                        assert_eq!(e.reachable, f.reachable);
+                    }
+                    compared += 1;
+                }
+                (None, None) => {}
+                (he, hf) => panic!("option {}: exact {he:?}, table {hf:?}", o.site_index),
+            }
+        }
+        (compared, worst)
+    }
+
+    #[test]
+    fn agrees_with_the_exact_solver_in_still_air_and_constant_wind() {
+        let options = ring(120.0);
+        for wind in [
+            Wind::Calm,
+            Wind::Constant(from_met(270f64.to_radians(), 10.0 * KT)),
+            Wind::Constant(from_met(40f64.to_radians(), 30.0 * KT)),
+        ] {
+            let d = descent(wind, TurnModel::instant(45f64.to_radians()));
+            for (alt, heading) in [(1500.0, 0.0), (2600.0, 135.0), (700.0, 250.0)] {
+                let (n, worst) = agrees(&d, &query(alt, heading, 0.0), &options);
+                assert!(n > 20, "only {n} options compared");
+                // Measured: at most 0.16 of the tolerance (30 kt wind, 700 m).
+                assert!(
+                    worst < 0.25,
+                    "{:?} {alt} m: {worst} of the tolerance",
+                    d.wind
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn agrees_with_the_exact_solver_with_roll_rate_delay_and_a_wind_profile() {
+        let options = ring(250.0);
+        let profile = Wind::Profile(
+            WindProfile::rule_of_thumb(230f64.to_radians(), 25.0 * KT, 250.0, Hemisphere::Northern)
+                .unwrap(),
+        );
+        let rolling = TurnModel {
+            bank_rad: 30f64.to_radians(),
+            roll_rate_rad_s: Some(5f64.to_radians()),
+        };
+        for (wind, model) in [
+            (profile.clone(), TurnModel::instant(30f64.to_radians())),
+            (profile, rolling),
+            (Wind::Calm, rolling),
+        ] {
+            let d = descent(wind, model);
+            let (n, worst) = agrees(&d, &query(2200.0, 300.0, 5.0), &options);
+            assert!(n > 20, "only {n} options compared");
+            // Measured: at most 0.04 of the tolerance.
+            assert!(worst < 0.25, "{:?}: {worst} of the tolerance", d.turn_model);
+        }
+    }
+
+    #[test]
+    fn still_air_matches_the_tangent_closed_form() {
+        // §11 in still air at sea level with the best-glide speed: mirror P to P′ = (s x, y),
+        // C′ = (R, 0), d = |P′ − C′|, a = (atan2(P′x − R, P′y) + asin(R/d)) mod 2π,
+        // h_req = a·Δh/rad + √(d² − R²)/G, minimum over the two sides.
+        let d = Descent {
+            polar: c182(),
+            wind: Wind::Calm,
+            turn_model: TurnModel::instant(30f64.to_radians()),
+            atmosphere: Atmosphere::SeaLevel,
+            policy: SpeedPolicy::BestGlide,
+        };
+        let t = table(&d);
+        let turn =
+            crate::flight::turn::turn(&d.polar, &d.turn_model, 1.0, 1.0, Side::Right).unwrap();
+        let (r, per_rad) = (turn.radius_m, turn.height_loss_m);
+        let g = d.polar.best_glide().glide_ratio;
+        let s = query(2000.0, 0.0, 0.0).start;
+        let solver = TableSolver::new(
+            &d,
+            &t,
+            State {
+                position: Vec2::ZERO,
+                ..s
+            },
+        )
+        .unwrap();
+        for p in [
+            Vec2::new(3000.0, 4000.0),
+            Vec2::new(-2500.0, 100.0),
+            Vec2::new(200.0, -3000.0),
+            Vec2::new(-50.0, -6000.0),
+            Vec2::new(1500.0, 300.0),
+            Vec2::new(-420.0, 10.0),
+        ] {
+            let want = [1.0, -1.0]
+                .iter()
+                .map(|sg| {
+                    let q = Vec2::new(sg * p.x, p.y) - Vec2::new(r, 0.0);
+                    let dist = q.norm();
+                    let a = (q.x.atan2(q.y) + (r / dist).asin()).rem_euclid(TAU);
+                    a * per_rad + (dist * dist - r * r).sqrt() / g
+                })
+                .fold(f64::INFINITY, f64::min);
+            let got = solver.best_path(p).unwrap().unwrap().required_height_m;
+            assert!((got - want).abs() < 0.05, "{p:?}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn a_glide_ratio_margin_falls_back_to_the_exact_solver() {
+        let d = descent(Wind::Calm, TurnModel::instant(45f64.to_radians()));
+        let t = table(&d);
+        let mut q = query(1500.0, 0.0, 0.0);
+        q.margins.glide_ratio_factor = 0.8;
+        let options = ring(100.0);
+        assert_eq!(
+            reach_with_table(&d, &t, &q, &options).unwrap(),
+            reach(&d, &q, &options).unwrap()
+        );
+    }
+}
