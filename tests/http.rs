@@ -426,19 +426,15 @@ fn reach_prefers_runway_27_with_the_papers_excess() {
     );
 }
 
-#[test]
-fn pruning_and_top_k_never_change_the_answer() {
-    use reachmap::flight::atmosphere::Atmosphere;
-    use reachmap::flight::descent::{Descent, State};
-    use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery};
-    use reachmap::flight::speed_to_fly::SpeedPolicy;
-    use reachmap::flight::turn::TurnModel;
-    use reachmap::flight::wind::{from_met, Wind};
-    let dir = tempfile::tempdir().unwrap();
-    let s = server_with_db(&dir);
+/// One test strip: id, west end, east end, elevation (m).
+type Strip = (String, LatLon, LatLon, f64);
+
+/// A server with 24 east-west strips on a spiral 3 km .. 26 km out of 52.9 N 1.3 W, elevations
+/// 0 .. 230 m: (server, frame at the centre, (id, west end, east end, elevation) per strip).
+fn strips_server(dir: &tempfile::TempDir) -> (Server, LocalFrame, Vec<Strip>) {
+    let s = server_with_db(dir);
     let centre = LatLon::new(52.9, -1.3);
     let frame = LocalFrame::new(centre);
-    // 24 east-west strips on a spiral 3 km .. 26 km out, elevations 0 .. 230 m.
     let mut strips = Vec::new();
     for i in 0..24 {
         let b = f64::from(i) * 0.9;
@@ -458,6 +454,82 @@ fn pruning_and_top_k_never_change_the_answer() {
         );
         strips.push((format!("api:s{i}"), a, e, z));
     }
+    (s, frame, strips)
+}
+
+#[test]
+fn wind_case_queries_use_the_table_and_agree_with_the_exact_solver() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = strips_server(&dir);
+    let case = json!({"id": "w250", "knots": [{"alt_m": 0.0, "from_deg": 250.0, "speed_mps": 15.0 * 1852.0 / 3600.0}]});
+    assert_eq!(
+        send("POST", &s.url("/v1/wind-cases"), Some("s3cret"), &case).status,
+        201
+    );
+    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&limit=100";
+    let table = get_url(&s.url(&format!("/v1/reach?{q}&wind_case=w250"))).json();
+    let exact = get_url(&s.url(&format!("/v1/reach?{q}&wind_case=w250&exact=true"))).json();
+    let adhoc = get_url(&s.url(&format!("/v1/reach?{q}&wind=250/15kt"))).json();
+    assert_eq!(table["solver"], "table");
+    assert_eq!(exact["solver"], "exact");
+    assert_eq!(adhoc["solver"], "exact");
+    let calm = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+    assert_eq!(calm["solver"], "table", "no wind is the calm wind case");
+    let by_key = |v: &Value| -> std::collections::BTreeMap<(String, i64), Value> {
+        v["sites"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    (
+                        r["site_id"].as_str().unwrap().to_string(),
+                        r["landing_heading_deg"].as_f64().unwrap().round() as i64,
+                    ),
+                    r.clone(),
+                )
+            })
+            .collect()
+    };
+    let (t, e) = (by_key(&table), by_key(&exact));
+    assert_eq!(
+        t.keys().collect::<Vec<_>>(),
+        e.keys().collect::<Vec<_>>(),
+        "the same candidate options"
+    );
+    let mut compared = 0;
+    for (k, ev) in &e {
+        let tv = &t[k];
+        let (Some(he), Some(ht)) = (
+            ev["required_height_m"].as_f64(),
+            tv["required_height_m"].as_f64(),
+        ) else {
+            assert_eq!(ev["required_height_m"], tv["required_height_m"], "{k:?}");
+            continue;
+        };
+        // The tolerance: max(5 m, 0.5 %) of the required height.
+        assert!(
+            (he - ht).abs() <= 5f64.max(0.005 * he),
+            "{k:?}: {ht} vs exact {he}"
+        );
+        if ev["excess_m"].as_f64().unwrap().abs() > 200.0 {
+            assert_eq!(ev["reachable"], tv["reachable"], "{k:?}");
+        }
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} options compared");
+}
+
+#[test]
+fn pruning_and_top_k_never_change_the_answer() {
+    use reachmap::flight::atmosphere::Atmosphere;
+    use reachmap::flight::descent::{Descent, State};
+    use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery};
+    use reachmap::flight::speed_to_fly::SpeedPolicy;
+    use reachmap::flight::turn::TurnModel;
+    use reachmap::flight::wind::{from_met, Wind};
+    let dir = tempfile::tempdir().unwrap();
+    let (s, frame, strips) = strips_server(&dir);
     let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&wind=250/15kt";
     let all = get_url(&s.url(&format!("/v1/reach?{q}&limit=100"))).json();
     let top3 = get_url(&s.url(&format!("/v1/reach?{q}&limit=3"))).json();

@@ -3,6 +3,7 @@
 //! bank, roll rate, reaction delay and model, validated into a [`Descent`] and a start [`State`]
 //! with the same ranges as the CLI's flags.
 
+use super::glide_tables::TableKey;
 use super::params::QueryParams;
 use super::state::AppState;
 use super::wind_cases::WindCase;
@@ -111,6 +112,10 @@ pub struct FlightQuery {
     delay_range_m: f64,
     /// The echo.
     pub echo: FlightEcho,
+    /// The glide table this flight's straight glides can be read from: (aircraft, wind case,
+    /// model) when the wind is a named wind case (`calm` when no wind was given); `None` for an
+    /// ad-hoc `wind=`, which is solved exactly.
+    pub table_key: Option<TableKey>,
 }
 
 /// Parse `FROM/SPEED{kt|mps}` into (from-degrees, m/s).
@@ -128,7 +133,9 @@ fn parse_wind(text: &str) -> Option<(f64, f64)> {
         .then_some((from_deg, v * unit))
 }
 
-fn profile_of(case: &WindCase) -> Option<(Wind, f64)> {
+/// The flight core's wind of a wind case and its strongest speed (m/s); `None` if its knots do
+/// not make a valid profile.
+pub(crate) fn profile_of(case: &WindCase) -> Option<(Wind, f64)> {
     if case.knots.is_empty() {
         return Some((Wind::Calm, 0.0));
     }
@@ -289,7 +296,12 @@ impl FlightQuery {
             Wind::Constant(w) => Some(*w),
             Wind::Profile(_) => None,
         };
+        let table_key = wind_echo
+            .wind_case
+            .clone()
+            .map(|case| (aircraft.id.clone(), case, model));
         Some(FlightQuery {
+            table_key,
             range_per_m,
             glide_ratio: aircraft.polar.best_glide().glide_ratio,
             drift_s_per_m,

@@ -12,6 +12,7 @@ pub mod auth;
 pub mod error;
 pub mod flight_query;
 pub mod footprint;
+pub mod glide_tables;
 pub mod health;
 pub mod json_body;
 pub mod metrics;

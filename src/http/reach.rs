@@ -1,5 +1,7 @@
 //! `GET /v1/reach` and `POST /v1/reach/batch`: which catalogue sites the aircraft can still
-//! reach, ranked by excess glide distance (SPEC_MATH §10–§11, through [`crate::flight::reach`]).
+//! reach, ranked by excess glide distance (SPEC_MATH §10–§11): with a wind case (`calm` when no
+//! wind is given) through [`crate::flight::reach_table`] and the case's glide table, with an ad-hoc
+//! `wind=` (or `exact=true`) through the exact [`crate::flight::reach`].
 //!
 //! Speed: only sites inside a conservative glide-range bound are solved. The R-tree returns the
 //! sites within `(alt − z_min − h_final)·(G + w_max/Vs_min) + delay + circuit offset` of the
@@ -16,9 +18,11 @@ use super::params::QueryParams;
 use super::state::AppState;
 use crate::catalogue::SiteFilter;
 use crate::flight::circuit::{bank_range, Circuit, FINAL_JOIN_HEIGHT_M};
+use crate::flight::envelope::GlideTable;
 use crate::flight::reach::{
     reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M, TIE_M,
 };
+use crate::flight::reach_table::reach_with_table;
 use crate::flight::Vec2;
 use axum::extract::{Query, State};
 use axum::routing::{get, post};
@@ -41,6 +45,7 @@ const REACH_ONLY_PARAMS: &[&str] = &[
     "glide_factor",
     "limit",
     "radius_km",
+    "exact",
 ];
 
 fn allowed_params() -> Vec<&'static str> {
@@ -125,6 +130,10 @@ pub struct ReachResponse {
     /// Of those, the ones solved exactly before the rest provably could not enter the top
     /// `limit` (branch and bound on the excess bound).
     pub solved: usize,
+    /// How the landing options were solved: `table` (the straight glides read off the wind
+    /// case's glide-envelope table, within max(5 m, 0.5 %) of the exact required height) or
+    /// `exact` (an ad-hoc `wind=`, a `glide_factor` below 1, or `exact=true`).
+    pub solver: &'static str,
     /// Server-side computation time, ms.
     pub computation_ms: f64,
 }
@@ -132,6 +141,7 @@ pub struct ReachResponse {
 /// A validated reach query.
 struct Parsed {
     flight: FlightQuery,
+    exact: bool,
     circuit_bank_deg: Option<f64>,
     margins: Margins,
     limit: usize,
@@ -153,10 +163,12 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
     }
     let limit = q.opt_usize("limit", 1..=MAX_LIMIT).unwrap_or(10);
     let radius_km = q.opt_f64("radius_km", 0.0..=MAX_RADIUS_KM);
+    let exact = q.opt_bool("exact").unwrap_or(false);
     q.finish()?;
     let flight = flight.ok_or_else(|| ApiError::Internal("flight parse without error".into()))?;
     Ok(Parsed {
         flight,
+        exact,
         circuit_bank_deg,
         margins,
         limit,
@@ -209,6 +221,7 @@ fn rank(a: &ReachResult, b: &ReachResult) -> std::cmp::Ordering {
 /// many options were solved.
 fn best_k(
     f: &FlightQuery,
+    table: Option<&GlideTable>,
     query: &ReachQuery,
     mut options: Vec<(LandingOption, f64)>,
     k: usize,
@@ -220,10 +233,11 @@ fn best_k(
     while solved < options.len() {
         let end = (solved + chunk).min(options.len());
         let batch: Vec<LandingOption> = options[solved..end].iter().map(|o| o.0).collect();
-        results.extend(
-            reach(&f.descent, query, &batch)
-                .map_err(|e| ApiError::out_of_range("flight", e.to_string()))?,
-        );
+        let solved_batch = match table {
+            Some(t) => reach_with_table(&f.descent, t, query, &batch),
+            None => reach(&f.descent, query, &batch),
+        };
+        results.extend(solved_batch.map_err(|e| ApiError::out_of_range("flight", e.to_string()))?);
         solved = end;
         results.sort_by(rank);
         let Some(next_bound) = options.get(solved).map(|o| o.1) else {
@@ -315,7 +329,16 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         circuit_bank_rad: bank_rad,
         margins: p.margins,
     };
-    let (mut results, solved) = best_k(f, &query, options, p.limit)?;
+    let table = match (&f.table_key, p.exact, p.margins.glide_ratio_factor == 1.0) {
+        (Some(key), false, true) => Some(
+            state
+                .glide_tables
+                .get_or_build(key.clone(), &f.descent)
+                .map_err(|e| ApiError::Internal(format!("glide table {key:?}: {e}")))?,
+        ),
+        _ => None,
+    };
+    let (mut results, solved) = best_k(f, table.as_deref(), &query, options, p.limit)?;
     results.truncate(p.limit);
     let sites = results
         .iter()
@@ -357,6 +380,7 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         },
         candidates,
         solved,
+        solver: if table.is_some() { "table" } else { "exact" },
         computation_ms: started.elapsed().as_secs_f64() * 1000.0,
     })
 }
@@ -381,6 +405,7 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         ("glide_factor" = Option<f64>, Query, description = "plan with this fraction of L/D, (0, 1]", minimum = 0, maximum = 1),
         ("limit" = Option<usize>, Query, description = "results to return (default 10)", minimum = 1, maximum = 100),
         ("radius_km" = Option<f64>, Query, description = "cap on the search radius, km", minimum = 0, maximum = 500),
+        ("exact" = Option<bool>, Query, description = "solve every option exactly instead of from the wind case's glide table (default false)"),
     ),
     responses((status = 200, body = ReachResponse),
               (status = 400, body = super::error::Problem, content_type = "application/problem+json"),

@@ -71,6 +71,8 @@ pub struct AppState {
     aircraft: BTreeMap<String, Arc<Aircraft>>,
     /// Reachable-height maps and rendered tiles (`http::tiles`).
     pub tiles: crate::tiles::service::TileService,
+    /// Glide-envelope tables per (aircraft, wind case, model), for reach queries with a wind case.
+    pub glide_tables: super::glide_tables::GlideTables,
 }
 
 impl AppState {
@@ -99,6 +101,7 @@ impl AppState {
             catalogue_writer: tokio::sync::Mutex::new(()),
             wind_cases: RwLock::new(Arc::new(cases)),
             aircraft,
+            glide_tables: Default::default(),
         }
     }
 
@@ -148,6 +151,7 @@ impl AppState {
         let catalogue = Catalogue::new(store.all_sites()?);
         let n = catalogue.index.len();
         self.replace_catalogue(catalogue);
+        self.prebuild_tables(super::wind_cases::CALM);
         self.set_ready(true);
         Ok(n)
     }
@@ -163,6 +167,46 @@ impl AppState {
             .read()
             .unwrap_or_else(|p| p.into_inner())
             .clone()
+    }
+
+    /// Build the glide tables of wind case `case_id` for every aircraft and both models ahead of
+    /// the first query (milliseconds in still air, tens of milliseconds per table in wind).
+    /// Blocking: call it from `spawn_blocking`. Returns how many tables were built or found.
+    pub fn prebuild_tables(&self, case_id: &str) -> usize {
+        use crate::flight::atmosphere::Atmosphere;
+        use crate::flight::descent::Descent;
+        use crate::flight::speed_to_fly::SpeedPolicy;
+        use crate::flight::turn::TurnModel;
+        let Some((wind, _)) = self
+            .wind_cases()
+            .get(case_id)
+            .and_then(super::flight_query::profile_of)
+        else {
+            return 0;
+        };
+        let mut built = 0;
+        for (id, a) in &self.aircraft {
+            for (model, atmosphere, policy) in [
+                ("corrected", Atmosphere::Isa, SpeedPolicy::Optimal),
+                ("paper", Atmosphere::SeaLevel, SpeedPolicy::BestGlide),
+            ] {
+                let descent = Descent {
+                    polar: a.polar.clone(),
+                    wind: wind.clone(),
+                    turn_model: TurnModel::instant(a.default_bank_rad),
+                    atmosphere,
+                    policy,
+                };
+                let key = (id.clone(), case_id.to_string(), model);
+                match self.glide_tables.get_or_build(key, &descent) {
+                    Ok(_) => built += 1,
+                    Err(e) => {
+                        tracing::warn!(aircraft = %id, wind_case = %case_id, error = %e, "glide table not built")
+                    }
+                }
+            }
+        }
+        built
     }
 
     /// Add a wind case; `false` (and no change) if the id is taken.

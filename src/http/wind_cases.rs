@@ -47,11 +47,14 @@ pub struct WindCase {
     pub knots: Vec<WindKnotDto>,
 }
 
+/// Id of the built-in still-air wind case.
+pub const CALM: &str = "calm";
+
 impl WindCase {
     /// The built-in still-air case.
     pub fn calm() -> Self {
         WindCase {
-            id: "calm".to_string(),
+            id: CALM.to_string(),
             description: "still air at every altitude".to_string(),
             knots: Vec::new(),
         }
@@ -167,6 +170,10 @@ pub async fn create(
             case.id
         )));
     }
+    // Its tables are built in the background so the first reach query with it is fast.
+    let building = state.clone();
+    let id = case.id.clone();
+    tokio::task::spawn_blocking(move || building.prebuild_tables(&id));
     Ok((
         StatusCode::CREATED,
         [(header::LOCATION, location)],
