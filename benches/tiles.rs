@@ -1,6 +1,7 @@
 //! Benchmarks of issue 6 over the shipped OurAirports catalogue: (a) a reach query, pruned
-//! (R-tree within the glide bound, then the exact §11 solver) versus brute force (the exact solver
-//! over every landing option of the catalogue); (b) one 256×256 tile at zoom 10 over the East
+//! (R-tree within the glide bound, then the table-driven §11 solver, with the exact solver as the
+//! baseline of the same run) versus brute force (the exact solver over every landing option of
+//! the catalogue); (b) one 256×256 tile at zoom 10 over the East
 //! Midlands; (c) the glide-table build per wind case. Figures and commands: docs/performance.md.
 
 use std::path::Path;
@@ -14,6 +15,7 @@ use reachmap::flight::circuit::Circuit;
 use reachmap::flight::descent::{Descent, State};
 use reachmap::flight::envelope::{GlideTable, TableGrid};
 use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
+use reachmap::flight::reach_table::reach_with_table;
 use reachmap::flight::{
     from_met, Atmosphere, Hemisphere, Polar, SpeedPolicy, TurnModel, Vec2, Wind, WindProfile,
 };
@@ -141,16 +143,17 @@ fn bench_reach(c: &mut Criterion) {
         )
         .is_ok()
     };
-    let pruned = || -> usize {
+    let pruned = |tabled: bool| -> usize {
         let hits = index.within_radius(ema_start(), radius_m, SiteFilter::default());
         let mut options: Vec<LandingOption> =
             landing_options(hits.iter().map(|h| (h.index, h.site)), &frame);
         options.retain(flyable);
-        reach(&descent, &query, &options)
-            .unwrap()
-            .iter()
-            .filter(|r| r.reachable)
-            .count()
+        let results = if tabled {
+            reach_with_table(&descent, &t, &query, &options)
+        } else {
+            reach(&descent, &query, &options)
+        };
+        results.unwrap().iter().filter(|r| r.reachable).count()
     };
     let mut all: Vec<LandingOption> = landing_options(index.sites().iter().enumerate(), &frame);
     all.retain(flyable);
@@ -170,11 +173,25 @@ fn bench_reach(c: &mut Criterion) {
         all.len(),
         sample.len(),
         per_option_s * all.len() as f64,
-        pruned()
+        pruned(false)
+    );
+    assert_eq!(
+        pruned(true),
+        pruned(false),
+        "table and exact agree on what is reachable"
     );
     let mut g = c.benchmark_group("reach_ema_world_catalogue");
-    g.bench_function("pruned_rtree_table_bound", |b| {
-        b.iter(|| black_box(pruned()))
+    g.bench_function("pruned_table_solver", |b| {
+        b.iter(|| black_box(pruned(true)))
+    });
+    g.bench_function("pruned_exact_solver", |b| {
+        b.iter(|| black_box(pruned(false)))
+    });
+    g.finish();
+    let mut g = c.benchmark_group("reach_ema_brute_force");
+    g.sample_size(10);
+    g.bench_function("table_solver_all_options", |b| {
+        b.iter(|| black_box(reach_with_table(&descent, &t, &query, &all).unwrap().len()))
     });
     g.finish();
 }
