@@ -163,19 +163,53 @@ impl Descent {
         Ok(end)
     }
 
+    /// The states after 0°, 1°, …, 360° of an instant-bank turn, composed of 1° pieces each at
+    /// the σ and wind of its mid-height (as [`Self::piece_mid`]). At constant EAS the
+    /// §5 piece scales with density: V_T = V_E/√σ and Vs_T = Vs_E/√σ give R ∝ 1/σ, t ∝ 1/√σ,
+    /// Δh ∝ 1/σ, so one sea-level piece serves every altitude.
+    fn degree_nodes(&self, start: State, side: Side) -> Result<Vec<State>, DescentError> {
+        let unit = turn(&self.polar, &self.turn_model, 1.0, PIECE_RAD, side)?;
+        // Body axes of the current heading, turned by the piece's heading change at every step.
+        let (step_sin, step_cos) = (side.sign() * PIECE_RAD).sin_cos();
+        let (mut ahead, mut right) = (
+            Vec2::heading(start.heading_rad),
+            Vec2::right_of(start.heading_rad),
+        );
+        let mut nodes = Vec::with_capacity(361);
+        let mut s = start;
+        let mut loss = unit.height_loss_m / self.atmosphere.sigma(start.alt_m);
+        nodes.push(s);
+        for k in 1..=360 {
+            // The mid-height from the previous piece's loss: pieces differ in loss by parts in
+            // 10⁵, so h_mid is off by ~10⁻⁵ m and σ by ~10⁻⁹ (the three-pass fixed point of
+            // `piece_mid` agrees to 10⁻⁵ m over a full turn; see tests).
+            let h_mid = s.alt_m - 0.5 * loss;
+            let sigma = self.atmosphere.sigma(h_mid);
+            loss = unit.height_loss_m / sigma;
+            let time_s = unit.time_s / sigma.sqrt();
+            let air = (right * unit.end_body.x + ahead * unit.end_body.y) * (1.0 / sigma);
+            s = State {
+                position: s.position + air + self.wind.at(h_mid) * time_s,
+                alt_m: s.alt_m - loss,
+                heading_rad: start.heading_rad + side.sign() * PIECE_RAD * f64::from(k),
+                time_s: s.time_s + time_s,
+            };
+            (ahead, right) = (
+                ahead * step_cos + right * step_sin,
+                right * step_cos - ahead * step_sin,
+            );
+            nodes.push(s);
+        }
+        Ok(nodes)
+    }
+
     /// Precompute the turns from `start` to `side` (see [`TurnPath`]; SPEC_MATH §5/§7 pieces at
     /// their mid-height σ and wind, §9).
     pub fn turn_path(&self, start: State, side: Side) -> Result<TurnPath<'_>, DescentError> {
         let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
         let mut nodes = Vec::new();
         if composable {
-            nodes.reserve(361);
-            let mut s = start;
-            nodes.push(s);
-            for _ in 0..360 {
-                s = self.piece_mid(s, PIECE_RAD, side)?;
-                nodes.push(s);
-            }
+            nodes = self.degree_nodes(start, side)?;
         } else {
             // Validate the turn model once so later lookups only fail on real infeasibility.
             self.piece_mid(start, PIECE_RAD, side)?;
@@ -255,6 +289,20 @@ impl TurnPath<'_> {
     /// The start state.
     pub fn start(&self) -> State {
         self.start
+    }
+
+    /// The states after 0°, 1°, …, 360° of turn (what [`Self::at`] gives at whole degrees),
+    /// composed of 1° pieces for an instant bank, one roll-rate turn per degree otherwise.
+    pub fn every_degree(&self) -> Result<Vec<State>, DescentError> {
+        if !self.nodes.is_empty() {
+            return Ok(self.nodes.clone());
+        }
+        if self.descent.turn_model.roll_rate_rad_s.is_none() {
+            return self.descent.degree_nodes(self.start, self.side);
+        }
+        (0..=360)
+            .map(|k| Ok(self.at((f64::from(k) * PIECE_RAD).min(TAU))?.state))
+            .collect()
     }
 
     /// The state after turning `angle_rad` ∈ [0, 2π] (§5 instant bank, §7 roll rate), with
@@ -382,5 +430,90 @@ pub(crate) mod tests {
         assert!((800.0 - s.alt_m - 30.0 * 3.44835).abs() < 0.01);
         assert!(d.delay(start(), 1000.0, 0.0).is_err());
         assert!(d.delay(start(), f64::NAN, 0.0).is_err());
+    }
+
+    #[test]
+    fn every_degree_is_the_turn_at_whole_degrees() {
+        let profile = Wind::Profile(
+            crate::flight::wind::WindProfile::rule_of_thumb(
+                230f64.to_radians(),
+                12.0,
+                100.0,
+                crate::flight::wind::Hemisphere::Northern,
+            )
+            .unwrap(),
+        );
+        let start = State {
+            position: Vec2::new(10.0, -20.0),
+            alt_m: 2500.0,
+            heading_rad: 0.7,
+            time_s: 0.0,
+        };
+        let cases = [
+            (Atmosphere::Isa, profile, TurnModel::instant(0.6)),
+            (
+                Atmosphere::SeaLevel,
+                Wind::Constant(from_met(1.0, 8.0)),
+                TurnModel::instant(0.8),
+            ),
+            (
+                Atmosphere::Isa,
+                Wind::Calm,
+                TurnModel {
+                    bank_rad: 0.6,
+                    roll_rate_rad_s: Some(0.2),
+                },
+            ),
+        ];
+        for (atmosphere, wind, turn_model) in cases {
+            let d = Descent {
+                polar: c182(),
+                wind,
+                turn_model,
+                atmosphere,
+                policy: SpeedPolicy::Optimal,
+            };
+            for side in [Side::Right, Side::Left] {
+                let path = d.turn_path(start, side).unwrap();
+                let all = path.every_degree().unwrap();
+                assert_eq!(all.len(), 361);
+                for (k, s) in all.iter().enumerate() {
+                    let want = path.at((k as f64).to_radians().min(TAU)).unwrap().state;
+                    assert!((s.position - want.position).norm() < 1e-6, "{k}°");
+                    assert!((s.alt_m - want.alt_m).abs() < 1e-6, "{k}°");
+                    assert!((s.time_s - want.time_s).abs() < 1e-6, "{k}°");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn degree_nodes_are_the_mid_height_pieces_composed() {
+        // The σ-scaled sea-level piece against pieces flown at their own σ (piece_mid).
+        let d = Descent {
+            polar: c182(),
+            wind: Wind::Constant(from_met(4.0, 9.0)),
+            turn_model: TurnModel::instant(0.7),
+            atmosphere: Atmosphere::Isa,
+            policy: SpeedPolicy::Optimal,
+        };
+        let start = State {
+            position: Vec2::ZERO,
+            alt_m: 6000.0,
+            heading_rad: 2.0,
+            time_s: 0.0,
+        };
+        let nodes = d.degree_nodes(start, Side::Left).unwrap();
+        let mut s = start;
+        let (mut worst_position_m, mut worst_alt_m): (f64, f64) = (0.0, 0.0);
+        for node in nodes.iter().skip(1) {
+            s = d.piece_mid(s, PIECE_RAD, Side::Left).unwrap();
+            worst_position_m = worst_position_m.max((node.position - s.position).norm());
+            worst_alt_m = worst_alt_m.max((node.alt_m - s.alt_m).abs());
+        }
+        // One σ per piece at the predicted mid-height instead of three passes: σ off by ~10⁻⁹,
+        // so micrometres over a 2.5 km full turn.
+        assert!(worst_position_m < 1e-4, "{worst_position_m}");
+        assert!(worst_alt_m < 1e-5, "{worst_alt_m}");
     }
 }

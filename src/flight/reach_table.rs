@@ -57,14 +57,15 @@ struct Samples {
     /// scaled by 1 + |∂c/∂χ| and the safety factor, and the largest distance from the block's
     /// first sample to any of its samples (m).
     blocks: Vec<(f64, f64)>,
+    /// Largest block spread (m/rad) and largest distance of any sample from the start (m): a
+    /// target farther than their sum from the start sees f monotone over the whole turn.
+    whole_turn: (f64, f64),
 }
 
 impl Samples {
     fn new(path: &TurnPath<'_>, crab_slope: f64) -> Result<Self, DescentError> {
-        let states = (0..=SAMPLES)
-            .map(|k| Ok(path.at((k as f64 * STEP_RAD).min(TAU))?.state))
-            .collect::<Result<Vec<_>, DescentError>>()?;
-        let blocks = (0..SAMPLES / BLOCK)
+        let states = path.every_degree()?;
+        let blocks: Vec<(f64, f64)> = (0..SAMPLES / BLOCK)
             .map(|b| {
                 let seg = &states[b * BLOCK..=(b + 1) * BLOCK];
                 let per_rad = seg
@@ -78,10 +79,16 @@ impl Samples {
                 (per_rad * (1.0 + crab_slope) / MONOTONE_SAFETY, reach)
             })
             .collect();
+        let spread = blocks.iter().map(|b| b.0).fold(0.0, f64::max);
+        let reach = states
+            .iter()
+            .map(|s| (s.position - states[0].position).norm())
+            .fold(0.0, f64::max);
         Ok(Samples {
             sign: path.side().sign(),
             states,
             blocks,
+            whole_turn: (spread, reach),
         })
     }
 
@@ -164,6 +171,54 @@ impl<'a> TableSolver<'a> {
         (g > 0.0 && covered <= distance_m && end >= MIN_ALT_M).then_some(end)
     }
 
+    /// The 1° bracket of the one root of f when f is monotone over the whole turn (f′ has the
+    /// side's sign): start at the turn that would point at p from the start, walk toward the
+    /// zero a block at a time, then bisect to 1°. `None` when the walk leaves [0, 2π] first.
+    fn monotone_bracket(&self, side: &Samples, p: Vec2) -> Option<(usize, f64, f64)> {
+        let s0 = side.states[0];
+        let track = (p - s0.position).bearing();
+        let guess = (side.sign * (track + self.table.crab_rad(track, s0.alt_m) - s0.heading_rad))
+            .rem_euclid(TAU);
+        let mut k = ((guess / STEP_RAD).round() as usize).min(SAMPLES);
+        let mut f = self.at_sample(side, k, p);
+        // f rises with a on a right turn, falls on a left one: step toward its zero.
+        let up = side.sign * f < 0.0;
+        let (mut lo, mut hi, mut f_lo, mut f_hi);
+        loop {
+            let next = if up {
+                (k + BLOCK).min(SAMPLES)
+            } else {
+                k.saturating_sub(BLOCK)
+            };
+            if next == k {
+                return None;
+            }
+            let f_next = self.at_sample(side, next, p);
+            if f * f_next <= 0.0 {
+                if (f_next - f).abs() >= std::f64::consts::PI {
+                    return None;
+                }
+                (lo, hi, f_lo, f_hi) = if up {
+                    (k, next, f, f_next)
+                } else {
+                    (next, k, f_next, f)
+                };
+                break;
+            }
+            (k, f) = (next, f_next);
+        }
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            let f_mid = self.at_sample(side, mid, p);
+            if f_lo * f_mid <= 0.0 {
+                (hi, f_hi) = (mid, f_mid);
+            } else {
+                (lo, f_lo) = (mid, f_mid);
+            }
+        }
+        Some((lo, f_lo, f_hi))
+    }
+
     /// The best root on one side.
     fn solve_side(&self, side: &Samples, p: Vec2) -> Option<Path> {
         let mut best: Option<Path> = None;
@@ -176,6 +231,13 @@ impl<'a> TableSolver<'a> {
                 }
             }
         };
+        let (spread, reach) = side.whole_turn;
+        if (p - side.states[0].position).norm() - reach > spread {
+            if let Some((k, f0, f1)) = self.monotone_bracket(side, p) {
+                consider(k, f0, f1);
+            }
+            return best;
+        }
         let mut f_first = self.at_sample(side, 0, p);
         for (b, &(spread_per_rad, reach_m)) in side.blocks.iter().enumerate() {
             let k0 = b * BLOCK;
