@@ -468,6 +468,20 @@ impl GlideTable {
     }
 }
 
+/// Raw access for repeated fast lookups ([`super::table_inverse`]).
+impl GlideTable {
+    /// C(χ_i, h_k) of bearing column `i` for k = 0..n_alts, metres.
+    pub fn column_m(&self, i: usize) -> &[f64] {
+        let na = self.grid.n_alts;
+        &self.cum_m[i * na..(i + 1) * na]
+    }
+
+    /// Whether a layer of some bearing cannot hold the track.
+    pub fn has_infeasible_layers(&self) -> bool {
+        self.blocked.iter().any(|&b| b > 0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

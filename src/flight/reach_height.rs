@@ -14,7 +14,7 @@
 //! per radian at the start altitude. In still air h_start = h_to + d/G_max, so one site on flat
 //! ground gives the cone z_site + h_circuit + |J − p|/G.
 
-use super::circuit::{relative_bearing, select_join, to_world, Circuit, CircuitDirection, JoinLeg};
+use super::circuit::{to_world, Circuit, CircuitDirection, JoinLeg};
 use super::envelope::GlideTable;
 use super::Vec2;
 
@@ -26,6 +26,56 @@ const SECTORS: [(CircuitDirection, JoinLeg); 5] = [
     (CircuitDirection::Clockwise, JoinLeg::Downwind),
     (CircuitDirection::Clockwise, JoinLeg::Base),
 ];
+
+/// SPEC_MATH §10 Table 1 (corrected, `circuit::select_join`) without an angle: the relative
+/// bearing β of the aircraft from the IAP is measured clockwise from the direction Ψ_L + π, and
+/// its sector [330°, 30°) final, [30°, 120°) anticlockwise base, [120°, 180°) anticlockwise
+/// downwind, [180°, 240°) clockwise downwind, [240°, 330°) clockwise base is told from the signs
+/// of sin(β − θ) at the boundaries θ, i.e. of b·cos θ − a·sin θ with a, b the components of the
+/// offset along and to the right of that direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Table1Axes {
+    /// ĥ(Ψ_L + π): β = 0 along it.
+    pub along: Vec2,
+    /// r̂(Ψ_L + π): β = 90° along it.
+    pub right: Vec2,
+}
+
+/// √3, for the 30°/120°/240°/330° boundaries (tan 60°).
+const SQRT_3: f64 = 1.732_050_807_568_877_2;
+
+impl Table1Axes {
+    /// The axes of landing heading `landing_heading_rad`.
+    pub fn new(landing_heading_rad: f64) -> Self {
+        let psi = landing_heading_rad + std::f64::consts::PI;
+        Table1Axes {
+            along: Vec2::heading(psi),
+            right: Vec2::right_of(psi),
+        }
+    }
+
+    /// The join for an aircraft at `offset` from the IAP: its index in [`SECTORS`] order (final
+    /// is 0 for both directions), direction and leg.
+    pub fn sector(&self, offset: Vec2) -> (usize, CircuitDirection, JoinLeg) {
+        let (a, b) = (offset.dot(self.along), offset.dot(self.right));
+        // 2 sin(β − θ)·|v|: θ = 30° → √3 b − a; 120° → −b − √3 a; 240° → √3 a − b; 330° → √3 b + a.
+        if b >= 0.0 {
+            if SQRT_3 * b - a < 0.0 {
+                (0, CircuitDirection::Anticlockwise, JoinLeg::Final)
+            } else if -b - SQRT_3 * a < 0.0 {
+                (1, CircuitDirection::Anticlockwise, JoinLeg::Base)
+            } else {
+                (2, CircuitDirection::Anticlockwise, JoinLeg::Downwind)
+            }
+        } else if SQRT_3 * a - b < 0.0 {
+            (3, CircuitDirection::Clockwise, JoinLeg::Downwind)
+        } else if SQRT_3 * b + a < 0.0 {
+            (4, CircuitDirection::Clockwise, JoinLeg::Base)
+        } else {
+            (0, CircuitDirection::Clockwise, JoinLeg::Final)
+        }
+    }
+}
 
 /// One landing direction of one site with its join points precomputed in world metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,6 +94,8 @@ pub struct CircuitTarget {
     min_join_alt_m: f64,
     /// Largest distance of a join point from the IAP, for lower bounds.
     join_radius_m: f64,
+    /// Table 1 sector axes of the landing heading.
+    axes: Table1Axes,
 }
 
 impl CircuitTarget {
@@ -83,6 +135,7 @@ impl CircuitTarget {
             joins,
             min_join_alt_m,
             join_radius_m,
+            axes: Table1Axes::new(landing_heading_rad),
         }
     }
 
@@ -93,15 +146,7 @@ impl CircuitTarget {
 
     /// The Table 1 join for an aircraft at `p`: (direction, leg, point, altitude AMSL).
     pub fn join_for(&self, p: Vec2) -> (CircuitDirection, JoinLeg, Vec2, f64) {
-        let (dir, leg) = select_join(relative_bearing(self.iap, self.landing_heading_rad, p));
-        let k = match (dir, leg) {
-            // Both directions share the final join DH2 (x = 0 in the runway frame).
-            (_, JoinLeg::Final) => 0,
-            (CircuitDirection::Anticlockwise, JoinLeg::Base) => 1,
-            (CircuitDirection::Anticlockwise, JoinLeg::Downwind) => 2,
-            (CircuitDirection::Clockwise, JoinLeg::Downwind) => 3,
-            (CircuitDirection::Clockwise, JoinLeg::Base) => 4,
-        };
+        let (k, dir, leg) = self.axes.sector(p - self.iap);
         (dir, leg, self.joins[k].0, self.joins[k].1)
     }
 
@@ -111,27 +156,6 @@ impl CircuitTarget {
     pub fn lower_bound_alt_m(&self, p: Vec2, opts: &ReachHeightOptions, g_max: f64) -> f64 {
         let d = ((p - self.iap).norm() - self.join_radius_m).max(0.0);
         self.min_join_alt_m + opts.arrival_margin_m + opts.distance_factor * d / g_max
-    }
-}
-
-impl CircuitTarget {
-    /// A lower bound on the required altitude for this target anywhere within `radius_m` of
-    /// `centre`: the minimum over its join points J of h_J + m_arr + f·max(0, |J − centre| − r)/g_max
-    /// (whichever join Table 1 picks, the glide to it is at least that long).
-    pub fn floor_alt_m(
-        &self,
-        centre: Vec2,
-        radius_m: f64,
-        opts: &ReachHeightOptions,
-        g_max: f64,
-    ) -> f64 {
-        self.joins
-            .iter()
-            .map(|(j, alt)| {
-                alt + opts.arrival_margin_m
-                    + opts.distance_factor * ((*j - centre).norm() - radius_m).max(0.0) / g_max
-            })
-            .fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -216,28 +240,12 @@ pub fn reach_height(
     cap_alt_m: f64,
     hint: Option<usize>,
 ) -> Option<ReachHeight> {
-    search(p, targets, None, table, opts, cap_alt_m, hint)
-}
-
-/// [`reach_height`] over targets sorted by `floors`, ascending, where `floors[i]` is a lower
-/// bound of target i's required altitude valid at `p` (e.g. its bound at an area's centre minus
-/// the area radius over g_max): the search stops at the first floor above the best found.
-pub fn reach_height_ranked(
-    p: Vec2,
-    targets: &[CircuitTarget],
-    floors: &[f64],
-    table: &GlideTable,
-    opts: &ReachHeightOptions,
-    cap_alt_m: f64,
-    hint: Option<usize>,
-) -> Option<ReachHeight> {
-    search(p, targets, Some(floors), table, opts, cap_alt_m, hint)
+    search(p, targets, table, opts, cap_alt_m, hint)
 }
 
 fn search(
     p: Vec2,
     targets: &[CircuitTarget],
-    floors: Option<&[f64]>,
     table: &GlideTable,
     opts: &ReachHeightOptions,
     cap_alt_m: f64,
@@ -279,9 +287,6 @@ fn search(
         consider(i, &mut best, &mut bound);
     }
     for i in 0..targets.len() {
-        if floors.is_some_and(|f| f.get(i).is_some_and(|&lb| lb > bound)) {
-            break;
-        }
         if Some(i) != hint {
             consider(i, &mut best, &mut bound);
         }
@@ -329,6 +334,29 @@ mod tests {
             );
             assert_eq!((got.leg, got.join), (j.leg, j.point));
         }
+    }
+
+    #[test]
+    fn table1_axes_agree_with_select_join_away_from_the_boundaries() {
+        use crate::flight::circuit::{relative_bearing, select_join};
+        let mut checked = 0;
+        for k in 0..20_000 {
+            let heading = 0.618_034 * k as f64;
+            let a = 0.001_357 * k as f64;
+            let iap = Vec2::new(-300.0, 1200.0);
+            let p = iap + Vec2::heading(a) * (10.0 + (k % 53) as f64 * 700.0);
+            let beta = relative_bearing(iap, heading, p).to_degrees();
+            if [0.0, 30.0, 120.0, 180.0, 240.0, 330.0, 360.0]
+                .iter()
+                .any(|edge| (beta - edge).abs() < 1e-6)
+            {
+                continue;
+            }
+            let (_, dir, leg) = Table1Axes::new(heading).sector(p - iap);
+            assert_eq!((dir, leg), select_join(beta.to_radians()), "beta {beta}");
+            checked += 1;
+        }
+        assert!(checked > 19_900);
     }
 
     #[test]

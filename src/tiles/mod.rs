@@ -3,6 +3,7 @@
 //! cache. The field itself comes from the pure core (`crate::flight::reach_height`); this
 //! module only samples it on pixel grids and encodes the result.
 
+pub mod block_field;
 pub mod cache;
 pub mod colour_ramp;
 pub mod etag;

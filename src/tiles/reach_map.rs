@@ -283,12 +283,13 @@ impl ReachMap {
     /// The field on a lon/lat raster grid.
     pub fn raster(&self, grid: &RasterGrid) -> Vec<Option<f64>> {
         let targets = self.candidates(&grid.bounds);
-        let g = sample(
-            grid.width,
-            grid.height,
-            |c, r| grid.pixel_centre(c, r),
-            &self.inputs(&targets),
-        );
+        let columns: Vec<f64> = (0..grid.width)
+            .map(|c| grid.pixel_centre(c, 0).lon_deg)
+            .collect();
+        let rows: Vec<f64> = (0..grid.height)
+            .map(|r| grid.pixel_centre(0, r).lat_deg)
+            .collect();
+        let g = sample(&columns, &rows, &self.inputs(&targets));
         g.altitudes().collect()
     }
 

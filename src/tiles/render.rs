@@ -8,12 +8,11 @@
 
 use crate::flight::circuit::Circuit;
 use crate::flight::envelope::GlideTable;
-use crate::flight::reach_height::{
-    reach_height_ranked, CircuitTarget, ReachHeight, ReachHeightOptions,
-};
+use crate::flight::reach_height::{CircuitTarget, ReachHeight, ReachHeightOptions};
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 
+use super::block_field::BlockField;
 use super::colour_ramp::ColourRamp;
 use super::png_encode::{encode_rgba, PngError};
 use super::terrarium;
@@ -106,89 +105,74 @@ impl FieldGrid {
     }
 }
 
-/// Sample the field at `width × height` pixels whose centres are `position(col, row)`.
+/// Sample the field on the pixel grid whose column `col` is centred on longitude
+/// `columns_lon_deg[col]` and row `row` on latitude `rows_lat_deg[row]` (XYZ tiles and lon/lat
+/// rasters both have such grids). Blocks of [`BLOCK_PX`]² pixels share one tangent plane and one
+/// target ranking ([`BlockField`]); pixels are visited in serpentine order so that each starts
+/// from its neighbour's winner.
 pub fn sample(
-    width: u32,
-    height: u32,
-    position: impl Fn(u32, u32) -> LatLon,
+    columns_lon_deg: &[f64],
+    rows_lat_deg: &[f64],
     inputs: &FieldInputs<'_>,
 ) -> FieldGrid {
-    let mut cells = vec![None; width as usize * height as usize];
-    let g_max = inputs.table.g_max();
-    let mut local = Vec::with_capacity(inputs.targets.len());
-    let mut origin = Vec::with_capacity(inputs.targets.len());
-    let mut floors = Vec::with_capacity(inputs.targets.len());
-    for by in (0..height).step_by(BLOCK_PX as usize) {
-        for bx in (0..width).step_by(BLOCK_PX as usize) {
-            let (ex, ey) = ((bx + BLOCK_PX).min(width), (by + BLOCK_PX).min(height));
-            let centre = position((bx + ex) / 2, (by + ey) / 2);
+    let (width, height) = (columns_lon_deg.len(), rows_lat_deg.len());
+    let mut cells = vec![None; width * height];
+    let mut field = BlockField::new(inputs);
+    let block = BLOCK_PX as usize;
+    let (mut xs, mut ys) = (Vec::with_capacity(block), Vec::with_capacity(block));
+    let mut winner: Option<usize> = None;
+    for by in (0..height).step_by(block) {
+        for bx in (0..width).step_by(block) {
+            let (ex, ey) = ((bx + block).min(width), (by + block).min(height));
+            let centre = LatLon::new(rows_lat_deg[(by + ey) / 2], columns_lon_deg[(bx + ex) / 2]);
             let frame = LocalFrame::new(centre);
-            let corners = [
-                position(bx, by),
-                position(ex - 1, by),
-                position(bx, ey - 1),
-                position(ex - 1, ey - 1),
-            ];
-            let block_r = corners
+            // The plane's x depends on longitude only and y on latitude only.
+            xs.clear();
+            xs.extend(
+                columns_lon_deg[bx..ex]
+                    .iter()
+                    .map(|&lon| frame.to_local(LatLon::new(centre.lat_deg, lon)).x),
+            );
+            ys.clear();
+            ys.extend(
+                rows_lat_deg[by..ey]
+                    .iter()
+                    .map(|&lat| frame.to_local(LatLon::new(lat, centre.lon_deg)).y),
+            );
+            let radius_m = [xs[0], xs[xs.len() - 1]]
                 .iter()
-                .map(|c| frame.to_local(*c).norm())
+                .flat_map(|x| [ys[0], ys[ys.len() - 1]].map(|y| Vec2::new(*x, y).norm()))
                 .fold(0.0, f64::max);
-            local.clear();
-            origin.clear();
-            let mut ranked: Vec<(f64, usize, CircuitTarget)> = inputs
-                .targets
-                .iter()
-                .enumerate()
-                .map(|(i, t)| {
-                    let t = t.in_frame(&frame);
-                    (
-                        t.floor_alt_m(Vec2::ZERO, block_r, &inputs.options, g_max),
-                        i,
-                        t,
-                    )
-                })
-                .filter(|(floor, _, _)| *floor <= inputs.cap_alt_m)
-                .collect();
-            // Lowest floor first: the search stops at the first floor above the best found.
-            ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-            floors.clear();
-            for (floor, i, t) in ranked {
-                floors.push(floor);
-                local.push(t);
-                origin.push(i);
-            }
-            let mut hint = None;
-            for row in by..ey {
-                for col in bx..ex {
-                    let p = frame.to_local(position(col, row));
-                    let r = reach_height_ranked(
-                        p,
-                        &local,
-                        &floors,
-                        inputs.table,
-                        &inputs.options,
-                        inputs.cap_alt_m,
-                        hint,
-                    );
-                    hint = r.map(|r| r.target_index);
-                    cells[(row * width + col) as usize] = r.map(|mut r| {
-                        r.target_index = origin[r.target_index];
-                        r
-                    });
+            field.set_block(&frame, radius_m);
+            let mut hint = winner.and_then(|w| field.rank_of(w));
+            for (r, &y) in ys.iter().enumerate() {
+                let row = by + r;
+                for i in 0..xs.len() {
+                    let c = if r % 2 == 0 { i } else { xs.len() - 1 - i };
+                    let found = field.at(Vec2::new(xs[c], y), hint);
+                    hint = found.map(|f| f.0);
+                    cells[row * width + bx + c] = found.map(|f| f.1);
                 }
             }
+            winner = hint.map(|h| field.area_of(h));
         }
     }
     FieldGrid {
-        width,
-        height,
+        width: width as u32,
+        height: height as u32,
         cells,
     }
 }
 
 /// Sample the field over XYZ tile `tile` at `size` pixels (256, or 512 for `@2x`).
 pub fn sample_tile(tile: TileId, size: u32, inputs: &FieldInputs<'_>) -> FieldGrid {
-    sample(size, size, |c, r| tile.pixel_centre(c, r, size), inputs)
+    let columns: Vec<f64> = (0..size)
+        .map(|c| tile.pixel_centre(c, 0, size).lon_deg)
+        .collect();
+    let rows: Vec<f64> = (0..size)
+        .map(|r| tile.pixel_centre(0, r, size).lat_deg)
+        .collect();
+    sample(&columns, &rows, inputs)
 }
 
 /// The colour PNG of a sampled field on `ramp` (transparent where unreachable or above the cap).

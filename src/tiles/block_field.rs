@@ -1,0 +1,294 @@
+//! The reachable-height field (`flight::reach_height`) over one evaluation block of pixels, the
+//! inner loop of [`super::render::sample`]: the same minimum over landing targets as
+//! [`crate::flight::reach_height::reach_height`], organised so that a pixel costs a few
+//! multiplications, one square root and one table inversion per target that can still win.
+//!
+//! Per area (tile or raster), each candidate target gets its Table 1 axes and the arrival cells of
+//! its five join altitudes in the glide table ([`TableInverse`]). Per block (one tangent plane at
+//! the block centre c, all pixels within r of c), each target gets
+//! - the largest layer slope S_t of the table over the bearings from the block to its joins: the
+//!   joins lie within ρ (the largest join distance from the IAP) of the IAP at distance D from c, so every track
+//!   from a pixel to a join is within asin((r + ρ)/D) ≤ (π/2)(r + ρ)/D of the bearing c → IAP
+//!   (all bearings when D ≤ r + ρ). In wind S_t is the headwind or tailwind glide ratio, not the
+//!   table-wide g_max, so upwind targets get bounds they cannot beat;
+//! - its floor, min over its joins J of h_J + m_arr + f·max(0, |J − c| − r)/S_t, a lower bound on
+//!   its required altitude anywhere in the block.
+//!
+//! Targets are ranked by floor; a pixel tries the previous pixel's winner first, then the ranking
+//! until a floor exceeds the best found, and skips a target whose bound at its own join,
+//! h_J + m_arr + f·|J − p|/S_t, already does. None of the bounds changes the minimum.
+
+use crate::flight::circuit::{CircuitDirection, JoinLeg};
+use crate::flight::fast_bearing::bearing_rad;
+use crate::flight::reach_height::{ReachHeight, ReachHeightOptions, Table1Axes};
+use crate::flight::table_inverse::{Arrival, TableInverse};
+use crate::flight::Vec2;
+use crate::geodesy::LocalFrame;
+
+use super::render::FieldInputs;
+
+/// One candidate target, prepared once per area.
+#[derive(Debug, Clone)]
+struct AreaTarget {
+    axes: Table1Axes,
+    /// Join altitudes AMSL, without the arrival margin.
+    join_alt_m: [f64; 5],
+    /// Join altitudes plus the arrival margin, placed in the table.
+    arrivals: [Arrival; 5],
+}
+
+/// One target in the block's tangent plane.
+#[derive(Debug, Clone, Copy)]
+struct BlockTarget {
+    /// Index into the area targets (and [`FieldInputs::targets`]).
+    area: usize,
+    iap: Vec2,
+    joins: [Vec2; 5],
+    /// Largest layer slope over the tracks from the block to the joins.
+    slope: f64,
+}
+
+/// The field's search state for one area, reused block after block.
+#[derive(Debug)]
+pub struct BlockField<'a> {
+    inputs: &'a FieldInputs<'a>,
+    inverse: TableInverse<'a>,
+    area: Vec<AreaTarget>,
+    /// Targets of the current block with their floors, lowest floor first.
+    ranked: Vec<(f64, BlockTarget)>,
+}
+
+impl<'a> BlockField<'a> {
+    /// The search over `inputs`' targets.
+    pub fn new(inputs: &'a FieldInputs<'a>) -> Self {
+        let inverse = TableInverse::new(inputs.table);
+        let margin = inputs.options.arrival_margin_m;
+        let area = inputs
+            .targets
+            .iter()
+            .map(|t| AreaTarget {
+                axes: Table1Axes::new(t.landing_heading_rad),
+                join_alt_m: t.joins.map(|j| j.1),
+                arrivals: t.joins.map(|j| inverse.arrival(j.1 + margin)),
+            })
+            .collect();
+        BlockField {
+            inputs,
+            inverse,
+            area,
+            ranked: Vec::new(),
+        }
+    }
+
+    /// Rank the targets for a block in `frame` (centred on the block) whose pixels all lie
+    /// within `radius_m` of the centre; targets that cannot come below the cap are left out.
+    pub fn set_block(&mut self, frame: &LocalFrame, radius_m: f64) {
+        let opts = &self.inputs.options;
+        let cap = self.inputs.cap_alt_m;
+        self.ranked.clear();
+        for (area, (a, g)) in self.area.iter().zip(self.inputs.targets).enumerate() {
+            let iap = frame.to_local(g.iap);
+            let joins = g.joins.map(|(j, _)| frame.to_local(j));
+            let join_radius_sq = joins
+                .iter()
+                .map(|j| (j.x - iap.x).powi(2) + (j.y - iap.y).powi(2))
+                .fold(0.0, f64::max);
+            let dist = norm(iap);
+            let reach = radius_m + join_radius_sq.sqrt();
+            let half_width = if dist > reach {
+                std::f64::consts::FRAC_PI_2 * reach / dist
+            } else {
+                std::f64::consts::PI
+            };
+            let slope = self.inverse.slope_bound(bearing_rad(iap), half_width);
+            if slope <= 0.0 {
+                continue;
+            }
+            let floor = joins
+                .iter()
+                .zip(&a.arrivals)
+                .map(|(j, arr)| {
+                    arr.alt_m + opts.distance_factor * (norm(*j) - radius_m).max(0.0) / slope
+                })
+                .fold(f64::INFINITY, f64::min);
+            if floor <= cap {
+                self.ranked.push((
+                    floor,
+                    BlockTarget {
+                        area,
+                        iap,
+                        joins,
+                        slope,
+                    },
+                ));
+            }
+        }
+        self.ranked.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    }
+
+    /// The position in the current block's ranking of the target that was `area_index`.
+    pub fn rank_of(&self, area_index: usize) -> Option<usize> {
+        self.ranked.iter().position(|t| t.1.area == area_index)
+    }
+
+    /// The area index of the target at `rank` in the current block.
+    pub fn area_of(&self, rank: usize) -> usize {
+        self.ranked[rank].1.area
+    }
+
+    /// The reachable height at `p` (block-plane metres) and the rank of its target, trying rank
+    /// `hint` first; `None` if nothing is reachable at or below the cap.
+    pub fn at(&self, p: Vec2, hint: Option<usize>) -> Option<(usize, ReachHeight)> {
+        let mut best: Option<(usize, ReachHeight)> = None;
+        let mut bound = self.inputs.cap_alt_m;
+        if let Some(h) = hint.filter(|&h| h < self.ranked.len()) {
+            self.consider(h, p, &mut best, &mut bound);
+        }
+        for (rank, &(floor, _)) in self.ranked.iter().enumerate() {
+            if floor > bound {
+                break;
+            }
+            if Some(rank) != hint {
+                self.consider(rank, p, &mut best, &mut bound);
+            }
+        }
+        best
+    }
+
+    fn consider(
+        &self,
+        rank: usize,
+        p: Vec2,
+        best: &mut Option<(usize, ReachHeight)>,
+        bound: &mut f64,
+    ) {
+        let opts: &ReachHeightOptions = &self.inputs.options;
+        let t = &self.ranked[rank].1;
+        let a = &self.area[t.area];
+        let (k, direction, leg): (usize, CircuitDirection, JoinLeg) = a.axes.sector(p - t.iap);
+        let to_join = t.joins[k] - p;
+        let d = opts.distance_factor * norm(to_join);
+        let arrival = &a.arrivals[k];
+        if arrival.alt_m + d / t.slope > *bound {
+            return;
+        }
+        let Some(mut h) = self.inverse.start_alt_m(to_join, d, arrival) else {
+            return;
+        };
+        if opts.turn_allowance_rad > 0.0 {
+            h += opts.turn_allowance_rad * self.inputs.table.turn_loss_m_per_rad(h);
+        }
+        if h <= *bound {
+            *bound = h;
+            *best = Some((
+                rank,
+                ReachHeight {
+                    required_alt_m: h,
+                    target_index: t.area,
+                    direction,
+                    leg,
+                    join: t.joins[k],
+                    join_alt_m: a.join_alt_m[k],
+                },
+            ));
+        }
+    }
+}
+
+/// Euclidean length without `hypot`'s overflow care (tile distances are far from overflow).
+fn norm(v: Vec2) -> f64 {
+    (v.x * v.x + v.y * v.y).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::flight::circuit::Circuit;
+    use crate::flight::envelope::{GlideTable, TableGrid};
+    use crate::flight::reach_height::{reach_height, CircuitTarget, ReachHeightOptions};
+    use crate::geodesy::{LatLon, LocalFrame};
+    use crate::tiles::render::{sample, FieldInputs, GeoTarget};
+
+    /// Pixels per block side in `render::sample`.
+    const BLOCK: usize = 16;
+
+    /// A bearing- and height-dependent table (20 m/s toward north-east on the C182's best glide)
+    /// with a turn table.
+    fn wind_table() -> GlideTable {
+        GlideTable::from_integrand(TableGrid::standard(), |chi, h| {
+            let (v, vs, w) = (46.115 * (1.0 + h / 20_000.0), 3.44835, 20.0);
+            let rel = chi - std::f64::consts::FRAC_PI_4;
+            let (wt, wc) = (w * rel.cos(), w * rel.sin());
+            let vg = wt + (v * v - wc * wc).sqrt();
+            (vg > 0.0).then_some(vg / vs)
+        })
+        .unwrap()
+        .with_turn_table(|h| 30.0 + h / 200.0)
+    }
+
+    fn targets() -> Vec<GeoTarget> {
+        let circuit = Circuit::at_bank(46.115, 13.3731, 0.97, 45f64.to_radians()).unwrap();
+        (0..40)
+            .map(|i| {
+                let f = i as f64;
+                let iap = LatLon::new(
+                    52.6 + (f * 0.618_034).fract() * 0.8,
+                    -1.6 + (f * 0.414_214).fract() * 1.0,
+                );
+                GeoTarget::new(i, iap, f * 1.234, 30.0 + 13.0 * f, &circuit)
+            })
+            .collect()
+    }
+
+    /// Every pixel equals the reference `reach_height` evaluated in its block's tangent plane
+    /// (up to the fast bearing's 10⁻¹¹ rad), in wind, with margins, a turn allowance and a cap
+    /// that leaves some pixels unreachable.
+    #[test]
+    fn every_pixel_equals_the_reference_search() {
+        let table = wind_table();
+        let targets = targets();
+        let options = ReachHeightOptions {
+            arrival_margin_m: 50.0,
+            distance_factor: 1.1,
+            turn_allowance_rad: 0.3,
+        };
+        let inputs = FieldInputs {
+            targets: &targets,
+            table: &table,
+            options,
+            cap_alt_m: 1400.0,
+        };
+        let cols: Vec<f64> = (0..45).map(|c| -1.9 + 0.035 * c as f64).collect();
+        let rows: Vec<f64> = (0..37).map(|r| 53.5 - 0.028 * r as f64).collect();
+        let grid = sample(&cols, &rows, &inputs);
+        let (mut reachable, mut unreachable) = (0, 0);
+        for (row, _) in rows.iter().enumerate() {
+            for (col, _) in cols.iter().enumerate() {
+                let (bx, by) = (col / BLOCK * BLOCK, row / BLOCK * BLOCK);
+                let (ex, ey) = ((bx + BLOCK).min(cols.len()), (by + BLOCK).min(rows.len()));
+                let frame = LocalFrame::new(LatLon::new(rows[(by + ey) / 2], cols[(bx + ex) / 2]));
+                let local: Vec<CircuitTarget> =
+                    targets.iter().map(|t| t.in_frame(&frame)).collect();
+                let p = frame.to_local(LatLon::new(rows[row], cols[col]));
+                let want = reach_height(p, &local, &table, &options, 1400.0, None);
+                let got = grid.cells[row * cols.len() + col];
+                match (got, want) {
+                    (Some(g), Some(w)) => {
+                        assert!(
+                            (g.required_alt_m - w.required_alt_m).abs() < 1e-6,
+                            "({col}, {row}): {g:?} vs {w:?}"
+                        );
+                        assert_eq!(g.target_index, w.target_index);
+                        assert_eq!((g.direction, g.leg), (w.direction, w.leg));
+                        reachable += 1;
+                    }
+                    (None, None) => unreachable += 1,
+                    _ => panic!("({col}, {row}): {got:?} vs {want:?}"),
+                }
+            }
+        }
+        assert!(
+            reachable > 300 && unreachable > 100,
+            "{reachable} / {unreachable}"
+        );
+    }
+}
