@@ -4,10 +4,13 @@
 #   ./scripts/loadtest.sh [seconds=60] [connections=32]
 #
 # Builds the release binary, imports the shipped OurAirports catalogue into a scratch database,
-# starts `reachmap serve` on 127.0.0.1:18080 (logs at warn), then runs wrk twice for the given
-# time: (1) only valid reach queries from positions around real catalogue sites, (2) the same
-# with 10 % malformed requests mixed in (which must all be 400/422). Prints one RESULT line per
-# run: throughput, p50/p90/p99 latency, and the counts by status class. Figures: docs/performance.md.
+# starts `reachmap serve` on 127.0.0.1:18080 (logs at warn), creates 24 constant-wind cases
+# (8 directions x 5, 10, 20 kt) and waits until their glide tables are built, then runs wrk for the
+# given time: (1) valid reach queries from positions around real catalogue sites, each with a
+# random wind case or calm (the table-driven solver), (2) the same with 10 % malformed requests
+# mixed in (which must all be 400/422), (3) valid queries with an ad-hoc random `wind=` (the exact
+# solver; skip with ADHOC=0). Prints one RESULT line per run: throughput, p50/p90/p99 latency, and
+# the counts by status class. Figures: docs/performance.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-60}"
@@ -34,18 +37,40 @@ sites=$(sqlite3 "$db" "SELECT COUNT(*) FROM sites")
   echo "}"
 } > "$work/sites.lua"
 
-RUST_LOG=warn "$bin" serve --bind "127.0.0.1:$port" --db "$db" >"$work/serve.log" 2>&1 &
+REACHMAP_API_KEY=loadtest RUST_LOG=warn "$bin" serve --bind "127.0.0.1:$port" --db "$db" >"$work/serve.log" 2>&1 &
 server_pid=$!
 for _ in $(seq 1 100); do
   curl -sf "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
   sleep 0.2
 done
 curl -sf "http://127.0.0.1:$port/readyz" >/dev/null
+cases=0
+for from in 0 45 90 135 180 225 270 315; do
+  for kt in 5 10 20; do
+    mps=$(awk "BEGIN{print $kt*1852/3600}")
+    curl -sf -o /dev/null -X POST "http://127.0.0.1:$port/v1/wind-cases" \
+      -H "Authorization: Bearer loadtest" -H "Content-Type: application/json" \
+      -d "{\"id\":\"w${from}-${kt}\",\"description\":\"constant ${from}/${kt}kt\",\"knots\":[{\"alt_m\":0,\"from_deg\":${from},\"speed_mps\":${mps}}]}"
+    cases=$((cases + 1))
+  done
+done
+aircraft_n=$(curl -sf "http://127.0.0.1:$port/v1/aircraft" | grep -o '"id"' | wc -l)
+want=$(( (cases + 1) * aircraft_n * 2 ))
+started=$(date +%s.%N)
+for _ in $(seq 1 600); do
+  have=$(curl -sf "http://127.0.0.1:$port/metrics" | awk '/^reachmap_glide_tables /{print $2}')
+  [ "${have:-0}" -ge "$want" ] && break
+  sleep 0.1
+done
+echo "glide tables: ${have:-0} of $want built in $(awk "BEGIN{printf \"%.1f\", $(date +%s.%N) - $started}") s"
 echo "catalogue: $sites sites; wrk -t$threads -c$conns -d${secs}s on 127.0.0.1:$port"
 
-for pct in 0 10; do
-  echo "--- ${pct}% malformed"
-  SITES_LUA="$work/sites.lua" MALFORMED_PCT="$pct" \
+runs=("case 0" "case 10")
+[ "${ADHOC:-1}" = 1 ] && runs+=("adhoc 0")
+for run in "${runs[@]}"; do
+  read -r mode pct <<<"$run"
+  echo "--- wind: $mode; ${pct}% malformed"
+  SITES_LUA="$work/sites.lua" MALFORMED_PCT="$pct" WIND_MODE="$mode" \
     timeout $((secs + 30)) wrk -t"$threads" -c"$conns" -d"${secs}s" --timeout 5s \
     -s scripts/loadtest/reach.lua "http://127.0.0.1:$port" | grep -E "RESULT|Socket errors" || true
 done

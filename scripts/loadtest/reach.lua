@@ -1,8 +1,13 @@
 -- wrk script for scripts/loadtest.sh: GET /v1/reach from positions around real catalogue sites
 -- (sites.lua, written by the script from the database), deterministic per thread.
 -- MALFORMED_PCT (env) of the requests are malformed on purpose and must get 400/422.
+-- WIND_MODE=case (default): a random wind case of the script's 24 (w<from>-<kt>) or calm, solved
+-- from the glide tables; WIND_MODE=adhoc: a random `wind=FROM/SPEEDkt`, solved exactly.
 local sites = dofile(os.getenv("SITES_LUA"))
 local malformed_pct = tonumber(os.getenv("MALFORMED_PCT") or "0")
+local wind_mode = os.getenv("WIND_MODE") or "case"
+local froms = { 0, 45, 90, 135, 180, 225, 270, 315 }
+local speeds = { 5, 10, 20 }
 local aircraft = os.getenv("AIRCRAFT") or "c182"
 
 local bad = {
@@ -38,9 +43,17 @@ function request()
   local lat = s[1] + (math.random() - 0.5) * 0.2
   local lon = s[2] + (math.random() - 0.5) * 0.3
   local alt = s[3] + 300 + math.random() * 1200
+  local wind
+  if wind_mode == "adhoc" then
+    wind = string.format("wind=%d/%dkt", math.random(0, 359), math.random(0, 20))
+  elseif math.random(25) == 1 then
+    wind = "wind_case=calm"
+  else
+    wind = string.format("wind_case=w%d-%d", froms[math.random(#froms)], speeds[math.random(#speeds)])
+  end
   local path = string.format(
-    "/v1/reach?lat=%.5f&lon=%.5f&alt_m=%.0f&heading_deg=%d&aircraft=%s&wind=%d/%dkt&limit=5",
-    lat, lon, alt, math.random(0, 359), aircraft, math.random(0, 359), math.random(0, 20))
+    "/v1/reach?lat=%.5f&lon=%.5f&alt_m=%.0f&heading_deg=%d&aircraft=%s&%s&limit=5",
+    lat, lon, alt, math.random(0, 359), aircraft, wind)
   return wrk.format("GET", path)
 end
 

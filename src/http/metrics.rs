@@ -1,8 +1,8 @@
 //! `GET /metrics`: Prometheus text exposition (format 0.0.4), written by hand.
 //!
 //! Request counts by method, matched route and status; latency histograms by method and matched
-//! route; panics caught; readiness and catalogue size. Unmatched paths share the route label
-//! `unmatched` so a scan of random URLs cannot blow up the label set.
+//! route; panics caught; readiness, catalogue size and glide tables built. Unmatched paths share
+//! the route label `unmatched` so a scan of random URLs cannot blow up the label set.
 
 use super::state::AppState;
 use axum::extract::{MatchedPath, Request, State};
@@ -66,7 +66,7 @@ impl Metrics {
     }
 
     /// The Prometheus text exposition of the request metrics plus the given gauges.
-    pub fn render(&self, ready: bool, catalogue_sites: usize) -> String {
+    pub fn render(&self, ready: bool, catalogue_sites: usize, glide_tables: usize) -> String {
         let mut out = String::with_capacity(4096);
         let routes = self.routes.lock().unwrap_or_else(|p| p.into_inner());
         out.push_str("# HELP reachmap_http_requests_total HTTP requests by method, matched route and status.\n");
@@ -123,6 +123,11 @@ impl Metrics {
         out.push_str("# HELP reachmap_catalogue_sites Landing sites in the in-memory index.\n");
         out.push_str("# TYPE reachmap_catalogue_sites gauge\n");
         let _ = writeln!(out, "reachmap_catalogue_sites {catalogue_sites}");
+        out.push_str(
+            "# HELP reachmap_glide_tables Glide-envelope tables built (aircraft x wind case x model).\n",
+        );
+        out.push_str("# TYPE reachmap_glide_tables gauge\n");
+        let _ = writeln!(out, "reachmap_glide_tables {glide_tables}");
         out
     }
 }
@@ -157,9 +162,11 @@ pub async fn track(State(metrics): State<Arc<Metrics>>, req: Request, next: Next
 #[utoipa::path(get, path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
 pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoResponse {
-    let body = state
-        .metrics
-        .render(state.is_ready(), state.catalogue_size());
+    let body = state.metrics.render(
+        state.is_ready(),
+        state.catalogue_size(),
+        state.glide_tables.len(),
+    );
     (
         [(
             header::CONTENT_TYPE,
@@ -184,7 +191,7 @@ mod tests {
         m.record("GET", "/v1/reach", 200, 0.0004);
         m.record("GET", "/v1/reach", 200, 0.003);
         m.record("GET", "/v1/reach", 400, 20.0);
-        let text = m.render(true, 42);
+        let text = m.render(true, 42, 3);
         assert!(text.contains(
             "reachmap_http_requests_total{method=\"GET\",route=\"/v1/reach\",status=\"200\"} 2"
         ));
@@ -199,6 +206,7 @@ mod tests {
             "reachmap_http_request_duration_seconds_count{method=\"GET\",route=\"/v1/reach\"} 3"
         ));
         assert!(text.contains("reachmap_catalogue_sites 42"));
+        assert!(text.contains("reachmap_glide_tables 3"));
         assert!(text.contains("reachmap_ready 1"));
     }
 
