@@ -167,38 +167,58 @@ impl Descent {
     /// the σ and wind of its mid-height (as [`Self::piece_mid`]). At constant EAS the
     /// §5 piece scales with density: V_T = V_E/√σ and Vs_T = Vs_E/√σ give R ∝ 1/σ, t ∝ 1/√σ,
     /// Δh ∝ 1/σ, so one sea-level piece serves every altitude.
-    fn degree_nodes(&self, start: State, side: Side) -> Result<Vec<State>, DescentError> {
-        let unit = turn(&self.polar, &self.turn_model, 1.0, PIECE_RAD, side)?;
-        // Body axes of the current heading, turned by the piece's heading change at every step.
-        let (step_sin, step_cos) = (side.sign() * PIECE_RAD).sin_cos();
-        let (mut ahead, mut right) = (
-            Vec2::heading(start.heading_rad),
-            Vec2::right_of(start.heading_rad),
-        );
-        let mut nodes = Vec::with_capacity(361);
-        let mut s = start;
+    fn degree_nodes<const N: usize>(
+        &self,
+        start: State,
+        sides: [Side; N],
+    ) -> Result<[Vec<State>; N], DescentError> {
+        let unit = turn(&self.polar, &self.turn_model, 1.0, PIECE_RAD, Side::Right)?;
+        // Per side: the body axes of the current heading, turned by the piece's heading change
+        // at every step, and the piece's sideways displacement (mirrored for a left turn).
+        let mut axes = sides.map(|side| {
+            (
+                Vec2::heading(start.heading_rad),
+                Vec2::right_of(start.heading_rad),
+                (side.sign() * PIECE_RAD).sin_cos(),
+                side.sign(),
+            )
+        });
+        let mut nodes = sides.map(|_| {
+            let mut v = Vec::with_capacity(361);
+            v.push(start);
+            v
+        });
+        // Altitude and time are the same on both sides; only the positions differ.
+        let (mut alt_m, mut time_s) = (start.alt_m, start.time_s);
         let mut loss = unit.height_loss_m / self.atmosphere.sigma(start.alt_m);
-        nodes.push(s);
         for k in 1..=360 {
             // The mid-height from the previous piece's loss: pieces differ in loss by parts in
             // 10⁵, so h_mid is off by ~10⁻⁵ m and σ by ~10⁻⁹ (the three-pass fixed point of
             // `piece_mid` agrees to 10⁻⁵ m over a full turn; see tests).
-            let h_mid = s.alt_m - 0.5 * loss;
+            let h_mid = alt_m - 0.5 * loss;
             let sigma = self.atmosphere.sigma(h_mid);
             loss = unit.height_loss_m / sigma;
-            let time_s = unit.time_s / sigma.sqrt();
-            let air = (right * unit.end_body.x + ahead * unit.end_body.y) * (1.0 / sigma);
-            s = State {
-                position: s.position + air + self.wind.at(h_mid) * time_s,
-                alt_m: s.alt_m - loss,
-                heading_rad: start.heading_rad + side.sign() * PIECE_RAD * f64::from(k),
-                time_s: s.time_s + time_s,
-            };
-            (ahead, right) = (
-                ahead * step_cos + right * step_sin,
-                right * step_cos - ahead * step_sin,
-            );
-            nodes.push(s);
+            let dt = unit.time_s / sigma.sqrt();
+            let drift = self.wind.at(h_mid) * dt;
+            alt_m -= loss;
+            time_s += dt;
+            for (side_nodes, (ahead, right, (step_sin, step_cos), sign)) in
+                nodes.iter_mut().zip(axes.iter_mut())
+            {
+                let prev = side_nodes[k - 1].position;
+                let air =
+                    (*right * (*sign * unit.end_body.x) + *ahead * unit.end_body.y) * (1.0 / sigma);
+                side_nodes.push(State {
+                    position: prev + air + drift,
+                    alt_m,
+                    heading_rad: start.heading_rad + *sign * PIECE_RAD * k as f64,
+                    time_s,
+                });
+                (*ahead, *right) = (
+                    *ahead * *step_cos + *right * *step_sin,
+                    *right * *step_cos - *ahead * *step_sin,
+                );
+            }
         }
         Ok(nodes)
     }
@@ -209,7 +229,7 @@ impl Descent {
         let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
         let mut nodes = Vec::new();
         if composable {
-            nodes = self.degree_nodes(start, side)?;
+            [nodes] = self.degree_nodes(start, [side])?;
         } else {
             // Validate the turn model once so later lookups only fail on real infeasibility.
             self.piece_mid(start, PIECE_RAD, side)?;
@@ -220,6 +240,26 @@ impl Descent {
             side,
             nodes,
         })
+    }
+
+    /// Both turn directions' [`TurnPath`]s from `start`, right then left: the same as two
+    /// [`Self::turn_path`] calls, with the instant-bank pieces' density shared between the sides.
+    pub fn turn_paths(&self, start: State) -> Result<[TurnPath<'_>; 2], DescentError> {
+        let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
+        if !composable {
+            return Ok([
+                self.turn_path(start, Side::Right)?,
+                self.turn_path(start, Side::Left)?,
+            ]);
+        }
+        let [right, left] = self.degree_nodes(start, [Side::Right, Side::Left])?;
+        let path = |side, nodes| TurnPath {
+            descent: self,
+            start,
+            side,
+            nodes,
+        };
+        Ok([path(Side::Right, right), path(Side::Left, left)])
     }
 
     /// Straight glide at constant heading from `s` down to `floor_alt_m`, drifting (§6).
@@ -293,12 +333,13 @@ impl TurnPath<'_> {
 
     /// The states after 0°, 1°, …, 360° of turn (what [`Self::at`] gives at whole degrees),
     /// composed of 1° pieces for an instant bank, one roll-rate turn per degree otherwise.
-    pub fn every_degree(&self) -> Result<Vec<State>, DescentError> {
+    pub fn into_every_degree(self) -> Result<Vec<State>, DescentError> {
         if !self.nodes.is_empty() {
-            return Ok(self.nodes.clone());
+            return Ok(self.nodes);
         }
         if self.descent.turn_model.roll_rate_rad_s.is_none() {
-            return self.descent.degree_nodes(self.start, self.side);
+            let [nodes] = self.descent.degree_nodes(self.start, [self.side])?;
+            return Ok(nodes);
         }
         (0..=360)
             .map(|k| Ok(self.at((f64::from(k) * PIECE_RAD).min(TAU))?.state))
@@ -473,10 +514,15 @@ pub(crate) mod tests {
                 atmosphere,
                 policy: SpeedPolicy::Optimal,
             };
-            for side in [Side::Right, Side::Left] {
+            for (side, both) in [Side::Right, Side::Left]
+                .into_iter()
+                .zip(d.turn_paths(start).unwrap())
+            {
                 let path = d.turn_path(start, side).unwrap();
-                let all = path.every_degree().unwrap();
+                let shared = both.into_every_degree().unwrap();
+                let all = path.clone().into_every_degree().unwrap();
                 assert_eq!(all.len(), 361);
+                assert_eq!(shared, all, "turn_paths is turn_path per side");
                 for (k, s) in all.iter().enumerate() {
                     let want = path.at((k as f64).to_radians().min(TAU)).unwrap().state;
                     assert!((s.position - want.position).norm() < 1e-6, "{k}°");
@@ -503,7 +549,7 @@ pub(crate) mod tests {
             heading_rad: 2.0,
             time_s: 0.0,
         };
-        let nodes = d.degree_nodes(start, Side::Left).unwrap();
+        let [nodes] = d.degree_nodes(start, [Side::Left]).unwrap();
         let mut s = start;
         let (mut worst_position_m, mut worst_alt_m): (f64, f64) = (0.0, 0.0);
         for node in nodes.iter().skip(1) {

@@ -163,10 +163,7 @@ impl<'a> ExactSolver<'a> {
     fn new(descent: &'a Descent, s: State) -> Result<Self, DescentError> {
         Ok(ExactSolver {
             descent,
-            paths: [
-                descent.turn_path(s, Side::Right)?,
-                descent.turn_path(s, Side::Left)?,
-            ],
+            paths: descent.turn_paths(s)?,
         })
     }
 

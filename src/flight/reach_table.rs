@@ -63,8 +63,9 @@ struct Samples {
 }
 
 impl Samples {
-    fn new(path: &TurnPath<'_>, crab_slope: f64) -> Result<Self, DescentError> {
-        let states = path.every_degree()?;
+    fn new(path: TurnPath<'_>, crab_slope: f64) -> Result<Self, DescentError> {
+        let sign = path.side().sign();
+        let states = path.into_every_degree()?;
         let blocks: Vec<(f64, f64)> = (0..SAMPLES / BLOCK)
             .map(|b| {
                 let seg = &states[b * BLOCK..=(b + 1) * BLOCK];
@@ -85,7 +86,7 @@ impl Samples {
             .map(|s| (s.position - states[0].position).norm())
             .fold(0.0, f64::max);
         Ok(Samples {
-            sign: path.side().sign(),
+            sign,
             states,
             blocks,
             whole_turn: (spread, reach),
@@ -114,13 +115,11 @@ struct TableSolver<'a> {
 impl<'a> TableSolver<'a> {
     fn new(descent: &Descent, table: &'a GlideTable, s: State) -> Result<Self, DescentError> {
         let slope = table.crab_slope_max();
+        let [right, left] = descent.turn_paths(s)?;
         Ok(TableSolver {
             table,
             start: s,
-            sides: [
-                Samples::new(&descent.turn_path(s, Side::Right)?, slope)?,
-                Samples::new(&descent.turn_path(s, Side::Left)?, slope)?,
-            ],
+            sides: [Samples::new(right, slope)?, Samples::new(left, slope)?],
         })
     }
 
