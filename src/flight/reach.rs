@@ -17,7 +17,6 @@ use super::glide::height_for_track_distance;
 use super::out_of_range::OutOfRange;
 use super::polar::PolarError;
 use super::root::brent_root;
-use super::turn::Side;
 use super::Vec2;
 
 /// Scan step of the turn angle (rad): 1°.
@@ -402,7 +401,7 @@ mod tests {
     use crate::flight::atmosphere::Atmosphere;
     use crate::flight::descent::tests::c182;
     use crate::flight::speed_to_fly::SpeedPolicy;
-    use crate::flight::turn::{turn, TurnModel};
+    use crate::flight::turn::{turn, Side, TurnModel};
     use crate::flight::wind::{from_met, Wind};
 
     use crate::flight::units::KT_MPS as KT;

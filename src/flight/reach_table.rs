@@ -31,7 +31,6 @@ use super::reach::{
     ReachQuery, ReachResult,
 };
 use super::root::brent_root;
-use super::turn::Side;
 use super::Vec2;
 
 /// Samples over a full turn (the scan grid is 1°).
@@ -322,7 +321,7 @@ mod tests {
     use crate::flight::envelope::TableGrid;
     use crate::flight::reach::Margins;
     use crate::flight::speed_to_fly::SpeedPolicy;
-    use crate::flight::turn::TurnModel;
+    use crate::flight::turn::{Side, TurnModel};
     use crate::flight::units::KT_MPS as KT;
     use crate::flight::wind::{from_met, Hemisphere, Wind, WindProfile};
 
