@@ -816,8 +816,9 @@ fn request_id_is_generated_or_echoed() {
 }
 
 #[test]
-fn wind_cases_crud_and_auth() {
-    let s = Server::start(config());
+fn wind_cases_crud_auth_and_survive_a_restart() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
     let list = get_url(&s.url("/v1/wind-cases")).json();
     assert_eq!(list["wind_cases"][0]["id"], "calm");
     let case = json!({"id": "west-10", "description": "270/10 kt", "knots": [
@@ -850,6 +851,28 @@ fn wind_cases_crud_and_auth() {
             .send_string("{not json"),
     );
     r.problem(400);
+    // Stored in the database: a new server on the same file has it, and its tables.
+    drop(s);
+    let s = server_with_db(&dir);
+    let got = get_url(&s.url("/v1/wind-cases/west-10")).json();
+    assert_eq!(got, case);
+    let list = get_url(&s.url("/v1/wind-cases")).json();
+    let ids: Vec<_> = list["wind_cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["id"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        ids,
+        ["calm", "west-10"],
+        "the rejected cases were not stored"
+    );
+    let r = get_url(&s.url(
+        "/v1/reach?lat=52.9&lon=-1.3&alt_m=1000&heading_deg=0&aircraft=c182&wind_case=west-10",
+    ));
+    assert_eq!(r.status, 200, "{}", r.body);
+    assert_eq!(r.json()["solver"], "table");
 }
 
 #[test]

@@ -11,6 +11,7 @@ pub mod index;
 pub mod landing;
 pub mod site;
 pub mod store;
+pub mod wind_case_store;
 
 pub use index::{Hit, SiteFilter, SiteIndex};
 pub use site::{Elevation, ElevationSource, Site, SiteEnd, SiteKind, SurfaceClass};

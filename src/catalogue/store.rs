@@ -86,7 +86,7 @@ pub trait Store {
 
 /// The SQLite-backed [`Store`].
 pub struct SqliteStore {
-    conn: Connection,
+    pub(super) conn: Connection,
 }
 
 impl std::fmt::Debug for SqliteStore {

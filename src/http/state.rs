@@ -143,16 +143,29 @@ impl AppState {
         self.aircraft.keys().cloned().collect()
     }
 
-    /// Load every site from the configured database, index them, swap the index in and mark the
-    /// service ready. Blocking (SQLite): call it from `spawn_blocking`. Returns the site count.
+    /// Load every site and stored wind case from the configured database, index the sites, swap
+    /// the index in, build the `calm` tables and mark the service ready, then build the stored
+    /// cases' tables. Blocking (SQLite): call it from `spawn_blocking`. Returns the site count.
     pub fn load_catalogue(&self) -> Result<usize, crate::catalogue::StoreError> {
         use crate::catalogue::Store;
         let store = crate::catalogue::SqliteStore::open(&self.config.db_path)?;
         let catalogue = Catalogue::new(store.all_sites()?);
         let n = catalogue.index.len();
+        let stored: Vec<WindCase> = store
+            .wind_cases()?
+            .into_iter()
+            .map(WindCase::from)
+            .collect();
         self.replace_catalogue(catalogue);
+        for case in &stored {
+            self.insert_wind_case(case.clone());
+        }
         self.prebuild_tables(super::wind_cases::CALM);
         self.set_ready(true);
+        // Tables of stored cases after readiness: a query that comes first builds its own.
+        for case in &stored {
+            self.prebuild_tables(&case.id);
+        }
         Ok(n)
     }
 

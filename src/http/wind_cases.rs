@@ -2,12 +2,16 @@
 //! (SPEC_MATH §8 knots: altitude AMSL, meteorological from-direction, speed) that reach and
 //! footprint queries refer to with `wind_case=<id>`. `calm` always exists.
 //!
-//! Wind cases live in memory for the life of the process; creating one needs the API key.
+//! Wind cases are stored in the catalogue database (written there first, then made visible) and
+//! loaded at start-up; creating one needs the API key. Each case's glide tables are built in the
+//! background when it is created or loaded.
 
 use super::auth::WriteAccess;
 use super::error::{ApiError, InvalidParam};
 use super::json_body::JsonBody;
 use super::state::AppState;
+use crate::catalogue::wind_case_store::{KnotRecord, WindCaseRecord};
+use crate::catalogue::SqliteStore;
 use axum::extract::{Path, State};
 use axum::http::{header, StatusCode};
 use axum::response::IntoResponse;
@@ -45,6 +49,42 @@ pub struct WindCase {
     /// Knots, ascending in altitude (at most 64).
     #[serde(default)]
     pub knots: Vec<WindKnotDto>,
+}
+
+impl From<&WindCase> for WindCaseRecord {
+    fn from(c: &WindCase) -> Self {
+        WindCaseRecord {
+            id: c.id.clone(),
+            description: c.description.clone(),
+            knots: c
+                .knots
+                .iter()
+                .map(|k| KnotRecord {
+                    alt_m: k.alt_m,
+                    from_deg: k.from_deg,
+                    speed_mps: k.speed_mps,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl From<WindCaseRecord> for WindCase {
+    fn from(r: WindCaseRecord) -> Self {
+        WindCase {
+            id: r.id,
+            description: r.description,
+            knots: r
+                .knots
+                .into_iter()
+                .map(|k| WindKnotDto {
+                    alt_m: k.alt_m,
+                    from_deg: k.from_deg,
+                    speed_mps: k.speed_mps,
+                })
+                .collect(),
+        }
+    }
 }
 
 /// Id of the built-in still-air wind case.
@@ -164,11 +204,20 @@ pub async fn create(
 ) -> Result<impl IntoResponse, ApiError> {
     case.validate()?;
     let location = format!("/v1/wind-cases/{}", case.id);
-    if !state.insert_wind_case(case.clone()) {
-        return Err(ApiError::Conflict(format!(
-            "wind case `{}` already exists",
-            case.id
-        )));
+    let conflict = || ApiError::Conflict(format!("wind case `{}` already exists", case.id));
+    if state.wind_cases().contains_key(&case.id) {
+        return Err(conflict());
+    }
+    // The database first: a case the service answered 201 for survives a restart.
+    let db_path = state.config.db_path.clone();
+    let record = WindCaseRecord::from(&case);
+    let stored =
+        tokio::task::spawn_blocking(move || SqliteStore::open(&db_path)?.insert_wind_case(&record))
+            .await
+            .map_err(|e| ApiError::Internal(format!("wind-case writer: {e}")))?
+            .map_err(|e| ApiError::Internal(format!("wind-case store: {e}")))?;
+    if !stored || !state.insert_wind_case(case.clone()) {
+        return Err(conflict());
     }
     // Its tables are built in the background so the first reach query with it is fast.
     let building = state.clone();
