@@ -18,6 +18,7 @@ const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
 const SQRT_3: f64 = 1.732_050_807_568_877_2;
 
 /// atan(z) for z in [0, 1].
+#[inline]
 fn atan_unit(z: f64) -> f64 {
     let (w, offset) = if z > TAN_PI_12 {
         ((SQRT_3 * z - 1.0) / (z + SQRT_3), FRAC_PI_6)
@@ -38,6 +39,7 @@ fn atan_unit(z: f64) -> f64 {
 
 /// Compass bearing of `v` in [0, 2π] (radians clockwise from north; 0 for the zero vector), within
 /// 10⁻¹¹ rad of [`super::Vec2::bearing`] (2π may come back where that gives a value just below it).
+#[inline]
 pub fn bearing_rad(v: Vec2) -> f64 {
     let (ax, ay) = (v.x.abs(), v.y.abs());
     if ax == 0.0 && ay == 0.0 {

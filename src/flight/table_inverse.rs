@@ -49,6 +49,8 @@ pub struct TableInverse<'a> {
     range_max: Vec<Vec<f64>>,
     /// Largest layer slope of the table.
     slope_max: f64,
+    /// n_bearings / 2π.
+    columns_per_rad: f64,
 }
 
 impl<'a> TableInverse<'a> {
@@ -85,6 +87,7 @@ impl<'a> TableInverse<'a> {
             infeasible: table.has_infeasible_layers(),
             range_max,
             slope_max,
+            columns_per_rad: nb as f64 / TAU,
         }
     }
 
@@ -118,69 +121,96 @@ impl<'a> TableInverse<'a> {
             return None;
         }
         let g = self.table.grid();
-        let (i, j, s) = if self.bearing_free {
-            (0, 0, 0.0)
-        } else {
-            let nb = g.n_bearings;
-            let u = bearing_rad(to_join) / TAU * nb as f64;
-            let i = (u as usize).min(nb - 1);
-            (i, if i + 1 == nb { 0 } else { i + 1 }, u - i as f64)
+        let alt = |(lo, frac): (usize, f64)| {
+            (g.alt_min_m + g.alt_step_m * (lo as f64 + frac)).max(arrival.alt_m)
         };
+        if self.bearing_free {
+            // One column for every track: the blend below with s = 0, without the second column.
+            let c = self.table.column_m(0);
+            return invert_column(|k| c[k], arrival, distance_m, g.n_alts).map(alt);
+        }
+        let nb = g.n_bearings;
+        let u = bearing_rad(to_join) * self.columns_per_rad;
+        let i = (u as usize).min(nb - 1);
+        let (j, s) = (if i + 1 == nb { 0 } else { i + 1 }, u - i as f64);
         let (ci, cj) = (self.table.column_m(i), self.table.column_m(j));
-        let node = |k: usize| ci[k] + s * (cj[k] - ci[k]);
-        let (k, t) = (arrival.k, arrival.t);
-        let c0 = ci[k] + t * (ci[k + 1] - ci[k]);
-        let c1 = cj[k] + t * (cj[k + 1] - cj[k]);
-        let c_lo = c0 + s * (c1 - c0);
-        let target = c_lo + distance_m;
-        let top = g.n_alts - 2;
-        let slope = node(k + 1) - node(k);
-        let mut lo = if slope > 0.0 {
-            // Non-negative, so truncation is the floor (and saturates when far off the top).
-            (k + ((t + distance_m / slope) as usize)).min(top)
-        } else {
-            k
-        };
-        while lo > k && node(lo) >= target {
-            lo -= 1;
-        }
-        while lo < top && node(lo + 1) < target {
-            lo += 1;
-        }
-        let (c_a, c_b) = (node(lo), node(lo + 1));
-        if c_b < target {
-            return None;
-        }
-        let frac = if c_b > c_a {
-            ((target - c_a) / (c_b - c_a)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        Some((g.alt_min_m + g.alt_step_m * (lo as f64 + frac)).max(arrival.alt_m))
+        invert_column(
+            |k| ci[k] + s * (cj[k] - ci[k]),
+            arrival,
+            distance_m,
+            g.n_alts,
+        )
+        .map(alt)
     }
 
     /// The largest layer slope (ground metres per metre of height) of every column that a track
-    /// within `half_width_rad` of `bearing_rad` blends: distance / slope_bound is a lower bound on
-    /// the table height for any such track (module docs).
-    pub fn slope_bound(&self, bearing_rad: f64, half_width_rad: f64) -> f64 {
+    /// within `half_width_rad` of the bearing of `toward` blends: distance / slope_bound is a
+    /// lower bound on the table height for any such track (module docs).
+    pub fn slope_bound(&self, toward: Vec2, half_width_rad: f64) -> f64 {
         let nb = self.table.grid().n_bearings;
-        if half_width_rad.is_nan() || half_width_rad >= PI {
+        if self.bearing_free || half_width_rad.is_nan() || half_width_rad >= PI {
             return self.slope_max;
         }
-        let per_col = nb as f64 / TAU;
-        // Columns floor((χ − w)/Δ) … floor((χ + w)/Δ) + 1, cyclic.
-        let first = ((bearing_rad - half_width_rad) * per_col).floor();
-        let last = ((bearing_rad + half_width_rad) * per_col).floor() + 1.0;
-        let len = (last - first) as usize + 1;
+        let per_col = self.columns_per_rad;
+        let bearing = bearing_rad(toward);
+        // Columns floor((χ − w)/Δ) … floor((χ + w)/Δ) + 1, cyclic; shifted by one turn so that
+        // truncation is the floor (χ ∈ [0, 2π], w < π).
+        let first = ((bearing - half_width_rad) * per_col + nb as f64) as usize;
+        let last = ((bearing + half_width_rad) * per_col + nb as f64) as usize + 1;
+        let len = last - first + 1;
         if len >= nb {
             return self.slope_max;
         }
         let l = (usize::BITS - 1 - len.leading_zeros()) as usize;
         let w = 1usize << l;
-        let start = (first as i64).rem_euclid(nb as i64) as usize;
+        let start = first % nb;
         let second = (start + len - w) % nb;
         self.range_max[l][start].max(self.range_max[l][second])
     }
+
+    /// The largest layer slope of the whole table.
+    pub fn slope_max(&self) -> f64 {
+        self.slope_max
+    }
+}
+
+/// The layer `lo` and fraction in it where the column `node` (C at the altitude nodes, n_alts of
+/// them) reaches C(arrival) + `distance_m`: the bracket and interpolation of
+/// [`GlideTable::start_alt_m`], found by the walk of the module docs. `None` above the top node.
+fn invert_column(
+    node: impl Fn(usize) -> f64,
+    arrival: &Arrival,
+    distance_m: f64,
+    n_alts: usize,
+) -> Option<(usize, f64)> {
+    let (k, t) = (arrival.k, arrival.t);
+    let (n_k, n_k1) = (node(k), node(k + 1));
+    let c_lo = n_k + t * (n_k1 - n_k);
+    let target = c_lo + distance_m;
+    let top = n_alts - 2;
+    let slope = n_k1 - n_k;
+    let mut lo = if slope > 0.0 {
+        // Non-negative, so truncation is the floor (and saturates when far off the top).
+        (k + ((t + distance_m / slope) as usize)).min(top)
+    } else {
+        k
+    };
+    while lo > k && node(lo) >= target {
+        lo -= 1;
+    }
+    while lo < top && node(lo + 1) < target {
+        lo += 1;
+    }
+    let (c_a, c_b) = (node(lo), node(lo + 1));
+    if c_b < target {
+        return None;
+    }
+    let frac = if c_b > c_a {
+        ((target - c_a) / (c_b - c_a)).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    Some((lo, frac))
 }
 
 #[cfg(test)]
@@ -224,7 +254,7 @@ mod tests {
             let got = inv.start_alt_m(v, d, &inv.arrival(alt_to));
             prop_assert!(close(got, want), "{:?} vs {:?}", got, want);
             if let Some(h) = want {
-                prop_assert!(h - alt_to >= d / inv.slope_bound(chi, 0.0) - 1e-9);
+                prop_assert!(h - alt_to >= d / inv.slope_bound(Vec2::heading(chi), 0.0) - 1e-9);
             }
         }
 
@@ -236,7 +266,7 @@ mod tests {
             let table = wind_table(wind);
             let inv = TableInverse::new(&table);
             let track = chi + f * half.min(PI);
-            let s = inv.slope_bound(chi, half);
+            let s = inv.slope_bound(Vec2::heading(chi), half);
             let d = 20_000.0;
             let h = table.start_alt_m(track, 300.0, d).unwrap();
             prop_assert!(h - 300.0 >= d / s - 1e-9, "{} vs {}", h - 300.0, d / s);
@@ -253,8 +283,8 @@ mod tests {
             .start_alt_m(Vec2::new(-3.0, 4.0), 10_000.0, &inv.arrival(300.0))
             .unwrap();
         assert!((h - (300.0 + 10_000.0 / 13.3731)).abs() < 1e-6, "{h}");
-        assert!((inv.slope_bound(1.0, 0.1) - 13.3731).abs() < 1e-6);
-        assert!((inv.slope_bound(1.0, 4.0) - 13.3731).abs() < 1e-6);
+        assert!((inv.slope_bound(Vec2::heading(1.0), 0.1) - 13.3731).abs() < 1e-6);
+        assert!((inv.slope_bound(Vec2::heading(1.0), 4.0) - 13.3731).abs() < 1e-6);
     }
 
     #[test]
@@ -264,8 +294,8 @@ mod tests {
         let table = wind_table(20.0);
         let inv = TableInverse::new(&table);
         let v_top = 46.115 * (1.0 + 8450.0 / 20_000.0);
-        let down = inv.slope_bound(0.0, 0.0);
-        let up = inv.slope_bound(PI, 0.0);
+        let down = inv.slope_bound(Vec2::heading(0.0), 0.0);
+        let up = inv.slope_bound(Vec2::heading(PI), 0.0);
         assert!(
             (down / ((v_top + 20.0) / 3.44835) - 1.0).abs() < 1e-3,
             "{down}"
@@ -273,7 +303,7 @@ mod tests {
         // Upwind the two blended columns (178°, 180°) are the same to 0.1 %.
         assert!((up / ((v_top - 20.0) / 3.44835) - 1.0).abs() < 1e-3, "{up}");
         // All round: the downwind column; the layer means stay below the nodes' g_max.
-        assert_eq!(inv.slope_bound(PI, 10.0), down);
+        assert_eq!(inv.slope_bound(Vec2::heading(PI), 10.0), down);
         assert!(down <= table.g_max());
     }
 

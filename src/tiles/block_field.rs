@@ -3,27 +3,29 @@
 //! [`crate::flight::reach_height::reach_height`], organised so that a pixel costs a few
 //! multiplications, one square root and one table inversion per target that can still win.
 //!
-//! Per area (tile or raster), each candidate target gets its Table 1 axes and the arrival cells of
-//! its five join altitudes in the glide table ([`TableInverse`]). Per block (one tangent plane at
-//! the block centre c, all pixels within r of c), each target gets
-//! - the largest layer slope S_t of the table over the bearings from the block to its joins: the
-//!   joins lie within ρ (the largest join distance from the IAP) of the IAP at distance D from c, so every track
-//!   from a pixel to a join is within asin((r + ρ)/D) ≤ (π/2)(r + ρ)/D of the bearing c → IAP
-//!   (all bearings when D ≤ r + ρ). In wind S_t is the headwind or tailwind glide ratio, not the
+//! Per area (tile or raster), each candidate target gets its Table 1 axes, the arrival cells of
+//! its five join altitudes in the glide table ([`TableInverse`]) and the latitude/longitude span
+//! of its joins around the IAP. Per block (one tangent plane at the block centre c, all pixels
+//! within r of c), a target at distance D from c whose joins lie within ρ of its IAP (ρ from the
+//! span and the plane's metres per degree)
+//! - is dropped at once if even h_min + m_arr + f·max(0, D − ρ − r)/g_max exceeds the cap;
+//! - gets the largest layer slope S_t of the table over the bearings from the block to its joins:
+//!   every such track is within asin((r + ρ)/D) ≤ (π/2)(r + ρ)/D of the bearing c → IAP (all
+//!   bearings when D ≤ r + ρ). In wind S_t is the headwind or tailwind glide ratio, not the
 //!   table-wide g_max, so upwind targets get bounds they cannot beat;
-//! - its floor, min over its joins J of h_J + m_arr + f·max(0, |J − c| − r)/S_t, a lower bound on
-//!   its required altitude anywhere in the block.
+//! - gets its floor, min over its joins J of h_J + m_arr + f·max(0, |J − c| − r)/S_t, a lower
+//!   bound on its required altitude anywhere in the block.
 //!
 //! Targets are ranked by floor; a pixel tries the previous pixel's winner first, then the ranking
 //! until a floor exceeds the best found, and skips a target whose bound at its own join,
-//! h_J + m_arr + f·|J − p|/S_t, already does. None of the bounds changes the minimum.
+//! h_J + m_arr + f·|J − p|/S_t, already does (compared in squares, before the square root). None
+//! of the bounds changes the minimum.
 
 use crate::flight::circuit::{CircuitDirection, JoinLeg};
-use crate::flight::fast_bearing::bearing_rad;
 use crate::flight::reach_height::{ReachHeight, ReachHeightOptions, Table1Axes};
 use crate::flight::table_inverse::{Arrival, TableInverse};
 use crate::flight::Vec2;
-use crate::geodesy::LocalFrame;
+use crate::geodesy::{LatLon, LocalFrame};
 
 use super::render::FieldInputs;
 
@@ -35,17 +37,24 @@ struct AreaTarget {
     join_alt_m: [f64; 5],
     /// Join altitudes plus the arrival margin, placed in the table.
     arrivals: [Arrival; 5],
+    /// The lowest of those.
+    min_arrival_m: f64,
+    /// Largest |Δlatitude| and |Δlongitude| of a join point from the IAP, degrees.
+    join_span_deg: (f64, f64),
 }
 
 /// One target in the block's tangent plane.
 #[derive(Debug, Clone, Copy)]
 struct BlockTarget {
+    /// Lower bound on its required altitude in the block.
+    floor_m: f64,
     /// Index into the area targets (and [`FieldInputs::targets`]).
     area: usize,
     iap: Vec2,
     joins: [Vec2; 5],
-    /// Largest layer slope over the tracks from the block to the joins.
-    slope: f64,
+    /// Largest layer slope over the tracks from the block to the joins, over the distance
+    /// factor: a join at distance d needs at least d / `slope_per_factor` above its arrival.
+    slope_per_factor: f64,
 }
 
 /// The field's search state for one area, reused block after block.
@@ -54,8 +63,11 @@ pub struct BlockField<'a> {
     inputs: &'a FieldInputs<'a>,
     inverse: TableInverse<'a>,
     area: Vec<AreaTarget>,
-    /// Targets of the current block with their floors, lowest floor first.
-    ranked: Vec<(f64, BlockTarget)>,
+    /// Targets of the current block, lowest floor first.
+    ranked: Vec<BlockTarget>,
+    /// Scratch: the block's targets before ranking, and (floor, index) keys to sort.
+    unranked: Vec<BlockTarget>,
+    keys: Vec<(f64, u32)>,
 }
 
 impl<'a> BlockField<'a> {
@@ -66,10 +78,28 @@ impl<'a> BlockField<'a> {
         let area = inputs
             .targets
             .iter()
-            .map(|t| AreaTarget {
-                axes: Table1Axes::new(t.landing_heading_rad),
-                join_alt_m: t.joins.map(|j| j.1),
-                arrivals: t.joins.map(|j| inverse.arrival(j.1 + margin)),
+            .map(|t| {
+                let arrivals = t.joins.map(|j| inverse.arrival(j.1 + margin));
+                let span = |f: fn(&LatLon) -> f64| {
+                    t.joins
+                        .iter()
+                        .map(|(j, _)| {
+                            let d = (f(j) - f(&t.iap)).abs();
+                            // Longitude differences wrap (a site next to the antimeridian).
+                            d.min(360.0 - d)
+                        })
+                        .fold(0.0, f64::max)
+                };
+                AreaTarget {
+                    axes: Table1Axes::new(t.landing_heading_rad),
+                    join_alt_m: t.joins.map(|j| j.1),
+                    arrivals,
+                    min_arrival_m: arrivals
+                        .iter()
+                        .map(|a| a.alt_m)
+                        .fold(f64::INFINITY, f64::min),
+                    join_span_deg: (span(|p| p.lat_deg), span(|p| p.lon_deg)),
+                }
             })
             .collect();
         BlockField {
@@ -77,63 +107,81 @@ impl<'a> BlockField<'a> {
             inverse,
             area,
             ranked: Vec::new(),
+            unranked: Vec::new(),
+            keys: Vec::new(),
         }
     }
 
     /// Rank the targets for a block in `frame` (centred on the block) whose pixels all lie
     /// within `radius_m` of the centre; targets that cannot come below the cap are left out.
     pub fn set_block(&mut self, frame: &LocalFrame, radius_m: f64) {
-        let opts = &self.inputs.options;
+        let f = self.inputs.options.distance_factor;
         let cap = self.inputs.cap_alt_m;
-        self.ranked.clear();
+        let slope_max = self.inverse.slope_max();
+        if slope_max <= 0.0 {
+            self.ranked.clear();
+            return;
+        }
+        // Metres per degree of latitude and longitude in this plane.
+        let o = frame.origin();
+        let per_deg = frame.to_local(LatLon::new(o.lat_deg + 1.0, o.lon_deg + 1.0));
+        self.unranked.clear();
         for (area, (a, g)) in self.area.iter().zip(self.inputs.targets).enumerate() {
             let iap = frame.to_local(g.iap);
-            let joins = g.joins.map(|(j, _)| frame.to_local(j));
-            let join_radius_sq = joins
-                .iter()
-                .map(|j| (j.x - iap.x).powi(2) + (j.y - iap.y).powi(2))
-                .fold(0.0, f64::max);
             let dist = norm(iap);
-            let reach = radius_m + join_radius_sq.sqrt();
+            // Every join lies within this of the IAP in the plane.
+            let join_radius = norm(Vec2::new(
+                a.join_span_deg.1 * per_deg.x,
+                a.join_span_deg.0 * per_deg.y,
+            ));
+            let reach = radius_m + join_radius;
+            // Cheap cut first: the lowest arrival over the nearest possible join at g_max.
+            if a.min_arrival_m + f * (dist - reach).max(0.0) / slope_max > cap {
+                continue;
+            }
             let half_width = if dist > reach {
                 std::f64::consts::FRAC_PI_2 * reach / dist
             } else {
                 std::f64::consts::PI
             };
-            let slope = self.inverse.slope_bound(bearing_rad(iap), half_width);
-            if slope <= 0.0 {
-                continue;
-            }
-            let floor = joins
+            let slope_per_factor = self.inverse.slope_bound(iap, half_width) / f;
+            let joins = g.joins.map(|(j, _)| frame.to_local(j));
+            let floor_m = joins
                 .iter()
                 .zip(&a.arrivals)
-                .map(|(j, arr)| {
-                    arr.alt_m + opts.distance_factor * (norm(*j) - radius_m).max(0.0) / slope
-                })
+                .map(|(j, arr)| arr.alt_m + (norm(*j) - radius_m).max(0.0) / slope_per_factor)
                 .fold(f64::INFINITY, f64::min);
-            if floor <= cap {
-                self.ranked.push((
-                    floor,
-                    BlockTarget {
-                        area,
-                        iap,
-                        joins,
-                        slope,
-                    },
-                ));
+            if floor_m <= cap {
+                self.unranked.push(BlockTarget {
+                    floor_m,
+                    area,
+                    iap,
+                    joins,
+                    slope_per_factor,
+                });
             }
         }
-        self.ranked.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        self.keys.clear();
+        self.keys.extend(
+            self.unranked
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (t.floor_m, i as u32)),
+        );
+        self.keys.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        self.ranked.clear();
+        self.ranked
+            .extend(self.keys.iter().map(|&(_, i)| self.unranked[i as usize]));
     }
 
     /// The position in the current block's ranking of the target that was `area_index`.
     pub fn rank_of(&self, area_index: usize) -> Option<usize> {
-        self.ranked.iter().position(|t| t.1.area == area_index)
+        self.ranked.iter().position(|t| t.area == area_index)
     }
 
     /// The area index of the target at `rank` in the current block.
     pub fn area_of(&self, rank: usize) -> usize {
-        self.ranked[rank].1.area
+        self.ranked[rank].area
     }
 
     /// The reachable height at `p` (block-plane metres) and the rank of its target, trying rank
@@ -144,8 +192,8 @@ impl<'a> BlockField<'a> {
         if let Some(h) = hint.filter(|&h| h < self.ranked.len()) {
             self.consider(h, p, &mut best, &mut bound);
         }
-        for (rank, &(floor, _)) in self.ranked.iter().enumerate() {
-            if floor > bound {
+        for (rank, t) in self.ranked.iter().enumerate() {
+            if t.floor_m > bound {
                 break;
             }
             if Some(rank) != hint {
@@ -163,15 +211,18 @@ impl<'a> BlockField<'a> {
         bound: &mut f64,
     ) {
         let opts: &ReachHeightOptions = &self.inputs.options;
-        let t = &self.ranked[rank].1;
+        let t = &self.ranked[rank];
         let a = &self.area[t.area];
         let (k, direction, leg): (usize, CircuitDirection, JoinLeg) = a.axes.sector(p - t.iap);
         let to_join = t.joins[k] - p;
-        let d = opts.distance_factor * norm(to_join);
         let arrival = &a.arrivals[k];
-        if arrival.alt_m + d / t.slope > *bound {
+        // Skip unless arrival + f·|to_join|/S ≤ bound, tested on squares before the root.
+        let room = (*bound - arrival.alt_m) * t.slope_per_factor;
+        let q = to_join.x * to_join.x + to_join.y * to_join.y;
+        if room < 0.0 || q > room * room {
             return;
         }
+        let d = opts.distance_factor * q.sqrt();
         let Some(mut h) = self.inverse.start_alt_m(to_join, d, arrival) else {
             return;
         };
