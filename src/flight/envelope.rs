@@ -391,35 +391,13 @@ impl GlideTable {
         let cell = self.bearing_cell(track_rad);
         let (c_hi, b_hi) = self.at(cell, alt_from_m);
         let target = c_hi - distance_m;
-        let na = self.grid.n_alts;
-        let (i, j, s) = cell;
-        let node = |k: usize| {
-            let c0 = self.cum_m[i * na + k];
-            let c1 = self.cum_m[j * na + k];
-            c0 + s * (c1 - c0)
-        };
-        if node(0) > target {
+        if self.column_node(cell, 0) > target {
             return None;
         }
-        // Last node whose C is at or below the target, at or below alt_from_m.
         let (k_hi, _) = self.alt_cell(alt_from_m);
-        let (mut lo, mut hi) = (0, k_hi + 1);
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if node(mid) <= target {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let (c_a, c_b) = (node(lo), node(hi));
-        let frac = if c_b > c_a {
-            ((target - c_a) / (c_b - c_a)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let alt_m =
-            (self.grid.alt_min_m + self.grid.alt_step_m * (lo as f64 + frac)).min(alt_from_m);
+        let alt_m = self
+            .alt_where(cell, target, 0, k_hi + 1, false)
+            .min(alt_from_m);
         let (_, b_lo) = self.at(cell, alt_m);
         (b_hi - b_lo < 1e-9).then_some(alt_m)
     }
@@ -436,35 +414,53 @@ impl GlideTable {
         let (c_lo, b_lo) = self.at(cell, alt_to_m);
         let target = c_lo + distance_m;
         let na = self.grid.n_alts;
-        let (i, j, s) = cell;
-        let node = |k: usize| {
-            let c0 = self.cum_m[i * na + k];
-            let c1 = self.cum_m[j * na + k];
-            c0 + s * (c1 - c0)
-        };
-        if node(na - 1) < target {
+        if self.column_node(cell, na - 1) < target {
             return None;
         }
-        // First node whose C reaches the target, at or above alt_to_m.
         let (k_lo, _) = self.alt_cell(alt_to_m);
-        let (mut lo, mut hi) = (k_lo, na - 1);
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if node(mid) >= target {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        let (c_a, c_b) = (node(lo), node(hi));
-        let frac = if c_b > c_a {
-            ((target - c_a) / (c_b - c_a)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        let alt_m = (self.grid.alt_min_m + self.grid.alt_step_m * (lo as f64 + frac)).max(alt_to_m);
+        let alt_m = self
+            .alt_where(cell, target, k_lo, na - 1, true)
+            .max(alt_to_m);
         let (_, b_hi) = self.at(cell, alt_m);
         (b_hi - b_lo < 1e-9).then_some(alt_m)
+    }
+
+    /// C at altitude node `k` of the bearing cell (interpolated between its two columns).
+    fn column_node(&self, (i, j, s): (usize, usize, f64), k: usize) -> f64 {
+        let na = self.grid.n_alts;
+        let (c0, c1) = (self.cum_m[i * na + k], self.cum_m[j * na + k]);
+        c0 + s * (c1 - c0)
+    }
+
+    /// The altitude where the cell's C equals `target`, between nodes `lo` < `hi` with
+    /// C(lo) ≤ target ≤ C(hi), linear within a layer. Where C is flat at the target (layers that
+    /// cannot hold the track) the lowest such altitude if `lowest`, else the highest.
+    fn alt_where(
+        &self,
+        cell: (usize, usize, f64),
+        target: f64,
+        mut lo: usize,
+        mut hi: usize,
+        lowest: bool,
+    ) -> f64 {
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            let c = self.column_node(cell, mid);
+            if c < target || (!lowest && c == target) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let (c_a, c_b) = (self.column_node(cell, lo), self.column_node(cell, hi));
+        let frac = if c_b > c_a {
+            ((target - c_a) / (c_b - c_a)).clamp(0.0, 1.0)
+        } else if lowest {
+            1.0
+        } else {
+            0.0
+        };
+        self.grid.alt_min_m + self.grid.alt_step_m * (lo as f64 + frac)
     }
 }
 

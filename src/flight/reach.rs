@@ -396,7 +396,7 @@ pub(crate) fn evaluate(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::flight::atmosphere::Atmosphere;
     use crate::flight::descent::tests::c182;
@@ -417,7 +417,7 @@ mod tests {
     }
 
     /// The paper's still-air model: σ ≡ 1, best-glide speed, no wind.
-    fn paper_still_air(bank_deg: f64) -> Descent {
+    pub(crate) fn paper_still_air(bank_deg: f64) -> Descent {
         descent(
             Atmosphere::SeaLevel,
             SpeedPolicy::BestGlide,
@@ -438,7 +438,17 @@ mod tests {
     /// §11 still-air closed form: mirror P to P′ = (s x_b, y_b), C′ = (R, 0), d = |P′ − C′|,
     /// β = atan2(P′x − R, P′y), a = (β + asin(R/d)) mod 2π, L = √(d² − R²),
     /// h_req = a R γ sec φ + L γ — the minimum over s.
-    fn closed_form(d: &Descent, p: Vec2) -> f64 {
+    /// Targets around, behind and inside the turning circle for the closed-form tests.
+    pub(crate) const TANGENT_TARGETS: [Vec2; 6] = [
+        Vec2::new(3000.0, 4000.0),
+        Vec2::new(-2500.0, 100.0),
+        Vec2::new(200.0, -3000.0),
+        Vec2::new(-50.0, -6000.0),
+        Vec2::new(1500.0, 300.0),
+        Vec2::new(-420.0, 10.0),
+    ];
+
+    pub(crate) fn closed_form(d: &Descent, p: Vec2) -> f64 {
         let t = turn(&d.polar, &d.turn_model, 1.0, 1.0, Side::Right).unwrap();
         let r = t.radius_m;
         let dh_per_rad = t.height_loss_m;
@@ -459,13 +469,7 @@ mod tests {
     fn still_air_matches_the_tangent_closed_form() {
         let d = paper_still_air(30.0);
         let solver = ExactSolver::new(&d, start(2000.0)).unwrap();
-        for p in [
-            Vec2::new(3000.0, 4000.0),
-            Vec2::new(-2500.0, 100.0),
-            Vec2::new(200.0, -3000.0),
-            Vec2::new(-50.0, -6000.0),
-            Vec2::new(1500.0, 300.0),
-        ] {
+        for p in TANGENT_TARGETS {
             let got = solver.best_path(p).unwrap().unwrap().required_height_m;
             let want = closed_form(&d, p);
             assert!((got - want).abs() < 1e-3, "{p:?}: {got} vs {want}");

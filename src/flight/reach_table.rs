@@ -181,7 +181,6 @@ impl<'a> TableSolver<'a> {
         let mut f = self.at_sample(side, k, p);
         // f rises with a on a right turn, falls on a left one: step toward its zero.
         let up = side.sign * f < 0.0;
-        let (mut lo, mut hi, mut f_lo, mut f_hi);
         loop {
             let next = if up {
                 (k + BLOCK).min(SAMPLES)
@@ -196,15 +195,26 @@ impl<'a> TableSolver<'a> {
                 if (f_next - f).abs() >= std::f64::consts::PI {
                     return None;
                 }
-                (lo, hi, f_lo, f_hi) = if up {
-                    (k, next, f, f_next)
+                let (lo, hi) = if up {
+                    ((k, f), (next, f_next))
                 } else {
-                    (next, k, f_next, f)
+                    ((next, f_next), (k, f))
                 };
-                break;
+                return Some(self.bisect(side, lo, hi, p));
             }
             (k, f) = (next, f_next);
         }
+    }
+
+    /// Bisect on samples between `(lo, f(lo))` and `(hi, f(hi))`, which bracket a sign change of
+    /// a monotone stretch of f, down to the 1° bracket `(k, f(k), f(k + 1))`.
+    fn bisect(
+        &self,
+        side: &Samples,
+        (mut lo, mut f_lo): (usize, f64),
+        (mut hi, mut f_hi): (usize, f64),
+        p: Vec2,
+    ) -> (usize, f64, f64) {
         while hi - lo > 1 {
             let mid = (lo + hi) / 2;
             let f_mid = self.at_sample(side, mid, p);
@@ -214,7 +224,7 @@ impl<'a> TableSolver<'a> {
                 (lo, f_lo) = (mid, f_mid);
             }
         }
-        Some((lo, f_lo, f_hi))
+        (lo, f_lo, f_hi)
     }
 
     /// The best root on one side.
@@ -244,17 +254,8 @@ impl<'a> TableSolver<'a> {
             if d_min > spread_per_rad {
                 // f is monotone over the block: at most one root, found by bisection on samples.
                 if f_first * f_last <= 0.0 && (f_last - f_first).abs() < std::f64::consts::PI {
-                    let (mut lo, mut hi, mut f_lo, mut f_hi) = (k0, k0 + BLOCK, f_first, f_last);
-                    while hi - lo > 1 {
-                        let mid = (lo + hi) / 2;
-                        let f_mid = self.at_sample(side, mid, p);
-                        if f_lo * f_mid <= 0.0 {
-                            (hi, f_hi) = (mid, f_mid);
-                        } else {
-                            (lo, f_lo) = (mid, f_mid);
-                        }
-                    }
-                    consider(lo, f_lo, f_hi);
+                    let (k, f0, f1) = self.bisect(side, (k0, f_first), (k0 + BLOCK, f_last), p);
+                    consider(k, f0, f1);
                 }
             } else {
                 let mut f0 = f_first;
@@ -321,7 +322,7 @@ mod tests {
     use crate::flight::envelope::TableGrid;
     use crate::flight::reach::Margins;
     use crate::flight::speed_to_fly::SpeedPolicy;
-    use crate::flight::turn::{Side, TurnModel};
+    use crate::flight::turn::TurnModel;
     use crate::flight::units::KT_MPS as KT;
     use crate::flight::wind::{from_met, Hemisphere, Wind, WindProfile};
 
@@ -474,49 +475,18 @@ mod tests {
 
     #[test]
     fn still_air_matches_the_tangent_closed_form() {
-        // §11 in still air at sea level with the best-glide speed: mirror P to P′ = (s x, y),
-        // C′ = (R, 0), d = |P′ − C′|, a = (atan2(P′x − R, P′y) + asin(R/d)) mod 2π,
-        // h_req = a·Δh/rad + √(d² − R²)/G, minimum over the two sides.
-        let d = Descent {
-            polar: c182(),
-            wind: Wind::Calm,
-            turn_model: TurnModel::instant(30f64.to_radians()),
-            atmosphere: Atmosphere::SeaLevel,
-            policy: SpeedPolicy::BestGlide,
+        // §11 in still air at sea level with the best-glide speed (the exact solver's test).
+        use crate::flight::reach::tests::{closed_form, paper_still_air, TANGENT_TARGETS};
+        let d = paper_still_air(30.0);
+        let s = State {
+            position: Vec2::ZERO,
+            ..query(2000.0, 0.0, 0.0).start
         };
         let t = table(&d);
-        let turn =
-            crate::flight::turn::turn(&d.polar, &d.turn_model, 1.0, 1.0, Side::Right).unwrap();
-        let (r, per_rad) = (turn.radius_m, turn.height_loss_m);
-        let g = d.polar.best_glide().glide_ratio;
-        let s = query(2000.0, 0.0, 0.0).start;
-        let solver = TableSolver::new(
-            &d,
-            &t,
-            State {
-                position: Vec2::ZERO,
-                ..s
-            },
-        )
-        .unwrap();
-        for p in [
-            Vec2::new(3000.0, 4000.0),
-            Vec2::new(-2500.0, 100.0),
-            Vec2::new(200.0, -3000.0),
-            Vec2::new(-50.0, -6000.0),
-            Vec2::new(1500.0, 300.0),
-            Vec2::new(-420.0, 10.0),
-        ] {
-            let want = [1.0, -1.0]
-                .iter()
-                .map(|sg| {
-                    let q = Vec2::new(sg * p.x, p.y) - Vec2::new(r, 0.0);
-                    let dist = q.norm();
-                    let a = (q.x.atan2(q.y) + (r / dist).asin()).rem_euclid(TAU);
-                    a * per_rad + (dist * dist - r * r).sqrt() / g
-                })
-                .fold(f64::INFINITY, f64::min);
+        let solver = TableSolver::new(&d, &t, s).unwrap();
+        for p in TANGENT_TARGETS {
             let got = solver.best_path(p).unwrap().unwrap().required_height_m;
+            let want = closed_form(&d, p);
             assert!((got - want).abs() < 0.05, "{p:?}: {got} vs {want}");
         }
     }
