@@ -17,7 +17,8 @@ use reachmap::flight::envelope::{GlideTable, TableGrid};
 use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
 use reachmap::flight::reach_table::reach_with_table;
 use reachmap::flight::{
-    from_met, Atmosphere, Hemisphere, Polar, SpeedPolicy, TurnModel, Vec2, Wind, WindProfile,
+    from_met, Atmosphere, Hemisphere, Physics, Polar, SpeedPolicy, TurnModel, Vec2, Wind,
+    WindProfile,
 };
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::tiles::reach_map::ReachMap;
@@ -88,6 +89,7 @@ fn table(wind: &Wind) -> GlideTable {
         wind,
         Atmosphere::Isa,
         SpeedPolicy::Optimal,
+        Physics::ENERGY,
         &TurnModel::default(),
         TableGrid::standard(),
     )
@@ -109,6 +111,7 @@ fn bench_reach(c: &mut Criterion) {
         turn_model: TurnModel::default(),
         atmosphere: Atmosphere::Isa,
         policy: SpeedPolicy::Optimal,
+        physics: Physics::ENERGY,
     };
     let frame = LocalFrame::new(ema_start());
     let query = ReachQuery {

@@ -319,3 +319,30 @@ fn polar_fit_prints_a_profile_that_is_a_valid_aircraft() {
         &["--weight-n -5", "(0, ∞)"],
     );
 }
+
+#[test]
+fn eas_mps_returns_its_kinetic_energy_straight_ahead() {
+    // Still air, corrected model: from 60 m/s EAS the slow-down to best glide 46.1150 m/s at
+    // 1088 m (σ = 0.899646) returns (60² − 46.1150²)/(2g σ) = 83.50 m of height, flown at the
+    // horizontal glide ratio √(V² − Vs²)/Vs = 45.98590/3.44835 = 13.3356: 1113.5 m more range.
+    let ahead = |extra: &[&str]| {
+        let mut args = footprint_with("--fan", "heading");
+        args.extend(["--step", "90", "--format", "json"].map(String::from));
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let doc = run_json(&args);
+        let s = doc["samples"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["turn_deg"] == 0.0)
+            .unwrap()
+            .clone();
+        s["end_north_m"].as_f64().unwrap()
+    };
+    let gain = ahead(&["--eas-mps", "60"]) - ahead(&[]);
+    assert!((gain - 1113.5).abs() < 0.5, "{gain}");
+    let mut paper = footprint_with("--eas-mps", "60");
+    paper.extend(["--model", "paper"].map(String::from));
+    assert_usage(&paper, &["--eas-mps", "corrected"]);
+    assert_usage(&footprint_with("--eas-mps", "150"), &["--eas-mps", "150"]);
+}

@@ -14,6 +14,7 @@ use reachmap::flight::reach::{reach, Margins, ReachQuery, ReachResult};
 use reachmap::flight::speed_to_fly::SpeedPolicy;
 use reachmap::flight::turn::TurnModel;
 use reachmap::flight::wind::{from_met, Wind};
+use reachmap::flight::Physics;
 use reachmap::flight::Vec2;
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::sites_file::{self, Runway};
@@ -56,6 +57,10 @@ fn scenario_delayed(
         turn_model: TurnModel::instant(bank_deg.to_radians()),
         atmosphere,
         policy,
+        physics: match atmosphere {
+            Atmosphere::Isa => Physics::ENERGY,
+            Atmosphere::SeaLevel => Physics::SmallAngle,
+        },
     };
     let query = ReachQuery {
         start: State {

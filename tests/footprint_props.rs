@@ -11,6 +11,7 @@ use reachmap::flight::speed_to_fly::SpeedPolicy;
 use reachmap::flight::turn::TurnModel;
 use reachmap::flight::units::KT_MPS;
 use reachmap::flight::wind::{from_met, Wind};
+use reachmap::flight::Physics;
 use reachmap::flight::Vec2;
 
 fn config() -> Config {
@@ -28,10 +29,14 @@ fn wind_from_kt(from_deg: f64, kt: f64) -> Wind {
 }
 
 fn descent(bank_deg: f64, wind: Wind, model: bool) -> Descent {
-    let (atmosphere, policy) = if model {
-        (Atmosphere::Isa, SpeedPolicy::Optimal)
+    let (atmosphere, policy, physics) = if model {
+        (Atmosphere::Isa, SpeedPolicy::Optimal, Physics::ENERGY)
     } else {
-        (Atmosphere::SeaLevel, SpeedPolicy::BestGlide)
+        (
+            Atmosphere::SeaLevel,
+            SpeedPolicy::BestGlide,
+            Physics::SmallAngle,
+        )
     };
     Descent {
         polar: reachmap::aircraft::resolve("c182").unwrap().polar,
@@ -39,6 +44,7 @@ fn descent(bank_deg: f64, wind: Wind, model: bool) -> Descent {
         turn_model: TurnModel::instant(bank_deg.to_radians()),
         atmosphere,
         policy,
+        physics,
     }
 }
 

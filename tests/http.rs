@@ -4,6 +4,7 @@
 use axum::routing::get;
 use axum::Router;
 use reachmap::config::{Config, ConfigLayer};
+use reachmap::flight::Physics;
 use reachmap::flight::Vec2;
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::http::{self, state::AppState};
@@ -562,6 +563,7 @@ fn pruning_and_top_k_never_change_the_answer() {
         },
         atmosphere: Atmosphere::Isa,
         policy: SpeedPolicy::Optimal,
+        physics: Physics::ENERGY,
     };
     let mut options = Vec::new();
     for (i, (_, a, e, z)) in strips.iter().enumerate() {

@@ -76,20 +76,16 @@ fn exact_required(
     join: reachmap::flight::Vec2,
     join_alt: f64,
 ) -> f64 {
-    use reachmap::flight::{glide_track, Atmosphere, SpeedPolicy};
+    use reachmap::flight::{glide_track, Atmosphere, GlideSettings, Physics, SpeedPolicy};
+    let settings = GlideSettings {
+        policy: SpeedPolicy::Optimal,
+        atmosphere: Atmosphere::Isa,
+        physics: Physics::ENERGY,
+    };
     let v = join - p;
     let (chi, d) = (v.bearing(), v.norm());
     let covered = |h: f64| {
-        glide_track(
-            polar,
-            wind,
-            chi,
-            h,
-            join_alt,
-            SpeedPolicy::Optimal,
-            Atmosphere::Isa,
-        )
-        .map_or(0.0, |g| g.ground.norm())
+        glide_track(polar, wind, chi, h, join_alt, &settings).map_or(0.0, |g| g.ground.norm())
     };
     let (mut lo, mut hi) = (join_alt, join_alt + 1.0);
     while covered(hi) < d {
@@ -108,7 +104,9 @@ fn exact_required(
 
 #[test]
 fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
-    use reachmap::flight::{Atmosphere, Hemisphere, SpeedPolicy, TurnModel, Wind, WindProfile};
+    use reachmap::flight::{
+        Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Wind, WindProfile,
+    };
     use reachmap::tiles::reach_map::{LandingSite, ReachMap};
     let runways = reachmap::sites_file::load(std::path::Path::new("data/sites/ema.csv")).unwrap();
     let sites: Vec<LandingSite> = runways.iter().map(LandingSite::from).collect();
@@ -124,6 +122,7 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
         &wind,
         Atmosphere::Isa,
         SpeedPolicy::Optimal,
+        Physics::ENERGY,
         &TurnModel::default(),
         TableGrid::standard(),
     )

@@ -12,6 +12,7 @@ use super::CliError;
 use crate::aircraft::{self, Aircraft};
 use crate::flight::atmosphere::Atmosphere;
 use crate::flight::descent::{Descent, State};
+use crate::flight::physics::Physics;
 use crate::flight::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
 use crate::flight::turn::TurnModel;
 use crate::flight::units::KT_MPS;
@@ -30,7 +31,8 @@ const MAX_ROLL_RATE_DEG_S: f64 = 90.0;
 /// Which formulation to fly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Model {
-    /// ISA density (TAS) and speed to fly in wind (SPEC_MATH §1, §4, §14).
+    /// ISA density (TAS), speed to fly in wind and the energy-consistent glide (SPEC_MATH §1, §4,
+    /// §14; speed changes, shear and cos γ, docs/validation.md).
     Corrected,
     /// The paper's EAS-only formulation: σ ≡ 1 and best-glide speed on straight legs (eq 34).
     Paper,
@@ -77,9 +79,14 @@ pub struct FlightArgs {
     /// Roll rate (deg/s); absent = instant bank.
     #[arg(long, allow_hyphen_values = true)]
     pub roll_rate: Option<f64>,
-    /// Seconds flown straight ahead at best glide before the turn (reaction delay).
+    /// Seconds flown straight ahead before the turn (reaction delay): at the present airspeed
+    /// (corrected model), at best glide (paper model).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub delay_s: f64,
+    /// Present airspeed (EAS, m/s; corrected model only): the speed changes to the turn and
+    /// glide speeds cost or return height. Default: the speed to fly on the present heading.
+    #[arg(long, allow_hyphen_values = true)]
+    pub eas_mps: Option<f64>,
 }
 
 /// A validated flight situation.
@@ -158,6 +165,20 @@ impl FlightArgs {
         };
         let wind = self.wind(&aircraft)?;
         let (atmosphere, policy) = self.aircraft.model();
+        let physics = match (self.aircraft.model, self.eas_mps) {
+            (Model::Paper, Some(_)) => {
+                return Err(CliError::usage(
+                    "--eas-mps needs --model corrected (the paper model has no energy ledger)",
+                ))
+            }
+            (Model::Paper, None) => Physics::SmallAngle,
+            (Model::Corrected, eas) => {
+                let (lo, hi) = aircraft.polar.speed_range_eas(1.0);
+                Physics::Energy {
+                    start_eas_mps: eas.map(|v| in_range("--eas-mps", v, lo, hi)).transpose()?,
+                }
+            }
+        };
         let descent = Descent {
             polar: aircraft.polar.clone(),
             wind,
@@ -167,6 +188,7 @@ impl FlightArgs {
             },
             atmosphere,
             policy,
+            physics,
         };
         Ok(Flight {
             aircraft,

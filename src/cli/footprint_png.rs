@@ -65,8 +65,8 @@ fn xy(p: Vec2) -> (f64, f64) {
     (p.x, p.y)
 }
 
-/// A flown path: the turn sampled along its angle, then the straight glide to the floor
-/// (sampled at eight intermediate altitudes, so drift in a wind profile shows).
+/// A flown path: the turn sampled along its angle, the exit speed change, then the straight
+/// glide to the floor (sampled at eight intermediate altitudes, so drift in a wind profile shows).
 fn flown_path(
     flight: &Flight,
     floor_m: f64,
@@ -81,7 +81,8 @@ fn flown_path(
         let t = path.at(turn_rad.abs() * f64::from(k) / f64::from(TURN_POINTS))?;
         pts.push(xy(t.state.position));
     }
-    let end = path.at(turn_rad.abs())?.state;
+    let t = path.at(turn_rad.abs())?;
+    let end = d.roll_out(&t, d.heading_motion(&t.state)?.v_eas_mps);
     for k in 1..=8 {
         let to = end.alt_m - (end.alt_m - floor_m) * f64::from(k) / 8.0;
         let g = d.glide_heading_from(&end, to)?;
@@ -93,6 +94,10 @@ fn flown_path(
 fn drawing(args: &FlightArgs, model: Model, floor_m: f64) -> Result<Drawing, CliError> {
     let mut a = args.clone();
     a.aircraft.model = model;
+    if model == Model::Paper {
+        // The paper model has no energy ledger, hence no start airspeed.
+        a.eas_mps = None;
+    }
     let flight = a.validate()?;
     let other = |e: DescentError| CliError::Other(e.into());
     let fan = heading_fan(
@@ -114,7 +119,10 @@ fn drawing(args: &FlightArgs, model: Model, floor_m: f64) -> Result<Drawing, Cli
     }
     let (label, colour) = match model {
         Model::Paper => ("paper (σ ≡ 1, EAS, V_io)", RGBColor(30, 90, 200)),
-        Model::Corrected => ("corrected (ISA TAS, speed to fly)", RGBColor(210, 40, 40)),
+        Model::Corrected => (
+            "corrected (ISA TAS, speed to fly, energy)",
+            RGBColor(210, 40, 40),
+        ),
     };
     Ok(Drawing {
         label,

@@ -7,15 +7,26 @@
 //! integrator in heading; exact for σ ≡ 1 and a uniform wind, where one piece is used). The
 //! pieces are computed once per start state and turn direction ([`TurnPath`]), then any turn
 //! angle is read off them, so footprints and reachability of many sites share one turn.
+//!
+//! With [`Physics::Energy`] (see `physics.rs`) every airspeed change costs its kinetic energy as
+//! height: the turn path starts at the present airspeed and charges the change to V_φ at the
+//! turn's entry ([`TurnPath::at`] for a > 0); the caller charges V_φ → the leg's speed to fly at
+//! the exit ([`Descent::roll_out`]). Turn pieces lose height at Vs/(1 + (V_T/g)·(dw/dh)·ĥ̄) with
+//! ĥ̄ the piece's mean heading vector (air displacement / air path), and the reaction delay is
+//! flown at the present airspeed.
 
 use std::f64::consts::TAU;
 
 use super::atmosphere::Atmosphere;
-use super::glide::{glide_heading, glide_track, GlideError, StraightGlide};
+use super::glide::{
+    glide_heading, glide_track, heading_motion, height_for_track_distance, track_motion,
+    GlideError, GlideSettings, LegMotion, StraightGlide,
+};
 use super::out_of_range::OutOfRange;
+use super::physics::Physics;
 use super::polar::Polar;
 use super::speed_to_fly::{speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError};
-use super::turn::{turn, Side, Turn, TurnError, TurnModel};
+use super::turn::{turn, turn_speed_eas_mps, Side, TurnError, TurnModel};
 use super::wind::Wind;
 use super::Vec2;
 
@@ -59,8 +70,10 @@ pub struct State {
 pub struct TurnEnd {
     /// State after the turn.
     pub state: State,
-    /// Height lost in the turn (m).
+    /// Height lost in the turn (m), the entry speed change included.
     pub height_loss_m: f64,
+    /// Airspeed at the end of the turn (EAS, m/s): V_φ, or the start airspeed for a = 0.
+    pub v_eas_mps: f64,
 }
 
 /// Everything that decides how the aircraft glides (see the module doc).
@@ -76,6 +89,8 @@ pub struct Descent {
     pub atmosphere: Atmosphere,
     /// Best-glide speed (paper eq 34) or speed to fly (§4, §14.2) on straight legs.
     pub policy: SpeedPolicy,
+    /// Small-angle point mass (the paper, SPEC_MATH §12 rows 4–6) or the energy-consistent model.
+    pub physics: Physics,
 }
 
 impl Descent {
@@ -84,9 +99,60 @@ impl Descent {
         self.atmosphere == Atmosphere::SeaLevel && self.wind.is_uniform()
     }
 
-    /// Fly `delay_s` seconds straight on the current heading at best-glide speed, drifting with
-    /// the wind (the reaction delay before the turn). Fails if the delay would end below
-    /// `floor_alt_m`.
+    /// How straight legs are flown.
+    pub fn settings(&self) -> GlideSettings {
+        GlideSettings {
+            policy: self.policy,
+            atmosphere: self.atmosphere,
+            physics: self.physics,
+        }
+    }
+
+    /// The aircraft's airspeed at `s` (EAS, m/s): the physics' start airspeed (checked to lie in
+    /// the polar's speed range) or the speed to fly on the present heading.
+    pub fn start_eas_mps(&self, s: &State) -> Result<f64, DescentError> {
+        match self.physics.validated()? {
+            Physics::Energy {
+                start_eas_mps: Some(v),
+            } => {
+                let (lo, hi) = self.polar.speed_range_eas(1.0);
+                if (lo..=hi).contains(&v) {
+                    Ok(v)
+                } else {
+                    Err(DescentError::OutOfRange(OutOfRange {
+                        field: "start_eas_mps",
+                        value: v,
+                        allowed: "within the polar's speed range",
+                    }))
+                }
+            }
+            _ => Ok(self.heading_motion(s)?.v_eas_mps),
+        }
+    }
+
+    /// The state after changing airspeed at `s` from `from_eas_mps` to `to_eas_mps`: lower by the
+    /// kinetic energy (V_T,to² − V_T,from²)/(2g) at σ(h) with [`Physics::Energy`], unchanged
+    /// otherwise.
+    pub fn change_speed(&self, s: &State, from_eas_mps: f64, to_eas_mps: f64) -> State {
+        let root_sigma = self.atmosphere.sigma(s.alt_m).sqrt();
+        let dh = self
+            .physics
+            .speed_change_height_m(from_eas_mps / root_sigma, to_eas_mps / root_sigma);
+        State {
+            alt_m: s.alt_m - dh,
+            ..*s
+        }
+    }
+
+    /// The state after the turn `t`'s exit speed change to `to_eas_mps` (the straight leg's speed).
+    pub fn roll_out(&self, t: &TurnEnd, to_eas_mps: f64) -> State {
+        self.change_speed(&t.state, t.v_eas_mps, to_eas_mps)
+    }
+
+    /// Fly `delay_s` seconds straight on the current heading, drifting with the wind (the
+    /// reaction delay before the turn): at best-glide speed, or with [`Physics::Energy`] at the
+    /// present airspeed ([`Descent::start_eas_mps`]) and its horizontal component. Fails if the
+    /// delay would end below `floor_alt_m`.
     pub fn delay(
         &self,
         start: State,
@@ -100,16 +166,22 @@ impl Descent {
                 allowed: "finite and ≥ 0",
             }));
         }
-        let best = self.polar.best_glide();
+        let v_eas = match self.physics {
+            Physics::SmallAngle => self.polar.best_glide().v_eas_mps,
+            Physics::Energy { .. } => self.start_eas_mps(&start)?,
+        };
+        let sink_eas = self.polar.sink_eas_mps(v_eas, 1.0);
         let along = Vec2::heading(start.heading_rad);
         let dt = delay_s / f64::from(DELAY_STEPS);
-        let sink_at = |h: f64| best.sink_eas_mps / self.atmosphere.sigma(h).sqrt();
+        let sink_at = |h: f64| sink_eas / self.atmosphere.sigma(h).sqrt();
         let mut s = start;
         for _ in 0..DELAY_STEPS {
             let h_mid = s.alt_m - 0.5 * dt * sink_at(s.alt_m);
             let root_sigma = self.atmosphere.sigma(h_mid).sqrt();
-            let v_tas = best.v_eas_mps / root_sigma;
-            s.position += (along * v_tas + self.wind.at(h_mid)) * dt;
+            let v_h = self
+                .physics
+                .horizontal_tas_mps(v_eas / root_sigma, sink_at(h_mid));
+            s.position += (along * v_h + self.wind.at(h_mid)) * dt;
             s.alt_m -= sink_at(h_mid) * dt;
             s.time_s += dt;
         }
@@ -124,14 +196,15 @@ impl Descent {
     }
 
     /// One turn piece of `angle_rad` from `s`, flown at the density and wind of the mid-height
-    /// `h_mid` (an estimate refined by the caller).
+    /// `h_mid` (an estimate refined by the caller), and its height loss; with [`Physics::Energy`] the shear along the
+    /// piece's mean heading scales its height loss.
     fn piece(
         &self,
         s: State,
         angle_rad: f64,
         side: Side,
         h_mid: f64,
-    ) -> Result<(State, Turn), DescentError> {
+    ) -> Result<(State, f64), DescentError> {
         let t = turn(
             &self.polar,
             &self.turn_model,
@@ -140,13 +213,21 @@ impl Descent {
             side,
         )?;
         let air = Vec2::from_body(t.end_body.x, t.end_body.y, s.heading_rad);
+        let factor = if t.time_s > 0.0 {
+            let mean_heading = air * (1.0 / (t.v_tas_mps * t.time_s));
+            self.physics
+                .sink_factor(t.v_tas_mps, self.wind.shear_at(h_mid).dot(mean_heading))?
+        } else {
+            1.0
+        };
+        let height_loss_m = t.height_loss_m * factor;
         let end = State {
             position: s.position + air + self.wind.at(h_mid) * t.time_s,
-            alt_m: s.alt_m - t.height_loss_m,
+            alt_m: s.alt_m - height_loss_m,
             heading_rad: s.heading_rad + side.sign() * angle_rad,
             time_s: s.time_s + t.time_s,
         };
-        Ok((end, t))
+        Ok((end, height_loss_m))
     }
 
     /// A piece flown at its own mid-height: fixed-point iteration on h_mid = h − Δh/2 (three
@@ -156,31 +237,45 @@ impl Descent {
         let mut h_mid = s.alt_m;
         let mut end = s;
         for _ in 0..passes {
-            let (e, t) = self.piece(s, angle_rad, side, h_mid)?;
+            let (e, loss_m) = self.piece(s, angle_rad, side, h_mid)?;
             end = e;
-            h_mid = s.alt_m - 0.5 * t.height_loss_m;
+            h_mid = s.alt_m - 0.5 * loss_m;
         }
         Ok(end)
+    }
+
+    /// The turn's entry from `start`: the state after the speed change from the start airspeed
+    /// to V_φ, with both airspeeds (EAS, m/s).
+    fn entry(&self, start: &State) -> Result<(State, f64, f64), DescentError> {
+        let start_eas_mps = self.start_eas_mps(start)?;
+        let turn_eas_mps = turn_speed_eas_mps(&self.polar, self.turn_model.bank_rad)?;
+        let entry = self.change_speed(start, start_eas_mps, turn_eas_mps);
+        Ok((entry, start_eas_mps, turn_eas_mps))
     }
 
     /// The states after 0°, 1°, …, 360° of an instant-bank turn, composed of 1° pieces each at
     /// the σ and wind of its mid-height (as [`Self::piece_mid`]). At constant EAS the
     /// §5 piece scales with density: V_T = V_E/√σ and Vs_T = Vs_E/√σ give R ∝ 1/σ, t ∝ 1/√σ,
-    /// Δh ∝ 1/σ, so one sea-level piece serves every altitude.
+    /// Δh ∝ 1/σ, so one sea-level piece serves every altitude (times the energy physics' shear
+    /// factor along the piece's mean heading, see [`Self::piece`], which makes the sides' heights
+    /// differ in a sheared wind).
     fn degree_nodes<const N: usize>(
         &self,
         start: State,
         sides: [Side; N],
     ) -> Result<[Vec<State>; N], DescentError> {
         let unit = turn(&self.polar, &self.turn_model, 1.0, PIECE_RAD, Side::Right)?;
+        // The piece's mean heading vector in the body frame of its start (right piece).
+        let mean_body = unit.end_body * (1.0 / (unit.v_tas_mps * unit.time_s));
         // Per side: the body axes of the current heading, turned by the piece's heading change
-        // at every step, and the piece's sideways displacement (mirrored for a left turn).
+        // at every step, the sign (the piece mirrored for a left turn) and the last piece's loss.
         let mut axes = sides.map(|side| {
             (
                 Vec2::heading(start.heading_rad),
                 Vec2::right_of(start.heading_rad),
                 (side.sign() * PIECE_RAD).sin_cos(),
                 side.sign(),
+                unit.height_loss_m / self.atmosphere.sigma(start.alt_m),
             )
         });
         let mut nodes = sides.map(|_| {
@@ -188,55 +283,69 @@ impl Descent {
             v.push(start);
             v
         });
-        // Altitude and time are the same on both sides; only the positions differ.
-        let (mut alt_m, mut time_s) = (start.alt_m, start.time_s);
-        let mut loss = unit.height_loss_m / self.atmosphere.sigma(start.alt_m);
+        // Time is the same on both sides; heights too unless the shear factor differs.
+        let mut time_s = start.time_s;
         for k in 1..=360 {
             // The mid-height from the previous piece's loss: pieces differ in loss by parts in
             // 10⁵, so h_mid is off by ~10⁻⁵ m and σ by ~10⁻⁹ (the three-pass fixed point of
-            // `piece_mid` agrees to 10⁻⁵ m over a full turn; see tests).
-            let h_mid = alt_m - 0.5 * loss;
-            let sigma = self.atmosphere.sigma(h_mid);
-            loss = unit.height_loss_m / sigma;
-            let dt = unit.time_s / sigma.sqrt();
-            let drift = self.wind.at(h_mid) * dt;
-            alt_m -= loss;
-            time_s += dt;
-            for (side_nodes, (ahead, right, (step_sin, step_cos), sign)) in
+            // `piece_mid` agrees to 10⁻⁵ m over a full turn; see tests). σ is shared between
+            // sides at the same height.
+            let mut shared: Option<(f64, f64)> = None;
+            let mut dt = 0.0;
+            for (side_nodes, (ahead, right, (step_sin, step_cos), sign, loss)) in
                 nodes.iter_mut().zip(axes.iter_mut())
             {
-                let prev = side_nodes[k - 1].position;
+                let prev = side_nodes[k - 1];
+                let h_mid = prev.alt_m - 0.5 * *loss;
+                let sigma = match shared {
+                    Some((h, sg)) if h == h_mid => sg,
+                    _ => self.atmosphere.sigma(h_mid),
+                };
+                shared = Some((h_mid, sigma));
+                dt = unit.time_s / sigma.sqrt();
+                let mean_heading = *right * (*sign * mean_body.x) + *ahead * mean_body.y;
+                let factor = self.physics.sink_factor(
+                    unit.v_tas_mps / sigma.sqrt(),
+                    self.wind.shear_at(h_mid).dot(mean_heading),
+                )?;
+                *loss = unit.height_loss_m / sigma * factor;
                 let air =
                     (*right * (*sign * unit.end_body.x) + *ahead * unit.end_body.y) * (1.0 / sigma);
                 side_nodes.push(State {
-                    position: prev + air + drift,
-                    alt_m,
+                    position: prev.position + air + self.wind.at(h_mid) * dt,
+                    alt_m: prev.alt_m - *loss,
                     heading_rad: start.heading_rad + *sign * PIECE_RAD * k as f64,
-                    time_s,
+                    time_s: time_s + dt,
                 });
                 (*ahead, *right) = (
                     *ahead * *step_cos + *right * *step_sin,
                     *right * *step_cos - *ahead * *step_sin,
                 );
             }
+            time_s += dt;
         }
         Ok(nodes)
     }
 
     /// Precompute the turns from `start` to `side` (see [`TurnPath`]; SPEC_MATH §5/§7 pieces at
-    /// their mid-height σ and wind, §9).
+    /// their mid-height σ and wind, §9), flown from the entry state: `start` after the speed
+    /// change from the start airspeed to V_φ.
     pub fn turn_path(&self, start: State, side: Side) -> Result<TurnPath<'_>, DescentError> {
+        let (entry, start_eas_mps, turn_eas_mps) = self.entry(&start)?;
         let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
         let mut nodes = Vec::new();
         if composable {
-            [nodes] = self.degree_nodes(start, [side])?;
+            [nodes] = self.degree_nodes(entry, [side])?;
         } else {
             // Validate the turn model once so later lookups only fail on real infeasibility.
-            self.piece_mid(start, PIECE_RAD, side)?;
+            self.piece_mid(entry, PIECE_RAD, side)?;
         }
         Ok(TurnPath {
             descent: self,
             start,
+            entry,
+            start_eas_mps,
+            turn_eas_mps,
             side,
             nodes,
         })
@@ -252,14 +361,58 @@ impl Descent {
                 self.turn_path(start, Side::Left)?,
             ]);
         }
-        let [right, left] = self.degree_nodes(start, [Side::Right, Side::Left])?;
+        let (entry, start_eas_mps, turn_eas_mps) = self.entry(&start)?;
+        let [right, left] = self.degree_nodes(entry, [Side::Right, Side::Left])?;
         let path = |side, nodes| TurnPath {
             descent: self,
             start,
+            entry,
+            start_eas_mps,
+            turn_eas_mps,
             side,
             nodes,
         };
         Ok([path(Side::Right, right), path(Side::Left, left)])
+    }
+
+    /// The straight-leg motion at constant heading from `s` (§4/§6 with the physics, at `s`).
+    pub fn heading_motion(&self, s: &State) -> Result<LegMotion, DescentError> {
+        Ok(heading_motion(
+            &self.polar,
+            &self.wind,
+            s.heading_rad.rem_euclid(TAU),
+            s.alt_m,
+            &self.settings(),
+        )?)
+    }
+
+    /// The straight-leg motion holding ground track `track_rad` at `alt_m` (§14.2 with the
+    /// physics: crab, ground speed, effective sink).
+    pub fn track_motion(&self, track_rad: f64, alt_m: f64) -> Result<LegMotion, DescentError> {
+        Ok(track_motion(
+            &self.polar,
+            &self.wind,
+            track_rad.rem_euclid(TAU),
+            alt_m,
+            &self.settings(),
+        )?)
+    }
+
+    /// Height lost gliding `distance_m` along ground track `track_rad` from `alt_from_m` (§14.2).
+    pub fn height_for_track_distance(
+        &self,
+        track_rad: f64,
+        alt_from_m: f64,
+        distance_m: f64,
+    ) -> Result<f64, DescentError> {
+        Ok(height_for_track_distance(
+            &self.polar,
+            &self.wind,
+            track_rad.rem_euclid(TAU),
+            alt_from_m,
+            distance_m,
+            &self.settings(),
+        )?)
     }
 
     /// Straight glide at constant heading from `s` down to `floor_alt_m`, drifting (§6).
@@ -274,8 +427,7 @@ impl Descent {
             s.heading_rad.rem_euclid(TAU),
             s.alt_m,
             floor_alt_m,
-            self.policy,
-            self.atmosphere,
+            &self.settings(),
         )?)
     }
 
@@ -292,8 +444,7 @@ impl Descent {
             track_rad.rem_euclid(TAU),
             s.alt_m,
             floor_alt_m,
-            self.policy,
-            self.atmosphere,
+            &self.settings(),
         )?)
     }
 
@@ -314,6 +465,12 @@ impl Descent {
 pub struct TurnPath<'a> {
     descent: &'a Descent,
     start: State,
+    /// `start` after the entry speed change (the turn pieces start here).
+    entry: State,
+    /// Airspeed at `start` (EAS, m/s).
+    start_eas_mps: f64,
+    /// The turn's airspeed V_φ (EAS, m/s).
+    turn_eas_mps: f64,
     side: Side,
     /// States after 0°, 1°, …, 360° when turns are composed of pieces; empty when one turn call
     /// is exact (σ ≡ 1, uniform wind) or the roll-rate model is used.
@@ -331,23 +488,43 @@ impl TurnPath<'_> {
         self.start
     }
 
-    /// The states after 0°, 1°, …, 360° of turn (what [`Self::at`] gives at whole degrees),
-    /// composed of 1° pieces for an instant bank, one roll-rate turn per degree otherwise.
+    /// The states after 0°, 1°, …, 360° of turn (what [`Self::at`] gives at whole degrees, but
+    /// the first is the entry: the turn's limit as a → 0⁺, which interpolation in the first
+    /// degree needs), composed of 1° pieces for an instant bank, one roll-rate turn per degree
+    /// otherwise.
     pub fn into_every_degree(self) -> Result<Vec<State>, DescentError> {
         if !self.nodes.is_empty() {
             return Ok(self.nodes);
         }
         if self.descent.turn_model.roll_rate_rad_s.is_none() {
-            let [nodes] = self.descent.degree_nodes(self.start, [self.side])?;
+            let [nodes] = self.descent.degree_nodes(self.entry, [self.side])?;
             return Ok(nodes);
         }
-        (0..=360)
+        let mut all = (0..=360)
             .map(|k| Ok(self.at((f64::from(k) * PIECE_RAD).min(TAU))?.state))
-            .collect()
+            .collect::<Result<Vec<State>, DescentError>>()?;
+        all[0] = self.entry;
+        Ok(all)
+    }
+
+    /// The start airspeed (EAS, m/s).
+    pub fn start_eas_mps(&self) -> f64 {
+        self.start_eas_mps
+    }
+
+    /// The turn's airspeed V_φ (EAS, m/s).
+    pub fn turn_eas_mps(&self) -> f64 {
+        self.turn_eas_mps
+    }
+
+    /// The start after the entry speed change to V_φ: where every turn of a > 0 begins (the
+    /// limit of [`Self::at`] as a → 0⁺).
+    pub fn entry(&self) -> State {
+        self.entry
     }
 
     /// The state after turning `angle_rad` ∈ [0, 2π] (§5 instant bank, §7 roll rate), with
-    /// wind drift.
+    /// wind drift; a turn of 0 is the start state at the start airspeed.
     pub fn at(&self, angle_rad: f64) -> Result<TurnEnd, DescentError> {
         if !(angle_rad.is_finite() && (0.0..=TAU).contains(&angle_rad)) {
             return Err(DescentError::OutOfRange(OutOfRange {
@@ -356,8 +533,15 @@ impl TurnPath<'_> {
                 allowed: "in [0, 2π]",
             }));
         }
+        if angle_rad == 0.0 {
+            return Ok(TurnEnd {
+                state: self.start,
+                height_loss_m: 0.0,
+                v_eas_mps: self.start_eas_mps,
+            });
+        }
         let state = if self.nodes.is_empty() {
-            self.descent.piece_mid(self.start, angle_rad, self.side)?
+            self.descent.piece_mid(self.entry, angle_rad, self.side)?
         } else {
             let k = ((angle_rad / PIECE_RAD).floor() as usize).min(self.nodes.len() - 1);
             let rest = angle_rad - k as f64 * PIECE_RAD;
@@ -370,6 +554,7 @@ impl TurnPath<'_> {
         Ok(TurnEnd {
             state,
             height_loss_m: self.start.alt_m - state.alt_m,
+            v_eas_mps: self.turn_eas_mps,
         })
     }
 }
@@ -403,6 +588,7 @@ pub(crate) mod tests {
             turn_model: TurnModel::instant(10f64.to_radians()),
             atmosphere,
             policy: SpeedPolicy::BestGlide,
+            physics: Physics::SmallAngle,
         }
     }
 
@@ -461,6 +647,62 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn energy_turn_charges_the_speed_changes_at_entry_and_exit() {
+        // SPEC_MATH §5, σ ≡ 1, 45°: V_φ = 46.1150·√(sec 45°) = 54.8403 m/s, 180° loses 101.9 m.
+        // From 60 m/s the entry returns (60² − 54.8403²)/(2g) = 30.21 m; rolling out to best
+        // glide returns (54.8403² − 46.1150²)/(2g) = 44.91 m.
+        let d = Descent {
+            turn_model: TurnModel::instant(45f64.to_radians()),
+            physics: Physics::Energy {
+                start_eas_mps: Some(60.0),
+            },
+            ..descent(Atmosphere::SeaLevel, Wind::Calm)
+        };
+        let p = d.turn_path(start(), Side::Right).unwrap();
+        let e = p.at(PI).unwrap();
+        let g = crate::flight::units::G0;
+        let v_phi = 46.1150 * (1.0 / 45f64.to_radians().cos()).sqrt();
+        let entry = (v_phi * v_phi - 3600.0) / (2.0 * g);
+        assert!((entry + 30.21).abs() < 0.01, "{entry}");
+        assert!((e.height_loss_m - (101.9 + entry)).abs() < 0.1, "{e:?}");
+        assert!((e.v_eas_mps - v_phi).abs() < 1e-3);
+        let out = d.roll_out(&e, 46.1150);
+        assert!((e.state.alt_m - out.alt_m + 44.91).abs() < 0.01, "{out:?}");
+        // A turn of 0 is no speed change; the small-angle model charges nothing.
+        assert_eq!(p.at(0.0).unwrap().state, start());
+        let small = descent(Atmosphere::SeaLevel, Wind::Calm);
+        assert_eq!(small.change_speed(&start(), 60.0, 40.0), start());
+    }
+
+    #[test]
+    fn energy_turn_in_shear_loses_height_by_the_mean_heading_factor() {
+        // A 1° piece heading north in a tailwind growing 0.005 /s with height at σ ≡ 1: the
+        // piece's sink is divided by 1 + (V_φ/g)·0.005·cos(0.5°) (mean heading of the arc).
+        let knot = |alt_m, speed_mps| crate::flight::wind::WindKnot {
+            alt_m,
+            from_rad: PI,
+            speed_mps,
+        };
+        let wind = Wind::Profile(
+            crate::flight::wind::WindProfile::new(&[knot(0.0, 2.0), knot(2000.0, 12.0)]).unwrap(),
+        );
+        let d = Descent {
+            physics: Physics::ENERGY,
+            ..descent(Atmosphere::SeaLevel, wind)
+        };
+        let plain = turn(&d.polar, &d.turn_model, 1.0, PIECE_RAD, Side::Right).unwrap();
+        let (s, loss) = d.piece(start(), PIECE_RAD, Side::Right, 790.0).unwrap();
+        let chord = 2.0 * (0.5 * PIECE_RAD).sin() / PIECE_RAD;
+        let factor = 1.0
+            + plain.v_tas_mps / crate::flight::units::G0 * 0.005 * chord * (0.5 * PIECE_RAD).cos();
+        assert!(
+            (loss - plain.height_loss_m / factor).abs() < 1e-12,
+            "{loss}"
+        );
+        assert!((s.alt_m - (800.0 - loss)).abs() < 1e-12);
+    }
+
+    #[test]
     fn delay_flies_best_glide_with_drift() {
         // 30 s at V_io = 46.115 m/s north plus 5.144 m/s east wind, σ ≡ 1: loses 30 Vs_io.
         let w = from_met(270f64.to_radians(), 5.144);
@@ -513,6 +755,7 @@ pub(crate) mod tests {
                 turn_model,
                 atmosphere,
                 policy: SpeedPolicy::Optimal,
+                physics: Physics::ENERGY,
             };
             for (side, both) in [Side::Right, Side::Left]
                 .into_iter()
@@ -523,7 +766,9 @@ pub(crate) mod tests {
                 let all = path.clone().into_every_degree().unwrap();
                 assert_eq!(all.len(), 361);
                 assert_eq!(shared, all, "turn_paths is turn_path per side");
-                for (k, s) in all.iter().enumerate() {
+                // The first is the entry (a → 0⁺), not `at(0)`, which has no speed change.
+                assert_eq!(all[0], path.entry());
+                for (k, s) in all.iter().enumerate().skip(1) {
                     let want = path.at((k as f64).to_radians().min(TAU)).unwrap().state;
                     assert!((s.position - want.position).norm() < 1e-6, "{k}°");
                     assert!((s.alt_m - want.alt_m).abs() < 1e-6, "{k}°");
@@ -542,6 +787,7 @@ pub(crate) mod tests {
             turn_model: TurnModel::instant(0.7),
             atmosphere: Atmosphere::Isa,
             policy: SpeedPolicy::Optimal,
+            physics: Physics::ENERGY,
         };
         let start = State {
             position: Vec2::ZERO,

@@ -22,11 +22,12 @@
 use std::f64::consts::TAU;
 
 use super::atmosphere::Atmosphere;
+use super::glide::{track_motion, GlideSettings};
+use super::physics::Physics;
 use super::polar::Polar;
-use super::speed_to_fly::{speed_to_fly, SpeedPolicy};
+use super::speed_to_fly::SpeedPolicy;
 use super::turn::{turn, Side, TurnModel};
 use super::wind::{Wind, WindError};
-use super::Vec2;
 
 /// The bearing × altitude grid of a [`GlideTable`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -240,29 +241,31 @@ impl GlideTable {
         })
     }
 
-    /// The table of `polar` in `wind` under `atmosphere`, flown at `policy`: g(χ, h) is the ground
-    /// glide ratio of the crab-to-track speed to fly (§14.2, w_t = w(h)·ĥ(χ), w_c = w(h)·r̂(χ)),
-    /// the integrand of `glide::glide_track`; the turn table holds the height lost per radian of a
-    /// `turn_model` turn (§5/§7) at each altitude node.
+    /// The table of `polar` in `wind` under `atmosphere`, flown at `policy` with `physics`: g(χ, h)
+    /// is the ground glide ratio of the crab-to-track speed to fly (§14.2, w_t = w(h)·ĥ(χ),
+    /// w_c = w(h)·r̂(χ); `glide::track_motion`), the integrand of `glide::glide_track`; the turn
+    /// table holds the height lost per radian of a `turn_model` turn (§5/§7) at each altitude node.
     pub fn for_aircraft(
         polar: &Polar,
         wind: &Wind,
         atmosphere: Atmosphere,
         policy: SpeedPolicy,
+        physics: Physics,
         turn_model: &TurnModel,
         grid: TableGrid,
     ) -> Result<Self, EnvelopeError> {
         wind.validated()?;
+        let settings = GlideSettings {
+            policy,
+            atmosphere,
+            physics,
+        };
         let table = GlideTable::from_track_glides(grid, |chi, h| {
-            let w = wind.at(h);
-            let tail = w.dot(Vec2::heading(chi));
-            let cross = w.dot(Vec2::right_of(chi));
-            speed_to_fly(polar, atmosphere.sigma(h), tail, cross, policy)
+            track_motion(polar, wind, chi, h, &settings)
                 .ok()
-                .filter(|s| s.ground_speed_mps > 0.0)
-                .map(|s| TrackGlide {
-                    ground_glide_ratio: s.ground_glide_ratio(),
-                    crab_rad: s.crab_rad,
+                .map(|m| TrackGlide {
+                    ground_glide_ratio: m.ground_glide_ratio(),
+                    crab_rad: m.crab_rad,
                 })
         })?;
         Ok(table.with_turn_table(|h| {
@@ -569,18 +572,21 @@ mod tests {
     use crate::flight::wind::{from_met, Hemisphere, WindKnot, WindProfile};
 
     /// Exact start altitude: bisection on altitude with the exact straight glide `glide_track`.
-    fn exact_start_alt(polar: &Polar, wind: &Wind, chi: f64, alt_to_m: f64, d: f64) -> f64 {
+    fn exact_start_alt(
+        polar: &Polar,
+        wind: &Wind,
+        physics: Physics,
+        chi: f64,
+        alt_to_m: f64,
+        d: f64,
+    ) -> f64 {
+        let settings = GlideSettings {
+            policy: SpeedPolicy::Optimal,
+            atmosphere: Atmosphere::Isa,
+            physics,
+        };
         let covered = |h: f64| {
-            glide_track(
-                polar,
-                wind,
-                chi,
-                h,
-                alt_to_m,
-                SpeedPolicy::Optimal,
-                Atmosphere::Isa,
-            )
-            .map_or(0.0, |g| g.ground.norm())
+            glide_track(polar, wind, chi, h, alt_to_m, &settings).map_or(0.0, |g| g.ground.norm())
         };
         let (mut lo, mut hi) = (alt_to_m, alt_to_m + 1.0);
         while covered(hi) < d {
@@ -636,12 +642,16 @@ mod tests {
             ),
         ];
         let mut worst: f64 = 0.0;
-        for wind in &winds {
+        for (wind, physics) in winds
+            .iter()
+            .flat_map(|w| [(w, Physics::SmallAngle), (w, Physics::ENERGY)])
+        {
             let t = GlideTable::for_aircraft(
                 &polar,
                 wind,
                 Atmosphere::Isa,
                 SpeedPolicy::Optimal,
+                physics,
                 &TurnModel::default(),
                 TableGrid::standard(),
             )
@@ -654,13 +664,13 @@ mod tests {
                     (1200.0, 27_000.0),
                     (-20.0, 500.0),
                 ] {
-                    let exact = exact_start_alt(&polar, wind, chi, alt_to, d);
+                    let exact = exact_start_alt(&polar, wind, physics, chi, alt_to, d);
                     let got = t.start_alt_m(chi, alt_to, d).unwrap();
                     let tol = 5f64.max(0.005 * (exact - alt_to));
                     worst = worst.max((got - exact).abs() / tol);
                     assert!(
                         (got - exact).abs() < tol,
-                        "{wind:?} chi {chi} to {alt_to} d {d}: {got} vs {exact}"
+                        "{wind:?} {physics:?} chi {chi} to {alt_to} d {d}: {got} vs {exact}"
                     );
                 }
             }
@@ -677,6 +687,7 @@ mod tests {
             &Wind::Calm,
             Atmosphere::Isa,
             SpeedPolicy::Optimal,
+            Physics::SmallAngle,
             &TurnModel::default(),
             TableGrid::standard(),
         )
@@ -720,6 +731,7 @@ mod tests {
             &Wind::Constant(from_met(270f64.to_radians(), 10.0)),
             Atmosphere::SeaLevel,
             SpeedPolicy::BestGlide,
+            Physics::SmallAngle,
             &TurnModel::default(),
             TableGrid::standard(),
         )

@@ -7,7 +7,9 @@
 //!   along it by any turn of up to 2π either way followed by a straight glide. It closes the gap
 //!   the fan leaves behind the aircraft when 2R is large (§6 [C]).
 //!
-//! Both apply the reaction delay first (straight ahead at best glide, [`Descent::delay`]).
+//! Both apply the reaction delay first (straight ahead, [`Descent::delay`]); with the energy
+//! physics the speed change at the turn's exit is charged before the straight glide
+//! ([`Descent::roll_out`]).
 
 use std::f64::consts::{PI, TAU};
 
@@ -20,6 +22,8 @@ use super::Vec2;
 const ENVELOPE_SAMPLE_RAD: f64 = PI / 360.0;
 /// Bisection passes refining a ray crossing of the envelope curve (0.5° / 2⁴⁰).
 const BISECTIONS: u32 = 40;
+/// A curve sample this close to a ray (relative to its distance) lies on it.
+const ON_RAY_REL: f64 = 1e-12;
 
 /// Why a footprint cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -96,8 +100,8 @@ enum Straight {
     HoldTrack,
 }
 
-/// End of "turn `angle_rad` on `path`, then straight to the floor" (`leg` says how), or `None`
-/// when the turn alone reaches the floor.
+/// End of "turn `angle_rad` on `path`, change to the leg's speed, then straight to the floor"
+/// (`leg` says how), or `None` when the turn and the speed change alone reach the floor.
 fn path_end(
     descent: &Descent,
     path: &TurnPath<'_>,
@@ -109,11 +113,18 @@ fn path_end(
     if t.state.alt_m <= floor_alt_m {
         return Ok(None);
     }
+    let track = t.state.heading_rad;
+    let leg_eas_mps = match leg {
+        Straight::ConstantHeading => descent.heading_motion(&t.state)?.v_eas_mps,
+        Straight::HoldTrack => descent.track_motion(track, t.state.alt_m)?.v_eas_mps,
+    };
+    let s = descent.roll_out(&t, leg_eas_mps);
+    if s.alt_m <= floor_alt_m {
+        return Ok(None);
+    }
     let g = match leg {
-        Straight::ConstantHeading => descent.glide_heading_from(&t.state, floor_alt_m)?,
-        Straight::HoldTrack => {
-            descent.glide_track_from(&t.state, t.state.heading_rad, floor_alt_m)?
-        }
+        Straight::ConstantHeading => descent.glide_heading_from(&s, floor_alt_m)?,
+        Straight::HoldTrack => descent.glide_track_from(&s, track, floor_alt_m)?,
     };
     Ok(Some(FanSample {
         turn_rad: path.side().sign() * angle_rad,
@@ -252,22 +263,29 @@ impl<'a> BearingEnvelope<'a> {
                 if u.dot(p0) <= 0.0 || u.dot(p1) <= 0.0 || f0 * f1 > 0.0 {
                     continue;
                 }
-                let (mut lo, mut hi, mut flo) = (a0, a1, f0);
-                for _ in 0..BISECTIONS {
-                    let mid = 0.5 * (lo + hi);
-                    let Some(e) = path_end(self.descent, path, mid, self.floor_alt_m, leg)? else {
-                        break;
-                    };
-                    let fm = off_ray(e.end - self.origin);
-                    if fm * flo > 0.0 {
-                        lo = mid;
-                        flo = fm;
-                    } else {
-                        hi = mid;
+                // A sample on the ray (to rounding) is the crossing: a turn of 0 has no entry
+                // and exit speed changes, so the curve may jump just after it. Else bisect.
+                let crossing = if f0.abs() <= ON_RAY_REL * p0.norm() {
+                    a0
+                } else {
+                    let (mut lo, mut hi, mut flo) = (a0, a1, f0);
+                    for _ in 0..BISECTIONS {
+                        let mid = 0.5 * (lo + hi);
+                        let Some(e) = path_end(self.descent, path, mid, self.floor_alt_m, leg)?
+                        else {
+                            break;
+                        };
+                        let fm = off_ray(e.end - self.origin);
+                        if fm * flo > 0.0 {
+                            lo = mid;
+                            flo = fm;
+                        } else {
+                            hi = mid;
+                        }
                     }
-                }
-                let Some(e) = path_end(self.descent, path, 0.5 * (lo + hi), self.floor_alt_m, leg)?
-                else {
+                    0.5 * (lo + hi)
+                };
+                let Some(e) = path_end(self.descent, path, crossing, self.floor_alt_m, leg)? else {
                     continue;
                 };
                 let range = u.dot(e.end - self.origin);
@@ -312,6 +330,7 @@ mod tests {
     use super::*;
     use crate::flight::atmosphere::Atmosphere;
     use crate::flight::descent::tests::c182;
+    use crate::flight::physics::Physics;
     use crate::flight::speed_to_fly::SpeedPolicy;
     use crate::flight::turn::TurnModel;
     use crate::flight::wind::{from_met, Wind};
@@ -325,6 +344,7 @@ mod tests {
             turn_model: TurnModel::instant(10f64.to_radians()),
             atmosphere,
             policy,
+            physics: Physics::SmallAngle,
         }
     }
 
@@ -452,6 +472,7 @@ mod tests {
         let wind = Wind::Profile(WindProfile::new(&knots).unwrap());
         let d = Descent {
             turn_model: TurnModel::instant(30f64.to_radians()),
+            physics: Physics::ENERGY,
             ..fig14(Atmosphere::Isa, SpeedPolicy::Optimal, wind)
         };
         let s = State {

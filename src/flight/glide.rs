@@ -4,10 +4,15 @@
 //! re-evaluated at every altitude. Uniform wind with σ ≡ 1 is §6's closed form, evaluated exactly;
 //! otherwise 8-point Gauss–Legendre per wind-profile segment (pieces ≤ 1500 m). The fast path of
 //! footprint and reach: no allocation, a few dozen speed-to-fly solves per glide.
+//!
+//! With [`Physics::Energy`] the motion at each altitude ([`LegMotion`]) has the horizontal
+//! airspeed √(V_T² − Vs²) and the sink Vs/(1 + (V_T/g)·d(w_h + V_T,cmd)/dh) (shear along the
+//! heading plus the change of the speed to fly with the shear; see `physics.rs`).
 
 use super::atmosphere::Atmosphere;
 use super::gauss_legendre::{nodes, GL8};
 use super::out_of_range::OutOfRange;
+use super::physics::Physics;
 use super::polar::Polar;
 use super::speed_to_fly::{
     speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError,
@@ -18,6 +23,9 @@ use thiserror::Error;
 
 /// Longest altitude piece integrated by one Gauss–Legendre rule (m).
 const MAX_PIECE_M: f64 = 1500.0;
+
+/// Half-width (m/s) of the central difference of the speed to fly in the wind along the shear.
+pub const SPEED_SLOPE_DW_MPS: f64 = 0.2;
 
 /// Lowest altitude accepted (m AMSL): below the Dead Sea shore with margin.
 pub const MIN_ALT_M: f64 = -1000.0;
@@ -43,6 +51,28 @@ pub enum GlideError {
     Wind(#[from] super::wind::WindError),
 }
 
+/// How straight legs are flown: speed policy, density model and physics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GlideSettings {
+    /// Best-glide speed (paper eq 34) or speed to fly (§4, §14.2).
+    pub policy: SpeedPolicy,
+    /// ISA or σ ≡ 1.
+    pub atmosphere: Atmosphere,
+    /// Small-angle point mass or the energy-consistent model.
+    pub physics: Physics,
+}
+
+impl GlideSettings {
+    /// The small-angle glide of SPEC_MATH §6/§8/§14.2 as written, at `policy` in `atmosphere`.
+    pub fn small_angle(policy: SpeedPolicy, atmosphere: Atmosphere) -> GlideSettings {
+        GlideSettings {
+            policy,
+            atmosphere,
+            physics: Physics::SmallAngle,
+        }
+    }
+}
+
 /// Result of a straight glide.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StraightGlide {
@@ -52,27 +82,133 @@ pub struct StraightGlide {
     pub time_s: f64,
 }
 
+/// The motion of a straight glide at one altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegMotion {
+    /// Airspeed flown, EAS (m/s).
+    pub v_eas_mps: f64,
+    /// Airspeed flown, TAS (m/s).
+    pub v_tas_mps: f64,
+    /// Heading minus ground track (rad; 0 at constant heading).
+    pub crab_rad: f64,
+    /// Ground velocity, world east/north (m/s).
+    pub ground_mps: Vec2,
+    /// Rate of descent (m/s, > 0), the physics' sink factor included.
+    pub sink_mps: f64,
+}
+
+impl LegMotion {
+    /// Ground distance per metre of height lost (ground speed / sink).
+    pub fn ground_glide_ratio(&self) -> f64 {
+        self.ground_mps.norm() / self.sink_mps
+    }
+}
+
+/// The speed to fly's TAS slope with altitude from the wind's shear, (1/√σ)·(∂V_E/∂w)·dw/dh
+/// (1/s): zero unless the energy physics flies the speed to fly through a sheared wind; else a
+/// central difference of `v_eas_at(w)` over ±[`SPEED_SLOPE_DW_MPS`] along the shear. (The slope
+/// from density alone, through v̂ ∝ √σ, is below 0.03 % of the sink and left out.)
+fn commanded_slope(
+    wind: &Wind,
+    settings: &GlideSettings,
+    alt_m: f64,
+    v_eas_at: impl Fn(Vec2) -> Result<f64, GlideError>,
+) -> Result<f64, GlideError> {
+    let shear = wind.shear_at(alt_m);
+    let rate = shear.norm();
+    if !settings.physics.is_energy() || settings.policy == SpeedPolicy::BestGlide || rate == 0.0 {
+        return Ok(0.0);
+    }
+    let (w, dw) = (wind.at(alt_m), shear * (SPEED_SLOPE_DW_MPS / rate));
+    let dv_dw = (v_eas_at(w + dw)? - v_eas_at(w - dw)?) / (2.0 * SPEED_SLOPE_DW_MPS);
+    Ok(dv_dw * rate / settings.atmosphere.sigma(alt_m).sqrt())
+}
+
+/// The motion at `alt_m` gliding at constant heading `heading_rad`: speed to fly for
+/// w_t = w·ĥ(ψ) (§4), ground velocity V_h ĥ(ψ) + w, with the physics' terms.
+pub fn heading_motion(
+    polar: &Polar,
+    wind: &Wind,
+    heading_rad: f64,
+    alt_m: f64,
+    settings: &GlideSettings,
+) -> Result<LegMotion, GlideError> {
+    let along = Vec2::heading(heading_rad);
+    let sigma = settings.atmosphere.sigma(alt_m);
+    let w = wind.at(alt_m);
+    let stf = speed_to_fly(polar, sigma, w.dot(along), 0.0, settings.policy)?;
+    let slope = commanded_slope(wind, settings, alt_m, |w| {
+        Ok(speed_to_fly(polar, sigma, w.dot(along), 0.0, settings.policy)?.v_eas_mps)
+    })?;
+    let physics = settings.physics;
+    let q = wind.shear_at(alt_m).dot(along) + slope;
+    Ok(LegMotion {
+        v_eas_mps: stf.v_eas_mps,
+        v_tas_mps: stf.v_tas_mps,
+        crab_rad: 0.0,
+        ground_mps: along * physics.horizontal_tas_mps(stf.v_tas_mps, stf.sink_tas_mps) + w,
+        sink_mps: stf.sink_tas_mps * physics.sink_factor(stf.v_tas_mps, q)?,
+    })
+}
+
+/// The motion at `alt_m` holding ground track `track_rad` (§14.2: crosswind speed to fly, crab
+/// ψ = χ − asin(w_c/V_h), ground speed w_t + √(V_h² − w_c²)), with the physics' terms; the
+/// shear is taken along the heading flown. Fails if the ground speed is not positive.
+pub fn track_motion(
+    polar: &Polar,
+    wind: &Wind,
+    track_rad: f64,
+    alt_m: f64,
+    settings: &GlideSettings,
+) -> Result<LegMotion, GlideError> {
+    let stf = track_speed(polar, wind, track_rad, alt_m, settings)?;
+    let w = wind.at(alt_m);
+    let (tail, cross) = (
+        w.dot(Vec2::heading(track_rad)),
+        w.dot(Vec2::right_of(track_rad)),
+    );
+    let physics = settings.physics;
+    let v_h = physics.horizontal_tas_mps(stf.v_tas_mps, stf.sink_tas_mps);
+    let ground_speed = tail + (v_h * v_h - cross * cross).max(0.0).sqrt();
+    if !(v_h > cross.abs() && ground_speed > 0.0) {
+        return Err(no_ground_speed(track_rad));
+    }
+    let crab_rad = -(cross / v_h).asin();
+    let sigma = settings.atmosphere.sigma(alt_m);
+    let slope = commanded_slope(wind, settings, alt_m, |w| {
+        Ok(speed_to_fly_on_track(polar, sigma, w, track_rad, settings.policy)?.v_eas_mps)
+    })?;
+    let q = wind
+        .shear_at(alt_m)
+        .dot(Vec2::heading(track_rad + crab_rad))
+        + slope;
+    Ok(LegMotion {
+        v_eas_mps: stf.v_eas_mps,
+        v_tas_mps: stf.v_tas_mps,
+        crab_rad,
+        ground_mps: Vec2::heading(track_rad) * ground_speed,
+        sink_mps: stf.sink_tas_mps * physics.sink_factor(stf.v_tas_mps, q)?,
+    })
+}
+
 /// Glide at constant heading `heading_rad` from `alt_from_m` down to `alt_to_m`, drifting with the
-/// wind (SPEC_MATH §6: V* from §4 with w_t = w(h)·ĥ(ψ), ground velocity V_T ĥ(ψ) + w(h)).
+/// wind (SPEC_MATH §6: V* from §4 with w_t = w(h)·ĥ(ψ), ground velocity V_T ĥ(ψ) + w(h); the
+/// physics of `settings`, [`heading_motion`]).
 pub fn glide_heading(
     polar: &Polar,
     wind: &Wind,
     heading_rad: f64,
     alt_from_m: f64,
     alt_to_m: f64,
-    policy: SpeedPolicy,
-    atmosphere: Atmosphere,
+    settings: &GlideSettings,
 ) -> Result<StraightGlide, GlideError> {
     check_inputs(wind, "heading_rad", heading_rad, alt_from_m, alt_to_m)?;
-    let along = Vec2::heading(heading_rad);
     let rates = |h: f64| -> Result<[f64; 3], GlideError> {
-        let w = wind.at(h);
-        let stf = speed_to_fly(polar, atmosphere.sigma(h), w.dot(along), 0.0, policy)?;
-        let ground = along * stf.v_tas_mps + w;
-        let per_m = 1.0 / stf.sink_tas_mps;
-        Ok([ground.x * per_m, ground.y * per_m, per_m])
+        let m = heading_motion(polar, wind, heading_rad, h, settings)?;
+        let per_m = 1.0 / m.sink_mps;
+        Ok([m.ground_mps.x * per_m, m.ground_mps.y * per_m, per_m])
     };
-    let [x, y, t] = integrate(wind, atmosphere, alt_to_m, alt_from_m, rates)?;
+    let [x, y, t] = integrate(wind, settings.atmosphere, alt_to_m, alt_from_m, rates)?;
     Ok(StraightGlide {
         ground: Vec2::new(x, y),
         time_s: t,
@@ -80,23 +216,23 @@ pub fn glide_heading(
 }
 
 /// Glide holding ground track `track_rad` from `alt_from_m` down to `alt_to_m`, crabbing into the
-/// crosswind (SPEC_MATH §14.2: ground speed w_t + √(V² − w_c²), speed to fly with crosswind).
+/// crosswind (SPEC_MATH §14.2: ground speed w_t + √(V² − w_c²), speed to fly with crosswind; the
+/// physics of `settings`, [`track_motion`]).
 pub fn glide_track(
     polar: &Polar,
     wind: &Wind,
     track_rad: f64,
     alt_from_m: f64,
     alt_to_m: f64,
-    policy: SpeedPolicy,
-    atmosphere: Atmosphere,
+    settings: &GlideSettings,
 ) -> Result<StraightGlide, GlideError> {
     check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_to_m)?;
     let rates = |h: f64| -> Result<[f64; 3], GlideError> {
-        let stf = track_speed(polar, wind, track_rad, h, policy, atmosphere)?;
-        let per_m = 1.0 / stf.sink_tas_mps;
-        Ok([stf.ground_speed_mps * per_m, per_m, 0.0])
+        let m = track_motion(polar, wind, track_rad, h, settings)?;
+        let per_m = 1.0 / m.sink_mps;
+        Ok([m.ground_mps.norm() * per_m, per_m, 0.0])
     };
-    let [distance, t, _] = integrate(wind, atmosphere, alt_to_m, alt_from_m, rates)?;
+    let [distance, t, _] = integrate(wind, settings.atmosphere, alt_to_m, alt_from_m, rates)?;
     Ok(StraightGlide {
         ground: Vec2::heading(track_rad) * distance,
         time_s: t,
@@ -112,8 +248,7 @@ pub fn height_for_track_distance(
     track_rad: f64,
     alt_from_m: f64,
     distance_m: f64,
-    policy: SpeedPolicy,
-    atmosphere: Atmosphere,
+    settings: &GlideSettings,
 ) -> Result<f64, GlideError> {
     check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_from_m)?;
     if !(distance_m.is_finite() && distance_m >= 0.0) {
@@ -124,10 +259,9 @@ pub fn height_for_track_distance(
         }));
     }
     let ratio = |h: f64| -> Result<f64, GlideError> {
-        let stf = track_speed(polar, wind, track_rad, h, policy, atmosphere)?;
-        Ok(stf.ground_glide_ratio())
+        Ok(track_motion(polar, wind, track_rad, h, settings)?.ground_glide_ratio())
     };
-    if wind.is_uniform() && atmosphere == Atmosphere::SeaLevel {
+    if wind.is_uniform() && settings.atmosphere == Atmosphere::SeaLevel {
         return Ok(distance_m / ratio(alt_from_m)?);
     }
     let piece_distance = |lo: f64, hi: f64| -> Result<f64, GlideError> {
@@ -169,30 +303,33 @@ pub fn height_for_track_distance(
     }))
 }
 
+fn no_ground_speed(track_rad: f64) -> GlideError {
+    GlideError::OutOfRange(OutOfRange {
+        field: "track_rad",
+        value: track_rad,
+        allowed: "a track with positive ground speed in this wind",
+    })
+}
+
 /// Speed to fly holding `track_rad` at altitude `alt_m`, with a positive ground speed.
 fn track_speed(
     polar: &Polar,
     wind: &Wind,
     track_rad: f64,
     alt_m: f64,
-    policy: SpeedPolicy,
-    atmosphere: Atmosphere,
+    settings: &GlideSettings,
 ) -> Result<SpeedToFly, GlideError> {
     let stf = speed_to_fly_on_track(
         polar,
-        atmosphere.sigma(alt_m),
+        settings.atmosphere.sigma(alt_m),
         wind.at(alt_m),
         track_rad,
-        policy,
+        settings.policy,
     )?;
     if stf.ground_speed_mps > 0.0 {
         Ok(stf)
     } else {
-        Err(GlideError::OutOfRange(OutOfRange {
-            field: "track_rad",
-            value: track_rad,
-            allowed: "a track with positive ground speed in this wind",
-        }))
+        Err(no_ground_speed(track_rad))
     }
 }
 
@@ -285,6 +422,7 @@ fn integrate(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::flight::physics::Physics;
     use crate::flight::polar::tests::c182;
     use crate::flight::turn::{turn, Side, TurnModel};
     use crate::flight::wind::{from_met, WindKnot, WindProfile};
@@ -302,7 +440,15 @@ mod tests {
         let h0 = 800.0;
         let h1 = h0 - tr.height_loss_m;
         let drift = wind.drift_constant_sink(h0, h1, tr.mean_sink_tas_mps());
-        let g = glide_heading(&p, wind, dpsi_rad, h1, 152.4, policy, Atmosphere::SeaLevel).unwrap();
+        let g = glide_heading(
+            &p,
+            wind,
+            dpsi_rad,
+            h1,
+            152.4,
+            &GlideSettings::small_angle(policy, Atmosphere::SeaLevel),
+        )
+        .unwrap();
         (
             Vec2::from_body(tr.end_body.x, tr.end_body.y, 0.0) + drift + g.ground,
             tr.time_s + g.time_s,
@@ -358,8 +504,7 @@ mod tests {
             psi,
             900.0,
             100.0,
-            SpeedPolicy::Optimal,
-            Atmosphere::SeaLevel,
+            &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::SeaLevel),
         )
         .unwrap();
         let stf = speed_to_fly(
@@ -391,8 +536,7 @@ mod tests {
             0.3,
             3000.0,
             0.0,
-            SpeedPolicy::BestGlide,
-            Atmosphere::Isa,
+            &GlideSettings::small_angle(SpeedPolicy::BestGlide, Atmosphere::Isa),
         )
         .unwrap();
         assert!((isa.ground.norm() - bg.glide_ratio * 3000.0).abs() < 1e-6);
@@ -444,8 +588,7 @@ mod tests {
             psi,
             2500.0,
             50.0,
-            SpeedPolicy::Optimal,
-            Atmosphere::Isa,
+            &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa),
         )
         .unwrap();
         let n = 20_000;
@@ -481,7 +624,15 @@ mod tests {
             (shear_profile(), Atmosphere::Isa),
         ] {
             let chi = 0.4;
-            let g = glide_track(&p, &wind, chi, 1800.0, 200.0, SpeedPolicy::Optimal, atm).unwrap();
+            let g = glide_track(
+                &p,
+                &wind,
+                chi,
+                1800.0,
+                200.0,
+                &GlideSettings::small_angle(SpeedPolicy::Optimal, atm),
+            )
+            .unwrap();
             assert!(g.ground.bearing() - chi < 1e-12);
             let h = height_for_track_distance(
                 &p,
@@ -489,8 +640,7 @@ mod tests {
                 chi,
                 1800.0,
                 g.ground.norm(),
-                SpeedPolicy::Optimal,
-                atm,
+                &GlideSettings::small_angle(SpeedPolicy::Optimal, atm),
             )
             .unwrap();
             assert!((h - 1600.0).abs() < 1e-6, "{atm:?}: {h}");
@@ -523,10 +673,92 @@ mod tests {
                 .unwrap(),
             );
             let h1 = h0 * (1.0 - frac);
-            let g = glide_track(&p, &wind, chi, h0, h1, SpeedPolicy::Optimal, Atmosphere::Isa).unwrap();
-            let lost = height_for_track_distance(&p, &wind, chi, h0, g.ground.norm(), SpeedPolicy::Optimal, Atmosphere::Isa)
+            let g = glide_track(&p, &wind, chi, h0, h1, &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa)).unwrap();
+            let lost = height_for_track_distance(&p, &wind, chi, h0, g.ground.norm(), &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa))
                 .unwrap();
             proptest::prop_assert!((lost - (h0 - h1)).abs() < 1e-6, "lost {} want {}", lost, h0 - h1);
+        }
+    }
+
+    /// A tailwind toward north growing linearly with height: 2 m/s at 0 m, 12 m/s at 2000 m
+    /// (c = 0.005 /s).
+    fn linear_tail_shear() -> Wind {
+        let knot = |alt_m, speed_mps| WindKnot {
+            alt_m,
+            from_rad: PI,
+            speed_mps,
+        };
+        Wind::Profile(WindProfile::new(&[knot(0.0, 2.0), knot(2000.0, 12.0)]).unwrap())
+    }
+
+    #[test]
+    fn energy_glide_in_constant_shear_is_the_closed_form() {
+        // Heading 000 at best glide, σ ≡ 1, from 1500 to 100 m. Sink Vs/k, k = 1 + (V/g)c, so
+        // t = kΔh/Vs and y = (k/Vs)(√(V² − Vs²)Δh + ∫w dh), ∫_{100}^{1500}(2 + 0.005h)dh = 8400.
+        let p = c182();
+        let bg = p.best_glide();
+        let (v, vs) = (bg.v_eas_mps, bg.sink_eas_mps);
+        let settings = GlideSettings {
+            policy: SpeedPolicy::BestGlide,
+            atmosphere: Atmosphere::SeaLevel,
+            physics: Physics::ENERGY,
+        };
+        let g = glide_heading(&p, &linear_tail_shear(), 0.0, 1500.0, 100.0, &settings).unwrap();
+        let k = 1.0 + v / crate::flight::units::G0 * 0.005;
+        let want_t = k * 1400.0 / vs;
+        let want_y = k / vs * ((v * v - vs * vs).sqrt() * 1400.0 + 8400.0);
+        assert!(
+            (g.time_s - want_t).abs() < 1e-9 * want_t,
+            "{} vs {want_t}",
+            g.time_s
+        );
+        assert!(
+            (g.ground.y - want_y).abs() < 1e-9 * want_y,
+            "{} vs {want_y}",
+            g.ground.y
+        );
+        assert!(g.ground.x.abs() < 1e-9);
+        // Descending out of the tailwind raises the airspeed: k > 1 buys 2.35 % of range,
+        // cos γ costs 0.28 %.
+        let small = glide_heading(
+            &p,
+            &linear_tail_shear(),
+            0.0,
+            1500.0,
+            100.0,
+            &GlideSettings::small_angle(SpeedPolicy::BestGlide, Atmosphere::SeaLevel),
+        )
+        .unwrap();
+        assert!((small.ground.y - (v * 1400.0 + 8400.0) / vs).abs() < 1e-6);
+    }
+
+    #[test]
+    fn energy_sink_includes_the_speed_to_flys_change_with_the_shear() {
+        // §4 quintic p(V̂, v̂) = 0, σ = 1: dV̂/dv̂ = −(1.5V̂⁴ − 0.5)/(5V̂⁴ + 6v̂V̂³ − 1), and with
+        // v̂ = w_t/V_io, dV_E/dh = (dV̂/dv̂)·c. The sink is Vs(V*)/(1 + (V*/g)(c + dV_E/dh)).
+        let p = c182();
+        let settings = GlideSettings {
+            policy: SpeedPolicy::Optimal,
+            atmosphere: Atmosphere::SeaLevel,
+            physics: Physics::ENERGY,
+        };
+        let wind = linear_tail_shear();
+        let c = 0.005;
+        for h in [150.0, 900.0, 1800.0] {
+            let m = heading_motion(&p, &wind, 0.0, h, &settings).unwrap();
+            let w_t = 2.0 + c * h;
+            let stf = speed_to_fly(&p, 1.0, w_t, 0.0, SpeedPolicy::Optimal).unwrap();
+            let v_io = p.best_glide().v_eas_mps;
+            let (x, vh) = (stf.v_eas_mps / v_io, w_t / v_io);
+            let dx_dvh = -(1.5 * x.powi(4) - 0.5) / (5.0 * x.powi(4) + 6.0 * vh * x.powi(3) - 1.0);
+            let q = c + dx_dvh * c;
+            let want = stf.sink_tas_mps / (1.0 + stf.v_tas_mps / crate::flight::units::G0 * q);
+            assert!(
+                (m.sink_mps - want).abs() < 1e-6 * want,
+                "{h}: {} vs {want}",
+                m.sink_mps
+            );
+            assert!(dx_dvh < -0.15 && dx_dvh > -0.3, "{dx_dvh}");
         }
     }
 
@@ -541,8 +773,7 @@ mod tests {
             0.0,
             1000.0,
             0.0,
-            SpeedPolicy::BestGlide,
-            Atmosphere::SeaLevel,
+            &GlideSettings::small_angle(SpeedPolicy::BestGlide, Atmosphere::SeaLevel),
         )
         .unwrap();
         let bg = p.best_glide();
@@ -562,32 +793,99 @@ mod tests {
             other => panic!("{other:?}"),
         };
         assert_eq!(
-            field(glide_heading(&p, &calm, f64::NAN, 900.0, 0.0, pol, atm).unwrap_err()),
+            field(
+                glide_heading(
+                    &p,
+                    &calm,
+                    f64::NAN,
+                    900.0,
+                    0.0,
+                    &GlideSettings::small_angle(pol, atm)
+                )
+                .unwrap_err()
+            ),
             "heading_rad"
         );
         assert_eq!(
-            field(glide_heading(&p, &calm, 0.0, f64::INFINITY, 0.0, pol, atm).unwrap_err()),
+            field(
+                glide_heading(
+                    &p,
+                    &calm,
+                    0.0,
+                    f64::INFINITY,
+                    0.0,
+                    &GlideSettings::small_angle(pol, atm)
+                )
+                .unwrap_err()
+            ),
             "alt_from_m"
         );
         assert_eq!(
-            field(glide_track(&p, &calm, 0.0, 100.0, 200.0, pol, atm).unwrap_err()),
+            field(
+                glide_track(
+                    &p,
+                    &calm,
+                    0.0,
+                    100.0,
+                    200.0,
+                    &GlideSettings::small_angle(pol, atm)
+                )
+                .unwrap_err()
+            ),
             "alt_to_m"
         );
         assert_eq!(
-            field(glide_heading(&p, &calm, 0.0, 1e300, 0.0, pol, atm).unwrap_err()),
+            field(
+                glide_heading(
+                    &p,
+                    &calm,
+                    0.0,
+                    1e300,
+                    0.0,
+                    &GlideSettings::small_angle(pol, atm)
+                )
+                .unwrap_err()
+            ),
             "alt_from_m"
         );
         assert_eq!(
-            field(height_for_track_distance(&p, &calm, 0.0, 100.0, -5.0, pol, atm).unwrap_err()),
+            field(
+                height_for_track_distance(
+                    &p,
+                    &calm,
+                    0.0,
+                    100.0,
+                    -5.0,
+                    &GlideSettings::small_angle(pol, atm)
+                )
+                .unwrap_err()
+            ),
             "distance_m"
         );
         assert_eq!(
-            field(height_for_track_distance(&p, &calm, 0.0, 100.0, 1e9, pol, atm).unwrap_err()),
+            field(
+                height_for_track_distance(
+                    &p,
+                    &calm,
+                    0.0,
+                    100.0,
+                    1e9,
+                    &GlideSettings::small_angle(pol, atm)
+                )
+                .unwrap_err()
+            ),
             "distance_m"
         );
         let gale = Wind::Constant(Vec2::new(0.0, -45.0));
         assert!(matches!(
-            glide_heading(&p, &gale, 0.0, 900.0, 0.0, pol, atm),
+            glide_heading(
+                &p,
+                &gale,
+                0.0,
+                900.0,
+                0.0,
+                &GlideSettings::small_angle(pol, atm)
+            ),
             Err(GlideError::SpeedToFly(
                 SpeedToFlyError::WindTooStrong { .. }
             ))
@@ -599,8 +897,7 @@ mod tests {
                 0.0,
                 900.0,
                 0.0,
-                pol,
-                atm
+                &GlideSettings::small_angle(pol, atm)
             ),
             Err(GlideError::Wind(_))
         ));

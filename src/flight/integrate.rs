@@ -6,9 +6,16 @@
 //! turn equals K ln sec φ (what rolling out will turn), sink Vs_T(V, sec φ).
 //! Straight phase: speed to fly re-evaluated every stage (§4 / §14.2), event h = floor.
 //! A step that would cross an event is shortened (Newton on the step length) to land on it exactly.
+//!
+//! With [`Physics::Energy`] (see `physics.rs`): the altitude drops by the kinetic energy of the
+//! speed change at the turn's entry (start airspeed → V_φ) and exit (V_φ → the straight leg's
+//! speed), the sink is Vs/(1 + (V_T/g)·q) with q the shear along the present heading (plus, on
+//! the straight leg, the speed to fly's slope through the shear by a central difference), and the
+//! straight leg flies the horizontal airspeed √(V_T² − Vs²).
 
 use super::atmosphere::Atmosphere;
 use super::out_of_range::OutOfRange;
+use super::physics::Physics;
 use super::polar::Polar;
 use super::speed_to_fly::{speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFlyError};
 use super::turn::{turn_speed_eas_mps, Side, TurnError, TurnModel};
@@ -20,6 +27,10 @@ use thiserror::Error;
 
 /// Largest time step accepted (s), SPEC_MATH §9.
 pub const MAX_DT_S: f64 = 0.5;
+
+/// Half-width (m) of the central difference of the speed to fly through the shear (energy
+/// physics): the wind extrapolated this far along its slope.
+const COMMAND_DH_M: f64 = 100.0;
 
 /// A flight stops with an error after this many steps (a glide of days cannot be meant).
 const MAX_STEPS: usize = 10_000_000;
@@ -67,17 +78,20 @@ pub struct IntegratorOptions {
     pub policy: SpeedPolicy,
     /// Density model.
     pub atmosphere: Atmosphere,
+    /// Small-angle point mass or the energy-consistent model.
+    pub physics: Physics,
     /// Keep every step in [`Trajectory::path`] (for drawing).
     pub record_path: bool,
 }
 
 impl Default for IntegratorOptions {
-    /// dt = 0.1 s, speed to fly, ISA, no path recording.
+    /// dt = 0.1 s, speed to fly, ISA, energy physics from the speed to fly, no path recording.
     fn default() -> Self {
         IntegratorOptions {
             dt_s: 0.1,
             policy: SpeedPolicy::Optimal,
             atmosphere: Atmosphere::Isa,
+            physics: Physics::ENERGY,
             record_path: false,
         }
     }
@@ -86,7 +100,7 @@ impl Default for IntegratorOptions {
 /// The integrated flight.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
-    /// State at the floor (or where the turn met the floor).
+    /// State at the floor (or where the turn or the exit speed change met the floor).
     pub end: FlightState,
     /// Total time (s).
     pub time_s: f64,
@@ -163,9 +177,44 @@ pub fn fly(
     };
     let s = manoeuvre.side.sign();
     let atm = options.atmosphere;
+    let physics = options.physics.validated()?;
     let psi0 = start.heading_rad;
     let angle = manoeuvre.angle_rad;
     let v_tas_at = |h: f64| v_turn_eas / atm.sigma(h).sqrt();
+    // Kinetic energy of a speed change at altitude h (EAS in, height out; 0 for small angle).
+    let speed_change_m = |h: f64, from_eas: f64, to_eas: f64| {
+        let root_sigma = atm.sigma(h).sqrt();
+        physics.speed_change_height_m(from_eas / root_sigma, to_eas / root_sigma)
+    };
+    // The straight leg's speed to fly at altitude h and wind w, on heading or track chi.
+    let leg_speed = |chi: f64, h: f64, w: Vec2| match manoeuvre.straight {
+        StraightMode::ConstantHeading => speed_to_fly(
+            polar,
+            atm.sigma(h),
+            w.dot(Vec2::heading(chi)),
+            0.0,
+            options.policy,
+        ),
+        StraightMode::HoldTrack => {
+            speed_to_fly_on_track(polar, atm.sigma(h), w, chi, options.policy)
+        }
+    };
+    let start_eas = match physics {
+        Physics::Energy {
+            start_eas_mps: Some(v),
+        } => v,
+        _ => {
+            let w = wind.at(start.alt_m);
+            speed_to_fly(
+                polar,
+                atm.sigma(start.alt_m),
+                w.dot(Vec2::heading(psi0)),
+                0.0,
+                options.policy,
+            )?
+            .v_eas_mps
+        }
+    };
 
     let turn_rates = |phase: TurnPhase, y: &State| -> Result<State, IntegrateError> {
         let sigma = atm.sigma(y[2]);
@@ -178,10 +227,11 @@ pub fn fly(
             TurnPhase::Steady => 0.0,
             TurnPhase::RollOut => -rate,
         };
+        let factor = physics.sink_factor(v_tas, wind.shear_at(y[2]).dot(dir))?;
         Ok([
             v_tas * dir.x + w.x,
             v_tas * dir.y + w.y,
-            -polar.sink_tas_mps(v_tas, 1.0 / y[4].cos(), sigma),
+            -polar.sink_tas_mps(v_tas, 1.0 / y[4].cos(), sigma) * factor,
             s * G0 * y[4].tan() / v_tas,
             bank_rate,
         ])
@@ -220,6 +270,10 @@ pub fn fly(
         steps: 0,
     };
     flight.push();
+    // The entry speed change is instantaneous: the path shows it at the next step.
+    if angle > 0.0 {
+        flight.y[2] -= speed_change_m(start.alt_m, start_eas, v_turn_eas);
+    }
     let mut turn_completed = angle == 0.0;
     while !turn_completed && flight.y[2] > floor_alt_m {
         let f = |y: &State| turn_rates(phase, y);
@@ -279,21 +333,41 @@ pub fn fly(
 
     if turn_completed {
         let chi = flight.y[3];
+        let h = flight.y[2];
+        let v_before = if angle > 0.0 { v_turn_eas } else { start_eas };
+        flight.y[2] -= speed_change_m(h, v_before, leg_speed(chi, h, wind.at(h))?.v_eas_mps);
         let straight_rates = |y: &State| -> Result<State, IntegrateError> {
             let sigma = atm.sigma(y[2]);
             let w = wind.at(y[2]);
-            let v = match manoeuvre.straight {
+            let stf = leg_speed(chi, y[2], w)?;
+            let v_h = physics.horizontal_tas_mps(stf.v_tas_mps, stf.sink_tas_mps);
+            let (ground, dir) = match manoeuvre.straight {
                 StraightMode::ConstantHeading => {
                     let dir = Vec2::heading(chi);
-                    let stf = speed_to_fly(polar, sigma, w.dot(dir), 0.0, options.policy)?;
-                    (dir * stf.v_tas_mps + w, stf.sink_tas_mps)
+                    (dir * v_h + w, dir)
                 }
                 StraightMode::HoldTrack => {
-                    let stf = speed_to_fly_on_track(polar, sigma, w, chi, options.policy)?;
-                    (Vec2::heading(chi) * stf.ground_speed_mps, stf.sink_tas_mps)
+                    let cross = w.dot(Vec2::right_of(chi));
+                    let along = (v_h * v_h - cross * cross).max(0.0).sqrt();
+                    let ground_speed = w.dot(Vec2::heading(chi)) + along;
+                    let crab = -(cross / v_h).asin();
+                    (Vec2::heading(chi) * ground_speed, Vec2::heading(chi + crab))
                 }
             };
-            Ok([v.0.x, v.0.y, -v.1, 0.0, 0.0])
+            // Speed to fly's TAS slope with altitude through the shear, at fixed density: the
+            // wind moved ±COMMAND_DH_M of altitude along its present slope.
+            let shear = wind.shear_at(y[2]);
+            let commanded = if physics.is_energy() && options.policy == SpeedPolicy::Optimal {
+                let at = |dh: f64| {
+                    Ok::<f64, IntegrateError>(leg_speed(chi, y[2], w + shear * dh)?.v_eas_mps)
+                };
+                (at(COMMAND_DH_M)? - at(-COMMAND_DH_M)?) / (2.0 * COMMAND_DH_M) / sigma.sqrt()
+            } else {
+                0.0
+            };
+            let q = shear.dot(dir) + commanded;
+            let sink = stf.sink_tas_mps * physics.sink_factor(stf.v_tas_mps, q)?;
+            Ok([ground.x, ground.y, -sink, 0.0, 0.0])
         };
         while flight.y[2] > floor_alt_m {
             let rates = straight_rates(&flight.y)?;
@@ -478,7 +552,7 @@ fn check_inputs(
 mod tests {
     use super::*;
     use crate::flight::atmosphere::sigma;
-    use crate::flight::glide::glide_heading;
+    use crate::flight::glide::{glide_heading, GlideSettings};
     use crate::flight::polar::tests::c182;
     use crate::flight::turn::turn;
     use crate::flight::wind::{from_met, WindKnot, WindProfile};
@@ -513,6 +587,7 @@ mod tests {
             dt_s: 0.5,
             policy,
             atmosphere,
+            physics: Physics::SmallAngle,
             record_path: false,
         }
     }
@@ -534,6 +609,137 @@ mod tests {
             (got.x - x).abs() < tol && (got.y - y).abs() < tol,
             "got {got:?}, want ({x}, {y})"
         );
+    }
+
+    fn energy(policy: SpeedPolicy, start_eas_mps: Option<f64>) -> IntegratorOptions {
+        IntegratorOptions {
+            dt_s: 0.1,
+            policy,
+            atmosphere: Atmosphere::SeaLevel,
+            physics: Physics::Energy { start_eas_mps },
+            record_path: false,
+        }
+    }
+
+    #[test]
+    fn energy_turn_pays_entry_and_gets_exit_back_in_still_air() {
+        // σ ≡ 1, 45°, from 60 m/s: entry (V_φ² − 60²)/(2g), the §5 turn (2R, 0) and Δh, exit
+        // (V_io² − V_φ²)/(2g), then south at the horizontal speed √(V_io² − Vs_io²) per Vs_io.
+        let p = c182();
+        let m = manoeuvre(PI, 45.0);
+        let tr = fly(
+            &p,
+            &Wind::Calm,
+            start(),
+            &m,
+            100.0,
+            &energy(SpeedPolicy::BestGlide, Some(60.0)),
+        )
+        .unwrap();
+        let t = turn(&p, &m.turn_model, 1.0, PI, Side::Right).unwrap();
+        let bg = p.best_glide();
+        let ke = |a: f64, b: f64| (b * b - a * a) / (2.0 * G0);
+        let h =
+            800.0 - ke(60.0, t.v_tas_mps) - t.height_loss_m - ke(t.v_tas_mps, bg.v_eas_mps) - 100.0;
+        let along = (bg.v_eas_mps.powi(2) - bg.sink_eas_mps.powi(2)).sqrt();
+        assert_near(
+            tr.end.position,
+            2.0 * t.radius_m,
+            -h * along / bg.sink_eas_mps,
+            0.5,
+        );
+        assert!(
+            (tr.turn_end.alt_m - (800.0 - ke(60.0, t.v_tas_mps) - t.height_loss_m)).abs() < 0.01
+        );
+    }
+
+    #[test]
+    fn energy_glide_in_constant_shear_matches_the_closed_form() {
+        // Tailwind toward north 2 m/s at 0 m growing 0.005 /s, σ ≡ 1, best glide, 1500 → 100 m:
+        // sink Vs/k, k = 1 + (V/g)·0.005, y = (k/Vs)(√(V² − Vs²)·1400 + ∫w dh = 8400).
+        let p = c182();
+        let knot = |alt_m, speed_mps| WindKnot {
+            alt_m,
+            from_rad: PI,
+            speed_mps,
+        };
+        let wind = Wind::Profile(WindProfile::new(&[knot(0.0, 2.0), knot(2000.0, 12.0)]).unwrap());
+        let tr = fly(
+            &p,
+            &wind,
+            start_at(1500.0),
+            &manoeuvre(0.0, 45.0),
+            100.0,
+            &energy(SpeedPolicy::BestGlide, None),
+        )
+        .unwrap();
+        let bg = p.best_glide();
+        let (v, vs) = (bg.v_eas_mps, bg.sink_eas_mps);
+        let k = 1.0 + v / G0 * 0.005;
+        let y = k / vs * ((v * v - vs * vs).sqrt() * 1400.0 + 8400.0);
+        assert_near(tr.end.position, 0.0, y, 0.05);
+        assert!((tr.time_s - k * 1400.0 / vs).abs() < 1e-3);
+    }
+
+    #[test]
+    fn energy_integrator_agrees_with_the_altitude_integrals_in_a_profile() {
+        // The §9 integrator and glide.rs compute the shear and speed-to-fly terms independently
+        // (time steps against Gauss–Legendre in altitude): both modes, ISA, speed to fly, the
+        // start airspeed that leg's speed to fly (so no speed change precedes the glide).
+        let p = c182();
+        let wind = strong_shear();
+        let settings = crate::flight::glide::GlideSettings {
+            policy: SpeedPolicy::Optimal,
+            atmosphere: Atmosphere::Isa,
+            physics: Physics::ENERGY,
+        };
+        let (sg, w0) = (sigma(2500.0), wind.at(2500.0));
+        for psi in [0.3, 2.0, 4.4] {
+            let start = FlightState {
+                heading_rad: psi,
+                ..start_at(2500.0)
+            };
+            let heading_speed = speed_to_fly(
+                &p,
+                sg,
+                w0.dot(Vec2::heading(psi)),
+                0.0,
+                SpeedPolicy::Optimal,
+            );
+            let track_speed = speed_to_fly_on_track(&p, sg, w0, psi, SpeedPolicy::Optimal);
+            let legs = [
+                (
+                    StraightMode::ConstantHeading,
+                    heading_speed.unwrap().v_eas_mps,
+                    glide_heading(&p, &wind, psi, 2500.0, 50.0, &settings).unwrap(),
+                ),
+                (
+                    StraightMode::HoldTrack,
+                    track_speed.unwrap().v_eas_mps,
+                    crate::flight::glide::glide_track(&p, &wind, psi, 2500.0, 50.0, &settings)
+                        .unwrap(),
+                ),
+            ];
+            for (mode, v0, glide) in legs {
+                let opts = IntegratorOptions {
+                    atmosphere: Atmosphere::Isa,
+                    ..energy(SpeedPolicy::Optimal, Some(v0))
+                };
+                let m = Manoeuvre {
+                    straight: mode,
+                    ..manoeuvre(0.0, 30.0)
+                };
+                let tr = fly(&p, &wind, start, &m, 50.0, &opts).unwrap();
+                let range = glide.ground.norm();
+                assert!(
+                    (tr.end.position - glide.ground).norm() < 1e-4 * range,
+                    "{psi} {mode:?}: {:?} vs {:?}",
+                    tr.end.position,
+                    glide.ground
+                );
+                assert!((tr.time_s - glide.time_s).abs() < 1e-4 * glide.time_s);
+            }
+        }
     }
 
     #[test]
@@ -592,8 +798,7 @@ mod tests {
                 dpsi,
                 h1,
                 100.0,
-                SpeedPolicy::Optimal,
-                Atmosphere::SeaLevel,
+                &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::SeaLevel),
             )
             .unwrap();
             let closed = t.end_body + wind.at(0.0) * t.time_s + g.ground;
@@ -697,8 +902,15 @@ mod tests {
                     &options(policy, Atmosphere::Isa),
                 )
                 .unwrap();
-                let g =
-                    glide_heading(&p, &wind, psi, 2500.0, 50.0, policy, Atmosphere::Isa).unwrap();
+                let g = glide_heading(
+                    &p,
+                    &wind,
+                    psi,
+                    2500.0,
+                    50.0,
+                    &GlideSettings::small_angle(policy, Atmosphere::Isa),
+                )
+                .unwrap();
                 let range = tr.end.position.norm();
                 assert!(
                     (tr.end.position - g.ground).norm() < 1e-4 * range,
@@ -727,8 +939,7 @@ mod tests {
                     psi,
                     2500.0,
                     50.0,
-                    policy,
-                    Atmosphere::Isa,
+                    &GlideSettings::small_angle(policy, Atmosphere::Isa),
                 )
                 .unwrap();
                 assert!((trk.end.position - gt.ground).norm() < 1e-4 * range);
@@ -763,8 +974,7 @@ mod tests {
                     dpsi,
                     h1,
                     50.0,
-                    SpeedPolicy::Optimal,
-                    Atmosphere::Isa,
+                    &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa),
                 )
                 .unwrap();
                 let fast = t.end_body + drift + g.ground;

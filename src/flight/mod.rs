@@ -15,6 +15,7 @@ pub mod integrate;
 pub mod measured_polar;
 mod minimize;
 pub mod out_of_range;
+pub mod physics;
 pub mod polar;
 pub mod polar_fit;
 pub mod reach;
@@ -29,11 +30,15 @@ pub mod vec2;
 pub mod wind;
 
 pub use atmosphere::Atmosphere;
-pub use glide::{glide_heading, glide_track, height_for_track_distance, GlideError, StraightGlide};
+pub use glide::{
+    glide_heading, glide_track, height_for_track_distance, GlideError, GlideSettings, LegMotion,
+    StraightGlide,
+};
 pub use integrate::{
     fly, FlightState, IntegrateError, IntegratorOptions, Manoeuvre, StraightMode, Trajectory,
 };
 pub use out_of_range::OutOfRange;
+pub use physics::Physics;
 pub use polar::{BestGlide, ParabolicFit, Polar, PolarError, PolarGeometry, SpeedLimits};
 pub use speed_to_fly::{speed_to_fly, SpeedPolicy, SpeedToFly, SpeedToFlyError};
 pub use turn::{turn, turn_at_tas, turn_speed_eas_mps, Side, Turn, TurnError, TurnModel};

@@ -13,7 +13,6 @@ use std::f64::consts::{PI, TAU};
 
 use super::circuit::{Circuit, CircuitError, Join};
 use super::descent::{Descent, DescentError, State, TurnPath};
-use super::glide::height_for_track_distance;
 use super::out_of_range::OutOfRange;
 use super::polar::PolarError;
 use super::root::brent_root;
@@ -179,8 +178,8 @@ impl<'a> ExactSolver<'a> {
             let t = path.at(a)?;
             let v = p - t.state.position;
             let track = v.bearing();
-            let stf = descent.track_speed(track, t.state.alt_m)?;
-            let f = wrap_pi(heading0 + sign * a - (track + stf.crab_rad));
+            let m = descent.track_motion(track, t.state.alt_m)?;
+            let f = wrap_pi(heading0 + sign * a - (track + m.crab_rad));
             Ok((f, track, v.norm()))
         };
         let mut best: Option<Path> = None;
@@ -200,18 +199,13 @@ impl<'a> ExactSolver<'a> {
                 )?;
                 let t = path.at(a)?;
                 let (_, track, dist) = mismatch(a)?;
-                let straight = height_for_track_distance(
-                    &descent.polar,
-                    &descent.wind,
-                    track,
-                    t.state.alt_m,
-                    dist,
-                    descent.policy,
-                    descent.atmosphere,
-                );
+                // The exit speed change (energy physics), then the straight glide.
+                let leg_eas_mps = descent.track_motion(track, t.state.alt_m)?.v_eas_mps;
+                let s = descent.roll_out(&t, leg_eas_mps);
+                let straight = descent.height_for_track_distance(track, s.alt_m, dist);
                 // A glide that cannot be covered within the glide model's height range is no path.
                 if let Ok(h) = straight {
-                    let required = start_alt - t.state.alt_m + h;
+                    let required = start_alt - s.alt_m + h;
                     if best.is_none_or(|b| required < b.required_height_m) {
                         best = Some(Path {
                             required_height_m: required,
@@ -244,7 +238,7 @@ impl PathSolver for ExactSolver<'_> {
     fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
         Ok(self
             .descent
-            .track_speed(track_rad, alt_m)?
+            .track_motion(track_rad, alt_m)?
             .ground_glide_ratio())
     }
 }
@@ -400,6 +394,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::flight::atmosphere::Atmosphere;
     use crate::flight::descent::tests::c182;
+    use crate::flight::physics::Physics;
     use crate::flight::speed_to_fly::SpeedPolicy;
     use crate::flight::turn::{turn, Side, TurnModel};
     use crate::flight::wind::{from_met, Wind};
@@ -413,6 +408,7 @@ pub(crate) mod tests {
             turn_model: TurnModel::instant(bank_deg.to_radians()),
             atmosphere,
             policy,
+            physics: Physics::SmallAngle,
         }
     }
 

@@ -14,8 +14,9 @@
 //! radian, and the crab by at most |∂c/∂χ|·ds/d, so f′ keeps its sign while
 //! (1 + |∂c/∂χ|)·ds/d < 1. Other blocks are scanned at 1°, as the exact solver does. Each root is
 //! refined on the 1° samples interpolated linearly (the chord of a 1° arc departs from the arc by
-//! R(1 − cos 0.5°) ≈ 4·10⁻⁵ R), and the straight glide's height and the ground glide ratio at the
-//! join come from the table.
+//! R(1 − cos 0.5°) ≈ 4·10⁻⁵ R), and the straight glide's height comes from the table; the
+//! exit speed change (energy physics) and the ground glide ratio at the join are solved exactly
+//! (one speed to fly each).
 //!
 //! The table must be the one of the descent's polar, wind, atmosphere and speed policy
 //! ([`GlideTable::for_aircraft`]); the turn model (bank, roll rate) and the reaction delay are
@@ -50,8 +51,11 @@ const ROOT_TOL_RAD: f64 = 1e-9;
 struct Samples {
     /// +1 right, −1 left.
     sign: f64,
-    /// States after 0°, 1°, …, 360° of turn.
+    /// States after 0°, 1°, …, 360° of turn; the first is the turn's entry (after the entry
+    /// speed change of the energy physics, so interpolation in the first degree has it).
     states: Vec<State>,
+    /// The airspeed through the turn, V_φ (EAS, m/s), changed to the leg's at its end.
+    turn_eas_mps: f64,
     /// Per block: largest ground distance moved per radian of heading in the block (m/rad),
     /// scaled by 1 + |∂c/∂χ| and the safety factor, and the largest distance from the block's
     /// first sample to any of its samples (m).
@@ -64,6 +68,7 @@ struct Samples {
 impl Samples {
     fn new(path: TurnPath<'_>, crab_slope: f64) -> Result<Self, DescentError> {
         let sign = path.side().sign();
+        let turn_eas_mps = path.turn_eas_mps();
         let states = path.into_every_degree()?;
         let blocks: Vec<(f64, f64)> = (0..SAMPLES / BLOCK)
             .map(|b| {
@@ -87,6 +92,7 @@ impl Samples {
         Ok(Samples {
             sign,
             states,
+            turn_eas_mps,
             blocks,
             whole_turn: (spread, reach),
         })
@@ -106,16 +112,18 @@ impl Samples {
 
 /// The table-driven solver of one query: both sides' samples and the table.
 struct TableSolver<'a> {
+    descent: &'a Descent,
     table: &'a GlideTable,
     start: State,
     sides: [Samples; 2],
 }
 
 impl<'a> TableSolver<'a> {
-    fn new(descent: &Descent, table: &'a GlideTable, s: State) -> Result<Self, DescentError> {
+    fn new(descent: &'a Descent, table: &'a GlideTable, s: State) -> Result<Self, DescentError> {
         let slope = table.crab_slope_max();
         let [right, left] = descent.turn_paths(s)?;
         Ok(TableSolver {
+            descent,
             table,
             start: s,
             sides: [Samples::new(right, slope)?, Samples::new(left, slope)?],
@@ -147,6 +155,11 @@ impl<'a> TableSolver<'a> {
         let e = side.interpolated(k, t);
         let a = (k as f64 + t) * STEP_RAD;
         let (_, track, dist) = self.mismatch(side, &e, a, p);
+        // The exit speed change to the leg's speed to fly (energy physics), solved exactly.
+        let leg_eas_mps = self.descent.track_motion(track, e.alt_m).ok()?.v_eas_mps;
+        let e = self
+            .descent
+            .change_speed(&e, side.turn_eas_mps, leg_eas_mps);
         let end_alt = match self.table.end_alt_m(track, e.alt_m, dist) {
             Some(alt) => alt,
             None => self.below_grid_end_alt_m(track, e.alt_m, dist)?,
@@ -288,8 +301,14 @@ impl PathSolver for TableSolver<'_> {
         Ok(best)
     }
 
+    /// Solved exactly, not read off the table: with the energy physics the ratio jumps with the
+    /// shear at a wind knot, which the table's 100 m layers smooth, and join heights (152.4,
+    /// 304.8, 609.6 m above a site) sit on the rule-of-thumb profile's knots.
     fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
-        Ok(self.table.ground_glide_ratio(track_rad, alt_m))
+        Ok(self
+            .descent
+            .track_motion(track_rad, alt_m)?
+            .ground_glide_ratio())
     }
 }
 
@@ -320,6 +339,7 @@ mod tests {
     use crate::flight::atmosphere::Atmosphere;
     use crate::flight::descent::tests::c182;
     use crate::flight::envelope::TableGrid;
+    use crate::flight::physics::Physics;
     use crate::flight::reach::Margins;
     use crate::flight::speed_to_fly::SpeedPolicy;
     use crate::flight::turn::TurnModel;
@@ -333,6 +353,7 @@ mod tests {
             turn_model,
             atmosphere: Atmosphere::Isa,
             policy: SpeedPolicy::Optimal,
+            physics: Physics::ENERGY,
         }
     }
 
@@ -342,6 +363,7 @@ mod tests {
             &d.wind,
             d.atmosphere,
             d.policy,
+            d.physics,
             &d.turn_model,
             TableGrid::standard(),
         )

@@ -176,9 +176,15 @@ pub fn speed_to_fly_on_track(
     speed_to_fly(polar, sigma, tail_mps, cross_mps, policy)
 }
 
+/// Half-width (m/s) of the finite differences that polish the Brent optimum.
+const POLISH_DV_MPS: f64 = 1e-4;
+
 /// Brent maximisation of the ground glide ratio G_g(V) = (w_t + √(V_T² − w_c²))/Vs_T(V_T) over EAS in
 /// [max(1.05 V_stall, |w_c|√σ), V_NE] (SPEC_MATH §14.2; a measured polar also stays inside its
-/// points), after a coarse scan so a measured polar's local optima cannot trap it. Returns the EAS.
+/// points), after a coarse scan so a measured polar's local optima cannot trap it, then two Newton
+/// steps on dG_g/dV = 0 by central differences: comparing values locates a flat optimum only to
+/// √ε relative (~1e-6 m/s), which the kinetic-energy ledger (V·δV/g of height) would feel; the
+/// slope's root is good to ~1e-9 m/s. Returns the EAS.
 fn search_optimal_eas(polar: &Polar, sigma: f64, tail_mps: f64, cross_mps: f64) -> f64 {
     let root_sigma = sigma.sqrt();
     let (lo, hi) = polar.speed_range_eas(1.0);
@@ -189,7 +195,27 @@ fn search_optimal_eas(polar: &Polar, sigma: f64, tail_mps: f64, cross_mps: f64) 
         let along = (v_tas * v_tas - cross_mps * cross_mps).sqrt();
         -(tail_mps + along) / polar.sink_tas_mps(v_tas, 1.0, sigma)
     };
-    minimize::minimize_scanned(neg_ground_glide, lo, hi, 32, 1e-9).0
+    let mut v = minimize::minimize_scanned(neg_ground_glide, lo, hi, 32, 1e-9).0;
+    let h = POLISH_DV_MPS;
+    for _ in 0..2 {
+        if v - h < lo || v + h > hi {
+            break;
+        }
+        let (down, mid, up) = (
+            neg_ground_glide(v - h),
+            neg_ground_glide(v),
+            neg_ground_glide(v + h),
+        );
+        let curvature = (up - 2.0 * mid + down) / (h * h);
+        let step = -(up - down) / (2.0 * h) / curvature;
+        // Only a polish: a step beyond the difference width means the curvature is not to be
+        // trusted (a measured polar's knot), so keep the Brent answer.
+        if !(curvature > 0.0 && step.abs() <= h) {
+            break;
+        }
+        v = (v + step).clamp(lo, hi);
+    }
+    v
 }
 
 #[cfg(test)]
@@ -326,6 +352,23 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn searched_speed_is_precise_enough_for_the_energy_ledger() {
+        // The ledger charges V·δV/g of height for a speed error δV: the search must find the
+        // quintic's root to ~1e-8 m/s (1e-7 m of height), not only to Brent's √ε.
+        let p = c182();
+        let mut worst: f64 = 0.0;
+        for sigma in [1.0, 0.925424, 0.742140] {
+            for k in 0..41 {
+                let tail = -20.0 + f64::from(k);
+                let exact = speed_to_fly(&p, sigma, tail, 0.0, SpeedPolicy::Optimal).unwrap();
+                worst =
+                    worst.max((search_optimal_eas(&p, sigma, tail, 0.0) - exact.v_eas_mps).abs());
+            }
+        }
+        assert!(worst < 1e-8, "worst {worst}");
     }
 
     #[test]

@@ -148,6 +148,17 @@ impl WindProfile {
         self.winds[i - 1] * (1.0 - f) + self.winds[i] * f
     }
 
+    /// Shear dw/dh at `alt_m` ((m/s)/m per component): the slope of the segment holding `alt_m`
+    /// (the one above at a knot), zero below the first and above the last knot (SPEC_MATH §8).
+    pub fn shear_at(&self, alt_m: f64) -> Vec2 {
+        let i = self.alts_m.partition_point(|&h| h <= alt_m);
+        if i == 0 || i == self.alts_m.len() {
+            return Vec2::ZERO;
+        }
+        let (h0, h1) = (self.alts_m[i - 1], self.alts_m[i]);
+        (self.winds[i] - self.winds[i - 1]) * (1.0 / (h1 - h0))
+    }
+
     /// ∫ w(h) dh from `alt_lo_m` to `alt_hi_m` (exact: trapezoid rule on the knots inside, §8).
     pub fn integral_dh(&self, alt_lo_m: f64, alt_hi_m: f64) -> Vec2 {
         if alt_hi_m < alt_lo_m {
@@ -190,6 +201,14 @@ impl Wind {
             Wind::Calm => Vec2::ZERO,
             Wind::Constant(w) => *w,
             Wind::Profile(p) => p.at(alt_m),
+        }
+    }
+
+    /// Shear dw/dh at `alt_m` ((m/s)/m; zero unless a profile, see [`WindProfile::shear_at`]).
+    pub fn shear_at(&self, alt_m: f64) -> Vec2 {
+        match self {
+            Wind::Profile(p) => p.shear_at(alt_m),
+            _ => Vec2::ZERO,
         }
     }
 
@@ -246,6 +265,33 @@ mod tests {
 
     fn close(a: Vec2, b: Vec2, tol: f64) -> bool {
         (a - b).norm() < tol
+    }
+
+    #[test]
+    fn shear_is_the_segment_slope() {
+        // Knots 100 m: 2 m/s from 180°, 600 m: 12 m/s from 270° ⇒ w = (0, 2) → (12, 0) over 500 m.
+        let p = WindProfile::new(&[
+            WindKnot {
+                alt_m: 100.0,
+                from_rad: 180f64.to_radians(),
+                speed_mps: 2.0,
+            },
+            WindKnot {
+                alt_m: 600.0,
+                from_rad: 270f64.to_radians(),
+                speed_mps: 12.0,
+            },
+        ])
+        .unwrap();
+        let w = Wind::Profile(p);
+        assert!(close(w.shear_at(300.0), Vec2::new(0.024, -0.004), 1e-12));
+        assert!(close(w.shear_at(100.0), Vec2::new(0.024, -0.004), 1e-12));
+        assert_eq!(w.shear_at(50.0), Vec2::ZERO);
+        assert_eq!(w.shear_at(600.0), Vec2::ZERO);
+        assert_eq!(
+            Wind::Constant(Vec2::new(3.0, 1.0)).shear_at(10.0),
+            Vec2::ZERO
+        );
     }
 
     #[test]

@@ -10,6 +10,7 @@ use super::wind_cases::WindCase;
 use crate::aircraft::Aircraft;
 use crate::flight::atmosphere::Atmosphere;
 use crate::flight::descent::{Descent, State};
+use crate::flight::physics::Physics;
 use crate::flight::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
 use crate::flight::turn::TurnModel;
 use crate::flight::units::KT_MPS;
@@ -165,13 +166,24 @@ impl FlightQuery {
         let delay_s = q.opt_f64("delay_s", 0.0..=MAX_DELAY_S).unwrap_or(0.0);
         let bank_deg = q.opt_f64("bank_deg", 0.0..=90.0);
         let roll_rate = q.opt_f64("roll_rate_deg_s", 0.0..=MAX_ROLL_RATE_DEG_S);
-        let (atmosphere, policy, model) = match q.raw("model").unwrap_or("corrected") {
-            "corrected" => (Atmosphere::Isa, SpeedPolicy::Optimal, "corrected"),
-            "paper" => (Atmosphere::SeaLevel, SpeedPolicy::BestGlide, "paper"),
+        let corrected = (
+            Atmosphere::Isa,
+            SpeedPolicy::Optimal,
+            Physics::ENERGY,
+            "corrected",
+        );
+        let (atmosphere, policy, physics, model) = match q.raw("model").unwrap_or("corrected") {
+            "corrected" => corrected,
+            "paper" => (
+                Atmosphere::SeaLevel,
+                SpeedPolicy::BestGlide,
+                Physics::SmallAngle,
+                "paper",
+            ),
             other => {
                 let msg = format!("`{other}` is not one of corrected, paper");
                 q.reject("model", msg);
-                (Atmosphere::Isa, SpeedPolicy::Optimal, "corrected")
+                corrected
             }
         };
         let aircraft = match q.raw("aircraft").map(str::to_owned) {
@@ -288,6 +300,7 @@ impl FlightQuery {
             },
             atmosphere,
             policy,
+            physics,
         };
         let (range_per_m, drift_s_per_m, delay_range_m) =
             range_bounds(&aircraft, atmosphere, alt_m, delay_s, max_wind_mps);

@@ -39,6 +39,7 @@ impl GlideTables {
             &descent.wind,
             descent.atmosphere,
             descent.policy,
+            descent.physics,
             &descent.turn_model,
             TableGrid::standard(),
         )?);
@@ -79,6 +80,7 @@ mod tests {
             turn_model: TurnModel::instant(aircraft.default_bank_rad),
             atmosphere: Atmosphere::Isa,
             policy: SpeedPolicy::Optimal,
+            physics: crate::flight::physics::Physics::SmallAngle,
         };
         let cache = GlideTables::default();
         let key = ("c182".to_string(), "calm".to_string(), "corrected");

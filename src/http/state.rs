@@ -188,6 +188,7 @@ impl AppState {
     pub fn prebuild_tables(&self, case_id: &str) -> usize {
         use crate::flight::atmosphere::Atmosphere;
         use crate::flight::descent::Descent;
+        use crate::flight::physics::Physics;
         use crate::flight::speed_to_fly::SpeedPolicy;
         use crate::flight::turn::TurnModel;
         let Some((wind, _)) = self
@@ -199,9 +200,19 @@ impl AppState {
         };
         let mut built = 0;
         for (id, a) in &self.aircraft {
-            for (model, atmosphere, policy) in [
-                ("corrected", Atmosphere::Isa, SpeedPolicy::Optimal),
-                ("paper", Atmosphere::SeaLevel, SpeedPolicy::BestGlide),
+            for (model, atmosphere, policy, physics) in [
+                (
+                    "corrected",
+                    Atmosphere::Isa,
+                    SpeedPolicy::Optimal,
+                    Physics::ENERGY,
+                ),
+                (
+                    "paper",
+                    Atmosphere::SeaLevel,
+                    SpeedPolicy::BestGlide,
+                    Physics::SmallAngle,
+                ),
             ] {
                 let descent = Descent {
                     polar: a.polar.clone(),
@@ -209,6 +220,7 @@ impl AppState {
                     turn_model: TurnModel::instant(a.default_bank_rad),
                     atmosphere,
                     policy,
+                    physics,
                 };
                 let key = (id.clone(), case_id.to_string(), model);
                 match self.glide_tables.get_or_build(key, &descent) {

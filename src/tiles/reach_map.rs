@@ -17,7 +17,7 @@ use crate::flight::envelope::GlideTable;
 use crate::flight::envelope::{EnvelopeError, TableGrid};
 use crate::flight::reach_height::{reach_height, ReachHeight, ReachHeightOptions};
 use crate::flight::Vec2;
-use crate::flight::{Atmosphere, SpeedPolicy, TurnModel, Wind};
+use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::sites_file::Runway;
 
@@ -190,7 +190,7 @@ impl ReachMap {
     }
 
     /// The map of `sites` for `aircraft` in `wind`: ISA, speed to fly, the aircraft's default
-    /// bank for the circuit and the turn table, no margins, cap `cap_alt_m`.
+    /// bank for the circuit and the turn table, the energy physics, no margins, cap `cap_alt_m`.
     pub fn for_aircraft(
         sites: Vec<LandingSite>,
         aircraft: &Aircraft,
@@ -206,6 +206,7 @@ impl ReachMap {
             wind,
             Atmosphere::Isa,
             SpeedPolicy::Optimal,
+            Physics::ENERGY,
             &turn_model,
             TableGrid::standard(),
         )?;
