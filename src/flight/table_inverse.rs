@@ -191,17 +191,21 @@ fn invert_column(
     let slope = n_k1 - n_k;
     let mut lo = if slope > 0.0 {
         // Non-negative, so truncation is the floor (and saturates when far off the top).
-        (k + ((t + distance_m / slope) as usize)).min(top)
+        k + ((t + distance_m / slope) as usize).min(top - k)
     } else {
         k
     };
-    while lo > k && node(lo) >= target {
+    let mut c_a = node(lo);
+    while lo > k && c_a >= target {
         lo -= 1;
+        c_a = node(lo);
     }
-    while lo < top && node(lo + 1) < target {
+    let mut c_b = node(lo + 1);
+    while lo < top && c_b < target {
         lo += 1;
+        c_a = c_b;
+        c_b = node(lo + 1);
     }
-    let (c_a, c_b) = (node(lo), node(lo + 1));
     if c_b < target {
         return None;
     }
