@@ -2,8 +2,8 @@
 //! evaluation (the tile field looks up the glide table along the track to each join point).
 //!
 //! The first octant angle is reduced to |w| ≤ tan(π/12) by atan z = π/6 + atan((√3·z − 1)/(z + √3))
-//! and then summed as the odd Taylor series of atan through w¹⁷; the first omitted term bounds the
-//! error by tan(π/12)¹⁹/19 < 10⁻¹² rad (plus rounding), far below the table's 2° bearing
+//! (one division either way) and then summed as the odd Taylor series of atan through w¹⁷; the
+//! first omitted term bounds the error by tan(π/12)¹⁹/19 < 10⁻¹² rad (plus rounding), far below the table's 2° bearing
 //! spacing. The quadrant is restored from the signs, giving the same convention as
 //! [`super::Vec2::bearing`]: radians clockwise from north.
 
@@ -17,13 +17,14 @@ const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
 /// √3.
 const SQRT_3: f64 = 1.732_050_807_568_877_2;
 
-/// atan(z) for z in [0, 1].
+/// atan(n/d) for 0 ≤ n ≤ d, d > 0, with one division: the reduced argument
+/// (√3·z − 1)/(z + √3) is formed as (√3·n − d)/(n + √3·d).
 #[inline]
-fn atan_unit(z: f64) -> f64 {
-    let (w, offset) = if z > TAN_PI_12 {
-        ((SQRT_3 * z - 1.0) / (z + SQRT_3), FRAC_PI_6)
+fn atan_ratio(n: f64, d: f64) -> f64 {
+    let (w, offset) = if n > TAN_PI_12 * d {
+        ((SQRT_3 * n - d) / (n + SQRT_3 * d), FRAC_PI_6)
     } else {
-        (z, 0.0)
+        (n / d, 0.0)
     };
     let w2 = w * w;
     // w − w³/3 + w⁵/5 − … + w¹⁷/17, Horner in w².
@@ -33,7 +34,7 @@ fn atan_unit(z: f64) -> f64 {
                 + w2 * (-1.0 / 7.0
                     + w2 * (1.0 / 9.0
                         + w2 * (-1.0 / 11.0
-                            + w2 * (1.0 / 13.0 + w2 * (-1.0 / 15.0 + w2 / 17.0)))))));
+                            + w2 * (1.0 / 13.0 + w2 * (-1.0 / 15.0 + w2 * (1.0 / 17.0))))))));
     offset + w * series
 }
 
@@ -47,9 +48,9 @@ pub fn bearing_rad(v: Vec2) -> f64 {
     }
     // Angle from the north/south axis towards the east/west axis, in [0, π/2].
     let a = if ax <= ay {
-        atan_unit(ax / ay)
+        atan_ratio(ax, ay)
     } else {
-        FRAC_PI_2 - atan_unit(ay / ax)
+        FRAC_PI_2 - atan_ratio(ay, ax)
     };
     match (v.x >= 0.0, v.y >= 0.0) {
         (true, true) => a,
