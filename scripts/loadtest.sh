@@ -55,7 +55,7 @@ for from in 0 45 90 135 180 225 270 315; do
   done
 done
 aircraft_n=$(curl -sf "http://127.0.0.1:$port/v1/aircraft" | grep -o '"id"' | wc -l)
-want=$(( (cases + 1) * aircraft_n * 2 ))
+want=$(( (cases + 1) * aircraft_n ))
 started=$(date +%s.%N)
 for _ in $(seq 1 600); do
   have=$(curl -sf "http://127.0.0.1:$port/metrics" | awk '/^reachmap_glide_tables /{print $2}')

@@ -182,8 +182,9 @@ impl AppState {
             .clone()
     }
 
-    /// Build the glide tables of wind case `case_id` for every aircraft and both models ahead of
-    /// the first query (milliseconds in still air, tens of milliseconds per table in wind).
+    /// Build the glide tables of wind case `case_id` for every aircraft in the default
+    /// (`corrected`) model ahead of the first query (milliseconds in still air, tens of
+    /// milliseconds per table in wind; about 0.5 MB each).
     /// Blocking: call it from `spawn_blocking`. Returns how many tables were built or found.
     pub fn prebuild_tables(&self, case_id: &str) -> usize {
         use crate::flight::atmosphere::Atmosphere;
@@ -200,34 +201,20 @@ impl AppState {
         };
         let mut built = 0;
         for (id, a) in &self.aircraft {
-            for (model, atmosphere, policy, physics) in [
-                (
-                    "corrected",
-                    Atmosphere::Isa,
-                    SpeedPolicy::Optimal,
-                    Physics::ENERGY,
-                ),
-                (
-                    "paper",
-                    Atmosphere::SeaLevel,
-                    SpeedPolicy::BestGlide,
-                    Physics::SmallAngle,
-                ),
-            ] {
-                let descent = Descent {
-                    polar: a.polar.clone(),
-                    wind: wind.clone(),
-                    turn_model: TurnModel::instant(a.default_bank_rad),
-                    atmosphere,
-                    policy,
-                    physics,
-                };
-                let key = (id.clone(), case_id.to_string(), model);
-                match self.glide_tables.get_or_build(key, &descent) {
-                    Ok(_) => built += 1,
-                    Err(e) => {
-                        tracing::warn!(aircraft = %id, wind_case = %case_id, error = %e, "glide table not built")
-                    }
+            // The default model only: `model=paper` tables are built on first use.
+            let descent = Descent {
+                polar: a.polar.clone(),
+                wind: wind.clone(),
+                turn_model: TurnModel::instant(a.default_bank_rad),
+                atmosphere: Atmosphere::Isa,
+                policy: SpeedPolicy::Optimal,
+                physics: Physics::ENERGY,
+            };
+            let key = (id.clone(), case_id.to_string(), "corrected");
+            match self.glide_tables.get_or_build(key, &descent) {
+                Ok(_) => built += 1,
+                Err(e) => {
+                    tracing::warn!(aircraft = %id, wind_case = %case_id, error = %e, "glide table not built")
                 }
             }
         }
