@@ -122,6 +122,8 @@ pub struct TrackGlide {
     pub ground_glide_ratio: f64,
     /// Crab angle (rad, heading minus track) that holds the track (§14.2).
     pub crab_rad: f64,
+    /// The airspeed flown (EAS, m/s; 0 when the integrand does not say).
+    pub v_eas_mps: f64,
 }
 
 /// Cumulative ground distance per bearing and altitude, plus the turn table; see the module docs.
@@ -134,6 +136,8 @@ pub struct GlideTable {
     g_node: Vec<f64>,
     /// `crab_rad[i * n_alts + k]` = crab angle holding χ_i at h_k (0 where it cannot be held).
     crab_rad: Vec<f64>,
+    /// `v_eas[i * n_alts + k]` = airspeed (EAS, m/s) flown holding χ_i at h_k.
+    v_eas: Vec<f64>,
     /// Largest |∂crab/∂χ| between neighbouring bearing columns (for the reach scan's step bound).
     crab_slope_max: f64,
     /// `blocked[i * n_alts + k]` = number of infeasible layers below node k on bearing i.
@@ -155,12 +159,14 @@ impl GlideTable {
             g(chi, h).map(|ground_glide_ratio| TrackGlide {
                 ground_glide_ratio,
                 crab_rad: 0.0,
+                v_eas_mps: 0.0,
             })
         })
     }
 
     /// Build the table from `glide(track_rad, alt_m)`, the straight glide holding `track_rad` at
-    /// `alt_m` (`None` where the track cannot be held); its crab angles are tabled too.
+    /// `alt_m` (`None` where the track cannot be held); its crab angles and airspeeds are tabled
+    /// too.
     pub fn from_track_glides(
         grid: TableGrid,
         glide: impl Fn(f64, f64) -> Option<TrackGlide>,
@@ -170,6 +176,7 @@ impl GlideTable {
         let mut cum_m = vec![0.0; nb * na];
         let mut g_node = vec![0.0; nb * na];
         let mut crab_rad = vec![0.0; nb * na];
+        let mut v_eas = vec![0.0; nb * na];
         let mut blocked = vec![0u32; nb * na];
         let mut g_max: f64 = 0.0;
         let checked = |chi: f64, h: f64| -> Result<Option<TrackGlide>, EnvelopeError> {
@@ -177,7 +184,8 @@ impl GlideTable {
                 Some(v)
                     if v.ground_glide_ratio.is_finite()
                         && v.ground_glide_ratio >= 0.0
-                        && v.crab_rad.is_finite() =>
+                        && v.crab_rad.is_finite()
+                        && v.v_eas_mps.is_finite() =>
                 {
                     Ok(Some(v))
                 }
@@ -189,24 +197,24 @@ impl GlideTable {
                 None => Ok(None),
             }
         };
-        let store =
-            |g_node: &mut [f64], crab_rad: &mut [f64], idx: usize, v: Option<TrackGlide>| {
-                if let Some(v) = v {
-                    g_node[idx] = v.ground_glide_ratio;
-                    crab_rad[idx] = v.crab_rad;
-                }
-            };
+        let mut store = |idx: usize, v: Option<TrackGlide>| {
+            if let Some(v) = v {
+                g_node[idx] = v.ground_glide_ratio;
+                crab_rad[idx] = v.crab_rad;
+                v_eas[idx] = v.v_eas_mps;
+            }
+        };
         for i in 0..nb {
             let chi = TAU * i as f64 / nb as f64;
             let first = checked(chi, grid.alt_min_m)?;
-            store(&mut g_node, &mut crab_rad, i * na, first);
+            store(i * na, first);
             let mut lower = first.map(|v| v.ground_glide_ratio);
             for k in 1..na {
                 let h_hi = grid.alt_min_m + dh * k as f64;
                 let mid = checked(chi, h_hi - 0.5 * dh)?.map(|v| v.ground_glide_ratio);
                 let top = checked(chi, h_hi)?;
                 let idx = i * na + k;
-                store(&mut g_node, &mut crab_rad, idx, top);
+                store(idx, top);
                 let upper = top.map(|v| v.ground_glide_ratio);
                 match (lower, mid, upper) {
                     (Some(a), Some(m), Some(b)) => {
@@ -234,6 +242,7 @@ impl GlideTable {
             cum_m,
             g_node,
             crab_rad,
+            v_eas,
             crab_slope_max,
             blocked,
             g_max,
@@ -266,6 +275,7 @@ impl GlideTable {
                 .map(|m| TrackGlide {
                     ground_glide_ratio: m.ground_glide_ratio(),
                     crab_rad: m.crab_rad,
+                    v_eas_mps: m.v_eas_mps,
                 })
         })?;
         Ok(table.with_turn_table(|h| {
@@ -352,7 +362,7 @@ impl GlideTable {
         (b_hi - b_lo < 1e-9).then_some(c_hi - c_lo)
     }
 
-    /// Bilinear value of a node grid (`g_node` or `crab_rad`) at `(track_rad, alt_m)`.
+    /// Bilinear value of a node grid (`g_node`, `crab_rad`, `v_eas`) at `(track_rad, alt_m)`.
     fn node_value(&self, values: &[f64], track_rad: f64, alt_m: f64) -> f64 {
         let na = self.grid.n_alts;
         let (i, j, s) = self.bearing_cell(track_rad);
@@ -375,6 +385,12 @@ impl GlideTable {
     /// between nodes, 0 in still air).
     pub fn crab_rad(&self, track_rad: f64, alt_m: f64) -> f64 {
         self.node_value(&self.crab_rad, track_rad, alt_m)
+    }
+
+    /// Airspeed (EAS, m/s) flown holding `track_rad` at `alt_m` (bilinear between nodes; 0 for
+    /// a table built from a bare integrand).
+    pub fn v_eas_mps(&self, track_rad: f64, alt_m: f64) -> f64 {
+        self.node_value(&self.v_eas, track_rad, alt_m)
     }
 
     /// Largest |∂crab/∂χ| of the table (0 in still air): bounds how fast the heading that holds a
@@ -740,6 +756,10 @@ mod tests {
         let v = best.v_eas_mps;
         let want_crab = -(10.0 / v).asin();
         assert!((t.crab_rad(0.0, 500.0) - want_crab).abs() < 1e-9);
+        assert!(
+            (t.v_eas_mps(0.0, 500.0) - v).abs() < 1e-9,
+            "BestGlide flies V_io"
+        );
         let want_g = (v * v - 100.0).sqrt() / best.sink_eas_mps;
         assert!((t.ground_glide_ratio(0.0, 500.0) - want_g).abs() < 1e-9);
         // East track: pure tailwind, no crab, V_g = V + 10.

@@ -14,9 +14,9 @@
 //! radian, and the crab by at most |∂c/∂χ|·ds/d, so f′ keeps its sign while
 //! (1 + |∂c/∂χ|)·ds/d < 1. Other blocks are scanned at 1°, as the exact solver does. Each root is
 //! refined on the 1° samples interpolated linearly (the chord of a 1° arc departs from the arc by
-//! R(1 − cos 0.5°) ≈ 4·10⁻⁵ R), and the straight glide's height comes from the table; the
-//! exit speed change (energy physics) and the ground glide ratio at the join are solved exactly
-//! (one speed to fly each).
+//! R(1 − cos 0.5°) ≈ 4·10⁻⁵ R), and the straight glide's height and the leg's airspeed (for the
+//! energy physics' exit speed change) come from the table; the ground glide ratio at the join is
+//! solved exactly (one speed to fly per landing option).
 //!
 //! The table must be the one of the descent's polar, wind, atmosphere and speed policy
 //! ([`GlideTable::for_aircraft`]); the turn model (bank, roll rate) and the reaction delay are
@@ -155,8 +155,8 @@ impl<'a> TableSolver<'a> {
         let e = side.interpolated(k, t);
         let a = (k as f64 + t) * STEP_RAD;
         let (_, track, dist) = self.mismatch(side, &e, a, p);
-        // The exit speed change to the leg's speed to fly (energy physics), solved exactly.
-        let leg_eas_mps = self.descent.track_motion(track, e.alt_m).ok()?.v_eas_mps;
+        // The exit speed change to the leg's speed to fly (energy physics), read off the table.
+        let leg_eas_mps = self.table.v_eas_mps(track, e.alt_m);
         let e = self
             .descent
             .change_speed(&e, side.turn_eas_mps, leg_eas_mps);
@@ -301,14 +301,26 @@ impl PathSolver for TableSolver<'_> {
         Ok(best)
     }
 
-    /// Solved exactly, not read off the table: with the energy physics the ratio jumps with the
-    /// shear at a wind knot, which the table's 100 m layers smooth, and join heights (152.4,
-    /// 304.8, 609.6 m above a site) sit on the rule-of-thumb profile's knots.
+    /// Read off the table where the wind is smooth; solved exactly within one table layer of a
+    /// wind knot: with the energy physics the ratio jumps with the shear at a knot, which the
+    /// table's layers smooth, and join heights (152.4, 304.8, 609.6 m above a site) sit on the
+    /// rule-of-thumb profile's knots.
     fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
-        Ok(self
+        let layer = self.table.grid().alt_step_m;
+        let near_knot = self
             .descent
-            .track_motion(track_rad, alt_m)?
-            .ground_glide_ratio())
+            .wind
+            .breakpoints_m()
+            .iter()
+            .any(|k| (k - alt_m).abs() <= layer);
+        if near_knot {
+            Ok(self
+                .descent
+                .track_motion(track_rad, alt_m)?
+                .ground_glide_ratio())
+        } else {
+            Ok(self.table.ground_glide_ratio(track_rad, alt_m))
+        }
     }
 }
 
