@@ -207,6 +207,30 @@ fn bench_table_build(c: &mut Criterion) {
     g.finish();
 }
 
+/// Nanoseconds this thread has spent on a CPU (Linux `/proc/thread-self/schedstat`, first field),
+/// `None` where that file is not available.
+fn thread_cpu_ns() -> Option<u64> {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// Median and minimum on-CPU milliseconds of `runs` calls of `f`: unlike wall time, not inflated
+/// when other processes share the cores (docs/performance.md).
+fn cpu_ms(runs: usize, mut f: impl FnMut()) -> Option<(f64, f64)> {
+    let mut ms = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let t0 = thread_cpu_ns()?;
+        f();
+        ms.push((thread_cpu_ns()? - t0) as f64 * 1e-6);
+    }
+    ms.sort_by(f64::total_cmp);
+    Some((ms[runs / 2], ms[0]))
+}
+
 fn bench_tile(c: &mut Criterion) {
     let sites: Vec<_> = catalogue().iter().filter_map(landing_site).collect();
     let polar = c182();
@@ -225,10 +249,16 @@ fn bench_tile(c: &mut Criterion) {
         let tile = TileId::containing(LatLon::new(52.87, -1.1), 10).unwrap();
         let (grid, targets) = map.tile(tile, 256);
         let reachable = grid.cells.iter().filter(|c| c.is_some()).count();
-        eprintln!(
-            "tile {name}: {} candidate landing directions, {reachable} of 65536 pixels reachable",
-            targets.len()
-        );
+        let pairs = (targets.len() * grid.cells.len()) as f64;
+        if let Some((median, min)) = cpu_ms(60, || {
+            black_box(map.tile(tile, 256));
+        }) {
+            eprintln!(
+                "tile {name}: {} candidate landing directions, {reachable} of 65536 pixels reachable; on-CPU median {median:.2} ms (min {min:.2}) = {:.2e} site-pixel pairs/s",
+                targets.len(),
+                pairs / (median * 1e-3)
+            );
+        }
         g.bench_function(name, |b| b.iter(|| black_box(map.tile(tile, 256))));
     }
     g.finish();
