@@ -4,10 +4,11 @@ Each flight passes when its control is good (mean |EAS error| ≤ 1 m/s) and its
 within the bar's maximum (4 % of the simulated ground distance); the median over the flights must
 also meet the bar's 2 %. Prints `validation: N passed, M failed` last and exits non-zero on a failure.
 
-Known model gaps are strict expected failures: the Rust model does not yet charge speed changes and
-wind shear as height (docs/validation.md, findings 4 and 5; issue 3 stays open for them). A check in
-`KNOWN_GAP` that misses the bar is reported `XFAIL` with its reason and does not fail the run; one that
-meets the bar is reported `XPASS` and fails the run, so the entry is removed once the model is fixed.
+Known model gaps are strict expected failures: a check in `KNOWN_GAP` that misses the bar is
+reported `XFAIL` with its reason and does not fail the run; one that meets the bar is reported
+`XPASS` and fails the run, so the entry is removed once the model is fixed. There are none since
+the corrected model charges speed changes and wind shear as height (docs/validation.md, findings
+4 and 5).
 Control quality is never excused: a poorly controlled flight is a harness defect.
 """
 
@@ -19,10 +20,7 @@ from .cases import ci_cases
 
 MEDIAN = "median over the CI flights"
 
-KNOWN_GAP = {
-    "rule-of-thumb 800 m -90°": "wind-shear energy not modelled (docs/validation.md finding 5)",
-    MEDIAN: "carries the rule-of-thumb flight's error (findings 4 and 5)",
-}
+KNOWN_GAP: dict[str, str] = {}
 
 
 def verdict(name: str, meets_bar: bool) -> tuple[str, int, int, int]:
@@ -51,7 +49,7 @@ def main() -> int:
     print(f"{label} median error {s.median_pct:.2f} % (bar {BAR_MEDIAN_PCT} %), "
           f"max {s.max_pct:.2f} % (bar {BAR_MAX_PCT} %), {time.monotonic() - t0:.1f} s")
     passed, failed, xfailed = passed + p, failed + f, xfailed + x
-    print(f"validation: {xfailed} expected failures (known model gaps, issue 3)")
+    print(f"validation: {xfailed} expected failures (known model gaps)")
     print(f"validation: {passed} passed, {failed} failed")
     return 0 if failed == 0 else 1
 

@@ -7,10 +7,10 @@ Models (all with the same bank, wind and floor as the flight):
 - `paper`: `--model paper` (the paper's EAS formulation, instant bank);
 - `noisy`: rollrate model with the polar identified from the noisy samples;
 - `parabola`: rollrate model with the best parabola (coefficient form) of the clean samples;
-- `reference`: the same corrected roll-rate model in independent Python (`reference.py`), a
-  cross-check of the CLI;
-- `energy`: `reference` plus the kinetic-energy ledger (speed changes and wind shear), what the
-  model would give with the change recommended in docs/validation.md.
+- `reference`: the corrected roll-rate model with the small-angle physics of SPEC_MATH §5–§9 in
+  independent Python (`reference.py`): what the CLI gave before its energy terms;
+- `energy`: `reference` plus the kinetic-energy ledger (speed changes and wind shear), an
+  independent cross-check of the CLI's energy-consistent model (which adds cos γ).
 """
 
 import math

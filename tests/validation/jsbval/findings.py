@@ -79,15 +79,23 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
     L = []
     a = L.append
     st = _med(rows, BAR_MODEL)
+    r_ = _med(rows, "reference")
     a(f"1. **Overall.** Corrected roll-rate model: median {st[0]:.2f} %, max {st[1]:.2f} % over {st[2]} flights. "
-      "The errors have identifiable physical causes, each missing from the model; they are listed by size.")
+      "The corrected model is energy-consistent (`src/flight/physics.rs`, `Physics::Energy`): it charges every "
+      "airspeed change as height, makes good the airspeed that wind shear takes or gives while descending, "
+      "and flies the horizontal component of the airspeed. Without those terms (the small-angle model of "
+      "SPEC_MATH §5–§9, which `--model paper` keeps, here in its independent Python copy `reference`) the "
+      f"same flights give {r_[0]:.2f} % / {r_[1]:.2f} %; items 2, 4 and 5 are what each term is for.")
     m = _med(rows, BAR_MODEL, calm_straight)
-    a(f"2. **Straight glides in still air** ({m[2]} flights): median {m[0]:.2f} %, the model long by "
-      f"{_along(rows, BAR_MODEL, calm_straight):+.2f} % along track, time {_signed_time(rows, BAR_MODEL, calm_straight):+.2f} %. "
-      f"Cause: the model takes the horizontal speed as the airspeed; it is V cos γ. At best glide "
-      f"(L/D {sched.glide_ratio:.2f}, γ = {math.degrees(gamma):.2f}°) 1 − cos γ = **{cos_loss:.2f} %**, "
-      "growing as V⁴ on the fast side (L/D 5 at 80 m/s: 2 %). **Change:** ground speed "
-      "= √(V_T² − Vs_T²) + w_t in `glide.rs`/`integrate.rs` (SPEC_MATH §6/§9 small-angle approximation).")
+    mr = _med(rows, "reference", calm_straight)
+    a(f"2. **Straight glides in still air** ({m[2]} flights): median {m[0]:.2f} %, along track "
+      f"{_along(rows, BAR_MODEL, calm_straight):+.2f} % (model − simulation), time "
+      f"{_signed_time(rows, BAR_MODEL, calm_straight):+.2f} %; the small-angle model was "
+      f"{_along(rows, 'reference', calm_straight):+.2f} % long (median error {mr[0]:.2f} %). Cause: the "
+      f"horizontal speed is V cos γ, not the airspeed V. At best glide (L/D {sched.glide_ratio:.2f}, "
+      f"γ = {math.degrees(gamma):.2f}°) 1 − cos γ = **{cos_loss:.2f} %**, growing as V⁴ on the fast side "
+      "(L/D 5 at 80 m/s: 2 %). **Done:** the straight legs fly √(V_T² − Vs_T²) (`glide.rs` "
+      "`heading_motion`/`track_motion`, `integrate.rs`; SPEC_MATH §6/§9 take the small-angle limit).")
     e = _med(rows, BAR_MODEL, calm_turn)
     i = _med(rows, "instant", calm_turn)
     a(f"3. **Turns in still air** ({e[2]} flights): roll-rate model median {e[0]:.2f} % / max {e[1]:.2f} %, "
@@ -102,38 +110,46 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
       + ", ".join(f"{100 * t.elevator_drag_share:.1f} %" for t in turns)
       + " of the drag in those turns, and the lift from pitch rate and elevator (C_Lq, C_Lδe) shifts α at "
       "the same C_L, which on the c182's piecewise-linear C_D(α) table moves the drag either way. The "
-      "rule is good to a few per cent of the turn's height loss, a small share of the range. The larger "
-      "turn-related errors come from the speed change into and out of the turn (item 4). **Change (minor):** "
-      "an optional measured turn-sink factor per bank in the profile, "
-"used by `turn.rs`.")
+      "rule is good to a few per cent of the turn's height loss, a small share of the range. **Possible "
+      "refinement:** an optional measured turn-sink factor per bank in the profile, used by `turn.rs`; "
+      "the turn itself still flies the airspeed, not its horizontal component (cos γ in a turn at 45° is "
+      "0.6 % of the turn's short path).")
     w = _med(rows, BAR_MODEL, lambda r: const_wind(r) and turning(r))
+    wr = _med(rows, "reference", lambda r: const_wind(r) and turning(r))
     we = _med(rows, "energy", lambda r: const_wind(r) and turning(r))
-    a(f"4. **Turns in constant wind** ({w[2]} flights): median {w[0]:.2f} % / max {w[1]:.2f} %. In a uniform "
-      "wind the air-mass physics is that of still air, except that the speed to fly differs between the "
-      "start and the final heading (slower downwind, faster upwind) and the turn is flown at V_φ: every "
-      f"speed change costs or returns (V_T,after² − V_T,before²)/(2g) of height (accelerating {v:.1f} → "
-      f"{v45:.1f} m/s EAS at 800 m for a 45° turn: {ke45:.0f} m, returned at roll-out only if the new "
-      "heading's speed to fly is the old one). The model changes speed for free. With the energy ledger (`energy` rows, Python) the same flights give "
-      f"{we[0]:.2f} % / {we[1]:.2f} %. **Change:** charge the kinetic energy of each speed change "
-      "(start speed → V_φ at the turn, V_φ → V* after it) as height in `footprint.rs`/`integrate.rs`, and "
-      "take the aircraft's present airspeed as an input (`--eas`), defaulting to the speed to fly.")
+    a(f"4. **Turns in constant wind** ({w[2]} flights): median {w[0]:.2f} % / max {w[1]:.2f} % (small-angle "
+      f"model: {wr[0]:.2f} % / {wr[1]:.2f} %). In a uniform wind the air-mass physics is that of still air, "
+      "except that the speed to fly differs between the start and the final heading (slower downwind, "
+      "faster upwind) and the turn is flown at V_φ: every speed change costs or returns "
+      f"(V_T,after² − V_T,before²)/(2g) of height (accelerating {v:.1f} → {v45:.1f} m/s EAS at 800 m for a "
+      f"45° turn: {ke45:.0f} m, returned at roll-out only if the new heading's speed to fly is the old one). "
+      "**Done:** the model charges the kinetic energy of the change from the present airspeed to V_φ at the "
+      "turn's entry and from V_φ to the new leg's speed to fly at its exit (`descent.rs` `TurnPath`, "
+      "`Descent::roll_out`; footprint, reach, both reach solvers and the §9 integrator), and takes the "
+      "aircraft's present airspeed as an input (`--eas-mps`, default the speed to fly on the present "
+      f"heading). The independent Python ledger (`energy`) gives {we[0]:.2f} % / {we[1]:.2f} % on these "
+      "flights.")
     p = _med(rows, BAR_MODEL, profile)
+    pr = _med(rows, "reference", profile)
     pe = _med(rows, "energy", profile)
     a(f"5. **Wind profiles** (2000 ft rule of thumb and strong shear, {p[2]} flights): median {p[0]:.2f} % / "
-      f"max {p[1]:.2f} %; with the energy ledger {pe[0]:.2f} % / {pe[1]:.2f} %. Descending through a "
-      "change Δw_t of the wind along the heading shifts the airspeed by −Δw_t (the aircraft's inertia "
-      "keeps its ground speed), which the pilot recovers or spends as height: the sink becomes "
-      "Vs / (1 + (V_T/g) dw_t/dh)" + _shear_check(rows, sched) + ". A tailwind growing toward the ground "
-      "(or a headwind weakening with height) costs range; the 2000 ft rule's backing-and-weakening "
-      "gives exactly that on some headings. **Change:** apply that factor in the §8 altitude integrals "
-      "and the §9 integrator (and the ledger for changes of the speed to fly with height).")
-    r_, re_ = _med(rows, "reference"), _med(rows, "energy")
-    a(f"6. **Cross-check of the CLI.** The independent Python implementation of the same corrected roll-rate "
-      f"model (`reference`) has median {r_[0]:.2f} % / max {r_[1]:.2f} % against the simulation, "
-      f"the CLI {st[0]:.2f} % / {st[1]:.2f} %; the energy ledger alone takes the Python model to "
-      f"{re_[0]:.2f} % / {re_[1]:.2f} %.")
+      f"max {p[1]:.2f} % (small-angle model: {pr[0]:.2f} % / {pr[1]:.2f} %; Python ledger {pe[0]:.2f} % / "
+      f"{pe[1]:.2f} %). Descending through a change Δw_t of the wind along the heading shifts the airspeed "
+      "by −Δw_t (the aircraft's inertia keeps its ground speed), which the pilot recovers or spends as "
+      "height: the sink becomes Vs / (1 + (V_T/g) dw_t/dh)" + _shear_check(rows, sched) + ". A tailwind "
+      "growing toward the ground (or a headwind weakening with height) costs range; the 2000 ft rule's "
+      "backing-and-weakening gives exactly that on some headings. The speed to fly changes with the wind "
+      "too, and that change costs or returns its kinetic energy the same way (a quarter of the shear term, "
+      "opposite in sign: V* falls by about a quarter of a tailwind gain). **Done:** sink "
+      "Vs/(1 + (V_T/g)·d(w_h + V*_T)/dh) in the §8 altitude integrals (`glide.rs`, and so the envelope "
+      "tables), in the turn pieces (shear along the piece's mean heading) and in the §9 integrator.")
+    re_ = _med(rows, "energy")
+    a(f"6. **Cross-check of the CLI.** The independent Python implementation of the roll-rate model has "
+      f"median {r_[0]:.2f} % / max {r_[1]:.2f} % without the energy terms and {re_[0]:.2f} % / "
+      f"{re_[1]:.2f} % with its kinetic-energy ledger (time-stepped, no cos γ); the CLI, with the same "
+      f"terms in altitude integrals and cos γ, {st[0]:.2f} % / {st[1]:.2f} %.")
     pa = _med(rows, "paper")
-    a(f"7. **Paper against corrected model.** `--model paper` (EAS only, best-glide speed, instant bank): "
+    a(f"7. **Paper against corrected model.** `--model paper` (EAS only, best-glide speed, instant bank, small-angle physics): "
       f"median {pa[0]:.2f} % / max {pa[1]:.2f} %, against {st[0]:.2f} % / {st[1]:.2f} %: the density "
       "correction matters most from 2500 m (turn radius and height loss ∝ 1/σ, +26 % at 2500 m) and in "
       "wind (drift ∝ time ∝ √σ).")

@@ -71,7 +71,8 @@ def fly_model(
     and the along-heading wind change met while descending (shear) shifts the airspeed by −Δw_t, which
     must be made good the same way: a kinetic-energy ledger over every step. (The TAS change of a
     constant-EAS descent is left out: the measured polar contains it, its samples were taken
-    descending.) The reachmap model leaves all of this out."""
+    descending.) The reachmap corrected model has the same terms (`src/flight/physics.rs`), in
+    altitude integrals instead of time steps, plus the horizontal airspeed √(V² − Vs²)."""
     bank = math.radians(bank_deg)
     turn = math.radians(turn_deg)
     side = 1.0 if turn >= 0.0 else -1.0

@@ -39,8 +39,8 @@ MODEL_LABEL = {
     "paper": "paper model (`--model paper`)",
     "noisy": "corrected, roll rate, polar from the noisy samples",
     "parabola": "corrected, roll rate, best parabola instead of the measured polar",
-    "reference": "independent Python implementation of the roll-rate model (cross-check)",
-    "energy": "Python roll-rate model + kinetic-energy ledger (the recommended change)",
+    "reference": "independent Python roll-rate model, small-angle physics (the CLI before issue 3's energy terms)",
+    "energy": "independent Python roll-rate model + kinetic-energy ledger (cross-check of the CLI's energy terms)",
 }
 
 
