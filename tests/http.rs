@@ -521,19 +521,19 @@ fn wind_case_queries_use_the_table_and_agree_with_the_exact_solver() {
     assert!(compared >= 10, "{compared} options compared");
 }
 
-#[test]
-fn pruning_and_top_k_never_change_the_answer() {
-    use reachmap::flight::atmosphere::Atmosphere;
-    use reachmap::flight::descent::{Descent, State};
+/// Reach from 52.9 N 1.3 W at 1400 m, heading 030, over the strips: the HTTP answer for `q`
+/// (`limit=100`) against every landing option solved exactly with `descent`, no bound. Returns
+/// the HTTP answer.
+fn assert_pruning_keeps_every_reachable_option(
+    s: &Server,
+    frame: &LocalFrame,
+    strips: &[Strip],
+    q: &str,
+    descent: &reachmap::flight::descent::Descent,
+) -> Value {
+    use reachmap::flight::descent::State;
     use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery};
-    use reachmap::flight::speed_to_fly::SpeedPolicy;
-    use reachmap::flight::turn::TurnModel;
-    use reachmap::flight::wind::{from_met, Wind};
-    let dir = tempfile::tempdir().unwrap();
-    let (s, frame, strips) = strips_server(&dir);
-    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&wind=250/15kt";
     let all = get_url(&s.url(&format!("/v1/reach?{q}&limit=100"))).json();
-    let top3 = get_url(&s.url(&format!("/v1/reach?{q}&limit=3"))).json();
     let key = |v: &Value| {
         (
             v["site_id"].as_str().unwrap().to_string(),
@@ -541,30 +541,7 @@ fn pruning_and_top_k_never_change_the_answer() {
         )
     };
     let all_sites = all["sites"].as_array().unwrap();
-    let top_sites = top3["sites"].as_array().unwrap();
-    assert_eq!(
-        top_sites.iter().map(key).collect::<Vec<_>>(),
-        all_sites[..3].iter().map(key).collect::<Vec<_>>()
-    );
-    assert!(top3["solved"].as_u64() <= all["solved"].as_u64());
-    let candidates = all["candidates"].as_u64().unwrap();
-    assert!(
-        candidates < 48,
-        "the bound prunes the far strips ({candidates} of 48 kept)"
-    );
-    // The reference: every landing option solved, no bound.
     let aircraft = reachmap::aircraft::resolve_in("c182", &reachmap::aircraft::data_dir()).unwrap();
-    let descent = Descent {
-        polar: aircraft.polar.clone(),
-        wind: Wind::Constant(from_met(250f64.to_radians(), 15.0 * 1852.0 / 3600.0)),
-        turn_model: TurnModel {
-            bank_rad: aircraft.default_bank_rad,
-            roll_rate_rad_s: aircraft.roll_rate_rad_s,
-        },
-        atmosphere: Atmosphere::Isa,
-        policy: SpeedPolicy::Optimal,
-        physics: Physics::ENERGY,
-    };
     let mut options = Vec::new();
     for (i, (_, a, e, z)) in strips.iter().enumerate() {
         let (pa, pe) = (frame.to_local(*a), frame.to_local(*e));
@@ -588,7 +565,7 @@ fn pruning_and_top_k_never_change_the_answer() {
         circuit_bank_rad: aircraft.default_bank_rad,
         margins: Margins::default(),
     };
-    let reference = reach(&descent, &query, &options).unwrap();
+    let reference = reach(descent, &query, &options).unwrap();
     let reachable_ref: Vec<_> = reference
         .iter()
         .filter(|r| r.reachable)
@@ -615,7 +592,111 @@ fn pruning_and_top_k_never_change_the_answer() {
         "the bound dropped a reachable option or the order differs"
     );
     let e_ref = reference[0].excess_m.unwrap();
-    assert!((all_sites[0]["excess_m"].as_f64().unwrap() - e_ref).abs() < 1e-6);
+    // The same computation up to rounding in the geodesy and the speed-to-fly solves.
+    let e_http = all_sites[0]["excess_m"].as_f64().unwrap();
+    assert!(
+        (e_http - e_ref).abs() < 1e-9 * e_ref.abs().max(1000.0),
+        "{e_http} vs {e_ref}"
+    );
+    all
+}
+
+/// The C182 of the shipped profile flying `wind` with the corrected model's physics.
+fn c182_descent(
+    wind: reachmap::flight::wind::Wind,
+    physics: Physics,
+) -> reachmap::flight::descent::Descent {
+    use reachmap::flight::atmosphere::Atmosphere;
+    use reachmap::flight::speed_to_fly::SpeedPolicy;
+    use reachmap::flight::turn::TurnModel;
+    let aircraft = reachmap::aircraft::resolve_in("c182", &reachmap::aircraft::data_dir()).unwrap();
+    reachmap::flight::descent::Descent {
+        polar: aircraft.polar.clone(),
+        wind,
+        turn_model: TurnModel {
+            bank_rad: aircraft.default_bank_rad,
+            roll_rate_rad_s: aircraft.roll_rate_rad_s,
+        },
+        atmosphere: Atmosphere::Isa,
+        policy: SpeedPolicy::Optimal,
+        physics,
+    }
+}
+
+#[test]
+fn pruning_and_top_k_never_change_the_answer() {
+    use reachmap::flight::wind::{from_met, Wind};
+    let dir = tempfile::tempdir().unwrap();
+    let (s, frame, strips) = strips_server(&dir);
+    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&wind=250/15kt";
+    let wind = Wind::Constant(from_met(250f64.to_radians(), 15.0 * 1852.0 / 3600.0));
+    let all = assert_pruning_keeps_every_reachable_option(
+        &s,
+        &frame,
+        &strips,
+        q,
+        &c182_descent(wind, Physics::ENERGY),
+    );
+    let top3 = get_url(&s.url(&format!("/v1/reach?{q}&limit=3"))).json();
+    let key = |v: &Value| {
+        (
+            v["site_id"].as_str().unwrap().to_string(),
+            v["landing_heading_deg"].as_f64().unwrap().round() as i64,
+        )
+    };
+    assert_eq!(
+        top3["sites"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(key)
+            .collect::<Vec<_>>(),
+        all["sites"].as_array().unwrap()[..3]
+            .iter()
+            .map(key)
+            .collect::<Vec<_>>()
+    );
+    assert!(top3["solved"].as_u64() <= all["solved"].as_u64());
+    let candidates = all["candidates"].as_u64().unwrap();
+    assert!(
+        candidates < 48,
+        "the bound prunes the far strips ({candidates} of 48 kept)"
+    );
+}
+
+#[test]
+fn pruning_is_sound_with_a_favourable_shear_and_a_fast_start() {
+    use reachmap::flight::wind::{Wind, WindKnot, WindProfile};
+    let dir = tempfile::tempdir().unwrap();
+    let (s, frame, strips) = strips_server(&dir);
+    // A headwind on the way out dying away toward the ground: the glide gains from the shear,
+    // and 70 m/s of start airspeed buys height back.
+    let knots = [(0.0, 0.0), (300.0, 8.0), (3000.0, 8.0)];
+    let case = json!({"id": "shear", "knots": knots.iter().map(|(h, w)| json!({"alt_m": h, "from_deg": 30.0, "speed_mps": w})).collect::<Vec<_>>()});
+    assert_eq!(
+        send("POST", &s.url("/v1/wind-cases"), Some("s3cret"), &case).status,
+        201
+    );
+    let wind = Wind::Profile(
+        WindProfile::new(&knots.map(|(alt_m, speed_mps)| WindKnot {
+            alt_m,
+            from_rad: 30f64.to_radians(),
+            speed_mps,
+        }))
+        .unwrap(),
+    );
+    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&wind_case=shear&eas_mps=88&exact=true";
+    let physics = Physics::Energy {
+        start_eas_mps: Some(88.0),
+    };
+    let all = assert_pruning_keeps_every_reachable_option(
+        &s,
+        &frame,
+        &strips,
+        q,
+        &c182_descent(wind, physics),
+    );
+    assert_eq!(all["query"]["start_eas_mps"], 88.0);
 }
 
 #[test]
@@ -660,6 +741,24 @@ fn reach_validation_names_each_parameter_and_range() {
     )))
     .problem(422);
     assert_eq!(p["invalid_params"][0]["name"], "wind_case");
+    // The present airspeed: inside the aircraft's speed range, and only in the corrected model.
+    let p = get_url(&s.url(&format!(
+        "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&eas_mps=12"
+    )))
+    .problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "eas_mps");
+    assert!(
+        p["invalid_params"][0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("m/s EAS for c182"),
+        "{p}"
+    );
+    let p = get_url(&s.url(&format!(
+        "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&eas_mps=50&model=paper"
+    )))
+    .problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "eas_mps");
     let p = get_url(&s.url(&format!(
         "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&bank_deg=80"
     )))

@@ -13,7 +13,7 @@ use crate::flight::descent::{Descent, State};
 use crate::flight::physics::Physics;
 use crate::flight::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
 use crate::flight::turn::TurnModel;
-use crate::flight::units::KT_MPS;
+use crate::flight::units::{G0, KT_MPS};
 use crate::flight::wind::{from_met, Wind, WindKnot, WindProfile};
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
@@ -25,6 +25,8 @@ use utoipa::ToSchema;
 pub const MIN_ALT_M: f64 = -500.0;
 /// Highest accepted aircraft altitude (m AMSL): the ISA troposphere (SPEC_MATH §1).
 pub const MAX_ALT_M: f64 = 11_000.0;
+/// Fastest accepted start airspeed (m/s EAS); each aircraft's own speed range applies too.
+pub const MAX_EAS_MPS: f64 = 200.0;
 /// Longest accepted reaction delay (s).
 pub const MAX_DELAY_S: f64 = 600.0;
 /// Fastest accepted roll rate (deg/s).
@@ -43,6 +45,7 @@ pub const FLIGHT_PARAMS: &[&str] = &[
     "roll_rate_deg_s",
     "delay_s",
     "model",
+    "eas_mps",
 ];
 
 /// The wind as understood, echoed back.
@@ -83,6 +86,9 @@ pub struct FlightEcho {
     pub delay_s: f64,
     /// `corrected` (ISA TAS + speed to fly) or `paper` (σ ≡ 1, best glide).
     pub model: &'static str,
+    /// Airspeed at the start, m/s EAS: `eas_mps` as given, else the speed to fly on the heading
+    /// (best glide in the paper model). The corrected model charges every change of it as height.
+    pub start_eas_mps: f64,
 }
 
 /// A validated situation, ready for the flight core.
@@ -111,6 +117,10 @@ pub struct FlightQuery {
     uniform_wind: Option<Vec2>,
     /// Upper bound on the ground distance flown during the reaction delay (m).
     delay_range_m: f64,
+    /// Height the start airspeed's kinetic energy can buy back (m; energy physics).
+    bonus_height_m: f64,
+    /// How much a favourable shear can stretch the glide per metre (≥ 1; energy physics).
+    shear_gain: f64,
     /// The echo.
     pub echo: FlightEcho,
     /// The glide table this flight's straight glides can be read from: (aircraft, wind case,
@@ -166,6 +176,7 @@ impl FlightQuery {
         let delay_s = q.opt_f64("delay_s", 0.0..=MAX_DELAY_S).unwrap_or(0.0);
         let bank_deg = q.opt_f64("bank_deg", 0.0..=90.0);
         let roll_rate = q.opt_f64("roll_rate_deg_s", 0.0..=MAX_ROLL_RATE_DEG_S);
+        let eas_mps = q.opt_f64("eas_mps", 0.0..=MAX_EAS_MPS);
         let corrected = (
             Atmosphere::Isa,
             SpeedPolicy::Optimal,
@@ -289,6 +300,32 @@ impl FlightQuery {
                 max_wind_mps / KT_MPS, aircraft.id, limit_mps / KT_MPS));
             return None;
         }
+        let physics = match (eas_mps, physics) {
+            (None, p) => p,
+            (Some(_), Physics::SmallAngle) => {
+                q.reject_range(
+                    "eas_mps",
+                    "only with model=corrected (the paper model flies best glide)",
+                );
+                return None;
+            }
+            (Some(v), Physics::Energy { .. }) => {
+                let (lo, hi) = aircraft.polar.speed_range_eas(1.0);
+                if !(lo..=hi).contains(&v) {
+                    q.reject_range(
+                        "eas_mps",
+                        format!(
+                            "{v} is outside {lo:.1} ..= {hi:.1} m/s EAS for {}",
+                            aircraft.id
+                        ),
+                    );
+                    return None;
+                }
+                Physics::Energy {
+                    start_eas_mps: Some(v),
+                }
+            }
+        };
         let (lat, lon, alt_m, heading_deg) = (lat?, lon?, alt_m?, heading_deg?);
         let (bank_rad, roll_rate_rad_s) = (bank_rad?, roll_rate_rad_s?);
         let descent = Descent {
@@ -302,8 +339,20 @@ impl FlightQuery {
             policy,
             physics,
         };
-        let (range_per_m, drift_s_per_m, delay_range_m) =
-            range_bounds(&aircraft, atmosphere, alt_m, delay_s, max_wind_mps);
+        let start = State {
+            position: Vec2::ZERO,
+            alt_m,
+            heading_rad: heading_deg.to_radians().rem_euclid(std::f64::consts::TAU),
+            time_s: 0.0,
+        };
+        let Ok(start_eas_mps) = descent.start_eas_mps(&start) else {
+            q.reject_range(
+                "heading_deg",
+                "no speed to fly holds this heading in this wind",
+            );
+            return None;
+        };
+        let bounds = range_bounds(&descent, alt_m, delay_s, max_wind_mps, start_eas_mps);
         let uniform_wind = match &descent.wind {
             Wind::Calm => Some(Vec2::ZERO),
             Wind::Constant(w) => Some(*w),
@@ -315,11 +364,13 @@ impl FlightQuery {
             .map(|case| (aircraft.id.clone(), case, model));
         Some(FlightQuery {
             table_key,
-            range_per_m,
+            range_per_m: bounds.per_m,
+            drift_s_per_m: bounds.drift_s_per_m,
+            delay_range_m: bounds.delay_m,
+            bonus_height_m: bounds.bonus_height_m,
+            shear_gain: bounds.shear_gain,
             glide_ratio: aircraft.polar.best_glide().glide_ratio,
-            drift_s_per_m,
             uniform_wind,
-            delay_range_m,
             echo: FlightEcho {
                 lat,
                 lon,
@@ -331,15 +382,11 @@ impl FlightQuery {
                 roll_rate_deg_s: roll_rate_rad_s.map(f64::to_degrees),
                 delay_s,
                 model,
+                start_eas_mps,
             },
             aircraft,
             descent,
-            start: State {
-                position: Vec2::ZERO,
-                alt_m,
-                heading_rad: heading_deg.to_radians().rem_euclid(std::f64::consts::TAU),
-                time_s: 0.0,
-            },
+            start,
             frame: LocalFrame::new(LatLon::new(lat, lon)),
             delay_s,
             max_wind_mps,
@@ -351,7 +398,7 @@ impl FlightQuery {
     /// w_max / Vs_min of drift (Vs_min in EAS ≤ any true sink), plus the reaction delay flown at
     /// best-glide true airspeed with the wind.
     pub fn range_bound_m(&self, height_m: f64) -> f64 {
-        height_m.max(0.0) * self.range_per_m + self.delay_range_m
+        (height_m + self.bonus_height_m).max(0.0) * self.range_per_m + self.delay_range_m
     }
 
     /// [`Self::range_bound_m`] for targets in a cone around the unit direction `toward`: the
@@ -363,21 +410,37 @@ impl FlightQuery {
             return self.range_bound_m(height_m);
         };
         let w_u = w.dot(toward) + w.norm() * cone_chord;
-        height_m.max(0.0) * (self.glide_ratio + w_u.max(0.0) * self.drift_s_per_m)
+        (height_m + self.bonus_height_m).max(0.0)
+            * self.shear_gain
+            * (self.glide_ratio + w_u.max(0.0) * self.drift_s_per_m)
             + self.delay_range_m
     }
 }
 
-/// (ground metres per metre of height, seconds per metre of height at the smallest sink, delay
-/// metres) for [`FlightQuery::range_bound_m`].
+/// The per-query constants of the range bounds (see [`FlightQuery::range_bound_m`]).
+struct RangeBounds {
+    per_m: f64,
+    drift_s_per_m: f64,
+    delay_m: f64,
+    bonus_height_m: f64,
+    shear_gain: f64,
+}
+
+/// Range bounds of `descent` from `alt_m`: per metre of height at most G_max + w_max/Vs_min of
+/// ground (EAS sink ≤ any true sink), times the energy physics' largest shear gain
+/// 1 + (V_T,max/g)·q_max (q_max = 2·max |Δw|/Δh over the profile's segments: the wind change plus
+/// the speed to fly's response to it, which is smaller — 0.25 of it for the C182); plus the height
+/// the start airspeed's kinetic energy buys back by slowing to the slowest straight speed at the
+/// lowest altitude, (V_T,start² − V_T,min²)/(2g); the reaction delay flown at the start or
+/// best-glide speed with the wind.
 fn range_bounds(
-    aircraft: &Aircraft,
-    atmosphere: Atmosphere,
+    descent: &Descent,
     alt_m: f64,
     delay_s: f64,
     max_wind_mps: f64,
-) -> (f64, f64, f64) {
-    let polar = &aircraft.polar;
+    start_eas_mps: f64,
+) -> RangeBounds {
+    let polar = &descent.polar;
     let limits = polar.limits();
     let best = polar.best_glide();
     let min_sink = (0..=400)
@@ -389,11 +452,30 @@ fn range_bounds(
         .filter(|s| s.is_finite() && *s > 0.0)
         .fold(f64::INFINITY, f64::min)
         * 0.98;
-    let per_m = best.glide_ratio + max_wind_mps / min_sink;
-    let sigma = atmosphere.sigma(alt_m).max(0.1);
-    (
-        per_m,
-        1.0 / min_sink,
-        delay_s * (best.v_eas_mps / sigma.sqrt() + max_wind_mps),
-    )
+    let sigma = descent.atmosphere.sigma(alt_m).max(0.1);
+    let (bonus_height_m, shear_gain) = match descent.physics {
+        Physics::SmallAngle => (0.0, 1.0),
+        Physics::Energy { .. } => {
+            let (v_low, v_high) = polar.speed_range_eas(1.0);
+            // The slowest TAS is at the lowest accepted altitude (largest σ).
+            let sigma_low = descent.atmosphere.sigma(MIN_ALT_M);
+            let bonus =
+                (start_eas_mps.powi(2) / sigma - v_low.powi(2) / sigma_low).max(0.0) / (2.0 * G0);
+            let knots = descent.wind.breakpoints_m();
+            let shear_max = knots
+                .windows(2)
+                .map(|k| {
+                    (descent.wind.at(k[1]) - descent.wind.at(k[0])).norm() / (k[1] - k[0]).max(1e-9)
+                })
+                .fold(0.0, f64::max);
+            (bonus, 1.0 + v_high / sigma.sqrt() / G0 * 2.0 * shear_max)
+        }
+    };
+    RangeBounds {
+        per_m: (best.glide_ratio + max_wind_mps / min_sink) * shear_gain,
+        drift_s_per_m: 1.0 / min_sink,
+        delay_m: delay_s * (start_eas_mps.max(best.v_eas_mps) / sigma.sqrt() + max_wind_mps),
+        bonus_height_m,
+        shear_gain,
+    }
 }

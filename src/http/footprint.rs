@@ -30,6 +30,7 @@ use std::time::Instant;
         ("bank_deg" = Option<f64>, Query, description = "turn bank, degrees", minimum = 0, maximum = 90),
         ("roll_rate_deg_s" = Option<f64>, Query, description = "roll rate, deg/s", minimum = 0, maximum = 90),
         ("delay_s" = Option<f64>, Query, description = "reaction delay, s", minimum = 0, maximum = 600),
+        ("eas_mps" = Option<f64>, Query, description = "present airspeed, m/s EAS (corrected model; default the speed to fly on the heading): every change from it is charged as height", minimum = 0, maximum = 200),
         ("model" = Option<String>, Query, description = "corrected (default) or paper"),
         ("floor_m" = Option<f64>, Query, description = "altitude the footprint is drawn at, m AMSL (default 0; below alt_m)"),
         ("step_deg" = Option<f64>, Query, description = "sample spacing, degrees (default 5)", minimum = 1, maximum = 90),

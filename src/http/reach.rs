@@ -398,6 +398,7 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         ("bank_deg" = Option<f64>, Query, description = "turn bank, degrees (default: the profile's)", minimum = 0, maximum = 90),
         ("roll_rate_deg_s" = Option<f64>, Query, description = "roll rate, deg/s (default: the profile's)", minimum = 0, maximum = 90),
         ("delay_s" = Option<f64>, Query, description = "reaction delay flown straight ahead, s", minimum = 0, maximum = 600),
+        ("eas_mps" = Option<f64>, Query, description = "present airspeed, m/s EAS (corrected model; default the speed to fly on the heading): every change from it is charged as height", minimum = 0, maximum = 200),
         ("model" = Option<String>, Query, description = "corrected (default) or paper"),
         ("circuit_bank_deg" = Option<f64>, Query, description = "circuit bank, degrees (default: the profile's)", minimum = 0, maximum = 90),
         ("margin_m" = Option<f64>, Query, description = "height to spare at the join point, m", minimum = 0, maximum = 10000),
