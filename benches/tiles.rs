@@ -218,17 +218,22 @@ fn thread_cpu_ns() -> Option<u64> {
         .ok()
 }
 
-/// Median and minimum on-CPU milliseconds of `runs` calls of `f`: unlike wall time, not inflated
-/// when other processes share the cores (docs/performance.md).
-fn cpu_ms(runs: usize, mut f: impl FnMut()) -> Option<(f64, f64)> {
-    let mut ms = Vec::with_capacity(runs);
-    for _ in 0..runs {
+/// Median and minimum over 7 batches of the mean on-CPU milliseconds per call of `f`, 40 calls a
+/// batch (the kernel updates the counter about every 4 ms, so single calls cannot be timed):
+/// unlike wall time, not inflated when other processes share the cores (docs/performance.md).
+fn cpu_ms(mut f: impl FnMut()) -> Option<(f64, f64)> {
+    const BATCHES: usize = 7;
+    const CALLS: u32 = 40;
+    let mut ms = Vec::with_capacity(BATCHES);
+    for _ in 0..BATCHES {
         let t0 = thread_cpu_ns()?;
-        f();
-        ms.push((thread_cpu_ns()? - t0) as f64 * 1e-6);
+        for _ in 0..CALLS {
+            f();
+        }
+        ms.push((thread_cpu_ns()? - t0) as f64 * 1e-6 / f64::from(CALLS));
     }
     ms.sort_by(f64::total_cmp);
-    Some((ms[runs / 2], ms[0]))
+    Some((ms[BATCHES / 2], ms[0]))
 }
 
 fn bench_tile(c: &mut Criterion) {
@@ -250,7 +255,7 @@ fn bench_tile(c: &mut Criterion) {
         let (grid, targets) = map.tile(tile, 256);
         let reachable = grid.cells.iter().filter(|c| c.is_some()).count();
         let pairs = (targets.len() * grid.cells.len()) as f64;
-        if let Some((median, min)) = cpu_ms(60, || {
+        if let Some((median, min)) = cpu_ms(|| {
             black_box(map.tile(tile, 256));
         }) {
             eprintln!(

@@ -4,12 +4,12 @@
 //! [`TableInverse::start_alt_m`] returns what [`GlideTable::start_alt_m`] returns — the same
 //! bracketing layer of the same bearing-blended column C(χ, ·), the same linear interpolation in
 //! it — but finds the layer by walking from a guess instead of a binary search: the guess extends
-//! the slope of C at the arrival altitude over the distance (exact in still air, where C is linear
-//! in h; a step or two off when g varies with height), and since C increases with h the walk ends
-//! on the same layer the search would. The arrival cell is computed once per arrival altitude
-//! ([`Arrival`]), the bearing by [`fast_bearing::bearing_rad`] (within 10⁻⁹ rad of `atan2`), and a
-//! still-air table, whose bearing columns are all equal, skips the bearing altogether. Tables with
-//! infeasible layers go through [`GlideTable::start_alt_m`] unchanged.
+//! the slope of C at the arrival altitude over the distance (exact where g does not vary with
+//! height; a step or two off where it does), and since C increases with h the walk ends on the
+//! layer the search would. The arrival cell is computed once per arrival altitude ([`Arrival`]),
+//! the bearing by [`fast_bearing::bearing_rad`] (within 10⁻¹¹ rad of `atan2`), and a still-air
+//! table, whose bearing columns are all equal (up to rounding), skips the bearing altogether.
+//! Tables with infeasible layers go through [`GlideTable::start_alt_m`] unchanged.
 //!
 //! Lower bounds: the height a glide along χ needs for a distance d is at least d / S, where S is the
 //! largest layer slope ΔC/Δh of the two columns blended at χ (C is piecewise linear in h with
@@ -27,6 +27,11 @@ use super::Vec2;
 /// never exceed the value they bound).
 const SLOPE_ROUNDING: f64 = 1e-9;
 
+/// Columns that agree to this relative difference count as equal (still air: the integrand is
+/// the same on every bearing up to rounding, parts in 10¹⁶); reading column 0 for every track then
+/// moves an answer by at most this fraction of its glide distance over g.
+const SAME_COLUMN: f64 = 1e-12;
+
 /// An arrival altitude placed in the table's altitude grid (node below and fraction in the layer,
 /// clamped to the grid as [`GlideTable::start_alt_m`] does).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,7 +46,8 @@ pub struct Arrival {
 #[derive(Debug, Clone)]
 pub struct TableInverse<'a> {
     table: &'a GlideTable,
-    /// Every bearing column is the same (still air): columns 0 serves every track.
+    /// Every bearing column is the same to [`SAME_COLUMN`] (still air): column 0 serves every
+    /// track.
     bearing_free: bool,
     /// Some layer cannot hold its track: queries go through [`GlideTable::start_alt_m`].
     infeasible: bool,
@@ -59,7 +65,13 @@ impl<'a> TableInverse<'a> {
         let grid = table.grid();
         let nb = grid.n_bearings;
         let first = table.column_m(0);
-        let bearing_free = (1..nb).all(|i| table.column_m(i) == first);
+        let bearing_free = (1..nb).all(|i| {
+            table
+                .column_m(i)
+                .iter()
+                .zip(first)
+                .all(|(c, c0)| (c - c0).abs() <= SAME_COLUMN * c0.abs().max(1.0))
+        });
         let slopes: Vec<f64> = (0..nb)
             .map(|i| {
                 let c = table.column_m(i);
@@ -289,6 +301,25 @@ mod tests {
         assert!((h - (300.0 + 10_000.0 / 13.3731)).abs() < 1e-6, "{h}");
         assert!((inv.slope_bound(Vec2::heading(1.0), 0.1) - 13.3731).abs() < 1e-6);
         assert!((inv.slope_bound(Vec2::heading(1.0), 4.0) - 13.3731).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_c182_still_air_table_is_bearing_free() {
+        use crate::flight::descent::tests::c182;
+        use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
+        for physics in [Physics::ENERGY, Physics::SmallAngle] {
+            let table = GlideTable::for_aircraft(
+                &c182(),
+                &Wind::Calm,
+                Atmosphere::Isa,
+                SpeedPolicy::Optimal,
+                physics,
+                &TurnModel::default(),
+                TableGrid::standard(),
+            )
+            .unwrap();
+            assert!(TableInverse::new(&table).bearing_free, "{physics:?}");
+        }
     }
 
     #[test]
