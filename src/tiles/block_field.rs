@@ -57,6 +57,16 @@ struct BlockTarget {
     slope_per_factor: f64,
 }
 
+/// The winner so far at one pixel (its altitude is the search bound).
+#[derive(Debug, Clone, Copy)]
+struct Best {
+    rank: usize,
+    /// Join index in `CircuitTarget::from_joins` order.
+    sector: usize,
+    direction: CircuitDirection,
+    leg: JoinLeg,
+}
+
 /// The field's search state for one area, reused block after block.
 #[derive(Debug)]
 pub struct BlockField<'a> {
@@ -187,7 +197,7 @@ impl<'a> BlockField<'a> {
     /// The reachable height at `p` (block-plane metres) and the rank of its target, trying rank
     /// `hint` first; `None` if nothing is reachable at or below the cap.
     pub fn at(&self, p: Vec2, hint: Option<usize>) -> Option<(usize, ReachHeight)> {
-        let mut best: Option<(usize, ReachHeight)> = None;
+        let mut best: Option<Best> = None;
         let mut bound = self.inputs.cap_alt_m;
         if let Some(h) = hint.filter(|&h| h < self.ranked.len()) {
             self.consider(h, p, &mut best, &mut bound);
@@ -200,22 +210,32 @@ impl<'a> BlockField<'a> {
                 self.consider(rank, p, &mut best, &mut bound);
             }
         }
-        best
+        // The answer is assembled once, from the winner's rank and sector (not copied around).
+        best.map(|b| {
+            let t = &self.ranked[b.rank];
+            (
+                b.rank,
+                ReachHeight {
+                    required_alt_m: bound,
+                    target_index: t.area,
+                    direction: b.direction,
+                    leg: b.leg,
+                    join: t.joins[b.sector],
+                    join_alt_m: self.area[t.area].join_alt_m[b.sector],
+                },
+            )
+        })
     }
 
-    fn consider(
-        &self,
-        rank: usize,
-        p: Vec2,
-        best: &mut Option<(usize, ReachHeight)>,
-        bound: &mut f64,
-    ) {
+    /// Evaluate the target at `rank` at `p`; if it needs no more than `bound`, it becomes `best`
+    /// and its altitude the new `bound`.
+    fn consider(&self, rank: usize, p: Vec2, best: &mut Option<Best>, bound: &mut f64) {
         let opts: &ReachHeightOptions = &self.inputs.options;
         let t = &self.ranked[rank];
         let a = &self.area[t.area];
-        let (k, direction, leg): (usize, CircuitDirection, JoinLeg) = a.axes.sector(p - t.iap);
-        let to_join = t.joins[k] - p;
-        let arrival = &a.arrivals[k];
+        let (sector, direction, leg): (usize, CircuitDirection, JoinLeg) = a.axes.sector(p - t.iap);
+        let to_join = t.joins[sector] - p;
+        let arrival = &a.arrivals[sector];
         // Skip unless arrival + f·|to_join|/S ≤ bound, tested on squares before the root.
         let room = (*bound - arrival.alt_m) * t.slope_per_factor;
         let q = to_join.x * to_join.x + to_join.y * to_join.y;
@@ -231,17 +251,12 @@ impl<'a> BlockField<'a> {
         }
         if h <= *bound {
             *bound = h;
-            *best = Some((
+            *best = Some(Best {
                 rank,
-                ReachHeight {
-                    required_alt_m: h,
-                    target_index: t.area,
-                    direction,
-                    leg,
-                    join: t.joins[k],
-                    join_alt_m: a.join_alt_m[k],
-                },
-            ));
+                sector,
+                direction,
+                leg,
+            });
         }
     }
 }

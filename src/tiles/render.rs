@@ -149,9 +149,13 @@ pub fn sample(
                 let row = by + r;
                 for i in 0..xs.len() {
                     let c = if r % 2 == 0 { i } else { xs.len() - 1 - i };
-                    let found = field.at(Vec2::new(xs[c], y), hint);
-                    hint = found.map(|f| f.0);
-                    cells[row * width + bx + c] = found.map(|f| f.1);
+                    hint = match field.at(Vec2::new(xs[c], y), hint) {
+                        Some((rank, cell)) => {
+                            cells[row * width + bx + c] = Some(cell);
+                            Some(rank)
+                        }
+                        None => None,
+                    };
                 }
             }
             winner = hint.map(|h| field.area_of(h));
