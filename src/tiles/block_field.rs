@@ -196,6 +196,7 @@ impl<'a> BlockField<'a> {
 
     /// The reachable height at `p` (block-plane metres) and the rank of its target, trying rank
     /// `hint` first; `None` if nothing is reachable at or below the cap.
+    #[inline]
     pub fn at(&self, p: Vec2, hint: Option<usize>) -> Option<(usize, ReachHeight)> {
         let mut best: Option<Best> = None;
         let mut bound = self.inputs.cap_alt_m;
