@@ -66,11 +66,53 @@ impl Atmosphere {
             Atmosphere::SeaLevel => 1.0,
         }
     }
+
+    /// σ at `alt_m` from σ = `sigma_near` known at `near_m` within a few metres, without a power:
+    /// in the troposphere σ(h)/σ(h₀) = (1 + ε)^n with ε = L(h₀ − h)/T(h₀), summed as
+    /// exp(n·(ε − ε²/2 + ε³/3)) to its cubic term (|ε| < 10⁻⁴ leaves 10⁻¹⁷). Falls back to
+    /// [`Atmosphere::sigma`] farther away or above the tropopause. For inner loops that march
+    /// down in small steps (turn pieces).
+    pub fn sigma_near(self, alt_m: f64, near_m: f64, sigma_near: f64) -> f64 {
+        match self {
+            Atmosphere::SeaLevel => 1.0,
+            Atmosphere::Isa => {
+                let eps = LAPSE_K_PER_M * (near_m - alt_m) / (T0_K - LAPSE_K_PER_M * near_m);
+                if eps.abs() < 1e-4 && alt_m <= TROPOPAUSE_M && near_m <= TROPOPAUSE_M {
+                    let y = SIGMA_EXPONENT * eps * (1.0 - eps * (0.5 - eps / 3.0));
+                    sigma_near * (1.0 + y * (1.0 + y * (0.5 + y / 6.0)))
+                } else {
+                    sigma(alt_m)
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sigma_near_is_sigma_to_rounding() {
+        for (h0, dh) in [
+            (0.0, 0.57),
+            (800.0, -0.3),
+            (5000.0, 2.0),
+            (10_999.0, 1.5),
+            (11_500.0, 0.5),
+        ] {
+            let h = h0 - dh;
+            let got = Atmosphere::Isa.sigma_near(h, h0, sigma(h0));
+            assert!(
+                (got / sigma(h) - 1.0).abs() < 1e-14,
+                "{h0} {dh}: {got} vs {}",
+                sigma(h)
+            );
+        }
+        // Far away it is the power itself.
+        assert_eq!(Atmosphere::Isa.sigma_near(100.0, 3000.0, 0.5), sigma(100.0));
+        assert_eq!(Atmosphere::SeaLevel.sigma_near(100.0, 101.0, 0.3), 1.0);
+    }
 
     #[test]
     fn sigma_matches_spec_table() {

@@ -283,36 +283,51 @@ impl Descent {
             v.push(start);
             v
         });
-        // Time is the same on both sides; heights too unless the shear factor differs.
+        // Time is the same on both sides; heights too unless the shear factor differs. A uniform
+        // wind has no shear and one value.
         let mut time_s = start.time_s;
+        let uniform_wind = self.wind.is_uniform().then(|| self.wind.at(start.alt_m));
+        // σ marches down with the pieces: each from the last one computed (`sigma_near`).
+        let mut last_sigma = (start.alt_m, self.atmosphere.sigma(start.alt_m));
+        let sheared = uniform_wind.is_none() && self.physics != Physics::SmallAngle;
         for k in 1..=360 {
             // The mid-height from the previous piece's loss: pieces differ in loss by parts in
             // 10⁵, so h_mid is off by ~10⁻⁵ m and σ by ~10⁻⁹ (the three-pass fixed point of
             // `piece_mid` agrees to 10⁻⁵ m over a full turn; see tests). σ is shared between
             // sides at the same height.
-            let mut shared: Option<(f64, f64)> = None;
+            let mut shared: Option<(f64, f64, f64)> = None;
             let mut dt = 0.0;
             for (side_nodes, (ahead, right, (step_sin, step_cos), sign, loss)) in
                 nodes.iter_mut().zip(axes.iter_mut())
             {
                 let prev = side_nodes[k - 1];
                 let h_mid = prev.alt_m - 0.5 * *loss;
-                let sigma = match shared {
-                    Some((h, sg)) if h == h_mid => sg,
-                    _ => self.atmosphere.sigma(h_mid),
+                let (sigma, root_sigma) = match shared {
+                    Some((h, sg, root)) if h == h_mid => (sg, root),
+                    _ => {
+                        let (h_prev, sg_prev) = last_sigma;
+                        let sg = self.atmosphere.sigma_near(h_mid, h_prev, sg_prev);
+                        last_sigma = (h_mid, sg);
+                        (sg, sg.sqrt())
+                    }
                 };
-                shared = Some((h_mid, sigma));
-                dt = unit.time_s / sigma.sqrt();
-                let mean_heading = *right * (*sign * mean_body.x) + *ahead * mean_body.y;
-                let factor = self.physics.sink_factor(
-                    unit.v_tas_mps / sigma.sqrt(),
-                    self.wind.shear_at(h_mid).dot(mean_heading),
-                )?;
+                shared = Some((h_mid, sigma, root_sigma));
+                dt = unit.time_s / root_sigma;
+                let factor = if sheared {
+                    let mean_heading = *right * (*sign * mean_body.x) + *ahead * mean_body.y;
+                    self.physics.sink_factor(
+                        unit.v_tas_mps / root_sigma,
+                        self.wind.shear_at(h_mid).dot(mean_heading),
+                    )?
+                } else {
+                    1.0
+                };
                 *loss = unit.height_loss_m / sigma * factor;
                 let air =
                     (*right * (*sign * unit.end_body.x) + *ahead * unit.end_body.y) * (1.0 / sigma);
+                let wind = uniform_wind.unwrap_or_else(|| self.wind.at(h_mid));
                 side_nodes.push(State {
-                    position: prev.position + air + self.wind.at(h_mid) * dt,
+                    position: prev.position + air + wind * dt,
                     alt_m: prev.alt_m - *loss,
                     heading_rad: start.heading_rad + *sign * PIECE_RAD * k as f64,
                     time_s: time_s + dt,

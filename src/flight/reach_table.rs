@@ -70,25 +70,35 @@ impl Samples {
         let sign = path.side().sign();
         let turn_eas_mps = path.turn_eas_mps();
         let states = path.into_every_degree()?;
+        // Largest squared distance from `from` to any of `to` (one square root per maximum).
+        let farthest = |from: Vec2, to: &[State]| {
+            to.iter()
+                .map(|s| {
+                    let d = s.position - from;
+                    d.dot(d)
+                })
+                .fold(0.0, f64::max)
+                .sqrt()
+        };
         let blocks: Vec<(f64, f64)> = (0..SAMPLES / BLOCK)
             .map(|b| {
                 let seg = &states[b * BLOCK..=(b + 1) * BLOCK];
-                let per_rad = seg
+                let step_sq = seg
                     .windows(2)
-                    .map(|w| (w[1].position - w[0].position).norm() / STEP_RAD)
+                    .map(|w| {
+                        let d = w[1].position - w[0].position;
+                        d.dot(d)
+                    })
                     .fold(0.0, f64::max);
-                let reach = seg
-                    .iter()
-                    .map(|s| (s.position - seg[0].position).norm())
-                    .fold(0.0, f64::max);
-                (per_rad * (1.0 + crab_slope) / MONOTONE_SAFETY, reach)
+                let per_rad = step_sq.sqrt() / STEP_RAD;
+                (
+                    per_rad * (1.0 + crab_slope) / MONOTONE_SAFETY,
+                    farthest(seg[0].position, seg),
+                )
             })
             .collect();
         let spread = blocks.iter().map(|b| b.0).fold(0.0, f64::max);
-        let reach = states
-            .iter()
-            .map(|s| (s.position - states[0].position).norm())
-            .fold(0.0, f64::max);
+        let reach = farthest(states[0].position, &states);
         Ok(Samples {
             sign,
             states,
