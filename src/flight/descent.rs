@@ -346,48 +346,43 @@ impl Descent {
     /// their mid-height σ and wind, §9), flown from the entry state: `start` after the speed
     /// change from the start airspeed to V_φ.
     pub fn turn_path(&self, start: State, side: Side) -> Result<TurnPath<'_>, DescentError> {
+        let [path] = self.paths(start, [side])?;
+        Ok(path)
+    }
+
+    /// The [`TurnPath`]s of `sides` from `start`; instant-bank pieces are composed for all
+    /// sides in one pass, sharing the density.
+    fn paths<const N: usize>(
+        &self,
+        start: State,
+        sides: [Side; N],
+    ) -> Result<[TurnPath<'_>; N], DescentError> {
         let (entry, start_eas_mps, turn_eas_mps) = self.entry(&start)?;
         let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
-        let mut nodes = Vec::new();
-        if composable {
-            [nodes] = self.degree_nodes(entry, [side])?;
+        let mut nodes = if composable {
+            self.degree_nodes(entry, sides)?
         } else {
             // Validate the turn model once so later lookups only fail on real infeasibility.
-            self.piece_mid(entry, PIECE_RAD, side)?;
-        }
-        Ok(TurnPath {
+            for side in sides {
+                self.piece_mid(entry, PIECE_RAD, side)?;
+            }
+            sides.map(|_| Vec::new())
+        };
+        Ok(std::array::from_fn(|i| TurnPath {
             descent: self,
             start,
             entry,
             start_eas_mps,
             turn_eas_mps,
-            side,
-            nodes,
-        })
+            side: sides[i],
+            nodes: std::mem::take(&mut nodes[i]),
+        }))
     }
 
     /// Both turn directions' [`TurnPath`]s from `start`, right then left: the same as two
     /// [`Self::turn_path`] calls, with the instant-bank pieces' density shared between the sides.
     pub fn turn_paths(&self, start: State) -> Result<[TurnPath<'_>; 2], DescentError> {
-        let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
-        if !composable {
-            return Ok([
-                self.turn_path(start, Side::Right)?,
-                self.turn_path(start, Side::Left)?,
-            ]);
-        }
-        let (entry, start_eas_mps, turn_eas_mps) = self.entry(&start)?;
-        let [right, left] = self.degree_nodes(entry, [Side::Right, Side::Left])?;
-        let path = |side, nodes| TurnPath {
-            descent: self,
-            start,
-            entry,
-            start_eas_mps,
-            turn_eas_mps,
-            side,
-            nodes,
-        };
-        Ok([path(Side::Right, right), path(Side::Left, left)])
+        self.paths(start, [Side::Right, Side::Left])
     }
 
     /// The straight-leg motion at constant heading from `s` (§4/§6 with the physics, at `s`).
