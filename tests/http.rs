@@ -530,6 +530,7 @@ fn assert_pruning_keeps_every_reachable_option(
     strips: &[Strip],
     q: &str,
     descent: &reachmap::flight::descent::Descent,
+    excess_tol_m: f64,
 ) -> Value {
     use reachmap::flight::descent::State;
     use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery};
@@ -592,12 +593,8 @@ fn assert_pruning_keeps_every_reachable_option(
         "the bound dropped a reachable option or the order differs"
     );
     let e_ref = reference[0].excess_m.unwrap();
-    // The same computation up to rounding in the geodesy and the speed-to-fly solves.
     let e_http = all_sites[0]["excess_m"].as_f64().unwrap();
-    assert!(
-        (e_http - e_ref).abs() < 1e-9 * e_ref.abs().max(1000.0),
-        "{e_http} vs {e_ref}"
-    );
+    assert!((e_http - e_ref).abs() < excess_tol_m, "{e_http} vs {e_ref}");
     all
 }
 
@@ -636,6 +633,7 @@ fn pruning_and_top_k_never_change_the_answer() {
         &strips,
         q,
         &c182_descent(wind, Physics::ENERGY),
+        1e-6,
     );
     let top3 = get_url(&s.url(&format!("/v1/reach?{q}&limit=3"))).json();
     let key = |v: &Value| {
@@ -695,6 +693,10 @@ fn pruning_is_sound_with_a_favourable_shear_and_a_fast_start() {
         &strips,
         q,
         &c182_descent(wind, physics),
+        // The same computation; in this profile the server's answer differs from the direct
+        // call by 4.1e-6 m of a 16.9 km excess, 2.5e-10 of it (rounding through the geodesy and
+        // the shear's speed-to-fly slope).
+        1e-5,
     );
     assert_eq!(all["query"]["start_eas_mps"], 88.0);
 }
