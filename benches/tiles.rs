@@ -11,11 +11,11 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use reachmap::catalogue::import::{ourairports, ImportError, SiteSink};
 use reachmap::catalogue::landing::{landing_options, landing_site};
 use reachmap::catalogue::{Site, SiteFilter, SiteIndex};
-use reachmap::flight::circuit::Circuit;
-use reachmap::flight::descent::{Descent, State};
-use reachmap::flight::envelope::{GlideTable, TableGrid};
+use reachmap::flight::manoeuvre::circuit::Circuit;
+use reachmap::flight::manoeuvre::descent::{Descent, State};
+use reachmap::flight::reach::table::reach_with_table;
 use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
-use reachmap::flight::reach_table::reach_with_table;
+use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
 use reachmap::flight::{
     from_met, Atmosphere, Hemisphere, Physics, Polar, SpeedPolicy, TurnModel, Vec2, Wind,
     WindProfile,

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::flight::polar::{Polar, PolarError, PolarGeometry, SpeedLimits};
-use crate::flight::turn::MAX_BANK_RAD;
+use crate::flight::aero::polar::{Polar, PolarError, PolarGeometry, SpeedLimits};
+use crate::flight::manoeuvre::turn::MAX_BANK_RAD;
 
 /// Environment variable naming the data directory (holding `aircraft/`).
 pub const DATA_DIR_ENV: &str = "REACHMAP_DATA_DIR";

@@ -1,6 +1,8 @@
-//! Architectural guard: the flight core (`src/flight/`) stays pure — no I/O, no threads, no async,
-//! no serde, no other part of reachmap and no crate but `thiserror` (and `proptest` in its tests),
-//! so an onboard autopilot can embed it (docs/architecture.md).
+//! Architectural guard: the flight core (the `reachmap-flight` crate, `crates/flight/`) stays pure —
+//! no I/O, no threads, no async, no serde, no other part of reachmap and no crate but `thiserror`
+//! (and `proptest` in its tests), so an onboard autopilot can embed it (docs/architecture.md).
+//! Cargo already stops the core from naming a crate its manifest does not list; this guard checks
+//! that manifest and the standard-library paths Cargo cannot see.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -26,10 +28,9 @@ const FORBIDDEN: [&str; 14] = [
     "eprintln!",
 ];
 
-/// The crate's dependency names (as Rust paths) from every `*dependencies` table of Cargo.toml.
-fn dependency_names() -> Vec<String> {
-    let toml = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
-        .expect("Cargo.toml is readable");
+/// The dependency names (as Rust paths) from every `*dependencies` table of a manifest.
+fn dependency_names_of(manifest: &Path) -> Vec<String> {
+    let toml = fs::read_to_string(manifest).expect("the manifest is readable");
     let mut in_deps = false;
     let mut names = Vec::new();
     for line in toml.lines().map(str::trim) {
@@ -44,16 +45,37 @@ fn dependency_names() -> Vec<String> {
     names
 }
 
-/// The `.rs` files of the flight core.
-fn core_sources() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/flight");
-    let mut files: Vec<PathBuf> = fs::read_dir(&dir)
-        .expect("src/flight is readable")
-        .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
-        .collect();
+/// The service crate's dependency names: every crate the core must not name.
+fn dependency_names() -> Vec<String> {
+    dependency_names_of(&Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
+}
+
+/// The flight core's folder.
+fn core_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/flight")
+}
+
+/// Every `.rs` file under `dir`, sub-folders included, sorted.
+fn rust_files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let mut pending = vec![dir.to_path_buf()];
+    while let Some(d) = pending.pop() {
+        for entry in fs::read_dir(&d).expect("the folder is readable") {
+            let path = entry.expect("directory entry").path();
+            if path.is_dir() {
+                pending.push(path);
+            } else if path.extension().is_some_and(|x| x == "rs") {
+                files.push(path);
+            }
+        }
+    }
     files.sort();
     files
+}
+
+/// The `.rs` files of the flight core, in every sub-folder.
+fn core_sources() -> Vec<PathBuf> {
+    rust_files_under(&core_dir().join("src"))
 }
 
 /// Every impurity in `source` as `line: text (reason)`; comment lines are skipped.
@@ -85,11 +107,6 @@ fn impurities(source: &str, crates: &[String]) -> Vec<String> {
                 flag(name);
             }
         }
-        if let Some(at) = code.find("crate::") {
-            if !code[at..].starts_with("crate::flight") {
-                flag("crate:: outside flight");
-            }
-        }
     }
     found
 }
@@ -99,7 +116,7 @@ fn the_flight_core_uses_no_io_threads_async_serde_or_other_crates() {
     let crates = dependency_names();
     assert!(crates.iter().any(|c| c == "serde_json"), "{crates:?}");
     let files = core_sources();
-    assert!(files.len() >= 10, "{files:?}");
+    assert!(files.len() >= 25, "{files:?}");
     let mut report = Vec::new();
     for file in files {
         let source = fs::read_to_string(&file).expect("source is readable");
@@ -112,6 +129,34 @@ fn the_flight_core_uses_no_io_threads_async_serde_or_other_crates() {
         "impure flight core:\n{}",
         report.join("\n")
     );
+}
+
+#[test]
+fn the_flight_crate_depends_on_thiserror_alone_and_proptest_in_tests() {
+    let names = dependency_names_of(&core_dir().join("Cargo.toml"));
+    assert!(names.iter().any(|c| c == "thiserror"), "{names:?}");
+    for name in &names {
+        assert!(
+            ALLOWED_CRATES.contains(&name.as_str()),
+            "crates/flight/Cargo.toml names `{name}`: the core may depend on {ALLOWED_CRATES:?} only"
+        );
+    }
+}
+
+#[test]
+fn the_scan_recurses_into_sub_folders() {
+    let files = core_sources();
+    for inner in [
+        "numeric/vec2.rs",
+        "aero/polar.rs",
+        "reach/exact.rs",
+        "table/inverse.rs",
+    ] {
+        assert!(
+            files.iter().any(|f| f.ends_with(inner)),
+            "{inner} not scanned: {files:?}"
+        );
+    }
 }
 
 #[test]
@@ -128,7 +173,7 @@ fn the_guard_catches_each_kind_of_impurity() {
         "#[derive(serde::Serialize)]",
         "use tokio::runtime;",
         "let r = rayon_free::f(); let g = gdal::Dataset::open(p);",
-        "use crate::terrain::Dem;",
+        "use reachmap::terrain::Dem;",
         "use anyhow;",
     ] {
         assert!(
@@ -139,7 +184,7 @@ fn the_guard_catches_each_kind_of_impurity() {
     for good in [
         "use std::f64::consts::TAU;",
         "use super::polar::Polar;",
-        "use crate::flight::wind::Wind;",
+        "use crate::aero::wind::Wind;",
         "use thiserror::Error;",
         "proptest::proptest! {",
         "// std::fs in a comment",

@@ -7,19 +7,19 @@
 use std::path::PathBuf;
 
 use reachmap::cli::reach::landing_options;
-use reachmap::flight::atmosphere::Atmosphere;
-use reachmap::flight::circuit::{CircuitDirection, JoinLeg};
-use reachmap::flight::descent::{Descent, State};
+use reachmap::flight::aero::atmosphere::Atmosphere;
+use reachmap::flight::aero::speed_to_fly::SpeedPolicy;
+use reachmap::flight::aero::wind::{from_met, Wind};
+use reachmap::flight::manoeuvre::circuit::{CircuitDirection, JoinLeg};
+use reachmap::flight::manoeuvre::descent::{Descent, State};
+use reachmap::flight::manoeuvre::turn::TurnModel;
 use reachmap::flight::reach::{reach, Margins, ReachQuery, ReachResult};
-use reachmap::flight::speed_to_fly::SpeedPolicy;
-use reachmap::flight::turn::TurnModel;
-use reachmap::flight::wind::{from_met, Wind};
 use reachmap::flight::Physics;
 use reachmap::flight::Vec2;
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::sites_file::{self, Runway};
 
-use reachmap::flight::units::KT_MPS as KT;
+use reachmap::flight::numeric::units::KT_MPS as KT;
 
 fn runways() -> Vec<Runway> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/sites/ema.csv");

@@ -4,13 +4,13 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
-use reachmap::flight::atmosphere::Atmosphere;
-use reachmap::flight::descent::{Descent, State};
-use reachmap::flight::footprint::{heading_fan, BearingEnvelope};
-use reachmap::flight::speed_to_fly::SpeedPolicy;
-use reachmap::flight::turn::TurnModel;
-use reachmap::flight::units::KT_MPS;
-use reachmap::flight::wind::{from_met, Wind};
+use reachmap::flight::aero::atmosphere::Atmosphere;
+use reachmap::flight::aero::speed_to_fly::SpeedPolicy;
+use reachmap::flight::aero::wind::{from_met, Wind};
+use reachmap::flight::manoeuvre::descent::{Descent, State};
+use reachmap::flight::manoeuvre::turn::TurnModel;
+use reachmap::flight::numeric::units::KT_MPS;
+use reachmap::flight::reach::footprint::{heading_fan, BearingEnvelope};
 use reachmap::flight::Physics;
 use reachmap::flight::Vec2;
 

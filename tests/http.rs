@@ -529,10 +529,10 @@ fn assert_pruning_keeps_every_reachable_option(
     frame: &LocalFrame,
     strips: &[Strip],
     q: &str,
-    descent: &reachmap::flight::descent::Descent,
+    descent: &reachmap::flight::manoeuvre::descent::Descent,
     excess_tol_m: f64,
 ) -> Value {
-    use reachmap::flight::descent::State;
+    use reachmap::flight::manoeuvre::descent::State;
     use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery};
     let all = get_url(&s.url(&format!("/v1/reach?{q}&limit=100"))).json();
     let key = |v: &Value| {
@@ -600,14 +600,14 @@ fn assert_pruning_keeps_every_reachable_option(
 
 /// The C182 of the shipped profile flying `wind` with the corrected model's physics.
 fn c182_descent(
-    wind: reachmap::flight::wind::Wind,
+    wind: reachmap::flight::aero::wind::Wind,
     physics: Physics,
-) -> reachmap::flight::descent::Descent {
-    use reachmap::flight::atmosphere::Atmosphere;
-    use reachmap::flight::speed_to_fly::SpeedPolicy;
-    use reachmap::flight::turn::TurnModel;
+) -> reachmap::flight::manoeuvre::descent::Descent {
+    use reachmap::flight::aero::atmosphere::Atmosphere;
+    use reachmap::flight::aero::speed_to_fly::SpeedPolicy;
+    use reachmap::flight::manoeuvre::turn::TurnModel;
     let aircraft = reachmap::aircraft::resolve_in("c182", &reachmap::aircraft::data_dir()).unwrap();
-    reachmap::flight::descent::Descent {
+    reachmap::flight::manoeuvre::descent::Descent {
         polar: aircraft.polar.clone(),
         wind,
         turn_model: TurnModel {
@@ -622,7 +622,7 @@ fn c182_descent(
 
 #[test]
 fn pruning_and_top_k_never_change_the_answer() {
-    use reachmap::flight::wind::{from_met, Wind};
+    use reachmap::flight::aero::wind::{from_met, Wind};
     let dir = tempfile::tempdir().unwrap();
     let (s, frame, strips) = strips_server(&dir);
     let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&wind=250/15kt";
@@ -664,7 +664,7 @@ fn pruning_and_top_k_never_change_the_answer() {
 
 #[test]
 fn pruning_is_sound_with_a_favourable_shear_and_a_fast_start() {
-    use reachmap::flight::wind::{Wind, WindKnot, WindProfile};
+    use reachmap::flight::aero::wind::{Wind, WindKnot, WindProfile};
     let dir = tempfile::tempdir().unwrap();
     let (s, frame, strips) = strips_server(&dir);
     // A headwind on the way out dying away toward the ground: the glide gains from the shear,

@@ -1,8 +1,8 @@
 //! Tiles end to end: a rendered tile decoded back from its PNG agrees with the field it encodes.
 
-use reachmap::flight::circuit::Circuit;
-use reachmap::flight::envelope::{GlideTable, TableGrid};
-use reachmap::flight::reach_height::ReachHeightOptions;
+use reachmap::flight::manoeuvre::circuit::Circuit;
+use reachmap::flight::reach::height::ReachHeightOptions;
+use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::tiles::render::{sample_tile, terrarium_png, FieldInputs, GeoTarget};
 use reachmap::tiles::terrarium;

@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use super::flight_args::AircraftArgs;
 use super::reach::{circuit_bank_rad, landing_options};
 use super::CliError;
-use crate::flight::circuit::{to_world, Circuit, CircuitDirection, KeyPoint};
+use crate::flight::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, KeyPoint};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::sites_file;

@@ -10,13 +10,13 @@ use clap::{Args, ValueEnum};
 use super::wind_arg::{parse_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft::{self, Aircraft};
-use crate::flight::atmosphere::Atmosphere;
-use crate::flight::descent::{Descent, State};
-use crate::flight::physics::Physics;
-use crate::flight::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
-use crate::flight::turn::TurnModel;
-use crate::flight::units::KT_MPS;
-use crate::flight::wind::Wind;
+use crate::flight::aero::atmosphere::Atmosphere;
+use crate::flight::aero::physics::Physics;
+use crate::flight::aero::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
+use crate::flight::aero::wind::Wind;
+use crate::flight::manoeuvre::descent::{Descent, State};
+use crate::flight::manoeuvre::turn::TurnModel;
+use crate::flight::numeric::units::KT_MPS;
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 
@@ -222,7 +222,7 @@ impl FlightArgs {
         if let Some(w) = &self.wind {
             let (from_rad, speed_mps) = parse_wind(w)?;
             check("--wind", speed_mps)?;
-            return Ok(Wind::Constant(crate::flight::wind::from_met(
+            return Ok(Wind::Constant(crate::flight::aero::wind::from_met(
                 from_rad, speed_mps,
             )));
         }

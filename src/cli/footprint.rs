@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use super::flight_args::{in_range, Flight, FlightArgs};
 use super::footprint_png;
 use super::CliError;
-use crate::flight::footprint::{bearing_envelope, heading_fan, EnvelopeSample, FanSample};
+use crate::flight::reach::footprint::{bearing_envelope, heading_fan, EnvelopeSample, FanSample};
 use crate::flight::Vec2;
 
 /// Which footprint to compute.

@@ -12,9 +12,9 @@ use plotters::prelude::*;
 
 use super::flight_args::{Flight, FlightArgs, Model};
 use super::CliError;
-use crate::flight::descent::DescentError;
-use crate::flight::footprint::heading_fan;
-use crate::flight::turn::Side;
+use crate::flight::manoeuvre::descent::DescentError;
+use crate::flight::manoeuvre::turn::Side;
+use crate::flight::reach::footprint::heading_fan;
 use crate::flight::Vec2;
 
 /// Environment variable naming a TrueType font for the labels.

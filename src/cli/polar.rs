@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 
 use super::{numeric_csv, CliError};
-use crate::flight::polar::SpeedLimits;
-use crate::flight::polar_fit::{fit_polar, PolarFitOptions};
+use crate::flight::aero::polar::SpeedLimits;
+use crate::flight::aero::polar_fit::{fit_polar, PolarFitOptions};
 
 /// Flags of `reachmap polar`.
 #[derive(Debug, Clone, Args)]

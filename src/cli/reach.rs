@@ -9,8 +9,8 @@ use serde_json::json;
 use super::flight_args::{in_range, FlightArgs};
 use super::CliError;
 use crate::aircraft::Aircraft;
-use crate::flight::atmosphere::Atmosphere;
-use crate::flight::circuit::bank_range;
+use crate::flight::aero::atmosphere::Atmosphere;
+use crate::flight::manoeuvre::circuit::bank_range;
 use crate::flight::reach::{
     reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
 };

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use super::{numeric_csv, CliError};
-use crate::flight::units::KT_MPS;
-use crate::flight::wind::{WindKnot, WindProfile};
+use crate::flight::aero::wind::{WindKnot, WindProfile};
+use crate::flight::numeric::units::KT_MPS;
 
 /// Parse `FROM/SPEEDkt` or `FROM/SPEEDmps` (FROM in degrees true, [0, 360]) into
 /// (from-direction in radians, speed in m/s).

@@ -6,7 +6,7 @@ use super::error::ApiError;
 use super::flight_query::{FlightQuery, FLIGHT_PARAMS};
 use super::params::QueryParams;
 use super::state::AppState;
-use crate::flight::footprint::{bearing_envelope, heading_fan};
+use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
 use crate::flight::Vec2;
 use axum::extract::{Query, State};
 use axum::http::header;
@@ -68,7 +68,7 @@ pub async fn get_footprint(
     q.finish()?;
     let f = flight.ok_or_else(|| ApiError::Internal("flight parse without error".into()))?;
     let step_rad = step_deg.to_radians();
-    let fail = |e: crate::flight::footprint::FootprintError| {
+    let fail = |e: crate::flight::reach::footprint::FootprintError| {
         ApiError::out_of_range("flight", e.to_string())
     };
     let (ring, samples): (Vec<Vec2>, Vec<Value>) = if fan == "heading" {

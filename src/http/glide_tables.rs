@@ -3,8 +3,8 @@
 //! wind case's tables when it is created) and kept for the life of the process. Wind cases are
 //! immutable once created, so a table never goes stale.
 
-use crate::flight::descent::Descent;
-use crate::flight::envelope::{EnvelopeError, GlideTable, TableGrid};
+use crate::flight::manoeuvre::descent::Descent;
+use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
 use std::collections::HashMap;
 use std::sync::{Arc, RwLock};
 
@@ -66,10 +66,10 @@ impl GlideTables {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::atmosphere::Atmosphere;
-    use crate::flight::speed_to_fly::SpeedPolicy;
-    use crate::flight::turn::TurnModel;
-    use crate::flight::wind::Wind;
+    use crate::flight::aero::atmosphere::Atmosphere;
+    use crate::flight::aero::speed_to_fly::SpeedPolicy;
+    use crate::flight::aero::wind::Wind;
+    use crate::flight::manoeuvre::turn::TurnModel;
 
     #[test]
     fn a_table_is_built_once_per_key() {
@@ -80,7 +80,7 @@ mod tests {
             turn_model: TurnModel::instant(aircraft.default_bank_rad),
             atmosphere: Atmosphere::Isa,
             policy: SpeedPolicy::Optimal,
-            physics: crate::flight::physics::Physics::SmallAngle,
+            physics: crate::flight::aero::physics::Physics::SmallAngle,
         };
         let cache = GlideTables::default();
         let key = ("c182".to_string(), "calm".to_string(), "corrected");

@@ -1,6 +1,6 @@
 //! `GET /v1/reach` and `POST /v1/reach/batch`: which catalogue sites the aircraft can still
 //! reach, ranked by excess glide distance (SPEC_MATH §10–§11): with a wind case (`calm` when no
-//! wind is given) through [`crate::flight::reach_table`] and the case's glide table, with an ad-hoc
+//! wind is given) through [`crate::flight::reach::table`] and the case's glide table, with an ad-hoc
 //! `wind=` (or `exact=true`) through the exact [`crate::flight::reach`].
 //!
 //! Speed: only sites inside a conservative glide-range bound are solved. The R-tree returns the
@@ -17,12 +17,12 @@ use super::json_body::JsonBody;
 use super::params::QueryParams;
 use super::state::AppState;
 use crate::catalogue::SiteFilter;
-use crate::flight::circuit::{bank_range, Circuit, FINAL_JOIN_HEIGHT_M};
-use crate::flight::envelope::GlideTable;
+use crate::flight::manoeuvre::circuit::{bank_range, Circuit, FINAL_JOIN_HEIGHT_M};
+use crate::flight::reach::table::reach_with_table;
 use crate::flight::reach::{
     reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M, TIE_M,
 };
-use crate::flight::reach_table::reach_with_table;
+use crate::flight::table::glide_table::GlideTable;
 use crate::flight::Vec2;
 use axum::extract::{Query, State};
 use axum::routing::{get, post};

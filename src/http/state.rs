@@ -187,11 +187,11 @@ impl AppState {
     /// milliseconds per table in wind; about 0.5 MB each).
     /// Blocking: call it from `spawn_blocking`. Returns how many tables were built or found.
     pub fn prebuild_tables(&self, case_id: &str) -> usize {
-        use crate::flight::atmosphere::Atmosphere;
-        use crate::flight::descent::Descent;
-        use crate::flight::physics::Physics;
-        use crate::flight::speed_to_fly::SpeedPolicy;
-        use crate::flight::turn::TurnModel;
+        use crate::flight::aero::atmosphere::Atmosphere;
+        use crate::flight::aero::physics::Physics;
+        use crate::flight::aero::speed_to_fly::SpeedPolicy;
+        use crate::flight::manoeuvre::descent::Descent;
+        use crate::flight::manoeuvre::turn::TurnModel;
         let Some((wind, _)) = self
             .wind_cases()
             .get(case_id)

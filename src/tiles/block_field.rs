@@ -1,6 +1,6 @@
-//! The reachable-height field (`flight::reach_height`) over one evaluation block of pixels, the
+//! The reachable-height field (`flight::reach::height`) over one evaluation block of pixels, the
 //! inner loop of [`super::render::sample`]: the same minimum over landing targets as
-//! [`crate::flight::reach_height::reach_height`], organised so that a pixel costs a few
+//! [`crate::flight::reach::height::reach_height`], organised so that a pixel costs a few
 //! multiplications, one square root and one table inversion per target that can still win.
 //!
 //! Per area (tile or raster), each candidate target gets its Table 1 axes, the arrival cells of
@@ -21,9 +21,9 @@
 //! h_J + m_arr + f·|J − p|/S_t, already does (compared in squares, before the square root). None
 //! of the bounds changes the minimum.
 
-use crate::flight::circuit::{CircuitDirection, JoinLeg};
-use crate::flight::reach_height::{ReachHeight, ReachHeightOptions, Table1Axes};
-use crate::flight::table_inverse::{Arrival, TableInverse};
+use crate::flight::manoeuvre::circuit::{CircuitDirection, JoinLeg};
+use crate::flight::reach::height::{ReachHeight, ReachHeightOptions, Table1Axes};
+use crate::flight::table::inverse::{Arrival, TableInverse};
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 
@@ -269,9 +269,9 @@ fn norm(v: Vec2) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use crate::flight::circuit::Circuit;
-    use crate::flight::envelope::{GlideTable, TableGrid};
-    use crate::flight::reach_height::{reach_height, CircuitTarget, ReachHeightOptions};
+    use crate::flight::manoeuvre::circuit::Circuit;
+    use crate::flight::reach::height::{reach_height, CircuitTarget, ReachHeightOptions};
+    use crate::flight::table::glide_table::{GlideTable, TableGrid};
     use crate::geodesy::{LatLon, LocalFrame};
     use crate::tiles::render::{sample, FieldInputs, GeoTarget};
 

@@ -11,11 +11,11 @@ use rstar::{primitives::GeomWithData, RTree, AABB};
 
 use crate::aircraft::Aircraft;
 use crate::catalogue::{Site, SiteFilter};
-use crate::flight::atmosphere::sigma;
-use crate::flight::circuit::Circuit;
-use crate::flight::envelope::GlideTable;
-use crate::flight::envelope::{EnvelopeError, TableGrid};
-use crate::flight::reach_height::{reach_height, ReachHeight, ReachHeightOptions};
+use crate::flight::aero::atmosphere::sigma;
+use crate::flight::manoeuvre::circuit::Circuit;
+use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
+use crate::flight::table::glide_table::GlideTable;
+use crate::flight::table::glide_table::{EnvelopeError, TableGrid};
 use crate::flight::Vec2;
 use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
 use crate::geodesy::{LatLon, LocalFrame};

@@ -1,4 +1,4 @@
-//! Sampling the reachable-height field (`flight::reach_height`) on pixel grids — XYZ tiles and
+//! Sampling the reachable-height field (`flight::reach::height`) on pixel grids — XYZ tiles and
 //! regular lon/lat rasters — and turning the samples into colour or Terrarium PNG tiles.
 //!
 //! Landing targets arrive as [`GeoTarget`]s (join points in latitude/longitude, computed once per
@@ -6,9 +6,9 @@
 //! block is evaluated in a tangent plane at its own centre: at zoom 10 a block is ~2.4 km across and
 //! the plane's distortion stays far below 0.01 % of the glide distances (`geodesy` docs).
 
-use crate::flight::circuit::Circuit;
-use crate::flight::envelope::GlideTable;
-use crate::flight::reach_height::{CircuitTarget, ReachHeight, ReachHeightOptions};
+use crate::flight::manoeuvre::circuit::Circuit;
+use crate::flight::reach::height::{CircuitTarget, ReachHeight, ReachHeightOptions};
+use crate::flight::table::glide_table::GlideTable;
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 

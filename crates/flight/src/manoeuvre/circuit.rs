@@ -9,8 +9,8 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use super::units::G0;
-use super::Vec2;
+use crate::numeric::units::G0;
+use crate::Vec2;
 
 /// Height of the final join point DH2 above the site: 500 ft (m).
 pub const FINAL_JOIN_HEIGHT_M: f64 = 152.4;

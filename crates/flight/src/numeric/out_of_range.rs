@@ -16,7 +16,7 @@ pub struct OutOfRange {
 #[cfg(test)]
 mod tests {
     use super::OutOfRange;
-    use crate::flight::turn::TurnError;
+    use crate::manoeuvre::turn::TurnError;
 
     #[test]
     fn message_names_field_value_and_range_through_every_wrapper() {

@@ -21,13 +21,13 @@
 
 use std::f64::consts::TAU;
 
-use super::atmosphere::Atmosphere;
-use super::glide::{track_motion, GlideSettings};
-use super::physics::Physics;
-use super::polar::Polar;
-use super::speed_to_fly::SpeedPolicy;
-use super::turn::{turn, Side, TurnModel};
-use super::wind::{Wind, WindError};
+use crate::aero::atmosphere::Atmosphere;
+use crate::aero::physics::Physics;
+use crate::aero::polar::Polar;
+use crate::aero::speed_to_fly::SpeedPolicy;
+use crate::aero::wind::{Wind, WindError};
+use crate::manoeuvre::glide::{track_motion, GlideSettings};
+use crate::manoeuvre::turn::{turn, Side, TurnModel};
 
 /// The bearing × altitude grid of a [`GlideTable`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -483,7 +483,7 @@ impl GlideTable {
     }
 }
 
-/// Raw access for repeated fast lookups ([`super::table_inverse`]).
+/// Raw access for repeated fast lookups ([`crate::table::inverse`]).
 impl GlideTable {
     /// C(χ_i, h_k) of bearing column `i` for k = 0..n_alts, metres.
     pub fn column_m(&self, i: usize) -> &[f64] {
@@ -583,9 +583,9 @@ mod tests {
         ));
     }
 
-    use crate::flight::descent::tests::c182;
-    use crate::flight::glide::glide_track;
-    use crate::flight::wind::{from_met, Hemisphere, WindKnot, WindProfile};
+    use crate::aero::wind::{from_met, Hemisphere, WindKnot, WindProfile};
+    use crate::manoeuvre::descent::tests::c182;
+    use crate::manoeuvre::glide::glide_track;
 
     /// Exact start altitude: bisection on altitude with the exact straight glide `glide_track`.
     fn exact_start_alt(

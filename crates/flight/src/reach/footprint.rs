@@ -13,10 +13,10 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::descent::{Descent, DescentError, State, TurnPath};
-use super::out_of_range::OutOfRange;
-use super::turn::Side;
-use super::Vec2;
+use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::turn::Side;
+use crate::numeric::out_of_range::OutOfRange;
+use crate::Vec2;
 
 /// Turn-angle spacing of the envelope's curve samples (rad): 0.5°.
 const ENVELOPE_SAMPLE_RAD: f64 = PI / 360.0;
@@ -328,14 +328,14 @@ pub fn bearing_envelope(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::atmosphere::Atmosphere;
-    use crate::flight::descent::tests::c182;
-    use crate::flight::physics::Physics;
-    use crate::flight::speed_to_fly::SpeedPolicy;
-    use crate::flight::turn::TurnModel;
-    use crate::flight::wind::{from_met, Wind};
+    use crate::aero::atmosphere::Atmosphere;
+    use crate::aero::physics::Physics;
+    use crate::aero::speed_to_fly::SpeedPolicy;
+    use crate::aero::wind::{from_met, Wind};
+    use crate::manoeuvre::descent::tests::c182;
+    use crate::manoeuvre::turn::TurnModel;
 
-    use crate::flight::units::KT_MPS as KT;
+    use crate::numeric::units::KT_MPS as KT;
 
     fn fig14(atmosphere: Atmosphere, policy: SpeedPolicy, wind: Wind) -> Descent {
         Descent {
@@ -459,10 +459,10 @@ mod tests {
 
     #[test]
     fn corrected_fan_matches_the_section_9_integrator_in_a_sheared_wind() {
-        use crate::flight::integrate::{
+        use crate::aero::wind::{WindKnot, WindProfile};
+        use crate::manoeuvre::integrate::{
             fly, FlightState, IntegratorOptions, Manoeuvre, StraightMode,
         };
-        use crate::flight::wind::{WindKnot, WindProfile};
         // Rule-of-thumb-like shear: 270/8 kt at the ground veering to 300/25 kt at 3000 m.
         let knots = [(0.0, 270.0, 8.0), (3000.0, 300.0, 25.0)].map(|(alt_m, from, kt)| WindKnot {
             alt_m,

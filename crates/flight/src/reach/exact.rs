@@ -11,12 +11,12 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::circuit::{Circuit, CircuitError, Join};
-use super::descent::{Descent, DescentError, State, TurnPath};
-use super::out_of_range::OutOfRange;
-use super::polar::PolarError;
-use super::root::brent_root;
-use super::Vec2;
+use crate::aero::polar::PolarError;
+use crate::manoeuvre::circuit::{Circuit, CircuitError, Join};
+use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::root::brent_root;
+use crate::Vec2;
 
 /// Scan step of the turn angle (rad): 1°.
 const SCAN_RAD: f64 = TAU / 360.0;
@@ -392,14 +392,14 @@ pub(crate) fn evaluate(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::flight::atmosphere::Atmosphere;
-    use crate::flight::descent::tests::c182;
-    use crate::flight::physics::Physics;
-    use crate::flight::speed_to_fly::SpeedPolicy;
-    use crate::flight::turn::{turn, Side, TurnModel};
-    use crate::flight::wind::{from_met, Wind};
+    use crate::aero::atmosphere::Atmosphere;
+    use crate::aero::physics::Physics;
+    use crate::aero::speed_to_fly::SpeedPolicy;
+    use crate::aero::wind::{from_met, Wind};
+    use crate::manoeuvre::descent::tests::c182;
+    use crate::manoeuvre::turn::{turn, Side, TurnModel};
 
-    use crate::flight::units::KT_MPS as KT;
+    use crate::numeric::units::KT_MPS as KT;
 
     fn descent(atmosphere: Atmosphere, policy: SpeedPolicy, wind: Wind, bank_deg: f64) -> Descent {
         Descent {

@@ -14,9 +14,9 @@
 //! per radian at the start altitude. In still air h_start = h_to + d/G_max, so one site on flat
 //! ground gives the cone z_site + h_circuit + |J − p|/G.
 
-use super::circuit::{to_world, Circuit, CircuitDirection, JoinLeg};
-use super::envelope::GlideTable;
-use super::Vec2;
+use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, JoinLeg};
+use crate::table::glide_table::GlideTable;
+use crate::Vec2;
 
 /// The sector order of [`CircuitTarget`] join points: the five Table 1 choices.
 const SECTORS: [(CircuitDirection, JoinLeg); 5] = [
@@ -297,7 +297,7 @@ fn search(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::envelope::TableGrid;
+    use crate::table::glide_table::TableGrid;
     use proptest::prelude::*;
 
     /// C182 best glide (SPEC_MATH §3): V_io (EAS) and L/D.
@@ -338,7 +338,7 @@ mod tests {
 
     #[test]
     fn table1_axes_agree_with_select_join_away_from_the_boundaries() {
-        use crate::flight::circuit::{relative_bearing, select_join};
+        use crate::manoeuvre::circuit::{relative_bearing, select_join};
         let mut checked = 0;
         for k in 0..20_000 {
             let heading = 0.618_034 * k as f64;

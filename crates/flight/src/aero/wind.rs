@@ -3,7 +3,7 @@
 //! Wind is an air-mass velocity (toward east / north, m/s). A profile interpolates (u, v) linearly in
 //! altitude between knots (never angles) and holds the end knots constant beyond them.
 
-use super::Vec2;
+use crate::Vec2;
 use thiserror::Error;
 
 /// Height of the "2000 ft" rule-of-thumb knot above the ground (m).
@@ -13,7 +13,7 @@ pub const RULE_OF_THUMB_HEIGHT_M: f64 = 609.6;
 /// w = −s (sin θ, cos θ). Wind from 270° at 10 kt is (+5.144, 0).
 ///
 /// ```
-/// use reachmap::flight::wind::from_met;
+/// use reachmap_flight::aero::wind::from_met;
 /// let w = from_met(270f64.to_radians(), 10.0);
 /// assert!((w.x - 10.0).abs() < 1e-12 && w.y.abs() < 1e-12);
 /// ```
@@ -261,7 +261,7 @@ impl Wind {
 mod tests {
     use super::*;
 
-    use crate::flight::units::KT_MPS as KT;
+    use crate::numeric::units::KT_MPS as KT;
 
     fn close(a: Vec2, b: Vec2, tol: f64) -> bool {
         (a - b).norm() < tol

@@ -5,11 +5,11 @@
 //! (one division either way) and then summed as the odd Taylor series of atan through w¹⁷; the
 //! first omitted term bounds the error by tan(π/12)¹⁹/19 < 10⁻¹² rad (plus rounding), far below the table's 2° bearing
 //! spacing. The quadrant is restored from the signs, giving the same convention as
-//! [`super::Vec2::bearing`]: radians clockwise from north.
+//! [`crate::Vec2::bearing`]: radians clockwise from north.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI, TAU};
 
-use super::Vec2;
+use crate::Vec2;
 
 /// tan(π/12) = 2 − √3: the reduction threshold.
 const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
@@ -39,7 +39,7 @@ fn atan_ratio(n: f64, d: f64) -> f64 {
 }
 
 /// Compass bearing of `v` in [0, 2π] (radians clockwise from north; 0 for the zero vector), within
-/// 10⁻¹¹ rad of [`super::Vec2::bearing`] (2π may come back where that gives a value just below it).
+/// 10⁻¹¹ rad of [`crate::Vec2::bearing`] (2π may come back where that gives a value just below it).
 #[inline]
 pub fn bearing_rad(v: Vec2) -> f64 {
     let (ax, ay) = (v.x.abs(), v.y.abs());

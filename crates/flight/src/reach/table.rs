@@ -1,5 +1,5 @@
 //! Reachability with the straight glide read off a [`GlideTable`] (issue 6 item 2): the same §11
-//! target-directed solve as [`reach`](super::reach::reach), in microseconds instead of
+//! target-directed solve as [`reach`](crate::reach::exact::reach), in microseconds instead of
 //! milliseconds per landing option.
 //!
 //! The turn is flown exactly once per query and sampled every 1° of heading on both sides. For a
@@ -24,15 +24,15 @@
 
 use std::f64::consts::TAU;
 
-use super::descent::{Descent, DescentError, State, TurnPath};
-use super::envelope::GlideTable;
-use super::glide::MIN_ALT_M;
-use super::reach::{
+use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::glide::MIN_ALT_M;
+use crate::numeric::root::brent_root;
+use crate::reach::exact::{
     check_margins, evaluate, reach, wrap_pi, LandingOption, Path, PathSolver, ReachError,
     ReachQuery, ReachResult,
 };
-use super::root::brent_root;
-use super::Vec2;
+use crate::table::glide_table::GlideTable;
+use crate::Vec2;
 
 /// Samples over a full turn (the scan grid is 1°).
 const SAMPLES: usize = 360;
@@ -358,15 +358,15 @@ pub fn reach_with_table(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::atmosphere::Atmosphere;
-    use crate::flight::descent::tests::c182;
-    use crate::flight::envelope::TableGrid;
-    use crate::flight::physics::Physics;
-    use crate::flight::reach::Margins;
-    use crate::flight::speed_to_fly::SpeedPolicy;
-    use crate::flight::turn::TurnModel;
-    use crate::flight::units::KT_MPS as KT;
-    use crate::flight::wind::{from_met, Hemisphere, Wind, WindProfile};
+    use crate::aero::atmosphere::Atmosphere;
+    use crate::aero::physics::Physics;
+    use crate::aero::speed_to_fly::SpeedPolicy;
+    use crate::aero::wind::{from_met, Hemisphere, Wind, WindProfile};
+    use crate::manoeuvre::descent::tests::c182;
+    use crate::manoeuvre::turn::TurnModel;
+    use crate::numeric::units::KT_MPS as KT;
+    use crate::reach::exact::Margins;
+    use crate::table::glide_table::TableGrid;
 
     fn descent(wind: Wind, turn_model: TurnModel) -> Descent {
         Descent {
@@ -520,7 +520,7 @@ mod tests {
     #[test]
     fn still_air_matches_the_tangent_closed_form() {
         // §11 in still air at sea level with the best-glide speed (the exact solver's test).
-        use crate::flight::reach::tests::{closed_form, paper_still_air, TANGENT_TARGETS};
+        use crate::reach::exact::tests::{closed_form, paper_still_air, TANGENT_TARGETS};
         let d = paper_still_air(30.0);
         let s = State {
             position: Vec2::ZERO,

@@ -4,8 +4,8 @@
 //! PCHIP keeps the data's shape: monotone between monotone points and flat at a local extremum, so
 //! there are no wiggles (no spurious minima) between points, which a cubic spline can produce.
 
-use super::out_of_range::OutOfRange;
-use super::polar::{ParabolicFit, PolarError};
+use crate::aero::polar::{ParabolicFit, PolarError};
+use crate::numeric::out_of_range::OutOfRange;
 
 /// Fewest points accepted for a measured polar.
 pub const MIN_POINTS: usize = 3;

@@ -9,16 +9,16 @@
 //! airspeed √(V_T² − Vs²) and the sink Vs/(1 + (V_T/g)·d(w_h + V_T,cmd)/dh) (shear along the
 //! heading plus the change of the speed to fly with the shear; see `physics.rs`).
 
-use super::atmosphere::Atmosphere;
-use super::gauss_legendre::{nodes, GL8};
-use super::out_of_range::OutOfRange;
-use super::physics::Physics;
-use super::polar::Polar;
-use super::speed_to_fly::{
+use crate::aero::atmosphere::Atmosphere;
+use crate::aero::physics::Physics;
+use crate::aero::polar::Polar;
+use crate::aero::speed_to_fly::{
     speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError,
 };
-use super::wind::Wind;
-use super::Vec2;
+use crate::aero::wind::Wind;
+use crate::numeric::gauss_legendre::{nodes, GL8};
+use crate::numeric::out_of_range::OutOfRange;
+use crate::Vec2;
 use thiserror::Error;
 
 /// Longest altitude piece integrated by one Gauss–Legendre rule (m).
@@ -48,7 +48,7 @@ pub enum GlideError {
     SpeedToFly(#[from] SpeedToFlyError),
     /// The wind input itself is bad.
     #[error(transparent)]
-    Wind(#[from] super::wind::WindError),
+    Wind(#[from] crate::aero::wind::WindError),
 }
 
 /// How straight legs are flown: speed policy, density model and physics.
@@ -422,13 +422,13 @@ fn integrate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::physics::Physics;
-    use crate::flight::polar::tests::c182;
-    use crate::flight::turn::{turn, Side, TurnModel};
-    use crate::flight::wind::{from_met, WindKnot, WindProfile};
+    use crate::aero::physics::Physics;
+    use crate::aero::polar::tests::c182;
+    use crate::aero::wind::{from_met, WindKnot, WindProfile};
+    use crate::manoeuvre::turn::{turn, Side, TurnModel};
     use std::f64::consts::{FRAC_PI_2, PI};
 
-    use crate::flight::units::KT_MPS as KT;
+    use crate::numeric::units::KT_MPS as KT;
 
     /// §6 composition: turn (start frame) + straight glide at constant heading, with wind drift, σ = 1.
     /// Returns the end point (world, start at the origin, ψ0 = 0) and the total time.
@@ -543,7 +543,7 @@ mod tests {
         // t = ∫ √σ(h) dh / Vs_io: compare with a fine midpoint sum.
         let n = 30_000;
         let exact: f64 = (0..n)
-            .map(|i| crate::flight::atmosphere::sigma((f64::from(i) + 0.5) * 0.1).sqrt() * 0.1)
+            .map(|i| crate::aero::atmosphere::sigma((f64::from(i) + 0.5) * 0.1).sqrt() * 0.1)
             .sum::<f64>()
             / bg.sink_eas_mps;
         assert!(
@@ -600,7 +600,7 @@ mod tests {
             let w = wind.at(h);
             let s = speed_to_fly(
                 &p,
-                crate::flight::atmosphere::sigma(h),
+                crate::aero::atmosphere::sigma(h),
                 w.dot(Vec2::heading(psi)),
                 0.0,
                 SpeedPolicy::Optimal,
@@ -704,7 +704,7 @@ mod tests {
             physics: Physics::ENERGY,
         };
         let g = glide_heading(&p, &linear_tail_shear(), 0.0, 1500.0, 100.0, &settings).unwrap();
-        let k = 1.0 + v / crate::flight::units::G0 * 0.005;
+        let k = 1.0 + v / crate::numeric::units::G0 * 0.005;
         let want_t = k * 1400.0 / vs;
         let want_y = k / vs * ((v * v - vs * vs).sqrt() * 1400.0 + 8400.0);
         assert!(
@@ -752,7 +752,7 @@ mod tests {
             let (x, vh) = (stf.v_eas_mps / v_io, w_t / v_io);
             let dx_dvh = -(1.5 * x.powi(4) - 0.5) / (5.0 * x.powi(4) + 6.0 * vh * x.powi(3) - 1.0);
             let q = c + dx_dvh * c;
-            let want = stf.sink_tas_mps / (1.0 + stf.v_tas_mps / crate::flight::units::G0 * q);
+            let want = stf.sink_tas_mps / (1.0 + stf.v_tas_mps / crate::numeric::units::G0 * q);
             assert!(
                 (m.sink_mps - want).abs() < 1e-6 * want,
                 "{h}: {} vs {want}",

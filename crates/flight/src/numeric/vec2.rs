@@ -24,7 +24,7 @@ impl Vec2 {
     /// Unit vector along compass heading `psi` (radians clockwise from north): ĥ(ψ) = (sin ψ, cos ψ).
     ///
     /// ```
-    /// use reachmap::flight::Vec2;
+    /// use reachmap_flight::Vec2;
     /// let east = Vec2::heading(std::f64::consts::FRAC_PI_2);
     /// assert!((east.x - 1.0).abs() < 1e-12 && east.y.abs() < 1e-12);
     /// ```

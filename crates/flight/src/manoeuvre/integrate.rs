@@ -13,15 +13,17 @@
 //! the straight leg, the speed to fly's slope through the shear by a central difference), and the
 //! straight leg flies the horizontal airspeed √(V_T² − Vs²).
 
-use super::atmosphere::Atmosphere;
-use super::out_of_range::OutOfRange;
-use super::physics::Physics;
-use super::polar::Polar;
-use super::speed_to_fly::{speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFlyError};
-use super::turn::{turn_speed_eas_mps, Side, TurnError, TurnModel};
-use super::units::G0;
-use super::wind::{Wind, WindError};
-use super::Vec2;
+use crate::aero::atmosphere::Atmosphere;
+use crate::aero::physics::Physics;
+use crate::aero::polar::Polar;
+use crate::aero::speed_to_fly::{
+    speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFlyError,
+};
+use crate::aero::wind::{Wind, WindError};
+use crate::manoeuvre::turn::{turn_speed_eas_mps, Side, TurnError, TurnModel};
+use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::units::G0;
+use crate::Vec2;
 use std::f64::consts::TAU;
 use thiserror::Error;
 
@@ -551,14 +553,14 @@ fn check_inputs(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::atmosphere::sigma;
-    use crate::flight::glide::{glide_heading, GlideSettings};
-    use crate::flight::polar::tests::c182;
-    use crate::flight::turn::turn;
-    use crate::flight::wind::{from_met, WindKnot, WindProfile};
+    use crate::aero::atmosphere::sigma;
+    use crate::aero::polar::tests::c182;
+    use crate::aero::wind::{from_met, WindKnot, WindProfile};
+    use crate::manoeuvre::glide::{glide_heading, GlideSettings};
+    use crate::manoeuvre::turn::turn;
     use std::f64::consts::{FRAC_PI_2, PI};
 
-    use crate::flight::units::KT_MPS as KT;
+    use crate::numeric::units::KT_MPS as KT;
 
     /// Heading north from the origin at `alt_m`.
     fn start_at(alt_m: f64) -> FlightState {
@@ -688,7 +690,7 @@ mod tests {
         // start airspeed that leg's speed to fly (so no speed change precedes the glide).
         let p = c182();
         let wind = strong_shear();
-        let settings = crate::flight::glide::GlideSettings {
+        let settings = crate::manoeuvre::glide::GlideSettings {
             policy: SpeedPolicy::Optimal,
             atmosphere: Atmosphere::Isa,
             physics: Physics::ENERGY,
@@ -716,7 +718,7 @@ mod tests {
                 (
                     StraightMode::HoldTrack,
                     track_speed.unwrap().v_eas_mps,
-                    crate::flight::glide::glide_track(&p, &wind, psi, 2500.0, 50.0, &settings)
+                    crate::manoeuvre::glide::glide_track(&p, &wind, psi, 2500.0, 50.0, &settings)
                         .unwrap(),
                 ),
             ];
@@ -933,7 +935,7 @@ mod tests {
                     &options(policy, Atmosphere::Isa),
                 )
                 .unwrap();
-                let gt = crate::flight::glide::glide_track(
+                let gt = crate::manoeuvre::glide::glide_track(
                     &p,
                     &wind,
                     psi,

@@ -2,11 +2,11 @@
 //! constant-C_L turn speed, TAS geometry, exact height loss and end point in the start frame, for
 //! heading changes up to 2π either way.
 
-use super::gauss_legendre::{nodes, GL16};
-use super::out_of_range::OutOfRange;
-use super::polar::Polar;
-use super::units::G0;
-use super::Vec2;
+use crate::aero::polar::Polar;
+use crate::numeric::gauss_legendre::{nodes, GL16};
+use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::units::G0;
+use crate::Vec2;
 use std::f64::consts::{PI, TAU};
 use thiserror::Error;
 
@@ -380,7 +380,7 @@ fn check_sigma(sigma: f64) -> Result<(), TurnError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::polar::tests::c182;
+    use crate::aero::polar::tests::c182;
 
     fn instant(bank_deg: f64) -> TurnModel {
         TurnModel::instant(bank_deg.to_radians())

@@ -17,8 +17,8 @@
 //!
 //! The paper (`--model paper`, SPEC_MATH §12 rows 4–6) uses [`Physics::SmallAngle`].
 
-use super::out_of_range::OutOfRange;
-use super::units::G0;
+use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::units::G0;
 
 /// Smallest accepted 1 + (V_T/g)·q: below it the shear would more than double the sink.
 pub const MIN_SINK_DIVISOR: f64 = 0.5;

@@ -19,9 +19,9 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::envelope::GlideTable;
-use super::fast_bearing::bearing_rad;
-use super::Vec2;
+use crate::numeric::fast_bearing::bearing_rad;
+use crate::table::glide_table::GlideTable;
+use crate::Vec2;
 
 /// Relative allowance on the layer slopes for rounding in the cumulative sums (the bounds must
 /// never exceed the value they bound).
@@ -232,7 +232,7 @@ fn invert_column(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::envelope::TableGrid;
+    use crate::table::glide_table::TableGrid;
     use proptest::prelude::*;
 
     /// A constant wind of `wind` m/s toward north on airspeed `v`, sink `vs`, plus a height
@@ -305,8 +305,8 @@ mod tests {
 
     #[test]
     fn the_c182_still_air_table_is_bearing_free() {
-        use crate::flight::descent::tests::c182;
-        use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
+        use crate::manoeuvre::descent::tests::c182;
+        use crate::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
         for physics in [Physics::ENERGY, Physics::SmallAngle] {
             let table = GlideTable::for_aircraft(
                 &c182(),

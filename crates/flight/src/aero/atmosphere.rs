@@ -3,7 +3,7 @@
 //! Geometry (radii, distances, times, wind drift) needs true airspeed; the polar is naturally
 //! written in equivalent airspeed. σ links the two: V_T = V_E/√σ.
 
-use super::units::G0;
+use crate::numeric::units::G0;
 
 /// Sea-level standard temperature (K).
 const T0_K: f64 = 288.15;
@@ -22,7 +22,7 @@ const R_AIR: f64 = 287.05287;
 /// isothermal layer σ = σ(11 km)·exp(−g (h − 11 km)/(R T11)). A NaN altitude gives NaN.
 ///
 /// ```
-/// let s = reachmap::flight::atmosphere::sigma(800.0);
+/// let s = reachmap_flight::aero::atmosphere::sigma(800.0);
 /// assert!((s - 0.925424).abs() < 1e-6);
 /// ```
 pub fn sigma(alt_m: f64) -> f64 {

@@ -4,10 +4,10 @@
 //! track by crabbing) or a polar without a closed form: Brent maximisation of the ground glide ratio
 //! on [1.05 V_stall, V_NE].
 
-use super::minimize;
-use super::out_of_range::OutOfRange;
-use super::polar::Polar;
-use super::Vec2;
+use crate::aero::polar::Polar;
+use crate::numeric::minimize;
+use crate::numeric::out_of_range::OutOfRange;
+use crate::Vec2;
 use thiserror::Error;
 
 /// Winds at or above this fraction of the true best-glide speed are rejected (SPEC_MATH §4).
@@ -69,7 +69,7 @@ pub enum SpeedToFlyError {
 /// Newton from V̂₀ = 1 − v̂/4 (SPEC_MATH §4).
 ///
 /// ```
-/// let v = reachmap::flight::speed_to_fly::quintic_root(-0.5).unwrap();
+/// let v = reachmap_flight::aero::speed_to_fly::quintic_root(-0.5).unwrap();
 /// assert!((v - 1.203993).abs() < 1e-6);
 /// ```
 pub fn quintic_root(v_hat: f64) -> Option<f64> {
@@ -221,10 +221,10 @@ fn search_optimal_eas(polar: &Polar, sigma: f64, tail_mps: f64, cross_mps: f64) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::polar::tests::c182;
-    use crate::flight::polar::{Polar, SpeedLimits};
+    use crate::aero::polar::tests::c182;
+    use crate::aero::polar::{Polar, SpeedLimits};
 
-    use crate::flight::units::KT_MPS as KT;
+    use crate::numeric::units::KT_MPS as KT;
 
     /// Paper eq 14 series (SPEC_MATH §4): the test oracle for small v̂.
     fn series(v: f64) -> f64 {
@@ -306,7 +306,7 @@ mod tests {
     fn density_uses_the_tas_consistent_v_hat() {
         // SPEC_MATH §4: at 800 m, 10 kt gives 47.48 / 44.99 m/s EAS = 49.35 / 46.76 m/s TAS.
         let p = c182();
-        let sigma = crate::flight::atmosphere::sigma(800.0);
+        let sigma = crate::aero::atmosphere::sigma(800.0);
         let head = speed_to_fly(&p, sigma, -10.0 * KT, 0.0, SpeedPolicy::Optimal).unwrap();
         let tail = speed_to_fly(&p, sigma, 10.0 * KT, 0.0, SpeedPolicy::Optimal).unwrap();
         assert!((head.v_eas_mps - 47.48).abs() < 0.01, "{head:?}");

@@ -5,9 +5,9 @@
 //! Vs(V, n) = n^{3/2} Vs(V/√n, 1)). The speed limits — and for a measured polar the span of its
 //! points — bound every speed the model picks (best glide, speed to fly, turn speed).
 
-use super::measured_polar::{least_squares_parabola, MeasuredPolar};
-use super::minimize;
-use super::out_of_range::OutOfRange;
+use crate::aero::measured_polar::{least_squares_parabola, MeasuredPolar};
+use crate::numeric::minimize;
+use crate::numeric::out_of_range::OutOfRange;
 use thiserror::Error;
 
 /// Sea-level standard density ρ0 (kg/m³), SPEC_MATH §0.
@@ -139,7 +139,7 @@ enum Shape {
 /// An aircraft's sink polar with its speed limits and cached best-glide point.
 ///
 /// ```
-/// use reachmap::flight::polar::{Polar, SpeedLimits};
+/// use reachmap_flight::aero::polar::{Polar, SpeedLimits};
 /// let limits = SpeedLimits { stall_eas_mps: 28.0, never_exceed_eas_mps: 90.0 };
 /// let c182 = Polar::parabolic(1.758145e-5, 79.5104, limits).unwrap();
 /// assert!((c182.best_glide().glide_ratio - 13.3731).abs() < 1e-3);
@@ -176,7 +176,7 @@ impl Polar {
     /// Speeds are picked only inside both the limits and the span of the points.
     ///
     /// ```
-    /// use reachmap::flight::polar::{Polar, SpeedLimits};
+    /// use reachmap_flight::aero::polar::{Polar, SpeedLimits};
     /// let limits = SpeedLimits { stall_eas_mps: 18.0, never_exceed_eas_mps: 56.0 };
     /// let pts = [(20.0, 0.75), (25.0, 0.76), (30.0, 0.95), (40.0, 1.8), (55.0, 3.8)];
     /// let ask = Polar::measured(&pts, limits).unwrap();
@@ -466,7 +466,7 @@ pub(crate) mod tests {
 
     #[test]
     fn measured_speed_to_fly_matches_the_parabola() {
-        use crate::flight::speed_to_fly::{speed_to_fly, SpeedPolicy};
+        use crate::aero::speed_to_fly::{speed_to_fly, SpeedPolicy};
         let (a, b) = (1.758145e-5, 79.5104);
         let pts = sampled(
             |v| a * v.powi(3) + b / v,

@@ -17,18 +17,18 @@
 
 use std::f64::consts::TAU;
 
-use super::atmosphere::Atmosphere;
-use super::glide::{
+use crate::aero::atmosphere::Atmosphere;
+use crate::aero::physics::Physics;
+use crate::aero::polar::Polar;
+use crate::aero::speed_to_fly::{speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError};
+use crate::aero::wind::Wind;
+use crate::manoeuvre::glide::{
     glide_heading, glide_track, heading_motion, height_for_track_distance, track_motion,
     GlideError, GlideSettings, LegMotion, StraightGlide,
 };
-use super::out_of_range::OutOfRange;
-use super::physics::Physics;
-use super::polar::Polar;
-use super::speed_to_fly::{speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError};
-use super::turn::{turn, turn_speed_eas_mps, Side, TurnError, TurnModel};
-use super::wind::Wind;
-use super::Vec2;
+use crate::manoeuvre::turn::{turn, turn_speed_eas_mps, Side, TurnError, TurnModel};
+use crate::numeric::out_of_range::OutOfRange;
+use crate::Vec2;
 
 /// Heading step of the stored turn pieces (rad): 1°.
 const PIECE_RAD: f64 = TAU / 360.0;
@@ -572,8 +572,8 @@ impl TurnPath<'_> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::flight::polar::{PolarGeometry, SpeedLimits};
-    use crate::flight::wind::from_met;
+    use crate::aero::polar::{PolarGeometry, SpeedLimits};
+    use crate::aero::wind::from_met;
     use std::f64::consts::PI;
 
     pub(crate) fn c182() -> Polar {
@@ -631,18 +631,18 @@ pub(crate) mod tests {
         let w = from_met(270f64.to_radians(), 5.144);
         let exact = descent(Atmosphere::SeaLevel, Wind::Constant(w));
         let knots = [
-            crate::flight::wind::WindKnot {
+            crate::aero::wind::WindKnot {
                 alt_m: 0.0,
                 from_rad: 270f64.to_radians(),
                 speed_mps: 5.144,
             },
-            crate::flight::wind::WindKnot {
+            crate::aero::wind::WindKnot {
                 alt_m: 5000.0,
                 from_rad: 270f64.to_radians(),
                 speed_mps: 5.144,
             },
         ];
-        let profile = crate::flight::wind::WindProfile::new(&knots).unwrap();
+        let profile = crate::aero::wind::WindProfile::new(&knots).unwrap();
         let composed = descent(Atmosphere::SeaLevel, Wind::Profile(profile));
         for a in [0.3, PI / 2.0, PI, 5.9] {
             let e1 = exact.turn_path(start(), Side::Left).unwrap().at(a).unwrap();
@@ -670,7 +670,7 @@ pub(crate) mod tests {
         };
         let p = d.turn_path(start(), Side::Right).unwrap();
         let e = p.at(PI).unwrap();
-        let g = crate::flight::units::G0;
+        let g = crate::numeric::units::G0;
         let v_phi = 46.1150 * (1.0 / 45f64.to_radians().cos()).sqrt();
         let entry = (v_phi * v_phi - 3600.0) / (2.0 * g);
         assert!((entry + 30.21).abs() < 0.01, "{entry}");
@@ -688,13 +688,13 @@ pub(crate) mod tests {
     fn energy_turn_in_shear_loses_height_by_the_mean_heading_factor() {
         // A 1° piece heading north in a tailwind growing 0.005 /s with height at σ ≡ 1: the
         // piece's sink is divided by 1 + (V_φ/g)·0.005·cos(0.5°) (mean heading of the arc).
-        let knot = |alt_m, speed_mps| crate::flight::wind::WindKnot {
+        let knot = |alt_m, speed_mps| crate::aero::wind::WindKnot {
             alt_m,
             from_rad: PI,
             speed_mps,
         };
         let wind = Wind::Profile(
-            crate::flight::wind::WindProfile::new(&[knot(0.0, 2.0), knot(2000.0, 12.0)]).unwrap(),
+            crate::aero::wind::WindProfile::new(&[knot(0.0, 2.0), knot(2000.0, 12.0)]).unwrap(),
         );
         let d = Descent {
             physics: Physics::ENERGY,
@@ -704,7 +704,7 @@ pub(crate) mod tests {
         let (s, loss) = d.piece(start(), PIECE_RAD, Side::Right, 790.0).unwrap();
         let chord = 2.0 * (0.5 * PIECE_RAD).sin() / PIECE_RAD;
         let factor = 1.0
-            + plain.v_tas_mps / crate::flight::units::G0 * 0.005 * chord * (0.5 * PIECE_RAD).cos();
+            + plain.v_tas_mps / crate::numeric::units::G0 * 0.005 * chord * (0.5 * PIECE_RAD).cos();
         assert!(
             (loss - plain.height_loss_m / factor).abs() < 1e-12,
             "{loss}"
@@ -728,11 +728,11 @@ pub(crate) mod tests {
     #[test]
     fn every_degree_is_the_turn_at_whole_degrees() {
         let profile = Wind::Profile(
-            crate::flight::wind::WindProfile::rule_of_thumb(
+            crate::aero::wind::WindProfile::rule_of_thumb(
                 230f64.to_radians(),
                 12.0,
                 100.0,
-                crate::flight::wind::Hemisphere::Northern,
+                crate::aero::wind::Hemisphere::Northern,
             )
             .unwrap(),
         );

@@ -1,0 +1,11 @@
+//! The aircraft and the air it glides through: the standard atmosphere, the sink polar (closed
+//! form, measured, or fitted from flight data), the speed to fly, the wind, and what the glide
+//! conserves (small-angle or energy-consistent physics).
+
+pub mod atmosphere;
+pub mod measured_polar;
+pub mod physics;
+pub mod polar;
+pub mod polar_fit;
+pub mod speed_to_fly;
+pub mod wind;

@@ -1,0 +1,35 @@
+//! The pure flight-performance core of reachmap (SPEC_MATH §0–§11).
+//!
+//! No I/O, no async, no GDAL: an onboard autopilot can embed it. Units are SI; angles are radians,
+//! clockwise from true north; positions are local east/north metres ([`Vec2`]).
+//!
+//! The folders, innermost first: [`numeric`] (vectors, units, root finding, quadrature),
+//! [`aero`] (atmosphere, polar, speed to fly, wind, what the glide conserves), [`manoeuvre`]
+//! (turns, straight glides, the descent, circuits, the reference integrator), [`table`] (glide
+//! lookup tables and their inversion) and [`reach`] (footprints, reachable sites, reachable
+//! height).
+#![deny(missing_docs)]
+
+pub mod aero;
+pub mod manoeuvre;
+pub mod numeric;
+pub mod reach;
+pub mod table;
+
+pub use aero::atmosphere::Atmosphere;
+pub use aero::physics::Physics;
+pub use aero::polar::{BestGlide, ParabolicFit, Polar, PolarError, PolarGeometry, SpeedLimits};
+pub use aero::speed_to_fly::{speed_to_fly, SpeedPolicy, SpeedToFly, SpeedToFlyError};
+pub use aero::wind::{from_met, Hemisphere, Wind, WindError, WindKnot, WindProfile};
+pub use manoeuvre::glide::{
+    glide_heading, glide_track, height_for_track_distance, GlideError, GlideSettings, LegMotion,
+    StraightGlide,
+};
+pub use manoeuvre::integrate::{
+    fly, FlightState, IntegrateError, IntegratorOptions, Manoeuvre, StraightMode, Trajectory,
+};
+pub use manoeuvre::turn::{
+    turn, turn_at_tas, turn_speed_eas_mps, Side, Turn, TurnError, TurnModel,
+};
+pub use numeric::out_of_range::OutOfRange;
+pub use numeric::vec2::Vec2;

@@ -1,0 +1,10 @@
+//! Numerical building blocks of the core: planar vectors, constants, the shared range error,
+//! bracketed roots, bounded minimisation, quadrature and a fast bearing for inner loops.
+
+pub mod fast_bearing;
+pub(crate) mod gauss_legendre;
+pub(crate) mod minimize;
+pub mod out_of_range;
+pub(crate) mod root;
+pub mod units;
+pub mod vec2;
