@@ -3,8 +3,8 @@
 //! plus the samples and the echoed query in its properties.
 
 use super::error::ApiError;
-use super::flight_query::{FlightQuery, FLIGHT_PARAMS};
-use super::params::QueryParams;
+use super::input::flight_query::{FlightQuery, FLIGHT_PARAMS};
+use super::input::params::QueryParams;
 use super::state::AppState;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
 use crate::flight::Vec2;

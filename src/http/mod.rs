@@ -8,17 +8,13 @@
 //! `application/problem+json` (RFC 9457).
 
 pub mod aircraft;
-pub mod auth;
 pub mod error;
-pub mod flight_query;
 pub mod footprint;
 pub mod glide_tables;
 pub mod health;
-pub mod json_body;
-pub mod metrics;
+pub mod input;
+pub mod middleware;
 pub mod openapi;
-pub mod params;
-pub mod problem_layer;
 pub mod raster;
 pub mod reach;
 pub mod reach_height;
@@ -31,7 +27,7 @@ use axum::error_handling::HandleErrorLayer;
 use axum::extract::{DefaultBodyLimit, Request};
 use axum::http::{HeaderValue, Method, StatusCode};
 use axum::response::{IntoResponse, Response};
-use axum::{middleware, BoxError, Router};
+use axum::{BoxError, Router};
 use error::{ApiError, Problem};
 use state::AppState;
 use std::future::Future;
@@ -49,7 +45,7 @@ use tower_http::trace::{DefaultOnResponse, TraceLayer};
 pub fn app(state: Arc<AppState>) -> Router {
     let routes = Router::new()
         .merge(health::router())
-        .merge(metrics::router())
+        .merge(middleware::metrics::router())
         .merge(openapi::router())
         .merge(wind_cases::router())
         .merge(sites::router())
@@ -86,7 +82,7 @@ pub fn with_middleware(routes: Router, state: &AppState) -> Router {
         .layer(tower::timeout::TimeoutLayer::new(Duration::from_millis(
             cfg.request_timeout_ms,
         )));
-    let limits = problem_layer::Limits {
+    let limits = middleware::problem_layer::Limits {
         body_limit_bytes: cfg.body_limit_bytes,
     };
     routes
@@ -95,13 +91,13 @@ pub fn with_middleware(routes: Router, state: &AppState) -> Router {
         .layer(DefaultBodyLimit::max(cfg.body_limit_bytes))
         .layer(RequestBodyLimitLayer::new(cfg.body_limit_bytes))
         .layer(shedding)
-        .layer(middleware::from_fn_with_state(
+        .layer(axum::middleware::from_fn_with_state(
             limits,
-            problem_layer::problem_bodies,
+            middleware::problem_layer::problem_bodies,
         ))
-        .layer(middleware::from_fn_with_state(
+        .layer(axum::middleware::from_fn_with_state(
             state.metrics.clone(),
-            metrics::track,
+            middleware::metrics::track,
         ))
         .layer(cors(&cfg.cors_allow_origins))
         .layer(CompressionLayer::new())

@@ -1,8 +1,9 @@
 //! `GET /openapi.json`: the OpenAPI 3.1 description generated from the handlers' annotations
 //! (utoipa), so the document cannot drift from the code. No UI is served.
 
+use super::middleware::metrics;
 use super::state::AppState;
-use super::{aircraft, error, footprint, health, metrics, reach, sites, wind_cases};
+use super::{aircraft, error, footprint, health, reach, sites, wind_cases};
 use axum::http::header;
 use axum::response::IntoResponse;
 use axum::routing::get;

@@ -10,7 +10,7 @@ use axum::routing::get;
 use axum::Router;
 
 use super::error::ApiError;
-use super::params::QueryParams;
+use super::input::params::QueryParams;
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map};
 use crate::tiles::geotiff::geotiff_bytes;

@@ -12,9 +12,9 @@
 //! moves the aircraft farther toward a point than G + max(w·û, 0)/Vs_min.
 
 use super::error::{ApiError, InvalidParam};
-use super::flight_query::{FlightEcho, FlightQuery, FLIGHT_PARAMS};
-use super::json_body::JsonBody;
-use super::params::QueryParams;
+use super::input::flight_query::{FlightEcho, FlightQuery, FLIGHT_PARAMS};
+use super::input::json_body::JsonBody;
+use super::input::params::QueryParams;
 use super::state::AppState;
 use crate::catalogue::SiteFilter;
 use crate::flight::manoeuvre::circuit::{bank_range, Circuit, FINAL_JOIN_HEIGHT_M};

@@ -9,7 +9,7 @@ use axum::{Json, Router};
 use serde::Serialize;
 
 use super::error::ApiError;
-use super::params::QueryParams;
+use super::input::params::QueryParams;
 use super::state::AppState;
 use super::tiles::reach_map;
 use crate::geodesy::LatLon;

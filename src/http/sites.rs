@@ -5,10 +5,10 @@
 //! snapshot plus the change and swapped in atomically, so readers never see a half-built index
 //! and the index never holds a site the database lacks. Writers are serialised.
 
-use super::auth::WriteAccess;
 use super::error::{ApiError, InvalidParam};
-use super::json_body::JsonBody;
-use super::params::QueryParams;
+use super::input::json_body::JsonBody;
+use super::input::params::QueryParams;
+use super::middleware::auth::WriteAccess;
 use super::state::{AppState, Catalogue};
 use crate::catalogue::feature::{feature_collection, site_feature};
 use crate::catalogue::site::Directions;

@@ -5,7 +5,7 @@
 //! builds the replacement completely and swaps the `Arc` in one assignment, so no reader ever sees
 //! a half-built value.
 
-use super::metrics::Metrics;
+use super::middleware::metrics::Metrics;
 use super::wind_cases::WindCase;
 use crate::aircraft::Aircraft;
 use crate::catalogue::{Site, SiteIndex};
@@ -195,7 +195,7 @@ impl AppState {
         let Some((wind, _)) = self
             .wind_cases()
             .get(case_id)
-            .and_then(super::flight_query::profile_of)
+            .and_then(super::input::flight_query::profile_of)
         else {
             return 0;
         };

@@ -225,7 +225,7 @@ pub async fn tilejson(
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = super::params::QueryParams::new(pairs, &["encoding"]);
+    let mut q = super::input::params::QueryParams::new(pairs, &["encoding"]);
     let layer = match q.raw("encoding") {
         None => Layer::Colour,
         Some("terrarium") => Layer::Terrarium,

@@ -6,9 +6,9 @@
 //! loaded at start-up; creating one needs the API key. Each case's glide tables are built in the
 //! background when it is created or loaded.
 
-use super::auth::WriteAccess;
 use super::error::{ApiError, InvalidParam};
-use super::json_body::JsonBody;
+use super::input::json_body::JsonBody;
+use super::middleware::auth::WriteAccess;
 use super::state::AppState;
 use crate::catalogue::wind_case_store::{KnotRecord, WindCaseRecord};
 use crate::catalogue::SqliteStore;

@@ -3,8 +3,8 @@
 //! No `Authorization: Bearer …` header is 401; a wrong key, or no key configured at all (writes
 //! disabled), is 403. Keys are compared in constant time.
 
-use super::error::ApiError;
-use super::state::AppState;
+use crate::http::error::ApiError;
+use crate::http::state::AppState;
 use axum::extract::FromRequestParts;
 use axum::http::header::AUTHORIZATION;
 use axum::http::request::Parts;

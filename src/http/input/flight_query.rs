@@ -3,10 +3,7 @@
 //! bank, roll rate, reaction delay and model, validated into a [`Descent`] and a start [`State`]
 //! with the same ranges as the CLI's flags.
 
-use super::glide_tables::TableKey;
 use super::params::QueryParams;
-use super::state::AppState;
-use super::wind_cases::WindCase;
 use crate::aircraft::Aircraft;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::aero::physics::Physics;
@@ -17,6 +14,9 @@ use crate::flight::manoeuvre::turn::TurnModel;
 use crate::flight::numeric::units::{G0, KT_MPS};
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
+use crate::http::glide_tables::TableKey;
+use crate::http::state::AppState;
+use crate::http::wind_cases::WindCase;
 use serde::Serialize;
 use std::sync::Arc;
 use utoipa::ToSchema;

@@ -1,7 +1,7 @@
 //! `JsonBody<T>`: axum's `Json` extractor with its rejections turned into problem+json
 //! (400 bad syntax, 413 too large, 415 wrong media type, 422 wrong shape naming the field).
 
-use super::error::ApiError;
+use crate::http::error::ApiError;
 use axum::extract::{FromRequest, Request};
 use axum::Json;
 

@@ -4,7 +4,7 @@
 //! are 400, well-formed values outside their range are 422. Unknown parameter names are 400, so a
 //! typo (`alt=` for `alt_m=`) is never silently ignored.
 
-use super::error::{ApiError, InvalidParam};
+use crate::http::error::{ApiError, InvalidParam};
 use std::ops::RangeInclusive;
 
 /// A parsed query string being validated.

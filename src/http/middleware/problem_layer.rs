@@ -2,7 +2,7 @@
 //! `instance` (the request path) and request id filled in; bare error statuses produced by the
 //! framework or other middleware (405, 413, 415, extractor rejections) get a problem body.
 
-use super::error::Problem;
+use crate::http::error::Problem;
 use axum::extract::{Request, State};
 use axum::http::{header, StatusCode};
 use axum::middleware::Next;

@@ -4,7 +4,7 @@
 //! route; panics caught; readiness, catalogue size and glide tables built. Unmatched paths share
 //! the route label `unmatched` so a scan of random URLs cannot blow up the label set.
 
-use super::state::AppState;
+use crate::http::state::AppState;
 use axum::extract::{MatchedPath, Request, State};
 use axum::http::{header, HeaderValue};
 use axum::middleware::Next;
