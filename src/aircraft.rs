@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::flight::aero::polar::{Polar, PolarError, PolarGeometry, SpeedLimits};
+use crate::flight::aero::polar::{Polar, PolarGeometry, SpeedLimits};
+use crate::flight::aero::polar_error::PolarError;
 use crate::flight::manoeuvre::turn::MAX_BANK_RAD;
 
 /// Environment variable naming the data directory (holding `aircraft/`).

@@ -17,8 +17,10 @@ pub mod reach;
 pub mod table;
 
 pub use aero::atmosphere::Atmosphere;
+pub use aero::parabola::ParabolicFit;
 pub use aero::physics::Physics;
-pub use aero::polar::{BestGlide, ParabolicFit, Polar, PolarError, PolarGeometry, SpeedLimits};
+pub use aero::polar::{BestGlide, Polar, PolarGeometry, SpeedLimits};
+pub use aero::polar_error::PolarError;
 pub use aero::speed_to_fly::{speed_to_fly, SpeedPolicy, SpeedToFly, SpeedToFlyError};
 pub use aero::wind::{from_met, Hemisphere, Wind, WindError, WindKnot, WindProfile};
 pub use manoeuvre::glide::{

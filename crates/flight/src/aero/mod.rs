@@ -4,8 +4,10 @@
 
 pub mod atmosphere;
 pub mod measured_polar;
+pub mod parabola;
 pub mod physics;
 pub mod polar;
+pub mod polar_error;
 pub mod polar_fit;
 pub mod speed_to_fly;
 pub mod wind;

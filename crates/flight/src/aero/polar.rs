@@ -5,10 +5,11 @@
 //! Vs(V, n) = n^{3/2} Vs(V/√n, 1)). The speed limits — and for a measured polar the span of its
 //! points — bound every speed the model picks (best glide, speed to fly, turn speed).
 
-use crate::aero::measured_polar::{least_squares_parabola, MeasuredPolar};
+use crate::aero::measured_polar::MeasuredPolar;
+use crate::aero::parabola::{least_squares_parabola, ParabolicFit};
+use crate::aero::polar_error::PolarError;
 use crate::numeric::minimize;
 use crate::numeric::out_of_range::OutOfRange;
-use thiserror::Error;
 
 /// Sea-level standard density ρ0 (kg/m³), SPEC_MATH §0.
 pub const RHO0_KG_M3: f64 = 1.225;
@@ -16,14 +17,6 @@ pub const RHO0_KG_M3: f64 = 1.225;
 /// Straight-flight speeds are never picked below this multiple of the stall speed (SPEC_MATH §14.2:
 /// the speed-to-fly search runs on [1.05 V_stall, V_NE]).
 pub const STALL_MARGIN: f64 = 1.05;
-
-/// A bad polar or speed-limit input: names the field and the allowed range.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum PolarError {
-    /// A scalar input outside its allowed range (NaN and ±∞ included).
-    #[error(transparent)]
-    OutOfRange(#[from] OutOfRange),
-}
 
 /// Return `value` if it is finite and strictly positive, else an [`PolarError::OutOfRange`].
 fn positive(field: &'static str, value: f64) -> Result<f64, PolarError> {
@@ -114,17 +107,6 @@ pub struct BestGlide {
     pub sink_eas_mps: f64,
     /// Glide ratio G = L/D = V_io/Vs_io (distance per height, density independent).
     pub glide_ratio: f64,
-}
-
-/// The least-squares parabola Vs = aV³ + b/V through a polar and how well it fits.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ParabolicFit {
-    /// Coefficient a = A (s²/m²).
-    pub a: f64,
-    /// Coefficient b = B (m²/s²).
-    pub b: f64,
-    /// Root-mean-square sink residual of the fit (m/s); 0 for a parabolic polar.
-    pub rms_mps: f64,
 }
 
 /// The functional form behind a [`Polar`].

@@ -15,8 +15,9 @@
 //! The clean points are the fitted curve at the bin speeds, ready for [`Polar::measured`]; the
 //! least-squares parabola of the kept samples and its rms are reported beside them.
 
-use crate::aero::measured_polar::least_squares_parabola;
-use crate::aero::polar::{ParabolicFit, Polar, PolarError, SpeedLimits};
+use crate::aero::parabola::{least_squares_parabola, ParabolicFit};
+use crate::aero::polar::{Polar, SpeedLimits};
+use crate::aero::polar_error::PolarError;
 use thiserror::Error;
 
 /// Consistency factor of the MAD for a normal distribution.

@@ -11,7 +11,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use crate::aero::polar::PolarError;
+use crate::aero::polar_error::PolarError;
 use crate::manoeuvre::circuit::{Circuit, CircuitError, Join};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::numeric::out_of_range::OutOfRange;
