@@ -21,8 +21,8 @@ use reachmap::flight::{
     WindProfile,
 };
 use reachmap::geodesy::{LatLon, LocalFrame};
-use reachmap::tiles::reach_map::ReachMap;
-use reachmap::tiles::xyz::TileId;
+use reachmap::tiles::field::reach_map::ReachMap;
+use reachmap::tiles::grid::xyz::TileId;
 
 const KT: f64 = 1852.0 / 3600.0;
 

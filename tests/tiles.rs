@@ -4,9 +4,9 @@ use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::reach::height::ReachHeightOptions;
 use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
 use reachmap::geodesy::{LatLon, LocalFrame};
-use reachmap::tiles::render::{sample_tile, terrarium_png, FieldInputs, GeoTarget};
-use reachmap::tiles::terrarium;
-use reachmap::tiles::xyz::TileId;
+use reachmap::tiles::encode::terrarium;
+use reachmap::tiles::field::sample::{sample_tile, terrarium_png, FieldInputs, GeoTarget};
+use reachmap::tiles::grid::xyz::TileId;
 
 /// C182 best glide (SPEC_MATH §3): V_io (EAS) and L/D.
 const V_IO: f64 = 46.1150;
@@ -107,7 +107,7 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
     use reachmap::flight::{
         Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Wind, WindProfile,
     };
-    use reachmap::tiles::reach_map::{LandingSite, ReachMap};
+    use reachmap::tiles::field::reach_map::{LandingSite, ReachMap};
     let runways = reachmap::sites_file::load(std::path::Path::new("data/sites/ema.csv")).unwrap();
     let sites: Vec<LandingSite> = runways.iter().map(LandingSite::from).collect();
     let polar = c182();

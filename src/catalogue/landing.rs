@@ -1,7 +1,7 @@
 //! From catalogue sites to what the planners consume: the selection of usable sites
 //! ([`LandingFilter`]) and their conversion to the core's [`LandingOption`]s (through
 //! [`LocalFrame`]), the core CLI's runways ([`crate::sites_file::Runway`]) and the tile map's
-//! [`crate::tiles::reach_map::LandingSite`].
+//! [`crate::tiles::field::reach_map::LandingSite`].
 //!
 //! A site is usable when it has an elevation (catalogue or DEM) and its two ends are apart; its
 //! elevation z_site is [`Site::elevation_m`] (the mean of the ends), its aiming point the
@@ -12,7 +12,7 @@ use super::site::{LengthCheck, Site};
 use crate::flight::reach::LandingOption;
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::sites_file::Runway;
-use crate::tiles::reach_map::LandingSite;
+use crate::tiles::field::reach_map::LandingSite;
 
 /// Which sites the planners get.
 #[derive(Debug, Clone, Copy, Default)]

@@ -10,11 +10,11 @@ use super::wind_arg::{parse_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft;
 use crate::flight::{from_met, Wind};
-use crate::tiles::colour_ramp::ColourRamp;
-use crate::tiles::geotiff::write_geotiff;
-use crate::tiles::raster_grid::RasterGrid;
-use crate::tiles::reach_map::{LandingSite, ReachMap};
-use crate::tiles::xyz::Bounds;
+use crate::tiles::encode::colour_ramp::ColourRamp;
+use crate::tiles::encode::geotiff::write_geotiff;
+use crate::tiles::field::reach_map::{LandingSite, ReachMap};
+use crate::tiles::grid::raster_grid::RasterGrid;
+use crate::tiles::grid::xyz::Bounds;
 
 /// Flags of `reachmap raster`.
 #[derive(Debug, Clone, Args)]

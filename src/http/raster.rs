@@ -13,9 +13,9 @@ use super::error::ApiError;
 use super::input::params::QueryParams;
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map};
-use crate::tiles::geotiff::geotiff_bytes;
-use crate::tiles::raster_grid::RasterGrid;
-use crate::tiles::xyz::Bounds;
+use crate::tiles::encode::geotiff::geotiff_bytes;
+use crate::tiles::grid::raster_grid::RasterGrid;
+use crate::tiles::grid::xyz::Bounds;
 
 /// Largest raster served over HTTP, cells (the CLI allows `raster_grid::MAX_PIXELS`).
 pub const MAX_HTTP_PIXELS: u64 = 1 << 20;

@@ -70,7 +70,7 @@ pub struct AppState {
     wind_cases: RwLock<Arc<BTreeMap<String, WindCase>>>,
     aircraft: BTreeMap<String, Arc<Aircraft>>,
     /// Reachable-height maps and rendered tiles (`http::tiles`).
-    pub tiles: crate::tiles::service::TileService,
+    pub tiles: crate::tiles::serve::service::TileService,
     /// Glide-envelope tables per (aircraft, wind case, model), for reach queries with a wind case.
     pub glide_tables: super::glide_tables::GlideTables,
 }
@@ -93,7 +93,7 @@ impl AppState {
         let calm = WindCase::calm();
         cases.insert(calm.id.clone(), calm);
         AppState {
-            tiles: crate::tiles::service::TileService::new(config.tile_cache_bytes),
+            tiles: crate::tiles::serve::service::TileService::new(config.tile_cache_bytes),
             config,
             metrics: Arc::new(Metrics::default()),
             ready: AtomicBool::new(false),

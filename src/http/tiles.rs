@@ -18,14 +18,14 @@ use super::error::ApiError;
 use super::state::AppState;
 use super::wind_cases::WindCase;
 use crate::flight::{Wind, WindKnot, WindProfile};
-use crate::tiles::colour_ramp::ColourRamp;
-use crate::tiles::etag::{etag_of, if_none_match_hits};
-use crate::tiles::legend::legend_png;
-use crate::tiles::reach_map::{LandingSite, ReachMap};
-use crate::tiles::render::{colour_png, terrarium_png};
-use crate::tiles::service::TileKey;
-use crate::tiles::tilejson::{Layer, TileJson};
-use crate::tiles::xyz::{Bounds, TileId, MAX_LAT_DEG, MAX_ZOOM};
+use crate::tiles::encode::colour_ramp::ColourRamp;
+use crate::tiles::encode::legend::legend_png;
+use crate::tiles::field::reach_map::{LandingSite, ReachMap};
+use crate::tiles::field::sample::{colour_png, terrarium_png};
+use crate::tiles::grid::tilejson::{Layer, TileJson};
+use crate::tiles::grid::xyz::{Bounds, TileId, MAX_LAT_DEG, MAX_ZOOM};
+use crate::tiles::serve::etag::{etag_of, if_none_match_hits};
+use crate::tiles::serve::service::TileKey;
 
 /// Lowest zoom served: a z5 tile is ~1000 km wide; below that a tile would gather thousands of
 /// sites (clients overscale down from here, TileJSON `minzoom`).

@@ -2,18 +2,13 @@
 //! colour and Terrarium PNG tiles, the legend, TileJSON, GeoTIFF export and a byte-bounded tile
 //! cache. The field itself comes from the pure core (`crate::flight::reach::height`); this
 //! module only samples it on pixel grids and encodes the result.
+//!
+//! The folders, innermost first: [`grid`] (where the pixels are: XYZ tiles, lon/lat rasters,
+//! TileJSON), [`field`] (what each pixel's value is: landing targets, the sampled field, the map
+//! of one aircraft and wind case), [`encode`] (pixels to bytes: colour ramp, PNG, Terrarium,
+//! legend, GeoTIFF) and [`serve`] (the caches and ETags of the tile service).
 
-pub mod block_field;
-pub mod cache;
-pub mod colour_ramp;
-pub mod etag;
-pub mod geotiff;
-pub mod legend;
-pub mod png_encode;
-pub mod raster_grid;
-pub mod reach_map;
-pub mod render;
-pub mod service;
-pub mod terrarium;
-pub mod tilejson;
-pub mod xyz;
+pub mod encode;
+pub mod field;
+pub mod grid;
+pub mod serve;

@@ -8,7 +8,7 @@ use gdal::raster::{Buffer, RasterCreationOptions};
 use gdal::spatial_ref::SpatialRef;
 use gdal::DriverManager;
 
-use super::raster_grid::RasterGrid;
+use crate::tiles::grid::raster_grid::RasterGrid;
 
 /// The nodata value of the band.
 pub const NODATA: f32 = -9999.0;
@@ -82,7 +82,7 @@ pub fn geotiff_bytes(grid: &RasterGrid, values: &[Option<f64>]) -> Result<Vec<u8
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tiles::xyz::Bounds;
+    use crate::tiles::grid::xyz::Bounds;
     use gdal::Dataset;
 
     #[test]

@@ -1,5 +1,5 @@
 //! The reachable-height field (`flight::reach::height`) over one evaluation block of pixels, the
-//! inner loop of [`super::render::sample`]: the same minimum over landing targets as
+//! inner loop of [`super::sample::sample`]: the same minimum over landing targets as
 //! [`crate::flight::reach::height::reach_height`], organised so that a pixel costs a few
 //! multiplications, one square root and one table inversion per target that can still win.
 //!
@@ -27,7 +27,7 @@ use crate::flight::table::inverse::{Arrival, TableInverse};
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 
-use super::render::FieldInputs;
+use super::sample::FieldInputs;
 
 /// One candidate target, prepared once per area.
 #[derive(Debug, Clone)]
@@ -273,9 +273,9 @@ mod tests {
     use crate::flight::reach::height::{reach_height, CircuitTarget, ReachHeightOptions};
     use crate::flight::table::glide_table::{GlideTable, TableGrid};
     use crate::geodesy::{LatLon, LocalFrame};
-    use crate::tiles::render::{sample, FieldInputs, GeoTarget};
+    use crate::tiles::field::sample::{sample, FieldInputs, GeoTarget};
 
-    /// Pixels per block side in `render::sample`.
+    /// Pixels per block side in `sample::sample`.
     const BLOCK: usize = 16;
 
     /// A bearing- and height-dependent table (20 m/s toward north-east on the C182's best glide)

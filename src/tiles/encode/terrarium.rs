@@ -9,7 +9,7 @@ const OFFSET_M: f64 = 32_768.0;
 /// Pack `h_m` into Terrarium RGB, rounding to the nearest 1/256 m and clamping to the range.
 ///
 /// ```
-/// use reachmap::tiles::terrarium::{decode, encode};
+/// use reachmap::tiles::encode::terrarium::{decode, encode};
 /// assert_eq!(encode(0.0), [128, 0, 0]);
 /// assert_eq!(decode(encode(1234.5)), 1234.5);
 /// ```

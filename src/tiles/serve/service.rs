@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use super::cache::ByteLru;
-use super::reach_map::ReachMap;
+use crate::tiles::field::reach_map::ReachMap;
 
 /// What a cached tile is.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]

@@ -21,9 +21,9 @@ use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::sites_file::Runway;
 
-use super::raster_grid::RasterGrid;
-use super::render::{sample, sample_tile, FieldGrid, FieldInputs, GeoTarget};
-use super::xyz::{Bounds, TileId};
+use super::sample::{sample, sample_tile, FieldGrid, FieldInputs, GeoTarget};
+use crate::tiles::grid::raster_grid::RasterGrid;
+use crate::tiles::grid::xyz::{Bounds, TileId};
 
 /// Height above the site at which the circuit's density is taken (SPEC_MATH §10: z_site + 300 m).
 const CIRCUIT_SIGMA_HEIGHT_M: f64 = 300.0;

@@ -13,10 +13,10 @@ use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 
 use super::block_field::BlockField;
-use super::colour_ramp::ColourRamp;
-use super::png_encode::{encode_rgba, PngError};
-use super::terrarium;
-use super::xyz::TileId;
+use crate::tiles::encode::colour_ramp::ColourRamp;
+use crate::tiles::encode::png_encode::{encode_rgba, PngError};
+use crate::tiles::encode::terrarium;
+use crate::tiles::grid::xyz::TileId;
 
 /// Pixels per side of an evaluation block (one tangent plane, one ranked candidate list).
 const BLOCK_PX: u32 = 16;

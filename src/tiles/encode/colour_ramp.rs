@@ -3,7 +3,7 @@
 //! Low required altitude (a site is easy to reach) is green, then yellow, orange, red, and
 //! magenta toward the altitude cap; a pixel is fully transparent where nothing is reachable at or
 //! below the cap. Colours are interpolated linearly in sRGB between the stops. The ramp is
-//! drawn with its altitudes by [`crate::tiles::legend`].
+//! drawn with its altitudes by [`crate::tiles::encode::legend`].
 
 /// One ramp stop: at `alt_m` the colour is `rgba`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,6 @@
+//! What each pixel's value is: the reachable-height field of the core sampled on pixel grids,
+//! block by block, and the map of one (aircraft, wind case) that owns the landing targets.
+
+pub mod block_field;
+pub mod reach_map;
+pub mod sample;
