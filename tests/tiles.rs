@@ -4,8 +4,10 @@ use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::reach::height::ReachHeightOptions;
 use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
 use reachmap::geodesy::{LatLon, LocalFrame};
+use reachmap::tiles::encode::field_png::terrarium_png;
 use reachmap::tiles::encode::terrarium;
-use reachmap::tiles::field::sample::{sample_tile, terrarium_png, FieldInputs, GeoTarget};
+use reachmap::tiles::field::inputs::{FieldInputs, GeoTarget};
+use reachmap::tiles::field::sample::sample_tile;
 use reachmap::tiles::grid::xyz::TileId;
 
 /// C182 best glide (SPEC_MATH §3): V_io (EAS) and L/D.

@@ -27,7 +27,7 @@ use crate::flight::table::inverse::{Arrival, TableInverse};
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 
-use super::sample::FieldInputs;
+use super::inputs::FieldInputs;
 
 /// One candidate target, prepared once per area.
 #[derive(Debug, Clone)]
@@ -273,7 +273,8 @@ mod tests {
     use crate::flight::reach::height::{reach_height, CircuitTarget, ReachHeightOptions};
     use crate::flight::table::glide_table::{GlideTable, TableGrid};
     use crate::geodesy::{LatLon, LocalFrame};
-    use crate::tiles::field::sample::{sample, FieldInputs, GeoTarget};
+    use crate::tiles::field::inputs::{FieldInputs, GeoTarget};
+    use crate::tiles::field::sample::sample;
 
     /// Pixels per block side in `sample::sample`.
     const BLOCK: usize = 16;

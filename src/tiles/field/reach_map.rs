@@ -21,7 +21,8 @@ use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::sites_file::Runway;
 
-use super::sample::{sample, sample_tile, FieldGrid, FieldInputs, GeoTarget};
+use super::inputs::{FieldInputs, GeoTarget};
+use super::sample::{sample, sample_tile, FieldGrid};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::{Bounds, TileId};
 

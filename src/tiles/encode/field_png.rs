@@ -1,0 +1,29 @@
+//! A sampled field as colour or Terrarium PNG tiles.
+
+use crate::tiles::field::sample::FieldGrid;
+
+use super::colour_ramp::ColourRamp;
+use super::png_encode::{encode_rgba, PngError};
+use super::terrarium;
+
+/// The colour PNG of a sampled field on `ramp` (transparent where unreachable or above the cap).
+pub fn colour_png(grid: &FieldGrid, ramp: &ColourRamp) -> Result<Vec<u8>, PngError> {
+    let px: Vec<u8> = grid.altitudes().flat_map(|h| ramp.colour(h)).collect();
+    encode_rgba(grid.width, grid.height, &px)
+}
+
+/// The Terrarium PNG of a sampled field: RGB = Terrarium(required altitude), alpha 255; pixels
+/// with nothing reachable are `(0, 0, 0, 0)`.
+pub fn terrarium_png(grid: &FieldGrid) -> Result<Vec<u8>, PngError> {
+    let px: Vec<u8> = grid
+        .altitudes()
+        .flat_map(|h| match h {
+            Some(h) => {
+                let [r, g, b] = terrarium::encode(h);
+                [r, g, b, 255]
+            }
+            None => [0, 0, 0, 0],
+        })
+        .collect();
+    encode_rgba(grid.width, grid.height, &px)
+}
