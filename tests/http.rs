@@ -1242,3 +1242,101 @@ fn openapi_is_valid_and_lists_every_route() {
     }
     assert!(doc["components"]["securitySchemes"]["api_key"].is_object());
 }
+
+/// Run `n` copies of `request` at once (released together by a barrier); their statuses, sorted.
+fn at_once(n: usize, request: impl Fn(usize) -> Resp + Send + Sync + 'static) -> Vec<u16> {
+    let barrier = Arc::new(std::sync::Barrier::new(n));
+    let request = Arc::new(request);
+    let threads: Vec<_> = (0..n)
+        .map(|i| {
+            let (barrier, request) = (barrier.clone(), request.clone());
+            std::thread::spawn(move || {
+                barrier.wait();
+                let r = request(i);
+                assert!(matches!(r.status, 201 | 204 | 404 | 409), "{}", r.body);
+                r.status
+            })
+        })
+        .collect();
+    let mut statuses: Vec<u16> = threads.into_iter().map(|t| t.join().unwrap()).collect();
+    statuses.sort_unstable();
+    statuses
+}
+
+fn count(statuses: &[u16], status: u16) -> usize {
+    statuses.iter().filter(|&&s| s == status).count()
+}
+
+#[test]
+fn parallel_site_creations_with_one_source_id_give_one_201_and_the_rest_409() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let url = s.url("/v1/sites");
+    let statuses = at_once(20, move |_| {
+        send("POST", &url, Some("s3cret"), &egnx("egnx"))
+    });
+    assert_eq!((count(&statuses, 201), count(&statuses, 409)), (1, 19));
+    let all = get_url(&s.url("/v1/sites?bbox=-180,-90,180,90")).json();
+    assert_eq!(all["total"], 1, "{all}");
+}
+
+#[test]
+fn parallel_wind_case_creations_are_all_201_or_409() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let case = |id: String| json!({"id": id, "knots": [{"alt_m": 0.0, "from_deg": 270.0, "speed_mps": 5.0}]});
+    let url = s.url("/v1/wind-cases");
+    // Twenty different ids: every one is created (no "database is locked").
+    let (u, c) = (url.clone(), case);
+    let distinct = at_once(20, move |i| {
+        send("POST", &u, Some("s3cret"), &c(format!("w{i}")))
+    });
+    assert_eq!(count(&distinct, 201), 20, "{distinct:?}");
+    // Twenty creations of one id: exactly one wins.
+    let same = at_once(20, move |_| {
+        send("POST", &url, Some("s3cret"), &case("same".into()))
+    });
+    assert_eq!((count(&same, 201), count(&same, 409)), (1, 19));
+    drop(s);
+    let store = reachmap::catalogue::SqliteStore::open(&dir.path().join("catalogue.db")).unwrap();
+    assert_eq!(store.wind_cases().unwrap().len(), 21);
+}
+
+#[test]
+fn deletes_after_the_first_are_404() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let created = send("POST", &s.url("/v1/sites"), Some("s3cret"), &egnx("egnx"));
+    assert_eq!(created.status, 201, "{}", created.body);
+    let url = s.url("/v1/sites/api:egnx");
+    let statuses = at_once(10, move |_| {
+        into_resp(
+            ureq::delete(&url)
+                .set("Authorization", "Bearer s3cret")
+                .call(),
+        )
+    });
+    assert_eq!((count(&statuses, 204), count(&statuses, 404)), (1, 9));
+}
+
+#[test]
+fn a_write_waits_for_another_writer_of_the_database_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    // Another process (an import, say) holds the write lock for half a second.
+    let other = rusqlite::Connection::open(dir.path().join("catalogue.db")).unwrap();
+    other.execute_batch("BEGIN IMMEDIATE").unwrap();
+    let url = s.url("/v1/wind-cases");
+    let writer = std::thread::spawn(move || {
+        send(
+            "POST",
+            &url,
+            Some("s3cret"),
+            &json!({"id": "after-the-import"}),
+        )
+    });
+    std::thread::sleep(Duration::from_millis(500));
+    other.execute_batch("COMMIT").unwrap();
+    let r = writer.join().unwrap();
+    assert_eq!(r.status, 201, "{}", r.body);
+}

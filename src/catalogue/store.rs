@@ -14,7 +14,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use rusqlite::{params, Connection, OptionalExtension, Row};
+use rusqlite::{params, Connection, OptionalExtension, Row, TransactionBehavior};
 
 use super::site::{Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass};
 use crate::geodesy::LatLon;
@@ -62,7 +62,9 @@ pub enum Upsert {
 }
 
 /// One import in progress: every upsert goes into one transaction, committed at the end.
-/// Dropping it without [`ImportTx::commit`] rolls everything back.
+/// Dropping it without [`ImportTx::commit`] rolls everything back. The transaction takes the
+/// write lock when it begins (`BEGIN IMMEDIATE`), so a second writer waits out the busy timeout
+/// instead of failing with "database is locked" when its read would have to become a write.
 pub trait ImportTx {
     /// Insert the site, or update the one with the same (source, source id).
     fn upsert(&mut self, site: &Site) -> Result<Upsert, StoreError>;
@@ -80,6 +82,9 @@ pub trait Store {
     fn site(&self, id: &str) -> Result<Option<Site>, StoreError>;
     /// Number of sites.
     fn count(&self) -> Result<usize, StoreError>;
+    /// Add `site` unless its id or (source, source id) is taken, atomically; `false` (and nothing
+    /// written) when it is.
+    fn create(&mut self, site: &Site) -> Result<bool, StoreError>;
     /// Remove one site by catalogue id; `false` when there was none.
     fn delete(&mut self, id: &str) -> Result<bool, StoreError>;
 }
@@ -135,14 +140,22 @@ const COLUMNS: &str = "id, source, source_id, name, kind, \
     length_m, width_m, surface_class, surface_raw, lighted, closed, directions, approximate, \
     polygon_json, aim_lat_deg, aim_lon_deg";
 
-const UPSERT: &str = "INSERT INTO sites (id, source, source_id, name, kind, \
+/// `INSERT INTO sites (every column) VALUES (?1 ..= ?26)`, the statement [`bind_site`] fills.
+macro_rules! insert_site {
+    () => {
+        "INSERT INTO sites (id, source, source_id, name, kind, \
     end1_ident, end1_lat_deg, end1_lon_deg, end1_elev_catalogue_m, end1_elev_dem_m, \
     end2_ident, end2_lat_deg, end2_lon_deg, end2_elev_catalogue_m, end2_elev_dem_m, \
     length_m, width_m, surface_class, surface_raw, lighted, closed, directions, approximate, \
     polygon_json, aim_lat_deg, aim_lon_deg) \
     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, \
-    ?20, ?21, ?22, ?23, ?24, ?25, ?26) \
-    ON CONFLICT (source, source_id) DO UPDATE SET id = excluded.id, name = excluded.name, \
+    ?20, ?21, ?22, ?23, ?24, ?25, ?26)"
+    };
+}
+
+const UPSERT: &str = concat!(
+    insert_site!(),
+    " ON CONFLICT (source, source_id) DO UPDATE SET id = excluded.id, name = excluded.name, \
     kind = excluded.kind, end1_ident = excluded.end1_ident, end1_lat_deg = excluded.end1_lat_deg, \
     end1_lon_deg = excluded.end1_lon_deg, end1_elev_catalogue_m = excluded.end1_elev_catalogue_m, \
     end1_elev_dem_m = excluded.end1_elev_dem_m, end2_ident = excluded.end2_ident, \
@@ -153,7 +166,54 @@ const UPSERT: &str = "INSERT INTO sites (id, source, source_id, name, kind, \
     surface_raw = excluded.surface_raw, lighted = excluded.lighted, closed = excluded.closed, \
     directions = excluded.directions, approximate = excluded.approximate, \
     polygon_json = excluded.polygon_json, aim_lat_deg = excluded.aim_lat_deg, \
-    aim_lon_deg = excluded.aim_lon_deg";
+    aim_lon_deg = excluded.aim_lon_deg"
+);
+
+/// Insert only when no site has the id or the (source, source id): the existence check and the
+/// write are one statement, so concurrent creators cannot both succeed.
+const INSERT_IF_ABSENT: &str = concat!(insert_site!(), " ON CONFLICT DO NOTHING");
+
+/// Run `stmt` (an [`insert_site!`] statement) with `site`'s columns; returns the rows changed.
+fn bind_site(stmt: &mut rusqlite::CachedStatement<'_>, site: &Site) -> rusqlite::Result<usize> {
+    let aim = site.aiming_point();
+    let polygon = site.polygon.as_ref().map(|ring| {
+        serde_json::Value::from(
+            ring.iter()
+                .map(|p| vec![p.lon_deg, p.lat_deg])
+                .collect::<Vec<_>>(),
+        )
+        .to_string()
+    });
+    let [a, b] = &site.ends;
+    stmt.execute(params![
+        site.id,
+        site.source,
+        site.source_id,
+        site.name,
+        site.kind.as_str(),
+        a.ident,
+        a.position.lat_deg,
+        a.position.lon_deg,
+        a.elevation.catalogue_m,
+        a.elevation.dem_m,
+        b.ident,
+        b.position.lat_deg,
+        b.position.lon_deg,
+        b.elevation.catalogue_m,
+        b.elevation.dem_m,
+        site.length_m,
+        site.width_m,
+        site.surface.as_str(),
+        site.surface_raw,
+        site.lighted,
+        site.closed,
+        site.directions.as_str(),
+        site.approximate,
+        polygon,
+        aim.lat_deg,
+        aim.lon_deg,
+    ])
+}
 
 struct SqliteImport<'c> {
     tx: rusqlite::Transaction<'c>,
@@ -165,44 +225,7 @@ impl ImportTx for SqliteImport<'_> {
             .tx
             .prepare_cached("SELECT 1 FROM sites WHERE source = ?1 AND source_id = ?2")?
             .exists(params![site.source, site.source_id])?;
-        let aim = site.aiming_point();
-        let polygon = site.polygon.as_ref().map(|ring| {
-            serde_json::Value::from(
-                ring.iter()
-                    .map(|p| vec![p.lon_deg, p.lat_deg])
-                    .collect::<Vec<_>>(),
-            )
-            .to_string()
-        });
-        let [a, b] = &site.ends;
-        self.tx.prepare_cached(UPSERT)?.execute(params![
-            site.id,
-            site.source,
-            site.source_id,
-            site.name,
-            site.kind.as_str(),
-            a.ident,
-            a.position.lat_deg,
-            a.position.lon_deg,
-            a.elevation.catalogue_m,
-            a.elevation.dem_m,
-            b.ident,
-            b.position.lat_deg,
-            b.position.lon_deg,
-            b.elevation.catalogue_m,
-            b.elevation.dem_m,
-            site.length_m,
-            site.width_m,
-            site.surface.as_str(),
-            site.surface_raw,
-            site.lighted,
-            site.closed,
-            site.directions.as_str(),
-            site.approximate,
-            polygon,
-            aim.lat_deg,
-            aim.lon_deg,
-        ])?;
+        bind_site(&mut self.tx.prepare_cached(UPSERT)?, site)?;
         Ok(if exists {
             Upsert::Updated
         } else {
@@ -219,7 +242,9 @@ impl ImportTx for SqliteImport<'_> {
 impl Store for SqliteStore {
     fn begin_import(&mut self) -> Result<Box<dyn ImportTx + '_>, StoreError> {
         Ok(Box::new(SqliteImport {
-            tx: self.conn.transaction()?,
+            tx: self
+                .conn
+                .transaction_with_behavior(TransactionBehavior::Immediate)?,
         }))
     }
 
@@ -248,6 +273,10 @@ impl Store for SqliteStore {
             .conn
             .query_row("SELECT COUNT(*) FROM sites", [], |r| r.get(0))?;
         Ok(usize::try_from(n).unwrap_or(0))
+    }
+
+    fn create(&mut self, site: &Site) -> Result<bool, StoreError> {
+        Ok(bind_site(&mut self.conn.prepare_cached(INSERT_IF_ABSENT)?, site)? > 0)
     }
 
     fn delete(&mut self, id: &str) -> Result<bool, StoreError> {

@@ -2,7 +2,7 @@
 //! cases a ground station or an operator created survive a restart. The HTTP service writes a
 //! case here before it becomes visible, and loads them all at start-up.
 
-use rusqlite::{params, OptionalExtension};
+use rusqlite::{params, TransactionBehavior};
 
 use super::store::{SqliteStore, StoreError};
 
@@ -30,23 +30,20 @@ pub struct WindCaseRecord {
 
 impl SqliteStore {
     /// Store a new wind case in one transaction; `false` (and nothing written) if the id exists.
+    /// The transaction takes the write lock at once (`BEGIN IMMEDIATE`, waiting out the busy
+    /// timeout) and the existence check is the insert itself, so of concurrent creators of one
+    /// id exactly one succeeds.
     pub fn insert_wind_case(&mut self, case: &WindCaseRecord) -> Result<bool, StoreError> {
-        let tx = self.conn.transaction()?;
-        let exists = tx
-            .query_row(
-                "SELECT 1 FROM wind_cases WHERE id = ?1",
-                params![case.id],
-                |_| Ok(()),
-            )
-            .optional()?
-            .is_some();
-        if exists {
-            return Ok(false);
-        }
-        tx.execute(
-            "INSERT INTO wind_cases (id, description) VALUES (?1, ?2)",
+        let tx = self
+            .conn
+            .transaction_with_behavior(TransactionBehavior::Immediate)?;
+        let inserted = tx.execute(
+            "INSERT INTO wind_cases (id, description) VALUES (?1, ?2) ON CONFLICT (id) DO NOTHING",
             params![case.id, case.description],
         )?;
+        if inserted == 0 {
+            return Ok(false);
+        }
         for (seq, k) in case.knots.iter().enumerate() {
             tx.execute(
                 "INSERT INTO wind_case_knots (case_id, seq, alt_m, from_deg, speed_mps) \

@@ -366,12 +366,18 @@ impl SiteInput {
 
 /// What a write does to the catalogue.
 enum Change {
+    /// Add a site whose id is free (409 otherwise).
+    Create(Box<Site>),
+    /// Add or replace a site.
     Upsert(Box<Site>),
+    /// Remove a site (404 if there is none).
     Delete(String),
 }
 
 /// Apply `change` to the database, then swap in an index built from the current snapshot with
-/// the same change. Returns whether the site existed before.
+/// the same change. Returns whether the site existed before. Whether a create finds its id taken
+/// or a delete finds nothing is decided by the database write itself, so of concurrent creators
+/// (or deleters) of one id exactly one succeeds and the rest get 409 (404).
 async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> {
     let _writer = state.catalogue_writer.lock().await;
     let db_path = state.config.db_path.clone();
@@ -379,25 +385,39 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
     let built = tokio::task::spawn_blocking(move || -> Result<(bool, Catalogue), ApiError> {
         let internal = |e: crate::catalogue::StoreError| ApiError::Internal(e.to_string());
         let mut store = SqliteStore::open(&db_path).map_err(internal)?;
-        let mut sites: Vec<Site> = snapshot.index.sites().to_vec();
         let existed = match &change {
+            Change::Create(site) => {
+                if !store.create(site).map_err(internal)? {
+                    return Err(ApiError::Conflict(format!(
+                        "site `{}` exists; PUT /v1/sites/{} replaces it",
+                        site.id, site.id
+                    )));
+                }
+                false
+            }
             Change::Upsert(site) => {
                 let mut tx = store.begin_import().map_err(internal)?;
                 tx.upsert(site).map_err(internal)?;
                 tx.commit().map_err(internal)?;
-                let pos = sites.iter().position(|s| s.id == site.id);
-                match pos {
-                    Some(i) => sites[i] = (**site).clone(),
-                    None => sites.push((**site).clone()),
-                }
-                pos.is_some()
+                snapshot.get(&site.id).is_some()
             }
             Change::Delete(id) => {
-                let existed = store.delete(id).map_err(internal)?;
-                sites.retain(|s| &s.id != id);
-                existed
+                if !store.delete(id).map_err(internal)? {
+                    return Err(ApiError::NotFound(format!("no site `{id}`")));
+                }
+                true
             }
         };
+        let mut sites: Vec<Site> = snapshot.index.sites().to_vec();
+        match change {
+            Change::Create(site) | Change::Upsert(site) => {
+                match sites.iter().position(|s| s.id == site.id) {
+                    Some(i) => sites[i] = *site,
+                    None => sites.push(*site),
+                }
+            }
+            Change::Delete(id) => sites.retain(|s| s.id != id),
+        }
         Ok((existed, Catalogue::new(sites)))
     })
     .await
@@ -430,15 +450,9 @@ pub async fn create(
         ));
     }
     let site = input.into_site(API_SOURCE, &source_id)?;
-    if state.catalogue().get(&site.id).is_some() {
-        return Err(ApiError::Conflict(format!(
-            "site `{}` exists; PUT /v1/sites/{} replaces it",
-            site.id, site.id
-        )));
-    }
     let body = site_feature(&site, Map::new());
     let location = format!("/v1/sites/{}", site.id);
-    write(&state, Change::Upsert(Box::new(site))).await?;
+    write(&state, Change::Create(Box::new(site))).await?;
     let mut res = geojson(StatusCode::CREATED, &body);
     if let Ok(v) = location.parse() {
         res.headers_mut().insert(header::LOCATION, v);
@@ -505,9 +519,6 @@ pub async fn remove(
     Path(id): Path<String>,
 ) -> Result<StatusCode, ApiError> {
     require_ready(&state)?;
-    if state.catalogue().get(&id).is_none() {
-        return Err(ApiError::NotFound(format!("no site `{id}`")));
-    }
     write(&state, Change::Delete(id)).await?;
     Ok(StatusCode::NO_CONTENT)
 }
