@@ -17,12 +17,11 @@ use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
 use super::state::AppState;
 use crate::catalogue::SiteFilter;
-use crate::flight::manoeuvre::circuit::{bank_range, Circuit, FINAL_JOIN_HEIGHT_M};
+use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
+use crate::flight::reach::bounds::join_offset_bound_m;
+use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table;
-use crate::flight::reach::{
-    reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M, TIE_M,
-};
-use crate::flight::table::glide_table::GlideTable;
+use crate::flight::reach::{reach, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::flight::Vec2;
 use axum::extract::{Query, State};
 use axum::routing::{get, post};
@@ -176,81 +175,6 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
     })
 }
 
-/// Farthest a circuit join point lies from the aiming point (m), at the largest circuit a
-/// reachable site can have (σ at the aircraft's altitude + 300 m: circuits grow as 1/σ).
-fn join_offset_bound_m(f: &FlightQuery, bank_rad: f64) -> f64 {
-    let best = f.aircraft.polar.best_glide();
-    let sigma = f
-        .descent
-        .atmosphere
-        .sigma(f.start.alt_m + CIRCUIT_SIGMA_HEIGHT_M);
-    match Circuit::at_bank(best.v_eas_mps, best.glide_ratio, sigma, bank_rad) {
-        Ok(c) => {
-            (0..72)
-                .map(|k| {
-                    let b = f64::from(k) * std::f64::consts::TAU / 72.0;
-                    c.join(Vec2::ZERO, 0.0, Vec2::heading(b) * 100_000.0)
-                        .point
-                        .norm()
-                })
-                .fold(0.0, f64::max)
-                * 1.01
-        }
-        Err(_) => 10_000.0,
-    }
-}
-
-/// The same order as [`reach`] ranks by: excess first, within [`TIE_M`] into wind first.
-fn rank(a: &ReachResult, b: &ReachResult) -> std::cmp::Ordering {
-    let (ea, eb) = (
-        a.excess_m.unwrap_or(f64::NEG_INFINITY),
-        b.excess_m.unwrap_or(f64::NEG_INFINITY),
-    );
-    if (ea - eb).abs() <= TIE_M || ea == eb {
-        b.headwind_mps.total_cmp(&a.headwind_mps)
-    } else {
-        eb.total_cmp(&ea)
-    }
-}
-
-/// The best `k` landing options, exactly as ranking all of them would give, solving as few as
-/// possible: options are solved in decreasing order of an upper bound on their excess (the
-/// glide-range bound minus the least distance to a join point, since
-/// excess = (h_av − h_req)·G_g ≤ h_av·B − |J − p| with B the per-metre range bound), and the
-/// search stops once k solved excesses beat the next bound. Returns the ranked results and how
-/// many options were solved.
-fn best_k(
-    f: &FlightQuery,
-    table: Option<&GlideTable>,
-    query: &ReachQuery,
-    mut options: Vec<(LandingOption, f64)>,
-    k: usize,
-) -> Result<(Vec<ReachResult>, usize), ApiError> {
-    options.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let chunk = k.max(4);
-    let mut results: Vec<ReachResult> = Vec::with_capacity(chunk * 2);
-    let mut solved = 0;
-    while solved < options.len() {
-        let end = (solved + chunk).min(options.len());
-        let batch: Vec<LandingOption> = options[solved..end].iter().map(|o| o.0).collect();
-        let solved_batch = match table {
-            Some(t) => reach_with_table(&f.descent, t, query, &batch),
-            None => reach(&f.descent, query, &batch),
-        };
-        results.extend(solved_batch.map_err(|e| ApiError::out_of_range("flight", e.to_string()))?);
-        solved = end;
-        results.sort_by(rank);
-        let Some(next_bound) = options.get(solved).map(|o| o.1) else {
-            break;
-        };
-        let kth = results.get(k - 1).and_then(|r| r.excess_m);
-        if kth.is_some_and(|e| e > next_bound + TIE_M) {
-            break;
-        }
-    }
-    Ok((results, solved))
-}
-
 /// Solve one validated query against the current catalogue snapshot.
 fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
     let started = Instant::now();
@@ -260,10 +184,21 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         .circuit_bank_deg
         .unwrap_or(f.aircraft.default_bank_rad.to_degrees());
     let bank_rad = bank_deg.to_radians();
-    let offset_m = join_offset_bound_m(f, bank_rad);
+    let best = f.aircraft.polar.best_glide();
+    // The largest circuit a reachable site can have: σ at the aircraft's altitude + 300 m.
+    let offset_m = join_offset_bound_m(
+        best.v_eas_mps,
+        best.glide_ratio,
+        f.descent
+            .atmosphere
+            .sigma(f.start.alt_m + CIRCUIT_SIGMA_HEIGHT_M),
+        bank_rad,
+    );
     // No join point is lower than the final join height above its site (§10).
-    let mut radius_m =
-        f.range_bound_m(f.start.alt_m - catalogue.min_elevation_m - FINAL_JOIN_HEIGHT_M) + offset_m;
+    let mut radius_m = f
+        .range
+        .range_m(f.start.alt_m - catalogue.min_elevation_m - FINAL_JOIN_HEIGHT_M)
+        + offset_m;
     if let Some(r) = p.radius_km {
         radius_m = radius_m.min(r * 1000.0);
     }
@@ -271,7 +206,6 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
     let hits = catalogue
         .index
         .within_radius(centre, radius_m, SiteFilter::default());
-    let best = f.aircraft.polar.best_glide();
     let mut options = Vec::new();
     let (mut bank_lo, mut bank_hi) = (0.0_f64, f64::INFINITY);
     for h in &hits {
@@ -287,7 +221,8 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
             (Vec2::ZERO, 2.0)
         };
         let excess_bound_m =
-            f.range_bound_toward_m(f.start.alt_m - z - FINAL_JOIN_HEIGHT_M, toward, chord)
+            f.range
+                .toward_m(f.start.alt_m - z - FINAL_JOIN_HEIGHT_M, toward, chord)
                 - (dist_m - offset_m).max(0.0);
         if z >= f.start.alt_m || excess_bound_m < 0.0 {
             continue;
@@ -338,7 +273,11 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         ),
         _ => None,
     };
-    let (mut results, solved) = best_k(f, table.as_deref(), &query, options, p.limit)?;
+    let (mut results, solved) = best_k(options, p.limit, |batch| match table.as_deref() {
+        Some(t) => reach_with_table(&f.descent, t, &query, batch),
+        None => reach(&f.descent, &query, batch),
+    })
+    .map_err(|e| ApiError::out_of_range("flight", e.to_string()))?;
     results.truncate(p.limit);
     let sites = results
         .iter()

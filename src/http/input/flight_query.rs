@@ -11,7 +11,8 @@ use crate::flight::aero::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
 use crate::flight::aero::wind::{from_met, Wind, WindKnot, WindProfile};
 use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::manoeuvre::turn::TurnModel;
-use crate::flight::numeric::units::{G0, KT_MPS};
+use crate::flight::numeric::units::KT_MPS;
+use crate::flight::reach::bounds::RangeBound;
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::http::glide_tables::TableKey;
@@ -106,21 +107,8 @@ pub struct FlightQuery {
     pub delay_s: f64,
     /// Strongest wind speed at any altitude (m/s), for range bounds.
     pub max_wind_mps: f64,
-    /// Upper bound on ground distance per metre of height lost (see [`Self::range_bound_m`]).
-    range_per_m: f64,
-    /// Best glide ratio G_max (air distance per metre of height).
-    glide_ratio: f64,
-    /// 1 / smallest sink (s per metre of height): wind drift per metre is at most w / Vs_min.
-    drift_s_per_m: f64,
-    /// The wind when it is the same at every altitude (calm or constant), for direction-aware
-    /// bounds; `None` for profiles.
-    uniform_wind: Option<Vec2>,
-    /// Upper bound on the ground distance flown during the reaction delay (m).
-    delay_range_m: f64,
-    /// Height the start airspeed's kinetic energy can buy back (m; energy physics).
-    bonus_height_m: f64,
-    /// How much a favourable shear can stretch the glide per metre (≥ 1; energy physics).
-    shear_gain: f64,
+    /// Bounds on the ground distance it can glide, for pruning sites.
+    pub range: RangeBound,
     /// The echo.
     pub echo: FlightEcho,
     /// The glide table this flight's straight glides can be read from: (aircraft, wind case,
@@ -352,25 +340,21 @@ impl FlightQuery {
             );
             return None;
         };
-        let bounds = range_bounds(&descent, alt_m, delay_s, max_wind_mps, start_eas_mps);
-        let uniform_wind = match &descent.wind {
-            Wind::Calm => Some(Vec2::ZERO),
-            Wind::Constant(w) => Some(*w),
-            Wind::Profile(_) => None,
-        };
+        let range = RangeBound::new(
+            &descent,
+            alt_m,
+            delay_s,
+            max_wind_mps,
+            start_eas_mps,
+            MIN_ALT_M,
+        );
         let table_key = wind_echo
             .wind_case
             .clone()
             .map(|case| (aircraft.id.clone(), case, model));
         Some(FlightQuery {
             table_key,
-            range_per_m: bounds.per_m,
-            drift_s_per_m: bounds.drift_s_per_m,
-            delay_range_m: bounds.delay_m,
-            bonus_height_m: bounds.bonus_height_m,
-            shear_gain: bounds.shear_gain,
-            glide_ratio: aircraft.polar.best_glide().glide_ratio,
-            uniform_wind,
+            range,
             echo: FlightEcho {
                 lat,
                 lon,
@@ -391,91 +375,5 @@ impl FlightQuery {
             delay_s,
             max_wind_mps,
         })
-    }
-
-    /// A conservative upper bound on the ground distance (m) covered while descending
-    /// `height_m`: per metre of height no manoeuvre covers more than G_max in the air plus
-    /// w_max / Vs_min of drift (Vs_min in EAS ≤ any true sink), plus the reaction delay flown at
-    /// best-glide true airspeed with the wind.
-    pub fn range_bound_m(&self, height_m: f64) -> f64 {
-        (height_m + self.bonus_height_m).max(0.0) * self.range_per_m + self.delay_range_m
-    }
-
-    /// [`Self::range_bound_m`] for targets in a cone around the unit direction `toward`: the
-    /// ground displacement projected on a direction û gains at most w·û / Vs_min per metre of
-    /// height from the wind (nothing from a headwind), and every direction within the cone of
-    /// half-angle θ differs from `toward` by a chord of at most 2 sin(θ/2).
-    pub fn range_bound_toward_m(&self, height_m: f64, toward: Vec2, cone_chord: f64) -> f64 {
-        let Some(w) = self.uniform_wind else {
-            return self.range_bound_m(height_m);
-        };
-        let w_u = w.dot(toward) + w.norm() * cone_chord;
-        (height_m + self.bonus_height_m).max(0.0)
-            * self.shear_gain
-            * (self.glide_ratio + w_u.max(0.0) * self.drift_s_per_m)
-            + self.delay_range_m
-    }
-}
-
-/// The per-query constants of the range bounds (see [`FlightQuery::range_bound_m`]).
-struct RangeBounds {
-    per_m: f64,
-    drift_s_per_m: f64,
-    delay_m: f64,
-    bonus_height_m: f64,
-    shear_gain: f64,
-}
-
-/// Range bounds of `descent` from `alt_m`: per metre of height at most G_max + w_max/Vs_min of
-/// ground (EAS sink ≤ any true sink), times the energy physics' largest shear gain
-/// 1 + (V_T,max/g)·q_max (q_max = 2·max |Δw|/Δh over the profile's segments: the wind change plus
-/// the speed to fly's response to it, which is smaller — 0.25 of it for the C182); plus the height
-/// the start airspeed's kinetic energy buys back by slowing to the slowest straight speed at the
-/// lowest altitude, (V_T,start² − V_T,min²)/(2g); the reaction delay flown at the start or
-/// best-glide speed with the wind.
-fn range_bounds(
-    descent: &Descent,
-    alt_m: f64,
-    delay_s: f64,
-    max_wind_mps: f64,
-    start_eas_mps: f64,
-) -> RangeBounds {
-    let polar = &descent.polar;
-    let limits = polar.limits();
-    let best = polar.best_glide();
-    let min_sink = (0..=400)
-        .map(|i| {
-            let v = limits.stall_eas_mps
-                + (limits.never_exceed_eas_mps - limits.stall_eas_mps) * f64::from(i) / 400.0;
-            polar.sink_eas_mps(v, 1.0)
-        })
-        .filter(|s| s.is_finite() && *s > 0.0)
-        .fold(f64::INFINITY, f64::min)
-        * 0.98;
-    let sigma = descent.atmosphere.sigma(alt_m).max(0.1);
-    let (bonus_height_m, shear_gain) = match descent.physics {
-        Physics::SmallAngle => (0.0, 1.0),
-        Physics::Energy { .. } => {
-            let (v_low, v_high) = polar.speed_range_eas(1.0);
-            // The slowest TAS is at the lowest accepted altitude (largest σ).
-            let sigma_low = descent.atmosphere.sigma(MIN_ALT_M);
-            let bonus =
-                (start_eas_mps.powi(2) / sigma - v_low.powi(2) / sigma_low).max(0.0) / (2.0 * G0);
-            let knots = descent.wind.breakpoints_m();
-            let shear_max = knots
-                .windows(2)
-                .map(|k| {
-                    (descent.wind.at(k[1]) - descent.wind.at(k[0])).norm() / (k[1] - k[0]).max(1e-9)
-                })
-                .fold(0.0, f64::max);
-            (bonus, 1.0 + v_high / sigma.sqrt() / G0 * 2.0 * shear_max)
-        }
-    };
-    RangeBounds {
-        per_m: (best.glide_ratio + max_wind_mps / min_sink) * shear_gain,
-        drift_s_per_m: 1.0 / min_sink,
-        delay_m: delay_s * (start_eas_mps.max(best.v_eas_mps) / sigma.sqrt() + max_wind_mps),
-        bonus_height_m,
-        shear_gain,
     }
 }

@@ -11,6 +11,7 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::rank::rank;
 use crate::aero::polar_error::PolarError;
 use crate::manoeuvre::circuit::{Circuit, CircuitError, Join};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
@@ -375,17 +376,7 @@ pub(crate) fn evaluate(
             headwind_mps,
         });
     }
-    out.sort_by(|a, b| {
-        let (ea, eb) = (
-            a.excess_m.unwrap_or(f64::NEG_INFINITY),
-            b.excess_m.unwrap_or(f64::NEG_INFINITY),
-        );
-        if (ea - eb).abs() <= TIE_M || ea == eb {
-            b.headwind_mps.total_cmp(&a.headwind_mps)
-        } else {
-            eb.total_cmp(&ea)
-        }
-    });
+    out.sort_by(rank);
     Ok(out)
 }
 
