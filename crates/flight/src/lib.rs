@@ -1,4 +1,4 @@
-//! The pure flight-performance core of reachmap (SPEC_MATH §0–§11).
+//! The pure flight-performance core of reachmap (method §0–§11).
 //!
 //! No I/O, no async, no GDAL: an onboard autopilot can embed it. Units are SI; angles are radians,
 //! clockwise from true north; positions are local east/north metres ([`Vec2`]).

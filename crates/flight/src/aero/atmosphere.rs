@@ -1,4 +1,4 @@
-//! The standard atmosphere (SPEC_MATH §1): density ratio σ(h) = ρ(h)/ρ0 and EAS ↔ TAS.
+//! The standard atmosphere (method §1): density ratio σ(h) = ρ(h)/ρ0 and EAS ↔ TAS.
 //!
 //! Geometry (radii, distances, times, wind drift) needs true airspeed; the polar is naturally
 //! written in equivalent airspeed. σ links the two: V_T = V_E/√σ.
@@ -9,14 +9,14 @@ use crate::numeric::units::G0;
 const T0_K: f64 = 288.15;
 /// Tropospheric lapse rate (K/m).
 const LAPSE_K_PER_M: f64 = 0.0065;
-/// Exponent of the tropospheric density ratio, g/(L·R) − 1 (SPEC_MATH §1).
+/// Exponent of the tropospheric density ratio, g/(L·R) − 1 (method §1).
 const SIGMA_EXPONENT: f64 = 4.255880;
 /// Altitude of the tropopause (m); above it the ISA is isothermal.
 const TROPOPAUSE_M: f64 = 11_000.0;
 /// Specific gas constant of dry air (J/(kg K)).
 const R_AIR: f64 = 287.05287;
 
-/// ISA density ratio σ = ρ/ρ0 at `alt_m` metres AMSL (SPEC_MATH §1).
+/// ISA density ratio σ = ρ/ρ0 at `alt_m` metres AMSL (method §1).
 ///
 /// Troposphere: σ = (T(h)/T0)^4.25588 with T(h) = 288.15 − 0.0065 h; above 11 km the
 /// isothermal layer σ = σ(11 km)·exp(−g (h − 11 km)/(R T11)). A NaN altitude gives NaN.
@@ -35,19 +35,19 @@ pub fn sigma(alt_m: f64) -> f64 {
     }
 }
 
-/// True airspeed from equivalent airspeed at `alt_m` (ISA): V_T = V_E/√σ (SPEC_MATH §0).
+/// True airspeed from equivalent airspeed at `alt_m` (ISA): V_T = V_E/√σ (method §0).
 pub fn tas_from_eas(v_eas_mps: f64, alt_m: f64) -> f64 {
     v_eas_mps / sigma(alt_m).sqrt()
 }
 
-/// Equivalent airspeed from true airspeed at `alt_m` (ISA): V_E = √σ·V_T (SPEC_MATH §0).
+/// Equivalent airspeed from true airspeed at `alt_m` (ISA): V_E = √σ·V_T (method §0).
 pub fn eas_from_tas(v_tas_mps: f64, alt_m: f64) -> f64 {
     v_tas_mps * sigma(alt_m).sqrt()
 }
 
 /// Which density model a computation uses.
 ///
-/// `Isa` is the corrected model (TAS with σ(h), SPEC_MATH §1, §14.1); `SeaLevel` is σ ≡ 1, the
+/// `Isa` is the corrected model (TAS with σ(h), method §1, §14.1); `SeaLevel` is σ ≡ 1, the
 /// paper's EAS-only formulation (`--model paper`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Atmosphere {
@@ -59,7 +59,7 @@ pub enum Atmosphere {
 }
 
 impl Atmosphere {
-    /// Density ratio σ at `alt_m` metres AMSL under this model (ISA of SPEC_MATH §1, or σ ≡ 1).
+    /// Density ratio σ at `alt_m` metres AMSL under this model (ISA of method §1, or σ ≡ 1).
     pub fn sigma(self, alt_m: f64) -> f64 {
         match self {
             Atmosphere::Isa => sigma(alt_m),
@@ -116,7 +116,7 @@ mod tests {
 
     #[test]
     fn sigma_matches_spec_table() {
-        // SPEC_MATH §1 table: (h, σ, 1/√σ).
+        // method §1 table: (h, σ, 1/√σ).
         let table = [
             (0.0, 1.0, 1.0),
             (152.4, 0.985451, 1.007355),

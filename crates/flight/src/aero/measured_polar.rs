@@ -1,5 +1,5 @@
 //! A measured sink polar: shape-preserving (Fritsch–Carlson PCHIP) interpolation of sink against EAS
-//! (issue 2 item 2).
+//! (method §2).
 //!
 //! PCHIP keeps the data's shape: monotone between monotone points and flat at a local extremum, so
 //! there are no wiggles (no spurious minima) between points, which a cubic spline can produce.

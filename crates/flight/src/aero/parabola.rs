@@ -1,4 +1,4 @@
-//! The parabolic polar form Vs = aV³ + b/V (SPEC_MATH §2) fitted to points: the least-squares
+//! The parabolic polar form Vs = aV³ + b/V (method §2) fitted to points: the least-squares
 //! parabola through a measured polar or flight-test samples, and how well it fits.
 
 /// The least-squares parabola Vs = aV³ + b/V through a polar and how well it fits.

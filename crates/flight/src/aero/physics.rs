@@ -1,5 +1,5 @@
-//! What the glide conserves: the point-mass, small-angle model of SPEC_MATH §5–§9 as written, or
-//! the energy-consistent model of the corrected method (issue 3, `docs/validation.md` findings
+//! What the glide conserves: the point-mass, small-angle model of method §5–§9 as written, or
+//! the energy-consistent model of the corrected method (method §9a, `docs/validation.md` findings
 //! 2, 4 and 5, measured against JSBSim).
 //!
 //! The energy-consistent model adds three terms the small-angle model leaves out:
@@ -15,7 +15,7 @@
 //!    ground, q < 0, costs height).
 //! 3. **Horizontal airspeed** √(V_T² − Vs²) (= V_T cos γ) instead of V_T on straight legs.
 //!
-//! The paper (`--model paper`, SPEC_MATH §12 rows 4–6) uses [`Physics::SmallAngle`].
+//! The paper (`--model paper`, method §12 rows 4–6) uses [`Physics::SmallAngle`].
 
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::units::G0;
@@ -26,7 +26,7 @@ pub const MIN_SINK_DIVISOR: f64 = 0.5;
 /// Which physics a glide is computed with (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Physics {
-    /// SPEC_MATH §5–§9 as written: horizontal speed = airspeed, speed changes free, no shear term.
+    /// method §5–§9 as written: horizontal speed = airspeed, speed changes free, no shear term.
     SmallAngle,
     /// The energy-consistent model: terms 1–3 of the module docs.
     Energy {
@@ -111,7 +111,7 @@ mod tests {
 
     #[test]
     fn speed_change_costs_the_kinetic_energy() {
-        // 46.115 → 54.84 m/s (C182 best glide → V_φ at 45°, SPEC_MATH §5, σ = 1):
+        // 46.115 → 54.84 m/s (C182 best glide → V_φ at 45°, method §5, σ = 1):
         // (54.84² − 46.115²)/(2 · 9.80665) = (3007.4256 − 2126.5932)/19.6133 = 44.9100 m.
         let e = Physics::ENERGY;
         assert!((e.speed_change_height_m(46.115, 54.84) - 44.9100).abs() < 1e-4);
@@ -124,7 +124,7 @@ mod tests {
 
     #[test]
     fn horizontal_speed_is_v_cos_gamma() {
-        // Best glide V = 46.1150, Vs = 3.44835 (SPEC_MATH §3): γ = atan(Vs/√(V² − Vs²)),
+        // Best glide V = 46.1150, Vs = 3.44835 (method §3): γ = atan(Vs/√(V² − Vs²)),
         // horizontal = V cos(asin(Vs/V)) = 45.98590 (0.28 % less).
         let h = Physics::ENERGY.horizontal_tas_mps(46.1150, 3.44835);
         let gamma = (3.44835f64 / 46.1150).asin();

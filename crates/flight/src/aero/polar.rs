@@ -1,4 +1,4 @@
-//! The aircraft's sink polar (SPEC_MATH §2–3): sink rate against equivalent airspeed and load factor.
+//! The aircraft's sink polar (method §2–§3): sink rate against equivalent airspeed and load factor.
 //!
 //! A polar is parabolic (Vs_E = A V_E³ + B n²/V_E, from coefficients or from the drag geometry) or
 //! measured (shape-preserving interpolation of points, turn sink by the constant-C_L rule
@@ -11,10 +11,10 @@ use crate::aero::polar_error::PolarError;
 use crate::numeric::minimize;
 use crate::numeric::out_of_range::OutOfRange;
 
-/// Sea-level standard density ρ0 (kg/m³), SPEC_MATH §0.
+/// Sea-level standard density ρ0 (kg/m³), method §0.
 pub const RHO0_KG_M3: f64 = 1.225;
 
-/// Straight-flight speeds are never picked below this multiple of the stall speed (SPEC_MATH §14.2:
+/// Straight-flight speeds are never picked below this multiple of the stall speed (method §14.2:
 /// the speed-to-fly search runs on [1.05 V_stall, V_NE]).
 pub const STALL_MARGIN: f64 = 1.05;
 
@@ -55,7 +55,7 @@ impl SpeedLimits {
         Ok(self)
     }
 
-    /// Lowest EAS the model picks at load factor `n`: 1.05·V_stall·√n (SPEC_MATH §14.2, §14.4).
+    /// Lowest EAS the model picks at load factor `n`: 1.05·V_stall·√n (method §14.2, §14.4).
     pub fn min_fly_eas_mps(&self, n: f64) -> f64 {
         STALL_MARGIN * self.stall_eas_mps * n.sqrt()
     }
@@ -68,7 +68,7 @@ impl SpeedLimits {
     }
 }
 
-/// Drag-polar geometry (SPEC_MATH §2, paper Table 2): C_D = C_D0 + k C_L²/(π Ar).
+/// Drag-polar geometry (method §2, paper Table 2): C_D = C_D0 + k C_L²/(π Ar).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PolarGeometry {
     /// Zero-lift drag coefficient C_D0.
@@ -84,7 +84,7 @@ pub struct PolarGeometry {
 }
 
 impl PolarGeometry {
-    /// The parabolic coefficients (A, B) of SPEC_MATH §2 eqs 4–5:
+    /// The parabolic coefficients (A, B) of method §2, eqs 4–5:
     /// A = ρ0 S C_D0/(2W) (s²/m²), B = 2kW/(π Ar ρ0 S) (m²/s²).
     pub fn coefficients(&self) -> Result<(f64, f64), PolarError> {
         let cd0 = positive("cd0", self.cd0)?;
@@ -98,7 +98,7 @@ impl PolarGeometry {
     }
 }
 
-/// The best-glide (minimum sink ratio γ = Vs/V) point of a polar in still air, EAS (SPEC_MATH §3).
+/// The best-glide (minimum sink ratio γ = Vs/V) point of a polar in still air, EAS (method §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BestGlide {
     /// Best-glide speed V_io, EAS (m/s), inside the speed limits.
@@ -112,7 +112,7 @@ pub struct BestGlide {
 /// The functional form behind a [`Polar`].
 #[derive(Debug, Clone, PartialEq)]
 enum Shape {
-    /// Vs_E = a V_E³ + b n²/V_E (SPEC_MATH §2).
+    /// Vs_E = a V_E³ + b n²/V_E (method §2).
     Parabolic { a: f64, b: f64 },
     /// PCHIP through measured 1-g points, n^{3/2} Vs(V/√n) in turns.
     Measured(MeasuredPolar),
@@ -135,13 +135,13 @@ pub struct Polar {
 }
 
 impl Polar {
-    /// Parabolic polar Vs_E = a V_E³ + b n²/V_E (SPEC_MATH §2) with `a`, `b` > 0.
+    /// Parabolic polar Vs_E = a V_E³ + b n²/V_E (method §2) with `a`, `b` > 0.
     pub fn parabolic(a: f64, b: f64, limits: SpeedLimits) -> Result<Polar, PolarError> {
         let a = positive("a", a)?;
         let b = positive("b", b)?;
         let limits = limits.validated()?;
         let shape = Shape::Parabolic { a, b };
-        // V_io = (B/A)^{1/4} (SPEC_MATH §3), clamped into the limits.
+        // V_io = (B/A)^{1/4} (method §3), clamped into the limits.
         let v = limits.clamp_eas((b / a).powf(0.25), 1.0);
         let best = best_glide_at(&shape, v);
         Ok(Polar {
@@ -198,7 +198,7 @@ impl Polar {
         Ok(polar)
     }
 
-    /// Parabolic polar from drag geometry (SPEC_MATH §2 eqs 4–5).
+    /// Parabolic polar from drag geometry (method §2, eqs 4–5).
     pub fn from_geometry(
         geometry: &PolarGeometry,
         limits: SpeedLimits,
@@ -208,7 +208,8 @@ impl Polar {
     }
 
     /// The same polar with every sink divided by `factor` ∈ (0, 1], so L/D is multiplied by it:
-    /// the "safety glide-ratio factor" margin (plan with a fraction of the polar's L/D, SPEC_MATH §14.12).
+    /// the "safety glide-ratio factor" margin (plan with a fraction of the polar's L/D,
+    /// method §14.12).
     pub fn with_glide_ratio_factor(&self, factor: f64) -> Result<Polar, PolarError> {
         if !(factor.is_finite() && factor > 0.0 && factor <= 1.0) {
             return Err(PolarError::OutOfRange(OutOfRange {
@@ -247,20 +248,20 @@ impl Polar {
         v_eas_mps.max(lo).min(hi)
     }
 
-    /// Sink rate (m/s, EAS) at `v_eas_mps` and load factor `n`: A V³ + B n²/V (SPEC_MATH §2), or for
-    /// a measured polar n^{3/2} Vs(V/√n, 1) (constant-C_L rule, §5).
+    /// Sink rate (m/s, EAS) at `v_eas_mps` and load factor `n`: A V³ + B n²/V (method §2), or for
+    /// a measured polar n^{3/2} Vs(V/√n, 1) (constant-C_L rule, method §5).
     pub fn sink_eas_mps(&self, v_eas_mps: f64, n: f64) -> f64 {
         self.shape.sink_eas_mps(v_eas_mps, n)
     }
 
     /// Sink rate (m/s, true) at true airspeed `v_tas_mps`, load factor `n` and density ratio `sigma`:
-    /// Vs_T(V_T) = Vs_E(√σ V_T)/√σ (SPEC_MATH §2).
+    /// Vs_T(V_T) = Vs_E(√σ V_T)/√σ (method §2).
     pub fn sink_tas_mps(&self, v_tas_mps: f64, n: f64, sigma: f64) -> f64 {
         let root = sigma.sqrt();
         self.shape.sink_eas_mps(v_tas_mps * root, n) / root
     }
 
-    /// The still-air best-glide point (SPEC_MATH §3), inside the speed limits.
+    /// The still-air best-glide point (method §3), inside the speed limits.
     pub fn best_glide(&self) -> BestGlide {
         self.best
     }
@@ -322,7 +323,7 @@ impl Shape {
 pub(crate) mod tests {
     use super::*;
 
-    /// Paper Table 2 (SPEC_MATH §2).
+    /// Paper Table 2 (method §2).
     pub(crate) const C182_GEOMETRY: PolarGeometry = PolarGeometry {
         cd0: 0.0245,
         wing_area_m2: 16.16,
@@ -337,7 +338,7 @@ pub(crate) mod tests {
         never_exceed_eas_mps: 90.0,
     };
 
-    /// The C182 polar of SPEC_MATH §2 (A = 1.758145e-5, B = 79.5104).
+    /// The C182 polar of method §2 (A = 1.758145e-5, B = 79.5104).
     pub(crate) fn c182() -> Polar {
         Polar::parabolic(1.758145e-5, 79.5104, C182_LIMITS).unwrap()
     }
@@ -360,7 +361,7 @@ pub(crate) mod tests {
         assert!(rel(bg.v_eas_mps, 46.1150) < 1e-4, "{bg:?}");
         assert!(rel(bg.sink_eas_mps, 3.44835) < 1e-4, "{bg:?}");
         assert!(rel(bg.glide_ratio, 13.3731) < 1e-4, "{bg:?}");
-        // Closed forms of §3: γ_min = 2√(AB), Vs_io = 2 A^{1/4} B^{3/4}.
+        // Closed forms of method §3: γ_min = 2√(AB), Vs_io = 2 A^{1/4} B^{3/4}.
         let (a, b) = p.coefficients().unwrap();
         assert!(rel(1.0 / bg.glide_ratio, 2.0 * (a * b).sqrt()) < 1e-12);
         assert!(rel(bg.sink_eas_mps, 2.0 * a.powf(0.25) * b.powf(0.75)) < 1e-12);
@@ -368,7 +369,7 @@ pub(crate) mod tests {
 
     #[test]
     fn table_b_of_the_paper_is_wrong() {
-        // SPEC_MATH §2: B = 5381.2 would give V_io = 132.3 m/s and L/D = 1.63.
+        // method §2: B = 5381.2 would give V_io = 132.3 m/s and L/D = 1.63.
         let a: f64 = 1.758e-5;
         let b: f64 = 5381.2;
         assert!(((b / a).powf(0.25) - 132.3).abs() < 0.1);
@@ -377,7 +378,7 @@ pub(crate) mod tests {
 
     #[test]
     fn load_factor_sink_follows_constant_cl_rule() {
-        // Vs(V√n, n) = n^{3/2} Vs(V, 1) (SPEC_MATH §5).
+        // Vs(V√n, n) = n^{3/2} Vs(V, 1) (method §5).
         let p = c182();
         let n = 1.0 / 45f64.to_radians().cos();
         let v = 50.0;

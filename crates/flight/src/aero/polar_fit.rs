@@ -1,5 +1,5 @@
-//! Robust identification of a measured polar from noisy `(v_eas_mps, sink_mps)` samples (issue 3
-//! item 2): flight logs have uneven and repeated speeds, scatter and outliers.
+//! Robust identification of a measured polar from noisy `(v_eas_mps, sink_mps)` samples
+//! (method §2): flight logs have uneven and repeated speeds, scatter and outliers.
 //!
 //! 1. Bin the samples by speed (the bins' mean speeds are where the clean points go); a bin's
 //!    median sink is its robust location.

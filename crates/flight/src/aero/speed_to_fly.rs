@@ -1,4 +1,4 @@
-//! Speed to fly in wind (SPEC_MATH §4, §14.2): the airspeed that maximises ground distance per height.
+//! Speed to fly in wind (method §4, §14.2): the airspeed that maximises ground distance per height.
 //!
 //! Along-track wind on a parabolic polar: the exact quintic root (Newton). Crosswind (holding a ground
 //! track by crabbing) or a polar without a closed form: Brent maximisation of the ground glide ratio
@@ -10,15 +10,15 @@ use crate::numeric::out_of_range::OutOfRange;
 use crate::Vec2;
 use thiserror::Error;
 
-/// Winds at or above this fraction of the true best-glide speed are rejected (SPEC_MATH §4).
+/// Winds at or above this fraction of the true best-glide speed are rejected (method §4).
 pub const MAX_WIND_FRACTION: f64 = 0.9;
 
 /// Which airspeed the glide is flown at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SpeedPolicy {
-    /// Still-air best-glide speed V_io whatever the wind (paper eq 34).
+    /// Still-air best-glide speed V_io whatever the wind (method §6, eq 34).
     BestGlide,
-    /// Speed to fly for the wind: §4 quintic along track, §14.2 with crosswind.
+    /// Speed to fly for the wind: method §4 quintic along track, method §14.2 with crosswind.
     #[default]
     Optimal,
 }
@@ -32,14 +32,15 @@ pub struct SpeedToFly {
     pub v_tas_mps: f64,
     /// True sink rate at that speed, n = 1 (m/s).
     pub sink_tas_mps: f64,
-    /// Ground speed along the track: w_t + √(V_T² − w_c²) (m/s, §14.2).
+    /// Ground speed along the track: w_t + √(V_T² − w_c²) (m/s, method §14.2).
     pub ground_speed_mps: f64,
     /// Heading minus track: ψ = χ + crab with crab = −asin(w_c/V_T) (radians; 0 without crosswind).
     pub crab_rad: f64,
 }
 
 impl SpeedToFly {
-    /// Ground glide ratio: ground distance per height lost (ground speed / sink, G_g of SPEC_MATH §14.2).
+    /// Ground glide ratio: ground distance per height lost (ground speed / sink, G_g of
+    /// method §14.2).
     pub fn ground_glide_ratio(&self) -> f64 {
         self.ground_speed_mps / self.sink_tas_mps
     }
@@ -51,7 +52,7 @@ pub enum SpeedToFlyError {
     /// A scalar input outside its allowed range (NaN and ±∞ included).
     #[error(transparent)]
     OutOfRange(#[from] OutOfRange),
-    /// The wind is comparable to the airspeed: no safe solution (SPEC_MATH §4, |v̂| ≥ 0.9).
+    /// The wind is comparable to the airspeed: no safe solution (method §4, |v̂| ≥ 0.9).
     #[error(
         "wind speed {wind_mps:.2} m/s is out of range: must be below 0.9 × best-glide TAS = {limit_mps:.2} m/s"
     )]
@@ -63,10 +64,11 @@ pub enum SpeedToFlyError {
     },
 }
 
-/// The §4 quintic root: the V̂ = V/V_io solving V̂⁵ + (3/2)v̂V̂⁴ − V̂ − v̂/2 = 0 connected to V̂ = 1,
-/// for the normalised tailwind v̂ = w_t √σ / V_io (tailwind positive). `None` for |v̂| ≥ 0.9 or NaN.
+/// The method §4 quintic root: the V̂ = V/V_io solving V̂⁵ + (3/2)v̂V̂⁴ − V̂ − v̂/2 = 0 connected
+/// to V̂ = 1, for the normalised tailwind v̂ = w_t √σ / V_io (tailwind positive). `None` for |v̂|
+/// ≥ 0.9 or NaN.
 ///
-/// Newton from V̂₀ = 1 − v̂/4 (SPEC_MATH §4).
+/// Newton from V̂₀ = 1 − v̂/4 (method §4).
 ///
 /// ```
 /// let v = reachmap_flight::aero::speed_to_fly::quintic_root(-0.5).unwrap();
@@ -93,10 +95,11 @@ pub fn quintic_root(v_hat: f64) -> Option<f64> {
 /// Choose the airspeed for a glide at density ratio `sigma` with wind components `tail_mps`
 /// (w·ĥ(χ), tailwind positive) and `cross_mps` (w·r̂(χ), from the left positive) on track χ.
 ///
-/// `Optimal`: exact §4 quintic when the crosswind is zero and the polar is parabolic, else Brent on
-/// G_g(V) = (w_t + √(V² − w_c²))/Vs_T(V) (§14.2). The EAS is clamped to [1.05 V_stall, V_NE] (and
-/// to the span of a measured polar's points, [`Polar::speed_range_eas`]).
-/// For a constant-heading glide pass `cross_mps = 0`: the cross component then only drifts the track.
+/// `Optimal`: exact method §4 quintic when the crosswind is zero and the polar is parabolic, else
+/// Brent on G_g(V) = (w_t + √(V² − w_c²))/Vs_T(V) (method §14.2). The EAS is clamped to [1.05
+/// V_stall, V_NE] (and to the span of a measured polar's points, [`Polar::speed_range_eas`]).
+/// For a constant-heading glide pass `cross_mps = 0`: the cross component then only drifts the
+/// track.
 pub fn speed_to_fly(
     polar: &Polar,
     sigma: f64,
@@ -162,8 +165,9 @@ pub fn speed_to_fly(
     })
 }
 
-/// [`speed_to_fly`] holding ground track `track_rad` in the air-mass velocity `wind` (SPEC_MATH
-/// §14.2): tail component w_t = **w**·ĥ(χ), cross component w_c = **w**·r̂(χ), crabbing into it.
+/// [`speed_to_fly`] holding ground track `track_rad` in the air-mass velocity `wind`
+/// (method §14.2): tail component w_t = **w**·ĥ(χ), cross component w_c = **w**·r̂(χ), crabbing
+/// into it.
 pub fn speed_to_fly_on_track(
     polar: &Polar,
     sigma: f64,
@@ -180,7 +184,7 @@ pub fn speed_to_fly_on_track(
 const POLISH_DV_MPS: f64 = 1e-4;
 
 /// Brent maximisation of the ground glide ratio G_g(V) = (w_t + √(V_T² − w_c²))/Vs_T(V_T) over EAS in
-/// [max(1.05 V_stall, |w_c|√σ), V_NE] (SPEC_MATH §14.2; a measured polar also stays inside its
+/// [max(1.05 V_stall, |w_c|√σ), V_NE] (method §14.2; a measured polar also stays inside its
 /// points), after a coarse scan so a measured polar's local optima cannot trap it, then two Newton
 /// steps on dG_g/dV = 0 by central differences: comparing values locates a flat optimum only to
 /// √ε relative (~1e-6 m/s), which the kinetic-energy ledger (V·δV/g of height) would feel; the
@@ -226,7 +230,7 @@ mod tests {
 
     use crate::numeric::units::KT_MPS as KT;
 
-    /// Paper eq 14 series (SPEC_MATH §4): the test oracle for small v̂.
+    /// The series of method §4, eq 14: the test oracle for small v̂.
     fn series(v: f64) -> f64 {
         1.0 - (v / 4.0)
             * (1.0 - 7.0 * v / 8.0 + 5.0 * v * v / 8.0 - 167.0 * v.powi(3) / 512.0
@@ -304,7 +308,7 @@ mod tests {
 
     #[test]
     fn density_uses_the_tas_consistent_v_hat() {
-        // SPEC_MATH §4: at 800 m, 10 kt gives 47.48 / 44.99 m/s EAS = 49.35 / 46.76 m/s TAS.
+        // method §4: at 800 m, 10 kt gives 47.48 / 44.99 m/s EAS = 49.35 / 46.76 m/s TAS.
         let p = c182();
         let sigma = crate::aero::atmosphere::sigma(800.0);
         let head = speed_to_fly(&p, sigma, -10.0 * KT, 0.0, SpeedPolicy::Optimal).unwrap();
@@ -373,7 +377,8 @@ mod tests {
 
     #[test]
     fn crosswind_speed_satisfies_the_stationarity_condition() {
-        // §14.2: Vs_T(V)·V/√(V² − w_c²) = (w_t + √(V² − w_c²))·Vs_T′(V), and ψ = χ − asin(w_c/V).
+        // method §14.2: Vs_T(V)·V/√(V² − w_c²) = (w_t + √(V² − w_c²))·Vs_T′(V), and ψ = χ
+        // − asin(w_c/V).
         let p = c182();
         let (a, b) = p.coefficients().unwrap();
         let sigma: f64 = 0.9;

@@ -1,4 +1,4 @@
-//! The wind model (SPEC_MATH §8): calm, constant, or a profile of knots interpolated in components.
+//! The wind model (method §8): calm, constant, or a profile of knots interpolated in components.
 //!
 //! Wind is an air-mass velocity (toward east / north, m/s). A profile interpolates (u, v) linearly in
 //! altitude between knots (never angles) and holds the end knots constant beyond them.
@@ -9,7 +9,7 @@ use thiserror::Error;
 /// Height of the "2000 ft" rule-of-thumb knot above the ground (m).
 pub const RULE_OF_THUMB_HEIGHT_M: f64 = 609.6;
 
-/// Air-mass velocity from the meteorological form "from `from_rad` at `speed_mps`" (SPEC_MATH §0):
+/// Air-mass velocity from the meteorological form "from `from_rad` at `speed_mps`" (method §0):
 /// w = −s (sin θ, cos θ). Wind from 270° at 10 kt is (+5.144, 0).
 ///
 /// ```
@@ -39,7 +39,7 @@ pub enum WindError {
     Empty,
 }
 
-/// One knot of a wind profile, meteorological form (SPEC_MATH §8).
+/// One knot of a wind profile, meteorological form (method §8).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindKnot {
     /// Altitude AMSL (m); knots must be strictly ascending.
@@ -60,7 +60,7 @@ pub enum Hemisphere {
     Southern,
 }
 
-/// A wind profile: knots at ascending altitudes with air-mass velocities (SPEC_MATH §8).
+/// A wind profile: knots at ascending altitudes with air-mass velocities (method §8).
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindProfile {
     alts_m: Vec<f64>,
@@ -68,7 +68,8 @@ pub struct WindProfile {
 }
 
 impl WindProfile {
-    /// A profile from knots (altitudes strictly ascending, finite; speeds finite and ≥ 0; SPEC_MATH §8).
+    /// A profile from knots (altitudes strictly ascending, finite; speeds finite and ≥ 0;
+    /// method §8).
     pub fn new(knots: &[WindKnot]) -> Result<WindProfile, WindError> {
         if knots.is_empty() {
             return Err(WindError::Empty);
@@ -101,7 +102,7 @@ impl WindProfile {
         Ok(WindProfile { alts_m, winds })
     }
 
-    /// The "2000 ft rule of thumb" (SPEC_MATH §8, paper ref [10]): from the wind (`from_rad`,
+    /// The "2000 ft rule of thumb" (method §8, paper ref [10]): from the wind (`from_rad`,
     /// `speed_mps`) 609.6 m above `ground_alt_m`, the surface wind is 2/3 as strong and backed 30°
     /// (northern hemisphere; veered in the southern).
     pub fn rule_of_thumb(
@@ -134,7 +135,8 @@ impl WindProfile {
         &self.alts_m
     }
 
-    /// Air-mass velocity at `alt_m`: linear in components between knots, constant outside (SPEC_MATH §8).
+    /// Air-mass velocity at `alt_m`: linear in components between knots, constant outside
+    /// (method §8).
     pub fn at(&self, alt_m: f64) -> Vec2 {
         let i = self.alts_m.partition_point(|&h| h <= alt_m);
         if i == 0 {
@@ -149,7 +151,7 @@ impl WindProfile {
     }
 
     /// Shear dw/dh at `alt_m` ((m/s)/m per component): the slope of the segment holding `alt_m`
-    /// (the one above at a knot), zero below the first and above the last knot (SPEC_MATH §8).
+    /// (the one above at a knot), zero below the first and above the last knot (method §8).
     pub fn shear_at(&self, alt_m: f64) -> Vec2 {
         let i = self.alts_m.partition_point(|&h| h <= alt_m);
         if i == 0 || i == self.alts_m.len() {
@@ -159,7 +161,8 @@ impl WindProfile {
         (self.winds[i] - self.winds[i - 1]) * (1.0 / (h1 - h0))
     }
 
-    /// ∫ w(h) dh from `alt_lo_m` to `alt_hi_m` (exact: trapezoid rule on the knots inside, §8).
+    /// ∫ w(h) dh from `alt_lo_m` to `alt_hi_m` (exact: trapezoid rule on the knots inside,
+    /// method §8).
     pub fn integral_dh(&self, alt_lo_m: f64, alt_hi_m: f64) -> Vec2 {
         if alt_hi_m < alt_lo_m {
             return -self.integral_dh(alt_hi_m, alt_lo_m);
@@ -195,7 +198,7 @@ pub enum Wind {
 }
 
 impl Wind {
-    /// Air-mass velocity at `alt_m` (m/s, toward east / north, SPEC_MATH §0 convention).
+    /// Air-mass velocity at `alt_m` (m/s, toward east / north, method §0 convention).
     pub fn at(&self, alt_m: f64) -> Vec2 {
         match self {
             Wind::Calm => Vec2::ZERO,
@@ -226,8 +229,9 @@ impl Wind {
     }
 
     /// Wind drift while descending from `alt_start_m` to `alt_end_m` at a constant sink `sink_mps`
-    /// (SPEC_MATH §8 eq 50): Δp = ∫_{h_end}^{h_start} w(h)/Vs dh, exact for the piecewise-linear profile.
-    /// No height change is no drift (whatever `sink_mps`, so a zero-angle turn drifts nothing).
+    /// (method §8, eq 50): Δp = ∫_{h_end}^{h_start} w(h)/Vs dh, exact for the piecewise-linear
+    /// profile. No height change is no drift (whatever `sink_mps`, so a zero-angle turn drifts
+    /// nothing).
     pub fn drift_constant_sink(&self, alt_start_m: f64, alt_end_m: f64, sink_mps: f64) -> Vec2 {
         let dh = alt_start_m - alt_end_m;
         if dh == 0.0 {

@@ -1,9 +1,9 @@
-//! The "high key / low key" descent circuit flown to land on a site (SPEC_MATH §10).
+//! The "high key / low key" descent circuit flown to land on a site (method §10).
 //!
 //! The circuit is built in the runway ("unrotated") frame: origin at the initial aiming point
 //! (IAP), landing direction −y, final approach along +y, +x to the *left* of the landing
 //! direction. The anticlockwise circuit lies at +x; the clockwise one is its mirror (x → −x).
-//! [`to_world`] rotates a runway-frame point into the world frame (eq 60, corrected) and
+//! [`to_world`] rotates a runway-frame point into the world frame (method §10, eq 60) and
 //! [`select_join`] picks the circuit point to fly to from the aircraft's relative bearing
 //! (Table 1, corrected).
 
@@ -32,7 +32,7 @@ pub enum CircuitDirection {
 }
 
 impl CircuitDirection {
-    /// The x mirror factor of the runway frame: +1 anticlockwise, −1 clockwise (§10 table).
+    /// The x mirror factor of the runway frame: +1 anticlockwise, −1 clockwise (method §10 table).
     pub fn mirror(self) -> f64 {
         match self {
             CircuitDirection::Anticlockwise => 1.0,
@@ -60,7 +60,7 @@ pub enum JoinLeg {
     Downwind,
 }
 
-/// The five key points of a circuit, in flying order (§10 table).
+/// The five key points of a circuit, in flying order (method §10 table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KeyPoint {
     /// DW: downwind join, 2000 ft.
@@ -107,7 +107,7 @@ impl JoinLeg {
         }
     }
 
-    /// The key point at which this leg is joined (SPEC_MATH §10 table).
+    /// The key point at which this leg is joined (method §10 table).
     pub fn key_point(self) -> KeyPoint {
         match self {
             JoinLeg::Final => KeyPoint::FinalJoin,
@@ -121,7 +121,7 @@ impl JoinLeg {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CircuitError {
     /// The circuit bank gives a 90° turn losing more than 76.2 m, so the base leg would be
-    /// negative (§10 validity: `L_b ≥ 0`).
+    /// negative (method §10 validity: `L_b ≥ 0`).
     #[error(
         "circuit bank {bank_deg:.1}° is outside the valid range {min_deg:.1}°–{max_deg:.1}° for this aircraft",
         bank_deg = bank_rad.to_degrees(),
@@ -150,8 +150,8 @@ pub enum CircuitError {
 }
 
 /// The valid circuit bank range `[φ_min, φ_max]` (rad) from `sin 2φ ≥ π V_io² γ_min / (σ g 76.2)`
-/// (§10 validity), for best-glide EAS `v_io_eas_mps`, best glide ratio `glide_ratio` (G = 1/γ_min)
-/// and density ratio `sigma`. C182 at σ = 1: 21.0°–69.0°.
+/// (method §10 validity), for best-glide EAS `v_io_eas_mps`, best glide ratio `glide_ratio` (G
+/// = 1/γ_min) and density ratio `sigma`. C182 at σ = 1: 21.0°–69.0°.
 pub fn bank_range(
     v_io_eas_mps: f64,
     glide_ratio: f64,
@@ -177,7 +177,7 @@ fn positive(name: &'static str, value: f64) -> Result<(), CircuitError> {
 }
 
 /// A circuit's shape: turn radius, 90° turn height loss and glide ratio, and the derived
-/// `Y2 = 152.4 G` and base leg `L_b = G (152.4 − 2 Δh90)` (§10).
+/// `Y2 = 152.4 G` and base leg `L_b = G (152.4 − 2 Δh90)` (method §10).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Circuit {
     radius_m: f64,
@@ -188,8 +188,8 @@ pub struct Circuit {
 }
 
 impl Circuit {
-    /// A circuit from turn radius `radius_m` (TAS, §5), 90° turn height loss `dh90_m` and glide
-    /// ratio `glide_ratio` (distance per height). Fails if the base leg would be negative.
+    /// A circuit from turn radius `radius_m` (TAS, method §5), 90° turn height loss `dh90_m` and
+    /// glide ratio `glide_ratio` (distance per height). Fails if the base leg would be negative.
     pub fn new(radius_m: f64, dh90_m: f64, glide_ratio: f64) -> Result<Self, CircuitError> {
         positive("radius_m", radius_m)?;
         positive("dh90_m", dh90_m)?;
@@ -207,7 +207,7 @@ impl Circuit {
         })
     }
 
-    /// The circuit flown at bank `bank_rad` with the paper's constant-C_L turn (§5):
+    /// The circuit flown at bank `bank_rad` with the paper's constant-C_L turn (method §5):
     /// `R = V_io² / (σ g sin φ)`, `Δh90 = (π/2) R γ_min sec φ`. `sigma` is taken at
     /// z_site + 300 m for the corrected model and is 1 for the paper's. Checks the bank against
     /// [`bank_range`].
@@ -230,32 +230,32 @@ impl Circuit {
         Circuit::new(radius_m, dh90_m, glide_ratio)
     }
 
-    /// Turn radius R (m) at the circuit bank (SPEC_MATH §5, §10).
+    /// Turn radius R (m) at the circuit bank (method §5, §10).
     pub fn radius_m(&self) -> f64 {
         self.radius_m
     }
 
-    /// Height lost in each 90° turn, Δh90 = (π/2) R γ_min sec φ_c (m, SPEC_MATH §10).
+    /// Height lost in each 90° turn, Δh90 = (π/2) R γ_min sec φ_c (m, method §10).
     pub fn dh90_m(&self) -> f64 {
         self.dh90_m
     }
 
-    /// Glide ratio G used for the straight legs (SPEC_MATH §0, §10).
+    /// Glide ratio G used for the straight legs (method §0, §10).
     pub fn glide_ratio(&self) -> f64 {
         self.glide_ratio
     }
 
-    /// `Y2 = 152.4 G`: the final leg length, and half the downwind leg (m, SPEC_MATH §10).
+    /// `Y2 = 152.4 G`: the final leg length, and half the downwind leg (m, method §10).
     pub fn final_leg_m(&self) -> f64 {
         self.y2_m
     }
 
-    /// Base leg length `L_b = G (152.4 − 2 Δh90)` (m, SPEC_MATH §10).
+    /// Base leg length `L_b = G (152.4 − 2 Δh90)` (m, method §10).
     pub fn base_leg_m(&self) -> f64 {
         self.base_leg_m
     }
 
-    /// A key point in the runway frame (m) and its height above the site (m), §10 table.
+    /// A key point in the runway frame (m) and its height above the site (m), method §10 table.
     pub fn point(&self, key: KeyPoint, direction: CircuitDirection) -> (Vec2, f64) {
         let (r, lb, y2, dh) = (self.radius_m, self.base_leg_m, self.y2_m, self.dh90_m);
         let (x, y, h) = match key {
@@ -269,20 +269,20 @@ impl Circuit {
     }
 }
 
-/// A runway-frame point `p_unrot` in the world: `p_IAP + rot(p_unrot, Ψ_L − π)` (SPEC_MATH §10 eq 60,
+/// A runway-frame point `p_unrot` in the world: `p_IAP + rot(p_unrot, Ψ_L − π)` (method §10, eq 60,
 /// corrected: a clockwise rotation by the landing heading minus 180°, plus the translation).
 pub fn to_world(iap: Vec2, landing_heading_rad: f64, p_unrot: Vec2) -> Vec2 {
     iap + p_unrot.rotate_cw(landing_heading_rad - PI)
 }
 
 /// The aircraft's relative bearing β_rel in [0, 2π): the bearing from the IAP to the aircraft,
-/// measured clockwise from the approach side of the extended centreline (Ψ_L + 180°), §10.
+/// measured clockwise from the approach side of the extended centreline (Ψ_L + 180°), method §10.
 pub fn relative_bearing(iap: Vec2, landing_heading_rad: f64, aircraft: Vec2) -> f64 {
     ((aircraft - iap).bearing() - landing_heading_rad - PI).rem_euclid(TAU)
 }
 
-/// The circuit direction and leg to join for relative bearing `rel_bearing_rad` (SPEC_MATH §10 Table 1,
-/// corrected so that the clockwise rows mirror the anticlockwise ones):
+/// The circuit direction and leg to join for relative bearing `rel_bearing_rad` (method §10
+/// Table 1, corrected so that the clockwise rows mirror the anticlockwise ones):
 /// [330°, 30°) final, [30°, 120°) anticlockwise base, [120°, 180°) anticlockwise downwind,
 /// [180°, 240°) clockwise downwind, [240°, 330°) clockwise base. Final is flown as the
 /// circuit whose side the aircraft is on.
@@ -319,7 +319,7 @@ pub struct Join {
 
 impl Circuit {
     /// The join for an aircraft at `aircraft` landing at `iap` on heading `landing_heading_rad`
-    /// (SPEC_MATH §10: Table 1 selection, eq 60 world point).
+    /// (method §10: Table 1 selection, method §10 eq 60 world point).
     pub fn join(&self, iap: Vec2, landing_heading_rad: f64, aircraft: Vec2) -> Join {
         let (direction, leg) = select_join(relative_bearing(iap, landing_heading_rad, aircraft));
         let (p, height_m) = self.point(leg.key_point(), direction);
@@ -336,7 +336,7 @@ impl Circuit {
 mod tests {
     use super::*;
 
-    /// C182 best glide (SPEC_MATH §3): V_io (EAS) and G_max.
+    /// C182 best glide (method §3): V_io (EAS) and G_max.
     const V_IO: f64 = 46.1150;
     const G: f64 = 13.3731;
 

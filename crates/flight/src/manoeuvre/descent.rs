@@ -1,11 +1,11 @@
 //! How the engine-out aircraft descends: the polar, the wind, the turn model, the atmosphere and
 //! the speed policy together, and the two manoeuvres every plan starts with — a reaction delay
-//! flown straight ahead, then a turn (SPEC_MATH §5–§9).
+//! flown straight ahead, then a turn (method §5–§9).
 //!
 //! Turns are flown through altitude: with height-varying density or wind the turn is composed of
-//! 1° pieces, each flown at the density and wind of its mid-height (the midpoint rule of the §9
-//! integrator in heading; exact for σ ≡ 1 and a uniform wind, where one piece is used). The
-//! pieces are computed once per start state and turn direction ([`TurnPath`]), then any turn
+//! 1° pieces, each flown at the density and wind of its mid-height (the midpoint rule of the
+//! method §9 integrator in heading; exact for σ ≡ 1 and a uniform wind, where one piece is used).
+//! The pieces are computed once per start state and turn direction ([`TurnPath`]), then any turn
 //! angle is read off them, so footprints and reachability of many sites share one turn.
 //!
 //! With [`Physics::Energy`] (see `physics.rs`) every airspeed change costs its kinetic energy as
@@ -87,9 +87,9 @@ pub struct Descent {
     pub turn_model: TurnModel,
     /// ISA (corrected model) or σ ≡ 1 (the paper's EAS formulation).
     pub atmosphere: Atmosphere,
-    /// Best-glide speed (paper eq 34) or speed to fly (§4, §14.2) on straight legs.
+    /// Best-glide speed (method §6, eq 34) or speed to fly (method §4, §14.2) on straight legs.
     pub policy: SpeedPolicy,
-    /// Small-angle point mass (the paper, SPEC_MATH §12 rows 4–6) or the energy-consistent model.
+    /// Small-angle point mass (the paper, method §12 rows 4–6) or the energy-consistent model.
     pub physics: Physics,
 }
 
@@ -255,7 +255,7 @@ impl Descent {
 
     /// The states after 0°, 1°, …, 360° of an instant-bank turn, composed of 1° pieces each at
     /// the σ and wind of its mid-height (as [`Self::piece_mid`]). At constant EAS the
-    /// §5 piece scales with density: V_T = V_E/√σ and Vs_T = Vs_E/√σ give R ∝ 1/σ, t ∝ 1/√σ,
+    /// method §5 piece scales with density: V_T = V_E/√σ and Vs_T = Vs_E/√σ give R ∝ 1/σ, t ∝ 1/√σ,
     /// Δh ∝ 1/σ, so one sea-level piece serves every altitude (times the energy physics' shear
     /// factor along the piece's mean heading, see [`Self::piece`], which makes the sides' heights
     /// differ in a sheared wind).
@@ -342,8 +342,8 @@ impl Descent {
         Ok(nodes)
     }
 
-    /// Precompute the turns from `start` to `side` (see [`TurnPath`]; SPEC_MATH §5/§7 pieces at
-    /// their mid-height σ and wind, §9), flown from the entry state: `start` after the speed
+    /// Precompute the turns from `start` to `side` (see [`TurnPath`]; method §5/§7 pieces at
+    /// their mid-height σ and wind, method §9), flown from the entry state: `start` after the speed
     /// change from the start airspeed to V_φ.
     pub fn turn_path(&self, start: State, side: Side) -> Result<TurnPath<'_>, DescentError> {
         let [path] = self.paths(start, [side])?;
@@ -385,7 +385,8 @@ impl Descent {
         self.paths(start, [Side::Right, Side::Left])
     }
 
-    /// The straight-leg motion at constant heading from `s` (§4/§6 with the physics, at `s`).
+    /// The straight-leg motion at constant heading from `s` (method §4/§6 with the physics, at
+    /// `s`).
     pub fn heading_motion(&self, s: &State) -> Result<LegMotion, DescentError> {
         Ok(heading_motion(
             &self.polar,
@@ -396,7 +397,7 @@ impl Descent {
         )?)
     }
 
-    /// The straight-leg motion holding ground track `track_rad` at `alt_m` (§14.2 with the
+    /// The straight-leg motion holding ground track `track_rad` at `alt_m` (method §14.2 with the
     /// physics: crab, ground speed, effective sink).
     pub fn track_motion(&self, track_rad: f64, alt_m: f64) -> Result<LegMotion, DescentError> {
         Ok(track_motion(
@@ -408,7 +409,8 @@ impl Descent {
         )?)
     }
 
-    /// Height lost gliding `distance_m` along ground track `track_rad` from `alt_from_m` (§14.2).
+    /// Height lost gliding `distance_m` along ground track `track_rad` from `alt_from_m`
+    /// (method §14.2).
     pub fn height_for_track_distance(
         &self,
         track_rad: f64,
@@ -425,7 +427,7 @@ impl Descent {
         )?)
     }
 
-    /// Straight glide at constant heading from `s` down to `floor_alt_m`, drifting (§6).
+    /// Straight glide at constant heading from `s` down to `floor_alt_m`, drifting (method §6).
     pub fn glide_heading_from(
         &self,
         s: &State,
@@ -441,7 +443,8 @@ impl Descent {
         )?)
     }
 
-    /// Straight glide holding ground track `track_rad` from `s` down to `floor_alt_m` (§14.2).
+    /// Straight glide holding ground track `track_rad` from `s` down to `floor_alt_m`
+    /// (method §14.2).
     pub fn glide_track_from(
         &self,
         s: &State,
@@ -458,7 +461,8 @@ impl Descent {
         )?)
     }
 
-    /// Speed to fly holding ground track `track_rad` at `alt_m` (§14.2: crab into the crosswind).
+    /// Speed to fly holding ground track `track_rad` at `alt_m` (method §14.2: crab into the
+    /// crosswind).
     pub fn track_speed(&self, track_rad: f64, alt_m: f64) -> Result<SpeedToFly, DescentError> {
         Ok(speed_to_fly_on_track(
             &self.polar,
@@ -533,8 +537,8 @@ impl TurnPath<'_> {
         self.entry
     }
 
-    /// The state after turning `angle_rad` ∈ [0, 2π] (§5 instant bank, §7 roll rate), with
-    /// wind drift; a turn of 0 is the start state at the start airspeed.
+    /// The state after turning `angle_rad` ∈ [0, 2π] (method §5 instant bank, method §7 roll rate),
+    /// with wind drift; a turn of 0 is the start state at the start airspeed.
     pub fn at(&self, angle_rad: f64) -> Result<TurnEnd, DescentError> {
         if !(angle_rad.is_finite() && (0.0..=TAU).contains(&angle_rad)) {
             return Err(DescentError::OutOfRange(OutOfRange {
@@ -613,7 +617,7 @@ pub(crate) mod tests {
 
     #[test]
     fn uniform_turn_is_one_exact_arc() {
-        // SPEC_MATH §5 table: R = 1248.8 m at 10°; 180° right ends at (2R, 0).
+        // method §5 table: R = 1248.8 m at 10°; 180° right ends at (2R, 0).
         let d = descent(Atmosphere::SeaLevel, Wind::Calm);
         let p = d.turn_path(start(), Side::Right).unwrap();
         let e = p.at(PI).unwrap();
@@ -658,7 +662,7 @@ pub(crate) mod tests {
 
     #[test]
     fn energy_turn_charges_the_speed_changes_at_entry_and_exit() {
-        // SPEC_MATH §5, σ ≡ 1, 45°: V_φ = 46.1150·√(sec 45°) = 54.8403 m/s, 180° loses 101.9 m.
+        // method §5, σ ≡ 1, 45°: V_φ = 46.1150·√(sec 45°) = 54.8403 m/s, 180° loses 101.9 m.
         // From 60 m/s the entry returns (60² − 54.8403²)/(2g) = 30.21 m; rolling out to best
         // glide returns (54.8403² − 46.1150²)/(2g) = 44.91 m.
         let d = Descent {

@@ -1,9 +1,10 @@
-//! Straight glides between two altitudes as altitude integrals (SPEC_MATH §6 generalised, §8 eq 50).
+//! Straight glides between two altitudes as altitude integrals (method §6 generalised, method §8,
+//! eq 50).
 //!
-//! With altitude as the variable, dt/dh = 1/Vs_T(h) and dp/dh = V_ground(h)/Vs_T(h), the speed to fly
-//! re-evaluated at every altitude. Uniform wind with σ ≡ 1 is §6's closed form, evaluated exactly;
-//! otherwise 8-point Gauss–Legendre per wind-profile segment (pieces ≤ 1500 m). The fast path of
-//! footprint and reach: no allocation, a few dozen speed-to-fly solves per glide.
+//! With altitude as the variable, dt/dh = 1/Vs_T(h) and dp/dh = V_ground(h)/Vs_T(h), the speed to
+//! fly re-evaluated at every altitude. Uniform wind with σ ≡ 1 is method §6's closed form,
+//! evaluated exactly; otherwise 8-point Gauss–Legendre per wind-profile segment (pieces ≤ 1500 m).
+//! The fast path of footprint and reach: no allocation, a few dozen speed-to-fly solves per glide.
 //!
 //! With [`Physics::Energy`] the motion at each altitude ([`LegMotion`]) has the horizontal
 //! airspeed √(V_T² − Vs²) and the sink Vs/(1 + (V_T/g)·d(w_h + V_T,cmd)/dh) (shear along the
@@ -54,7 +55,7 @@ pub enum GlideError {
 /// How straight legs are flown: speed policy, density model and physics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GlideSettings {
-    /// Best-glide speed (paper eq 34) or speed to fly (§4, §14.2).
+    /// Best-glide speed (method §6, eq 34) or speed to fly (method §4, §14.2).
     pub policy: SpeedPolicy,
     /// ISA or σ ≡ 1.
     pub atmosphere: Atmosphere,
@@ -63,7 +64,7 @@ pub struct GlideSettings {
 }
 
 impl GlideSettings {
-    /// The small-angle glide of SPEC_MATH §6/§8/§14.2 as written, at `policy` in `atmosphere`.
+    /// The small-angle glide of method §6/§8/§14.2 as written, at `policy` in `atmosphere`.
     pub fn small_angle(policy: SpeedPolicy, atmosphere: Atmosphere) -> GlideSettings {
         GlideSettings {
             policy,
@@ -125,7 +126,7 @@ fn commanded_slope(
 }
 
 /// The motion at `alt_m` gliding at constant heading `heading_rad`: speed to fly for
-/// w_t = w·ĥ(ψ) (§4), ground velocity V_h ĥ(ψ) + w, with the physics' terms.
+/// w_t = w·ĥ(ψ) (method §4), ground velocity V_h ĥ(ψ) + w, with the physics' terms.
 pub fn heading_motion(
     polar: &Polar,
     wind: &Wind,
@@ -151,8 +152,8 @@ pub fn heading_motion(
     })
 }
 
-/// The motion at `alt_m` holding ground track `track_rad` (§14.2: crosswind speed to fly, crab
-/// ψ = χ − asin(w_c/V_h), ground speed w_t + √(V_h² − w_c²)), with the physics' terms; the
+/// The motion at `alt_m` holding ground track `track_rad` (method §14.2: crosswind speed to fly,
+/// crab ψ = χ − asin(w_c/V_h), ground speed w_t + √(V_h² − w_c²)), with the physics' terms; the
 /// shear is taken along the heading flown. Fails if the ground speed is not positive.
 pub fn track_motion(
     polar: &Polar,
@@ -192,7 +193,7 @@ pub fn track_motion(
 }
 
 /// Glide at constant heading `heading_rad` from `alt_from_m` down to `alt_to_m`, drifting with the
-/// wind (SPEC_MATH §6: V* from §4 with w_t = w(h)·ĥ(ψ), ground velocity V_T ĥ(ψ) + w(h); the
+/// wind (method §6: V* from method §4 with w_t = w(h)·ĥ(ψ), ground velocity V_T ĥ(ψ) + w(h); the
 /// physics of `settings`, [`heading_motion`]).
 pub fn glide_heading(
     polar: &Polar,
@@ -216,7 +217,7 @@ pub fn glide_heading(
 }
 
 /// Glide holding ground track `track_rad` from `alt_from_m` down to `alt_to_m`, crabbing into the
-/// crosswind (SPEC_MATH §14.2: ground speed w_t + √(V² − w_c²), speed to fly with crosswind; the
+/// crosswind (method §14.2: ground speed w_t + √(V² − w_c²), speed to fly with crosswind; the
 /// physics of `settings`, [`track_motion`]).
 pub fn glide_track(
     polar: &Polar,
@@ -240,7 +241,7 @@ pub fn glide_track(
 }
 
 /// Height (m) lost gliding `distance_m` along ground track `track_rad` starting at `alt_from_m`
-/// (the inverse of [`glide_track`], SPEC_MATH §14.2): the h with
+/// (the inverse of [`glide_track`], method §14.2): the h with
 /// ∫_{alt_from − h}^{alt_from} V_g/Vs dh' = distance.
 pub fn height_for_track_distance(
     polar: &Polar,
@@ -430,8 +431,8 @@ mod tests {
 
     use crate::numeric::units::KT_MPS as KT;
 
-    /// §6 composition: turn (start frame) + straight glide at constant heading, with wind drift, σ = 1.
-    /// Returns the end point (world, start at the origin, ψ0 = 0) and the total time.
+    /// method §6 composition: turn (start frame) + straight glide at constant heading, with wind
+    /// drift, σ = 1. Returns the end point (world, start at the origin, ψ0 = 0) and the total time.
     fn fig14(dpsi_rad: f64, wind: &Wind, policy: SpeedPolicy) -> (Vec2, f64) {
         let p = c182();
         let model = TurnModel::instant(10f64.to_radians());
@@ -494,7 +495,8 @@ mod tests {
 
     #[test]
     fn sea_level_constant_wind_equals_closed_form_exactly() {
-        // §6: t_g = h/Vs*, ground = (V* ĥ + w) t_g with V* the quintic root for w_t = w·ĥ(ψ).
+        // method §6: t_g = h/Vs*, ground = (V* ĥ + w) t_g with V* the quintic root for w_t
+        // = w·ĥ(ψ).
         let p = c182();
         let w = from_met(200f64.to_radians(), 9.0);
         let psi = 1.1;
@@ -527,7 +529,7 @@ mod tests {
 
     #[test]
     fn isa_still_air_distance_is_density_independent() {
-        // SPEC_MATH §6: still-air straight distance is G·Δh at any density; time scales with √σ.
+        // method §6: still-air straight distance is G·Δh at any density; time scales with √σ.
         let p = c182();
         let bg = p.best_glide();
         let isa = glide_heading(
@@ -734,8 +736,9 @@ mod tests {
 
     #[test]
     fn energy_sink_includes_the_speed_to_flys_change_with_the_shear() {
-        // §4 quintic p(V̂, v̂) = 0, σ = 1: dV̂/dv̂ = −(1.5V̂⁴ − 0.5)/(5V̂⁴ + 6v̂V̂³ − 1), and with
-        // v̂ = w_t/V_io, dV_E/dh = (dV̂/dv̂)·c. The sink is Vs(V*)/(1 + (V*/g)(c + dV_E/dh)).
+        // method §4 quintic p(V̂, v̂) = 0, σ = 1: dV̂/dv̂ = −(1.5V̂⁴ − 0.5)/(5V̂⁴ + 6v̂V̂³ − 1),
+        // and with v̂ = w_t/V_io, dV_E/dh = (dV̂/dv̂)·c. The sink is Vs(V*)/(1 + (V*/g)(c
+        // + dV_E/dh)).
         let p = c182();
         let settings = GlideSettings {
             policy: SpeedPolicy::Optimal,

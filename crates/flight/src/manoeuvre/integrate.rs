@@ -1,11 +1,12 @@
-//! The reference integrator (SPEC_MATH §9): RK4 in time through a turn phase and a straight phase,
+//! The reference integrator (method §9): RK4 in time through a turn phase and a straight phase,
 //! with density and wind evaluated at the current altitude. Every fast path is tested against it.
 //!
-//! Turn phase: constant-C_L EAS V_φ (§5), TAS V_φ/√σ(h), ψ̇ = s g tan φ / V_T, event |Δψ| = a; with a
-//! roll rate the bank is a state rolled at ±φ̇ (§7), the roll-out starting when the heading still to
-//! turn equals K ln sec φ (what rolling out will turn), sink Vs_T(V, sec φ).
-//! Straight phase: speed to fly re-evaluated every stage (§4 / §14.2), event h = floor.
-//! A step that would cross an event is shortened (Newton on the step length) to land on it exactly.
+//! Turn phase: constant-C_L EAS V_φ (method §5), TAS V_φ/√σ(h), ψ̇ = s g tan φ / V_T, event |Δψ|
+//! = a; with a roll rate the bank is a state rolled at ±φ̇ (method §7), the roll-out starting when
+//! the heading still to turn equals K ln sec φ (what rolling out will turn), sink Vs_T(V, sec φ).
+//! Straight phase: speed to fly re-evaluated every stage (method §4 / method §14.2), event h
+//! = floor. A step that would cross an event is shortened (Newton on the step length) to land on it
+//! exactly.
 //!
 //! With [`Physics::Energy`] (see `physics.rs`): the altitude drops by the kinetic energy of the
 //! speed change at the turn's entry (start airspeed → V_φ) and exit (V_φ → the straight leg's
@@ -27,7 +28,7 @@ use crate::Vec2;
 use std::f64::consts::TAU;
 use thiserror::Error;
 
-/// Largest time step accepted (s), SPEC_MATH §9.
+/// Largest time step accepted (s), method §9.
 pub const MAX_DT_S: f64 = 0.5;
 
 /// Half-width (m) of the central difference of the speed to fly through the shear (energy
@@ -51,10 +52,11 @@ pub struct FlightState {
 /// What the straight phase holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum StraightMode {
-    /// Constant heading, drifting with the wind (paper §6; speed to fly with w_t only).
+    /// Constant heading, drifting with the wind (the paper's fan, method §6; speed to fly with w_t
+    /// only).
     #[default]
     ConstantHeading,
-    /// Constant ground track = the heading at the end of the turn, crabbing (§14.2).
+    /// Constant ground track = the heading at the end of the turn, crabbing (method §14.2).
     HoldTrack,
 }
 
@@ -65,7 +67,7 @@ pub struct Manoeuvre {
     pub angle_rad: f64,
     /// Turn direction.
     pub side: Side,
-    /// Bank and roll rate of the turn (instant bank, or §7 roll-in / steady / roll-out).
+    /// Bank and roll rate of the turn (instant bank, or method §7 roll-in / steady / roll-out).
     pub turn_model: TurnModel,
     /// What the straight phase holds.
     pub straight: StraightMode,
@@ -110,7 +112,7 @@ pub struct Trajectory {
     pub turn_end: FlightState,
     /// Duration of the turn phase (s).
     pub turn_time_s: f64,
-    /// False when the floor was reached before the turn was complete (§6: Δh_turn > h_av).
+    /// False when the floor was reached before the turn was complete (method §6: Δh_turn > h_av).
     pub turn_completed: bool,
     /// (time, state) at every step, start and end included, when recording was asked for.
     pub path: Vec<(f64, FlightState)>,
@@ -137,7 +139,7 @@ pub enum IntegrateError {
 type State = [f64; 5];
 
 /// Sub-phases of a turn: instant bank is `Steady` throughout; a roll-rate turn rolls in at +φ̇,
-/// holds φ_ss, and rolls out at −φ̇ (§7; short turns skip `Steady`).
+/// holds φ_ss, and rolls out at −φ̇ (method §7; short turns skip `Steady`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum TurnPhase {
     RollIn,
@@ -154,7 +156,7 @@ enum Event {
     RollOutGap,
 }
 
-/// Fly `manoeuvre` from `start` down to `floor_alt_m` (SPEC_MATH §9).
+/// Fly `manoeuvre` from `start` down to `floor_alt_m` (method §9).
 pub fn fly(
     polar: &Polar,
     wind: &Wind,
@@ -239,7 +241,7 @@ pub fn fly(
         ])
     };
     // Heading still to turn minus what rolling out from the current bank will turn, K ln sec φ with
-    // K = g/(V φ̇) (§7 eq 39); for instant bank simply the heading still to turn.
+    // K = g/(V φ̇) (method §7, eq 39); for instant bank simply the heading still to turn.
     let roll_out_gap = |y: &State| -> f64 {
         let remaining = angle - s * (y[3] - psi0);
         match roll_rate {
@@ -443,9 +445,9 @@ impl Flight {
         Ok(())
     }
 
-    /// Step so that `event` lands on zero: start from the linear guess `dt` and correct it by Newton
-    /// (the event's rate at the trial end) until the miss is < 1e-10; a component event is then
-    /// set exactly.
+    /// Step so that `event` lands on zero: start from the linear guess `dt` and correct it by
+    /// Newton (the event's rate at the trial end) until the miss is < 1e-10; a component event is
+    /// then set exactly.
     fn step_to_event(
         &mut self,
         f: &impl Fn(&State) -> Result<State, IntegrateError>,
@@ -625,7 +627,7 @@ mod tests {
 
     #[test]
     fn energy_turn_pays_entry_and_gets_exit_back_in_still_air() {
-        // σ ≡ 1, 45°, from 60 m/s: entry (V_φ² − 60²)/(2g), the §5 turn (2R, 0) and Δh, exit
+        // σ ≡ 1, 45°, from 60 m/s: entry (V_φ² − 60²)/(2g), the method §5 turn (2R, 0) and Δh, exit
         // (V_io² − V_φ²)/(2g), then south at the horizontal speed √(V_io² − Vs_io²) per Vs_io.
         let p = c182();
         let m = manoeuvre(PI, 45.0);
@@ -685,9 +687,9 @@ mod tests {
 
     #[test]
     fn energy_integrator_agrees_with_the_altitude_integrals_in_a_profile() {
-        // The §9 integrator and glide.rs compute the shear and speed-to-fly terms independently
-        // (time steps against Gauss–Legendre in altitude): both modes, ISA, speed to fly, the
-        // start airspeed that leg's speed to fly (so no speed change precedes the glide).
+        // The method §9 integrator and glide.rs compute the shear and speed-to-fly terms
+        // independently (time steps against Gauss–Legendre in altitude): both modes, ISA, speed to
+        // fly, the start airspeed that leg's speed to fly (so no speed change precedes the glide).
         let p = c182();
         let wind = strong_shear();
         let settings = crate::manoeuvre::glide::GlideSettings {
@@ -778,7 +780,8 @@ mod tests {
 
     #[test]
     fn sea_level_speed_to_fly_matches_closed_form_composition() {
-        // §6 with V* (the default policy): turn + drift + glide_heading, all closed form at σ = 1.
+        // method §6 with V* (the default policy): turn + drift + glide_heading, all closed form at
+        // σ = 1.
         let p = c182();
         let wind = Wind::Constant(from_met(250f64.to_radians(), 12.0));
         for dpsi in [0.0, 1.0, -2.0, PI, -1.5 * PI] {
@@ -1003,7 +1006,8 @@ mod tests {
 
     #[test]
     fn roll_rate_turn_matches_the_section7_closed_form() {
-        // σ ≡ 1, still air: the integrated turn equals turn()'s §7 schedule (long and short turns).
+        // σ ≡ 1, still air: the integrated turn equals turn()'s method §7 schedule (long and short
+        // turns).
         let p = c182();
         let opts = IntegratorOptions {
             dt_s: 0.05,

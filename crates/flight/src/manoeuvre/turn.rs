@@ -1,4 +1,4 @@
-//! Coordinated gliding turns: instant bank (SPEC_MATH §5) and finite roll rate (§7), with the
+//! Coordinated gliding turns: instant bank (method §5) and finite roll rate (method §7), with the
 //! constant-C_L turn speed, TAS geometry, exact height loss and end point in the start frame, for
 //! heading changes up to 2π either way.
 
@@ -23,7 +23,7 @@ pub enum Side {
 }
 
 impl Side {
-    /// The turn sign s: +1 right, −1 left (SPEC_MATH §0).
+    /// The turn sign s: +1 right, −1 left (method §0).
     pub fn sign(self) -> f64 {
         match self {
             Side::Left => -1.0,
@@ -31,7 +31,7 @@ impl Side {
         }
     }
 
-    /// The side of a signed heading change dψ = s·a (SPEC_MATH §0): left if negative, else right.
+    /// The side of a signed heading change dψ = s·a (method §0): left if negative, else right.
     pub fn of_turn(signed_rad: f64) -> Side {
         if signed_rad < 0.0 {
             Side::Left
@@ -41,17 +41,18 @@ impl Side {
     }
 }
 
-/// How turns are flown: bank angle and, optionally, a finite roll rate (SPEC_MATH §5, §7).
+/// How turns are flown: bank angle and, optionally, a finite roll rate (method §5, §7).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TurnModel {
     /// Steady bank angle φ (radians, in (0, 75°]).
     pub bank_rad: f64,
-    /// Roll rate φ̇ (rad/s); `None` is the instant-bank model of §5.
+    /// Roll rate φ̇ (rad/s); `None` is the instant-bank model of method §5.
     pub roll_rate_rad_s: Option<f64>,
 }
 
 impl TurnModel {
-    /// The instant-bank model of §5 at `bank_rad`: the bank is taken at once, no roll phases.
+    /// The instant-bank model of method §5 at `bank_rad`: the bank is taken at once, no roll
+    /// phases.
     pub const fn instant(bank_rad: f64) -> Self {
         TurnModel {
             bank_rad,
@@ -61,7 +62,8 @@ impl TurnModel {
 }
 
 impl Default for TurnModel {
-    /// 45° bank (minimum height loss per heading change at constant C_L, §14.4), instant bank.
+    /// 45° bank (minimum height loss per heading change at constant C_L, method §14.4), instant
+    /// bank.
     fn default() -> Self {
         TurnModel::instant(PI / 4.0)
     }
@@ -78,8 +80,8 @@ pub enum TurnError {
 /// A computed turn in the start ("body") frame, still air: +y along the initial heading, +x to its right.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Turn {
-    /// End point in the start frame, still air (m): (sR(1 − cos a), R sin a) for instant bank (§5),
-    /// the three-phase sum of §7 with a roll rate.
+    /// End point in the start frame, still air (m): (sR(1 − cos a), R sin a) for instant bank
+    /// (method §5), the three-phase sum of method §7 with a roll rate.
     pub end_body: Vec2,
     /// Duration (s).
     pub time_s: f64,
@@ -95,11 +97,12 @@ pub struct Turn {
     pub angle_rad: f64,
     /// Turn direction.
     pub side: Side,
-    /// Roll-in / steady / roll-out schedule when the model has a roll rate (§7).
+    /// Roll-in / steady / roll-out schedule when the model has a roll rate (method §7).
     roll: Option<RollSchedule>,
 }
 
-/// The §7 three-phase schedule of a roll-rate turn at constant true speed V (right turn, still air).
+/// The method §7 three-phase schedule of a roll-rate turn at constant true speed V (right turn,
+/// still air).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct RollSchedule {
     /// Roll rate φ̇ (rad/s).
@@ -121,7 +124,7 @@ struct RollSchedule {
 }
 
 impl RollSchedule {
-    /// Heading change ψ(t) of the right turn (§7 eqs 39, 42, 43 corrected), t ∈ [0, T].
+    /// Heading change ψ(t) of the right turn (method §7, eqs 39, 42, 43 corrected), t ∈ [0, T].
     fn heading(&self, t: f64) -> f64 {
         let (t1, t2) = (self.tau1_s, self.tau2_s);
         if t <= t1 {
@@ -135,7 +138,7 @@ impl RollSchedule {
     }
 
     /// Roll-in displacement after rolling to bank `phi` (right turn):
-    /// (V/φ̇)∫₀^φ (sin, cos)(K ln sec φ′) dφ′ by 16-point Gauss–Legendre (§7).
+    /// (V/φ̇)∫₀^φ (sin, cos)(K ln sec φ′) dφ′ by 16-point Gauss–Legendre (method §7).
     fn roll_in(&self, phi: f64) -> Vec2 {
         let scale = self.v_tas_mps / self.rate_rad_s;
         nodes(&GL16, 0.0, phi).fold(Vec2::ZERO, |acc, (x, w)| {
@@ -154,7 +157,7 @@ impl RollSchedule {
             self.roll_in(self.phi_pk_rad)
                 + Vec2::new(r * (a1.cos() - a2.cos()), r * (a2.sin() - a1.sin()))
         } else {
-            // Phase 3 is phase 1 mirrored and flown backwards from the end (§7).
+            // Phase 3 is phase 1 mirrored and flown backwards from the end (method §7).
             let back = self.roll_in(self.rate_rad_s * (2.0 * t1 + t2 - t));
             end - Vec2::new(-back.x, back.y).rotate_cw(delta)
         }
@@ -172,7 +175,7 @@ impl Turn {
     }
 
     /// Signed heading change from the start at time `t_s` (radians, positive right), clamped to the
-    /// turn (SPEC_MATH §5 ψ̇ t; the §7 roll schedule with a roll rate).
+    /// turn (method §5 ψ̇ t; the method §7 roll schedule with a roll rate).
     pub fn heading_at(&self, t_s: f64) -> f64 {
         let t = t_s.clamp(0.0, self.time_s);
         let unsigned = match &self.roll {
@@ -183,8 +186,9 @@ impl Turn {
         self.side.sign() * unsigned
     }
 
-    /// Position in the start frame, still air, at time `t_s` (clamped to the turn), for drawing paths
-    /// (SPEC_MATH §5 arc, §7 with a roll rate; add **w**t for the §14.5 ground trochoid).
+    /// Position in the start frame, still air, at time `t_s` (clamped to the turn), for drawing
+    /// paths (method §5 arc, method §7 with a roll rate; add **w**t for the method §14.5 ground
+    /// trochoid).
     pub fn position_body_at(&self, t_s: f64) -> Vec2 {
         let t = t_s.clamp(0.0, self.time_s);
         let s = self.side.sign();
@@ -205,7 +209,7 @@ impl Turn {
     }
 }
 
-/// Constant-C_L turn speed V_φ = V_io √(sec φ), EAS (SPEC_MATH §5 eq 25), capped at V_NE; an error
+/// Constant-C_L turn speed V_φ = V_io √(sec φ), EAS (method §5, eq 25), capped at V_NE; an error
 /// if the bank is outside (0°, 75°] or so steep that 1.05·V_stall·√n exceeds V_NE.
 pub fn turn_speed_eas_mps(polar: &Polar, bank_rad: f64) -> Result<f64, TurnError> {
     check_bank(bank_rad)?;
@@ -222,8 +226,9 @@ pub fn turn_speed_eas_mps(polar: &Polar, bank_rad: f64) -> Result<f64, TurnError
 }
 
 /// Fly a turn of `angle_rad` ∈ [0, 2π] to `side` at density ratio `sigma` at the constant-C_L speed
-/// V_φ = V_io √(sec φ) (capped at V_NE), flown in TAS V_φ/√σ: instant bank (§5) or, with a roll rate,
-/// the §7 roll-in / steady / roll-out schedule. See [`turn_at_tas`] for the formulas.
+/// V_φ = V_io √(sec φ) (capped at V_NE), flown in TAS V_φ/√σ: instant bank (method §5) or, with a
+/// roll rate, the method §7 roll-in / steady / roll-out schedule. See [`turn_at_tas`] for the
+/// formulas.
 pub fn turn(
     polar: &Polar,
     model: &TurnModel,
@@ -239,8 +244,8 @@ pub fn turn(
 /// Fly a turn at a given constant true airspeed `v_tas_mps` (its EAS within
 /// [`Polar::speed_range_eas`] at n = sec φ).
 ///
-/// Instant bank (§5): R = V²/(g tan φ), t = aR/V, Δh = Vs_T(V, n) t, end (sR(1 − cos a), R sin a).
-/// Roll rate φ̇ (§7): K = g/(Vφ̇), f1 = K ln sec φ_ss; if a ≥ 2f1, τ1 = φ_ss/φ̇ and
+/// Instant bank (method §5): R = V²/(g tan φ), t = aR/V, Δh = Vs_T(V, n) t, end (sR(1 − cos a), R
+/// sin a). Roll rate φ̇ (method §7): K = g/(Vφ̇), f1 = K ln sec φ_ss; if a ≥ 2f1, τ1 = φ_ss/φ̇ and
 /// τ2 = (a − 2f1)/ψ̇_ss, else the short turn τ1 = arccos(exp(−a/(2K)))/φ̇, τ2 = 0. Phase-1 position by
 /// 16-point Gauss–Legendre, phase 3 its mirror rot((−X1, Y1), a); the height loss is the exact
 /// ∫Vs_T(V, sec φ(t)) dt (for a parabolic polar A_T V³ T + (B_T/V)(2 tan φ_pk/φ̇ + τ2 sec² φ_ss)).
@@ -427,7 +432,7 @@ mod tests {
 
     #[test]
     fn height_loss_matches_closed_form() {
-        // Δh = 2 a V_io² γ_min /(σ g sin 2φ) (SPEC_MATH §5).
+        // Δh = 2 a V_io² γ_min /(σ g sin 2φ) (method §5).
         let p = c182();
         let bg = p.best_glide();
         let sigma: f64 = 0.925424;
@@ -482,7 +487,7 @@ mod tests {
 
     #[test]
     fn spec_row8_fig4_roll_rate_turn() {
-        // §7 Fig 4: V = 45 m/s, φ̇ = 15°/s, φ_ss = 50°, δ = 120°, σ = 1.
+        // method §7 Fig 4: V = 45 m/s, φ̇ = 15°/s, φ_ss = 50°, δ = 120°, σ = 1.
         let p = c182();
         let delta = 120f64.to_radians();
         let tr = turn_at_tas(&p, &rolling(15.0, 50.0), 1.0, 45.0, delta, Side::Right).unwrap();
@@ -527,7 +532,7 @@ mod tests {
         let tr = turn_at_tas(&p, &rolling(15.0, 50.0), 1.0, 45.0, delta, Side::Left).unwrap();
         let sch = tr.roll.unwrap();
         let v: f64 = 45.0;
-        // Closed form of §7 (σ = 1, parabolic polar).
+        // Closed form of method §7 (σ = 1, parabolic polar).
         let exact = a * v.powi(3) * tr.time_s
             + (b / v) * (2.0 * sch.phi_pk_rad.tan() / rate + sch.tau2_s / phi_ss.cos().powi(2));
         assert!(
@@ -536,7 +541,8 @@ mod tests {
             tr.height_loss_m
         );
         assert!((tr.height_loss_m - 57.52).abs() < 0.01);
-        // Eq 48 (sink at full bank throughout): 69.94 with Vs(45, n_ss), 79.61 literally.
+        // method §7, eq 48 (sink at full bank throughout): 69.94 with Vs(45, n_ss), 79.61
+        // literally.
         let n_ss = 1.0 / phi_ss.cos();
         assert!((tr.time_s * p.sink_eas_mps(45.0, n_ss) - 69.94).abs() < 0.01);
         let literal = tr.time_s * p.best_glide().sink_eas_mps * n_ss.powf(1.5);

@@ -1,5 +1,6 @@
 //! Gauss–Legendre quadrature rules (exact for polynomials of degree 2N − 1), used for altitude
-//! integrals of straight glides (§6 generalised) and the phase-1 position of roll-rate turns (§7).
+//! integrals of straight glides (method §6 generalised) and the phase-1 position of roll-rate turns
+//! (method §7).
 
 /// Positive abscissae and weights of the 8-point rule on [−1, 1] (the rule is symmetric).
 pub(crate) const GL8: [(f64, f64); 4] = [

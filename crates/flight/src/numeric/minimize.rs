@@ -1,5 +1,5 @@
 //! Brent's bounded scalar minimisation (golden section with parabolic steps), used for best glide and
-//! speed to fly on polars without a closed form (SPEC_MATH §14.2).
+//! speed to fly on polars without a closed form (method §14.2).
 
 /// Golden-section fraction (3 − √5)/2.
 const GOLDEN: f64 = 0.381_966_011_250_105_1;
@@ -108,7 +108,7 @@ pub(crate) fn minimize(f: impl Fn(f64) -> f64, lo: f64, hi: f64, x_tol: f64) -> 
 }
 
 /// Minimise `f` on `[lo, hi]` when it may have several local minima: sample `samples` + 1 evenly spaced
-/// points, then run [`minimize`] on the two intervals around the best sample (SPEC_MATH §14.2).
+/// points, then run [`minimize`] on the two intervals around the best sample (method §14.2).
 pub(crate) fn minimize_scanned(
     f: impl Fn(f64) -> f64,
     lo: f64,
@@ -163,7 +163,7 @@ mod tests {
 
     #[test]
     fn minimum_of_v_cubed_plus_b_over_v_matches_closed_form() {
-        // Vs/V = A V² + B/V² has its minimum at (B/A)^{1/4} (SPEC_MATH §3).
+        // Vs/V = A V² + B/V² has its minimum at (B/A)^{1/4} (method §3).
         let (a, b) = (1.758145e-5, 79.5104);
         let (x, _) = minimize(|v| a * v * v + b / (v * v), 20.0, 90.0, 1e-10);
         let exact: f64 = (b / a).powf(0.25);

@@ -1,10 +1,10 @@
 //! Brent's method for a bracketed root of a scalar function (Brent 1973, ch. 4): inverse
 //! quadratic interpolation and secant steps, falling back to bisection, so it never leaves the
 //! bracket and converges superlinearly on smooth functions. Used by the target-directed
-//! reachability test (SPEC_MATH §11: scan, then refine).
+//! reachability test (method §11: scan, then refine).
 
 /// A root of `f` in `[lo, hi]` to `x_tol`, given `f(lo)` and `f(hi)` of opposite signs (or one
-/// of them zero). Errors of `f` are passed through. Refines the SPEC_MATH §11 1° scan.
+/// of them zero). Errors of `f` are passed through. Refines the method §11 1° scan.
 pub fn brent_root<E>(
     mut f: impl FnMut(f64) -> Result<f64, E>,
     lo: f64,

@@ -1,4 +1,4 @@
-//! Planar vectors in the local tangent plane (SPEC_MATH §0): `x` = east, `y` = north, metres
+//! Planar vectors in the local tangent plane (method §0): `x` = east, `y` = north, metres
 //! (or metres per second for velocities).
 
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
@@ -33,7 +33,7 @@ impl Vec2 {
         Vec2 { x: s, y: c }
     }
 
-    /// Unit vector 90° right of heading `psi`: r̂(ψ) = (cos ψ, −sin ψ) (SPEC_MATH §0).
+    /// Unit vector 90° right of heading `psi`: r̂(ψ) = (cos ψ, −sin ψ) (method §0).
     pub fn right_of(psi: f64) -> Self {
         let (s, c) = psi.sin_cos();
         Vec2 { x: c, y: -s }
@@ -44,7 +44,7 @@ impl Vec2 {
         self.x * o.x + self.y * o.y
     }
 
-    /// 2-D cross product `self.x·o.y − self.y·o.x` (SPEC_MATH §11).
+    /// 2-D cross product `self.x·o.y − self.y·o.x` (method §11).
     pub fn cross(self, o: Vec2) -> f64 {
         self.x * o.y - self.y * o.x
     }
@@ -59,7 +59,7 @@ impl Vec2 {
         self.x.atan2(self.y).rem_euclid(std::f64::consts::TAU)
     }
 
-    /// Rotate clockwise by `alpha` radians (SPEC_MATH §0 `rot`): `rot((0,1), 90°) = (1,0)`.
+    /// Rotate clockwise by `alpha` radians (method §0 `rot`): `rot((0,1), 90°) = (1,0)`.
     pub fn rotate_cw(self, alpha: f64) -> Self {
         let (s, c) = alpha.sin_cos();
         Vec2 {
@@ -69,12 +69,12 @@ impl Vec2 {
     }
 
     /// World vector from start-frame ("body") components: `x_b` along r̂(ψ0), `y_b` along ĥ(ψ0)
-    /// (SPEC_MATH §0).
+    /// (method §0).
     pub fn from_body(x_b: f64, y_b: f64, psi0: f64) -> Self {
         Vec2::right_of(psi0) * x_b + Vec2::heading(psi0) * y_b
     }
 
-    /// Start-frame components (x along r̂(ψ0), y along ĥ(ψ0)) of this world vector (SPEC_MATH §0).
+    /// Start-frame components (x along r̂(ψ0), y along ĥ(ψ0)) of this world vector (method §0).
     pub fn to_body(self, psi0: f64) -> Self {
         Vec2 {
             x: self.dot(Vec2::right_of(psi0)),

@@ -1,11 +1,11 @@
-//! Which landing sites can be reached, and with how much to spare (SPEC_MATH §10, §11, §14.12).
+//! Which landing sites can be reached, and with how much to spare (method §10, §11, §14.12).
 //!
-//! For each landing direction of each site: the circuit (§10, σ at z_site + 300 m), the join
-//! point chosen by relative bearing, then the target-directed test (§11): for each turn
+//! For each landing direction of each site: the circuit (method §10, σ at z_site + 300 m), the join
+//! point chosen by relative bearing, then the target-directed test (method §11): for each turn
 //! direction and turn angle a ∈ [0, 2π] the heading after the turn must be the heading that
 //! holds the ground track from the turn's end to the join point (crabbing into the crosswind,
-//! §14.2). Roots are found by a 1° scan and Brent refinement. The required height is the turn's
-//! loss plus the straight glide's; the excess distance is the spare height times the ground
+//! method §14.2). Roots are found by a 1° scan and Brent refinement. The required height is the
+//! turn's loss plus the straight glide's; the excess distance is the spare height times the ground
 //! glide ratio along the final track at the join altitude. The best root over both turn
 //! directions wins.
 
@@ -25,7 +25,7 @@ const SCAN_RAD: f64 = TAU / 360.0;
 const ROOT_TOL_RAD: f64 = 1e-9;
 /// Excesses closer than this (m) are a tie, broken in favour of the into-wind landing.
 pub const TIE_M: f64 = 1.0;
-/// Height above the site at which the circuit's density is taken (m, §10).
+/// Height above the site at which the circuit's density is taken (m, method §10).
 pub const CIRCUIT_SIGMA_HEIGHT_M: f64 = 300.0;
 
 /// One landing direction of one site.
@@ -45,7 +45,7 @@ pub struct LandingOption {
 /// `(h_av − h_req' − arrival_height_m)·G_g' − distance_fraction·distance ≥ 0`, where `h_req'`
 /// and the ground glide ratio `G_g'` are computed with the polar's L/D scaled by
 /// `glide_ratio_factor`. The defaults (0 m, 0, 1.0) make `reachable` the paper's
-/// `excess ≥ 0` (eq 61).
+/// `excess ≥ 0` (method §11, eq 61).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Margins {
     /// Height to spare on arrival at the join point (m, ≥ 0).
@@ -73,7 +73,7 @@ pub struct ReachQuery {
     pub start: State,
     /// Seconds flown straight ahead at best glide before turning (≥ 0).
     pub delay_s: f64,
-    /// Bank of the circuit's turns (rad); must lie in the aircraft's valid range (§10).
+    /// Bank of the circuit's turns (rad); must lie in the aircraft's valid range (method §10).
     pub circuit_bank_rad: f64,
     /// Safety margins.
     pub margins: Margins,
@@ -133,7 +133,7 @@ pub(crate) struct Path {
     pub(crate) track_rad: f64,
 }
 
-/// The §11 target-directed solve from one start state: exactly ([`ExactSolver`]) or with the
+/// The method §11 target-directed solve from one start state: exactly ([`ExactSolver`]) or with the
 /// straight glide read off a lookup table (`reach_table`).
 pub(crate) trait PathSolver {
     /// The lowest-height turn-then-straight path to `p` over both turn directions, if any.
@@ -152,7 +152,8 @@ pub(crate) fn wrap_pi(x: f64) -> f64 {
     }
 }
 
-/// The exact solve: the speed to fly on the straight leg is solved at every scan point (§14.2).
+/// The exact solve: the speed to fly on the straight leg is solved at every scan point
+/// (method §14.2).
 struct ExactSolver<'a> {
     descent: &'a Descent,
     paths: [TurnPath<'a>; 2],
@@ -166,8 +167,8 @@ impl<'a> ExactSolver<'a> {
         })
     }
 
-    /// The target-directed solve of §11 for target `p` on one side's turns: the lowest required
-    /// height over the roots of the heading mismatch, or `None` if no root exists.
+    /// The target-directed solve of method §11 for target `p` on one side's turns: the lowest
+    /// required height over the roots of the heading mismatch, or `None` if no root exists.
     fn solve_side(&self, path: &TurnPath<'_>, p: Vec2) -> Result<Option<Path>, DescentError> {
         let descent = self.descent;
         let start_alt = path.start().alt_m;
@@ -267,13 +268,13 @@ pub(crate) fn check_margins(m: &Margins) -> Result<(), ReachError> {
     Ok(())
 }
 
-/// Evaluate every landing option (§11) and rank them: largest excess first, unreachable-by-any-
-/// path last; within [`TIE_M`] the into-wind landing first.
+/// Evaluate every landing option (method §11) and rank them: largest excess first,
+/// unreachable-by-any- path last; within [`TIE_M`] the into-wind landing first.
 ///
-/// The circuit bank is checked once at sea-level density (the widest valid range, §10): outside
-/// it the query is an error. A site so high that no circuit can be flown at that bank in its thin
-/// air (base leg < 0) offers no landing and is left out of the answer, so one high site never
-/// fails the whole query.
+/// The circuit bank is checked once at sea-level density (the widest valid range, method §10):
+/// outside it the query is an error. A site so high that no circuit can be flown at that bank in
+/// its thin air (base leg < 0) offers no landing and is left out of the answer, so one high site
+/// never fails the whole query.
 pub fn reach(
     descent: &Descent,
     query: &ReachQuery,
@@ -422,7 +423,7 @@ pub(crate) mod tests {
         }
     }
 
-    /// §11 still-air closed form: mirror P to P′ = (s x_b, y_b), C′ = (R, 0), d = |P′ − C′|,
+    /// method §11 still-air closed form: mirror P to P′ = (s x_b, y_b), C′ = (R, 0), d = |P′ − C′|,
     /// β = atan2(P′x − R, P′y), a = (β + asin(R/d)) mod 2π, L = √(d² − R²),
     /// h_req = a R γ sec φ + L γ — the minimum over s.
     /// Targets around, behind and inside the turning circle for the closed-form tests.
@@ -463,7 +464,8 @@ pub(crate) mod tests {
         }
     }
 
-    /// The EMA scenario of §12 in the local frame (IAP at the origin, aircraft 6000 m north).
+    /// The EMA scenario of method §12 in the local frame (IAP at the origin, aircraft 6000 m
+    /// north).
     fn ema(d: &Descent, bank_deg: f64) -> Vec<ReachResult> {
         let options = [270.0, 90.0].map(|h: f64| LandingOption {
             site_index: 0,
@@ -555,9 +557,9 @@ pub(crate) mod tests {
         }
     }
 
-    /// Row 11 flies the circuit at the turn bank φ even where §10's base leg is negative
+    /// Row 11 flies the circuit at the turn bank φ even where method §10's base leg is negative
     /// (φ < 21°), which [`Circuit::at_bank`] refuses; the test builds that join point from the
-    /// §10 table directly: cEB1 of runway 27 is (Y2, 2R + L_b) from the IAP.
+    /// method §10 table directly: cEB1 of runway 27 is (Y2, 2R + L_b) from the IAP.
     fn row_11_excess(bank_deg: f64, wind: Wind) -> f64 {
         let d = descent(Atmosphere::SeaLevel, SpeedPolicy::BestGlide, wind, bank_deg);
         let t = turn(&d.polar, &d.turn_model, 1.0, PI / 2.0, Side::Right).unwrap();
@@ -595,7 +597,7 @@ pub(crate) mod tests {
             let e = row_11_excess(bank, wind);
             assert!((e - want).abs() < 5.0, "{bank}°: {e} vs {want}");
         }
-        // Through the public API a 10° circuit is refused (§10 validity 21.0°–69.0°).
+        // Through the public API a 10° circuit is refused (method §10 validity 21.0°–69.0°).
         let d = paper_still_air(10.0);
         let q = ReachQuery {
             start: start(1088.0),

@@ -1,11 +1,12 @@
-//! Glide footprints at a floor altitude (SPEC_MATH §6, §11, §14.8).
+//! Glide footprints at a floor altitude (method §6, §11, §14.8).
 //!
 //! - [`heading_fan`]: the paper's fan — turn by dψ ∈ [−π, π], then glide straight at constant
-//!   heading, drifting with the wind, down to the floor (eqs 34–36; with `Atmosphere::SeaLevel`
+//!   heading, drifting with the wind, down to the floor (method §6, eqs 34–36; with
+//! `Atmosphere::SeaLevel`
 //!   and `SpeedPolicy::BestGlide` it is the paper's EAS formulation exactly).
 //! - [`BearingEnvelope`]: for each ground bearing from the aircraft, the longest distance reached
 //!   along it by any turn of up to 2π either way followed by a straight glide. It closes the gap
-//!   the fan leaves behind the aircraft when 2R is large (§6 [C]).
+//!   the fan leaves behind the aircraft when 2R is large (method §6 [C]).
 //!
 //! Both apply the reaction delay first (straight ahead, [`Descent::delay`]); with the energy
 //! physics the speed change at the turn's exit is charged before the straight glide
@@ -93,10 +94,10 @@ fn check_step(step_rad: f64) -> Result<(), FootprintError> {
 /// How the straight glide after the turn is flown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Straight {
-    /// Constant heading, drifting with the wind (the paper's fan, §6).
+    /// Constant heading, drifting with the wind (the paper's fan, method §6).
     ConstantHeading,
     /// Hold the ground track equal to the heading at the end of the turn, crabbing into the
-    /// crosswind at the crosswind-aware speed to fly (§14.2).
+    /// crosswind at the crosswind-aware speed to fly (method §14.2).
     HoldTrack,
 }
 
@@ -136,7 +137,7 @@ fn path_end(
     }))
 }
 
-/// The heading fan's end point: turn, then constant heading (§6).
+/// The heading fan's end point: turn, then constant heading (method §6).
 fn fan_end(
     descent: &Descent,
     path: &TurnPath<'_>,
@@ -152,7 +153,7 @@ fn fan_end(
     )
 }
 
-/// The paper's heading fan E(dψ) (SPEC_MATH §6): dψ from −π to π by `step_rad` (both ends
+/// The paper's heading fan E(dψ) (method §6): dψ from −π to π by `step_rad` (both ends
 /// included), after a `delay_s` straight-ahead reaction delay. Turns that alone reach the floor
 /// are left out.
 pub fn heading_fan(
@@ -182,7 +183,7 @@ pub fn heading_fan(
 /// The reachable set's outer boundary by ground bearing: the end points of every turn of
 /// a ∈ [0, 2π] either way followed by a straight glide to the floor, flown two ways — at
 /// constant heading, drifting (the fan's leg), and holding the ground track of the turn's final
-/// heading by crabbing at the crosswind-aware speed to fly (§14.2). Each (side, leg) gives a
+/// heading by crabbing at the crosswind-aware speed to fly (method §14.2). Each (side, leg) gives a
 /// curve sampled every 0.5° of turn; where a bearing's ray crosses a curve the crossing is
 /// refined by bisection, and the farthest crossing wins. The fan's end points lie exactly on the
 /// constant-heading curves, so the envelope contains them.
@@ -208,7 +209,7 @@ struct Curve {
 
 impl<'a> BearingEnvelope<'a> {
     /// Build the envelope for an aircraft at `start`, after a `delay_s` reaction delay, down to
-    /// `floor_alt_m` (turns up to 2π both ways, SPEC_MATH §11, §14.8).
+    /// `floor_alt_m` (turns up to 2π both ways, method §11, §14.8).
     pub fn new(
         descent: &'a Descent,
         start: State,
@@ -305,7 +306,7 @@ impl<'a> BearingEnvelope<'a> {
 }
 
 /// The bearing envelope sampled every `step_rad` from bearing 0 (bearings no glide reaches are
-/// left out; SPEC_MATH §11, §14.8). See [`BearingEnvelope`].
+/// left out; method §11, §14.8). See [`BearingEnvelope`].
 pub fn bearing_envelope(
     descent: &Descent,
     start: State,
@@ -406,7 +407,7 @@ mod tests {
 
     #[test]
     fn spec_row_6_tas_model() {
-        // Row 6 was computed with V_io,T on the straight (§9 "or V_io,T"): ISA + best glide.
+        // Row 6 was computed with V_io,T on the straight (method §9 "or V_io,T"): ISA + best glide.
         let d = fig14(Atmosphere::Isa, SpeedPolicy::BestGlide, Wind::Calm);
         assert_end(&fan_at(&d, 0.0), 0.0, 8660.0, 3.0);
         assert_end(&fan_at(&d, 90.0), 7861.0, 1342.0, 3.0);
@@ -426,7 +427,7 @@ mod tests {
     fn speed_to_fly_only_adds_range_along_the_wind() {
         // The corrected default (ISA + speed to fly) differs from row 6 only where the wind has
         // a component along the heading: R90 (tailwind) and L90 (headwind) gain ground distance
-        // per height (§4: ≈ 0.1 % at 10 kt); 000 and R180 (pure crosswind) are unchanged.
+        // per height (method §4: ≈ 0.1 % at 10 kt); 000 and R180 (pure crosswind) are unchanged.
         let w = || Wind::Constant(from_met(270f64.to_radians(), 10.0 * KT));
         let fixed = fig14(Atmosphere::Isa, SpeedPolicy::BestGlide, w());
         let stf = fig14(Atmosphere::Isa, SpeedPolicy::Optimal, w());
@@ -516,7 +517,8 @@ mod tests {
     #[test]
     fn envelope_includes_crabbing_along_the_track() {
         // Straight ahead in a 20 kt crosswind: holding track 000 (a = 0, crab into the wind) ends
-        // exactly on bearing 000 at the §14.2 ground distance; the envelope reaches at least that.
+        // exactly on bearing 000 at the method §14.2 ground distance; the envelope reaches at least
+        // that.
         let w = Wind::Constant(from_met(270f64.to_radians(), 20.0 * KT));
         let d = fig14(Atmosphere::Isa, SpeedPolicy::Optimal, w);
         let s = start();
@@ -534,7 +536,7 @@ mod tests {
 
     #[test]
     fn envelope_has_no_gap_behind_at_10_degrees_bank() {
-        // §6 [C]: at 10° bank, h_av = 690 m, the fan never covers bearings 154.5°–205.5°.
+        // method §6 [C]: at 10° bank, h_av = 690 m, the fan never covers bearings 154.5°–205.5°.
         let d = fig14(Atmosphere::SeaLevel, SpeedPolicy::BestGlide, Wind::Calm);
         let s = State {
             alt_m: 690.0,

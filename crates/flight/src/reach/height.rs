@@ -1,4 +1,4 @@
-//! The reachable-height field (issue 6 item 1).
+//! The reachable-height field (method §14.14).
 //!
 //! **Definition.** The reachable height at a point p is the minimum altitude AMSL from which the
 //! aircraft at p, already on its best track (no turn, or an optional turn allowance), reaches the
@@ -6,13 +6,13 @@
 //!
 //!   h_req(p) = min over landing directions of  h_start(χ_J, h_J + m_arr, f·|J − p|) + a·Δh_turn/rad
 //!
-//! where J is the join point chosen for p by SPEC_MATH §10 Table 1 (corrected) from p's
+//! where J is the join point chosen for p by method §10 Table 1 (corrected) from p's
 //! relative bearing, h_J = z_site + its circuit height, χ_J the ground bearing from p to J,
 //! h_start(χ, h_to, d) the start altitude of a straight crab-to-track glide covering d down to
-//! h_to (§6 generalised, §14.2; the [`GlideTable`] inverse), m_arr the arrival margin, f ≥ 1 the
-//! distance factor, a the turn allowance (radians) and Δh_turn/rad the turn table's height loss
-//! per radian at the start altitude. In still air h_start = h_to + d/G_max, so one site on flat
-//! ground gives the cone z_site + h_circuit + |J − p|/G.
+//! h_to (method §6 generalised, method §14.2; the [`GlideTable`] inverse), m_arr the arrival
+//! margin, f ≥ 1 the distance factor, a the turn allowance (radians) and Δh_turn/rad the turn
+//! table's height loss per radian at the start altitude. In still air h_start = h_to + d/G_max, so
+//! one site on flat ground gives the cone z_site + h_circuit + |J − p|/G.
 
 use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, JoinLeg};
 use crate::table::glide_table::GlideTable;
@@ -27,7 +27,7 @@ const SECTORS: [(CircuitDirection, JoinLeg); 5] = [
     (CircuitDirection::Clockwise, JoinLeg::Base),
 ];
 
-/// SPEC_MATH §10 Table 1 (corrected, `circuit::select_join`) without an angle: the relative
+/// method §10 Table 1 (corrected, `circuit::select_join`) without an angle: the relative
 /// bearing β of the aircraft from the IAP is measured clockwise from the direction Ψ_L + π, and
 /// its sector [330°, 30°) final, [30°, 120°) anticlockwise base, [120°, 180°) anticlockwise
 /// downwind, [180°, 240°) clockwise downwind, [240°, 330°) clockwise base is told from the signs
@@ -100,7 +100,7 @@ pub struct CircuitTarget {
 
 impl CircuitTarget {
     /// The target for landing on heading `landing_heading_rad` at `iap` (elevation
-    /// `elevation_m`) with `circuit`; join points through eq 60 (corrected).
+    /// `elevation_m`) with `circuit`; join points through method §10, eq 60 (corrected).
     pub fn new(
         site_index: usize,
         iap: Vec2,
@@ -300,7 +300,7 @@ mod tests {
     use crate::table::glide_table::TableGrid;
     use proptest::prelude::*;
 
-    /// C182 best glide (SPEC_MATH §3): V_io (EAS) and L/D.
+    /// C182 best glide (method §3): V_io (EAS) and L/D.
     const V_IO: f64 = 46.1150;
     const G: f64 = 13.3731;
 
@@ -314,7 +314,7 @@ mod tests {
 
     #[test]
     fn still_air_single_site_is_the_analytic_cone() {
-        // Site at the origin, 93 m elevation, landing 270° (SPEC_MATH §12 EMA-like).
+        // Site at the origin, 93 m elevation, landing 270° (method §12 EMA-like).
         let c = circuit();
         let heading = 270f64.to_radians();
         let t = CircuitTarget::new(0, Vec2::ZERO, heading, 93.0, &c);
@@ -361,7 +361,7 @@ mod tests {
 
     #[test]
     fn due_north_of_a_runway_27_joins_clockwise_base_at_1000_ft() {
-        // SPEC_MATH §12 EMA scenario: 6000 m north of the IAP, Ψ_L = 270° ⇒ β_rel = 270° ⇒ cEB1,
+        // method §12 EMA scenario: 6000 m north of the IAP, Ψ_L = 270° ⇒ β_rel = 270° ⇒ cEB1,
         // offset (+2038.1 E, +1288.9 N) at 45°, h_J = 93 + 304.8 = 397.8 m.
         let t = CircuitTarget::new(0, Vec2::ZERO, 270f64.to_radians(), 93.0, &circuit());
         let r = reach_height(

@@ -1,6 +1,6 @@
-//! Reachability with the straight glide read off a [`GlideTable`] (issue 6 item 2): the same §11
-//! target-directed solve as [`reach`](crate::reach::exact::reach), in microseconds instead of
-//! milliseconds per landing option.
+//! Reachability with the straight glide read off a [`GlideTable`] (method §14.13): the same
+//! method §11 target-directed solve as [`reach`](crate::reach::exact::reach), in microseconds
+//! instead of milliseconds per landing option.
 //!
 //! The turn is flown exactly once per query and sampled every 1° of heading on both sides. For a
 //! join point p the heading mismatch after turning a is
@@ -8,8 +8,8 @@
 //!   f(a) = ψ₀ ± a − (χ(a) + c(χ(a), h(a))),  χ(a) = bearing of p from the turn's end,
 //!
 //! with the crab angle c from the table. Its roots are the turn angles after which the straight
-//! leg holds its track to p (§11, §14.2). Where p is far from the turn, f is monotone and one
-//! sign test per 8° block finds the root: a block whose turn moves the aircraft at most ds per
+//! leg holds its track to p (method §11, §14.2). Where p is far from the turn, f is monotone and
+//! one sign test per 8° block finds the root: a block whose turn moves the aircraft at most ds per
 //! radian of heading, seen from at least a distance d, turns the bearing χ by at most ds/d per
 //! radian, and the crab by at most |∂c/∂χ|·ds/d, so f′ keeps its sign while
 //! (1 + |∂c/∂χ|)·ds/d < 1. Other blocks are scanned at 1°, as the exact solver does. Each root is
@@ -425,7 +425,7 @@ mod tests {
         }
     }
 
-    /// The issue's tolerance on required height: max(5 m, 0.5 %).
+    /// The table solver's promised accuracy on required height: max(5 m, 0.5 %) (method §14.13).
     fn tol(h: f64) -> f64 {
         5f64.max(0.005 * h.abs())
     }
@@ -519,7 +519,7 @@ mod tests {
 
     #[test]
     fn still_air_matches_the_tangent_closed_form() {
-        // §11 in still air at sea level with the best-glide speed (the exact solver's test).
+        // method §11 in still air at sea level with the best-glide speed (the exact solver's test).
         use crate::reach::exact::tests::{closed_form, paper_still_air, TANGENT_TARGETS};
         let d = paper_still_air(30.0);
         let s = State {

@@ -1,9 +1,9 @@
-//! Per-(aircraft, wind case) lookup tables for O(1) straight-glide queries (issue 6 item 2).
+//! Per-(aircraft, wind case) lookup tables for O(1) straight-glide queries (method §14.13).
 //!
-//! A straight glide that holds ground track χ (crabbing, SPEC_MATH §14.2) covers, between altitudes
+//! A straight glide that holds ground track χ (crabbing, method §14.2) covers, between altitudes
 //! h_a < h_b, the ground distance ∫_{h_a}^{h_b} g(χ, h) dh where g = V_ground / Vs_T is the ground
-//! distance per metre of height at altitude h (§6 generalised to height-varying σ and wind, §8).
-//! The table stores the cumulative distance
+//! distance per metre of height at altitude h (method §6 generalised to height-varying σ and wind,
+//! method §8). The table stores the cumulative distance
 //!
 //!   C(χ_i, h_k) = ∫_{h_0}^{h_k} g(χ_i, h) dh
 //!
@@ -13,11 +13,11 @@
 //! down to h_a" is a monotone search in the column, C being increasing in h. Between grid bearings
 //! C is interpolated linearly in χ; between altitude nodes linearly in h.
 //!
-//! Layers where no glide can hold the track (wind too strong, §4 |v̂| ≥ 0.9) are marked
+//! Layers where no glide can hold the track (wind too strong, method §4 |v̂| ≥ 0.9) are marked
 //! infeasible; any query that crosses one returns `None`.
 //!
 //! Turn tables: the height lost per radian of heading change in a turn at each altitude node
-//! (§5 / §7), used for the optional turn allowance of the reachable-height field.
+//! (method §5 / method §7), used for the optional turn allowance of the reachable-height field.
 
 use std::f64::consts::TAU;
 
@@ -120,7 +120,7 @@ pub enum EnvelopeError {
 pub struct TrackGlide {
     /// Ground distance per metre of height, g = V_ground / Vs_T (≥ 0).
     pub ground_glide_ratio: f64,
-    /// Crab angle (rad, heading minus track) that holds the track (§14.2).
+    /// Crab angle (rad, heading minus track) that holds the track (method §14.2).
     pub crab_rad: f64,
     /// The airspeed flown (EAS, m/s; 0 when the integrand does not say).
     pub v_eas_mps: f64,
@@ -251,9 +251,10 @@ impl GlideTable {
     }
 
     /// The table of `polar` in `wind` under `atmosphere`, flown at `policy` with `physics`: g(χ, h)
-    /// is the ground glide ratio of the crab-to-track speed to fly (§14.2, w_t = w(h)·ĥ(χ),
+    /// is the ground glide ratio of the crab-to-track speed to fly (method §14.2, w_t = w(h)·ĥ(χ),
     /// w_c = w(h)·r̂(χ); `glide::track_motion`), the integrand of `glide::glide_track`; the turn
-    /// table holds the height lost per radian of a `turn_model` turn (§5/§7) at each altitude node.
+    /// table holds the height lost per radian of a `turn_model` turn (method §5/§7) at each
+    /// altitude node.
     pub fn for_aircraft(
         polar: &Polar,
         wind: &Wind,
@@ -381,7 +382,7 @@ impl GlideTable {
         self.node_value(&self.g_node, track_rad, alt_m)
     }
 
-    /// Crab angle (rad, heading minus track) holding `track_rad` at `alt_m` (§14.2; bilinear
+    /// Crab angle (rad, heading minus track) holding `track_rad` at `alt_m` (method §14.2; bilinear
     /// between nodes, 0 in still air).
     pub fn crab_rad(&self, track_rad: f64, alt_m: f64) -> f64 {
         self.node_value(&self.crab_rad, track_rad, alt_m)
@@ -513,7 +514,7 @@ mod tests {
 
     #[test]
     fn still_air_is_distance_over_glide_ratio() {
-        // C182 best glide L/D = 13.3731 (SPEC_MATH §12 #2): 10 km from 1000 m lands at 252.24 m.
+        // C182 best glide L/D = 13.3731 (method §12 row 2): 10 km from 1000 m lands at 252.24 m.
         let t = GlideTable::from_integrand(TableGrid::standard(), |_, _| Some(13.3731)).unwrap();
         let h = t.start_alt_m(1.234, 300.0, 10_000.0).unwrap();
         assert!((h - (300.0 + 10_000.0 / 13.3731)).abs() < 1e-6, "{h}");
@@ -697,7 +698,7 @@ mod tests {
 
     #[test]
     fn c182_still_air_turn_table_is_the_closed_form() {
-        // SPEC_MATH §5 table: 45° bank, sea level, 101.9 m per 180°.
+        // method §5 table: 45° bank, sea level, 101.9 m per 180°.
         let t = GlideTable::for_aircraft(
             &c182(),
             &Wind::Calm,

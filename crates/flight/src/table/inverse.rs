@@ -1,4 +1,4 @@
-//! Repeated inversion of one [`GlideTable`] (issue 6 item 2), for callers that take many start
+//! Repeated inversion of one [`GlideTable`] (method §14.13), for callers that take many start
 //! altitudes from the same table (a map tile takes one per pixel and landing target).
 //!
 //! [`TableInverse::start_alt_m`] returns what [`GlideTable::start_alt_m`] returns — the same
