@@ -33,7 +33,7 @@ pub struct Aircraft {
     pub default_bank_rad: f64,
     /// Steepest bank the profile allows (rad).
     pub max_bank_rad: f64,
-    /// Roll rate (rad/s); `None` = instant bank (SPEC_MATH §5 vs §7).
+    /// Roll rate (rad/s); `None` = instant bank (method §5 vs method §7).
     pub roll_rate_rad_s: Option<f64>,
     /// One citation per number.
     pub citations: BTreeMap<String, String>,
@@ -288,7 +288,7 @@ mod tests {
 
     #[test]
     fn c182_reproduces_spec_best_glide() {
-        // SPEC_MATH §12 rows 1–2: A = 1.758145e-5, B = 79.5104; V_io 46.1150, L/D 13.3731.
+        // method §12 rows 1–2: A = 1.758145e-5, B = 79.5104; V_io 46.1150, L/D 13.3731.
         let ac = resolve_in("c182", &shipped()).unwrap();
         let (a, b) = ac.polar.coefficients().unwrap();
         assert!((a / 1.758145e-5 - 1.0).abs() < 1e-4, "{a}");

@@ -1,10 +1,10 @@
 //! The catalogue-versus-DEM elevation cross-check: which site ends disagree by more than a
-//! threshold (issue 4: 30 m), with the DEM either stored at import or sampled now.
+//! threshold (30 m by default), with the DEM either stored at import or sampled now.
 
 use super::site::Site;
 use crate::terrain::{Terrain, TerrainError};
 
-/// The threshold of issue 4 (m).
+/// The default threshold (m): about the vertical RMSE of the coarse DEMs (data/README.md).
 pub const DEFAULT_THRESHOLD_M: f64 = 30.0;
 
 /// One site end whose catalogue and DEM elevations disagree.

@@ -5,7 +5,7 @@
 //!
 //! A site is usable when it has an elevation (catalogue or DEM) and its two ends are apart; its
 //! elevation z_site is [`Site::elevation_m`] (the mean of the ends), its aiming point the
-//! midpoint of the ends (SPEC_MATH §10), its landing headings those of [`Site::landing_ends`].
+//! midpoint of the ends (method §10), its landing headings those of [`Site::landing_ends`].
 
 use super::index::{SiteFilter, SiteIndex};
 use super::site::{LengthCheck, Site};
@@ -56,7 +56,7 @@ pub fn landing_site(site: &Site) -> Option<LandingSite> {
     })
 }
 
-/// The landing options (one per allowed direction, SPEC_MATH §10–§11) of `sites`, given with
+/// The landing options (one per allowed direction, method §10–§11) of `sites`, given with
 /// the index the results should refer back to (e.g. [`super::Hit::index`]), in `frame`'s
 /// east/north metres. Sites without an elevation are left out.
 pub fn landing_options<'a>(

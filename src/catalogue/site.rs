@@ -1,7 +1,7 @@
 //! The landing-site model: runways, fields/strips and water areas, each reduced to two ends
 //! (thresholds) between which the aircraft may land, plus the facts needed to choose among them.
 //!
-//! A site's initial aiming point (IAP) is the midpoint of its two ends (SPEC_MATH §10: "origin =
+//! A site's initial aiming point (IAP) is the midpoint of its two ends (method §10: "origin =
 //! IAP, midpoint of the landing site"); a landing direction is "from one end towards the other".
 
 use crate::geodesy::{distance_m, LatLon, LocalFrame};
@@ -258,7 +258,7 @@ impl Site {
         format!("{source}:{source_id}")
     }
 
-    /// The initial aiming point: the midpoint of the two ends (SPEC_MATH §10).
+    /// The initial aiming point: the midpoint of the two ends (method §10).
     pub fn aiming_point(&self) -> LatLon {
         let frame = LocalFrame::new(self.ends[0].position);
         let b = frame.to_local(self.ends[1].position);

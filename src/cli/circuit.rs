@@ -1,5 +1,5 @@
 //! `reachmap circuit`: the descent circuits of one site — both landing directions, both circuit
-//! directions, the five key points each (SPEC_MATH §10) — as JSON or GeoJSON.
+//! directions, the five key points each (method §10) — as JSON or GeoJSON.
 
 use std::path::PathBuf;
 

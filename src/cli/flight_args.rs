@@ -22,7 +22,7 @@ use crate::geodesy::{LatLon, LocalFrame};
 
 /// Lowest accepted aircraft/floor altitude (m AMSL).
 const MIN_ALT_M: f64 = -500.0;
-/// Highest accepted aircraft altitude (m AMSL): the ISA troposphere of SPEC_MATH §1.
+/// Highest accepted aircraft altitude (m AMSL): the ISA troposphere of method §1.
 const MAX_ALT_M: f64 = 11_000.0;
 /// Longest accepted reaction delay (s).
 const MAX_DELAY_S: f64 = 600.0;
@@ -31,10 +31,11 @@ const MAX_ROLL_RATE_DEG_S: f64 = 90.0;
 /// Which formulation to fly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Model {
-    /// ISA density (TAS), speed to fly in wind and the energy-consistent glide (SPEC_MATH §1, §4,
-    /// §14; speed changes, shear and cos γ, docs/validation.md).
+    /// ISA density (TAS), speed to fly in wind and the energy-consistent glide (method §1, §4,
+    /// §9a, §14).
     Corrected,
-    /// The paper's EAS-only formulation: σ ≡ 1 and best-glide speed on straight legs (eq 34).
+    /// The paper's EAS-only formulation: σ ≡ 1 and best-glide speed on straight legs (method §6,
+    /// eq 34).
     Paper,
 }
 
@@ -204,7 +205,7 @@ impl FlightArgs {
         })
     }
 
-    /// The wind, refused at or above 0.9 of the best-glide speed (SPEC_MATH §4) at sea level,
+    /// The wind, refused at or above 0.9 of the best-glide speed (method §4) at sea level,
     /// the slowest true airspeed anywhere above it.
     fn wind(&self, aircraft: &Aircraft) -> Result<Wind, CliError> {
         let limit_mps = MAX_WIND_FRACTION * aircraft.polar.best_glide().v_eas_mps;

@@ -1,5 +1,5 @@
 //! `reachmap footprint`: the glide footprint at a floor altitude, as the heading fan of the paper
-//! or the bearing envelope (SPEC_MATH §6, §11), printed as JSON or GeoJSON or drawn as a PNG.
+//! or the bearing envelope (method §6, §11), printed as JSON or GeoJSON or drawn as a PNG.
 
 use std::path::PathBuf;
 

@@ -124,7 +124,7 @@ pub fn fit(args: &FitArgs) -> Result<String, CliError> {
     let _ = writeln!(t);
     let _ = writeln!(
         t,
-        "# Least-squares parabola of the kept samples, Vs = a V^3 + b / V (SPEC_MATH §2):"
+        "# Least-squares parabola of the kept samples, Vs = a V^3 + b / V (docs/method.md §2):"
     );
     let _ = writeln!(
         t,
@@ -160,7 +160,7 @@ pub fn fit(args: &FitArgs) -> Result<String, CliError> {
     let _ = writeln!(t, "points = \"identified from {src} by reachmap polar fit (binning, LOESS, convex projection, MAD outlier rejection)\"");
     let _ = writeln!(t, "stall_eas_mps = \"lowest identified speed, so the model never flies below the data; replace with the type's stall speed\"");
     let _ = writeln!(t, "never_exceed_eas_mps = \"highest identified speed, so the model never flies above the data\"");
-    let _ = writeln!(t, "default_bank_deg = \"SPEC_MATH §5/§14.4: 45 deg minimises height loss per heading change at constant CL\"");
+    let _ = writeln!(t, "default_bank_deg = \"docs/method.md §5/§14.4: 45 deg minimises height loss per heading change at constant CL\"");
     let _ = writeln!(
         t,
         "max_bank_deg = \"14 CFR 91.307(c): normal-category limit without parachutes\""

@@ -31,7 +31,7 @@ pub struct RasterArgs {
     /// Constant wind FROM/SPEED{kt|mps}, e.g. 270/10kt, or `calm` (default).
     #[arg(long, default_value = "calm", conflicts_with = "wind_profile")]
     pub wind: String,
-    /// Wind profile CSV `alt_m,from_deg,speed_mps` (SPEC_MATH §8) instead of --wind.
+    /// Wind profile CSV `alt_m,from_deg,speed_mps` (method §8) instead of --wind.
     #[arg(long)]
     pub wind_profile: Option<PathBuf>,
     /// Sites file (GeoJSON runways or CSV id,name,lat1,lon1,lat2,lon2,elevation_m) instead of the

@@ -1,5 +1,5 @@
 //! `reachmap reach`: which runways of a sites file can be reached, ranked by excess glide
-//! distance (SPEC_MATH §10–§11), as JSON or a table.
+//! distance (method §10–§11), as JSON or a table.
 
 use std::path::PathBuf;
 
@@ -60,7 +60,7 @@ pub struct ReachArgs {
 }
 
 /// The two landing directions of each runway, in `frame`: the IAP is the runway midpoint;
-/// landing from `end1` toward `end2` and the reverse (§10).
+/// landing from `end1` toward `end2` and the reverse (method §10).
 pub fn landing_options(runways: &[Runway], frame: &LocalFrame) -> Vec<LandingOption> {
     let mut out = Vec::with_capacity(2 * runways.len());
     for (i, r) in runways.iter().enumerate() {
@@ -78,7 +78,7 @@ pub fn landing_options(runways: &[Runway], frame: &LocalFrame) -> Vec<LandingOpt
     out
 }
 
-/// Check `--circuit-bank` against every site's valid range (§10), naming the range.
+/// Check `--circuit-bank` against every site's valid range (method §10), naming the range.
 pub fn circuit_bank_rad(
     flag_deg: Option<f64>,
     aircraft: &Aircraft,

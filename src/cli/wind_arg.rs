@@ -1,5 +1,5 @@
 //! The wind flags: `--wind FROM/SPEED{kt|mps}` and `--wind-profile file.csv` (columns
-//! `alt_m,from_deg,speed_mps`, SPEC_MATH §8). Errors name the flag or the file line.
+//! `alt_m,from_deg,speed_mps`, method §8). Errors name the flag or the file line.
 
 use std::path::Path;
 

@@ -22,7 +22,7 @@ pub struct AircraftInfo {
     pub name: String,
     /// Where the numbers come from.
     pub source: String,
-    /// Best-glide speed V_io, EAS, m/s (SPEC_MATH §3).
+    /// Best-glide speed V_io, EAS, m/s (method §3).
     pub best_glide_eas_mps: f64,
     /// Sink at best glide, EAS, m/s.
     pub best_glide_sink_eas_mps: f64,

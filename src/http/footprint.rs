@@ -1,4 +1,4 @@
-//! `GET /v1/footprint`: the glide footprint (SPEC_MATH §11 / §14.8 bearing envelope, or the
+//! `GET /v1/footprint`: the glide footprint (method §11 / method §14.8 bearing envelope, or the
 //! paper's heading fan) at a floor altitude, as an RFC 7946 Feature: the polygon (`[lon, lat]`)
 //! plus the samples and the echoed query in its properties.
 

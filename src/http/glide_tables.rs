@@ -88,7 +88,7 @@ mod tests {
         let b = cache.get_or_build(key, &descent).unwrap();
         assert!(Arc::ptr_eq(&a, &b));
         assert_eq!(cache.len(), 1);
-        // C182 best glide L/D (SPEC_MATH §12 #2) is the still-air ground glide ratio.
+        // C182 best glide L/D (method §12 row 2) is the still-air ground glide ratio.
         assert!((a.ground_glide_ratio(1.0, 0.0) - 13.3731).abs() < 1e-3);
     }
 }

@@ -1,5 +1,5 @@
 //! `GET /v1/reach` and `POST /v1/reach/batch`: which catalogue sites the aircraft can still
-//! reach, ranked by excess glide distance (SPEC_MATH §10–§11): with a wind case (`calm` when no
+//! reach, ranked by excess glide distance (method §10–§11): with a wind case (`calm` when no
 //! wind is given) through [`crate::flight::reach::table`] and the case's glide table, with an ad-hoc
 //! `wind=` (or `exact=true`) through the exact [`crate::flight::reach`].
 //!
@@ -194,7 +194,7 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
             .sigma(f.start.alt_m + CIRCUIT_SIGMA_HEIGHT_M),
         bank_rad,
     );
-    // No join point is lower than the final join height above its site (§10).
+    // No join point is lower than the final join height above its site (method §10).
     let mut radius_m = f
         .range
         .range_m(f.start.alt_m - catalogue.min_elevation_m - FINAL_JOIN_HEIGHT_M)

@@ -1,4 +1,4 @@
-//! Reachable-height map tiles (issue 6 item 3): colour PNG and Terrarium XYZ tiles, TileJSON 3.0
+//! Reachable-height map tiles: colour PNG and Terrarium XYZ tiles, TileJSON 3.0
 //! and the legend, with strong ETags (`If-None-Match` → 304), `Cache-Control` from the config,
 //! an in-memory tile cache bounded in bytes, and 404 for tiles outside the data bounds (so
 //! MapLibre overscales the parent) — never a 500 for any address.
@@ -44,7 +44,7 @@ pub fn router() -> Router<Arc<AppState>> {
         .route("/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}", get(tile))
 }
 
-/// The flight-core wind of a wind case (no knots = calm; §8 profile otherwise).
+/// The flight-core wind of a wind case (no knots = calm; method §8 profile otherwise).
 pub fn wind_of(case: &WindCase) -> Result<Wind, ApiError> {
     if case.knots.is_empty() {
         return Ok(Wind::Calm);

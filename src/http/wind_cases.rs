@@ -1,5 +1,5 @@
 //! `GET /v1/wind-cases`, `GET /v1/wind-cases/{id}`, `POST /v1/wind-cases`: named wind profiles
-//! (SPEC_MATH §8 knots: altitude AMSL, meteorological from-direction, speed) that reach and
+//! (method §8 knots: altitude AMSL, meteorological from-direction, speed) that reach and
 //! footprint queries refer to with `wind_case=<id>`. `calm` always exists.
 //!
 //! Wind cases are stored in the catalogue database (written there first, then made visible) and
@@ -24,7 +24,7 @@ use utoipa::ToSchema;
 /// Most knots one wind case may have.
 pub const MAX_KNOTS: usize = 64;
 
-/// One knot of a wind profile (SPEC_MATH §8): the wind at one altitude.
+/// One knot of a wind profile (method §8): the wind at one altitude.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WindKnotDto {
@@ -37,7 +37,7 @@ pub struct WindKnotDto {
 }
 
 /// A named wind profile; between knots the wind components are interpolated linearly in
-/// altitude, outside them the nearest knot holds (SPEC_MATH §8). No knots = calm.
+/// altitude, outside them the nearest knot holds (method §8). No knots = calm.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WindCase {

@@ -1,4 +1,4 @@
-//! Raster map products of the reachable-height field (issue 6): XYZ Web-Mercator tile maths,
+//! Raster map products of the reachable-height field: XYZ Web-Mercator tile maths,
 //! colour and Terrarium PNG tiles, the legend, TileJSON, GeoTIFF export and a byte-bounded tile
 //! cache. The field itself comes from the pure core (`crate::flight::reach::height`); this
 //! module only samples it on pixel grids and encodes the result.

@@ -24,7 +24,7 @@ use utoipa::ToSchema;
 
 /// Lowest accepted aircraft altitude (m AMSL).
 pub const MIN_ALT_M: f64 = -500.0;
-/// Highest accepted aircraft altitude (m AMSL): the ISA troposphere (SPEC_MATH §1).
+/// Highest accepted aircraft altitude (m AMSL): the ISA troposphere (method §1).
 pub const MAX_ALT_M: f64 = 11_000.0;
 /// Fastest accepted start airspeed (m/s EAS); each aircraft's own speed range applies too.
 pub const MAX_EAS_MPS: f64 = 200.0;

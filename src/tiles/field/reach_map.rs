@@ -26,7 +26,7 @@ use super::sample::{sample, sample_tile, FieldGrid};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::{Bounds, TileId};
 
-/// Height above the site at which the circuit's density is taken (SPEC_MATH §10: z_site + 300 m).
+/// Height above the site at which the circuit's density is taken (method §10: z_site + 300 m).
 const CIRCUIT_SIGMA_HEIGHT_M: f64 = 300.0;
 
 /// Largest join-point distance from the aiming point of any circuit (m): DW/EB1 lie within
@@ -38,7 +38,7 @@ const MAX_JOIN_RADIUS_M: f64 = 10_000.0;
 pub struct LandingSite {
     /// Catalogue id.
     pub id: String,
-    /// Initial aiming point (midpoint of the runway, §10).
+    /// Initial aiming point (midpoint of the runway, method §10).
     pub iap: LatLon,
     /// Elevation, metres AMSL.
     pub elevation_m: f64,
@@ -128,8 +128,8 @@ pub struct ReachMap {
 impl ReachMap {
     /// The map of `sites` for an aircraft with best glide `v_io_eas_mps` / `glide_ratio`,
     /// circuit bank `bank_rad`, glide table `table`, margins `options` and cap `cap_alt_m`.
-    /// Circuits use σ at z_site + 300 m (§10); a site where no circuit can be flown at that bank
-    /// (high elevation: the 90° turn loses more than 76.2 m) is left out and counted in
+    /// Circuits use σ at z_site + 300 m (method §10); a site where no circuit can be flown at that
+    /// bank (high elevation: the 90° turn loses more than 76.2 m) is left out and counted in
     /// [`ReachMap::skipped_sites`].
     pub fn new(
         sites: Vec<LandingSite>,
