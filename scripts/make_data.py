@@ -405,7 +405,7 @@ def make_cup(aps: dict, rws: dict, centre: tuple[float, float]) -> list[list[str
 
 # ---------------------------------------------------------------- aircraft checks
 
-RHO0 = 1.225  # SPEC_MATH §0
+RHO0 = 1.225  # method §0
 G0 = 9.80665
 KT = 1852 / 3600
 
@@ -414,7 +414,7 @@ X8 = {"mass_kg": 3.364, "s_m2": 0.75, "cl0": 0.0867, "cla": 4.02, "cd0": 0.0197,
 
 
 def x8_sink_mps(v_mps: float) -> float:
-    """Sink of the X8 model at EAS v (small glide angle, SPEC_MATH §2): V * CD / CL."""
+    """Sink of the X8 model at EAS v (small glide angle, method §2): V * CD / CL."""
     w_n = X8["mass_kg"] * G0
     cl = 2 * w_n / (RHO0 * X8["s_m2"] * v_mps**2)
     alpha = (cl - X8["cl0"]) / X8["cla"]
