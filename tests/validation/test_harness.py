@@ -19,7 +19,7 @@ from jsbval.wind import Knot, WindProfile, from_met, set_jsbsim_wind  # noqa: E4
 
 
 def test_from_met_matches_spec_example():
-    # SPEC_MATH §0: wind from 270° at 10 kt ⇒ w = (+5.144, 0)
+    # method §0: wind from 270° at 10 kt ⇒ w = (+5.144, 0)
     u, v = from_met(270.0, 10.0 * KT_MPS)
     assert u == pytest.approx(5.144, abs=1e-3)
     assert v == pytest.approx(0.0, abs=1e-12)
@@ -90,13 +90,13 @@ def test_cut_engine_stops_the_propeller():
 
 
 def test_schedule_recovers_parabola_best_glide():
-    # On samples of an exact parabola the schedule's best glide is the closed form (SPEC_MATH §3).
+    # On samples of an exact parabola the schedule's best glide is the closed form (method §3).
     a, b = 1.758145e-5, 79.5104
     pts = [(float(v), a * v**3 + b / v) for v in range(28, 91)]  # 1 m/s apart
     s = SpeedSchedule(pts, 28.0, 90.0)
     assert s.v_bg_eas_mps == pytest.approx(46.1150, abs=0.05)
     assert s.glide_ratio == pytest.approx(13.3731, rel=1e-4)
-    # SPEC_MATH §12 row 3: 10 kt head / tail at sea level
+    # method §12 row 3: 10 kt head / tail at sea level
     assert s.speed_to_fly_eas(-10 * KT_MPS, 1.0) == pytest.approx(47.537, abs=0.05)
     assert s.speed_to_fly_eas(10 * KT_MPS, 1.0) == pytest.approx(44.945, abs=0.05)
 

@@ -9,7 +9,7 @@ from .compare import MODELS, Comparison, Profiles, predict
 from .flight import Case, FlightResult, fly
 from .schedule import SpeedSchedule
 
-EAS_MEAN_LIMIT_MPS = 1.0  # issue 3: a flight above this is a harness defect, not data
+EAS_MEAN_LIMIT_MPS = 1.0  # a flight above this is a harness defect, not data
 BAR_MEDIAN_PCT = 2.0
 BAR_MAX_PCT = 4.0
 BAR_MODEL = "rollrate"
@@ -66,7 +66,7 @@ class Stats:
 
     @property
     def passes(self) -> bool:
-        """The issue's bar: median ≤ 2 %, max ≤ 4 %."""
+        """The validation bar: median ≤ 2 %, max ≤ 4 %."""
         return self.median_pct <= BAR_MEDIAN_PCT and self.max_pct <= BAR_MAX_PCT
 
 

@@ -1,7 +1,7 @@
-"""The validation cases (issue 3, item 3), each from 800 m and 2500 m, end point at 152.4 m AMSL.
+"""The validation cases, each from 800 m and 2500 m, end point at 152.4 m AMSL.
 
 The floor is 152.4 m (500 ft) above the sea-level terrain: the height at which a forced landing
-is committed to a field, and the circuit's final-approach height (SPEC_MATH §10).
+is committed to a field, and the circuit's final-approach height (method §10).
 """
 
 from .flight import Case

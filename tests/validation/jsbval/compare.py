@@ -2,12 +2,12 @@
 
 Models (all with the same bank, wind and floor as the flight):
 - `rollrate`: corrected model (ISA density, TAS), roll-rate turn at the roll rate the autopilot
-  actually achieved in that flight (SPEC_MATH §7) — the model the bar applies to;
-- `instant`: corrected model, instant bank (§5);
+  actually achieved in that flight (method §7) — the model the bar applies to;
+- `instant`: corrected model, instant bank (method §5);
 - `paper`: `--model paper` (the paper's EAS formulation, instant bank);
 - `noisy`: rollrate model with the polar identified from the noisy samples;
 - `parabola`: rollrate model with the best parabola (coefficient form) of the clean samples;
-- `reference`: the corrected roll-rate model with the small-angle physics of SPEC_MATH §5–§9 in
+- `reference`: the corrected roll-rate model with the small-angle physics of method §5–§9 in
   independent Python (`reference.py`): what the CLI gave before its energy terms;
 - `energy`: `reference` plus the kinetic-energy ledger (speed changes and wind shear), an
   independent cross-check of the CLI's energy-consistent model (which adds cos γ).

@@ -84,7 +84,7 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
       "The corrected model is energy-consistent (`src/flight/physics.rs`, `Physics::Energy`): it charges every "
       "airspeed change as height, makes good the airspeed that wind shear takes or gives while descending, "
       "and flies the horizontal component of the airspeed. Without those terms (the small-angle model of "
-      "SPEC_MATH §5–§9, which `--model paper` keeps, here in its independent Python copy `reference`) the "
+      "method §5–§9, which `--model paper` keeps, here in its independent Python copy `reference`) the "
       f"same flights give {r_[0]:.2f} % / {r_[1]:.2f} %; items 2, 4 and 5 are what each term is for.")
     m = _med(rows, BAR_MODEL, calm_straight)
     mr = _med(rows, "reference", calm_straight)
@@ -95,11 +95,11 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
       f"horizontal speed is V cos γ, not the airspeed V. At best glide (L/D {sched.glide_ratio:.2f}, "
       f"γ = {math.degrees(gamma):.2f}°) 1 − cos γ = **{cos_loss:.2f} %**, growing as V⁴ on the fast side "
       "(L/D 5 at 80 m/s: 2 %). **Done:** the straight legs fly √(V_T² − Vs_T²) (`glide.rs` "
-      "`heading_motion`/`track_motion`, `integrate.rs`; SPEC_MATH §6/§9 take the small-angle limit).")
+      "`heading_motion`/`track_motion`, `integrate.rs`; method §6/§9 take the small-angle limit).")
     e = _med(rows, BAR_MODEL, calm_turn)
     i = _med(rows, "instant", calm_turn)
     a(f"3. **Turns in still air** ({e[2]} flights): roll-rate model median {e[0]:.2f} % / max {e[1]:.2f} %, "
-      f"instant bank {i[0]:.2f} % / {i[1]:.2f} %. The roll-rate model (SPEC_MATH §7) is the better one "
+      f"instant bank {i[0]:.2f} % / {i[1]:.2f} %. The roll-rate model (method §7) is the better one "
       "wherever the roll-in is a noticeable part of the turn (slow roll, small turn angles). The model's "
       f"time to the floor differs from the simulation's by {_signed_time(rows, BAR_MODEL, calm_turn):+.2f} % "
       "(median, model − simulation). In a steady turn at the "
@@ -125,7 +125,7 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
       f"45° turn: {ke45:.0f} m, returned at roll-out only if the new heading's speed to fly is the old one). "
       "**Done:** the model charges the kinetic energy of the change from the present airspeed to V_φ at the "
       "turn's entry and from V_φ to the new leg's speed to fly at its exit (`descent.rs` `TurnPath`, "
-      "`Descent::roll_out`; footprint, reach, both reach solvers and the §9 integrator), and takes the "
+      "`Descent::roll_out`; footprint, reach, both reach solvers and the method §9 integrator), and takes the "
       "aircraft's present airspeed as an input (`--eas-mps`, default the speed to fly on the present "
       f"heading). The independent Python ledger (`energy`) gives {we[0]:.2f} % / {we[1]:.2f} % on these "
       "flights.")
@@ -141,8 +141,8 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
       "backing-and-weakening gives exactly that on some headings. The speed to fly changes with the wind "
       "too, and that change costs or returns its kinetic energy the same way (a quarter of the shear term, "
       "opposite in sign: V* falls by about a quarter of a tailwind gain). **Done:** sink "
-      "Vs/(1 + (V_T/g)·d(w_h + V*_T)/dh) in the §8 altitude integrals (`glide.rs`, and so the envelope "
-      "tables), in the turn pieces (shear along the piece's mean heading) and in the §9 integrator.")
+      "Vs/(1 + (V_T/g)·d(w_h + V*_T)/dh) in the method §8 altitude integrals (`glide.rs`, and so the envelope "
+      "tables), in the turn pieces (shear along the piece's mean heading) and in the method §9 integrator.")
     re_ = _med(rows, "energy")
     a(f"6. **Cross-check of the CLI.** The independent Python implementation of the roll-rate model has "
       f"median {r_[0]:.2f} % / max {r_[1]:.2f} % without the energy terms and {re_[0]:.2f} % / "

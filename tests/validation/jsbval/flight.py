@@ -127,7 +127,7 @@ class TurnGuide:
 
     Roll-out is a capture law: the bank command is held at or below the bank from which rolling
     out at the commanded rate adds exactly the heading still to go, K ln sec φ = Δψ with
-    K = g/(V_T φ̇) (SPEC_MATH §7), less the heading the bank's lag adds; it may steepen to 1.5× the
+    K = g/(V_T φ̇) (method §7), less the heading the bank's lag adds; it may steepen to 1.5× the
     rate to stay on that curve, and never rolls out slower than the rate. Afterwards a gentle PI heading hold (±5° bank) trims the residual.
     """
 
@@ -165,7 +165,7 @@ class TurnGuide:
         # Heading still to go, less what the bank's lag behind its command will add.
         togo = self.angle_rad - self.turned_rad - self.LAG_S * G0_MPS2 * math.tan(self.cmd_rad) / v_tas_mps
         # The bank from which a roll-out at the commanded rate ends exactly on the target:
-        # K ln sec φ = togo (SPEC_MATH §7 phase 3).
+        # K ln sec φ = togo (method §7 phase 3).
         capture = math.acos(math.exp(-max(togo, 0.0) / k))
         if self.phase == "turn":
             self.cmd_rad = min(self.cmd_rad + ramp, self.bank_rad)

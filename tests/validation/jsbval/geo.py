@@ -1,4 +1,4 @@
-"""Latitude/longitude to local east/north metres, exactly as `src/geodesy.rs` (SPEC_MATH §0).
+"""Latitude/longitude to local east/north metres, exactly as `src/geodesy.rs` (method §0).
 
 The frame is a local tangent plane at an origin with the WGS84 meridian radius (north) and
 prime-vertical radius times cos(latitude) (east), so the harness and the CLI agree to the millimetre.

@@ -1,4 +1,4 @@
-"""Polar identification (issue 3, item 2): glide sweep → samples CSV → `reachmap polar fit` → profile.
+"""Polar identification: glide sweep → samples CSV → `reachmap polar fit` → profile.
 
 Also writes the seeded noisy copy of the samples and its profile (to show the fit copes), and the
 best parabola Vs = a V³ + b/V of the clean samples as a coefficient-form profile (to show what a
@@ -40,7 +40,7 @@ class Parabola:
 
 
 def fit_parabola(samples: list[tuple[float, float]]) -> Parabola:
-    """Ordinary least squares of sink on (V³, 1/V) (SPEC_MATH §2 form)."""
+    """Ordinary least squares of sink on (V³, 1/V) (method §2 form)."""
     v = np.array([s[0] for s in samples])
     s = np.array([s[1] for s in samples])
     m = np.column_stack([v**3, 1.0 / v])
@@ -108,5 +108,5 @@ def glide_ratio_max(samples: list[tuple[float, float]]) -> float:
 
 
 def vbg_parabola(p: Parabola) -> tuple[float, float]:
-    """Best-glide EAS and L/D of a parabola (SPEC_MATH §3)."""
+    """Best-glide EAS and L/D of a parabola (method §3)."""
     return (p.b / p.a) ** 0.25, 1.0 / (2.0 * math.sqrt(p.a * p.b))

@@ -1,9 +1,9 @@
 """An independent Python implementation of the corrected model, to cross-check the CLI and to
 split the end-point error into its causes.
 
-Straightforward time integration (SPEC_MATH §9, RK2, the turn's end and the floor hit exactly)
+Straightforward time integration (method §9, RK2, the turn's end and the floor hit exactly)
 of the heading-fan manoeuvre: a turn at the constant-C_L speed V_φ (TAS with ISA σ(h)), bank
-either instant or ramped at the roll rate (SPEC_MATH §7 phases), sink n^{3/2} Vs_E(V_E/√n)/√σ with
+either instant or ramped at the roll rate (method §7 phases), sink n^{3/2} Vs_E(V_E/√n)/√σ with
 n = sec φ(t), then a straight glide at the speed to fly for the tail component at each altitude.
 Wind is the profile's air-mass velocity at the present altitude.
 """
@@ -16,7 +16,7 @@ from .wind import WindProfile
 
 
 def sigma_isa(alt_m: float) -> float:
-    """ISA density ratio (SPEC_MATH §1)."""
+    """ISA density ratio (method §1)."""
     return (1.0 - 0.0065 * alt_m / 288.15) ** 4.255880
 
 
@@ -26,7 +26,7 @@ def _tail(wind: WindProfile, alt_m: float, heading_rad: float) -> float:
 
 
 def _bank_profile(turn_rad: float, bank_rad: float, rate_rad_s: float | None, v_tas_mps: float):
-    """Bank magnitude against time for the turn and its duration (SPEC_MATH §5 / §7)."""
+    """Bank magnitude against time for the turn and its duration (method §5 / method §7)."""
     a = abs(turn_rad)
     if a == 0.0:
         return (lambda t: 0.0), 0.0

@@ -39,7 +39,7 @@ MODEL_LABEL = {
     "paper": "paper model (`--model paper`)",
     "noisy": "corrected, roll rate, polar from the noisy samples",
     "parabola": "corrected, roll rate, best parabola instead of the measured polar",
-    "reference": "independent Python roll-rate model, small-angle physics (the CLI before issue 3's energy terms)",
+    "reference": "independent Python roll-rate model, small-angle physics (the CLI before its energy terms)",
     "energy": "independent Python roll-rate model + kinetic-energy ledger (cross-check of the CLI's energy terms)",
 }
 
@@ -177,7 +177,7 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
       f"({FLOOR_M} m AMSL over sea-level terrain). Regenerate everything with `tests/validation/report.sh` "
       f"(this run: {elapsed_s:.0f} s); the CI subset is `tests/validation/ci.sh`.\n")
     a("## Result\n")
-    a(f"Bar (issue 3): with the identified polar, median end-point error ≤ {BAR_MEDIAN_PCT} % and maximum ≤ "
+    a(f"Bar: with the identified polar, median end-point error ≤ {BAR_MEDIAN_PCT} % and maximum ≤ "
       f"{BAR_MAX_PCT} % of the simulated ground distance, over all cases. The bar applies to the model the CLI "
       f"uses for a real turn: corrected (ISA density, TAS) with the roll-rate turn at the roll rate the "
       f"autopilot actually achieved.\n")
@@ -227,11 +227,11 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
       "direction of the velocity through the air (the model's heading; the body heading swings by β in "
       "transients). Turns: the bank command ramps at the commanded roll rate (15°/s, or 5°/s for the "
       "roll-rate cases); the roll-out is a capture law that keeps the bank at or below the bank from which "
-      "rolling out at that rate adds exactly the heading still to go, K ln sec φ (SPEC_MATH §7), less the "
+      "rolling out at that rate adds exactly the heading still to go, K ln sec φ (method §7), less the "
       "heading added during the bank's 0.7 s lag; then a PI heading hold (±5°) trims the residual. Speeds: "
       "the harness flies what the model assumes — straight: the speed to fly for the tail component at the "
-      "present altitude (SPEC_MATH §4, re-evaluated every step, from the identified profile); turning: "
-      "V_bg √(sec φ) (§5).")
+      "present altitude (method §4, re-evaluated every step, from the identified profile); turning: "
+      "V_bg √(sec φ) (method §5).")
     a("- **Start**: each flight is initialised 250 m above the start altitude and glides straight on "
       "heading 000 until it crosses the start altitude; that point is the origin, t = 0, and the turn "
       "begins there. **End**: the first crossing of the floor, interpolated between 1/120 s steps.")
@@ -244,7 +244,7 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
       "lon 10°E), where the horizontal Coriolis acceleration vanishes and the plane's first-order "
       "distortion is zero.")
     a(f"- **Floor**: {FLOOR_M} m AMSL (500 ft above the terrain), the CLI's `--floor`; from 800 m this is "
-      "the paper's Fig. 14 height budget (h_av = 647.6 m, SPEC_MATH §12 row 4).\n")
+      "the paper's Fig. 14 height budget (h_av = 647.6 m, method §12 row 4).\n")
     a("## Polar identification\n")
     a(f"{len(samples)} steady wings-level glides from 32 to 87 m/s EAS (1.2 V_stall = 31.7 m/s, V_NE = 90 m/s; "
       f"each settled 45 s, averaged 30 s) → `{identify.SAMPLES_CSV}` → `reachmap polar fit --weight-n "
@@ -264,7 +264,7 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
         a(f"| {v:.2f} | {s:.4f} | {v / s:.2f} |")
     a("")
     a("## Control quality\n")
-    a(f"Every flight's mean |EAS error| must be ≤ {EAS_MEAN_LIMIT_MPS} m/s (issue 3); "
+    a(f"Every flight's mean |EAS error| must be ≤ {EAS_MEAN_LIMIT_MPS} m/s (a flight beyond it is a harness defect); "
       f"{'all ' + str(len(rows)) + ' flights meet it' if not bad else str(len(bad)) + ' flights do not: ' + ', '.join(r.result.case.name for r in bad)}. "
       f"Worst mean EAS error {worst_eas.result.eas_err_mean_mps:.2f} m/s ({worst_eas.result.case.name}); worst mean "
       f"bank error {worst_bank.result.bank_err_mean_deg:.2f}° ({worst_bank.result.case.name}). The maxima are "

@@ -2,8 +2,8 @@
 
 Built from the identified polar's samples (EAS, sea-level sink): a shape-preserving (Fritsch-Carlson
 monotone cubic) interpolation of sink against EAS, best glide as the maximum of V/Vs, the
-wind speed-to-fly as the maximum of ground distance per height (SPEC_MATH §4: maximise
-(V_E + w_t √σ)/Vs_E), and the constant-C_L turn speed V_φ = V_bg √n (SPEC_MATH §5).
+wind speed-to-fly as the maximum of ground distance per height (method §4: maximise
+(V_E + w_t √σ)/Vs_E), and the constant-C_L turn speed V_φ = V_bg √n (method §5).
 Near each optimum the range is flat in speed, so a small mismatch with the Rust interpolation
 costs only second-order range.
 """
@@ -58,7 +58,7 @@ class SpeedSchedule:
         return h00 * self.s[i] + h10 * h * self.m[i] + h01 * self.s[i + 1] + h11 * h * self.m[i + 1]
 
     def speed_to_fly_eas(self, tail_mps: float, sigma: float) -> float:
-        """EAS maximising ground distance per height with tailwind `tail_mps` (SPEC_MATH §4):
+        """EAS maximising ground distance per height with tailwind `tail_mps` (method §4):
         the grid maximum refined by a parabola through it and its neighbours (smooth in the wind,
         so that the harness's speed command does not step as the wind changes with height)."""
         g = (self._grid + tail_mps * math.sqrt(sigma)) / self._sink_grid
@@ -68,5 +68,5 @@ class SpeedSchedule:
         return float(self._grid[i] + off * (self._grid[1] - self._grid[0]))
 
     def turn_eas(self, bank_rad: float) -> float:
-        """Constant-C_L turn speed V_bg √(sec φ) (SPEC_MATH §5, paper eq 25)."""
+        """Constant-C_L turn speed V_bg √(sec φ) (method §5, eq 25)."""
         return self.v_bg_eas_mps * math.sqrt(1.0 / math.cos(bank_rad))

@@ -1,7 +1,7 @@
 """Polar identification flights: steady wings-level glides over a sweep of EAS.
 
 Each speed is a fresh flight started on that speed, settled for `settle_s`, then averaged over
-`measure_s`. Sink is converted to its sea-level equivalent Vs_E = Vs_T √σ (SPEC_MATH §2) with the
+`measure_s`. Sink is converted to its sea-level equivalent Vs_E = Vs_T √σ (method §2) with the
 density JSBSim flies in, so samples from any altitude describe one EAS polar.
 """
 
@@ -99,7 +99,7 @@ class TurnSink:
     bank_deg: float
     v_eas_mps: float
     sink_mps: float  # sea-level equivalent
-    rule_sink_mps: float  # n^{3/2} Vs(V/√n), Vs from a steady straight glide flown at V/√n (SPEC_MATH §5)
+    rule_sink_mps: float  # n^{3/2} Vs(V/√n), Vs from a steady straight glide flown at V/√n (method §5)
     elevator_drag_share: float  # drag due to elevator deflection / total drag, in the turn
 
 

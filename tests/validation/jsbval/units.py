@@ -1,4 +1,4 @@
-"""Unit constants (SPEC_MATH §0): the only place feet and knots appear."""
+"""Unit constants (method §0): the only place feet and knots appear."""
 
 FT_M = 0.3048
 KT_MPS = 1852.0 / 3600.0

@@ -1,4 +1,4 @@
-"""Wind as a function of altitude (SPEC_MATH §8), and its hand-over to JSBSim.
+"""Wind as a function of altitude (method §8), and its hand-over to JSBSim.
 
 Wind knots are meteorological (from-direction, speed); internally the air-mass velocity (u east,
 v north) "toward" which the air moves: w = -s (sin θ, cos θ). Interpolation is linear in the
@@ -29,7 +29,7 @@ class Knot:
 
 
 class WindProfile:
-    """Wind against altitude: knots interpolated in (u, v) components (SPEC_MATH §8)."""
+    """Wind against altitude: knots interpolated in (u, v) components (method §8)."""
 
     def __init__(self, knots: list[Knot], label: str):
         if not knots:
@@ -55,7 +55,7 @@ class WindProfile:
     def rule_of_thumb(
         from_deg: float, speed_mps: float, ground_alt_m: float, northern: bool = True
     ) -> "WindProfile":
-        """The 2000 ft rule of thumb (SPEC_MATH §8): at the ground the 2000 ft AGL wind weakens by
+        """The 2000 ft rule of thumb (method §8): at the ground the 2000 ft AGL wind weakens by
         a third and backs 30° (veers in the southern hemisphere)."""
         turn = -30.0 if northern else 30.0
         return WindProfile(
