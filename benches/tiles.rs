@@ -1,7 +1,7 @@
-//! Benchmarks of issue 6 over the shipped OurAirports catalogue: (a) a reach query, pruned
-//! (R-tree within the glide bound, then the table-driven §11 solver, with the exact solver as the
-//! baseline of the same run) versus brute force (the exact solver over every landing option of
-//! the catalogue); (b) one 256×256 tile at zoom 10 over the East
+//! Benchmarks of the tile and table-driven reach paths over the shipped OurAirports catalogue: (a)
+//! a reach query, pruned (R-tree within the glide bound, then the table-driven method §11 solver,
+//! with the exact solver as the baseline of the same run) versus brute force (the exact solver over
+//! every landing option of the catalogue); (b) one 256×256 tile at zoom 10 over the East
 //! Midlands; (c) the glide-table build per wind case. Figures and commands: docs/performance.md.
 
 use std::path::Path;
@@ -56,7 +56,7 @@ fn catalogue() -> Vec<Site> {
         .collect()
 }
 
-/// The shipped C182 profile (`data/aircraft/c182.toml`: SPEC_MATH §2 geometry, POH limits).
+/// The shipped C182 profile (`data/aircraft/c182.toml`: method §2 geometry, POH limits).
 fn c182() -> Polar {
     reachmap::aircraft::resolve("c182").unwrap().polar
 }
@@ -96,7 +96,7 @@ fn table(wind: &Wind) -> GlideTable {
     .unwrap()
 }
 
-/// The aircraft of SPEC_MATH §12's EMA scenario: 6 km north of EGNX, 1088 m, heading 000.
+/// The aircraft of method §12's EMA scenario: 6 km north of EGNX, 1088 m, heading 000.
 fn ema_start() -> LatLon {
     LatLon::new(52.8854, -1.3281)
 }
@@ -134,7 +134,8 @@ fn bench_reach(c: &mut Criterion) {
         .filter_map(|s| s.elevation_m())
         .fold(f64::INFINITY, f64::min);
     let radius_m = (query.start.alt_m - min_elev) * t.g_max() + 5_000.0;
-    // Sites where no circuit can be flown at 45° (high elevations) make `reach` fail: leave them out.
+    // Sites where no circuit can be flown at 45° (high elevations) make `reach` fail: leave them
+    // out.
     let best = descent.polar.best_glide();
     let flyable = |o: &LandingOption| {
         let sigma = Atmosphere::Isa.sigma(o.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);

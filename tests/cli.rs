@@ -264,7 +264,7 @@ fn footprint_png_is_drawn() {
 
 #[test]
 fn polar_fit_prints_a_profile_that_is_a_valid_aircraft() {
-    // C182 parabola (SPEC_MATH §2: A = 1.758145e-5, B = 79.5104) sampled 30–85 m/s with a
+    // C182 parabola (method §2: A = 1.758145e-5, B = 79.5104) sampled 30–85 m/s with a
     // deterministic ±0.05 m/s ripple and two gross outliers.
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("c182-log.csv");

@@ -1,4 +1,4 @@
-//! The paper's East Midlands scenario (Coombes et al. 2014 Sec 7; SPEC_MATH §12 rows 9–11) on
+//! The paper's East Midlands scenario (Coombes et al. 2014 Sec 7; method §12 rows 9–11) on
 //! real runways: EGNX 09/27 (OurAirports thresholds) and its neighbours Nottingham City (EGBN)
 //! and Langar, from the shipped `data/sites/ema.csv`. Aircraft 6000 m due north of the EGNX aiming
 //! point, heading 000, 1088 m AMSL, wind 270/10 kt. Runway 27 must be chosen with an excess within

@@ -336,7 +336,7 @@ fn sites_paging_bbox_and_validation() {
     assert_eq!(names, ["ends/0/lat_deg", "name", "kind"]);
 }
 
-/// The SPEC_MATH §12 EMA scenario: 6000 m due north of the EGNX 09/27 aiming point, heading
+/// The method §12 EMA scenario: 6000 m due north of the EGNX 09/27 aiming point, heading
 /// 000, 1088 m AMSL, field 93 m, wind 270/10 kt, 45° bank; plus a far-away site the glide bound
 /// must exclude.
 fn ema_server(dir: &tempfile::TempDir) -> (Server, f64, f64) {
@@ -374,7 +374,7 @@ fn reach_prefers_runway_27_with_the_papers_excess() {
     assert_eq!(best["site_id"], "api:egnx");
     let hdg = best["landing_heading_deg"].as_f64().unwrap();
     assert!((hdg - 268.2).abs() < 1.0, "runway 27 first, got {hdg}");
-    // SPEC_MATH §12 row 9: the paper's 2.9 km, ±0.4 km.
+    // method §12 row 9: the paper's 2.9 km, ±0.4 km.
     let excess = best["excess_m"].as_f64().unwrap();
     assert!((excess - 2900.0).abs() <= 400.0, "{excess}");
     assert_eq!(best["reachable"], true);
@@ -508,7 +508,7 @@ fn wind_case_queries_use_the_table_and_agree_with_the_exact_solver() {
             assert_eq!(ev["required_height_m"], tv["required_height_m"], "{k:?}");
             continue;
         };
-        // The tolerance: max(5 m, 0.5 %) of the required height.
+        // The table solver's accuracy: max(5 m, 0.5 %) of the required height (method §14.13).
         assert!(
             (he - ht).abs() <= 5f64.max(0.005 * he),
             "{k:?}: {ht} vs exact {he}"
@@ -809,7 +809,7 @@ fn aircraft_profiles_and_the_c182_glide_ratio() {
         .iter()
         .any(|a| a["id"] == "c182"));
     let c182 = get_url(&s.url("/v1/aircraft/c182")).json();
-    // SPEC_MATH §12 row 2: L/D 13.3731, V_io 46.1150 m/s (1e-4 relative).
+    // method §12 row 2: L/D 13.3731, V_io 46.1150 m/s (1e-4 relative).
     let g = c182["glide_ratio"].as_f64().unwrap();
     assert!((g / 13.3731 - 1.0).abs() < 1e-4, "{g}");
     let v = c182["best_glide_eas_mps"].as_f64().unwrap();
@@ -821,7 +821,7 @@ fn aircraft_profiles_and_the_c182_glide_ratio() {
 #[test]
 fn footprint_reproduces_fig14_in_the_paper_model() {
     let s = Server::start(config());
-    // SPEC_MATH §12 row 4: h_av 647.6 m (800 → 152.4), bank 10°, still air, paper model.
+    // method §12 row 4: h_av 647.6 m (800 → 152.4), bank 10°, still air, paper model.
     let r = get_url(&s.url(
         "/v1/footprint?lat=52&lon=-1&alt_m=800&floor_m=152.4&heading_deg=0&aircraft=c182&bank_deg=10&model=paper&fan=heading&step_deg=90",
     ));

@@ -10,7 +10,7 @@ use reachmap::tiles::field::inputs::{FieldInputs, GeoTarget};
 use reachmap::tiles::field::sample::sample_tile;
 use reachmap::tiles::grid::xyz::TileId;
 
-/// C182 best glide (SPEC_MATH §3): V_io (EAS) and L/D.
+/// C182 best glide (method §3): V_io (EAS) and L/D.
 const V_IO: f64 = 46.1150;
 const G: f64 = 13.3731;
 
@@ -64,7 +64,7 @@ fn still_air_flat_single_site_tile_is_the_analytic_cone() {
     assert!(checked > 300);
 }
 
-/// The shipped C182 profile (`data/aircraft/c182.toml`: SPEC_MATH §2 geometry, POH limits).
+/// The shipped C182 profile (`data/aircraft/c182.toml`: method §2 geometry, POH limits).
 fn c182() -> reachmap::flight::Polar {
     reachmap::aircraft::resolve("c182").unwrap().polar
 }
