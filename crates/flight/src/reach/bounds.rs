@@ -1,6 +1,6 @@
-//! Conservative bounds that prune landing sites before they are solved (SPEC_MATH §11): how far
+//! Conservative bounds that prune landing sites before they are solved (method §11): how far
 //! the aircraft can glide over the ground while losing a height, and how far a circuit's join
-//! point lies from its aiming point (§10).
+//! point lies from its aiming point (method §10).
 //!
 //! No site outside these bounds can be reached by any manoeuvre: per metre of height lost no
 //! flight path moves the aircraft farther toward a point than G_max + max(w·û, 0)/Vs_min (EAS sink
@@ -131,7 +131,7 @@ impl RangeBound {
 /// Farthest a circuit join point lies from its aiming point (m), 1 % over, for circuits flown at
 /// `bank_rad` by an aircraft with best glide `v_io_eas_mps` / `glide_ratio` in air of density
 /// ratio `sigma` (circuits grow as 1/σ: pass the thinnest air a reachable circuit can be in). Scans the join chosen from
-/// 72 bearings 100 km out (every Table 1 sector is wider than 5°, SPEC_MATH §10);
+/// 72 bearings 100 km out (every Table 1 sector is wider than 5°, method §10);
 /// [`FALLBACK_JOIN_OFFSET_M`] when no circuit can be flown there at that bank.
 pub fn join_offset_bound_m(v_io_eas_mps: f64, glide_ratio: f64, sigma: f64, bank_rad: f64) -> f64 {
     match Circuit::at_bank(v_io_eas_mps, glide_ratio, sigma, bank_rad) {
@@ -265,7 +265,7 @@ mod tests {
 
     #[test]
     fn c182_join_offset_is_its_base_join_point() {
-        // SPEC_MATH §10 table at 45°, σ = 1: the base join and downwind points lie at
+        // method §10 table at 45°, σ = 1: the base join and downwind points lie at
         // (±1288.9, ±2038.1) m from the aiming point, √(1288.9² + 2038.1²) = 2411.45 m, the
         // farthest of the join points; 1 % over is 2435.6 m.
         let (v_io, g) = (46.1150, 13.3731);

@@ -1,4 +1,4 @@
-//! The order of reach answers (SPEC_MATH §11) and the best `k` of many landing options found
+//! The order of reach answers (method §11) and the best `k` of many landing options found
 //! while solving as few of them as possible.
 
 use std::cmp::Ordering;
