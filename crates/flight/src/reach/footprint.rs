@@ -2,8 +2,8 @@
 //!
 //! - [`heading_fan`]: the paper's fan — turn by dψ ∈ [−π, π], then glide straight at constant
 //!   heading, drifting with the wind, down to the floor (method §6, eqs 34–36; with
-//! `Atmosphere::SeaLevel`
-//!   and `SpeedPolicy::BestGlide` it is the paper's EAS formulation exactly).
+//!   `Atmosphere::SeaLevel` and `SpeedPolicy::BestGlide` it is the paper's EAS formulation
+//!   exactly).
 //! - [`BearingEnvelope`]: for each ground bearing from the aircraft, the longest distance reached
 //!   along it by any turn of up to 2π either way followed by a straight glide. It closes the gap
 //!   the fan leaves behind the aircraft when 2R is large (method §6 [C]).
