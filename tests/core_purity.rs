@@ -1,14 +1,16 @@
 //! Architectural guard: the flight core (the `reachmap-flight` crate, `crates/flight/`) stays pure —
-//! no I/O, no threads, no async, no serde, no other part of reachmap and no crate but `thiserror`
-//! (and `proptest` in its tests), so an onboard autopilot can embed it (docs/architecture.md).
+//! no I/O, no threads, no async, no serde, no other part of reachmap and no crate but `thiserror`,
+//! `nalgebra` (and `proptest` in its tests), so an onboard autopilot can embed it
+//! (docs/architecture.md).
 //! Cargo already stops the core from naming a crate its manifest does not list; this guard checks
 //! that manifest and the standard-library paths Cargo cannot see.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// Crates the core may name: its error derive, and the property-test runner of its unit tests.
-const ALLOWED_CRATES: [&str; 2] = ["thiserror", "proptest"];
+/// Crates the core may name: its error derive; nalgebra, pure linear algebra (no I/O) for the
+/// QR least-squares fits of measured polars; and the property-test runner of its unit tests.
+const ALLOWED_CRATES: [&str; 3] = ["thiserror", "nalgebra", "proptest"];
 
 /// Paths and keywords that mean I/O, concurrency, async or the rest of the service.
 const FORBIDDEN: [&str; 14] = [
@@ -132,7 +134,7 @@ fn the_flight_core_uses_no_io_threads_async_serde_or_other_crates() {
 }
 
 #[test]
-fn the_flight_crate_depends_on_thiserror_alone_and_proptest_in_tests() {
+fn the_flight_crate_depends_on_thiserror_and_nalgebra_alone_and_proptest_in_tests() {
     let names = dependency_names_of(&core_dir().join("Cargo.toml"));
     assert!(names.iter().any(|c| c == "thiserror"), "{names:?}");
     for name in &names {
@@ -186,6 +188,7 @@ fn the_guard_catches_each_kind_of_impurity() {
         "use super::polar::Polar;",
         "use crate::aero::wind::Wind;",
         "use thiserror::Error;",
+        "use nalgebra::{DMatrix, DVector};",
         "proptest::proptest! {",
         "// std::fs in a comment",
         "let d = my_gdal::x();",

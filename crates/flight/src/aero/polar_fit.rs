@@ -18,6 +18,7 @@
 use crate::aero::parabola::{least_squares_parabola, ParabolicFit};
 use crate::aero::polar::{Polar, SpeedLimits};
 use crate::aero::polar_error::PolarError;
+use crate::numeric::least_squares::least_squares;
 use thiserror::Error;
 
 /// Consistency factor of the MAD for a normal distribution.
@@ -206,50 +207,30 @@ fn fit_curve(bins: &[Bin], data: &[(f64, f64, f64)], options: &PolarFitOptions) 
 }
 
 /// Value at `x0` of the weighted least-squares quadratic through `data` (v, sink, weight) with
-/// tricube weights (1 − |u|³)³, u = (v − x0)/h (Cleveland 1979); the weighted mean if singular.
+/// tricube weights (1 − |u|³)³, u = (v − x0)/h (Cleveland 1979), solved by QR on rows scaled by
+/// √weight; the weighted mean where fewer than three distinct speeds carry weight.
 fn local_quadratic(data: &[(f64, f64, f64)], x0: f64, h: f64) -> f64 {
-    // Normal equations in powers of d = (v − x0)/h: S_k = Σ w d^k, T_k = Σ w s d^k.
-    let mut sums = [0.0f64; 5];
-    let mut rhs = [0.0f64; 3];
-    for &(v, s, w) in data {
-        let d = (v - x0) / h;
-        if d.abs() >= 1.0 {
-            continue;
-        }
-        let kernel = (1.0 - d.abs().powi(3)).powi(3) * w;
-        let mut p = kernel;
-        for (k, sum) in sums.iter_mut().enumerate() {
-            *sum += p;
-            if k < 3 {
-                rhs[k] += p * s;
-            }
-            p *= d;
-        }
+    // In powers of d = (v − x0)/h the constant term is the value at x0.
+    let rows: Vec<([f64; 3], f64)> = data
+        .iter()
+        .filter_map(|&(v, s, w)| {
+            let d = (v - x0) / h;
+            let kernel = (1.0 - d.abs().powi(3)).powi(3) * w;
+            (d.abs() < 1.0 && kernel > 0.0).then(|| {
+                let r = kernel.sqrt();
+                ([r, r * d, r * d * d], r * s)
+            })
+        })
+        .collect();
+    if let Some([value, _, _]) = least_squares(&rows) {
+        return value;
     }
-    let m = [
-        [sums[0], sums[1], sums[2]],
-        [sums[1], sums[2], sums[3]],
-        [sums[2], sums[3], sums[4]],
-    ];
-    let det = |m: &[[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    };
-    let d = det(&m);
-    if d.abs() <= 1e-12 * sums[0].powi(3) {
-        return if sums[0] > 0.0 {
-            rhs[0] / sums[0]
-        } else {
-            f64::NAN
-        };
+    let weight: f64 = rows.iter().map(|(a, _)| a[0] * a[0]).sum();
+    if weight > 0.0 {
+        rows.iter().map(|(a, y)| a[0] * y).sum::<f64>() / weight
+    } else {
+        f64::NAN
     }
-    // Cramer's rule for the constant term (the value at x0).
-    let mut m0 = m;
-    for (row, r) in m0.iter_mut().zip(rhs) {
-        row[0] = r;
-    }
-    det(&m0) / d
 }
 
 fn check(options: &PolarFitOptions, samples: &[(f64, f64)]) -> Result<(), PolarFitError> {
@@ -548,6 +529,22 @@ mod tests {
         let bump = unit_bins(&[(1.0, 0.0), (2.0, 1.0), (3.0, 0.0)]);
         let f = convex_fit(&bump);
         assert!(f.iter().all(|x| (x - 1.0 / 3.0).abs() < 1e-9), "{f:?}");
+    }
+
+    #[test]
+    fn local_quadratic_reproduces_a_quadratic_and_falls_back_to_the_mean() {
+        // Any weighted least-squares quadratic through exact samples of s = 2 − 0.3 v + 0.01 v² is
+        // that quadratic: at v = 12, 2 − 3.6 + 1.44 = −0.16.
+        let data: Vec<(f64, f64, f64)> = [8.0, 9.5, 11.0, 12.5, 13.0, 15.0]
+            .iter()
+            .map(|&v| (v, 2.0 - 0.3 * v + 0.01 * v * v, 1.0 + v / 10.0))
+            .collect();
+        assert!((local_quadratic(&data, 12.0, 5.0) - -0.16).abs() < 1e-13);
+        // Two distinct speeds in the window: the kernel-weighted mean. Both lie at |u| = 1/2,
+        // kernel (7/8)³ each, so the mean of 1 and 3 with weights 1 and 3 is 2.5.
+        let two = [(11.0, 1.0, 1.0), (13.0, 3.0, 3.0), (20.0, 9.0, 1.0)];
+        assert!((local_quadratic(&two, 12.0, 2.0) - 2.5).abs() < 1e-14);
+        assert!(local_quadratic(&two, 30.0, 2.0).is_nan());
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! Numerical building blocks of the core: planar vectors, constants, the shared range error,
-//! bracketed roots, bounded minimisation, quadrature and a fast bearing for inner loops.
+//! bracketed roots, bounded minimisation, quadrature, linear least squares and a fast bearing for
+//! inner loops.
 
 pub mod fast_bearing;
 pub(crate) mod gauss_legendre;
+pub(crate) mod least_squares;
 pub(crate) mod minimize;
 pub mod out_of_range;
 pub(crate) mod root;
