@@ -6,8 +6,8 @@
 //! The folders, innermost first: [`numeric`] (vectors, units, root finding, quadrature),
 //! [`aero`] (atmosphere, polar, speed to fly, wind, what the glide conserves), [`manoeuvre`]
 //! (turns, straight glides, the descent, circuits, the reference integrator), [`table`] (glide
-//! lookup tables and their inversion) and [`reach`] (footprints, reachable sites, reachable
-//! height).
+//! lookup tables and their inversion), [`reach`] (footprints, reachable sites, reachable
+//! height) and [`terrain`] (the conservative terrain check of a flown path).
 #![deny(missing_docs)]
 
 pub mod aero;
@@ -15,6 +15,7 @@ pub mod manoeuvre;
 pub mod numeric;
 pub mod reach;
 pub mod table;
+pub mod terrain;
 
 pub use aero::atmosphere::Atmosphere;
 pub use aero::parabola::ParabolicFit;

@@ -1,0 +1,746 @@
+//! The conservative terrain check of a flown path: the lowest height of the path above the
+//! terrain it crosses, and where that is.
+//!
+//! The path is a polyline of the local plane whose altitude is linear between its vertices (a
+//! straight glide is one piece; a turn is its chord pieces). Each piece is walked cell by cell
+//! through the grid with the traversal of Amanatides & Woo (1987, "A fast voxel traversal
+//! algorithm"), which visits every cell the piece passes through (at a corner crossing also one
+//! of the two side cells), and each cell's terrain is its highest corner
+//! ([`TerrainGrid::cell_top_m`]), never an interpolated value that shaves a ridge top. Within a
+//! cell the path is lowest at the end where it leaves (or enters, if it climbs), so the clearance
+//! of a cell is that end's altitude minus the cell's top.
+//!
+//! What the answer guarantees, against the bilinear surface through the posts: it is never above
+//! the true lowest clearance (every point of the path lies in a visited cell and the surface in a
+//! cell is below its top), and it is below it by at most one cell's relief (top minus lowest
+//! corner) plus the height the path loses across one cell.
+//!
+//! What no grid can guarantee: a peak between the posts. A coarse DEM (the shipped world DEM has
+//! 5′ ≈ 9 km cells whose values are averages, not maxima) misses them, so the answer states the
+//! cell size of the data it was checked on and flags it `coarse` above [`QualitySettings`]'
+//! threshold, adding that setting's vertical allowance to the terrain of every coarse cell.
+
+use super::grid::{Cell, TerrainGrid};
+use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::vec2::Vec2;
+
+/// Cell size above which a check is marked coarse (m): 1 km, an order of magnitude above the
+/// 1″–3″ (30–90 m) DEMs that resolve the ridges a glide path meets.
+pub const COARSE_CELL_M: f64 = 1000.0;
+
+/// Most cells one check may visit: a 1 000 km path over 30 m cells (a bound against a runaway
+/// input, far beyond any glide).
+pub const MAX_CELLS: u64 = 100_000_000;
+
+/// A vertex of a flown path: a local position and the altitude there (m AMSL).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathPoint {
+    /// East/north metres in the grid's local plane.
+    pub position: Vec2,
+    /// Altitude (m AMSL); linear in distance between vertices.
+    pub alt_m: f64,
+}
+
+/// How a check states the quality of the DEM it used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QualitySettings {
+    /// Source cells larger than this (m) make the check `coarse`.
+    pub coarse_cell_m: f64,
+    /// Metres added to the terrain of every coarse cell (≥ 0): the height a peak may rise above
+    /// the highest post around it at that resolution.
+    pub coarse_allowance_m: f64,
+}
+
+impl Default for QualitySettings {
+    /// Coarse above [`COARSE_CELL_M`], no allowance: a coarse check is flagged, not padded (an
+    /// allowance that covers hills blocks every flat-country circuit; docs/terrain.md measures it).
+    fn default() -> Self {
+        QualitySettings {
+            coarse_cell_m: COARSE_CELL_M,
+            coarse_allowance_m: 0.0,
+        }
+    }
+}
+
+impl QualitySettings {
+    /// The settings, checked: a positive finite threshold and a finite allowance ≥ 0.
+    pub fn new(coarse_cell_m: f64, coarse_allowance_m: f64) -> Result<Self, OutOfRange> {
+        if !(coarse_cell_m.is_finite() && coarse_cell_m > 0.0) {
+            return Err(OutOfRange {
+                field: "coarse_cell_m",
+                value: coarse_cell_m,
+                allowed: "finite and > 0",
+            });
+        }
+        if !(coarse_allowance_m.is_finite() && coarse_allowance_m >= 0.0) {
+            return Err(OutOfRange {
+                field: "coarse_allowance_m",
+                value: coarse_allowance_m,
+                allowed: "finite and ≥ 0",
+            });
+        }
+        Ok(QualitySettings {
+            coarse_cell_m,
+            coarse_allowance_m,
+        })
+    }
+}
+
+/// Where a path comes closest to the terrain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CriticalPoint {
+    /// The local position.
+    pub position: Vec2,
+    /// The terrain the path was held against there (m AMSL): the cell's highest corner, plus the
+    /// coarse allowance on a coarse cell.
+    pub terrain_m: f64,
+    /// The path's altitude there (m AMSL).
+    pub path_alt_m: f64,
+}
+
+impl CriticalPoint {
+    /// Height of the path above the terrain there (m; negative: through it).
+    pub fn clearance_m(&self) -> f64 {
+        self.path_alt_m - self.terrain_m
+    }
+}
+
+/// The terrain check of one path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathClearance {
+    /// Lowest clearance over the cells of known terrain; `None` when no crossed cell is known.
+    pub critical: Option<CriticalPoint>,
+    /// The first point of the path over unknown terrain (outside the DEM, nodata), if any.
+    pub first_unknown: Option<Vec2>,
+    /// The largest source cell the path crossed (m): the resolution the check can vouch for.
+    pub cell_m: f64,
+    /// `cell_m` is above the coarse threshold.
+    pub coarse: bool,
+    /// The allowance added to the coarse cells (m; 0 when none is coarse).
+    pub allowance_m: f64,
+    /// Cells visited.
+    pub cells: u64,
+}
+
+impl PathClearance {
+    /// The lowest clearance over known terrain (m), if any terrain was known.
+    pub fn min_clearance_m(&self) -> Option<f64> {
+        self.critical.map(|c| c.clearance_m())
+    }
+
+    /// Every crossed cell had known terrain.
+    pub fn is_known(&self) -> bool {
+        self.first_unknown.is_none()
+    }
+}
+
+/// A failed check: a bad path, or the grid could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ClearanceError<E: std::error::Error + 'static> {
+    /// A path vertex is not finite.
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
+    /// The path crosses more than [`MAX_CELLS`] cells.
+    #[error("the path crosses {cells} grid cells, more than the {MAX_CELLS} one check may visit")]
+    TooManyCells {
+        /// Cells the path would cross.
+        cells: u64,
+    },
+    /// The grid failed to read.
+    #[error("terrain grid: {0}")]
+    Grid(#[source] E),
+}
+
+/// Check `path` against `grid`: the lowest clearance over the highest corners of the cells it
+/// crosses, the first unknown point and the DEM-quality statement (see the module head).
+///
+/// A single vertex checks the cell under it.
+pub fn path_clearance<G>(
+    grid: &G,
+    path: &[PathPoint],
+    quality: &QualitySettings,
+) -> Result<PathClearance, ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    for p in path {
+        for (field, value) in [
+            ("path.x", p.position.x),
+            ("path.y", p.position.y),
+            ("path.alt_m", p.alt_m),
+        ] {
+            if !value.is_finite() {
+                return Err(OutOfRange {
+                    field,
+                    value,
+                    allowed: "finite",
+                }
+                .into());
+            }
+        }
+    }
+    let geometry = grid.geometry();
+    let cells: u64 = pieces(path)
+        .map(|(a, b)| {
+            let (ca, cb) = (geometry.cell_of(a.position), geometry.cell_of(b.position));
+            ca.col.abs_diff(cb.col) + ca.row.abs_diff(cb.row) + 1
+        })
+        .sum();
+    if cells > MAX_CELLS {
+        return Err(ClearanceError::TooManyCells { cells });
+    }
+    let mut out = PathClearance {
+        critical: None,
+        first_unknown: None,
+        cell_m: 0.0,
+        coarse: false,
+        allowance_m: 0.0,
+        cells: 0,
+    };
+    for (a, b) in pieces(path) {
+        let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<(), G::Error> {
+            out.cells += 1;
+            let source_m = grid.source_cell_m(cell);
+            out.cell_m = out.cell_m.max(source_m);
+            let coarse = source_m > quality.coarse_cell_m;
+            let Some(top_m) = grid.cell_top_m(cell)? else {
+                if out.first_unknown.is_none() {
+                    out.first_unknown = Some(lerp(a.position, b.position, t0));
+                }
+                return Ok(());
+            };
+            let allowance_m = if coarse {
+                quality.coarse_allowance_m
+            } else {
+                0.0
+            };
+            // Altitude is linear in t: the cell's lowest point is one of its two ends.
+            let t = if b.alt_m < a.alt_m { t1 } else { t0 };
+            let here = CriticalPoint {
+                position: lerp(a.position, b.position, t),
+                terrain_m: top_m + allowance_m,
+                path_alt_m: a.alt_m + t * (b.alt_m - a.alt_m),
+            };
+            if out
+                .critical
+                .is_none_or(|c| here.clearance_m() < c.clearance_m())
+            {
+                out.critical = Some(here);
+            }
+            if coarse {
+                out.allowance_m = quality.coarse_allowance_m;
+            }
+            Ok(())
+        };
+        traverse(grid, a.position, b.position, &mut visit).map_err(ClearanceError::Grid)?;
+    }
+    out.coarse = out.cell_m > quality.coarse_cell_m;
+    Ok(out)
+}
+
+/// The pieces of a polyline as vertex pairs; a lone vertex is one piece from itself to itself.
+fn pieces(path: &[PathPoint]) -> impl Iterator<Item = (PathPoint, PathPoint)> + '_ {
+    let lone = (path.len() == 1).then(|| (path[0], path[0]));
+    path.windows(2).map(|w| (w[0], w[1])).chain(lone)
+}
+
+fn lerp(a: Vec2, b: Vec2, t: f64) -> Vec2 {
+    a + (b - a) * t
+}
+
+/// One axis of the traversal: the step direction, the parameter of the next cell boundary and
+/// the parameter length of one cell (Amanatides & Woo's stepX, tMaxX, tDeltaX).
+fn axis(p0: f64, d: f64, cell: f64) -> (i64, f64, f64) {
+    if d > 0.0 {
+        (1, (cell + 1.0 - p0) / d, 1.0 / d)
+    } else if d < 0.0 {
+        (-1, (cell - p0) / d, -1.0 / d)
+    } else {
+        (0, f64::INFINITY, f64::INFINITY)
+    }
+}
+
+/// Visit, in order along the segment `a → b`, every cell it passes through, with the parameter
+/// interval `[t0, t1] ⊂ [0, 1]` it spends there (Amanatides & Woo 1987). Each axis steps exactly
+/// as often as the end cell is away from the start cell on it, so rounding can neither skip the
+/// end cell nor run past it.
+fn traverse<G: TerrainGrid>(
+    grid: &G,
+    a: Vec2,
+    b: Vec2,
+    visit: &mut impl FnMut(Cell, f64, f64) -> Result<(), G::Error>,
+) -> Result<(), G::Error> {
+    let g = grid.geometry();
+    let ((u0, v0), (u1, v1)) = (g.lattice(a), g.lattice(b));
+    let (start, end) = (g.cell_of(a), g.cell_of(b));
+    let (step_u, mut next_u, delta_u) = axis(u0, u1 - u0, start.col as f64);
+    let (step_v, mut next_v, delta_v) = axis(v0, v1 - v0, start.row as f64);
+    let mut cell = start;
+    let mut t = 0.0;
+    loop {
+        let (u_left, v_left) = (cell.col != end.col, cell.row != end.row);
+        if !u_left && !v_left {
+            return visit(cell, t, 1.0);
+        }
+        let step_col = u_left && (!v_left || next_u <= next_v);
+        let t_next = if step_col { next_u } else { next_v }.clamp(t, 1.0);
+        visit(cell, t, t_next)?;
+        t = t_next;
+        if step_col {
+            cell.col += step_u;
+            next_u += delta_u;
+        } else {
+            cell.row += step_v;
+            next_v += delta_v;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terrain::grid::GridGeometry;
+    use proptest::prelude::*;
+    use std::convert::Infallible;
+
+    /// A synthetic DEM: posts in row-major order, `None` for nodata.
+    struct Posts {
+        geometry: GridGeometry,
+        cols: usize,
+        rows: usize,
+        z: Vec<Option<f64>>,
+        source_cell_m: Option<f64>,
+    }
+
+    impl Posts {
+        fn from_fn(
+            geometry: GridGeometry,
+            cols: usize,
+            rows: usize,
+            f: impl Fn(Vec2) -> Option<f64>,
+        ) -> Self {
+            let mut z = Vec::with_capacity(cols * rows);
+            for r in 0..rows {
+                for c in 0..cols {
+                    z.push(f(geometry.position(c as f64, r as f64)));
+                }
+            }
+            Posts {
+                geometry,
+                cols,
+                rows,
+                z,
+                source_cell_m: None,
+            }
+        }
+
+        fn post(&self, col: i64, row: i64) -> Option<f64> {
+            if col < 0 || row < 0 || col as usize >= self.cols || row as usize >= self.rows {
+                return None;
+            }
+            self.z[row as usize * self.cols + col as usize]
+        }
+
+        fn corners(&self, c: Cell) -> Option<[f64; 4]> {
+            Some([
+                self.post(c.col, c.row)?,
+                self.post(c.col + 1, c.row)?,
+                self.post(c.col, c.row + 1)?,
+                self.post(c.col + 1, c.row + 1)?,
+            ])
+        }
+
+        /// The reference terrain: the bilinear surface through the posts, `None` where a corner
+        /// of the cell is unknown.
+        fn bilinear(&self, p: Vec2) -> Option<f64> {
+            let (u, v) = self.geometry.lattice(p);
+            let (c, r) = (u.floor(), v.floor());
+            let [z00, z10, z01, z11] = self.corners(Cell {
+                col: c as i64,
+                row: r as i64,
+            })?;
+            let (fx, fy) = (u - c, v - r);
+            Some(
+                z00 * (1.0 - fx) * (1.0 - fy)
+                    + z10 * fx * (1.0 - fy)
+                    + z01 * (1.0 - fx) * fy
+                    + z11 * fx * fy,
+            )
+        }
+    }
+
+    impl TerrainGrid for Posts {
+        type Error = Infallible;
+        fn geometry(&self) -> GridGeometry {
+            self.geometry
+        }
+        fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Infallible> {
+            Ok(self
+                .corners(cell)
+                .map(|z| z.into_iter().fold(f64::NEG_INFINITY, f64::max)))
+        }
+        fn source_cell_m(&self, _: Cell) -> f64 {
+            self.source_cell_m.unwrap_or(self.geometry.cell_m())
+        }
+    }
+
+    /// What the brute-force reference found: the lowest clearance over known samples, the
+    /// distance along the path of the first unknown sample, the largest relief of a sampled cell.
+    struct Reference {
+        min_clearance_m: Option<f64>,
+        first_unknown_m: Option<f64>,
+        max_relief_m: f64,
+    }
+
+    /// The brute-force reference: the path sampled every `1/per_cell` of a cell on the bilinear
+    /// surface through the posts.
+    fn reference(grid: &Posts, path: &[PathPoint], per_cell: f64) -> Reference {
+        let step = grid.geometry.col_step_m().min(grid.geometry.row_step_m()) / per_cell;
+        let mut out = Reference {
+            min_clearance_m: None,
+            first_unknown_m: None,
+            max_relief_m: 0.0,
+        };
+        let mut walked = 0.0;
+        for w in path.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = (b.position - a.position).norm();
+            let n = (len / step).ceil().max(1.0) as usize;
+            for k in 0..=n {
+                let t = k as f64 / n as f64;
+                let p = lerp(a.position, b.position, t);
+                let alt = a.alt_m + t * (b.alt_m - a.alt_m);
+                match grid.bilinear(p) {
+                    Some(z) => {
+                        let c = alt - z;
+                        out.min_clearance_m = Some(out.min_clearance_m.map_or(c, |m| m.min(c)));
+                        if let Some(zs) = grid.corners(grid.geometry.cell_of(p)) {
+                            let hi = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                            let lo = zs.iter().copied().fold(f64::INFINITY, f64::min);
+                            out.max_relief_m = out.max_relief_m.max(hi - lo);
+                        }
+                    }
+                    None => {
+                        if out.first_unknown_m.is_none() {
+                            out.first_unknown_m = Some(walked + t * len);
+                        }
+                    }
+                }
+            }
+            walked += len;
+        }
+        out
+    }
+
+    /// Distance along `path` of the point `q` that lies on it.
+    fn distance_along(path: &[PathPoint], q: Vec2) -> f64 {
+        let mut walked = 0.0;
+        let mut best = (f64::INFINITY, 0.0);
+        for w in path.windows(2) {
+            let (a, b) = (w[0].position, w[1].position);
+            let d = b - a;
+            let len = d.norm();
+            let t = if len > 0.0 {
+                ((q - a).dot(d) / (len * len)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let off = (lerp(a, b, t) - q).norm();
+            if off < best.0 {
+                best = (off, walked + t * len);
+            }
+            walked += len;
+        }
+        best.1
+    }
+
+    /// Safety and tightness against the reference: never above it; below it by at most one
+    /// cell's relief plus the height lost across one cell diagonal, plus the reference's own
+    /// sampling error (the surface's steepest slope times its step).
+    fn assert_safe_and_tight(grid: &Posts, path: &[PathPoint], label: &str) -> PathClearance {
+        let got = path_clearance(grid, path, &QualitySettings::default()).unwrap();
+        let per_cell = 64.0;
+        let r = reference(grid, path, per_cell);
+        let g = grid.geometry;
+        let diagonal = g.col_step_m().hypot(g.row_step_m());
+        let steepest_descent = path
+            .windows(2)
+            .map(|w| {
+                let len = (w[1].position - w[0].position).norm();
+                if len > 0.0 {
+                    (w[0].alt_m - w[1].alt_m).abs() / len
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max);
+        let sampling = (r.max_relief_m / g.col_step_m().min(g.row_step_m()) + steepest_descent)
+            * diagonal
+            / per_cell;
+        let bound = r.max_relief_m + steepest_descent * diagonal + sampling;
+        match (got.min_clearance_m(), r.min_clearance_m) {
+            (Some(p), Some(want)) => {
+                assert!(p <= want + 1e-9, "{label}: {p} above the reference {want}");
+                assert!(
+                    p >= want - bound - 1e-9,
+                    "{label}: {p} more than {bound} below the reference {want}"
+                );
+            }
+            (None, Some(want)) => panic!("{label}: reference saw terrain ({want}), check none"),
+            (_, None) => {}
+        }
+        if let Some(ref_unknown) = r.first_unknown_m {
+            let first = got
+                .first_unknown
+                .unwrap_or_else(|| panic!("{label}: unknown terrain not reported"));
+            let at = distance_along(path, first);
+            assert!(
+                at <= ref_unknown + 1e-6,
+                "{label}: unknown reported at {at} m, reference at {ref_unknown} m"
+            );
+        }
+        got
+    }
+
+    fn straight(from: Vec2, to: Vec2, alt_from: f64, alt_to: f64) -> Vec<PathPoint> {
+        vec![
+            PathPoint {
+                position: from,
+                alt_m: alt_from,
+            },
+            PathPoint {
+                position: to,
+                alt_m: alt_to,
+            },
+        ]
+    }
+
+    /// 90 m × 75 m cells, north-up (rows run south), 200 × 200 posts around the origin.
+    fn lattice() -> GridGeometry {
+        GridGeometry::new(Vec2::new(-9000.0, 7500.0), 75.0, -90.0).unwrap()
+    }
+
+    #[test]
+    fn a_ridge_across_the_track_is_seen_at_its_top() {
+        // A ridge 700 m above a 300 m plain, crest along the line x = 0.3 y + 1000, 300 m wide.
+        let ridge = |p: Vec2| {
+            let d = (p.x - 0.3 * p.y - 1000.0) / 1.044;
+            Some(300.0 + 700.0 * (-(d / 300.0).powi(2)).exp())
+        };
+        let grid = Posts::from_fn(lattice(), 200, 200, ridge);
+        let path = straight(
+            Vec2::new(-5000.0, -2000.0),
+            Vec2::new(5000.0, 1000.0),
+            1400.0,
+            500.0,
+        );
+        let got = assert_safe_and_tight(&grid, &path, "ridge");
+        let c = got.critical.unwrap();
+        // The crest is crossed where x = 0.3 y + 1000 on the track y = −2000 + 0.3 (x + 5000).
+        let crest_x = (1000.0 + 0.3 * (-2000.0 + 1500.0)) / (1.0 - 0.09);
+        assert!(
+            (c.position.x - crest_x).abs() < 200.0,
+            "{c:?} vs x {crest_x}"
+        );
+        // The highest corner near the crest: within 50 m of it, so within 2 % of its 700 m relief.
+        assert!(c.terrain_m >= 980.0 && c.terrain_m <= 1000.0, "{c:?}");
+        assert!(got.is_known() && !got.coarse && got.cell_m == 90.0);
+    }
+
+    #[test]
+    fn a_valley_between_two_ridges_takes_the_higher_crossing() {
+        let ridges = |p: Vec2| {
+            let a = 800.0 * (-((p.x + 2000.0) / 250.0).powi(2)).exp();
+            let b = 650.0 * (-((p.x - 2500.0) / 400.0).powi(2)).exp();
+            Some(200.0 + a + b)
+        };
+        let grid = Posts::from_fn(lattice(), 200, 200, ridges);
+        // Level flight at 1100 m: the first ridge (1000 m) is the closer one.
+        let level = straight(
+            Vec2::new(-6000.0, 0.0),
+            Vec2::new(6000.0, 500.0),
+            1100.0,
+            1100.0,
+        );
+        let got = assert_safe_and_tight(&grid, &level, "valley, level");
+        // Level: the first cell holding the crest post (x = −2025) is entered at x = −2100.
+        assert!((got.critical.unwrap().position.x + 2000.0).abs() <= 100.0 + 1e-6);
+        // Descending steeply: the second, lower ridge is met lower down and becomes critical.
+        let descending = straight(
+            Vec2::new(-6000.0, 0.0),
+            Vec2::new(6000.0, 500.0),
+            1800.0,
+            600.0,
+        );
+        let got = assert_safe_and_tight(&grid, &descending, "valley, descending");
+        assert!((got.critical.unwrap().position.x - 2500.0).abs() < 300.0);
+    }
+
+    #[test]
+    fn a_cliff_at_the_dem_edge_counts_and_beyond_it_is_unknown() {
+        // A plateau at 900 m on the last ten columns, the raster ending at its top.
+        let cliff = |p: Vec2| Some(if p.x > 5200.0 { 900.0 } else { 250.0 });
+        let grid = Posts::from_fn(lattice(), 193, 200, cliff);
+        let path = straight(Vec2::new(0.0, 0.0), Vec2::new(9000.0, 300.0), 1000.0, 700.0);
+        let got = assert_safe_and_tight(&grid, &path, "cliff");
+        assert_eq!(got.critical.unwrap().terrain_m, 900.0);
+        // The last post is at x = −9000 + 192·75 = 5400: terrain beyond it is unknown.
+        let u = got.first_unknown.unwrap();
+        assert!(u.x <= 5400.0 + 1e-6 && u.x > 5300.0, "{u:?}");
+    }
+
+    #[test]
+    fn nodata_holes_are_unknown_not_sea_level() {
+        // A deep valley (0 m) whose floor is partly nodata, between 400 m shoulders.
+        let holed = |p: Vec2| {
+            if (p.x - 1000.0).abs() < 300.0 && p.y.abs() < 2000.0 {
+                None
+            } else if (p.x - 1000.0).abs() < 800.0 {
+                Some(0.0)
+            } else {
+                Some(400.0)
+            }
+        };
+        let grid = Posts::from_fn(lattice(), 200, 200, holed);
+        let path = straight(
+            Vec2::new(-3000.0, 100.0),
+            Vec2::new(4000.0, -200.0),
+            900.0,
+            200.0,
+        );
+        let got = assert_safe_and_tight(&grid, &path, "nodata");
+        let u = got.first_unknown.unwrap();
+        assert!(u.x < 700.0 + 1e-6 && u.x > 500.0, "{u:?}");
+        // The known terrain still counts: the shoulder after the hole is the critical point.
+        assert_eq!(got.critical.unwrap().terrain_m, 400.0);
+        // A path entirely inside the hole knows nothing.
+        let inside = straight(Vec2::new(900.0, 0.0), Vec2::new(1100.0, 50.0), 500.0, 450.0);
+        let none = path_clearance(&grid, &inside, &QualitySettings::default()).unwrap();
+        assert!(none.critical.is_none() && none.first_unknown.is_some());
+    }
+
+    #[test]
+    fn a_coarse_source_is_flagged_and_padded_by_its_allowance() {
+        let mut grid = Posts::from_fn(lattice(), 200, 200, |_| Some(100.0));
+        grid.source_cell_m = Some(9260.0);
+        let path = straight(Vec2::new(0.0, 0.0), Vec2::new(1000.0, 0.0), 600.0, 500.0);
+        let flagged = path_clearance(&grid, &path, &QualitySettings::default()).unwrap();
+        assert!(flagged.coarse && flagged.cell_m == 9260.0 && flagged.allowance_m == 0.0);
+        assert_eq!(flagged.min_clearance_m(), Some(400.0));
+        let padded =
+            path_clearance(&grid, &path, &QualitySettings::new(1000.0, 150.0).unwrap()).unwrap();
+        assert_eq!(padded.min_clearance_m(), Some(250.0));
+        assert_eq!(padded.allowance_m, 150.0);
+        assert_eq!(padded.critical.unwrap().terrain_m, 250.0);
+    }
+
+    #[test]
+    fn traversal_visits_each_crossed_cell_once_in_order_with_contiguous_intervals() {
+        let g = GridGeometry::new(Vec2::ZERO, 1.0, 1.0).unwrap();
+        let grid = Posts::from_fn(g, 2, 2, |_| Some(0.0));
+        let mut seen = Vec::new();
+        traverse(
+            &grid,
+            Vec2::new(0.5, 0.2),
+            Vec2::new(3.5, 1.4),
+            &mut |c: Cell, t0: f64, t1: f64| {
+                seen.push((c.col, c.row, t0, t1));
+                Ok::<(), Infallible>(())
+            },
+        )
+        .unwrap();
+        let cells: Vec<_> = seen.iter().map(|s| (s.0, s.1)).collect();
+        // The line y = 0.2 + 0.4 (x − 0.5) crosses x = 1 and 2 below y = 1, y = 1 at x = 2.5, then x = 3.
+        assert_eq!(cells, vec![(0, 0), (1, 0), (2, 0), (2, 1), (3, 1)]);
+        assert_eq!(seen[0].2, 0.0);
+        assert_eq!(seen.last().unwrap().3, 1.0);
+        for w in seen.windows(2) {
+            assert_eq!(w[0].3, w[1].2);
+        }
+        // Through a post exactly: a side cell is visited too, so no corner is skipped.
+        let mut diag = Vec::new();
+        traverse(
+            &grid,
+            Vec2::new(0.5, 0.5),
+            Vec2::new(1.5, 1.5),
+            &mut |c: Cell, _, _| {
+                diag.push((c.col, c.row));
+                Ok::<(), Infallible>(())
+            },
+        )
+        .unwrap();
+        assert_eq!(diag.len(), 3);
+        assert_eq!((diag[0], diag[2]), ((0, 0), (1, 1)));
+    }
+
+    #[test]
+    fn a_lone_vertex_checks_its_cell_and_bad_vertices_are_refused() {
+        let grid = Posts::from_fn(lattice(), 200, 200, |p| Some(p.x.max(0.0)));
+        let one = [PathPoint {
+            position: Vec2::new(100.0, 0.0),
+            alt_m: 500.0,
+        }];
+        let got = path_clearance(&grid, &one, &QualitySettings::default()).unwrap();
+        assert_eq!(got.cells, 1);
+        // The cell spans x ∈ [75, 150]: its highest corner is 150.
+        assert_eq!(got.min_clearance_m(), Some(350.0));
+        let bad = [PathPoint {
+            position: Vec2::new(f64::NAN, 0.0),
+            alt_m: 500.0,
+        }];
+        let e = path_clearance(&grid, &bad, &QualitySettings::default()).unwrap_err();
+        assert!(e.to_string().contains("path.x"), "{e}");
+        assert_eq!(
+            QualitySettings::new(0.0, 0.0).unwrap_err().field,
+            "coarse_cell_m"
+        );
+        assert_eq!(
+            QualitySettings::new(1000.0, -1.0).unwrap_err().field,
+            "coarse_allowance_m"
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Random rough terrain, random cell shapes and orientation, random polylines that may
+        /// leave the grid: always safe and within one cell's relief of the dense reference.
+        #[test]
+        fn random_terrain_and_paths_are_safe_and_tight(
+            seed in any::<u64>(),
+            col_step in 20.0f64..200.0,
+            row_step in prop_oneof![-200.0f64..-20.0, 20.0f64..200.0],
+            holes in any::<bool>(),
+            pts in proptest::collection::vec((-2500.0f64..2500.0, -2500.0f64..2500.0), 2..5),
+            alt0 in 200.0f64..1500.0,
+            drop in -100.0f64..800.0,
+        ) {
+            let g = GridGeometry::new(Vec2::new(-2000.0, -2000.0 * row_step.signum()), col_step, row_step).unwrap();
+            let (cols, rows) = ((4000.0 / col_step) as usize + 1, (4000.0 / row_step.abs()) as usize + 1);
+            let hash = |c: i64, r: i64| {
+                let mut h = seed ^ (c as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (r as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+                h ^= h >> 31;
+                h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                (h >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut grid = Posts::from_fn(g, cols, rows, |_| Some(0.0));
+            for r in 0..rows {
+                for c in 0..cols {
+                    let v = hash(c as i64, r as i64);
+                    grid.z[r * cols + c] = if holes && v < 0.03 { None } else { Some(600.0 * v) };
+                }
+            }
+            let n = pts.len();
+            let path: Vec<PathPoint> = pts
+                .iter()
+                .enumerate()
+                .map(|(i, &(x, y))| PathPoint {
+                    position: Vec2::new(x, y),
+                    alt_m: alt0 - drop * i as f64 / (n - 1) as f64,
+                })
+                .collect();
+            assert_safe_and_tight(&grid, &path, "random");
+        }
+    }
+}

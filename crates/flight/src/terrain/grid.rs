@@ -1,0 +1,167 @@
+//! A terrain grid as the core sees it: elevation posts on a regular lattice of the local tangent
+//! plane, and for each cell between four posts its highest corner.
+//!
+//! Between its posts a DEM is read as the bilinear surface through them (the shells' sampling),
+//! and a bilinear surface never rises above its highest corner: the highest corner of every cell a
+//! path crosses bounds the terrain under the whole path, ridge tops included.
+
+use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::vec2::Vec2;
+
+/// A cell of a grid, named by its lowest-index corner post: the cell spans posts
+/// `(col, row)`, `(col + 1, row)`, `(col, row + 1)` and `(col + 1, row + 1)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Cell {
+    /// Column of the corner post.
+    pub col: i64,
+    /// Row of the corner post.
+    pub row: i64,
+}
+
+/// Where a grid's posts lie in the local plane: post `(col, row)` is at
+/// `origin + (col · col_step_m, row · row_step_m)` (east, north).
+///
+/// A latitude/longitude raster is exactly such a lattice in the shells' local frame, whose east
+/// and north scales are constant (metres per degree at the frame's origin).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridGeometry {
+    origin: Vec2,
+    col_step_m: f64,
+    row_step_m: f64,
+}
+
+impl GridGeometry {
+    /// A lattice with post `(0, 0)` at `origin`, `col_step_m` metres east per column and
+    /// `row_step_m` metres north per row (negative for a north-up raster whose rows run south).
+    pub fn new(origin: Vec2, col_step_m: f64, row_step_m: f64) -> Result<Self, OutOfRange> {
+        for (field, value) in [("origin.x", origin.x), ("origin.y", origin.y)] {
+            if !value.is_finite() {
+                return Err(OutOfRange {
+                    field,
+                    value,
+                    allowed: "finite",
+                });
+            }
+        }
+        for (field, value) in [("col_step_m", col_step_m), ("row_step_m", row_step_m)] {
+            if !(value.is_finite() && value != 0.0) {
+                return Err(OutOfRange {
+                    field,
+                    value,
+                    allowed: "finite and non-zero",
+                });
+            }
+        }
+        Ok(GridGeometry {
+            origin,
+            col_step_m,
+            row_step_m,
+        })
+    }
+
+    /// Fractional lattice coordinates `(column, row)` of the local point `p`.
+    pub fn lattice(&self, p: Vec2) -> (f64, f64) {
+        (
+            (p.x - self.origin.x) / self.col_step_m,
+            (p.y - self.origin.y) / self.row_step_m,
+        )
+    }
+
+    /// The local position of lattice coordinates `(column, row)`.
+    pub fn position(&self, col: f64, row: f64) -> Vec2 {
+        Vec2::new(
+            self.origin.x + col * self.col_step_m,
+            self.origin.y + row * self.row_step_m,
+        )
+    }
+
+    /// The cell containing the local point `p` (a point on a cell edge belongs to the cell above
+    /// it in lattice coordinates).
+    pub fn cell_of(&self, p: Vec2) -> Cell {
+        let (c, r) = self.lattice(p);
+        Cell {
+            col: c.floor() as i64,
+            row: r.floor() as i64,
+        }
+    }
+
+    /// East size of a cell (m).
+    pub fn col_step_m(&self) -> f64 {
+        self.col_step_m.abs()
+    }
+
+    /// North size of a cell (m).
+    pub fn row_step_m(&self) -> f64 {
+        self.row_step_m.abs()
+    }
+
+    /// The cell size stated for a check on this lattice: the longer side of a cell (m).
+    pub fn cell_m(&self) -> f64 {
+        self.col_step_m().max(self.row_step_m())
+    }
+}
+
+/// Terrain heights on a lattice of posts, cell by cell.
+///
+/// Implementations read a DEM (the shells, through GDAL) or a synthetic field (tests); the core
+/// never sees the file.
+pub trait TerrainGrid {
+    /// A failure to read the grid (I/O in a shell). Unknown terrain is not an error.
+    type Error;
+
+    /// Where the posts lie in the local plane of the path being checked.
+    fn geometry(&self) -> GridGeometry;
+
+    /// The highest of the cell's four corner posts (m AMSL), `Ok(None)` when the terrain of the
+    /// cell is unknown: a corner outside the grid or on nodata.
+    fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Self::Error>;
+
+    /// The cell size of the data behind `cell` (m): the lattice's own unless the grid resamples a
+    /// coarser source (a mosaic that paints a coarse DEM onto a fine lattice), in which case the
+    /// coarse source's, because that is the resolution at which peaks were seen.
+    fn source_cell_m(&self, cell: Cell) -> f64 {
+        let _ = cell;
+        self.geometry().cell_m()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lattice_and_position_are_inverse_and_cells_floor() {
+        let g = GridGeometry::new(Vec2::new(-1000.0, 500.0), 75.0, -92.5).unwrap();
+        let p = Vec2::new(-1000.0 + 2.5 * 75.0, 500.0 - 3.25 * 92.5);
+        let (c, r) = g.lattice(p);
+        assert!((c - 2.5).abs() < 1e-12 && (r - 3.25).abs() < 1e-12);
+        let q = g.position(c, r);
+        assert!((q - p).norm() < 1e-9);
+        assert_eq!(g.cell_of(p), Cell { col: 2, row: 3 });
+        assert_eq!(
+            g.cell_of(Vec2::new(-1001.0, 501.0)),
+            Cell { col: -1, row: -1 }
+        );
+        assert_eq!(g.cell_m(), 92.5);
+    }
+
+    #[test]
+    fn degenerate_lattices_are_refused() {
+        assert_eq!(
+            GridGeometry::new(Vec2::ZERO, 0.0, 1.0).unwrap_err().field,
+            "col_step_m"
+        );
+        assert_eq!(
+            GridGeometry::new(Vec2::ZERO, 1.0, f64::NAN)
+                .unwrap_err()
+                .field,
+            "row_step_m"
+        );
+        assert_eq!(
+            GridGeometry::new(Vec2::new(f64::INFINITY, 0.0), 1.0, 1.0)
+                .unwrap_err()
+                .field,
+            "origin.x"
+        );
+    }
+}
