@@ -21,4 +21,6 @@ if [ "$sites" = "0" ]; then
   "$bin" import ourairports data/ourairports/airports.csv.gz data/ourairports/runways.csv.gz \
     --db "$db" --dem data/dem/reachmap.vrt
 fi
+# Terrain: the shipped DEM mosaic unless REACHMAP_DEM (or a --dem flag) names another.
+export REACHMAP_DEM="${REACHMAP_DEM:-data/dem/reachmap.vrt}"
 exec "$bin" serve --db "$db" "$@"

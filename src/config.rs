@@ -15,12 +15,17 @@
 //! | `body_limit_bytes` | `REACHMAP_BODY_LIMIT_BYTES` | – | 1 MiB |
 //! | `max_concurrency` | `REACHMAP_MAX_CONCURRENCY` | – | 1 024 |
 //! | `batch_max` | `REACHMAP_BATCH_MAX` | – | 256 |
+//! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
+//! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
 //! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=3600` |
 //! | `log_format` | `REACHMAP_LOG_FORMAT` | `--log-format` | `plain` (or `json`) |
 //! | `log_filter` | `RUST_LOG` | – | `info` |
 
 use serde::Deserialize;
+
+/// Default bytes of DEM blocks kept in memory (`dem_cache_bytes`; the CLI's cache too).
+pub const DEFAULT_DEM_CACHE_BYTES: usize = 64 << 20;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 
@@ -68,6 +73,10 @@ pub struct ConfigLayer {
     pub max_concurrency: Option<usize>,
     /// Largest number of aircraft states in one batch request.
     pub batch_max: Option<usize>,
+    /// DEM (any GDAL raster or VRT in EPSG:4326) that paths are checked against.
+    pub dem: Option<PathBuf>,
+    /// Bytes of DEM blocks kept in memory.
+    pub dem_cache_bytes: Option<usize>,
     /// Bytes of rendered tiles kept in memory.
     pub tile_cache_bytes: Option<usize>,
     /// `Cache-Control` header of tile and raster responses.
@@ -140,6 +149,11 @@ pub struct Config {
     pub max_concurrency: usize,
     /// Largest number of aircraft states in one batch request (1 ..= 10 000).
     pub batch_max: usize,
+    /// DEM that paths are checked against; `None`: no terrain. Opened (and refused when missing
+    /// or not in EPSG:4326) by `reachmap serve` before it listens.
+    pub dem: Option<PathBuf>,
+    /// Bytes of DEM blocks kept in memory (0 ..= 4 GiB; at least one block is always kept).
+    pub dem_cache_bytes: usize,
     /// Bytes of rendered tiles kept in memory (0 ..= 4 GiB; 0 disables the cache).
     pub tile_cache_bytes: usize,
     /// `Cache-Control` header of tile and raster responses.
@@ -162,6 +176,8 @@ impl Default for Config {
             body_limit_bytes: 1 << 20,
             max_concurrency: 1024,
             batch_max: 256,
+            dem: None,
+            dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
             tile_cache_bytes: 64 << 20,
             tile_cache_control: "public, max-age=3600".to_string(),
             log_format: LogFormat::Plain,
@@ -224,6 +240,10 @@ impl ConfigLayer {
             body_limit_bytes: parsed(&get, "REACHMAP_BODY_LIMIT_BYTES", "an integer")?,
             max_concurrency: parsed(&get, "REACHMAP_MAX_CONCURRENCY", "an integer")?,
             batch_max: parsed(&get, "REACHMAP_BATCH_MAX", "an integer")?,
+            dem: get("REACHMAP_DEM")
+                .filter(|p| !p.is_empty())
+                .map(PathBuf::from),
+            dem_cache_bytes: parsed(&get, "REACHMAP_DEM_CACHE_BYTES", "an integer")?,
             tile_cache_bytes: parsed(&get, "REACHMAP_TILE_CACHE_BYTES", "an integer")?,
             tile_cache_control: get("REACHMAP_TILE_CACHE_CONTROL"),
             log_format: parsed(&get, "REACHMAP_LOG_FORMAT", "plain or json")?,
@@ -243,6 +263,8 @@ impl ConfigLayer {
             body_limit_bytes: over.body_limit_bytes.or(self.body_limit_bytes),
             max_concurrency: over.max_concurrency.or(self.max_concurrency),
             batch_max: over.batch_max.or(self.batch_max),
+            dem: over.dem.or(self.dem),
+            dem_cache_bytes: over.dem_cache_bytes.or(self.dem_cache_bytes),
             tile_cache_bytes: over.tile_cache_bytes.or(self.tile_cache_bytes),
             tile_cache_control: over.tile_cache_control.or(self.tile_cache_control),
             log_format: over.log_format.or(self.log_format),
@@ -263,6 +285,8 @@ impl ConfigLayer {
             body_limit_bytes: self.body_limit_bytes.unwrap_or(d.body_limit_bytes),
             max_concurrency: self.max_concurrency.unwrap_or(d.max_concurrency),
             batch_max: self.batch_max.unwrap_or(d.batch_max),
+            dem: self.dem.or(d.dem),
+            dem_cache_bytes: self.dem_cache_bytes.unwrap_or(d.dem_cache_bytes),
             tile_cache_bytes: self.tile_cache_bytes.unwrap_or(d.tile_cache_bytes),
             tile_cache_control: self.tile_cache_control.unwrap_or(d.tile_cache_control),
             log_format: self.log_format.unwrap_or(d.log_format),
@@ -290,6 +314,13 @@ impl ConfigLayer {
             "1 ..= 65536",
         )?;
         check("batch_max", cfg.batch_max as u64, 1, 10_000, "1 ..= 10000")?;
+        check(
+            "dem_cache_bytes",
+            cfg.dem_cache_bytes as u64,
+            0,
+            4 << 30,
+            "0 ..= 4294967296",
+        )?;
         check(
             "tile_cache_bytes",
             cfg.tile_cache_bytes as u64,
@@ -413,6 +444,31 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("batch_max") && e.contains("1 ..= 10000"), "{e}");
+    }
+
+    #[test]
+    fn the_dem_comes_from_file_env_or_flag() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, "dem = \"file.tif\"\ndem_cache_bytes = 1024\n").unwrap();
+        let c = Config::load(Some(&path), env(&[]), ConfigLayer::default()).unwrap();
+        assert_eq!(c.dem, Some(PathBuf::from("file.tif")));
+        assert_eq!(c.dem_cache_bytes, 1024);
+        let c = Config::load(
+            Some(&path),
+            env(&[("REACHMAP_DEM", "env.vrt")]),
+            ConfigLayer::default(),
+        )
+        .unwrap();
+        assert_eq!(c.dem, Some(PathBuf::from("env.vrt")));
+        let flags = ConfigLayer {
+            dem: Some(PathBuf::from("flag.vrt")),
+            ..ConfigLayer::default()
+        };
+        let c = Config::load(Some(&path), env(&[("REACHMAP_DEM", "env.vrt")]), flags).unwrap();
+        assert_eq!(c.dem, Some(PathBuf::from("flag.vrt")));
+        let none = Config::load(None, env(&[]), ConfigLayer::default()).unwrap();
+        assert_eq!((none.dem, none.dem_cache_bytes), (None, 64 << 20));
     }
 
     #[test]

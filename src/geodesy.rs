@@ -57,6 +57,16 @@ impl LocalFrame {
         self.origin
     }
 
+    /// Metres per degree of longitude (east, `x`) and of latitude (north, `y`) in this frame: its
+    /// constant scales, so a latitude/longitude lattice is a regular lattice here.
+    pub fn metres_per_degree(&self) -> Vec2 {
+        let rad_per_deg = 1f64.to_radians();
+        Vec2::new(
+            self.m_per_rad_lon * rad_per_deg,
+            self.m_per_rad_lat * rad_per_deg,
+        )
+    }
+
     /// East/north metres of `p` from the origin.
     pub fn to_local(&self, p: LatLon) -> Vec2 {
         let mut dlon = p.lon_deg - self.origin.lon_deg;
@@ -122,6 +132,14 @@ mod tests {
         let p = f.to_latlon(Vec2::new(12_345.0, -6_789.0));
         let v = f.to_local(p);
         assert!((v.x - 12_345.0).abs() < 1e-6 && (v.y + 6_789.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn metres_per_degree_are_the_frame_scales() {
+        let f = LocalFrame::new(LatLon::new(36.6, -84.2));
+        let k = f.metres_per_degree();
+        let v = f.to_local(LatLon::new(36.6 + 0.01, -84.2 + 0.02));
+        assert!((v.x - 0.02 * k.x).abs() < 1e-9 && (v.y - 0.01 * k.y).abs() < 1e-9);
     }
 
     #[test]

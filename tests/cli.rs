@@ -346,3 +346,66 @@ fn eas_mps_returns_its_kinetic_energy_straight_ahead() {
     assert_usage(&paper, &["--eas-mps", "corrected"]);
     assert_usage(&footprint_with("--eas-mps", "150"), &["--eas-mps", "150"]);
 }
+
+#[test]
+fn a_missing_or_projected_dem_is_refused_before_serving_or_flying() {
+    let s = |v: &[&str]| v.iter().map(|a| a.to_string()).collect::<Vec<_>>();
+    assert_usage(
+        &s(&[
+            "serve",
+            "--bind",
+            "127.0.0.1:0",
+            "--dem",
+            "/nonexistent.vrt",
+        ]),
+        &["dem: DEM /nonexistent.vrt: no such file"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let utm = dir.path().join("utm.tif");
+    let driver = gdal::DriverManager::get_driver_by_name("GTiff").unwrap();
+    let mut ds = driver
+        .create_with_band_type::<i16, _>(&utm, 2, 2, 1)
+        .unwrap();
+    ds.set_geo_transform(&[500_000.0, 90.0, 0.0, 5_800_000.0, 0.0, -90.0])
+        .unwrap();
+    ds.set_spatial_ref(&gdal::spatial_ref::SpatialRef::from_epsg(32630).unwrap())
+        .unwrap();
+    drop(ds);
+    let utm = utm.display().to_string();
+    assert_usage(
+        &s(&["serve", "--bind", "127.0.0.1:0", "--dem", &utm]),
+        &["unsupported CRS", "EPSG:4326"],
+    );
+    let mut reach = footprint_with("--dem", "/nonexistent.vrt");
+    reach[0] = "reach".to_string();
+    reach.extend(s(&["--sites", &data("sites/ema.csv")]));
+    assert_usage(&reach, &["--dem: DEM /nonexistent.vrt: no such file"]);
+    assert_usage(
+        &footprint_with("--dem", &utm),
+        &["--dem: DEM", "unsupported CRS"],
+    );
+    assert_usage(
+        &s(&[
+            "raster",
+            "--bbox",
+            "-1.4,52.8,-1.3,52.9",
+            "--aircraft",
+            "c182",
+            "--sites",
+            &data("sites/ema.csv"),
+            "--out",
+            "/dev/null",
+            "--dem",
+            "/nonexistent.vrt",
+        ]),
+        &["--dem: DEM /nonexistent.vrt: no such file"],
+    );
+}
+
+#[test]
+fn a_good_dem_leaves_the_flat_answer_unchanged() {
+    let base = footprint_with("--step", "45");
+    let mut with_dem = base.clone();
+    with_dem.extend(["--dem".to_string(), data("dem/reachmap.vrt")]);
+    assert_eq!(run_ok(&base), run_ok(&with_dem));
+}

@@ -190,3 +190,195 @@ fn shipped_dems_at_known_points() {
         .unwrap();
     assert!((egnx - 83.7).abs() < 2.0, "{egnx}");
 }
+
+// ---- The block cache, the grid adapter and the conservative path check through GDAL ----
+
+use reachmap::flight::terrain::{path_clearance, PathPoint, QualitySettings, TerrainGrid};
+use reachmap::flight::Vec2;
+use reachmap::geodesy::LocalFrame;
+use reachmap::terrain::{DemCache, DemGrid};
+
+/// Every pixel of the fine DEM read through a cache two blocks small equals GDAL's own read, the
+/// cache never holds more than its budget (or one block), and two threads sharing it agree.
+#[test]
+fn cached_blocks_equal_direct_reads_within_the_budget_across_threads() {
+    let path = data("jacksboro_3arcsec.tif");
+    let direct = GdalDem::open(&path).unwrap();
+    let (w, h) = direct.size();
+    let all: Vec<f64> = direct.read_window::<f64>(0, 0, w, h).unwrap();
+    let (bw, bh) = direct.block_size();
+    let block_bytes = bw * bh * 4;
+    let budget = 2 * block_bytes;
+    let cache = std::sync::Arc::new(DemCache::open(&path, budget).unwrap());
+    let threads: Vec<_> = (0..2)
+        .map(|k| {
+            let (cache, all) = (cache.clone(), all.clone());
+            std::thread::spawn(move || {
+                let mut peak = 0;
+                // Thread 0 walks rows, thread 1 columns: both sweep every block repeatedly.
+                for i in 0..w * h {
+                    let (c, r) = if k == 0 {
+                        (i % w, i / w)
+                    } else {
+                        (i / h, i % h)
+                    };
+                    let got = cache.pixel_m(c as i64, r as i64).unwrap();
+                    assert_eq!(got, Some(all[r * w + c]), "pixel ({c}, {r})");
+                    peak = peak.max(cache.stats().bytes);
+                }
+                peak
+            })
+        })
+        .collect();
+    for t in threads {
+        assert!(t.join().unwrap() <= budget.max(block_bytes));
+    }
+    let s = cache.stats();
+    assert!(s.misses >= 4, "each of the 2 × 2 blocks was read: {s:?}");
+    assert!(s.hits > s.misses * 1000, "{s:?}");
+    assert_eq!(cache.pixel_m(-1, 0).unwrap(), None);
+    assert_eq!(cache.pixel_m(w as i64, 0).unwrap(), None);
+}
+
+#[test]
+fn a_missing_or_projected_dem_is_refused_with_its_reason() {
+    let e = DemCache::open(Path::new("/nonexistent/dem.tif"), 1 << 20).unwrap_err();
+    assert_eq!(e.to_string(), "DEM /nonexistent/dem.tif: no such file");
+    let dir = tempfile::tempdir().unwrap();
+    let utm = dir.path().join("utm.tif");
+    write_geotiff(&utm, 32630);
+    let e = DemCache::open(&utm, 1 << 20).unwrap_err();
+    assert!(matches!(e, TerrainError::UnsupportedCrs { .. }), "{e}");
+    assert!(!e.to_string().contains('\n'));
+}
+
+/// The reference for a path on a real DEM: sampled every `step_m` on the bilinear surface of
+/// [`GdalDem::elevation_m`] (an implementation independent of the grid and its cache), with the
+/// relief of the 2 × 2 posts around each sample read straight from GDAL.
+struct DenseReference {
+    min_clearance_m: f64,
+    max_relief_m: f64,
+}
+
+fn dense_reference(
+    dem: &GdalDem,
+    frame: &LocalFrame,
+    a: PathPoint,
+    b: PathPoint,
+    step_m: f64,
+) -> DenseReference {
+    let len = (b.position - a.position).norm();
+    let n = (len / step_m).ceil() as usize;
+    let g = dem.geo_transform();
+    let mut out = DenseReference {
+        min_clearance_m: f64::INFINITY,
+        max_relief_m: 0.0,
+    };
+    for k in 0..=n {
+        let t = k as f64 / n as f64;
+        let p = frame.to_latlon(a.position + (b.position - a.position) * t);
+        let z = dem.elevation_m(p).unwrap().expect("inside the DEM");
+        let alt = a.alt_m + t * (b.alt_m - a.alt_m);
+        out.min_clearance_m = out.min_clearance_m.min(alt - z);
+        // Posts are pixel centres: the cell around p spans pixels ⌊x − ½⌋ ..= ⌊x − ½⌋ + 1.
+        let col = ((p.lon_deg - g[0]) / g[1] - 0.5).floor() as usize;
+        let row = ((p.lat_deg - g[3]) / g[5] - 0.5).floor() as usize;
+        let posts: Vec<f64> = dem.read_window::<f64>(col, row, 2, 2).unwrap();
+        let hi = posts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = posts.iter().copied().fold(f64::INFINITY, f64::min);
+        out.max_relief_m = out.max_relief_m.max(hi - lo);
+    }
+    out
+}
+
+/// Across the Cumberland Mountains of the shipped fine DEM (236–1076 m), from McCreary County
+/// airport (K18I) south-east over Pine Mountain: the check is never above the dense reference
+/// and below it by at most one cell's relief plus the height lost across one cell.
+#[test]
+fn cumberland_mountains_paths_are_safe_and_tight_against_a_dense_reference() {
+    let path = data("jacksboro_3arcsec.tif");
+    let reference_dem = GdalDem::open(&path).unwrap();
+    let cache = DemCache::open(&path, 8 << 20).unwrap();
+    let k18i = LatLon::new(36.695525, -84.391345);
+    let frame = LocalFrame::new(k18i);
+    let grid = DemGrid::new(&cache, &frame).unwrap();
+    let geometry = grid.geometry();
+    // 3″: 92.6 m north-south, 74.4 m east-west at 36.7° N.
+    assert!((geometry.row_step_m() - 92.6).abs() < 0.2, "{geometry:?}");
+    assert!((geometry.col_step_m() - 74.4).abs() < 0.3, "{geometry:?}");
+    let to = |lat: f64, lon: f64| frame.to_local(LatLon::new(lat, lon));
+    let cases = [
+        // Over the ridges to the south-east, descending from 1400 m to 600 m.
+        (to(36.695525, -84.391345), 1400.0, to(36.47, -84.12), 600.0),
+        // Westward along the valley floor, level at 700 m.
+        (to(36.60, -84.10), 700.0, to(36.58, -84.39), 700.0),
+        // A short final glide into the high ground, 1200 m to 900 m.
+        (to(36.52, -84.35), 1200.0, to(36.47, -84.30), 900.0),
+    ];
+    for (i, (a, alt_a, b, alt_b)) in cases.into_iter().enumerate() {
+        let (pa, pb) = (
+            PathPoint {
+                position: a,
+                alt_m: alt_a,
+            },
+            PathPoint {
+                position: b,
+                alt_m: alt_b,
+            },
+        );
+        let got = path_clearance(&grid, &[pa, pb], &QualitySettings::default()).unwrap();
+        let r = dense_reference(&reference_dem, &frame, pa, pb, 5.0);
+        let p = got.min_clearance_m().unwrap();
+        let diagonal = geometry.col_step_m().hypot(geometry.row_step_m());
+        let slope = (alt_a - alt_b).abs() / (b - a).norm();
+        // The reference's own 5 m sampling can miss a corner by the surface slope over 5 m.
+        let sampling = (r.max_relief_m / geometry.col_step_m() + slope) * 5.0;
+        let bound = r.max_relief_m + slope * diagonal + sampling;
+        assert!(got.is_known() && !got.coarse, "case {i}: {got:?}");
+        assert!(
+            p <= r.min_clearance_m + 1e-6,
+            "case {i}: {p} above the reference {}",
+            r.min_clearance_m
+        );
+        assert!(
+            p >= r.min_clearance_m - bound,
+            "case {i}: {p} more than {bound} below the reference {}",
+            r.min_clearance_m
+        );
+        let c = got.critical.unwrap();
+        assert!((236.0..=1076.0).contains(&c.terrain_m), "case {i}: {c:?}");
+        eprintln!(
+            "case {i}: check {p:.1} m, reference {:.1} m, bound {bound:.1} m, {} cells, critical {c:?}",
+            r.min_clearance_m, got.cells
+        );
+    }
+}
+
+/// Through the shipped VRT mosaic the cell size stated is that of the data under the path: 3″
+/// over the fine DEM, 5′ (9.3 km, coarse) where the mosaic paints the world DEM.
+#[test]
+fn the_mosaic_states_the_cell_size_of_the_source_under_the_path() {
+    let cache = DemCache::open(&data("reachmap.vrt"), 8 << 20).unwrap();
+    let over_fine = LocalFrame::new(LatLon::new(36.6, -84.25));
+    let grid = DemGrid::new(&cache, &over_fine).unwrap();
+    let a = PathPoint {
+        position: Vec2::new(-3000.0, 0.0),
+        alt_m: 1500.0,
+    };
+    let b = PathPoint {
+        position: Vec2::new(3000.0, 1000.0),
+        alt_m: 1200.0,
+    };
+    let fine = path_clearance(&grid, &[a, b], &QualitySettings::default()).unwrap();
+    assert!(!fine.coarse && (fine.cell_m - 92.6).abs() < 0.2, "{fine:?}");
+    let egnx = LocalFrame::new(LatLon::new(52.8311, -1.32806));
+    let grid = DemGrid::new(&cache, &egnx).unwrap();
+    let coarse = path_clearance(&grid, &[a, b], &QualitySettings::default()).unwrap();
+    assert!(
+        coarse.coarse && (coarse.cell_m - 9266.0).abs() < 20.0,
+        "{coarse:?}"
+    );
+    // East Midlands ground (about 30–130 m) is far below a 1200 m path.
+    let c = coarse.critical.unwrap();
+    assert!(c.terrain_m > 0.0 && c.terrain_m < 200.0, "{c:?}");
+}

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
 
+use super::dem_arg::DemArg;
 use super::flight_args::{in_range, Flight, FlightArgs};
 use super::footprint_png;
 use super::CliError;
@@ -53,11 +54,15 @@ pub struct FootprintArgs {
     /// Output file (required for png; default stdout for json/geojson).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// The DEM paths are checked against.
+    #[command(flatten)]
+    pub terrain: DemArg,
 }
 
 /// Run `reachmap footprint`.
 pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
     let flight = args.flight.validate()?;
+    args.terrain.open()?;
     let step_deg = in_range("--step", args.step, 0.0, 90.0)?;
     if step_deg == 0.0 {
         return Err(CliError::usage(

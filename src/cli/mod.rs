@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 pub mod circuit;
 pub mod db;
+pub mod dem_arg;
 pub mod flight_args;
 pub mod footprint;
 pub mod footprint_png;

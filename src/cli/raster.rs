@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::db::DbArg;
+use super::dem_arg::DemArg;
 use super::wind_arg::{parse_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft;
@@ -44,6 +45,9 @@ pub struct RasterArgs {
     /// Output GeoTIFF path.
     #[arg(long)]
     pub out: PathBuf,
+    /// The DEM paths are checked against.
+    #[command(flatten)]
+    pub terrain: DemArg,
 }
 
 /// Parse `W,S,E,N`.
@@ -63,6 +67,7 @@ fn parse_bbox(text: &str) -> Result<Bounds, CliError> {
 /// Run `reachmap raster`.
 pub fn run(args: &RasterArgs) -> Result<(), CliError> {
     let bounds = parse_bbox(&args.bbox)?;
+    args.terrain.open()?;
     if !(args.res_m.is_finite() && args.res_m > 0.0 && args.res_m <= 100_000.0) {
         return Err(CliError::usage(format!(
             "--res-m {} out of range: (0, 100000] m",

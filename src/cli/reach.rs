@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
+use super::dem_arg::DemArg;
 use super::flight_args::{in_range, FlightArgs};
 use super::CliError;
 use crate::aircraft::Aircraft;
@@ -57,6 +58,9 @@ pub struct ReachArgs {
     /// json or table.
     #[arg(long, value_enum, default_value_t = ReachFormat::Json)]
     pub format: ReachFormat,
+    /// The DEM paths are checked against.
+    #[command(flatten)]
+    pub terrain: DemArg,
 }
 
 /// The two landing directions of each runway, in `frame`: the IAP is the runway midpoint;
@@ -105,6 +109,7 @@ pub fn circuit_bank_rad(
 /// Run `reachmap reach`.
 pub fn run(args: &ReachArgs) -> Result<(), CliError> {
     let flight = args.flight.validate()?;
+    args.terrain.open()?;
     let runways = match (&args.sites, &args.db) {
         (Some(path), _) => {
             sites_file::load(path).map_err(|e| CliError::usage(format!("--sites: {e}")))?

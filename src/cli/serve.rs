@@ -4,6 +4,7 @@
 use super::CliError;
 use crate::config::{Config, ConfigLayer, LogFormat};
 use crate::http::{self, state::AppState};
+use crate::terrain::DemCache;
 use clap::Args;
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -27,6 +28,10 @@ pub struct ServeArgs {
     /// Log line format: plain or json.
     #[arg(long)]
     pub log_format: Option<LogFormat>,
+    /// DEM to check paths against: any GDAL raster or VRT in EPSG:4326, e.g.
+    /// data/dem/reachmap.vrt. Missing or in another CRS: the server refuses to start.
+    #[arg(long)]
+    pub dem: Option<PathBuf>,
 }
 
 /// Load the configuration, start the runtime and serve until SIGINT/SIGTERM.
@@ -36,16 +41,33 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
         db_path: args.db,
         data_dir: args.data_dir,
         log_format: args.log_format,
+        dem: args.dem,
         ..ConfigLayer::default()
     };
     let config = Config::load(args.config.as_deref(), |k| std::env::var(k).ok(), flags)
         .map_err(|e| CliError::usage(e.to_string()))?;
+    let terrain = config
+        .dem
+        .as_deref()
+        .map(|path| DemCache::open(path, config.dem_cache_bytes))
+        .transpose()
+        .map_err(|e| CliError::usage(format!("dem: {e}")))?;
     init_logging(&config);
+    if let Some(dem) = &terrain {
+        let (cols, rows) = dem.size();
+        tracing::info!(
+            dem = dem.path(),
+            cols,
+            rows,
+            cache_bytes = dem.budget_bytes(),
+            "terrain DEM opened"
+        );
+    }
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .map_err(|e| CliError::Other(e.into()))?;
-    runtime.block_on(serve(config))
+    runtime.block_on(serve(config, terrain.map(Arc::new)))
 }
 
 fn init_logging(config: &Config) {
@@ -61,14 +83,18 @@ fn init_logging(config: &Config) {
     };
 }
 
-async fn serve(config: Config) -> Result<(), CliError> {
+async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), CliError> {
     let listener = tokio::net::TcpListener::bind(config.bind)
         .await
         .map_err(|e| CliError::usage(format!("--bind {}: {e}", config.bind)))?;
     let addr = listener
         .local_addr()
         .map_err(|e| CliError::Other(e.into()))?;
-    let state = Arc::new(AppState::new(config));
+    let mut state = AppState::new(config);
+    if let Some(dem) = terrain {
+        state = state.with_terrain(dem);
+    }
+    let state = Arc::new(state);
     let loading = state.clone();
     // The listener is up at once (healthz answers, readyz says 503) while the index builds.
     tokio::task::spawn_blocking(move || {

@@ -73,6 +73,9 @@ pub struct AppState {
     pub tiles: crate::tiles::serve::service::TileService,
     /// Glide-envelope tables per (aircraft, wind case, model), for reach queries with a wind case.
     pub glide_tables: super::glide_tables::GlideTables,
+    /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
+    /// blocking: handlers use it inside `spawn_blocking`.
+    pub terrain: Option<Arc<crate::terrain::DemCache>>,
 }
 
 impl AppState {
@@ -102,7 +105,15 @@ impl AppState {
             wind_cases: RwLock::new(Arc::new(cases)),
             aircraft,
             glide_tables: Default::default(),
+            terrain: None,
         }
+    }
+
+    /// This state with `dem` as its terrain. `new` never opens `config.dem`: `reachmap serve`
+    /// opens it before listening, so a bad DEM stops the start with its reason.
+    pub fn with_terrain(mut self, dem: Arc<crate::terrain::DemCache>) -> Self {
+        self.terrain = Some(dem);
+        self
     }
 
     /// True once the catalogue is loaded and every endpoint can answer.

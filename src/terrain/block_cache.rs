@@ -1,0 +1,271 @@
+//! A DEM shared by every request: GDAL blocks read on demand and kept in memory, least recently
+//! used first out, within a byte budget.
+//!
+//! Every read may do file I/O (a miss reads one block through GDAL, milliseconds on a VRT), so
+//! callers on an async runtime must call it from `tokio::task::spawn_blocking`, never on the
+//! runtime's worker threads. The cache is `Send + Sync`: the GDAL dataset sits behind a mutex (a
+//! GDAL dataset is not thread-safe) that only misses take; hits take the map's lock for a lookup.
+
+use std::collections::{BTreeMap, HashMap};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use super::gdal_dem::VrtSources;
+use super::{GdalDem, TerrainError};
+
+/// One block of raw band values (row-major, `f32`: a 16-bit DEM exactly, a float one to its
+/// own precision).
+#[derive(Debug)]
+pub struct Block {
+    width: usize,
+    values: Vec<f32>,
+}
+
+impl Block {
+    /// Bytes this block holds in the cache.
+    pub fn bytes(&self) -> usize {
+        self.values.len() * std::mem::size_of::<f32>()
+    }
+
+    /// The raw value at `(col, row)` inside the block.
+    fn raw(&self, col: usize, row: usize) -> f32 {
+        self.values[row * self.width + col]
+    }
+}
+
+/// Block index (column, row of blocks).
+pub type BlockKey = (usize, usize);
+
+/// The cached blocks and their use order (a tick per use; the smallest tick is evicted first).
+#[derive(Debug, Default)]
+struct Lru {
+    blocks: HashMap<BlockKey, (Arc<Block>, u64)>,
+    order: BTreeMap<u64, BlockKey>,
+    tick: u64,
+    bytes: usize,
+}
+
+impl Lru {
+    fn get(&mut self, key: BlockKey) -> Option<Arc<Block>> {
+        let (block, used) = self.blocks.get_mut(&key)?;
+        self.order.remove(used);
+        self.tick += 1;
+        *used = self.tick;
+        self.order.insert(self.tick, key);
+        Some(block.clone())
+    }
+
+    /// Insert `block` and evict the least recently used until the budget holds (the newest block
+    /// always stays, so a budget below one block still reads).
+    fn insert(&mut self, key: BlockKey, block: Arc<Block>, budget: usize) {
+        if self.get(key).is_some() {
+            return;
+        }
+        self.tick += 1;
+        self.bytes += block.bytes();
+        self.blocks.insert(key, (block, self.tick));
+        self.order.insert(self.tick, key);
+        while self.bytes > budget && self.blocks.len() > 1 {
+            let Some((_, old)) = self.order.pop_first() else {
+                break;
+            };
+            if let Some((b, _)) = self.blocks.remove(&old) {
+                self.bytes -= b.bytes();
+            }
+        }
+    }
+}
+
+/// What the cache holds and has done, for logs, metrics and tests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CacheStats {
+    /// Reads answered from memory.
+    pub hits: u64,
+    /// Reads that went to GDAL.
+    pub misses: u64,
+    /// Blocks held.
+    pub blocks: usize,
+    /// Bytes held.
+    pub bytes: usize,
+}
+
+/// A DEM opened once and read through a bounded in-memory block cache.
+#[derive(Debug)]
+pub struct DemCache {
+    dem: Mutex<GdalDem>,
+    path: String,
+    geo_transform: [f64; 6],
+    size: (usize, usize),
+    block: (usize, usize),
+    /// Raw nodata value as the cache stores it (`f32`), if the band has one.
+    nodata: Option<f32>,
+    scale: f64,
+    offset: f64,
+    sources: VrtSources,
+    budget: usize,
+    lru: Mutex<Lru>,
+    hits: AtomicU64,
+    misses: AtomicU64,
+}
+
+fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+impl DemCache {
+    /// Open `path` (refused unless geographic WGS84, north-up, see [`GdalDem::open`]) with a
+    /// cache of at most `budget_bytes` of blocks (at least one block is kept).
+    pub fn open(path: &std::path::Path, budget_bytes: usize) -> Result<Self, TerrainError> {
+        let dem = GdalDem::open(path)?;
+        let gt = dem.geo_transform();
+        if gt[2] != 0.0 || gt[4] != 0.0 {
+            return Err(TerrainError::Rotated {
+                path: dem.path().to_string(),
+                geo_transform: gt,
+            });
+        }
+        // Which raw values are nodata: the band's nodata as the reads convert it to f32.
+        let nodata = dem.nodata().map(|v| v as f32);
+        let (scale, offset) = dem.scale_offset();
+        Ok(DemCache {
+            path: dem.path().to_string(),
+            geo_transform: gt,
+            size: dem.size(),
+            block: dem.block_size(),
+            nodata,
+            scale,
+            offset,
+            sources: dem.sources().clone(),
+            budget: budget_bytes,
+            dem: Mutex::new(dem),
+            lru: Mutex::new(Lru::default()),
+            hits: AtomicU64::new(0),
+            misses: AtomicU64::new(0),
+        })
+    }
+
+    /// The file path as given.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// GDAL's geotransform (north-up: the cross terms are zero).
+    pub fn geo_transform(&self) -> [f64; 6] {
+        self.geo_transform
+    }
+
+    /// Raster size in pixels (columns, rows).
+    pub fn size(&self) -> (usize, usize) {
+        self.size
+    }
+
+    /// The byte budget of the cache.
+    pub fn budget_bytes(&self) -> usize {
+        self.budget
+    }
+
+    /// Counters and occupancy.
+    pub fn stats(&self) -> CacheStats {
+        let lru = locked(&self.lru);
+        CacheStats {
+            hits: self.hits.load(Ordering::Relaxed),
+            misses: self.misses.load(Ordering::Relaxed),
+            blocks: lru.blocks.len(),
+            bytes: lru.bytes,
+        }
+    }
+
+    /// The block size (columns, rows): pixel `(c, r)` is in block `(c / columns, r / rows)`.
+    pub fn block_size(&self) -> (usize, usize) {
+        self.block
+    }
+
+    /// The mosaic sources behind the pixels (see [`VrtSources::pixels_per_source_pixel`]).
+    pub fn sources(&self) -> &VrtSources {
+        &self.sources
+    }
+
+    /// The block holding pixel `(col, row)` of the raster and the pixel's place in it, read from
+    /// GDAL on a miss. Blocking.
+    pub fn block_of(&self, col: usize, row: usize) -> Result<(BlockKey, Arc<Block>), TerrainError> {
+        let key = (col / self.block.0, row / self.block.1);
+        if let Some(b) = locked(&self.lru).get(key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return Ok((key, b));
+        }
+        let dem = locked(&self.dem);
+        // Another thread may have read it while this one waited for the dataset.
+        if let Some(b) = locked(&self.lru).get(key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return Ok((key, b));
+        }
+        self.misses.fetch_add(1, Ordering::Relaxed);
+        let (c0, r0) = (key.0 * self.block.0, key.1 * self.block.1);
+        let (w, h) = (
+            self.block.0.min(self.size.0 - c0),
+            self.block.1.min(self.size.1 - r0),
+        );
+        let block = Arc::new(Block {
+            width: w,
+            values: dem.read_window::<f32>(c0, r0, w, h)?,
+        });
+        drop(dem);
+        locked(&self.lru).insert(key, block.clone(), self.budget);
+        Ok((key, block))
+    }
+
+    /// Elevation (m) of the raw value at pixel `(col, row)` of `block` (keyed `key`): `None` on
+    /// nodata.
+    pub fn decode(&self, key: BlockKey, block: &Block, col: usize, row: usize) -> Option<f64> {
+        let raw = block.raw(col - key.0 * self.block.0, row - key.1 * self.block.1);
+        let valid = raw.is_finite() && self.nodata != Some(raw);
+        valid.then(|| f64::from(raw) * self.scale + self.offset)
+    }
+
+    /// Elevation (m) of pixel `(col, row)`: `Ok(None)` outside the raster or on nodata. Blocking.
+    pub fn pixel_m(&self, col: i64, row: i64) -> Result<Option<f64>, TerrainError> {
+        let (Ok(c), Ok(r)) = (usize::try_from(col), usize::try_from(row)) else {
+            return Ok(None);
+        };
+        if c >= self.size.0 || r >= self.size.1 {
+            return Ok(None);
+        }
+        let (key, block) = self.block_of(c, r)?;
+        Ok(self.decode(key, &block, c, r))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn block(n: usize) -> Arc<Block> {
+        Arc::new(Block {
+            width: n,
+            values: vec![0.0; n],
+        })
+    }
+
+    #[test]
+    fn lru_evicts_the_least_recently_used_within_the_budget() {
+        let mut lru = Lru::default();
+        // Three 40-byte blocks in a 100-byte budget: the third evicts the oldest.
+        lru.insert((0, 0), block(10), 100);
+        lru.insert((1, 0), block(10), 100);
+        assert!(lru.get((0, 0)).is_some(), "(0, 0) is now the most recent");
+        lru.insert((2, 0), block(10), 100);
+        assert_eq!(lru.bytes, 80);
+        assert!(lru.get((1, 0)).is_none(), "the least recently used went");
+        assert!(lru.get((0, 0)).is_some() && lru.get((2, 0)).is_some());
+        // A block above the whole budget still stays, alone.
+        lru.insert((3, 0), block(50), 100);
+        assert_eq!((lru.blocks.len(), lru.bytes), (1, 200));
+        assert_eq!(lru.order.len(), lru.blocks.len());
+    }
+
+    #[test]
+    fn the_cache_is_shareable_between_threads() {
+        fn shareable<T: Send + Sync>() {}
+        shareable::<DemCache>();
+    }
+}

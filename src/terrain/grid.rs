@@ -1,0 +1,98 @@
+//! A cached DEM as the core's [`TerrainGrid`] in one local frame: the posts are the pixel
+//! centres (GDAL's pixel-is-area convention puts pixel `(c, r)`'s value at `(c + ½, r + ½)`),
+//! the lattice the frame's constant east/north scales make of the latitude/longitude raster.
+//!
+//! A grid is made per check (it remembers the last block it read, so a path that stays inside a
+//! block takes no lock); it reads through [`DemCache`], so it is blocking: call it from
+//! `spawn_blocking` on an async runtime.
+
+use std::cell::RefCell;
+use std::sync::Arc;
+
+use super::block_cache::{Block, BlockKey, DemCache};
+use super::TerrainError;
+use crate::flight::terrain::{Cell, GridGeometry, TerrainGrid};
+use crate::flight::Vec2;
+use crate::geodesy::LocalFrame;
+
+/// [`DemCache`] seen from one local frame.
+#[derive(Debug)]
+pub struct DemGrid<'a> {
+    dem: &'a DemCache,
+    geometry: GridGeometry,
+    last: RefCell<Option<(BlockKey, Arc<Block>)>>,
+}
+
+impl<'a> DemGrid<'a> {
+    /// The DEM's post lattice in `frame`. Longitudes are not wrapped: a path across the
+    /// antimeridian leaves a raster that ends there and meets unknown terrain.
+    pub fn new(dem: &'a DemCache, frame: &LocalFrame) -> Result<Self, TerrainError> {
+        let g = dem.geo_transform();
+        let k = frame.metres_per_degree();
+        let o = frame.origin();
+        let origin = Vec2::new(
+            (g[0] + 0.5 * g[1] - o.lon_deg) * k.x,
+            (g[3] + 0.5 * g[5] - o.lat_deg) * k.y,
+        );
+        let geometry =
+            GridGeometry::new(origin, g[1] * k.x, g[5] * k.y).map_err(|e| TerrainError::Gdal {
+                path: dem.path().to_string(),
+                message: format!("geotransform {g:?}: {e}"),
+            })?;
+        Ok(DemGrid {
+            dem,
+            geometry,
+            last: RefCell::new(None),
+        })
+    }
+
+    /// Elevation of post `(col, row)` (m), `None` outside the raster or on nodata.
+    pub fn post_m(&self, col: i64, row: i64) -> Result<Option<f64>, TerrainError> {
+        let (Ok(c), Ok(r)) = (usize::try_from(col), usize::try_from(row)) else {
+            return Ok(None);
+        };
+        let (w, h) = self.dem.size();
+        if c >= w || r >= h {
+            return Ok(None);
+        }
+        let (bw, bh) = self.dem.block_size();
+        let key = (c / bw, r / bh);
+        let mut last = self.last.borrow_mut();
+        let (key, block) = match &*last {
+            Some((k, b)) if *k == key => (*k, b.clone()),
+            _ => {
+                let found = self.dem.block_of(c, r)?;
+                *last = Some(found.clone());
+                found
+            }
+        };
+        Ok(self.dem.decode(key, &block, c, r))
+    }
+}
+
+impl TerrainGrid for DemGrid<'_> {
+    type Error = TerrainError;
+
+    fn geometry(&self) -> GridGeometry {
+        self.geometry
+    }
+
+    fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, TerrainError> {
+        let mut top = f64::NEG_INFINITY;
+        for (dc, dr) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            match self.post_m(cell.col + dc, cell.row + dr)? {
+                Some(z) => top = top.max(z),
+                None => return Ok(None),
+            }
+        }
+        Ok(Some(top))
+    }
+
+    fn source_cell_m(&self, cell: Cell) -> f64 {
+        let (px, py) = match (usize::try_from(cell.col), usize::try_from(cell.row)) {
+            (Ok(c), Ok(r)) => self.dem.sources().pixels_per_source_pixel(c, r),
+            _ => (1.0, 1.0),
+        };
+        (px * self.geometry.col_step_m()).max(py * self.geometry.row_step_m())
+    }
+}
