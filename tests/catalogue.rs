@@ -440,3 +440,130 @@ fn cli_import_sites_near_show_and_reach_from_the_db() {
     let (_, out, _) = reachmap(&["sites", "show", "csv:bad:x", "--db", db]);
     assert!(out.is_empty());
 }
+
+/// Import `bad` (a `format` file) with the real binary into a catalogue holding the EMA sites;
+/// returns stderr after checking the exit code is 2 and the catalogue is unchanged.
+fn refused_import(format: &str, name: &str, text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("c.db");
+    let db = db.to_str().unwrap();
+    let ema = data("sites/ema.csv");
+    let (code, out, err) = reachmap(&["import", "csv", ema.to_str().unwrap(), "--db", db]);
+    assert_eq!(code, 0, "{out}{err}");
+    let before = SqliteStore::open(Path::new(db))
+        .unwrap()
+        .all_sites()
+        .unwrap();
+    let bad = dir.path().join(name);
+    std::fs::write(&bad, text).unwrap();
+    let (code, out, err) = reachmap(&["import", format, bad.to_str().unwrap(), "--db", db]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let after = SqliteStore::open(Path::new(db))
+        .unwrap()
+        .all_sites()
+        .unwrap();
+    assert_eq!(after, before, "the catalogue changed");
+    err
+}
+
+#[test]
+fn the_1e308_runway_is_refused_and_the_catalogue_unchanged() {
+    let err = refused_import(
+        "csv",
+        "huge.csv",
+        "id,lat,lon,heading_deg,length_m\nok,52.9,-1.2,90,400\nhuge,52.9,-1.2,90,1e308\n",
+    );
+    assert!(
+        err.contains("huge.csv:line 3") && err.contains("not on the globe"),
+        "{err}"
+    );
+    // Within the globe but longer than any runway: the range is named.
+    let err = refused_import(
+        "csv",
+        "long.csv",
+        "id,lat,lon,heading_deg,length_m\nlong,52.9,-1.2,90,25000\n",
+    );
+    assert!(
+        err.contains("long.csv:line 2") && err.contains("20000"),
+        "{err}"
+    );
+    let err = refused_import(
+        "geojson",
+        "huge.geojson",
+        r#"{"type":"FeatureCollection","features":[{"type":"Feature",
+            "properties":{"heading_deg":90,"length_m":1e308},
+            "geometry":{"type":"Point","coordinates":[-1.2,52.9]}}]}"#,
+    );
+    assert!(err.contains("huge.geojson:feature 1"), "{err}");
+    let err = refused_import(
+        "csv",
+        "negative.csv",
+        "id,lat1,lon1,lat2,lon2,width_m\nw,52.9,-1.2,52.91,-1.2,-30\n",
+    );
+    assert!(
+        err.contains("negative.csv:line 2") && err.contains("width_m"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_unterminated_quote_is_refused_naming_its_line() {
+    // Mid-file, the open quote swallows the next row (the csv crate would merge them).
+    let err = refused_import(
+        "csv",
+        "quote.csv",
+        "id,name,lat1,lon1,lat2,lon2\na,\"Alpha,52.9,-1.2,52.91,-1.2\nb,\"Bravo\",52.8,-1.2,52.81,-1.2\n",
+    );
+    assert!(
+        err.contains("quote.csv:line 2") && err.contains("unterminated quote"),
+        "{err}"
+    );
+    // In the last field of the file, which the csv crate just ends there.
+    let err = refused_import(
+        "csv",
+        "end.csv",
+        "id,name,lat1,lon1,lat2,lon2\na,Alpha,52.9,-1.2,52.91,-1.2\nb,Bravo,52.8,-1.2,52.81,\"-1.2",
+    );
+    assert!(
+        err.contains("end.csv:line 3") && err.contains("unterminated quote"),
+        "{err}"
+    );
+    let err = refused_import(
+        "cup",
+        "quote.cup",
+        "name,code,country,lat,lon,elev,style,rwdir,rwlen,rwwidth,freq,desc\n\
+         \"Field,F1,GB,5253.000N,00120.000W,50m,3,90,400m,,,\n\
+         \"Other\",F2,GB,5254.000N,00120.000W,50m,3,90,400m,,,\n",
+    );
+    assert!(
+        err.contains("quote.cup:line 2") && err.contains("unterminated quote"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_duplicate_id_in_one_file_is_refused() {
+    let err = refused_import(
+        "csv",
+        "dup.csv",
+        "id,lat1,lon1,lat2,lon2\nx,52.9,-1.2,52.91,-1.2\ny,52.8,-1.2,52.81,-1.2\nx,52.7,-1.2,52.71,-1.2\n",
+    );
+    assert!(
+        err.contains("dup.csv:line 4") && err.contains("`x` repeats the one at line 2"),
+        "{err}"
+    );
+    let err = refused_import(
+        "geojson",
+        "dup.geojson",
+        r#"{"type":"FeatureCollection","features":[
+            {"type":"Feature","properties":{"id":"a"},
+             "geometry":{"type":"LineString","coordinates":[[-1.2,52.9],[-1.2,52.91]]}},
+            {"type":"Feature","properties":{"id":"a"},
+             "geometry":{"type":"LineString","coordinates":[[-1.3,52.9],[-1.3,52.91]]}}]}"#,
+    );
+    assert!(
+        err.contains("dup.geojson:feature 2") && err.contains("feature 1"),
+        "{err}"
+    );
+}

@@ -7,6 +7,7 @@
 
 use std::path::Path;
 
+use super::validate::{self, dimension_m, Records};
 use super::{check_lat_lon, csv_error, csv_reader, field, number, Columns, ImportError, SiteSink};
 use crate::catalogue::site::{
     ends_from_centre, Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass,
@@ -36,9 +37,12 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
         cols.find("surface"),
         cols.find("kind"),
     );
+    let mut checks = Records::new(path);
+    let mut line = 1;
     for (n, record) in reader.records().enumerate() {
         let record = record.map_err(|e| csv_error(path, e))?;
-        let line = record.position().map_or(0, |p| p.line());
+        line = record.position().map_or(0, |p| p.line());
+        validate::one_line(path, line, &record)?;
         sink.progress(n as u64, None);
         let num = |name: &str, c: Option<usize>| number(path, line, name, field(&record, c));
         let need = |name: &str, c: Option<usize>| -> Result<f64, ImportError> {
@@ -49,8 +53,11 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             .ok_or_else(|| ImportError::at_line(path, line, "`id` is empty"))?
             .to_owned();
         let elevation = Elevation::catalogue(num("elevation_m", elev_c)?);
-        let mut length_m = num("length_m", len_c)?.filter(|l| *l > 0.0);
         let loc = format!("line {line}");
+        let dimension = |name: &str, c: Option<usize>| {
+            dimension_m(name, num(name, c)?).map_err(|m| ImportError::at_line(path, line, m))
+        };
+        let mut length_m = dimension("length_m", len_c)?;
         let ends = if two_points {
             let [la1, lo1, la2, lo2] = thresholds;
             let a = check_lat_lon(path, &loc, need("lat1", la1)?, need("lon1", lo1)?)?;
@@ -98,7 +105,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             None if two_points => SiteKind::Runway,
             None => SiteKind::Field,
         };
-        sink.site(Site {
+        let site = Site {
             id: Site::make_id(source, &source_id),
             name: field(&record, name_c).unwrap_or(&source_id).to_owned(),
             source: source.to_owned(),
@@ -106,7 +113,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             kind,
             ends,
             length_m,
-            width_m: num("width_m", width_c)?.filter(|w| *w > 0.0),
+            width_m: dimension("width_m", width_c)?,
             surface,
             surface_raw,
             lighted: false,
@@ -114,7 +121,9 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             directions: Directions::Both,
             approximate: false,
             polygon: None,
-        })?;
+        };
+        checks.site(&loc, &site)?;
+        sink.site(site)?;
     }
-    Ok(())
+    validate::reader_quotes_closed(path, line, &reader)
 }

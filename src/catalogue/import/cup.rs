@@ -9,6 +9,7 @@
 
 use std::path::Path;
 
+use super::validate::{self, dimension_m, Records};
 use super::{check_lat_lon, field, read_text_maybe_gz, Columns, ImportError, SiteSink};
 use crate::catalogue::site::{
     ends_from_centre, Directions, Elevation, Site, SiteKind, SurfaceClass,
@@ -77,10 +78,14 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
     let rwdir_c = cols.find("rwdir");
     let rwlen_c = cols.find("rwlen");
     let rwwidth_c = cols.find("rwwidth");
+    let mut checks = Records::new(path);
+    let mut line = 1;
     for (n, record) in reader.records().enumerate() {
         let record = record.map_err(|e| super::csv_error(path, e))?;
-        let line = record.position().map_or(0, |p| p.line());
+        line = record.position().map_or(0, |p| p.line());
+        validate::one_line(path, line, &record)?;
         sink.progress(n as u64, Some(total));
+        let loc = format!("line {line}");
         let bad = |name: &str, v: Option<&str>| {
             ImportError::at_line(
                 path,
@@ -104,7 +109,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
         let lon = lon_text
             .and_then(|t| parse_coordinate(t, 3))
             .ok_or_else(|| bad("lon (DDDMM.mmmE)", lon_text))?;
-        let centre = check_lat_lon(path, &format!("line {line}"), lat, lon)?;
+        let centre = check_lat_lon(path, &loc, lat, lon)?;
         let distance = |name: &str, c: Option<usize>| -> Result<Option<f64>, ImportError> {
             match field(&record, c) {
                 None => Ok(None),
@@ -114,8 +119,11 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             }
         };
         let elevation_m = distance("elev", elev_c)?;
-        let length_m = distance("rwlen", rwlen_c)?.filter(|l| *l > 0.0);
-        let width_m = distance("rwwidth", rwwidth_c)?.filter(|w| *w > 0.0);
+        let dimension = |name: &str, c: Option<usize>| {
+            dimension_m(name, distance(name, c)?).map_err(|m| ImportError::at_line(path, line, m))
+        };
+        let length_m = dimension("rwlen", rwlen_c)?;
+        let width_m = dimension("rwwidth", rwwidth_c)?;
         let rwdir_text = field(&record, rwdir_c);
         let rwdir = match rwdir_text {
             None => None,
@@ -142,7 +150,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             format!("{:02.0}", (rwdir / 10.0).round()),
             format!("{:02.0}", (((rwdir + 180.0) % 360.0) / 10.0).round()),
         ];
-        sink.site(Site {
+        let site = Site {
             id: Site::make_id(source, &source_id),
             name,
             source: source.to_owned(),
@@ -164,8 +172,12 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             directions: Directions::Both,
             approximate: true,
             polygon: None,
-        })?;
+        };
+        checks.site(&loc, &site)?;
+        sink.site(site)?;
     }
+    let quotes = waypoints.bytes().filter(|&b| b == b'"').count() as u64;
+    validate::quotes_closed(path, line, quotes)?;
     sink.progress(total, Some(total));
     Ok(())
 }

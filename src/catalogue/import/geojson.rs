@@ -14,6 +14,7 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
+use super::validate::{dimension_m, Records};
 use super::{check_lat_lon, read_text_maybe_gz, ImportError, SiteSink};
 use crate::catalogue::site::{
     ends_from_centre, Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass,
@@ -36,6 +37,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             message: "not a GeoJSON FeatureCollection with a `features` array".into(),
         })?;
     let total = features.len() as u64;
+    let mut checks = Records::new(path);
     for (i, feature) in features.iter().enumerate() {
         sink.progress(i as u64, Some(total));
         let number = i + 1;
@@ -45,7 +47,10 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             message,
         };
         match feature_site(path, number, feature, source).map_err(bad)? {
-            Some(site) => sink.site(site)?,
+            Some(site) => {
+                checks.site(&format!("feature {number}"), &site)?;
+                sink.site(site)?
+            }
             None => sink.skip("geometry not LineString, Point or Polygon"),
         }
     }
@@ -100,8 +105,8 @@ fn feature_site(
         .ok_or_else(|| "feature has no `geometry`".to_owned())?;
     let coords = geometry.get("coordinates");
     let elevation = Elevation::catalogue(opt_number(props, "elevation_m")?);
-    let mut length_m = opt_number(props, "length_m")?;
-    let mut width_m = opt_number(props, "width_m")?;
+    let mut length_m = dimension_m("length_m", opt_number(props, "length_m")?)?;
+    let mut width_m = dimension_m("width_m", opt_number(props, "width_m")?)?;
     let heading = opt_number(props, "heading_deg")?;
     let mut polygon = None;
     let kind_default;

@@ -9,6 +9,7 @@ pub mod csv;
 pub mod cup;
 pub mod geojson;
 pub mod ourairports;
+pub mod validate;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -320,12 +321,15 @@ pub(crate) fn check_lat_lon(
     }
 }
 
-/// Read a whole CSV-like file (optionally gzipped) into a `csv::Reader` with a header row.
-pub(crate) fn csv_reader(path: &Path) -> Result<::csv::Reader<Box<dyn Read>>, ImportError> {
+/// Read a whole CSV-like file (optionally gzipped) into a `csv::Reader` with a header row,
+/// counting its quotes for [`validate::reader_quotes_closed`].
+pub(crate) fn csv_reader(
+    path: &Path,
+) -> Result<::csv::Reader<validate::QuoteCounting<Box<dyn Read>>>, ImportError> {
     Ok(::csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(false)
-        .from_reader(open_maybe_gz(path)?))
+        .from_reader(validate::QuoteCounting::new(open_maybe_gz(path)?)))
 }
 
 /// Map a `csv` crate error to a located import error.

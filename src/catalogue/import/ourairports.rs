@@ -11,8 +11,10 @@
 //!   `approximate` and their position is the airport point, not the runway.
 //! - Skipped, with the reason counted: closed runways, heliports, balloonports, helipads
 //!   (`H1`…), runways of airports not in `airports.csv`, approximate runways with neither a
-//!   length nor a usable heading, and runways whose thresholds lie more than 20 km from their
-//!   airport (coordinate errors in the source).
+//!   length nor a usable heading, runways whose thresholds lie more than 20 km from their
+//!   airport (coordinate errors in the source), and runways so near a pole that the local frame
+//!   puts their aiming point off the runway (the South Pole's NZSP).
+//! - Every other record goes through [`super::validate`]: a value out of range is an error.
 //! - Airports of type `closed` keep their runways with `closed = true` (a disused airfield is a
 //!   field still worth knowing about in a forced landing; landing options exclude it by default).
 //! - Seaplane bases and `WATER` surfaces become water sites.
@@ -22,6 +24,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use super::validate::{self, dimension_m, Records};
 use super::{check_lat_lon, csv_error, csv_reader, field, number, Columns, ImportError, SiteSink};
 use crate::catalogue::site::{
     ends_from_centre, Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass,
@@ -55,9 +58,11 @@ fn read_airports(path: &Path) -> Result<HashMap<String, Airport>, ImportError> {
     let lon = cols.require(path, "longitude_deg")?;
     let elev = cols.require(path, "elevation_ft")?;
     let mut airports = HashMap::new();
+    let mut line = 1;
     for record in reader.records() {
         let record = record.map_err(|e| csv_error(path, e))?;
-        let line = record.position().map_or(0, |p| p.line());
+        line = record.position().map_or(0, |p| p.line());
+        validate::one_line(path, line, &record)?;
         let missing = |what: &str| ImportError::at_line(path, line, format!("`{what}` is empty"));
         let key = field(&record, Some(id)).ok_or_else(|| missing("id"))?;
         let lat_deg = number(path, line, "latitude_deg", field(&record, Some(lat)))?
@@ -66,7 +71,7 @@ fn read_airports(path: &Path) -> Result<HashMap<String, Airport>, ImportError> {
             .ok_or_else(|| missing("longitude_deg"))?;
         let position = check_lat_lon(path, &format!("line {line}"), lat_deg, lon_deg)?;
         let elevation_m = number(path, line, "elevation_ft", field(&record, Some(elev)))?;
-        airports.insert(
+        let first = airports.insert(
             key.to_owned(),
             Airport {
                 ident: field(&record, Some(ident)).unwrap_or("").to_owned(),
@@ -76,7 +81,15 @@ fn read_airports(path: &Path) -> Result<HashMap<String, Airport>, ImportError> {
                 elevation_m: elevation_m.map(|ft| ft * FT_M),
             },
         );
+        if first.is_some() {
+            return Err(ImportError::at_line(
+                path,
+                line,
+                format!("airport id `{key}` repeats an earlier line: ids are unique within a file"),
+            ));
+        }
     }
+    validate::reader_quotes_closed(path, line, &reader)?;
     Ok(airports)
 }
 
@@ -214,9 +227,13 @@ pub fn read(
         runways,
         &Columns::new(reader.headers().map_err(|e| csv_error(runways, e))?),
     )?;
+    let mut checks = Records::new(runways);
+    let mut line = 1;
     for (n, record) in reader.records().enumerate() {
         let record = record.map_err(|e| csv_error(runways, e))?;
-        let line = record.position().map_or(0, |p| p.line());
+        line = record.position().map_or(0, |p| p.line());
+        validate::one_line(runways, line, &record)?;
+        let loc = format!("line {line}");
         if n % 1024 == 0 {
             sink.progress(n as u64, Some(total));
         }
@@ -225,22 +242,13 @@ pub fn read(
             .ok_or_else(|| ImportError::at_line(runways, line, "`id` is empty"))?;
         let le = read_end(runways, line, &record, &cols.le, "le")?;
         let he = read_end(runways, line, &record, &cols.he, "he")?;
-        let length_m = number(
-            runways,
-            line,
-            "length_ft",
-            field(&record, Some(cols.length_ft)),
-        )?
-        .filter(|l| *l > 0.0)
-        .map(|ft| ft * FT_M);
-        let width_m = number(
-            runways,
-            line,
-            "width_ft",
-            field(&record, Some(cols.width_ft)),
-        )?
-        .filter(|w| *w > 0.0)
-        .map(|ft| ft * FT_M);
+        let feet = |name: &str, c: usize| -> Result<Option<f64>, ImportError> {
+            let ft = number(runways, line, name, field(&record, Some(c)))?;
+            let ft = dimension_m(name, ft).map_err(|m| ImportError::at_line(runways, line, m))?;
+            Ok(ft.map(|ft| ft * FT_M))
+        };
+        let length_m = feet("length_ft", cols.length_ft)?;
+        let width_m = feet("width_ft", cols.width_ft)?;
         if field(&record, Some(cols.closed)) == Some("1") {
             sink.skip("runway closed");
             continue;
@@ -325,7 +333,7 @@ pub fn read(
             .copied()
             .collect::<Vec<_>>()
             .join("/");
-        sink.site(Site {
+        let site = Site {
             id: Site::make_id(source, source_id),
             name: format!("{} ({}) {}", airport.name, airport.ident, designators),
             source: source.to_owned(),
@@ -341,8 +349,16 @@ pub fn read(
             directions: Directions::Both,
             approximate,
             polygon: None,
-        })?;
+        };
+        // The source is right about polar runways (NZSP); the local frame is not.
+        if !validate::aim_between_thresholds(&site) {
+            sink.skip("aiming point off the runway (local frame fails near a pole)");
+            continue;
+        }
+        checks.site(&loc, &site)?;
+        sink.site(site)?;
     }
+    validate::reader_quotes_closed(runways, line, &reader)?;
     sink.progress(total, Some(total));
     Ok(())
 }
