@@ -65,8 +65,8 @@ pub enum SpeedToFlyError {
 }
 
 /// The method §4 quintic root: the V̂ = V/V_io solving V̂⁵ + (3/2)v̂V̂⁴ − V̂ − v̂/2 = 0 connected
-/// to V̂ = 1, for the normalised tailwind v̂ = w_t √σ / V_io (tailwind positive). `None` for |v̂|
-/// ≥ 0.9 or NaN.
+/// to V̂ = 1, for the normalised tailwind v̂ = w_t √σ / V_io (tailwind positive). `None` for
+/// |v̂| ≥ 0.9 or NaN.
 ///
 /// Newton from V̂₀ = 1 − v̂/4 (method §4).
 ///
@@ -96,8 +96,8 @@ pub fn quintic_root(v_hat: f64) -> Option<f64> {
 /// (w·ĥ(χ), tailwind positive) and `cross_mps` (w·r̂(χ), from the left positive) on track χ.
 ///
 /// `Optimal`: exact method §4 quintic when the crosswind is zero and the polar is parabolic, else
-/// Brent on G_g(V) = (w_t + √(V² − w_c²))/Vs_T(V) (method §14.2). The EAS is clamped to [1.05
-/// V_stall, V_NE] (and to the span of a measured polar's points, [`Polar::speed_range_eas`]).
+/// Brent on G_g(V) = (w_t + √(V² − w_c²))/Vs_T(V) (method §14.2). The EAS is clamped to
+/// [1.05 V_stall, V_NE] (and to the span of a measured polar's points, [`Polar::speed_range_eas`]).
 /// For a constant-heading glide pass `cross_mps = 0`: the cross component then only drifts the
 /// track.
 pub fn speed_to_fly(

@@ -1,12 +1,12 @@
 //! The reference integrator (method §9): RK4 in time through a turn phase and a straight phase,
 //! with density and wind evaluated at the current altitude. Every fast path is tested against it.
 //!
-//! Turn phase: constant-C_L EAS V_φ (method §5), TAS V_φ/√σ(h), ψ̇ = s g tan φ / V_T, event |Δψ|
-//! = a; with a roll rate the bank is a state rolled at ±φ̇ (method §7), the roll-out starting when
-//! the heading still to turn equals K ln sec φ (what rolling out will turn), sink Vs_T(V, sec φ).
-//! Straight phase: speed to fly re-evaluated every stage (method §4 / method §14.2), event h
-//! = floor. A step that would cross an event is shortened (Newton on the step length) to land on it
-//! exactly.
+//! Turn phase: constant-C_L EAS V_φ (method §5), TAS V_φ/√σ(h), ψ̇ = s g tan φ / V_T,
+//! event |Δψ| = a; with a roll rate the bank is a state rolled at ±φ̇ (method §7), the roll-out
+//! starting when the heading still to turn equals K ln sec φ (what rolling out will turn), sink
+//! Vs_T(V, sec φ). Straight phase: speed to fly re-evaluated every stage (method §4/§14.2),
+//! event h = floor. A step that would cross an event is shortened (Newton on the step length) to
+//! land on it exactly.
 //!
 //! With [`Physics::Energy`] (see `physics.rs`): the altitude drops by the kinetic energy of the
 //! speed change at the turn's entry (start airspeed → V_φ) and exit (V_φ → the straight leg's
