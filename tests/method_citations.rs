@@ -10,9 +10,10 @@
 //!
 //! Checked: each cited section is a heading of docs/method.md (`## N.` or `### N.M`), each cited
 //! equation a label `**(N)**` (or a range label `**(N)–(M)**`) inside the cited section (or one
-//! of its subsections), each cited row a row of the §12 table. A `§` outside a citation (other
-//! than an RFC's), an `eq N` outside a citation and the name of the document the method
-//! replaced are errors too, so no citation can go unchecked. Inside docs/method.md only the
+//! of its subsections), each cited row a row of the §12 table. A `§` outside a citation (unless
+//! it follows another document's name: "RFC 9110 §13.1.2", "Matrix Computations, §5.3"), an
+//! `eq N` outside a citation and the name of the document the method replaced are errors too,
+//! so no citation can go unchecked. Inside docs/method.md only the
 //! sections it refers to are checked (its equation references include the paper's own).
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -158,6 +159,19 @@ fn number_list(mut s: &str) -> (Vec<u32>, &str) {
     (out, s)
 }
 
+/// Whether the text before a `§` names another document: it ends in a capitalised word,
+/// optionally followed by a number and a comma ("RFC 9110 §13.1.2", "Matrix Computations, §5.3").
+fn names_another_document(before: &str) -> bool {
+    let b = before.trim_end();
+    let b = b.strip_suffix(',').unwrap_or(b);
+    let mut words = b.rsplit(|c: char| c.is_whitespace() || c == '(');
+    let mut word = words.next().unwrap_or("");
+    if !word.is_empty() && word.chars().all(|c| c.is_ascii_digit()) {
+        word = words.next().unwrap_or("");
+    }
+    word.chars().next().is_some_and(char::is_uppercase) && word != "SPEC_MATH"
+}
+
 /// Check one file's text; problems are pushed as "file: message (context)".
 fn check_text(name: &str, text: &str, method: &Method, is_method: bool, errors: &mut Vec<String>) {
     let t = joined(text);
@@ -194,10 +208,7 @@ fn check_text(name: &str, text: &str, method: &Method, is_method: bool, errors: 
         let in_chain = chain_end
             .is_some_and(|end| end <= i && SECTION_SEPS.iter().any(|sep| &t[end..i] == *sep));
         let prefixed = PREFIXES.iter().any(|p| before.ends_with(p));
-        let rfc = before
-            .rfind("RFC ")
-            .is_some_and(|k| number(&before[k + 4..]).is_some_and(|(_, r)| r == " "));
-        if rfc {
+        if names_another_document(before) {
             continue;
         }
         if !(prefixed || in_chain || is_method) {
@@ -353,11 +364,13 @@ fn the_checker_catches_what_it_should() {
     assert!(errs("(method §4, eq 12) and (method §4–§9a)").is_empty());
     assert!(errs("/// speed (method\n/// §14.2, eqs 83, 51–53); method §12 row 9").is_empty());
     assert!(errs("(method §14, eq 83) [method](docs/method.md) §9a RFC 9110 §13.1.2").is_empty());
+    assert!(errs("(Golub & Van Loan, Matrix Computations, §5.3)").is_empty());
     // Bad: missing section, misplaced or missing equation, bare §, stale name, bare eq, row.
     assert_eq!(errs("method §5").len(), 1);
     assert_eq!(errs("method §9a, eq 12").len(), 1);
     assert_eq!(errs("method §4, eq 13").len(), 1);
     assert_eq!(errs("the §4 quintic").len(), 1);
+    assert_eq!(errs("(§4)").len(), 1);
     assert_eq!(errs("SPEC_MATH ...").len(), 1);
     assert_eq!(errs("(eq 12)").len(), 1);
     assert_eq!(errs("method §12 row 10").len(), 1);
