@@ -4,6 +4,8 @@
 //! Accuracy: the scale factors are exact at the origin; at 50 km from it the distortion is below
 //! 0.05 %, far inside any glide margin.
 
+use geo::{Coord, LineString, Polygon};
+
 use crate::flight::Vec2;
 
 /// WGS84 semi-major axis (m).
@@ -94,6 +96,22 @@ impl LocalFrame {
             lon,
         )
     }
+
+    /// The ring of east/north points `ring` as a lon/lat polygon through [`LocalFrame::to_latlon`],
+    /// closed (its first point repeated at the end) as RFC 7946 requires.
+    pub fn polygon(&self, ring: &[Vec2]) -> Polygon<f64> {
+        let exterior: LineString<f64> = ring
+            .iter()
+            .map(|&v| {
+                let p = self.to_latlon(v);
+                Coord {
+                    x: p.lon_deg,
+                    y: p.lat_deg,
+                }
+            })
+            .collect();
+        Polygon::new(exterior, Vec::new())
+    }
 }
 
 /// Great-circle distance in metres between two positions (haversine on the mean radius).
@@ -140,6 +158,29 @@ mod tests {
         let k = f.metres_per_degree();
         let v = f.to_local(LatLon::new(36.6 + 0.01, -84.2 + 0.02));
         assert!((v.x - 0.02 * k.x).abs() < 1e-9 && (v.y - 0.01 * k.y).abs() < 1e-9);
+    }
+
+    #[test]
+    fn polygon_is_the_closed_lon_lat_ring() {
+        let f = LocalFrame::new(LatLon::new(52.0, -1.0));
+        let ring = [
+            Vec2::new(0.0, 1000.0),
+            Vec2::new(1000.0, 0.0),
+            Vec2::new(0.0, -1000.0),
+        ];
+        let coords: Vec<(f64, f64)> = f
+            .polygon(&ring)
+            .exterior()
+            .points()
+            .map(|p| p.x_y())
+            .collect();
+        assert_eq!(coords.len(), 4);
+        assert_eq!(coords[0], coords[3]);
+        for (c, v) in coords.iter().zip(ring) {
+            let p = f.to_latlon(v);
+            assert_eq!(*c, (p.lon_deg, p.lat_deg));
+        }
+        assert!(f.polygon(&[]).exterior().0.is_empty());
     }
 
     #[test]

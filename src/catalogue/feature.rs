@@ -1,4 +1,6 @@
-//! Sites as RFC 7946 GeoJSON features (for `reachmap sites --format json` and the HTTP API).
+//! Sites as RFC 7946 GeoJSON features (for `reachmap sites --format json` and the HTTP API),
+//! built as `geojson` types. Callers write them through `serde_json::to_value`, whose maps sort
+//! their keys: the order reachmap has always written (the types themselves write `type` first).
 //!
 //! Geometry: the polygon outline when the site has one, else a LineString from the first end to
 //! the second. Properties: `id`, `name`, `elevation_m`, `elevation_source`, `source`,
@@ -7,6 +9,8 @@
 //! `lat`, `lon`, `elevation_m`, `elevation_source`, `catalogue_elevation_m`, `dem_elevation_m`,
 //! `dem_difference_m`, `landing_heading_deg` when a landing may start there).
 
+use geojson::feature::Id;
+use geojson::{Feature, FeatureCollection, GeometryValue};
 use serde_json::{json, Map, Value};
 
 use super::site::Site;
@@ -18,17 +22,14 @@ fn round(x: f64, decimals: i32) -> f64 {
 }
 
 /// One site as a GeoJSON Feature; `extra` properties (e.g. `distance_m`) are merged in.
-pub fn site_feature(site: &Site, extra: Map<String, Value>) -> Value {
-    let lonlat = |p: crate::geodesy::LatLon| json!([round(p.lon_deg, 7), round(p.lat_deg, 7)]);
+pub fn site_feature(site: &Site, extra: Map<String, Value>) -> Feature {
+    let lonlat = |p: crate::geodesy::LatLon| [round(p.lon_deg, 7), round(p.lat_deg, 7)];
     let geometry = match &site.polygon {
-        Some(ring) => json!({
-            "type": "Polygon",
-            "coordinates": [ring.iter().map(|p| lonlat(*p)).collect::<Vec<_>>()],
-        }),
-        None => json!({
-            "type": "LineString",
-            "coordinates": [lonlat(site.ends[0].position), lonlat(site.ends[1].position)],
-        }),
+        Some(ring) => GeometryValue::new_polygon([ring.iter().map(|p| lonlat(*p))]),
+        None => GeometryValue::new_line_string([
+            lonlat(site.ends[0].position),
+            lonlat(site.ends[1].position),
+        ]),
     };
     let landing_from = site.landing_ends();
     let ends: Vec<Value> = site
@@ -53,7 +54,7 @@ pub fn site_feature(site: &Site, extra: Map<String, Value>) -> Value {
             })
         })
         .collect();
-    let mut props = json!({
+    let props = json!({
         "id": site.id,
         "name": site.name,
         "elevation_m": site.elevation_m().map(|v| round(v, 1)),
@@ -72,13 +73,27 @@ pub fn site_feature(site: &Site, extra: Map<String, Value>) -> Value {
         "aiming_point": lonlat(site.aiming_point()),
         "ends": ends,
     });
-    if let Some(obj) = props.as_object_mut() {
-        obj.extend(extra);
+    let mut properties = match props {
+        Value::Object(map) => map,
+        _ => Map::new(),
+    };
+    properties.extend(extra);
+    Feature {
+        geometry: Some(geometry.into()),
+        id: Some(Id::String(site.id.clone())),
+        properties: Some(properties),
+        ..Feature::default()
     }
-    json!({ "type": "Feature", "id": site.id, "geometry": geometry, "properties": props })
 }
 
-/// A FeatureCollection of features.
-pub fn feature_collection(features: Vec<Value>) -> Value {
-    json!({ "type": "FeatureCollection", "features": features })
+/// A FeatureCollection of features, with `members` (e.g. paging) beside `features`.
+pub fn feature_collection(
+    features: Vec<Feature>,
+    members: Map<String, Value>,
+) -> FeatureCollection {
+    FeatureCollection {
+        bbox: None,
+        features,
+        foreign_members: (!members.is_empty()).then_some(members),
+    }
 }

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
+use geojson::{Feature, Geometry};
 use serde_json::{json, Value};
 
 use super::dem_arg::DemArg;
@@ -113,7 +114,7 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
         }
     };
     let doc = match args.format {
-        FootprintFormat::Geojson => geojson(&flight, args, &ring),
+        FootprintFormat::Geojson => geojson(&flight, args, &ring)?,
         _ => json!({ "samples": samples }),
     };
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Other(e.into()))?;
@@ -157,31 +158,24 @@ fn envelope_json(flight: &Flight, s: &EnvelopeSample) -> Value {
 }
 
 /// The footprint as an RFC 7946 Feature: a closed polygon ring, [lon, lat] order.
-fn geojson(flight: &Flight, args: &FootprintArgs, ring: &[Vec2]) -> Value {
-    let mut coords: Vec<[f64; 2]> = ring
-        .iter()
-        .map(|p| {
-            let ll = flight.frame.to_latlon(*p);
-            [ll.lon_deg, ll.lat_deg]
-        })
-        .collect();
-    if let Some(first) = coords.first().copied() {
-        coords.push(first);
-    }
+fn geojson(flight: &Flight, args: &FootprintArgs, ring: &[Vec2]) -> Result<Value, CliError> {
     let origin = flight.frame.origin();
-    json!({
-        "type": "Feature",
-        "geometry": { "type": "Polygon", "coordinates": [coords] },
-        "properties": {
-            "aircraft": flight.aircraft.id,
-            "fan": format!("{:?}", args.fan).to_lowercase(),
-            "model": format!("{:?}", args.flight.aircraft.model).to_lowercase(),
-            "lat": origin.lat_deg,
-            "lon": origin.lon_deg,
-            "alt_m": flight.start.alt_m,
-            "heading_deg": flight.start.heading_rad.to_degrees(),
-            "floor_m": args.floor,
-            "delay_s": flight.delay_s,
-        },
-    })
+    let properties = json!({
+        "aircraft": flight.aircraft.id,
+        "fan": format!("{:?}", args.fan).to_lowercase(),
+        "model": format!("{:?}", args.flight.aircraft.model).to_lowercase(),
+        "lat": origin.lat_deg,
+        "lon": origin.lon_deg,
+        "alt_m": flight.start.alt_m,
+        "heading_deg": flight.start.heading_rad.to_degrees(),
+        "floor_m": args.floor,
+        "delay_s": flight.delay_s,
+    });
+    let feature = Feature {
+        geometry: Some(Geometry::from(&flight.frame.polygon(ring))),
+        properties: properties.as_object().cloned(),
+        ..Feature::default()
+    };
+    // Through a serde_json value, whose maps sort their keys: the order reachmap has always written.
+    serde_json::to_value(&feature).map_err(|e| CliError::Other(e.into()))
 }

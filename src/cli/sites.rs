@@ -130,8 +130,7 @@ pub fn run(args: SitesArgs) -> Result<(), CliError> {
             );
             let rows: Vec<(&Site, Option<f64>)> =
                 hits.iter().map(|h| (h.site, Some(h.distance_m))).collect();
-            print_sites(&rows, format);
-            Ok(())
+            print_sites(&rows, format)
         }
         SitesCommand::Show { id, db, format } => {
             let site = db
@@ -141,8 +140,7 @@ pub fn run(args: SitesArgs) -> Result<(), CliError> {
                 .ok_or_else(|| {
                     CliError::usage(format!("no site with id {id:?} in {}", db.db.display()))
                 })?;
-            print_sites(&[(&site, None)], format);
-            Ok(())
+            print_sites(&[(&site, None)], format)
         }
         SitesCommand::Check {
             dem,
@@ -188,7 +186,7 @@ pub fn run(args: SitesArgs) -> Result<(), CliError> {
     }
 }
 
-fn print_sites(rows: &[(&Site, Option<f64>)], format: OutputFormat) {
+fn print_sites(rows: &[(&Site, Option<f64>)], format: OutputFormat) -> Result<(), CliError> {
     match format {
         OutputFormat::Json => {
             let features = rows
@@ -201,7 +199,10 @@ fn print_sites(rows: &[(&Site, Option<f64>)], format: OutputFormat) {
                     site_feature(site, extra)
                 })
                 .collect();
-            println!("{}", feature_collection(features));
+            // Through a serde_json value, whose maps sort their keys (see catalogue::feature).
+            let fc = serde_json::to_value(feature_collection(features, Map::new()))
+                .map_err(|e| CliError::Other(e.into()))?;
+            println!("{fc}");
         }
         OutputFormat::Table => {
             println!(
@@ -230,4 +231,5 @@ fn print_sites(rows: &[(&Site, Option<f64>)], format: OutputFormat) {
             }
         }
     }
+    Ok(())
 }

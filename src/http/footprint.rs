@@ -13,6 +13,7 @@ use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
+use geojson::{Feature, Geometry};
 use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::Instant;
@@ -97,28 +98,22 @@ pub async fn get_footprint(
             .collect();
         (env.iter().map(|s| s.end).collect(), samples)
     };
-    let mut coords: Vec<[f64; 2]> = ring
-        .iter()
-        .map(|p| {
-            let ll = f.frame.to_latlon(*p);
-            [ll.lon_deg, ll.lat_deg]
-        })
-        .collect();
-    if let Some(first) = coords.first().copied() {
-        coords.push(first);
-    }
-    let doc = json!({
-        "type": "Feature",
-        "geometry": {"type": "Polygon", "coordinates": [coords]},
-        "properties": {
-            "query": f.echo,
-            "fan": fan,
-            "floor_m": floor_m,
-            "step_deg": step_deg,
-            "samples": samples,
-            "computation_ms": started.elapsed().as_secs_f64() * 1000.0,
-        },
+    let properties = json!({
+        "query": f.echo,
+        "fan": fan,
+        "floor_m": floor_m,
+        "step_deg": step_deg,
+        "samples": samples,
+        "computation_ms": started.elapsed().as_secs_f64() * 1000.0,
     });
+    let feature = Feature {
+        geometry: Some(Geometry::from(&f.frame.polygon(&ring))),
+        properties: properties.as_object().cloned(),
+        ..Feature::default()
+    };
+    // Through a serde_json value, whose maps sort their keys: the order the service has always written.
+    let doc = serde_json::to_value(&feature)
+        .map_err(|e| ApiError::Internal(format!("footprint GeoJSON: {e}")))?;
     Ok((
         [(header::CONTENT_TYPE, "application/geo+json")],
         doc.to_string(),

@@ -21,7 +21,8 @@ use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
-use serde::Deserialize;
+use geojson::Feature;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 use std::sync::Arc;
 use utoipa::ToSchema;
@@ -94,7 +95,7 @@ pub async fn list(
     q.finish()?;
     require_ready(&state)?;
     let catalogue = state.catalogue();
-    let (features, total): (Vec<Value>, usize) = if let Some([lat, lon]) = near {
+    let (features, total): (Vec<Feature>, usize) = if let Some([lat, lon]) = near {
         let centre = LatLon::new(lat, lon);
         let hits =
             catalogue
@@ -126,22 +127,14 @@ pub async fn list(
     } else {
         (Vec::new(), 0)
     };
-    let mut fc = feature_collection(features);
-    if let Some(obj) = fc.as_object_mut() {
-        obj.insert("total".into(), json!(total));
-        obj.insert("offset".into(), json!(offset));
-        obj.insert("limit".into(), json!(limit));
-        let next = offset.saturating_add(limit);
-        obj.insert(
-            "next_offset".into(),
-            if next < total {
-                json!(next)
-            } else {
-                Value::Null
-            },
-        );
-    }
-    Ok(geojson(StatusCode::OK, &fc))
+    let next = offset.saturating_add(limit);
+    let mut paging = Map::new();
+    paging.insert("total".into(), json!(total));
+    paging.insert("offset".into(), json!(offset));
+    paging.insert("limit".into(), json!(limit));
+    paging.insert("next_offset".into(), json!((next < total).then_some(next)));
+    let fc = feature_collection(features, paging);
+    Ok(geojson(StatusCode::OK, &geojson_value(&fc)?))
 }
 
 /// Sites whose aiming point is inside the box (W > E crosses the antimeridian), by id.
@@ -181,6 +174,12 @@ fn in_bbox(catalogue: &Catalogue, [w, s, e, n]: [f64; 4], filter: SiteFilter) ->
     hits
 }
 
+/// A GeoJSON feature or collection as JSON. Through a serde_json value, whose maps sort their
+/// keys (see [`crate::catalogue::feature`]).
+fn geojson_value(body: &impl Serialize) -> Result<Value, ApiError> {
+    serde_json::to_value(body).map_err(|e| ApiError::Internal(format!("GeoJSON: {e}")))
+}
+
 fn geojson(status: StatusCode, v: &Value) -> Response {
     (
         status,
@@ -212,7 +211,10 @@ pub async fn show(
     let site = catalogue
         .get(&id)
         .ok_or_else(|| ApiError::NotFound(format!("no site `{id}`")))?;
-    Ok(geojson(StatusCode::OK, &site_feature(site, Map::new())))
+    Ok(geojson(
+        StatusCode::OK,
+        &geojson_value(&site_feature(site, Map::new()))?,
+    ))
 }
 
 /// One end (threshold) of a site being written.
@@ -450,7 +452,7 @@ pub async fn create(
         ));
     }
     let site = input.into_site(API_SOURCE, &source_id)?;
-    let body = site_feature(&site, Map::new());
+    let body = geojson_value(&site_feature(&site, Map::new()))?;
     let location = format!("/v1/sites/{}", site.id);
     write(&state, Change::Create(Box::new(site))).await?;
     let mut res = geojson(StatusCode::CREATED, &body);
@@ -493,7 +495,7 @@ pub async fn replace(
         ));
     }
     let site = input.into_site(source, source_id)?;
-    let body = site_feature(&site, Map::new());
+    let body = geojson_value(&site_feature(&site, Map::new()))?;
     let existed = write(&state, Change::Upsert(Box::new(site))).await?;
     Ok(geojson(
         if existed {
