@@ -145,7 +145,7 @@ pub async fn legend(
 }
 
 /// The `{y}` segment: `123.png`, `123@2x.png`, `123.terrarium.png` or `123@2x.terrarium.png`.
-fn parse_y(seg: &str) -> Option<(u32, u32, bool)> {
+pub fn parse_y(seg: &str) -> Option<(u32, u32, bool)> {
     let (stem, terrarium) = match seg.strip_suffix(".terrarium.png") {
         Some(s) => (s, true),
         None => (seg.strip_suffix(".png")?, false),
@@ -160,25 +160,33 @@ fn parse_y(seg: &str) -> Option<(u32, u32, bool)> {
     Some((num.parse().ok()?, size, terrarium))
 }
 
-/// `GET /v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}.png` (and `@2x`, `.terrarium.png`).
-pub async fn tile(
-    State(state): State<Arc<AppState>>,
-    Path((aircraft, wind_case, z, x, y)): Path<(String, String, String, String, String)>,
-    headers: HeaderMap,
-) -> Result<Response, ApiError> {
+/// The `{z}/{x}/{y}` of a tile URL: the tile, its size in pixels (256 or 512) and whether it is
+/// the Terrarium encoding; a malformed or out-of-range address is a 400 naming the segment.
+pub fn parse_address(z: &str, x: &str, y: &str) -> Result<(TileId, u32, bool), ApiError> {
     let z: u8 = z
         .parse()
         .map_err(|_| ApiError::bad_param("z", format!("`{z}` is not a zoom 0 ..= {MAX_ZOOM}")))?;
     let x: u32 = x
         .parse()
         .map_err(|_| ApiError::bad_param("x", format!("`{x}` is not a tile column")))?;
-    let (y, size, terrarium) = parse_y(&y).ok_or_else(|| {
+    let (y, size, terrarium) = parse_y(y).ok_or_else(|| {
         ApiError::bad_param(
             "y",
             format!("`{y}` is not <row>.png, <row>@2x.png or <row>[.@2x].terrarium.png"),
         )
     })?;
     let id = TileId::new(z, x, y).map_err(|e| ApiError::bad_param("z/x/y", e.to_string()))?;
+    Ok((id, size, terrarium))
+}
+
+/// `GET /v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}.png` (and `@2x`, `.terrarium.png`).
+pub async fn tile(
+    State(state): State<Arc<AppState>>,
+    Path((aircraft, wind_case, z, x, y)): Path<(String, String, String, String, String)>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let (id, size, terrarium) = parse_address(&z, &x, &y)?;
+    let (z, x, y) = (id.z, id.x, id.y);
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let inside = map
         .data_bounds()
