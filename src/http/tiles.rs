@@ -144,6 +144,15 @@ pub async fn legend(
     Ok(cached_response(&state, &headers, &png, "image/png"))
 }
 
+/// A tile index segment: decimal digits only (no sign, no spaces), so `+5` and `5` are not two
+/// addresses of one tile.
+fn parse_index<T: std::str::FromStr>(seg: &str) -> Option<T> {
+    if seg.is_empty() || !seg.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    seg.parse().ok()
+}
+
 /// The `{y}` segment: `123.png`, `123@2x.png`, `123.terrarium.png` or `123@2x.terrarium.png`.
 pub fn parse_y(seg: &str) -> Option<(u32, u32, bool)> {
     let (stem, terrarium) = match seg.strip_suffix(".terrarium.png") {
@@ -154,21 +163,16 @@ pub fn parse_y(seg: &str) -> Option<(u32, u32, bool)> {
         Some(n) => (n, 512),
         None => (stem, 256),
     };
-    if num.is_empty() || !num.bytes().all(|b| b.is_ascii_digit()) {
-        return None;
-    }
-    Some((num.parse().ok()?, size, terrarium))
+    Some((parse_index(num)?, size, terrarium))
 }
 
 /// The `{z}/{x}/{y}` of a tile URL: the tile, its size in pixels (256 or 512) and whether it is
 /// the Terrarium encoding; a malformed or out-of-range address is a 400 naming the segment.
 pub fn parse_address(z: &str, x: &str, y: &str) -> Result<(TileId, u32, bool), ApiError> {
-    let z: u8 = z
-        .parse()
-        .map_err(|_| ApiError::bad_param("z", format!("`{z}` is not a zoom 0 ..= {MAX_ZOOM}")))?;
-    let x: u32 = x
-        .parse()
-        .map_err(|_| ApiError::bad_param("x", format!("`{x}` is not a tile column")))?;
+    let z: u8 = parse_index(z)
+        .ok_or_else(|| ApiError::bad_param("z", format!("`{z}` is not a zoom 0 ..= {MAX_ZOOM}")))?;
+    let x: u32 = parse_index(x)
+        .ok_or_else(|| ApiError::bad_param("x", format!("`{x}` is not a tile column")))?;
     let (y, size, terrarium) = parse_y(y).ok_or_else(|| {
         ApiError::bad_param(
             "y",
@@ -292,6 +296,24 @@ mod tests {
             "99999999999.png",
         ] {
             assert_eq!(parse_y(bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn tile_address_plus_5_refused_in_every_segment() {
+        assert!(parse_address("5", "10", "11.png").is_ok());
+        for (z, x, y) in [
+            ("+5", "10", "11.png"),
+            ("5", "+10", "11.png"),
+            ("5", "10", "+11.png"),
+            (" 5", "10", "11.png"),
+            ("5", "-0", "11.png"),
+            ("", "10", "11.png"),
+        ] {
+            match parse_address(z, x, y) {
+                Err(ApiError::BadRequest(p)) => assert_eq!(p.len(), 1, "{z}/{x}/{y}"),
+                other => panic!("{z}/{x}/{y}: {other:?}"),
+            }
         }
     }
 }
