@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs everything reachmap needs on a fresh Debian 12 machine (idempotent; quick when done).
 # System: GDAL (DEM reading), SQLite, pkg-config, wrk (load tests), DejaVu fonts (PNG labels). Python venv: JSBSim and numpy
-# for the validation harness, matplotlib for its plots.
+# for the validation harness, matplotlib for its plots. Rust nightly and cargo-fuzz for scripts/fuzz.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,4 +23,13 @@ fi
 if ! .venv/bin/python -c "import jsbsim, numpy, matplotlib, pytest" >/dev/null 2>&1; then
   echo "setup: installing Python packages"
   .venv/bin/pip install -q -r tests/validation/requirements.txt
+fi
+
+if ! rustup toolchain list | grep -q '^nightly'; then
+  echo "setup: installing the nightly toolchain (cargo-fuzz)"
+  rustup toolchain install nightly --profile minimal
+fi
+if ! cargo fuzz --version >/dev/null 2>&1; then
+  echo "setup: installing cargo-fuzz"
+  cargo install cargo-fuzz --locked
 fi
