@@ -3,8 +3,12 @@
 //!
 //! Accuracy: the scale factors are exact at the origin; at 50 km from it the distortion is below
 //! 0.05 %, far inside any glide margin.
+//!
+//! At the edges (catalogue queries, site lengths, reported distances) distances are the WGS84
+//! ellipsoidal geodesic (Karney 2013, `geo::Geodesic`); inner loops never call it: they work in
+//! a [`LocalFrame`].
 
-use geo::{Coord, LineString, Polygon};
+use geo::{Coord, Distance, Geodesic, LineString, Point, Polygon};
 
 use crate::flight::Vec2;
 
@@ -12,6 +16,11 @@ use crate::flight::Vec2;
 const A: f64 = 6_378_137.0;
 /// WGS84 first eccentricity squared.
 const E2: f64 = 6.694_379_990_14e-3;
+
+/// The smallest radius of curvature of the WGS84 ellipsoid, the meridian radius at the equator
+/// a(1 − e²) (m). Along a curve the surface normal turns at most at the largest principal
+/// curvature, 1/this, so a geodesic of length s has s ≥ this × the angle between its end normals.
+pub const MIN_RADIUS_OF_CURVATURE_M: f64 = A * (1.0 - E2);
 
 /// A latitude/longitude in degrees (WGS84).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,14 +123,14 @@ impl LocalFrame {
     }
 }
 
-/// Great-circle distance in metres between two positions (haversine on the mean radius).
+/// `p` as a geo point: x longitude, y latitude.
+fn point(p: LatLon) -> Point<f64> {
+    Point::new(p.lon_deg, p.lat_deg)
+}
+
+/// Geodesic distance in metres between two positions on the WGS84 ellipsoid (Karney 2013).
 pub fn distance_m(a: LatLon, b: LatLon) -> f64 {
-    const R: f64 = 6_371_008.8;
-    let (p1, p2) = (a.lat_deg.to_radians(), b.lat_deg.to_radians());
-    let dp = p2 - p1;
-    let dl = (b.lon_deg - a.lon_deg).to_radians();
-    let h = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
-    2.0 * R * h.sqrt().asin()
+    Geodesic.distance(point(a), point(b))
 }
 
 #[cfg(test)]
@@ -131,17 +140,75 @@ mod tests {
     #[test]
     fn egnx_runway_length_matches_ourairports() {
         // EGNX 09/27 thresholds (OurAirports); published length 2893 m (9491 ft).
-        let f = LocalFrame::new(LatLon::new(52.830601, -1.349570));
-        let v = f.to_local(LatLon::new(52.831402, -1.306670));
-        assert!((v.norm() - 2893.0).abs() < 5.0, "{}", v.norm());
-        let d = distance_m(
+        let (a, b) = (
             LatLon::new(52.830601, -1.349570),
             LatLon::new(52.831402, -1.306670),
         );
-        // The haversine sphere (mean radius 6371.0 km) is shorter east-west than the ellipsoid's
-        // prime vertical there (N = 6391.7 km at 52.8° N): 0.33 % of 2893 m, about 9.4 m.
-        let expected = v.norm() * 6_371_008.8 / 6_391_745.0;
-        assert!((d - expected).abs() < 1.0, "{d} vs {expected}");
+        let v = LocalFrame::new(a).to_local(b);
+        assert!((v.norm() - 2893.0).abs() < 5.0, "{}", v.norm());
+        // GeographicLib 2.1 (Python, Karney's own code): Inverse(52.830601, -1.34957, 52.831402,
+        // -1.30667) gives s12 = 2892.7942 m; the tangent plane agrees to centimetres at 3 km.
+        let d = distance_m(a, b);
+        assert!((d - 2892.7942).abs() < 1e-3, "{d}");
+        assert!((d - v.norm()).abs() < 0.05, "{d} vs {}", v.norm());
+    }
+
+    #[test]
+    fn geodesics_match_geographiclib_test_data() {
+        // The first case of GeographicLib's geodesic test set (test_geodesic.py, WGS84):
+        // lat1, lon1 = 35.60777, -139.44815; lat2, lon2 = -11.17491, -69.95921;
+        // s12 = 8935244.5604818305 m.
+        let a = LatLon::new(35.60777, -139.44815);
+        let b = LatLon::new(-11.17491, -69.95921);
+        let d = distance_m(a, b);
+        assert!((d - 8_935_244.560_481_83).abs() < 1e-6, "{d}");
+    }
+
+    #[test]
+    fn the_mean_radius_sphere_is_short_east_west() {
+        // Along a parallel the ellipsoid's scale is the prime-vertical radius N = a/√(1 − e² sin²φ)
+        // (6391.7 km at 52.83° N); the haversine of the mean radius R = 6371.0088 km is R/N of it,
+        // 0.32 % short: over 10 km east-west at 52.83° N, 32 m.
+        let a = LatLon::new(52.83, -1.1);
+        let b = LocalFrame::new(a).to_latlon(Vec2::new(10_000.0, 0.0));
+        let (p1, dl) = (a.lat_deg.to_radians(), (b.lon_deg - a.lon_deg).to_radians());
+        let h = p1.cos().powi(2) * (dl / 2.0).sin().powi(2);
+        let haversine = 2.0 * 6_371_008.8 * h.sqrt().asin();
+        let n = A / (1.0 - E2 * p1.sin().powi(2)).sqrt();
+        let geodesic = distance_m(a, b);
+        assert!((geodesic - 10_000.0).abs() < 0.01, "{geodesic}");
+        assert!((haversine / geodesic - 6_371_008.8 / n).abs() < 1e-6);
+        assert!(
+            (geodesic - haversine - 32.4).abs() < 0.1,
+            "{}",
+            geodesic - haversine
+        );
+    }
+
+    #[test]
+    fn no_geodesic_is_shorter_than_the_normal_angle_bound() {
+        // Equator north-south (the tightest case, curvature 1/MIN_RADIUS) and a high-latitude
+        // east-west pair: s ≥ MIN_RADIUS_OF_CURVATURE_M × the angle between the end normals.
+        for (a, b) in [
+            (LatLon::new(0.0, 10.0), LatLon::new(0.5, 10.0)),
+            (LatLon::new(70.0, 10.0), LatLon::new(70.0, 12.0)),
+            (LatLon::new(-30.0, 179.5), LatLon::new(-29.0, -179.5)),
+        ] {
+            let n = |p: LatLon| {
+                let (la, lo) = (p.lat_deg.to_radians(), p.lon_deg.to_radians());
+                [la.cos() * lo.cos(), la.cos() * lo.sin(), la.sin()]
+            };
+            let (na, nb) = (n(a), n(b));
+            let angle = (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2])
+                .clamp(-1.0, 1.0)
+                .acos();
+            let s = distance_m(a, b);
+            assert!(s >= MIN_RADIUS_OF_CURVATURE_M * angle, "{a:?} {b:?}: {s}");
+            assert!(
+                s <= 1.01 * MIN_RADIUS_OF_CURVATURE_M * angle,
+                "{a:?} {b:?}: {s}"
+            );
+        }
     }
 
     #[test]

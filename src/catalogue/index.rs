@@ -2,18 +2,18 @@
 //! at start-up and then immutable: share it as `Arc<SiteIndex>` and swap in a rebuilt one after
 //! an import.
 //!
-//! Points are stored as unit vectors on the sphere (x, y, z), so the index has no antimeridian or
-//! pole seams: the chord length c between two unit vectors is monotonic in the great-circle
-//! distance d = 2R·asin(c/2), making k-nearest exact and a radius query a chord-radius query.
+//! Points are stored as their surface normals, unit vectors (x, y, z) from the geodetic latitude
+//! and longitude, so the index has no antimeridian or pole seams. Distances are WGS84 geodesics,
+//! bounded below by the angle ψ = 2·asin(c/2) between the normals (chord c):
+//! s ≥ [`MIN_RADIUS_OF_CURVATURE_M`]·ψ. A radius query takes the chord ball of that bound and
+//! keeps the hits within the radius; k-nearest walks the normals in chord order and stops once the
+//! bound passes the k-th geodesic found. Both are exact.
 
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 
 use super::site::{Site, SiteKind};
-use crate::geodesy::{distance_m, LatLon};
-
-/// Mean Earth radius (m), as in [`crate::geodesy::distance_m`].
-const EARTH_RADIUS_M: f64 = 6_371_008.8;
+use crate::geodesy::{distance_m, LatLon, MIN_RADIUS_OF_CURVATURE_M};
 
 type Entry = GeomWithData<[f64; 3], usize>;
 
@@ -22,14 +22,14 @@ fn unit_vector(p: LatLon) -> [f64; 3] {
     [lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin()]
 }
 
-/// A site found by a query, with its great-circle distance from the query point.
+/// A site found by a query, with its geodesic distance from the query point.
 #[derive(Debug, Clone, Copy)]
 pub struct Hit<'a> {
     /// The site.
     pub site: &'a Site,
     /// Its position in [`SiteIndex::sites`].
     pub index: usize,
-    /// Great-circle distance from the query point to the aiming point (m).
+    /// Geodesic (WGS84) distance from the query point to the aiming point (m).
     pub distance_m: f64,
 }
 
@@ -100,10 +100,10 @@ impl SiteIndex {
         }
     }
 
-    /// Sites whose aiming point lies within `radius_m` (great circle) of `centre`, nearest first.
+    /// Sites whose aiming point lies within `radius_m` (geodesic) of `centre`, nearest first.
     pub fn within_radius(&self, centre: LatLon, radius_m: f64, filter: SiteFilter) -> Vec<Hit<'_>> {
-        let half_angle =
-            (radius_m.max(0.0) / (2.0 * EARTH_RADIUS_M)).min(std::f64::consts::FRAC_PI_2);
+        let half_angle = (radius_m.max(0.0) / (2.0 * MIN_RADIUS_OF_CURVATURE_M))
+            .min(std::f64::consts::FRAC_PI_2);
         let chord = 2.0 * half_angle.sin();
         let mut hits: Vec<Hit<'_>> = self
             .tree
@@ -115,14 +115,32 @@ impl SiteIndex {
         hits
     }
 
-    /// The `k` sites nearest to `centre` that pass `filter`, nearest first.
+    /// The `k` sites nearest to `centre` (geodesic) that pass `filter`, nearest first.
     pub fn nearest(&self, centre: LatLon, k: usize, filter: SiteFilter) -> Vec<Hit<'_>> {
-        self.tree
-            .nearest_neighbor_iter(unit_vector(centre))
-            .filter(|e| filter.accepts(&self.sites[e.data]))
-            .take(k)
-            .map(|e| self.hit(e.data, centre))
-            .collect()
+        let mut best: Vec<Hit<'_>> = Vec::with_capacity(k + 1);
+        if k == 0 {
+            return best;
+        }
+        for (e, chord2) in self
+            .tree
+            .nearest_neighbor_iter_with_distance_2(unit_vector(centre))
+        {
+            // Every later site is at least the normal-angle bound away (module doc).
+            let bound_m = MIN_RADIUS_OF_CURVATURE_M * 2.0 * (0.5 * chord2.sqrt()).min(1.0).asin();
+            if best.len() == k && bound_m * (1.0 - 1e-12) > best[k - 1].distance_m {
+                break;
+            }
+            if !filter.accepts(&self.sites[e.data]) {
+                continue;
+            }
+            let hit = self.hit(e.data, centre);
+            let at = best.partition_point(|h| h.distance_m <= hit.distance_m);
+            if at < k {
+                best.insert(at, hit);
+                best.truncate(k);
+            }
+        }
+        best
     }
 }
 
