@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use reachmap::catalogue::import::{ourairports, ImportError, SiteSink};
-use reachmap::catalogue::landing::{landing_options, landing_site};
+use reachmap::catalogue::landing::landing_options;
 use reachmap::catalogue::{Site, SiteFilter, SiteIndex};
 use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::manoeuvre::descent::{Descent, State};
@@ -238,13 +238,13 @@ fn cpu_ms(mut f: impl FnMut()) -> Option<(f64, f64)> {
 }
 
 fn bench_tile(c: &mut Criterion) {
-    let sites: Vec<_> = catalogue().iter().filter_map(landing_site).collect();
+    let sites = catalogue();
     let polar = c182();
     let best = polar.best_glide();
     let mut g = c.benchmark_group("tile_z10_256_east_midlands");
     for (name, wind) in winds() {
         let map = ReachMap::new(
-            sites.clone(),
+            &sites,
             best.v_eas_mps,
             best.glide_ratio,
             45f64.to_radians(),

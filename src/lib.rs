@@ -12,6 +12,5 @@ pub mod config;
 pub use reachmap_flight as flight;
 pub mod geodesy;
 pub mod http;
-pub mod sites_file;
 pub mod terrain;
 pub mod tiles;

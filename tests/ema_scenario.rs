@@ -6,6 +6,8 @@
 
 use std::path::PathBuf;
 
+use reachmap::catalogue::import::sites_file;
+use reachmap::catalogue::Site;
 use reachmap::cli::reach::landing_options;
 use reachmap::flight::aero::atmosphere::Atmosphere;
 use reachmap::flight::aero::speed_to_fly::SpeedPolicy;
@@ -17,11 +19,10 @@ use reachmap::flight::reach::{reach, Margins, ReachQuery, ReachResult};
 use reachmap::flight::Physics;
 use reachmap::flight::Vec2;
 use reachmap::geodesy::{LatLon, LocalFrame};
-use reachmap::sites_file::{self, Runway};
 
 use reachmap::flight::numeric::units::KT_MPS as KT;
 
-fn runways() -> Vec<Runway> {
+fn runways() -> Vec<Site> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/sites/ema.csv");
     sites_file::load(&path).unwrap()
 }
@@ -45,10 +46,11 @@ fn scenario_delayed(
     let runways = runways();
     let egnx = runways.iter().find(|r| r.id == "EGNX-09-27").unwrap();
     // The real thresholds (OurAirports).
-    assert_eq!(egnx.end1, LatLon::new(52.830601, -1.34957));
-    assert_eq!(egnx.end2, LatLon::new(52.831402, -1.30667));
-    let iap_frame = LocalFrame::new(egnx.end1);
-    let iap = (iap_frame.to_local(egnx.end1) + iap_frame.to_local(egnx.end2)) * 0.5;
+    let (end1, end2) = (egnx.ends[0].position, egnx.ends[1].position);
+    assert_eq!(end1, LatLon::new(52.830601, -1.34957));
+    assert_eq!(end2, LatLon::new(52.831402, -1.30667));
+    let iap_frame = LocalFrame::new(end1);
+    let iap = (iap_frame.to_local(end1) + iap_frame.to_local(end2)) * 0.5;
     let aircraft = iap_frame.to_latlon(iap + Vec2::new(0.0, 6000.0));
     let frame = LocalFrame::new(aircraft);
     let descent = Descent {
@@ -164,8 +166,9 @@ fn paper_model_numbers_match_spec_row_9_on_the_real_runway() {
 fn the_binary_chooses_runway_27() {
     let runways = runways();
     let egnx = &runways[0];
-    let f = LocalFrame::new(egnx.end1);
-    let iap = (f.to_local(egnx.end1) + f.to_local(egnx.end2)) * 0.5;
+    let (end1, end2) = (egnx.ends[0].position, egnx.ends[1].position);
+    let f = LocalFrame::new(end1);
+    let iap = (f.to_local(end1) + f.to_local(end2)) * 0.5;
     let ac = f.to_latlon(iap + Vec2::new(0.0, 6000.0));
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_reachmap"))
         .args([

@@ -109,9 +109,10 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
     use reachmap::flight::{
         Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Wind, WindProfile,
     };
-    use reachmap::tiles::field::reach_map::{LandingSite, ReachMap};
-    let runways = reachmap::sites_file::load(std::path::Path::new("data/sites/ema.csv")).unwrap();
-    let sites: Vec<LandingSite> = runways.iter().map(LandingSite::from).collect();
+    use reachmap::tiles::field::reach_map::ReachMap;
+    let sites =
+        reachmap::catalogue::import::sites_file::load(std::path::Path::new("data/sites/ema.csv"))
+            .unwrap();
     let polar = c182();
     let best = polar.best_glide();
     let kt = 1852.0 / 3600.0;
@@ -130,7 +131,7 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
     )
     .unwrap();
     let map = ReachMap::new(
-        sites.clone(),
+        &sites,
         best.v_eas_mps,
         best.glide_ratio,
         45f64.to_radians(),

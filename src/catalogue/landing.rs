@@ -1,18 +1,17 @@
-//! From catalogue sites to what the planners consume: the selection of usable sites
-//! ([`LandingFilter`]) and their conversion to the core's [`LandingOption`]s (through
-//! [`LocalFrame`]), the core CLI's runways ([`crate::sites_file::Runway`]) and the tile map's
-//! [`crate::tiles::field::reach_map::LandingSite`].
+//! From catalogue sites to the core's landing options: the selection of usable sites
+//! ([`LandingFilter`]) and the one conversion of a site to [`LandingOption`]s in a
+//! [`LocalFrame`] ([`site_options`], [`landing_options`]), which every planner uses (`reach`,
+//! `circuit`, `raster`, `/v1/reach`, the tiles).
 //!
 //! A site is usable when it has an elevation (catalogue or DEM) and its two ends are apart; its
 //! elevation z_site is [`Site::elevation_m`] (the mean of the ends), its aiming point the
-//! midpoint of the ends (method §10), its landing headings those of [`Site::landing_ends`].
+//! midpoint of the ends (method §10), its landing headings those of [`Site::landing_ends`]:
+//! both directions, or for a one-way site only its landing direction.
 
-use super::index::{SiteFilter, SiteIndex};
+use super::index::SiteFilter;
 use super::site::{LengthCheck, Site};
 use crate::flight::reach::LandingOption;
-use crate::geodesy::{LatLon, LocalFrame};
-use crate::sites_file::Runway;
-use crate::tiles::field::reach_map::LandingSite;
+use crate::geodesy::LocalFrame;
 
 /// Which sites the planners get.
 #[derive(Debug, Clone, Copy, Default)]
@@ -34,91 +33,39 @@ impl LandingFilter {
     }
 }
 
-/// Landing headings of a site (radians clockwise from true north), one per allowed direction.
-pub fn landing_headings_rad(site: &Site) -> Vec<f64> {
-    site.landing_ends()
-        .iter()
-        .filter_map(|&i| site.landing_heading_rad(i))
-        .collect()
-}
-
-/// The site as the tile map's landing site; `None` without an elevation or a landing heading.
-pub fn landing_site(site: &Site) -> Option<LandingSite> {
-    let headings = landing_headings_rad(site);
-    if headings.is_empty() {
-        return None;
-    }
-    Some(LandingSite {
-        id: site.id.clone(),
-        iap: site.aiming_point(),
-        elevation_m: site.elevation_m()?,
-        landing_headings_rad: headings,
+/// The landing options of `site` (method §10–§11), one per allowed landing direction, given
+/// the index the results should refer back to, in `frame`'s east/north metres: aiming at the
+/// midpoint of the ends, on the true heading from the threshold of each allowed end toward the
+/// other, at the site elevation. None without an elevation or when the ends coincide.
+pub fn site_options<'a>(
+    site_index: usize,
+    site: &'a Site,
+    frame: &LocalFrame,
+) -> impl Iterator<Item = LandingOption> + 'a {
+    let landing = site
+        .elevation_m()
+        .map(|elevation_m| (frame.to_local(site.aiming_point()), elevation_m));
+    landing.into_iter().flat_map(move |(iap, elevation_m)| {
+        site.landing_ends().iter().filter_map(move |&end| {
+            Some(LandingOption {
+                site_index,
+                iap,
+                landing_heading_rad: site.landing_heading_rad(end)?,
+                elevation_m,
+            })
+        })
     })
 }
 
-/// The landing options (one per allowed direction, method §10–§11) of `sites`, given with
-/// the index the results should refer back to (e.g. [`super::Hit::index`]), in `frame`'s
-/// east/north metres. Sites without an elevation are left out.
+/// [`site_options`] of every site of `sites`, each given with the index the results should refer
+/// back to (e.g. its position in the caller's list or [`super::Hit::index`]).
 pub fn landing_options<'a>(
     sites: impl IntoIterator<Item = (usize, &'a Site)>,
     frame: &LocalFrame,
 ) -> Vec<LandingOption> {
-    let mut out = Vec::new();
-    for (site_index, site) in sites {
-        let Some(elevation_m) = site.elevation_m() else {
-            continue;
-        };
-        let iap = frame.to_local(site.aiming_point());
-        for landing_heading_rad in landing_headings_rad(site) {
-            out.push(LandingOption {
-                site_index,
-                iap,
-                landing_heading_rad,
-                elevation_m,
-            });
-        }
-    }
-    out
-}
-
-/// The site as a core-CLI runway (both directions, between its ends); `None` without an
-/// elevation, when the ends coincide, or when the site allows only one direction (a runway
-/// always offers both).
-pub fn runway(site: &Site) -> Option<Runway> {
-    if landing_headings_rad(site).len() != 2 {
-        return None;
-    }
-    Some(Runway {
-        id: site.id.clone(),
-        name: site.name.clone(),
-        end1: site.ends[0].position,
-        end2: site.ends[1].position,
-        elevation_m: site.elevation_m()?,
-    })
-}
-
-/// Runways of the sites within `radius_m` of `centre` that pass `filter`, nearest first.
-pub fn runways_near(
-    index: &SiteIndex,
-    centre: LatLon,
-    radius_m: f64,
-    filter: &LandingFilter,
-) -> Vec<Runway> {
-    index
-        .within_radius(centre, radius_m, filter.sites)
+    sites
         .into_iter()
-        .filter(|h| filter.accepts(h.site))
-        .filter_map(|h| runway(h.site))
-        .collect()
-}
-
-/// Tile-map landing sites of every indexed site passing `filter`.
-pub fn landing_sites(index: &SiteIndex, filter: &LandingFilter) -> Vec<LandingSite> {
-    index
-        .sites()
-        .iter()
-        .filter(|s| filter.accepts(s))
-        .filter_map(landing_site)
+        .flat_map(|(site_index, site)| site_options(site_index, site, frame))
         .collect()
 }
 
@@ -126,6 +73,7 @@ pub fn landing_sites(index: &SiteIndex, filter: &LandingFilter) -> Vec<LandingSi
 mod tests {
     use super::*;
     use crate::catalogue::site::{Directions, Elevation, SiteEnd, SiteKind, SurfaceClass};
+    use crate::geodesy::LatLon;
 
     fn site(directions: Directions, length_m: Option<f64>, elev: Option<f64>) -> Site {
         let end = |lat, lon| SiteEnd {
@@ -153,47 +101,65 @@ mod tests {
         }
     }
 
-    #[test]
-    fn directions_elevation_and_length_filter() {
-        let both = site(Directions::Both, Some(1000.0), Some(10.0));
-        let h = landing_headings_rad(&both);
-        assert!(
-            (h[0].to_degrees() - 90.0).abs() < 1e-6 && (h[1].to_degrees() - 270.0).abs() < 1e-6
-        );
-        let one = site(Directions::SecondToFirst, Some(1000.0), Some(10.0));
-        let ls = landing_site(&one).unwrap();
-        assert_eq!(ls.landing_headings_rad.len(), 1);
-        assert!((ls.landing_headings_rad[0].to_degrees() - 270.0).abs() < 1e-6);
-        assert!(runway(&one).is_none());
-        assert!(runway(&site(Directions::Both, None, None)).is_none());
-        let r = runway(&both).unwrap();
-        assert_eq!((r.end1, r.elevation_m), (LatLon::new(0.0, 0.0), 10.0));
+    fn headings_deg(options: &[LandingOption]) -> Vec<f64> {
+        options
+            .iter()
+            .map(|o| o.landing_heading_rad.to_degrees())
+            .collect()
+    }
 
+    #[test]
+    fn both_directions_aim_at_the_midpoint_at_the_site_elevation() {
+        // A frame 0.01° north of the equator (1105.7 m of meridian arc) and 0.02° west: the
+        // midpoint at 0.0044915° E lies 0.0244915° east, 2726.4 m at 111 319.5 m per degree
+        // (equatorial radius), and 1105.7 m south.
+        let frame = LocalFrame::new(LatLon::new(0.01, -0.02));
+        let both = site(Directions::Both, Some(1000.0), Some(10.0));
+        let o = landing_options([(7, &both)], &frame);
+        assert_eq!(o.len(), 2);
+        let h = headings_deg(&o);
+        assert!(
+            (h[0] - 90.0).abs() < 1e-6 && (h[1] - 270.0).abs() < 1e-6,
+            "{h:?}"
+        );
+        for o in &o {
+            assert_eq!((o.site_index, o.elevation_m), (7, 10.0));
+            assert!((o.iap.x - 2726.4).abs() < 0.5, "{:?}", o.iap);
+            assert!((o.iap.y + 1105.7).abs() < 0.5, "{:?}", o.iap);
+        }
+    }
+
+    #[test]
+    fn a_one_way_site_offers_only_its_landing_direction() {
+        let frame = LocalFrame::new(LatLon::new(0.0, 0.0));
+        let first = site(Directions::FirstToSecond, None, Some(10.0));
+        assert_eq!(
+            headings_deg(&landing_options([(0, &first)], &frame)).len(),
+            1
+        );
+        assert!((headings_deg(&landing_options([(0, &first)], &frame))[0] - 90.0).abs() < 1e-6);
+        let second = site(Directions::SecondToFirst, None, Some(10.0));
+        let h = headings_deg(&landing_options([(0, &second)], &frame));
+        assert!(h.len() == 1 && (h[0] - 270.0).abs() < 1e-6, "{h:?}");
+    }
+
+    #[test]
+    fn no_elevation_or_coincident_ends_no_option() {
+        let frame = LocalFrame::new(LatLon::new(0.0, 0.0));
+        assert!(landing_options([(0, &site(Directions::Both, None, None))], &frame).is_empty());
+        let mut point = site(Directions::Both, None, Some(10.0));
+        point.ends[1].position = point.ends[0].position;
+        assert!(landing_options([(0, &point)], &frame).is_empty());
+    }
+
+    #[test]
+    fn length_filter() {
         let f = LandingFilter {
             sites: SiteFilter::default(),
             min_length_m: Some(800.0),
         };
-        assert!(f.accepts(&both));
+        assert!(f.accepts(&site(Directions::Both, Some(1000.0), Some(10.0))));
         assert!(!f.accepts(&site(Directions::Both, Some(500.0), Some(10.0))));
         assert!(!f.accepts(&site(Directions::Both, None, Some(10.0))));
-    }
-
-    #[test]
-    fn landing_options_match_the_core_cli_runway_conversion() {
-        // The same runway through the catalogue and through `reach --sites`' conversion.
-        let both = site(Directions::Both, Some(1000.0), Some(10.0));
-        let frame = LocalFrame::new(LatLon::new(0.05, -0.02));
-        let ours = landing_options([(7, &both)], &frame);
-        let cli = crate::cli::reach::landing_options(&[runway(&both).unwrap()], &frame);
-        assert_eq!(ours.len(), 2);
-        for (a, b) in ours.iter().zip(&cli) {
-            assert_eq!(a.site_index, 7);
-            assert!((a.iap - b.iap).norm() < 1e-3, "{:?} {:?}", a.iap, b.iap);
-            assert!((a.landing_heading_rad - b.landing_heading_rad).abs() < 1e-6);
-            assert_eq!(a.elevation_m, b.elevation_m);
-        }
-        let one = site(Directions::FirstToSecond, Some(1000.0), Some(10.0));
-        assert_eq!(landing_options([(0, &one)], &frame).len(), 1);
-        assert!(landing_options([(0, &site(Directions::Both, None, None))], &frame).is_empty());
     }
 }

@@ -7,12 +7,11 @@ use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
 
 use super::flight_args::AircraftArgs;
-use super::reach::{circuit_bank_rad, landing_options};
+use super::reach::{circuit_bank_rad, landing_options, sites_file};
 use super::CliError;
 use crate::flight::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, KeyPoint};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::geodesy::{LatLon, LocalFrame};
-use crate::sites_file;
 
 /// Output format of `circuit`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -29,7 +28,7 @@ pub struct CircuitArgs {
     /// The aircraft and model.
     #[command(flatten)]
     pub aircraft: AircraftArgs,
-    /// Sites file (GeoJSON or CSV runways).
+    /// Sites file (any file `reachmap import` reads: CSV, GeoJSON, .cup).
     #[arg(long)]
     pub sites: PathBuf,
     /// Site id in the sites file.
@@ -47,14 +46,13 @@ pub struct CircuitArgs {
 pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
     let aircraft = args.aircraft.load()?;
     let (atmosphere, _) = args.aircraft.model();
-    let runways =
-        sites_file::load(&args.sites).map_err(|e| CliError::usage(format!("--sites: {e}")))?;
-    let site = runways
+    let sites = sites_file(&args.sites)?;
+    let site = sites
         .iter()
         .find(|r| r.id == args.site)
         .cloned()
         .ok_or_else(|| {
-            let ids: Vec<&str> = runways.iter().map(|r| r.id.as_str()).collect();
+            let ids: Vec<&str> = sites.iter().map(|s| s.id.as_str()).collect();
             CliError::usage(format!(
                 "--site `{}` is not in the sites file; available: {}",
                 args.site,
@@ -64,9 +62,16 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
     let sites = [site];
     let bank = circuit_bank_rad(args.circuit_bank, &aircraft, atmosphere, &sites)?;
     let site = &sites[0];
-    let frame = LocalFrame::new(site.end1);
+    let frame = LocalFrame::new(site.ends[0].position);
+    let options = landing_options(&sites, &frame);
+    let Some(elevation_m) = options.first().map(|o| o.elevation_m) else {
+        return Err(CliError::usage(format!(
+            "--site `{}` has no landing direction",
+            site.id
+        )));
+    };
     let best = aircraft.polar.best_glide();
-    let sigma = atmosphere.sigma(site.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
+    let sigma = atmosphere.sigma(elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
     let circuit = Circuit::at_bank(best.v_eas_mps, best.glide_ratio, sigma, bank)
         .map_err(|e| CliError::usage(format!("--circuit-bank: {e}")))?;
     let dir_name = |d| match d {
@@ -75,7 +80,7 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
     };
     // (landing heading, direction, key points as (name, position, height above the site), IAP).
     let mut circuits = Vec::new();
-    for o in landing_options(&sites, &frame) {
+    for o in &options {
         for dir in [CircuitDirection::Anticlockwise, CircuitDirection::Clockwise] {
             let points: Vec<(&str, LatLon, f64)> = KeyPoint::ALL
                 .iter()
@@ -106,7 +111,7 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
                                 "lat": ll.lat_deg,
                                 "lon": ll.lon_deg,
                                 "height_m": h,
-                                "alt_m": site.elevation_m + h,
+                                "alt_m": elevation_m + h,
                             })
                         })
                         .collect();

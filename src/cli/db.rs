@@ -6,10 +6,10 @@
 use std::path::{Path, PathBuf};
 
 use super::CliError;
-use crate::catalogue::landing::{self, LandingFilter};
-use crate::catalogue::{SiteIndex, SqliteStore, Store};
+use crate::catalogue::landing::LandingFilter;
+use crate::catalogue::site::Directions;
+use crate::catalogue::{Site, SiteIndex, SqliteStore, Store};
 use crate::geodesy::LatLon;
-use crate::sites_file::Runway;
 
 /// The catalogue database file.
 #[derive(Debug, Clone, clap::Args)]
@@ -31,14 +31,14 @@ impl DbArg {
     }
 }
 
-/// `reach --db`: the runways of the catalogue within `radius_km` of `centre`, nearest first
-/// (water and closed aerodromes excluded; sites without an elevation or with one allowed
-/// direction left out, see [`landing::runway`]). `db` defaults as for `--db`.
-pub fn runways_near(
+/// `reach --db`: the sites of the catalogue within `radius_km` of `centre`, nearest first
+/// (water and closed aerodromes excluded; sites without an elevation, with coincident ends or
+/// with one allowed direction left out). `db` defaults as for `--db`.
+pub fn sites_near(
     db: Option<&Path>,
     centre: LatLon,
     radius_km: f64,
-) -> Result<Vec<Runway>, CliError> {
+) -> Result<Vec<Site>, CliError> {
     if !(radius_km > 0.0 && radius_km <= 1000.0) {
         return Err(CliError::usage(format!(
             "--radius-km {radius_km}: allowed (0, 1000]"
@@ -48,19 +48,25 @@ pub fn runways_near(
         db: db.map(Path::to_path_buf).unwrap_or_else(default_db),
     };
     let index = db.load_index()?;
-    let runways = landing::runways_near(
-        &index,
-        centre,
-        radius_km * 1000.0,
-        &LandingFilter::default(),
-    );
-    if runways.is_empty() {
+    let filter = LandingFilter::default();
+    let sites: Vec<Site> = index
+        .within_radius(centre, radius_km * 1000.0, filter.sites)
+        .into_iter()
+        .filter(|h| {
+            filter.accepts(h.site)
+                && h.site.elevation_m().is_some()
+                && h.site.directions == Directions::Both
+                && h.site.landing_heading_rad(0).is_some()
+        })
+        .map(|h| h.site.clone())
+        .collect();
+    if sites.is_empty() {
         return Err(CliError::usage(format!(
             "--db {}: no usable site within --radius-km {radius_km} of the aircraft",
             db.db.display()
         )));
     }
-    Ok(runways)
+    Ok(sites)
 }
 
 /// The default database: `REACHMAP_DB`, else `state/reachmap.db`.

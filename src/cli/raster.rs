@@ -10,10 +10,12 @@ use super::dem_arg::DemArg;
 use super::wind_arg::{parse_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft;
+use crate::catalogue::landing::LandingFilter;
+use crate::catalogue::Site;
 use crate::flight::{from_met, Wind};
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::geotiff::write_geotiff;
-use crate::tiles::field::reach_map::{LandingSite, ReachMap};
+use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::Bounds;
 
@@ -35,7 +37,7 @@ pub struct RasterArgs {
     /// Wind profile CSV `alt_m,from_deg,speed_mps` (method §8) instead of --wind.
     #[arg(long)]
     pub wind_profile: Option<PathBuf>,
-    /// Sites file (GeoJSON runways or CSV id,name,lat1,lon1,lat2,lon2,elevation_m) instead of the
+    /// Sites file (any file `reachmap import` reads: CSV, GeoJSON, .cup) instead of the
     /// catalogue database.
     #[arg(long)]
     pub sites: Option<PathBuf>,
@@ -86,22 +88,17 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
             Wind::Constant(from_met(from_rad, speed_mps))
         }
     };
-    let sites: Vec<LandingSite> = match &args.sites {
-        Some(path) => crate::sites_file::load(path)
-            .map_err(|e| CliError::usage(format!("--sites: {e}")))?
-            .iter()
-            .map(LandingSite::from)
-            .collect(),
-        None => args
-            .db
-            .load_index()?
-            .sites()
-            .iter()
-            .filter_map(LandingSite::from_site)
-            .collect(),
+    let sites: Vec<Site> = match &args.sites {
+        Some(path) => super::reach::sites_file(path)?,
+        None => {
+            let filter = LandingFilter::default();
+            let mut sites = args.db.load_index()?.sites().to_vec();
+            sites.retain(|s| filter.accepts(s));
+            sites
+        }
     };
     let map = ReachMap::for_aircraft(
-        sites,
+        &sites,
         &profile,
         &wind,
         ColourRamp::default_ramp().cap_alt_m(),

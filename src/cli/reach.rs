@@ -1,7 +1,8 @@
-//! `reachmap reach`: which runways of a sites file can be reached, ranked by excess glide
-//! distance (method §10–§11), as JSON or a table.
+//! `reachmap reach`: which landing sites of a sites file (or of the catalogue around the
+//! aircraft) can be reached, ranked by excess glide distance (method §10–§11), as JSON or a
+//! table.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use serde_json::json;
@@ -10,13 +11,14 @@ use super::dem_arg::DemArg;
 use super::flight_args::{in_range, FlightArgs};
 use super::CliError;
 use crate::aircraft::Aircraft;
+use crate::catalogue::import::sites_file;
+use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::manoeuvre::circuit::bank_range;
 use crate::flight::reach::{
     reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
 };
 use crate::geodesy::LocalFrame;
-use crate::sites_file::{self, Runway};
 
 /// Output format of `reach`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -33,8 +35,8 @@ pub struct ReachArgs {
     /// Aircraft, position, wind and turn flags.
     #[command(flatten)]
     pub flight: FlightArgs,
-    /// Sites file: GeoJSON runways (LineString between thresholds) or CSV
-    /// id,name,lat1,lon1,lat2,lon2,elevation_m.
+    /// Sites file: any file `reachmap import` reads (CSV id,name,lat1,lon1,lat2,lon2,elevation_m,
+    /// GeoJSON runways as LineStrings between the thresholds, .cup), every site with an elevation.
     #[arg(long, required_unless_present = "db", conflicts_with = "db")]
     pub sites: Option<PathBuf>,
     /// Catalogue database instead of --sites: its sites within --radius-km of the aircraft.
@@ -63,19 +65,30 @@ pub struct ReachArgs {
     pub terrain: DemArg,
 }
 
-/// The two landing directions of each runway, in `frame`: the IAP is the runway midpoint;
-/// landing from `end1` toward `end2` and the reverse (method §10).
-pub fn landing_options(runways: &[Runway], frame: &LocalFrame) -> Vec<LandingOption> {
-    let mut out = Vec::with_capacity(2 * runways.len());
-    for (i, r) in runways.iter().enumerate() {
-        let (a, b) = (frame.to_local(r.end1), frame.to_local(r.end2));
+/// The sites of the sites file `path` (`--sites`): one usage error naming the line or feature.
+pub fn sites_file(path: &Path) -> Result<Vec<Site>, CliError> {
+    sites_file::load(path).map_err(|e| CliError::usage(format!("--sites: {e}")))
+}
+
+/// The landing directions of each runway, in `frame`: the IAP is the runway midpoint; landing
+/// from the first end toward the second and the reverse (method §10).
+pub fn landing_options(sites: &[Site], frame: &LocalFrame) -> Vec<LandingOption> {
+    let mut out = Vec::with_capacity(2 * sites.len());
+    for (i, s) in sites.iter().enumerate() {
+        let Some(elevation_m) = s.elevation_m() else {
+            continue;
+        };
+        let (a, b) = (
+            frame.to_local(s.ends[0].position),
+            frame.to_local(s.ends[1].position),
+        );
         let iap = (a + b) * 0.5;
         for heading in [(b - a).bearing(), (a - b).bearing()] {
             out.push(LandingOption {
                 site_index: i,
                 iap,
                 landing_heading_rad: heading,
-                elevation_m: r.elevation_m,
+                elevation_m,
             });
         }
     }
@@ -87,19 +100,22 @@ pub fn circuit_bank_rad(
     flag_deg: Option<f64>,
     aircraft: &Aircraft,
     atmosphere: Atmosphere,
-    runways: &[Runway],
+    sites: &[Site],
 ) -> Result<f64, CliError> {
     let bank_deg = flag_deg.unwrap_or(aircraft.default_bank_rad.to_degrees());
     let best = aircraft.polar.best_glide();
-    for r in runways {
-        let sigma = atmosphere.sigma(r.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
+    for s in sites {
+        let Some(elevation_m) = s.elevation_m() else {
+            continue;
+        };
+        let sigma = atmosphere.sigma(elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
         let (lo, hi) = bank_range(best.v_eas_mps, best.glide_ratio, sigma)
             .map_err(|e| CliError::usage(format!("--circuit-bank: {e}")))?;
         let (lo, hi) = (lo.to_degrees(), hi.to_degrees());
         if !(bank_deg.is_finite() && bank_deg >= lo - 1e-9 && bank_deg <= hi + 1e-9) {
             return Err(CliError::usage(format!(
-                "--circuit-bank {bank_deg} is outside the valid range {lo:.1}°–{hi:.1}° for {} at {} ({} m)",
-                aircraft.id, r.id, r.elevation_m
+                "--circuit-bank {bank_deg} is outside the valid range {lo:.1}°–{hi:.1}° for {} at {} ({elevation_m} m)",
+                aircraft.id, s.id
             )));
         }
     }
@@ -110,13 +126,9 @@ pub fn circuit_bank_rad(
 pub fn run(args: &ReachArgs) -> Result<(), CliError> {
     let flight = args.flight.validate()?;
     args.terrain.open()?;
-    let runways = match (&args.sites, &args.db) {
-        (Some(path), _) => {
-            sites_file::load(path).map_err(|e| CliError::usage(format!("--sites: {e}")))?
-        }
-        (None, db) => {
-            super::db::runways_near(db.as_deref(), flight.frame.origin(), args.radius_km)?
-        }
+    let sites = match (&args.sites, &args.db) {
+        (Some(path), _) => sites_file(path)?,
+        (None, db) => super::db::sites_near(db.as_deref(), flight.frame.origin(), args.radius_km)?,
     };
     let margins = Margins {
         arrival_height_m: in_range("--margin-m", args.margin_m, 0.0, 10_000.0)?,
@@ -132,9 +144,9 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
         args.circuit_bank,
         &flight.aircraft,
         flight.descent.atmosphere,
-        &runways,
+        &sites,
     )?;
-    let options = landing_options(&runways, &flight.frame);
+    let options = landing_options(&sites, &flight.frame);
     let query = ReachQuery {
         start: flight.start,
         delay_s: flight.delay_s,
@@ -144,21 +156,21 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
     let results =
         reach(&flight.descent, &query, &options).map_err(|e| CliError::Other(e.into()))?;
     match args.format {
-        ReachFormat::Json => print_json(&results, &runways, &flight.frame, &margins),
-        ReachFormat::Table => print_table(&results, &runways),
+        ReachFormat::Json => print_json(&results, &sites, &flight.frame, &margins),
+        ReachFormat::Table => print_table(&results, &sites),
     }
 }
 
 fn print_json(
     results: &[ReachResult],
-    runways: &[Runway],
+    sites: &[Site],
     frame: &LocalFrame,
     m: &Margins,
 ) -> Result<(), CliError> {
     let sites: Vec<_> = results
         .iter()
         .map(|r| {
-            let site = &runways[r.option.site_index];
+            let site = &sites[r.option.site_index];
             let join = frame.to_latlon(r.join.point);
             json!({
                 "site_id": site.id,
@@ -192,7 +204,7 @@ fn print_json(
     Ok(())
 }
 
-fn print_table(results: &[ReachResult], runways: &[Runway]) -> Result<(), CliError> {
+fn print_table(results: &[ReachResult], sites: &[Site]) -> Result<(), CliError> {
     println!(
         "{:<16} {:>5} {:<14} {:<8} {:>9} {:>10} {:>9} {:>9} {:>14}  reachable",
         "site",
@@ -209,7 +221,7 @@ fn print_table(results: &[ReachResult], runways: &[Runway]) -> Result<(), CliErr
     for r in results {
         println!(
             "{:<16} {:>4.0}° {:<14} {:<8} {:>7.0} m {:>8.0} m {:>7} m {:>7} m {:>12} m  {}",
-            runways[r.option.site_index].id,
+            sites[r.option.site_index].id,
             r.option.landing_heading_rad.to_degrees(),
             r.join.direction.name(),
             r.join.leg.name(),

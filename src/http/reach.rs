@@ -16,12 +16,13 @@ use super::input::flight_query::{FlightEcho, FlightQuery, FLIGHT_PARAMS};
 use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
 use super::state::AppState;
+use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
 use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table;
-use crate::flight::reach::{reach, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
+use crate::flight::reach::{reach, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::flight::Vec2;
 use axum::extract::{Query, State};
 use axum::routing::{get, post};
@@ -231,18 +232,10 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         let Ok((lo, hi)) = bank_range(best.v_eas_mps, best.glide_ratio, sigma) else {
             continue;
         };
-        for &end in h.site.landing_ends() {
-            if let Some(heading) = h.site.landing_heading_rad(end) {
-                let option = LandingOption {
-                    site_index: h.index,
-                    iap,
-                    landing_heading_rad: heading,
-                    elevation_m: z,
-                };
-                options.push((option, excess_bound_m));
-                bank_lo = bank_lo.max(lo);
-                bank_hi = bank_hi.min(hi);
-            }
+        for option in site_options(h.index, h.site, &f.frame) {
+            options.push((option, excess_bound_m));
+            bank_lo = bank_lo.max(lo);
+            bank_hi = bank_hi.min(hi);
         }
     }
     let bank_ok = (bank_lo.to_degrees() - 1e-9..=bank_hi.to_degrees() + 1e-9).contains(&bank_deg);

@@ -17,11 +17,12 @@ use axum::{Json, Router};
 use super::error::ApiError;
 use super::state::AppState;
 use super::wind_cases::WindCase;
+use crate::catalogue::landing::LandingFilter;
 use crate::flight::{Wind, WindKnot, WindProfile};
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::field_png::{colour_png, terrarium_png};
 use crate::tiles::encode::legend::legend_png;
-use crate::tiles::field::reach_map::{LandingSite, ReachMap};
+use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::tilejson::{Layer, TileJson};
 use crate::tiles::grid::xyz::{Bounds, TileId, MAX_LAT_DEG, MAX_ZOOM};
 use crate::tiles::serve::etag::{etag_of, if_none_match_hits};
@@ -88,12 +89,8 @@ pub async fn reach_map(
     let (aircraft, wind_case) = (aircraft.to_string(), wind_case.to_string());
     tokio::task::spawn_blocking(move || {
         st.tiles.map(catalogue_id, &aircraft, &wind_case, || {
-            let sites: Vec<LandingSite> = catalogue
-                .index
-                .sites()
-                .iter()
-                .filter_map(LandingSite::from_site)
-                .collect();
+            let filter = LandingFilter::default();
+            let sites = catalogue.index.sites().iter().filter(|s| filter.accepts(s));
             ReachMap::for_aircraft(
                 sites,
                 &profile,

@@ -8,11 +8,11 @@
 use std::path::Path;
 
 use super::validate::{self, dimension_m, Records};
-use super::{check_lat_lon, csv_error, csv_reader, field, number, Columns, ImportError, SiteSink};
+use super::{csv_error, csv_reader, field, number, Columns, ImportError, SiteSink};
 use crate::catalogue::site::{
     ends_from_centre, Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass,
 };
-use crate::geodesy::distance_m;
+use crate::geodesy::{distance_m, LatLon};
 
 /// Stream the rows of `path` into `sink` under `source`.
 pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), ImportError> {
@@ -58,10 +58,29 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             dimension_m(name, num(name, c)?).map_err(|m| ImportError::at_line(path, line, m))
         };
         let mut length_m = dimension("length_m", len_c)?;
+        // A coordinate in [−limit, limit] degrees, named when it is not.
+        let coordinate = |name: &str, c: Option<usize>, limit: f64| -> Result<f64, ImportError> {
+            let v = need(name, c)?;
+            if v.abs() <= limit {
+                Ok(v)
+            } else {
+                Err(ImportError::at_line(
+                    path,
+                    line,
+                    format!("{name} {v} is outside [-{limit}, {limit}]"),
+                ))
+            }
+        };
         let ends = if two_points {
             let [la1, lo1, la2, lo2] = thresholds;
-            let a = check_lat_lon(path, &loc, need("lat1", la1)?, need("lon1", lo1)?)?;
-            let b = check_lat_lon(path, &loc, need("lat2", la2)?, need("lon2", lo2)?)?;
+            let a = LatLon::new(
+                coordinate("lat1", la1, 90.0)?,
+                coordinate("lon1", lo1, 180.0)?,
+            );
+            let b = LatLon::new(
+                coordinate("lat2", la2, 90.0)?,
+                coordinate("lon2", lo2, 180.0)?,
+            );
             if distance_m(a, b) < 1.0 {
                 return Err(ImportError::at_line(
                     path,
@@ -78,7 +97,10 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             [end(a), end(b)]
         } else {
             let [lat_c, lon_c, hdg_c] = centre;
-            let c = check_lat_lon(path, &loc, need("lat", lat_c)?, need("lon", lon_c)?)?;
+            let c = LatLon::new(
+                coordinate("lat", lat_c, 90.0)?,
+                coordinate("lon", lon_c, 180.0)?,
+            );
             let heading_deg = need("heading_deg", hdg_c)?;
             let len = length_m.ok_or_else(|| {
                 ImportError::at_line(path, line, "`length_m` is needed with lat,lon,heading_deg")
@@ -123,7 +145,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             polygon: None,
         };
         checks.site(&loc, &site)?;
-        sink.site(site)?;
+        sink.site(site).map_err(|e| e.located(path, &loc))?;
     }
     validate::reader_quotes_closed(path, line, &reader)
 }

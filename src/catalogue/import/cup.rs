@@ -174,7 +174,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             polygon: None,
         };
         checks.site(&loc, &site)?;
-        sink.site(site)?;
+        sink.site(site).map_err(|e| e.located(path, &loc))?;
     }
     let quotes = waypoints.bytes().filter(|&b| b == b'"').count() as u64;
     validate::quotes_closed(path, line, quotes)?;

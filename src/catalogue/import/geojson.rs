@@ -48,8 +48,9 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
         };
         match feature_site(path, number, feature, source).map_err(bad)? {
             Some(site) => {
-                checks.site(&format!("feature {number}"), &site)?;
-                sink.site(site)?
+                let location = format!("feature {number}");
+                checks.site(&location, &site)?;
+                sink.site(site).map_err(|e| e.located(path, &location))?
             }
             None => sink.skip("geometry not LineString, Point or Polygon"),
         }

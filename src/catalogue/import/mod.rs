@@ -9,6 +9,7 @@ pub mod csv;
 pub mod cup;
 pub mod geojson;
 pub mod ourairports;
+pub mod sites_file;
 pub mod validate;
 
 use std::collections::BTreeMap;
@@ -63,6 +64,10 @@ pub enum ImportError {
     /// The DEM failed.
     #[error(transparent)]
     Terrain(#[from] TerrainError),
+    /// A [`SiteSink`] refused a site (why); the reader turns it into [`ImportError::Malformed`]
+    /// at the record ([`ImportError::located`]).
+    #[error("{0}")]
+    Refused(String),
 }
 
 impl ImportError {
@@ -72,6 +77,19 @@ impl ImportError {
             file: file.to_path_buf(),
             location: format!("line {line}"),
             message: message.into(),
+        }
+    }
+
+    /// A sink's [`ImportError::Refused`] as a malformed record at `location` of `file`; any
+    /// other error unchanged.
+    pub fn located(self, file: &Path, location: &str) -> Self {
+        match self {
+            ImportError::Refused(message) => ImportError::Malformed {
+                file: file.to_path_buf(),
+                location: location.to_owned(),
+                message,
+            },
+            other => other,
         }
     }
 }
@@ -103,7 +121,7 @@ impl ImportReport {
 
 /// Where a parser puts what it reads.
 pub trait SiteSink {
-    /// Store one site.
+    /// Store one site, or refuse it ([`ImportError::Refused`]: the reader names the record).
     fn site(&mut self, site: Site) -> Result<(), ImportError>;
     /// Count one skipped record with its reason (a short fixed phrase, used as a key).
     fn skip(&mut self, reason: &str);
@@ -179,7 +197,6 @@ pub fn run_import(
         progress: options.progress,
         report: ImportReport::default(),
     };
-    let source = |default: String| options.source.clone().unwrap_or(default);
     match format {
         Format::OurAirports => {
             let [airports, runways] = files else {
@@ -190,7 +207,7 @@ pub fn run_import(
             ourairports::read(
                 airports,
                 runways,
-                &source("ourairports".into()),
+                options.source.as_deref().unwrap_or("ourairports"),
                 &mut session,
             )?;
         }
@@ -199,23 +216,51 @@ pub fn run_import(
                 return Err(ImportError::Files("no files to import".into()));
             }
             for file in files {
-                let stem = file
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default();
-                match format {
-                    Format::GeoJson => {
-                        geojson::read(file, &source(format!("geojson:{stem}")), &mut session)?
-                    }
-                    Format::Cup => cup::read(file, &source(format!("cup:{stem}")), &mut session)?,
-                    _ => csv::read(file, &source(format!("csv:{stem}")), &mut session)?,
-                }
+                let source = options
+                    .source
+                    .clone()
+                    .unwrap_or_else(|| default_source(format, file));
+                read_file(format, file, &source, &mut session)?;
             }
         }
     }
     let Session { tx, report, .. } = session;
     tx.commit()?;
     Ok(report)
+}
+
+/// The source name of a one-file format's import of `file` without a `--source`:
+/// `geojson:<stem>`, `cup:<stem>`, `csv:<stem>`.
+pub fn default_source(format: Format, file: &Path) -> String {
+    let stem = file
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let prefix = match format {
+        Format::OurAirports => "ourairports",
+        Format::GeoJson => "geojson",
+        Format::Cup => "cup",
+        Format::Csv => "csv",
+    };
+    format!("{prefix}:{stem}")
+}
+
+/// Stream the sites of one file of a one-file format into `sink` under `source` (OurAirports,
+/// which needs two files, reads nothing here).
+pub fn read_file(
+    format: Format,
+    file: &Path,
+    source: &str,
+    sink: &mut dyn SiteSink,
+) -> Result<(), ImportError> {
+    match format {
+        Format::GeoJson => geojson::read(file, source, sink),
+        Format::Cup => cup::read(file, source, sink),
+        Format::Csv => csv::read(file, source, sink),
+        Format::OurAirports => Err(ImportError::Files(
+            "ourairports needs exactly two files: airports.csv runways.csv".into(),
+        )),
+    }
 }
 
 /// Open a file for reading, transparently gunzipping names ending in `.gz`.

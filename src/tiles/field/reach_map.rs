@@ -10,84 +10,26 @@
 use rstar::{primitives::GeomWithData, RTree, AABB};
 
 use crate::aircraft::Aircraft;
-use crate::catalogue::{Site, SiteFilter};
+use crate::catalogue::landing::site_options;
+use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::sigma;
 use crate::flight::manoeuvre::circuit::Circuit;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
+use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::table::glide_table::GlideTable;
 use crate::flight::table::glide_table::{EnvelopeError, TableGrid};
 use crate::flight::Vec2;
 use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
 use crate::geodesy::{LatLon, LocalFrame};
-use crate::sites_file::Runway;
 
 use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{sample, sample_tile, FieldGrid};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::{Bounds, TileId};
 
-/// Height above the site at which the circuit's density is taken (method §10: z_site + 300 m).
-const CIRCUIT_SIGMA_HEIGHT_M: f64 = 300.0;
-
 /// Largest join-point distance from the aiming point of any circuit (m): DW/EB1 lie within
 /// √((2R + L_b)² + Y2²) ≈ 2.4 km for the C182; 10 km covers gliders with L/D 40.
 const MAX_JOIN_RADIUS_M: f64 = 10_000.0;
-
-/// A landing site as the map needs it: aiming point, elevation, allowed landing headings.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LandingSite {
-    /// Catalogue id.
-    pub id: String,
-    /// Initial aiming point (midpoint of the runway, method §10).
-    pub iap: LatLon,
-    /// Elevation, metres AMSL.
-    pub elevation_m: f64,
-    /// Allowed landing headings, radians clockwise from true north.
-    pub landing_headings_rad: Vec<f64>,
-}
-
-impl From<&Runway> for LandingSite {
-    /// Both directions of a sites-file runway, aiming at its midpoint.
-    fn from(r: &Runway) -> Self {
-        let frame = LocalFrame::new(r.end1);
-        let v = frame.to_local(r.end2);
-        let h = v.bearing();
-        LandingSite {
-            id: r.id.clone(),
-            iap: frame.to_latlon(v * 0.5),
-            elevation_m: r.elevation_m,
-            landing_headings_rad: vec![
-                h,
-                (h + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU),
-            ],
-        }
-    }
-}
-
-impl LandingSite {
-    /// A catalogue site as a landing site: its aiming point, elevation and allowed directions.
-    /// `None` for sites without an elevation, without a usable heading, or that the default
-    /// [`SiteFilter`] rejects (water, closed aerodromes).
-    pub fn from_site(site: &Site) -> Option<Self> {
-        if !SiteFilter::default().accepts(site) {
-            return None;
-        }
-        let headings: Vec<f64> = site
-            .landing_ends()
-            .iter()
-            .filter_map(|&e| site.landing_heading_rad(e))
-            .collect();
-        if headings.is_empty() {
-            return None;
-        }
-        Some(LandingSite {
-            id: site.id.clone(),
-            iap: site.aiming_point(),
-            elevation_m: site.elevation_m()?,
-            landing_headings_rad: headings,
-        })
-    }
-}
 
 /// Why a map could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -115,7 +57,8 @@ pub struct PointReach {
 /// One (aircraft, wind case) map; see the module docs.
 #[derive(Debug)]
 pub struct ReachMap {
-    sites: Vec<LandingSite>,
+    /// Catalogue ids of the sites, by site index.
+    site_ids: Vec<String>,
     skipped_sites: usize,
     targets: Vec<GeoTarget>,
     tree: RTree<GeomWithData<[f64; 2], usize>>,
@@ -128,11 +71,12 @@ pub struct ReachMap {
 impl ReachMap {
     /// The map of `sites` for an aircraft with best glide `v_io_eas_mps` / `glide_ratio`,
     /// circuit bank `bank_rad`, glide table `table`, margins `options` and cap `cap_alt_m`.
-    /// Circuits use σ at z_site + 300 m (method §10); a site where no circuit can be flown at that
-    /// bank (high elevation: the 90° turn loses more than 76.2 m) is left out and counted in
-    /// [`ReachMap::skipped_sites`].
-    pub fn new(
-        sites: Vec<LandingSite>,
+    /// Each site's landing options ([`site_options`]) are placed in its own tangent plane at
+    /// its aiming point. Circuits use σ at z_site + 300 m (method §10); a site where no circuit can be
+    /// flown at that bank (high elevation: the 90° turn loses more than 76.2 m) is left out and
+    /// counted in [`ReachMap::skipped_sites`].
+    pub fn new<'a>(
+        sites: impl IntoIterator<Item = &'a Site>,
         v_io_eas_mps: f64,
         glide_ratio: f64,
         bank_rad: f64,
@@ -140,20 +84,33 @@ impl ReachMap {
         options: ReachHeightOptions,
         cap_alt_m: f64,
     ) -> Self {
-        let mut targets = Vec::with_capacity(sites.len() * 2);
+        let mut site_ids = Vec::new();
+        let mut targets = Vec::new();
         let mut skipped_sites = 0;
-        for (i, s) in sites.iter().enumerate() {
+        for (i, site) in sites.into_iter().enumerate() {
+            site_ids.push(site.id.clone());
+            let frame = LocalFrame::new(site.aiming_point());
+            let options: Vec<_> = site_options(i, site, &frame).collect();
+            let Some(elevation_m) = options.first().map(|o| o.elevation_m) else {
+                continue;
+            };
             let Ok(circuit) = Circuit::at_bank(
                 v_io_eas_mps,
                 glide_ratio,
-                sigma(s.elevation_m + CIRCUIT_SIGMA_HEIGHT_M),
+                sigma(elevation_m + CIRCUIT_SIGMA_HEIGHT_M),
                 bank_rad,
             ) else {
                 skipped_sites += 1;
                 continue;
             };
-            for &h in &s.landing_headings_rad {
-                targets.push(GeoTarget::new(i, s.iap, h, s.elevation_m, &circuit));
+            for o in &options {
+                targets.push(GeoTarget::new(
+                    i,
+                    frame.to_latlon(o.iap),
+                    o.landing_heading_rad,
+                    o.elevation_m,
+                    &circuit,
+                ));
             }
         }
         let tree = RTree::bulk_load(
@@ -174,7 +131,7 @@ impl ReachMap {
             0.0
         };
         ReachMap {
-            sites,
+            site_ids,
             skipped_sites,
             targets,
             tree,
@@ -192,8 +149,8 @@ impl ReachMap {
 
     /// The map of `sites` for `aircraft` in `wind`: ISA, speed to fly, the aircraft's default
     /// bank for the circuit and the turn table, the energy physics, no margins, cap `cap_alt_m`.
-    pub fn for_aircraft(
-        sites: Vec<LandingSite>,
+    pub fn for_aircraft<'a>(
+        sites: impl IntoIterator<Item = &'a Site>,
         aircraft: &Aircraft,
         wind: &Wind,
         cap_alt_m: f64,
@@ -221,11 +178,6 @@ impl ReachMap {
             ReachHeightOptions::default(),
             cap_alt_m,
         ))
-    }
-
-    /// The sites.
-    pub fn sites(&self) -> &[LandingSite] {
-        &self.sites
     }
 
     /// The glide table.
@@ -318,7 +270,7 @@ impl ReachMap {
         let t = &geo[r.target_index];
         Some(PointReach {
             required_alt_m: r.required_alt_m,
-            site_id: self.sites[t.site_index].id.clone(),
+            site_id: self.site_ids[t.site_index].clone(),
             landing_heading_rad: t.landing_heading_rad,
             join: frame.to_latlon(r.join),
             join_alt_m: r.join_alt_m,
