@@ -567,3 +567,53 @@ fn the_duplicate_id_in_one_file_is_refused() {
         "{err}"
     );
 }
+
+/// The reach answer's landing headings, degrees, rounded to a tenth.
+fn landing_headings_deg(doc: &serde_json::Value) -> Vec<f64> {
+    doc["sites"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| (s["landing_heading_deg"].as_f64().unwrap() * 10.0).round() / 10.0)
+        .collect()
+}
+
+#[test]
+fn a_one_way_site_offers_only_its_landing_direction_from_a_file_and_from_the_db() {
+    // EGNX's real thresholds, landing only from the western one: 088.2° true (the OurAirports
+    // le_heading_degT), never 268.2°.
+    let dir = tempfile::tempdir().unwrap();
+    let gj = dir.path().join("oneway.geojson");
+    std::fs::write(
+        &gj,
+        r#"{"type":"FeatureCollection","features":[{"type":"Feature",
+            "properties":{"id":"EGNX-09","elevation_m":93.3,"one_way":true},
+            "geometry":{"type":"LineString","coordinates":[[-1.34957,52.830601],[-1.30667,52.831402]]}}]}"#,
+    )
+    .unwrap();
+    let gj = gj.to_str().unwrap();
+    let db = dir.path().join("oneway.db");
+    let db = db.to_str().unwrap();
+    let (code, out, err) = reachmap(&["import", "geojson", gj, "--db", db]);
+    assert_eq!(code, 0, "{out} {err}");
+    let ema = [
+        "reach",
+        "--aircraft",
+        "c182",
+        "--lat",
+        "52.884909",
+        "--lon",
+        "-1.328115",
+        "--alt",
+        "1088",
+        "--heading",
+        "0",
+    ];
+    for source in [["--sites", gj], ["--db", db]] {
+        let args: Vec<&str> = ema.iter().copied().chain(source).collect();
+        let (code, out, err) = reachmap(&args);
+        assert_eq!(code, 0, "{source:?}: {err}");
+        let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(landing_headings_deg(&doc), [88.2], "{source:?}: {out}");
+    }
+}

@@ -7,8 +7,8 @@
 use std::path::PathBuf;
 
 use reachmap::catalogue::import::sites_file;
+use reachmap::catalogue::landing::landing_options;
 use reachmap::catalogue::Site;
-use reachmap::cli::reach::landing_options;
 use reachmap::flight::aero::atmosphere::Atmosphere;
 use reachmap::flight::aero::speed_to_fly::SpeedPolicy;
 use reachmap::flight::aero::wind::{from_met, Wind};
@@ -75,7 +75,7 @@ fn scenario_delayed(
         circuit_bank_rad: bank_deg.to_radians(),
         margins: Margins::default(),
     };
-    let options = landing_options(&runways, &frame);
+    let options = landing_options(runways.iter().enumerate(), &frame);
     assert_eq!(options.len(), 10);
     reach(&descent, &query, &options).unwrap()
 }

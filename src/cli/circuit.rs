@@ -1,5 +1,5 @@
-//! `reachmap circuit`: the descent circuits of one site — both landing directions, both circuit
-//! directions, the five key points each (method §10) — as JSON or GeoJSON.
+//! `reachmap circuit`: the descent circuits of one site — each allowed landing direction, both
+//! circuit directions, the five key points each (method §10) — as JSON or GeoJSON.
 
 use std::path::PathBuf;
 
@@ -7,8 +7,9 @@ use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
 
 use super::flight_args::AircraftArgs;
-use super::reach::{circuit_bank_rad, landing_options, sites_file};
+use super::reach::{circuit_bank_rad, sites_file};
 use super::CliError;
+use crate::catalogue::landing::landing_options;
 use crate::flight::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, KeyPoint};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::geodesy::{LatLon, LocalFrame};
@@ -63,7 +64,7 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
     let bank = circuit_bank_rad(args.circuit_bank, &aircraft, atmosphere, &sites)?;
     let site = &sites[0];
     let frame = LocalFrame::new(site.ends[0].position);
-    let options = landing_options(&sites, &frame);
+    let options = landing_options([(0, site)], &frame);
     let Some(elevation_m) = options.first().map(|o| o.elevation_m) else {
         return Err(CliError::usage(format!(
             "--site `{}` has no landing direction",

@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use super::CliError;
 use crate::catalogue::landing::LandingFilter;
-use crate::catalogue::site::Directions;
 use crate::catalogue::{Site, SiteIndex, SqliteStore, Store};
 use crate::geodesy::LatLon;
 
@@ -32,8 +31,7 @@ impl DbArg {
 }
 
 /// `reach --db`: the sites of the catalogue within `radius_km` of `centre`, nearest first
-/// (water and closed aerodromes excluded; sites without an elevation, with coincident ends or
-/// with one allowed direction left out). `db` defaults as for `--db`.
+/// (water and closed aerodromes excluded). `db` defaults as for `--db`.
 pub fn sites_near(
     db: Option<&Path>,
     centre: LatLon,
@@ -52,12 +50,7 @@ pub fn sites_near(
     let sites: Vec<Site> = index
         .within_radius(centre, radius_km * 1000.0, filter.sites)
         .into_iter()
-        .filter(|h| {
-            filter.accepts(h.site)
-                && h.site.elevation_m().is_some()
-                && h.site.directions == Directions::Both
-                && h.site.landing_heading_rad(0).is_some()
-        })
+        .filter(|h| filter.accepts(h.site))
         .map(|h| h.site.clone())
         .collect();
     if sites.is_empty() {

@@ -12,12 +12,11 @@ use super::flight_args::{in_range, FlightArgs};
 use super::CliError;
 use crate::aircraft::Aircraft;
 use crate::catalogue::import::sites_file;
+use crate::catalogue::landing::landing_options;
 use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::manoeuvre::circuit::bank_range;
-use crate::flight::reach::{
-    reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
-};
+use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::geodesy::LocalFrame;
 
 /// Output format of `reach`.
@@ -68,31 +67,6 @@ pub struct ReachArgs {
 /// The sites of the sites file `path` (`--sites`): one usage error naming the line or feature.
 pub fn sites_file(path: &Path) -> Result<Vec<Site>, CliError> {
     sites_file::load(path).map_err(|e| CliError::usage(format!("--sites: {e}")))
-}
-
-/// The landing directions of each runway, in `frame`: the IAP is the runway midpoint; landing
-/// from the first end toward the second and the reverse (method §10).
-pub fn landing_options(sites: &[Site], frame: &LocalFrame) -> Vec<LandingOption> {
-    let mut out = Vec::with_capacity(2 * sites.len());
-    for (i, s) in sites.iter().enumerate() {
-        let Some(elevation_m) = s.elevation_m() else {
-            continue;
-        };
-        let (a, b) = (
-            frame.to_local(s.ends[0].position),
-            frame.to_local(s.ends[1].position),
-        );
-        let iap = (a + b) * 0.5;
-        for heading in [(b - a).bearing(), (a - b).bearing()] {
-            out.push(LandingOption {
-                site_index: i,
-                iap,
-                landing_heading_rad: heading,
-                elevation_m,
-            });
-        }
-    }
-    out
 }
 
 /// Check `--circuit-bank` against every site's valid range (method §10), naming the range.
@@ -146,7 +120,12 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
         flight.descent.atmosphere,
         &sites,
     )?;
-    let options = landing_options(&sites, &flight.frame);
+    let options = landing_options(sites.iter().enumerate(), &flight.frame);
+    if options.is_empty() {
+        return Err(CliError::usage(
+            "no usable site: none has an elevation and a landing direction",
+        ));
+    }
     let query = ReachQuery {
         start: flight.start,
         delay_s: flight.delay_s,
