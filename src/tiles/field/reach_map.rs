@@ -3,7 +3,8 @@
 //! single points (`GET /v1/reach/height`), XYZ tiles and GeoTIFF rasters.
 //!
 //! Candidates for an area are the targets whose aiming point lies within the largest glide
-//! distance the cap allows, (cap − lowest join altitude)·g_max + join radius, of it; the field's
+//! distance the cap allows, (cap − lowest join altitude)·g_max, plus the farthest a join point of
+//! a circuit below the cap lies from its aiming point ([`join_offset_bound_m`]), of it; the field's
 //! own lower bounds prune the rest per pixel. (Areas crossing the antimeridian are split by the
 //! caller; tiles never cross it.)
 
@@ -14,6 +15,7 @@ use crate::catalogue::landing::site_options;
 use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::sigma;
 use crate::flight::manoeuvre::circuit::Circuit;
+use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::table::glide_table::GlideTable;
@@ -26,10 +28,6 @@ use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{sample, sample_tile, FieldGrid};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::{Bounds, TileId};
-
-/// Largest join-point distance from the aiming point of any circuit (m): DW/EB1 lie within
-/// √((2R + L_b)² + Y2²) ≈ 2.4 km for the C182; 10 km covers gliders with L/D 40.
-const MAX_JOIN_RADIUS_M: f64 = 10_000.0;
 
 /// Why a map could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -130,6 +128,14 @@ impl ReachMap {
         } else {
             0.0
         };
+        // No site whose circuit joins below the cap has its circuit in thinner air than σ at
+        // cap + 300 m, and circuits grow as 1/σ.
+        let join_offset_m = join_offset_bound_m(
+            v_io_eas_mps,
+            glide_ratio,
+            sigma(cap_alt_m + CIRCUIT_SIGMA_HEIGHT_M),
+            bank_rad,
+        );
         ReachMap {
             site_ids,
             skipped_sites,
@@ -138,7 +144,7 @@ impl ReachMap {
             table,
             options,
             cap_alt_m,
-            search_radius_m: reach_m + MAX_JOIN_RADIUS_M,
+            search_radius_m: reach_m + join_offset_m,
         }
     }
 
