@@ -117,7 +117,7 @@ impl SiteIndex {
 
     /// The `k` sites nearest to `centre` (geodesic) that pass `filter`, nearest first.
     pub fn nearest(&self, centre: LatLon, k: usize, filter: SiteFilter) -> Vec<Hit<'_>> {
-        let mut best: Vec<Hit<'_>> = Vec::with_capacity(k + 1);
+        let mut best: Vec<Hit<'_>> = Vec::with_capacity(k.min(self.sites.len()) + 1);
         if k == 0 {
             return best;
         }
