@@ -14,6 +14,9 @@
 //! | `request_timeout_ms` | `REACHMAP_REQUEST_TIMEOUT_MS` | – | 10 000 |
 //! | `body_limit_bytes` | `REACHMAP_BODY_LIMIT_BYTES` | – | 1 MiB |
 //! | `max_concurrency` | `REACHMAP_MAX_CONCURRENCY` | – | 1 024 |
+//! | `max_connections` | `REACHMAP_MAX_CONNECTIONS` | – | 512 (open connections; more wait to be accepted) |
+//! | `header_read_timeout_ms` | `REACHMAP_HEADER_READ_TIMEOUT_MS` | – | 10 000 (a request head, or the wait for the next one on a kept-alive connection) |
+//! | `idle_timeout_ms` | `REACHMAP_IDLE_TIMEOUT_MS` | – | 60 000 (no byte moved either way; at least `request_timeout_ms`) |
 //! | `batch_max` | `REACHMAP_BATCH_MAX` | – | 256 |
 //! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
 //! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
@@ -21,6 +24,10 @@
 //! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=3600` |
 //! | `log_format` | `REACHMAP_LOG_FORMAT` | `--log-format` | `plain` (or `json`) |
 //! | `log_filter` | `RUST_LOG` | – | `info` |
+//!
+//! Every value is checked when the service starts: a number out of range, a CORS origin that is
+//! not `*` or `scheme://host[:port]`, a `Cache-Control` that is not a valid header value, or a
+//! log filter `tracing` cannot parse is a start-up error naming the key.
 
 use serde::Deserialize;
 
@@ -71,6 +78,12 @@ pub struct ConfigLayer {
     pub body_limit_bytes: Option<usize>,
     /// Requests processed at once; more are shed with 503.
     pub max_concurrency: Option<usize>,
+    /// Connections open at once; more wait in the listen queue.
+    pub max_connections: Option<usize>,
+    /// Time for a request head to arrive, milliseconds.
+    pub header_read_timeout_ms: Option<u64>,
+    /// Time a connection may move no byte, milliseconds.
+    pub idle_timeout_ms: Option<u64>,
     /// Largest number of aircraft states in one batch request.
     pub batch_max: Option<usize>,
     /// DEM (any GDAL raster or VRT in EPSG:4326) that paths are checked against.
@@ -116,6 +129,16 @@ pub enum ConfigError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// A merged setting is not a value of its kind.
+    #[error("setting `{key}` = {value:?}: {reason}")]
+    Invalid {
+        /// The setting (and its environment variable).
+        key: &'static str,
+        /// Its value.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A merged setting is outside its allowed range.
     #[error("setting `{field}` = {value}: allowed {allowed}")]
     Range {
@@ -147,6 +170,14 @@ pub struct Config {
     pub body_limit_bytes: usize,
     /// Requests processed at once (1 ..= 65 536); more are shed with 503.
     pub max_concurrency: usize,
+    /// Connections open at once (1 ..= 65 536); more wait in the listen queue until one closes.
+    pub max_connections: usize,
+    /// Time for a request head to arrive, from the connection's start or the previous response,
+    /// milliseconds (100 ..= 600 000): closes slow-trickling and idle kept-alive connections.
+    pub header_read_timeout_ms: u64,
+    /// Time a connection may move no byte either way, milliseconds (request_timeout_ms ..=
+    /// 3 600 000): closes connections whose client stopped reading or sending.
+    pub idle_timeout_ms: u64,
     /// Largest number of aircraft states in one batch request (1 ..= 10 000).
     pub batch_max: usize,
     /// DEM that paths are checked against; `None`: no terrain. Opened (and refused when missing
@@ -175,6 +206,9 @@ impl Default for Config {
             request_timeout_ms: 10_000,
             body_limit_bytes: 1 << 20,
             max_concurrency: 1024,
+            max_connections: 512,
+            header_read_timeout_ms: 10_000,
+            idle_timeout_ms: 60_000,
             batch_max: 256,
             dem: None,
             dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
@@ -239,6 +273,9 @@ impl ConfigLayer {
             request_timeout_ms: parsed(&get, "REACHMAP_REQUEST_TIMEOUT_MS", "an integer")?,
             body_limit_bytes: parsed(&get, "REACHMAP_BODY_LIMIT_BYTES", "an integer")?,
             max_concurrency: parsed(&get, "REACHMAP_MAX_CONCURRENCY", "an integer")?,
+            max_connections: parsed(&get, "REACHMAP_MAX_CONNECTIONS", "an integer")?,
+            header_read_timeout_ms: parsed(&get, "REACHMAP_HEADER_READ_TIMEOUT_MS", "an integer")?,
+            idle_timeout_ms: parsed(&get, "REACHMAP_IDLE_TIMEOUT_MS", "an integer")?,
             batch_max: parsed(&get, "REACHMAP_BATCH_MAX", "an integer")?,
             dem: get("REACHMAP_DEM")
                 .filter(|p| !p.is_empty())
@@ -262,6 +299,9 @@ impl ConfigLayer {
             request_timeout_ms: over.request_timeout_ms.or(self.request_timeout_ms),
             body_limit_bytes: over.body_limit_bytes.or(self.body_limit_bytes),
             max_concurrency: over.max_concurrency.or(self.max_concurrency),
+            max_connections: over.max_connections.or(self.max_connections),
+            header_read_timeout_ms: over.header_read_timeout_ms.or(self.header_read_timeout_ms),
+            idle_timeout_ms: over.idle_timeout_ms.or(self.idle_timeout_ms),
             batch_max: over.batch_max.or(self.batch_max),
             dem: over.dem.or(self.dem),
             dem_cache_bytes: over.dem_cache_bytes.or(self.dem_cache_bytes),
@@ -284,6 +324,11 @@ impl ConfigLayer {
             request_timeout_ms: self.request_timeout_ms.unwrap_or(d.request_timeout_ms),
             body_limit_bytes: self.body_limit_bytes.unwrap_or(d.body_limit_bytes),
             max_concurrency: self.max_concurrency.unwrap_or(d.max_concurrency),
+            max_connections: self.max_connections.unwrap_or(d.max_connections),
+            header_read_timeout_ms: self
+                .header_read_timeout_ms
+                .unwrap_or(d.header_read_timeout_ms),
+            idle_timeout_ms: self.idle_timeout_ms.unwrap_or(d.idle_timeout_ms),
             batch_max: self.batch_max.unwrap_or(d.batch_max),
             dem: self.dem.or(d.dem),
             dem_cache_bytes: self.dem_cache_bytes.unwrap_or(d.dem_cache_bytes),
@@ -313,6 +358,27 @@ impl ConfigLayer {
             65_536,
             "1 ..= 65536",
         )?;
+        check(
+            "max_connections",
+            cfg.max_connections as u64,
+            1,
+            65_536,
+            "1 ..= 65536",
+        )?;
+        check(
+            "header_read_timeout_ms",
+            cfg.header_read_timeout_ms,
+            100,
+            600_000,
+            "100 ..= 600000",
+        )?;
+        check(
+            "idle_timeout_ms",
+            cfg.idle_timeout_ms,
+            cfg.request_timeout_ms,
+            3_600_000,
+            "request_timeout_ms ..= 3600000 (a computing request moves no byte)",
+        )?;
         check("batch_max", cfg.batch_max as u64, 1, 10_000, "1 ..= 10000")?;
         check(
             "dem_cache_bytes",
@@ -328,8 +394,46 @@ impl ConfigLayer {
             4 << 30,
             "0 ..= 4294967296",
         )?;
+        for origin in &cfg.cors_allow_origins {
+            if !(origin == "*" || is_origin(origin)) {
+                return Err(ConfigError::Invalid {
+                    key: "cors_allow_origins (REACHMAP_CORS_ORIGINS)",
+                    value: origin.clone(),
+                    reason: "not `*` or an origin `scheme://host[:port]` (no path, no trailing /)"
+                        .to_string(),
+                });
+            }
+        }
+        if axum::http::HeaderValue::from_str(&cfg.tile_cache_control).is_err() {
+            return Err(ConfigError::Invalid {
+                key: "tile_cache_control (REACHMAP_TILE_CACHE_CONTROL)",
+                value: cfg.tile_cache_control.clone(),
+                reason: "not a valid header value (visible ASCII, no line breaks)".to_string(),
+            });
+        }
+        if let Err(e) = tracing_subscriber::EnvFilter::try_new(&cfg.log_filter) {
+            return Err(ConfigError::Invalid {
+                key: "log_filter (RUST_LOG)",
+                value: cfg.log_filter.clone(),
+                reason: format!("not a tracing filter: {e}"),
+            });
+        }
         Ok(cfg)
     }
+}
+
+/// Whether `s` is a serialised web origin (RFC 6454 §6.2): `http` or `https`, `://`, a host and
+/// an optional port, nothing after; what browsers send in `Origin` and CORS matches exactly.
+fn is_origin(s: &str) -> bool {
+    let Ok(uri) = s.parse::<axum::http::Uri>() else {
+        return false;
+    };
+    let scheme_ok = matches!(uri.scheme_str(), Some("http" | "https"));
+    let authority_ok = uri
+        .authority()
+        .is_some_and(|a| !a.host().is_empty() && !a.as_str().contains('@'));
+    let bare = uri.path_and_query().is_none_or(|p| p.as_str() == "/") && !s.ends_with('/');
+    scheme_ok && authority_ok && bare && axum::http::HeaderValue::from_str(s).is_ok()
 }
 
 fn check(
@@ -469,6 +573,48 @@ mod tests {
         assert_eq!(c.dem, Some(PathBuf::from("flag.vrt")));
         let none = Config::load(None, env(&[]), ConfigLayer::default()).unwrap();
         assert_eq!((none.dem, none.dem_cache_bytes), (None, 64 << 20));
+    }
+
+    #[test]
+    fn header_values_origins_and_log_filters_are_checked_at_start() {
+        for (var, value, key) in [
+            (
+                "REACHMAP_CORS_ORIGINS",
+                "not an origin",
+                "cors_allow_origins",
+            ),
+            (
+                "REACHMAP_CORS_ORIGINS",
+                "https://a.example/",
+                "cors_allow_origins",
+            ),
+            (
+                "REACHMAP_CORS_ORIGINS",
+                "ftp://a.example",
+                "cors_allow_origins",
+            ),
+            (
+                "REACHMAP_TILE_CACHE_CONTROL",
+                "public\nx-evil: 1",
+                "tile_cache_control",
+            ),
+            ("RUST_LOG", "reachmap=loud", "log_filter (RUST_LOG)"),
+            ("REACHMAP_IDLE_TIMEOUT_MS", "5000", "idle_timeout_ms"),
+        ] {
+            let e = Config::load(None, env(&[(var, value)]), ConfigLayer::default())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(key), "{var}={value:?}: {e}");
+        }
+        let ok = env(&[
+            (
+                "REACHMAP_CORS_ORIGINS",
+                "*,https://a.example,http://localhost:3000",
+            ),
+            ("RUST_LOG", "info,tower_http=debug"),
+        ]);
+        let c = Config::load(None, ok, ConfigLayer::default()).unwrap();
+        assert_eq!(c.cors_allow_origins.len(), 3);
     }
 
     #[test]

@@ -46,8 +46,9 @@ impl Server {
                 addr_tx
                     .send(listener.local_addr()?)
                     .map_err(std::io::Error::other)?;
+                let limits = http::ConnectionLimits::from_config(&st.config);
                 let app = make_app(st);
-                http::serve(listener, app, async move {
+                http::serve(listener, app, limits, async move {
                     let _ = stop_rx.await;
                 })
                 .await
@@ -1339,4 +1340,322 @@ fn a_write_waits_for_another_writer_of_the_database_file() {
     other.execute_batch("COMMIT").unwrap();
     let r = writer.join().unwrap();
     assert_eq!(r.status, 201, "{}", r.body);
+}
+
+#[test]
+fn unauthorized_writes_get_a_bearer_challenge_and_the_scheme_is_case_insensitive() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let url = s.url("/v1/wind-cases");
+    let r = send("POST", &url, None, &json!({"id": "a"}));
+    r.problem(401);
+    assert!(
+        r.header("www-authenticate")
+            .is_some_and(|c| c.starts_with("Bearer")),
+        "{:?}",
+        r.headers
+    );
+    for (scheme, id) in [("bearer", "lower"), ("BEARER", "upper")] {
+        let r = into_resp(
+            ureq::post(&url)
+                .set("Authorization", &format!("{scheme} s3cret"))
+                .send_json(json!({"id": id})),
+        );
+        assert_eq!(r.status, 201, "{scheme}: {}", r.body);
+    }
+    let r = into_resp(
+        ureq::post(&url)
+            .set("Authorization", "Basic s3cret")
+            .send_json(json!({"id": "basic"})),
+    );
+    r.problem(401);
+}
+
+/// Send `head` (a raw request head, without the closing blank line) and return the raw answer.
+fn raw_exchange(base: &str, head: &[u8]) -> String {
+    let mut stream = std::net::TcpStream::connect(base.trim_start_matches("http://")).unwrap();
+    stream
+        .set_read_timeout(Some(Duration::from_secs(10)))
+        .unwrap();
+    std::io::Write::write_all(&mut stream, head).unwrap();
+    std::io::Write::write_all(&mut stream, b"Connection: close\r\n\r\n").unwrap();
+    let mut out = Vec::new();
+    let _ = stream.read_to_end(&mut out);
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+#[test]
+fn request_ids_are_capped_and_sanitised() {
+    let s = Server::start(config());
+    let long = "a".repeat(1000);
+    let r = into_resp(
+        ureq::get(&s.url("/healthz"))
+            .set("x-request-id", &long)
+            .call(),
+    );
+    assert_eq!(r.header("x-request-id"), Some(&long[..128]));
+    // Spaces, tabs and bytes beyond ASCII are dropped (they could forge or garble log lines).
+    let answer = raw_exchange(
+        &s.base,
+        b"GET /healthz HTTP/1.1\r\nHost: x\r\nx-request-id: a b\tc\xffd\r\n",
+    );
+    assert!(
+        answer
+            .to_ascii_lowercase()
+            .contains("x-request-id: abcd\r\n"),
+        "{answer}"
+    );
+    // Nothing printable left: a fresh id.
+    let answer = raw_exchange(
+        &s.base,
+        b"GET /healthz HTTP/1.1\r\nHost: x\r\nx-request-id: \xff\xfe\r\n",
+    );
+    let id = answer
+        .lines()
+        .find_map(|l| {
+            l.to_ascii_lowercase()
+                .strip_prefix("x-request-id: ")
+                .map(str::to_owned)
+        })
+        .unwrap_or_default();
+    assert_eq!(id.len(), 36, "{answer}");
+}
+
+#[test]
+fn oversized_uri_and_headers_are_414_and_431_problems() {
+    let s = Server::start(config());
+    let check = |answer: String, status: &str, limit: &str| {
+        assert!(
+            answer.starts_with(&format!("HTTP/1.1 {status}")),
+            "{answer}"
+        );
+        assert!(answer.contains("application/problem+json"), "{answer}");
+        let body = &answer[answer.find("\r\n\r\n").unwrap() + 4..];
+        let p: Value = serde_json::from_str(body).unwrap_or_else(|e| panic!("{e}: {body}"));
+        assert!(p["detail"].as_str().unwrap().contains(limit), "{p}");
+    };
+    let long_query = format!(
+        "GET /healthz?q={} HTTP/1.1\r\nHost: x\r\n",
+        "x".repeat(10_000)
+    );
+    check(raw_exchange(&s.base, long_query.as_bytes()), "414", "8192");
+    let many: String = (0..150).map(|i| format!("x-h{i}: v\r\n")).collect();
+    let many = format!("GET /healthz HTTP/1.1\r\nHost: x\r\n{many}");
+    check(raw_exchange(&s.base, many.as_bytes()), "431", "100 fields");
+    let big = format!(
+        "GET /healthz HTTP/1.1\r\nHost: x\r\nx-big: {}\r\n",
+        "v".repeat(40_000)
+    );
+    check(raw_exchange(&s.base, big.as_bytes()), "431", "32768 bytes");
+}
+
+fn hygiene_config(max_connections: usize, header_read_timeout_ms: u64) -> Config {
+    ConfigLayer {
+        max_connections: Some(max_connections),
+        header_read_timeout_ms: Some(header_read_timeout_ms),
+        ..ConfigLayer::default()
+    }
+    .resolve()
+    .unwrap()
+}
+
+/// Whether the server closes `stream` within `within` (end of file or an error on reading).
+fn closed_within(stream: &mut std::net::TcpStream, within: Duration) -> bool {
+    let deadline = std::time::Instant::now() + within;
+    let mut buf = [0u8; 1024];
+    loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        if left.is_zero() {
+            return false;
+        }
+        stream.set_read_timeout(Some(left)).unwrap();
+        match stream.read(&mut buf) {
+            Ok(0) => return true,
+            Ok(_) => {}
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                return false
+            }
+            Err(_) => return true,
+        }
+    }
+}
+
+#[test]
+fn trickling_and_idle_connections_are_closed() {
+    let s = Server::start(hygiene_config(64, 500));
+    let addr = s.base.trim_start_matches("http://").to_string();
+    // Connected, never a byte: closed after the header-read timeout.
+    let mut idle = std::net::TcpStream::connect(&addr).unwrap();
+    let started = std::time::Instant::now();
+    assert!(closed_within(&mut idle, Duration::from_secs(5)));
+    assert!(
+        started.elapsed() >= Duration::from_millis(400),
+        "{:?}",
+        started.elapsed()
+    );
+    // A head trickled a header every 100 ms (it would take 5 s): closed long before it ends.
+    let mut trickle = std::net::TcpStream::connect(&addr).unwrap();
+    let started = std::time::Instant::now();
+    let mut closed = false;
+    for i in 0..50 {
+        let line = if i == 0 {
+            "GET /healthz HTTP/1.1\r\nHost: x\r\n".to_string()
+        } else {
+            format!("x-{i}: v\r\n")
+        };
+        if std::io::Write::write_all(&mut trickle, line.as_bytes()).is_err()
+            || closed_within(&mut trickle, Duration::from_millis(100))
+        {
+            closed = true;
+            break;
+        }
+    }
+    assert!(closed, "the trickling connection stayed open");
+    assert!(
+        started.elapsed() < Duration::from_secs(3),
+        "{:?}",
+        started.elapsed()
+    );
+    // A kept-alive connection that goes quiet after its answer is closed too.
+    let mut kept = std::net::TcpStream::connect(&addr).unwrap();
+    std::io::Write::write_all(&mut kept, b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
+    let mut answer = [0u8; 512];
+    assert!(kept.read(&mut answer).unwrap() > 0);
+    assert!(closed_within(&mut kept, Duration::from_secs(5)));
+}
+
+#[test]
+fn the_server_keeps_serving_at_the_connection_cap() {
+    let s = Server::start(hygiene_config(4, 1000));
+    let addr = s.base.trim_start_matches("http://").to_string();
+    // Four silent clients take every slot...
+    let hogs: Vec<_> = (0..4)
+        .map(|_| std::net::TcpStream::connect(&addr).unwrap())
+        .collect();
+    std::thread::sleep(Duration::from_millis(100));
+    // ...a fifth is answered once the header-read timeout frees a slot.
+    let started = std::time::Instant::now();
+    let r = get_url(&s.url("/healthz"));
+    assert_eq!(r.status, 200);
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        started.elapsed()
+    );
+    // And requests keep being served while the cap is reached again and again.
+    for _ in 0..20 {
+        assert_eq!(get_url(&s.url("/healthz")).status, 200);
+    }
+    drop(hogs);
+}
+
+/// Run `reachmap serve` with `args` and `env` until it exits (at most 30 s); (code, stderr).
+fn serve_exits(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_reachmap"));
+    cmd.arg("serve")
+        .args(["--bind", "127.0.0.1:0"])
+        .args(args)
+        .env("RUST_LOG", "warn")
+        .env_remove("REACHMAP_API_KEY")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped());
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let mut child = cmd.spawn().unwrap();
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            panic!("serve {args:?} kept running");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_corrupt_database_exits_non_zero_with_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let garbage = dir.path().join("garbage.db");
+    std::fs::write(&garbage, vec![0x5a; 64 * 1024]).unwrap();
+    let (code, err) = serve_exits(&["--db", garbage.to_str().unwrap()], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("garbage.db") && err.contains("not a database"),
+        "{err}"
+    );
+    // A real catalogue with a page of its sites table overwritten: quick_check finds it.
+    let db = dir.path().join("damaged.db");
+    {
+        let mut store = reachmap::catalogue::SqliteStore::open(&db).unwrap();
+        let sites = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/ourairports");
+        let files = [sites.join("airports.csv.gz"), sites.join("runways.csv.gz")];
+        let options = reachmap::catalogue::import::ImportOptions {
+            source: None,
+            terrain: None,
+            progress: None,
+        };
+        reachmap::catalogue::import::run_import(
+            &mut store,
+            reachmap::catalogue::import::Format::OurAirports,
+            &files,
+            &options,
+        )
+        .unwrap();
+        let conn = rusqlite::Connection::open(&db).unwrap();
+        conn.execute_batch("PRAGMA wal_checkpoint(TRUNCATE)")
+            .unwrap();
+    }
+    let mut bytes = std::fs::read(&db).unwrap();
+    let page = 4096;
+    let middle = bytes.len() / page / 2 * page;
+    bytes[middle..middle + page].fill(0xa5);
+    std::fs::write(&db, bytes).unwrap();
+    let (code, err) = serve_exits(&["--db", db.to_str().unwrap()], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("damaged.db"), "{err}");
+}
+
+#[test]
+fn a_data_directory_without_aircraft_and_invalid_settings_stop_the_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("c.db");
+    let db = db.to_str().unwrap();
+    let empty = dir.path().join("data");
+    std::fs::create_dir_all(empty.join("aircraft")).unwrap();
+    let (code, err) = serve_exits(&["--db", db, "--data-dir", empty.to_str().unwrap()], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("--data-dir") && err.contains("aircraft"),
+        "{err}"
+    );
+    for (var, value, key) in [
+        (
+            "REACHMAP_CORS_ORIGINS",
+            "https://gcs.example/",
+            "cors_allow_origins",
+        ),
+        (
+            "REACHMAP_TILE_CACHE_CONTROL",
+            "public\nx-injected: 1",
+            "tile_cache_control",
+        ),
+        ("RUST_LOG", "reachmap=loud", "log_filter"),
+    ] {
+        let (code, err) = serve_exits(&["--db", db], &[(var, value)]);
+        assert_eq!(code, Some(2), "{var}: {err}");
+        assert!(err.contains(key), "{var}: {err}");
+    }
 }

@@ -123,6 +123,20 @@ impl SqliteStore {
         Self::migrated(conn)
     }
 
+    /// The problems `PRAGMA quick_check` finds (b-tree and page structure, not index contents);
+    /// empty when the database is sound.
+    pub fn quick_check(&self) -> Result<Vec<String>, StoreError> {
+        let mut stmt = self.conn.prepare("PRAGMA quick_check")?;
+        let rows = stmt.query_map([], |r| r.get::<_, String>(0))?;
+        let found: Vec<String> = rows.collect::<Result<_, _>>()?;
+        Ok(if found == ["ok"] { Vec::new() } else { found })
+    }
+
+    /// Whether the connection can only read (file permissions, a read-only medium).
+    pub fn is_read_only(&self) -> Result<bool, StoreError> {
+        Ok(self.conn.is_readonly(rusqlite::MAIN_DB)?)
+    }
+
     /// An in-memory database (tests, throw-away runs).
     pub fn open_in_memory() -> Result<Self, StoreError> {
         Self::migrated(Connection::open_in_memory()?)
@@ -404,6 +418,23 @@ mod tests {
         assert_eq!(store.count().unwrap(), 1);
         let got = store.site("test:1").unwrap().unwrap();
         assert_eq!(got, strip("1", "renamed"));
+    }
+
+    #[test]
+    fn a_sound_file_passes_quick_check_and_a_read_only_one_says_so() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.db");
+        let mut store = SqliteStore::open(&path).unwrap();
+        let mut tx = store.begin_import().unwrap();
+        tx.upsert(&strip("1", "x")).unwrap();
+        tx.commit().unwrap();
+        assert_eq!(store.quick_check().unwrap(), Vec::<String>::new());
+        assert!(!store.is_read_only().unwrap());
+        let ro = SqliteStore {
+            conn: Connection::open_with_flags(&path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+                .unwrap(),
+        };
+        assert!(ro.is_read_only().unwrap());
     }
 
     #[test]

@@ -1,7 +1,12 @@
 //! `reachmap serve`: run the HTTP service (see [`crate::http`] and [`crate::config`] for the
 //! settings and their precedence: config file < environment < these flags).
+//!
+//! It refuses to start (exit code 2, one line on stderr) on an invalid setting, a database that
+//! cannot be opened, fails `PRAGMA quick_check` or is read-only while writes are enabled, and a
+//! data directory without a loadable aircraft profile.
 
 use super::CliError;
+use crate::catalogue::SqliteStore;
 use crate::config::{Config, ConfigLayer, LogFormat};
 use crate::http::{self, state::AppState};
 use crate::terrain::DemCache;
@@ -83,6 +88,28 @@ fn init_logging(config: &Config) {
     };
 }
 
+/// Refuse to serve from a database that cannot be opened, fails `PRAGMA quick_check`, or is
+/// read-only while writes are enabled (an API key is set): one line naming the file and why.
+fn check_database(config: &Config) -> Result<(), CliError> {
+    let path = config.db_path.display();
+    let unusable = |why: String| CliError::usage(format!("--db {path}: {why}"));
+    let store = SqliteStore::open(&config.db_path).map_err(|e| unusable(e.to_string()))?;
+    let problems = store.quick_check().map_err(|e| unusable(e.to_string()))?;
+    if !problems.is_empty() {
+        return Err(unusable(format!(
+            "PRAGMA quick_check found {} problem(s), the first: {}",
+            problems.len(),
+            problems[0]
+        )));
+    }
+    if config.api_key.is_some() && store.is_read_only().map_err(|e| unusable(e.to_string()))? {
+        return Err(unusable(
+            "the database is read-only, but writes are enabled (an api_key is set)".to_string(),
+        ));
+    }
+    Ok(())
+}
+
 async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), CliError> {
     let listener = tokio::net::TcpListener::bind(config.bind)
         .await
@@ -90,7 +117,15 @@ async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), Cli
     let addr = listener
         .local_addr()
         .map_err(|e| CliError::Other(e.into()))?;
+    check_database(&config)?;
+    let limits = http::ConnectionLimits::from_config(&config);
     let mut state = AppState::new(config);
+    if state.all_aircraft().is_empty() {
+        return Err(CliError::usage(format!(
+            "--data-dir {}: no aircraft profile loads from its aircraft/ directory",
+            state.config.data_dir.display()
+        )));
+    }
     if let Some(dem) = terrain {
         state = state.with_terrain(dem);
     }
@@ -110,7 +145,7 @@ async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), Cli
     });
     println!("reachmap: listening on http://{addr}");
     tracing::info!(%addr, "listening");
-    http::serve(listener, http::app(state), http::shutdown_signal())
+    http::serve(listener, http::app(state), limits, http::shutdown_signal())
         .await
         .map_err(|e| CliError::Other(e.into()))?;
     tracing::info!("shut down cleanly");

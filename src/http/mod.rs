@@ -1,7 +1,8 @@
 //! The HTTP service behind `reachmap serve`: one file per resource, each exposing `router()`;
 //! this module merges them and wraps them in the middleware stack.
 //!
-//! Middleware, outermost first: request id (`x-request-id`, generated when absent, echoed back),
+//! Middleware, outermost first: bounds on the request head (414/431, `x-request-id` sanitised),
+//! request id (`x-request-id`, generated when absent, echoed back),
 //! trace logs, gzip, CORS, metrics by matched route, problem+json bodies for every error status,
 //! load shedding (503) over a global concurrency limit, request timeout (503), body-size limit
 //! (413), and a panic catcher (counted 500). Every error a client sees is
@@ -18,6 +19,7 @@ pub mod openapi;
 pub mod raster;
 pub mod reach;
 pub mod reach_height;
+pub mod server;
 pub mod sites;
 pub mod state;
 pub mod tiles;
@@ -29,8 +31,8 @@ use axum::http::{HeaderValue, Method, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::{BoxError, Router};
 use error::{ApiError, Problem};
+pub use server::{serve, ConnectionLimits};
 use state::AppState;
-use std::future::Future;
 use std::sync::Arc;
 use std::time::Duration;
 use tower::ServiceBuilder;
@@ -115,6 +117,7 @@ pub fn with_middleware(routes: Router, state: &AppState) -> Router {
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
         .layer(SetRequestIdLayer::x_request_id(MakeRequestUuid))
+        .layer(axum::middleware::from_fn(middleware::head::bounded_head))
 }
 
 /// CORS from the configured origins: none = no CORS headers, `*` = any origin.
@@ -159,18 +162,6 @@ async fn overload_to_problem(err: BoxError) -> Problem {
 /// The fallback: a 404 problem naming the path.
 async fn not_found(req: Request) -> ApiError {
     ApiError::NotFound(format!("no resource at {}", req.uri().path()))
-}
-
-/// Serve `app` on `listener` until `shutdown` resolves; in-flight requests then finish before
-/// this returns.
-pub async fn serve(
-    listener: tokio::net::TcpListener,
-    app: Router,
-    shutdown: impl Future<Output = ()> + Send + 'static,
-) -> std::io::Result<()> {
-    axum::serve(listener, app)
-        .with_graceful_shutdown(shutdown)
-        .await
 }
 
 /// Resolves on SIGINT (Ctrl-C) or SIGTERM.
