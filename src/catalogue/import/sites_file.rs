@@ -108,13 +108,13 @@ mod tests {
         assert_eq!(e, "line 3: lat1 95 is outside [-90, 90]");
         let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,zz,10\n")).unwrap_err();
         assert_eq!(e, "line 3: `lon2` = \"zz\" is not a finite number");
-        let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,1,9999\n")).unwrap_err();
+        let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,0.01,9999\n")).unwrap_err();
         assert_eq!(e, "line 3: elevation_m 9999 is outside [-500, 9000]");
-        let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,1,\n")).unwrap_err();
+        let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,0.01,\n")).unwrap_err();
         assert!(e.starts_with("line 3: has no `elevation_m`"), "{e}");
         let e = load_text("s.csv", "a,b\n").unwrap_err();
         assert_eq!(e, "line 1: header has no `id` column");
-        let e = load_text("s.csv", &format!("{CSV}EGNX,Again,52,0,52,1,10\n")).unwrap_err();
+        let e = load_text("s.csv", &format!("{CSV}EGNX,Again,52,0,52,0.01,10\n")).unwrap_err();
         assert!(
             e.starts_with("line 3: id `EGNX` repeats the one at line 2"),
             "{e}"
