@@ -16,6 +16,8 @@ pub mod numeric;
 pub mod reach;
 pub mod table;
 pub mod terrain;
+#[cfg(any(test, feature = "test-support"))]
+pub mod test_support;
 
 pub use aero::atmosphere::Atmosphere;
 pub use aero::parabola::ParabolicFit;

@@ -1,0 +1,30 @@
+//! Test fixtures: the shipped Cessna 182 (`data/aircraft/c182.toml`: the paper's Table 2 geometry,
+//! SPEC_MATH §2, and the POH speed limits), one definition for the core's unit tests and, through
+//! the `test-support` feature, the main crate's tests and benches (which check that the profile
+//! it loads is exactly this polar). Not compiled into normal builds.
+
+use crate::aero::polar::{Polar, PolarGeometry, SpeedLimits};
+
+/// Paper Table 2 (SPEC_MATH §2): A = 1.758145e-5 s²/m², B = 79.5104 m²/s²; V_io = 46.115 m/s
+/// EAS, L/D 13.373.
+pub const C182_GEOMETRY: PolarGeometry = PolarGeometry {
+    cd0: 0.0245,
+    wing_area_m2: 16.16,
+    aspect_ratio: 7.48,
+    k: 1.3408,
+    weight_n: 13793.0,
+};
+
+/// POH limits: clean stall 56 KCAS, V_NE 175 KIAS.
+pub const C182_LIMITS: SpeedLimits = SpeedLimits {
+    stall_eas_mps: 28.81,
+    never_exceed_eas_mps: 90.03,
+};
+
+/// The profile's default bank, degrees (no roll rate: instant bank).
+pub const C182_DEFAULT_BANK_DEG: f64 = 45.0;
+
+/// The C182 polar of the shipped profile.
+pub fn c182() -> Polar {
+    Polar::from_geometry(&C182_GEOMETRY, C182_LIMITS).expect("the C182 fixture is a valid polar")
+}
