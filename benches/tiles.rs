@@ -5,6 +5,7 @@
 //! Midlands; (c) the glide-table build per wind case. Figures and commands: docs/performance.md.
 
 use std::path::Path;
+use std::sync::Arc;
 use std::time::Instant;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -16,9 +17,9 @@ use reachmap::flight::manoeuvre::descent::{Descent, State};
 use reachmap::flight::reach::table::reach_with_table;
 use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
 use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
+use reachmap::flight::test_support::c182;
 use reachmap::flight::{
-    from_met, Atmosphere, Hemisphere, Physics, Polar, SpeedPolicy, TurnModel, Vec2, Wind,
-    WindProfile,
+    from_met, Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Vec2, Wind, WindProfile,
 };
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::tiles::field::reach_map::ReachMap;
@@ -56,11 +57,6 @@ fn catalogue() -> Vec<Site> {
         .collect()
 }
 
-/// The shipped C182 profile (`data/aircraft/c182.toml`: method §2 geometry, POH limits).
-fn c182() -> Polar {
-    reachmap::aircraft::resolve("c182").unwrap().polar
-}
-
 fn winds() -> Vec<(&'static str, Wind)> {
     vec![
         ("calm", Wind::Calm),
@@ -83,17 +79,20 @@ fn winds() -> Vec<(&'static str, Wind)> {
     ]
 }
 
-fn table(wind: &Wind) -> GlideTable {
-    GlideTable::for_aircraft(
-        &c182(),
+/// The shipped C182 in `wind`, corrected model, 45° instant bank.
+fn descent(wind: Wind) -> Descent {
+    Descent {
+        polar: c182(),
         wind,
-        Atmosphere::Isa,
-        SpeedPolicy::Optimal,
-        Physics::ENERGY,
-        &TurnModel::default(),
-        TableGrid::standard(),
-    )
-    .unwrap()
+        turn_model: TurnModel::instant(45f64.to_radians()),
+        atmosphere: Atmosphere::Isa,
+        policy: SpeedPolicy::Optimal,
+        physics: Physics::ENERGY,
+    }
+}
+
+fn table(descent: &Descent) -> GlideTable {
+    GlideTable::for_descent(descent, TableGrid::standard()).unwrap()
 }
 
 /// The aircraft of method §12's EMA scenario: 6 km north of EGNX, 1088 m, heading 000.
@@ -106,12 +105,8 @@ fn bench_reach(c: &mut Criterion) {
     let index = SiteIndex::build(sites.clone());
     let wind = Wind::Constant(from_met(270f64.to_radians(), 10.0 * KT));
     let descent = Descent {
-        polar: c182(),
-        wind: wind.clone(),
         turn_model: TurnModel::default(),
-        atmosphere: Atmosphere::Isa,
-        policy: SpeedPolicy::Optimal,
-        physics: Physics::ENERGY,
+        ..descent(wind)
     };
     let frame = LocalFrame::new(ema_start());
     let query = ReachQuery {
@@ -125,7 +120,7 @@ fn bench_reach(c: &mut Criterion) {
         circuit_bank_rad: 45f64.to_radians(),
         margins: Margins::default(),
     };
-    let t = table(&wind);
+    let t = table(&descent);
     // Glide bound from the table: no straight glide covers more than g_max per metre; the turn
     // adds at most a turn diameter and its drift (≤ 2 km for the C182 at 45°, 10 kt), the circuit
     // join lies within 3 km of the aiming point.
@@ -203,7 +198,8 @@ fn bench_reach(c: &mut Criterion) {
 fn bench_table_build(c: &mut Criterion) {
     let mut g = c.benchmark_group("table_build");
     for (name, wind) in winds() {
-        g.bench_function(name, |b| b.iter(|| black_box(table(&wind))));
+        let d = descent(wind);
+        g.bench_function(name, |b| b.iter(|| black_box(table(&d))));
     }
     g.finish();
 }
@@ -239,25 +235,17 @@ fn cpu_ms(mut f: impl FnMut()) -> Option<(f64, f64)> {
 
 fn bench_tile(c: &mut Criterion) {
     let sites = catalogue();
-    let polar = c182();
-    let best = polar.best_glide();
     let mut g = c.benchmark_group("tile_z10_256_east_midlands");
     for (name, wind) in winds() {
-        let map = ReachMap::new(
-            &sites,
-            best.v_eas_mps,
-            best.glide_ratio,
-            45f64.to_radians(),
-            table(&wind),
-            Default::default(),
-            3000.0,
-        );
+        let d = descent(wind);
+        let t = Arc::new(table(&d));
+        let map = ReachMap::new(&sites, d, t, Default::default(), 3000.0);
         let tile = TileId::containing(LatLon::new(52.87, -1.1), 10).unwrap();
-        let (grid, targets) = map.tile(tile, 256);
+        let (grid, targets) = map.tile(tile, 256).unwrap();
         let reachable = grid.cells.iter().filter(|c| c.is_some()).count();
         let pairs = (targets.len() * grid.cells.len()) as f64;
         if let Some((median, min)) = cpu_ms(|| {
-            black_box(map.tile(tile, 256));
+            black_box(map.tile(tile, 256).unwrap());
         }) {
             eprintln!(
                 "tile {name}: {} candidate landing directions, {reachable} of 65536 pixels reachable; on-CPU median {median:.2} ms (min {min:.2}) = {:.2e} site-pixel pairs/s",

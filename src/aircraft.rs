@@ -13,7 +13,7 @@ use serde::Deserialize;
 
 use crate::flight::aero::polar::{Polar, PolarGeometry, SpeedLimits};
 use crate::flight::aero::polar_error::PolarError;
-use crate::flight::manoeuvre::turn::MAX_BANK_RAD;
+use crate::flight::manoeuvre::turn::{TurnModel, MAX_BANK_RAD};
 
 /// Environment variable naming the data directory (holding `aircraft/`).
 pub const DATA_DIR_ENV: &str = "REACHMAP_DATA_DIR";
@@ -37,6 +37,17 @@ pub struct Aircraft {
     pub roll_rate_rad_s: Option<f64>,
     /// One citation per number.
     pub citations: BTreeMap<String, String>,
+}
+
+impl Aircraft {
+    /// The profile's own turns: its default bank and roll rate (the turn model of its glide
+    /// tables and maps).
+    pub fn turn_model(&self) -> TurnModel {
+        TurnModel {
+            bank_rad: self.default_bank_rad,
+            roll_rate_rad_s: self.roll_rate_rad_s,
+        }
+    }
 }
 
 /// Why a profile cannot be loaded.

@@ -3,6 +3,7 @@
 use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::reach::height::ReachHeightOptions;
 use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
+use reachmap::flight::test_support::c182;
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::tiles::encode::field_png::terrarium_png;
 use reachmap::tiles::encode::terrarium;
@@ -26,20 +27,32 @@ fn decode_png(bytes: &[u8]) -> (u32, Vec<u8>) {
 
 #[test]
 fn still_air_flat_single_site_tile_is_the_analytic_cone() {
-    // One site (EMA-like: 93 m, runway 27) and a still-air table; flat ground.
+    // One site (EMA-like: 93 m, runway 27) and the paper model's still-air table (σ ≡ 1, best
+    // glide: the glide ratio is G at every altitude); flat ground.
+    use reachmap::flight::manoeuvre::descent::Descent;
+    use reachmap::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
     let iap = LatLon::new(52.8311, -1.3281);
     let circuit = Circuit::at_bank(V_IO, G, 1.0, 45f64.to_radians()).unwrap();
     let heading = 270f64.to_radians();
     let targets = [GeoTarget::new(0, iap, heading, 93.0, &circuit)];
-    let table = GlideTable::from_integrand(TableGrid::standard(), |_, _| Some(G)).unwrap();
+    let descent = Descent {
+        polar: c182(),
+        wind: Wind::Calm,
+        turn_model: TurnModel::default(),
+        atmosphere: Atmosphere::SeaLevel,
+        policy: SpeedPolicy::BestGlide,
+        physics: Physics::SmallAngle,
+    };
+    let table = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
     let inputs = FieldInputs {
         targets: &targets,
+        descent: &descent,
         table: &table,
         options: ReachHeightOptions::default(),
         cap_alt_m: 4000.0,
     };
     let tile = TileId::containing(iap, 10).unwrap();
-    let png = terrarium_png(&sample_tile(tile, 256, &inputs)).unwrap();
+    let png = terrarium_png(&sample_tile(tile, 256, &inputs).unwrap()).unwrap();
     let (w, px) = decode_png(&png);
     assert_eq!(w, 256);
     let frame = LocalFrame::new(iap);
@@ -62,11 +75,6 @@ fn still_air_flat_single_site_tile_is_the_analytic_cone() {
         }
     }
     assert!(checked > 300);
-}
-
-/// The shipped C182 profile (`data/aircraft/c182.toml`: method §2 geometry, POH limits).
-fn c182() -> reachmap::flight::Polar {
-    reachmap::aircraft::resolve("c182").unwrap().polar
 }
 
 /// Exact minimum start altitude to glide from `p` to `(join, join_alt)`: bisection on altitude with
@@ -106,6 +114,7 @@ fn exact_required(
 
 #[test]
 fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
+    use reachmap::flight::manoeuvre::descent::Descent;
     use reachmap::flight::{
         Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Wind, WindProfile,
     };
@@ -114,33 +123,29 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
         reachmap::catalogue::import::sites_file::load(std::path::Path::new("data/sites/ema.csv"))
             .unwrap();
     let polar = c182();
-    let best = polar.best_glide();
     let kt = 1852.0 / 3600.0;
     let wind = Wind::Profile(
         WindProfile::rule_of_thumb(250f64.to_radians(), 25.0 * kt, 60.0, Hemisphere::Northern)
             .unwrap(),
     );
-    let table = GlideTable::for_aircraft(
-        &polar,
-        &wind,
-        Atmosphere::Isa,
-        SpeedPolicy::Optimal,
-        Physics::ENERGY,
-        &TurnModel::default(),
-        TableGrid::standard(),
-    )
-    .unwrap();
+    let descent = Descent {
+        polar: polar.clone(),
+        wind: wind.clone(),
+        turn_model: TurnModel::instant(45f64.to_radians()),
+        atmosphere: Atmosphere::Isa,
+        policy: SpeedPolicy::Optimal,
+        physics: Physics::ENERGY,
+    };
+    let table = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
     let map = ReachMap::new(
         &sites,
-        best.v_eas_mps,
-        best.glide_ratio,
-        45f64.to_radians(),
-        table,
+        descent,
+        std::sync::Arc::new(table),
         ReachHeightOptions::default(),
         3000.0,
     );
     let tile = TileId::containing(LatLon::new(52.87, -1.1), 10).unwrap();
-    let (grid, targets) = map.tile(tile, 256);
+    let (grid, targets) = map.tile(tile, 256).unwrap();
     let png = terrarium_png(&grid).unwrap();
     let (_, px) = decode_png(&png);
     let mut checked = 0;
@@ -180,7 +185,7 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
     assert!(checked > 50, "{checked}");
     // The point query agrees with the tile pixel and names a shipped site.
     let p = tile.pixel_centre(100, 100, 256);
-    let at = map.at(p).unwrap();
+    let at = map.at(p).unwrap().unwrap();
     let cell = grid.cells[100 * 256 + 100].unwrap();
     assert!((at.required_alt_m - cell.required_alt_m).abs() < 1.0);
     assert!(sites.iter().any(|s| s.id == at.site_id));

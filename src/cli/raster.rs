@@ -100,11 +100,11 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
     let map = ReachMap::for_aircraft(
         &sites,
         &profile,
-        &wind,
+        wind,
         ColourRamp::default_ramp().cap_alt_m(),
     )
     .map_err(|e| CliError::usage(format!("--aircraft: {e}")))?;
-    let values = map.raster(&grid);
+    let values = map.raster(&grid).map_err(|e| CliError::Other(e.into()))?;
     write_geotiff(&args.out, &grid, &values)
         .map_err(|e| CliError::Other(anyhow::anyhow!("{}: {e}", args.out.display())))?;
     let reachable = values.iter().filter(|v| v.is_some()).count();

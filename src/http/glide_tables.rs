@@ -1,60 +1,84 @@
-//! The glide-envelope lookup tables of the service: one [`GlideTable`] per (aircraft, wind case,
-//! model), built on first use (or ahead of it: every aircraft's `calm` tables at start-up, a new
-//! wind case's tables when it is created) and kept for the life of the process. Wind cases are
-//! immutable once created, so a table never goes stale.
+//! The glide-envelope lookup tables of the service: one [`GlideTable`] per [`TableKey`]
+//! (aircraft, wind case, model), built on first use (or ahead of it: every aircraft's `calm`
+//! tables at start-up, a new wind case's tables when it is created), shared by wind-case reach
+//! queries and the tile maps. Wind cases are immutable once created, so a table never goes stale.
+//!
+//! The cache is bounded in bytes ([`TABLE_CACHE_BYTES`], least recently used first out): wind
+//! cases can be created without limit, and a standard table holds about 0.6 MB. An evicted table
+//! is rebuilt on its next use (milliseconds in still air, tens of milliseconds in wind).
 
 use crate::flight::manoeuvre::descent::Descent;
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
-use std::collections::HashMap;
-use std::sync::{Arc, RwLock};
+use crate::tiles::serve::cache::{ByteLru, Weigh};
+use std::sync::{Arc, Mutex};
 
-/// What a table is of: aircraft id, wind case id, model name (`corrected` or `paper`).
-pub type TableKey = (String, String, &'static str);
+/// Bytes of glide tables kept: 64 MiB, about a hundred standard tables (a few aircraft times a
+/// few dozen wind cases).
+pub const TABLE_CACHE_BYTES: usize = 64 << 20;
+
+/// What a table is of: the aircraft, the wind case and the model it is flown in; the key's
+/// descent is the aircraft's polar and default turn model, the wind case's wind and the model's
+/// settings (the caller's [`GlideTables::get_or_build`] argument).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct TableKey {
+    /// Aircraft id.
+    pub aircraft: String,
+    /// Wind case id.
+    pub wind_case: String,
+    /// Model name (`corrected` or `paper`).
+    pub model: &'static str,
+}
+
+impl Weigh for GlideTable {
+    fn weight_bytes(&self) -> usize {
+        self.heap_bytes()
+    }
+}
 
 /// The cache; see the module docs.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct GlideTables {
-    tables: RwLock<HashMap<TableKey, Arc<GlideTable>>>,
+    tables: Mutex<ByteLru<TableKey, GlideTable>>,
+}
+
+impl Default for GlideTables {
+    /// An empty cache of [`TABLE_CACHE_BYTES`].
+    fn default() -> Self {
+        GlideTables::with_capacity_bytes(TABLE_CACHE_BYTES)
+    }
 }
 
 impl GlideTables {
-    /// The table of `key`, whose flight is `descent` (its polar, wind, atmosphere and policy),
-    /// built if absent. Building runs outside the lock (tens of milliseconds in wind); two racing
-    /// builders both build and the first one stored wins.
+    /// An empty cache holding at most `capacity_bytes` of tables.
+    pub fn with_capacity_bytes(capacity_bytes: usize) -> Self {
+        GlideTables {
+            tables: Mutex::new(ByteLru::new(capacity_bytes)),
+        }
+    }
+
+    /// The table of `key`, built for `descent()` (the key's descent, see [`TableKey`]) if
+    /// absent. Building runs outside the lock (tens of milliseconds in wind); two racing builders
+    /// both build and the last one stored stays.
     pub fn get_or_build(
         &self,
-        key: TableKey,
-        descent: &Descent,
+        key: &TableKey,
+        descent: impl FnOnce() -> Descent,
     ) -> Result<Arc<GlideTable>, EnvelopeError> {
-        if let Some(t) = self
-            .tables
-            .read()
-            .unwrap_or_else(|p| p.into_inner())
-            .get(&key)
-        {
-            return Ok(t.clone());
+        if let Some(t) = self.lock().get(key) {
+            return Ok(t);
         }
-        let built = Arc::new(GlideTable::for_aircraft(
-            &descent.polar,
-            &descent.wind,
-            descent.atmosphere,
-            descent.policy,
-            descent.physics,
-            &descent.turn_model,
-            TableGrid::standard(),
-        )?);
-        Ok(self
-            .tables
-            .write()
-            .unwrap_or_else(|p| p.into_inner())
-            .entry(key)
-            .or_insert(built)
-            .clone())
+        let built = Arc::new(GlideTable::for_descent(&descent(), TableGrid::standard())?);
+        self.lock().insert(key.clone(), built.clone());
+        Ok(built)
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, ByteLru<TableKey, GlideTable>> {
+        self.tables.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// How many tables are held.
     pub fn len(&self) -> usize {
-        self.tables.read().unwrap_or_else(|p| p.into_inner()).len()
+        self.lock().len()
     }
 
     /// True when no table is held.
@@ -71,24 +95,61 @@ mod tests {
     use crate::flight::aero::wind::Wind;
     use crate::flight::manoeuvre::turn::TurnModel;
 
-    #[test]
-    fn a_table_is_built_once_per_key() {
+    fn calm_descent() -> Descent {
         let aircraft = crate::aircraft::resolve("c182").unwrap();
-        let descent = Descent {
+        Descent {
             polar: aircraft.polar.clone(),
             wind: Wind::Calm,
             turn_model: TurnModel::instant(aircraft.default_bank_rad),
             atmosphere: Atmosphere::Isa,
             policy: SpeedPolicy::Optimal,
             physics: crate::flight::aero::physics::Physics::SmallAngle,
-        };
+        }
+    }
+
+    fn key(wind_case: &str) -> TableKey {
+        TableKey {
+            aircraft: "c182".to_string(),
+            wind_case: wind_case.to_string(),
+            model: "corrected",
+        }
+    }
+
+    #[test]
+    fn a_table_is_built_once_per_key() {
         let cache = GlideTables::default();
-        let key = ("c182".to_string(), "calm".to_string(), "corrected");
-        let a = cache.get_or_build(key.clone(), &descent).unwrap();
-        let b = cache.get_or_build(key, &descent).unwrap();
+        let a = cache.get_or_build(&key("calm"), calm_descent).unwrap();
+        let b = cache
+            .get_or_build(&key("calm"), || unreachable!("cached"))
+            .unwrap();
         assert!(Arc::ptr_eq(&a, &b));
         assert_eq!(cache.len(), 1);
         // C182 best glide L/D (method §12 row 2) is the still-air ground glide ratio.
         assert!((a.ground_glide_ratio(1.0, 0.0) - 13.3731).abs() < 1e-3);
+        assert_eq!(a.check(&calm_descent()), Ok(()));
+    }
+
+    #[test]
+    fn the_cache_keeps_its_byte_bound_least_recently_used_first_out() {
+        let one = GlideTable::for_descent(&calm_descent(), TableGrid::standard())
+            .unwrap()
+            .heap_bytes();
+        let cache = GlideTables::with_capacity_bytes(2 * one);
+        cache.get_or_build(&key("a"), calm_descent).unwrap();
+        cache.get_or_build(&key("b"), calm_descent).unwrap();
+        cache.get_or_build(&key("a"), calm_descent).unwrap();
+        cache.get_or_build(&key("c"), calm_descent).unwrap();
+        assert_eq!(cache.len(), 2);
+        let mut rebuilt = false;
+        cache
+            .get_or_build(&key("b"), || {
+                rebuilt = true;
+                calm_descent()
+            })
+            .unwrap();
+        assert!(rebuilt, "b was the least recently used");
+        cache
+            .get_or_build(&key("c"), || unreachable!("c was kept"))
+            .unwrap();
     }
 }

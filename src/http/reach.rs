@@ -19,6 +19,7 @@ use super::state::AppState;
 use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
 use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
+use crate::flight::manoeuvre::descent::Descent;
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table;
@@ -258,10 +259,14 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         margins: p.margins,
     };
     let table = match (&f.table_key, p.exact, p.margins.glide_ratio_factor == 1.0) {
+        // The key's table has the profile's own turns; this query's are flown exactly.
         (Some(key), false, true) => Some(
             state
                 .glide_tables
-                .get_or_build(key.clone(), &f.descent)
+                .get_or_build(key, || Descent {
+                    turn_model: f.aircraft.turn_model(),
+                    ..f.descent.clone()
+                })
                 .map_err(|e| ApiError::Internal(format!("glide table {key:?}: {e}")))?,
         ),
         _ => None,

@@ -71,7 +71,8 @@ pub struct AppState {
     aircraft: BTreeMap<String, Arc<Aircraft>>,
     /// Reachable-height maps and rendered tiles (`http::tiles`).
     pub tiles: crate::tiles::serve::service::TileService,
-    /// Glide-envelope tables per (aircraft, wind case, model), for reach queries with a wind case.
+    /// Glide-envelope tables per (aircraft, wind case, model), shared by wind-case reach queries
+    /// and the tile maps.
     pub glide_tables: super::glide_tables::GlideTables,
     /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
     /// blocking: handlers use it inside `spawn_blocking`.
@@ -195,14 +196,14 @@ impl AppState {
 
     /// Build the glide tables of wind case `case_id` for every aircraft in the default
     /// (`corrected`) model ahead of the first query (milliseconds in still air, tens of
-    /// milliseconds per table in wind; about 0.5 MB each).
+    /// milliseconds per table in wind; about 0.6 MB each), with the profiles' own turns.
     /// Blocking: call it from `spawn_blocking`. Returns how many tables were built or found.
     pub fn prebuild_tables(&self, case_id: &str) -> usize {
+        use super::glide_tables::TableKey;
         use crate::flight::aero::atmosphere::Atmosphere;
         use crate::flight::aero::physics::Physics;
         use crate::flight::aero::speed_to_fly::SpeedPolicy;
         use crate::flight::manoeuvre::descent::Descent;
-        use crate::flight::manoeuvre::turn::TurnModel;
         let Some((wind, _)) = self
             .wind_cases()
             .get(case_id)
@@ -213,16 +214,20 @@ impl AppState {
         let mut built = 0;
         for (id, a) in &self.aircraft {
             // The default model only: `model=paper` tables are built on first use.
-            let descent = Descent {
+            let descent = || Descent {
                 polar: a.polar.clone(),
                 wind: wind.clone(),
-                turn_model: TurnModel::instant(a.default_bank_rad),
+                turn_model: a.turn_model(),
                 atmosphere: Atmosphere::Isa,
                 policy: SpeedPolicy::Optimal,
                 physics: Physics::ENERGY,
             };
-            let key = (id.clone(), case_id.to_string(), "corrected");
-            match self.glide_tables.get_or_build(key, &descent) {
+            let key = TableKey {
+                aircraft: id.clone(),
+                wind_case: case_id.to_string(),
+                model: "corrected",
+            };
+            match self.glide_tables.get_or_build(&key, descent) {
                 Ok(_) => built += 1,
                 Err(e) => {
                     tracing::warn!(aircraft = %id, wind_case = %case_id, error = %e, "glide table not built")

@@ -15,9 +15,11 @@ use axum::routing::get;
 use axum::{Json, Router};
 
 use super::error::ApiError;
+use super::glide_tables::TableKey;
 use super::state::AppState;
 use super::wind_cases::WindCase;
 use crate::catalogue::landing::LandingFilter;
+use crate::flight::reach::height::ReachHeightOptions;
 use crate::flight::{Wind, WindKnot, WindProfile};
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::field_png::{colour_png, terrarium_png};
@@ -65,7 +67,8 @@ pub fn wind_of(case: &WindCase) -> Result<Wind, ApiError> {
 }
 
 /// The cached map of (`aircraft`, `wind_case`) over the current catalogue, built on first use
-/// (off the async threads). Unknown aircraft or wind case: 404; catalogue loading: 503.
+/// (off the async threads) on the `corrected` glide table of the shared cache
+/// (`AppState::glide_tables`). Unknown aircraft or wind case: 404; catalogue loading: 503.
 pub async fn reach_map(
     state: &Arc<AppState>,
     aircraft: &str,
@@ -91,13 +94,23 @@ pub async fn reach_map(
         st.tiles.map(catalogue_id, &aircraft, &wind_case, || {
             let filter = LandingFilter::default();
             let sites = catalogue.index.sites().iter().filter(|s| filter.accepts(s));
-            ReachMap::for_aircraft(
+            let descent = ReachMap::descent_of(&profile, wind);
+            let key = TableKey {
+                aircraft: aircraft.clone(),
+                wind_case: wind_case.clone(),
+                model: "corrected",
+            };
+            let table = st
+                .glide_tables
+                .get_or_build(&key, || descent.clone())
+                .map_err(|e| ApiError::out_of_range("aircraft", e.to_string()))?;
+            Ok(ReachMap::new(
                 sites,
-                &profile,
-                &wind,
+                descent,
+                table,
+                ReachHeightOptions::default(),
                 ColourRamp::default_ramp().cap_alt_m(),
-            )
-            .map_err(|e| ApiError::out_of_range("aircraft", e.to_string()))
+            ))
         })
     })
     .await
@@ -208,16 +221,18 @@ pub async fn tile(
         Some(b) => b,
         None => {
             let png = tokio::task::spawn_blocking(move || {
-                let (grid, _) = map.tile(id, size);
+                let (grid, _) = map
+                    .tile(id, size)
+                    .map_err(|e| ApiError::Internal(e.to_string()))?;
                 if terrarium {
                     terrarium_png(&grid)
                 } else {
                     colour_png(&grid, &ColourRamp::default_ramp())
                 }
+                .map_err(|e| ApiError::Internal(e.to_string()))
             })
             .await
-            .map_err(|e| ApiError::Internal(format!("tile task: {e}")))?
-            .map_err(|e| ApiError::Internal(e.to_string()))?;
+            .map_err(|e| ApiError::Internal(format!("tile task: {e}")))??;
             let b: Arc<[u8]> = png.into();
             state.tiles.store_tile(key, b.clone());
             b

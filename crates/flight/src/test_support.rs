@@ -1,11 +1,11 @@
 //! Test fixtures: the shipped Cessna 182 (`data/aircraft/c182.toml`: the paper's Table 2 geometry,
-//! SPEC_MATH §2, and the POH speed limits), one definition for the core's unit tests and, through
+//! method §2, and the POH speed limits), one definition for the core's unit tests and, through
 //! the `test-support` feature, the main crate's tests and benches (which check that the profile
 //! it loads is exactly this polar). Not compiled into normal builds.
 
 use crate::aero::polar::{Polar, PolarGeometry, SpeedLimits};
 
-/// Paper Table 2 (SPEC_MATH §2): A = 1.758145e-5 s²/m², B = 79.5104 m²/s²; V_io = 46.115 m/s
+/// Paper Table 2 (method §2): A = 1.758145e-5 s²/m², B = 79.5104 m²/s²; V_io = 46.115 m/s
 /// EAS, L/D 13.373.
 pub const C182_GEOMETRY: PolarGeometry = PolarGeometry {
     cd0: 0.0245,

@@ -348,10 +348,11 @@ impl FlightQuery {
             start_eas_mps,
             MIN_ALT_M,
         );
-        let table_key = wind_echo
-            .wind_case
-            .clone()
-            .map(|case| (aircraft.id.clone(), case, model));
+        let table_key = wind_echo.wind_case.clone().map(|wind_case| TableKey {
+            aircraft: aircraft.id.clone(),
+            wind_case,
+            model,
+        });
         Some(FlightQuery {
             table_key,
             range,

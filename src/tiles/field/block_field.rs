@@ -23,6 +23,7 @@
 
 use crate::flight::manoeuvre::circuit::{CircuitDirection, JoinLeg};
 use crate::flight::reach::height::{ReachHeight, ReachHeightOptions, Table1Axes};
+use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::inverse::{Arrival, TableInverse};
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
@@ -81,9 +82,11 @@ pub struct BlockField<'a> {
 }
 
 impl<'a> BlockField<'a> {
-    /// The search over `inputs`' targets.
-    pub fn new(inputs: &'a FieldInputs<'a>) -> Self {
-        let inverse = TableInverse::new(inputs.table);
+    /// The search over `inputs`' targets; an error if the table is not the descent's
+    /// ([`FieldInputs::check_table`]).
+    pub fn new(inputs: &'a FieldInputs<'a>) -> Result<Self, TableMismatch> {
+        inputs.check_table()?;
+        let inverse = TableInverse::new(inputs.table, inputs.descent)?;
         let margin = inputs.options.arrival_margin_m;
         let area = inputs
             .targets
@@ -112,14 +115,14 @@ impl<'a> BlockField<'a> {
                 }
             })
             .collect();
-        BlockField {
+        Ok(BlockField {
             inputs,
             inverse,
             area,
             ranked: Vec::new(),
             unranked: Vec::new(),
             keys: Vec::new(),
-        }
+        })
     }
 
     /// Rank the targets for a block in `frame` (centred on the block) whose pixels all lie
@@ -270,8 +273,12 @@ fn norm(v: Vec2) -> f64 {
 #[cfg(test)]
 mod tests {
     use crate::flight::manoeuvre::circuit::Circuit;
+    use crate::flight::manoeuvre::descent::Descent;
     use crate::flight::reach::height::{reach_height, CircuitTarget, ReachHeightOptions};
+    use crate::flight::table::fingerprint::TableMismatch;
     use crate::flight::table::glide_table::{GlideTable, TableGrid};
+    use crate::flight::test_support::c182;
+    use crate::flight::{from_met, Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
     use crate::geodesy::{LatLon, LocalFrame};
     use crate::tiles::field::inputs::{FieldInputs, GeoTarget};
     use crate::tiles::field::sample::sample;
@@ -279,18 +286,20 @@ mod tests {
     /// Pixels per block side in `sample::sample`.
     const BLOCK: usize = 16;
 
-    /// A bearing- and height-dependent table (20 m/s toward north-east on the C182's best glide)
-    /// with a turn table.
-    fn wind_table() -> GlideTable {
-        GlideTable::from_integrand(TableGrid::standard(), |chi, h| {
-            let (v, vs, w) = (46.115 * (1.0 + h / 20_000.0), 3.44835, 20.0);
-            let rel = chi - std::f64::consts::FRAC_PI_4;
-            let (wt, wc) = (w * rel.cos(), w * rel.sin());
-            let vg = wt + (v * v - wc * wc).sqrt();
-            (vg > 0.0).then_some(vg / vs)
-        })
-        .unwrap()
-        .with_turn_table(|h| 30.0 + h / 200.0)
+    /// The C182 in 20 m/s toward north-east (ISA, speed to fly: a bearing- and height-dependent
+    /// table), turning at 45° with a 15°/s roll rate (the turn table).
+    fn wind_descent() -> Descent {
+        Descent {
+            polar: c182(),
+            wind: Wind::Constant(from_met(225f64.to_radians(), 20.0)),
+            turn_model: TurnModel {
+                bank_rad: 45f64.to_radians(),
+                roll_rate_rad_s: Some(15f64.to_radians()),
+            },
+            atmosphere: Atmosphere::Isa,
+            policy: SpeedPolicy::Optimal,
+            physics: Physics::ENERGY,
+        }
     }
 
     fn targets() -> Vec<GeoTarget> {
@@ -312,7 +321,8 @@ mod tests {
     /// that leaves some pixels unreachable.
     #[test]
     fn every_pixel_equals_the_reference_search() {
-        let table = wind_table();
+        let descent = wind_descent();
+        let table = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
         let targets = targets();
         let options = ReachHeightOptions {
             arrival_margin_m: 50.0,
@@ -321,13 +331,14 @@ mod tests {
         };
         let inputs = FieldInputs {
             targets: &targets,
+            descent: &descent,
             table: &table,
             options,
             cap_alt_m: 1400.0,
         };
         let cols: Vec<f64> = (0..45).map(|c| -1.9 + 0.035 * c as f64).collect();
         let rows: Vec<f64> = (0..37).map(|r| 53.5 - 0.028 * r as f64).collect();
-        let grid = sample(&cols, &rows, &inputs);
+        let grid = sample(&cols, &rows, &inputs).unwrap();
         let (mut reachable, mut unreachable) = (0, 0);
         for (row, _) in rows.iter().enumerate() {
             for (col, _) in cols.iter().enumerate() {
@@ -357,6 +368,44 @@ mod tests {
         assert!(
             reachable > 300 && unreachable > 100,
             "{reachable} / {unreachable}"
+        );
+    }
+
+    /// A table of another descent is an error, and so is one of another turn model once a turn
+    /// allowance reads its turn table.
+    #[test]
+    fn another_descents_table_is_an_error() {
+        let descent = wind_descent();
+        let calm = Descent {
+            wind: Wind::Calm,
+            ..wind_descent()
+        };
+        let table = GlideTable::for_descent(&calm, TableGrid::standard()).unwrap();
+        let targets = targets();
+        let mut inputs = FieldInputs {
+            targets: &targets,
+            descent: &descent,
+            table: &table,
+            options: ReachHeightOptions::default(),
+            cap_alt_m: 1400.0,
+        };
+        let (cols, rows) = ([-1.2, -1.1], [53.0, 52.9]);
+        let err = sample(&cols, &rows, &inputs).unwrap_err();
+        assert_eq!(err, TableMismatch { differs: "wind" });
+        let banked = Descent {
+            turn_model: TurnModel::instant(0.5),
+            ..wind_descent()
+        };
+        let table = GlideTable::for_descent(&banked, TableGrid::standard()).unwrap();
+        inputs.table = &table;
+        assert!(sample(&cols, &rows, &inputs).is_ok(), "no turn allowance");
+        inputs.options.turn_allowance_rad = 0.3;
+        let err = sample(&cols, &rows, &inputs).unwrap_err();
+        assert_eq!(
+            err,
+            TableMismatch {
+                differs: "turn model"
+            }
         );
     }
 }

@@ -1,9 +1,11 @@
 //! What the field is sampled from: the landing targets, with their join points in
 //! latitude/longitude (computed once per site in the site's own tangent plane, so runway headings
-//! keep their meaning), the glide table, the margins and the altitude cap.
+//! keep their meaning), the descent and its glide table, the margins and the altitude cap.
 
 use crate::flight::manoeuvre::circuit::Circuit;
+use crate::flight::manoeuvre::descent::Descent;
 use crate::flight::reach::height::{CircuitTarget, ReachHeightOptions};
+use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::glide_table::GlideTable;
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
@@ -66,10 +68,24 @@ impl GeoTarget {
 pub struct FieldInputs<'a> {
     /// Candidate landing targets (the caller's spatial query around the area).
     pub targets: &'a [GeoTarget],
+    /// How the aircraft descends: the table must be its ([`FieldInputs::check_table`]).
+    pub descent: &'a Descent,
     /// The (aircraft, wind case) glide table.
     pub table: &'a GlideTable,
     /// Margins and turn allowance.
     pub options: ReachHeightOptions,
     /// Altitude cap, metres AMSL: above it a pixel is unreachable.
     pub cap_alt_m: f64,
+}
+
+impl FieldInputs<'_> {
+    /// `Ok` when the table is the descent's: its straight glides, and its turn table as well
+    /// when a turn allowance reads it; else which input differs.
+    pub fn check_table(&self) -> Result<(), TableMismatch> {
+        if self.options.turn_allowance_rad > 0.0 {
+            self.table.check(self.descent)
+        } else {
+            self.table.check_glides(self.descent)
+        }
+    }
 }

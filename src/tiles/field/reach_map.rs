@@ -1,12 +1,14 @@
 //! The reachable-height map of one (aircraft, wind case): the landing targets of every site with
-//! an R-tree over their aiming points, the glide table, the margins and the altitude cap. Answers
-//! single points (`GET /v1/reach/height`), XYZ tiles and GeoTIFF rasters.
+//! an R-tree over their aiming points, the descent and its glide table, the margins and the
+//! altitude cap. Answers single points (`GET /v1/reach/height`), XYZ tiles and GeoTIFF rasters.
 //!
 //! Candidates for an area are the targets whose aiming point lies within the largest glide
 //! distance the cap allows, (cap − lowest join altitude)·g_max, plus the farthest a join point of
 //! a circuit below the cap lies from its aiming point ([`join_offset_bound_m`]), of it; the field's
 //! own lower bounds prune the rest per pixel. (Areas crossing the antimeridian are split by the
 //! caller; tiles never cross it.)
+
+use std::sync::Arc;
 
 use rstar::{primitives::GeomWithData, RTree, AABB};
 
@@ -15,13 +17,14 @@ use crate::catalogue::landing::site_options;
 use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::sigma;
 use crate::flight::manoeuvre::circuit::Circuit;
+use crate::flight::manoeuvre::descent::Descent;
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
-use crate::flight::table::glide_table::GlideTable;
-use crate::flight::table::glide_table::{EnvelopeError, TableGrid};
+use crate::flight::table::fingerprint::TableMismatch;
+use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
 use crate::flight::Vec2;
-use crate::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
+use crate::flight::{Atmosphere, Physics, SpeedPolicy, Wind};
 use crate::geodesy::{LatLon, LocalFrame};
 
 use super::inputs::{FieldInputs, GeoTarget};
@@ -60,28 +63,42 @@ pub struct ReachMap {
     skipped_sites: usize,
     targets: Vec<GeoTarget>,
     tree: RTree<GeomWithData<[f64; 2], usize>>,
-    table: GlideTable,
+    descent: Descent,
+    table: Arc<GlideTable>,
     options: ReachHeightOptions,
     cap_alt_m: f64,
     search_radius_m: f64,
 }
 
 impl ReachMap {
-    /// The map of `sites` for an aircraft with best glide `v_io_eas_mps` / `glide_ratio`,
-    /// circuit bank `bank_rad`, glide table `table`, margins `options` and cap `cap_alt_m`.
-    /// Each site's landing options ([`site_options`]) are placed in its own tangent plane at
-    /// its aiming point. Circuits use σ at z_site + 300 m (method §10); a site where no circuit can be
-    /// flown at that bank (high elevation: the 90° turn loses more than 76.2 m) is left out and
-    /// counted in [`ReachMap::skipped_sites`].
+    /// The descent of `aircraft`'s maps in `wind`: ISA, speed to fly, the energy physics, and the
+    /// profile's default bank and roll rate for the circuit and the turn table.
+    pub fn descent_of(aircraft: &Aircraft, wind: Wind) -> Descent {
+        Descent {
+            polar: aircraft.polar.clone(),
+            wind,
+            turn_model: aircraft.turn_model(),
+            atmosphere: Atmosphere::Isa,
+            policy: SpeedPolicy::Optimal,
+            physics: Physics::ENERGY,
+        }
+    }
+
+    /// The map of `sites` for `descent` (circuits flown at best glide of its polar and at its
+    /// turn model's bank), glide table `table` (the descent's: checked on use, see
+    /// [`FieldInputs::check_table`]), margins `options` and cap `cap_alt_m`. Each site's landing
+    /// options ([`site_options`]) are placed in its own tangent plane at its aiming point.
+    /// Circuits use σ at z_site + 300 m (method §10); a site where no circuit can be flown at that
+    /// bank (high elevation: the 90° turn loses more than 76.2 m) is left out and counted in
+    /// [`ReachMap::skipped_sites`].
     pub fn new<'a>(
         sites: impl IntoIterator<Item = &'a Site>,
-        v_io_eas_mps: f64,
-        glide_ratio: f64,
-        bank_rad: f64,
-        table: GlideTable,
+        descent: Descent,
+        table: Arc<GlideTable>,
         options: ReachHeightOptions,
         cap_alt_m: f64,
     ) -> Self {
+        let best = descent.polar.best_glide();
         let mut site_ids = Vec::new();
         let mut targets = Vec::new();
         let mut skipped_sites = 0;
@@ -93,10 +110,10 @@ impl ReachMap {
                 continue;
             };
             let Ok(circuit) = Circuit::at_bank(
-                v_io_eas_mps,
-                glide_ratio,
+                best.v_eas_mps,
+                best.glide_ratio,
                 sigma(elevation_m + CIRCUIT_SIGMA_HEIGHT_M),
-                bank_rad,
+                descent.turn_model.bank_rad,
             ) else {
                 skipped_sites += 1;
                 continue;
@@ -131,16 +148,17 @@ impl ReachMap {
         // No site whose circuit joins below the cap has its circuit in thinner air than σ at
         // cap + 300 m, and circuits grow as 1/σ.
         let join_offset_m = join_offset_bound_m(
-            v_io_eas_mps,
-            glide_ratio,
+            best.v_eas_mps,
+            best.glide_ratio,
             sigma(cap_alt_m + CIRCUIT_SIGMA_HEIGHT_M),
-            bank_rad,
+            descent.turn_model.bank_rad,
         );
         ReachMap {
             site_ids,
             skipped_sites,
             targets,
             tree,
+            descent,
             table,
             options,
             cap_alt_m,
@@ -153,34 +171,20 @@ impl ReachMap {
         self.skipped_sites
     }
 
-    /// The map of `sites` for `aircraft` in `wind`: ISA, speed to fly, the aircraft's default
-    /// bank for the circuit and the turn table, the energy physics, no margins, cap `cap_alt_m`.
+    /// The map of `sites` for `aircraft` in `wind` ([`ReachMap::descent_of`]) with a glide table
+    /// of its own, no margins, cap `cap_alt_m`.
     pub fn for_aircraft<'a>(
         sites: impl IntoIterator<Item = &'a Site>,
         aircraft: &Aircraft,
-        wind: &Wind,
+        wind: Wind,
         cap_alt_m: f64,
     ) -> Result<Self, ReachMapError> {
-        let turn_model = TurnModel {
-            bank_rad: aircraft.default_bank_rad,
-            roll_rate_rad_s: aircraft.roll_rate_rad_s,
-        };
-        let table = GlideTable::for_aircraft(
-            &aircraft.polar,
-            wind,
-            Atmosphere::Isa,
-            SpeedPolicy::Optimal,
-            Physics::ENERGY,
-            &turn_model,
-            TableGrid::standard(),
-        )?;
-        let best = aircraft.polar.best_glide();
+        let descent = ReachMap::descent_of(aircraft, wind);
+        let table = GlideTable::for_descent(&descent, TableGrid::standard())?;
         Ok(ReachMap::new(
             sites,
-            best.v_eas_mps,
-            best.glide_ratio,
-            aircraft.default_bank_rad,
-            table,
+            descent,
+            Arc::new(table),
             ReachHeightOptions::default(),
             cap_alt_m,
         ))
@@ -226,6 +230,7 @@ impl ReachMap {
     fn inputs<'a>(&'a self, targets: &'a [GeoTarget]) -> FieldInputs<'a> {
         FieldInputs {
             targets,
+            descent: &self.descent,
             table: &self.table,
             options: self.options,
             cap_alt_m: self.cap_alt_m,
@@ -233,15 +238,19 @@ impl ReachMap {
     }
 
     /// The field over an XYZ tile; `cells[i].target_index` indexes `targets` as returned
-    /// alongside.
-    pub fn tile(&self, tile: TileId, size: u32) -> (FieldGrid, Vec<GeoTarget>) {
+    /// alongside. An error if the table is not the descent's.
+    pub fn tile(
+        &self,
+        tile: TileId,
+        size: u32,
+    ) -> Result<(FieldGrid, Vec<GeoTarget>), TableMismatch> {
         let targets = self.candidates(&tile.bounds());
-        let grid = sample_tile(tile, size, &self.inputs(&targets));
-        (grid, targets)
+        let grid = sample_tile(tile, size, &self.inputs(&targets))?;
+        Ok((grid, targets))
     }
 
-    /// The field on a lon/lat raster grid.
-    pub fn raster(&self, grid: &RasterGrid) -> Vec<Option<f64>> {
+    /// The field on a lon/lat raster grid; an error if the table is not the descent's.
+    pub fn raster(&self, grid: &RasterGrid) -> Result<Vec<Option<f64>>, TableMismatch> {
         let targets = self.candidates(&grid.bounds);
         let columns: Vec<f64> = (0..grid.width)
             .map(|c| grid.pixel_centre(c, 0).lon_deg)
@@ -249,13 +258,13 @@ impl ReachMap {
         let rows: Vec<f64> = (0..grid.height)
             .map(|r| grid.pixel_centre(0, r).lat_deg)
             .collect();
-        let g = sample(&columns, &rows, &self.inputs(&targets));
-        g.altitudes().collect()
+        let g = sample(&columns, &rows, &self.inputs(&targets))?;
+        Ok(g.altitudes().collect())
     }
 
     /// The reachable height at `p` and the landing that achieves it (`None`: nothing reachable
-    /// at or below the cap).
-    pub fn at(&self, p: LatLon) -> Option<PointReach> {
+    /// at or below the cap); an error if the table is not the descent's.
+    pub fn at(&self, p: LatLon) -> Result<Option<PointReach>, TableMismatch> {
         let area = Bounds {
             west_deg: p.lon_deg,
             south_deg: p.lat_deg,
@@ -263,23 +272,26 @@ impl ReachMap {
             north_deg: p.lat_deg,
         };
         let geo = self.candidates(&area);
+        self.inputs(&geo).check_table()?;
         let frame = LocalFrame::new(p);
         let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
-        let r: ReachHeight = reach_height(
+        let Some(r): Option<ReachHeight> = reach_height(
             Vec2::ZERO,
             &local,
             &self.table,
             &self.options,
             self.cap_alt_m,
             None,
-        )?;
+        ) else {
+            return Ok(None);
+        };
         let t = &geo[r.target_index];
-        Some(PointReach {
+        Ok(Some(PointReach {
             required_alt_m: r.required_alt_m,
             site_id: self.site_ids[t.site_index].clone(),
             landing_heading_rad: t.landing_heading_rad,
             join: frame.to_latlon(r.join),
             join_alt_m: r.join_alt_m,
-        })
+        }))
     }
 }

@@ -6,6 +6,7 @@
 //! (`geodesy` docs).
 
 use crate::flight::reach::height::ReachHeight;
+use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::tiles::grid::xyz::TileId;
@@ -38,15 +39,16 @@ impl FieldGrid {
 /// `columns_lon_deg[col]` and row `row` on latitude `rows_lat_deg[row]` (XYZ tiles and lon/lat
 /// rasters both have such grids). Blocks of [`BLOCK_PX`]² pixels share one tangent plane and one
 /// target ranking ([`BlockField`]); pixels are visited in serpentine order so that each starts
-/// from its neighbour's winner.
+/// from its neighbour's winner. An error if the table is not the descent's
+/// ([`FieldInputs::check_table`]).
 pub fn sample(
     columns_lon_deg: &[f64],
     rows_lat_deg: &[f64],
     inputs: &FieldInputs<'_>,
-) -> FieldGrid {
+) -> Result<FieldGrid, TableMismatch> {
     let (width, height) = (columns_lon_deg.len(), rows_lat_deg.len());
     let mut cells = vec![None; width * height];
-    let mut field = BlockField::new(inputs);
+    let mut field = BlockField::new(inputs)?;
     let block = BLOCK_PX as usize;
     let (mut xs, mut ys) = (Vec::with_capacity(block), Vec::with_capacity(block));
     let mut winner: Option<usize> = None;
@@ -90,15 +92,20 @@ pub fn sample(
             winner = hint.map(|h| field.area_of(h));
         }
     }
-    FieldGrid {
+    Ok(FieldGrid {
         width: width as u32,
         height: height as u32,
         cells,
-    }
+    })
 }
 
-/// Sample the field over XYZ tile `tile` at `size` pixels (256, or 512 for `@2x`).
-pub fn sample_tile(tile: TileId, size: u32, inputs: &FieldInputs<'_>) -> FieldGrid {
+/// Sample the field over XYZ tile `tile` at `size` pixels (256, or 512 for `@2x`); an error if
+/// the table is not the descent's.
+pub fn sample_tile(
+    tile: TileId,
+    size: u32,
+    inputs: &FieldInputs<'_>,
+) -> Result<FieldGrid, TableMismatch> {
     let columns: Vec<f64> = (0..size)
         .map(|c| tile.pixel_centre(c, 0, size).lon_deg)
         .collect();

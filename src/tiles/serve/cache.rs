@@ -1,5 +1,6 @@
-//! An in-memory least-recently-used cache bounded in bytes (not entries), for rendered tiles:
-//! a 512 px tile weighs ~4× a 256 px one, so an entry count would not bound memory.
+//! An in-memory least-recently-used cache bounded in bytes (not entries), for rendered tiles
+//! (a 512 px tile weighs ~4× a 256 px one, so an entry count would not bound memory) and glide
+//! tables (`http::glide_tables`).
 //!
 //! Lookups and inserts are O(log n): a hash map from key to (value, last-use tick) plus an
 //! ordered map from tick to key for eviction. Values are shared (`Arc`), so a hit is a pointer
@@ -9,17 +10,29 @@ use std::collections::{BTreeMap, HashMap};
 use std::hash::Hash;
 use std::sync::Arc;
 
-/// A byte-bounded LRU cache of byte blobs.
+/// What a cached value weighs against the cache's capacity.
+pub trait Weigh {
+    /// Bytes the value holds.
+    fn weight_bytes(&self) -> usize;
+}
+
+impl Weigh for [u8] {
+    fn weight_bytes(&self) -> usize {
+        self.len()
+    }
+}
+
+/// A byte-bounded LRU cache of shared values (byte blobs unless told otherwise).
 #[derive(Debug)]
-pub struct ByteLru<K> {
+pub struct ByteLru<K, V: ?Sized = [u8]> {
     capacity_bytes: usize,
     used_bytes: usize,
     tick: u64,
-    entries: HashMap<K, (Arc<[u8]>, u64)>,
+    entries: HashMap<K, (Arc<V>, u64)>,
     by_age: BTreeMap<u64, K>,
 }
 
-impl<K: Clone + Eq + Hash> ByteLru<K> {
+impl<K: Clone + Eq + Hash, V: Weigh + ?Sized> ByteLru<K, V> {
     /// An empty cache holding at most `capacity_bytes` bytes of values.
     pub fn new(capacity_bytes: usize) -> Self {
         ByteLru {
@@ -32,7 +45,7 @@ impl<K: Clone + Eq + Hash> ByteLru<K> {
     }
 
     /// The value for `key`, marking it most recently used.
-    pub fn get(&mut self, key: &K) -> Option<Arc<[u8]>> {
+    pub fn get(&mut self, key: &K) -> Option<Arc<V>> {
         self.tick += 1;
         let tick = self.tick;
         let (value, last) = self.entries.get_mut(key)?;
@@ -44,21 +57,22 @@ impl<K: Clone + Eq + Hash> ByteLru<K> {
 
     /// Store `value` under `key`, evicting least recently used entries until it fits. A value
     /// larger than the whole capacity is not stored.
-    pub fn insert(&mut self, key: K, value: Arc<[u8]>) {
+    pub fn insert(&mut self, key: K, value: Arc<V>) {
         self.remove(&key);
-        if value.len() > self.capacity_bytes {
+        let weight = value.weight_bytes();
+        if weight > self.capacity_bytes {
             return;
         }
-        while self.used_bytes + value.len() > self.capacity_bytes {
+        while self.used_bytes + weight > self.capacity_bytes {
             let Some((_, oldest)) = self.by_age.pop_first() else {
                 break;
             };
             if let Some((v, _)) = self.entries.remove(&oldest) {
-                self.used_bytes -= v.len();
+                self.used_bytes -= v.weight_bytes();
             }
         }
         self.tick += 1;
-        self.used_bytes += value.len();
+        self.used_bytes += weight;
         self.by_age.insert(self.tick, key.clone());
         self.entries.insert(key, (value, self.tick));
     }
@@ -67,7 +81,7 @@ impl<K: Clone + Eq + Hash> ByteLru<K> {
     pub fn remove(&mut self, key: &K) {
         if let Some((v, tick)) = self.entries.remove(key) {
             self.by_age.remove(&tick);
-            self.used_bytes -= v.len();
+            self.used_bytes -= v.weight_bytes();
         }
     }
 

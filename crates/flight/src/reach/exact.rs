@@ -17,6 +17,7 @@ use crate::manoeuvre::circuit::{Circuit, CircuitError, Join};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::root::brent_root;
+use crate::table::fingerprint::TableMismatch;
 use crate::Vec2;
 
 /// Scan step of the turn angle (rad): 1°.
@@ -120,6 +121,9 @@ pub enum ReachError {
     /// A margin is out of range.
     #[error(transparent)]
     OutOfRange(#[from] OutOfRange),
+    /// The glide table handed in was built for another descent.
+    #[error(transparent)]
+    Table(#[from] TableMismatch),
 }
 
 /// The best way found to a target point: the answer of a [`PathSolver`].

@@ -18,9 +18,9 @@
 //! energy physics' exit speed change) come from the table; the ground glide ratio at the join is
 //! solved exactly (one speed to fly per landing option).
 //!
-//! The table must be the one of the descent's polar, wind, atmosphere and speed policy
-//! ([`GlideTable::for_aircraft`]); the turn model (bank, roll rate) and the reaction delay are
-//! the descent's own and are flown exactly.
+//! The table must be the descent's ([`GlideTable::for_descent`]; checked, see
+//! [`crate::table::fingerprint`]) up to the turn model: the turn (bank, roll rate) and the
+//! reaction delay are the descent's own and are flown exactly.
 
 use std::f64::consts::TAU;
 
@@ -335,8 +335,9 @@ impl PathSolver for TableSolver<'_> {
 }
 
 /// [`reach`] with the straight glides read off `table`, which must be `descent`'s
-/// ([`GlideTable::for_aircraft`] of its polar, wind, atmosphere and policy). Agrees with the exact
-/// solver within the table's accuracy (max(5 m, 0.5 %) of the required height; see tests).
+/// ([`GlideTable::for_descent`]; its turn model aside, the turns being flown exactly): another
+/// descent's table is [`ReachError::Table`]. Agrees with the exact solver within the table's
+/// accuracy (max(5 m, 0.5 %) of the required height; see tests).
 ///
 /// A glide-ratio margin other than 1 changes the polar, which the table does not cover: those
 /// queries are solved exactly.
@@ -346,6 +347,7 @@ pub fn reach_with_table(
     query: &ReachQuery,
     options: &[LandingOption],
 ) -> Result<Vec<ReachResult>, ReachError> {
+    table.check_glides(descent)?;
     check_margins(&query.margins)?;
     if query.margins.glide_ratio_factor != 1.0 {
         return reach(descent, query, options);
@@ -366,6 +368,7 @@ mod tests {
     use crate::manoeuvre::turn::TurnModel;
     use crate::numeric::units::KT_MPS as KT;
     use crate::reach::exact::Margins;
+    use crate::table::fingerprint::TableMismatch;
     use crate::table::glide_table::TableGrid;
 
     fn descent(wind: Wind, turn_model: TurnModel) -> Descent {
@@ -380,16 +383,7 @@ mod tests {
     }
 
     fn table(d: &Descent) -> GlideTable {
-        GlideTable::for_aircraft(
-            &d.polar,
-            &d.wind,
-            d.atmosphere,
-            d.policy,
-            d.physics,
-            &d.turn_model,
-            TableGrid::standard(),
-        )
-        .unwrap()
+        GlideTable::for_descent(d, TableGrid::standard()).unwrap()
     }
 
     /// Landing options on a ring around the origin: distances × bearings × two landing headings.
@@ -545,6 +539,27 @@ mod tests {
         assert_eq!(
             reach_with_table(&d, &t, &q, &options).unwrap(),
             reach(&d, &q, &options).unwrap()
+        );
+    }
+
+    #[test]
+    fn another_descents_table_is_an_error_and_another_turn_model_is_not() {
+        let d = descent(
+            Wind::Constant(from_met(4.0, 8.0)),
+            TurnModel::instant(45f64.to_radians()),
+        );
+        let q = query(1500.0, 30.0, 0.0);
+        let options = ring(100.0);
+        let calm = table(&descent(Wind::Calm, d.turn_model));
+        assert_eq!(
+            reach_with_table(&d, &calm, &q, &options),
+            Err(ReachError::Table(TableMismatch { differs: "wind" }))
+        );
+        // The turns are flown exactly: a table built with another bank serves this descent.
+        let banked = table(&descent(d.wind.clone(), TurnModel::instant(0.5)));
+        assert_eq!(
+            reach_with_table(&d, &banked, &q, &options).unwrap(),
+            reach_with_table(&d, &table(&d), &q, &options).unwrap()
         );
     }
 }

@@ -21,13 +21,11 @@
 
 use std::f64::consts::TAU;
 
-use crate::aero::atmosphere::Atmosphere;
-use crate::aero::physics::Physics;
-use crate::aero::polar::Polar;
-use crate::aero::speed_to_fly::SpeedPolicy;
-use crate::aero::wind::{Wind, WindError};
+use crate::aero::wind::WindError;
+use crate::manoeuvre::descent::Descent;
 use crate::manoeuvre::glide::{track_motion, GlideSettings};
-use crate::manoeuvre::turn::{turn, Side, TurnModel};
+use crate::manoeuvre::turn::{turn, Side};
+use crate::table::fingerprint::{TableFingerprint, TableMismatch};
 
 /// The bearing × altitude grid of a [`GlideTable`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -146,6 +144,9 @@ pub struct GlideTable {
     g_max: f64,
     /// Height lost per radian of turn at each altitude node (empty when no turn table was given).
     turn_loss_m_per_rad: Vec<f64>,
+    /// What the table was built from ([`GlideTable::for_descent`]); `None` for a table of a bare
+    /// integrand or with a turn table of its own, which serves no descent.
+    fingerprint: Option<TableFingerprint>,
 }
 
 impl GlideTable {
@@ -247,31 +248,24 @@ impl GlideTable {
             blocked,
             g_max,
             turn_loss_m_per_rad: Vec::new(),
+            fingerprint: None,
         })
     }
 
-    /// The table of `polar` in `wind` under `atmosphere`, flown at `policy` with `physics`: g(χ, h)
-    /// is the ground glide ratio of the crab-to-track speed to fly (method §14.2, w_t = w(h)·ĥ(χ),
-    /// w_c = w(h)·r̂(χ); `glide::track_motion`), the integrand of `glide::glide_track`; the turn
-    /// table holds the height lost per radian of a `turn_model` turn (method §5/§7) at each
-    /// altitude node.
-    pub fn for_aircraft(
-        polar: &Polar,
-        wind: &Wind,
-        atmosphere: Atmosphere,
-        policy: SpeedPolicy,
-        physics: Physics,
-        turn_model: &TurnModel,
-        grid: TableGrid,
-    ) -> Result<Self, EnvelopeError> {
-        wind.validated()?;
+    /// The table of `descent`: g(χ, h) is the ground glide ratio of the crab-to-track speed to
+    /// fly of its polar in its wind, atmosphere, speed policy and physics (method §14.2,
+    /// w_t = w(h)·ĥ(χ), w_c = w(h)·r̂(χ); `glide::track_motion`), the integrand of
+    /// `glide::glide_track`; the turn table holds the height lost per radian of a turn of its turn
+    /// model (method §5/§7) at each altitude node. The table keeps the descent's [`TableFingerprint`].
+    pub fn for_descent(descent: &Descent, grid: TableGrid) -> Result<Self, EnvelopeError> {
+        descent.wind.validated()?;
         let settings = GlideSettings {
-            policy,
-            atmosphere,
-            physics,
+            policy: descent.policy,
+            atmosphere: descent.atmosphere,
+            physics: descent.physics,
         };
         let table = GlideTable::from_track_glides(grid, |chi, h| {
-            track_motion(polar, wind, chi, h, &settings)
+            track_motion(&descent.polar, &descent.wind, chi, h, &settings)
                 .ok()
                 .map(|m| TrackGlide {
                     ground_glide_ratio: m.ground_glide_ratio(),
@@ -279,18 +273,57 @@ impl GlideTable {
                     v_eas_mps: m.v_eas_mps,
                 })
         })?;
-        Ok(table.with_turn_table(|h| {
-            turn(polar, turn_model, atmosphere.sigma(h), 1.0, Side::Right)
-                .map_or(0.0, |t| t.height_loss_m)
-        }))
+        let sigma = |h| descent.atmosphere.sigma(h);
+        let mut table = table.with_turn_table(|h| {
+            turn(
+                &descent.polar,
+                &descent.turn_model,
+                sigma(h),
+                1.0,
+                Side::Right,
+            )
+            .map_or(0.0, |t| t.height_loss_m)
+        });
+        table.fingerprint = Some(TableFingerprint::of(descent));
+        Ok(table)
     }
 
     /// Attach a turn table: `loss(alt_m)` = height lost per radian of heading change at `alt_m`.
+    /// The table then serves no descent (its fingerprint is dropped).
     pub fn with_turn_table(mut self, loss: impl Fn(f64) -> f64) -> Self {
         self.turn_loss_m_per_rad = (0..self.grid.n_alts)
             .map(|k| loss(self.grid.alt_min_m + self.grid.alt_step_m * k as f64).max(0.0))
             .collect();
+        self.fingerprint = None;
         self
+    }
+
+    /// `Ok` when the straight-glide entries are those of `descent` (its turn model aside: for
+    /// callers that fly turns themselves), else which input differs.
+    pub fn check_glides(&self, descent: &Descent) -> Result<(), TableMismatch> {
+        self.fingerprint
+            .as_ref()
+            .ok_or(TableMismatch { differs: "descent" })?
+            .check_glides(descent)
+    }
+
+    /// `Ok` when every entry, the turn table included, is that of `descent`, else which input
+    /// differs.
+    pub fn check(&self, descent: &Descent) -> Result<(), TableMismatch> {
+        self.fingerprint
+            .as_ref()
+            .ok_or(TableMismatch { differs: "descent" })?
+            .check(descent)
+    }
+
+    /// Bytes the table holds on the heap (its node arrays), for caches bounded in memory.
+    pub fn heap_bytes(&self) -> usize {
+        let f64s = self.cum_m.len()
+            + self.g_node.len()
+            + self.crab_rad.len()
+            + self.v_eas.len()
+            + self.turn_loss_m_per_rad.len();
+        f64s * std::mem::size_of::<f64>() + self.blocked.len() * std::mem::size_of::<u32>()
     }
 
     /// The grid.
@@ -584,9 +617,14 @@ mod tests {
         ));
     }
 
-    use crate::aero::wind::{from_met, Hemisphere, WindKnot, WindProfile};
+    use crate::aero::atmosphere::Atmosphere;
+    use crate::aero::physics::Physics;
+    use crate::aero::polar::Polar;
+    use crate::aero::speed_to_fly::SpeedPolicy;
+    use crate::aero::wind::{from_met, Hemisphere, Wind, WindKnot, WindProfile};
     use crate::manoeuvre::descent::tests::c182;
     use crate::manoeuvre::glide::glide_track;
+    use crate::manoeuvre::turn::TurnModel;
 
     /// Exact start altitude: bisection on altitude with the exact straight glide `glide_track`.
     fn exact_start_alt(
@@ -663,13 +701,15 @@ mod tests {
             .iter()
             .flat_map(|w| [(w, Physics::SmallAngle), (w, Physics::ENERGY)])
         {
-            let t = GlideTable::for_aircraft(
-                &polar,
-                wind,
-                Atmosphere::Isa,
-                SpeedPolicy::Optimal,
-                physics,
-                &TurnModel::default(),
+            let t = GlideTable::for_descent(
+                &Descent {
+                    polar: polar.clone(),
+                    wind: wind.clone(),
+                    turn_model: TurnModel::default(),
+                    atmosphere: Atmosphere::Isa,
+                    policy: SpeedPolicy::Optimal,
+                    physics,
+                },
                 TableGrid::standard(),
             )
             .unwrap();
@@ -699,13 +739,15 @@ mod tests {
     #[test]
     fn c182_still_air_turn_table_is_the_closed_form() {
         // method §5 table: 45° bank, sea level, 101.9 m per 180°.
-        let t = GlideTable::for_aircraft(
-            &c182(),
-            &Wind::Calm,
-            Atmosphere::Isa,
-            SpeedPolicy::Optimal,
-            Physics::SmallAngle,
-            &TurnModel::default(),
+        let t = GlideTable::for_descent(
+            &Descent {
+                polar: c182(),
+                wind: Wind::Calm,
+                turn_model: TurnModel::default(),
+                atmosphere: Atmosphere::Isa,
+                policy: SpeedPolicy::Optimal,
+                physics: Physics::SmallAngle,
+            },
             TableGrid::standard(),
         )
         .unwrap();
@@ -743,13 +785,15 @@ mod tests {
         // right, so the heading is asin(10/V) left of the track (crab < 0), V_g = √(V² − 10²),
         // g = V_g/Vs.
         let polar = c182();
-        let t = GlideTable::for_aircraft(
-            &polar,
-            &Wind::Constant(from_met(270f64.to_radians(), 10.0)),
-            Atmosphere::SeaLevel,
-            SpeedPolicy::BestGlide,
-            Physics::SmallAngle,
-            &TurnModel::default(),
+        let t = GlideTable::for_descent(
+            &Descent {
+                polar: polar.clone(),
+                wind: Wind::Constant(from_met(270f64.to_radians(), 10.0)),
+                turn_model: TurnModel::default(),
+                atmosphere: Atmosphere::SeaLevel,
+                policy: SpeedPolicy::BestGlide,
+                physics: Physics::SmallAngle,
+            },
             TableGrid::standard(),
         )
         .unwrap();
@@ -774,5 +818,28 @@ mod tests {
             .unwrap()
             .with_turn_table(|h| 30.0 + h / 100.0);
         assert!((t.turn_loss_m_per_rad(1025.0) - 40.25).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_descents_table_checks_against_it_and_weighs_its_nodes() {
+        let descent = Descent {
+            polar: c182(),
+            wind: Wind::Calm,
+            turn_model: TurnModel::default(),
+            atmosphere: Atmosphere::Isa,
+            policy: SpeedPolicy::Optimal,
+            physics: Physics::ENERGY,
+        };
+        let t = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
+        assert_eq!(t.check(&descent), Ok(()));
+        // 180 × 91 nodes of C, g, crab and airspeed (f64) and blocked counts (u32), plus 91 turn
+        // losses (f64).
+        assert_eq!(t.heap_bytes(), 180 * 91 * (4 * 8 + 4) + 91 * 8);
+        // Its own turn table: it serves no descent any more.
+        let custom = t.with_turn_table(|_| 10.0);
+        assert_eq!(
+            custom.check_glides(&descent),
+            Err(TableMismatch { differs: "descent" })
+        );
     }
 }

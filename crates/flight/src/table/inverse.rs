@@ -19,7 +19,9 @@
 
 use std::f64::consts::{PI, TAU};
 
+use crate::manoeuvre::descent::Descent;
 use crate::numeric::fast_bearing::bearing_rad;
+use crate::table::fingerprint::TableMismatch;
 use crate::table::glide_table::GlideTable;
 use crate::Vec2;
 
@@ -60,8 +62,15 @@ pub struct TableInverse<'a> {
 }
 
 impl<'a> TableInverse<'a> {
-    /// The lookups of `table`.
-    pub fn new(table: &'a GlideTable) -> Self {
+    /// The lookups of `table`, which must hold `descent`'s straight glides
+    /// ([`GlideTable::check_glides`]): another descent's table is a [`TableMismatch`].
+    pub fn new(table: &'a GlideTable, descent: &Descent) -> Result<Self, TableMismatch> {
+        table.check_glides(descent)?;
+        Ok(Self::of(table))
+    }
+
+    /// The lookups of any table, whatever it was built from.
+    fn of(table: &'a GlideTable) -> Self {
         let grid = table.grid();
         let nb = grid.n_bearings;
         let first = table.column_m(0);
@@ -264,7 +273,7 @@ mod tests {
             d in 0f64..150_000.0, wind in prop_oneof![Just(0.0), 0f64..30.0],
         ) {
             let table = wind_table(wind);
-            let inv = TableInverse::new(&table);
+            let inv = TableInverse::of(&table);
             let v = Vec2::heading(chi) * 1000.0;
             let want = table.start_alt_m(v.bearing(), alt_to, d);
             let got = inv.start_alt_m(v, d, &inv.arrival(alt_to));
@@ -280,7 +289,7 @@ mod tests {
             chi in -7f64..7.0, half in 0f64..4.0, f in -1f64..1.0, wind in 0f64..30.0,
         ) {
             let table = wind_table(wind);
-            let inv = TableInverse::new(&table);
+            let inv = TableInverse::of(&table);
             let track = chi + f * half.min(PI);
             let s = inv.slope_bound(Vec2::heading(chi), half);
             let d = 20_000.0;
@@ -293,7 +302,7 @@ mod tests {
     fn still_air_table_is_bearing_free_and_its_slope_is_the_glide_ratio() {
         let table =
             GlideTable::from_integrand(TableGrid::standard(), |_, _| Some(13.3731)).unwrap();
-        let inv = TableInverse::new(&table);
+        let inv = TableInverse::of(&table);
         assert!(inv.bearing_free);
         let h = inv
             .start_alt_m(Vec2::new(-3.0, 4.0), 10_000.0, &inv.arrival(300.0))
@@ -308,18 +317,45 @@ mod tests {
         use crate::manoeuvre::descent::tests::c182;
         use crate::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
         for physics in [Physics::ENERGY, Physics::SmallAngle] {
-            let table = GlideTable::for_aircraft(
-                &c182(),
-                &Wind::Calm,
-                Atmosphere::Isa,
-                SpeedPolicy::Optimal,
+            let descent = Descent {
+                polar: c182(),
+                wind: Wind::Calm,
+                turn_model: TurnModel::default(),
+                atmosphere: Atmosphere::Isa,
+                policy: SpeedPolicy::Optimal,
                 physics,
-                &TurnModel::default(),
-                TableGrid::standard(),
-            )
-            .unwrap();
-            assert!(TableInverse::new(&table).bearing_free, "{physics:?}");
+            };
+            let table = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
+            let inv = TableInverse::new(&table, &descent).unwrap();
+            assert!(inv.bearing_free, "{physics:?}");
         }
+    }
+
+    #[test]
+    fn another_descents_table_is_an_error() {
+        use crate::manoeuvre::descent::tests::c182;
+        use crate::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
+        let descent = Descent {
+            polar: c182(),
+            wind: Wind::Calm,
+            turn_model: TurnModel::default(),
+            atmosphere: Atmosphere::Isa,
+            policy: SpeedPolicy::Optimal,
+            physics: Physics::ENERGY,
+        };
+        let table = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
+        let paper = Descent {
+            atmosphere: Atmosphere::SeaLevel,
+            ..descent.clone()
+        };
+        let err = TableInverse::new(&table, &paper).unwrap_err();
+        assert_eq!(err.differs, "atmosphere");
+        // A table of a bare integrand serves no descent.
+        let bare = GlideTable::from_integrand(TableGrid::standard(), |_, _| Some(13.3731)).unwrap();
+        assert_eq!(
+            TableInverse::new(&bare, &descent).unwrap_err().differs,
+            "descent"
+        );
     }
 
     #[test]
@@ -327,7 +363,7 @@ mod tests {
         // 20 m/s toward north; the steepest layer is the top one (8400–8500 m, mid-layer airspeed
         // 46.115·(1 + 8450/20 000)): g = (V + 20)/3.44835 along 0°, (V − 20)/3.44835 along 180°.
         let table = wind_table(20.0);
-        let inv = TableInverse::new(&table);
+        let inv = TableInverse::of(&table);
         let v_top = 46.115 * (1.0 + 8450.0 / 20_000.0);
         let down = inv.slope_bound(Vec2::heading(0.0), 0.0);
         let up = inv.slope_bound(Vec2::heading(PI), 0.0);
@@ -348,7 +384,7 @@ mod tests {
             (!(1000.0..=1500.0).contains(&h)).then_some(12.0)
         })
         .unwrap();
-        let inv = TableInverse::new(&table);
+        let inv = TableInverse::of(&table);
         let v = Vec2::new(1.0, 0.0);
         assert!(inv
             .start_alt_m(v, 400.0 * 12.0, &inv.arrival(500.0))
