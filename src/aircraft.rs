@@ -298,6 +298,19 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_c182_is_the_test_fixture() {
+        use crate::flight::test_support::{c182, C182_DEFAULT_BANK_DEG};
+        let ac = resolve_in("c182", &shipped()).unwrap();
+        assert_eq!(
+            ac.polar,
+            c182(),
+            "data/aircraft/c182.toml against test_support"
+        );
+        assert_eq!(ac.default_bank_rad, C182_DEFAULT_BANK_DEG.to_radians());
+        assert_eq!(ac.roll_rate_rad_s, None);
+    }
+
+    #[test]
     fn c182_reproduces_spec_best_glide() {
         // method §12 rows 1–2: A = 1.758145e-5, B = 79.5104; V_io 46.1150, L/D 13.3731.
         let ac = resolve_in("c182", &shipped()).unwrap();
