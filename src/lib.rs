@@ -12,5 +12,6 @@ pub mod config;
 pub use reachmap_flight as flight;
 pub mod geodesy;
 pub mod http;
+pub mod situation;
 pub mod terrain;
 pub mod tiles;

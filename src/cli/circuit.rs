@@ -46,7 +46,7 @@ pub struct CircuitArgs {
 /// Run `reachmap circuit`.
 pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
     let aircraft = args.aircraft.load()?;
-    let (atmosphere, _) = args.aircraft.model();
+    let atmosphere = args.aircraft.model.atmosphere();
     let sites = sites_file(&args.sites)?;
     let site = sites
         .iter()

@@ -1,43 +1,17 @@
-//! The flags every flight subcommand shares (aircraft, position, wind, turn model, model choice)
-//! and their validation into a [`Flight`]: a loaded aircraft, a [`Descent`], the start state and
-//! the local frame around the aircraft. Every bad value is a [`CliError::Usage`] naming the flag
-//! and the allowed range.
+//! The flags every flight subcommand shares (aircraft, position, wind, turn model, model choice),
+//! mapped onto a [`RawSituation`] and validated by [`situation::build`] into a [`Situation`].
+//! Every bad value is a [`CliError::Usage`] naming the flag and the allowed range.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 
-use super::wind_arg::{parse_wind, read_wind_profile};
+use super::wind_arg::{constant_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft::{self, Aircraft};
-use crate::flight::aero::atmosphere::Atmosphere;
-use crate::flight::aero::physics::Physics;
-use crate::flight::aero::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
-use crate::flight::aero::wind::Wind;
-use crate::flight::manoeuvre::descent::{Descent, State};
-use crate::flight::manoeuvre::turn::TurnModel;
-use crate::flight::numeric::units::KT_MPS;
-use crate::flight::Vec2;
-use crate::geodesy::{LatLon, LocalFrame};
-
-/// Lowest accepted aircraft/floor altitude (m AMSL).
-const MIN_ALT_M: f64 = -500.0;
-/// Highest accepted aircraft altitude (m AMSL): the ISA troposphere of method §1.
-const MAX_ALT_M: f64 = 11_000.0;
-/// Longest accepted reaction delay (s).
-const MAX_DELAY_S: f64 = 600.0;
-/// Fastest accepted roll rate (deg/s).
-const MAX_ROLL_RATE_DEG_S: f64 = 90.0;
-/// Which formulation to fly.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Model {
-    /// ISA density (TAS), speed to fly in wind and the energy-consistent glide (method §1, §4,
-    /// §9a, §14).
-    Corrected,
-    /// The paper's EAS-only formulation: σ ≡ 1 and best-glide speed on straight legs (method §6,
-    /// eq 34).
-    Paper,
-}
+use crate::situation::wind::WindInput;
+use crate::situation::{self, Field, Model, Notation, RawSituation, Situation, SituationError};
 
 /// The aircraft and how it flies.
 #[derive(Debug, Clone, Args)]
@@ -90,21 +64,6 @@ pub struct FlightArgs {
     pub eas_mps: Option<f64>,
 }
 
-/// A validated flight situation.
-#[derive(Debug, Clone)]
-pub struct Flight {
-    /// The aircraft profile.
-    pub aircraft: Aircraft,
-    /// How it descends.
-    pub descent: Descent,
-    /// The start state (at the origin of `frame`).
-    pub start: State,
-    /// Local east/north frame centred on the aircraft.
-    pub frame: LocalFrame,
-    /// Reaction delay (s).
-    pub delay_s: f64,
-}
-
 /// Check that `value` is finite and within `[lo, hi]`, naming `flag` otherwise.
 pub fn in_range(flag: &str, value: f64, lo: f64, hi: f64) -> Result<f64, CliError> {
     if value.is_finite() && (lo..=hi).contains(&value) {
@@ -121,117 +80,59 @@ impl AircraftArgs {
     pub fn load(&self) -> Result<Aircraft, CliError> {
         aircraft::resolve(&self.aircraft).map_err(|e| CliError::usage(format!("--aircraft: {e}")))
     }
+}
 
-    /// The atmosphere and speed policy of the chosen model.
-    pub fn model(&self) -> (Atmosphere, SpeedPolicy) {
-        match self.model {
-            Model::Corrected => (Atmosphere::Isa, SpeedPolicy::Optimal),
-            Model::Paper => (Atmosphere::SeaLevel, SpeedPolicy::BestGlide),
+/// The flag of a situation field.
+fn flag(field: Field) -> &'static str {
+    match field {
+        Field::Lat => "--lat",
+        Field::Lon => "--lon",
+        Field::Alt => "--alt",
+        Field::Heading => "--heading",
+        Field::Delay => "--delay-s",
+        Field::Bank => "--bank",
+        Field::RollRate => "--roll-rate",
+        Field::Wind => "--wind",
+        Field::WindProfile => "--wind-profile",
+        Field::Eas => "--eas-mps",
+    }
+}
+
+impl From<SituationError> for CliError {
+    /// The first failed field, named by its flag (one line, as every usage error).
+    fn from(e: SituationError) -> Self {
+        match e.0.first() {
+            Some(f) => CliError::usage(format!(
+                "{} {}",
+                flag(f.field),
+                f.reason(Notation::Brackets)
+            )),
+            None => CliError::usage(e.to_string()),
         }
     }
 }
 
 impl FlightArgs {
     /// Validate every flag and build the flight situation.
-    pub fn validate(&self) -> Result<Flight, CliError> {
-        let lat = in_range("--lat", self.lat, -90.0, 90.0)?;
-        let lon = in_range("--lon", self.lon, -180.0, 180.0)?;
-        let alt = in_range("--alt", self.alt, MIN_ALT_M, MAX_ALT_M)?;
-        let heading = in_range("--heading", self.heading, 0.0, 360.0)?;
-        let delay_s = in_range("--delay-s", self.delay_s, 0.0, MAX_DELAY_S)?;
-        let aircraft = self.aircraft.load()?;
-        let max_bank_deg = aircraft.max_bank_rad.to_degrees();
-        let bank_rad = match self.bank {
-            Some(b) => {
-                if !(b.is_finite() && b > 0.0 && b <= max_bank_deg) {
-                    return Err(CliError::usage(format!(
-                        "--bank {b} is outside the allowed range (0, {max_bank_deg:.0}] degrees for {}",
-                        aircraft.id
-                    )));
-                }
-                b.to_radians()
-            }
-            None => aircraft.default_bank_rad,
+    pub fn validate(&self) -> Result<Situation, CliError> {
+        let aircraft = Arc::new(self.aircraft.load()?);
+        let wind = match (&self.wind, &self.wind_profile) {
+            (Some(text), _) => WindInput::Constant(constant_wind(text)?),
+            (None, Some(path)) => read_wind_profile(path)?,
+            (None, None) => WindInput::Calm,
         };
-        let roll_rate_rad_s = match self.roll_rate {
-            Some(r) => {
-                if !(r.is_finite() && r > 0.0 && r <= MAX_ROLL_RATE_DEG_S) {
-                    return Err(CliError::usage(format!(
-                        "--roll-rate {r} is outside the allowed range (0, {MAX_ROLL_RATE_DEG_S}] deg/s"
-                    )));
-                }
-                Some(r.to_radians())
-            }
-            None => aircraft.roll_rate_rad_s,
-        };
-        let wind = self.wind(&aircraft)?;
-        let (atmosphere, policy) = self.aircraft.model();
-        let physics = match (self.aircraft.model, self.eas_mps) {
-            (Model::Paper, Some(_)) => {
-                return Err(CliError::usage(
-                    "--eas-mps needs --model corrected (the paper model has no energy ledger)",
-                ))
-            }
-            (Model::Paper, None) => Physics::SmallAngle,
-            (Model::Corrected, eas) => {
-                let (lo, hi) = aircraft.polar.speed_range_eas(1.0);
-                Physics::Energy {
-                    start_eas_mps: eas.map(|v| in_range("--eas-mps", v, lo, hi)).transpose()?,
-                }
-            }
-        };
-        let descent = Descent {
-            polar: aircraft.polar.clone(),
+        let raw = RawSituation {
+            lat_deg: self.lat,
+            lon_deg: self.lon,
+            alt_m: self.alt,
+            heading_deg: self.heading,
             wind,
-            turn_model: TurnModel {
-                bank_rad,
-                roll_rate_rad_s,
-            },
-            atmosphere,
-            policy,
-            physics,
+            bank_deg: self.bank,
+            roll_rate_deg_s: self.roll_rate,
+            delay_s: Some(self.delay_s),
+            model: Some(self.aircraft.model),
+            eas_mps: self.eas_mps,
         };
-        Ok(Flight {
-            aircraft,
-            descent,
-            start: State {
-                position: Vec2::ZERO,
-                alt_m: alt,
-                heading_rad: heading.to_radians().rem_euclid(std::f64::consts::TAU),
-                time_s: 0.0,
-            },
-            frame: LocalFrame::new(LatLon::new(lat, lon)),
-            delay_s,
-        })
-    }
-
-    /// The wind, refused at or above 0.9 of the best-glide speed (method §4) at sea level,
-    /// the slowest true airspeed anywhere above it.
-    fn wind(&self, aircraft: &Aircraft) -> Result<Wind, CliError> {
-        let limit_mps = MAX_WIND_FRACTION * aircraft.polar.best_glide().v_eas_mps;
-        let check = |flag: &str, speed_mps: f64| -> Result<(), CliError> {
-            if speed_mps >= limit_mps {
-                return Err(CliError::usage(format!(
-                    "{flag}: wind speed {:.1} kt is at or above 0.9 × best-glide speed of {}: allowed [0, {:.1}) kt",
-                    speed_mps / KT_MPS,
-                    aircraft.id,
-                    limit_mps / KT_MPS
-                )));
-            }
-            Ok(())
-        };
-        if let Some(w) = &self.wind {
-            let (from_rad, speed_mps) = parse_wind(w)?;
-            check("--wind", speed_mps)?;
-            return Ok(Wind::Constant(crate::flight::aero::wind::from_met(
-                from_rad, speed_mps,
-            )));
-        }
-        if let Some(path) = &self.wind_profile {
-            let (profile, max_mps) = read_wind_profile(path)?;
-            check("--wind-profile", max_mps)?;
-            return Ok(Wind::Profile(profile));
-        }
-        Ok(Wind::Calm)
+        Ok(situation::build(raw, aircraft)?)
     }
 }

@@ -8,11 +8,12 @@ use geojson::{Feature, Geometry};
 use serde_json::{json, Value};
 
 use super::dem_arg::DemArg;
-use super::flight_args::{in_range, Flight, FlightArgs};
+use super::flight_args::{in_range, FlightArgs};
 use super::footprint_png;
 use super::CliError;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan, EnvelopeSample, FanSample};
 use crate::flight::Vec2;
+use crate::situation::Situation;
 
 /// Which footprint to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -129,7 +130,7 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
 }
 
 /// One heading-fan sample as the JSON object of the footprint output.
-fn fan_json(flight: &Flight, s: &FanSample) -> Value {
+fn fan_json(flight: &Situation, s: &FanSample) -> Value {
     let ll = flight.frame.to_latlon(s.end);
     json!({
         "turn_deg": s.turn_rad.to_degrees(),
@@ -145,7 +146,7 @@ fn fan_json(flight: &Flight, s: &FanSample) -> Value {
 }
 
 /// One bearing-envelope sample as the JSON object of the footprint output.
-fn envelope_json(flight: &Flight, s: &EnvelopeSample) -> Value {
+fn envelope_json(flight: &Situation, s: &EnvelopeSample) -> Value {
     let ll = flight.frame.to_latlon(s.end);
     json!({
         "bearing_deg": s.bearing_rad.to_degrees(),
@@ -158,12 +159,12 @@ fn envelope_json(flight: &Flight, s: &EnvelopeSample) -> Value {
 }
 
 /// The footprint as an RFC 7946 Feature: a closed polygon ring, [lon, lat] order.
-fn geojson(flight: &Flight, args: &FootprintArgs, ring: &[Vec2]) -> Result<Value, CliError> {
+fn geojson(flight: &Situation, args: &FootprintArgs, ring: &[Vec2]) -> Result<Value, CliError> {
     let origin = flight.frame.origin();
     let properties = json!({
         "aircraft": flight.aircraft.id,
         "fan": format!("{:?}", args.fan).to_lowercase(),
-        "model": format!("{:?}", args.flight.aircraft.model).to_lowercase(),
+        "model": flight.model.name(),
         "lat": origin.lat_deg,
         "lon": origin.lon_deg,
         "alt_m": flight.start.alt_m,

@@ -10,12 +10,13 @@ use std::sync::OnceLock;
 
 use plotters::prelude::*;
 
-use super::flight_args::{Flight, FlightArgs, Model};
+use super::flight_args::FlightArgs;
 use super::CliError;
 use crate::flight::manoeuvre::descent::DescentError;
 use crate::flight::manoeuvre::turn::Side;
 use crate::flight::reach::footprint::heading_fan;
 use crate::flight::Vec2;
+use crate::situation::{Model, Situation};
 
 /// Environment variable naming a TrueType font for the labels.
 pub const FONT_ENV: &str = "REACHMAP_FONT";
@@ -68,7 +69,7 @@ fn xy(p: Vec2) -> (f64, f64) {
 /// A flown path: the turn sampled along its angle, the exit speed change, then the straight
 /// glide to the floor (sampled at eight intermediate altitudes, so drift in a wind profile shows).
 fn flown_path(
-    flight: &Flight,
+    flight: &Situation,
     floor_m: f64,
     turn_rad: f64,
 ) -> Result<Vec<(f64, f64)>, DescentError> {
@@ -133,7 +134,12 @@ fn drawing(args: &FlightArgs, model: Model, floor_m: f64) -> Result<Drawing, Cli
 }
 
 /// Draw the Fig 14 picture for these flags to `out`.
-pub fn draw(args: &FlightArgs, flight: &Flight, floor_m: f64, out: &Path) -> Result<(), CliError> {
+pub fn draw(
+    args: &FlightArgs,
+    flight: &Situation,
+    floor_m: f64,
+    out: &Path,
+) -> Result<(), CliError> {
     register_font()?;
     let drawings = [
         drawing(args, Model::Paper, floor_m)?,

@@ -7,12 +7,12 @@ use clap::Args;
 
 use super::db::DbArg;
 use super::dem_arg::DemArg;
-use super::wind_arg::{parse_wind, read_wind_profile};
+use super::wind_arg::{constant_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft;
 use crate::catalogue::landing::LandingFilter;
 use crate::catalogue::Site;
-use crate::flight::{from_met, Wind};
+use crate::flight::Wind;
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::geotiff::write_geotiff;
 use crate::tiles::field::reach_map::ReachMap;
@@ -81,12 +81,9 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
     let profile = aircraft::resolve(&args.aircraft)
         .map_err(|e| CliError::usage(format!("--aircraft: {e}")))?;
     let wind = match (&args.wind_profile, args.wind.as_str()) {
-        (Some(path), _) => Wind::Profile(read_wind_profile(path)?.0),
+        (Some(path), _) => read_wind_profile(path)?.wind(),
         (None, "calm") => Wind::Calm,
-        (None, text) => {
-            let (from_rad, speed_mps) = parse_wind(text)?;
-            Wind::Constant(from_met(from_rad, speed_mps))
-        }
+        (None, text) => constant_wind(text)?.wind(),
     };
     let sites: Vec<Site> = match &args.sites {
         Some(path) => super::reach::sites_file(path)?,

@@ -1,43 +1,20 @@
-//! The wind flags: `--wind FROM/SPEED{kt|mps}` and `--wind-profile file.csv` (columns
-//! `alt_m,from_deg,speed_mps`, method §8). Errors name the flag or the file line.
+//! The wind flags: `--wind FROM/SPEED{kt|mps}` (parsed by [`parse_wind`]) and
+//! `--wind-profile file.csv` (columns `alt_m,from_deg,speed_mps`, method §8). Errors name the
+//! flag or the file line.
 
 use std::path::Path;
 
 use super::{numeric_csv, CliError};
-use crate::flight::aero::wind::{WindKnot, WindProfile};
-use crate::flight::numeric::units::KT_MPS;
+use crate::flight::WindKnot;
+use crate::situation::wind::{parse_wind, ConstantWind, WindInput};
 
-/// Parse `FROM/SPEEDkt` or `FROM/SPEEDmps` (FROM in degrees true, [0, 360]) into
-/// (from-direction in radians, speed in m/s).
-pub fn parse_wind(text: &str) -> Result<(f64, f64), CliError> {
-    let bad = || {
-        CliError::usage(format!(
-            "--wind `{text}` must be FROM/SPEED with FROM in [0, 360] degrees and SPEED ≥ 0 followed by kt or mps, e.g. 270/10kt"
-        ))
-    };
-    let (from, speed) = text.split_once('/').ok_or_else(bad)?;
-    let from_deg: f64 = from.trim().parse().map_err(|_| bad())?;
-    let speed = speed.trim();
-    let (number, per_unit) = if let Some(n) = speed.strip_suffix("kt") {
-        (n, KT_MPS)
-    } else if let Some(n) = speed.strip_suffix("mps") {
-        (n, 1.0)
-    } else {
-        return Err(bad());
-    };
-    let value: f64 = number.trim().parse().map_err(|_| bad())?;
-    if !(from_deg.is_finite()
-        && (0.0..=360.0).contains(&from_deg)
-        && value.is_finite()
-        && value >= 0.0)
-    {
-        return Err(bad());
-    }
-    Ok((from_deg.to_radians(), value * per_unit))
+/// The `--wind FROM/SPEED{kt|mps}` flag (see [`parse_wind`]).
+pub fn constant_wind(text: &str) -> Result<ConstantWind, CliError> {
+    parse_wind(text).map_err(|e| CliError::usage(format!("--wind {e}")))
 }
 
-/// Read a wind-profile CSV; returns the profile and its strongest wind (m/s).
-pub fn read_wind_profile(path: &Path) -> Result<(WindProfile, f64), CliError> {
+/// Read a wind-profile CSV.
+pub fn read_wind_profile(path: &Path) -> Result<WindInput, CliError> {
     let rows = numeric_csv::read("--wind-profile", path, &["alt_m", "from_deg", "speed_mps"])?;
     let mut knots = Vec::new();
     for row in &rows {
@@ -71,10 +48,8 @@ pub fn read_wind_profile(path: &Path) -> Result<(WindProfile, f64), CliError> {
             speed_mps,
         });
     }
-    let max = knots.iter().map(|k| k.speed_mps).fold(0.0, f64::max);
-    let profile = WindProfile::new(&knots)
-        .map_err(|e| CliError::usage(format!("--wind-profile {}: {e}", path.display())))?;
-    Ok((profile, max))
+    WindInput::from_knots(&knots)
+        .map_err(|e| CliError::usage(format!("--wind-profile {}: {e}", path.display())))
 }
 
 #[cfg(test)]
@@ -82,20 +57,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn parses_knots_and_metres_per_second() {
-        let (from, speed) = parse_wind("270/10kt").unwrap();
-        assert!((from.to_degrees() - 270.0).abs() < 1e-12);
-        assert!((speed - 5.144_444).abs() < 1e-6);
-        assert_eq!(parse_wind("90/5mps").unwrap().1, 5.0);
-        for bad in [
-            "270",
-            "270/10",
-            "400/10kt",
-            "270/-1kt",
-            "NaN/3kt",
-            "270/infkt",
-        ] {
-            assert!(parse_wind(bad).is_err(), "{bad}");
+    fn the_wind_flag_names_itself() {
+        assert_eq!(constant_wind("90/5mps").unwrap().speed_mps, 5.0);
+        match constant_wind("270/ten") {
+            Err(CliError::Usage(m)) => {
+                assert!(m.starts_with("--wind `270/ten` is not FROM/SPEED"), "{m}")
+            }
+            other => panic!("{other:?}"),
         }
     }
 
@@ -111,9 +79,15 @@ mod tests {
 ",
         )
         .unwrap();
-        let (profile, max_mps) = read_wind_profile(&path).unwrap();
+        let WindInput::Profile {
+            profile,
+            max_speed_mps,
+        } = read_wind_profile(&path).unwrap()
+        else {
+            panic!("not a profile")
+        };
         assert_eq!(profile.knot_alts_m(), &[0.0, 1000.0]);
-        assert_eq!(max_mps, 12.5);
+        assert_eq!(max_speed_mps, 12.5);
         for (text, want) in [
             (
                 "alt_m,from_deg\n0,270\n",
