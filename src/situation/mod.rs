@@ -330,18 +330,18 @@ pub struct Echo {
 /// airspeed within the polar's speed range and only in the corrected model.
 pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, SituationError> {
     let mut errors = Vec::new();
-    let mut check = |field, value, allowed| checked(&mut errors, field, value, allowed);
-    let lat = check(Field::Lat, raw.lat_deg, LAT_DEG);
-    let lon = check(Field::Lon, raw.lon_deg, LON_DEG);
-    let alt = check(Field::Alt, raw.alt_m, ALT_M);
-    let heading = check(Field::Heading, raw.heading_deg, HEADING_DEG);
-    let delay = check(Field::Delay, raw.delay_s.unwrap_or(0.0), DELAY_S);
+    let e = &mut errors;
+    let lat = checked(e, Field::Lat, raw.lat_deg, LAT_DEG);
+    let lon = checked(e, Field::Lon, raw.lon_deg, LON_DEG);
+    let alt = checked(e, Field::Alt, raw.alt_m, ALT_M);
+    let heading = checked(e, Field::Heading, raw.heading_deg, HEADING_DEG);
+    let delay = checked(e, Field::Delay, raw.delay_s.unwrap_or(0.0), DELAY_S);
     let bank_rad = match raw.bank_deg {
-        Some(b) => check(Field::Bank, b, bank_deg(&aircraft)).map(f64::to_radians),
+        Some(b) => bank_rad(b, &aircraft).map_err(|f| e.push(f)).ok(),
         None => Some(aircraft.default_bank_rad),
     };
     let roll_rate_rad_s = match raw.roll_rate_deg_s {
-        Some(r) => check(Field::RollRate, r, ROLL_RATE_DEG_S).map(|r| Some(r.to_radians())),
+        Some(r) => checked(e, Field::RollRate, r, ROLL_RATE_DEG_S).map(|r| Some(r.to_radians())),
         None => Some(aircraft.roll_rate_rad_s),
     };
     let model = raw.model.unwrap_or_default();
@@ -483,13 +483,28 @@ const ROLL_RATE_DEG_S: Interval = Interval {
     suffix: Cow::Borrowed("deg/s"),
 };
 
-/// Accepted banks of `aircraft` (degrees): (0, its maximum].
-fn bank_deg(aircraft: &Aircraft) -> Interval {
-    Interval {
+/// The bank `bank_deg` in radians if it is in (0, the aircraft's maximum]. Compared in radians,
+/// the unit the profile's maximum is kept in: a bank typed as the profile's own `max_bank_deg`
+/// converts to the very same radians and is accepted exactly, whereas the maximum converted back
+/// is not always the number typed (60° → 59.99999999999999°), and a tolerance would accept
+/// banks above it.
+fn bank_rad(bank_deg: f64, aircraft: &Aircraft) -> Result<f64, FieldError> {
+    let rad = bank_deg.to_radians();
+    if bank_deg > 0.0 && rad <= aircraft.max_bank_rad {
+        return Ok(rad);
+    }
+    let allowed = Interval {
         lo_open: true,
         ..Interval::closed(0.0, aircraft.max_bank_rad.to_degrees())
             .with(Some(0), format!("degrees for {}", aircraft.id))
-    }
+    };
+    Err(FieldError {
+        field: Field::Bank,
+        problem: Problem::OutOfRange {
+            value: bank_deg,
+            allowed,
+        },
+    })
 }
 
 #[cfg(test)]
@@ -771,6 +786,29 @@ mod tests {
             ..raw()
         });
         assert_eq!(e[0].field, Field::WindProfile);
+    }
+
+    #[test]
+    fn the_bank_limit_accepts_the_profile_s_maximum_as_typed_and_nothing_above() {
+        let a = c182();
+        // The profile says max_bank_deg = 60; its radians converted back are 59.99999999999999.
+        assert!(a.max_bank_rad.to_degrees() < 60.0);
+        let bank = |b| {
+            build(
+                RawSituation {
+                    bank_deg: Some(b),
+                    ..raw()
+                },
+                c182(),
+            )
+        };
+        assert_eq!(
+            bank(60.0).unwrap().descent.turn_model.bank_rad,
+            a.max_bank_rad
+        );
+        for above in [60.0 + 1e-12, 60.000_001, f64::INFINITY, f64::NAN] {
+            assert_eq!(bank(above).unwrap_err().0[0].field, Field::Bank, "{above}");
+        }
     }
 
     #[test]
