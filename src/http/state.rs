@@ -200,32 +200,19 @@ impl AppState {
     /// Blocking: call it from `spawn_blocking`. Returns how many tables were built or found.
     pub fn prebuild_tables(&self, case_id: &str) -> usize {
         use super::glide_tables::TableKey;
-        use crate::flight::aero::atmosphere::Atmosphere;
-        use crate::flight::aero::physics::Physics;
-        use crate::flight::aero::speed_to_fly::SpeedPolicy;
-        use crate::flight::manoeuvre::descent::Descent;
-        let Some((wind, _)) = self
-            .wind_cases()
-            .get(case_id)
-            .and_then(super::input::flight_query::profile_of)
-        else {
+        use crate::situation::Model;
+        let Some(wind) = self.wind_cases().get(case_id).and_then(|c| c.wind()) else {
             return 0;
         };
         let mut built = 0;
         for (id, a) in &self.aircraft {
             // The default model only: `model=paper` tables are built on first use.
-            let descent = || Descent {
-                polar: a.polar.clone(),
-                wind: wind.clone(),
-                turn_model: a.turn_model(),
-                atmosphere: Atmosphere::Isa,
-                policy: SpeedPolicy::Optimal,
-                physics: Physics::ENERGY,
-            };
+            let model = Model::default();
+            let descent = || model.descent(a.polar.clone(), wind.wind(), a.turn_model());
             let key = TableKey {
                 aircraft: id.clone(),
                 wind_case: case_id.to_string(),
-                model: "corrected",
+                model: model.name(),
             };
             match self.glide_tables.get_or_build(&key, descent) {
                 Ok(_) => built += 1,

@@ -12,6 +12,8 @@ use super::middleware::auth::WriteAccess;
 use super::state::AppState;
 use crate::catalogue::wind_case_store::{KnotRecord, WindCaseRecord};
 use crate::catalogue::SqliteStore;
+use crate::flight::WindKnot;
+use crate::situation::wind::WindInput;
 use axum::extract::{Path, State};
 use axum::http::{header, StatusCode};
 use axum::response::IntoResponse;
@@ -98,6 +100,24 @@ impl WindCase {
             description: "still air at every altitude".to_string(),
             knots: Vec::new(),
         }
+    }
+
+    /// The wind of this case (calm without knots); `None` if its knots do not make a valid
+    /// profile.
+    pub fn wind(&self) -> Option<WindInput> {
+        if self.knots.is_empty() {
+            return Some(WindInput::Calm);
+        }
+        let knots: Vec<WindKnot> = self
+            .knots
+            .iter()
+            .map(|k| WindKnot {
+                alt_m: k.alt_m,
+                from_rad: k.from_deg.to_radians(),
+                speed_mps: k.speed_mps,
+            })
+            .collect();
+        WindInput::from_knots(&knots).ok()
     }
 
     /// Every field checked; the list names each offending field and its allowed range.

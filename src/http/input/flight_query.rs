@@ -5,33 +5,19 @@
 
 use super::params::QueryParams;
 use crate::aircraft::Aircraft;
-use crate::flight::aero::atmosphere::Atmosphere;
-use crate::flight::aero::physics::Physics;
-use crate::flight::aero::speed_to_fly::{SpeedPolicy, MAX_WIND_FRACTION};
-use crate::flight::aero::wind::{from_met, Wind, WindKnot, WindProfile};
 use crate::flight::manoeuvre::descent::{Descent, State};
-use crate::flight::manoeuvre::turn::TurnModel;
-use crate::flight::numeric::units::KT_MPS;
 use crate::flight::reach::bounds::RangeBound;
-use crate::flight::Vec2;
-use crate::geodesy::{LatLon, LocalFrame};
+use crate::geodesy::LocalFrame;
 use crate::http::glide_tables::TableKey;
 use crate::http::state::AppState;
-use crate::http::wind_cases::WindCase;
+use crate::situation::wind::{parse_wind, WindInput};
+use crate::situation::{
+    self, Field, Interval, Model, Notation, RawSituation, Situation, ALT_M, DELAY_S, HEADING_DEG,
+    LAT_DEG, LON_DEG, MIN_ALT_M,
+};
 use serde::Serialize;
 use std::sync::Arc;
 use utoipa::ToSchema;
-
-/// Lowest accepted aircraft altitude (m AMSL).
-pub const MIN_ALT_M: f64 = -500.0;
-/// Highest accepted aircraft altitude (m AMSL): the ISA troposphere (method §1).
-pub const MAX_ALT_M: f64 = 11_000.0;
-/// Fastest accepted start airspeed (m/s EAS); each aircraft's own speed range applies too.
-pub const MAX_EAS_MPS: f64 = 200.0;
-/// Longest accepted reaction delay (s).
-pub const MAX_DELAY_S: f64 = 600.0;
-/// Fastest accepted roll rate (deg/s).
-pub const MAX_ROLL_RATE_DEG_S: f64 = 90.0;
 
 /// The parameter names this parser reads.
 pub const FLIGHT_PARAMS: &[&str] = &[
@@ -117,72 +103,46 @@ pub struct FlightQuery {
     pub table_key: Option<TableKey>,
 }
 
-/// Parse `FROM/SPEED{kt|mps}` into (from-degrees, m/s).
-fn parse_wind(text: &str) -> Option<(f64, f64)> {
-    let (from, speed) = text.split_once('/')?;
-    let from_deg: f64 = from.trim().parse().ok()?;
-    let speed = speed.trim();
-    let (number, unit) = if let Some(n) = speed.strip_suffix("kt") {
-        (n, KT_MPS)
-    } else {
-        (speed.strip_suffix("mps")?, 1.0)
-    };
-    let v: f64 = number.trim().parse().ok()?;
-    (from_deg.is_finite() && (0.0..=360.0).contains(&from_deg) && v.is_finite() && v >= 0.0)
-        .then_some((from_deg, v * unit))
+/// The query parameter of a situation field.
+fn param(field: Field) -> &'static str {
+    match field {
+        Field::Lat => "lat",
+        Field::Lon => "lon",
+        Field::Alt => "alt_m",
+        Field::Heading => "heading_deg",
+        Field::Delay => "delay_s",
+        Field::Bank => "bank_deg",
+        Field::RollRate => "roll_rate_deg_s",
+        Field::Wind => "wind",
+        Field::WindProfile => "wind_case",
+        Field::Eas => "eas_mps",
+    }
 }
 
-/// The flight core's wind of a wind case and its strongest speed (m/s); `None` if its knots do
-/// not make a valid profile.
-pub(crate) fn profile_of(case: &WindCase) -> Option<(Wind, f64)> {
-    if case.knots.is_empty() {
-        return Some((Wind::Calm, 0.0));
-    }
-    let knots: Vec<WindKnot> = case
-        .knots
-        .iter()
-        .map(|k| WindKnot {
-            alt_m: k.alt_m,
-            from_rad: k.from_deg.to_radians(),
-            speed_mps: k.speed_mps,
-        })
-        .collect();
-    let max = case.knots.iter().map(|k| k.speed_mps).fold(0.0, f64::max);
-    WindProfile::new(&knots)
-        .ok()
-        .map(|p| (Wind::Profile(p), max))
+/// "a finite number in {range}", what a malformed or missing parameter should have been.
+fn number_in(range: &Interval) -> String {
+    format!("a finite number in {}", range.show(Notation::Rust))
 }
 
 impl FlightQuery {
-    /// Read and check the flight parameters; failures are recorded in `q` (the caller calls
-    /// [`QueryParams::finish`]) and `None` is returned.
+    /// Read the flight parameters and check them with [`situation::build`]; failures are
+    /// recorded in `q` (malformed 400, out of range 422; the caller calls
+    /// [`QueryParams::finish`]) and `None` is returned. The ranges are checked once the
+    /// parameters are well-formed.
     pub fn parse(q: &mut QueryParams, state: &AppState) -> Option<FlightQuery> {
-        let lat = q.req_f64("lat", -90.0..=90.0);
-        let lon = q.req_f64("lon", -180.0..=180.0);
-        let alt_m = q.req_f64("alt_m", MIN_ALT_M..=MAX_ALT_M);
-        let heading_deg = q.req_f64("heading_deg", 0.0..=360.0);
-        let delay_s = q.opt_f64("delay_s", 0.0..=MAX_DELAY_S).unwrap_or(0.0);
-        let bank_deg = q.opt_f64("bank_deg", 0.0..=90.0);
-        let roll_rate = q.opt_f64("roll_rate_deg_s", 0.0..=MAX_ROLL_RATE_DEG_S);
-        let eas_mps = q.opt_f64("eas_mps", 0.0..=MAX_EAS_MPS);
-        let corrected = (
-            Atmosphere::Isa,
-            SpeedPolicy::Optimal,
-            Physics::ENERGY,
-            "corrected",
-        );
-        let (atmosphere, policy, physics, model) = match q.raw("model").unwrap_or("corrected") {
-            "corrected" => corrected,
-            "paper" => (
-                Atmosphere::SeaLevel,
-                SpeedPolicy::BestGlide,
-                Physics::SmallAngle,
-                "paper",
-            ),
-            other => {
-                let msg = format!("`{other}` is not one of corrected, paper");
-                q.reject("model", msg);
-                corrected
+        let lat = q.req_number("lat", &number_in(&LAT_DEG));
+        let lon = q.req_number("lon", &number_in(&LON_DEG));
+        let alt_m = q.req_number("alt_m", &number_in(&ALT_M));
+        let heading_deg = q.req_number("heading_deg", &number_in(&HEADING_DEG));
+        let delay_s = q.opt_number("delay_s", &number_in(&DELAY_S));
+        let bank_deg = q.opt_number("bank_deg", "a finite number of degrees");
+        let roll_rate_deg_s = q.opt_number("roll_rate_deg_s", "a finite number of deg/s");
+        let eas_mps = q.opt_number("eas_mps", "a finite number of m/s EAS");
+        let model = match q.raw("model").map(str::parse::<Model>).transpose() {
+            Ok(m) => m,
+            Err(e) => {
+                q.reject("model", e.to_string());
+                None
             }
         };
         let aircraft = match q.raw("aircraft").map(str::to_owned) {
@@ -212,32 +172,16 @@ impl FlightQuery {
                 None
             }
             (Some(w), None) => match parse_wind(&w) {
-                Some((from_deg, speed_mps)) => Some((
-                    Wind::Constant(from_met(from_deg.to_radians(), speed_mps)),
-                    speed_mps,
-                    WindEcho {
-                        wind_case: None,
-                        from_deg: Some(from_deg),
-                        speed_mps: Some(speed_mps),
-                    },
-                )),
-                None => {
-                    q.reject("wind", format!("`{w}` is not FROM/SPEED with FROM in 0 ..= 360 degrees and SPEED ≥ 0 followed by kt or mps, e.g. 270/10kt"));
+                Ok(c) => Some((WindInput::Constant(c), None)),
+                Err(e) => {
+                    q.reject("wind", e.to_string());
                     None
                 }
             },
             (None, case) => {
                 let id = case.unwrap_or_else(|| "calm".to_string());
-                match state.wind_cases().get(&id).and_then(profile_of) {
-                    Some((wind, max)) => Some((
-                        wind,
-                        max,
-                        WindEcho {
-                            wind_case: Some(id),
-                            from_deg: None,
-                            speed_mps: None,
-                        },
-                    )),
+                match state.wind_cases().get(&id).and_then(|c| c.wind()) {
+                    Some(input) => Some((input, Some(id))),
                     None => {
                         q.reject_range(
                             "wind_case",
@@ -248,133 +192,74 @@ impl FlightQuery {
                 }
             }
         };
-        let aircraft = aircraft?;
-        let max_bank_deg = aircraft.max_bank_rad.to_degrees();
-        let bank_rad = match bank_deg {
-            Some(b) if b <= 0.0 || b > max_bank_deg + 1e-9 => {
-                q.reject_range(
-                    "bank_deg",
-                    format!(
-                        "{b} is outside (0, {max_bank_deg:.0}] degrees for {}",
-                        aircraft.id
-                    ),
-                );
-                None
-            }
-            Some(b) => Some(b.to_radians()),
-            None => Some(aircraft.default_bank_rad),
-        };
-        let roll_rate_rad_s = match roll_rate {
-            Some(r) if r <= 0.0 => {
-                q.reject_range(
-                    "roll_rate_deg_s",
-                    format!("{r} is outside (0, {MAX_ROLL_RATE_DEG_S}] deg/s"),
-                );
-                None
-            }
-            Some(r) => Some(Some(r.to_radians())),
-            None => Some(aircraft.roll_rate_rad_s),
-        };
-        let (wind, max_wind_mps, wind_echo) = wind?;
-        let limit_mps = MAX_WIND_FRACTION * aircraft.polar.best_glide().v_eas_mps;
-        if max_wind_mps >= limit_mps {
-            let name = if wind_echo.wind_case.is_some() {
-                "wind_case"
-            } else {
-                "wind"
-            };
-            q.reject_range(name, format!(
-                "wind speed {:.1} kt is at or above 0.9 × best-glide speed of {}: allowed 0 ..< {:.1} kt",
-                max_wind_mps / KT_MPS, aircraft.id, limit_mps / KT_MPS));
-            return None;
-        }
-        let physics = match (eas_mps, physics) {
-            (None, p) => p,
-            (Some(_), Physics::SmallAngle) => {
-                q.reject_range(
-                    "eas_mps",
-                    "only with model=corrected (the paper model flies best glide)",
-                );
-                return None;
-            }
-            (Some(v), Physics::Energy { .. }) => {
-                let (lo, hi) = aircraft.polar.speed_range_eas(1.0);
-                if !(lo..=hi).contains(&v) {
-                    q.reject_range(
-                        "eas_mps",
-                        format!(
-                            "{v} is outside {lo:.1} ..= {hi:.1} m/s EAS for {}",
-                            aircraft.id
-                        ),
-                    );
-                    return None;
-                }
-                Physics::Energy {
-                    start_eas_mps: Some(v),
-                }
-            }
-        };
-        let (lat, lon, alt_m, heading_deg) = (lat?, lon?, alt_m?, heading_deg?);
-        let (bank_rad, roll_rate_rad_s) = (bank_rad?, roll_rate_rad_s?);
-        let descent = Descent {
-            polar: aircraft.polar.clone(),
+        let (aircraft, (wind, wind_case)) = (aircraft?, wind?);
+        let raw = RawSituation {
+            lat_deg: lat?,
+            lon_deg: lon?,
+            alt_m: alt_m?,
+            heading_deg: heading_deg?,
             wind,
-            turn_model: TurnModel {
-                bank_rad,
-                roll_rate_rad_s,
-            },
-            atmosphere,
-            policy,
-            physics,
-        };
-        let start = State {
-            position: Vec2::ZERO,
-            alt_m,
-            heading_rad: heading_deg.to_radians().rem_euclid(std::f64::consts::TAU),
-            time_s: 0.0,
-        };
-        let Ok(start_eas_mps) = descent.start_eas_mps(&start) else {
-            q.reject_range(
-                "heading_deg",
-                "no speed to fly holds this heading in this wind",
-            );
-            return None;
-        };
-        let range = RangeBound::new(
-            &descent,
-            alt_m,
+            bank_deg,
+            roll_rate_deg_s,
             delay_s,
-            max_wind_mps,
+            model,
+            eas_mps,
+        };
+        match situation::build(raw, aircraft) {
+            Ok(s) => Some(FlightQuery::new(s, wind_case)),
+            Err(e) => {
+                for f in &e.0 {
+                    q.reject_range(param(f.field), f.reason(Notation::Rust));
+                }
+                None
+            }
+        }
+    }
+
+    /// The query of a validated situation whose wind is the wind case `wind_case` (`None`: an
+    /// ad-hoc `wind=`).
+    fn new(s: Situation, wind_case: Option<String>) -> FlightQuery {
+        let start_eas_mps = s.echo.start_eas_mps;
+        let range = RangeBound::new(
+            &s.descent,
+            s.start.alt_m,
+            s.delay_s,
+            s.max_wind_mps,
             start_eas_mps,
             MIN_ALT_M,
         );
-        let table_key = wind_echo.wind_case.clone().map(|wind_case| TableKey {
-            aircraft: aircraft.id.clone(),
+        let model = s.model.name();
+        let table_key = wind_case.clone().map(|wind_case| TableKey {
+            aircraft: s.aircraft.id.clone(),
             wind_case,
             model,
         });
-        Some(FlightQuery {
+        FlightQuery {
             table_key,
             range,
             echo: FlightEcho {
-                lat,
-                lon,
-                alt_m,
-                heading_deg,
-                aircraft: aircraft.id.clone(),
-                wind: wind_echo,
-                bank_deg: bank_rad.to_degrees(),
-                roll_rate_deg_s: roll_rate_rad_s.map(f64::to_degrees),
-                delay_s,
+                lat: s.echo.lat_deg,
+                lon: s.echo.lon_deg,
+                alt_m: s.echo.alt_m,
+                heading_deg: s.echo.heading_deg,
+                aircraft: s.aircraft.id.clone(),
+                wind: WindEcho {
+                    wind_case,
+                    from_deg: s.echo.wind.map(|w| w.from_deg),
+                    speed_mps: s.echo.wind.map(|w| w.speed_mps),
+                },
+                bank_deg: s.echo.bank_deg,
+                roll_rate_deg_s: s.echo.roll_rate_deg_s,
+                delay_s: s.delay_s,
                 model,
                 start_eas_mps,
             },
-            aircraft,
-            descent,
-            start,
-            frame: LocalFrame::new(LatLon::new(lat, lon)),
-            delay_s,
-            max_wind_mps,
-        })
+            aircraft: s.aircraft,
+            descent: s.descent,
+            start: s.start,
+            frame: s.frame,
+            delay_s: s.delay_s,
+            max_wind_mps: s.max_wind_mps,
+        }
     }
 }

@@ -55,37 +55,45 @@ impl QueryParams {
         self.out_of_range.push(InvalidParam::new(name, reason));
     }
 
-    /// An optional finite number within `range`; records the failure and returns `None` otherwise.
-    pub fn opt_f64(&mut self, name: &str, range: RangeInclusive<f64>) -> Option<f64> {
+    /// An optional finite number (any value; the range is checked elsewhere); records the
+    /// failure as "`raw` is not {what}" and returns `None` otherwise.
+    pub fn opt_number(&mut self, name: &str, what: &str) -> Option<f64> {
         let raw = self.raw(name)?.trim().to_owned();
-        let allowed = format!("a finite number in {} ..= {}", range.start(), range.end());
         match raw.parse::<f64>() {
-            Ok(v) if v.is_finite() => {
-                if range.contains(&v) {
-                    Some(v)
-                } else {
-                    self.reject_range(name, format!("{v} is out of range; allowed {allowed}"));
-                    None
-                }
-            }
+            Ok(v) if v.is_finite() => Some(v),
             _ => {
-                self.reject(name, format!("`{raw}` is not {allowed}"));
+                self.reject(name, format!("`{raw}` is not {what}"));
                 None
             }
         }
     }
 
+    /// A required finite number (see [`Self::opt_number`]); missing is "required: {what}".
+    pub fn req_number(&mut self, name: &str, what: &str) -> Option<f64> {
+        if self.raw(name).is_none() {
+            self.reject(name, format!("required: {what}"));
+            return None;
+        }
+        self.opt_number(name, what)
+    }
+
+    /// An optional finite number within `range`; records the failure and returns `None` otherwise.
+    pub fn opt_f64(&mut self, name: &str, range: RangeInclusive<f64>) -> Option<f64> {
+        let allowed = format!("a finite number in {} ..= {}", range.start(), range.end());
+        let v = self.opt_number(name, &allowed)?;
+        if range.contains(&v) {
+            Some(v)
+        } else {
+            self.reject_range(name, format!("{v} is out of range; allowed {allowed}"));
+            None
+        }
+    }
+
     /// A required finite number within `range`.
     pub fn req_f64(&mut self, name: &str, range: RangeInclusive<f64>) -> Option<f64> {
+        let allowed = format!("a finite number in {} ..= {}", range.start(), range.end());
         if self.raw(name).is_none() {
-            self.reject(
-                name,
-                format!(
-                    "required: a finite number in {} ..= {}",
-                    range.start(),
-                    range.end()
-                ),
-            );
+            self.reject(name, format!("required: {allowed}"));
             return None;
         }
         self.opt_f64(name, range)
