@@ -54,12 +54,19 @@ fn mapped_folders(doc: &str) -> Vec<String> {
 fn every_source_folder_has_one_line_in_the_module_map_and_every_line_a_folder() {
     let doc = fs::read_to_string(root().join("docs/architecture.md")).expect("the doc is readable");
     let mapped = mapped_folders(&doc);
-    assert!(!mapped.is_empty(), "docs/architecture.md has no `## Module map` list");
+    assert!(
+        !mapped.is_empty(),
+        "docs/architecture.md has no `## Module map` list"
+    );
     let mut tree = BTreeSet::new();
     source_folders(&root().join("src"), &mut tree);
     source_folders(&root().join("crates/flight/src"), &mut tree);
     let listed: BTreeSet<String> = mapped.iter().cloned().collect();
-    assert_eq!(listed.len(), mapped.len(), "a folder is listed twice: {mapped:?}");
+    assert_eq!(
+        listed.len(),
+        mapped.len(),
+        "a folder is listed twice: {mapped:?}"
+    );
     let missing: Vec<_> = tree.difference(&listed).collect();
     let extra: Vec<_> = listed.difference(&tree).collect();
     assert!(
@@ -70,6 +77,7 @@ fn every_source_folder_has_one_line_in_the_module_map_and_every_line_a_folder() 
 
 #[test]
 fn the_map_parser_reads_only_the_module_map_section() {
-    let doc = "# t\n- `a/` no\n## Module map\n- `src/` yes\n- `src/x/` also\ntext\n## Next\n- `b/` no\n";
+    let doc =
+        "# t\n- `a/` no\n## Module map\n- `src/` yes\n- `src/x/` also\ntext\n## Next\n- `b/` no\n";
     assert_eq!(mapped_folders(doc), ["src/", "src/x/"]);
 }
