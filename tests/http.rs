@@ -43,11 +43,13 @@ impl Server {
                 .build()?;
             rt.block_on(async move {
                 let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await?;
+                let limits = http::ConnectionLimits::from_config(&st.config);
+                // The app (and the catalogue it loads) is ready before the test gets the address,
+                // so a test that then locks the database cannot race the initial load.
+                let app = make_app(st);
                 addr_tx
                     .send(listener.local_addr()?)
                     .map_err(std::io::Error::other)?;
-                let limits = http::ConnectionLimits::from_config(&st.config);
-                let app = make_app(st);
                 http::serve(listener, app, limits, async move {
                     let _ = stop_rx.await;
                 })
