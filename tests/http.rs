@@ -56,7 +56,8 @@ impl Server {
                 .await
             })
         });
-        let addr = addr_rx.recv_timeout(Duration::from_secs(10)).unwrap();
+        // Generous: building the app loads a catalogue (and may build tables) in a debug build.
+        let addr = addr_rx.recv_timeout(Duration::from_secs(300)).unwrap();
         Server {
             base: format!("http://{addr}"),
             state,
