@@ -5,6 +5,14 @@
 //! detail and reach the client only as a generic message carrying the request id, so internals
 //! (paths, SQL, panics) never leak.
 
+use crate::catalogue::StoreError;
+use crate::flight::reach::footprint::FootprintError;
+use crate::flight::reach::ReachError;
+use crate::flight::table::fingerprint::TableMismatch;
+use crate::flight::table::glide_table::EnvelopeError;
+use crate::tiles::encode::geotiff::GeoTiffError;
+use crate::tiles::encode::png_encode::PngError;
+use crate::tiles::grid::tilejson::TileJsonError;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
@@ -126,10 +134,23 @@ pub enum ApiError {
     /// The catalogue is still loading (503).
     #[error("the service is starting: the catalogue is still loading")]
     NotReady,
-    /// A server-side failure; the detail is logged, never sent (500).
-    #[error("internal error: {0}")]
-    Internal(String),
+    /// A shared resource is briefly unavailable, e.g. the database is locked by another writer
+    /// past the busy timeout (503 with `Retry-After`); the detail says what to retry.
+    #[error("{0}")]
+    Unavailable(String),
+    /// A server-side failure; the context and the source chain are logged, never sent (500).
+    #[error("internal error: {context}")]
+    Internal {
+        /// What the server was doing.
+        context: String,
+        /// The error that caused it, kept for the log.
+        #[source]
+        source: Option<BoxError>,
+    },
 }
+
+/// A source error kept for the log.
+pub type BoxError = Box<dyn std::error::Error + Send + Sync + 'static>;
 
 impl ApiError {
     /// A single bad parameter (400).
@@ -140,6 +161,25 @@ impl ApiError {
     /// A single out-of-range parameter (422).
     pub fn out_of_range(name: impl Into<String>, reason: impl Into<String>) -> Self {
         ApiError::Unprocessable(vec![InvalidParam::new(name, reason)])
+    }
+
+    /// A server-side failure without an underlying error (500).
+    pub fn internal(context: impl Into<String>) -> Self {
+        ApiError::Internal {
+            context: context.into(),
+            source: None,
+        }
+    }
+
+    /// A server-side failure caused by `source` while doing `context` (500).
+    pub fn internal_from(
+        context: impl Into<String>,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        ApiError::Internal {
+            context: context.into(),
+            source: Some(Box::new(source)),
+        }
     }
 
     /// The problem object for this error (5xx details replaced by a generic message).
@@ -190,7 +230,13 @@ impl ApiError {
                 "Service not ready",
                 self.to_string(),
             ),
-            ApiError::Internal(_) => Problem::typed(
+            ApiError::Unavailable(m) => Problem::typed(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "unavailable",
+                "Service temporarily unavailable",
+                m.clone(),
+            ),
+            ApiError::Internal { .. } => Problem::typed(
                 StatusCode::INTERNAL_SERVER_ERROR,
                 "internal",
                 "Internal server error",
@@ -211,11 +257,87 @@ fn summary(params: &[InvalidParam]) -> String {
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        if let ApiError::Internal(detail) = &self {
-            tracing::error!(%detail, "internal error");
+        if let ApiError::Internal { .. } = &self {
+            tracing::error!(detail = %error_chain(&self), "internal error");
         }
-        self.to_problem().into_response()
+        let retry = matches!(self, ApiError::Unavailable(_));
+        let mut res = self.to_problem().into_response();
+        if retry {
+            res.headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
+        }
+        res
     }
+}
+
+/// `error: cause: cause …`, for the log.
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut next = e.source();
+    while let Some(cause) = next {
+        out.push_str(": ");
+        out.push_str(&cause.to_string());
+        next = cause.source();
+    }
+    out
+}
+
+impl From<StoreError> for ApiError {
+    /// A database locked past the busy timeout is worth a retry (503); anything else is a
+    /// server fault (500).
+    fn from(e: StoreError) -> Self {
+        let busy = matches!(
+            &e,
+            StoreError::Sql(rusqlite::Error::SqliteFailure(f, _))
+                if matches!(f.code, rusqlite::ErrorCode::DatabaseBusy | rusqlite::ErrorCode::DatabaseLocked)
+        );
+        if busy {
+            ApiError::Unavailable(
+                "the catalogue database is busy with another writer; retry shortly".to_string(),
+            )
+        } else {
+            ApiError::internal_from("catalogue store", e)
+        }
+    }
+}
+
+impl From<ReachError> for ApiError {
+    /// A table that does not match its descent is a server fault (500); every other solver
+    /// failure comes from this query's flight inputs (422 on `flight`).
+    fn from(e: ReachError) -> Self {
+        match e {
+            ReachError::Table(t) => ApiError::internal_from("glide table", t),
+            other => ApiError::out_of_range("flight", other.to_string()),
+        }
+    }
+}
+
+impl From<FootprintError> for ApiError {
+    /// Footprint failures come from this query's flight inputs (422 on `flight`).
+    fn from(e: FootprintError) -> Self {
+        ApiError::out_of_range("flight", e.to_string())
+    }
+}
+
+/// Errors that can only be server faults (500), each with what the server was doing.
+macro_rules! internal_errors {
+    ($($ty:ty => $context:literal),* $(,)?) => {$(
+        impl From<$ty> for ApiError {
+            fn from(e: $ty) -> Self {
+                ApiError::internal_from($context, e)
+            }
+        }
+    )*};
+}
+
+internal_errors! {
+    tokio::task::JoinError => "background task",
+    TableMismatch => "glide table does not match its descent",
+    EnvelopeError => "glide table build",
+    PngError => "PNG encoding",
+    GeoTiffError => "GeoTIFF encoding",
+    TileJsonError => "TileJSON",
+    serde_json::Error => "JSON encoding",
 }
 
 #[cfg(test)]
@@ -224,7 +346,7 @@ mod tests {
 
     #[test]
     fn internal_detail_never_reaches_the_body() {
-        let p = ApiError::Internal("disk /var/secret full".into()).to_problem();
+        let p = ApiError::internal("disk /var/secret full").to_problem();
         let json = serde_json::to_string(&p).unwrap();
         assert_eq!(p.status, 500);
         assert!(!json.contains("secret"), "{json}");
@@ -250,5 +372,55 @@ mod tests {
         assert_eq!(v["type"], "about:blank");
         assert_eq!(v["title"], "Method Not Allowed");
         assert!(v.get("invalid_params").is_none());
+    }
+
+    /// A real SQLite lock: another connection holds the write lock and this one does not wait.
+    fn busy_error() -> StoreError {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("busy.db");
+        let holder = rusqlite::Connection::open(&path).unwrap();
+        holder
+            .execute_batch("CREATE TABLE t (x); BEGIN IMMEDIATE; INSERT INTO t VALUES (1);")
+            .unwrap();
+        let writer = rusqlite::Connection::open(&path).unwrap();
+        writer.busy_timeout(std::time::Duration::ZERO).unwrap();
+        StoreError::Sql(writer.execute_batch("BEGIN IMMEDIATE").unwrap_err())
+    }
+
+    #[test]
+    fn a_locked_database_is_a_503_with_retry_after() {
+        let res = ApiError::from(busy_error()).into_response();
+        assert_eq!(res.status(), StatusCode::SERVICE_UNAVAILABLE);
+        assert_eq!(res.headers()[header::RETRY_AFTER], "1");
+    }
+
+    #[test]
+    fn a_corrupt_row_is_a_500_whose_detail_stays_in_the_log() {
+        let e = ApiError::from(StoreError::Corrupt {
+            id: "EGNX".into(),
+            column: "kind",
+            value: "zeppelin".into(),
+        });
+        assert!(error_chain(&e).contains("zeppelin"), "{}", error_chain(&e));
+        let json = serde_json::to_string(&e.to_problem()).unwrap();
+        assert!(json.contains("\"status\":500"), "{json}");
+        assert!(!json.contains("zeppelin"), "{json}");
+    }
+
+    #[test]
+    fn a_table_mismatch_is_a_server_fault_and_a_solver_failure_a_flight_422() {
+        let mismatch = crate::flight::reach::ReachError::Table(TableMismatch { differs: "wind" });
+        assert_eq!(ApiError::from(mismatch).to_problem().status, 500);
+        let bad = crate::flight::reach::ReachError::OutOfRange(
+            crate::flight::numeric::out_of_range::OutOfRange {
+                field: "alt_m",
+                value: -5.0,
+                allowed: ">= 0",
+            },
+        );
+        let p = ApiError::from(bad).to_problem();
+        assert_eq!(p.status, 422);
+        assert_eq!(p.invalid_params[0].name, "flight");
+        assert!(p.invalid_params[0].reason.contains("alt_m"), "{p:?}");
     }
 }

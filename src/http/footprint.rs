@@ -67,7 +67,7 @@ pub async fn get_footprint(
         }
     }
     q.finish()?;
-    let f = flight.ok_or_else(|| ApiError::Internal("flight parse without error".into()))?;
+    let f = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
     let step_rad = step_deg.to_radians();
     let fail = |e: crate::flight::reach::footprint::FootprintError| {
         ApiError::out_of_range("flight", e.to_string())
@@ -112,8 +112,7 @@ pub async fn get_footprint(
         ..Feature::default()
     };
     // Through a serde_json value, whose maps sort their keys: the order the service has always written.
-    let doc = serde_json::to_value(&feature)
-        .map_err(|e| ApiError::Internal(format!("footprint GeoJSON: {e}")))?;
+    let doc = serde_json::to_value(&feature)?;
     Ok((
         [(header::CONTENT_TYPE, "application/geo+json")],
         doc.to_string(),

@@ -73,7 +73,7 @@ pub fn with_middleware(routes: Router, state: &AppState) -> Router {
             .map(String::as_str)
             .or_else(|| panic.downcast_ref::<&str>().copied())
             .unwrap_or("non-string panic payload");
-        ApiError::Internal(format!("handler panicked: {msg}")).into_response()
+        ApiError::internal(format!("handler panicked: {msg}")).into_response()
     };
     let shedding = ServiceBuilder::new()
         .layer(HandleErrorLayer::new(overload_to_problem))

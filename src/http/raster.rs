@@ -59,13 +59,10 @@ pub async fn raster(
     }
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let tif = tokio::task::spawn_blocking(move || {
-        let values = map
-            .raster(&grid)
-            .map_err(|e| ApiError::Internal(e.to_string()))?;
-        geotiff_bytes(&grid, &values).map_err(|e| ApiError::Internal(e.to_string()))
+        let values = map.raster(&grid)?;
+        Ok::<_, ApiError>(geotiff_bytes(&grid, &values)?)
     })
-    .await
-    .map_err(|e| ApiError::Internal(format!("raster task: {e}")))??;
+    .await??;
     let mut resp = cached_response(&state, &headers, &tif, "image/tiff");
     resp.headers_mut().insert(
         header::CONTENT_DISPOSITION,

@@ -166,7 +166,7 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
     let radius_km = q.opt_f64("radius_km", 0.0..=MAX_RADIUS_KM);
     let exact = q.opt_bool("exact").unwrap_or(false);
     q.finish()?;
-    let flight = flight.ok_or_else(|| ApiError::Internal("flight parse without error".into()))?;
+    let flight = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
     Ok(Parsed {
         flight,
         exact,
@@ -267,15 +267,14 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
                     turn_model: f.aircraft.turn_model(),
                     ..f.descent.clone()
                 })
-                .map_err(|e| ApiError::Internal(format!("glide table {key:?}: {e}")))?,
+                .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e))?,
         ),
         _ => None,
     };
     let (mut results, solved) = best_k(options, p.limit, |batch| match table.as_deref() {
         Some(t) => reach_with_table(&f.descent, t, &query, batch),
         None => reach(&f.descent, &query, batch),
-    })
-    .map_err(|e| ApiError::out_of_range("flight", e.to_string()))?;
+    })?;
     results.truncate(p.limit);
     let sites = results
         .iter()
@@ -455,8 +454,7 @@ pub async fn post_batch(
             })
             .collect::<Vec<_>>()
     })
-    .await
-    .map_err(|e| ApiError::Internal(format!("batch task: {e}")))?;
+    .await?;
     Ok(Json(BatchResponse {
         results,
         computation_ms: started.elapsed().as_secs_f64() * 1000.0,

@@ -56,10 +56,7 @@ pub async fn reach_height(
     };
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let cap_alt_m = map.cap_alt_m();
-    let r = tokio::task::spawn_blocking(move || map.at(LatLon::new(lat, lon)))
-        .await
-        .map_err(|e| ApiError::Internal(format!("reach task: {e}")))?
-        .map_err(|e| ApiError::Internal(e.to_string()))?;
+    let r = tokio::task::spawn_blocking(move || map.at(LatLon::new(lat, lon))).await??;
     Ok(Json(match r {
         Some(r) => ReachHeightDto {
             reachable: true,

@@ -177,7 +177,7 @@ fn in_bbox(catalogue: &Catalogue, [w, s, e, n]: [f64; 4], filter: SiteFilter) ->
 /// A GeoJSON feature or collection as JSON. Through a serde_json value, whose maps sort their
 /// keys (see [`crate::catalogue::feature`]).
 fn geojson_value(body: &impl Serialize) -> Result<Value, ApiError> {
-    serde_json::to_value(body).map_err(|e| ApiError::Internal(format!("GeoJSON: {e}")))
+    Ok(serde_json::to_value(body)?)
 }
 
 fn geojson(status: StatusCode, v: &Value) -> Response {
@@ -385,11 +385,10 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
     let db_path = state.config.db_path.clone();
     let snapshot = state.catalogue();
     let built = tokio::task::spawn_blocking(move || -> Result<(bool, Catalogue), ApiError> {
-        let internal = |e: crate::catalogue::StoreError| ApiError::Internal(e.to_string());
-        let mut store = SqliteStore::open(&db_path).map_err(internal)?;
+        let mut store = SqliteStore::open(&db_path)?;
         let existed = match &change {
             Change::Create(site) => {
-                if !store.create(site).map_err(internal)? {
+                if !store.create(site)? {
                     return Err(ApiError::Conflict(format!(
                         "site `{}` exists; PUT /v1/sites/{} replaces it",
                         site.id, site.id
@@ -398,13 +397,13 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
                 false
             }
             Change::Upsert(site) => {
-                let mut tx = store.begin_import().map_err(internal)?;
-                tx.upsert(site).map_err(internal)?;
-                tx.commit().map_err(internal)?;
+                let mut tx = store.begin_import()?;
+                tx.upsert(site)?;
+                tx.commit()?;
                 snapshot.get(&site.id).is_some()
             }
             Change::Delete(id) => {
-                if !store.delete(id).map_err(internal)? {
+                if !store.delete(id)? {
                     return Err(ApiError::NotFound(format!("no site `{id}`")));
                 }
                 true
@@ -422,8 +421,7 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
         }
         Ok((existed, Catalogue::new(sites)))
     })
-    .await
-    .map_err(|e| ApiError::Internal(format!("index rebuild task: {e}")))??;
+    .await??;
     let (existed, catalogue) = built;
     state.replace_catalogue(catalogue);
     Ok(existed)

@@ -113,8 +113,7 @@ pub async fn reach_map(
             ))
         })
     })
-    .await
-    .map_err(|e| ApiError::Internal(format!("map build task: {e}")))?
+    .await?
 }
 
 /// A `200` with `bytes`, `content_type`, a strong ETag and the configured `Cache-Control`, or
@@ -149,8 +148,7 @@ pub async fn legend(
     State(state): State<Arc<AppState>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let png =
-        legend_png(&ColourRamp::default_ramp()).map_err(|e| ApiError::Internal(e.to_string()))?;
+    let png = legend_png(&ColourRamp::default_ramp())?;
     Ok(cached_response(&state, &headers, &png, "image/png"))
 }
 
@@ -221,18 +219,15 @@ pub async fn tile(
         Some(b) => b,
         None => {
             let png = tokio::task::spawn_blocking(move || {
-                let (grid, _) = map
-                    .tile(id, size)
-                    .map_err(|e| ApiError::Internal(e.to_string()))?;
+                let (grid, _) = map.tile(id, size)?;
                 if terrarium {
                     terrarium_png(&grid)
                 } else {
                     colour_png(&grid, &ColourRamp::default_ramp())
                 }
-                .map_err(|e| ApiError::Internal(e.to_string()))
+                .map_err(ApiError::from)
             })
-            .await
-            .map_err(|e| ApiError::Internal(format!("tile task: {e}")))??;
+            .await??;
             let b: Arc<[u8]> = png.into();
             state.tiles.store_tile(key, b.clone());
             b
@@ -270,7 +265,7 @@ pub async fn tilejson(
         b.east_deg.min(180.0),
         b.north_deg.min(MAX_LAT_DEG),
     )
-    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    .map_err(|e| ApiError::internal_from("TileJSON bounds", e))?;
     let host = headers
         .get(header::HOST)
         .and_then(|h| h.to_str().ok())
@@ -284,8 +279,7 @@ pub async fn tilejson(
         bounds,
         MIN_ZOOM,
         MAX_ADVERTISED_ZOOM,
-    )
-    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    )?;
     Ok(Json(doc).into_response())
 }
 

@@ -233,9 +233,7 @@ pub async fn create(
     let record = WindCaseRecord::from(&case);
     let stored =
         tokio::task::spawn_blocking(move || SqliteStore::open(&db_path)?.insert_wind_case(&record))
-            .await
-            .map_err(|e| ApiError::Internal(format!("wind-case writer: {e}")))?
-            .map_err(|e| ApiError::Internal(format!("wind-case store: {e}")))?;
+            .await??;
     if !stored || !state.insert_wind_case(case.clone()) {
         return Err(conflict());
     }
