@@ -320,28 +320,9 @@ impl Shape {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-
-    /// Paper Table 2 (method §2).
-    pub(crate) const C182_GEOMETRY: PolarGeometry = PolarGeometry {
-        cd0: 0.0245,
-        wing_area_m2: 16.16,
-        aspect_ratio: 7.48,
-        k: 1.3408,
-        weight_n: 13793.0,
-    };
-
-    /// C182 clean limits used throughout the tests.
-    pub(crate) const C182_LIMITS: SpeedLimits = SpeedLimits {
-        stall_eas_mps: 28.0,
-        never_exceed_eas_mps: 90.0,
-    };
-
-    /// The C182 polar of method §2 (A = 1.758145e-5, B = 79.5104).
-    pub(crate) fn c182() -> Polar {
-        Polar::parabolic(1.758145e-5, 79.5104, C182_LIMITS).unwrap()
-    }
+    use crate::test_support::{c182, C182_GEOMETRY, C182_LIMITS};
 
     fn rel(x: f64, y: f64) -> f64 {
         ((x - y) / y).abs()

@@ -225,8 +225,8 @@ fn search_optimal_eas(polar: &Polar, sigma: f64, tail_mps: f64, cross_mps: f64) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::aero::polar::tests::c182;
     use crate::aero::polar::{Polar, SpeedLimits};
+    use crate::test_support::c182;
 
     use crate::numeric::units::KT_MPS as KT;
 

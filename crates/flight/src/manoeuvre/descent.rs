@@ -574,26 +574,11 @@ impl TurnPath<'_> {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-    use crate::aero::polar::{PolarGeometry, SpeedLimits};
     use crate::aero::wind::from_met;
+    use crate::test_support::c182;
     use std::f64::consts::PI;
-
-    pub(crate) fn c182() -> Polar {
-        let g = PolarGeometry {
-            cd0: 0.0245,
-            wing_area_m2: 16.16,
-            aspect_ratio: 7.48,
-            k: 1.3408,
-            weight_n: 13793.0,
-        };
-        let limits = SpeedLimits {
-            stall_eas_mps: 28.81,
-            never_exceed_eas_mps: 90.03,
-        };
-        Polar::from_geometry(&g, limits).unwrap()
-    }
 
     fn descent(atmosphere: Atmosphere, wind: Wind) -> Descent {
         Descent {

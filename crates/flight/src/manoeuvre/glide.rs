@@ -424,9 +424,9 @@ fn integrate(
 mod tests {
     use super::*;
     use crate::aero::physics::Physics;
-    use crate::aero::polar::tests::c182;
     use crate::aero::wind::{from_met, WindKnot, WindProfile};
     use crate::manoeuvre::turn::{turn, Side, TurnModel};
+    use crate::test_support::c182;
     use std::f64::consts::{FRAC_PI_2, PI};
 
     use crate::numeric::units::KT_MPS as KT;

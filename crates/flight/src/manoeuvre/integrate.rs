@@ -556,10 +556,10 @@ fn check_inputs(
 mod tests {
     use super::*;
     use crate::aero::atmosphere::sigma;
-    use crate::aero::polar::tests::c182;
     use crate::aero::wind::{from_met, WindKnot, WindProfile};
     use crate::manoeuvre::glide::{glide_heading, GlideSettings};
     use crate::manoeuvre::turn::turn;
+    use crate::test_support::c182;
     use std::f64::consts::{FRAC_PI_2, PI};
 
     use crate::numeric::units::KT_MPS as KT;

@@ -385,7 +385,7 @@ fn check_sigma(sigma: f64) -> Result<(), TurnError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::aero::polar::tests::c182;
+    use crate::test_support::c182;
 
     fn instant(bank_deg: f64) -> TurnModel {
         TurnModel::instant(bank_deg.to_radians())

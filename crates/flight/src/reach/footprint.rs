@@ -333,8 +333,8 @@ mod tests {
     use crate::aero::physics::Physics;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Wind};
-    use crate::manoeuvre::descent::tests::c182;
     use crate::manoeuvre::turn::TurnModel;
+    use crate::test_support::c182;
 
     use crate::numeric::units::KT_MPS as KT;
 

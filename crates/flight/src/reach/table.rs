@@ -364,12 +364,12 @@ mod tests {
     use crate::aero::physics::Physics;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Hemisphere, Wind, WindProfile};
-    use crate::manoeuvre::descent::tests::c182;
     use crate::manoeuvre::turn::TurnModel;
     use crate::numeric::units::KT_MPS as KT;
     use crate::reach::exact::Margins;
     use crate::table::fingerprint::TableMismatch;
     use crate::table::glide_table::TableGrid;
+    use crate::test_support::c182;
 
     fn descent(wind: Wind, turn_model: TurnModel) -> Descent {
         Descent {

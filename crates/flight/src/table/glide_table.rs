@@ -622,9 +622,9 @@ mod tests {
     use crate::aero::polar::Polar;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Hemisphere, Wind, WindKnot, WindProfile};
-    use crate::manoeuvre::descent::tests::c182;
     use crate::manoeuvre::glide::glide_track;
     use crate::manoeuvre::turn::TurnModel;
+    use crate::test_support::c182;
 
     /// Exact start altitude: bisection on altitude with the exact straight glide `glide_track`.
     fn exact_start_alt(

@@ -314,7 +314,7 @@ mod tests {
 
     #[test]
     fn the_c182_still_air_table_is_bearing_free() {
-        use crate::manoeuvre::descent::tests::c182;
+        use crate::test_support::c182;
         use crate::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
         for physics in [Physics::ENERGY, Physics::SmallAngle] {
             let descent = Descent {
@@ -333,7 +333,7 @@ mod tests {
 
     #[test]
     fn another_descents_table_is_an_error() {
-        use crate::manoeuvre::descent::tests::c182;
+        use crate::test_support::c182;
         use crate::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
         let descent = Descent {
             polar: c182(),
