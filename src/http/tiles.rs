@@ -17,10 +17,8 @@ use axum::{Json, Router};
 use super::error::ApiError;
 use super::glide_tables::TableKey;
 use super::state::AppState;
-use super::wind_cases::WindCase;
 use crate::catalogue::landing::LandingFilter;
 use crate::flight::reach::height::ReachHeightOptions;
-use crate::flight::{Wind, WindKnot, WindProfile};
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::field_png::{colour_png, terrarium_png};
 use crate::tiles::encode::legend::legend_png;
@@ -47,25 +45,6 @@ pub fn router() -> Router<Arc<AppState>> {
         .route("/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}", get(tile))
 }
 
-/// The flight-core wind of a wind case (no knots = calm; method §8 profile otherwise).
-pub fn wind_of(case: &WindCase) -> Result<Wind, ApiError> {
-    if case.knots.is_empty() {
-        return Ok(Wind::Calm);
-    }
-    let knots: Vec<WindKnot> = case
-        .knots
-        .iter()
-        .map(|k| WindKnot {
-            alt_m: k.alt_m,
-            from_rad: k.from_deg.to_radians(),
-            speed_mps: k.speed_mps,
-        })
-        .collect();
-    WindProfile::new(&knots)
-        .map(Wind::Profile)
-        .map_err(|e| ApiError::out_of_range("wind_case", e.to_string()))
-}
-
 /// The cached map of (`aircraft`, `wind_case`) over the current catalogue, built on first use
 /// (off the async threads) on the `corrected` glide table of the shared cache
 /// (`AppState::glide_tables`). Unknown aircraft or wind case: 404; catalogue loading: 503.
@@ -82,7 +61,12 @@ pub async fn reach_map(
         .get(wind_case)
         .cloned()
         .ok_or_else(|| ApiError::NotFound(format!("no wind case `{wind_case}`")))?;
-    let wind = wind_of(&case)?;
+    let wind = case
+        .wind()
+        .ok_or_else(|| {
+            ApiError::out_of_range("wind_case", "its knots do not make a valid wind profile")
+        })?
+        .wind();
     let profile = state
         .aircraft(aircraft)
         .ok_or_else(|| ApiError::NotFound(format!("no aircraft `{aircraft}`")))?;
