@@ -24,8 +24,9 @@ use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
 use crate::flight::Vec2;
-use crate::flight::{Atmosphere, Physics, SpeedPolicy, Wind};
+use crate::flight::Wind;
 use crate::geodesy::{LatLon, LocalFrame};
+use crate::situation::Model;
 
 use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{sample, sample_tile, FieldGrid};
@@ -71,17 +72,11 @@ pub struct ReachMap {
 }
 
 impl ReachMap {
-    /// The descent of `aircraft`'s maps in `wind`: ISA, speed to fly, the energy physics, and the
-    /// profile's default bank and roll rate for the circuit and the turn table.
+    /// The descent of `aircraft`'s maps in `wind`: the corrected model (ISA, speed to fly, the
+    /// energy physics) with the profile's default bank and roll rate for the circuit and the turn
+    /// table.
     pub fn descent_of(aircraft: &Aircraft, wind: Wind) -> Descent {
-        Descent {
-            polar: aircraft.polar.clone(),
-            wind,
-            turn_model: aircraft.turn_model(),
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
-        }
+        Model::Corrected.descent(aircraft.polar.clone(), wind, aircraft.turn_model())
     }
 
     /// The map of `sites` for `descent` (circuits flown at best glide of its polar and at its
