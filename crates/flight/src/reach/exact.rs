@@ -11,121 +11,20 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::query::{
+    LandingOption, Margins, ReachError, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
+};
 use super::rank::rank;
-use crate::aero::polar_error::PolarError;
-use crate::manoeuvre::circuit::{Circuit, CircuitError, Join};
+use crate::manoeuvre::circuit::{Circuit, CircuitError};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::root::brent_root;
-use crate::table::fingerprint::TableMismatch;
 use crate::Vec2;
 
 /// Scan step of the turn angle (rad): 1°.
 const SCAN_RAD: f64 = TAU / 360.0;
 /// Root tolerance on the turn angle (rad).
 const ROOT_TOL_RAD: f64 = 1e-9;
-/// Excesses closer than this (m) are a tie, broken in favour of the into-wind landing.
-pub const TIE_M: f64 = 1.0;
-/// Height above the site at which the circuit's density is taken (m, method §10).
-pub const CIRCUIT_SIGMA_HEIGHT_M: f64 = 300.0;
-
-/// One landing direction of one site.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LandingOption {
-    /// Index of the site in the caller's list.
-    pub site_index: usize,
-    /// Initial aiming point, world metres.
-    pub iap: Vec2,
-    /// Landing heading Ψ_L (rad, clockwise from north).
-    pub landing_heading_rad: f64,
-    /// Site elevation (m AMSL).
-    pub elevation_m: f64,
-}
-
-/// Safety margins, as glide computers offer them. A site is reachable when
-/// `(h_av − h_req' − arrival_height_m)·G_g' − distance_fraction·distance ≥ 0`, where `h_req'`
-/// and the ground glide ratio `G_g'` are computed with the polar's L/D scaled by
-/// `glide_ratio_factor`. The defaults (0 m, 0, 1.0) make `reachable` the paper's
-/// `excess ≥ 0` (method §11, eq 61).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Margins {
-    /// Height to spare on arrival at the join point (m, ≥ 0).
-    pub arrival_height_m: f64,
-    /// Extra distance to spare as a fraction of the distance to the join point (≥ 0).
-    pub distance_fraction: f64,
-    /// Plan with this fraction of the polar's glide ratio (in (0, 1]).
-    pub glide_ratio_factor: f64,
-}
-
-impl Default for Margins {
-    fn default() -> Self {
-        Margins {
-            arrival_height_m: 0.0,
-            distance_fraction: 0.0,
-            glide_ratio_factor: 1.0,
-        }
-    }
-}
-
-/// What is asked: where the aircraft is, its reaction delay, the circuit bank and the margins.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReachQuery {
-    /// Aircraft state now (world metres, altitude AMSL, heading).
-    pub start: State,
-    /// Seconds flown straight ahead at best glide before turning (≥ 0).
-    pub delay_s: f64,
-    /// Bank of the circuit's turns (rad); must lie in the aircraft's valid range (method §10).
-    pub circuit_bank_rad: f64,
-    /// Safety margins.
-    pub margins: Margins,
-}
-
-/// The answer for one landing option.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReachResult {
-    /// The landing option.
-    pub option: LandingOption,
-    /// The circuit join chosen.
-    pub join: Join,
-    /// Join altitude AMSL (m).
-    pub join_alt_m: f64,
-    /// Straight-line distance from the aircraft to the join point (m).
-    pub distance_m: f64,
-    /// Height needed to get from the aircraft to the join point (m), the reaction delay's loss
-    /// included, if any path exists.
-    pub required_height_m: Option<f64>,
-    /// Spare glide distance beyond the join point before margins (m), the paper's excess.
-    pub excess_m: Option<f64>,
-    /// Spare distance after the margins (m); `reachable` ⇔ ≥ 0.
-    pub excess_after_margins_m: Option<f64>,
-    /// Whether the join point is reached with the margins to spare.
-    pub reachable: bool,
-    /// Signed turn before the straight glide to the join (rad, positive = right).
-    pub turn_rad: Option<f64>,
-    /// Headwind component on the landing heading at the site (m/s, positive = into wind).
-    pub headwind_mps: f64,
-}
-
-/// Why reachability cannot be evaluated.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ReachError {
-    /// A manoeuvre failed (bad turn model, wind too strong, delay too long, ...).
-    #[error(transparent)]
-    Descent(#[from] DescentError),
-    /// The circuit cannot be flown at the requested bank.
-    #[error(transparent)]
-    Circuit(#[from] CircuitError),
-    /// The glide-ratio margin is out of range.
-    #[error(transparent)]
-    Polar(#[from] PolarError),
-    /// A margin is out of range.
-    #[error(transparent)]
-    OutOfRange(#[from] OutOfRange),
-    /// The glide table handed in was built for another descent.
-    #[error(transparent)]
-    Table(#[from] TableMismatch),
-}
-
 /// The best way found to a target point: the answer of a [`PathSolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Path {
@@ -273,7 +172,7 @@ pub(crate) fn check_margins(m: &Margins) -> Result<(), ReachError> {
 }
 
 /// Evaluate every landing option (method §11) and rank them: largest excess first,
-/// unreachable-by-any- path last; within [`TIE_M`] the into-wind landing first.
+/// unreachable-by-any- path last; within [`TIE_M`](super::query::TIE_M) the into-wind landing first.
 ///
 /// The circuit bank is checked once at sea-level density (the widest valid range, method §10):
 /// outside it the query is an error. A site so high that no circuit can be flown at that bank in

@@ -5,7 +5,9 @@ pub mod bounds;
 pub(crate) mod exact;
 pub mod footprint;
 pub mod height;
+pub mod query;
 pub mod rank;
 pub mod table;
 
 pub use exact::*;
+pub use query::*;

@@ -3,7 +3,7 @@
 
 use std::cmp::Ordering;
 
-use super::exact::{LandingOption, ReachResult, TIE_M};
+use super::query::{LandingOption, ReachResult, TIE_M};
 
 /// The answer order: largest excess first, options no path reaches last; excesses within
 /// [`TIE_M`] of each other are a tie, broken in favour of the into-wind landing.

@@ -27,10 +27,8 @@ use std::f64::consts::TAU;
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::manoeuvre::glide::MIN_ALT_M;
 use crate::numeric::root::brent_root;
-use crate::reach::exact::{
-    check_margins, evaluate, reach, wrap_pi, LandingOption, Path, PathSolver, ReachError,
-    ReachQuery, ReachResult,
-};
+use crate::reach::exact::{check_margins, evaluate, reach, wrap_pi, Path, PathSolver};
+use crate::reach::query::{LandingOption, ReachError, ReachQuery, ReachResult};
 use crate::table::glide_table::GlideTable;
 use crate::Vec2;
 
@@ -366,7 +364,7 @@ mod tests {
     use crate::aero::wind::{from_met, Hemisphere, Wind, WindProfile};
     use crate::manoeuvre::turn::TurnModel;
     use crate::numeric::units::KT_MPS as KT;
-    use crate::reach::exact::Margins;
+    use crate::reach::query::Margins;
     use crate::table::fingerprint::TableMismatch;
     use crate::table::glide_table::TableGrid;
     use crate::test_support::c182;
