@@ -1,9 +1,11 @@
-//! `GET /healthz` (the process is up) and `GET /readyz` (the catalogue is loaded: 503 until then),
-//! for load balancers and orchestrators.
+//! `GET /healthz` (the process is up), `GET /readyz` (the catalogue is loaded: 503 until then)
+//! and `GET /metrics` (Prometheus), for load balancers, orchestrators and monitoring.
 
 use super::error::ApiError;
 use super::state::AppState;
 use axum::extract::State;
+use axum::http::{header, HeaderValue};
+use axum::response::IntoResponse;
 use axum::routing::get;
 use axum::{Json, Router};
 use serde::Serialize;
@@ -43,9 +45,28 @@ pub async fn readyz(State(state): State<Arc<AppState>>) -> Result<Json<HealthSta
     }))
 }
 
-/// `GET /healthz`, `GET /readyz`.
+/// The Prometheus scrape endpoint.
+#[utoipa::path(get, path = "/metrics", tag = "operations",
+    responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
+pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoResponse {
+    let body = state.metrics.render(
+        state.is_ready(),
+        state.catalogue_size(),
+        state.glide_tables.len(),
+    );
+    (
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("text/plain; version=0.0.4; charset=utf-8"),
+        )],
+        body,
+    )
+}
+
+/// `GET /healthz`, `GET /readyz`, `GET /metrics`.
 pub fn router() -> Router<Arc<AppState>> {
     Router::new()
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
+        .route("/metrics", get(get_metrics))
 }

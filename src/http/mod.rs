@@ -47,7 +47,6 @@ use tower_http::trace::{DefaultOnResponse, TraceLayer};
 pub fn app(state: Arc<AppState>) -> Router {
     let routes = Router::new()
         .merge(health::router())
-        .merge(middleware::metrics::router())
         .merge(openapi::router())
         .merge(wind_cases::router())
         .merge(sites::router())

@@ -1,7 +1,6 @@
 //! `GET /openapi.json`: the OpenAPI 3.1 description generated from the handlers' annotations
 //! (utoipa), so the document cannot drift from the code. No UI is served.
 
-use super::middleware::metrics;
 use super::state::AppState;
 use super::{aircraft, error, footprint, health, reach, sites, wind_cases};
 use axum::http::header;
@@ -24,7 +23,7 @@ use utoipa::{Modify, OpenApi};
     paths(
         health::healthz,
         health::readyz,
-        metrics::get_metrics,
+        health::get_metrics,
         openapi_json,
         wind_cases::list,
         wind_cases::show,

@@ -5,8 +5,8 @@
 //! builds the replacement completely and swaps the `Arc` in one assignment, so no reader ever sees
 //! a half-built value.
 
+use super::input::wind_case::WindCase;
 use super::middleware::metrics::Metrics;
-use super::wind_cases::WindCase;
 use crate::aircraft::Aircraft;
 use crate::catalogue::{Site, SiteIndex};
 use crate::config::Config;
@@ -172,7 +172,7 @@ impl AppState {
         for case in &stored {
             self.insert_wind_case(case.clone());
         }
-        self.prebuild_tables(super::wind_cases::CALM);
+        self.prebuild_tables(super::input::wind_case::CALM);
         self.set_ready(true);
         // Tables of stored cases after readiness: a query that comes first builds its own.
         for case in &stored {

@@ -1,6 +1,8 @@
 //! Turning a request into validated input: the shared flight situation of the reach and
-//! footprint routes, query-string parameters, and JSON bodies with problem+json rejections.
+//! footprint routes, query-string parameters, JSON bodies with problem+json rejections, and the
+//! wind-case body.
 
 pub mod flight_query;
 pub mod json_body;
 pub mod params;
+pub mod wind_case;

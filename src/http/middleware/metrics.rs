@@ -1,16 +1,12 @@
-//! `GET /metrics`: Prometheus text exposition (format 0.0.4), written by hand.
+//! The request metrics behind `GET /metrics`, in Prometheus text exposition (format 0.0.4).
 //!
 //! Request counts by method, matched route and status; latency histograms by method and matched
 //! route; panics caught; readiness, catalogue size and glide tables built. Unmatched paths share
 //! the route label `unmatched` so a scan of random URLs cannot blow up the label set.
 
-use crate::http::state::AppState;
 use axum::extract::{MatchedPath, Request, State};
-use axum::http::{header, HeaderValue};
 use axum::middleware::Next;
-use axum::response::{IntoResponse, Response};
-use axum::routing::get;
-use axum::Router;
+use axum::response::Response;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -156,29 +152,6 @@ pub async fn track(State(metrics): State<Arc<Metrics>>, req: Request, next: Next
         start.elapsed().as_secs_f64(),
     );
     res
-}
-
-/// The Prometheus scrape endpoint.
-#[utoipa::path(get, path = "/metrics", tag = "operations",
-    responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
-pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoResponse {
-    let body = state.metrics.render(
-        state.is_ready(),
-        state.catalogue_size(),
-        state.glide_tables.len(),
-    );
-    (
-        [(
-            header::CONTENT_TYPE,
-            HeaderValue::from_static("text/plain; version=0.0.4; charset=utf-8"),
-        )],
-        body,
-    )
-}
-
-/// `GET /metrics`.
-pub fn router() -> Router<Arc<AppState>> {
-    Router::new().route("/metrics", get(get_metrics))
 }
 
 #[cfg(test)]
