@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs everything reachmap needs on a fresh Debian 12 machine (idempotent; quick when done).
 # System: GDAL (DEM reading), SQLite, pkg-config, wrk (load tests), DejaVu fonts (PNG labels). Python venv: JSBSim and numpy
-# for the validation harness, matplotlib for its plots. Rust nightly and cargo-fuzz for scripts/fuzz.sh.
+# for the validation harness, matplotlib for its plots, openapi-spec-validator for the OpenAPI test. Rust nightly and cargo-fuzz for scripts/fuzz.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,7 +20,7 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv"
   python3 -m venv .venv
 fi
-if ! .venv/bin/python -c "import jsbsim, numpy, matplotlib, pytest" >/dev/null 2>&1; then
+if ! .venv/bin/python -c "import jsbsim, numpy, matplotlib, pytest, openapi_spec_validator" >/dev/null 2>&1; then
   echo "setup: installing Python packages"
   .venv/bin/pip install -q -r tests/validation/requirements.txt
 fi

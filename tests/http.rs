@@ -1183,58 +1183,86 @@ fn sigterm_stops_the_binary_with_exit_0() {
     assert_eq!(status.code(), Some(0));
 }
 
+/// Every (path, methods) of the service's router, read from its `Debug` form (axum lists each
+/// route id's allowed methods and each route id's path); HEAD, which GET implies, is left out.
+fn router_routes() -> Vec<(String, Vec<String>)> {
+    let debug = format!("{:?}", http::routes());
+    let id_of = |s: &str| s.split(')').next().unwrap_or("").to_string();
+    let mut methods = std::collections::HashMap::new();
+    for part in debug.split("RouteId(").skip(1) {
+        let id = id_of(part);
+        if let Some(allow) = part.split("allow_header: Bytes(b\"").nth(1) {
+            let allow = &allow[..allow.find('"').unwrap()];
+            let ms: Vec<String> = allow
+                .split(',')
+                .filter(|m| *m != "HEAD")
+                .map(str::to_lowercase)
+                .collect();
+            methods.insert(id, ms);
+        }
+    }
+    let node = debug
+        .split("node: Node { paths: {")
+        .nth(1)
+        .expect("router Debug has its paths");
+    let mut routes = Vec::new();
+    for part in node.split("RouteId(").skip(1) {
+        let id = id_of(part);
+        // The paths map ends where an entry is no longer `N): "path"`.
+        let Some(quoted) = part.strip_prefix(&format!("{id}): \"")) else {
+            break;
+        };
+        let path = quoted[..quoted.find('"').unwrap()].to_string();
+        let ms = methods
+            .get(&id)
+            .cloned()
+            .unwrap_or_else(|| panic!("{path}: no methods"));
+        routes.push((path, ms));
+    }
+    routes.sort();
+    routes
+}
+
 #[test]
 fn openapi_is_valid_and_lists_every_route() {
     let s = Server::start(config());
     let doc = get_url(&s.url("/openapi.json")).json();
-    assert!(doc["openapi"].as_str().unwrap().starts_with("3."), "{doc}");
-    assert!(doc["info"]["title"].is_string() && doc["info"]["version"].is_string());
     let paths = doc["paths"].as_object().unwrap();
-    let expected: &[(&str, &[&str])] = &[
-        ("/healthz", &["get"]),
-        ("/readyz", &["get"]),
-        ("/metrics", &["get"]),
-        ("/openapi.json", &["get"]),
-        ("/v1/wind-cases", &["get", "post"]),
-        ("/v1/wind-cases/{id}", &["get"]),
-        ("/v1/sites", &["get", "post"]),
-        ("/v1/sites/{id}", &["get", "put", "delete"]),
-        ("/v1/reach", &["get"]),
-        ("/v1/reach/batch", &["post"]),
-        ("/v1/footprint", &["get"]),
-        ("/v1/aircraft", &["get"]),
-        ("/v1/aircraft/{id}", &["get"]),
-        ("/v1/tiles/legend.png", &["get"]),
-        ("/v1/tiles/{aircraft}/{wind_case}/tilejson.json", &["get"]),
-        ("/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}", &["get"]),
-        ("/v1/reach/height", &["get"]),
-        ("/v1/raster", &["get"]),
-    ];
-    for (path, methods) in expected {
+    let routes = router_routes();
+    assert!(routes.len() >= 18, "{routes:?}");
+    for (path, methods) in &routes {
         let item = paths
-            .get(*path)
+            .get(path)
             .unwrap_or_else(|| panic!("{path} missing from openapi"));
-        for m in *methods {
-            let op = &item[*m];
-            assert!(op.is_object(), "{m} {path} missing");
-            assert!(op["responses"].is_object(), "{m} {path} has no responses");
-        }
+        let documented: Vec<&String> = item.as_object().unwrap().keys().collect();
+        let mut served: Vec<&String> = methods.iter().collect();
+        served.sort();
+        let mut documented = documented;
+        documented.sort();
+        assert_eq!(served, documented, "{path}: served vs documented methods");
     }
-    // Structural validity: every $ref resolves to a component schema, every path parameter
-    // in a template is declared.
-    let text = doc.to_string();
-    for r in text.split("\"$ref\":\"").skip(1) {
-        let target = &r[..r.find('"').unwrap()];
-        let name = target
-            .strip_prefix("#/components/schemas/")
-            .unwrap_or_else(|| panic!("unexpected ref {target}"));
-        assert!(
-            doc["components"]["schemas"][name].is_object(),
-            "dangling $ref {target}"
-        );
-    }
+    assert_eq!(
+        paths.len(),
+        routes.len(),
+        "documented paths the router lacks"
+    );
+    // Every operation: a unique operationId, responses with a content type, every path
+    // parameter of its template declared, every parameter typed.
+    let mut ids = std::collections::HashSet::new();
     for (path, item) in paths {
-        for (_, op) in item.as_object().unwrap() {
+        for (m, op) in item.as_object().unwrap() {
+            let id = op["operationId"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{m} {path}: no operationId"));
+            assert!(ids.insert(id.to_string()), "operationId {id} used twice");
+            for (status, r) in op["responses"].as_object().unwrap() {
+                if !["204", "304"].contains(&status.as_str()) {
+                    assert!(
+                        r["content"].is_object(),
+                        "{m} {path} {status}: no content type"
+                    );
+                }
+            }
             for seg in path.split('/').filter(|s| s.starts_with('{')) {
                 let name = seg.trim_matches(|c| c == '{' || c == '}');
                 let declared = op["parameters"]
@@ -1242,9 +1270,64 @@ fn openapi_is_valid_and_lists_every_route() {
                     .is_some_and(|ps| ps.iter().any(|p| p["name"] == name && p["in"] == "path"));
                 assert!(declared, "{path}: path parameter {name} not declared");
             }
+            for p in op["parameters"].as_array().into_iter().flatten() {
+                assert!(p["schema"]["type"].is_string(), "{m} {path}: {p}");
+            }
         }
     }
+    let content = |path: &str, status: &str| {
+        doc["paths"][path]["get"]["responses"][status]["content"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        content("/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}", "200"),
+        ["image/png"]
+    );
+    assert_eq!(content("/v1/raster", "200"), ["image/tiff"]);
+    assert_eq!(content("/v1/sites", "200"), ["application/geo+json"]);
+    assert_eq!(
+        doc["paths"]["/v1/sites"]["get"]["responses"]["200"]["content"]["application/geo+json"]
+            ["schema"]["$ref"],
+        "#/components/schemas/SiteFeatureCollection"
+    );
+    // The documented ranges are the ones enforced.
+    let res_m = doc["paths"]["/v1/raster"]["get"]["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "res_m")
+        .unwrap()["schema"]
+        .clone();
+    let max = res_m["maximum"].as_f64().unwrap();
+    let r = get_url(&s.url(&format!(
+        "/v1/raster?bbox=-1.4,52.8,-1.3,52.9&res_m={}",
+        max * 1.01
+    )));
+    r.problem(422);
+    assert!(doc["servers"][0]["url"].is_string(), "{}", doc["servers"]);
     assert!(doc["components"]["securitySchemes"]["api_key"].is_object());
+    // An independent validator of the whole document (installed into .venv by scripts/setup.sh).
+    let validator = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/.venv/bin/openapi-spec-validator"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("openapi.json");
+    std::fs::write(&file, get_url(&s.url("/openapi.json")).body).unwrap();
+    let out = std::process::Command::new(validator)
+        .arg(&file)
+        .output()
+        .unwrap_or_else(|e| panic!("{validator}: {e} (run scripts/setup.sh)"));
+    assert!(
+        out.status.success(),
+        "openapi-spec-validator: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// Run `n` copies of `request` at once (released together by a barrier); their statuses, sorted.

@@ -72,7 +72,7 @@ pub struct AircraftList {
 }
 
 /// List the aircraft profiles.
-#[utoipa::path(get, path = "/v1/aircraft", tag = "aircraft",
+#[utoipa::path(get, path = "/v1/aircraft", tag = "aircraft", operation_id = "listAircraft",
     responses((status = 200, body = AircraftList)))]
 pub async fn list(State(state): State<Arc<AppState>>) -> Json<AircraftList> {
     Json(AircraftList {
@@ -85,7 +85,7 @@ pub async fn list(State(state): State<Arc<AppState>>) -> Json<AircraftList> {
 }
 
 /// One aircraft profile.
-#[utoipa::path(get, path = "/v1/aircraft/{id}", tag = "aircraft",
+#[utoipa::path(get, path = "/v1/aircraft/{id}", tag = "aircraft", operation_id = "getAircraft",
     params(("id" = String, Path, description = "profile id")),
     responses((status = 200, body = AircraftInfo),
               (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]

@@ -5,9 +5,11 @@
 use super::error::ApiError;
 use super::input::flight_query::{FlightQuery, FLIGHT_PARAMS};
 use super::input::params::QueryParams;
+use super::input::spec::{closed, number, query_names, Kind, Param};
 use super::state::AppState;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
 use crate::flight::Vec2;
+use crate::situation::ALT_M;
 use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -18,25 +20,30 @@ use serde_json::{json, Value};
 use std::sync::Arc;
 use std::time::Instant;
 
+/// The parameters of `GET /v1/footprint` besides the flight's.
+pub const FOOTPRINT_PARAMS: &[Param] = &[FLOOR, STEP, FAN];
+
+const FLOOR: Param = Param::query(
+    "floor_m",
+    number(ALT_M, "m AMSL", Some(0.0)),
+    "altitude the footprint is drawn at (below alt_m)",
+);
+const STEP: Param = Param::query(
+    "step_deg",
+    closed(1.0, 90.0, "degrees", Some(5.0)),
+    "sample spacing",
+);
+const FAN: Param = Param::query(
+    "fan",
+    Kind::OneOf {
+        values: &["bearing", "heading"],
+        default: Some("bearing"),
+    },
+    "bearing: the longest range along each ground bearing, turns up to 360°; heading: the paper's fan",
+);
+
 /// Compute the footprint polygon and its samples.
-#[utoipa::path(get, path = "/v1/footprint", tag = "reach",
-    params(
-        ("lat" = f64, Query, description = "aircraft latitude, degrees", minimum = -90, maximum = 90),
-        ("lon" = f64, Query, description = "aircraft longitude, degrees", minimum = -180, maximum = 180),
-        ("alt_m" = f64, Query, description = "altitude, m AMSL", minimum = -500, maximum = 11000),
-        ("heading_deg" = f64, Query, description = "heading, degrees true", minimum = 0, maximum = 360),
-        ("aircraft" = String, Query, description = "aircraft profile id"),
-        ("wind" = Option<String>, Query, description = "constant wind FROM/SPEED with kt or mps"),
-        ("wind_case" = Option<String>, Query, description = "named wind profile; default calm"),
-        ("bank_deg" = Option<f64>, Query, description = "turn bank, degrees", minimum = 0, maximum = 90),
-        ("roll_rate_deg_s" = Option<f64>, Query, description = "roll rate, deg/s", minimum = 0, maximum = 90),
-        ("delay_s" = Option<f64>, Query, description = "reaction delay, s", minimum = 0, maximum = 600),
-        ("eas_mps" = Option<f64>, Query, description = "present airspeed, m/s EAS (corrected model; default the speed to fly on the heading): every change from it is charged as height", minimum = 0, maximum = 200),
-        ("model" = Option<String>, Query, description = "corrected (default) or paper"),
-        ("floor_m" = Option<f64>, Query, description = "altitude the footprint is drawn at, m AMSL (default 0; below alt_m)"),
-        ("step_deg" = Option<f64>, Query, description = "sample spacing, degrees (default 5)", minimum = 1, maximum = 90),
-        ("fan" = Option<String>, Query, description = "bearing (default: longest range along each ground bearing, turns up to 360°) or heading (the paper's fan)"),
-    ),
+#[utoipa::path(get, path = "/v1/footprint", tag = "reach", operation_id = "getFootprint",
     responses((status = 200, description = "GeoJSON Feature (Polygon) with `samples` in its properties", content_type = "application/geo+json"),
               (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
               (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
@@ -45,19 +52,12 @@ pub async fn get_footprint(
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
     let started = Instant::now();
-    let allowed: Vec<&str> = FLIGHT_PARAMS
-        .iter()
-        .copied()
-        .chain(["floor_m", "step_deg", "fan"])
-        .collect();
-    let mut q = QueryParams::new(pairs, &allowed);
+    let mut q = QueryParams::new(pairs, &query_names(&[FLIGHT_PARAMS, FOOTPRINT_PARAMS]));
     let flight = FlightQuery::parse(&mut q, &state);
-    let floor_m = q.opt_f64("floor_m", -500.0..=11_000.0).unwrap_or(0.0);
-    let step_deg = q.opt_f64("step_deg", 1.0..=90.0).unwrap_or(5.0);
-    let fan = q.raw("fan").unwrap_or("bearing").to_owned();
-    if fan != "bearing" && fan != "heading" {
-        q.reject("fan", format!("`{fan}` is not one of bearing, heading"));
-    }
+    // A value that failed its check is replaced here; `finish` refuses the request.
+    let floor_m = q.number(&FLOOR).unwrap_or_default();
+    let step_deg = q.number(&STEP).unwrap_or(1.0);
+    let fan = q.one_of(&FAN).unwrap_or_default();
     if let Some(f) = &flight {
         if floor_m >= f.start.alt_m {
             q.reject_range(

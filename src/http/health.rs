@@ -22,7 +22,7 @@ pub struct HealthStatus {
 }
 
 /// Liveness: 200 as long as the process answers.
-#[utoipa::path(get, path = "/healthz", tag = "operations",
+#[utoipa::path(get, path = "/healthz", tag = "operations", operation_id = "healthz",
     responses((status = 200, description = "the process is up", body = HealthStatus)))]
 pub async fn healthz(State(state): State<Arc<AppState>>) -> Json<HealthStatus> {
     Json(HealthStatus {
@@ -32,7 +32,7 @@ pub async fn healthz(State(state): State<Arc<AppState>>) -> Json<HealthStatus> {
 }
 
 /// Readiness: 200 once the catalogue is loaded, 503 problem before.
-#[utoipa::path(get, path = "/readyz", tag = "operations",
+#[utoipa::path(get, path = "/readyz", tag = "operations", operation_id = "readyz",
     responses((status = 200, description = "ready to answer every endpoint", body = HealthStatus),
               (status = 503, description = "the catalogue is still loading", body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn readyz(State(state): State<Arc<AppState>>) -> Result<Json<HealthStatus>, ApiError> {
@@ -46,7 +46,7 @@ pub async fn readyz(State(state): State<Arc<AppState>>) -> Result<Json<HealthSta
 }
 
 /// The Prometheus scrape endpoint.
-#[utoipa::path(get, path = "/metrics", tag = "operations",
+#[utoipa::path(get, path = "/metrics", tag = "operations", operation_id = "getMetrics",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
 pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoResponse {
     let body = state.metrics.render(

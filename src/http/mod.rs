@@ -45,7 +45,12 @@ use tower_http::trace::{DefaultOnResponse, TraceLayer};
 
 /// The complete application: every resource's routes behind the middleware stack.
 pub fn app(state: Arc<AppState>) -> Router {
-    let routes = Router::new()
+    with_middleware(routes().with_state(state.clone()), &state)
+}
+
+/// Every resource's routes, before state and middleware (the OpenAPI test lists them).
+pub fn routes() -> Router<Arc<AppState>> {
+    Router::new()
         .merge(health::router())
         .merge(openapi::router())
         .merge(wind_cases::router())
@@ -56,8 +61,6 @@ pub fn app(state: Arc<AppState>) -> Router {
         .merge(tiles::router())
         .merge(reach_height::router())
         .merge(raster::router())
-        .with_state(state.clone());
-    with_middleware(routes, &state)
 }
 
 /// Wrap `routes` (plus a problem+json 404 fallback) in the service's middleware stack, configured

@@ -1,15 +1,23 @@
-//! `GET /openapi.json`: the OpenAPI 3.1 description generated from the handlers' annotations
-//! (utoipa), so the document cannot drift from the code. No UI is served.
+//! `GET /openapi.json`: the OpenAPI 3.1 description. The JSON routes' responses and bodies come
+//! from the handlers' annotations (utoipa); every route's parameters — type, unit, range,
+//! default — are written from the same [`Param`] specs the handlers validate with, and the map
+//! routes (tiles, TileJSON, legend, point height, raster) are described here, so the document
+//! cannot drift from the code. `servers` is the service's public URL. No UI is served.
 
+use super::input::flight_query::FLIGHT_PARAMS;
+use super::input::spec::{Kind, Location, Param};
 use super::state::AppState;
-use super::{aircraft, error, footprint, health, reach, sites, wind_cases};
+use super::wind_cases;
+use super::{aircraft, error, footprint, health, raster, reach, reach_height, sites, tiles};
+use crate::situation::Interval;
 use axum::http::header;
 use axum::response::IntoResponse;
 use axum::routing::get;
 use axum::Router;
+use serde_json::{json, Map, Value};
 use std::sync::{Arc, OnceLock};
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
-use utoipa::{Modify, OpenApi};
+use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
 
 /// The API description; every handler's `#[utoipa::path]` is listed here.
 #[derive(OpenApi)]
@@ -17,8 +25,9 @@ use utoipa::{Modify, OpenApi};
     info(
         title = "reachmap",
         description = "Engine-out glide reachability: which landing sites an aircraft can still reach, \
-                       its glide footprint, and the landing-site catalogue. Units are in field names; \
-                       errors are RFC 9457 application/problem+json."
+                       its glide footprint, maps of the altitude needed to reach a site, and the \
+                       landing-site catalogue. Units are in field names; errors are RFC 9457 \
+                       application/problem+json."
     ),
     paths(
         health::healthz,
@@ -40,13 +49,14 @@ use utoipa::{Modify, OpenApi};
         footprint::get_footprint,
     ),
     components(schemas(error::Problem, error::InvalidParam)),
-    modifiers(&BearerKey, &TileRoutes),
+    modifiers(&BearerKey),
     tags(
         (name = "operations", description = "health, readiness, metrics, this document"),
         (name = "wind", description = "named wind profiles"),
         (name = "aircraft", description = "aircraft profiles"),
         (name = "reach", description = "reachable landing sites"),
         (name = "sites", description = "the landing-site catalogue (GeoJSON)"),
+        (name = "tiles", description = "maps of the reachable height: XYZ tiles, TileJSON, raster"),
     )
 )]
 pub struct ApiDoc;
@@ -69,106 +79,379 @@ impl Modify for BearerKey {
     }
 }
 
-/// The map routes (tiles, point height, raster), whose handlers carry no utoipa annotations:
-/// described here so the document lists every route the service serves.
-struct TileRoutes;
-
-impl Modify for TileRoutes {
-    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
-        use utoipa::openapi::path::{HttpMethod, OperationBuilder, ParameterBuilder, ParameterIn};
-        use utoipa::openapi::{ObjectBuilder, Required, ResponseBuilder, Type};
-        let path_param = |name: &str, what: &str| {
-            ParameterBuilder::new()
-                .name(name)
-                .parameter_in(ParameterIn::Path)
-                .required(Required::True)
-                .description(Some(what))
-                .schema(Some(ObjectBuilder::new().schema_type(Type::String)))
-                .build()
-        };
-        let op = |summary: &str, ok: &str, params: Vec<utoipa::openapi::path::Parameter>| {
-            let mut b = OperationBuilder::new()
-                .tag("tiles")
-                .summary(Some(summary))
-                .response("200", ResponseBuilder::new().description(ok).build())
-                .response(
-                    "404",
-                    ResponseBuilder::new()
-                        .description(
-                            "unknown aircraft / wind case, or outside the data (problem+json)",
-                        )
-                        .build(),
-                );
-            for p in params {
-                b = b.parameter(p);
-            }
-            b.build()
-        };
-        let aw = || {
-            vec![
-                path_param("aircraft", "aircraft profile id"),
-                path_param("wind_case", "wind case id"),
-            ]
-        };
-        let mut tile_params = aw();
-        tile_params.push(path_param("z", "zoom"));
-        tile_params.push(path_param("x", "column"));
-        tile_params.push(path_param(
-            "y",
-            "row, with `.png`, `@2x.png` or `.terrarium.png`",
-        ));
-        let paths = &mut openapi.paths;
-        paths.add_path_operation(
-            "/v1/tiles/legend.png",
-            vec![HttpMethod::Get],
-            op(
-                "colour legend of the reachable-height tiles",
-                "PNG",
-                Vec::new(),
-            ),
-        );
-        paths.add_path_operation(
-            "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
-            vec![HttpMethod::Get],
-            op(
-                "TileJSON 3.0 of the reachable-height layers",
-                "TileJSON",
-                aw(),
-            ),
-        );
-        paths.add_path_operation(
-            "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
-            vec![HttpMethod::Get],
-            op(
-                "reachable-height XYZ tile (colour or Terrarium PNG; ETag / 304)",
-                "PNG",
-                tile_params,
-            ),
-        );
-        paths.add_path_operation(
+/// The parameters of each (path, method), from the specs the handlers validate with.
+fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
+    let all = |groups: &[&'static [Param]]| groups.iter().flat_map(|g| g.iter()).collect();
+    let id = || all(&[ID_PARAM]);
+    vec![
+        (
+            "/v1/reach",
+            "get",
+            all(&[FLIGHT_PARAMS, reach::REACH_PARAMS]),
+        ),
+        (
+            "/v1/footprint",
+            "get",
+            all(&[FLIGHT_PARAMS, footprint::FOOTPRINT_PARAMS]),
+        ),
+        ("/v1/sites", "get", all(&[sites::LIST_PARAMS])),
+        ("/v1/sites/{id}", "get", id()),
+        ("/v1/sites/{id}", "put", id()),
+        ("/v1/sites/{id}", "delete", id()),
+        ("/v1/aircraft/{id}", "get", id()),
+        ("/v1/wind-cases/{id}", "get", id()),
+        (
             "/v1/reach/height",
-            vec![HttpMethod::Get],
-            op("reachable height at one point", "JSON", Vec::new()),
-        );
-        paths.add_path_operation(
-            "/v1/raster",
-            vec![HttpMethod::Get],
-            op("reachable-height raster over a box", "GeoTIFF", Vec::new()),
-        );
+            "get",
+            all(&[reach_height::HEIGHT_PARAMS]),
+        ),
+        ("/v1/raster", "get", all(&[raster::RASTER_PARAMS])),
+        (
+            "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
+            "get",
+            all(&[tiles::MAP_PATH, tiles::TILEJSON_QUERY]),
+        ),
+        (
+            "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
+            "get",
+            all(&[tiles::MAP_PATH, tiles::TILE_PATH]),
+        ),
+    ]
+}
+
+/// The `{id}` of a resource.
+const ID_PARAM: &[Param] = &[Param::path(
+    "id",
+    Kind::Text { default: None },
+    "the resource's id",
+)];
+
+/// `minimum`/`exclusiveMinimum` and `maximum`/`exclusiveMaximum` of `range` (finite ends only).
+fn bounds(schema: &mut Map<String, Value>, range: &Interval) {
+    let ends = [
+        (range.lo, range.lo_open, "minimum", "exclusiveMinimum"),
+        (range.hi, range.hi_open, "maximum", "exclusiveMaximum"),
+    ];
+    for (v, open, closed_key, open_key) in ends {
+        if v.is_finite() {
+            let key = if open { open_key } else { closed_key };
+            schema.insert(key.into(), json!(v));
+        }
     }
 }
 
-/// The document, rendered once.
-fn document() -> &'static str {
-    static DOC: OnceLock<String> = OnceLock::new();
-    DOC.get_or_init(|| ApiDoc::openapi().to_pretty_json().unwrap_or_default())
+/// A schema object of JSON type `ty`.
+fn typed(ty: &str) -> Map<String, Value> {
+    let mut schema = Map::new();
+    schema.insert("type".into(), json!(ty));
+    schema
+}
+
+/// One parameter as an OpenAPI Parameter Object.
+fn parameter(p: &Param) -> Value {
+    let (mut schema, default, unit) = match &p.kind {
+        Kind::Number {
+            range,
+            unit,
+            default,
+        } => {
+            let mut schema = typed("number");
+            bounds(&mut schema, range);
+            (schema, default.map(|d| json!(d)), *unit)
+        }
+        Kind::Integer { min, max, default } => {
+            let mut schema = typed("integer");
+            schema.insert("minimum".into(), json!(min));
+            schema.insert("maximum".into(), json!(max));
+            (schema, default.map(|d| json!(d)), "")
+        }
+        Kind::Boolean { default } => (typed("boolean"), Some(json!(default)), ""),
+        Kind::Text { default } => (typed("string"), default.map(|d| json!(d)), ""),
+        Kind::OneOf { values, default } => {
+            let mut schema = typed("string");
+            schema.insert("enum".into(), json!(values));
+            (schema, default.map(|d| json!(d)), "")
+        }
+        Kind::List { parts, unit } => {
+            let items: Vec<Value> = parts
+                .iter()
+                .map(|(name, range)| {
+                    let mut item = typed("number");
+                    item.insert("title".into(), json!(name));
+                    bounds(&mut item, range);
+                    Value::Object(item)
+                })
+                .collect();
+            let mut schema = typed("array");
+            schema.insert("prefixItems".into(), Value::Array(items));
+            schema.insert("items".into(), json!(false));
+            schema.insert("minItems".into(), json!(parts.len()));
+            schema.insert("maxItems".into(), json!(parts.len()));
+            (schema, None, *unit)
+        }
+    };
+    if let Some(d) = default {
+        schema.insert("default".into(), d);
+    }
+    let list = matches!(p.kind, Kind::List { .. });
+    let description = if unit.is_empty() {
+        p.description.to_string()
+    } else {
+        format!("{}; unit: {unit}", p.description)
+    };
+    let mut out = json!({
+        "name": p.name,
+        "in": match p.location { Location::Query => "query", Location::Path => "path" },
+        "required": p.required,
+        "description": description,
+        "schema": schema,
+    });
+    if !unit.is_empty() {
+        out["x-unit"] = json!(unit);
+    }
+    if list {
+        out["style"] = json!("form");
+        out["explode"] = json!(false);
+    }
+    out
+}
+
+/// A problem+json response.
+fn problem(description: &str) -> Value {
+    json!({"description": description, "content": {"application/problem+json": {
+        "schema": {"$ref": "#/components/schemas/Problem"}}}})
+}
+
+/// A binary response of `media_type`.
+fn binary(description: &str, media_type: &str) -> Value {
+    json!({"description": description, "content": {media_type: {
+        "schema": {"type": "string", "contentMediaType": media_type}}}})
+}
+
+/// `response` with `headers`.
+fn with_headers(mut response: Value, headers: &Value) -> Value {
+    response["headers"] = headers.clone();
+    response
+}
+
+/// A JSON response whose body is the component schema `name`.
+fn json_body(description: &str, name: &str) -> Value {
+    json!({"description": description, "content": {"application/json": {
+        "schema": {"$ref": format!("#/components/schemas/{name}")}}}})
+}
+
+/// The map routes, whose handlers carry no utoipa annotations (parameters are added with the
+/// others by [`route_params`]).
+fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
+    let etag = json!({"ETag": {"description": "strong validator (FNV-1a 64 of the bytes)",
+                               "schema": {"type": "string"}}});
+    let not_modified = json!({"description": "not modified (If-None-Match matched the ETag)"});
+    vec![
+        (
+            "/v1/tiles/legend.png",
+            "get",
+            json!({"operationId": "getLegend", "tags": ["tiles"],
+                   "summary": "colour legend of the reachable-height tiles",
+                   "responses": {"200": with_headers(binary("the colour ramp with its altitudes", "image/png"), &etag),
+                                 "304": not_modified}}),
+        ),
+        (
+            "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
+            "get",
+            json!({"operationId": "getTileJson", "tags": ["tiles"],
+                   "summary": "TileJSON 3.0.0 of the reachable-height tiles",
+                   "responses": {"200": json_body("TileJSON 3.0.0", "TileJson"),
+                                 "400": problem("bad query parameter"),
+                                 "404": problem("unknown aircraft or wind case, or no sites"),
+                                 "503": problem("the catalogue is still loading")}}),
+        ),
+        (
+            "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
+            "get",
+            json!({"operationId": "getTile", "tags": ["tiles"],
+                   "summary": "reachable-height XYZ tile: colour or Terrarium PNG",
+                   "responses": {"200": with_headers(binary("PNG tile", "image/png"), &etag),
+                                 "304": not_modified,
+                                 "400": problem("malformed tile address"),
+                                 "404": problem("unknown aircraft or wind case, a zoom below the minimum, or outside the data"),
+                                 "503": problem("the catalogue is still loading")}}),
+        ),
+        (
+            "/v1/reach/height",
+            "get",
+            json!({"operationId": "getReachHeight", "tags": ["tiles"],
+                   "summary": "reachable height at one point and the landing that achieves it",
+                   "responses": {"200": json_body("the required altitude", "ReachHeightDto"),
+                                 "400": problem("bad query parameter"),
+                                 "404": problem("unknown aircraft or wind case"),
+                                 "422": problem("parameter out of range"),
+                                 "503": problem("the catalogue is still loading")}}),
+        ),
+        (
+            "/v1/raster",
+            "get",
+            json!({"operationId": "getRaster", "tags": ["tiles"],
+                   "summary": "reachable-height raster over a box: Float32 GeoTIFF, EPSG:4326, nodata -9999",
+                   "responses": {"200": with_headers(binary("GeoTIFF", "image/tiff"), &etag),
+                                 "304": not_modified,
+                                 "400": problem("bad query parameter"),
+                                 "404": problem("unknown aircraft or wind case"),
+                                 "422": problem("parameter out of range, or too many cells"),
+                                 "503": problem("the catalogue is still loading")}}),
+        ),
+    ]
+}
+
+/// RFC 7946 schemas of the GeoJSON the service writes (sites, the footprint).
+fn geojson_schemas() -> Vec<(&'static str, Value)> {
+    let position = json!({"type": "array", "items": {"type": "number"}, "minItems": 2,
+                          "maxItems": 3, "description": "[lon, lat] in degrees"});
+    let geometry = json!({
+        "type": "object", "required": ["type", "coordinates"],
+        "description": "RFC 7946 geometry, [lon, lat] order",
+        "properties": {
+            "type": {"type": "string", "enum": ["Point", "LineString", "Polygon",
+                                                "MultiPoint", "MultiLineString", "MultiPolygon"]},
+            "coordinates": {"type": "array", "description": "a position or nested arrays of positions",
+                            "items": {}},
+            "bbox": {"type": "array", "items": {"type": "number"}}
+        }
+    });
+    let feature = |name: &str, props: Value| {
+        json!({"type": "object", "required": ["type", "geometry", "properties"],
+               "description": name,
+               "properties": {"type": {"const": "Feature"}, "id": {"type": ["string", "number"]},
+                              "bbox": {"type": "array", "items": {"type": "number"}},
+                              "geometry": {"oneOf": [{"$ref": "#/components/schemas/GeoJsonGeometry"},
+                                                     {"type": "null"}]},
+                              "properties": props}})
+    };
+    let site_props = json!({"type": "object", "required": ["id", "name", "kind", "source", "source_id"],
+    "properties": {
+        "id": {"type": "string", "description": "`source:source_id`"},
+        "name": {"type": "string"}, "source": {"type": "string"}, "source_id": {"type": "string"},
+        "kind": {"type": "string"}, "surface": {"type": "string"},
+        "elevation_m": {"type": ["number", "null"], "description": "m AMSL"},
+        "elevation_source": {"type": "string"},
+        "length_m": {"type": ["number", "null"]}, "width_m": {"type": ["number", "null"]},
+        "lighted": {"type": "boolean"}, "closed": {"type": "boolean"},
+        "approximate": {"type": "boolean"}, "directions": {"type": "string"},
+        "aiming_point": position, "ends": {"type": "array", "items": {"type": "object"}},
+        "distance_m": {"type": "number", "description": "from `near`, m (near= queries only)"}
+    }});
+    let footprint_props = json!({"type": "object", "required": ["query", "samples"],
+    "properties": {
+        "query": {"$ref": "#/components/schemas/FlightEcho"},
+        "fan": {"type": "string", "enum": ["bearing", "heading"]},
+        "floor_m": {"type": "number", "description": "m AMSL"},
+        "step_deg": {"type": "number"},
+        "samples": {"type": "array", "items": {"type": "object"}},
+        "computation_ms": {"type": "number"}
+    }});
+    vec![
+        ("GeoJsonGeometry", geometry),
+        ("SiteFeature", feature("a landing site", site_props)),
+        (
+            "SiteFeatureCollection",
+            json!({"type": "object", "required": ["type", "features"],
+                   "properties": {"type": {"const": "FeatureCollection"},
+                                  "features": {"type": "array", "items": {"$ref": "#/components/schemas/SiteFeature"}},
+                                  "total": {"type": "integer"}, "offset": {"type": "integer"},
+                                  "limit": {"type": "integer"},
+                                  "next_offset": {"type": ["integer", "null"]}}}),
+        ),
+        (
+            "FootprintFeature",
+            feature("the glide footprint (Polygon)", footprint_props),
+        ),
+    ]
+}
+
+/// The schema of each GeoJSON response, by operation id.
+fn geojson_body(operation_id: &str) -> &'static str {
+    match operation_id {
+        "listSites" => "SiteFeatureCollection",
+        "getFootprint" => "FootprintFeature",
+        _ => "SiteFeature",
+    }
+}
+
+/// The component schemas of types no annotated handler names.
+fn extra_schemas() -> Vec<(String, Value)> {
+    let mut out = Vec::new();
+    let mut add =
+        |name: String, schema: utoipa::openapi::RefOr<utoipa::openapi::schema::Schema>| {
+            out.push((name, serde_json::to_value(schema).unwrap_or(Value::Null)));
+        };
+    add(
+        crate::tiles::grid::tilejson::TileJson::name().into_owned(),
+        crate::tiles::grid::tilejson::TileJson::schema(),
+    );
+    add(
+        reach_height::ReachHeightDto::name().into_owned(),
+        reach_height::ReachHeightDto::schema(),
+    );
+    out
+}
+
+/// The annotated document completed: the map routes, every route's parameters from its specs,
+/// GeoJSON schemas on the GeoJSON responses.
+fn complete() -> Value {
+    let mut doc = serde_json::to_value(ApiDoc::openapi()).unwrap_or(Value::Null);
+    for (path, method, op) in map_routes() {
+        doc["paths"][path][method] = op;
+    }
+    for (path, method, params) in route_params() {
+        doc["paths"][path][method]["parameters"] =
+            Value::Array(params.into_iter().map(parameter).collect());
+    }
+    for (name, schema) in geojson_schemas() {
+        doc["components"]["schemas"][name] = schema;
+    }
+    for (name, schema) in extra_schemas() {
+        if doc["components"]["schemas"].get(&name).is_none() {
+            doc["components"]["schemas"][name] = schema;
+        }
+    }
+    if let Some(paths) = doc["paths"].as_object_mut() {
+        for item in paths.values_mut().filter_map(Value::as_object_mut) {
+            for op in item.values_mut() {
+                let id = op["operationId"].as_str().unwrap_or("").to_string();
+                if let Some(responses) = op["responses"].as_object_mut() {
+                    for r in responses.values_mut() {
+                        let geo = r
+                            .get_mut("content")
+                            .and_then(|c| c.get_mut("application/geo+json"));
+                        if let Some(geo) = geo {
+                            geo["schema"] = json!({"$ref": format!("#/components/schemas/{}", geojson_body(&id))});
+                        }
+                    }
+                }
+            }
+        }
+    }
+    doc
+}
+
+/// The document for a service reached at `public_url` (`None`: relative to the document).
+pub fn document(public_url: Option<&str>) -> Value {
+    static DOC: OnceLock<Value> = OnceLock::new();
+    let mut doc = DOC.get_or_init(complete).clone();
+    let url = public_url.map_or("/", |u| u.trim_end_matches('/'));
+    let url = if url.is_empty() { "/" } else { url };
+    doc["servers"] = json!([{"url": url, "description": "this service"}]);
+    doc
 }
 
 /// This OpenAPI document.
-#[utoipa::path(get, path = "/openapi.json", tag = "operations",
+#[utoipa::path(get, path = "/openapi.json", tag = "operations", operation_id = "getOpenApi",
     responses((status = 200, description = "OpenAPI 3.1 document", content_type = "application/json")))]
 pub async fn openapi_json() -> impl IntoResponse {
-    ([(header::CONTENT_TYPE, "application/json")], document())
+    let doc = document(None);
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        serde_json::to_string_pretty(&doc).unwrap_or_default(),
+    )
 }
 
 /// `GET /openapi.json`.

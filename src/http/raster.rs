@@ -11,14 +11,32 @@ use axum::Router;
 
 use super::error::ApiError;
 use super::input::params::QueryParams;
+use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
 use super::state::AppState;
-use super::tiles::{cached_response, reach_map};
+use super::tiles::{cached_response, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
 use crate::tiles::encode::geotiff::geotiff_bytes;
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::Bounds;
 
 /// Largest raster served over HTTP, cells (the CLI allows `raster_grid::MAX_PIXELS`).
 pub const MAX_HTTP_PIXELS: u64 = 1 << 20;
+
+/// The query parameters of `GET /v1/raster`.
+pub const RASTER_PARAMS: &[Param] = &[MAP_AIRCRAFT, MAP_WIND_CASE, BBOX, RES_M];
+
+const BBOX: Param = Param::required(
+    "bbox",
+    Kind::List {
+        parts: BBOX_PARTS,
+        unit: "degrees",
+    },
+    "box W,S,E,N",
+);
+const RES_M: Param = Param::required(
+    "res_m",
+    closed(10.0, 100_000.0, "m", None),
+    "cell size at the box's mid latitude (a grid above the HTTP cell limit is refused, 422)",
+);
 
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
@@ -31,20 +49,15 @@ pub async fn raster(
     Query(pairs): Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &["aircraft", "wind_case", "bbox", "res_m"]);
-    let bbox = q.opt_f64_list(
-        "bbox",
-        [-180.0..=180.0, -90.0..=90.0, -180.0..=180.0, -90.0..=90.0],
-        "W,S,E,N",
-    );
-    let res_m = q.req_f64("res_m", 10.0..=100_000.0);
-    let aircraft = q.raw("aircraft").unwrap_or("c182").to_string();
-    let wind_case = q.raw("wind_case").unwrap_or("calm").to_string();
-    if q.raw("bbox").is_none() {
-        q.reject("bbox", "required: W,S,E,N in degrees");
-    }
+    let mut q = QueryParams::new(pairs, &query_names(&[RASTER_PARAMS]));
+    let bbox = q.list(&BBOX);
+    let res_m = q.number(&RES_M);
+    let aircraft = q.text(&MAP_AIRCRAFT);
+    let wind_case = q.text(&MAP_WIND_CASE);
     q.finish()?;
-    let (Some([w, s, e, n]), Some(res_m)) = (bbox, res_m) else {
+    let (Some([w, s, e, n]), Some(res_m), Some(aircraft), Some(wind_case)) =
+        (bbox, res_m, aircraft, wind_case)
+    else {
         return Err(ApiError::bad_param("bbox", "required"));
     };
     let bounds =

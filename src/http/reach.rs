@@ -15,6 +15,7 @@ use super::error::{ApiError, InvalidParam};
 use super::input::flight_query::{FlightEcho, FlightQuery, FLIGHT_PARAMS};
 use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
+use super::input::spec::{closed, left_open, query_names, Kind, Param};
 use super::state::AppState;
 use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
@@ -39,23 +40,56 @@ pub const MAX_LIMIT: usize = 100;
 /// Largest explicit search radius (km).
 pub const MAX_RADIUS_KM: f64 = 500.0;
 
-const REACH_ONLY_PARAMS: &[&str] = &[
-    "circuit_bank_deg",
-    "margin_m",
-    "margin_fraction",
-    "glide_factor",
-    "limit",
-    "radius_km",
-    "exact",
+/// The parameters of `GET /v1/reach` besides the flight's.
+pub const REACH_PARAMS: &[Param] = &[
+    CIRCUIT_BANK,
+    MARGIN_M,
+    MARGIN_FRACTION,
+    GLIDE_FACTOR,
+    LIMIT,
+    RADIUS,
+    EXACT,
 ];
 
-fn allowed_params() -> Vec<&'static str> {
-    FLIGHT_PARAMS
-        .iter()
-        .chain(REACH_ONLY_PARAMS)
-        .copied()
-        .collect()
-}
+const CIRCUIT_BANK: Param = Param::query(
+    "circuit_bank_deg",
+    closed(0.0, 90.0, "degrees", None),
+    "circuit bank (default: the profile's default bank; checked against the banks valid at every candidate site)",
+);
+const MARGIN_M: Param = Param::query(
+    "margin_m",
+    closed(0.0, 10_000.0, "m", Some(0.0)),
+    "height to spare on arrival at the join point",
+);
+const MARGIN_FRACTION: Param = Param::query(
+    "margin_fraction",
+    closed(0.0, 1.0, "fraction", Some(0.0)),
+    "extra distance to spare, as a fraction of the distance to the join point",
+);
+const GLIDE_FACTOR: Param = Param::query(
+    "glide_factor",
+    left_open(0.0, 1.0, "fraction", Some(1.0)),
+    "plan with this fraction of the polar's L/D",
+);
+const LIMIT: Param = Param::query(
+    "limit",
+    Kind::Integer {
+        min: 1,
+        max: MAX_LIMIT as u64,
+        default: Some(10),
+    },
+    "landing options to return",
+);
+const RADIUS: Param = Param::query(
+    "radius_km",
+    closed(0.0, MAX_RADIUS_KM, "km", None),
+    "cap on the search radius (default: the glide-range bound)",
+);
+const EXACT: Param = Param::query(
+    "exact",
+    Kind::Boolean { default: false },
+    "solve every option exactly instead of from the wind case's glide table",
+);
 
 /// One landing direction of one site, as the CLI's `reach --format json` prints it.
 #[derive(Debug, Clone, Serialize, ToSchema)]
@@ -150,21 +184,18 @@ struct Parsed {
 }
 
 fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiError> {
-    let allowed = allowed_params();
-    let mut q = QueryParams::new(pairs, &allowed);
+    let mut q = QueryParams::new(pairs, &query_names(&[FLIGHT_PARAMS, REACH_PARAMS]));
     let flight = FlightQuery::parse(&mut q, state);
-    let circuit_bank_deg = q.opt_f64("circuit_bank_deg", 0.0..=90.0);
+    let circuit_bank_deg = q.number(&CIRCUIT_BANK);
+    // A value that failed its check is replaced by 0 here; `finish` refuses the request.
     let margins = Margins {
-        arrival_height_m: q.opt_f64("margin_m", 0.0..=10_000.0).unwrap_or(0.0),
-        distance_fraction: q.opt_f64("margin_fraction", 0.0..=1.0).unwrap_or(0.0),
-        glide_ratio_factor: q.opt_f64("glide_factor", 0.0..=1.0).unwrap_or(1.0),
+        arrival_height_m: q.number(&MARGIN_M).unwrap_or_default(),
+        distance_fraction: q.number(&MARGIN_FRACTION).unwrap_or_default(),
+        glide_ratio_factor: q.number(&GLIDE_FACTOR).unwrap_or_default(),
     };
-    if margins.glide_ratio_factor <= 0.0 {
-        q.reject_range("glide_factor", "0 is outside the allowed range (0, 1]");
-    }
-    let limit = q.opt_usize("limit", 1..=MAX_LIMIT).unwrap_or(10);
-    let radius_km = q.opt_f64("radius_km", 0.0..=MAX_RADIUS_KM);
-    let exact = q.opt_bool("exact").unwrap_or(false);
+    let limit = q.integer(&LIMIT).unwrap_or_default() as usize;
+    let radius_km = q.number(&RADIUS);
+    let exact = q.boolean(&EXACT);
     q.finish()?;
     let flight = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
     Ok(Parsed {
@@ -322,28 +353,7 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
 }
 
 /// Reachable landing sites for one aircraft state.
-#[utoipa::path(get, path = "/v1/reach", tag = "reach",
-    params(
-        ("lat" = f64, Query, description = "aircraft latitude, degrees", minimum = -90, maximum = 90),
-        ("lon" = f64, Query, description = "aircraft longitude, degrees", minimum = -180, maximum = 180),
-        ("alt_m" = f64, Query, description = "altitude, m AMSL", minimum = -500, maximum = 11000),
-        ("heading_deg" = f64, Query, description = "heading, degrees true", minimum = 0, maximum = 360),
-        ("aircraft" = String, Query, description = "aircraft profile id (GET /v1/aircraft)"),
-        ("wind" = Option<String>, Query, description = "constant wind FROM/SPEED with kt or mps, e.g. 270/10kt"),
-        ("wind_case" = Option<String>, Query, description = "named wind profile (GET /v1/wind-cases); default calm"),
-        ("bank_deg" = Option<f64>, Query, description = "turn bank, degrees (default: the profile's)", minimum = 0, maximum = 90),
-        ("roll_rate_deg_s" = Option<f64>, Query, description = "roll rate, deg/s (default: the profile's)", minimum = 0, maximum = 90),
-        ("delay_s" = Option<f64>, Query, description = "reaction delay flown straight ahead, s", minimum = 0, maximum = 600),
-        ("eas_mps" = Option<f64>, Query, description = "present airspeed, m/s EAS (corrected model; default the speed to fly on the heading): every change from it is charged as height", minimum = 0, maximum = 200),
-        ("model" = Option<String>, Query, description = "corrected (default) or paper"),
-        ("circuit_bank_deg" = Option<f64>, Query, description = "circuit bank, degrees (default: the profile's)", minimum = 0, maximum = 90),
-        ("margin_m" = Option<f64>, Query, description = "height to spare at the join point, m", minimum = 0, maximum = 10000),
-        ("margin_fraction" = Option<f64>, Query, description = "distance to spare as a fraction of the distance", minimum = 0, maximum = 1),
-        ("glide_factor" = Option<f64>, Query, description = "plan with this fraction of L/D, (0, 1]", minimum = 0, maximum = 1),
-        ("limit" = Option<usize>, Query, description = "results to return (default 10)", minimum = 1, maximum = 100),
-        ("radius_km" = Option<f64>, Query, description = "cap on the search radius, km", minimum = 0, maximum = 500),
-        ("exact" = Option<bool>, Query, description = "solve every option exactly instead of from the wind case's glide table (default false)"),
-    ),
+#[utoipa::path(get, path = "/v1/reach", tag = "reach", operation_id = "getReach",
     responses((status = 200, body = ReachResponse),
               (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
               (status = 422, body = super::error::Problem, content_type = "application/problem+json"),
@@ -406,7 +416,7 @@ fn pairs_of(obj: &serde_json::Map<String, Value>) -> Result<Vec<(String, String)
 }
 
 /// Reach for many aircraft states in one request (at most `batch_max`, default 256).
-#[utoipa::path(post, path = "/v1/reach/batch", tag = "reach",
+#[utoipa::path(post, path = "/v1/reach/batch", tag = "reach", operation_id = "postReachBatch",
     request_body = BatchRequest,
     responses((status = 200, body = BatchResponse),
               (status = 400, body = super::error::Problem, content_type = "application/problem+json"),

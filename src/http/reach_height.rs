@@ -10,17 +10,26 @@ use serde::Serialize;
 
 use super::error::ApiError;
 use super::input::params::QueryParams;
+use super::input::spec::{number, query_names, Param};
 use super::state::AppState;
-use super::tiles::reach_map;
+use super::tiles::{reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
 use crate::geodesy::LatLon;
+use crate::situation::{LAT_DEG, LON_DEG};
+use utoipa::ToSchema;
 
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
     Router::new().route("/v1/reach/height", get(reach_height))
 }
 
+/// The query parameters of `GET /v1/reach/height`.
+pub const HEIGHT_PARAMS: &[Param] = &[LAT, LON, MAP_AIRCRAFT, MAP_WIND_CASE];
+
+const LAT: Param = Param::required("lat", number(LAT_DEG, "degrees", None), "point latitude");
+const LON: Param = Param::required("lon", number(LON_DEG, "degrees", None), "point longitude");
+
 /// The answer; the landing fields are `null` when nothing is reachable at or below the cap.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, ToSchema)]
 pub struct ReachHeightDto {
     /// Whether any site is reachable from at or below `cap_alt_m`.
     pub reachable: bool,
@@ -45,13 +54,14 @@ pub async fn reach_height(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Json<ReachHeightDto>, ApiError> {
-    let mut q = QueryParams::new(pairs, &["lat", "lon", "aircraft", "wind_case"]);
-    let lat = q.req_f64("lat", -90.0..=90.0);
-    let lon = q.req_f64("lon", -180.0..=180.0);
-    let aircraft = q.raw("aircraft").unwrap_or("c182").to_string();
-    let wind_case = q.raw("wind_case").unwrap_or("calm").to_string();
+    let mut q = QueryParams::new(pairs, &query_names(&[HEIGHT_PARAMS]));
+    let lat = q.number(&LAT);
+    let lon = q.number(&LON);
+    let aircraft = q.text(&MAP_AIRCRAFT);
+    let wind_case = q.text(&MAP_WIND_CASE);
     q.finish()?;
-    let (Some(lat), Some(lon)) = (lat, lon) else {
+    let (Some(lat), Some(lon), Some(aircraft), Some(wind_case)) = (lat, lon, aircraft, wind_case)
+    else {
         return Err(ApiError::bad_param("lat/lon", "required"));
     };
     let map = reach_map(&state, &aircraft, &wind_case).await?;

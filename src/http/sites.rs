@@ -8,6 +8,7 @@
 use super::error::{ApiError, InvalidParam};
 use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
+use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS, POINT_PARTS};
 use super::middleware::auth::WriteAccess;
 use super::state::{AppState, Catalogue};
 use crate::catalogue::feature::{feature_collection, site_feature};
@@ -34,27 +35,61 @@ pub const MAX_LIMIT: usize = 1000;
 /// Largest `near` radius (km).
 pub const MAX_RADIUS_KM: f64 = 1000.0;
 
-const LIST_PARAMS: &[&str] = &[
+/// The query parameters of `GET /v1/sites`.
+pub const LIST_PARAMS: &[Param] = &[BBOX, NEAR, RADIUS, LIMIT, OFFSET, WATER, CLOSED];
+
+const BBOX: Param = Param::query(
     "bbox",
+    Kind::List {
+        parts: BBOX_PARTS,
+        unit: "degrees",
+    },
+    "box W,S,E,N (W > E crosses the antimeridian); exactly one of bbox, near",
+);
+const NEAR: Param = Param::query(
     "near",
+    Kind::List {
+        parts: POINT_PARTS,
+        unit: "degrees",
+    },
+    "point lat,lon; results nearest first",
+);
+const RADIUS: Param = Param::query(
     "radius_km",
+    closed(0.0, MAX_RADIUS_KM, "km", Some(50.0)),
+    "radius around `near`",
+);
+const LIMIT: Param = Param::query(
     "limit",
+    Kind::Integer {
+        min: 1,
+        max: MAX_LIMIT as u64,
+        default: Some(100),
+    },
+    "page size",
+);
+const OFFSET: Param = Param::query(
     "offset",
+    Kind::Integer {
+        min: 0,
+        max: u64::MAX,
+        default: Some(0),
+    },
+    "index of the first result",
+);
+const WATER: Param = Param::query(
     "include_water",
+    Kind::Boolean { default: false },
+    "include water landing areas",
+);
+const CLOSED: Param = Param::query(
     "include_closed",
-];
+    Kind::Boolean { default: false },
+    "include closed aerodromes",
+);
 
 /// List sites in a bounding box or near a point, paged.
-#[utoipa::path(get, path = "/v1/sites", tag = "sites",
-    params(
-        ("bbox" = Option<String>, Query, description = "W,S,E,N in degrees (W > E crosses the antimeridian); exactly one of bbox / near"),
-        ("near" = Option<String>, Query, description = "lat,lon in degrees; results nearest first"),
-        ("radius_km" = Option<f64>, Query, description = "radius for near (default 50)", minimum = 0, maximum = 1000),
-        ("limit" = Option<usize>, Query, description = "page size (default 100)", minimum = 1, maximum = 1000),
-        ("offset" = Option<usize>, Query, description = "index of the first result (default 0)"),
-        ("include_water" = Option<bool>, Query, description = "include water landing areas (default false)"),
-        ("include_closed" = Option<bool>, Query, description = "include closed aerodromes (default false)"),
-    ),
+#[utoipa::path(get, path = "/v1/sites", tag = "sites", operation_id = "listSites",
     responses(
         (status = 200, description = "GeoJSON FeatureCollection with `total`, `offset`, `limit` and `next_offset` (null on the last page)", content_type = "application/geo+json"),
         (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
@@ -64,19 +99,16 @@ pub async fn list(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, LIST_PARAMS);
-    let bbox = q.opt_f64_list(
-        "bbox",
-        [-180.0..=180.0, -90.0..=90.0, -180.0..=180.0, -90.0..=90.0],
-        "W,S,E,N",
-    );
-    let near = q.opt_f64_list("near", [-90.0..=90.0, -180.0..=180.0], "lat,lon");
-    let radius_km = q.opt_f64("radius_km", 0.0..=MAX_RADIUS_KM);
-    let limit = q.opt_usize("limit", 1..=MAX_LIMIT).unwrap_or(100);
-    let offset = q.opt_usize("offset", 0..=usize::MAX).unwrap_or(0);
+    let mut q = QueryParams::new(pairs, &query_names(&[LIST_PARAMS]));
+    let bbox = q.list(&BBOX);
+    let near = q.list(&NEAR);
+    // A value that failed its check is replaced here; `finish` refuses the request.
+    let radius_km = q.number(&RADIUS).unwrap_or_default();
+    let limit = usize::try_from(q.integer(&LIMIT).unwrap_or_default()).unwrap_or(MAX_LIMIT);
+    let offset = usize::try_from(q.integer(&OFFSET).unwrap_or_default()).unwrap_or(usize::MAX);
     let filter = SiteFilter {
-        include_water: q.opt_bool("include_water").unwrap_or(false),
-        include_closed: q.opt_bool("include_closed").unwrap_or(false),
+        include_water: q.boolean(&WATER),
+        include_closed: q.boolean(&CLOSED),
     };
     match (q.raw("bbox").is_some(), q.raw("near").is_some()) {
         (true, true) | (false, false) => {
@@ -97,10 +129,9 @@ pub async fn list(
     let catalogue = state.catalogue();
     let (features, total): (Vec<Feature>, usize) = if let Some([lat, lon]) = near {
         let centre = LatLon::new(lat, lon);
-        let hits =
-            catalogue
-                .index
-                .within_radius(centre, radius_km.unwrap_or(50.0) * 1000.0, filter);
+        let hits = catalogue
+            .index
+            .within_radius(centre, radius_km * 1000.0, filter);
         let page = hits
             .iter()
             .skip(offset)
@@ -198,7 +229,7 @@ fn require_ready(state: &AppState) -> Result<(), ApiError> {
 }
 
 /// One site as a GeoJSON Feature.
-#[utoipa::path(get, path = "/v1/sites/{id}", tag = "sites",
+#[utoipa::path(get, path = "/v1/sites/{id}", tag = "sites", operation_id = "getSite",
     params(("id" = String, Path, description = "catalogue id, `source:source_id`")),
     responses((status = 200, description = "GeoJSON Feature", content_type = "application/geo+json"),
               (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
@@ -428,7 +459,7 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
 }
 
 /// Create a site in the `api` source (bearer API key).
-#[utoipa::path(post, path = "/v1/sites", tag = "sites",
+#[utoipa::path(post, path = "/v1/sites", tag = "sites", operation_id = "createSite",
     request_body = SiteInput,
     security(("api_key" = [])),
     responses((status = 201, description = "created: the GeoJSON Feature", content_type = "application/geo+json"),
@@ -461,7 +492,7 @@ pub async fn create(
 }
 
 /// Create or replace the site with this id (bearer API key); 201 if new, 200 if replaced.
-#[utoipa::path(put, path = "/v1/sites/{id}", tag = "sites",
+#[utoipa::path(put, path = "/v1/sites/{id}", tag = "sites", operation_id = "replaceSite",
     params(("id" = String, Path, description = "catalogue id, `source:source_id`")),
     request_body = SiteInput,
     security(("api_key" = [])),
@@ -506,7 +537,7 @@ pub async fn replace(
 }
 
 /// Delete a site (bearer API key): 204, or 404 if there is none.
-#[utoipa::path(delete, path = "/v1/sites/{id}", tag = "sites",
+#[utoipa::path(delete, path = "/v1/sites/{id}", tag = "sites", operation_id = "deleteSite",
     params(("id" = String, Path, description = "catalogue id")),
     security(("api_key" = [])),
     responses((status = 204, description = "deleted"),

@@ -16,6 +16,8 @@ use axum::{Json, Router};
 
 use super::error::ApiError;
 use super::glide_tables::TableKey;
+use super::input::params::QueryParams;
+use super::input::spec::{query_names, Kind, Param};
 use super::state::AppState;
 use crate::catalogue::landing::LandingFilter;
 use crate::flight::reach::height::ReachHeightOptions;
@@ -33,6 +35,75 @@ use crate::tiles::serve::service::TileKey;
 pub const MIN_ZOOM: u8 = 5;
 /// Highest zoom advertised in TileJSON (clients overscale beyond; deeper tiles are still served).
 pub const MAX_ADVERTISED_ZOOM: u8 = 14;
+
+/// `aircraft=` of the map routes given in the query (point height, raster).
+pub const MAP_AIRCRAFT: Param = Param::query(
+    "aircraft",
+    Kind::Text {
+        default: Some("c182"),
+    },
+    "aircraft profile id (GET /v1/aircraft)",
+);
+/// `wind_case=` of the map routes given in the query.
+pub const MAP_WIND_CASE: Param = Param::query(
+    "wind_case",
+    Kind::Text {
+        default: Some("calm"),
+    },
+    "wind case id (GET /v1/wind-cases)",
+);
+/// The `{aircraft}/{wind_case}` path segments of the tile routes.
+pub const MAP_PATH: &[Param] = &[
+    Param::path(
+        "aircraft",
+        Kind::Text { default: None },
+        "aircraft profile id (GET /v1/aircraft)",
+    ),
+    Param::path(
+        "wind_case",
+        Kind::Text { default: None },
+        "wind case id (GET /v1/wind-cases)",
+    ),
+];
+/// The `{z}/{x}/{y}` path segments of a tile (after [`MAP_PATH`]).
+pub const TILE_PATH: &[Param] = &[
+    Param::path(
+        "z",
+        Kind::Integer {
+            min: 0,
+            max: MAX_ZOOM as u64,
+            default: None,
+        },
+        "zoom (tiles below the minimum zoom of the TileJSON are 404)",
+    ),
+    Param::path(
+        "x",
+        Kind::Integer {
+            min: 0,
+            max: u32::MAX as u64,
+            default: None,
+        },
+        "column, 0 ..< 2^z",
+    ),
+    Param::path(
+        "y",
+        Kind::Text { default: None },
+        "row 0 ..< 2^z and format: <row>.png (colour, 256 px), <row>@2x.png (512 px), \
+         <row>.terrarium.png or <row>@2x.terrarium.png",
+    ),
+];
+/// `encoding=` of the TileJSON route.
+pub const ENCODING: Param = Param::query(
+    "encoding",
+    Kind::OneOf {
+        values: &["colour", "terrarium"],
+        default: Some("colour"),
+    },
+    "which tiles the TileJSON points at",
+);
+
+/// The query parameters of the TileJSON route.
+pub const TILEJSON_QUERY: &[Param] = &[ENCODING];
 
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
@@ -228,15 +299,10 @@ pub async fn tilejson(
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = super::input::params::QueryParams::new(pairs, &["encoding"]);
-    let layer = match q.raw("encoding") {
-        None => Layer::Colour,
+    let mut q = QueryParams::new(pairs, &query_names(&[TILEJSON_QUERY]));
+    let layer = match q.one_of(&ENCODING) {
         Some("terrarium") => Layer::Terrarium,
-        Some(other) => {
-            let msg = format!("`{other}`: allowed `terrarium` or absent");
-            q.reject("encoding", msg);
-            Layer::Colour
-        }
+        _ => Layer::Colour,
     };
     q.finish()?;
     let map = reach_map(&state, &aircraft, &wind_case).await?;

@@ -30,7 +30,7 @@ pub struct WindCaseList {
 }
 
 /// List the wind cases.
-#[utoipa::path(get, path = "/v1/wind-cases", tag = "wind",
+#[utoipa::path(get, path = "/v1/wind-cases", tag = "wind", operation_id = "listWindCases",
     responses((status = 200, description = "all wind cases", body = WindCaseList)))]
 pub async fn list(State(state): State<Arc<AppState>>) -> Json<WindCaseList> {
     Json(WindCaseList {
@@ -39,7 +39,7 @@ pub async fn list(State(state): State<Arc<AppState>>) -> Json<WindCaseList> {
 }
 
 /// One wind case.
-#[utoipa::path(get, path = "/v1/wind-cases/{id}", tag = "wind",
+#[utoipa::path(get, path = "/v1/wind-cases/{id}", tag = "wind", operation_id = "getWindCase",
     params(("id" = String, Path, description = "wind case id")),
     responses((status = 200, body = WindCase),
               (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
@@ -56,7 +56,7 @@ pub async fn show(
 }
 
 /// Create a wind case (bearer API key).
-#[utoipa::path(post, path = "/v1/wind-cases", tag = "wind",
+#[utoipa::path(post, path = "/v1/wind-cases", tag = "wind", operation_id = "createWindCase",
     request_body = WindCase,
     security(("api_key" = [])),
     responses((status = 201, description = "created", body = WindCase),

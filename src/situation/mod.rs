@@ -153,6 +153,18 @@ impl Interval {
         }
     }
 
+    /// `(lo, hi]`, printed as is, no suffix.
+    pub const fn left_open(lo: f64, hi: f64) -> Interval {
+        Interval {
+            lo,
+            hi,
+            lo_open: true,
+            hi_open: false,
+            decimals: None,
+            suffix: Cow::Borrowed(""),
+        }
+    }
+
     /// Whether `v` is finite and inside.
     pub fn contains(&self, v: f64) -> bool {
         v.is_finite()
@@ -474,7 +486,7 @@ fn checked(
 }
 
 /// Accepted roll rates (deg/s).
-const ROLL_RATE_DEG_S: Interval = Interval {
+pub const ROLL_RATE_DEG_S: Interval = Interval {
     lo: 0.0,
     hi: MAX_ROLL_RATE_DEG_S,
     lo_open: true,

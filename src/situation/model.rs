@@ -25,8 +25,11 @@ pub enum Model {
 pub struct UnknownModel(pub String);
 
 impl Model {
+    /// Every model's name, the default first.
+    pub const NAMES: &'static [&'static str] = &[Model::Corrected.name(), Model::Paper.name()];
+
     /// The model's name as the CLI and HTTP spell it (`corrected`, `paper`).
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Model::Corrected => "corrected",
             Model::Paper => "paper",

@@ -4,6 +4,7 @@
 //! with the same ranges as the CLI's flags.
 
 use super::params::QueryParams;
+use super::spec::{number, Kind, Param, POSITIVE};
 use crate::aircraft::Aircraft;
 use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::reach::bounds::RangeBound;
@@ -13,26 +14,74 @@ use crate::http::state::AppState;
 use crate::situation::wind::{parse_wind, WindInput};
 use crate::situation::{
     self, Field, Interval, Model, Notation, RawSituation, Situation, ALT_M, DELAY_S, HEADING_DEG,
-    LAT_DEG, LON_DEG, MIN_ALT_M,
+    LAT_DEG, LON_DEG, MIN_ALT_M, ROLL_RATE_DEG_S,
 };
 use serde::Serialize;
 use std::sync::Arc;
 use utoipa::ToSchema;
 
-/// The parameter names this parser reads.
-pub const FLIGHT_PARAMS: &[&str] = &[
-    "lat",
-    "lon",
-    "alt_m",
-    "heading_deg",
-    "aircraft",
-    "wind",
-    "wind_case",
-    "bank_deg",
-    "roll_rate_deg_s",
-    "delay_s",
-    "model",
-    "eas_mps",
+/// The parameters this parser reads, with the ranges [`situation::build`] checks (those that
+/// depend on the aircraft are described, not bounded).
+pub const FLIGHT_PARAMS: &[Param] = &[
+    Param::required("lat", number(LAT_DEG, "degrees", None), "aircraft latitude"),
+    Param::required(
+        "lon",
+        number(LON_DEG, "degrees", None),
+        "aircraft longitude",
+    ),
+    Param::required("alt_m", number(ALT_M, "m AMSL", None), "aircraft altitude"),
+    Param::required(
+        "heading_deg",
+        number(HEADING_DEG, "degrees true", None),
+        "aircraft heading",
+    ),
+    Param::required(
+        "aircraft",
+        Kind::Text { default: None },
+        "aircraft profile id (GET /v1/aircraft)",
+    ),
+    Param::query(
+        "wind",
+        Kind::Text { default: None },
+        "constant wind FROM/SPEED with kt or mps, e.g. 270/10kt (at most one of wind, wind_case; \
+         the strongest wind below 0.9 × the aircraft's best-glide speed)",
+    ),
+    Param::query(
+        "wind_case",
+        Kind::Text {
+            default: Some("calm"),
+        },
+        "named wind profile (GET /v1/wind-cases)",
+    ),
+    Param::query(
+        "bank_deg",
+        number(POSITIVE, "degrees", None),
+        "turn bank (default and maximum: the profile's default_bank_deg and max_bank_deg)",
+    ),
+    Param::query(
+        "roll_rate_deg_s",
+        number(ROLL_RATE_DEG_S, "deg/s", None),
+        "roll rate (default: the profile's; absent there = instant bank)",
+    ),
+    Param::query(
+        "delay_s",
+        number(DELAY_S, "s", Some(0.0)),
+        "reaction delay flown straight ahead before turning",
+    ),
+    Param::query(
+        "model",
+        Kind::OneOf {
+            values: Model::NAMES,
+            default: Some(Model::NAMES[0]),
+        },
+        "corrected (ISA TAS, speed to fly, energy ledger) or paper (σ ≡ 1, best glide)",
+    ),
+    Param::query(
+        "eas_mps",
+        number(POSITIVE, "m/s EAS", None),
+        "present airspeed, corrected model only, within the profile's polar speed range \
+         (default the speed to fly on the heading): every change from it is charged as height",
+    ),
 ];
 
 /// The wind as understood, echoed back.

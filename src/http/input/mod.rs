@@ -5,4 +5,5 @@
 pub mod flight_query;
 pub mod json_body;
 pub mod params;
+pub mod spec;
 pub mod wind_case;

@@ -4,8 +4,17 @@
 //! are 400, well-formed values outside their range are 422. Unknown parameter names are 400, so a
 //! typo (`alt=` for `alt_m=`) is never silently ignored.
 
+use super::spec::{Kind, Param};
 use crate::http::error::{ApiError, InvalidParam};
-use std::ops::RangeInclusive;
+use crate::situation::Notation;
+
+/// The unit of a list parameter, for its "required" message.
+fn kind_unit(kind: &Kind) -> &'static str {
+    match kind {
+        Kind::List { unit, .. } | Kind::Number { unit, .. } => unit,
+        _ => "",
+    }
+}
 
 /// A parsed query string being validated.
 #[derive(Debug)]
@@ -77,86 +86,149 @@ impl QueryParams {
         self.opt_number(name, what)
     }
 
-    /// An optional finite number within `range`; records the failure and returns `None` otherwise.
-    pub fn opt_f64(&mut self, name: &str, range: RangeInclusive<f64>) -> Option<f64> {
-        let allowed = format!("a finite number in {} ..= {}", range.start(), range.end());
-        let v = self.opt_number(name, &allowed)?;
-        if range.contains(&v) {
+    /// The number `p` (a [`Kind::Number`]): the value given if it is finite and inside the
+    /// spec's range, else the spec's default when absent; a missing required, malformed or
+    /// out-of-range value is recorded and gives `None`.
+    pub fn number(&mut self, p: &Param) -> Option<f64> {
+        let Kind::Number { range, default, .. } = &p.kind else {
+            self.reject(p.name, "not a number parameter");
+            return None;
+        };
+        let allowed = format!("a finite number in {}", range.show(Notation::Rust));
+        if self.raw(p.name).is_none() {
+            if p.required {
+                self.reject(p.name, format!("required: {allowed}"));
+            }
+            return *default;
+        }
+        let v = self.opt_number(p.name, &allowed)?;
+        if range.contains(v) {
             Some(v)
         } else {
-            self.reject_range(name, format!("{v} is out of range; allowed {allowed}"));
+            self.reject_range(p.name, format!("{v} is out of range; allowed {allowed}"));
             None
         }
     }
 
-    /// A required finite number within `range`.
-    pub fn req_f64(&mut self, name: &str, range: RangeInclusive<f64>) -> Option<f64> {
-        let allowed = format!("a finite number in {} ..= {}", range.start(), range.end());
-        if self.raw(name).is_none() {
-            self.reject(name, format!("required: {allowed}"));
+    /// The integer `p` (a [`Kind::Integer`]), or its default when absent (see [`Self::number`]).
+    pub fn integer(&mut self, p: &Param) -> Option<u64> {
+        let Kind::Integer { min, max, default } = p.kind else {
+            self.reject(p.name, "not an integer parameter");
             return None;
-        }
-        self.opt_f64(name, range)
-    }
-
-    /// An optional integer within `range`.
-    pub fn opt_usize(&mut self, name: &str, range: RangeInclusive<usize>) -> Option<usize> {
-        let raw = self.raw(name)?.trim().to_owned();
-        let allowed = format!("an integer in {} ..= {}", range.start(), range.end());
-        match raw.parse::<usize>() {
-            Ok(v) if range.contains(&v) => Some(v),
+        };
+        let allowed = format!("an integer in {min} ..= {max}");
+        let Some(raw) = self.raw(p.name).map(|r| r.trim().to_owned()) else {
+            if p.required {
+                self.reject(p.name, format!("required: {allowed}"));
+            }
+            return default;
+        };
+        match raw.parse::<u64>() {
+            Ok(v) if (min..=max).contains(&v) => Some(v),
             Ok(v) => {
-                self.reject_range(name, format!("{v} is out of range; allowed {allowed}"));
+                self.reject_range(p.name, format!("{v} is out of range; allowed {allowed}"));
                 None
             }
             Err(_) => {
-                self.reject(name, format!("`{raw}` is not {allowed}"));
+                self.reject(p.name, format!("`{raw}` is not {allowed}"));
                 None
             }
         }
     }
 
-    /// An optional boolean (`true` / `false`).
-    pub fn opt_bool(&mut self, name: &str) -> Option<bool> {
-        match self.raw(name)?.trim() {
-            "true" => Some(true),
-            "false" => Some(false),
-            other => {
+    /// The boolean `p` (`true` / `false`, a [`Kind::Boolean`]), its default when absent or
+    /// malformed (recorded).
+    pub fn boolean(&mut self, p: &Param) -> bool {
+        let default = matches!(p.kind, Kind::Boolean { default: true });
+        match self.raw(p.name).map(str::trim) {
+            None => default,
+            Some("true") => true,
+            Some("false") => false,
+            Some(other) => {
                 let msg = format!("`{other}` is not one of true, false");
-                self.reject(name, msg);
-                None
+                self.reject(p.name, msg);
+                default
             }
         }
     }
 
-    /// A comma-separated list of exactly `N` finite numbers (e.g. `bbox=W,S,E,N`), each checked
-    /// against its own range.
-    pub fn opt_f64_list<const N: usize>(
-        &mut self,
-        name: &str,
-        ranges: [RangeInclusive<f64>; N],
-        shape: &str,
-    ) -> Option<[f64; N]> {
-        let raw = self.raw(name)?.to_owned();
+    /// The word `p` (a [`Kind::OneOf`]) if it is one of the spec's words, else its default
+    /// when absent; anything else is recorded and gives `None`.
+    pub fn one_of(&mut self, p: &Param) -> Option<&'static str> {
+        let Kind::OneOf { values, default } = p.kind else {
+            self.reject(p.name, "not a word parameter");
+            return None;
+        };
+        let Some(raw) = self.raw(p.name) else {
+            if p.required {
+                self.reject(p.name, format!("required: one of {}", values.join(", ")));
+            }
+            return default;
+        };
+        let found = values.iter().copied().find(|v| *v == raw);
+        if found.is_none() {
+            let msg = format!("`{raw}` is not one of {}", values.join(", "));
+            self.reject(p.name, msg);
+        }
+        found
+    }
+
+    /// The text `p` (a [`Kind::Text`]) as given, else its default.
+    pub fn text(&mut self, p: &Param) -> Option<String> {
+        let default = match p.kind {
+            Kind::Text { default } => default,
+            _ => None,
+        };
+        match self.raw(p.name) {
+            Some(v) => Some(v.to_owned()),
+            None => {
+                if p.required {
+                    self.reject(p.name, format!("required: {}", p.description));
+                }
+                default.map(str::to_owned)
+            }
+        }
+    }
+
+    /// The comma-separated list `p` (a [`Kind::List`] of exactly `N` parts, e.g.
+    /// `bbox=W,S,E,N`), each part checked against its own range; `None` when absent.
+    pub fn list<const N: usize>(&mut self, p: &Param) -> Option<[f64; N]> {
+        let Kind::List { parts: specs, .. } = p.kind else {
+            self.reject(p.name, "not a list parameter");
+            return None;
+        };
+        let shape: Vec<&str> = specs.iter().map(|(n, _)| *n).collect();
+        let shape = shape.join(",");
+        let Some(raw) = self.raw(p.name).map(str::to_owned) else {
+            if p.required {
+                self.reject(
+                    p.name,
+                    format!("required: {shape} in {}", kind_unit(&p.kind)),
+                );
+            }
+            return None;
+        };
         let parts: Vec<&str> = raw.split(',').map(str::trim).collect();
         let nums: Vec<f64> = parts
             .iter()
             .filter_map(|p| p.parse::<f64>().ok().filter(|v| v.is_finite()))
             .collect();
-        if parts.len() != N || nums.len() != N {
-            self.reject(name, format!("`{raw}` is not {shape} ({N} finite numbers)"));
+        if specs.len() != N || parts.len() != N || nums.len() != N {
+            self.reject(
+                p.name,
+                format!("`{raw}` is not {shape} ({N} finite numbers)"),
+            );
             return None;
         }
         let mut out = [0.0; N];
-        for (i, (v, r)) in nums.iter().zip(ranges.iter()).enumerate() {
-            if !r.contains(v) {
+        for (i, (v, (_, r))) in nums.iter().zip(specs.iter()).enumerate() {
+            if !r.contains(*v) {
                 self.reject_range(
-                    name,
+                    p.name,
                     format!(
-                        "component {} of {shape} = {v} is out of range {} ..= {}",
+                        "component {} of {shape} = {v} is out of range {}",
                         i + 1,
-                        r.start(),
-                        r.end()
+                        r.show(Notation::Rust)
                     ),
                 );
                 return None;
@@ -183,6 +255,7 @@ impl QueryParams {
 
 #[cfg(test)]
 mod tests {
+    use super::super::spec::{closed, left_open, BBOX_PARTS};
     use super::*;
 
     fn names(e: &ApiError) -> Vec<String> {
@@ -203,16 +276,39 @@ mod tests {
         QueryParams::new(pairs, allowed)
     }
 
+    const LAT: Param = Param::required("lat", closed(-90.0, 90.0, "degrees", None), "latitude");
+    const LON: Param = Param::required("lon", closed(-180.0, 180.0, "degrees", None), "longitude");
+    const ALT: Param = Param::required("alt_m", closed(-500.0, 15_000.0, "m", None), "altitude");
+    const HEADING: Param =
+        Param::required("heading_deg", closed(0.0, 360.0, "deg", None), "heading");
+    const BBOX: Param = Param::query(
+        "bbox",
+        Kind::List {
+            parts: BBOX_PARTS,
+            unit: "degrees",
+        },
+        "box",
+    );
+    const LIMIT: Param = Param::query(
+        "limit",
+        Kind::Integer {
+            min: 1,
+            max: 100,
+            default: Some(10),
+        },
+        "page size",
+    );
+
     #[test]
     fn every_bad_parameter_is_reported_at_once() {
         let mut q = parse(
             "lat=NaN&lon=1e999&alt_m=abc&bogus=1",
             &["lat", "lon", "alt_m", "heading_deg"],
         );
-        assert_eq!(q.req_f64("lat", -90.0..=90.0), None);
-        assert_eq!(q.req_f64("lon", -180.0..=180.0), None);
-        assert_eq!(q.req_f64("alt_m", -500.0..=15_000.0), None);
-        assert_eq!(q.req_f64("heading_deg", 0.0..=360.0), None);
+        assert_eq!(q.number(&LAT), None);
+        assert_eq!(q.number(&LON), None);
+        assert_eq!(q.number(&ALT), None);
+        assert_eq!(q.number(&HEADING), None);
         let e = q.finish().unwrap_err();
         assert!(matches!(e, ApiError::BadRequest(_)));
         let mut n = names(&e);
@@ -223,7 +319,7 @@ mod tests {
     #[test]
     fn out_of_range_is_422_with_the_range() {
         let mut q = parse("lat=91", &["lat"]);
-        assert_eq!(q.req_f64("lat", -90.0..=90.0), None);
+        assert_eq!(q.number(&LAT), None);
         match q.finish().unwrap_err() {
             ApiError::Unprocessable(p) => {
                 assert_eq!(p[0].name, "lat");
@@ -234,22 +330,35 @@ mod tests {
     }
 
     #[test]
+    fn defaults_apply_only_when_absent() {
+        let mut q = parse("", &["limit"]);
+        assert_eq!(q.integer(&LIMIT), Some(10));
+        assert!(q.finish().is_ok());
+        let mut q = parse("limit=0", &["limit"]);
+        assert_eq!(q.integer(&LIMIT), None);
+        assert!(matches!(q.finish(), Err(ApiError::Unprocessable(_))));
+        let open = Param::query("f", left_open(0.0, 1.0, "", Some(1.0)), "factor");
+        let mut q = parse("f=0", &["f"]);
+        assert_eq!(q.number(&open), None);
+        assert!(matches!(q.finish(), Err(ApiError::Unprocessable(_))));
+    }
+
+    #[test]
     fn lists_and_repeats() {
         let mut q = parse("bbox=-2,52,-1,53&limit=5&limit=6", &["bbox", "limit"]);
-        let b = q.opt_f64_list(
-            "bbox",
-            [-180.0..=180.0, -90.0..=90.0, -180.0..=180.0, -90.0..=90.0],
-            "W,S,E,N",
-        );
-        assert_eq!(b, Some([-2.0, 52.0, -1.0, 53.0]));
+        assert_eq!(q.list(&BBOX), Some([-2.0, 52.0, -1.0, 53.0]));
         assert_eq!(names(&q.finish().unwrap_err()), ["limit"]);
         let mut q = parse("bbox=1,2,3", &["bbox"]);
-        let b = q.opt_f64_list(
-            "bbox",
-            [-180.0..=180.0, -90.0..=90.0, -180.0..=180.0, -90.0..=90.0],
-            "W,S,E,N",
-        );
-        assert_eq!(b, None);
+        assert_eq!(q.list::<4>(&BBOX), None);
         assert!(matches!(q.finish(), Err(ApiError::BadRequest(_))));
+        let mut q = parse("bbox=1,95,3,4", &["bbox"]);
+        assert_eq!(q.list::<4>(&BBOX), None);
+        match q.finish().unwrap_err() {
+            ApiError::Unprocessable(p) => assert_eq!(
+                p[0].reason,
+                "component 2 of W,S,E,N = 95 is out of range -90 ..= 90"
+            ),
+            e => panic!("{e:?}"),
+        }
     }
 }

@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::xyz::Bounds;
 
 /// A TileJSON 3.0.0 document.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct TileJson {
     /// Spec version, always `"3.0.0"`.
     pub tilejson: &'static str,
