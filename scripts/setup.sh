@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Installs everything reachmap needs on a fresh Debian 12 machine (idempotent; quick when done).
 # System: GDAL (DEM reading), SQLite, pkg-config, wrk (load tests), DejaVu fonts (PNG labels). Python venv: JSBSim and numpy
-# for the validation harness, matplotlib for its plots, openapi-spec-validator for the OpenAPI test. Rust nightly and cargo-fuzz for scripts/fuzz.sh.
+# for the validation harness, matplotlib for its plots, openapi-spec-validator for the OpenAPI test.
+# Chromium, Node and puppeteer-core (tests/browser) for the cross-origin map-page test. Rust nightly and cargo-fuzz for scripts/fuzz.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 need_apt=()
-for pkg in libgdal-dev gdal-bin libsqlite3-dev sqlite3 pkg-config wrk fonts-dejavu-core; do
+for pkg in libgdal-dev gdal-bin libsqlite3-dev sqlite3 pkg-config wrk fonts-dejavu-core chromium; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
+command -v npm >/dev/null 2>&1 || need_apt+=(nodejs npm)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "setup: installing ${need_apt[*]}"
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
@@ -23,6 +25,11 @@ fi
 if ! .venv/bin/python -c "import jsbsim, numpy, matplotlib, pytest, openapi_spec_validator" >/dev/null 2>&1; then
   echo "setup: installing Python packages"
   .venv/bin/pip install -q -r tests/validation/requirements.txt
+fi
+
+if [ ! -d tests/browser/node_modules/puppeteer-core ]; then
+  echo "setup: installing puppeteer-core (tests/browser)"
+  (cd tests/browser && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
 fi
 
 if ! rustup toolchain list | grep -q '^nightly'; then

@@ -10,7 +10,10 @@
 //! | `data_dir` | `REACHMAP_DATA_DIR` | `--data-dir` | the shipped `data/` (found as `reachmap::aircraft::data_dir`) |
 //! | `db_path` | `REACHMAP_DB` | `--db` | `state/reachmap.db` (the catalogue CLI's default) |
 //! | `api_key` | `REACHMAP_API_KEY` | – (never on a command line) | unset: writes are refused (403) |
-//! | `cors_allow_origins` | `REACHMAP_CORS_ORIGINS` (comma-separated) | – | empty: no CORS headers |
+//! | `cors_read_origins` | `REACHMAP_CORS_READ_ORIGINS` (comma-separated) | – | `*`: any page may read (GET) |
+//! | `cors_allow_origins` | `REACHMAP_CORS_ORIGINS` (comma-separated) | – | empty: no page may write (POST/PUT/DELETE) |
+//! | `public_url` | `REACHMAP_PUBLIC_URL` | – | unset: `http://` + the address the connection arrived on |
+//! | `trusted_proxies` | `REACHMAP_TRUSTED_PROXIES` (comma-separated IPs) | – | empty: `X-Forwarded-*` ignored |
 //! | `request_timeout_ms` | `REACHMAP_REQUEST_TIMEOUT_MS` | – | 10 000 |
 //! | `body_limit_bytes` | `REACHMAP_BODY_LIMIT_BYTES` | – | 1 MiB |
 //! | `max_concurrency` | `REACHMAP_MAX_CONCURRENCY` | – | 1 024 |
@@ -21,19 +24,23 @@
 //! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
 //! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
-//! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=3600` |
+//! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=60, must-revalidate` (with the ETag: a catalogue change reaches clients within a minute) |
 //! | `log_format` | `REACHMAP_LOG_FORMAT` | `--log-format` | `plain` (or `json`) |
 //! | `log_filter` | `RUST_LOG` | – | `info` |
 //!
+//! Absolute URLs the service prints (TileJSON, WMTS, OpenAPI `servers`) start with `public_url`;
+//! without it, with `X-Forwarded-Proto`/`X-Forwarded-Host` when the peer is a trusted proxy;
+//! else with the local address the connection arrived on. The `Host` header is never used.
+//!
 //! Every value is checked when the service starts: a number out of range, a CORS origin that is
-//! not `*` or `scheme://host[:port]`, a `Cache-Control` that is not a valid header value, or a
+//! not `*` or `scheme://host[:port]`, a public URL that is not `http(s)://host[:port][/path]`, a `Cache-Control` that is not a valid header value, or a
 //! log filter `tracing` cannot parse is a start-up error naming the key.
 
 use serde::Deserialize;
 
 /// Default bytes of DEM blocks kept in memory (`dem_cache_bytes`; the CLI's cache too).
 pub const DEFAULT_DEM_CACHE_BYTES: usize = 64 << 20;
-use std::net::SocketAddr;
+use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 
 /// How trace logs are written to stderr.
@@ -70,8 +77,14 @@ pub struct ConfigLayer {
     pub db_path: Option<PathBuf>,
     /// Bearer key that authorises site writes.
     pub api_key: Option<String>,
-    /// Origins allowed by CORS (`*` for any).
+    /// Origins allowed by CORS to write (`*` for any).
     pub cors_allow_origins: Option<Vec<String>>,
+    /// Origins allowed by CORS to read (`*` for any).
+    pub cors_read_origins: Option<Vec<String>>,
+    /// The URL clients reach the service at.
+    pub public_url: Option<String>,
+    /// Peers whose `X-Forwarded-Proto`/`X-Forwarded-Host` are believed.
+    pub trusted_proxies: Option<Vec<IpAddr>>,
     /// Per-request time budget, milliseconds.
     pub request_timeout_ms: Option<u64>,
     /// Largest accepted request body, bytes.
@@ -162,8 +175,15 @@ pub struct Config {
     pub db_path: PathBuf,
     /// Bearer key that authorises site writes; `None` refuses every write.
     pub api_key: Option<String>,
-    /// Origins allowed by CORS; empty disables CORS, `*` allows any.
+    /// Origins whose pages may write (preflight for POST/PUT/DELETE); empty: none, `*`: any.
     pub cors_allow_origins: Vec<String>,
+    /// Origins whose pages may read (GET/HEAD); empty: none, `*`: any (answered `*`).
+    pub cors_read_origins: Vec<String>,
+    /// The URL clients reach the service at (no trailing `/`), the start of every absolute URL
+    /// the service prints.
+    pub public_url: Option<String>,
+    /// Peers whose `X-Forwarded-Proto`/`X-Forwarded-Host` are used when `public_url` is unset.
+    pub trusted_proxies: Vec<IpAddr>,
     /// Per-request time budget, milliseconds (1 ..= 600 000).
     pub request_timeout_ms: u64,
     /// Largest accepted request body, bytes (1 KiB ..= 64 MiB).
@@ -203,6 +223,9 @@ impl Default for Config {
             db_path: PathBuf::from("state/reachmap.db"),
             api_key: None,
             cors_allow_origins: Vec::new(),
+            cors_read_origins: vec!["*".to_string()],
+            public_url: None,
+            trusted_proxies: Vec::new(),
             request_timeout_ms: 10_000,
             body_limit_bytes: 1 << 20,
             max_concurrency: 1024,
@@ -213,7 +236,7 @@ impl Default for Config {
             dem: None,
             dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
             tile_cache_bytes: 64 << 20,
-            tile_cache_control: "public, max-age=3600".to_string(),
+            tile_cache_control: "public, max-age=60, must-revalidate".to_string(),
             log_format: LogFormat::Plain,
             log_filter: "info".to_string(),
         }
@@ -263,13 +286,23 @@ impl ConfigLayer {
             data_dir: get("REACHMAP_DATA_DIR").map(PathBuf::from),
             db_path: get("REACHMAP_DB").map(PathBuf::from),
             api_key: get("REACHMAP_API_KEY").filter(|k| !k.is_empty()),
-            cors_allow_origins: get("REACHMAP_CORS_ORIGINS").map(|v| {
-                v.split(',')
-                    .map(str::trim)
-                    .filter(|s| !s.is_empty())
-                    .map(String::from)
-                    .collect()
-            }),
+            cors_allow_origins: get("REACHMAP_CORS_ORIGINS").map(|v| comma_list(&v)),
+            cors_read_origins: get("REACHMAP_CORS_READ_ORIGINS").map(|v| comma_list(&v)),
+            public_url: get("REACHMAP_PUBLIC_URL").filter(|u| !u.is_empty()),
+            trusted_proxies: get("REACHMAP_TRUSTED_PROXIES")
+                .map(|v| {
+                    comma_list(&v)
+                        .into_iter()
+                        .map(|ip| {
+                            ip.parse().map_err(|_| ConfigError::Env {
+                                var: "REACHMAP_TRUSTED_PROXIES",
+                                value: ip,
+                                allowed: "comma-separated IP addresses",
+                            })
+                        })
+                        .collect::<Result<Vec<IpAddr>, _>>()
+                })
+                .transpose()?,
             request_timeout_ms: parsed(&get, "REACHMAP_REQUEST_TIMEOUT_MS", "an integer")?,
             body_limit_bytes: parsed(&get, "REACHMAP_BODY_LIMIT_BYTES", "an integer")?,
             max_concurrency: parsed(&get, "REACHMAP_MAX_CONCURRENCY", "an integer")?,
@@ -296,6 +329,9 @@ impl ConfigLayer {
             db_path: over.db_path.or(self.db_path),
             api_key: over.api_key.or(self.api_key),
             cors_allow_origins: over.cors_allow_origins.or(self.cors_allow_origins),
+            cors_read_origins: over.cors_read_origins.or(self.cors_read_origins),
+            public_url: over.public_url.or(self.public_url),
+            trusted_proxies: over.trusted_proxies.or(self.trusted_proxies),
             request_timeout_ms: over.request_timeout_ms.or(self.request_timeout_ms),
             body_limit_bytes: over.body_limit_bytes.or(self.body_limit_bytes),
             max_concurrency: over.max_concurrency.or(self.max_concurrency),
@@ -321,6 +357,9 @@ impl ConfigLayer {
             db_path: self.db_path.unwrap_or(d.db_path),
             api_key: self.api_key.filter(|k| !k.is_empty()),
             cors_allow_origins: self.cors_allow_origins.unwrap_or(d.cors_allow_origins),
+            cors_read_origins: self.cors_read_origins.unwrap_or(d.cors_read_origins),
+            public_url: self.public_url.map(|u| u.trim_end_matches('/').to_string()),
+            trusted_proxies: self.trusted_proxies.unwrap_or(d.trusted_proxies),
             request_timeout_ms: self.request_timeout_ms.unwrap_or(d.request_timeout_ms),
             body_limit_bytes: self.body_limit_bytes.unwrap_or(d.body_limit_bytes),
             max_concurrency: self.max_concurrency.unwrap_or(d.max_concurrency),
@@ -394,15 +433,33 @@ impl ConfigLayer {
             4 << 30,
             "0 ..= 4294967296",
         )?;
-        for origin in &cfg.cors_allow_origins {
-            if !(origin == "*" || is_origin(origin)) {
+        let origin_lists = [
+            (
+                "cors_allow_origins (REACHMAP_CORS_ORIGINS)",
+                &cfg.cors_allow_origins,
+            ),
+            (
+                "cors_read_origins (REACHMAP_CORS_READ_ORIGINS)",
+                &cfg.cors_read_origins,
+            ),
+        ];
+        for (key, origins) in origin_lists {
+            if let Some(origin) = origins.iter().find(|o| !(*o == "*" || is_origin(o))) {
                 return Err(ConfigError::Invalid {
-                    key: "cors_allow_origins (REACHMAP_CORS_ORIGINS)",
+                    key,
                     value: origin.clone(),
                     reason: "not `*` or an origin `scheme://host[:port]` (no path, no trailing /)"
                         .to_string(),
                 });
             }
+        }
+        if let Some(url) = cfg.public_url.as_ref().filter(|u| !is_public_url(u)) {
+            return Err(ConfigError::Invalid {
+                key: "public_url (REACHMAP_PUBLIC_URL)",
+                value: url.clone(),
+                reason: "not an absolute URL `http(s)://host[:port][/path]` (no query, no user)"
+                    .to_string(),
+            });
         }
         if axum::http::HeaderValue::from_str(&cfg.tile_cache_control).is_err() {
             return Err(ConfigError::Invalid {
@@ -424,6 +481,28 @@ impl ConfigLayer {
 
 /// Whether `s` is a serialised web origin (RFC 6454 §6.2): `http` or `https`, `://`, a host and
 /// an optional port, nothing after; what browsers send in `Origin` and CORS matches exactly.
+/// The non-empty trimmed items of a comma-separated list.
+fn comma_list(v: &str) -> Vec<String> {
+    v.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect()
+}
+
+/// `http(s)://host[:port][/path]`: no user info, query or fragment.
+fn is_public_url(s: &str) -> bool {
+    let Ok(uri) = s.parse::<axum::http::Uri>() else {
+        return false;
+    };
+    matches!(uri.scheme_str(), Some("http" | "https"))
+        && uri
+            .authority()
+            .is_some_and(|a| !a.host().is_empty() && !a.as_str().contains('@'))
+        && uri.query().is_none()
+        && !s.contains('#')
+}
+
 fn is_origin(s: &str) -> bool {
     let Ok(uri) = s.parse::<axum::http::Uri>() else {
         return false;
@@ -493,6 +572,23 @@ mod tests {
         assert_eq!(c.db_path, PathBuf::from("state/reachmap.db"));
         assert_eq!(c.api_key, None);
         assert_eq!(c.log_format, LogFormat::Plain);
+        assert_eq!(c.cors_read_origins, ["*"]);
+        assert!(c.cors_allow_origins.is_empty() && c.trusted_proxies.is_empty());
+        assert_eq!(c.public_url, None);
+        assert!(c.tile_cache_control.contains("max-age=60"));
+        let c = Config::load(
+            None,
+            env(&[
+                ("REACHMAP_PUBLIC_URL", "https://maps.example/reach/"),
+                ("REACHMAP_TRUSTED_PROXIES", "10.0.0.1, ::1"),
+                ("REACHMAP_CORS_READ_ORIGINS", ""),
+            ]),
+            ConfigLayer::default(),
+        )
+        .unwrap();
+        assert_eq!(c.public_url.as_deref(), Some("https://maps.example/reach"));
+        assert_eq!(c.trusted_proxies.len(), 2);
+        assert!(c.cors_read_origins.is_empty());
     }
 
     #[test]
@@ -600,6 +696,27 @@ mod tests {
             ),
             ("RUST_LOG", "reachmap=loud", "log_filter (RUST_LOG)"),
             ("REACHMAP_IDLE_TIMEOUT_MS", "5000", "idle_timeout_ms"),
+            (
+                "REACHMAP_CORS_READ_ORIGINS",
+                "https://a.example/x",
+                "cors_read_origins",
+            ),
+            ("REACHMAP_PUBLIC_URL", "maps.example", "public_url"),
+            (
+                "REACHMAP_PUBLIC_URL",
+                "https://u@maps.example",
+                "public_url",
+            ),
+            (
+                "REACHMAP_PUBLIC_URL",
+                "https://maps.example/?a=1",
+                "public_url",
+            ),
+            (
+                "REACHMAP_TRUSTED_PROXIES",
+                "10.0.0.1,proxy",
+                "REACHMAP_TRUSTED_PROXIES",
+            ),
         ] {
             let e = Config::load(None, env(&[(var, value)]), ConfigLayer::default())
                 .unwrap_err()

@@ -1031,30 +1031,148 @@ fn gzip_when_asked() {
 }
 
 #[test]
-fn cors_follows_the_configuration() {
+fn cors_lets_any_page_read_and_only_configured_pages_write() {
     let s = Server::start(config());
-    let r = into_resp(
-        ureq::get(&s.url("/healthz"))
-            .set("Origin", "https://gcs.example")
-            .call(),
+    let page = "https://map.example";
+    let r = into_resp(ureq::get(&s.url("/healthz")).set("Origin", page).call());
+    assert_eq!(r.header("access-control-allow-origin"), Some("*"));
+    assert_eq!(
+        r.header("access-control-expose-headers"),
+        Some("ETag, X-Request-Id")
     );
-    assert_eq!(r.header("access-control-allow-origin"), None);
+    assert_eq!(
+        get_url(&s.url("/healthz")).header("access-control-allow-origin"),
+        None,
+        "no Origin, no CORS headers"
+    );
+    let preflight = |s: &Server, origin: &str, method: &str| {
+        into_resp(
+            ureq::request("OPTIONS", &s.url("/v1/sites"))
+                .set("Origin", origin)
+                .set("Access-Control-Request-Method", method)
+                .set(
+                    "Access-Control-Request-Headers",
+                    "authorization, content-type",
+                )
+                .call(),
+        )
+    };
+    let refused = preflight(&s, page, "POST");
+    refused.problem(403);
+    assert_eq!(refused.header("access-control-allow-origin"), None);
+    let read = preflight(&s, page, "GET");
+    assert_eq!(read.status, 204);
+    assert_eq!(read.header("access-control-allow-origin"), Some("*"));
     let cfg = ConfigLayer {
         cors_allow_origins: Some(vec!["https://gcs.example".into()]),
+        cors_read_origins: Some(vec!["https://gcs.example".into()]),
         ..ConfigLayer::default()
     }
     .resolve()
     .unwrap();
     let s = Server::start(cfg);
+    let gcs = "https://gcs.example";
+    let ok = preflight(&s, gcs, "DELETE");
+    assert_eq!(ok.status, 204);
+    assert_eq!(ok.header("access-control-allow-origin"), Some(gcs));
+    assert!(ok
+        .header("access-control-allow-methods")
+        .is_some_and(|m| m.contains("DELETE")));
+    let r = into_resp(ureq::get(&s.url("/healthz")).set("Origin", gcs).call());
+    assert_eq!(r.header("access-control-allow-origin"), Some(gcs));
+    assert!(r.header("vary").is_some_and(|v| v.contains("origin")));
+    let r = into_resp(ureq::get(&s.url("/healthz")).set("Origin", page).call());
+    assert_eq!(r.header("access-control-allow-origin"), None);
+}
+
+#[test]
+fn tilejson_urls_never_come_from_the_host_header() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = ema_server(&dir);
+    let path = "/v1/tiles/c182/calm/tilejson.json";
     let r = into_resp(
-        ureq::get(&s.url("/healthz"))
-            .set("Origin", "https://gcs.example")
+        ureq::get(&s.url(path))
+            .set("Host", "evil.example")
+            .set("X-Forwarded-Host", "evil.example")
             .call(),
     );
-    assert_eq!(
-        r.header("access-control-allow-origin"),
-        Some("https://gcs.example")
+    assert_eq!(r.status, 200, "{}", r.body);
+    let doc = r.json();
+    let tiles = doc["tiles"][0].as_str().unwrap();
+    assert!(
+        tiles.starts_with(&format!("{}/v1/tiles/c182/calm/", s.base)),
+        "{tiles}"
     );
+    // Revalidating caching: a short max-age and the ETag.
+    let cc = r.header("cache-control").unwrap();
+    assert!(cc.contains("max-age=60"), "{cc}");
+    let etag = r.header("etag").unwrap().to_string();
+    let again = into_resp(ureq::get(&s.url(path)).set("If-None-Match", &etag).call());
+    assert_eq!(again.status, 304);
+    // The view is on the data (one of the two runways, 52.83° and 53.83° N), not between them.
+    let c = &doc["center"];
+    let lat = c[1].as_f64().unwrap();
+    assert!(
+        (lat - 52.83).abs() < 0.01 || (lat - 53.83).abs() < 0.01,
+        "{c}"
+    );
+    assert!(doc["attribution"].as_str().unwrap().contains("OurAirports"));
+    // A configured public URL is used as given (here by the OpenAPI document's `servers`).
+    let cfg = ConfigLayer {
+        public_url: Some("https://glide.example/maps/".into()),
+        ..ConfigLayer::default()
+    }
+    .resolve()
+    .unwrap();
+    let p = Server::start(cfg);
+    let doc = get_url(&p.url("/openapi.json")).json();
+    assert_eq!(doc["servers"][0]["url"], "https://glide.example/maps");
+    let doc = get_url(&s.url("/openapi.json")).json();
+    assert_eq!(doc["servers"][0]["url"], s.base.as_str());
+}
+
+#[test]
+fn a_page_on_another_origin_loads_tilejson_and_a_tile_in_headless_chromium() {
+    let dir = tempfile::tempdir().unwrap();
+    let (api, _, _) = ema_server(&dir);
+    // The page is served from a second loopback port: another origin for the browser.
+    let html = include_str!("browser/page.html").replace("__API__", &api.base);
+    let site = Server::start_with(config(), true, move |_| {
+        Router::new().route("/", get(move || async move { axum::response::Html(html) }))
+    });
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/browser/cross_origin.mjs"
+    );
+    let out = std::process::Command::new("node")
+        .arg(script)
+        .arg(site.url("/"))
+        .output()
+        .unwrap_or_else(|e| panic!("node: {e} (run scripts/setup.sh)"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_str(stdout.lines().last().unwrap_or("")).unwrap();
+    assert_eq!(r["ok"], true, "{r}");
+    assert_eq!(
+        (r["tilejson_status"].as_u64(), r["tile_status"].as_u64()),
+        (Some(200), Some(200))
+    );
+    assert!(
+        r["tiles"][0].as_str().unwrap().starts_with(&api.base),
+        "{r}"
+    );
+    assert_eq!(r["width"], 256);
+    // ETag and X-Request-Id are exposed to the page's script; the canvas is not tainted.
+    assert!(
+        r["etag"].as_str().is_some_and(|e| e.starts_with('"')),
+        "{r}"
+    );
+    assert!(r["request_id"].is_string(), "{r}");
+    assert_eq!(r["pixel"].as_array().map(Vec::len), Some(4), "{r}");
 }
 
 #[test]

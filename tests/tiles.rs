@@ -258,7 +258,7 @@ async fn http_tiles_etag_bounds_tilejson_legend_point_and_raster() {
     let (status, h, body) = get(&app, &uri, None).await;
     assert_eq!(status, 200);
     assert_eq!(h["content-type"], "image/png");
-    assert_eq!(h["cache-control"], "public, max-age=3600");
+    assert_eq!(h["cache-control"], "public, max-age=60, must-revalidate");
     let etag = h["etag"].to_str().unwrap().to_string();
     assert_eq!(decode_png(&body).0, 256);
     let (status, _, body) = get(&app, &uri, Some(&etag)).await;

@@ -16,6 +16,7 @@ pub mod health;
 pub mod input;
 pub mod middleware;
 pub mod openapi;
+pub mod public_url;
 pub mod raster;
 pub mod reach;
 pub mod reach_height;
@@ -27,7 +28,7 @@ pub mod wind_cases;
 
 use axum::error_handling::HandleErrorLayer;
 use axum::extract::{DefaultBodyLimit, Request};
-use axum::http::{HeaderValue, Method, StatusCode};
+use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::{BoxError, Router};
 use error::{ApiError, Problem};
@@ -38,7 +39,6 @@ use std::time::Duration;
 use tower::ServiceBuilder;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::compression::CompressionLayer;
-use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
@@ -103,7 +103,13 @@ pub fn with_middleware(routes: Router, state: &AppState) -> Router {
             state.metrics.clone(),
             middleware::metrics::track,
         ))
-        .layer(cors(&cfg.cors_allow_origins))
+        .layer(axum::middleware::from_fn_with_state(
+            Arc::new(middleware::cors::CorsPolicy {
+                read: middleware::cors::Origins::from_config(&cfg.cors_read_origins),
+                write: middleware::cors::Origins::from_config(&cfg.cors_allow_origins),
+            }),
+            middleware::cors::cors,
+        ))
         .layer(CompressionLayer::new())
         .layer(PropagateRequestIdLayer::x_request_id())
         .layer(
@@ -120,25 +126,6 @@ pub fn with_middleware(routes: Router, state: &AppState) -> Router {
         )
         .layer(SetRequestIdLayer::x_request_id(MakeRequestUuid))
         .layer(axum::middleware::from_fn(middleware::head::bounded_head))
-}
-
-/// CORS from the configured origins: none = no CORS headers, `*` = any origin.
-fn cors(origins: &[String]) -> CorsLayer {
-    let base = CorsLayer::new()
-        .allow_methods([Method::GET, Method::POST, Method::PUT, Method::DELETE])
-        .allow_headers([
-            axum::http::header::AUTHORIZATION,
-            axum::http::header::CONTENT_TYPE,
-        ]);
-    if origins.is_empty() {
-        CorsLayer::new()
-    } else if origins.iter().any(|o| o == "*") {
-        base.allow_origin(AllowOrigin::any())
-    } else {
-        base.allow_origin(AllowOrigin::list(
-            origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()),
-        ))
-    }
 }
 
 /// Load shedding and timeouts as 503 problems.

@@ -6,11 +6,14 @@
 
 use super::input::flight_query::FLIGHT_PARAMS;
 use super::input::spec::{Kind, Location, Param};
+use super::public_url::base_url;
 use super::state::AppState;
 use super::wind_cases;
 use super::{aircraft, error, footprint, health, raster, reach, reach_height, sites, tiles};
 use crate::situation::Interval;
+use axum::extract::State;
 use axum::http::header;
+use axum::http::request::Parts;
 use axum::response::IntoResponse;
 use axum::routing::get;
 use axum::Router;
@@ -433,21 +436,19 @@ fn complete() -> Value {
     doc
 }
 
-/// The document for a service reached at `public_url` (`None`: relative to the document).
-pub fn document(public_url: Option<&str>) -> Value {
+/// The document for a service reached at `base_url` ([`base_url`]).
+pub fn document(base_url: &str) -> Value {
     static DOC: OnceLock<Value> = OnceLock::new();
     let mut doc = DOC.get_or_init(complete).clone();
-    let url = public_url.map_or("/", |u| u.trim_end_matches('/'));
-    let url = if url.is_empty() { "/" } else { url };
-    doc["servers"] = json!([{"url": url, "description": "this service"}]);
+    doc["servers"] = json!([{"url": base_url, "description": "this service"}]);
     doc
 }
 
 /// This OpenAPI document.
 #[utoipa::path(get, path = "/openapi.json", tag = "operations", operation_id = "getOpenApi",
     responses((status = 200, description = "OpenAPI 3.1 document", content_type = "application/json")))]
-pub async fn openapi_json() -> impl IntoResponse {
-    let doc = document(None);
+pub async fn openapi_json(State(state): State<Arc<AppState>>, parts: Parts) -> impl IntoResponse {
+    let doc = document(&base_url(&state.config, &parts));
     (
         [(header::CONTENT_TYPE, "application/json")],
         serde_json::to_string_pretty(&doc).unwrap_or_default(),

@@ -19,6 +19,7 @@ use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
 use std::future::Future;
 use std::io;
+use std::net::SocketAddr;
 use std::pin::{pin, Pin};
 use std::sync::Arc;
 use std::task::{Context, Poll};
@@ -58,6 +59,15 @@ impl ConnectionLimits {
     }
 }
 
+/// The two ends of the TCP connection a request came on, in every request's extensions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Connection {
+    /// The client (or proxy) address.
+    pub peer: SocketAddr,
+    /// The address of this server the client connected to.
+    pub local: Option<SocketAddr>,
+}
+
 /// Serve `app` on `listener` until `shutdown` resolves; in-flight requests then finish before
 /// this returns.
 pub async fn serve(
@@ -78,7 +88,7 @@ pub async fn serve(
         };
         let stream = tokio::select! {
             accepted = listener.accept() => match accepted {
-                Ok((stream, _)) => stream,
+                Ok((stream, peer)) => (stream, peer),
                 Err(e) if is_connection_error(&e) => continue,
                 Err(e) => {
                     tracing::warn!(error = %e, retry_ms = backoff.as_millis() as u64, "accept failed");
@@ -93,8 +103,19 @@ pub async fn serve(
             () = &mut shutdown => break,
         };
         backoff = MIN_BACKOFF;
+        let (stream, peer) = stream;
+        let connection = Connection {
+            peer,
+            local: stream.local_addr().ok(),
+        };
         let io = TokioIo::new(IdleTimeout::new(stream, limits.idle_timeout));
-        let service = TowerToHyperService::new(app.clone());
+        let service = TowerToHyperService::new(tower::ServiceExt::map_request(
+            app.clone(),
+            move |mut req: axum::extract::Request<hyper::body::Incoming>| {
+                req.extensions_mut().insert(connection);
+                req
+            },
+        ));
         let mut stopping = stopping.clone();
         tokio::spawn(async move {
             let _slot = slot;

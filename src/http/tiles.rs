@@ -9,15 +9,17 @@
 use std::sync::Arc;
 
 use axum::extract::{Path, State};
+use axum::http::request::Parts;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
-use axum::{Json, Router};
+use axum::Router;
 
 use super::error::ApiError;
 use super::glide_tables::TableKey;
 use super::input::params::QueryParams;
 use super::input::spec::{query_names, Kind, Param};
+use super::public_url::base_url;
 use super::state::AppState;
 use crate::catalogue::landing::LandingFilter;
 use crate::flight::reach::height::ReachHeightOptions;
@@ -292,12 +294,13 @@ pub async fn tile(
 }
 
 /// `GET /v1/tiles/{aircraft}/{wind_case}/tilejson.json`: TileJSON 3.0.0 of the colour tiles
-/// (`?encoding=terrarium` for the Terrarium ones), absolute URLs from the request's `Host`.
+/// (`?encoding=terrarium` for the Terrarium ones), centred on the data, absolute URLs from
+/// [`base_url`] (never the request's `Host`), with an ETag and the tiles' `Cache-Control`.
 pub async fn tilejson(
     State(state): State<Arc<AppState>>,
     Path((aircraft, wind_case)): Path<(String, String)>,
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
-    headers: HeaderMap,
+    parts: Parts,
 ) -> Result<Response, ApiError> {
     let mut q = QueryParams::new(pairs, &query_names(&[TILEJSON_QUERY]));
     let layer = match q.one_of(&ENCODING) {
@@ -306,9 +309,11 @@ pub async fn tilejson(
     };
     q.finish()?;
     let map = reach_map(&state, &aircraft, &wind_case).await?;
-    let b = map
-        .data_bounds()
-        .ok_or_else(|| ApiError::NotFound("no landing sites in the catalogue".to_string()))?;
+    let (Some(b), Some(centre)) = (map.data_bounds(), map.data_centre()) else {
+        return Err(ApiError::NotFound(
+            "no landing sites in the catalogue".to_string(),
+        ));
+    };
     let bounds = Bounds::new(
         b.west_deg.max(-180.0),
         b.south_deg.max(-MAX_LAT_DEG),
@@ -316,21 +321,23 @@ pub async fn tilejson(
         b.north_deg.min(MAX_LAT_DEG),
     )
     .map_err(|e| ApiError::internal_from("TileJSON bounds", e))?;
-    let host = headers
-        .get(header::HOST)
-        .and_then(|h| h.to_str().ok())
-        .map(str::to_string)
-        .unwrap_or_else(|| state.config.bind.to_string());
     let doc = TileJson::for_layer(
-        &format!("http://{host}"),
+        &base_url(&state.config, &parts),
         &aircraft,
         &wind_case,
         layer,
         bounds,
         MIN_ZOOM,
         MAX_ADVERTISED_ZOOM,
-    )?;
-    Ok(Json(doc).into_response())
+    )?
+    .with_centre(centre.lon_deg, centre.lat_deg);
+    let body = serde_json::to_vec(&doc).map_err(|e| ApiError::internal_from("TileJSON", e))?;
+    Ok(cached_response(
+        &state,
+        &parts.headers,
+        &body,
+        "application/json",
+    ))
 }
 
 #[cfg(test)]

@@ -31,6 +31,7 @@ use crate::situation::Model;
 use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{sample, sample_tile, FieldGrid};
 use crate::tiles::grid::raster_grid::RasterGrid;
+use crate::tiles::grid::tilejson::median_point;
 use crate::tiles::grid::xyz::{Bounds, TileId};
 
 /// Why a map could not be built.
@@ -210,6 +211,17 @@ impl ReachMap {
             north_deg: hi[1].max(lo[1] + 1e-6),
         };
         Some(b.expanded_m(self.search_radius_m))
+    }
+
+    /// A default view centre on the data: the aiming point nearest the median of all of them
+    /// ([`median_point`]); `None` without sites.
+    pub fn data_centre(&self) -> Option<LatLon> {
+        let points: Vec<[f64; 2]> = self
+            .targets
+            .iter()
+            .map(|t| [t.iap.lon_deg, t.iap.lat_deg])
+            .collect();
+        median_point(&points).map(|[lon, lat]| LatLon::new(lat, lon))
     }
 
     /// The targets that can matter inside `area`.

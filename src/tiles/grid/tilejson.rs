@@ -37,6 +37,12 @@ pub struct TileJson {
     pub encoding: Option<&'static str>,
 }
 
+/// Who to credit: the catalogue and the elevations the sites are checked against (data/README.md).
+pub const ATTRIBUTION: &str =
+    "Landing sites: OurAirports (public domain) · Elevations: USGS 3″ DEM \
+     (public domain), Mapzen terrain tiles (SRTM, GMTED2010, ETOPO1, 3DEP, EU-DEM) via pvlib · \
+     Reachable height: reachmap";
+
 /// Why a TileJSON document could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TileJsonError {
@@ -96,7 +102,7 @@ impl TileJson {
                 "Reachable height: the minimum altitude AMSL (m) from which a glide on the best \
                           track reaches the circuit join point of a landing site"
                     .to_string(),
-            attribution: "reachmap".to_string(),
+            attribution: ATTRIBUTION.to_string(),
             scheme: "xyz",
             tiles: vec![format!(
                 "{base}/v1/tiles/{aircraft}/{wind_case}/{{z}}/{{x}}/{{y}}.{suffix}"
@@ -114,6 +120,32 @@ impl TileJson {
             encoding,
         })
     }
+}
+
+impl TileJson {
+    /// The same document with its default view over `(lon_deg, lat_deg)` (the zoom kept).
+    pub fn with_centre(mut self, lon_deg: f64, lat_deg: f64) -> Self {
+        self.center[0] = lon_deg;
+        self.center[1] = lat_deg;
+        self
+    }
+}
+
+/// The point of `points` (`[lon, lat]`) nearest (in degrees) to their coordinate-wise median:
+/// a view centre that is on the data even when the points are spread over the world, where the
+/// centre of their bounds can be open ocean. `None` for no points.
+pub fn median_point(points: &[[f64; 2]]) -> Option<[f64; 2]> {
+    let median = |i: usize| {
+        let mut v: Vec<f64> = points.iter().map(|p| p[i]).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    let m = [median(0)?, median(1)?];
+    let d2 = |p: &[f64; 2]| (p[0] - m[0]).powi(2) + (p[1] - m[1]).powi(2);
+    points
+        .iter()
+        .copied()
+        .min_by(|a, b| d2(a).total_cmp(&d2(b)))
 }
 
 #[cfg(test)]
@@ -152,6 +184,21 @@ mod tests {
             "https://x/v1/tiles/c182/w1/{z}/{x}/{y}.terrarium.png"
         );
         assert_eq!(t.encoding, Some("terrarium"));
+    }
+
+    #[test]
+    fn the_centre_is_on_the_data_not_in_the_ocean_between() {
+        // England and eastern Australia: the bounds' centre (74.6° E, 9.8° N) is the Indian Ocean.
+        // Medians (upper of the middle two): lon −1.1, lat 52.9; the nearest point is 0.1° away.
+        let pts = [[-1.3, 52.9], [-1.1, 52.8], [-2.0, 53.4], [151.2, -33.9]];
+        assert_eq!(median_point(&pts), Some([-1.1, 52.8]));
+        assert_eq!(median_point(&[]), None);
+        let b = Bounds::new(-2.0, -33.9, 151.2, 53.4).unwrap();
+        let tj = TileJson::for_layer("http://h", "a", "calm", Layer::Colour, b, 5, 14)
+            .unwrap()
+            .with_centre(-1.3, 52.9);
+        assert_eq!(tj.center, [-1.3, 52.9, 8.0]);
+        assert!(tj.attribution.contains("OurAirports") && tj.attribution.contains("DEM"));
     }
 
     #[test]
