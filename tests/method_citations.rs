@@ -295,7 +295,7 @@ fn scanned_files() -> Vec<PathBuf> {
             if p.is_dir() {
                 if !matches!(
                     name.as_str(),
-                    "golden" | "vendor" | "target" | "__pycache__"
+                    "golden" | "vendor" | "target" | "__pycache__" | "node_modules"
                 ) && !name.starts_with('.')
                 {
                     walk(&p, out);
