@@ -1132,6 +1132,104 @@ fn tilejson_urls_never_come_from_the_host_header() {
 }
 
 #[test]
+fn gdal_reads_the_wmts_layers_and_agrees_with_the_point_height() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = ema_server(&dir);
+    let caps = s.url("/v1/wmts/WMTSCapabilities.xml");
+    let r = get_url(&caps);
+    assert_eq!(
+        (r.status, r.content_type.as_str()),
+        (200, "application/xml")
+    );
+    assert!(
+        r.body.contains("<LegendURL format=\"image/png\""),
+        "{}",
+        r.body
+    );
+    // GDAL's WMTS driver lists one subdataset per layer.
+    let info = std::process::Command::new("gdalinfo")
+        .arg(format!("WMTS:{caps}"))
+        .output()
+        .expect("gdalinfo (gdal-bin, scripts/setup.sh)");
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(
+        info.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&info.stderr)
+    );
+    for layer in ["c182.calm.colour", "c182.calm.terrarium"] {
+        assert!(text.contains(&format!("layer={layer}")), "{layer}: {text}");
+    }
+    // A window around EGNX at the deepest zoom, through GDAL, decoded from Terrarium.
+    let out = dir.path().join("window.tif");
+    let tr = std::process::Command::new("gdal_translate")
+        .args(["-q", "-projwin_srs", "EPSG:4326", "-projwin"])
+        .args(["-1.36", "52.86", "-1.34", "52.85"])
+        .arg(format!("WMTS:{caps},layer=c182.calm.terrarium"))
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        tr.status.success(),
+        "{}",
+        String::from_utf8_lossy(&tr.stderr)
+    );
+    let ds = gdal::Dataset::open(&out).unwrap();
+    let gt = ds.geo_transform().unwrap();
+    let (w, h) = ds.raster_size();
+    let bands: Vec<Vec<u8>> = (1..=4)
+        .map(|b| {
+            ds.rasterband(b)
+                .unwrap()
+                .read_band_as::<u8>()
+                .unwrap()
+                .data()
+                .to_vec()
+        })
+        .collect();
+    // The source pixel of the deepest zoom under an output pixel, and its centre's lon/lat.
+    let r_earth = 6_378_137.0;
+    let half = std::f64::consts::PI * r_earth;
+    let px_m = 2.0 * half / (256.0 * f64::from(1u32 << 14));
+    let mut checked = 0;
+    for (col, row) in [(w / 4, h / 4), (w / 2, h / 2), (3 * w / 4, 3 * h / 4)] {
+        let x = gt[0] + (col as f64 + 0.5) * gt[1];
+        let y = gt[3] + (row as f64 + 0.5) * gt[5];
+        let (cx, cy) = (
+            ((x + half) / px_m).floor() * px_m + px_m / 2.0 - half,
+            half - (((half - y) / px_m).floor() * px_m + px_m / 2.0),
+        );
+        let lon = (cx / r_earth).to_degrees();
+        let lat = (cy / r_earth).sinh().atan().to_degrees();
+        let i = row * w + col;
+        assert_eq!(bands[3][i], 255, "({col}, {row}) is reachable");
+        let got = f64::from(bands[0][i]) * 256.0
+            + f64::from(bands[1][i])
+            + f64::from(bands[2][i]) / 256.0
+            - 32768.0;
+        let point = get_url(&s.url(&format!(
+            "/v1/reach/height?lat={lat}&lon={lon}&aircraft=c182&wind_case=calm"
+        )))
+        .json();
+        let want = point["required_alt_m"].as_f64().unwrap();
+        // The tiles' own tolerance against the point query (tests/tiles.rs): 1 m.
+        assert!(
+            (got - want).abs() < 1.0,
+            "({lat}, {lon}): WMTS {got} vs point {want}"
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 3);
+    // A layer that does not exist: GDAL refuses it, and its tile URL is a 404 problem.
+    let bad = std::process::Command::new("gdalinfo")
+        .arg(format!("WMTS:{caps},layer=nosuch.calm.colour"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    get_url(&s.url("/v1/tiles/nosuch/calm/14/8130/5378.png")).problem(404);
+}
+
+#[test]
 fn a_page_on_another_origin_loads_tilejson_and_a_tile_in_headless_chromium() {
     let dir = tempfile::tempdir().unwrap();
     let (api, _, _) = ema_server(&dir);

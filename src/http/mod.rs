@@ -25,6 +25,7 @@ pub mod sites;
 pub mod state;
 pub mod tiles;
 pub mod wind_cases;
+pub mod wmts;
 
 use axum::error_handling::HandleErrorLayer;
 use axum::extract::{DefaultBodyLimit, Request};
@@ -61,6 +62,7 @@ pub fn routes() -> Router<Arc<AppState>> {
         .merge(tiles::router())
         .merge(reach_height::router())
         .merge(raster::router())
+        .merge(wmts::router())
 }
 
 /// Wrap `routes` (plus a problem+json 404 fallback) in the service's middleware stack, configured

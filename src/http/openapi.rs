@@ -280,6 +280,15 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
                                  "503": problem("the catalogue is still loading")}}),
         ),
         (
+            "/v1/wmts/WMTSCapabilities.xml",
+            "get",
+            json!({"operationId": "getWmtsCapabilities", "tags": ["tiles"],
+                   "summary": "OGC WMTS 1.0.0 capabilities (RESTful): one layer per aircraft, wind case and encoding",
+                   "responses": {"200": with_headers(binary("WMTS capabilities", "application/xml"), &etag),
+                                 "304": not_modified,
+                                 "503": problem("the catalogue is still loading")}}),
+        ),
+        (
             "/v1/reach/height",
             "get",
             json!({"operationId": "getReachHeight", "tags": ["tiles"],
