@@ -33,6 +33,7 @@ pub use manoeuvre::glide::{
 pub use manoeuvre::integrate::{
     fly, FlightState, IntegrateError, IntegratorOptions, Manoeuvre, StraightMode, Trajectory,
 };
+pub use manoeuvre::speeds::{Speeds, SpeedsError};
 pub use manoeuvre::turn::{
     turn, turn_at_tas, turn_speed_eas_mps, Side, Turn, TurnError, TurnModel,
 };

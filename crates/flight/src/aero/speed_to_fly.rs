@@ -14,13 +14,30 @@ use thiserror::Error;
 pub const MAX_WIND_FRACTION: f64 = 0.9;
 
 /// Which airspeed the glide is flown at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum SpeedPolicy {
     /// Still-air best-glide speed V_io whatever the wind (method §6, eq 34).
     BestGlide,
     /// Speed to fly for the wind: method §4 quintic along track, method §14.2 with crosswind.
     #[default]
     Optimal,
+    /// One configured EAS on every straight leg, whatever the wind and altitude (an autopilot's
+    /// glide speed, method §14.16); it must lie in [`Polar::speed_range_eas`] at n = 1.
+    Fixed {
+        /// The straight legs' airspeed, EAS (m/s).
+        v_eas_mps: f64,
+    },
+}
+
+impl SpeedPolicy {
+    /// The airspeed this policy flies in still air (EAS, m/s): the fixed speed, else best glide
+    /// V_io (method §3, eq 8; the speed to fly of method §4 is V_io without wind).
+    pub fn still_air_eas_mps(&self, polar: &Polar) -> f64 {
+        match *self {
+            SpeedPolicy::Fixed { v_eas_mps } => v_eas_mps,
+            SpeedPolicy::BestGlide | SpeedPolicy::Optimal => polar.best_glide().v_eas_mps,
+        }
+    }
 }
 
 /// The chosen airspeed and the resulting motion for one wind case.
@@ -95,6 +112,7 @@ pub fn quintic_root(v_hat: f64) -> Option<f64> {
 /// Choose the airspeed for a glide at density ratio `sigma` with wind components `tail_mps`
 /// (w·ĥ(χ), tailwind positive) and `cross_mps` (w·r̂(χ), from the left positive) on track χ.
 ///
+/// `Fixed`: the configured EAS (an error outside the polar's speed range).
 /// `Optimal`: exact method §4 quintic when the crosswind is zero and the polar is parabolic, else
 /// Brent on G_g(V) = (w_t + √(V² − w_c²))/Vs_T(V) (method §14.2). The EAS is clamped to
 /// [1.05 V_stall, V_NE] (and to the span of a measured polar's points, [`Polar::speed_range_eas`]).
@@ -135,6 +153,17 @@ pub fn speed_to_fly(
     }
     let v_eas_mps = match policy {
         SpeedPolicy::BestGlide => best.v_eas_mps,
+        SpeedPolicy::Fixed { v_eas_mps } => {
+            let (lo, hi) = polar.speed_range_eas(1.0);
+            if !(lo..=hi).contains(&v_eas_mps) {
+                return Err(SpeedToFlyError::OutOfRange(OutOfRange {
+                    field: "glide_eas_mps",
+                    value: v_eas_mps,
+                    allowed: "within the polar's speed range at n = 1 (1.05 × stall to V_NE)",
+                }));
+            }
+            v_eas_mps
+        }
         SpeedPolicy::Optimal => match polar.coefficients() {
             Some((a, b)) if cross_mps == 0.0 => {
                 // The unclamped V_io = (B/A)^{1/4} normalises the quintic; should it sit outside the

@@ -26,7 +26,7 @@ use crate::manoeuvre::glide::{
     glide_heading, glide_track, heading_motion, height_for_track_distance, track_motion,
     GlideError, GlideSettings, LegMotion, StraightGlide,
 };
-use crate::manoeuvre::turn::{turn, turn_speed_eas_mps, Side, TurnError, TurnModel};
+use crate::manoeuvre::turn::{turn, Side, TurnError, TurnModel};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::Vec2;
 
@@ -150,7 +150,8 @@ impl Descent {
     }
 
     /// Fly `delay_s` seconds straight on the current heading, drifting with the wind (the
-    /// reaction delay before the turn): at best-glide speed, or with [`Physics::Energy`] at the
+    /// reaction delay before the turn): at the policy's still-air speed (best glide, or the
+    /// fixed glide speed), or with [`Physics::Energy`] at the
     /// present airspeed ([`Descent::start_eas_mps`]) and its horizontal component. Fails if the
     /// delay would end below `floor_alt_m`.
     pub fn delay(
@@ -167,7 +168,7 @@ impl Descent {
             }));
         }
         let v_eas = match self.physics {
-            Physics::SmallAngle => self.polar.best_glide().v_eas_mps,
+            Physics::SmallAngle => self.policy.still_air_eas_mps(&self.polar),
             Physics::Energy { .. } => self.start_eas_mps(&start)?,
         };
         let sink_eas = self.polar.sink_eas_mps(v_eas, 1.0);
@@ -248,7 +249,7 @@ impl Descent {
     /// to V_φ, with both airspeeds (EAS, m/s).
     fn entry(&self, start: &State) -> Result<(State, f64, f64), DescentError> {
         let start_eas_mps = self.start_eas_mps(start)?;
-        let turn_eas_mps = turn_speed_eas_mps(&self.polar, self.turn_model.bank_rad)?;
+        let turn_eas_mps = self.turn_model.speed_eas_mps(&self.polar)?;
         let entry = self.change_speed(start, start_eas_mps, turn_eas_mps);
         Ok((entry, start_eas_mps, turn_eas_mps))
     }
@@ -744,6 +745,7 @@ mod tests {
                 TurnModel {
                     bank_rad: 0.6,
                     roll_rate_rad_s: Some(0.2),
+                    v_eas_mps: None,
                 },
             ),
         ];

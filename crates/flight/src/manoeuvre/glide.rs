@@ -55,7 +55,7 @@ pub enum GlideError {
 /// How straight legs are flown: speed policy, density model and physics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GlideSettings {
-    /// Best-glide speed (method §6, eq 34) or speed to fly (method §4, §14.2).
+    /// Best-glide speed (method §6, eq 34), speed to fly (method §4, §14.2) or a fixed EAS.
     pub policy: SpeedPolicy,
     /// ISA or σ ≡ 1.
     pub atmosphere: Atmosphere,
@@ -106,7 +106,8 @@ impl LegMotion {
 }
 
 /// The speed to fly's TAS slope with altitude from the wind's shear, (1/√σ)·(∂V_E/∂w)·dw/dh
-/// (1/s): zero unless the energy physics flies the speed to fly through a sheared wind; else a
+/// (1/s): zero unless the energy physics flies the speed to fly through a sheared wind (best
+/// glide and a fixed speed do not follow the wind); else a
 /// central difference of `v_eas_at(w)` over ±[`SPEED_SLOPE_DW_MPS`] along the shear. (The slope
 /// from density alone, through v̂ ∝ √σ, is below 0.03 % of the sink and left out.)
 fn commanded_slope(
@@ -117,7 +118,8 @@ fn commanded_slope(
 ) -> Result<f64, GlideError> {
     let shear = wind.shear_at(alt_m);
     let rate = shear.norm();
-    if !settings.physics.is_energy() || settings.policy == SpeedPolicy::BestGlide || rate == 0.0 {
+    let wind_dependent = settings.policy == SpeedPolicy::Optimal;
+    if !settings.physics.is_energy() || !wind_dependent || rate == 0.0 {
         return Ok(0.0);
     }
     let (w, dw) = (wind.at(alt_m), shear * (SPEED_SLOPE_DW_MPS / rate));

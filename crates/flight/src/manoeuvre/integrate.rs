@@ -21,7 +21,7 @@ use crate::aero::speed_to_fly::{
     speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFlyError,
 };
 use crate::aero::wind::{Wind, WindError};
-use crate::manoeuvre::turn::{turn_speed_eas_mps, Side, TurnError, TurnModel};
+use crate::manoeuvre::turn::{Side, TurnError, TurnModel};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::units::G0;
 use crate::Vec2;
@@ -168,7 +168,7 @@ pub fn fly(
     wind.validated()?;
     check_inputs(start, manoeuvre, floor_alt_m, options)?;
     let bank = manoeuvre.turn_model.bank_rad;
-    let v_turn_eas = turn_speed_eas_mps(polar, bank)?;
+    let v_turn_eas = manoeuvre.turn_model.speed_eas_mps(polar)?;
     let roll_rate = match manoeuvre.turn_model.roll_rate_rad_s {
         Some(rate) if !(rate.is_finite() && rate > 0.0) => {
             return Err(IntegrateError::OutOfRange(OutOfRange {

@@ -41,23 +41,48 @@ impl Side {
     }
 }
 
-/// How turns are flown: bank angle and, optionally, a finite roll rate (method §5, §7).
+/// How turns are flown: bank angle, optionally a finite roll rate (method §5, §7), and
+/// optionally a configured airspeed (method §14.16).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TurnModel {
     /// Steady bank angle φ (radians, in (0, 75°]).
     pub bank_rad: f64,
     /// Roll rate φ̇ (rad/s); `None` is the instant-bank model of method §5.
     pub roll_rate_rad_s: Option<f64>,
+    /// Airspeed of the turn, EAS (m/s), within [`Polar::speed_range_eas`] at n = sec φ; `None`
+    /// is the constant-C_L speed V_io √(sec φ) (method §5, eq 25).
+    pub v_eas_mps: Option<f64>,
 }
 
 impl TurnModel {
     /// The instant-bank model of method §5 at `bank_rad`: the bank is taken at once, no roll
-    /// phases.
+    /// phases, at the constant-C_L speed.
     pub const fn instant(bank_rad: f64) -> Self {
         TurnModel {
             bank_rad,
             roll_rate_rad_s: None,
+            v_eas_mps: None,
         }
+    }
+
+    /// The EAS the turn is flown at (m/s): the configured speed, checked against the polar's
+    /// speed range at n = sec φ (method §2, eq 66), else the constant-C_L V_φ of
+    /// [`turn_speed_eas_mps`] (method §5, eq 25).
+    pub fn speed_eas_mps(&self, polar: &Polar) -> Result<f64, TurnError> {
+        let constant_lift = turn_speed_eas_mps(polar, self.bank_rad)?;
+        let Some(v) = self.v_eas_mps else {
+            return Ok(constant_lift);
+        };
+        let (lo, hi) = polar.speed_range_eas(1.0 / self.bank_rad.cos());
+        if !(lo..=hi).contains(&v) {
+            return Err(TurnError::OutOfRange(OutOfRange {
+                field: "turn_eas_mps",
+                value: v,
+                allowed:
+                    "within the polar's speed range at this bank, [1.05·V_stall·√(sec φ), V_NE]",
+            }));
+        }
+        Ok(v)
     }
 }
 
@@ -225,10 +250,10 @@ pub fn turn_speed_eas_mps(polar: &Polar, bank_rad: f64) -> Result<f64, TurnError
     Ok(polar.clamp_eas(polar.best_glide().v_eas_mps * n.sqrt(), n))
 }
 
-/// Fly a turn of `angle_rad` ∈ [0, 2π] to `side` at density ratio `sigma` at the constant-C_L speed
-/// V_φ = V_io √(sec φ) (capped at V_NE), flown in TAS V_φ/√σ: instant bank (method §5) or, with a
-/// roll rate, the method §7 roll-in / steady / roll-out schedule. See [`turn_at_tas`] for the
-/// formulas.
+/// Fly a turn of `angle_rad` ∈ [0, 2π] to `side` at density ratio `sigma` at the model's EAS
+/// ([`TurnModel::speed_eas_mps`]: by default the constant-C_L V_φ = V_io √(sec φ), capped at
+/// V_NE), flown in TAS V_φ/√σ: instant bank (method §5) or, with a roll rate, the method §7
+/// roll-in / steady / roll-out schedule. See [`turn_at_tas`] for the formulas.
 pub fn turn(
     polar: &Polar,
     model: &TurnModel,
@@ -236,7 +261,7 @@ pub fn turn(
     angle_rad: f64,
     side: Side,
 ) -> Result<Turn, TurnError> {
-    let v_eas = turn_speed_eas_mps(polar, model.bank_rad)?;
+    let v_eas = model.speed_eas_mps(polar)?;
     check_sigma(sigma)?;
     turn_at_tas(polar, model, sigma, v_eas / sigma.sqrt(), angle_rad, side)
 }
@@ -482,6 +507,7 @@ mod tests {
         TurnModel {
             bank_rad: bank_deg.to_radians(),
             roll_rate_rad_s: Some(rate_deg_s.to_radians()),
+            v_eas_mps: None,
         }
     }
 

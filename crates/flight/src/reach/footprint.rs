@@ -554,4 +554,76 @@ mod tests {
             );
         }
     }
+
+    /// The corrected model (ISA, energy physics) in calm air for `policy`, 45° bank.
+    fn corrected_calm(policy: SpeedPolicy) -> Descent {
+        Descent {
+            turn_model: TurnModel::instant(45f64.to_radians()),
+            physics: Physics::ENERGY,
+            ..fig14(Atmosphere::Isa, policy, Wind::Calm)
+        }
+    }
+
+    #[test]
+    fn a_fixed_glide_speed_at_the_still_air_speed_to_fly_changes_nothing() {
+        let optimal = corrected_calm(SpeedPolicy::Optimal);
+        let v = crate::aero::speed_to_fly::speed_to_fly(
+            &optimal.polar,
+            1.0,
+            0.0,
+            0.0,
+            SpeedPolicy::Optimal,
+        )
+        .unwrap()
+        .v_eas_mps;
+        let fixed = crate::manoeuvre::speeds::Speeds {
+            glide_eas_mps: Some(v),
+            turn_eas_mps: None,
+        }
+        .apply(corrected_calm(SpeedPolicy::Optimal))
+        .unwrap();
+        assert_eq!(fixed.policy, SpeedPolicy::Fixed { v_eas_mps: v });
+        let step = 30f64.to_radians();
+        assert_eq!(
+            heading_fan(&optimal, start(), 10.0, 152.4, step).unwrap(),
+            heading_fan(&fixed, start(), 10.0, 152.4, step).unwrap()
+        );
+        assert_eq!(
+            bearing_envelope(&optimal, start(), 10.0, 152.4, step).unwrap(),
+            bearing_envelope(&fixed, start(), 10.0, 152.4, step).unwrap()
+        );
+    }
+
+    #[test]
+    fn a_faster_glide_speed_shortens_the_still_air_range_as_the_polar_says() {
+        // Straight ahead from 800 m to 152.4 m (h = 647.6 m) at V = 1.15 V_io: the paper's
+        // small-angle model covers h·V/Vs(V), the corrected one h·√(V² − Vs²)/Vs (method §9a,
+        // eq 76), both independent of density; best glide covers h·13.3731 (method §12 row 4).
+        let p = c182();
+        let v = 1.15 * p.best_glide().v_eas_mps;
+        let vs = p.sink_eas_mps(v, 1.0);
+        let h = 800.0 - 152.4;
+        let fixed = SpeedPolicy::Fixed { v_eas_mps: v };
+        let ahead = |d: &Descent| fan_at(d, 0.0).end.norm();
+        let paper = ahead(&fig14(Atmosphere::SeaLevel, fixed, Wind::Calm));
+        assert!(
+            (paper - h * v / vs).abs() < 1e-6,
+            "{paper} vs {}",
+            h * v / vs
+        );
+        let corrected = ahead(&Descent {
+            turn_model: TurnModel::instant(10f64.to_radians()),
+            ..corrected_calm(fixed)
+        });
+        let want = h * (v * v - vs * vs).sqrt() / vs;
+        assert!((corrected - want).abs() < 1e-6, "{corrected} vs {want}");
+        let best = ahead(&fig14(
+            Atmosphere::SeaLevel,
+            SpeedPolicy::BestGlide,
+            Wind::Calm,
+        ));
+        assert!((best - 8660.4).abs() < 0.5);
+        // L/D at 1.15 V_io: 13.3731 · 2/(1.15² + 1.15⁻²) = 12.8671 (method §3, eq 6: γ ∝ V̂² + V̂⁻²).
+        assert!((paper / h - 12.8671).abs() < 1e-3, "{}", paper / h);
+    }
 }

@@ -495,6 +495,7 @@ mod tests {
         let rolling = TurnModel {
             bank_rad: 30f64.to_radians(),
             roll_rate_rad_s: Some(5f64.to_radians()),
+            v_eas_mps: None,
         };
         for (wind, model) in [
             (profile.clone(), TurnModel::instant(30f64.to_radians())),

@@ -3,10 +3,10 @@
 //! look plausible and are wrong, so using one is an error ([`TableMismatch`]), not a comment.
 //!
 //! The straight-glide entries (cumulative distance, glide ratio, crab angle, airspeed) depend on
-//! the polar, the wind, the atmosphere, the speed policy and whether the physics is the
-//! small-angle or the energy-consistent one — not on the energy physics' start airspeed, which
-//! only prices the first speed change and is flown by the caller. The turn table depends on the
-//! turn model as well (bank, roll rate).
+//! the polar, the wind, the atmosphere, the speed policy (a fixed glide speed included) and
+//! whether the physics is the small-angle or the energy-consistent one — not on the energy
+//! physics' start airspeed, which only prices the first speed change and is flown by the caller.
+//! The turn table depends on the turn model as well (bank, roll rate, turn airspeed).
 
 use crate::aero::atmosphere::Atmosphere;
 use crate::aero::polar::Polar;
@@ -104,17 +104,21 @@ mod tests {
         let f = TableFingerprint::of(&descent());
         assert_eq!(f.check(&descent()), Ok(()));
         type Change = fn(&mut Descent);
-        let changed: [(&str, Change); 6] = [
+        let changed: [(&str, Change); 8] = [
             ("polar", |d| {
                 d.polar = d.polar.with_glide_ratio_factor(0.9).unwrap()
             }),
             ("wind", |d| d.wind = Wind::Constant(from_met(4.7, 8.000001))),
             ("atmosphere", |d| d.atmosphere = Atmosphere::SeaLevel),
             ("speed policy", |d| d.policy = SpeedPolicy::BestGlide),
+            ("speed policy", |d| {
+                d.policy = SpeedPolicy::Fixed { v_eas_mps: 50.0 }
+            }),
             ("physics", |d| d.physics = Physics::SmallAngle),
             ("turn model", |d| {
                 d.turn_model = TurnModel::instant(0.7000001)
             }),
+            ("turn model", |d| d.turn_model.v_eas_mps = Some(60.0)),
         ];
         for (name, change) in changed {
             let mut d = descent();
