@@ -13,6 +13,7 @@ use serde::Deserialize;
 
 use crate::flight::aero::polar::{Polar, PolarGeometry, SpeedLimits};
 use crate::flight::aero::polar_error::PolarError;
+use crate::flight::manoeuvre::speeds::{Speeds, SpeedsError};
 use crate::flight::manoeuvre::turn::{TurnModel, MAX_BANK_RAD};
 
 /// Environment variable naming the data directory (holding `aircraft/`).
@@ -35,6 +36,9 @@ pub struct Aircraft {
     pub max_bank_rad: f64,
     /// Roll rate (rad/s); `None` = instant bank (method §5 vs method §7).
     pub roll_rate_rad_s: Option<f64>,
+    /// The glide speed the aircraft is set to fly on straight legs (EAS, m/s; e.g. an
+    /// autopilot's configured glide airspeed, method §14.16); `None`: the model's speed to fly.
+    pub glide_eas_mps: Option<f64>,
     /// One citation per number.
     pub citations: BTreeMap<String, String>,
 }
@@ -46,6 +50,7 @@ impl Aircraft {
         TurnModel {
             bank_rad: self.default_bank_rad,
             roll_rate_rad_s: self.roll_rate_rad_s,
+            v_eas_mps: None,
         }
     }
 }
@@ -97,7 +102,15 @@ struct ProfileToml {
     limits: LimitsToml,
     turn: TurnToml,
     #[serde(default)]
+    speeds: SpeedsToml,
+    #[serde(default)]
     citations: BTreeMap<String, String>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct SpeedsToml {
+    glide_eas_mps: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -235,6 +248,15 @@ pub fn parse(text: &str, origin: &str) -> Result<Aircraft, AircraftError> {
             )));
         }
     }
+    let glide = Speeds {
+        glide_eas_mps: p.speeds.glide_eas_mps,
+        turn_eas_mps: None,
+    };
+    if let Err(SpeedsError::Glide { value, lo, hi }) = glide.check_glide(&polar) {
+        return Err(schema(format!(
+            "speeds.glide_eas_mps = {value} must be in the polar's speed range [{lo:.1}, {hi:.1}] m/s EAS (1.05 × stall to never-exceed)"
+        )));
+    }
     Ok(Aircraft {
         id: p.id,
         name: p.name,
@@ -243,6 +265,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Aircraft, AircraftError> {
         default_bank_rad: t.default_bank_deg.to_radians(),
         max_bank_rad: t.max_bank_deg.to_radians(),
         roll_rate_rad_s: t.roll_rate_deg_s.map(f64::to_radians),
+        glide_eas_mps: p.speeds.glide_eas_mps,
         citations: p.citations,
     })
 }
@@ -369,6 +392,25 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("a = -1"), "{e}");
+        let speeds = |v: &str| {
+            parse(
+                &format!(
+                    "{}[speeds]\nglide_eas_mps = {v}\n",
+                    base("a = 1.758145e-5\nb = 79.5104")
+                ),
+                "t",
+            )
+        };
+        assert_eq!(speeds("52.0").unwrap().glide_eas_mps, Some(52.0));
+        // 1.05 × 28 = 29.4 to 90 m/s EAS.
+        let e = speeds("29.0").unwrap_err().to_string();
+        assert!(
+            e.contains(
+                "speeds.glide_eas_mps = 29 must be in the polar's speed range [29.4, 90.0] m/s EAS"
+            ),
+            "{e}"
+        );
+        assert!(speeds("95.0").is_err());
         let e = parse(&base("a = 1.758145e-5\nb = 79.5104\nzzz = 1"), "t")
             .unwrap_err()
             .to_string();

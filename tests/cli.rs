@@ -348,6 +348,61 @@ fn eas_mps_returns_its_kinetic_energy_straight_ahead() {
 }
 
 #[test]
+fn a_configured_glide_speed_is_flown_echoed_and_checked() {
+    // Still air, corrected model, straight ahead from 1088 m to sea level at 55 m/s EAS: the
+    // still-air range is h·√(V² − Vs²)/Vs (method §14.16, eq 87) with the C182's
+    // Vs(55) = A·55³ + B/55 = 4.37076 m/s (A = 1.758145e-5, B = 79.5104): 13647.7 m.
+    let run = |extra: &[&str]| {
+        let mut args = footprint_with("--fan", "heading");
+        args.extend(["--step", "90", "--format", "json"].map(String::from));
+        args.extend(extra.iter().map(|s| s.to_string()));
+        run_json(&args)
+    };
+    let ahead = |doc: &serde_json::Value| {
+        doc["samples"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["turn_deg"] == 0.0)
+            .unwrap()["end_north_m"]
+            .as_f64()
+            .unwrap()
+    };
+    let doc = run(&["--glide-eas-mps", "55"]);
+    let vs = 1.758145e-5 * 55f64.powi(3) + 79.5104 / 55.0;
+    let want = 1088.0 * (55.0f64 * 55.0 - vs * vs).sqrt() / vs;
+    assert!(
+        (ahead(&doc) - want).abs() < 0.5,
+        "{} vs {want}",
+        ahead(&doc)
+    );
+    assert!(ahead(&doc) < ahead(&run(&[])));
+    assert_eq!(doc["speeds"]["glide_policy"], "fixed");
+    assert_eq!(doc["speeds"]["glide_eas_mps"], 55.0);
+    let turn = doc["speeds"]["turn_eas_mps"].as_f64().unwrap();
+    assert!((turn - 55.0 * 2f64.powf(0.25)).abs() < 1e-9, "{turn}");
+    assert_eq!(
+        run(&["--turn-eas-mps", "60"])["speeds"]["turn_eas_mps"],
+        60.0
+    );
+    assert_usage(
+        &footprint_with("--glide-eas-mps", "20"),
+        &["--glide-eas-mps 20", "[30.3, 90.0] m/s EAS for c182"],
+    );
+    assert_usage(
+        &footprint_with("--glide-eas-mps", "100"),
+        &["--glide-eas-mps 100", "[30.3, 90.0] m/s EAS for c182"],
+    );
+    assert_usage(
+        &footprint_with("--turn-eas-mps", "35"),
+        &[
+            "--turn-eas-mps 35",
+            "[36.0, 90.0] m/s EAS for c182 at 45.0° bank",
+        ],
+    );
+}
+
+#[test]
 fn a_missing_or_projected_dem_is_refused_before_serving_or_flying() {
     let s = |v: &[&str]| v.iter().map(|a| a.to_string()).collect::<Vec<_>>();
     assert_usage(

@@ -617,6 +617,7 @@ fn c182_descent(
         turn_model: TurnModel {
             bank_rad: aircraft.default_bank_rad,
             roll_rate_rad_s: aircraft.roll_rate_rad_s,
+            v_eas_mps: None,
         },
         atmosphere: Atmosphere::Isa,
         policy: SpeedPolicy::Optimal,
@@ -770,6 +771,36 @@ fn reach_validation_names_each_parameter_and_range() {
     )))
     .problem(422);
     assert_eq!(p["invalid_params"][0]["name"], "bank_deg");
+    // Configured speeds: the glide speed in 1.05 × stall ..= V_NE, the turn speed above the
+    // stall speed grown by √(sec φ) at the bank flown (45°: 35.97 m/s).
+    for (q, name, range) in [
+        (
+            "glide_eas_mps=25",
+            "glide_eas_mps",
+            "30.3 ..= 90.0 m/s EAS for c182",
+        ),
+        (
+            "glide_eas_mps=95",
+            "glide_eas_mps",
+            "30.3 ..= 90.0 m/s EAS for c182",
+        ),
+        (
+            "turn_eas_mps=35",
+            "turn_eas_mps",
+            "36.0 ..= 90.0 m/s EAS for c182 at 45.0° bank",
+        ),
+    ] {
+        let p = get_url(&s.url(&format!("/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&{q}")))
+            .problem(422);
+        assert_eq!(p["invalid_params"][0]["name"], name, "{q}");
+        let reason = p["invalid_params"][0]["reason"].as_str().unwrap();
+        assert!(reason.contains(range), "{q}: {reason}");
+    }
+    let p = get_url(&s.url(&format!(
+        "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&glide_eas_mps=fast"
+    )))
+    .problem(400);
+    assert_eq!(p["invalid_params"][0]["name"], "glide_eas_mps");
     let p = get_url(&s.url(&format!(
         "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&limit=1000"
     )))

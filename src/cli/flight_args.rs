@@ -1,4 +1,5 @@
-//! The flags every flight subcommand shares (aircraft, position, wind, turn model, model choice),
+//! The flags every flight subcommand shares (aircraft, position, wind, turn model, model choice,
+//! configured speeds),
 //! mapped onto a [`RawSituation`] and validated by [`situation::build`] into a [`Situation`].
 //! Every bad value is a [`CliError::Usage`] naming the flag and the allowed range.
 
@@ -12,6 +13,7 @@ use super::CliError;
 use crate::aircraft::{self, Aircraft};
 use crate::situation::wind::WindInput;
 use crate::situation::{self, Field, Model, Notation, RawSituation, Situation, SituationError};
+use serde_json::{json, Value};
 
 /// The aircraft and how it flies.
 #[derive(Debug, Clone, Args)]
@@ -62,6 +64,13 @@ pub struct FlightArgs {
     /// glide speeds cost or return height. Default: the speed to fly on the present heading.
     #[arg(long, allow_hyphen_values = true)]
     pub eas_mps: Option<f64>,
+    /// Fly every straight leg at this EAS (m/s), e.g. an autopilot's glide airspeed. Default:
+    /// the profile's [speeds] glide_eas_mps, else the speed to fly.
+    #[arg(long, allow_hyphen_values = true)]
+    pub glide_eas_mps: Option<f64>,
+    /// Fly every turn at this EAS (m/s). Default: the glide speed × √(sec bank) (constant lift).
+    #[arg(long, allow_hyphen_values = true)]
+    pub turn_eas_mps: Option<f64>,
 }
 
 /// Check that `value` is finite and within `[lo, hi]`, naming `flag` otherwise.
@@ -95,6 +104,8 @@ fn flag(field: Field) -> &'static str {
         Field::Wind => "--wind",
         Field::WindProfile => "--wind-profile",
         Field::Eas => "--eas-mps",
+        Field::GlideEas => "--glide-eas-mps",
+        Field::TurnEas => "--turn-eas-mps",
     }
 }
 
@@ -132,7 +143,23 @@ impl FlightArgs {
             delay_s: Some(self.delay_s),
             model: Some(self.aircraft.model),
             eas_mps: self.eas_mps,
+            glide_eas_mps: self.glide_eas_mps,
+            turn_eas_mps: self.turn_eas_mps,
         };
         Ok(situation::build(raw, aircraft)?)
     }
+}
+
+/// The speeds an answer was computed for, echoed in every flight answer: how straight legs are
+/// flown (`speed_to_fly`, `best_glide` or `fixed` at `glide_eas_mps`) and the turns' EAS.
+pub fn speeds_json(flight: &Situation) -> Value {
+    let e = &flight.echo;
+    let mut v = json!({
+        "glide_policy": e.glide_policy,
+        "turn_eas_mps": e.turn_eas_mps,
+    });
+    if let (Some(g), Some(map)) = (e.glide_eas_mps, v.as_object_mut()) {
+        map.insert("glide_eas_mps".into(), json!(g));
+    }
+    v
 }

@@ -8,7 +8,7 @@ use geojson::{Feature, Geometry};
 use serde_json::{json, Value};
 
 use super::dem_arg::DemArg;
-use super::flight_args::{in_range, FlightArgs};
+use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::footprint_png;
 use super::CliError;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan, EnvelopeSample, FanSample};
@@ -116,7 +116,7 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
     };
     let doc = match args.format {
         FootprintFormat::Geojson => geojson(&flight, args, &ring)?,
-        _ => json!({ "samples": samples }),
+        _ => json!({ "samples": samples, "speeds": speeds_json(&flight) }),
     };
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Other(e.into()))?;
     match &args.out {
@@ -171,6 +171,7 @@ fn geojson(flight: &Situation, args: &FootprintArgs, ring: &[Vec2]) -> Result<Va
         "heading_deg": flight.start.heading_rad.to_degrees(),
         "floor_m": args.floor,
         "delay_s": flight.delay_s,
+        "speeds": speeds_json(flight),
     });
     let feature = Feature {
         geometry: Some(Geometry::from(&flight.frame.polygon(ring))),

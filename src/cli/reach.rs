@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use serde_json::json;
 
 use super::dem_arg::DemArg;
-use super::flight_args::{in_range, FlightArgs};
+use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::CliError;
 use crate::aircraft::Aircraft;
 use crate::catalogue::import::sites_file;
@@ -17,7 +17,7 @@ use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::manoeuvre::circuit::bank_range;
 use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
-use crate::geodesy::LocalFrame;
+use crate::situation::Situation;
 
 /// Output format of `reach`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -135,7 +135,7 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
     let results =
         reach(&flight.descent, &query, &options).map_err(|e| CliError::Other(e.into()))?;
     match args.format {
-        ReachFormat::Json => print_json(&results, &sites, &flight.frame, &margins),
+        ReachFormat::Json => print_json(&results, &sites, &flight, &margins),
         ReachFormat::Table => print_table(&results, &sites),
     }
 }
@@ -143,9 +143,10 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
 fn print_json(
     results: &[ReachResult],
     sites: &[Site],
-    frame: &LocalFrame,
+    flight: &Situation,
     m: &Margins,
 ) -> Result<(), CliError> {
+    let frame = &flight.frame;
     let sites: Vec<_> = results
         .iter()
         .map(|r| {
@@ -177,6 +178,7 @@ fn print_json(
             "distance_fraction": m.distance_fraction,
             "glide_ratio_factor": m.glide_ratio_factor,
         },
+        "speeds": speeds_json(flight),
     });
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Other(e.into()))?;
     println!("{text}");

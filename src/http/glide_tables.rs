@@ -1,5 +1,5 @@
 //! The glide-envelope lookup tables of the service: one [`GlideTable`] per [`TableKey`]
-//! (aircraft, wind case, model), built on first use (or ahead of it: every aircraft's `calm`
+//! (aircraft, wind case, model, glide speed), built on first use (or ahead of it: every aircraft's `calm`
 //! tables at start-up, a new wind case's tables when it is created), shared by wind-case reach
 //! queries and the tile maps. Wind cases are immutable once created, so a table never goes stale.
 //!
@@ -16,9 +16,10 @@ use std::sync::{Arc, Mutex};
 /// few dozen wind cases).
 pub const TABLE_CACHE_BYTES: usize = 64 << 20;
 
-/// What a table is of: the aircraft, the wind case and the model it is flown in; the key's
-/// descent is the aircraft's polar and default turn model, the wind case's wind and the model's
-/// settings (the caller's [`GlideTables::get_or_build`] argument).
+/// What a table is of: the aircraft, the wind case, the model it is flown in and the glide
+/// speed; the key's descent is the aircraft's polar and default turn model, the wind case's wind,
+/// the model's settings and the glide speed (the caller's [`GlideTables::get_or_build`]
+/// argument).
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct TableKey {
     /// Aircraft id.
@@ -27,6 +28,9 @@ pub struct TableKey {
     pub wind_case: String,
     /// Model name (`corrected` or `paper`).
     pub model: &'static str,
+    /// The fixed glide speed of the straight legs, m/s EAS as `f64::to_bits` (`None`: the
+    /// model's policy); the key's descent is [`Model::table_descent`](crate::situation::Model::table_descent).
+    pub glide_eas_bits: Option<u64>,
 }
 
 impl Weigh for GlideTable {
@@ -112,6 +116,7 @@ mod tests {
             aircraft: "c182".to_string(),
             wind_case: wind_case.to_string(),
             model: "corrected",
+            glide_eas_bits: None,
         }
     }
 

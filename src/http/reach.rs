@@ -20,7 +20,6 @@ use super::state::AppState;
 use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
 use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
-use crate::flight::manoeuvre::descent::Descent;
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table;
@@ -294,9 +293,9 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         (Some(key), false, true) => Some(
             state
                 .glide_tables
-                .get_or_build(key, || Descent {
-                    turn_model: f.aircraft.turn_model(),
-                    ..f.descent.clone()
+                .get_or_build(key, || {
+                    f.model
+                        .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
                 })
                 .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e))?,
         ),

@@ -208,11 +208,12 @@ impl AppState {
         for (id, a) in &self.aircraft {
             // The default model only: `model=paper` tables are built on first use.
             let model = Model::default();
-            let descent = || model.descent(a.polar.clone(), wind.wind(), a.turn_model());
+            let descent = || model.table_descent(a, wind.wind(), a.glide_eas_mps);
             let key = TableKey {
                 aircraft: id.clone(),
                 wind_case: case_id.to_string(),
                 model: model.name(),
+                glide_eas_bits: a.glide_eas_mps.map(f64::to_bits),
             };
             match self.glide_tables.get_or_build(&key, descent) {
                 Ok(_) => built += 1,

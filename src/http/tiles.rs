@@ -156,6 +156,7 @@ pub async fn reach_map(
                 aircraft: aircraft.clone(),
                 wind_case: wind_case.clone(),
                 model: "corrected",
+                glide_eas_bits: profile.glide_eas_mps.map(f64::to_bits),
             };
             let table = st
                 .glide_tables

@@ -21,7 +21,7 @@ use crate::aircraft::Aircraft;
 use crate::flight::aero::speed_to_fly::MAX_WIND_FRACTION;
 use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::numeric::units::KT_MPS;
-use crate::flight::{Physics, TurnModel, Vec2};
+use crate::flight::{Physics, SpeedPolicy, Speeds, SpeedsError, TurnModel, Vec2};
 use crate::geodesy::{LatLon, LocalFrame};
 
 /// Lowest accepted aircraft altitude (m AMSL).
@@ -68,6 +68,12 @@ pub struct RawSituation {
     pub model: Option<Model>,
     /// Present airspeed, m/s EAS, corrected model only (default: the speed to fly on the heading).
     pub eas_mps: Option<f64>,
+    /// Straight legs at this EAS, m/s (default: the aircraft's `[speeds] glide_eas_mps`, else the
+    /// model's speed to fly).
+    pub glide_eas_mps: Option<f64>,
+    /// Turns at this EAS, m/s (default: the constant-lift speed of the glide speed,
+    /// V·√(sec φ)).
+    pub turn_eas_mps: Option<f64>,
 }
 
 /// The fields of [`RawSituation`] a check can fail on.
@@ -93,6 +99,10 @@ pub enum Field {
     WindProfile,
     /// [`RawSituation::eas_mps`].
     Eas,
+    /// [`RawSituation::glide_eas_mps`].
+    GlideEas,
+    /// [`RawSituation::turn_eas_mps`].
+    TurnEas,
 }
 
 impl Field {
@@ -109,6 +119,8 @@ impl Field {
             Field::Wind => "wind",
             Field::WindProfile => "wind (profile)",
             Field::Eas => "eas_mps",
+            Field::GlideEas => "glide_eas_mps",
+            Field::TurnEas => "turn_eas_mps",
         }
     }
 }
@@ -333,6 +345,12 @@ pub struct Echo {
     /// Airspeed at the start, m/s EAS: as given, else the speed to fly on the heading (best
     /// glide in the paper model).
     pub start_eas_mps: f64,
+    /// How straight legs are flown: `speed_to_fly`, `best_glide` (paper model) or `fixed`.
+    pub glide_policy: &'static str,
+    /// The fixed straight-leg airspeed, m/s EAS (`None` unless `glide_policy` is `fixed`).
+    pub glide_eas_mps: Option<f64>,
+    /// The turns' airspeed, m/s EAS: as given, else V·√(sec φ) of the glide speed.
+    pub turn_eas_mps: f64,
 }
 
 /// Check every field of `raw` for `aircraft` (each once, every failure listed) and build the
@@ -375,6 +393,28 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
             })
         }
     };
+    let speeds = Speeds {
+        glide_eas_mps: raw.glide_eas_mps.or(aircraft.glide_eas_mps),
+        turn_eas_mps: raw.turn_eas_mps,
+    };
+    let units = format!("m/s EAS for {}", aircraft.id);
+    if let Err(SpeedsError::Glide { value, lo, hi }) = speeds.check_glide(&aircraft.polar) {
+        let allowed = Interval::closed(lo, hi).with(Some(1), units.clone());
+        checked(&mut errors, Field::GlideEas, value, allowed);
+    }
+    if let Some(bank) = bank_rad {
+        if let Err(SpeedsError::Turn {
+            value,
+            bank_deg,
+            lo,
+            hi,
+        }) = speeds.check_turn(&aircraft.polar, bank)
+        {
+            let allowed =
+                Interval::closed(lo, hi).with(Some(1), format!("{units} at {bank_deg:.1}° bank"));
+            checked(&mut errors, Field::TurnEas, value, allowed);
+        }
+    }
     let max_wind_mps = raw.wind.max_speed_mps();
     let limit_mps = MAX_WIND_FRACTION * aircraft.polar.best_glide().v_eas_mps;
     if max_wind_mps >= limit_mps {
@@ -419,7 +459,7 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
     else {
         return Err(SituationError(errors));
     };
-    let descent = Descent {
+    let descent = speeds.applied(Descent {
         physics,
         ..model.descent(
             aircraft.polar.clone(),
@@ -427,9 +467,28 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
             TurnModel {
                 bank_rad,
                 roll_rate_rad_s,
+                v_eas_mps: None,
             },
         )
-    };
+    });
+    let turn_eas_mps = descent
+        .turn_model
+        .speed_eas_mps(&descent.polar)
+        .map_err(|_| {
+            SituationError(vec![FieldError {
+                field: Field::Bank,
+                problem: Problem::OutOfRange {
+                    value: bank_rad.to_degrees(),
+                    allowed: Interval {
+                        lo_open: true,
+                        ..Interval::closed(0.0, aircraft.max_bank_rad.to_degrees()).with(
+                            Some(0),
+                            format!("degrees for {}, with a turn speed below V_NE", aircraft.id),
+                        )
+                    },
+                },
+            }])
+        })?;
     let start = State {
         position: Vec2::ZERO,
         alt_m,
@@ -454,6 +513,9 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
         bank_deg: bank_rad.to_degrees(),
         roll_rate_deg_s: roll_rate_rad_s.map(f64::to_degrees),
         start_eas_mps,
+        glide_policy: glide_policy_name(descent.policy),
+        glide_eas_mps: speeds.glide_eas_mps,
+        turn_eas_mps,
     };
     Ok(Situation {
         aircraft,
@@ -465,6 +527,15 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
         max_wind_mps,
         echo,
     })
+}
+
+/// The name a straight-leg policy is echoed by.
+pub fn glide_policy_name(policy: SpeedPolicy) -> &'static str {
+    match policy {
+        SpeedPolicy::Optimal => "speed_to_fly",
+        SpeedPolicy::BestGlide => "best_glide",
+        SpeedPolicy::Fixed { .. } => "fixed",
+    }
 }
 
 /// `value` if `allowed` contains it, else `None` with the failure recorded in `errors`.
@@ -540,6 +611,8 @@ mod tests {
             delay_s: None,
             model: None,
             eas_mps: None,
+            glide_eas_mps: None,
+            turn_eas_mps: None,
         }
     }
 
@@ -820,6 +893,80 @@ mod tests {
         );
         for above in [60.0 + 1e-12, 60.000_001, f64::INFINITY, f64::NAN] {
             assert_eq!(bank(above).unwrap_err().0[0].field, Field::Bank, "{above}");
+        }
+    }
+
+    #[test]
+    fn configured_speeds_are_flown_checked_and_echoed() {
+        let s = build(raw(), c182()).unwrap();
+        assert_eq!(s.echo.glide_policy, "speed_to_fly");
+        assert_eq!(s.echo.glide_eas_mps, None);
+        // The constant-lift speed at 45°: 46.1150·2^{1/4} = 54.84 m/s (method §5 table).
+        assert!((s.echo.turn_eas_mps - 54.84).abs() < 0.01, "{s:?}");
+        let fixed = |glide, turn| {
+            build(
+                RawSituation {
+                    glide_eas_mps: glide,
+                    turn_eas_mps: turn,
+                    ..raw()
+                },
+                c182(),
+            )
+        };
+        let s = fixed(Some(52.0), None).unwrap();
+        assert_eq!(s.descent.policy, SpeedPolicy::Fixed { v_eas_mps: 52.0 });
+        assert_eq!(
+            (s.echo.glide_policy, s.echo.glide_eas_mps),
+            ("fixed", Some(52.0))
+        );
+        assert!((s.echo.turn_eas_mps - 52.0 * 2f64.powf(0.25)).abs() < 1e-9);
+        assert_eq!(s.echo.start_eas_mps, 52.0, "starts at the glide speed");
+        let s = fixed(None, Some(60.0)).unwrap();
+        assert_eq!(s.descent.policy, SpeedPolicy::Optimal);
+        assert_eq!(s.echo.turn_eas_mps, 60.0);
+        // Below 1.05 × stall, above V_NE; a turn speed below the stall speed grown by √n at 45°
+        // (30.25·2^{1/4} = 35.97 m/s), although above the wings-level one.
+        let cases = [
+            (
+                Some(30.0),
+                None,
+                Field::GlideEas,
+                "[30.3, 90.0] m/s EAS for c182",
+            ),
+            (
+                Some(91.0),
+                None,
+                Field::GlideEas,
+                "[30.3, 90.0] m/s EAS for c182",
+            ),
+            (
+                Some(f64::NAN),
+                None,
+                Field::GlideEas,
+                "[30.3, 90.0] m/s EAS for c182",
+            ),
+            (
+                None,
+                Some(35.0),
+                Field::TurnEas,
+                "[36.0, 90.0] m/s EAS for c182 at 45.0° bank",
+            ),
+            (
+                Some(50.0),
+                Some(95.0),
+                Field::TurnEas,
+                "[36.0, 90.0] m/s EAS for c182 at 45.0° bank",
+            ),
+        ];
+        for (glide, turn, field, range) in cases {
+            let e = fixed(glide, turn).unwrap_err().0;
+            assert_eq!(e.len(), 1, "{e:?}");
+            assert_eq!(e[0].field, field);
+            let reason = e[0].reason(Notation::Brackets);
+            assert!(
+                reason.contains(&format!("allowed range {range}")),
+                "{reason}"
+            );
         }
     }
 

@@ -4,8 +4,9 @@
 use std::fmt;
 use std::str::FromStr;
 
+use crate::aircraft::Aircraft;
 use crate::flight::manoeuvre::descent::Descent;
-use crate::flight::{Atmosphere, Physics, Polar, SpeedPolicy, TurnModel, Wind};
+use crate::flight::{Atmosphere, Physics, Polar, SpeedPolicy, Speeds, TurnModel, Wind};
 
 /// The formulation to fly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, clap::ValueEnum)]
@@ -71,6 +72,26 @@ impl Model {
             policy: self.speed_policy(),
             physics: self.physics(),
         }
+    }
+}
+
+impl Model {
+    /// The descent of `aircraft`'s glide tables and maps in `wind` under this model, straight
+    /// legs at `glide_eas_mps` when given (else the model's policy): the profile's own bank and
+    /// roll rate, turning at the constant-lift speed of the glide speed (method §14.16). One
+    /// function, so that a table key (aircraft, wind case, model, glide speed) always means the
+    /// same descent.
+    pub fn table_descent(
+        self,
+        aircraft: &Aircraft,
+        wind: Wind,
+        glide_eas_mps: Option<f64>,
+    ) -> Descent {
+        Speeds {
+            glide_eas_mps,
+            turn_eas_mps: None,
+        }
+        .applied(self.descent(aircraft.polar.clone(), wind, aircraft.turn_model()))
     }
 }
 

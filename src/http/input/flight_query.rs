@@ -82,6 +82,19 @@ pub const FLIGHT_PARAMS: &[Param] = &[
         "present airspeed, corrected model only, within the profile's polar speed range \
          (default the speed to fly on the heading): every change from it is charged as height",
     ),
+    Param::query(
+        "glide_eas_mps",
+        number(POSITIVE, "m/s EAS", None),
+        "fly every straight leg at this EAS (an autopilot's glide airspeed), within the profile's \
+         polar speed range, 1.05 × stall to V_NE (default: the profile's [speeds] glide_eas_mps, \
+         else the speed to fly)",
+    ),
+    Param::query(
+        "turn_eas_mps",
+        number(POSITIVE, "m/s EAS", None),
+        "fly every turn at this EAS, within the polar speed range at the bank, 1.05 × stall × \
+         √(sec bank) to V_NE (default: the glide speed × √(sec bank), constant lift)",
+    ),
 ];
 
 /// The wind as understood, echoed back.
@@ -125,6 +138,15 @@ pub struct FlightEcho {
     /// Airspeed at the start, m/s EAS: `eas_mps` as given, else the speed to fly on the heading
     /// (best glide in the paper model). The corrected model charges every change of it as height.
     pub start_eas_mps: f64,
+    /// How straight legs are flown: `speed_to_fly`, `best_glide` (paper model) or `fixed` (at
+    /// `glide_eas_mps`).
+    pub glide_policy: &'static str,
+    /// The fixed straight-leg airspeed, m/s EAS: `glide_eas_mps` as given, else the aircraft's
+    /// configured one (absent: the glide policy chooses).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub glide_eas_mps: Option<f64>,
+    /// The turns' airspeed, m/s EAS: `turn_eas_mps` as given, else the glide speed × √(sec bank).
+    pub turn_eas_mps: f64,
 }
 
 /// A validated situation, ready for the flight core.
@@ -146,8 +168,10 @@ pub struct FlightQuery {
     pub range: RangeBound,
     /// The echo.
     pub echo: FlightEcho,
+    /// The formulation.
+    pub model: Model,
     /// The glide table this flight's straight glides can be read from: (aircraft, wind case,
-    /// model) when the wind is a named wind case (`calm` when no wind was given); `None` for an
+    /// model, glide speed) when the wind is a named wind case (`calm` when no wind was given); `None` for an
     /// ad-hoc `wind=`, which is solved exactly.
     pub table_key: Option<TableKey>,
 }
@@ -165,6 +189,8 @@ fn param(field: Field) -> &'static str {
         Field::Wind => "wind",
         Field::WindProfile => "wind_case",
         Field::Eas => "eas_mps",
+        Field::GlideEas => "glide_eas_mps",
+        Field::TurnEas => "turn_eas_mps",
     }
 }
 
@@ -187,6 +213,8 @@ impl FlightQuery {
         let bank_deg = q.opt_number("bank_deg", "a finite number of degrees");
         let roll_rate_deg_s = q.opt_number("roll_rate_deg_s", "a finite number of deg/s");
         let eas_mps = q.opt_number("eas_mps", "a finite number of m/s EAS");
+        let glide_eas_mps = q.opt_number("glide_eas_mps", "a finite number of m/s EAS");
+        let turn_eas_mps = q.opt_number("turn_eas_mps", "a finite number of m/s EAS");
         let model = match q.raw("model").map(str::parse::<Model>).transpose() {
             Ok(m) => m,
             Err(e) => {
@@ -253,6 +281,8 @@ impl FlightQuery {
             delay_s,
             model,
             eas_mps,
+            glide_eas_mps,
+            turn_eas_mps,
         };
         match situation::build(raw, aircraft) {
             Ok(s) => Some(FlightQuery::new(s, wind_case)),
@@ -282,6 +312,7 @@ impl FlightQuery {
             aircraft: s.aircraft.id.clone(),
             wind_case,
             model,
+            glide_eas_bits: s.echo.glide_eas_mps.map(f64::to_bits),
         });
         FlightQuery {
             table_key,
@@ -302,7 +333,11 @@ impl FlightQuery {
                 delay_s: s.delay_s,
                 model,
                 start_eas_mps,
+                glide_policy: s.echo.glide_policy,
+                glide_eas_mps: s.echo.glide_eas_mps,
+                turn_eas_mps: s.echo.turn_eas_mps,
             },
+            model: s.model,
             aircraft: s.aircraft,
             descent: s.descent,
             start: s.start,

@@ -295,6 +295,7 @@ mod tests {
             turn_model: TurnModel {
                 bank_rad: 45f64.to_radians(),
                 roll_rate_rad_s: Some(15f64.to_radians()),
+                v_eas_mps: None,
             },
             atmosphere: Atmosphere::Isa,
             policy: SpeedPolicy::Optimal,

@@ -73,11 +73,11 @@ pub struct ReachMap {
 }
 
 impl ReachMap {
-    /// The descent of `aircraft`'s maps in `wind`: the corrected model (ISA, speed to fly, the
-    /// energy physics) with the profile's default bank and roll rate for the circuit and the turn
-    /// table.
+    /// The descent of `aircraft`'s maps in `wind`: the corrected model (ISA, speed to fly or the
+    /// profile's configured glide speed, the energy physics) and the profile's default bank and
+    /// roll rate for the circuit and the turn table ([`Model::table_descent`]).
     pub fn descent_of(aircraft: &Aircraft, wind: Wind) -> Descent {
-        Model::Corrected.descent(aircraft.polar.clone(), wind, aircraft.turn_model())
+        Model::Corrected.table_descent(aircraft, wind, aircraft.glide_eas_mps)
     }
 
     /// The map of `sites` for `descent` (circuits flown at best glide of its polar and at its
