@@ -13,7 +13,7 @@ use super::footprint_png;
 use super::CliError;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan, EnvelopeSample, FanSample};
 use crate::flight::Vec2;
-use crate::situation::Situation;
+use crate::situation::{ScheduleEcho, Situation};
 
 /// Which footprint to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -142,6 +142,7 @@ fn fan_json(flight: &Situation, s: &FanSample) -> Value {
         "ground_range_m": s.end.norm(),
         "time_s": s.time_s,
         "turn_height_loss_m": s.turn_height_loss_m,
+        "schedule": ScheduleEcho::from(s.schedule),
     })
 }
 
@@ -155,6 +156,7 @@ fn envelope_json(flight: &Situation, s: &EnvelopeSample) -> Value {
         "end_lon": ll.lon_deg,
         "turn_deg": s.turn_rad.to_degrees(),
         "time_s": s.time_s,
+        "schedule": ScheduleEcho::from(s.schedule),
     })
 }
 

@@ -17,7 +17,7 @@ use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::manoeuvre::circuit::bank_range;
 use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
-use crate::situation::Situation;
+use crate::situation::{ScheduleEcho, Situation};
 
 /// Output format of `reach`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -167,6 +167,7 @@ fn print_json(
                 "excess_after_margins_m": r.excess_after_margins_m,
                 "reachable": r.reachable,
                 "turn_deg": r.turn_rad.map(f64::to_degrees),
+                "schedule": r.schedule.map(ScheduleEcho::from),
                 "headwind_mps": r.headwind_mps,
             })
         })

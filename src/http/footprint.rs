@@ -9,7 +9,7 @@ use super::input::spec::{closed, number, query_names, Kind, Param};
 use super::state::AppState;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
 use crate::flight::Vec2;
-use crate::situation::ALT_M;
+use crate::situation::{ScheduleEcho, ALT_M};
 use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -80,7 +80,8 @@ pub async fn get_footprint(
                 let ll = f.frame.to_latlon(s.end);
                 json!({"turn_deg": s.turn_rad.to_degrees(), "final_heading_deg": s.final_heading_rad.to_degrees(),
                        "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "ground_range_m": s.end.norm(),
-                       "time_s": s.time_s, "turn_height_loss_m": s.turn_height_loss_m})
+                       "time_s": s.time_s, "turn_height_loss_m": s.turn_height_loss_m,
+                       "schedule": ScheduleEcho::from(s.schedule)})
             })
             .collect();
         (fan.iter().map(|s| s.end).collect(), samples)
@@ -93,7 +94,7 @@ pub async fn get_footprint(
                 let ll = f.frame.to_latlon(s.end);
                 json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
                        "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "turn_deg": s.turn_rad.to_degrees(),
-                       "time_s": s.time_s})
+                       "time_s": s.time_s, "schedule": ScheduleEcho::from(s.schedule)})
             })
             .collect();
         (env.iter().map(|s| s.end).collect(), samples)

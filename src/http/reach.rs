@@ -25,6 +25,7 @@ use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table;
 use crate::flight::reach::{reach, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::flight::Vec2;
+use crate::situation::ScheduleEcho;
 use axum::extract::{Query, State};
 use axum::routing::{get, post};
 use axum::{Json, Router};
@@ -121,6 +122,9 @@ pub struct ReachSite {
     pub reachable: bool,
     /// Signed turn before the straight glide, degrees (positive = right).
     pub turn_deg: Option<f64>,
+    /// The speeds and bank of that path: the turn, then the leg holding its track to the join
+    /// point (null if no path exists).
+    pub schedule: Option<ScheduleEcho>,
     /// Headwind on the landing heading at the site, m/s (positive = into wind).
     pub headwind_mps: f64,
 }
@@ -327,6 +331,7 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
                 excess_after_margins_m: r.excess_after_margins_m,
                 reachable: r.reachable,
                 turn_deg: r.turn_rad.map(f64::to_degrees),
+                schedule: r.schedule.map(ScheduleEcho::from),
                 headwind_mps: r.headwind_mps,
             }
         })

@@ -8,6 +8,7 @@
 //! Shell, not core: it holds loaded aircraft profiles and a [`LocalFrame`] of geodesy.
 
 pub mod model;
+pub mod schedule;
 pub mod wind;
 
 use std::borrow::Cow;
@@ -15,6 +16,7 @@ use std::fmt;
 use std::sync::Arc;
 
 pub use model::{Model, UnknownModel};
+pub use schedule::ScheduleEcho;
 pub use wind::{parse_wind, BadWind, ConstantWind, WindInput};
 
 use crate::aircraft::Aircraft;

@@ -6,6 +6,7 @@
 use crate::aero::polar::Polar;
 use crate::aero::speed_to_fly::SpeedPolicy;
 use crate::manoeuvre::descent::Descent;
+use crate::manoeuvre::integrate::StraightMode;
 
 /// The configured airspeeds; `None` keeps the model's own choice.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -16,6 +17,23 @@ pub struct Speeds {
     /// Turns at this EAS (m/s); `None`: constant C_L from the glide speed, V·√(sec φ) (method §5,
     /// eq 25), with V the fixed glide speed when one is set, else V_io.
     pub turn_eas_mps: Option<f64>,
+}
+
+/// The airspeeds and bank one answer's path is flown at (method §14.16), so that a simulator or
+/// an autopilot can fly exactly what was computed: the turn, then the straight leg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedSchedule {
+    /// The turn's airspeed, EAS (m/s); a turn of 0 flies no turn.
+    pub turn_eas_mps: f64,
+    /// The turn's steady bank (rad).
+    pub bank_rad: f64,
+    /// The straight leg's EAS where it starts, after the turn's exit speed change (m/s).
+    pub leg_start_eas_mps: f64,
+    /// The straight leg's EAS where it ends, at the floor or the join point (m/s): the start's
+    /// under a fixed glide speed, else the speed to fly there (it changes with altitude and wind).
+    pub leg_end_eas_mps: f64,
+    /// What the straight leg holds: the heading after the turn, or that ground track.
+    pub straight: StraightMode,
 }
 
 /// A configured speed outside the polar's speed range: names the field and the range.

@@ -17,6 +17,8 @@ use super::query::{
 use super::rank::rank;
 use crate::manoeuvre::circuit::{Circuit, CircuitError};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::integrate::StraightMode;
+use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::root::brent_root;
 use crate::Vec2;
@@ -34,6 +36,10 @@ pub(crate) struct Path {
     pub(crate) turn_rad: f64,
     /// Ground track of the straight glide to the target (rad).
     pub(crate) track_rad: f64,
+    /// The turn's airspeed, EAS (m/s).
+    pub(crate) turn_eas_mps: f64,
+    /// The straight leg's airspeed where it starts, EAS (m/s).
+    pub(crate) leg_start_eas_mps: f64,
 }
 
 /// The method §11 target-directed solve from one start state: exactly ([`ExactSolver`]) or with the
@@ -43,6 +49,8 @@ pub(crate) trait PathSolver {
     fn best_path(&self, p: Vec2) -> Result<Option<Path>, DescentError>;
     /// Ground distance per metre of height holding `track_rad` at `alt_m`.
     fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError>;
+    /// The airspeed flown holding `track_rad` at `alt_m` (EAS, m/s).
+    fn leg_eas_mps(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError>;
 }
 
 /// Signed angle wrapped to (−π, π].
@@ -116,6 +124,8 @@ impl<'a> ExactSolver<'a> {
                             required_height_m: required,
                             turn_rad: sign * a,
                             track_rad: track,
+                            turn_eas_mps: path.turn_eas_mps(),
+                            leg_start_eas_mps: leg_eas_mps,
                         });
                     }
                 }
@@ -145,6 +155,10 @@ impl PathSolver for ExactSolver<'_> {
             .descent
             .track_motion(track_rad, alt_m)?
             .ground_glide_ratio())
+    }
+
+    fn leg_eas_mps(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
+        Ok(self.descent.track_motion(track_rad, alt_m)?.v_eas_mps)
     }
 }
 
@@ -267,6 +281,17 @@ pub(crate) fn evaluate(
                 Ok::<_, DescentError>(e - query.margins.distance_fraction * distance_m)
             })
             .transpose()?;
+        let schedule = raw_path
+            .map(|p| {
+                Ok::<_, DescentError>(SpeedSchedule {
+                    turn_eas_mps: p.turn_eas_mps,
+                    bank_rad: descent.turn_model.bank_rad,
+                    leg_start_eas_mps: p.leg_start_eas_mps,
+                    leg_end_eas_mps: raw.leg_eas_mps(p.track_rad, join_alt_m)?,
+                    straight: StraightMode::HoldTrack,
+                })
+            })
+            .transpose()?;
         out.push(ReachResult {
             option: *o,
             join,
@@ -277,6 +302,7 @@ pub(crate) fn evaluate(
             excess_after_margins_m: after,
             reachable: after.is_some_and(|e| e >= 0.0) && s.alt_m > join_alt_m,
             turn_rad: raw_path.map(|p| p.turn_rad),
+            schedule,
             headwind_mps,
         });
     }

@@ -15,6 +15,8 @@
 use std::f64::consts::{PI, TAU};
 
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::integrate::StraightMode;
+use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::manoeuvre::turn::Side;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::Vec2;
@@ -52,6 +54,8 @@ pub struct FanSample {
     pub time_s: f64,
     /// Height lost in the turn (m).
     pub turn_height_loss_m: f64,
+    /// The speeds and bank flown (method §14.16): the turn, then the constant-heading leg.
+    pub schedule: SpeedSchedule,
 }
 
 /// One sample of the bearing envelope.
@@ -67,6 +71,8 @@ pub struct EnvelopeSample {
     pub turn_rad: f64,
     /// Time from the start, including the delay (s).
     pub time_s: f64,
+    /// The speeds and bank flown (method §14.16), and whether the leg held its heading or track.
+    pub schedule: SpeedSchedule,
 }
 
 fn check_floor(start: &State, floor_alt_m: f64) -> Result<(), FootprintError> {
@@ -91,66 +97,97 @@ fn check_step(step_rad: f64) -> Result<(), FootprintError> {
     Ok(())
 }
 
-/// How the straight glide after the turn is flown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Straight {
-    /// Constant heading, drifting with the wind (the paper's fan, method §6).
-    ConstantHeading,
-    /// Hold the ground track equal to the heading at the end of the turn, crabbing into the
-    /// crosswind at the crosswind-aware speed to fly (method §14.2).
-    HoldTrack,
+/// Where "turn, change to the leg's speed, straight to the floor" ends, and what it flew (the
+/// leg's end speed is found only for the samples returned, [`PathEnd::sample`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PathEnd {
+    turn_rad: f64,
+    final_heading_rad: f64,
+    turn_end: Vec2,
+    end: Vec2,
+    time_s: f64,
+    turn_height_loss_m: f64,
+    turn_eas_mps: f64,
+    leg_start_eas_mps: f64,
+    leg: StraightMode,
+}
+
+impl PathEnd {
+    /// The footprint sample, its speed schedule completed with the leg's speed at the floor.
+    fn sample(&self, descent: &Descent, floor_alt_m: f64) -> Result<FanSample, DescentError> {
+        let leg_end_eas_mps = match self.leg {
+            StraightMode::ConstantHeading => {
+                let at_floor = State {
+                    position: self.end,
+                    alt_m: floor_alt_m,
+                    heading_rad: self.final_heading_rad,
+                    time_s: self.time_s,
+                };
+                descent.heading_motion(&at_floor)?.v_eas_mps
+            }
+            StraightMode::HoldTrack => {
+                descent
+                    .track_motion(self.final_heading_rad, floor_alt_m)?
+                    .v_eas_mps
+            }
+        };
+        Ok(FanSample {
+            turn_rad: self.turn_rad,
+            final_heading_rad: self.final_heading_rad,
+            turn_end: self.turn_end,
+            end: self.end,
+            time_s: self.time_s,
+            turn_height_loss_m: self.turn_height_loss_m,
+            schedule: SpeedSchedule {
+                turn_eas_mps: self.turn_eas_mps,
+                bank_rad: descent.turn_model.bank_rad,
+                leg_start_eas_mps: self.leg_start_eas_mps,
+                leg_end_eas_mps,
+                straight: self.leg,
+            },
+        })
+    }
 }
 
 /// End of "turn `angle_rad` on `path`, change to the leg's speed, then straight to the floor"
-/// (`leg` says how), or `None` when the turn and the speed change alone reach the floor.
+/// (`leg` says how: constant heading, drifting, or holding the turn's final heading as ground
+/// track at the crosswind-aware speed, method §14.2), or `None` when the turn and the speed change
+/// alone reach the floor.
 fn path_end(
     descent: &Descent,
     path: &TurnPath<'_>,
     angle_rad: f64,
     floor_alt_m: f64,
-    leg: Straight,
-) -> Result<Option<FanSample>, DescentError> {
+    leg: StraightMode,
+) -> Result<Option<PathEnd>, DescentError> {
     let t = path.at(angle_rad)?;
     if t.state.alt_m <= floor_alt_m {
         return Ok(None);
     }
     let track = t.state.heading_rad;
     let leg_eas_mps = match leg {
-        Straight::ConstantHeading => descent.heading_motion(&t.state)?.v_eas_mps,
-        Straight::HoldTrack => descent.track_motion(track, t.state.alt_m)?.v_eas_mps,
+        StraightMode::ConstantHeading => descent.heading_motion(&t.state)?.v_eas_mps,
+        StraightMode::HoldTrack => descent.track_motion(track, t.state.alt_m)?.v_eas_mps,
     };
     let s = descent.roll_out(&t, leg_eas_mps);
     if s.alt_m <= floor_alt_m {
         return Ok(None);
     }
     let g = match leg {
-        Straight::ConstantHeading => descent.glide_heading_from(&s, floor_alt_m)?,
-        Straight::HoldTrack => descent.glide_track_from(&s, track, floor_alt_m)?,
+        StraightMode::ConstantHeading => descent.glide_heading_from(&s, floor_alt_m)?,
+        StraightMode::HoldTrack => descent.glide_track_from(&s, track, floor_alt_m)?,
     };
-    Ok(Some(FanSample {
+    Ok(Some(PathEnd {
         turn_rad: path.side().sign() * angle_rad,
         final_heading_rad: t.state.heading_rad.rem_euclid(TAU),
         turn_end: t.state.position,
         end: t.state.position + g.ground,
         time_s: t.state.time_s + g.time_s,
         turn_height_loss_m: t.height_loss_m,
+        turn_eas_mps: path.turn_eas_mps(),
+        leg_start_eas_mps: leg_eas_mps,
+        leg,
     }))
-}
-
-/// The heading fan's end point: turn, then constant heading (method §6).
-fn fan_end(
-    descent: &Descent,
-    path: &TurnPath<'_>,
-    angle_rad: f64,
-    floor_alt_m: f64,
-) -> Result<Option<FanSample>, DescentError> {
-    path_end(
-        descent,
-        path,
-        angle_rad,
-        floor_alt_m,
-        Straight::ConstantHeading,
-    )
 }
 
 /// The paper's heading fan E(dψ) (method §6): dψ from −π to π by `step_rad` (both ends
@@ -173,8 +210,9 @@ pub fn heading_fan(
     for i in -n..=n {
         let dpsi = (i as f64 * step_rad).clamp(-PI, PI);
         let path = if dpsi < 0.0 { &left } else { &right };
-        if let Some(sample) = fan_end(descent, path, dpsi.abs(), floor_alt_m)? {
-            out.push(sample);
+        let leg = StraightMode::ConstantHeading;
+        if let Some(e) = path_end(descent, path, dpsi.abs(), floor_alt_m, leg)? {
+            out.push(e.sample(descent, floor_alt_m)?);
         }
     }
     Ok(out)
@@ -202,7 +240,7 @@ struct Curve {
     /// Index into the envelope's turn paths.
     side: usize,
     /// How the straight leg is flown.
-    leg: Straight,
+    leg: StraightMode,
     /// (turn angle, end point relative to the origin) for the feasible samples.
     points: Vec<(f64, Vec2)>,
 }
@@ -225,7 +263,7 @@ impl<'a> BearingEnvelope<'a> {
         let n = (TAU / ENVELOPE_SAMPLE_RAD).round() as usize;
         let mut curves = Vec::with_capacity(4);
         for (side, path) in paths.iter().enumerate() {
-            for leg in [Straight::ConstantHeading, Straight::HoldTrack] {
+            for leg in [StraightMode::ConstantHeading, StraightMode::HoldTrack] {
                 let mut curve = Vec::with_capacity(n + 1);
                 for k in 0..=n {
                     let a = (k as f64 * ENVELOPE_SAMPLE_RAD).min(TAU);
@@ -255,7 +293,7 @@ impl<'a> BearingEnvelope<'a> {
     pub fn along(&self, bearing_rad: f64) -> Result<Option<EnvelopeSample>, FootprintError> {
         let u = Vec2::heading(bearing_rad);
         let off_ray = |p: Vec2| u.cross(p);
-        let mut best: Option<EnvelopeSample> = None;
+        let mut best: Option<(f64, PathEnd)> = None;
         for c in &self.curves {
             let (path, leg, curve) = (&self.paths[c.side], c.leg, &c.points);
             for pair in curve.windows(2) {
@@ -290,18 +328,22 @@ impl<'a> BearingEnvelope<'a> {
                     continue;
                 };
                 let range = u.dot(e.end - self.origin);
-                if best.is_none_or(|b| range > b.max_range_m) {
-                    best = Some(EnvelopeSample {
-                        bearing_rad: bearing_rad.rem_euclid(TAU),
-                        max_range_m: range,
-                        end: self.origin + u * range,
-                        turn_rad: e.turn_rad,
-                        time_s: e.time_s,
-                    });
+                if best.is_none_or(|(b, _)| range > b) {
+                    best = Some((range, e));
                 }
             }
         }
-        Ok(best)
+        best.map(|(range, e)| {
+            Ok(EnvelopeSample {
+                bearing_rad: bearing_rad.rem_euclid(TAU),
+                max_range_m: range,
+                end: self.origin + u * range,
+                turn_rad: e.turn_rad,
+                time_s: e.time_s,
+                schedule: e.sample(self.descent, self.floor_alt_m)?.schedule,
+            })
+        })
+        .transpose()
     }
 }
 
@@ -625,5 +667,117 @@ mod tests {
         assert!((best - 8660.4).abs() < 0.5);
         // L/D at 1.15 V_io: 13.3731 · 2/(1.15² + 1.15⁻²) = 12.8671 (method §3, eq 6: γ ∝ V̂² + V̂⁻²).
         assert!((paper / h - 12.8671).abs() < 1e-3, "{}", paper / h);
+    }
+
+    #[test]
+    fn the_reported_schedule_flown_in_the_section_9_integrator_reproduces_the_footprint() {
+        use crate::aero::speed_to_fly::speed_to_fly_on_track;
+        use crate::aero::wind::{WindKnot, WindProfile};
+        use crate::manoeuvre::integrate::{fly, FlightState, IntegratorOptions, Manoeuvre};
+        use crate::manoeuvre::speeds::Speeds;
+        // The sheared wind of the fan test above, at 30° bank; the speed to fly and a fixed
+        // glide speed 15 % above best glide with a turn speed of its own.
+        let knots = [(0.0, 270.0, 8.0), (3000.0, 300.0, 25.0)].map(|(alt_m, from, kt)| WindKnot {
+            alt_m,
+            from_rad: f64::to_radians(from),
+            speed_mps: kt * KT,
+        });
+        let wind = Wind::Profile(WindProfile::new(&knots).unwrap());
+        let optimal = Descent {
+            turn_model: TurnModel::instant(30f64.to_radians()),
+            physics: Physics::ENERGY,
+            ..fig14(Atmosphere::Isa, SpeedPolicy::Optimal, wind)
+        };
+        let fixed = Speeds {
+            glide_eas_mps: Some(1.15 * 46.1150),
+            turn_eas_mps: Some(56.0),
+        }
+        .apply(optimal.clone())
+        .unwrap();
+        let s = State {
+            alt_m: 2500.0,
+            heading_rad: 0.4,
+            ..start()
+        };
+        let floor = 200.0;
+        for d in [&optimal, &fixed] {
+            let fan = heading_fan(d, s, 0.0, floor, 60f64.to_radians()).unwrap();
+            let env = bearing_envelope(d, s, 0.0, floor, 40f64.to_radians()).unwrap();
+            let samples = fan
+                .iter()
+                .map(|f| (f.turn_rad, f.end, f.time_s, f.schedule))
+                .chain(
+                    env.iter()
+                        .map(|e| (e.turn_rad, e.end, e.time_s, e.schedule)),
+                );
+            for (turn_rad, end, time_s, sched) in samples {
+                // Fly exactly what the sample says: its bank and turn speed, its leg mode, and on
+                // the leg its fixed speed (the speed to fly is the integrator's own).
+                let m = Manoeuvre {
+                    angle_rad: turn_rad.abs(),
+                    side: Side::of_turn(turn_rad),
+                    turn_model: TurnModel {
+                        v_eas_mps: Some(sched.turn_eas_mps),
+                        ..TurnModel::instant(sched.bank_rad)
+                    },
+                    straight: sched.straight,
+                };
+                let policy = match d.policy {
+                    SpeedPolicy::Fixed { .. } => {
+                        assert_eq!(sched.leg_start_eas_mps, sched.leg_end_eas_mps);
+                        assert_eq!(sched.turn_eas_mps, 56.0);
+                        SpeedPolicy::Fixed {
+                            v_eas_mps: sched.leg_start_eas_mps,
+                        }
+                    }
+                    other => other,
+                };
+                let options = IntegratorOptions {
+                    dt_s: 0.05,
+                    policy,
+                    ..IntegratorOptions::default()
+                };
+                let start = FlightState {
+                    position: s.position,
+                    alt_m: s.alt_m,
+                    heading_rad: s.heading_rad,
+                };
+                let r = fly(&d.polar, &d.wind, start, &m, floor, &options).unwrap();
+                let deg = turn_rad.to_degrees();
+                // The fan test's tolerance: 1° midpoint pieces vs RK4 at 0.05 s.
+                let err = (r.end.position - end).norm();
+                assert!(err < 3.0, "turn {deg:.1}°: {err:.2} m");
+                assert!((r.time_s - time_s).abs() < 0.5, "turn {deg:.1}°");
+                // The leg's reported speeds are the speed to fly where the integrated leg starts
+                // and ends (to the turn end's height error, a few cm).
+                let leg_eas = |alt_m: f64| {
+                    let sigma = Atmosphere::Isa.sigma(alt_m);
+                    let w = d.wind.at(alt_m);
+                    let heading = r.turn_end.heading_rad;
+                    match sched.straight {
+                        StraightMode::HoldTrack => {
+                            speed_to_fly_on_track(&d.polar, sigma, w, heading, policy)
+                        }
+                        StraightMode::ConstantHeading => crate::aero::speed_to_fly::speed_to_fly(
+                            &d.polar,
+                            sigma,
+                            w.dot(Vec2::heading(heading)),
+                            0.0,
+                            policy,
+                        ),
+                    }
+                    .unwrap()
+                    .v_eas_mps
+                };
+                assert!(
+                    (leg_eas(r.turn_end.alt_m) - sched.leg_start_eas_mps).abs() < 2e-3,
+                    "turn {deg:.1}°: {sched:?}"
+                );
+                assert!(
+                    (leg_eas(floor) - sched.leg_end_eas_mps).abs() < 1e-9,
+                    "turn {deg:.1}°: {sched:?}"
+                );
+            }
+        }
     }
 }

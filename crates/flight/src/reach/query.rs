@@ -4,6 +4,7 @@
 use crate::aero::polar_error::PolarError;
 use crate::manoeuvre::circuit::{CircuitError, Join};
 use crate::manoeuvre::descent::{DescentError, State};
+use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::table::fingerprint::TableMismatch;
 use crate::Vec2;
@@ -86,6 +87,9 @@ pub struct ReachResult {
     pub reachable: bool,
     /// Signed turn before the straight glide to the join (rad, positive = right).
     pub turn_rad: Option<f64>,
+    /// The speeds and bank of that path (method §14.16): the turn, then the leg holding its
+    /// track to the join point, if any path exists.
+    pub schedule: Option<SpeedSchedule>,
     /// Headwind component on the landing heading at the site (m/s, positive = into wind).
     pub headwind_mps: f64,
 }

@@ -86,6 +86,7 @@ mod tests {
             excess_after_margins_m: excess_m,
             reachable: excess_m.is_some_and(|e| e >= 0.0),
             turn_rad: None,
+            schedule: None,
             headwind_mps,
         }
     }

@@ -176,6 +176,8 @@ impl<'a> TableSolver<'a> {
             required_height_m: self.start.alt_m - end_alt,
             turn_rad: side.sign * a,
             track_rad: track,
+            turn_eas_mps: side.turn_eas_mps,
+            leg_start_eas_mps: leg_eas_mps,
         })
     }
 
@@ -329,6 +331,10 @@ impl PathSolver for TableSolver<'_> {
         } else {
             Ok(self.table.ground_glide_ratio(track_rad, alt_m))
         }
+    }
+
+    fn leg_eas_mps(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
+        Ok(self.table.v_eas_mps(track_rad, alt_m))
     }
 }
 
