@@ -13,6 +13,7 @@ use serde::Deserialize;
 
 use crate::flight::aero::polar::{Polar, PolarGeometry, SpeedLimits};
 use crate::flight::aero::polar_error::PolarError;
+use crate::flight::aero::turn_sink::TurnSinkCorrection;
 use crate::flight::manoeuvre::speeds::{Speeds, SpeedsError};
 use crate::flight::manoeuvre::turn::{TurnModel, MAX_BANK_RAD};
 
@@ -103,6 +104,7 @@ struct ProfileToml {
     turn: TurnToml,
     #[serde(default)]
     speeds: SpeedsToml,
+    turn_sink: Option<TurnSinkToml>,
     #[serde(default)]
     citations: BTreeMap<String, String>,
 }
@@ -111,6 +113,15 @@ struct ProfileToml {
 #[serde(deny_unknown_fields)]
 struct SpeedsToml {
     glide_eas_mps: Option<f64>,
+}
+
+/// A per-bank turn-sink correction (method §14.17) and where its samples came from.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TurnSinkToml {
+    banks_deg: Vec<f64>,
+    factors: Vec<f64>,
+    source: String,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -227,6 +238,27 @@ pub fn parse(text: &str, origin: &str) -> Result<Aircraft, AircraftError> {
             source,
         },
     })?;
+    let polar = match &p.turn_sink {
+        None => polar,
+        Some(t) => {
+            if t.banks_deg.len() != t.factors.len() || t.source.trim().is_empty() {
+                return Err(schema(format!(
+                    "[turn_sink] needs as many factors as banks_deg ({} and {}) and a source",
+                    t.banks_deg.len(),
+                    t.factors.len()
+                )));
+            }
+            let points: Vec<(f64, f64)> = t
+                .banks_deg
+                .iter()
+                .zip(&t.factors)
+                .map(|(b, k)| (b.to_radians(), *k))
+                .collect();
+            let correction = TurnSinkCorrection::new(&points)
+                .map_err(|e| schema(format!("[turn_sink]: {e}")))?;
+            polar.with_turn_correction(correction)
+        }
+    };
     let max_bank_deg = MAX_BANK_RAD.to_degrees();
     let t = &p.turn;
     if !(t.max_bank_deg > 0.0 && t.max_bank_deg <= max_bank_deg) {
@@ -411,6 +443,31 @@ mod tests {
             "{e}"
         );
         assert!(speeds("95.0").is_err());
+        let turn_sink = |section: &str| {
+            parse(
+                &format!(
+                    "{}[turn_sink]\n{section}\n",
+                    base("a = 1.758145e-5\nb = 79.5104")
+                ),
+                "t",
+            )
+        };
+        let ac =
+            turn_sink("banks_deg = [30.0, 60.0]\nfactors = [1.01, 1.03]\nsource = \"sweep.csv\"")
+                .unwrap();
+        let n60 = 2.0;
+        let plain = ac.polar.without_turn_correction();
+        assert!(
+            (ac.polar.sink_eas_mps(66.0, n60) / plain.sink_eas_mps(66.0, n60) - 1.03).abs() < 1e-9
+        );
+        let e = turn_sink("banks_deg = [30.0]\nfactors = [1.01, 1.03]\nsource = \"x\"")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("as many factors as banks_deg"), "{e}");
+        let e = turn_sink("banks_deg = [30.0, 80.0]\nfactors = [1.01, 1.03]\nsource = \"x\"")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("turn_sink bank"), "{e}");
         let e = parse(&base("a = 1.758145e-5\nb = 79.5104\nzzz = 1"), "t")
             .unwrap_err()
             .to_string();

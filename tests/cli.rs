@@ -263,6 +263,79 @@ fn footprint_png_is_drawn() {
 }
 
 #[test]
+fn polar_fit_with_turn_samples_stores_a_per_bank_correction() {
+    // The C182 parabola sampled wings level, and banked glides 2 % (30°) and 3.3 % (60°) above
+    // the turn sink of method §2, eq 3, Vs(V, n) = A V³ + B n²/V, at speeds inside the fitted
+    // range.
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let sink = |v: f64, n: f64| 1.758145e-5 * v * v * v + 79.5104 * n * n / v;
+    let mut level = String::from("v_eas_mps,sink_mps\n");
+    for i in 0..=220 {
+        let v = 30.0 + 0.25 * f64::from(i);
+        level.push_str(&format!("{v},{}\n", sink(v, 1.0)));
+    }
+    std::fs::write(path("level.csv"), level).unwrap();
+    let mut turns = String::from("bank_deg,v_eas_mps,sink_mps\n");
+    for (bank, k) in [(30.0f64, 1.02), (60.0, 1.033)] {
+        let n = 1.0 / bank.to_radians().cos();
+        for v in [62.0, 70.0, 78.0] {
+            turns.push_str(&format!("{bank},{v},{}\n", k * sink(v, n)));
+        }
+    }
+    std::fs::write(path("turns.csv"), turns).unwrap();
+    let fit = |turn_csv: &str| {
+        [
+            "polar",
+            "fit",
+            "--samples",
+            &path("level.csv"),
+            "--weight-n",
+            "13793",
+            "--turn-samples",
+            turn_csv,
+        ]
+        .map(String::from)
+    };
+    let args = fit(&path("turns.csv"));
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let toml = String::from_utf8(run_ok(&refs)).unwrap();
+    assert!(
+        toml.contains("[turn_sink]") && toml.contains("turns.csv"),
+        "{toml}"
+    );
+    std::fs::write(path("fitted.toml"), &toml).unwrap();
+    let ac = reachmap::aircraft::load(std::path::Path::new(&path("fitted.toml"))).unwrap();
+    let c = ac.polar.turn_correction().unwrap();
+    let factors: Vec<f64> = c.points().iter().map(|p| p.1).collect();
+    // The measured polar's n^{3/2} rule is that of method §2, eq 3 exactly, to the
+    // interpolation of its points.
+    assert!(
+        (factors[0] - 1.02).abs() < 2e-3 && (factors[1] - 1.033).abs() < 2e-3,
+        "{factors:?}"
+    );
+    // Bad files: one bank only, a negative sink.
+    std::fs::write(
+        path("one.csv"),
+        "bank_deg,v_eas_mps,sink_mps\n30,62,4.9\n30,70,5.3\n",
+    )
+    .unwrap();
+    assert_usage(
+        &fit(&path("one.csv")),
+        &["--turn-samples", "at least two different banks"],
+    );
+    std::fs::write(
+        path("neg.csv"),
+        "bank_deg,v_eas_mps,sink_mps\n30,62,4.9\n45,70,-5.3\n",
+    )
+    .unwrap();
+    assert_usage(
+        &fit(&path("neg.csv")),
+        &["--turn-samples", "line 3", "sink_mps -5.3", "(0, ∞)"],
+    );
+}
+
+#[test]
 fn polar_fit_prints_a_profile_that_is_a_valid_aircraft() {
     // C182 parabola (method §2: A = 1.758145e-5, B = 79.5104) sampled 30–85 m/s with a
     // deterministic ±0.05 m/s ripple and two gross outliers.

@@ -1,7 +1,8 @@
 //! `reachmap polar fit`: identify a measured polar from noisy `(v_eas_mps, sink_mps)` samples
 //! (flight-log CSV) with [`fit_polar`] and print an aircraft profile TOML that is itself a valid
 //! `--aircraft` file: the clean measured points, the least-squares parabola and its rms beside
-//! them as comments.
+//! them as comments, and with `--turn-samples` the per-bank turn-sink correction
+//! ([`fit_turn_sink`]).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -11,6 +12,8 @@ use clap::{Args, Subcommand};
 use super::{numeric_csv, CliError};
 use crate::flight::aero::polar::SpeedLimits;
 use crate::flight::aero::polar_fit::{fit_polar, PolarFitOptions};
+use crate::flight::aero::turn_sink::{fit_turn_sink, BankFit, TurnSample};
+use crate::flight::manoeuvre::turn::MAX_BANK_RAD;
 
 /// Flags of `reachmap polar`.
 #[derive(Debug, Clone, Args)]
@@ -39,6 +42,10 @@ pub struct FitArgs {
     /// Profile id and name (default: the samples file's stem).
     #[arg(long)]
     pub name: Option<String>,
+    /// CSV with columns bank_deg,v_eas_mps,sink_mps from steady banked glides (at least two
+    /// banks): fits a per-bank factor on the turn-sink rule, stored in the profile (method §14.17).
+    #[arg(long)]
+    pub turn_samples: Option<PathBuf>,
 }
 
 /// Run `reachmap polar ...`.
@@ -64,6 +71,43 @@ fn read_samples(path: &Path) -> Result<Vec<(f64, f64)>, CliError> {
                     row.line
                 ))),
             }
+        })
+        .collect()
+}
+
+fn read_turn_samples(path: &Path) -> Result<Vec<TurnSample>, CliError> {
+    let rows = numeric_csv::read(
+        "--turn-samples",
+        path,
+        &["bank_deg", "v_eas_mps", "sink_mps"],
+    )?;
+    rows.iter()
+        .map(|row| {
+            let bad = |what: &str| {
+                CliError::usage(format!(
+                    "--turn-samples {} line {}: {what}",
+                    path.display(),
+                    row.line
+                ))
+            };
+            let (bank, v, sink) = match (row.fields.len(), row.num(0), row.num(1), row.num(2)) {
+                (3, Some(b), Some(v), Some(s)) => (b, v, s),
+                _ => return Err(bad("expected three finite numbers bank_deg,v_eas_mps,sink_mps")),
+            };
+            if !(bank > 0.0 && bank <= MAX_BANK_RAD.to_degrees()) {
+                return Err(bad(&format!("bank_deg {bank} is outside the allowed range (0, 75]")));
+            }
+            if v.is_nan() || v <= 0.0 {
+                return Err(bad(&format!("v_eas_mps {v} is outside the allowed range (0, ∞)")));
+            }
+            if sink.is_nan() || sink <= 0.0 {
+                return Err(bad(&format!("sink_mps {sink} is outside the allowed range (0, ∞) (sink is positive descending)")));
+            }
+            Ok(TurnSample {
+                bank_rad: bank.to_radians(),
+                v_eas_mps: v,
+                sink_mps: sink,
+            })
         })
         .collect()
 }
@@ -109,6 +153,15 @@ pub fn fit(args: &FitArgs) -> Result<String, CliError> {
     let polar = result
         .polar(limits)
         .map_err(|e| CliError::usage(format!("--samples: identified polar rejected: {e}")))?;
+    let turn = match &args.turn_samples {
+        None => None,
+        Some(path) => {
+            let samples = read_turn_samples(path)?;
+            let fit = fit_turn_sink(&polar, &samples)
+                .map_err(|e| CliError::usage(format!("--turn-samples: {e}")))?;
+            Some((path.display().to_string(), samples.len(), fit))
+        }
+    };
     let best = polar.best_glide();
     let p = &result.parabola;
     let src = args.samples.display();
@@ -156,6 +209,37 @@ pub fn fit(args: &FitArgs) -> Result<String, CliError> {
     let _ = writeln!(t, "default_bank_deg = 45.0");
     let _ = writeln!(t, "max_bank_deg = 60.0");
     let _ = writeln!(t);
+    if let Some((turn_src, n, fit)) = &turn {
+        let _ = writeln!(
+            t,
+            "# Turn sink against the rule n^(3/2) Vs(V/sqrt(n)) (docs/method.md §14.17), per bank:"
+        );
+        for b in &fit.banks {
+            let _ = writeln!(
+                t,
+                "#   {:.1} deg: {} samples, factor {:.4}, rms {:.4} m/s",
+                b.bank_rad.to_degrees(),
+                b.samples,
+                b.factor,
+                b.rms_mps
+            );
+        }
+        let list =
+            |f: &dyn Fn(&BankFit) -> String| fit.banks.iter().map(f).collect::<Vec<_>>().join(", ");
+        let _ = writeln!(t, "[turn_sink]");
+        let _ = writeln!(
+            t,
+            "banks_deg = [{}]",
+            list(&|b| format!("{:.4}", b.bank_rad.to_degrees()))
+        );
+        let _ = writeln!(t, "factors = [{}]", list(&|b| format!("{:.6}", b.factor)));
+        let _ = writeln!(
+            t,
+            "source = \"reachmap polar fit --turn-samples {turn_src}: {n} steady banked glides at {} banks\"",
+            fit.banks.len()
+        );
+        let _ = writeln!(t);
+    }
     let _ = writeln!(t, "[citations]");
     let _ = writeln!(t, "points = \"identified from {src} by reachmap polar fit (binning, LOESS, convex projection, MAD outlier rejection)\"");
     let _ = writeln!(t, "stall_eas_mps = \"lowest identified speed, so the model never flies below the data; replace with the type's stall speed\"");

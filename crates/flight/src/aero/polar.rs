@@ -8,6 +8,7 @@
 use crate::aero::measured_polar::MeasuredPolar;
 use crate::aero::parabola::{least_squares_parabola, ParabolicFit};
 use crate::aero::polar_error::PolarError;
+use crate::aero::turn_sink::TurnSinkCorrection;
 use crate::numeric::minimize;
 use crate::numeric::out_of_range::OutOfRange;
 
@@ -132,6 +133,8 @@ pub struct Polar {
     limits: SpeedLimits,
     best: BestGlide,
     fit: ParabolicFit,
+    /// Per-bank factor on the turn sink from flight data (method §14.17); `None`: the rule alone.
+    turn: Option<TurnSinkCorrection>,
 }
 
 impl Polar {
@@ -149,6 +152,7 @@ impl Polar {
             limits,
             best,
             fit: ParabolicFit { a, b, rms_mps: 0.0 },
+            turn: None,
         })
     }
 
@@ -189,6 +193,7 @@ impl Polar {
                 glide_ratio: f64::NAN,
             },
             fit,
+            turn: None,
         };
         let (lo, hi) = polar.speed_range_eas(1.0);
         let shape = &polar.shape;
@@ -218,12 +223,46 @@ impl Polar {
                 allowed: "in (0, 1]",
             }));
         }
-        match &self.shape {
+        let scaled = match &self.shape {
             Shape::Parabolic { a, b } => Polar::parabolic(a / factor, b / factor, self.limits),
             Shape::Measured(m) => {
                 let points: Vec<(f64, f64)> = m.scaled(1.0 / factor).points().collect();
                 Polar::measured(&points, self.limits)
             }
+        }?;
+        Ok(Polar {
+            turn: self.turn.clone(),
+            ..scaled
+        })
+    }
+
+    /// The same polar with its turn sink multiplied by `correction`'s k(φ) at n = sec φ
+    /// (method §14.17, eq 88); wings level (n = 1) nothing changes.
+    pub fn with_turn_correction(&self, correction: TurnSinkCorrection) -> Polar {
+        Polar {
+            turn: Some(correction),
+            ..self.clone()
+        }
+    }
+
+    /// The same polar with the turn sink rule alone (no correction).
+    pub fn without_turn_correction(&self) -> Polar {
+        Polar {
+            turn: None,
+            ..self.clone()
+        }
+    }
+
+    /// The turn-sink correction, if the polar carries one.
+    pub fn turn_correction(&self) -> Option<&TurnSinkCorrection> {
+        self.turn.as_ref()
+    }
+
+    /// The turn-sink factor k at load factor `n` (1 without a correction, or wings level).
+    fn turn_factor(&self, n: f64) -> f64 {
+        match &self.turn {
+            Some(c) if n != 1.0 => c.factor(n),
+            _ => 1.0,
         }
     }
 
@@ -249,16 +288,17 @@ impl Polar {
     }
 
     /// Sink rate (m/s, EAS) at `v_eas_mps` and load factor `n`: A V³ + B n²/V (method §2), or for
-    /// a measured polar n^{3/2} Vs(V/√n, 1) (constant-C_L rule, method §5).
+    /// a measured polar n^{3/2} Vs(V/√n, 1) (constant-C_L rule, method §5); in a turn times the
+    /// correction's k(φ) if the polar carries one (method §14.17, eq 88).
     pub fn sink_eas_mps(&self, v_eas_mps: f64, n: f64) -> f64 {
-        self.shape.sink_eas_mps(v_eas_mps, n)
+        self.shape.sink_eas_mps(v_eas_mps, n) * self.turn_factor(n)
     }
 
     /// Sink rate (m/s, true) at true airspeed `v_tas_mps`, load factor `n` and density ratio `sigma`:
     /// Vs_T(V_T) = Vs_E(√σ V_T)/√σ (method §2).
     pub fn sink_tas_mps(&self, v_tas_mps: f64, n: f64, sigma: f64) -> f64 {
         let root = sigma.sqrt();
-        self.shape.sink_eas_mps(v_tas_mps * root, n) / root
+        self.shape.sink_eas_mps(v_tas_mps * root, n) * self.turn_factor(n) / root
     }
 
     /// The still-air best-glide point (method §3), inside the speed limits.
