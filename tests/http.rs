@@ -525,6 +525,55 @@ fn wind_case_queries_use_the_table_and_agree_with_the_exact_solver() {
     assert!(compared >= 10, "{compared} options compared");
 }
 
+#[test]
+fn a_configured_glide_speed_has_its_own_table_and_schedule() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = strips_server(&dir);
+    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&limit=100";
+    let default = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+    let fixed_q = format!("{q}&glide_eas_mps=55");
+    let table = get_url(&s.url(&format!("/v1/reach?{fixed_q}"))).json();
+    let exact = get_url(&s.url(&format!("/v1/reach?{fixed_q}&exact=true"))).json();
+    assert_eq!(
+        (table["solver"].clone(), exact["solver"].clone()),
+        ("table".into(), "exact".into())
+    );
+    assert_eq!(table["query"]["glide_policy"], "fixed");
+    assert_eq!(table["query"]["glide_eas_mps"], 55.0);
+    assert_eq!(default["query"]["glide_policy"], "speed_to_fly");
+    let sites = |v: &Value| v["sites"].as_array().unwrap().clone();
+    let mut compared = 0;
+    for (t, e) in sites(&table).iter().zip(sites(&exact).iter()) {
+        assert_eq!(t["site_id"], e["site_id"]);
+        let (Some(ht), Some(he)) = (
+            t["required_height_m"].as_f64(),
+            e["required_height_m"].as_f64(),
+        ) else {
+            continue;
+        };
+        // The table solver's accuracy: max(5 m, 0.5 %) of the required height (method §14.13).
+        assert!(
+            (he - ht).abs() <= 5f64.max(0.005 * he),
+            "{ht} vs exact {he}"
+        );
+        for v in [t, e] {
+            assert_eq!(v["schedule"]["leg_start_eas_mps"], 55.0, "{v}");
+            assert_eq!(v["schedule"]["leg_end_eas_mps"], 55.0, "{v}");
+            assert_eq!(v["schedule"]["leg_holds"], "track");
+        }
+        // 55 m/s is faster than best glide (46.1 m/s): every site needs more height.
+        let d = sites(&default)
+            .into_iter()
+            .find(|d| {
+                d["site_id"] == e["site_id"] && d["landing_heading_deg"] == e["landing_heading_deg"]
+            })
+            .unwrap();
+        assert!(he > d["required_height_m"].as_f64().unwrap(), "{e} vs {d}");
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} options compared");
+}
+
 /// Reach from 52.9 N 1.3 W at 1400 m, heading 030, over the strips: the HTTP answer for `q`
 /// (`limit=100`) against every landing option solved exactly with `descent`, no bound. Returns
 /// the HTTP answer.
