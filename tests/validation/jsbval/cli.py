@@ -40,6 +40,7 @@ class Prediction:
     end_north_m: float
     time_s: float
     turn_height_loss_m: float
+    schedule: dict
 
 
 def footprint_fan(
@@ -55,6 +56,8 @@ def footprint_fan(
     model: str = "corrected",
     wind: tuple[float, float] | None = None,
     wind_profile_csv: str | None = None,
+    glide_eas_mps: float | None = None,
+    turn_eas_mps: float | None = None,
 ) -> list[Prediction]:
     """`reachmap footprint --fan heading` end points (east/north metres from the start)."""
     args = [
@@ -66,17 +69,24 @@ def footprint_fan(
     ]
     if roll_rate_deg_s is not None:
         args += ["--roll-rate", f"{roll_rate_deg_s:.4f}"]
+    if glide_eas_mps is not None:
+        args += ["--glide-eas-mps", f"{glide_eas_mps:.6f}"]
+    if turn_eas_mps is not None:
+        args += ["--turn-eas-mps", f"{turn_eas_mps:.6f}"]
     if wind_profile_csv is not None:
         args += ["--wind-profile", wind_profile_csv]
     elif wind is not None:
         args += ["--wind", f"{wind[0]:.4f}/{wind[1]:.5f}mps"]
     out = json.loads(run(args))
     return [
-        Prediction(s["turn_deg"], s["end_east_m"], s["end_north_m"], s["time_s"], s["turn_height_loss_m"])
+        Prediction(s["turn_deg"], s["end_east_m"], s["end_north_m"], s["time_s"], s["turn_height_loss_m"], s["schedule"])
         for s in out["samples"]
     ]
 
 
-def polar_fit(samples_csv: str, weight_n: float, name: str) -> str:
-    """The profile TOML printed by `reachmap polar fit`."""
-    return run(["polar", "fit", "--samples", samples_csv, "--weight-n", f"{weight_n:.3f}", "--name", name])
+def polar_fit(samples_csv: str, weight_n: float, name: str, turn_samples_csv: str | None = None) -> str:
+    """The profile TOML printed by `reachmap polar fit` (with `--turn-samples` if given)."""
+    args = ["polar", "fit", "--samples", samples_csv, "--weight-n", f"{weight_n:.3f}", "--name", name]
+    if turn_samples_csv is not None:
+        args += ["--turn-samples", turn_samples_csv]
+    return run(args)

@@ -77,13 +77,16 @@ def predict(result: FlightResult, profiles: Profiles, sched: SpeedSchedule, work
     for model, (aircraft, kind, roll) in settings.items():
         fan = cli.footprint_fan(
             aircraft, lat, lon, c.alt0_m, c.heading0_deg, c.floor_m, c.bank_deg, 30.0,
-            roll_rate_deg_s=roll, model=kind, **_wind_args(result, workdir),
+            roll_rate_deg_s=roll, model=kind, glide_eas_mps=c.glide_eas_mps, turn_eas_mps=c.turn_eas_mps,
+            **_wind_args(result, workdir),
         )
         p = min(fan, key=lambda s: abs(s.turn_deg - c.turn_deg))
         if abs(p.turn_deg - c.turn_deg) > 1e-6:
             raise RuntimeError(f"{c.name}: the CLI fan has no {c.turn_deg:+g}° sample")
         err = math.hypot(p.end_east_m - result.end_x_m, p.end_north_m - result.end_y_m)
         out[model] = Comparison(model, p.end_east_m, p.end_north_m, p.time_s, err, 100.0 * err / dist)
+    if c.glide_eas_mps is not None or c.turn_eas_mps is not None or c.flown is not None:
+        return out  # the independent Python models fly the speed to fly only
     for model, energy in (("reference", False), ("energy", True)):
         x, y, t = fly_model(sched, c.wind, c.alt0_m, c.heading0_deg, c.turn_deg, c.bank_deg, c.floor_m, rate,
                             dt=0.5, kinetic_energy=energy)

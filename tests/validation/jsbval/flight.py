@@ -39,6 +39,20 @@ class Case:
     roll_rate_deg_s: float  # commanded bank ramp rate
     wind: WindProfile
     floor_m: float = 152.4
+    glide_eas_mps: float | None = None  # straight legs at this EAS (else the speed to fly)
+    turn_eas_mps: float | None = None  # turns at this EAS (else V √(sec φ) of the glide speed)
+    flown: "Flown | None" = None  # fly exactly this reported schedule (the CLI's, method §14.16)
+
+
+@dataclass
+class Flown:
+    """A speed schedule as the CLI reports it for one footprint sample: the autopilot flies the
+    turn at `turn_eas_mps` and the straight leg from `leg_start_eas_mps` to `leg_end_eas_mps`,
+    linearly in altitude from where the leg starts down to the floor."""
+
+    turn_eas_mps: float
+    leg_start_eas_mps: float
+    leg_end_eas_mps: float
 
 
 @dataclass
@@ -193,15 +207,29 @@ def fly(case: Case, sched: SpeedSchedule, settle_m: float = 250.0, log_every: in
     psi0 = math.radians(case.heading0_deg)
 
     def v_star(fdm, heading_rad):
+        if case.glide_eas_mps is not None:
+            return case.glide_eas_mps
         h = fdm["position/h-sl-meters"]
         u, v = case.wind.at(h)
         tail = u * math.sin(heading_rad) + v * math.cos(heading_rad)
         return sched.speed_to_fly_eas(tail, fdm["atmosphere/sigma"])
 
+    leg_top = []  # the altitude where the straight leg starts (for a reported schedule)
+
+    def v_leg(fdm, heading_rad):
+        if case.flown is None:
+            return v_star(fdm, heading_rad)
+        h = fdm["position/h-sl-meters"]
+        if not leg_top:
+            leg_top.append(h)
+        f = (leg_top[0] - h) / max(leg_top[0] - case.floor_m, 1e-9)
+        return case.flown.leg_start_eas_mps + f * (case.flown.leg_end_eas_mps - case.flown.leg_start_eas_mps)
+
     h_start = case.alt0_m + settle_m
     u, v = case.wind.at(h_start)
     gamma0 = -math.degrees(math.atan(1.0 / sched.glide_ratio))
-    fdm = new_fdm(h_start, case.heading0_deg, sched.v_bg_eas_mps, gamma0, (u, v))
+    v_init = sched.v_bg_eas_mps if case.glide_eas_mps is None else case.glide_eas_mps
+    fdm = new_fdm(h_start, case.heading0_deg, v_init, gamma0, (u, v))
     dt = fdm.get_delta_t()
     ap = Autopilot(fdm)
     hold = TurnGuide(psi0, 0.0, 0.0, math.radians(case.roll_rate_deg_s))
@@ -225,7 +253,14 @@ def fly(case: Case, sched: SpeedSchedule, settle_m: float = 250.0, log_every: in
     turn_rad = math.radians(case.turn_deg)
     bank_rad = math.radians(case.bank_deg)
     guide = TurnGuide(psi0, turn_rad, bank_rad, math.radians(case.roll_rate_deg_s))
-    v_turn = sched.turn_eas(bank_rad)
+    if case.flown is not None:
+        v_turn = case.flown.turn_eas_mps
+    elif case.turn_eas_mps is not None:
+        v_turn = case.turn_eas_mps
+    elif case.glide_eas_mps is not None:
+        v_turn = case.glide_eas_mps * math.sqrt(1.0 / math.cos(bank_rad))
+    else:
+        v_turn = sched.turn_eas(bank_rad)
     target = guide.target_rad
 
     log = {k: [] for k in ("t", "x", "y", "h", "eas", "tas", "phi", "psi", "v_cmd", "phi_cmd")}
@@ -247,7 +282,7 @@ def fly(case: Case, sched: SpeedSchedule, settle_m: float = 250.0, log_every: in
         tas = fdm["velocities/vt-fps"] * FT_M
         was_turning = guide.turning()
         bank_cmd = guide.step(dt, psi, tas)
-        v_cmd = v_turn if was_turning else v_star(fdm, target)
+        v_cmd = v_turn if was_turning else v_leg(fdm, target)
         eas = fdm["velocities/ve-fps"] * FT_M
         phi = fdm["attitude/phi-rad"]
         ev = abs(eas - v_cmd)

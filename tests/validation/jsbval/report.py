@@ -29,6 +29,8 @@ from .cases import FLOOR_M, all_cases  # noqa: E402
 from .compare import MODELS  # noqa: E402
 from .findings import findings  # noqa: E402
 from .schedule import SpeedSchedule  # noqa: E402
+from .speeds import BEGIN as SPEEDS_BEGIN  # noqa: E402
+from .speeds import END as SPEEDS_END  # noqa: E402
 from .sweep import read_samples, steady_turn  # noqa: E402
 
 DOC = "docs/validation.md"
@@ -289,8 +291,15 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
           f"{res.eas_err_mean_mps:.2f} / {res.eas_err_max_mps:.1f} | {res.bank_err_mean_deg:.2f} / "
           f"{res.bank_err_max_deg:.1f} | {_fmt_rate(res.roll_rate_deg_s)} |")
     a("")
+    # The speed-policy block is flown by speeds.sh (jsbval.speeds): kept as it is.
+    kept = ""
+    if os.path.exists(_p(DOC)):
+        with open(_p(DOC)) as f:
+            old = f.read()
+        if SPEEDS_BEGIN in old and SPEEDS_END in old:
+            kept = "\n" + old[old.index(SPEEDS_BEGIN):old.index(SPEEDS_END) + len(SPEEDS_END)] + "\n"
     with open(_p(DOC), "w") as f:
-        f.write("\n".join(L) + "\n")
+        f.write("\n".join(L) + "\n" + kept)
 
 
 def main() -> int:
