@@ -43,6 +43,10 @@ SWEEP_BANKS_DEG = (10.0, 20.0, 30.0, 45.0, 60.0)
 FAST_FACTOR = 1.1  # the second sweep speed, × the constant-lift speed, not used in the fit
 TURN_SAMPLES_CSV = "data/validation/c182_turn_samples.csv"
 TURN_PROFILE = "data/validation/c182-jsbsim-turns.toml"
+TURN_ENTRY_NOTE = ("Every turning flight from 800 m is off by about 100 m, as the same turns flown at the speed to "
+                   "fly in the groups above (fan45 800 m): the airspeed steps into and out of the turn are charged "
+                   "as height at once but flown over several seconds (method §9a, what is left out, (b)); the "
+                   "straight flights are within 0.35 %.")
 
 
 def fixed_cases(v_bg: float) -> list[Case]:
@@ -264,6 +268,7 @@ def main(argv: list[str]) -> int:
                        "turns at its constant-lift speed; the CLI is given the same speed") + "\n"
             + group_md("Flown on the reported schedule", reported, "the autopilot flies the footprint sample's "
                        "`schedule` as the CLI printed it") + "\n"
+            + TURN_ENTRY_NOTE + "\n\n"
             + turns_md(trows, toml_text))
     write_block(text)
     print(text)
