@@ -1300,6 +1300,38 @@ fn gdal_reads_the_wmts_layers_and_agrees_with_the_point_height() {
         checked += 1;
     }
     assert_eq!(checked, 3);
+    // The terrain-RGB tile of the same address holds the same heights (0.1 m steps against
+    // Terrarium's 1/256 m: within half of each).
+    let rgba = |suffix: &str| {
+        let url = s.url(&format!("/v1/tiles/c182/calm/10/508/334.{suffix}"));
+        let mut bytes = Vec::new();
+        ureq::get(&url)
+            .call()
+            .unwrap()
+            .into_reader()
+            .read_to_end(&mut bytes)
+            .unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut buf).unwrap();
+        buf
+    };
+    let (terrarium, terrain_rgb) = (rgba("terrarium.png"), rgba("terrainrgb.png"));
+    let mut compared = 0;
+    for (a, b) in terrarium.chunks(4).zip(terrain_rgb.chunks(4)) {
+        assert_eq!(a[3], b[3], "the same pixels are reachable");
+        if a[3] == 255 {
+            let ha = f64::from(a[0]) * 256.0 + f64::from(a[1]) + f64::from(a[2]) / 256.0 - 32768.0;
+            let hb = f64::from(u32::from(b[0]) << 16 | u32::from(b[1]) << 8 | u32::from(b[2]))
+                * 0.1
+                - 10_000.0;
+            assert!((ha - hb).abs() <= 0.05 + 0.5 / 256.0 + 1e-9, "{ha} vs {hb}");
+            compared += 1;
+        }
+    }
+    assert!(compared > 10_000, "{compared}");
     // A layer that does not exist: GDAL refuses it, and its tile URL is a 404 problem.
     let bad = std::process::Command::new("gdalinfo")
         .arg(format!("WMTS:{caps},layer=nosuch.calm.colour"))

@@ -24,7 +24,7 @@ use super::state::AppState;
 use crate::catalogue::landing::LandingFilter;
 use crate::flight::reach::height::ReachHeightOptions;
 use crate::tiles::encode::colour_ramp::ColourRamp;
-use crate::tiles::encode::field_png::{colour_png, terrarium_png};
+use crate::tiles::encode::field_png::{colour_png, terrain_rgb_png, terrarium_png};
 use crate::tiles::encode::legend::legend_png;
 use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::tilejson::{Layer, TileJson};
@@ -91,14 +91,14 @@ pub const TILE_PATH: &[Param] = &[
         "y",
         Kind::Text { default: None },
         "row 0 ..< 2^z and format: <row>.png (colour, 256 px), <row>@2x.png (512 px), \
-         <row>.terrarium.png or <row>@2x.terrarium.png",
+         <row>[@2x].terrarium.png (Terrarium) or <row>[@2x].terrainrgb.png (Mapbox terrain-RGB)",
     ),
 ];
 /// `encoding=` of the TileJSON route.
 pub const ENCODING: Param = Param::query(
     "encoding",
     Kind::OneOf {
-        values: &["colour", "terrarium"],
+        values: Layer::NAMES,
         default: Some("colour"),
     },
     "which tiles the TileJSON points at",
@@ -219,34 +219,36 @@ fn parse_index<T: std::str::FromStr>(seg: &str) -> Option<T> {
     seg.parse().ok()
 }
 
-/// The `{y}` segment: `123.png`, `123@2x.png`, `123.terrarium.png` or `123@2x.terrarium.png`.
-pub fn parse_y(seg: &str) -> Option<(u32, u32, bool)> {
-    let (stem, terrarium) = match seg.strip_suffix(".terrarium.png") {
-        Some(s) => (s, true),
-        None => (seg.strip_suffix(".png")?, false),
-    };
+/// The `{y}` segment: `<row>[@2x].<suffix>` with a [`Layer::suffix`] (`123.png`,
+/// `123@2x.terrarium.png`, `123.terrainrgb.png`, …): the row, the pixel size and the layer.
+pub fn parse_y(seg: &str) -> Option<(u32, u32, Layer)> {
+    // Longest suffix first: every numeric suffix also ends in `.png`.
+    let (stem, layer) = Layer::ALL
+        .into_iter()
+        .rev()
+        .find_map(|l| Some((seg.strip_suffix(&format!(".{}", l.suffix()))?, l)))?;
     let (num, size) = match stem.strip_suffix("@2x") {
         Some(n) => (n, 512),
         None => (stem, 256),
     };
-    Some((parse_index(num)?, size, terrarium))
+    Some((parse_index(num)?, size, layer))
 }
 
-/// The `{z}/{x}/{y}` of a tile URL: the tile, its size in pixels (256 or 512) and whether it is
-/// the Terrarium encoding; a malformed or out-of-range address is a 400 naming the segment.
-pub fn parse_address(z: &str, x: &str, y: &str) -> Result<(TileId, u32, bool), ApiError> {
+/// The `{z}/{x}/{y}` of a tile URL: the tile, its size in pixels (256 or 512) and its layer; a
+/// malformed or out-of-range address is a 400 naming the segment.
+pub fn parse_address(z: &str, x: &str, y: &str) -> Result<(TileId, u32, Layer), ApiError> {
     let z: u8 = parse_index(z)
         .ok_or_else(|| ApiError::bad_param("z", format!("`{z}` is not a zoom 0 ..= {MAX_ZOOM}")))?;
     let x: u32 = parse_index(x)
         .ok_or_else(|| ApiError::bad_param("x", format!("`{x}` is not a tile column")))?;
-    let (y, size, terrarium) = parse_y(y).ok_or_else(|| {
+    let (y, size, layer) = parse_y(y).ok_or_else(|| {
         ApiError::bad_param(
             "y",
-            format!("`{y}` is not <row>.png, <row>@2x.png or <row>[.@2x].terrarium.png"),
+            format!("`{y}` is not <row>[@2x].png, <row>[@2x].terrarium.png or <row>[@2x].terrainrgb.png"),
         )
     })?;
     let id = TileId::new(z, x, y).map_err(|e| ApiError::bad_param("z/x/y", e.to_string()))?;
-    Ok((id, size, terrarium))
+    Ok((id, size, layer))
 }
 
 /// `GET /v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}.png` (and `@2x`, `.terrarium.png`).
@@ -255,7 +257,7 @@ pub async fn tile(
     Path((aircraft, wind_case, z, x, y)): Path<(String, String, String, String, String)>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let (id, size, terrarium) = parse_address(&z, &x, &y)?;
+    let (id, size, layer) = parse_address(&z, &x, &y)?;
     let (z, x, y) = (id.z, id.x, id.y);
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let inside = map
@@ -271,17 +273,17 @@ pub async fn tile(
         wind_case,
         zxy: (z, x, y),
         size,
-        terrarium,
+        layer,
     };
     let bytes = match state.tiles.cached_tile(&key) {
         Some(b) => b,
         None => {
             let png = tokio::task::spawn_blocking(move || {
                 let (grid, _) = map.tile(id, size)?;
-                if terrarium {
-                    terrarium_png(&grid)
-                } else {
-                    colour_png(&grid, &ColourRamp::default_ramp())
+                match layer {
+                    Layer::Colour => colour_png(&grid, &ColourRamp::default_ramp()),
+                    Layer::Terrarium => terrarium_png(&grid),
+                    Layer::TerrainRgb => terrain_rgb_png(&grid),
                 }
                 .map_err(ApiError::from)
             })
@@ -304,10 +306,10 @@ pub async fn tilejson(
     parts: Parts,
 ) -> Result<Response, ApiError> {
     let mut q = QueryParams::new(pairs, &query_names(&[TILEJSON_QUERY]));
-    let layer = match q.one_of(&ENCODING) {
-        Some("terrarium") => Layer::Terrarium,
-        _ => Layer::Colour,
-    };
+    let layer = q
+        .one_of(&ENCODING)
+        .and_then(Layer::named)
+        .unwrap_or(Layer::Colour);
     q.finish()?;
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let (Some(b), Some(centre)) = (map.data_bounds(), map.data_centre()) else {
@@ -347,10 +349,17 @@ mod tests {
 
     #[test]
     fn y_segment_forms() {
-        assert_eq!(parse_y("340.png"), Some((340, 256, false)));
-        assert_eq!(parse_y("340@2x.png"), Some((340, 512, false)));
-        assert_eq!(parse_y("7.terrarium.png"), Some((7, 256, true)));
-        assert_eq!(parse_y("7@2x.terrarium.png"), Some((7, 512, true)));
+        assert_eq!(parse_y("340.png"), Some((340, 256, Layer::Colour)));
+        assert_eq!(parse_y("340@2x.png"), Some((340, 512, Layer::Colour)));
+        assert_eq!(parse_y("7.terrarium.png"), Some((7, 256, Layer::Terrarium)));
+        assert_eq!(
+            parse_y("7@2x.terrarium.png"),
+            Some((7, 512, Layer::Terrarium))
+        );
+        assert_eq!(
+            parse_y("7.terrainrgb.png"),
+            Some((7, 256, Layer::TerrainRgb))
+        );
         for bad in [
             "340",
             "340.jpg",

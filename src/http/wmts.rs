@@ -1,6 +1,6 @@
 //! `GET /v1/wmts/WMTSCapabilities.xml`: OGC WMTS 1.0.0 capabilities (RESTful), so QGIS, ArcGIS
-//! and GDAL add the maps from one URL. One layer per (aircraft, wind case) and encoding (colour
-//! PNG, Terrarium PNG), all in the GoogleMapsCompatible tile matrix set restricted to the zooms
+//! and GDAL add the maps from one URL. One layer per (aircraft, wind case) and encoding (colour,
+//! Terrarium, terrain-RGB PNG), all in the GoogleMapsCompatible tile matrix set restricted to the zooms
 //! the service serves, each with a `ResourceURL` template into the tile routes (so a layer that
 //! no longer exists is a 404 problem there) and the colour legend as `LegendURL`.
 
@@ -17,6 +17,7 @@ use super::error::ApiError;
 use super::public_url::base_url;
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map, MAX_ADVERTISED_ZOOM, MIN_ZOOM};
+use crate::tiles::grid::tilejson::Layer;
 use crate::tiles::grid::xyz::MAX_LAT_DEG;
 
 /// The OGC WMTS 1.0.0 scale denominator of GoogleMapsCompatible zoom 0 (WMTS 1.0.0 Annex E.4:
@@ -25,15 +26,14 @@ pub const Z0_SCALE_DENOMINATOR: f64 = 2.0 * std::f64::consts::PI * 6_378_137.0 /
 /// Half the Web-Mercator world, metres (the top-left corner is (−this, +this)).
 const HALF_WORLD_M: f64 = std::f64::consts::PI * 6_378_137.0;
 
-/// The encodings each (aircraft, wind case) is offered in: identifier suffix, tile suffix, title.
-pub const ENCODINGS: &[(&str, &str, &str)] = &[
-    ("colour", "png", "colour ramp"),
-    (
-        "terrarium",
-        "terrarium.png",
-        "Terrarium: h = R·256 + G + B/256 − 32768 m",
-    ),
-];
+/// What each layer's pixels mean, for its abstract.
+fn meaning(layer: Layer) -> &'static str {
+    match layer {
+        Layer::Colour => "colour ramp (GET /v1/tiles/legend.png)",
+        Layer::Terrarium => "Terrarium: h = R·256 + G + B/256 − 32768 m",
+        Layer::TerrainRgb => "Mapbox terrain-RGB: h = −10000 + (R·65536 + G·256 + B)·0.1 m",
+    }
+}
 
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
@@ -125,7 +125,8 @@ pub fn capabilities_xml(base: &str, layers: &[MapLayer]) -> String {
     for layer in layers {
         let (id, name, case) = (&layer.aircraft, &layer.title, &layer.wind_case);
         let [w, s, e, n] = layer.bounds;
-        for (encoding, suffix, what) in ENCODINGS {
+        for encoding in Layer::ALL {
+            let (suffix, what) = (encoding.suffix(), meaning(encoding));
             let template = format!(
                 "{base}/v1/tiles/{id}/{case}/{{TileMatrix}}/{{TileCol}}/{{TileRow}}.{suffix}"
             );
@@ -150,9 +151,9 @@ pub fn capabilities_xml(base: &str, layers: &[MapLayer]) -> String {
       <ResourceURL format="image/png" resourceType="tile" template="{template}"/>
     </Layer>
 "#,
-                title = xml(&format!("{name} — {case} — {encoding}")),
+                title = xml(&format!("{name} — {case} — {}", encoding.name())),
                 what = xml(what),
-                layer = xml(&layer_id(id, case, encoding)),
+                layer = xml(&layer_id(id, case, encoding.name())),
                 legend = xml(&format!("{base}/v1/tiles/legend.png")),
                 template = xml(&template),
             );
@@ -214,7 +215,7 @@ mod tests {
             bounds: [-2.0, 52.0, -1.0, 53.0],
         };
         let doc = capabilities_xml("http://h:1", &[layer("calm"), layer("w270")]);
-        assert_eq!(doc.matches("<Layer>").count(), 4);
+        assert_eq!(doc.matches("<Layer>").count(), 6);
         assert!(doc.contains("<ows:Identifier>c182.w270.terrarium</ows:Identifier>"));
         assert!(doc.contains(
             r#"template="http://h:1/v1/tiles/c182/calm/{TileMatrix}/{TileCol}/{TileRow}.png""#

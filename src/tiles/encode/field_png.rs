@@ -1,10 +1,10 @@
-//! A sampled field as colour or Terrarium PNG tiles.
+//! A sampled field as colour, Terrarium or terrain-RGB PNG tiles.
 
 use crate::tiles::field::sample::FieldGrid;
 
 use super::colour_ramp::ColourRamp;
 use super::png_encode::{encode_rgba, PngError};
-use super::terrarium;
+use super::{terrain_rgb, terrarium};
 
 /// The colour PNG of a sampled field on `ramp` (transparent where unreachable or above the cap).
 pub fn colour_png(grid: &FieldGrid, ramp: &ColourRamp) -> Result<Vec<u8>, PngError> {
@@ -15,11 +15,21 @@ pub fn colour_png(grid: &FieldGrid, ramp: &ColourRamp) -> Result<Vec<u8>, PngErr
 /// The Terrarium PNG of a sampled field: RGB = Terrarium(required altitude), alpha 255; pixels
 /// with nothing reachable are `(0, 0, 0, 0)`.
 pub fn terrarium_png(grid: &FieldGrid) -> Result<Vec<u8>, PngError> {
+    numeric_png(grid, terrarium::encode)
+}
+
+/// The terrain-RGB PNG of a sampled field, like [`terrarium_png`] with Mapbox's packing.
+pub fn terrain_rgb_png(grid: &FieldGrid) -> Result<Vec<u8>, PngError> {
+    numeric_png(grid, terrain_rgb::encode)
+}
+
+/// RGB = `encode`(required altitude), alpha 255; `(0, 0, 0, 0)` where nothing is reachable.
+fn numeric_png(grid: &FieldGrid, encode: fn(f64) -> [u8; 3]) -> Result<Vec<u8>, PngError> {
     let px: Vec<u8> = grid
         .altitudes()
         .flat_map(|h| match h {
             Some(h) => {
-                let [r, g, b] = terrarium::encode(h);
+                let [r, g, b] = encode(h);
                 [r, g, b, 255]
             }
             None => [0, 0, 0, 0],

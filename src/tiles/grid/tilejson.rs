@@ -32,7 +32,8 @@ pub struct TileJson {
     /// Pixel size of a tile (256, or 512 for `@2x`).
     #[serde(rename = "tileSize")]
     pub tile_size: u32,
-    /// `"terrarium"` for the numeric tiles (MapLibre `raster-dem`), absent for colour tiles.
+    /// `"terrarium"` or `"mapbox"` (terrain-RGB) for the numeric tiles (MapLibre `raster-dem`),
+    /// absent for colour tiles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub encoding: Option<&'static str>,
 }
@@ -59,13 +60,58 @@ pub enum TileJsonError {
     },
 }
 
-/// What a TileJSON describes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What a tile layer is: the colour map or one of the numeric encodings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Layer {
     /// Colour PNG tiles on the documented ramp.
     Colour,
     /// Terrarium-encoded required altitude.
     Terrarium,
+    /// Mapbox terrain-RGB-encoded required altitude.
+    TerrainRgb,
+}
+
+impl Layer {
+    /// Every layer, the colour map first.
+    pub const ALL: [Layer; 3] = [Layer::Colour, Layer::Terrarium, Layer::TerrainRgb];
+    /// Every layer's name, in [`Layer::ALL`] order.
+    pub const NAMES: &'static [&'static str] = &[
+        Layer::Colour.name(),
+        Layer::Terrarium.name(),
+        Layer::TerrainRgb.name(),
+    ];
+
+    /// Its name in URLs and layer ids: `colour`, `terrarium`, `terrainrgb`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Layer::Colour => "colour",
+            Layer::Terrarium => "terrarium",
+            Layer::TerrainRgb => "terrainrgb",
+        }
+    }
+
+    /// The tile file suffix after the row: `png`, `terrarium.png`, `terrainrgb.png`.
+    pub const fn suffix(self) -> &'static str {
+        match self {
+            Layer::Colour => "png",
+            Layer::Terrarium => "terrarium.png",
+            Layer::TerrainRgb => "terrainrgb.png",
+        }
+    }
+
+    /// The TileJSON / MapLibre `raster-dem` encoding, `None` for colour tiles.
+    pub const fn encoding(self) -> Option<&'static str> {
+        match self {
+            Layer::Colour => None,
+            Layer::Terrarium => Some("terrarium"),
+            Layer::TerrainRgb => Some("mapbox"),
+        }
+    }
+
+    /// The layer named `name`.
+    pub fn named(name: &str) -> Option<Layer> {
+        Layer::ALL.into_iter().find(|l| l.name() == name)
+    }
 }
 
 impl TileJson {
@@ -90,10 +136,7 @@ impl TileJson {
             });
         }
         let base = base_url.trim_end_matches('/');
-        let (suffix, encoding) = match layer {
-            Layer::Colour => ("png", None),
-            Layer::Terrarium => ("terrarium.png", Some("terrarium")),
-        };
+        let (suffix, encoding) = (layer.suffix(), layer.encoding());
         let c = bounds.centre();
         Ok(TileJson {
             tilejson: "3.0.0",
@@ -184,6 +227,15 @@ mod tests {
             "https://x/v1/tiles/c182/w1/{z}/{x}/{y}.terrarium.png"
         );
         assert_eq!(t.encoding, Some("terrarium"));
+        let t =
+            TileJson::for_layer("https://x", "c182", "w1", Layer::TerrainRgb, b, 6, 14).unwrap();
+        assert_eq!(
+            (t.tiles[0].as_str(), t.encoding),
+            (
+                "https://x/v1/tiles/c182/w1/{z}/{x}/{y}.terrainrgb.png",
+                Some("mapbox")
+            )
+        );
     }
 
     #[test]

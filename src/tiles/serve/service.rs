@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use super::cache::ByteLru;
 use crate::tiles::field::reach_map::ReachMap;
+use crate::tiles::grid::tilejson::Layer;
 
 /// What a cached tile is.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -19,8 +20,8 @@ pub struct TileKey {
     pub zxy: (u8, u32, u32),
     /// Pixels per side.
     pub size: u32,
-    /// Terrarium (true) or colour (false).
-    pub terrarium: bool,
+    /// Colour, Terrarium or terrain-RGB.
+    pub layer: Layer,
 }
 
 /// Maps by (aircraft, wind case), tagged with the catalogue snapshot they were built from.
@@ -108,7 +109,7 @@ mod tests {
             wind_case: "calm".into(),
             zxy: (1, 0, 0),
             size: 256,
-            terrarium: false,
+            layer: Layer::Colour,
         };
         svc.store_tile(key.clone(), vec![1u8; 10].into());
         let mut builds = 0;
