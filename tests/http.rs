@@ -1227,7 +1227,13 @@ fn gdal_reads_the_wmts_layers_and_agrees_with_the_point_height() {
         r.body
     );
     // GDAL's WMTS driver lists one subdataset per layer.
-    let info = std::process::Command::new("gdalinfo")
+    // GDAL's WMS/WMTS driver caches tiles in ./gdalwmscache by default: not in a test.
+    let gdal = |tool: &str| {
+        let mut c = std::process::Command::new(tool);
+        c.args(["--config", "GDAL_ENABLE_WMS_CACHE", "NO"]);
+        c
+    };
+    let info = gdal("gdalinfo")
         .arg(format!("WMTS:{caps}"))
         .output()
         .expect("gdalinfo (gdal-bin, scripts/setup.sh)");
@@ -1242,7 +1248,7 @@ fn gdal_reads_the_wmts_layers_and_agrees_with_the_point_height() {
     }
     // A window around EGNX at the deepest zoom, through GDAL, decoded from Terrarium.
     let out = dir.path().join("window.tif");
-    let tr = std::process::Command::new("gdal_translate")
+    let tr = gdal("gdal_translate")
         .args(["-q", "-projwin_srs", "EPSG:4326", "-projwin"])
         .args(["-1.36", "52.86", "-1.34", "52.85"])
         .arg(format!("WMTS:{caps},layer=c182.calm.terrarium"))
@@ -1333,7 +1339,7 @@ fn gdal_reads_the_wmts_layers_and_agrees_with_the_point_height() {
     }
     assert!(compared > 10_000, "{compared}");
     // A layer that does not exist: GDAL refuses it, and its tile URL is a 404 problem.
-    let bad = std::process::Command::new("gdalinfo")
+    let bad = gdal("gdalinfo")
         .arg(format!("WMTS:{caps},layer=nosuch.calm.colour"))
         .output()
         .unwrap();
