@@ -277,6 +277,88 @@ fn sites_write_then_read_back_and_survive_a_restart() {
     assert_eq!(all["features"][0]["properties"]["name"], "Renamed");
 }
 
+/// A tile's status and bytes.
+fn get_bytes(url: &str) -> (u16, Vec<u8>) {
+    let r = match ureq::get(url).call() {
+        Ok(r) | Err(ureq::Error::Status(_, r)) => r,
+        Err(e) => panic!("transport error: {e}"),
+    };
+    let status = r.status();
+    let mut body = Vec::new();
+    r.into_reader().read_to_end(&mut body).unwrap();
+    (status, body)
+}
+
+/// The finding: maps were cached under the catalogue snapshot's address, which the allocator
+/// reuses after a DELETE and another write, so the deleted site stayed reachable, its tiles kept
+/// their data and the added site was missing. Several rounds, since a reuse is likely, not sure.
+#[test]
+fn no_stale_map_after_a_delete_and_another_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let put = |id: &str, body: &Value| {
+        let r = send(
+            "PUT",
+            &s.url(&format!("/v1/sites/api:{id}")),
+            Some("s3cret"),
+            body,
+        );
+        assert!(r.status == 200 || r.status == 201, "{}", r.body);
+    };
+    let delete = |id: &str| {
+        let r = into_resp(
+            ureq::delete(&s.url(&format!("/v1/sites/api:{id}")))
+                .set("Authorization", "Bearer s3cret")
+                .call(),
+        );
+        assert_eq!(r.status, 204, "{}", r.body);
+    };
+    let height = |lat: f64, lon: f64| {
+        get_url(&s.url(&format!(
+            "/v1/reach/height?lat={lat}&lon={lon}&aircraft=c182&wind_case=calm"
+        )))
+        .json()
+    };
+    let near_x = (52.85, -1.33);
+    let t = reachmap::tiles::grid::xyz::TileId::containing(LatLon::new(near_x.0, near_x.1), 10)
+        .unwrap();
+    let tile_url = s.url(&format!("/v1/tiles/c182/calm/10/{}/{}.png", t.x, t.y));
+    for round in 0..3 {
+        let (x, y) = (format!("x{round}"), format!("y{round}"));
+        put(&x, &egnx(&x));
+        let before = height(near_x.0, near_x.1);
+        assert_eq!(
+            before["site_id"],
+            format!("api:{x}"),
+            "round {round}: {before}"
+        );
+        let (status, tile_before) = get_bytes(&tile_url);
+        assert_eq!(status, 200, "round {round}");
+        delete(&x);
+        // Y about 350 km north of X: nowhere near the height query or the tile.
+        let mut far = egnx(&y);
+        far["ends"][0]["lat_deg"] = json!(55.95);
+        far["ends"][1]["lat_deg"] = json!(55.951);
+        put(&y, &far);
+        let after = height(near_x.0, near_x.1);
+        assert_ne!(
+            after["site_id"],
+            format!("api:{x}"),
+            "round {round}: {after}"
+        );
+        assert_eq!(after["reachable"], false, "round {round}: {after}");
+        let tile_after = get_bytes(&tile_url);
+        assert_ne!(
+            tile_after,
+            (200, tile_before),
+            "round {round}: the tile changed"
+        );
+        let at_y = height(55.97, -1.33);
+        assert_eq!(at_y["site_id"], format!("api:{y}"), "round {round}: {at_y}");
+        delete(&y);
+    }
+}
+
 #[test]
 fn sites_paging_bbox_and_validation() {
     let dir = tempfile::tempdir().unwrap();

@@ -22,6 +22,7 @@ pub struct Catalogue {
     by_id: HashMap<String, usize>,
     /// Lowest site elevation (m AMSL, at most 0): the floor of every range bound.
     pub min_elevation_m: f64,
+    generation: u64,
 }
 
 impl Catalogue {
@@ -47,7 +48,15 @@ impl Catalogue {
             } else {
                 0.0
             },
+            generation: 0,
         }
+    }
+
+    /// Which snapshot this is: 0 before the first swap, then one more for every swap
+    /// ([`AppState::replace_catalogue`], i.e. every committed write). Derived caches (maps,
+    /// tiles) are keyed by it, never by the snapshot's address, which the allocator reuses.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     /// A site by catalogue id, in O(1).
@@ -181,9 +190,12 @@ impl AppState {
         Ok(n)
     }
 
-    /// Swap in a completely built catalogue; readers holding the old snapshot keep it.
-    pub fn replace_catalogue(&self, next: Catalogue) {
-        *self.catalogue.write().unwrap_or_else(|p| p.into_inner()) = Arc::new(next);
+    /// Swap in a completely built catalogue as the next generation (the current one's plus one,
+    /// assigned under the lock, so generations only grow); readers holding the old snapshot keep it.
+    pub fn replace_catalogue(&self, mut next: Catalogue) {
+        let mut guard = self.catalogue.write().unwrap_or_else(|p| p.into_inner());
+        next.generation = guard.generation + 1;
+        *guard = Arc::new(next);
     }
 
     /// A snapshot of the wind cases.

@@ -126,6 +126,16 @@ pub async fn reach_map(
     aircraft: &str,
     wind_case: &str,
 ) -> Result<Arc<ReachMap>, ApiError> {
+    Ok(generation_map(state, aircraft, wind_case).await?.1)
+}
+
+/// [`reach_map`] with the generation of the catalogue snapshot it is drawn from (what the
+/// tiles rendered from it are cached under).
+async fn generation_map(
+    state: &Arc<AppState>,
+    aircraft: &str,
+    wind_case: &str,
+) -> Result<(u64, Arc<ReachMap>), ApiError> {
     if !state.is_ready() {
         return Err(ApiError::NotReady);
     }
@@ -144,11 +154,11 @@ pub async fn reach_map(
         .aircraft(aircraft)
         .ok_or_else(|| ApiError::NotFound(format!("no aircraft `{aircraft}`")))?;
     let catalogue = state.catalogue();
-    let catalogue_id = Arc::as_ptr(&catalogue) as usize;
+    let generation = catalogue.generation();
     let st = state.clone();
     let (aircraft, wind_case) = (aircraft.to_string(), wind_case.to_string());
     tokio::task::spawn_blocking(move || {
-        st.tiles.map(catalogue_id, &aircraft, &wind_case, || {
+        st.tiles.map(generation, &aircraft, &wind_case, || {
             let filter = LandingFilter::default();
             let sites = catalogue.index.sites().iter().filter(|s| filter.accepts(s));
             let descent = ReachMap::descent_of(&profile, wind);
@@ -172,6 +182,7 @@ pub async fn reach_map(
         })
     })
     .await?
+    .map(|map| (generation, map))
 }
 
 /// A `200` with `bytes`, `content_type`, a strong ETag and the configured `Cache-Control`, or
@@ -259,7 +270,7 @@ pub async fn tile(
 ) -> Result<Response, ApiError> {
     let (id, size, layer) = parse_address(&z, &x, &y)?;
     let (z, x, y) = (id.z, id.x, id.y);
-    let map = reach_map(&state, &aircraft, &wind_case).await?;
+    let (generation, map) = generation_map(&state, &aircraft, &wind_case).await?;
     let inside = map
         .data_bounds()
         .is_some_and(|b| b.intersects(&id.bounds()));
@@ -269,6 +280,7 @@ pub async fn tile(
         )));
     }
     let key = TileKey {
+        generation,
         aircraft,
         wind_case,
         zxy: (z, x, y),

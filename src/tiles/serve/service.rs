@@ -1,6 +1,8 @@
 //! The tile service's shared caches: one [`ReachMap`] per (aircraft, wind case) built on first use
-//! from the current catalogue snapshot, and the byte-bounded cache of encoded tiles. A catalogue
-//! swap (a different snapshot) drops both, so no tile outlives the sites it was drawn from.
+//! from the current catalogue snapshot, and the byte-bounded cache of encoded tiles. Both are
+//! keyed by the snapshot's generation (monotonic, one more per committed write): a newer
+//! generation drops both, and nothing built from an older one is stored or served, so no map or
+//! tile outlives the sites it was drawn from.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -12,6 +14,8 @@ use crate::tiles::grid::tilejson::Layer;
 /// What a cached tile is.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct TileKey {
+    /// Generation of the catalogue snapshot the tile is drawn from.
+    pub generation: u64,
     /// Aircraft id.
     pub aircraft: String,
     /// Wind case id.
@@ -24,13 +28,13 @@ pub struct TileKey {
     pub layer: Layer,
 }
 
-/// Maps by (aircraft, wind case), tagged with the catalogue snapshot they were built from.
-type Maps = (usize, HashMap<(String, String), Arc<ReachMap>>);
+/// Maps by (aircraft, wind case), tagged with the catalogue generation they were built from.
+type Maps = (u64, HashMap<(String, String), Arc<ReachMap>>);
 
 /// The caches; see the module docs.
 #[derive(Debug)]
 pub struct TileService {
-    /// (aircraft, wind case) → map, plus the catalogue snapshot they were built from.
+    /// (aircraft, wind case) → map, plus the catalogue generation they were built from.
     maps: Mutex<Maps>,
     tiles: Mutex<ByteLru<TileKey>>,
 }
@@ -44,34 +48,41 @@ impl TileService {
         }
     }
 
-    /// The map of (`aircraft`, `wind_case`) for catalogue snapshot `catalogue_id` (any value that
-    /// changes when the catalogue does, e.g. the snapshot's address), built by `build` if absent.
+    /// The map of (`aircraft`, `wind_case`) for the catalogue snapshot of `generation`, built by
+    /// `build` if absent. A newer generation than the cached one drops every map and tile; a map
+    /// of an older one (a reader still holding a superseded snapshot) is built but not stored.
     /// Building runs outside the lock; two racing builders both build and the first one stored wins.
     pub fn map<E>(
         &self,
-        catalogue_id: usize,
+        generation: u64,
         aircraft: &str,
         wind_case: &str,
         build: impl FnOnce() -> Result<ReachMap, E>,
     ) -> Result<Arc<ReachMap>, E> {
         let key = (aircraft.to_string(), wind_case.to_string());
         {
-            let mut g = self.maps.lock().unwrap_or_else(|p| p.into_inner());
-            if g.0 != catalogue_id {
-                g.0 = catalogue_id;
+            let mut g = self.lock_maps();
+            if generation > g.0 {
+                g.0 = generation;
                 g.1.clear();
                 self.clear_tiles();
             }
-            if let Some(m) = g.1.get(&key) {
-                return Ok(m.clone());
+            if generation == g.0 {
+                if let Some(m) = g.1.get(&key) {
+                    return Ok(m.clone());
+                }
             }
         }
         let built = Arc::new(build()?);
-        let mut g = self.maps.lock().unwrap_or_else(|p| p.into_inner());
-        if g.0 != catalogue_id {
+        let mut g = self.lock_maps();
+        if generation != g.0 {
             return Ok(built);
         }
         Ok(g.1.entry(key).or_insert(built).clone())
+    }
+
+    fn lock_maps(&self) -> std::sync::MutexGuard<'_, Maps> {
+        self.maps.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     fn clear_tiles(&self) {
@@ -88,8 +99,13 @@ impl TileService {
             .get(key)
     }
 
-    /// Cache a tile.
+    /// Cache a tile, unless it is drawn from an older catalogue generation than the maps held
+    /// (it could never be looked up again, and would only take space).
     pub fn store_tile(&self, key: TileKey, bytes: Arc<[u8]>) {
+        let maps = self.lock_maps();
+        if key.generation < maps.0 {
+            return;
+        }
         self.tiles
             .lock()
             .unwrap_or_else(|p| p.into_inner())
@@ -105,6 +121,7 @@ mod tests {
     fn maps_are_built_once_per_snapshot_and_tiles_dropped_on_a_swap() {
         let svc = TileService::new(1000);
         let key = TileKey {
+            generation: 0,
             aircraft: "a".into(),
             wind_case: "calm".into(),
             zxy: (1, 0, 0),
@@ -122,6 +139,35 @@ mod tests {
         assert!(
             svc.cached_tile(&key).is_none(),
             "a new snapshot id drops the tile cache"
+        );
+    }
+
+    fn tile_key(generation: u64) -> TileKey {
+        TileKey {
+            generation,
+            aircraft: "a".into(),
+            wind_case: "calm".into(),
+            zxy: (1, 0, 0),
+            size: 256,
+            layer: Layer::Colour,
+        }
+    }
+
+    #[test]
+    fn an_older_generation_neither_rolls_the_cache_back_nor_stores_tiles() {
+        let svc = TileService::new(1000);
+        let fail = || -> Result<ReachMap, ()> { Err(()) };
+        assert!(svc.map(3, "a", "calm", fail).is_err());
+        svc.store_tile(tile_key(3), vec![3u8; 10].into());
+        assert!(svc.map(2, "a", "calm", fail).is_err());
+        assert!(
+            svc.cached_tile(&tile_key(3)).is_some(),
+            "a reader of an older snapshot does not drop the newer tiles"
+        );
+        svc.store_tile(tile_key(2), vec![2u8; 10].into());
+        assert!(
+            svc.cached_tile(&tile_key(2)).is_none(),
+            "a tile of an older generation is not stored"
         );
     }
 }
