@@ -21,6 +21,8 @@
 //! | `header_read_timeout_ms` | `REACHMAP_HEADER_READ_TIMEOUT_MS` | – | 10 000 (a request head, or the wait for the next one on a kept-alive connection) |
 //! | `idle_timeout_ms` | `REACHMAP_IDLE_TIMEOUT_MS` | – | 60 000 (no byte moved either way; at least `request_timeout_ms`) |
 //! | `batch_max` | `REACHMAP_BATCH_MAX` | – | 256 |
+//! | `compute_threads` | `REACHMAP_COMPUTE_THREADS` | – | the cores available (solver threads: reach, footprint, tiles, raster) |
+//! | `compute_queue` | `REACHMAP_COMPUTE_QUEUE` | – | 256 (computations waiting for a solver thread; more are refused with 503) |
 //! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
 //! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
@@ -99,6 +101,10 @@ pub struct ConfigLayer {
     pub idle_timeout_ms: Option<u64>,
     /// Largest number of aircraft states in one batch request.
     pub batch_max: Option<usize>,
+    /// Threads the solvers run on.
+    pub compute_threads: Option<usize>,
+    /// Computations that may wait for a solver thread.
+    pub compute_queue: Option<usize>,
     /// DEM (any GDAL raster or VRT in EPSG:4326) that paths are checked against.
     pub dem: Option<PathBuf>,
     /// Bytes of DEM blocks kept in memory.
@@ -200,6 +206,10 @@ pub struct Config {
     pub idle_timeout_ms: u64,
     /// Largest number of aircraft states in one batch request (1 ..= 10 000).
     pub batch_max: usize,
+    /// Threads the solvers run on, off the async runtime (1 ..= 1 024).
+    pub compute_threads: usize,
+    /// Computations that may wait for a solver thread (0 ..= 65 536); more are refused with 503.
+    pub compute_queue: usize,
     /// DEM that paths are checked against; `None`: no terrain. Opened (and refused when missing
     /// or not in EPSG:4326) by `reachmap serve` before it listens.
     pub dem: Option<PathBuf>,
@@ -233,6 +243,8 @@ impl Default for Config {
             header_read_timeout_ms: 10_000,
             idle_timeout_ms: 60_000,
             batch_max: 256,
+            compute_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            compute_queue: 256,
             dem: None,
             dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
             tile_cache_bytes: 64 << 20,
@@ -310,6 +322,8 @@ impl ConfigLayer {
             header_read_timeout_ms: parsed(&get, "REACHMAP_HEADER_READ_TIMEOUT_MS", "an integer")?,
             idle_timeout_ms: parsed(&get, "REACHMAP_IDLE_TIMEOUT_MS", "an integer")?,
             batch_max: parsed(&get, "REACHMAP_BATCH_MAX", "an integer")?,
+            compute_threads: parsed(&get, "REACHMAP_COMPUTE_THREADS", "an integer")?,
+            compute_queue: parsed(&get, "REACHMAP_COMPUTE_QUEUE", "an integer")?,
             dem: get("REACHMAP_DEM")
                 .filter(|p| !p.is_empty())
                 .map(PathBuf::from),
@@ -339,6 +353,8 @@ impl ConfigLayer {
             header_read_timeout_ms: over.header_read_timeout_ms.or(self.header_read_timeout_ms),
             idle_timeout_ms: over.idle_timeout_ms.or(self.idle_timeout_ms),
             batch_max: over.batch_max.or(self.batch_max),
+            compute_threads: over.compute_threads.or(self.compute_threads),
+            compute_queue: over.compute_queue.or(self.compute_queue),
             dem: over.dem.or(self.dem),
             dem_cache_bytes: over.dem_cache_bytes.or(self.dem_cache_bytes),
             tile_cache_bytes: over.tile_cache_bytes.or(self.tile_cache_bytes),
@@ -369,6 +385,8 @@ impl ConfigLayer {
                 .unwrap_or(d.header_read_timeout_ms),
             idle_timeout_ms: self.idle_timeout_ms.unwrap_or(d.idle_timeout_ms),
             batch_max: self.batch_max.unwrap_or(d.batch_max),
+            compute_threads: self.compute_threads.unwrap_or(d.compute_threads),
+            compute_queue: self.compute_queue.unwrap_or(d.compute_queue),
             dem: self.dem.or(d.dem),
             dem_cache_bytes: self.dem_cache_bytes.unwrap_or(d.dem_cache_bytes),
             tile_cache_bytes: self.tile_cache_bytes.unwrap_or(d.tile_cache_bytes),
@@ -419,6 +437,20 @@ impl ConfigLayer {
             "request_timeout_ms ..= 3600000 (a computing request moves no byte)",
         )?;
         check("batch_max", cfg.batch_max as u64, 1, 10_000, "1 ..= 10000")?;
+        check(
+            "compute_threads",
+            cfg.compute_threads as u64,
+            1,
+            1024,
+            "1 ..= 1024",
+        )?;
+        check(
+            "compute_queue",
+            cfg.compute_queue as u64,
+            0,
+            65_536,
+            "0 ..= 65536",
+        )?;
         check(
             "dem_cache_bytes",
             cfg.dem_cache_bytes as u64,

@@ -496,6 +496,26 @@ fn the_1e308_runway_is_refused_and_the_catalogue_unchanged() {
             "geometry":{"type":"Point","coordinates":[-1.2,52.9]}}]}"#,
     );
     assert!(err.contains("huge.geojson:feature 1"), "{err}");
+    // SeeYou CUP: 1e308 nautical miles is infinite metres (it became an infinite length).
+    let cup_head = "name,code,country,lat,lon,elev,style,rwdir,rwlen,rwwidth,freq,desc\n";
+    let err = refused_import(
+        "cup",
+        "huge.cup",
+        &format!("{cup_head}Field,F1,GB,5253.000N,00120.000W,50m,3,90,1e308nm,,,\n"),
+    );
+    assert!(
+        err.contains("huge.cup:line 2") && err.contains("rwlen"),
+        "{err}"
+    );
+    let err = refused_import(
+        "cup",
+        "high.cup",
+        &format!("{cup_head}Field,F1,GB,5253.000N,00120.000W,1e308ft,3,90,400m,,,\n"),
+    );
+    assert!(
+        err.contains("high.cup:line 2") && err.contains("elevation"),
+        "{err}"
+    );
     let err = refused_import(
         "csv",
         "negative.csv",

@@ -35,7 +35,7 @@ pub fn parse_coordinate(text: &str, deg_digits: usize) -> Option<f64> {
 }
 
 /// Parse a CUP distance with unit (`417.6m`, `1370ft`, `1.2nm`, `0.5ml`; no unit = metres) into
-/// metres.
+/// metres; `None` unless the metres are finite (`1e308nm` overflows to infinity in the product).
 pub fn parse_distance_m(text: &str) -> Option<f64> {
     let t = text.trim().to_ascii_lowercase();
     let (num, factor) = if let Some(n) = t.strip_suffix("ft") {
@@ -52,8 +52,8 @@ pub fn parse_distance_m(text: &str) -> Option<f64> {
     num.trim()
         .parse::<f64>()
         .ok()
-        .filter(|v| v.is_finite())
         .map(|v| v * factor)
+        .filter(|m| m.is_finite())
 }
 
 /// Stream the landable waypoints of `path` into `sink` under `source`.
@@ -202,5 +202,14 @@ mod tests {
         assert_eq!(parse_distance_m("1nm"), Some(1852.0));
         assert_eq!(parse_distance_m("12"), Some(12.0));
         assert_eq!(parse_distance_m("abc"), None);
+    }
+
+    #[test]
+    fn a_distance_that_overflows_in_its_unit_is_refused() {
+        // 1e308 is a finite f64; times 1852 m per nautical mile it is not.
+        assert_eq!(parse_distance_m("1e308nm"), None);
+        assert_eq!(parse_distance_m("1e308ft"), Some(1e308 * 0.3048));
+        assert_eq!(parse_distance_m("inf"), None);
+        assert_eq!(parse_distance_m("NaNm"), None);
     }
 }

@@ -3,18 +3,19 @@
 //! optionally `.gz`) and the file goes through that format's importer, so a sites file is any
 //! file `reachmap import` reads, into the same [`Site`]s.
 //!
-//! A planner needs every site's elevation: a site without one or outside
-//! [[`MIN_ELEVATION_M`], [`MAX_ELEVATION_M`]] is refused, naming its line or feature (the importers
-//! already refuse an id seen before in the file). The sites keep the file's own ids (`EGNX-09-27`, not `csv:ema:EGNX-09-27`).
+//! A planner needs every site's elevation: a site without one is refused, naming its line or
+//! feature (the importers already refuse an id seen before in the file, and an elevation outside
+//! [[`MIN_ELEVATION_M`], [`MAX_ELEVATION_M`]]). The sites keep the file's own ids (`EGNX-09-27`, not `csv:ema:EGNX-09-27`).
 
 use std::path::Path;
 
 use super::{default_source, read_file, Format, ImportError, SiteSink};
 use crate::catalogue::site::Site;
 
-/// Lowest accepted site elevation (m AMSL): the Dead Sea shore is at −430 m.
+/// Lowest accepted threshold elevation (m AMSL, every importer): the Dead Sea shore is at −430 m.
 pub const MIN_ELEVATION_M: f64 = -500.0;
-/// Highest accepted site elevation (m AMSL): the highest airfields are near 4400 m.
+/// Highest accepted threshold elevation (m AMSL, every importer): the highest airfields are near
+/// 4400 m, the highest summit 8849 m.
 pub const MAX_ELEVATION_M: f64 = 9000.0;
 
 /// Collects the sites of one file, refusing what a planner cannot use.
@@ -26,13 +27,8 @@ struct FileSites {
 impl SiteSink for FileSites {
     fn site(&mut self, mut site: Site) -> Result<(), ImportError> {
         let refuse = |message: String| Err(ImportError::Refused(message));
-        let Some(z) = site.elevation_m() else {
+        if site.elevation_m().is_none() {
             return refuse("has no `elevation_m` (m AMSL), which a planner needs".into());
-        };
-        if !(MIN_ELEVATION_M..=MAX_ELEVATION_M).contains(&z) {
-            return refuse(format!(
-                "elevation_m {z} is outside [{MIN_ELEVATION_M}, {MAX_ELEVATION_M}]"
-            ));
         }
         site.id = site.source_id.clone();
         self.sites.push(site);
@@ -109,7 +105,10 @@ mod tests {
         let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,zz,10\n")).unwrap_err();
         assert_eq!(e, "line 3: `lon2` = \"zz\" is not a finite number");
         let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,0.01,9999\n")).unwrap_err();
-        assert_eq!(e, "line 3: elevation_m 9999 is outside [-500, 9000]");
+        assert_eq!(
+            e,
+            "line 3: threshold 1 elevation 9999 m: allowed -500 ..= 9000 m AMSL"
+        );
         let e = load_text("s.csv", &format!("{CSV}X,Bad,52,0,52,0.01,\n")).unwrap_err();
         assert!(e.starts_with("line 3: has no `elevation_m`"), "{e}");
         let e = load_text("s.csv", "a,b\n").unwrap_err();

@@ -8,6 +8,7 @@ use std::collections::hash_map::{Entry, HashMap};
 use std::io::Read;
 use std::path::Path;
 
+use super::sites_file::{MAX_ELEVATION_M, MIN_ELEVATION_M};
 use super::ImportError;
 use crate::catalogue::site::Site;
 use crate::geodesy::{distance_m, LatLon};
@@ -53,6 +54,19 @@ fn check_site(site: &Site) -> Result<(), String> {
                 i + 1,
                 p.lat_deg,
                 p.lon_deg
+            ));
+        }
+    }
+    for (i, end) in site.ends.iter().enumerate() {
+        let e = &end.elevation;
+        if let Some(z) = [e.catalogue_m, e.dem_m]
+            .into_iter()
+            .flatten()
+            .find(|z| !(MIN_ELEVATION_M..=MAX_ELEVATION_M).contains(z))
+        {
+            return Err(format!(
+                "threshold {} elevation {z} m: allowed {MIN_ELEVATION_M} ..= {MAX_ELEVATION_M} m AMSL",
+                i + 1,
             ));
         }
     }
@@ -251,6 +265,19 @@ mod tests {
         })
         .unwrap_err();
         assert!(e.contains("width_m") && e.contains("5000"), "{e}");
+        for z in [f64::INFINITY, f64::NAN, 1e300, -501.0, 9_001.0] {
+            let mut s = strip(c, 800.0);
+            s.ends[1].elevation.catalogue_m = Some(z);
+            let e = check_site(&s).unwrap_err();
+            assert!(
+                e.contains("threshold 2 elevation") && e.contains("9000"),
+                "{z}: {e}"
+            );
+        }
+        let mut s = strip(c, 800.0);
+        s.ends[0].elevation.catalogue_m = Some(-430.0);
+        s.ends[1].elevation.dem_m = Some(8_849.0);
+        check_site(&s).unwrap();
     }
 
     #[test]

@@ -19,6 +19,7 @@ use crate::manoeuvre::integrate::StraightMode;
 use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::manoeuvre::turn::Side;
 use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::stop::{NeverStop, Stop, Stopped};
 use crate::Vec2;
 
 /// Turn-angle spacing of the envelope's curve samples (rad): 0.5°.
@@ -37,6 +38,9 @@ pub enum FootprintError {
     /// An input is out of range.
     #[error(transparent)]
     OutOfRange(#[from] OutOfRange),
+    /// The caller stopped the computation (`*_until`).
+    #[error(transparent)]
+    Stopped(#[from] Stopped),
 }
 
 /// One end point of the heading fan.
@@ -200,6 +204,18 @@ pub fn heading_fan(
     floor_alt_m: f64,
     step_rad: f64,
 ) -> Result<Vec<FanSample>, FootprintError> {
+    heading_fan_until(descent, start, delay_s, floor_alt_m, step_rad, &NeverStop)
+}
+
+/// [`heading_fan`], checking `stop` before each sample: [`FootprintError::Stopped`] once it says so.
+pub fn heading_fan_until(
+    descent: &Descent,
+    start: State,
+    delay_s: f64,
+    floor_alt_m: f64,
+    step_rad: f64,
+    stop: &dyn Stop,
+) -> Result<Vec<FanSample>, FootprintError> {
     check_floor(&start, floor_alt_m)?;
     check_step(step_rad)?;
     let s = descent.delay(start, delay_s, floor_alt_m)?;
@@ -208,6 +224,7 @@ pub fn heading_fan(
     let n = (PI / step_rad).ceil() as i64;
     let mut out = Vec::with_capacity(2 * n as usize + 1);
     for i in -n..=n {
+        stop.check()?;
         let dpsi = (i as f64 * step_rad).clamp(-PI, PI);
         let path = if dpsi < 0.0 { &left } else { &right };
         let leg = StraightMode::ConstantHeading;
@@ -254,6 +271,17 @@ impl<'a> BearingEnvelope<'a> {
         delay_s: f64,
         floor_alt_m: f64,
     ) -> Result<Self, FootprintError> {
+        Self::new_until(descent, start, delay_s, floor_alt_m, &NeverStop)
+    }
+
+    /// [`BearingEnvelope::new`], checking `stop` before each curve sample.
+    pub fn new_until(
+        descent: &'a Descent,
+        start: State,
+        delay_s: f64,
+        floor_alt_m: f64,
+        stop: &dyn Stop,
+    ) -> Result<Self, FootprintError> {
         check_floor(&start, floor_alt_m)?;
         let s = descent.delay(start, delay_s, floor_alt_m)?;
         let paths = [
@@ -266,6 +294,7 @@ impl<'a> BearingEnvelope<'a> {
             for leg in [StraightMode::ConstantHeading, StraightMode::HoldTrack] {
                 let mut curve = Vec::with_capacity(n + 1);
                 for k in 0..=n {
+                    stop.check()?;
                     let a = (k as f64 * ENVELOPE_SAMPLE_RAD).min(TAU);
                     match path_end(descent, path, a, floor_alt_m, leg)? {
                         Some(e) => curve.push((a, e.end - start.position)),
@@ -356,11 +385,25 @@ pub fn bearing_envelope(
     floor_alt_m: f64,
     step_rad: f64,
 ) -> Result<Vec<EnvelopeSample>, FootprintError> {
+    bearing_envelope_until(descent, start, delay_s, floor_alt_m, step_rad, &NeverStop)
+}
+
+/// [`bearing_envelope`], checking `stop` before each curve sample and each bearing:
+/// [`FootprintError::Stopped`] once it says so.
+pub fn bearing_envelope_until(
+    descent: &Descent,
+    start: State,
+    delay_s: f64,
+    floor_alt_m: f64,
+    step_rad: f64,
+    stop: &dyn Stop,
+) -> Result<Vec<EnvelopeSample>, FootprintError> {
     check_step(step_rad)?;
-    let env = BearingEnvelope::new(descent, start, delay_s, floor_alt_m)?;
+    let env = BearingEnvelope::new_until(descent, start, delay_s, floor_alt_m, stop)?;
     let n = (TAU / step_rad).round().max(1.0) as usize;
     let mut out = Vec::with_capacity(n);
     for k in 0..n {
+        stop.check()?;
         if let Some(s) = env.along(k as f64 * TAU / n as f64)? {
             out.push(s);
         }
@@ -406,6 +449,45 @@ mod tests {
         *fan.iter()
             .find(|s| (s.turn_rad.to_degrees() - turn_deg).abs() < 1e-9)
             .unwrap()
+    }
+
+    /// A stop signal that says "stop" from its `after`-th check on, counting the checks made.
+    struct StopAfter {
+        after: usize,
+        checks: std::cell::Cell<usize>,
+    }
+
+    impl Stop for StopAfter {
+        fn should_stop(&self) -> bool {
+            self.checks.set(self.checks.get() + 1);
+            self.checks.get() > self.after
+        }
+    }
+
+    #[test]
+    fn a_stopped_footprint_gives_up_at_the_next_sample_and_never_stop_changes_nothing() {
+        let d = fig14(Atmosphere::Isa, SpeedPolicy::Optimal, Wind::Calm);
+        let step = 30f64.to_radians();
+        let count = StopAfter { after: usize::MAX, checks: Default::default() };
+        let full = bearing_envelope_until(&d, start(), 0.0, 152.4, step, &count);
+        assert_eq!(full, bearing_envelope(&d, start(), 0.0, 152.4, step));
+        let total = count.checks.get();
+        assert!(total > 12, "every curve sample and bearing is a check: {total}");
+        for after in [0, 5, total - 1] {
+            let stop = StopAfter { after, checks: Default::default() };
+            let got = bearing_envelope_until(&d, start(), 0.0, 152.4, step, &stop);
+            assert_eq!(got, Err(FootprintError::Stopped(Stopped)), "after {after}");
+            assert_eq!(stop.checks.get(), after + 1, "no check after the stop");
+            let stop = StopAfter { after, checks: Default::default() };
+            let got = heading_fan_until(&d, start(), 0.0, 152.4, step, &stop);
+            if after < 13 {
+                assert_eq!(got, Err(FootprintError::Stopped(Stopped)), "after {after}");
+            }
+        }
+        assert_eq!(
+            heading_fan_until(&d, start(), 0.0, 152.4, step, &NeverStop),
+            heading_fan(&d, start(), 0.0, 152.4, step)
+        );
     }
 
     fn assert_end(s: &FanSample, x: f64, y: f64, tol: f64) {
