@@ -21,6 +21,7 @@ use crate::manoeuvre::integrate::StraightMode;
 use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::root::brent_root;
+use crate::numeric::stop::{NeverStop, Stop};
 use crate::Vec2;
 
 /// Scan step of the turn angle (rad): 1°.
@@ -197,11 +198,21 @@ pub fn reach(
     query: &ReachQuery,
     options: &[LandingOption],
 ) -> Result<Vec<ReachResult>, ReachError> {
+    reach_until(descent, query, options, &NeverStop)
+}
+
+/// [`reach`], checking `stop` before each landing option: [`ReachError::Stopped`] once it says so.
+pub fn reach_until(
+    descent: &Descent,
+    query: &ReachQuery,
+    options: &[LandingOption],
+    stop: &dyn Stop,
+) -> Result<Vec<ReachResult>, ReachError> {
     check_margins(&query.margins)?;
     let s = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
     let raw = ExactSolver::new(descent, s)?;
     if query.margins.glide_ratio_factor == 1.0 {
-        return evaluate(descent, query, options, s, &raw, None);
+        return evaluate(descent, query, options, s, &raw, None, stop);
     }
     let degraded = Descent {
         polar: descent
@@ -211,12 +222,14 @@ pub fn reach(
     };
     let s_deg = degraded.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
     let deg = ExactSolver::new(&degraded, s_deg)?;
-    evaluate(descent, query, options, s, &raw, Some((&deg, s_deg)))
+    evaluate(descent, query, options, s, &raw, Some((&deg, s_deg)), stop)
 }
 
 /// Rank `options` with `raw` solving from `s` (the state after the reaction delay) and, when the
 /// glide-ratio margin is not 1, `degraded` solving from its own delayed state for the margins.
 /// With no degraded solver the margins are taken off the raw path (the polar is the same).
+/// `stop` is checked before each option.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate(
     descent: &Descent,
     query: &ReachQuery,
@@ -224,6 +237,7 @@ pub(crate) fn evaluate(
     s: State,
     raw: &dyn PathSolver,
     degraded: Option<(&dyn PathSolver, State)>,
+    stop: &dyn Stop,
 ) -> Result<Vec<ReachResult>, ReachError> {
     let best = descent.polar.best_glide();
     Circuit::at_bank(
@@ -234,6 +248,7 @@ pub(crate) fn evaluate(
     )?;
     let mut out = Vec::with_capacity(options.len());
     for o in options {
+        stop.check()?;
         let sigma = descent
             .atmosphere
             .sigma(o.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
@@ -412,6 +427,37 @@ pub(crate) mod tests {
             margins: Margins::default(),
         };
         reach(d, &q, &options).unwrap()
+    }
+
+    #[test]
+    fn a_stopped_reach_gives_up_before_the_next_option() {
+        let d = descent(Atmosphere::Isa, SpeedPolicy::Optimal, Wind::Calm, 45.0);
+        let options = [0.0, 90.0, 180.0].map(|h: f64| LandingOption {
+            site_index: 0,
+            iap: Vec2::new(0.0, 3000.0),
+            landing_heading_rad: h.to_radians(),
+            elevation_m: 0.0,
+        });
+        let q = ReachQuery {
+            start: start(1500.0),
+            delay_s: 0.0,
+            circuit_bank_rad: 45f64.to_radians(),
+            margins: Margins::default(),
+        };
+        let checks = std::cell::Cell::new(0);
+        let after_two = || {
+            checks.set(checks.get() + 1);
+            checks.get() > 2
+        };
+        assert_eq!(
+            reach_until(&d, &q, &options, &after_two),
+            Err(ReachError::Stopped(crate::numeric::stop::Stopped))
+        );
+        assert_eq!(checks.get(), 3, "one check per option, none after the stop");
+        assert_eq!(
+            reach_until(&d, &q, &options, &NeverStop),
+            reach(&d, &q, &options)
+        );
     }
 
     /// Regression: one site too high for any circuit at the bank failed the whole query.

@@ -468,17 +468,29 @@ mod tests {
     fn a_stopped_footprint_gives_up_at_the_next_sample_and_never_stop_changes_nothing() {
         let d = fig14(Atmosphere::Isa, SpeedPolicy::Optimal, Wind::Calm);
         let step = 30f64.to_radians();
-        let count = StopAfter { after: usize::MAX, checks: Default::default() };
+        let count = StopAfter {
+            after: usize::MAX,
+            checks: Default::default(),
+        };
         let full = bearing_envelope_until(&d, start(), 0.0, 152.4, step, &count);
         assert_eq!(full, bearing_envelope(&d, start(), 0.0, 152.4, step));
         let total = count.checks.get();
-        assert!(total > 12, "every curve sample and bearing is a check: {total}");
+        assert!(
+            total > 12,
+            "every curve sample and bearing is a check: {total}"
+        );
         for after in [0, 5, total - 1] {
-            let stop = StopAfter { after, checks: Default::default() };
+            let stop = StopAfter {
+                after,
+                checks: Default::default(),
+            };
             let got = bearing_envelope_until(&d, start(), 0.0, 152.4, step, &stop);
             assert_eq!(got, Err(FootprintError::Stopped(Stopped)), "after {after}");
             assert_eq!(stop.checks.get(), after + 1, "no check after the stop");
-            let stop = StopAfter { after, checks: Default::default() };
+            let stop = StopAfter {
+                after,
+                checks: Default::default(),
+            };
             let got = heading_fan_until(&d, start(), 0.0, 152.4, step, &stop);
             if after < 13 {
                 assert_eq!(got, Err(FootprintError::Stopped(Stopped)), "after {after}");

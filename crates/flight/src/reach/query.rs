@@ -6,6 +6,7 @@ use crate::manoeuvre::circuit::{CircuitError, Join};
 use crate::manoeuvre::descent::{DescentError, State};
 use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::numeric::out_of_range::OutOfRange;
+use crate::numeric::stop::Stopped;
 use crate::table::fingerprint::TableMismatch;
 use crate::Vec2;
 
@@ -112,4 +113,7 @@ pub enum ReachError {
     /// The glide table handed in was built for another descent.
     #[error(transparent)]
     Table(#[from] TableMismatch),
+    /// The caller stopped the computation (`reach_until`, `reach_with_table_until`).
+    #[error(transparent)]
+    Stopped(#[from] Stopped),
 }

@@ -27,7 +27,8 @@ use std::f64::consts::TAU;
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::manoeuvre::glide::MIN_ALT_M;
 use crate::numeric::root::brent_root;
-use crate::reach::exact::{check_margins, evaluate, reach, wrap_pi, Path, PathSolver};
+use crate::numeric::stop::{NeverStop, Stop};
+use crate::reach::exact::{check_margins, evaluate, reach_until, wrap_pi, Path, PathSolver};
 use crate::reach::query::{LandingOption, ReachError, ReachQuery, ReachResult};
 use crate::table::glide_table::GlideTable;
 use crate::Vec2;
@@ -351,14 +352,26 @@ pub fn reach_with_table(
     query: &ReachQuery,
     options: &[LandingOption],
 ) -> Result<Vec<ReachResult>, ReachError> {
+    reach_with_table_until(descent, table, query, options, &NeverStop)
+}
+
+/// [`reach_with_table`], checking `stop` before each landing option: [`ReachError::Stopped`]
+/// once it says so.
+pub fn reach_with_table_until(
+    descent: &Descent,
+    table: &GlideTable,
+    query: &ReachQuery,
+    options: &[LandingOption],
+    stop: &dyn Stop,
+) -> Result<Vec<ReachResult>, ReachError> {
     table.check_glides(descent)?;
     check_margins(&query.margins)?;
     if query.margins.glide_ratio_factor != 1.0 {
-        return reach(descent, query, options);
+        return reach_until(descent, query, options, stop);
     }
     let s = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
     let solver = TableSolver::new(descent, table, s)?;
-    evaluate(descent, query, options, s, &solver, None)
+    evaluate(descent, query, options, s, &solver, None, stop)
 }
 
 #[cfg(test)]
@@ -370,6 +383,7 @@ mod tests {
     use crate::aero::wind::{from_met, Hemisphere, Wind, WindProfile};
     use crate::manoeuvre::turn::TurnModel;
     use crate::numeric::units::KT_MPS as KT;
+    use crate::reach::exact::reach;
     use crate::reach::query::Margins;
     use crate::table::fingerprint::TableMismatch;
     use crate::table::glide_table::TableGrid;
