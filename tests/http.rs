@@ -87,9 +87,14 @@ impl Drop for Server {
     }
 }
 
+/// Time a test request may compute: the solvers stop at the request's deadline, and a debug
+/// build on a loaded machine solves exact queries tens of times slower than a release build.
+const DEBUG_REQUEST_TIMEOUT_MS: u64 = 60_000;
+
 fn config() -> Config {
     ConfigLayer {
         api_key: Some("s3cret".into()),
+        request_timeout_ms: Some(DEBUG_REQUEST_TIMEOUT_MS),
         ..ConfigLayer::default()
     }
     .resolve()
@@ -166,6 +171,7 @@ fn server_with_db(dir: &tempfile::TempDir) -> Server {
     let cfg = ConfigLayer {
         api_key: Some("s3cret".into()),
         db_path: Some(dir.path().join("catalogue.db")),
+        request_timeout_ms: Some(DEBUG_REQUEST_TIMEOUT_MS),
         ..ConfigLayer::default()
     }
     .resolve()
@@ -275,6 +281,22 @@ fn sites_write_then_read_back_and_survive_a_restart() {
     let all = get_url(&s.url("/v1/sites?bbox=-180,-90,180,90")).json();
     assert_eq!(all["total"], 1, "{all}");
     assert_eq!(all["features"][0]["properties"]["name"], "Renamed");
+}
+
+/// Collects imported sites.
+#[derive(Default)]
+struct VecSink(Vec<reachmap::catalogue::Site>);
+
+impl reachmap::catalogue::import::SiteSink for VecSink {
+    fn site(
+        &mut self,
+        site: reachmap::catalogue::Site,
+    ) -> Result<(), reachmap::catalogue::import::ImportError> {
+        self.0.push(site);
+        Ok(())
+    }
+    fn skip(&mut self, _reason: &str) {}
+    fn progress(&mut self, _done: u64, _total: Option<u64>) {}
 }
 
 /// A tile's status and bytes.
@@ -1542,6 +1564,117 @@ fn slow_requests_time_out_with_503() {
     let s = Server::start_with(cfg, true, misbehaving);
     let p = get_url(&s.url("/slow")).problem(503);
     assert_eq!(p["type"], "urn:reachmap:problem:timeout");
+}
+
+/// The finding: `/v1/reach` and `/v1/footprint` computed on the async threads, so two slow
+/// queries stalled `/healthz` for 10.9 s, and a timed-out computation kept using CPU. Now the
+/// issue's two queries are refused for their cost, and two slow ones within the budget run on
+/// the solver threads, stop at their deadline, and `/healthz` stays fast meanwhile.
+#[test]
+fn two_slow_queries_do_not_stall_healthz_and_stop_at_their_deadline() {
+    let cfg = ConfigLayer {
+        request_timeout_ms: Some(3_000),
+        ..ConfigLayer::default()
+    }
+    .resolve()
+    .unwrap();
+    let s = Server::start(cfg);
+    // 400 strips within 60 km of the aircraft: 800 landing options.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("many.csv");
+    let rows: String = (0..400)
+        .map(|i| {
+            let (lat, lon) = (
+                39.5 + f64::from(i % 20) * 0.05,
+                -86.5 + f64::from(i / 20) * 0.05,
+            );
+            format!("s{i},strip {i},{lat},{lon},{lat},{},200\n", lon + 0.01)
+        })
+        .collect();
+    std::fs::write(
+        &csv,
+        format!("id,name,lat1,lon1,lat2,lon2,elevation_m\n{rows}"),
+    )
+    .unwrap();
+    let mut sink = VecSink::default();
+    reachmap::catalogue::import::csv::read(&csv, "many", &mut sink).unwrap();
+    s.state
+        .replace_catalogue(reachmap::http::state::Catalogue::new(sink.0));
+    // The adversarial queries: refused at once, naming what to narrow.
+    let started = std::time::Instant::now();
+    let reach = "/v1/reach?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&radius_km=500&delay_s=600&roll_rate_deg_s=0.5";
+    let p = get_url(&s.url(&format!("{reach}&limit=100&wind=90/40kt"))).problem(422);
+    let names: Vec<&str> = p["invalid_params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["radius_km", "wind", "limit"], "{p}");
+    let p = get_url(
+        &s.url("/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=1"),
+    )
+    .problem(422);
+    let names: Vec<&str> = p["invalid_params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["step_deg", "floor_m"], "{p}");
+    assert!(
+        started.elapsed() < Duration::from_secs(2),
+        "refused, not computed"
+    );
+    // Narrowed as the answer says (a 5 km radius: a few strips; from 3000 m), it is solved.
+    let r = get_url(&s.url(
+        "/v1/reach?lat=40&lon=-86&alt_m=3000&heading_deg=0&aircraft=ask21&radius_km=5&wind=90/40kt",
+    ));
+    assert_eq!(r.status, 200, "{}", r.body);
+    assert_eq!(r.json()["solver"], "exact");
+    // Two slow footprints within the budget, at once.
+    let slow: Vec<_> = ["", "&wind=90/40kt"]
+        .iter()
+        .map(|wind| {
+            let url = s.url(&format!(
+                "/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=5{wind}"
+            ));
+            std::thread::spawn(move || {
+                let t = std::time::Instant::now();
+                (get_url(&url).status, t.elapsed())
+            })
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(200));
+    assert_eq!(s.state.compute.in_flight(), 2, "both on the solver threads");
+    let agent = ureq::agent();
+    let mut latencies: Vec<Duration> = (0..100)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            let r = agent.get(&s.url("/healthz")).call().unwrap();
+            assert_eq!(r.status(), 200);
+            let elapsed = t.elapsed();
+            std::thread::sleep(Duration::from_millis(10));
+            elapsed
+        })
+        .collect();
+    latencies.sort();
+    let p99 = latencies[98];
+    assert!(p99 < Duration::from_millis(50), "healthz p99 {p99:?}");
+    for h in slow {
+        let (status, took) = h.join().unwrap();
+        assert!(status == 200 || status == 503, "{status}");
+        assert!(
+            took < Duration::from_secs(5),
+            "answered by its deadline: {took:?}"
+        );
+    }
+    // The computations stopped with their requests: nothing left on the solver threads.
+    let t = std::time::Instant::now();
+    while s.state.compute.in_flight() > 0 {
+        assert!(t.elapsed() < Duration::from_secs(2), "still computing");
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }
 
 #[test]

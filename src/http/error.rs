@@ -6,6 +6,7 @@
 //! (paths, SQL, panics) never leak.
 
 use crate::catalogue::StoreError;
+use crate::flight::numeric::stop::Stopped;
 use crate::flight::reach::footprint::FootprintError;
 use crate::flight::reach::ReachError;
 use crate::flight::table::fingerprint::TableMismatch;
@@ -307,15 +308,31 @@ impl From<ReachError> for ApiError {
     fn from(e: ReachError) -> Self {
         match e {
             ReachError::Table(t) => ApiError::internal_from("glide table", t),
+            ReachError::Stopped(s) => s.into(),
             other => ApiError::out_of_range("flight", other.to_string()),
         }
     }
 }
 
 impl From<FootprintError> for ApiError {
-    /// Footprint failures come from this query's flight inputs (422 on `flight`).
+    /// Footprint failures come from this query's flight inputs (422 on `flight`), but for a
+    /// computation stopped at its deadline.
     fn from(e: FootprintError) -> Self {
-        ApiError::out_of_range("flight", e.to_string())
+        match e {
+            FootprintError::Stopped(s) => s.into(),
+            other => ApiError::out_of_range("flight", other.to_string()),
+        }
+    }
+}
+
+impl From<Stopped> for ApiError {
+    /// A computation stopped at its request's deadline (503 with `Retry-After`).
+    fn from(_: Stopped) -> Self {
+        ApiError::Unavailable(
+            "the computation did not finish within the request's time budget; retry later or \
+             narrow the query"
+                .to_string(),
+        )
     }
 }
 

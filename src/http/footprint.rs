@@ -2,12 +2,12 @@
 //! paper's heading fan) at a floor altitude, as an RFC 7946 Feature: the polygon (`[lon, lat]`)
 //! plus the samples and the echoed query in its properties.
 
-use super::error::ApiError;
+use super::error::{ApiError, InvalidParam};
 use super::input::flight_query::{FlightQuery, FLIGHT_PARAMS};
 use super::input::params::QueryParams;
 use super::input::spec::{closed, number, query_names, Kind, Param};
 use super::state::AppState;
-use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
+use crate::flight::reach::footprint::{bearing_envelope_until, heading_fan_until};
 use crate::flight::Vec2;
 use crate::situation::{ScheduleEcho, ALT_M};
 use axum::extract::{Query, State};
@@ -68,57 +68,107 @@ pub async fn get_footprint(
     }
     q.finish()?;
     let f = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
-    let step_rad = step_deg.to_radians();
-    let fail = |e: crate::flight::reach::footprint::FootprintError| {
-        ApiError::out_of_range("flight", e.to_string())
-    };
-    let (ring, samples): (Vec<Vec2>, Vec<Value>) = if fan == "heading" {
-        let fan = heading_fan(&f.descent, f.start, f.delay_s, floor_m, step_rad).map_err(fail)?;
-        let samples = fan
-            .iter()
-            .map(|s| {
-                let ll = f.frame.to_latlon(s.end);
-                json!({"turn_deg": s.turn_rad.to_degrees(), "final_heading_deg": s.final_heading_rad.to_degrees(),
-                       "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "ground_range_m": s.end.norm(),
-                       "time_s": s.time_s, "turn_height_loss_m": s.turn_height_loss_m,
-                       "schedule": ScheduleEcho::from(s.schedule)})
-            })
-            .collect();
-        (fan.iter().map(|s| s.end).collect(), samples)
+    let cost_us = cost_us(fan == "heading", step_deg, f.start.alt_m - floor_m);
+    if cost_us > WORK_BUDGET_US {
+        return Err(over_budget(cost_us, step_deg));
+    }
+    state
+        .compute
+        .run(cost_us, move |deadline| {
+            let step_rad = step_deg.to_radians();
+            let (ring, samples): (Vec<Vec2>, Vec<Value>) = if fan == "heading" {
+                let fan = heading_fan_until(
+                    &f.descent, f.start, f.delay_s, floor_m, step_rad, deadline,
+                )?;
+                let samples = fan
+                    .iter()
+                    .map(|s| {
+                        let ll = f.frame.to_latlon(s.end);
+                        json!({"turn_deg": s.turn_rad.to_degrees(), "final_heading_deg": s.final_heading_rad.to_degrees(),
+                               "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "ground_range_m": s.end.norm(),
+                               "time_s": s.time_s, "turn_height_loss_m": s.turn_height_loss_m,
+                               "schedule": ScheduleEcho::from(s.schedule)})
+                    })
+                    .collect();
+                (fan.iter().map(|s| s.end).collect(), samples)
+            } else {
+                let env = bearing_envelope_until(
+                    &f.descent, f.start, f.delay_s, floor_m, step_rad, deadline,
+                )?;
+                let samples = env
+                    .iter()
+                    .map(|s| {
+                        let ll = f.frame.to_latlon(s.end);
+                        json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
+                               "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "turn_deg": s.turn_rad.to_degrees(),
+                               "time_s": s.time_s, "schedule": ScheduleEcho::from(s.schedule)})
+                    })
+                    .collect();
+                (env.iter().map(|s| s.end).collect(), samples)
+            };
+            let properties = json!({
+                "query": f.echo,
+                "fan": fan,
+                "floor_m": floor_m,
+                "step_deg": step_deg,
+                "samples": samples,
+                "computation_ms": started.elapsed().as_secs_f64() * 1000.0,
+            });
+            let feature = Feature {
+                geometry: Some(Geometry::from(&f.frame.polygon(&ring))),
+                properties: properties.as_object().cloned(),
+                ..Feature::default()
+            };
+            // Through a serde_json value, whose maps sort their keys: the order the service has always written.
+            let doc = serde_json::to_value(&feature)?;
+            Ok((
+                [(header::CONTENT_TYPE, "application/geo+json")],
+                doc.to_string(),
+            )
+                .into_response())
+        })
+        .await
+}
+
+/// Solver time one footprint may ask for, µs of one core (release build): 2 s.
+pub const WORK_BUDGET_US: u64 = 2_000_000;
+/// Cost of one turn-and-glide end point per km of height flown, µs (one speed-to-fly solve per
+/// layer of the straight glide; measured: a 1° bearing envelope from 11 000 m takes about 8 s).
+const PATH_END_US_PER_KM: f64 = 12.0;
+/// Turn-angle samples of the bearing envelope's four curves (every 0.5° of 2π, both sides,
+/// both legs).
+const ENVELOPE_CURVE_POINTS: f64 = 4.0 * 721.0;
+/// End points per bearing of the envelope: up to one crossing per curve, bisected 40 times.
+const ENVELOPE_POINTS_PER_BEARING: f64 = 4.0 * 41.0;
+
+/// The worst-case solver time of a footprint, µs: its end points times the height they glide.
+fn cost_us(heading_fan: bool, step_deg: f64, height_m: f64) -> u64 {
+    let samples = 360.0 / step_deg;
+    let points = if heading_fan {
+        samples + 1.0
     } else {
-        let env =
-            bearing_envelope(&f.descent, f.start, f.delay_s, floor_m, step_rad).map_err(fail)?;
-        let samples = env
-            .iter()
-            .map(|s| {
-                let ll = f.frame.to_latlon(s.end);
-                json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
-                       "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "turn_deg": s.turn_rad.to_degrees(),
-                       "time_s": s.time_s, "schedule": ScheduleEcho::from(s.schedule)})
-            })
-            .collect();
-        (env.iter().map(|s| s.end).collect(), samples)
+        ENVELOPE_CURVE_POINTS + samples * ENVELOPE_POINTS_PER_BEARING
     };
-    let properties = json!({
-        "query": f.echo,
-        "fan": fan,
-        "floor_m": floor_m,
-        "step_deg": step_deg,
-        "samples": samples,
-        "computation_ms": started.elapsed().as_secs_f64() * 1000.0,
-    });
-    let feature = Feature {
-        geometry: Some(Geometry::from(&f.frame.polygon(&ring))),
-        properties: properties.as_object().cloned(),
-        ..Feature::default()
-    };
-    // Through a serde_json value, whose maps sort their keys: the order the service has always written.
-    let doc = serde_json::to_value(&feature)?;
-    Ok((
-        [(header::CONTENT_TYPE, "application/geo+json")],
-        doc.to_string(),
-    )
-        .into_response())
+    (points * height_m.max(0.0) / 1000.0 * PATH_END_US_PER_KM) as u64
+}
+
+/// The 422 of a footprint above [`WORK_BUDGET_US`], naming the parameters that narrow it.
+fn over_budget(cost_us: u64, step_deg: f64) -> ApiError {
+    let what = format!(
+        "about {:.1} s of solver time: above the {:.0} s allowed",
+        cost_us as f64 * 1e-6,
+        WORK_BUDGET_US as f64 * 1e-6
+    );
+    ApiError::Unprocessable(vec![
+        InvalidParam::new(
+            "step_deg",
+            format!("{step_deg}: {what}; a coarser step_deg needs fewer samples"),
+        ),
+        InvalidParam::new(
+            "floor_m",
+            "a floor_m closer to alt_m (a lower alt_m) shortens every glide",
+        ),
+    ])
 }
 
 /// `GET /v1/footprint`.

@@ -9,6 +9,7 @@
 //! `application/problem+json` (RFC 9457).
 
 pub mod aircraft;
+pub mod compute;
 pub mod error;
 pub mod footprint;
 pub mod glide_tables;

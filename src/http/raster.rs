@@ -71,11 +71,13 @@ pub async fn raster(
         ));
     }
     let map = reach_map(&state, &aircraft, &wind_case).await?;
-    let tif = tokio::task::spawn_blocking(move || {
-        let values = map.raster(&grid)?;
-        Ok::<_, ApiError>(geotiff_bytes(&grid, &values)?)
-    })
-    .await??;
+    let tif = state
+        .compute
+        .run(u64::MAX, move |_| {
+            let values = map.raster(&grid)?;
+            geotiff_bytes(&grid, &values).map_err(ApiError::from)
+        })
+        .await?;
     let mut resp = cached_response(&state, &headers, &tif, "image/tiff");
     resp.headers_mut().insert(
         header::CONTENT_DISPOSITION,

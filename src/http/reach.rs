@@ -11,19 +11,24 @@
 //! outside the bound can be reached by any manoeuvre: per metre of height lost no flight path
 //! moves the aircraft farther toward a point than G + max(w·û, 0)/Vs_min.
 
+use super::compute::Deadline;
 use super::error::{ApiError, InvalidParam};
 use super::input::flight_query::{FlightEcho, FlightQuery, FLIGHT_PARAMS};
 use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
 use super::input::spec::{closed, left_open, query_names, Kind, Param};
-use super::state::AppState;
+use super::state::{AppState, Catalogue};
 use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
 use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
+use crate::flight::numeric::stop::Stop;
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::rank::best_k;
-use crate::flight::reach::table::reach_with_table;
-use crate::flight::reach::{reach, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
+use crate::flight::reach::table::reach_with_table_until;
+use crate::flight::reach::{
+    reach_until, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M,
+};
+use crate::flight::table::glide_table::GlideTable;
 use crate::flight::Vec2;
 use crate::situation::ScheduleEcho;
 use axum::extract::{Query, State};
@@ -39,6 +44,13 @@ use utoipa::ToSchema;
 pub const MAX_LIMIT: usize = 100;
 /// Largest explicit search radius (km).
 pub const MAX_RADIUS_KM: f64 = 500.0;
+/// Solver time one query may ask for, µs of one core (release build): 2 s. The estimate is the
+/// worst case, every landing option inside the glide bound solved, at the per-option costs below.
+pub const WORK_BUDGET_US: u64 = 2_000_000;
+/// Cost of one landing option read off a glide table, µs (docs/performance.md).
+const TABLE_OPTION_US: u64 = 5;
+/// Cost of one landing option solved exactly, µs (docs/performance.md: 1.4–5.5 ms).
+const EXACT_OPTION_US: u64 = 5_000;
 
 /// The parameters of `GET /v1/reach` besides the flight's.
 pub const REACH_PARAMS: &[Param] = &[
@@ -211,8 +223,57 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
     })
 }
 
-/// Solve one validated query against the current catalogue snapshot.
-fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
+/// The 422 of a query whose worst-case solver time is above [`WORK_BUDGET_US`], naming the
+/// parameters that narrow it.
+fn over_budget(p: &Parsed, options: usize, cost_us: u64) -> ApiError {
+    let what = format!(
+        "{options} landing options inside the glide range, about {:.1} s of solver time: above the {:.0} s allowed",
+        cost_us as f64 * 1e-6,
+        WORK_BUDGET_US as f64 * 1e-6
+    );
+    let mut params = vec![InvalidParam::new(
+        "radius_km",
+        format!("{what}; give a smaller radius_km (or a lower alt_m)"),
+    )];
+    let solver_param = if p.exact {
+        Some("exact")
+    } else if p.margins.glide_ratio_factor != 1.0 {
+        Some("glide_factor")
+    } else if p.flight.table_key.is_none() {
+        Some("wind")
+    } else {
+        None
+    };
+    if let Some(name) = solver_param {
+        params.push(InvalidParam::new(
+            name,
+            "solved exactly (about 1000 times the cost of the table solver): query with a \
+             wind_case (POST /v1/wind-cases) instead",
+        ));
+    }
+    params.push(InvalidParam::new(
+        "limit",
+        format!("{}: fewer results need fewer options solved", p.limit),
+    ));
+    ApiError::Unprocessable(params)
+}
+
+/// A validated query ready to solve against one catalogue snapshot: its landing options inside
+/// the glide bound, its solver (a glide table or exact) and that work's estimated cost.
+struct Prepared {
+    started: Instant,
+    catalogue: Arc<Catalogue>,
+    bank_deg: f64,
+    radius_m: f64,
+    options: Vec<(LandingOption, f64)>,
+    query: ReachQuery,
+    table: Option<Arc<GlideTable>>,
+    cost_us: u64,
+}
+
+/// Find the landing options of one validated query in the current catalogue snapshot (the
+/// R-tree, microseconds) and refuse it (422) if solving them could exceed [`WORK_BUDGET_US`].
+fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
     let started = Instant::now();
     let f = &p.flight;
     let catalogue = state.catalogue();
@@ -274,7 +335,6 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         }
     }
     let bank_ok = (bank_lo.to_degrees() - 1e-9..=bank_hi.to_degrees() + 1e-9).contains(&bank_deg);
-    let candidates = options.len();
     if !options.is_empty() && !bank_ok {
         return Err(ApiError::Unprocessable(vec![InvalidParam::new(
             "circuit_bank_deg",
@@ -305,9 +365,44 @@ fn solve(p: &Parsed, state: &AppState) -> Result<ReachResponse, ApiError> {
         ),
         _ => None,
     };
+    let option_us = if table.is_some() {
+        TABLE_OPTION_US
+    } else {
+        EXACT_OPTION_US
+    };
+    let cost_us = options.len() as u64 * option_us;
+    if cost_us > WORK_BUDGET_US {
+        return Err(over_budget(p, options.len(), cost_us));
+    }
+    Ok(Prepared {
+        started,
+        catalogue,
+        bank_deg,
+        radius_m,
+        options,
+        query,
+        table,
+        cost_us,
+    })
+}
+
+/// Solve a prepared query, giving up when `stop` says so (a 503).
+fn solve(p: &Parsed, prep: Prepared, stop: &dyn Stop) -> Result<ReachResponse, ApiError> {
+    let f = &p.flight;
+    let Prepared {
+        started,
+        catalogue,
+        bank_deg,
+        radius_m,
+        options,
+        query,
+        table,
+        ..
+    } = prep;
+    let candidates = options.len();
     let (mut results, solved) = best_k(options, p.limit, |batch| match table.as_deref() {
-        Some(t) => reach_with_table(&f.descent, t, &query, batch),
-        None => reach(&f.descent, &query, batch),
+        Some(t) => reach_with_table_until(&f.descent, t, &query, batch, stop),
+        None => reach_until(&f.descent, &query, batch, stop),
     })?;
     results.truncate(p.limit);
     let sites = results
@@ -370,7 +465,14 @@ pub async fn get_reach(
     if !state.is_ready() {
         return Err(ApiError::NotReady);
     }
-    solve(&parsed, &state).map(Json)
+    let prepared = prepare(&parsed, &state)?;
+    state
+        .compute
+        .run(prepared.cost_us, move |deadline| {
+            solve(&parsed, prepared, deadline)
+        })
+        .await
+        .map(Json)
 }
 
 /// A batch of reach queries (a fleet).
@@ -443,32 +545,39 @@ pub async fn post_batch(
     }
     let started = Instant::now();
     let st = state.clone();
-    let results = tokio::task::spawn_blocking(move || {
-        req.queries
-            .iter()
-            .map(|obj| {
-                let answer = pairs_of(obj)
-                    .and_then(|pairs| parse(pairs, &st))
-                    .and_then(|p| solve(&p, &st));
-                match answer {
-                    Ok(r) => BatchItem {
-                        status: 200,
-                        result: Some(r),
-                        problem: None,
-                    },
-                    Err(e) => {
-                        let problem = e.to_problem();
-                        BatchItem {
-                            status: problem.status,
-                            result: None,
-                            problem: Some(problem),
+    // Past the deadline no further item is solved and the whole batch is a 503.
+    let results = state
+        .compute
+        .run(u64::MAX, move |deadline: &Deadline| {
+            req.queries
+                .iter()
+                .map(|obj| {
+                    deadline.check()?;
+                    let answer = pairs_of(obj)
+                        .and_then(|pairs| parse(pairs, &st))
+                        .and_then(|p| {
+                            let prepared = prepare(&p, &st)?;
+                            solve(&p, prepared, deadline)
+                        });
+                    Ok(match answer {
+                        Ok(r) => BatchItem {
+                            status: 200,
+                            result: Some(r),
+                            problem: None,
+                        },
+                        Err(e) => {
+                            let problem = e.to_problem();
+                            BatchItem {
+                                status: problem.status,
+                                result: None,
+                                problem: Some(problem),
+                            }
                         }
-                    }
-                }
-            })
-            .collect::<Vec<_>>()
-    })
-    .await?;
+                    })
+                })
+                .collect::<Result<Vec<_>, ApiError>>()
+        })
+        .await?;
     Ok(Json(BatchResponse {
         results,
         computation_ms: started.elapsed().as_secs_f64() * 1000.0,

@@ -66,7 +66,10 @@ pub async fn reach_height(
     };
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let cap_alt_m = map.cap_alt_m();
-    let r = tokio::task::spawn_blocking(move || map.at(LatLon::new(lat, lon))).await??;
+    let r = state
+        .compute
+        .run(0, move |_| Ok(map.at(LatLon::new(lat, lon))?))
+        .await?;
     Ok(Json(match r {
         Some(r) => ReachHeightDto {
             reachable: true,

@@ -83,6 +83,8 @@ pub struct AppState {
     /// Glide-envelope tables per (aircraft, wind case, model), shared by wind-case reach queries
     /// and the tile maps.
     pub glide_tables: super::glide_tables::GlideTables,
+    /// The solver threads every route's CPU work runs on (`http::compute`).
+    pub compute: super::compute::ComputePool,
     /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
     /// blocking: handlers use it inside `spawn_blocking`.
     pub terrain: Option<Arc<crate::terrain::DemCache>>,
@@ -107,6 +109,11 @@ impl AppState {
         cases.insert(calm.id.clone(), calm);
         AppState {
             tiles: crate::tiles::serve::service::TileService::new(config.tile_cache_bytes),
+            compute: super::compute::ComputePool::new(
+                config.compute_threads,
+                config.compute_queue,
+                std::time::Duration::from_millis(config.request_timeout_ms),
+            ),
             config,
             metrics: Arc::new(Metrics::default()),
             ready: AtomicBool::new(false),

@@ -155,34 +155,39 @@ async fn generation_map(
         .ok_or_else(|| ApiError::NotFound(format!("no aircraft `{aircraft}`")))?;
     let catalogue = state.catalogue();
     let generation = catalogue.generation();
+    if let Some(map) = state.tiles.cached_map(generation, aircraft, wind_case) {
+        return Ok((generation, map));
+    }
     let st = state.clone();
     let (aircraft, wind_case) = (aircraft.to_string(), wind_case.to_string());
-    tokio::task::spawn_blocking(move || {
-        st.tiles.map(generation, &aircraft, &wind_case, || {
-            let filter = LandingFilter::default();
-            let sites = catalogue.index.sites().iter().filter(|s| filter.accepts(s));
-            let descent = ReachMap::descent_of(&profile, wind);
-            let key = TableKey {
-                aircraft: aircraft.clone(),
-                wind_case: wind_case.clone(),
-                model: "corrected",
-                glide_eas_bits: profile.glide_eas_mps.map(f64::to_bits),
-            };
-            let table = st
-                .glide_tables
-                .get_or_build(&key, || descent.clone())
-                .map_err(|e| ApiError::out_of_range("aircraft", e.to_string()))?;
-            Ok(ReachMap::new(
-                sites,
-                descent,
-                table,
-                ReachHeightOptions::default(),
-                ColourRamp::default_ramp().cap_alt_m(),
-            ))
+    state
+        .compute
+        .run(u64::MAX, move |_| {
+            st.tiles.map(generation, &aircraft, &wind_case, || {
+                let filter = LandingFilter::default();
+                let sites = catalogue.index.sites().iter().filter(|s| filter.accepts(s));
+                let descent = ReachMap::descent_of(&profile, wind);
+                let key = TableKey {
+                    aircraft: aircraft.clone(),
+                    wind_case: wind_case.clone(),
+                    model: "corrected",
+                    glide_eas_bits: profile.glide_eas_mps.map(f64::to_bits),
+                };
+                let table = st
+                    .glide_tables
+                    .get_or_build(&key, || descent.clone())
+                    .map_err(|e| ApiError::out_of_range("aircraft", e.to_string()))?;
+                Ok(ReachMap::new(
+                    sites,
+                    descent,
+                    table,
+                    ReachHeightOptions::default(),
+                    ColourRamp::default_ramp().cap_alt_m(),
+                ))
+            })
         })
-    })
-    .await?
-    .map(|map| (generation, map))
+        .await
+        .map(|map| (generation, map))
 }
 
 /// A `200` with `bytes`, `content_type`, a strong ETag and the configured `Cache-Control`, or
@@ -290,16 +295,18 @@ pub async fn tile(
     let bytes = match state.tiles.cached_tile(&key) {
         Some(b) => b,
         None => {
-            let png = tokio::task::spawn_blocking(move || {
-                let (grid, _) = map.tile(id, size)?;
-                match layer {
-                    Layer::Colour => colour_png(&grid, &ColourRamp::default_ramp()),
-                    Layer::Terrarium => terrarium_png(&grid),
-                    Layer::TerrainRgb => terrain_rgb_png(&grid),
-                }
-                .map_err(ApiError::from)
-            })
-            .await??;
+            let png = state
+                .compute
+                .run(u64::MAX, move |_| {
+                    let (grid, _) = map.tile(id, size)?;
+                    match layer {
+                        Layer::Colour => colour_png(&grid, &ColourRamp::default_ramp()),
+                        Layer::Terrarium => terrarium_png(&grid),
+                        Layer::TerrainRgb => terrain_rgb_png(&grid),
+                    }
+                    .map_err(ApiError::from)
+                })
+                .await?;
             let b: Arc<[u8]> = png.into();
             state.tiles.store_tile(key, b.clone());
             b

@@ -81,6 +81,21 @@ impl TileService {
         Ok(g.1.entry(key).or_insert(built).clone())
     }
 
+    /// The map of (`aircraft`, `wind_case`) for `generation` if it is built (no building).
+    pub fn cached_map(
+        &self,
+        generation: u64,
+        aircraft: &str,
+        wind_case: &str,
+    ) -> Option<Arc<ReachMap>> {
+        let g = self.lock_maps();
+        if g.0 != generation {
+            return None;
+        }
+        g.1.get(&(aircraft.to_string(), wind_case.to_string()))
+            .cloned()
+    }
+
     fn lock_maps(&self) -> std::sync::MutexGuard<'_, Maps> {
         self.maps.lock().unwrap_or_else(|p| p.into_inner())
     }
