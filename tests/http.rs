@@ -1677,6 +1677,45 @@ fn two_slow_queries_do_not_stall_healthz_and_stop_at_their_deadline() {
     }
 }
 
+/// The finding: 30 000 unknown parameters (60 kB) gave a 14 MB error body. The query is now
+/// capped at 8 KiB (414), so the 30 000 come in a batch body; either way a problem lists ten
+/// parameters and counts the rest.
+#[test]
+fn the_30000_parameter_body_is_under_64_kb() {
+    let s = Server::start(config());
+    let query: serde_json::Map<String, Value> =
+        (0..30_000).map(|i| (format!("p{i}"), json!(1))).collect();
+    let t = std::time::Instant::now();
+    let r = send(
+        "POST",
+        &s.url("/v1/reach/batch"),
+        None,
+        &json!({"queries": [query]}),
+    );
+    assert_eq!(r.status, 200, "{}", r.body);
+    assert!(r.body.len() < 64 * 1024, "{} bytes", r.body.len());
+    let p = &r.json()["results"][0]["problem"];
+    assert_eq!(p["status"], 400, "{p}");
+    assert_eq!(p["invalid_params"].as_array().unwrap().len(), 10, "{p}");
+    assert!(
+        // 30 000 unknown and the 5 required parameters missing.
+        p["detail"]
+            .as_str()
+            .unwrap()
+            .contains("; and 29995 more (only the first 10"),
+        "{p}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    // As many unknown parameters as fit in the query's 8 KiB.
+    let many: String = (0..1000).map(|i| format!("&q{i}=1")).collect();
+    let url = s.url(&format!("/v1/reach?lat=52{many}"));
+    assert!(url.len() < 8192);
+    let r = get_url(&url);
+    assert!(r.body.len() < 64 * 1024, "{} bytes", r.body.len());
+    let p = r.problem(400);
+    assert_eq!(p["invalid_params"].as_array().unwrap().len(), 10, "{p}");
+}
+
 #[test]
 fn excess_concurrency_is_shed_with_503() {
     let cfg = ConfigLayer {

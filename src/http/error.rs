@@ -21,6 +21,9 @@ use utoipa::ToSchema;
 
 /// The media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
+/// Most parameters one problem lists; its detail counts the rest, so a request with thousands
+/// of bad parameters gets a small answer.
+pub const MAX_LISTED_PARAMS: usize = 10;
 
 /// One parameter that failed validation: its name and what is allowed.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
@@ -187,7 +190,7 @@ impl ApiError {
     pub fn to_problem(&self) -> Problem {
         match self {
             ApiError::BadRequest(params) => Problem {
-                invalid_params: params.clone(),
+                invalid_params: listed(params),
                 ..Problem::typed(
                     StatusCode::BAD_REQUEST,
                     "invalid-params",
@@ -196,7 +199,7 @@ impl ApiError {
                 )
             },
             ApiError::Unprocessable(params) => Problem {
-                invalid_params: params.clone(),
+                invalid_params: listed(params),
                 ..Problem::typed(
                     StatusCode::UNPROCESSABLE_ENTITY,
                     "out-of-range",
@@ -248,12 +251,26 @@ impl ApiError {
     }
 }
 
+/// The parameters a problem lists: the first [`MAX_LISTED_PARAMS`].
+fn listed(params: &[InvalidParam]) -> Vec<InvalidParam> {
+    params.iter().take(MAX_LISTED_PARAMS).cloned().collect()
+}
+
+/// `name: reason; …` of the listed parameters, and how many more there are.
 fn summary(params: &[InvalidParam]) -> String {
-    params
+    let mut s = params
         .iter()
+        .take(MAX_LISTED_PARAMS)
         .map(|p| format!("{}: {}", p.name, p.reason))
         .collect::<Vec<_>>()
-        .join("; ")
+        .join("; ");
+    if params.len() > MAX_LISTED_PARAMS {
+        s.push_str(&format!(
+            "; and {} more (only the first {MAX_LISTED_PARAMS} are listed)",
+            params.len() - MAX_LISTED_PARAMS
+        ));
+    }
+    s
 }
 
 impl IntoResponse for ApiError {

@@ -5,7 +5,7 @@
 //! typo (`alt=` for `alt_m=`) is never silently ignored.
 
 use super::spec::{Kind, Param};
-use crate::http::error::{ApiError, InvalidParam};
+use crate::http::error::{ApiError, InvalidParam, MAX_LISTED_PARAMS};
 use crate::situation::Notation;
 
 /// The unit of a list parameter, for its "required" message.
@@ -29,13 +29,17 @@ impl QueryParams {
     /// names not in `allowed` and repeated names.
     pub fn new(pairs: Vec<(String, String)>, allowed: &[&str]) -> Self {
         let mut malformed = Vec::new();
-        for (i, (name, _)) in pairs.iter().enumerate() {
+        let mut seen = std::collections::HashSet::new();
+        for (name, _) in &pairs {
             if !allowed.contains(&name.as_str()) {
-                malformed.push(InvalidParam::new(
-                    name.clone(),
-                    format!("unknown parameter; allowed: {}", allowed.join(", ")),
-                ));
-            } else if pairs[..i].iter().any(|(n, _)| n == name) {
+                // The allowed list once per listed parameter: a problem lists only the first.
+                let reason = if malformed.len() < MAX_LISTED_PARAMS {
+                    format!("unknown parameter; allowed: {}", allowed.join(", "))
+                } else {
+                    "unknown parameter".to_string()
+                };
+                malformed.push(InvalidParam::new(name.clone(), reason));
+            } else if !seen.insert(name.as_str()) {
                 malformed.push(InvalidParam::new(name.clone(), "given more than once"));
             }
         }
