@@ -9,8 +9,13 @@
 # given time: (1) valid reach queries from positions around real catalogue sites, each with a
 # random wind case or calm (the table-driven solver), (2) the same with 10 % malformed requests
 # mixed in (which must all be 400/422), (3) valid queries with an ad-hoc random `wind=` (the exact
-# solver; skip with ADHOC=0). Prints one RESULT line per run: throughput, p50/p90/p99 latency, and
-# the counts by status class. Figures: docs/performance.md.
+# solver; skip with ADHOC=0), then with SLOW=1 (4) run (1) again while two clients keep repeating
+# the issue's adversarial queries (a 500 km ad-hoc-wind reach from 11 000 m, a 1° footprint from
+# 11 000 m: refused for their cost) and (5) while two keep repeating slow queries within the work
+# budget (5° footprints from 11 000 m, calm and 90/40 kt, on the solver threads). Prints one
+# RESULT line per wrk run: throughput, p50/p90/p99 latency, and the counts by status class; and
+# one SLOW line per slow client: answers by status and their mean time. Figures:
+# docs/performance.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-60}"
@@ -65,14 +70,45 @@ done
 echo "glide tables: ${have:-0} of $want built in $(awk "BEGIN{printf \"%.1f\", $(date +%s.%N) - $started}") s"
 echo "catalogue: $sites sites; wrk -t$threads -c$conns -d${secs}s on 127.0.0.1:$port"
 
-runs=("case 0" "case 10")
-[ "${ADHOC:-1}" = 1 ] && runs+=("adhoc 0")
+base="http://127.0.0.1:$port"
+adversarial=("/v1/reach?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&limit=100&radius_km=500&wind=90/40kt&delay_s=600&roll_rate_deg_s=0.5"
+  "/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=1")
+in_budget=("/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=5"
+  "/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=5&wind=90/40kt")
+# One client repeating $1 until $work/slow.on is removed; one line per answer into $2.
+slow_client() {
+  while [ -e "$work/slow.on" ]; do
+    curl -s -o /dev/null -w '%{http_code} %{time_total}\n' --max-time 30 "$base$1" >>"$2" || true
+  done
+}
+runs=("case 0 -" "case 10 -")
+[ "${ADHOC:-1}" = 1 ] && runs+=("adhoc 0 -")
+[ "${SLOW:-0}" = 1 ] && runs+=("case 0 adversarial" "case 0 in_budget")
 for run in "${runs[@]}"; do
-  read -r mode pct <<<"$run"
-  echo "--- wind: $mode; ${pct}% malformed"
+  read -r mode pct slow <<<"$run"
+  echo "--- wind: $mode; ${pct}% malformed; slow clients: $slow"
+  pids=()
+  if [ "$slow" != - ]; then
+    touch "$work/slow.on"
+    declare -n urls="$slow"
+    for i in 0 1; do
+      : >"$work/slow$i.txt"
+      slow_client "${urls[$i]}" "$work/slow$i.txt" &
+      pids+=($!)
+    done
+    sleep 1
+  fi
   SITES_LUA="$work/sites.lua" MALFORMED_PCT="$pct" WIND_MODE="$mode" \
     timeout $((secs + 30)) wrk -t"$threads" -c"$conns" -d"${secs}s" --timeout 5s \
-    -s scripts/loadtest/reach.lua "http://127.0.0.1:$port" | grep -E "RESULT|Socket errors" || true
+    -s scripts/loadtest/reach.lua "$base" | grep -E "RESULT|Socket errors" || true
+  if [ "$slow" != - ]; then
+    rm -f "$work/slow.on"
+    wait "${pids[@]}"
+    for i in 0 1; do
+      awk -v q="${urls[$i]}" '{n[$1]++; t+=$2} END {printf "SLOW %s:", q; for (s in n) printf " %s x%d", s, n[s]; printf "; mean %.2f s\n", t/NR}' "$work/slow$i.txt"
+    done
+    unset -n urls
+  fi
 done
 curl -s "http://127.0.0.1:$port/metrics" | grep -E '^reachmap_http_requests_total\{method="GET",route="/v1/reach"' || true
 kill -TERM "$server_pid"

@@ -26,6 +26,7 @@
 //! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
 //! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
+//! | `map_cache_bytes` | `REACHMAP_MAP_CACHE_BYTES` | – | 256 MiB (reachable-height maps kept in memory, least recently used out; a world map is about 18 MB) |
 //! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=60, must-revalidate` (with the ETag: a catalogue change reaches clients within a minute) |
 //! | `log_format` | `REACHMAP_LOG_FORMAT` | `--log-format` | `plain` (or `json`) |
 //! | `log_filter` | `RUST_LOG` | – | `info` |
@@ -111,6 +112,8 @@ pub struct ConfigLayer {
     pub dem_cache_bytes: Option<usize>,
     /// Bytes of rendered tiles kept in memory.
     pub tile_cache_bytes: Option<usize>,
+    /// Bytes of reachable-height maps kept in memory.
+    pub map_cache_bytes: Option<usize>,
     /// `Cache-Control` header of tile and raster responses.
     pub tile_cache_control: Option<String>,
     /// Log line format.
@@ -217,6 +220,9 @@ pub struct Config {
     pub dem_cache_bytes: usize,
     /// Bytes of rendered tiles kept in memory (0 ..= 4 GiB; 0 disables the cache).
     pub tile_cache_bytes: usize,
+    /// Bytes of reachable-height maps kept in memory (0 ..= 16 GiB; 0 builds every map per
+    /// request).
+    pub map_cache_bytes: usize,
     /// `Cache-Control` header of tile and raster responses.
     pub tile_cache_control: String,
     /// Log line format.
@@ -248,6 +254,7 @@ impl Default for Config {
             dem: None,
             dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
             tile_cache_bytes: 64 << 20,
+            map_cache_bytes: 256 << 20,
             tile_cache_control: "public, max-age=60, must-revalidate".to_string(),
             log_format: LogFormat::Plain,
             log_filter: "info".to_string(),
@@ -329,6 +336,7 @@ impl ConfigLayer {
                 .map(PathBuf::from),
             dem_cache_bytes: parsed(&get, "REACHMAP_DEM_CACHE_BYTES", "an integer")?,
             tile_cache_bytes: parsed(&get, "REACHMAP_TILE_CACHE_BYTES", "an integer")?,
+            map_cache_bytes: parsed(&get, "REACHMAP_MAP_CACHE_BYTES", "an integer")?,
             tile_cache_control: get("REACHMAP_TILE_CACHE_CONTROL"),
             log_format: parsed(&get, "REACHMAP_LOG_FORMAT", "plain or json")?,
             log_filter: get("RUST_LOG"),
@@ -358,6 +366,7 @@ impl ConfigLayer {
             dem: over.dem.or(self.dem),
             dem_cache_bytes: over.dem_cache_bytes.or(self.dem_cache_bytes),
             tile_cache_bytes: over.tile_cache_bytes.or(self.tile_cache_bytes),
+            map_cache_bytes: over.map_cache_bytes.or(self.map_cache_bytes),
             tile_cache_control: over.tile_cache_control.or(self.tile_cache_control),
             log_format: over.log_format.or(self.log_format),
             log_filter: over.log_filter.or(self.log_filter),
@@ -390,6 +399,7 @@ impl ConfigLayer {
             dem: self.dem.or(d.dem),
             dem_cache_bytes: self.dem_cache_bytes.unwrap_or(d.dem_cache_bytes),
             tile_cache_bytes: self.tile_cache_bytes.unwrap_or(d.tile_cache_bytes),
+            map_cache_bytes: self.map_cache_bytes.unwrap_or(d.map_cache_bytes),
             tile_cache_control: self.tile_cache_control.unwrap_or(d.tile_cache_control),
             log_format: self.log_format.unwrap_or(d.log_format),
             log_filter: self.log_filter.unwrap_or(d.log_filter),
@@ -464,6 +474,13 @@ impl ConfigLayer {
             0,
             4 << 30,
             "0 ..= 4294967296",
+        )?;
+        check(
+            "map_cache_bytes",
+            cfg.map_cache_bytes as u64,
+            0,
+            16 << 30,
+            "0 ..= 17179869184",
         )?;
         let origin_lists = [
             (

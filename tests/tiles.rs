@@ -208,6 +208,11 @@ impl reachmap::catalogue::import::SiteSink for VecSink {
 }
 
 fn ema_state() -> std::sync::Arc<reachmap::http::state::AppState> {
+    ema_state_with(reachmap::config::Config::default().map_cache_bytes)
+}
+
+/// The East Midlands catalogue in a state keeping at most `map_cache_bytes` of maps.
+fn ema_state_with(map_cache_bytes: usize) -> std::sync::Arc<reachmap::http::state::AppState> {
     use reachmap::http::state::{AppState, Catalogue};
     let mut sink = VecSink::default();
     reachmap::catalogue::import::csv::read(
@@ -218,6 +223,7 @@ fn ema_state() -> std::sync::Arc<reachmap::http::state::AppState> {
     .unwrap();
     let config = reachmap::config::Config {
         data_dir: "data".into(),
+        map_cache_bytes,
         ..Default::default()
     };
     let state = std::sync::Arc::new(AppState::new(config));
@@ -248,6 +254,47 @@ async fn get(
         .unwrap()
         .to_vec();
     (status, headers, body)
+}
+
+/// A `/metrics` gauge's value.
+async fn gauge(app: &axum::Router, name: &str) -> usize {
+    let (_, _, body) = get(app, "/metrics", None).await;
+    let text = String::from_utf8(body).unwrap();
+    text.lines()
+        .find_map(|l| l.strip_prefix(&format!("{name} ")))
+        .unwrap_or_else(|| panic!("no {name} in {text}"))
+        .parse()
+        .unwrap()
+}
+
+/// The finding: every (aircraft, wind case) map (about 18 MB over the world catalogue) was
+/// kept without bound. The map cache is bounded in bytes and `/metrics` shows its use; a map
+/// larger than the whole cache is built for its request and not kept.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_map_cache_is_bounded_in_bytes_and_shown_in_metrics() {
+    let t = TileId::containing(LatLon::new(52.87, -1.1), 10).unwrap();
+    let uri = format!("/v1/tiles/c182/calm/10/{}/{}.png", t.x, t.y);
+    let app = reachmap::http::app(ema_state());
+    assert_eq!(gauge(&app, "reachmap_map_cache_bytes").await, 0);
+    assert_eq!(get(&app, &uri, None).await.0, 200);
+    let held = gauge(&app, "reachmap_map_cache_bytes").await;
+    assert!(held > 0, "the map is kept");
+    assert!(held <= gauge(&app, "reachmap_map_cache_capacity_bytes").await);
+    assert!(
+        gauge(&app, "reachmap_tile_cache_bytes").await > 0,
+        "and its tile"
+    );
+    let app = reachmap::http::app(ema_state_with(held - 1));
+    assert_eq!(get(&app, &uri, None).await.0, 200);
+    assert_eq!(
+        gauge(&app, "reachmap_map_cache_bytes").await,
+        0,
+        "too big to keep"
+    );
+    assert_eq!(
+        gauge(&app, "reachmap_map_cache_capacity_bytes").await,
+        held - 1
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -49,11 +49,43 @@ pub async fn readyz(State(state): State<Arc<AppState>>) -> Result<Json<HealthSta
 #[utoipa::path(get, path = "/metrics", tag = "operations", operation_id = "getMetrics",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
 pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoResponse {
-    let body = state.metrics.render(
+    let mut body = state.metrics.render(
         state.is_ready(),
         state.catalogue_size(),
         state.glide_tables.len(),
     );
+    let [(map_bytes, map_capacity), (tile_bytes, tile_capacity)] = state.tiles.usage();
+    for (name, help, value) in [
+        (
+            "reachmap_map_cache_bytes",
+            "Bytes of reachable-height maps held.",
+            map_bytes,
+        ),
+        (
+            "reachmap_map_cache_capacity_bytes",
+            "Bytes of maps the cache may hold (map_cache_bytes).",
+            map_capacity,
+        ),
+        (
+            "reachmap_tile_cache_bytes",
+            "Bytes of rendered tiles held.",
+            tile_bytes,
+        ),
+        (
+            "reachmap_tile_cache_capacity_bytes",
+            "Bytes of tiles the cache may hold (tile_cache_bytes).",
+            tile_capacity,
+        ),
+        (
+            "reachmap_solver_computations",
+            "Computations queued or running on the solver threads.",
+            state.compute.in_flight(),
+        ),
+    ] {
+        body.push_str(&format!(
+            "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {value}\n"
+        ));
+    }
     (
         [(
             header::CONTENT_TYPE,

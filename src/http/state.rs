@@ -108,7 +108,10 @@ impl AppState {
         let calm = WindCase::calm();
         cases.insert(calm.id.clone(), calm);
         AppState {
-            tiles: crate::tiles::serve::service::TileService::new(config.tile_cache_bytes),
+            tiles: crate::tiles::serve::service::TileService::new(
+                config.map_cache_bytes,
+                config.tile_cache_bytes,
+            ),
             compute: super::compute::ComputePool::new(
                 config.compute_threads,
                 config.compute_queue,

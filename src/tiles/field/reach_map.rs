@@ -167,6 +167,20 @@ impl ReachMap {
         self.skipped_sites
     }
 
+    /// Bytes the map holds of its own (the ids, the targets and their R-tree; the shared glide
+    /// table is counted by its own cache): what a cache of maps weighs it by. The tree's nodes are
+    /// counted as twice its leaves, an upper estimate for rstar's bulk-loaded trees.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let ids: usize = self
+            .site_ids
+            .iter()
+            .map(|s| s.capacity() + size_of::<String>())
+            .sum();
+        let leaves = self.tree.size() * size_of::<GeomWithData<[f64; 2], usize>>();
+        ids + self.targets.capacity() * size_of::<GeoTarget>() + 2 * leaves
+    }
+
     /// The map of `sites` for `aircraft` in `wind` ([`ReachMap::descent_of`]) with a glide table
     /// of its own, no margins, cap `cap_alt_m`.
     pub fn for_aircraft<'a>(

@@ -4,10 +4,9 @@
 //! generation drops both, and nothing built from an older one is stored or served, so no map or
 //! tile outlives the sites it was drawn from.
 
-use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use super::cache::ByteLru;
+use super::cache::{ByteLru, Weigh};
 use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::tilejson::Layer;
 
@@ -29,7 +28,13 @@ pub struct TileKey {
 }
 
 /// Maps by (aircraft, wind case), tagged with the catalogue generation they were built from.
-type Maps = (u64, HashMap<(String, String), Arc<ReachMap>>);
+type Maps = (u64, ByteLru<(String, String), ReachMap>);
+
+impl Weigh for ReachMap {
+    fn weight_bytes(&self) -> usize {
+        self.heap_bytes()
+    }
+}
 
 /// The caches; see the module docs.
 #[derive(Debug)]
@@ -40,12 +45,23 @@ pub struct TileService {
 }
 
 impl TileService {
-    /// Empty caches; at most `cache_bytes` of encoded tiles are kept.
-    pub fn new(cache_bytes: usize) -> Self {
+    /// Empty caches; at most `map_cache_bytes` of maps and `tile_cache_bytes` of encoded tiles
+    /// are kept, least recently used first out (an evicted map is rebuilt on its next use).
+    pub fn new(map_cache_bytes: usize, tile_cache_bytes: usize) -> Self {
         TileService {
-            maps: Mutex::new((0, HashMap::new())),
-            tiles: Mutex::new(ByteLru::new(cache_bytes)),
+            maps: Mutex::new((0, ByteLru::new(map_cache_bytes))),
+            tiles: Mutex::new(ByteLru::new(tile_cache_bytes)),
         }
+    }
+
+    /// (bytes held, capacity) of the map cache and of the tile cache, for `/metrics`.
+    pub fn usage(&self) -> [(usize, usize); 2] {
+        let maps = self.lock_maps();
+        let tiles = self.tiles.lock().unwrap_or_else(|p| p.into_inner());
+        [
+            (maps.1.used_bytes(), maps.1.capacity_bytes()),
+            (tiles.used_bytes(), tiles.capacity_bytes()),
+        ]
     }
 
     /// The map of (`aircraft`, `wind_case`) for the catalogue snapshot of `generation`, built by
@@ -64,7 +80,7 @@ impl TileService {
             let mut g = self.lock_maps();
             if generation > g.0 {
                 g.0 = generation;
-                g.1.clear();
+                g.1 = ByteLru::new(g.1.capacity_bytes());
                 self.clear_tiles();
             }
             if generation == g.0 {
@@ -78,7 +94,11 @@ impl TileService {
         if generation != g.0 {
             return Ok(built);
         }
-        Ok(g.1.entry(key).or_insert(built).clone())
+        if let Some(first) = g.1.get(&key) {
+            return Ok(first);
+        }
+        g.1.insert(key, built.clone());
+        Ok(built)
     }
 
     /// The map of (`aircraft`, `wind_case`) for `generation` if it is built (no building).
@@ -88,12 +108,11 @@ impl TileService {
         aircraft: &str,
         wind_case: &str,
     ) -> Option<Arc<ReachMap>> {
-        let g = self.lock_maps();
+        let mut g = self.lock_maps();
         if g.0 != generation {
             return None;
         }
         g.1.get(&(aircraft.to_string(), wind_case.to_string()))
-            .cloned()
     }
 
     fn lock_maps(&self) -> std::sync::MutexGuard<'_, Maps> {
@@ -134,7 +153,7 @@ mod tests {
 
     #[test]
     fn maps_are_built_once_per_snapshot_and_tiles_dropped_on_a_swap() {
-        let svc = TileService::new(1000);
+        let svc = TileService::new(1000, 1000);
         let key = TileKey {
             generation: 0,
             aircraft: "a".into(),
@@ -170,7 +189,7 @@ mod tests {
 
     #[test]
     fn an_older_generation_neither_rolls_the_cache_back_nor_stores_tiles() {
-        let svc = TileService::new(1000);
+        let svc = TileService::new(1000, 1000);
         let fail = || -> Result<ReachMap, ()> { Err(()) };
         assert!(svc.map(3, "a", "calm", fail).is_err());
         svc.store_tile(tile_key(3), vec![3u8; 10].into());
