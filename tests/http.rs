@@ -1166,6 +1166,55 @@ fn wind_cases_crud_auth_and_survive_a_restart() {
     assert_eq!(r.json()["solver"], "table");
 }
 
+/// The finding: wind cases had no size cap and could not be deleted. A description is at most
+/// 1024 bytes; a deleted case is gone after a restart, its id free, and a new case of that id
+/// is flown with its own wind (nothing of the old one is kept).
+#[test]
+fn wind_cases_are_capped_in_size_and_can_be_deleted() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let url = s.url("/v1/wind-cases");
+    let long = json!({"id": "long", "description": "x".repeat(1025), "knots": []});
+    let p = send("POST", &url, Some("s3cret"), &long).problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "description", "{p}");
+    let case = |from: f64| {
+        json!({"id": "gusty", "description": "test", "knots": [
+            {"alt_m": 0.0, "from_deg": from, "speed_mps": 15.0}]})
+    };
+    assert_eq!(send("POST", &url, Some("s3cret"), &case(0.0)).status, 201);
+    let q = "/v1/reach/height?lat=52.95&lon=-1.2&aircraft=c182&wind_case=gusty";
+    let site = egnx("h");
+    assert_eq!(
+        send("PUT", &s.url("/v1/sites/api:h"), Some("s3cret"), &site).status,
+        201
+    );
+    let north = get_url(&s.url(q)).json();
+    let delete = |id: &str, key: Option<&str>| {
+        let mut req = ureq::delete(&s.url(&format!("/v1/wind-cases/{id}")));
+        if let Some(k) = key {
+            req = req.set("Authorization", &format!("Bearer {k}"));
+        }
+        into_resp(req.call())
+    };
+    delete("gusty", None).problem(401);
+    delete("calm", Some("s3cret")).problem(409);
+    assert_eq!(delete("gusty", Some("s3cret")).status, 204);
+    delete("gusty", Some("s3cret")).problem(404);
+    get_url(&s.url("/v1/wind-cases/gusty")).problem(404);
+    get_url(&s.url(q)).problem(404);
+    // The id again, the wind from the south now: a different map, not the cached one.
+    assert_eq!(send("POST", &url, Some("s3cret"), &case(180.0)).status, 201);
+    let south = get_url(&s.url(q)).json();
+    assert_ne!(
+        north["required_alt_m"], south["required_alt_m"],
+        "{north} {south}"
+    );
+    assert_eq!(delete("gusty", Some("s3cret")).status, 204);
+    drop(s);
+    let s = server_with_db(&dir);
+    get_url(&s.url("/v1/wind-cases/gusty")).problem(404);
+}
+
 #[test]
 fn writes_are_forbidden_without_a_configured_key() {
     let s = Server::start(Config::default());

@@ -28,22 +28,46 @@ pub struct WindCaseRecord {
     pub knots: Vec<KnotRecord>,
 }
 
+/// What storing a new wind case did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WindCaseInsert {
+    /// Stored.
+    Created,
+    /// The id exists; nothing written.
+    Exists,
+    /// The store already holds the most cases allowed; nothing written.
+    Full,
+}
+
 impl SqliteStore {
-    /// Store a new wind case in one transaction; `false` (and nothing written) if the id exists.
+    /// Store a new wind case in one transaction unless the id exists or `max_cases` are stored.
     /// The transaction takes the write lock at once (`BEGIN IMMEDIATE`, waiting out the busy
-    /// timeout) and the existence check is the insert itself, so of concurrent creators of one
-    /// id exactly one succeeds.
-    pub fn insert_wind_case(&mut self, case: &WindCaseRecord) -> Result<bool, StoreError> {
+    /// timeout) and the checks are inside it, so of concurrent creators of one id exactly one
+    /// succeeds and the count never passes `max_cases`.
+    pub fn insert_wind_case(
+        &mut self,
+        case: &WindCaseRecord,
+        max_cases: usize,
+    ) -> Result<WindCaseInsert, StoreError> {
         let tx = self
             .conn
             .transaction_with_behavior(TransactionBehavior::Immediate)?;
-        let inserted = tx.execute(
-            "INSERT INTO wind_cases (id, description) VALUES (?1, ?2) ON CONFLICT (id) DO NOTHING",
+        let exists: bool = tx.query_row(
+            "SELECT EXISTS (SELECT 1 FROM wind_cases WHERE id = ?1)",
+            params![case.id],
+            |r| r.get(0),
+        )?;
+        if exists {
+            return Ok(WindCaseInsert::Exists);
+        }
+        let stored: i64 = tx.query_row("SELECT COUNT(*) FROM wind_cases", [], |r| r.get(0))?;
+        if stored >= i64::try_from(max_cases).unwrap_or(i64::MAX) {
+            return Ok(WindCaseInsert::Full);
+        }
+        tx.execute(
+            "INSERT INTO wind_cases (id, description) VALUES (?1, ?2)",
             params![case.id, case.description],
         )?;
-        if inserted == 0 {
-            return Ok(false);
-        }
         for (seq, k) in case.knots.iter().enumerate() {
             tx.execute(
                 "INSERT INTO wind_case_knots (case_id, seq, alt_m, from_deg, speed_mps) \
@@ -52,7 +76,21 @@ impl SqliteStore {
             )?;
         }
         tx.commit()?;
-        Ok(true)
+        Ok(WindCaseInsert::Created)
+    }
+
+    /// Delete a wind case and its knots in one transaction; `false` if there was none.
+    pub fn delete_wind_case(&mut self, id: &str) -> Result<bool, StoreError> {
+        let tx = self
+            .conn
+            .transaction_with_behavior(TransactionBehavior::Immediate)?;
+        tx.execute(
+            "DELETE FROM wind_case_knots WHERE case_id = ?1",
+            params![id],
+        )?;
+        let deleted = tx.execute("DELETE FROM wind_cases WHERE id = ?1", params![id])?;
+        tx.commit()?;
+        Ok(deleted > 0)
     }
 
     /// Every stored wind case, by id, with its knots in ascending altitude.
@@ -115,14 +153,57 @@ mod tests {
         let path = dir.path().join("w.db");
         {
             let mut store = SqliteStore::open(&path).unwrap();
-            assert!(store.insert_wind_case(&case("b")).unwrap());
-            assert!(store.insert_wind_case(&case("a")).unwrap());
+            let created = WindCaseInsert::Created;
+            assert_eq!(store.insert_wind_case(&case("b"), 9).unwrap(), created);
+            assert_eq!(store.insert_wind_case(&case("a"), 9).unwrap(), created);
             let mut other = case("a");
             other.description = "second".into();
-            assert!(!store.insert_wind_case(&other).unwrap(), "id taken");
+            assert_eq!(
+                store.insert_wind_case(&other, 9).unwrap(),
+                WindCaseInsert::Exists,
+                "id taken"
+            );
         }
         let store = SqliteStore::open(&path).unwrap();
         let got = store.wind_cases().unwrap();
         assert_eq!(got, vec![case("a"), case("b")]);
+    }
+
+    #[test]
+    fn the_count_is_capped_and_a_deleted_case_frees_its_place_and_id() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut store = SqliteStore::open(&dir.path().join("w.db")).unwrap();
+        assert_eq!(
+            store.insert_wind_case(&case("a"), 2).unwrap(),
+            WindCaseInsert::Created
+        );
+        assert_eq!(
+            store.insert_wind_case(&case("b"), 2).unwrap(),
+            WindCaseInsert::Created
+        );
+        assert_eq!(
+            store.insert_wind_case(&case("c"), 2).unwrap(),
+            WindCaseInsert::Full
+        );
+        assert!(store.delete_wind_case("a").unwrap());
+        assert!(!store.delete_wind_case("a").unwrap(), "gone already");
+        assert_eq!(
+            store.insert_wind_case(&case("c"), 2).unwrap(),
+            WindCaseInsert::Created
+        );
+        let mut again = case("a");
+        again.knots.truncate(1);
+        assert_eq!(
+            store.insert_wind_case(&again, 3).unwrap(),
+            WindCaseInsert::Created
+        );
+        let got = store.wind_cases().unwrap();
+        let ids: Vec<&str> = got.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(ids, ["a", "b", "c"]);
+        assert_eq!(
+            got[0].knots.len(),
+            1,
+            "no knot of the deleted case survives"
+        );
     }
 }

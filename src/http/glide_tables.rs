@@ -80,6 +80,11 @@ impl GlideTables {
         self.tables.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// Drop every table of wind case `wind_case` (it was deleted; a new case may take its id).
+    pub fn forget_wind_case(&self, wind_case: &str) {
+        self.lock().retain(|k| k.wind_case != wind_case);
+    }
+
     /// How many tables are held.
     pub fn len(&self) -> usize {
         self.lock().len()

@@ -247,15 +247,40 @@ impl AppState {
         built
     }
 
-    /// Add a wind case; `false` (and no change) if the id is taken.
+    /// Remove wind case `id` and everything derived from it (glide tables, maps, tiles); `false`
+    /// if there was none.
+    pub fn remove_wind_case(&self, id: &str) -> bool {
+        let removed = {
+            let mut guard = self.wind_cases.write().unwrap_or_else(|p| p.into_inner());
+            let mut next = (**guard).clone();
+            let removed = next.remove(id).is_some();
+            *guard = Arc::new(next);
+            removed
+        };
+        self.forget_wind_case(id);
+        removed
+    }
+
+    /// Drop the glide tables, maps and tiles of wind case `id`.
+    fn forget_wind_case(&self, id: &str) {
+        self.glide_tables.forget_wind_case(id);
+        self.tiles.forget_wind_case(id);
+    }
+
+    /// Add a wind case, dropping anything still derived from an earlier case of its id; `false`
+    /// (and no change) if the id is taken.
     pub fn insert_wind_case(&self, case: WindCase) -> bool {
         let mut guard = self.wind_cases.write().unwrap_or_else(|p| p.into_inner());
         if guard.contains_key(&case.id) {
             return false;
         }
+        let id = case.id.clone();
         let mut next = (**guard).clone();
-        next.insert(case.id.clone(), case);
+        next.insert(id.clone(), case);
         *guard = Arc::new(next);
+        drop(guard);
+        // Nothing of an earlier case of this id (deleted, or a build that outlived it) is kept.
+        self.forget_wind_case(&id);
         true
     }
 }

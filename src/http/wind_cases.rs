@@ -1,17 +1,19 @@
-//! `GET /v1/wind-cases`, `GET /v1/wind-cases/{id}`, `POST /v1/wind-cases`: named wind profiles
+//! `GET /v1/wind-cases`, `GET /v1/wind-cases/{id}`, `POST /v1/wind-cases`,
+//! `DELETE /v1/wind-cases/{id}`: named wind profiles
 //! (method §8 knots: altitude AMSL, meteorological from-direction, speed) that reach and
 //! footprint queries refer to with `wind_case=<id>`. `calm` always exists.
 //!
 //! Wind cases are stored in the catalogue database (written there first, then made visible) and
-//! loaded at start-up; creating one needs the API key. Each case's glide tables are built in the
-//! background when it is created or loaded.
+//! loaded at start-up; creating or deleting one needs the API key. At most `MAX_WIND_CASES` are
+//! stored. Each case's glide tables are built in the background when it is created or loaded;
+//! deleting a case drops its tables, maps and tiles.
 
 use super::error::ApiError;
 use super::input::json_body::JsonBody;
-use super::input::wind_case::WindCase;
+use super::input::wind_case::{WindCase, CALM, MAX_WIND_CASES};
 use super::middleware::auth::WriteAccess;
 use super::state::AppState;
-use crate::catalogue::wind_case_store::WindCaseRecord;
+use crate::catalogue::wind_case_store::{WindCaseInsert, WindCaseRecord};
 use crate::catalogue::SqliteStore;
 use axum::extract::{Path, State};
 use axum::http::{header, StatusCode};
@@ -78,10 +80,20 @@ pub async fn create(
     // The database first: a case the service answered 201 for survives a restart.
     let db_path = state.config.db_path.clone();
     let record = WindCaseRecord::from(&case);
-    let stored =
-        tokio::task::spawn_blocking(move || SqliteStore::open(&db_path)?.insert_wind_case(&record))
-            .await??;
-    if !stored || !state.insert_wind_case(case.clone()) {
+    let stored = tokio::task::spawn_blocking(move || {
+        SqliteStore::open(&db_path)?.insert_wind_case(&record, MAX_WIND_CASES)
+    })
+    .await??;
+    match stored {
+        WindCaseInsert::Created => {}
+        WindCaseInsert::Exists => return Err(conflict()),
+        WindCaseInsert::Full => {
+            return Err(ApiError::Conflict(format!(
+                "{MAX_WIND_CASES} wind cases are stored, the most allowed: DELETE /v1/wind-cases/{{id}} one first"
+            )))
+        }
+    }
+    if !state.insert_wind_case(case.clone()) {
         return Err(conflict());
     }
     // Its tables are built in the background so the first reach query with it is fast.
@@ -95,9 +107,40 @@ pub async fn create(
     ))
 }
 
+/// Delete a wind case (bearer API key): 204, 404 if there is none, 409 for the built-in `calm`.
+#[utoipa::path(delete, path = "/v1/wind-cases/{id}", tag = "wind", operation_id = "deleteWindCase",
+    params(("id" = String, Path, description = "wind case id")),
+    security(("api_key" = [])),
+    responses((status = 204, description = "deleted"),
+              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 404, body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 409, description = "`calm` is built in", body = super::error::Problem, content_type = "application/problem+json")))]
+pub async fn remove(
+    State(state): State<Arc<AppState>>,
+    _auth: WriteAccess,
+    Path(id): Path<String>,
+) -> Result<StatusCode, ApiError> {
+    if id == CALM {
+        return Err(ApiError::Conflict(
+            "`calm` is built in and cannot be deleted".to_string(),
+        ));
+    }
+    // The database first: a case the service answered 204 for stays deleted after a restart.
+    let db_path = state.config.db_path.clone();
+    let key = id.clone();
+    let deleted =
+        tokio::task::spawn_blocking(move || SqliteStore::open(&db_path)?.delete_wind_case(&key))
+            .await??;
+    if !state.remove_wind_case(&id) && !deleted {
+        return Err(ApiError::NotFound(format!("no wind case `{id}`")));
+    }
+    Ok(StatusCode::NO_CONTENT)
+}
+
 /// The wind-case routes.
 pub fn router() -> Router<Arc<AppState>> {
     Router::new()
         .route("/v1/wind-cases", get(list).post(create))
-        .route("/v1/wind-cases/{id}", get(show))
+        .route("/v1/wind-cases/{id}", get(show).delete(remove))
 }

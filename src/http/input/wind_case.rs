@@ -10,6 +10,10 @@ use utoipa::ToSchema;
 
 /// Most knots one wind case may have.
 pub const MAX_KNOTS: usize = 64;
+/// Longest description, bytes.
+pub const MAX_DESCRIPTION_BYTES: usize = 1024;
+/// Most wind cases stored (besides the built-in `calm`): each costs a glide table per aircraft.
+pub const MAX_WIND_CASES: usize = 256;
 
 /// One knot of a wind profile (method §8): the wind at one altitude.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -30,7 +34,7 @@ pub struct WindKnotDto {
 pub struct WindCase {
     /// Identifier: 1–64 of `a-z 0-9 _ -`, starting with a letter or digit.
     pub id: String,
-    /// Free-text description (source of the forecast, time of validity, ...).
+    /// Free-text description (source of the forecast, time of validity, ...; at most 1024 bytes).
     #[serde(default)]
     pub description: String,
     /// Knots, ascending in altitude (at most 64).
@@ -123,6 +127,15 @@ impl WindCase {
             bad.push(InvalidParam::new(
                 "id",
                 "1-64 characters of a-z, 0-9, _ and -, starting with a letter or digit",
+            ));
+        }
+        if self.description.len() > MAX_DESCRIPTION_BYTES {
+            bad.push(InvalidParam::new(
+                "description",
+                format!(
+                    "{} bytes; allowed at most {MAX_DESCRIPTION_BYTES}",
+                    self.description.len()
+                ),
             ));
         }
         if self.knots.len() > MAX_KNOTS {

@@ -85,6 +85,14 @@ impl<K: Clone + Eq + Hash, V: Weigh + ?Sized> ByteLru<K, V> {
         }
     }
 
+    /// Drop every entry whose key `keep` refuses.
+    pub fn retain(&mut self, keep: impl Fn(&K) -> bool) {
+        let gone: Vec<K> = self.entries.keys().filter(|k| !keep(k)).cloned().collect();
+        for k in gone {
+            self.remove(&k);
+        }
+    }
+
     /// The capacity, bytes.
     pub fn capacity_bytes(&self) -> usize {
         self.capacity_bytes
@@ -135,6 +143,17 @@ mod tests {
         c.insert(1, blob(6));
         c.insert(1, blob(4));
         assert_eq!((c.len(), c.used_bytes()), (1, 4));
+    }
+
+    #[test]
+    fn retain_drops_the_refused_keys_and_their_bytes() {
+        let mut c = ByteLru::new(100);
+        for (k, n) in [(1, 10), (2, 20), (3, 30)] {
+            c.insert(k, blob(n));
+        }
+        c.retain(|k| *k != 2);
+        assert_eq!((c.len(), c.used_bytes()), (2, 40));
+        assert!(c.get(&2).is_none() && c.get(&3).is_some());
     }
 
     proptest! {

@@ -125,6 +125,16 @@ impl TileService {
         *t = ByteLru::new(capacity);
     }
 
+    /// Drop every map and tile of wind case `wind_case` (it was deleted; a new case may take
+    /// its id).
+    pub fn forget_wind_case(&self, wind_case: &str) {
+        self.lock_maps().1.retain(|(_, w)| w != wind_case);
+        self.tiles
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .retain(|t| t.wind_case != wind_case);
+    }
+
     /// A cached tile.
     pub fn cached_tile(&self, key: &TileKey) -> Option<Arc<[u8]>> {
         self.tiles
