@@ -129,11 +129,12 @@ impl ComputePool {
         let (answer, answered) = tokio::sync::oneshot::channel();
         let in_flight = InFlight::enter(&self.in_flight);
         let job: Job = Box::new(move || {
-            let _counted = in_flight;
             let result = deadline
                 .check()
                 .map_err(ApiError::from)
                 .and_then(|()| work(&deadline));
+            // Counted out before the answer, so whoever gets it sees the computation done.
+            drop(in_flight);
             let _ = answer.send(result);
         });
         self.jobs.try_send(job).map_err(|e| match e {
