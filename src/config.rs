@@ -25,6 +25,8 @@
 //! | `compute_queue` | `REACHMAP_COMPUTE_QUEUE` | – | 256 (computations waiting for a solver thread; more are refused with 503) |
 //! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
 //! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
+//! | `terrain_clearance_m` | `REACHMAP_TERRAIN_CLEARANCE_M` | – | 150 (height kept above terrain en route; ≥ 0) |
+//! | `circuit_clearance_m` | `REACHMAP_CIRCUIT_CLEARANCE_M` | – | 50 (inside the circuit area; ≤ `terrain_clearance_m`) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
 //! | `map_cache_bytes` | `REACHMAP_MAP_CACHE_BYTES` | – | 256 MiB (reachable-height maps kept in memory, least recently used out; a world map is about 18 MB) |
 //! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=60, must-revalidate` (with the ETag: a catalogue change reaches clients within a minute) |
@@ -110,6 +112,10 @@ pub struct ConfigLayer {
     pub dem: Option<PathBuf>,
     /// Bytes of DEM blocks kept in memory.
     pub dem_cache_bytes: Option<usize>,
+    /// Default height kept above the terrain en route, m.
+    pub terrain_clearance_m: Option<f64>,
+    /// Default height kept above the terrain inside the circuit area, m.
+    pub circuit_clearance_m: Option<f64>,
     /// Bytes of rendered tiles kept in memory.
     pub tile_cache_bytes: Option<usize>,
     /// Bytes of reachable-height maps kept in memory.
@@ -218,6 +224,9 @@ pub struct Config {
     pub dem: Option<PathBuf>,
     /// Bytes of DEM blocks kept in memory (0 ..= 4 GiB; at least one block is always kept).
     pub dem_cache_bytes: usize,
+    /// Default clearances of the terrain checks (a query's `terrain_clearance_m` and
+    /// `circuit_clearance_m` override them).
+    pub clearances: crate::flight::reach::terrain::Clearances,
     /// Bytes of rendered tiles kept in memory (0 ..= 4 GiB; 0 disables the cache).
     pub tile_cache_bytes: usize,
     /// Bytes of reachable-height maps kept in memory (0 ..= 16 GiB; 0 builds every map per
@@ -253,6 +262,7 @@ impl Default for Config {
             compute_queue: 256,
             dem: None,
             dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
+            clearances: Default::default(),
             tile_cache_bytes: 64 << 20,
             map_cache_bytes: 256 << 20,
             tile_cache_control: "public, max-age=60, must-revalidate".to_string(),
@@ -335,6 +345,8 @@ impl ConfigLayer {
                 .filter(|p| !p.is_empty())
                 .map(PathBuf::from),
             dem_cache_bytes: parsed(&get, "REACHMAP_DEM_CACHE_BYTES", "an integer")?,
+            terrain_clearance_m: parsed(&get, "REACHMAP_TERRAIN_CLEARANCE_M", "a number")?,
+            circuit_clearance_m: parsed(&get, "REACHMAP_CIRCUIT_CLEARANCE_M", "a number")?,
             tile_cache_bytes: parsed(&get, "REACHMAP_TILE_CACHE_BYTES", "an integer")?,
             map_cache_bytes: parsed(&get, "REACHMAP_MAP_CACHE_BYTES", "an integer")?,
             tile_cache_control: get("REACHMAP_TILE_CACHE_CONTROL"),
@@ -365,6 +377,8 @@ impl ConfigLayer {
             compute_queue: over.compute_queue.or(self.compute_queue),
             dem: over.dem.or(self.dem),
             dem_cache_bytes: over.dem_cache_bytes.or(self.dem_cache_bytes),
+            terrain_clearance_m: over.terrain_clearance_m.or(self.terrain_clearance_m),
+            circuit_clearance_m: over.circuit_clearance_m.or(self.circuit_clearance_m),
             tile_cache_bytes: over.tile_cache_bytes.or(self.tile_cache_bytes),
             map_cache_bytes: over.map_cache_bytes.or(self.map_cache_bytes),
             tile_cache_control: over.tile_cache_control.or(self.tile_cache_control),
@@ -398,6 +412,20 @@ impl ConfigLayer {
             compute_queue: self.compute_queue.unwrap_or(d.compute_queue),
             dem: self.dem.or(d.dem),
             dem_cache_bytes: self.dem_cache_bytes.unwrap_or(d.dem_cache_bytes),
+            clearances: crate::flight::reach::terrain::Clearances::new(
+                self.terrain_clearance_m
+                    .unwrap_or(d.clearances.en_route_m()),
+                self.circuit_clearance_m.unwrap_or(d.clearances.circuit_m()),
+            )
+            .map_err(|e| ConfigError::Invalid {
+                key: if e.field == "terrain_clearance_m" {
+                    "terrain_clearance_m (REACHMAP_TERRAIN_CLEARANCE_M)"
+                } else {
+                    "circuit_clearance_m (REACHMAP_CIRCUIT_CLEARANCE_M)"
+                },
+                value: e.value.to_string(),
+                reason: e.allowed.to_string(),
+            })?,
             tile_cache_bytes: self.tile_cache_bytes.unwrap_or(d.tile_cache_bytes),
             map_cache_bytes: self.map_cache_bytes.unwrap_or(d.map_cache_bytes),
             tile_cache_control: self.tile_cache_control.unwrap_or(d.tile_cache_control),

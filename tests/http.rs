@@ -8,8 +8,10 @@ use reachmap::flight::Physics;
 use reachmap::flight::Vec2;
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::http::{self, state::AppState};
+use reachmap::terrain::DemCache;
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Read};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -31,7 +33,15 @@ impl Server {
         ready: bool,
         make_app: impl FnOnce(Arc<AppState>) -> Router + Send + 'static,
     ) -> Server {
-        let state = Arc::new(AppState::new(config));
+        Self::start_state(AppState::new(config), ready, make_app)
+    }
+
+    fn start_state(
+        state: AppState,
+        ready: bool,
+        make_app: impl FnOnce(Arc<AppState>) -> Router + Send + 'static,
+    ) -> Server {
+        let state = Arc::new(state);
         state.set_ready(ready);
         let (addr_tx, addr_rx) = std::sync::mpsc::channel();
         let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
@@ -168,6 +178,11 @@ fn send(method: &str, url: &str, key: Option<&str>, body: &Value) -> Resp {
 
 /// A server over a fresh, empty catalogue database in `dir`.
 fn server_with_db(dir: &tempfile::TempDir) -> Server {
+    server_with_db_and_dem(dir, None)
+}
+
+/// A server on a fresh catalogue in `dir`, checking paths against the DEM `dem` if given.
+fn server_with_db_and_dem(dir: &tempfile::TempDir, dem: Option<&str>) -> Server {
     let cfg = ConfigLayer {
         api_key: Some("s3cret".into()),
         db_path: Some(dir.path().join("catalogue.db")),
@@ -176,7 +191,12 @@ fn server_with_db(dir: &tempfile::TempDir) -> Server {
     }
     .resolve()
     .unwrap();
-    Server::start_with(cfg, false, |state| {
+    let mut state = AppState::new(cfg);
+    if let Some(rel) = dem {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel);
+        state = state.with_terrain(Arc::new(DemCache::open(&path, 8 << 20).unwrap()));
+    }
+    Server::start_state(state, false, |state| {
         state.load_catalogue().unwrap();
         http::app(state)
     })
@@ -448,7 +468,11 @@ fn sites_paging_bbox_and_validation() {
 /// 000, 1088 m AMSL, field 93 m, wind 270/10 kt, 45° bank; plus a far-away site the glide bound
 /// must exclude.
 fn ema_server(dir: &tempfile::TempDir) -> (Server, f64, f64) {
-    let s = server_with_db(dir);
+    ema_server_with_dem(dir, None)
+}
+
+fn ema_server_with_dem(dir: &tempfile::TempDir, dem: Option<&str>) -> (Server, f64, f64) {
+    let s = server_with_db_and_dem(dir, dem);
     let mut rwy = egnx("egnx");
     rwy["ends"][0]["elevation_m"] = json!(93.0);
     rwy["ends"][1]["elevation_m"] = json!(93.0);
@@ -533,6 +557,72 @@ fn reach_prefers_runway_27_with_the_papers_excess() {
         b["results"][2]["problem"]["invalid_params"][0]["name"],
         "lat"
     );
+}
+
+/// With the shipped DEM the East Midlands answer keeps runway 27 first and says how it was
+/// checked (the 5′ world DEM there: coarse); `terrain=false` gives the flat-earth answer without
+/// the terrain fields; an aircraft under the ground and bad clearances are 422s naming the field.
+#[test]
+fn reach_checks_the_flown_paths_against_the_dem() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, lat, lon) = ema_server_with_dem(&dir, Some("data/dem/reachmap.vrt"));
+    let q = format!(
+        "/v1/reach?lat={lat}&lon={lon}&alt_m=1088&heading_deg=0&aircraft=c182&wind=270/10kt&bank_deg=45&circuit_bank_deg=45"
+    );
+    let on = get_url(&s.url(&q));
+    assert_eq!(on.status, 200, "{}", on.body);
+    let on = on.json();
+    let best = &on["sites"][0];
+    assert_eq!(best["site_id"], "api:egnx");
+    assert!((best["landing_heading_deg"].as_f64().unwrap() - 268.2).abs() < 1.0);
+    assert_eq!(best["reachable"], true);
+    assert_eq!(best["terrain"], "coarse");
+    assert_eq!(best["terrain_blocked"], false);
+    assert!(best["terrain_dem"]
+        .as_str()
+        .unwrap()
+        .ends_with("reachmap.vrt"));
+    assert!((best["terrain_cell_m"].as_f64().unwrap() - 9266.0).abs() < 20.0);
+    assert!(best["min_clearance_m"].as_f64().unwrap() >= 50.0, "{best}");
+    assert!(best["critical_lat"].is_number() && best["critical_path_alt_m"].is_number());
+    assert_eq!(on["query"]["terrain"], true);
+    assert_eq!(on["query"]["terrain_clearance_m"], 150.0);
+    assert_eq!(on["query"]["circuit_clearance_m"], 50.0);
+    let off = get_url(&s.url(&format!("{q}&terrain=false"))).json();
+    assert_eq!(off["query"]["terrain"], false);
+    assert!(
+        off["sites"][0].get("terrain").is_none(),
+        "{}",
+        off["sites"][0]
+    );
+    assert_eq!(off["sites"][0]["excess_m"], best["excess_m"]);
+    let tight = get_url(&s.url(&format!(
+        "{q}&terrain_clearance_m=400&circuit_clearance_m=200"
+    )))
+    .json();
+    assert_eq!(tight["sites"][0]["terrain_blocked"], true, "{tight}");
+    assert_eq!(tight["sites"][0]["reachable"], false);
+    let ground = get_url(&s.url(&format!(
+        "/v1/reach?lat={lat}&lon={lon}&alt_m=60&heading_deg=0&aircraft=c182"
+    )))
+    .problem(422);
+    assert_eq!(ground["invalid_params"][0]["name"], "alt_m");
+    let reason = ground["invalid_params"][0]["reason"].as_str().unwrap();
+    assert!(reason.contains("below the terrain"), "{reason}");
+    for (param, name) in [
+        ("terrain_clearance_m=-1", "terrain_clearance_m"),
+        ("circuit_clearance_m=200", "circuit_clearance_m"),
+    ] {
+        let p = get_url(&s.url(&format!("{q}&{param}"))).problem(422);
+        assert_eq!(p["invalid_params"][0]["name"], name, "{p}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (flat, lat, lon) = ema_server(&dir);
+    let p = get_url(&flat.url(&format!(
+        "/v1/reach?lat={lat}&lon={lon}&alt_m=1088&heading_deg=0&aircraft=c182&terrain=true"
+    )))
+    .problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "terrain");
 }
 
 /// One test strip: id, west end, east end, elevation (m).

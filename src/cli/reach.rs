@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
-use super::dem_arg::DemArg;
+use super::dem_arg::{CliTerrain, DemArg};
 use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::CliError;
 use crate::aircraft::Aircraft;
@@ -16,8 +16,11 @@ use crate::catalogue::landing::landing_options;
 use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::manoeuvre::circuit::bank_range;
+use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::situation::{ScheduleEcho, Situation};
+use crate::terrain::statement::OptionTerrain;
+use crate::terrain::DemGrid;
 
 /// Output format of `reach`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -99,7 +102,10 @@ pub fn circuit_bank_rad(
 /// Run `reachmap reach`.
 pub fn run(args: &ReachArgs) -> Result<(), CliError> {
     let flight = args.flight.validate()?;
-    args.terrain.open()?;
+    let terrain = args.terrain.open()?;
+    if let Some(t) = &terrain {
+        t.check_ground(&flight.frame, flight.start.alt_m)?;
+    }
     let sites = match (&args.sites, &args.db) {
         (Some(path), _) => sites_file(path)?,
         (None, db) => super::db::sites_near(db.as_deref(), flight.frame.origin(), args.radius_km)?,
@@ -132,11 +138,16 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
         circuit_bank_rad: bank,
         margins,
     };
-    let results =
+    let mut results =
         reach(&flight.descent, &query, &options).map_err(|e| CliError::Other(e.into()))?;
+    if let Some(t) = &terrain {
+        let grid = DemGrid::new(&t.dem, &flight.frame).map_err(|e| CliError::Other(e.into()))?;
+        check_reach_terrain(&flight.descent, &query, &mut results, &grid, &t.settings)
+            .map_err(|e| CliError::Other(anyhow::anyhow!("terrain check: {e}")))?;
+    }
     match args.format {
-        ReachFormat::Json => print_json(&results, &sites, &flight, &margins),
-        ReachFormat::Table => print_table(&results, &sites),
+        ReachFormat::Json => print_json(&results, &sites, &flight, &margins, terrain.as_ref()),
+        ReachFormat::Table => print_table(&results, &sites, terrain.is_some()),
     }
 }
 
@@ -145,6 +156,7 @@ fn print_json(
     sites: &[Site],
     flight: &Situation,
     m: &Margins,
+    terrain: Option<&CliTerrain>,
 ) -> Result<(), CliError> {
     let frame = &flight.frame;
     let sites: Vec<_> = results
@@ -152,7 +164,7 @@ fn print_json(
         .map(|r| {
             let site = &sites[r.option.site_index];
             let join = frame.to_latlon(r.join.point);
-            json!({
+            let mut row = json!({
                 "site_id": site.id,
                 "name": site.name,
                 "landing_heading_deg": r.option.landing_heading_rad.to_degrees(),
@@ -169,10 +181,18 @@ fn print_json(
                 "turn_deg": r.turn_rad.map(f64::to_degrees),
                 "schedule": r.schedule.map(ScheduleEcho::from),
                 "headwind_mps": r.headwind_mps,
-            })
+            });
+            if let (Some(t), Some(check)) = (terrain, &r.terrain) {
+                let fields = serde_json::to_value(OptionTerrain::new(check, frame, &t.dem))?;
+                if let (Some(row), Some(fields)) = (row.as_object_mut(), fields.as_object()) {
+                    row.extend(fields.clone());
+                }
+            }
+            Ok(row)
         })
-        .collect();
-    let doc = json!({
+        .collect::<Result<_, serde_json::Error>>()
+        .map_err(|e| CliError::Other(e.into()))?;
+    let mut doc = json!({
         "sites": sites,
         "margins": {
             "arrival_height_m": m.arrival_height_m,
@@ -181,14 +201,24 @@ fn print_json(
         },
         "speeds": speeds_json(flight),
     });
+    if let (Some(t), Some(doc)) = (terrain, doc.as_object_mut()) {
+        doc.insert(
+            "terrain".into(),
+            json!({
+                "terrain_dem": t.dem.path(),
+                "terrain_clearance_m": t.settings.clearances.en_route_m(),
+                "circuit_clearance_m": t.settings.clearances.circuit_m(),
+            }),
+        );
+    }
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Other(e.into()))?;
     println!("{text}");
     Ok(())
 }
 
-fn print_table(results: &[ReachResult], sites: &[Site]) -> Result<(), CliError> {
+fn print_table(results: &[ReachResult], sites: &[Site], terrain: bool) -> Result<(), CliError> {
     println!(
-        "{:<16} {:>5} {:<14} {:<8} {:>9} {:>10} {:>9} {:>9} {:>14}  reachable",
+        "{:<16} {:>5} {:<14} {:<8} {:>9} {:>10} {:>9} {:>9} {:>14}  reachable{}",
         "site",
         "land",
         "circuit",
@@ -197,12 +227,13 @@ fn print_table(results: &[ReachResult], sites: &[Site]) -> Result<(), CliError> 
         "distance",
         "req h",
         "excess",
-        "after margins"
+        "after margins",
+        if terrain { "  terrain" } else { "" }
     );
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.0}"));
     for r in results {
         println!(
-            "{:<16} {:>4.0}° {:<14} {:<8} {:>7.0} m {:>8.0} m {:>7} m {:>7} m {:>12} m  {}",
+            "{:<16} {:>4.0}° {:<14} {:<8} {:>7.0} m {:>8.0} m {:>7} m {:>7} m {:>12} m  {}{}",
             sites[r.option.site_index].id,
             r.option.landing_heading_rad.to_degrees(),
             r.join.direction.name(),
@@ -212,8 +243,22 @@ fn print_table(results: &[ReachResult], sites: &[Site]) -> Result<(), CliError> 
             opt(r.required_height_m),
             opt(r.excess_m),
             opt(r.excess_after_margins_m),
-            if r.reachable { "yes" } else { "no" }
+            if r.reachable { "yes" } else { "no" },
+            r.terrain.map_or(String::new(), |t| {
+                let pad = if r.reachable { 6 } else { 7 };
+                format!("{:pad$}  {}", "", terrain_word(&t))
+            }),
         );
     }
     Ok(())
+}
+
+/// The table's terrain column: `blocked at 512 m` (the clearance at the critical point), or the
+/// state of the check.
+fn terrain_word(t: &crate::flight::reach::terrain::TerrainCheck) -> String {
+    let state = crate::terrain::statement::status(t.first_unknown.is_none(), t.coarse);
+    match (t.blocked, t.min_clearance_m()) {
+        (true, Some(c)) => format!("blocked ({c:.0} m clear, {state})"),
+        _ => state.to_string(),
+    }
 }

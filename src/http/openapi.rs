@@ -6,6 +6,7 @@
 
 use super::input::flight_query::FLIGHT_PARAMS;
 use super::input::spec::{Kind, Location, Param};
+use super::input::terrain_query::TERRAIN_PARAMS;
 use super::public_url::base_url;
 use super::state::AppState;
 use super::wind_cases;
@@ -91,7 +92,7 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
         (
             "/v1/reach",
             "get",
-            all(&[FLIGHT_PARAMS, reach::REACH_PARAMS]),
+            all(&[FLIGHT_PARAMS, reach::REACH_PARAMS, TERRAIN_PARAMS]),
         ),
         (
             "/v1/footprint",

@@ -17,6 +17,7 @@ use super::input::flight_query::{FlightEcho, FlightQuery, FLIGHT_PARAMS};
 use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
 use super::input::spec::{closed, left_open, query_names, Kind, Param};
+use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::{AppState, Catalogue};
 use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
@@ -25,12 +26,15 @@ use crate::flight::numeric::stop::Stop;
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table_until;
+use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{
     reach_until, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M,
 };
 use crate::flight::table::glide_table::GlideTable;
 use crate::flight::Vec2;
 use crate::situation::ScheduleEcho;
+use crate::terrain::statement::OptionTerrain;
+use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
 use axum::routing::{get, post};
 use axum::{Json, Router};
@@ -139,6 +143,9 @@ pub struct ReachSite {
     pub schedule: Option<ScheduleEcho>,
     /// Headwind on the landing heading at the site, m/s (positive = into wind).
     pub headwind_mps: f64,
+    /// The terrain check of the flown path (on a server with a DEM, unless `terrain=false`).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<OptionTerrain>,
 }
 
 /// The margins applied, echoed.
@@ -164,6 +171,9 @@ pub struct ReachEcho {
     pub limit: usize,
     /// Search radius used (the glide bound, capped by `radius_km`), km.
     pub radius_km: f64,
+    /// The terrain settings (on a server with a DEM).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainEcho>,
 }
 
 /// The answer to a reach query.
@@ -196,10 +206,14 @@ struct Parsed {
     margins: Margins,
     limit: usize,
     radius_km: Option<f64>,
+    terrain: TerrainQuery,
 }
 
 fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[FLIGHT_PARAMS, REACH_PARAMS]));
+    let mut q = QueryParams::new(
+        pairs,
+        &query_names(&[FLIGHT_PARAMS, REACH_PARAMS, TERRAIN_PARAMS]),
+    );
     let flight = FlightQuery::parse(&mut q, state);
     let circuit_bank_deg = q.number(&CIRCUIT_BANK);
     // A value that failed its check is replaced by 0 here; `finish` refuses the request.
@@ -211,6 +225,7 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
     let limit = q.integer(&LIMIT).unwrap_or_default() as usize;
     let radius_km = q.number(&RADIUS);
     let exact = q.boolean(&EXACT);
+    let terrain = TerrainQuery::parse(&mut q, state);
     q.finish()?;
     let flight = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
     Ok(Parsed {
@@ -220,6 +235,7 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
         margins,
         limit,
         radius_km,
+        terrain,
     })
 }
 
@@ -400,9 +416,25 @@ fn solve(p: &Parsed, prep: Prepared, stop: &dyn Stop) -> Result<ReachResponse, A
         ..
     } = prep;
     let candidates = options.len();
-    let (mut results, solved) = best_k(options, p.limit, |batch| match table.as_deref() {
-        Some(t) => reach_with_table_until(&f.descent, t, &query, batch, stop),
-        None => reach_until(&f.descent, &query, batch, stop),
+    // DEM reads block: this runs on a solver thread, never on the async runtime.
+    p.terrain.check_ground(&f.frame, f.start.alt_m)?;
+    let grid = p
+        .terrain
+        .dem
+        .as_deref()
+        .map(|dem| DemGrid::new(dem, &f.frame))
+        .transpose()
+        .map_err(|e| ApiError::internal_from("DEM read", e))?;
+    let (mut results, solved) = best_k(options, p.limit, |batch| {
+        let mut results = match table.as_deref() {
+            Some(t) => reach_with_table_until(&f.descent, t, &query, batch, stop),
+            None => reach_until(&f.descent, &query, batch, stop),
+        }?;
+        if let Some(grid) = &grid {
+            check_reach_terrain(&f.descent, &query, &mut results, grid, &p.terrain.settings)
+                .map_err(|e| ApiError::internal_from("terrain check", e))?;
+        }
+        Ok::<_, ApiError>(results)
     })?;
     results.truncate(p.limit);
     let sites = results
@@ -428,6 +460,12 @@ fn solve(p: &Parsed, prep: Prepared, stop: &dyn Stop) -> Result<ReachResponse, A
                 turn_deg: r.turn_rad.map(f64::to_degrees),
                 schedule: r.schedule.map(ScheduleEcho::from),
                 headwind_mps: r.headwind_mps,
+                terrain: p
+                    .terrain
+                    .dem
+                    .as_deref()
+                    .zip(r.terrain.as_ref())
+                    .map(|(dem, t)| OptionTerrain::new(t, &f.frame, dem)),
             }
         })
         .collect();
@@ -437,6 +475,7 @@ fn solve(p: &Parsed, prep: Prepared, stop: &dyn Stop) -> Result<ReachResponse, A
             circuit_bank_deg: bank_deg,
             limit: p.limit,
             radius_km: radius_m / 1000.0,
+            terrain: p.terrain.echo(),
         },
         sites,
         margins: MarginsEcho {

@@ -70,6 +70,30 @@ impl<'a> DemGrid<'a> {
     }
 }
 
+impl DemGrid<'_> {
+    /// The bilinear surface through the posts at the local point `p` (m AMSL), `None` when a
+    /// post of its cell is unknown: the terrain under the aircraft itself.
+    pub fn elevation_m(&self, p: Vec2) -> Result<Option<f64>, TerrainError> {
+        let (u, v) = self.geometry.lattice(p);
+        let (c, r) = (u.floor(), v.floor());
+        let (col, row) = (c as i64, r as i64);
+        let mut z = [0.0; 4];
+        for (i, (dc, dr)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+            match self.post_m(col + dc, row + dr)? {
+                Some(v) => z[i] = v,
+                None => return Ok(None),
+            }
+        }
+        let (fx, fy) = (u - c, v - r);
+        Ok(Some(
+            z[0] * (1.0 - fx) * (1.0 - fy)
+                + z[1] * fx * (1.0 - fy)
+                + z[2] * (1.0 - fx) * fy
+                + z[3] * fx * fy,
+        ))
+    }
+}
+
 impl TerrainGrid for DemGrid<'_> {
     type Error = TerrainError;
 

@@ -9,6 +9,7 @@
 mod block_cache;
 mod gdal_dem;
 mod grid;
+pub mod statement;
 
 pub use block_cache::{Block, BlockKey, CacheStats, DemCache};
 pub use gdal_dem::{GdalDem, VrtSources};

@@ -6,4 +6,5 @@ pub mod flight_query;
 pub mod json_body;
 pub mod params;
 pub mod spec;
+pub mod terrain_query;
 pub mod wind_case;

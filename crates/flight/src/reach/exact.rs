@@ -319,6 +319,7 @@ pub(crate) fn evaluate(
             turn_rad: raw_path.map(|p| p.turn_rad),
             schedule,
             headwind_mps,
+            terrain: None,
         });
     }
     out.sort_by(rank);

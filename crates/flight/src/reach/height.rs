@@ -144,6 +144,27 @@ impl CircuitTarget {
         &self.joins
     }
 
+    /// The largest distance of a join point from the aiming point (m): the radius of the circuit
+    /// area (no key point lies farther out than the downwind and base joins).
+    pub fn join_radius_m(&self) -> f64 {
+        self.join_radius_m
+    }
+
+    /// The join points still flown after joining `leg` of the `direction` circuit, in flying
+    /// order, with their altitudes: downwind → DW, EB1, DH2; base → EB1, DH2; final → DH2.
+    pub fn joins_from(&self, direction: CircuitDirection, leg: JoinLeg) -> Vec<(Vec2, f64)> {
+        let (downwind, base) = match direction {
+            CircuitDirection::Anticlockwise => (2, 1),
+            CircuitDirection::Clockwise => (3, 4),
+        };
+        let order: &[usize] = match leg {
+            JoinLeg::Downwind => &[downwind, base, 0],
+            JoinLeg::Base => &[base, 0],
+            JoinLeg::Final => &[0],
+        };
+        order.iter().map(|&k| self.joins[k]).collect()
+    }
+
     /// The Table 1 join for an aircraft at `p`: (direction, leg, point, altitude AMSL).
     pub fn join_for(&self, p: Vec2) -> (CircuitDirection, JoinLeg, Vec2, f64) {
         let (k, dir, leg) = self.axes.sector(p - self.iap);

@@ -8,6 +8,7 @@ pub mod height;
 pub mod query;
 pub mod rank;
 pub mod table;
+pub mod terrain;
 
 pub use exact::*;
 pub use query::*;

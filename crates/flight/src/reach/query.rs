@@ -1,6 +1,7 @@
 //! What a reach question asks (the landing options, the aircraft's state, the margins) and what it
 //! answers, shared by the exact solver, the table solver and the ranking (method §10, §11).
 
+use super::terrain::TerrainCheck;
 use crate::aero::polar_error::PolarError;
 use crate::manoeuvre::circuit::{CircuitError, Join};
 use crate::manoeuvre::descent::{DescentError, State};
@@ -93,6 +94,19 @@ pub struct ReachResult {
     pub schedule: Option<SpeedSchedule>,
     /// Headwind component on the landing heading at the site (m/s, positive = into wind).
     pub headwind_mps: f64,
+    /// The terrain check of the flown path (method §14.11, eq 89), when one was made.
+    pub terrain: Option<TerrainCheck>,
+}
+
+impl ReachResult {
+    /// The excess the answer is ranked by (method §11): none for an option no path reaches or
+    /// whose path the terrain blocks.
+    pub fn ranked_excess_m(&self) -> Option<f64> {
+        if self.terrain.is_some_and(|t| t.blocked) {
+            return None;
+        }
+        self.excess_m
+    }
 }
 
 /// Why reachability cannot be evaluated.

@@ -5,9 +5,16 @@ use std::cmp::Ordering;
 
 use super::query::{LandingOption, ReachResult, TIE_M};
 
-/// The answer order: largest excess first, options no path reaches last; excesses within
-/// [`TIE_M`] of each other are a tie, broken in favour of the into-wind landing.
+/// The answer order: options whose path the terrain blocks after all others, then largest
+/// excess first, options no path reaches last; excesses within [`TIE_M`] of each other are a tie,
+/// broken in favour of the into-wind landing. So every option ahead of a blocked one has a
+/// [`ReachResult::ranked_excess_m`], and no option behind the k-th such excess can beat it.
 pub fn rank(a: &ReachResult, b: &ReachResult) -> Ordering {
+    let blocked = |r: &ReachResult| r.terrain.is_some_and(|t| t.blocked);
+    let by_terrain = blocked(a).cmp(&blocked(b));
+    if by_terrain != Ordering::Equal {
+        return by_terrain;
+    }
     let (ea, eb) = (
         a.excess_m.unwrap_or(f64::NEG_INFINITY),
         b.excess_m.unwrap_or(f64::NEG_INFINITY),
@@ -47,7 +54,7 @@ pub fn best_k<E>(
         let kth = k
             .checked_sub(1)
             .and_then(|i| results.get(i))
-            .and_then(|r| r.excess_m);
+            .and_then(ReachResult::ranked_excess_m);
         if kth.is_some_and(|e| e > next_bound + TIE_M) {
             break;
         }
@@ -59,6 +66,7 @@ pub fn best_k<E>(
 mod tests {
     use super::*;
     use crate::manoeuvre::circuit::{CircuitDirection, Join, JoinLeg};
+    use crate::reach::terrain::TerrainCheck;
     use crate::Vec2;
 
     fn option(site_index: usize) -> LandingOption {
@@ -88,7 +96,21 @@ mod tests {
             turn_rad: None,
             schedule: None,
             headwind_mps,
+            terrain: None,
         }
+    }
+
+    fn blocked(mut r: ReachResult) -> ReachResult {
+        r.terrain = Some(TerrainCheck {
+            blocked: true,
+            critical: None,
+            required_clearance_m: 150.0,
+            first_unknown: None,
+            cell_m: 30.0,
+            coarse: false,
+        });
+        r.reachable = false;
+        r
     }
 
     #[test]
@@ -148,5 +170,38 @@ mod tests {
         let mut asked = 0;
         let none = best_k(Vec::new(), 0, solver(&truth, &mut asked)).unwrap();
         assert_eq!((none.0.len(), none.1, asked), (0, 0, 0));
+    }
+
+    /// Options the terrain blocks rank with the unreachable ones, and best-k keeps solving past
+    /// them: the four best bounds are blocked, so the answer is the best four that are not.
+    #[test]
+    fn blocked_options_rank_last_and_never_hide_a_reachable_one() {
+        let truth: Vec<f64> = (0..12).map(|i| 10.0 * f64::from(i)).collect();
+        let options: Vec<_> = (0..12).map(|i| (option(i), truth[i] + 5.0)).collect();
+        let mut asked = 0;
+        let (r, _) = best_k(options, 4, |batch: &[LandingOption]| {
+            asked += batch.len();
+            Ok::<_, ()>(
+                batch
+                    .iter()
+                    .map(|o| {
+                        let r = result(o.site_index, Some(truth[o.site_index]), 0.0);
+                        if o.site_index >= 8 {
+                            blocked(r)
+                        } else {
+                            r
+                        }
+                    })
+                    .collect(),
+            )
+        })
+        .unwrap();
+        let top: Vec<usize> = r.iter().take(4).map(|r| r.option.site_index).collect();
+        assert_eq!(top, [7, 6, 5, 4]);
+        assert_eq!(asked, 8);
+        // Behind them the solved blocked ones, in excess order.
+        let rest: Vec<usize> = r[4..].iter().map(|r| r.option.site_index).collect();
+        assert_eq!(rest, [11, 10, 9, 8]);
+        assert!(r[4..].iter().all(|r| !r.reachable));
     }
 }

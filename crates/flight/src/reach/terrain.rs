@@ -1,0 +1,822 @@
+//! Terrain under the flown path of each reach answer (method §14.11, eq 89): the reaction delay,
+//! the turn, the straight glide to the join point and the circuit's key points, checked against a
+//! [`TerrainGrid`] with the conservative cell walk of [`path_clearance`].
+//!
+//! The path is flown from the aircraft's altitude, so it arrives over the join point with the
+//! option's spare height. En route it must keep [`Clearances::en_route_m`] above the terrain; from
+//! where it first enters the circuit area (the circle about the aiming point that holds the
+//! circuit's key points) the pattern is flown visually at pattern heights and
+//! [`Clearances::circuit_m`] applies, to the rest of the path and to the key points still to be
+//! flown, each at its pattern height above the site. An option whose path comes closer than that
+//! is blocked and is no longer reachable; it ranks with the options no path reaches (method §11),
+//! so a blocked option never hides a reachable one.
+//!
+//! Only the lowest path of the flat-earth solve is checked: a blocked option may still be reached
+//! by another turn, which this check does not look for (it can only say no too often, never yes).
+
+use std::f64::consts::TAU;
+
+use super::height::{required_alt_for, CircuitTarget, ReachHeight, ReachHeightOptions};
+use super::query::{ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
+use super::rank::rank;
+use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, CircuitError, KeyPoint};
+use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::turn::Side;
+use crate::numeric::out_of_range::OutOfRange;
+use crate::table::glide_table::GlideTable;
+use crate::terrain::{
+    path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint, QualitySettings,
+    TerrainGrid,
+};
+use crate::Vec2;
+
+/// Default en-route terrain clearance (m): 150 m, about 500 ft.
+pub const DEFAULT_EN_ROUTE_CLEARANCE_M: f64 = 150.0;
+/// Default clearance inside the circuit area (m): 50 m; the final join itself is 152.4 m (500 ft)
+/// above the site.
+pub const DEFAULT_CIRCUIT_CLEARANCE_M: f64 = 50.0;
+/// Largest turn angle between two vertices of a flown path (rad): 2°, a chord that stays within
+/// R(1 − cos 1°) < 0.02 % of the radius of the arc.
+const TURN_PIECE_RAD: f64 = TAU / 180.0;
+/// Longest straight-glide piece between two vertices whose altitudes are flown exactly (m).
+const LEG_PIECE_M: f64 = 1000.0;
+
+/// The heights a path must keep above the terrain (method §14.11, eq 89).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearances {
+    en_route_m: f64,
+    circuit_m: f64,
+}
+
+impl Default for Clearances {
+    fn default() -> Self {
+        Clearances {
+            en_route_m: DEFAULT_EN_ROUTE_CLEARANCE_M,
+            circuit_m: DEFAULT_CIRCUIT_CLEARANCE_M,
+        }
+    }
+}
+
+impl Clearances {
+    /// The clearances, checked: finite, ≥ 0, and the circuit's no more than the en-route one.
+    pub fn new(en_route_m: f64, circuit_m: f64) -> Result<Self, OutOfRange> {
+        if !(en_route_m.is_finite() && en_route_m >= 0.0) {
+            return Err(OutOfRange {
+                field: "terrain_clearance_m",
+                value: en_route_m,
+                allowed: "finite and ≥ 0",
+            });
+        }
+        if !(circuit_m.is_finite() && circuit_m >= 0.0 && circuit_m <= en_route_m) {
+            return Err(OutOfRange {
+                field: "circuit_clearance_m",
+                value: circuit_m,
+                allowed: "finite, ≥ 0 and ≤ terrain_clearance_m",
+            });
+        }
+        Ok(Clearances {
+            en_route_m,
+            circuit_m,
+        })
+    }
+
+    /// Height to keep above the terrain until the circuit area (m).
+    pub fn en_route_m(&self) -> f64 {
+        self.en_route_m
+    }
+
+    /// Height to keep above the terrain inside the circuit area and at its key points (m).
+    pub fn circuit_m(&self) -> f64 {
+        self.circuit_m
+    }
+}
+
+/// How paths are checked: the clearances and how the DEM's quality is stated.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TerrainSettings {
+    /// The clearances.
+    pub clearances: Clearances,
+    /// The coarse-DEM threshold and allowance.
+    pub quality: QualitySettings,
+}
+
+/// The terrain verdict on one option's flown path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TerrainCheck {
+    /// The path comes closer to the terrain than the clearance that applies there.
+    pub blocked: bool,
+    /// Where the path comes closest to the clearance it must keep (the least of clearance minus
+    /// required clearance), if any terrain under it was known.
+    pub critical: Option<CriticalPoint>,
+    /// The clearance that applies at the critical point (m): en route or circuit.
+    pub required_clearance_m: f64,
+    /// The first point of the path over unknown terrain (outside the DEM, nodata), if any.
+    pub first_unknown: Option<Vec2>,
+    /// The largest source cell under the path (m).
+    pub cell_m: f64,
+    /// The path crossed cells coarser than the quality threshold.
+    pub coarse: bool,
+}
+
+impl TerrainCheck {
+    /// Height of the path above the terrain at the critical point (m).
+    pub fn min_clearance_m(&self) -> Option<f64> {
+        self.critical.map(|c| c.clearance_m())
+    }
+}
+
+/// The flown path of one option, split where the clearance changes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlownPath {
+    /// From the aircraft to where the path enters the circuit area (empty if it starts inside).
+    pub en_route: Vec<PathPoint>,
+    /// From there to the join point.
+    pub circuit: Vec<PathPoint>,
+    /// The key points still to be flown from the join on, each at its pattern height.
+    pub key_points: Vec<PathPoint>,
+}
+
+/// A failed terrain check.
+#[derive(Debug, thiserror::Error)]
+pub enum TerrainReachError<E: std::error::Error + 'static> {
+    /// Re-flying the path failed.
+    #[error(transparent)]
+    Descent(#[from] DescentError),
+    /// The circuit could not be built.
+    #[error(transparent)]
+    Circuit(#[from] CircuitError),
+    /// The terrain could not be checked.
+    #[error(transparent)]
+    Clearance(#[from] ClearanceError<E>),
+}
+
+/// The radius of the circuit area about the aiming point (m): the farthest key point.
+pub fn circuit_area_radius_m(circuit: &Circuit) -> f64 {
+    KeyPoint::ALL
+        .iter()
+        .map(|&k| circuit.point(k, CircuitDirection::Clockwise).0.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The path flown for `result` from `query.start`: the delay to `delayed`, the turn of
+/// `result.turn_rad` on `turns` (the turn paths from `delayed`, right then left), the exit speed
+/// change and the straight glide to the join point at the altitudes the glide loses, split at the
+/// circuit area of `circuit`. `None` when the option has no path.
+pub fn flown_path(
+    descent: &Descent,
+    query: &ReachQuery,
+    delayed: State,
+    turns: &[TurnPath<'_>; 2],
+    circuit: &Circuit,
+    result: &ReachResult,
+) -> Result<Option<FlownPath>, DescentError> {
+    let Some(turn_rad) = result.turn_rad else {
+        return Ok(None);
+    };
+    let vertex = |s: &State| PathPoint {
+        position: s.position,
+        alt_m: s.alt_m,
+    };
+    let mut path = vec![vertex(&query.start), vertex(&delayed)];
+    let turn = match Side::of_turn(turn_rad) {
+        Side::Right => &turns[0],
+        Side::Left => &turns[1],
+    };
+    let angle = turn_rad.abs().min(TAU);
+    let pieces = (angle / TURN_PIECE_RAD).ceil() as usize;
+    for k in 1..=pieces {
+        let a = (k as f64 * TURN_PIECE_RAD).min(angle);
+        path.push(vertex(&turn.at(a)?.state));
+    }
+    let end = turn.at(angle)?;
+    let to_join = result.join.point - end.state.position;
+    let track = to_join.bearing();
+    let leg_eas_mps = descent.track_motion(track, end.state.alt_m)?.v_eas_mps;
+    let s = descent.roll_out(&end, leg_eas_mps);
+    path.push(vertex(&s));
+    let dist = to_join.norm();
+    let legs = ((dist / LEG_PIECE_M).ceil() as usize).max(1);
+    for k in 1..=legs {
+        let d = dist * k as f64 / legs as f64;
+        path.push(PathPoint {
+            position: s.position + to_join * (d / dist.max(f64::MIN_POSITIVE)),
+            alt_m: s.alt_m - descent.height_for_track_distance(track, s.alt_m, d)?,
+        });
+    }
+    let o = &result.option;
+    let (en_route, circuit_part) =
+        split_at_circuit_area(path, o.iap, circuit_area_radius_m(circuit));
+    let joined = KeyPoint::ALL
+        .iter()
+        .position(|&k| k == result.join.leg.key_point())
+        .unwrap_or(0);
+    let key_points = KeyPoint::ALL[joined..]
+        .iter()
+        .map(|&k| {
+            let (p, height_m) = circuit.point(k, result.join.direction);
+            PathPoint {
+                position: to_world(o.iap, o.landing_heading_rad, p),
+                alt_m: o.elevation_m + height_m,
+            }
+        })
+        .collect();
+    Ok(Some(FlownPath {
+        en_route,
+        circuit: circuit_part,
+        key_points,
+    }))
+}
+
+/// `path` split where it first comes within `radius` of `iap` (the circuit area): the part before
+/// (empty if it starts inside) and the rest (at least the last vertex).
+fn split_at_circuit_area(
+    path: Vec<PathPoint>,
+    iap: Vec2,
+    radius: f64,
+) -> (Vec<PathPoint>, Vec<PathPoint>) {
+    let Some(&last) = path.last() else {
+        return (Vec::new(), Vec::new());
+    };
+    match path
+        .iter()
+        .position(|p| (p.position - iap).norm() <= radius)
+    {
+        Some(0) => (Vec::new(), path),
+        None => (path, vec![last]),
+        Some(first) => {
+            let (a, b) = (path[first - 1], path[first]);
+            let t = circle_entry(a.position - iap, b.position - iap, radius);
+            let q = PathPoint {
+                position: a.position + (b.position - a.position) * t,
+                alt_m: a.alt_m + (b.alt_m - a.alt_m) * t,
+            };
+            let mut rest = vec![q];
+            rest.extend_from_slice(&path[first..]);
+            let mut before = path;
+            before.truncate(first);
+            before.push(q);
+            (before, rest)
+        }
+    }
+}
+
+/// The parameter t ∈ [0, 1] where the segment a → b (relative to the circle's centre) first comes
+/// within `radius`; 1 when it never does before b.
+fn circle_entry(a: Vec2, b: Vec2, radius: f64) -> f64 {
+    let d = b - a;
+    let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - radius * radius);
+    if qa <= 0.0 || qc <= 0.0 {
+        return 0.0;
+    }
+    let disc = qb * qb - 4.0 * qa * qc;
+    if disc < 0.0 {
+        return 1.0;
+    }
+    ((-qb - disc.sqrt()) / (2.0 * qa)).clamp(0.0, 1.0)
+}
+
+/// Check `path` against `grid` (method §14.11, eq 89): en route against the en-route clearance,
+/// the rest and the key points against the circuit clearance.
+pub fn check_path<G>(
+    grid: &G,
+    path: &FlownPath,
+    settings: &TerrainSettings,
+) -> Result<TerrainCheck, ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    let c = settings.clearances;
+    let mut parts: Vec<(PathClearance, f64)> = Vec::with_capacity(2 + path.key_points.len());
+    if !path.en_route.is_empty() {
+        parts.push((
+            path_clearance(grid, &path.en_route, &settings.quality)?,
+            c.en_route_m,
+        ));
+    }
+    parts.push((
+        path_clearance(grid, &path.circuit, &settings.quality)?,
+        c.circuit_m,
+    ));
+    for k in &path.key_points {
+        parts.push((
+            path_clearance(grid, std::slice::from_ref(k), &settings.quality)?,
+            c.circuit_m,
+        ));
+    }
+    let mut out = TerrainCheck {
+        blocked: false,
+        critical: None,
+        required_clearance_m: c.en_route_m,
+        first_unknown: None,
+        cell_m: 0.0,
+        coarse: false,
+    };
+    let mut least_slack = f64::INFINITY;
+    for (part, required) in parts {
+        out.cell_m = out.cell_m.max(part.cell_m);
+        out.coarse |= part.coarse;
+        if out.first_unknown.is_none() {
+            out.first_unknown = part.first_unknown;
+        }
+        if let Some(critical) = part.critical {
+            let slack = critical.clearance_m() - required;
+            if slack < least_slack {
+                least_slack = slack;
+                out.critical = Some(critical);
+                out.required_clearance_m = required;
+            }
+        }
+    }
+    out.blocked = least_slack < 0.0;
+    Ok(out)
+}
+
+/// Check the flown path of every result of `query` against `grid` (method §14.11, eq 89), mark the
+/// blocked ones unreachable, and rank again (method §11): blocked options rank with the ones no
+/// path reaches.
+pub fn check_reach_terrain<G>(
+    descent: &Descent,
+    query: &ReachQuery,
+    results: &mut [ReachResult],
+    grid: &G,
+    settings: &TerrainSettings,
+) -> Result<(), TerrainReachError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    if results.is_empty() {
+        return Ok(());
+    }
+    let delayed = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
+    let turns = descent.turn_paths(delayed)?;
+    let best = descent.polar.best_glide();
+    for r in results.iter_mut() {
+        let sigma = descent
+            .atmosphere
+            .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
+        let circuit = Circuit::at_bank(
+            best.v_eas_mps,
+            best.glide_ratio,
+            sigma,
+            query.circuit_bank_rad,
+        )?;
+        let Some(path) = flown_path(descent, query, delayed, &turns, &circuit, r)? else {
+            continue;
+        };
+        let check = check_path(grid, &path, settings)?;
+        r.reachable &= !check.blocked;
+        r.terrain = Some(check);
+    }
+    results.sort_by(rank);
+    Ok(())
+}
+
+/// The terrain-aware reachable height at one point for one join (method §14.11, eq 90).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TerrainHeight {
+    /// The lowest altitude from which the straight glide to the join keeps the clearances (m
+    /// AMSL): the flat value raised by the largest shortfall along the way.
+    pub required_alt_m: f64,
+    /// The terrain raised it above the flat value.
+    pub limited: bool,
+    /// Where the glide from the flat altitude comes closest to its clearance.
+    pub critical: Option<CriticalPoint>,
+    /// The clearance that applies there (m).
+    pub required_clearance_m: f64,
+    /// The first point over unknown terrain, if any.
+    pub first_unknown: Option<Vec2>,
+    /// The largest source cell crossed (m).
+    pub cell_m: f64,
+    /// A crossed cell was coarse.
+    pub coarse: bool,
+}
+
+/// The glide of a height-field point to its join, for [`terrain_height`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConeGlide<'a> {
+    /// The flat-earth glide from the point to the join: vertices at the altitudes that just reach
+    /// the join (the first is the point at its flat required altitude, the last the join).
+    pub cone: &'a [PathPoint],
+    /// The aiming point of the site.
+    pub iap: Vec2,
+    /// Radius of the circuit area about the aiming point (m, [`circuit_area_radius_m`]).
+    pub circuit_area_m: f64,
+    /// The key points flown from the join on, at their pattern heights.
+    pub key_points: &'a [PathPoint],
+}
+
+/// The terrain-aware reachable height (method §14.11, eq 90): h_T(p) = h_flat(p) + max(0, max over q of c(q) − (h_cone(q) − z̄(q))),
+/// the flat value raised by the largest shortfall of the flat glide's clearance below the
+/// clearance c that applies at q (en route, or inside the circuit area, whose key points are held
+/// to the circuit clearance too). Raising the start by Δ raises the whole straight glide by Δ (the
+/// glide loses the same height over the same distance; exactly so in still air), so this is the
+/// lowest altitude whose glide keeps the clearances. `None` when the cone is empty.
+pub fn terrain_height<G>(
+    grid: &G,
+    glide: &ConeGlide<'_>,
+    settings: &TerrainSettings,
+) -> Result<Option<TerrainHeight>, ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    let Some(start) = glide.cone.first() else {
+        return Ok(None);
+    };
+    let (en_route, circuit) =
+        split_at_circuit_area(glide.cone.to_vec(), glide.iap, glide.circuit_area_m);
+    let path = FlownPath {
+        en_route,
+        circuit,
+        key_points: glide.key_points.to_vec(),
+    };
+    let check = check_path(grid, &path, settings)?;
+    let shortfall = check.critical.map_or(0.0, |c| {
+        (check.required_clearance_m - c.clearance_m()).max(0.0)
+    });
+    Ok(Some(TerrainHeight {
+        required_alt_m: start.alt_m + shortfall,
+        limited: shortfall > 0.0,
+        critical: check.critical,
+        required_clearance_m: check.required_clearance_m,
+        first_unknown: check.first_unknown,
+        cell_m: check.cell_m,
+        coarse: check.coarse,
+    }))
+}
+
+/// The reachable height at `p` over terrain (method §14.11, eq 90): the least over `targets` of
+/// that height on each target's Table 1 join (method §14.14, eq 86 for the flat value and the cone, read
+/// off `table`), at or below `cap_alt_m`, with the target that achieves it. Targets are tried in
+/// order of their flat value, which the terrain can only raise, so the search stops at the first flat
+/// value above the best found.
+pub fn reach_height_over_terrain<G>(
+    p: Vec2,
+    targets: &[CircuitTarget],
+    table: &GlideTable,
+    opts: &ReachHeightOptions,
+    cap_alt_m: f64,
+    grid: &G,
+    settings: &TerrainSettings,
+) -> Result<Option<(ReachHeight, TerrainHeight)>, ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    let mut flat: Vec<_> = targets
+        .iter()
+        .enumerate()
+        .filter_map(|(i, t)| required_alt_for(t, p, table, opts).map(|r| (i, r)))
+        .filter(|(_, r)| r.0 <= cap_alt_m)
+        .collect();
+    flat.sort_by(|a, b| a.1 .0.total_cmp(&b.1 .0));
+    let mut best: Option<(ReachHeight, TerrainHeight)> = None;
+    for (i, (h, direction, leg, join, join_alt_m)) in flat {
+        let bound = best.map_or(cap_alt_m, |b| b.0.required_alt_m);
+        if h > bound {
+            break;
+        }
+        let to_join = join - p;
+        let (dist, track) = (to_join.norm(), to_join.bearing());
+        let arrival = join_alt_m + opts.arrival_margin_m;
+        let pieces = ((dist / LEG_PIECE_M).ceil() as usize).max(1);
+        let mut cone = Vec::with_capacity(pieces + 1);
+        for k in 0..=pieces {
+            let s = dist * k as f64 / pieces as f64;
+            let Some(alt_m) = table.start_alt_m(track, arrival, opts.distance_factor * (dist - s))
+            else {
+                break;
+            };
+            cone.push(PathPoint {
+                position: p + to_join * (s / dist.max(f64::MIN_POSITIVE)),
+                alt_m,
+            });
+        }
+        if cone.len() != pieces + 1 {
+            continue;
+        }
+        let target = &targets[i];
+        let key_points: Vec<PathPoint> = target
+            .joins_from(direction, leg)
+            .into_iter()
+            .map(|(position, alt_m)| PathPoint { position, alt_m })
+            .collect();
+        let glide = ConeGlide {
+            cone: &cone,
+            iap: target.iap,
+            circuit_area_m: target.join_radius_m(),
+            key_points: &key_points,
+        };
+        let Some(mut t) = terrain_height(grid, &glide, settings)? else {
+            continue;
+        };
+        // The turn allowance (method §14.14, eq 86) on top of the raised glide.
+        t.required_alt_m += h - cone[0].alt_m;
+        if t.required_alt_m <= bound {
+            best = Some((
+                ReachHeight {
+                    required_alt_m: t.required_alt_m,
+                    target_index: i,
+                    direction,
+                    leg,
+                    join,
+                    join_alt_m,
+                },
+                t,
+            ));
+        }
+    }
+    Ok(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reach::exact::tests::paper_still_air;
+    use crate::reach::{reach, LandingOption, Margins};
+    use crate::terrain::{Cell, GridGeometry};
+    use std::convert::Infallible;
+
+    /// A synthetic terrain: `f(x, y)` at posts every `step` metres, unknown outside `extent`.
+    struct Field<F: Fn(Vec2) -> f64> {
+        step: f64,
+        extent: f64,
+        f: F,
+    }
+
+    impl<F: Fn(Vec2) -> f64> TerrainGrid for Field<F> {
+        type Error = Infallible;
+        fn geometry(&self) -> GridGeometry {
+            GridGeometry::new(Vec2::new(-self.extent, -self.extent), self.step, self.step).unwrap()
+        }
+        fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Infallible> {
+            let g = self.geometry();
+            let mut top = f64::NEG_INFINITY;
+            for (dc, dr) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                let p = g.position((cell.col + dc) as f64, (cell.row + dr) as f64);
+                if p.x.abs() > self.extent || p.y.abs() > self.extent {
+                    return Ok(None);
+                }
+                top = top.max((self.f)(p));
+            }
+            Ok(Some(top))
+        }
+    }
+
+    fn query(alt_m: f64) -> ReachQuery {
+        ReachQuery {
+            start: State {
+                position: Vec2::ZERO,
+                alt_m,
+                heading_rad: 0.0,
+                time_s: 0.0,
+            },
+            delay_s: 3.0,
+            circuit_bank_rad: 30f64.to_radians(),
+            margins: Margins::default(),
+        }
+    }
+
+    /// Two sites landing north: 12 km due north (behind the test's ridge) and 13 km north-north-west
+    /// (its path passes west of the ridge's end).
+    fn options() -> [LandingOption; 2] {
+        [
+            LandingOption {
+                site_index: 0,
+                iap: Vec2::new(0.0, 12_000.0),
+                landing_heading_rad: 0.0,
+                elevation_m: 0.0,
+            },
+            LandingOption {
+                site_index: 1,
+                iap: Vec2::new(-7000.0, 11_000.0),
+                landing_heading_rad: 0.0,
+                elevation_m: 0.0,
+            },
+        ]
+    }
+
+    #[test]
+    fn clearances_are_checked_and_ordered() {
+        assert_eq!(
+            Clearances::new(-1.0, 0.0).unwrap_err().field,
+            "terrain_clearance_m"
+        );
+        assert_eq!(
+            Clearances::new(100.0, 120.0).unwrap_err().field,
+            "circuit_clearance_m"
+        );
+        let c = Clearances::new(100.0, 100.0).unwrap();
+        assert_eq!((c.en_route_m(), c.circuit_m()), (100.0, 100.0));
+        assert_eq!(Clearances::default().en_route_m(), 150.0);
+    }
+
+    #[test]
+    fn circle_entry_is_where_the_segment_meets_the_circle() {
+        // From (−5, 0) to (5, 0) into a circle of radius 3: entry at x = −3, t = 0.2.
+        let t = circle_entry(Vec2::new(-5.0, 0.0), Vec2::new(5.0, 0.0), 3.0);
+        assert!((t - 0.2).abs() < 1e-12, "{t}");
+        assert_eq!(
+            circle_entry(Vec2::new(-5.0, 4.0), Vec2::new(5.0, 4.0), 3.0),
+            1.0
+        );
+        assert_eq!(
+            circle_entry(Vec2::new(0.0, 1.0), Vec2::new(5.0, 4.0), 3.0),
+            0.0
+        );
+    }
+
+    /// The flown path starts at the aircraft, ends at the join point, never climbs, and arrives
+    /// with the option's spare height: start altitude minus the required height.
+    #[test]
+    fn the_flown_path_ends_at_the_join_with_the_spare_height() {
+        let d = paper_still_air(30.0);
+        let q = query(2000.0);
+        let results = reach(&d, &q, &options()).unwrap();
+        let delayed = d.delay(q.start, q.delay_s, f64::NEG_INFINITY).unwrap();
+        let turns = d.turn_paths(delayed).unwrap();
+        for r in &results {
+            let best = d.polar.best_glide();
+            let circuit =
+                Circuit::at_bank(best.v_eas_mps, best.glide_ratio, 1.0, q.circuit_bank_rad)
+                    .unwrap();
+            let p = flown_path(&d, &q, delayed, &turns, &circuit, r)
+                .unwrap()
+                .unwrap();
+            let all: Vec<PathPoint> = p.en_route.iter().chain(&p.circuit).copied().collect();
+            assert_eq!(all[0].position, Vec2::ZERO);
+            let last = all.last().unwrap();
+            assert!((last.position - r.join.point).norm() < 1e-6, "{last:?}");
+            let arrival = q.start.alt_m - r.required_height_m.unwrap();
+            assert!(
+                (last.alt_m - arrival).abs() < 0.5,
+                "{} vs {arrival}",
+                last.alt_m
+            );
+            assert!(all.windows(2).all(|w| w[1].alt_m <= w[0].alt_m + 1e-9));
+            let radius = circuit_area_radius_m(&circuit);
+            let entry = p.circuit[0].position - r.option.iap;
+            assert!((entry.norm() - radius).abs() < 1e-6, "{entry:?} {radius}");
+            assert_eq!(p.en_route.last(), p.circuit.first());
+            assert!(!p.key_points.is_empty());
+        }
+    }
+
+    /// A 1350 m ridge 5 km north blocks the site whose path crosses it low; the other, whose path
+    /// passes west of the ridge's end, stays reachable and now ranks first. The blocked option says where and by how much.
+    #[test]
+    fn a_ridge_across_the_track_blocks_the_site_behind_it() {
+        let d = paper_still_air(30.0);
+        let q = query(1800.0);
+        let ridge = Field {
+            step: 50.0,
+            extent: 20_000.0,
+            f: |p: Vec2| {
+                if (p.y - 5000.0).abs() < 200.0 && p.x > -1500.0 {
+                    1350.0
+                } else {
+                    0.0
+                }
+            },
+        };
+        let mut results = reach(&d, &q, &options()).unwrap();
+        assert_eq!(
+            results[0].option.site_index, 0,
+            "flat earth: the far site first"
+        );
+        assert!(results.iter().all(|r| r.reachable));
+        check_reach_terrain(&d, &q, &mut results, &ridge, &TerrainSettings::default()).unwrap();
+        let (first, second) = (&results[0], &results[1]);
+        assert_eq!(first.option.site_index, 1);
+        assert!(first.reachable && !first.terrain.unwrap().blocked);
+        let t = second.terrain.unwrap();
+        assert!(t.blocked && !second.reachable, "{t:?}");
+        let c = t.critical.unwrap();
+        assert_eq!(c.terrain_m, 1350.0);
+        assert!((c.position.y - 5000.0).abs() <= 250.0, "{c:?}");
+        assert!(
+            c.path_alt_m < 1350.0 + 150.0 && c.path_alt_m > 1350.0 - 200.0,
+            "{c:?}"
+        );
+        assert_eq!(t.required_clearance_m, 150.0);
+        assert!(t.first_unknown.is_none() && !t.coarse);
+    }
+
+    /// Flat ground 100 m below the circuit: the circuit clearance (50 m) applies to the key
+    /// points (the final join is 152.4 m up), the en-route one would not allow the final join.
+    #[test]
+    fn circuit_key_points_are_held_to_the_circuit_clearance() {
+        let d = paper_still_air(30.0);
+        let q = query(2000.0);
+        let flat = |z: f64| Field {
+            step: 100.0,
+            extent: 30_000.0,
+            f: move |_| z,
+        };
+        let mut results = reach(&d, &q, &options()).unwrap();
+        check_reach_terrain(
+            &d,
+            &q,
+            &mut results,
+            &flat(90.0),
+            &TerrainSettings::default(),
+        )
+        .unwrap();
+        assert!(results.iter().all(|r| r.reachable), "{results:?}");
+        let t = results[0].terrain.unwrap();
+        assert_eq!(t.required_clearance_m, 50.0);
+        assert!(
+            (t.min_clearance_m().unwrap() - (152.4 - 90.0)).abs() < 1e-9,
+            "{t:?}"
+        );
+        let mut results = reach(&d, &q, &options()).unwrap();
+        check_reach_terrain(
+            &d,
+            &q,
+            &mut results,
+            &flat(110.0),
+            &TerrainSettings::default(),
+        )
+        .unwrap();
+        assert!(results.iter().all(|r| !r.reachable));
+    }
+
+    /// Terrain outside the grid is unknown: said, and not taken as sea level or as a wall.
+    #[test]
+    fn unknown_terrain_is_stated_not_assumed() {
+        let d = paper_still_air(30.0);
+        let q = query(2000.0);
+        let small = Field {
+            step: 100.0,
+            extent: 6000.0,
+            f: |_| 0.0,
+        };
+        let mut results = reach(&d, &q, &options()).unwrap();
+        check_reach_terrain(&d, &q, &mut results, &small, &TerrainSettings::default()).unwrap();
+        let far = results.iter().find(|r| r.option.site_index == 0).unwrap();
+        let t = far.terrain.unwrap();
+        let u = t.first_unknown.unwrap();
+        assert!((u.y - 6000.0).abs() < 200.0, "{u:?}");
+        assert!(far.reachable && !t.blocked);
+    }
+
+    /// Still air, glide ratio 10, a join 10 km north at 200 m: the cone from the origin is
+    /// 1200 m. A 100 m wide, 800 m ridge across the track at 5 km: the glide from H is at
+    /// H − y/10 over it and must keep 150 m above 800 m up to its far edge (y = 5050 m), so the
+    /// lowest start is 950 + 505 = 1455 m. The cell walk may add at most the height lost across the
+    /// cells the ridge's posts touch (2 × 50 m / 10).
+    #[test]
+    fn the_height_field_is_raised_by_the_largest_shortfall() {
+        let cone: Vec<PathPoint> = (0..=10)
+            .map(|k| {
+                let y = 1000.0 * f64::from(k);
+                PathPoint {
+                    position: Vec2::new(0.0, y),
+                    alt_m: 200.0 + (10_000.0 - y) / 10.0,
+                }
+            })
+            .collect();
+        let glide = ConeGlide {
+            cone: &cone,
+            iap: Vec2::new(0.0, 11_000.0),
+            circuit_area_m: 1500.0,
+            key_points: &[],
+        };
+        let ridge = Field {
+            step: 50.0,
+            extent: 20_000.0,
+            f: |p: Vec2| {
+                if (p.y - 5000.0).abs() <= 50.0 {
+                    800.0
+                } else {
+                    0.0
+                }
+            },
+        };
+        let h = terrain_height(&ridge, &glide, &TerrainSettings::default())
+            .unwrap()
+            .unwrap();
+        assert!(h.limited, "{h:?}");
+        assert!(
+            h.required_alt_m >= 1455.0 && h.required_alt_m <= 1455.0 + 10.0,
+            "{h:?}"
+        );
+        let c = h.critical.unwrap();
+        assert_eq!((c.terrain_m, h.required_clearance_m), (800.0, 150.0));
+        let flat = Field {
+            step: 50.0,
+            extent: 20_000.0,
+            f: |_| 0.0,
+        };
+        let h = terrain_height(&flat, &glide, &TerrainSettings::default())
+            .unwrap()
+            .unwrap();
+        assert!(!h.limited && h.required_alt_m == 1200.0, "{h:?}");
+        let none = ConeGlide { cone: &[], ..glide };
+        assert!(terrain_height(&flat, &none, &TerrainSettings::default())
+            .unwrap()
+            .is_none());
+    }
+}
