@@ -487,3 +487,123 @@ fn cli_raster_writes_a_georeferenced_float32_geotiff() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--bbox"));
 }
+
+/// McCreary County airport (K18I, from `data/sites/cumberland.csv`, the one site on the DEM) on a
+/// server checking paths against the shipped 3″ Jacksboro DEM.
+fn cumberland_state() -> std::sync::Arc<reachmap::http::state::AppState> {
+    use reachmap::http::state::{AppState, Catalogue};
+    let mut sink = VecSink::default();
+    reachmap::catalogue::import::csv::read(
+        std::path::Path::new("data/sites/cumberland.csv"),
+        "cumberland",
+        &mut sink,
+    )
+    .unwrap();
+    let config = reachmap::config::Config {
+        data_dir: "data".into(),
+        ..Default::default()
+    };
+    let dem = reachmap::terrain::DemCache::open(
+        std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
+        16 << 20,
+    )
+    .unwrap();
+    let state = std::sync::Arc::new(AppState::new(config).with_terrain(std::sync::Arc::new(dem)));
+    let k18i = sink.0.into_iter().filter(|s| s.name.contains("McCreary"));
+    state.replace_catalogue(Catalogue::new(k18i.collect()));
+    state.set_ready(true);
+    state
+}
+
+/// South-east of McCreary County airport (K18I) over the Cumberland ridges the terrain-aware
+/// reachable height is never below a dense reference (the straight glide to the same join, sampled
+/// every 10 m on GDAL's bilinear surface, held to the circuit clearance within 3 km of the site —
+/// more than any circuit area — and the en-route one beyond) and at most 5 % plus one cell's relief
+/// (and the height lost across a cell) above the same reference held to the en-route clearance
+/// everywhere. Where the terrain raises it, it says so and names the critical point.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn terrain_aware_reach_height_over_the_cumberland_mountains() {
+    use reachmap::terrain::{GdalDem, Terrain};
+    let app = reachmap::http::app(cumberland_state());
+    let dem = GdalDem::open(std::path::Path::new("data/dem/jacksboro_3arcsec.tif")).unwrap();
+    let k18i = LatLon::new(36.695525, -84.391345);
+    let mut limited = 0;
+    for (lat, lon) in [
+        (36.62, -84.30),
+        (36.60, -84.25),
+        (36.55, -84.20),
+        (36.66, -84.33),
+        (36.52, -84.28),
+    ] {
+        let uri = format!("/v1/reach/height?lat={lat}&lon={lon}&aircraft=c182&wind_case=calm");
+        let (status, _, body) = get(&app, &uri, None).await;
+        assert_eq!(status, 200, "{}", String::from_utf8_lossy(&body));
+        let on: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        let (_, _, body) = get(&app, &format!("{uri}&terrain=false"), None).await;
+        let off: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        assert_eq!(on["terrain"], true, "{on}");
+        assert_eq!(off["terrain"], false);
+        assert!(off.get("terrain_limited").is_none(), "{off}");
+        if on["reachable"] != true {
+            continue;
+        }
+        let h = on["required_alt_m"].as_f64().unwrap();
+        let join = LatLon::new(
+            on["join_lat"].as_f64().unwrap(),
+            on["join_lon"].as_f64().unwrap(),
+        );
+        let join_alt = on["join_alt_m"].as_f64().unwrap();
+        // The flat glide to this join: still air, so the same slope all the way.
+        let frame = LocalFrame::new(LatLon::new(lat, lon));
+        let j = frame.to_local(join);
+        let flat_same_join = {
+            let (_, _, body) = get(&app, &format!("{uri}&terrain=false"), None).await;
+            let v: serde_json::Value = serde_json::from_slice(&body).unwrap();
+            (v["join_lat"] == on["join_lat"]).then(|| v["required_alt_m"].as_f64().unwrap())
+        };
+        let Some(flat) = flat_same_join else {
+            // The terrain moved the answer to another landing: it is no lower than the flat one.
+            assert!(h >= off["required_alt_m"].as_f64().unwrap() - 1e-6);
+            continue;
+        };
+        let slope = (flat - join_alt) / j.norm();
+        let site = frame.to_local(k18i);
+        let (mut low, mut high, mut relief) = (flat, flat, 0.0f64);
+        let n = (j.norm() / 10.0).ceil() as usize;
+        for k in 0..=n {
+            let q = j * (k as f64 / n as f64);
+            let Some(z) = dem.elevation_m(frame.to_latlon(q)).unwrap() else {
+                continue;
+            };
+            let lost = q.norm() * slope;
+            let near_site = (q - site).norm() < 3000.0;
+            low = low.max(z + if near_site { 50.0 } else { 150.0 } + lost);
+            high = high.max(z + 150.0 + lost);
+            relief = relief.max(
+                dem.elevation_m(frame.to_latlon(q + reachmap::flight::Vec2::new(80.0, 95.0)))
+                    .unwrap()
+                    .map_or(0.0, |z2| (z2 - z).abs()),
+            );
+        }
+        assert!(
+            h >= low - 1e-6,
+            "({lat}, {lon}): {h} below the reference {low}"
+        );
+        let bound = 0.05 * (high - join_alt) + relief + slope * 120.0;
+        assert!(
+            h <= high + bound,
+            "({lat}, {lon}): {h} more than {bound} above the reference {high}"
+        );
+        assert!(h >= flat - 1e-6);
+        if on["terrain_limited"] == true {
+            limited += 1;
+            assert!(h > flat, "{on}");
+            assert!(on["critical_lat"].is_number() && on["critical_terrain_m"].is_number());
+        }
+        assert_eq!(on["terrain_state"], "checked", "{on}");
+        eprintln!(
+            "({lat}, {lon}): flat {flat:.0} m, terrain {h:.0} m, reference {low:.0}..{high:.0} m"
+        );
+    }
+    assert!(limited > 0, "the ridges raise the height somewhere");
+}

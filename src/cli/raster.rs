@@ -69,7 +69,7 @@ fn parse_bbox(text: &str) -> Result<Bounds, CliError> {
 /// Run `reachmap raster`.
 pub fn run(args: &RasterArgs) -> Result<(), CliError> {
     let bounds = parse_bbox(&args.bbox)?;
-    args.terrain.open()?;
+    let terrain = args.terrain.open()?;
     if !(args.res_m.is_finite() && args.res_m > 0.0 && args.res_m <= 100_000.0) {
         return Err(CliError::usage(format!(
             "--res-m {} out of range: (0, 100000] m",
@@ -101,18 +101,29 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
         ColourRamp::default_ramp().cap_alt_m(),
     )
     .map_err(|e| CliError::usage(format!("--aircraft: {e}")))?;
-    let values = map.raster(&grid).map_err(|e| CliError::Other(e.into()))?;
+    let values = match &terrain {
+        Some(t) => map
+            .raster_over_terrain(&grid, &t.dem, &t.settings)
+            .map_err(|e| CliError::Other(e.into()))?,
+        None => map.raster(&grid).map_err(|e| CliError::Other(e.into()))?,
+    };
     write_geotiff(&args.out, &grid, &values)
         .map_err(|e| CliError::Other(anyhow::anyhow!("{}: {e}", args.out.display())))?;
     let reachable = values.iter().filter(|v| v.is_some()).count();
     println!(
-        "{}: {}x{} cells of {} m, {} reachable below {} m",
+        "{}: {}x{} cells of {} m, {} reachable below {} m{}",
         args.out.display(),
         grid.width,
         grid.height,
         args.res_m,
         reachable,
-        map.cap_alt_m()
+        map.cap_alt_m(),
+        terrain.as_ref().map_or(String::new(), |t| format!(
+            ", over {} with {} m clearance ({} m in the circuit area)",
+            t.dem.path(),
+            t.settings.clearances.en_route_m(),
+            t.settings.clearances.circuit_m()
+        ))
     );
     Ok(())
 }

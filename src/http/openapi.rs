@@ -108,7 +108,7 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
         (
             "/v1/reach/height",
             "get",
-            all(&[reach_height::HEIGHT_PARAMS]),
+            all(&[reach_height::HEIGHT_PARAMS, TERRAIN_PARAMS]),
         ),
         ("/v1/raster", "get", all(&[raster::RASTER_PARAMS])),
         (
@@ -404,6 +404,14 @@ fn extra_schemas() -> Vec<(String, Value)> {
     add(
         reach_height::ReachHeightDto::name().into_owned(),
         reach_height::ReachHeightDto::schema(),
+    );
+    add(
+        reach_height::HeightTerrain::name().into_owned(),
+        reach_height::HeightTerrain::schema(),
+    );
+    add(
+        super::input::terrain_query::TerrainEcho::name().into_owned(),
+        super::input::terrain_query::TerrainEcho::schema(),
     );
     out
 }

@@ -1,5 +1,6 @@
 //! `GET /v1/reach/height?lat=&lon=&aircraft=&wind_case=`: the reachable height at a point
-//! (docs/tiles.md) and the landing that achieves it.
+//! (docs/tiles.md) and the landing that achieves it; on a server with a DEM the lowest altitude
+//! whose glide keeps the terrain clearances (method §14.11, eq 90), unless `terrain=false`.
 
 use std::sync::Arc;
 
@@ -11,10 +12,13 @@ use serde::Serialize;
 use super::error::ApiError;
 use super::input::params::QueryParams;
 use super::input::spec::{number, query_names, Param};
+use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use super::tiles::{reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
-use crate::geodesy::LatLon;
+use crate::flight::reach::terrain::TerrainHeight;
+use crate::geodesy::{LatLon, LocalFrame};
 use crate::situation::{LAT_DEG, LON_DEG};
+use crate::terrain::statement::status;
 use utoipa::ToSchema;
 
 /// The routes of this resource.
@@ -47,6 +51,49 @@ pub struct ReachHeightDto {
     pub join_alt_m: Option<f64>,
     /// The altitude cap of the map (m AMSL).
     pub cap_alt_m: f64,
+    /// The terrain settings (on a server with a DEM).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub settings: Option<TerrainEcho>,
+    /// What the terrain did to the answer (when checked and something is reachable).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub terrain_check: Option<HeightTerrain>,
+}
+
+/// The terrain fields of a reachable height.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct HeightTerrain {
+    /// `checked`, `coarse` or `unknown` (see `/v1/reach`).
+    pub terrain_state: &'static str,
+    /// The terrain raised the height above the flat-earth value.
+    pub terrain_limited: bool,
+    /// Where the flat-earth glide comes closest to its clearance: latitude, degrees.
+    pub critical_lat: Option<f64>,
+    /// Longitude, degrees.
+    pub critical_lon: Option<f64>,
+    /// The terrain held against there, m AMSL.
+    pub critical_terrain_m: Option<f64>,
+    /// The flat-earth glide's altitude there, m AMSL.
+    pub critical_path_alt_m: Option<f64>,
+    /// The clearance that applies there, m.
+    pub required_clearance_m: f64,
+    /// Largest cell of the data under the glide, m.
+    pub terrain_cell_m: f64,
+}
+
+impl HeightTerrain {
+    fn new(t: &TerrainHeight, frame: &LocalFrame) -> Self {
+        let at = t.critical.map(|c| frame.to_latlon(c.position));
+        HeightTerrain {
+            terrain_state: status(t.first_unknown.is_none(), t.coarse),
+            terrain_limited: t.limited,
+            critical_lat: at.map(|p| p.lat_deg),
+            critical_lon: at.map(|p| p.lon_deg),
+            critical_terrain_m: t.critical.map(|c| c.terrain_m),
+            critical_path_alt_m: t.critical.map(|c| c.path_alt_m),
+            required_clearance_m: t.required_clearance_m,
+            terrain_cell_m: t.cell_m,
+        }
+    }
 }
 
 /// `GET /v1/reach/height`.
@@ -54,11 +101,12 @@ pub async fn reach_height(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Json<ReachHeightDto>, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[HEIGHT_PARAMS]));
+    let mut q = QueryParams::new(pairs, &query_names(&[HEIGHT_PARAMS, TERRAIN_PARAMS]));
     let lat = q.number(&LAT);
     let lon = q.number(&LON);
     let aircraft = q.text(&MAP_AIRCRAFT);
     let wind_case = q.text(&MAP_WIND_CASE);
+    let terrain = TerrainQuery::parse(&mut q, &state);
     q.finish()?;
     let (Some(lat), Some(lon), Some(aircraft), Some(wind_case)) = (lat, lon, aircraft, wind_case)
     else {
@@ -66,12 +114,21 @@ pub async fn reach_height(
     };
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let cap_alt_m = map.cap_alt_m();
+    let settings = terrain.echo();
+    let p = LatLon::new(lat, lon);
     let r = state
         .compute
-        .run(0, move |_| Ok(map.at(LatLon::new(lat, lon))?))
+        .run(0, move |_| match &terrain.dem {
+            Some(dem) => map
+                .at_over_terrain(p, dem, &terrain.settings)
+                .map(|r| r.map(|(r, t)| (r, Some(t))))
+                .map_err(|e| ApiError::internal_from("terrain-aware reachable height", e)),
+            None => Ok(map.at(p)?.map(|r| (r, None))),
+        })
         .await?;
+    let frame = LocalFrame::new(p);
     Ok(Json(match r {
-        Some(r) => ReachHeightDto {
+        Some((r, t)) => ReachHeightDto {
             reachable: true,
             required_alt_m: Some(r.required_alt_m),
             site_id: Some(r.site_id),
@@ -80,6 +137,8 @@ pub async fn reach_height(
             join_lon: Some(r.join.lon_deg),
             join_alt_m: Some(r.join_alt_m),
             cap_alt_m,
+            settings,
+            terrain_check: t.map(|t| HeightTerrain::new(&t, &frame)),
         },
         None => ReachHeightDto {
             reachable: false,
@@ -90,6 +149,8 @@ pub async fn reach_height(
             join_lon: None,
             join_alt_m: None,
             cap_alt_m,
+            settings,
+            terrain_check: None,
         },
     }))
 }

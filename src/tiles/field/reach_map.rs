@@ -20,13 +20,16 @@ use crate::flight::manoeuvre::circuit::Circuit;
 use crate::flight::manoeuvre::descent::Descent;
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
+use crate::flight::reach::terrain::{reach_height_over_terrain, TerrainHeight, TerrainSettings};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
+use crate::flight::terrain::ClearanceError;
 use crate::flight::Vec2;
 use crate::flight::Wind;
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::situation::Model;
+use crate::terrain::{DemCache, DemGrid, TerrainError};
 
 use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{sample, sample_tile, FieldGrid};
@@ -40,6 +43,20 @@ pub enum ReachMapError {
     /// The glide table could not be built (bad wind or grid).
     #[error(transparent)]
     Table(#[from] EnvelopeError),
+}
+
+/// Why a terrain-aware field could not be sampled.
+#[derive(Debug, thiserror::Error)]
+pub enum TerrainFieldError {
+    /// The table is not the descent's.
+    #[error(transparent)]
+    Table(#[from] TableMismatch),
+    /// The DEM could not be read.
+    #[error(transparent)]
+    Terrain(#[from] TerrainError),
+    /// The path check failed.
+    #[error(transparent)]
+    Clearance(#[from] ClearanceError<TerrainError>),
 }
 
 /// The answer at one point.
@@ -281,6 +298,86 @@ impl ReachMap {
             .collect();
         let g = sample(&columns, &rows, &self.inputs(&targets))?;
         Ok(g.altitudes().collect())
+    }
+
+    /// The terrain-aware reachable height at `p` (method §14.11, eq 90) over `dem` and the
+    /// landing that achieves it, with the terrain statement (`None`: nothing reachable at or below
+    /// the cap). Blocking: reads the DEM.
+    pub fn at_over_terrain(
+        &self,
+        p: LatLon,
+        dem: &DemCache,
+        settings: &TerrainSettings,
+    ) -> Result<Option<(PointReach, TerrainHeight)>, TerrainFieldError> {
+        let geo = self.candidates(&Bounds {
+            west_deg: p.lon_deg,
+            south_deg: p.lat_deg,
+            east_deg: p.lon_deg,
+            north_deg: p.lat_deg,
+        });
+        self.inputs(&geo).check_table()?;
+        let frame = LocalFrame::new(p);
+        let grid = DemGrid::new(dem, &frame)?;
+        let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
+        let found = reach_height_over_terrain(
+            Vec2::ZERO,
+            &local,
+            &self.table,
+            &self.options,
+            self.cap_alt_m,
+            &grid,
+            settings,
+        )?;
+        Ok(found.map(|(r, t)| {
+            let g = &geo[r.target_index];
+            (
+                PointReach {
+                    required_alt_m: r.required_alt_m,
+                    site_id: self.site_ids[g.site_index].clone(),
+                    landing_heading_rad: g.landing_heading_rad,
+                    join: frame.to_latlon(r.join),
+                    join_alt_m: r.join_alt_m,
+                },
+                t,
+            )
+        }))
+    }
+
+    /// The terrain-aware field (method §14.11, eq 90) on a lon/lat raster grid, pixel by pixel in
+    /// the tangent plane at the grid's centre (a cell walk per pixel: seconds for a large
+    /// raster, not a tile budget). Blocking: reads the DEM.
+    pub fn raster_over_terrain(
+        &self,
+        grid: &RasterGrid,
+        dem: &DemCache,
+        settings: &TerrainSettings,
+    ) -> Result<Vec<Option<f64>>, TerrainFieldError> {
+        let geo = self.candidates(&grid.bounds);
+        self.inputs(&geo).check_table()?;
+        let b = &grid.bounds;
+        let frame = LocalFrame::new(LatLon::new(
+            0.5 * (b.south_deg + b.north_deg),
+            0.5 * (b.west_deg + b.east_deg),
+        ));
+        let terrain = DemGrid::new(dem, &frame)?;
+        let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
+        let mut out = Vec::with_capacity((grid.width * grid.height) as usize);
+        for r in 0..grid.height {
+            for c in 0..grid.width {
+                let p = frame.to_local(grid.pixel_centre(c, r));
+                let found = reach_height_over_terrain(
+                    p,
+                    &local,
+                    &self.table,
+                    &self.options,
+                    self.cap_alt_m,
+                    &terrain,
+                    settings,
+                )?;
+                out.push(found.map(|(h, _)| h.required_alt_m));
+            }
+        }
+        Ok(out)
     }
 
     /// The reachable height at `p` and the landing that achieves it (`None`: nothing reachable
