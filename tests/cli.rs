@@ -530,10 +530,28 @@ fn a_missing_or_projected_dem_is_refused_before_serving_or_flying() {
     );
 }
 
+/// With a DEM the footprint's samples are the same bearings, each cut no farther out than the
+/// flat one and saying how it was checked (East Midlands: the coarse world DEM); without one they
+/// carry no terrain fields.
 #[test]
-fn a_good_dem_leaves_the_flat_answer_unchanged() {
+fn a_good_dem_cuts_the_footprint_at_terrain_plus_clearance() {
     let base = footprint_with("--step", "45");
     let mut with_dem = base.clone();
     with_dem.extend(["--dem".to_string(), data("dem/reachmap.vrt")]);
-    assert_eq!(run_ok(&base), run_ok(&with_dem));
+    let flat: serde_json::Value = serde_json::from_slice(&run_ok(&base)).unwrap();
+    let over: serde_json::Value = serde_json::from_slice(&run_ok(&with_dem)).unwrap();
+    let (flat, over) = (
+        flat["samples"].as_array().unwrap(),
+        over["samples"].as_array().unwrap(),
+    );
+    assert_eq!(flat.len(), over.len());
+    for (f, o) in flat.iter().zip(over) {
+        assert!(f.get("terrain").is_none(), "{f}");
+        assert_eq!(f["bearing_deg"], o["bearing_deg"]);
+        assert_eq!(o["terrain"], "coarse", "{o}");
+        // Over the flat East Midlands every glide is cut where it comes down to the ground
+        // plus 150 m, before it reaches the 0 m floor.
+        assert_eq!(o["terrain_cut"], true, "{o}");
+        assert!(o["cut_alt_m"].as_f64().unwrap() - o["cut_terrain_m"].as_f64().unwrap() <= 150.0);
+    }
 }

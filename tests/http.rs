@@ -625,6 +625,54 @@ fn reach_checks_the_flown_paths_against_the_dem() {
     assert_eq!(p["invalid_params"][0]["name"], "terrain");
 }
 
+/// Over the Cumberland Mountains the footprint is cut where each bearing's glide comes down to the
+/// terrain plus 150 m: never beyond the flat-earth vertex, the cut no more than 150 m above the
+/// terrain it names; `terrain=false` gives the flat polygon.
+#[test]
+fn footprint_is_cut_where_the_glide_meets_terrain_plus_clearance() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db_and_dem(&dir, Some("data/dem/reachmap.vrt"));
+    let q = "/v1/footprint?lat=36.6&lon=-84.25&alt_m=1500&heading_deg=0&aircraft=c182&step_deg=15";
+    let on = get_url(&s.url(q));
+    assert_eq!(on.status, 200, "{}", on.body);
+    let on = on.json();
+    let off = get_url(&s.url(&format!("{q}&terrain=false"))).json();
+    assert_eq!(on["properties"]["terrain"]["terrain"], true);
+    assert_eq!(on["properties"]["terrain"]["terrain_clearance_m"], 150.0);
+    assert!(
+        off["properties"].get("terrain").is_none()
+            || off["properties"]["terrain"]["terrain"] == false
+    );
+    let (a, b) = (
+        on["properties"]["samples"].as_array().unwrap(),
+        off["properties"]["samples"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    let frame = LocalFrame::new(LatLon::new(36.6, -84.25));
+    let ring_on = on["geometry"]["coordinates"][0].as_array().unwrap();
+    let ring_off = off["geometry"]["coordinates"][0].as_array().unwrap();
+    let range = |v: &Value| {
+        let p = LatLon::new(v[1].as_f64().unwrap(), v[0].as_f64().unwrap());
+        frame.to_local(p).norm()
+    };
+    let mut cut = 0;
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(y.get("terrain_cut").is_none(), "{y}");
+        assert!(range(&ring_on[i]) <= range(&ring_off[i]) + 1e-6, "{x}");
+        if x["terrain_cut"] == true {
+            cut += 1;
+            let clear = x["cut_alt_m"].as_f64().unwrap() - x["cut_terrain_m"].as_f64().unwrap();
+            // At most the clearance: less where the glide meets the edge of higher ground.
+            assert!(clear <= 150.0 + 1e-6 && clear > 0.0, "{x}");
+        }
+    }
+    assert!(cut > 0, "the ridges cut the footprint somewhere");
+    let p =
+        get_url(&s.url("/v1/footprint?lat=36.6&lon=-84.25&alt_m=300&heading_deg=0&aircraft=c182"))
+            .problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "alt_m");
+}
+
 /// One test strip: id, west end, east end, elevation (m).
 type Strip = (String, LatLon, LatLon, f64);
 

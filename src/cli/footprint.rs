@@ -12,8 +12,11 @@ use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::footprint_png;
 use super::CliError;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan, EnvelopeSample, FanSample};
+use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
 use crate::situation::{ScheduleEcho, Situation};
+use crate::terrain::statement::cut_fields;
+use crate::terrain::DemGrid;
 
 /// Which footprint to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -64,7 +67,10 @@ pub struct FootprintArgs {
 /// Run `reachmap footprint`.
 pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
     let flight = args.flight.validate()?;
-    args.terrain.open()?;
+    let terrain = args.terrain.open()?;
+    if let Some(t) = &terrain {
+        t.check_ground(&flight.frame, flight.start.alt_m)?;
+    }
     let step_deg = in_range("--step", args.step, 0.0, 90.0)?;
     if step_deg == 0.0 {
         return Err(CliError::usage(
@@ -108,15 +114,50 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
                 step_deg.to_radians(),
             )
             .map_err(|e| CliError::Other(e.into()))?;
-            (
-                env.iter().map(|s| envelope_json(&flight, s)).collect(),
-                env.iter().map(|s| s.end).collect(),
-            )
+            let cuts = match &terrain {
+                Some(t) => {
+                    let grid = DemGrid::new(&t.dem, &flight.frame)
+                        .map_err(|e| CliError::Other(e.into()))?;
+                    let cuts = cut_footprint(&grid, &flight.start, &env, args.floor, &t.settings)
+                        .map_err(|e| {
+                        CliError::Other(anyhow::anyhow!("footprint terrain cut: {e}"))
+                    })?;
+                    Some(cuts)
+                }
+                None => None,
+            };
+            let samples = env
+                .iter()
+                .enumerate()
+                .map(|(i, s)| {
+                    let mut v = envelope_json(&flight, s);
+                    let cut = cuts.as_ref().and_then(|c| c.get(i));
+                    if let (Some(c), Some(obj)) = (cut, v.as_object_mut()) {
+                        obj.extend(cut_fields(c, &flight.frame));
+                    }
+                    v
+                })
+                .collect();
+            let ring = match &cuts {
+                Some(cuts) => cuts.iter().map(|c| c.end).collect(),
+                None => env.iter().map(|s| s.end).collect(),
+            };
+            (samples, ring)
         }
     };
+    write(args, &flight, &samples, &ring)
+}
+
+/// Print or write the footprint in `args.format`.
+fn write(
+    args: &FootprintArgs,
+    flight: &Situation,
+    samples: &[Value],
+    ring: &[Vec2],
+) -> Result<(), CliError> {
     let doc = match args.format {
-        FootprintFormat::Geojson => geojson(&flight, args, &ring)?,
-        _ => json!({ "samples": samples, "speeds": speeds_json(&flight) }),
+        FootprintFormat::Geojson => geojson(flight, args, ring)?,
+        _ => json!({ "samples": samples, "speeds": speeds_json(flight) }),
     };
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Other(e.into()))?;
     match &args.out {

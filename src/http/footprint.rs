@@ -6,10 +6,14 @@ use super::error::{ApiError, InvalidParam};
 use super::input::flight_query::{FlightQuery, FLIGHT_PARAMS};
 use super::input::params::QueryParams;
 use super::input::spec::{closed, number, query_names, Kind, Param};
+use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use crate::flight::reach::footprint::{bearing_envelope_until, heading_fan_until};
+use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
 use crate::situation::{ScheduleEcho, ALT_M};
+use crate::terrain::statement::cut_fields;
+use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -52,12 +56,16 @@ pub async fn get_footprint(
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
     let started = Instant::now();
-    let mut q = QueryParams::new(pairs, &query_names(&[FLIGHT_PARAMS, FOOTPRINT_PARAMS]));
+    let mut q = QueryParams::new(
+        pairs,
+        &query_names(&[FLIGHT_PARAMS, FOOTPRINT_PARAMS, TERRAIN_PARAMS]),
+    );
     let flight = FlightQuery::parse(&mut q, &state);
     // A value that failed its check is replaced here; `finish` refuses the request.
     let floor_m = q.number(&FLOOR).unwrap_or_default();
     let step_deg = q.number(&STEP).unwrap_or(1.0);
     let fan = q.one_of(&FAN).unwrap_or_default();
+    let terrain = TerrainQuery::parse(&mut q, &state);
     if let Some(f) = &flight {
         if floor_m >= f.start.alt_m {
             q.reject_range(
@@ -75,6 +83,8 @@ pub async fn get_footprint(
     state
         .compute
         .run(cost_us, move |deadline| {
+            // DEM reads block: this runs on a solver thread, never on the async runtime.
+            terrain.check_ground(&f.frame, f.start.alt_m)?;
             let step_rad = step_deg.to_radians();
             let (ring, samples): (Vec<Vec2>, Vec<Value>) = if fan == "heading" {
                 let fan = heading_fan_until(
@@ -95,18 +105,38 @@ pub async fn get_footprint(
                 let env = bearing_envelope_until(
                     &f.descent, f.start, f.delay_s, floor_m, step_rad, deadline,
                 )?;
+                let cuts = match &terrain.dem {
+                    Some(dem) => {
+                        let grid = DemGrid::new(dem, &f.frame)
+                            .map_err(|e| ApiError::internal_from("DEM read", e))?;
+                        let cuts = cut_footprint(&grid, &f.start, &env, floor_m, &terrain.settings)
+                            .map_err(|e| ApiError::internal_from("footprint terrain cut", e))?;
+                        Some(cuts)
+                    }
+                    None => None,
+                };
                 let samples = env
                     .iter()
-                    .map(|s| {
+                    .enumerate()
+                    .map(|(i, s)| {
                         let ll = f.frame.to_latlon(s.end);
-                        json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
+                        let mut v = json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
                                "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "turn_deg": s.turn_rad.to_degrees(),
-                               "time_s": s.time_s, "schedule": ScheduleEcho::from(s.schedule)})
+                               "time_s": s.time_s, "schedule": ScheduleEcho::from(s.schedule)});
+                        let cut = cuts.as_ref().and_then(|c| c.get(i));
+                        if let (Some(c), Some(obj)) = (cut, v.as_object_mut()) {
+                            obj.extend(cut_fields(c, &f.frame));
+                        }
+                        v
                     })
                     .collect();
-                (env.iter().map(|s| s.end).collect(), samples)
+                let ring = match &cuts {
+                    Some(cuts) => cuts.iter().map(|c| c.end).collect(),
+                    None => env.iter().map(|s| s.end).collect(),
+                };
+                (ring, samples)
             };
-            let properties = json!({
+            let mut properties = json!({
                 "query": f.echo,
                 "fan": fan,
                 "floor_m": floor_m,
@@ -114,6 +144,9 @@ pub async fn get_footprint(
                 "samples": samples,
                 "computation_ms": started.elapsed().as_secs_f64() * 1000.0,
             });
+            if let (Some(echo), Some(obj)) = (terrain.echo(), properties.as_object_mut()) {
+                obj.insert("terrain".into(), serde_json::to_value(echo)?);
+            }
             let feature = Feature {
                 geometry: Some(Geometry::from(&f.frame.polygon(&ring))),
                 properties: properties.as_object().cloned(),

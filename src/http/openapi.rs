@@ -97,7 +97,7 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
         (
             "/v1/footprint",
             "get",
-            all(&[FLIGHT_PARAMS, footprint::FOOTPRINT_PARAMS]),
+            all(&[FLIGHT_PARAMS, footprint::FOOTPRINT_PARAMS, TERRAIN_PARAMS]),
         ),
         ("/v1/sites", "get", all(&[sites::LIST_PARAMS])),
         ("/v1/sites/{id}", "get", id()),

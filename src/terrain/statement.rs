@@ -8,7 +8,7 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::{DemCache, DemGrid, TerrainError};
-use crate::flight::reach::terrain::TerrainCheck;
+use crate::flight::reach::terrain::{FootprintCut, TerrainCheck};
 use crate::geodesy::LocalFrame;
 
 /// An aircraft less than this (m) above the DEM's surface at its position, or below it, is
@@ -70,6 +70,27 @@ impl OptionTerrain {
             terrain_cell_m: check.cell_m,
         }
     }
+}
+
+/// The terrain fields of one footprint sample cut at terrain plus clearance: `terrain` (the state
+/// word), `terrain_cut`, the cut point (`cut_lat`, `cut_lon`, `cut_terrain_m`, `cut_alt_m`) when
+/// cut, and `terrain_cell_m`.
+pub fn cut_fields(
+    cut: &FootprintCut,
+    frame: &LocalFrame,
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut m = serde_json::Map::new();
+    m.insert("terrain".into(), status(cut.known, cut.coarse).into());
+    m.insert("terrain_cut".into(), cut.cut.is_some().into());
+    m.insert("terrain_cell_m".into(), cut.cell_m.into());
+    if let Some(c) = cut.cut {
+        let at = frame.to_latlon(c.position);
+        m.insert("cut_lat".into(), at.lat_deg.into());
+        m.insert("cut_lon".into(), at.lon_deg.into());
+        m.insert("cut_terrain_m".into(), c.terrain_m.into());
+        m.insert("cut_alt_m".into(), c.path_alt_m.into());
+    }
+    m
 }
 
 /// Why an aircraft's position cannot be answered for.

@@ -60,6 +60,8 @@ pub struct FanSample {
     pub turn_height_loss_m: f64,
     /// The speeds and bank flown (method §14.16): the turn, then the constant-heading leg.
     pub schedule: SpeedSchedule,
+    /// Altitude where the straight glide starts, after the exit speed change (m AMSL).
+    pub leg_start_alt_m: f64,
 }
 
 /// One sample of the bearing envelope.
@@ -77,6 +79,10 @@ pub struct EnvelopeSample {
     pub time_s: f64,
     /// The speeds and bank flown (method §14.16), and whether the leg held its heading or track.
     pub schedule: SpeedSchedule,
+    /// Where the turn ends and the straight glide to `end` begins (world metres).
+    pub turn_end: Vec2,
+    /// Altitude there, after the exit speed change (m AMSL).
+    pub leg_start_alt_m: f64,
 }
 
 fn check_floor(start: &State, floor_alt_m: f64) -> Result<(), FootprintError> {
@@ -113,6 +119,7 @@ struct PathEnd {
     turn_height_loss_m: f64,
     turn_eas_mps: f64,
     leg_start_eas_mps: f64,
+    leg_start_alt_m: f64,
     leg: StraightMode,
 }
 
@@ -142,6 +149,7 @@ impl PathEnd {
             end: self.end,
             time_s: self.time_s,
             turn_height_loss_m: self.turn_height_loss_m,
+            leg_start_alt_m: self.leg_start_alt_m,
             schedule: SpeedSchedule {
                 turn_eas_mps: self.turn_eas_mps,
                 bank_rad: descent.turn_model.bank_rad,
@@ -190,6 +198,7 @@ fn path_end(
         turn_height_loss_m: t.height_loss_m,
         turn_eas_mps: path.turn_eas_mps(),
         leg_start_eas_mps: leg_eas_mps,
+        leg_start_alt_m: s.alt_m,
         leg,
     }))
 }
@@ -370,6 +379,8 @@ impl<'a> BearingEnvelope<'a> {
                 turn_rad: e.turn_rad,
                 time_s: e.time_s,
                 schedule: e.sample(self.descent, self.floor_alt_m)?.schedule,
+                turn_end: e.turn_end,
+                leg_start_alt_m: e.leg_start_alt_m,
             })
         })
         .transpose()

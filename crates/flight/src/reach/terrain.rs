@@ -16,6 +16,7 @@
 
 use std::f64::consts::TAU;
 
+use super::footprint::EnvelopeSample;
 use super::height::{required_alt_for, CircuitTarget, ReachHeight, ReachHeightOptions};
 use super::query::{ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
 use super::rank::rank;
@@ -25,8 +26,8 @@ use crate::manoeuvre::turn::Side;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::table::glide_table::GlideTable;
 use crate::terrain::{
-    path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint, QualitySettings,
-    TerrainGrid,
+    first_below, path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint,
+    QualitySettings, TerrainGrid,
 };
 use crate::Vec2;
 
@@ -531,6 +532,87 @@ where
     Ok(best)
 }
 
+/// A bearing-envelope vertex cut where its glide meets terrain plus the en-route clearance
+/// (method §14.11, eq 89): the terrain-shaped footprint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootprintCut {
+    /// The vertex: where the glide first comes closer than the clearance, else the sample's end.
+    pub end: Vec2,
+    /// The point of the cut, with the terrain held against there, if the glide was cut.
+    pub cut: Option<CriticalPoint>,
+    /// Every cell under the glide (to the cut) had known terrain.
+    pub known: bool,
+    /// The largest source cell under it (m).
+    pub cell_m: f64,
+    /// A cell under it was coarse.
+    pub coarse: bool,
+}
+
+/// Cut each bearing-envelope sample (method §11, §14.8) from `start` where its glide — the chord
+/// from the aircraft to the turn's end at the altitudes there, then the straight glide down to
+/// the floor at `floor_alt_m`, its altitude linear in distance — first comes closer than the
+/// en-route clearance to the terrain (method §14.11, eq 89).
+pub fn cut_footprint<G>(
+    grid: &G,
+    start: &State,
+    samples: &[EnvelopeSample],
+    floor_alt_m: f64,
+    settings: &TerrainSettings,
+) -> Result<Vec<FootprintCut>, ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    let c = settings.clearances.en_route_m();
+    samples
+        .iter()
+        .map(|s| {
+            let path = [
+                PathPoint {
+                    position: start.position,
+                    alt_m: start.alt_m,
+                },
+                PathPoint {
+                    position: s.turn_end,
+                    alt_m: s.leg_start_alt_m,
+                },
+                PathPoint {
+                    position: s.end,
+                    alt_m: floor_alt_m,
+                },
+            ];
+            let cut = first_below(grid, &path, c, &settings.quality)?;
+            let end = cut.map_or(s.end, |q| q.position);
+            // The statement covers the glide as far as it is flown.
+            let flown: Vec<PathPoint> = match cut {
+                Some(q) => {
+                    let on_leg = (q.position - s.turn_end).dot(s.end - s.turn_end) >= 0.0
+                        && (q.position - start.position).norm()
+                            >= (s.turn_end - start.position).norm();
+                    let last = PathPoint {
+                        position: q.position,
+                        alt_m: q.path_alt_m,
+                    };
+                    if on_leg {
+                        vec![path[0], path[1], last]
+                    } else {
+                        vec![path[0], last]
+                    }
+                }
+                None => path.to_vec(),
+            };
+            let check = path_clearance(grid, &flown, &settings.quality)?;
+            Ok(FootprintCut {
+                end,
+                cut,
+                known: check.is_known(),
+                cell_m: check.cell_m,
+                coarse: check.coarse,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -818,5 +900,57 @@ mod tests {
         assert!(terrain_height(&flat, &none, &TerrainSettings::default())
             .unwrap()
             .is_none());
+    }
+
+    /// A 1000 m plateau from 4 km east: the eastward sample is cut where its glide comes down to
+    /// 1150 m; the northward one keeps its end.
+    #[test]
+    fn the_footprint_is_cut_where_the_glide_meets_terrain_plus_clearance() {
+        let start = State {
+            position: Vec2::ZERO,
+            alt_m: 2000.0,
+            heading_rad: 0.0,
+            time_s: 0.0,
+        };
+        let sample = |bearing: f64| EnvelopeSample {
+            bearing_rad: bearing,
+            max_range_m: 20_000.0,
+            end: Vec2::heading(bearing) * 20_000.0,
+            turn_rad: 0.0,
+            time_s: 0.0,
+            turn_end: Vec2::heading(bearing) * 500.0,
+            leg_start_alt_m: 1960.0,
+            schedule: crate::manoeuvre::speeds::SpeedSchedule {
+                turn_eas_mps: 46.0,
+                bank_rad: 0.5,
+                leg_start_eas_mps: 46.0,
+                leg_end_eas_mps: 46.0,
+                straight: crate::manoeuvre::integrate::StraightMode::ConstantHeading,
+            },
+        };
+        let wall = Field {
+            step: 50.0,
+            extent: 30_000.0,
+            f: |p: Vec2| if p.x > 4000.0 { 1000.0 } else { 0.0 },
+        };
+        let east = std::f64::consts::FRAC_PI_2;
+        let cuts = cut_footprint(
+            &wall,
+            &start,
+            &[sample(east), sample(0.0)],
+            200.0,
+            &TerrainSettings::default(),
+        )
+        .unwrap();
+        let c = cuts[0].cut.unwrap();
+        // The glide falls from 1960 m to the 200 m floor over the 19.5 km from the turn's end at
+        // 500 m: it is down to 1150 m, the plateau plus 150 m, 810 / 1760 × 19 500 = 8974.4 m
+        // further, at x = 9474.4 m. Northward, over the ground at 0 m, it ends at 200 m uncut.
+        assert!((c.position.x - 9474.432).abs() < 0.01, "{c:?}");
+        assert!((c.path_alt_m - 1150.0).abs() < 1e-9);
+        assert_eq!(c.terrain_m, 1000.0);
+        assert_eq!(cuts[0].end, c.position);
+        assert!(cuts[0].known);
+        assert!(cuts[1].cut.is_none() && cuts[1].end == sample(0.0).end);
     }
 }

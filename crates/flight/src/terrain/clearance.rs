@@ -164,32 +164,7 @@ where
     G: TerrainGrid,
     G::Error: std::error::Error + 'static,
 {
-    for p in path {
-        for (field, value) in [
-            ("path.x", p.position.x),
-            ("path.y", p.position.y),
-            ("path.alt_m", p.alt_m),
-        ] {
-            if !value.is_finite() {
-                return Err(OutOfRange {
-                    field,
-                    value,
-                    allowed: "finite",
-                }
-                .into());
-            }
-        }
-    }
-    let geometry = grid.geometry();
-    let cells: u64 = pieces(path)
-        .map(|(a, b)| {
-            let (ca, cb) = (geometry.cell_of(a.position), geometry.cell_of(b.position));
-            ca.col.abs_diff(cb.col) + ca.row.abs_diff(cb.row) + 1
-        })
-        .sum();
-    if cells > MAX_CELLS {
-        return Err(ClearanceError::TooManyCells { cells });
-    }
+    validate(grid, path)?;
     let mut out = PathClearance {
         critical: None,
         first_unknown: None,
@@ -237,6 +212,97 @@ where
     }
     out.coarse = out.cell_m > quality.coarse_cell_m;
     Ok(out)
+}
+
+/// Refuse a path with a non-finite vertex or more than [`MAX_CELLS`] cells to cross.
+fn validate<G>(grid: &G, path: &[PathPoint]) -> Result<(), ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    for p in path {
+        for (field, value) in [
+            ("path.x", p.position.x),
+            ("path.y", p.position.y),
+            ("path.alt_m", p.alt_m),
+        ] {
+            if !value.is_finite() {
+                return Err(OutOfRange {
+                    field,
+                    value,
+                    allowed: "finite",
+                }
+                .into());
+            }
+        }
+    }
+    let geometry = grid.geometry();
+    let cells: u64 = pieces(path)
+        .map(|(a, b)| {
+            let (ca, cb) = (geometry.cell_of(a.position), geometry.cell_of(b.position));
+            ca.col.abs_diff(cb.col) + ca.row.abs_diff(cb.row) + 1
+        })
+        .sum();
+    if cells > MAX_CELLS {
+        return Err(ClearanceError::TooManyCells { cells });
+    }
+    Ok(())
+}
+
+/// The first point of `path` closer than `clearance_m` to the terrain it crosses (each cell held
+/// at its highest corner, plus the coarse allowance on a coarse cell), in path order, or `None` if
+/// it keeps the clearance over all the known terrain (unknown cells are passed over). Where a
+/// glide meets terrain plus clearance: the footprint's edge.
+pub fn first_below<G>(
+    grid: &G,
+    path: &[PathPoint],
+    clearance_m: f64,
+    quality: &QualitySettings,
+) -> Result<Option<CriticalPoint>, ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    validate(grid, path)?;
+    let mut found: Option<CriticalPoint> = None;
+    for (a, b) in pieces(path) {
+        let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<(), G::Error> {
+            if found.is_some() {
+                return Ok(());
+            }
+            let Some(top_m) = grid.cell_top_m(cell)? else {
+                return Ok(());
+            };
+            let allowance = if grid.source_cell_m(cell) > quality.coarse_cell_m {
+                quality.coarse_allowance_m
+            } else {
+                0.0
+            };
+            let floor = top_m + allowance + clearance_m;
+            let alt = |t: f64| a.alt_m + t * (b.alt_m - a.alt_m);
+            let t = if alt(t0) < floor {
+                Some(t0)
+            } else if alt(t1) < floor {
+                // Linear in t, above the floor at t0 and below it at t1: one crossing.
+                Some((floor - a.alt_m) / (b.alt_m - a.alt_m))
+            } else {
+                None
+            };
+            if let Some(t) = t.map(|t| t.clamp(t0, t1)) {
+                found = Some(CriticalPoint {
+                    position: lerp(a.position, b.position, t),
+                    terrain_m: top_m + allowance,
+                    path_alt_m: alt(t),
+                });
+            }
+            Ok(())
+        };
+        traverse(grid, a.position, b.position, &mut visit).map_err(ClearanceError::Grid)?;
+        if found.is_some() {
+            break;
+        }
+    }
+    Ok(found)
 }
 
 /// The pieces of a polyline as vertex pairs; a lone vertex is one piece from itself to itself.

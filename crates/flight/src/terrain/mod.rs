@@ -6,7 +6,7 @@ pub mod clearance;
 pub mod grid;
 
 pub use clearance::{
-    path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint, QualitySettings,
-    COARSE_CELL_M,
+    first_below, path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint,
+    QualitySettings, COARSE_CELL_M,
 };
 pub use grid::{Cell, GridGeometry, TerrainGrid};
