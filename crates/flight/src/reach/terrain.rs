@@ -486,8 +486,9 @@ where
         let mut cone = Vec::with_capacity(pieces + 1);
         for k in 0..=pieces {
             let s = dist * k as f64 / pieces as f64;
-            let Some(alt_m) = table.start_alt_m(track, arrival, opts.distance_factor * (dist - s))
-            else {
+            // (dist · k / pieces can round past dist at the join: no negative distance.)
+            let left = (dist - s).max(0.0);
+            let Some(alt_m) = table.start_alt_m(track, arrival, opts.distance_factor * left) else {
                 break;
             };
             cone.push(PathPoint {
@@ -952,5 +953,52 @@ mod tests {
         assert_eq!(cuts[0].end, c.position);
         assert!(cuts[0].known);
         assert!(cuts[1].cut.is_none() && cuts[1].end == sample(0.0).end);
+    }
+
+    /// Over terrain far below every glide (clearances 0) the terrain-aware height is the flat
+    /// one at every point, whichever landing wins: no target is lost on the way (a cone whose
+    /// last vertex rounds past the join once made one vanish).
+    #[test]
+    fn over_low_terrain_the_height_is_the_flat_one_everywhere() {
+        use crate::reach::height::reach_height;
+        use crate::table::glide_table::TableGrid;
+        let g = 13.3731;
+        let table = GlideTable::from_integrand(TableGrid::standard(), |_, _| Some(g)).unwrap();
+        let circuit = Circuit::at_bank(46.115, g, 1.0, 45f64.to_radians()).unwrap();
+        let targets = [
+            CircuitTarget::new(0, Vec2::new(2585.7, 7412.9), 0.31, 359.0, &circuit),
+            CircuitTarget::new(1, Vec2::new(-14573.8, -3584.5), 0.68, 417.0, &circuit),
+            CircuitTarget::new(2, Vec2::new(5850.8, -43740.0), 0.79, 360.0, &circuit),
+        ];
+        let low = Field {
+            step: 90.0,
+            extent: 80_000.0,
+            f: |_| -1000.0,
+        };
+        let settings = TerrainSettings {
+            clearances: Clearances::new(0.0, 0.0).unwrap(),
+            ..Default::default()
+        };
+        let opts = ReachHeightOptions::default();
+        for i in 0..300 {
+            let a = f64::from(i) * 0.7371;
+            let r = 100.0 + 97.3 * f64::from(i);
+            let p = Vec2::new(r * a.sin() + 1234.567, r * a.cos() - 765.4321);
+            let flat = reach_height(p, &targets, &table, &opts, 3000.0, None);
+            let over =
+                reach_height_over_terrain(p, &targets, &table, &opts, 3000.0, &low, &settings)
+                    .unwrap();
+            match (flat, over) {
+                (None, None) => {}
+                (Some(f), Some((h, t))) => {
+                    assert!(!t.limited, "{p:?}: {t:?}");
+                    assert!(
+                        (f.required_alt_m - h.required_alt_m).abs() < 1e-9,
+                        "{p:?}: flat {f:?}, over terrain {h:?}"
+                    );
+                }
+                (f, o) => panic!("{p:?}: flat {f:?}, over terrain {o:?}"),
+            }
+        }
     }
 }
