@@ -15,7 +15,7 @@ use crate::flight::reach::footprint::{bearing_envelope, heading_fan, EnvelopeSam
 use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
 use crate::situation::{ScheduleEcho, Situation};
-use crate::terrain::statement::cut_fields;
+use crate::terrain::statement::{footprint_ring, with_cut};
 use crate::terrain::DemGrid;
 
 /// Which footprint to compute.
@@ -130,18 +130,11 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
                 .iter()
                 .enumerate()
                 .map(|(i, s)| {
-                    let mut v = envelope_json(&flight, s);
                     let cut = cuts.as_ref().and_then(|c| c.get(i));
-                    if let (Some(c), Some(obj)) = (cut, v.as_object_mut()) {
-                        obj.extend(cut_fields(c, &flight.frame));
-                    }
-                    v
+                    with_cut(envelope_json(&flight, s), cut, &flight.frame)
                 })
                 .collect();
-            let ring = match &cuts {
-                Some(cuts) => cuts.iter().map(|c| c.end).collect(),
-                None => env.iter().map(|s| s.end).collect(),
-            };
+            let ring = footprint_ring(&env, cuts.as_deref());
             (samples, ring)
         }
     };

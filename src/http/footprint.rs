@@ -12,7 +12,7 @@ use crate::flight::reach::footprint::{bearing_envelope_until, heading_fan_until}
 use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
 use crate::situation::{ScheduleEcho, ALT_M};
-use crate::terrain::statement::cut_fields;
+use crate::terrain::statement::{footprint_ring, with_cut};
 use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
 use axum::http::header;
@@ -120,20 +120,14 @@ pub async fn get_footprint(
                     .enumerate()
                     .map(|(i, s)| {
                         let ll = f.frame.to_latlon(s.end);
-                        let mut v = json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
+                        let v = json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
                                "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "turn_deg": s.turn_rad.to_degrees(),
                                "time_s": s.time_s, "schedule": ScheduleEcho::from(s.schedule)});
                         let cut = cuts.as_ref().and_then(|c| c.get(i));
-                        if let (Some(c), Some(obj)) = (cut, v.as_object_mut()) {
-                            obj.extend(cut_fields(c, &f.frame));
-                        }
-                        v
+                        with_cut(v, cut, &f.frame)
                     })
                     .collect();
-                let ring = match &cuts {
-                    Some(cuts) => cuts.iter().map(|c| c.end).collect(),
-                    None => env.iter().map(|s| s.end).collect(),
-                };
+                let ring = footprint_ring(&env, cuts.as_deref());
                 (ring, samples)
             };
             let mut properties = json!({

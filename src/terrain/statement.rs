@@ -8,7 +8,9 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::{DemCache, DemGrid, TerrainError};
+use crate::flight::reach::footprint::EnvelopeSample;
 use crate::flight::reach::terrain::{FootprintCut, TerrainCheck};
+use crate::flight::Vec2;
 use crate::geodesy::LocalFrame;
 
 /// An aircraft less than this (m) above the DEM's surface at its position, or below it, is
@@ -91,6 +93,26 @@ pub fn cut_fields(
         m.insert("cut_alt_m".into(), c.path_alt_m.into());
     }
     m
+}
+
+/// `sample` with the terrain fields of its cut ([`cut_fields`]), when the footprint was cut.
+pub fn with_cut(
+    mut sample: serde_json::Value,
+    cut: Option<&FootprintCut>,
+    frame: &LocalFrame,
+) -> serde_json::Value {
+    if let (Some(c), Some(obj)) = (cut, sample.as_object_mut()) {
+        obj.extend(cut_fields(c, frame));
+    }
+    sample
+}
+
+/// The footprint's ring: each bearing's end, cut short where the terrain cut it.
+pub fn footprint_ring(env: &[EnvelopeSample], cuts: Option<&[FootprintCut]>) -> Vec<Vec2> {
+    match cuts {
+        Some(cuts) => cuts.iter().map(|c| c.end).collect(),
+        None => env.iter().map(|s| s.end).collect(),
+    }
 }
 
 /// Why an aircraft's position cannot be answered for.
