@@ -30,8 +30,8 @@ use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{
     reach_until, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M,
 };
-use crate::flight::table::glide_table::GlideTable;
 use crate::flight::Vec2;
+use crate::http::glide_tables::TableKey;
 use crate::situation::ScheduleEcho;
 use crate::terrain::statement::OptionTerrain;
 use crate::terrain::DemGrid;
@@ -283,7 +283,6 @@ struct Prepared {
     radius_m: f64,
     options: Vec<(LandingOption, f64)>,
     query: ReachQuery,
-    table: Option<Arc<GlideTable>>,
     cost_us: u64,
 }
 
@@ -368,20 +367,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         circuit_bank_rad: bank_rad,
         margins: p.margins,
     };
-    let table = match (&f.table_key, p.exact, p.margins.glide_ratio_factor == 1.0) {
-        // The key's table has the profile's own turns; this query's are flown exactly.
-        (Some(key), false, true) => Some(
-            state
-                .glide_tables
-                .get_or_build(key, || {
-                    f.model
-                        .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
-                })
-                .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e))?,
-        ),
-        _ => None,
-    };
-    let option_us = if table.is_some() {
+    let option_us = if table_key(p).is_some() {
         TABLE_OPTION_US
     } else {
         EXACT_OPTION_US
@@ -397,13 +383,30 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         radius_m,
         options,
         query,
-        table,
         cost_us,
     })
 }
 
+/// The glide table key a query is read off, if any: a wind case's table, unless the query asks
+/// for the exact solver or scales the glide ratio (the table has the profile's own polar).
+fn table_key(p: &Parsed) -> Option<&TableKey> {
+    match (
+        &p.flight.table_key,
+        p.exact,
+        p.margins.glide_ratio_factor == 1.0,
+    ) {
+        (Some(key), false, true) => Some(key),
+        _ => None,
+    }
+}
+
 /// Solve a prepared query, giving up when `stop` says so (a 503).
-fn solve(p: &Parsed, prep: Prepared, stop: &dyn Stop) -> Result<ReachResponse, ApiError> {
+fn solve(
+    p: &Parsed,
+    state: &AppState,
+    prep: Prepared,
+    stop: &dyn Stop,
+) -> Result<ReachResponse, ApiError> {
     let f = &p.flight;
     let Prepared {
         started,
@@ -412,9 +415,20 @@ fn solve(p: &Parsed, prep: Prepared, stop: &dyn Stop) -> Result<ReachResponse, A
         radius_m,
         options,
         query,
-        table,
         ..
     } = prep;
+    // The table is fetched here, on a solver thread: a miss builds it (tens of milliseconds).
+    let table = table_key(p)
+        .map(|key| {
+            state
+                .glide_tables
+                .get_or_build(key, || {
+                    f.model
+                        .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
+                })
+                .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e))
+        })
+        .transpose()?;
     let candidates = options.len();
     // DEM reads block: this runs on a solver thread, never on the async runtime.
     p.terrain.check_ground(&f.frame, f.start.alt_m)?;
@@ -505,10 +519,11 @@ pub async fn get_reach(
         return Err(ApiError::NotReady);
     }
     let prepared = prepare(&parsed, &state)?;
+    let st = state.clone();
     state
         .compute
         .run(prepared.cost_us, move |deadline| {
-            solve(&parsed, prepared, deadline)
+            solve(&parsed, &st, prepared, deadline)
         })
         .await
         .map(Json)
@@ -596,7 +611,7 @@ pub async fn post_batch(
                         .and_then(|pairs| parse(pairs, &st))
                         .and_then(|p| {
                             let prepared = prepare(&p, &st)?;
-                            solve(&p, prepared, deadline)
+                            solve(&p, &st, prepared, deadline)
                         });
                     Ok(match answer {
                         Ok(r) => BatchItem {
