@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test command: sets up a fresh machine, then runs every Rust test and the reduced
-# JSBSim validation subset.
+# The test command: sets up a fresh machine, then runs every Rust test, the reduced JSBSim
+# validation subset and every fuzz target for FUZZ_SECONDS (default 60) each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
@@ -8,3 +8,4 @@ cargo test --all-targets
 if [ -x tests/validation/ci.sh ]; then
   tests/validation/ci.sh
 fi
+./scripts/fuzz.sh
