@@ -35,8 +35,8 @@ for t in "${targets[@]}"; do
   cargo +nightly fuzz run "${flags[@]}" "$t" "$PWD/corpus/$t" "$PWD/seeds/$t" -- \
     -max_total_time="$secs" -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
     >"$log" 2>&1 || rc=$?
-  execs=$(awk -F: '/stat::number_of_executed_units/{gsub(/ /, "", $2); print $2}' "$log" | tail -1)
-  cps=$(awk -F: '/stat::average_exec_per_sec/{gsub(/ /, "", $2); print $2}' "$log" | tail -1)
+  execs=$(awk '/stat::number_of_executed_units/{print $NF}' "$log" | tail -1)
+  cps=$(awk '/stat::average_exec_per_sec/{print $NF}' "$log" | tail -1)
   echo "FUZZ target=$t seconds=$secs executions=${execs:-?} execs_per_s=${cps:-?} corpus=$(find "corpus/$t" -type f | wc -l) rc=$rc"
   if [ "$rc" -ne 0 ]; then
     failed+=("$t")

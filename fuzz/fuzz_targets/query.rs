@@ -9,25 +9,17 @@ use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use libfuzzer_sys::fuzz_target;
 use reachmap::http::error::ApiError;
-use reachmap::http::input::flight_query::{
-    FlightQuery, FLIGHT_PARAMS, MAX_ALT_M, MAX_DELAY_S, MAX_ROLL_RATE_DEG_S, MIN_ALT_M,
-};
+use reachmap::http::input::flight_query::{FlightQuery, FLIGHT_PARAMS};
 use reachmap::http::input::params::QueryParams;
+use reachmap::http::input::spec::query_names;
+use reachmap::situation::{MAX_ALT_M, MAX_DELAY_S, MAX_ROLL_RATE_DEG_S, MIN_ALT_M};
 use reachmap_fuzz::{assert_problem, assert_reach_response, send, state};
 
 fuzz_target!(|data: &[u8]| {
     let pairs: Vec<(String, String)> = form_urlencoded::parse(data).into_owned().collect();
-    let mut allowed = FLIGHT_PARAMS.to_vec();
-    allowed.extend(["limit", "exact", "bbox"]);
+    let allowed = query_names(&[FLIGHT_PARAMS]);
     let mut q = QueryParams::new(pairs.clone(), &allowed);
     let flight = FlightQuery::parse(&mut q, state());
-    let limit = q.opt_usize("limit", 1..=100);
-    let exact = q.opt_bool("exact");
-    let bbox = q.opt_f64_list(
-        "bbox",
-        [-180.0..=180.0, -90.0..=90.0, -180.0..=180.0, -90.0..=90.0],
-        "W,S,E,N",
-    );
     match q.finish() {
         Ok(()) => {
             let f = flight.expect("accepted without a situation");
@@ -59,11 +51,6 @@ fuzz_target!(|data: &[u8]| {
                 );
             }
             assert!(f.range.range_m(1000.0) >= f.range.range_m(100.0), "{e:?}");
-            assert!(limit.is_none_or(|l| (1..=100).contains(&l)));
-            let _ = exact;
-            if let Some([w, s, e, n]) = bbox {
-                assert!(w.is_finite() && s.is_finite() && e.is_finite() && n.is_finite());
-            }
         }
         Err(err) => {
             let (status, listed) = match &err {

@@ -21,12 +21,12 @@ fuzz_target!(|data: &[u8]| {
     let segs: Vec<&str> = path.split('/').collect();
     if let [.., z, x, y] = segs[..] {
         match parse_address(z, x, y) {
-            Ok((id, size, terrarium)) => {
+            Ok((id, size, layer)) => {
                 assert!(
                     id.z <= MAX_ZOOM && u64::from(id.x) < 1 << id.z && u64::from(id.y) < 1 << id.z
                 );
                 assert!(size == 256 || size == 512);
-                assert_eq!(terrarium, y.ends_with(".terrarium.png"));
+                assert!(y.ends_with(&format!(".{}", layer.suffix())));
                 assert_eq!(size == 512, y.contains("@2x"));
                 for (seg, v) in [(z, u32::from(id.z)), (x, id.x)] {
                     assert!(
@@ -35,13 +35,9 @@ fuzz_target!(|data: &[u8]| {
                     );
                     assert_eq!(seg.trim_start_matches('0').parse::<u32>().unwrap_or(0), v);
                 }
-                let suffix = match (size, terrarium) {
-                    (256, false) => ".png",
-                    (512, false) => "@2x.png",
-                    (256, true) => ".terrarium.png",
-                    _ => "@2x.terrarium.png",
-                };
-                let row = y.strip_suffix(suffix).expect("y keeps its suffix");
+                let retina = if size == 512 { "@2x" } else { "" };
+                let suffix = format!("{retina}.{}", layer.suffix());
+                let row = y.strip_suffix(&suffix).expect("y keeps its suffix");
                 assert_eq!(
                     row.trim_start_matches('0').parse::<u32>().unwrap_or(0),
                     id.y

@@ -13,8 +13,8 @@ use reachmap::catalogue::import::validate::{aim_between_thresholds, MAX_LENGTH_M
 use reachmap::catalogue::import::{ImportError, SiteSink};
 use reachmap::catalogue::site::Site;
 use reachmap::config::{Config, ConfigLayer};
+use reachmap::http::input::wind_case::{WindCase, WindKnotDto};
 use reachmap::http::state::{AppState, Catalogue};
-use reachmap::http::wind_cases::{WindCase, WindKnotDto};
 use serde_json::Value;
 use tower::ServiceExt;
 
