@@ -61,17 +61,27 @@ pub fn run(args: ImportArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut store = args.db.open()?;
+    // A reader that knows its record count draws a bar; a streamed one (GeoJSON) a counter.
     let bar = ProgressBar::new(0);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} importing [{bar:40}] {pos}/{len} records {elapsed}",
-        )
-        .map_err(anyhow::Error::from)?
-        .progress_chars("=> "),
-    );
+    let counted = ProgressStyle::with_template(
+        "{spinner} importing [{bar:40}] {pos}/{len} records {elapsed}",
+    )
+    .map_err(anyhow::Error::from)?
+    .progress_chars("=> ");
+    let streamed = ProgressStyle::with_template("{spinner} importing {pos} records {elapsed}")
+        .map_err(anyhow::Error::from)?;
+    bar.set_style(streamed.clone());
     let progress = |done: u64, total: Option<u64>| {
-        if let Some(t) = total {
-            bar.set_length(t);
+        match total {
+            Some(t) if bar.length() != Some(t) => {
+                bar.set_style(counted.clone());
+                bar.set_length(t);
+            }
+            None if bar.length() != Some(0) => {
+                bar.set_style(streamed.clone());
+                bar.set_length(0);
+            }
+            _ => {}
         }
         bar.set_position(done);
     };

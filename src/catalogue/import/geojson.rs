@@ -12,51 +12,176 @@
 
 use std::path::Path;
 
+use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
+use serde_json::error::Category;
 use serde_json::{Map, Value};
 
 use super::validate::{dimension_m, Records};
-use super::{check_lat_lon, read_text_maybe_gz, ImportError, SiteSink};
+use super::{check_lat_lon, open_maybe_gz, ImportError, SiteSink};
 use crate::catalogue::site::{
     ends_from_centre, Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass,
 };
 use crate::flight::Vec2;
 use crate::geodesy::{distance_m, LatLon, LocalFrame};
 
-/// Stream the features of `path` into `sink` under `source`.
+/// Stream the features of `path` into `sink` under `source`: the document is parsed from the
+/// reader one feature at a time, so memory holds one feature, never the whole file (a
+/// million-feature collection imports in constant memory).
 pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), ImportError> {
-    let text = read_text_maybe_gz(path)?;
-    let doc: Value = serde_json::from_str(&text)
-        .map_err(|e| ImportError::at_line(path, e.line() as u64, format!("not JSON: {e}")))?;
-    let features = doc
-        .get("features")
-        .and_then(Value::as_array)
-        .filter(|_| doc.get("type").and_then(Value::as_str) == Some("FeatureCollection"))
-        .ok_or_else(|| ImportError::Malformed {
+    let reader = open_maybe_gz(path)?;
+    let mut de = serde_json::Deserializer::from_reader(reader);
+    let mut collection = Collection {
+        path,
+        source,
+        sink,
+        checks: Records::new(path),
+        features: 0,
+        failure: None,
+    };
+    let parsed = CollectionSeed(&mut collection)
+        .deserialize(&mut de)
+        .and_then(|shape| de.end().map(|()| shape));
+    if let Some(failure) = collection.failure {
+        return Err(failure);
+    }
+    let shape = parsed.map_err(|e| match e.classify() {
+        Category::Io => ImportError::Io {
+            file: path.to_path_buf(),
+            source: e.into(),
+        },
+        Category::Data => ImportError::at_line(
+            path,
+            e.line() as u64,
+            format!("not a GeoJSON FeatureCollection: {e}"),
+        ),
+        Category::Syntax | Category::Eof => {
+            ImportError::at_line(path, e.line() as u64, format!("not JSON: {e}"))
+        }
+    })?;
+    if !(shape.is_collection && shape.has_features) {
+        return Err(ImportError::Malformed {
             file: path.to_path_buf(),
             location: "document".into(),
             message: "not a GeoJSON FeatureCollection with a `features` array".into(),
-        })?;
-    let total = features.len() as u64;
-    let mut checks = Records::new(path);
-    for (i, feature) in features.iter().enumerate() {
-        sink.progress(i as u64, Some(total));
-        let number = i + 1;
-        let bad = |message: String| ImportError::Malformed {
-            file: path.to_path_buf(),
-            location: format!("feature {number}"),
-            message,
-        };
-        match feature_site(path, number, feature, source).map_err(bad)? {
-            Some(site) => {
-                let location = format!("feature {number}");
-                checks.site(&location, &site)?;
-                sink.site(site).map_err(|e| e.located(path, &location))?
+        });
+    }
+    let total = collection.features as u64;
+    collection.sink.progress(total, Some(total));
+    Ok(())
+}
+
+/// The state of one streamed import: where each feature goes, and the first refusal (kept here
+/// because serde's error type cannot carry an [`ImportError`]).
+struct Collection<'a> {
+    path: &'a Path,
+    source: &'a str,
+    sink: &'a mut dyn SiteSink,
+    checks: Records<'a>,
+    features: usize,
+    failure: Option<ImportError>,
+}
+
+impl Collection<'_> {
+    fn feature(&mut self, feature: &Value) -> Result<(), ImportError> {
+        self.features += 1;
+        let number = self.features;
+        self.sink.progress(number as u64 - 1, None);
+        let location = format!("feature {number}");
+        let site = feature_site(self.path, number, feature, self.source).map_err(|message| {
+            ImportError::Malformed {
+                file: self.path.to_path_buf(),
+                location: location.clone(),
+                message,
             }
-            None => sink.skip("geometry not LineString, Point or Polygon"),
+        })?;
+        match site {
+            Some(site) => {
+                self.checks.site(&location, &site)?;
+                self.sink
+                    .site(site)
+                    .map_err(|e| e.located(self.path, &location))
+            }
+            None => {
+                self.sink.skip("geometry not LineString, Point or Polygon");
+                Ok(())
+            }
         }
     }
-    sink.progress(total, Some(total));
-    Ok(())
+}
+
+/// What the top-level object turned out to be.
+struct Shape {
+    is_collection: bool,
+    has_features: bool,
+}
+
+/// The top-level object: `type` is read, `features` streamed, other members skipped.
+struct CollectionSeed<'c, 'a>(&'c mut Collection<'a>);
+
+impl<'de> DeserializeSeed<'de> for CollectionSeed<'_, '_> {
+    type Value = Shape;
+
+    fn deserialize<D: Deserializer<'de>>(self, de: D) -> Result<Shape, D::Error> {
+        de.deserialize_map(self)
+    }
+}
+
+impl<'de> Visitor<'de> for CollectionSeed<'_, '_> {
+    type Value = Shape;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a GeoJSON FeatureCollection object")
+    }
+
+    fn visit_map<M: MapAccess<'de>>(self, mut map: M) -> Result<Shape, M::Error> {
+        let mut shape = Shape {
+            is_collection: false,
+            has_features: false,
+        };
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "type" => {
+                    shape.is_collection = map.next_value::<Value>()? == "FeatureCollection";
+                }
+                "features" => {
+                    shape.has_features = map.next_value_seed(FeaturesSeed(&mut *self.0))?;
+                }
+                _ => {
+                    map.next_value::<IgnoredAny>()?;
+                }
+            }
+        }
+        Ok(shape)
+    }
+}
+
+/// The `features` array, handed to the sink one element at a time.
+struct FeaturesSeed<'c, 'a>(&'c mut Collection<'a>);
+
+impl<'de> DeserializeSeed<'de> for FeaturesSeed<'_, '_> {
+    type Value = bool;
+
+    fn deserialize<D: Deserializer<'de>>(self, de: D) -> Result<bool, D::Error> {
+        de.deserialize_seq(self)
+    }
+}
+
+impl<'de> Visitor<'de> for FeaturesSeed<'_, '_> {
+    type Value = bool;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("an array of GeoJSON features")
+    }
+
+    fn visit_seq<S: SeqAccess<'de>>(self, mut seq: S) -> Result<bool, S::Error> {
+        while let Some(feature) = seq.next_element::<Value>()? {
+            if let Err(e) = self.0.feature(&feature) {
+                self.0.failure = Some(e);
+                return Err(serde::de::Error::custom("import refused"));
+            }
+        }
+        Ok(true)
+    }
 }
 
 fn position(path: &Path, number: usize, v: &Value) -> Result<LatLon, String> {
@@ -266,6 +391,7 @@ pub fn principal_axis(ring: &[LatLon], heading_rad: Option<f64>) -> Option<Axis>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::catalogue::import::ImportReport;
 
     #[test]
     fn rotated_rectangle_axis() {
@@ -293,5 +419,95 @@ mod tests {
         );
         assert!((axis.length_m - 800.0).abs() < 0.1 && (axis.width_m - 100.0).abs() < 0.1);
         assert!(distance_m(axis.centre, c) < 0.1);
+    }
+
+    /// Collects what the reader sends.
+    #[derive(Default)]
+    struct Collect {
+        sites: Vec<Site>,
+        report: ImportReport,
+        last_progress: Option<(u64, Option<u64>)>,
+    }
+
+    impl SiteSink for Collect {
+        fn site(&mut self, site: Site) -> Result<(), ImportError> {
+            self.sites.push(site);
+            Ok(())
+        }
+        fn skip(&mut self, reason: &str) {
+            *self.report.skipped.entry(reason.to_owned()).or_default() += 1;
+        }
+        fn progress(&mut self, done: u64, total: Option<u64>) {
+            self.last_progress = Some((done, total));
+        }
+    }
+
+    const STRIP: &str = r#"{"type":"Feature","properties":{"id":"S"},"geometry":{"type":"LineString","coordinates":[[-1.0,52.0],[-1.0,52.01]]}}"#;
+
+    fn read_text(text: &str) -> (Result<(), ImportError>, Collect) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sites.geojson");
+        std::fs::write(&path, text).unwrap();
+        let mut sink = Collect::default();
+        let result = read(&path, "t", &mut sink);
+        (result, sink)
+    }
+
+    #[test]
+    fn members_in_any_order_and_unknown_members_skipped() {
+        let text = format!(
+            r#"{{"bbox":[0,0,1,1],"features":[{STRIP},{{"type":"Feature","properties":{{}},"geometry":{{"type":"MultiPoint","coordinates":[]}}}}],"name":{{"a":[1,2]}},"type":"FeatureCollection"}}"#
+        );
+        let (result, sink) = read_text(&text);
+        result.unwrap();
+        assert_eq!(sink.sites.len(), 1);
+        assert_eq!(sink.sites[0].source_id, "S");
+        // 1-metre accuracy of the 0.01° strip: 1112 m (one hundredth of a degree of latitude).
+        assert!((sink.sites[0].length_m.unwrap() - 1112.0).abs() < 5.0);
+        assert_eq!(sink.report.skipped_total(), 1);
+        assert_eq!(sink.last_progress, Some((2, Some(2))));
+    }
+
+    #[test]
+    fn a_document_that_is_not_a_feature_collection_is_refused() {
+        for text in [
+            format!(r#"{{"type":"Feature","features":[{STRIP}]}}"#),
+            r#"{"type":"FeatureCollection","features":{"a":1}}"#.to_owned(),
+            r#"{"type":"FeatureCollection"}"#.to_owned(),
+            "[1, 2]".to_owned(),
+        ] {
+            let (result, _) = read_text(&text);
+            let message = result.unwrap_err().to_string();
+            assert!(message.contains("FeatureCollection"), "{text}: {message}");
+        }
+    }
+
+    #[test]
+    fn a_bad_feature_is_named_and_stops_the_stream() {
+        let bad = r#"{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[-1.0,52.0]]}}"#;
+        let text = format!(r#"{{"type":"FeatureCollection","features":[{STRIP},{bad},{STRIP}]}}"#);
+        let (result, sink) = read_text(&text);
+        let message = result.unwrap_err().to_string();
+        assert!(message.contains("feature 2"), "{message}");
+        assert!(message.contains("at least two coordinates"), "{message}");
+        assert_eq!(sink.sites.len(), 1, "nothing after the refusal is read");
+    }
+
+    #[test]
+    fn broken_json_names_its_line() {
+        let text = format!("{{\"type\":\"FeatureCollection\",\n\"features\":[{STRIP},\n{{]}}");
+        let (result, _) = read_text(&text);
+        let message = result.unwrap_err().to_string();
+        assert!(
+            message.contains("not JSON") && message.contains("line 3"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn trailing_garbage_is_refused() {
+        let text = format!(r#"{{"type":"FeatureCollection","features":[{STRIP}]}} x"#);
+        let (result, _) = read_text(&text);
+        assert!(result.unwrap_err().to_string().contains("not JSON"));
     }
 }
