@@ -428,6 +428,36 @@ async fn http_tiles_etag_bounds_tilejson_legend_point_and_raster() {
             .0,
         422
     );
+    // The same field as a Cloud-Optimized GeoTIFF: GDAL reports the COG layout, same values.
+    let (status, h, body) = get(
+        &app,
+        "/v1/raster?bbox=-1.4,52.8,-1.0,53.0&res_m=500&aircraft=c182&wind_case=calm&format=cog",
+        None,
+    )
+    .await;
+    assert_eq!(status, 200);
+    assert!(h["content-disposition"]
+        .to_str()
+        .unwrap()
+        .contains("reach.cog.tif"));
+    let name = "/vsimem/tiles_test_raster.cog.tif";
+    gdal::vsi::create_mem_file(name, body).unwrap();
+    let cog = gdal::Dataset::open(name).unwrap();
+    use gdal::Metadata;
+    assert_eq!(
+        cog.metadata_item("LAYOUT", "IMAGE_STRUCTURE").as_deref(),
+        Some("COG")
+    );
+    let cog_data = cog.rasterband(1).unwrap().read_band_as::<f32>().unwrap();
+    assert_eq!(cog_data.data(), data.data());
+    let (status, _, body) = get(
+        &app,
+        "/v1/raster?bbox=-1.4,52.8,-1.0,53.0&res_m=500&aircraft=c182&wind_case=calm&format=png",
+        None,
+    )
+    .await;
+    assert_eq!(status, 400);
+    assert!(String::from_utf8_lossy(&body).contains("format"));
 }
 
 #[test]

@@ -14,7 +14,7 @@ use crate::catalogue::landing::LandingFilter;
 use crate::catalogue::Site;
 use crate::flight::Wind;
 use crate::tiles::encode::colour_ramp::ColourRamp;
-use crate::tiles::encode::geotiff::write_geotiff;
+use crate::tiles::encode::geotiff::{write_geotiff, Layout};
 use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::Bounds;
@@ -47,6 +47,10 @@ pub struct RasterArgs {
     /// Output GeoTIFF path.
     #[arg(long)]
     pub out: PathBuf,
+    /// `gtiff` (a tiled GeoTIFF, default) or `cog` (a Cloud-Optimized GeoTIFF: 256-pixel tiles
+    /// and overviews, for HTTP range reads).
+    #[arg(long, default_value = "gtiff", value_parser = clap::builder::PossibleValuesParser::new(Layout::NAMES))]
+    pub format: String,
     /// The DEM paths are checked against.
     #[command(flatten)]
     pub terrain: DemArg,
@@ -107,7 +111,8 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::Other(e.into()))?,
         None => map.raster(&grid).map_err(|e| CliError::Other(e.into()))?,
     };
-    write_geotiff(&args.out, &grid, &values)
+    let layout = Layout::named(&args.format).unwrap_or_default();
+    write_geotiff(&args.out, &grid, &values, layout)
         .map_err(|e| CliError::Other(anyhow::anyhow!("{}: {e}", args.out.display())))?;
     let reachable = values.iter().filter(|v| v.is_some()).count();
     println!(

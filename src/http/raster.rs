@@ -1,5 +1,5 @@
-//! `GET /v1/raster?aircraft=&wind_case=&bbox=W,S,E,N&res_m=`: the reachable-height field as a
-//! Float32 GeoTIFF (EPSG:4326, nodata −9999), written through GDAL.
+//! `GET /v1/raster?aircraft=&wind_case=&bbox=W,S,E,N&res_m=&format=`: the reachable-height field
+//! as a Float32 GeoTIFF (EPSG:4326, nodata −9999), tiled or Cloud-Optimized, written through GDAL.
 
 use std::sync::Arc;
 
@@ -14,7 +14,7 @@ use super::input::params::QueryParams;
 use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
-use crate::tiles::encode::geotiff::geotiff_bytes;
+use crate::tiles::encode::geotiff::{geotiff_bytes, Layout};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::Bounds;
 
@@ -22,7 +22,7 @@ use crate::tiles::grid::xyz::Bounds;
 pub const MAX_HTTP_PIXELS: u64 = 1 << 20;
 
 /// The query parameters of `GET /v1/raster`.
-pub const RASTER_PARAMS: &[Param] = &[MAP_AIRCRAFT, MAP_WIND_CASE, BBOX, RES_M];
+pub const RASTER_PARAMS: &[Param] = &[MAP_AIRCRAFT, MAP_WIND_CASE, BBOX, RES_M, FORMAT];
 
 const BBOX: Param = Param::required(
     "bbox",
@@ -36,6 +36,16 @@ const RES_M: Param = Param::required(
     "res_m",
     closed(10.0, 100_000.0, "m", None),
     "cell size at the box's mid latitude (a grid above the HTTP cell limit is refused, 422)",
+);
+
+const FORMAT: Param = Param::query(
+    "format",
+    Kind::OneOf {
+        values: Layout::NAMES,
+        default: Some("gtiff"),
+    },
+    "gtiff: a tiled GeoTIFF; cog: a Cloud-Optimized GeoTIFF (256-pixel tiles, overviews) for \
+     HTTP range reads",
 );
 
 /// The routes of this resource.
@@ -54,6 +64,10 @@ pub async fn raster(
     let res_m = q.number(&RES_M);
     let aircraft = q.text(&MAP_AIRCRAFT);
     let wind_case = q.text(&MAP_WIND_CASE);
+    let layout = q
+        .one_of(&FORMAT)
+        .and_then(Layout::named)
+        .unwrap_or_default();
     q.finish()?;
     let (Some([w, s, e, n]), Some(res_m), Some(aircraft), Some(wind_case)) =
         (bbox, res_m, aircraft, wind_case)
@@ -75,13 +89,16 @@ pub async fn raster(
         .compute
         .run(u64::MAX, move |_| {
             let values = map.raster(&grid)?;
-            geotiff_bytes(&grid, &values).map_err(ApiError::from)
+            geotiff_bytes(&grid, &values, layout).map_err(ApiError::from)
         })
         .await?;
     let mut resp = cached_response(&state, &headers, &tif, "image/tiff");
     resp.headers_mut().insert(
         header::CONTENT_DISPOSITION,
-        HeaderValue::from_static("attachment; filename=\"reach.tif\""),
+        HeaderValue::from_static(match layout {
+            Layout::Tiled => "attachment; filename=\"reach.tif\"",
+            Layout::Cog => "attachment; filename=\"reach.cog.tif\"",
+        }),
     );
     Ok(resp)
 }
