@@ -1,6 +1,7 @@
 # Multi-stage build of `reachmap serve` on Debian 12 (bookworm), mirroring the README's install
 # steps (scripts/setup.sh: libgdal-dev, libsqlite3-dev, pkg-config; then `cargo build --release`).
-# Not built in CI: Docker cannot run on the development machine (see README).
+# Docker cannot run on the development machine (see README); tests/docker_build.rs replays the
+# build stage without it (its COPY lines into an empty folder, then `cargo check --locked`).
 #
 #   docker build -f docker/Dockerfile -t reachmap .
 #   docker run -p 8080:8080 -v reachmap-state:/srv/reachmap/state reachmap
@@ -11,7 +12,11 @@ RUN apt-get update \
       libgdal-dev libsqlite3-dev pkg-config \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
+# Everything the manifest names: the workspace member crates/flight and the declared bench target
+# (cargo refuses a manifest whose targets are missing). tests/docker_build.rs replays this stage.
 COPY Cargo.toml Cargo.lock ./
+COPY crates ./crates
+COPY benches ./benches
 COPY src ./src
 COPY migrations ./migrations
 RUN cargo build --release --locked --bin reachmap
