@@ -637,3 +637,109 @@ async fn terrain_aware_reach_height_over_the_cumberland_mountains() {
     }
     assert!(limited > 0, "the ridges raise the height somewhere");
 }
+
+/// The isolines over East Midlands, checked against the raster of the same box and cells: every
+/// vertex of the 1 000 m line lies between two neighbouring cells on either side of 1 000 m.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn contours_separate_the_raster_cells_below_and_above_their_level() {
+    let app = reachmap::http::app(ema_state());
+    let q = "bbox=-1.6,52.6,-0.9,53.1&res_m=500";
+    let (status, h, body) = get(
+        &app,
+        &format!("/v1/contours/c182/calm.geojson?{q}&interval_m=500"),
+        None,
+    )
+    .await;
+    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&body));
+    assert_eq!(h["content-type"], "application/geo+json");
+    let doc: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    let levels: Vec<f64> = doc["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["properties"]["required_alt_m"].as_f64().unwrap())
+        .collect();
+    assert!(levels.contains(&1000.0), "{levels:?}");
+    assert!(levels.iter().all(|l| l % 500.0 == 0.0));
+    let (_, _, tif) = get(
+        &app,
+        &format!("/v1/raster?{q}&aircraft=c182&wind_case=calm"),
+        None,
+    )
+    .await;
+    let name = "/vsimem/tiles_test_contours.tif";
+    gdal::vsi::create_mem_file(name, tif).unwrap();
+    let ds = gdal::Dataset::open(name).unwrap();
+    let gt = ds.geo_transform().unwrap();
+    let (w, _) = ds.raster_size();
+    let cells = ds.rasterband(1).unwrap().read_band_as::<f32>().unwrap();
+    let cap = doc["cap_alt_m"].as_f64().unwrap();
+    let value = |c: usize, r: usize| {
+        let v = f64::from(cells.data()[r * w + c]);
+        if v == -9999.0 {
+            cap
+        } else {
+            v
+        }
+    };
+    let line = doc["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["required_alt_m"] == 1000.0)
+        .unwrap();
+    let mut vertices = 0;
+    for part in line["geometry"]["coordinates"].as_array().unwrap() {
+        for p in part.as_array().unwrap() {
+            let (lon, lat) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+            // Cell units with centres on integers; 1e-7° coordinates are within 1e-4 cells.
+            let x = (lon - gt[0]) / gt[1] - 0.5;
+            let y = (lat - gt[3]) / gt[5] - 0.5;
+            let (a, b) = if (y - y.round()).abs() < 1e-3 {
+                let r = y.round() as usize;
+                (
+                    value(x.floor() as usize, r),
+                    value(x.floor() as usize + 1, r),
+                )
+            } else {
+                assert!(
+                    (x - x.round()).abs() < 1e-3,
+                    "({x}, {y}) is on no cell edge"
+                );
+                let c = x.round() as usize;
+                (
+                    value(c, y.floor() as usize),
+                    value(c, y.floor() as usize + 1),
+                )
+            };
+            assert!((a < 1000.0) != (b < 1000.0), "vertex between {a} and {b} m");
+            vertices += 1;
+        }
+    }
+    assert!(vertices > 20, "{vertices}");
+    // Bad input: 4xx problems naming the parameter.
+    for (uri, status, name) in [
+        (
+            format!("/v1/contours/c182/calm.geojson?{q}&interval_m=0"),
+            422,
+            "interval_m",
+        ),
+        (
+            format!("/v1/contours/c182/calm.geojson?{q}&interval_m=1e9"),
+            422,
+            "interval_m",
+        ),
+        (
+            "/v1/contours/c182/calm.geojson?bbox=-10,40,10,60&res_m=10".to_string(),
+            422,
+            "res_m",
+        ),
+        (format!("/v1/contours/c182/calm.json?{q}"), 400, "wind_case"),
+        (format!("/v1/contours/c182/nope.geojson?{q}"), 404, ""),
+    ] {
+        let (s, h, body) = get(&app, &uri, None).await;
+        assert_eq!(s, status, "{uri}: {}", String::from_utf8_lossy(&body));
+        assert_eq!(h["content-type"], "application/problem+json", "{uri}");
+        assert!(String::from_utf8_lossy(&body).contains(name), "{uri}");
+    }
+}

@@ -10,6 +10,7 @@
 
 pub mod aircraft;
 pub mod compute;
+pub mod contours;
 pub mod error;
 pub mod footprint;
 pub mod glide_tables;
@@ -63,6 +64,7 @@ pub fn routes() -> Router<Arc<AppState>> {
         .merge(tiles::router())
         .merge(reach_height::router())
         .merge(raster::router())
+        .merge(contours::router())
         .merge(wmts::router())
 }
 

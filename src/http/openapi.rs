@@ -10,7 +10,9 @@ use super::input::terrain_query::TERRAIN_PARAMS;
 use super::public_url::base_url;
 use super::state::AppState;
 use super::wind_cases;
-use super::{aircraft, error, footprint, health, raster, reach, reach_height, sites, tiles};
+use super::{
+    aircraft, contours, error, footprint, health, raster, reach, reach_height, sites, tiles,
+};
 use crate::situation::Interval;
 use axum::extract::State;
 use axum::http::header;
@@ -111,6 +113,11 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
             all(&[reach_height::HEIGHT_PARAMS, TERRAIN_PARAMS]),
         ),
         ("/v1/raster", "get", all(&[raster::RASTER_PARAMS])),
+        (
+            "/v1/contours/{aircraft}/{wind_case}",
+            "get",
+            all(&[contours::CONTOUR_PATH, contours::CONTOUR_PARAMS]),
+        ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
             "get",
@@ -313,6 +320,19 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
                                  "422": problem("parameter out of range, or too many cells"),
                                  "503": problem("the catalogue is still loading")}}),
         ),
+        (
+            "/v1/contours/{aircraft}/{wind_case}",
+            "get",
+            json!({"operationId": "getContours", "tags": ["tiles"],
+                   "summary": "isolines of the required altitude AMSL every interval_m: GeoJSON MultiLineStrings (property required_alt_m)",
+                   "responses": {"200": with_headers(json!({"description": "GeoJSON FeatureCollection",
+                                     "content": {"application/geo+json": {"schema": {"$ref": "#/components/schemas/ContourFeatureCollection"}}}}), &etag),
+                                 "304": not_modified,
+                                 "400": problem("bad query parameter, or a path not ending in .geojson"),
+                                 "404": problem("unknown aircraft or wind case"),
+                                 "422": problem("parameter out of range, too many cells or too many levels"),
+                                 "503": problem("the catalogue is still loading")}}),
+        ),
     ]
 }
 
@@ -377,6 +397,18 @@ fn geojson_schemas() -> Vec<(&'static str, Value)> {
         (
             "FootprintFeature",
             feature("the glide footprint (Polygon)", footprint_props),
+        ),
+        (
+            "ContourFeatureCollection",
+            json!({"type": "object", "required": ["type", "features", "cap_alt_m", "res_m"],
+                   "properties": {"type": {"const": "FeatureCollection"},
+                                  "features": {"type": "array", "items": feature(
+                                      "one isoline level (MultiLineString)",
+                                      json!({"type": "object", "required": ["required_alt_m", "interval_m"],
+                                             "properties": {"required_alt_m": {"type": "number", "description": "m AMSL"},
+                                                            "interval_m": {"type": "number", "description": "m"}}}))},
+                                  "cap_alt_m": {"type": "number", "description": "m AMSL: cells not reachable below it count as it"},
+                                  "res_m": {"type": "number", "description": "cell size the lines are traced on, m"}}}),
         ),
     ]
 }

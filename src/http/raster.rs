@@ -48,6 +48,22 @@ const FORMAT: Param = Param::query(
      HTTP range reads",
 );
 
+/// The grid of `bbox` (`W,S,E,N`) at `res_m` that an HTTP map product may be computed on: at
+/// most [`MAX_HTTP_PIXELS`] cells (else a 422 naming `res_m` and the way out).
+pub fn http_grid([w, s, e, n]: [f64; 4], res_m: f64) -> Result<RasterGrid, ApiError> {
+    let bounds =
+        Bounds::new(w, s, e, n).map_err(|e| ApiError::out_of_range("bbox", e.to_string()))?;
+    let grid = RasterGrid::new(bounds, res_m)
+        .map_err(|e| ApiError::out_of_range("res_m", e.to_string()))?;
+    if u64::from(grid.width) * u64::from(grid.height) > MAX_HTTP_PIXELS {
+        return Err(ApiError::out_of_range(
+            "res_m",
+            format!("{}x{} cells is above the {MAX_HTTP_PIXELS} allowed over HTTP: raise res_m or shrink bbox", grid.width, grid.height),
+        ));
+    }
+    Ok(grid)
+}
+
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
     Router::new().route("/v1/raster", get(raster))
@@ -74,16 +90,7 @@ pub async fn raster(
     else {
         return Err(ApiError::bad_param("bbox", "required"));
     };
-    let bounds =
-        Bounds::new(w, s, e, n).map_err(|e| ApiError::out_of_range("bbox", e.to_string()))?;
-    let grid = RasterGrid::new(bounds, res_m)
-        .map_err(|e| ApiError::out_of_range("res_m", e.to_string()))?;
-    if u64::from(grid.width) * u64::from(grid.height) > MAX_HTTP_PIXELS {
-        return Err(ApiError::out_of_range(
-            "res_m",
-            format!("{}x{} cells is above the {MAX_HTTP_PIXELS} allowed over HTTP: raise res_m or shrink bbox", grid.width, grid.height),
-        ));
-    }
+    let grid = http_grid([w, s, e, n], res_m)?;
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let tif = state
         .compute

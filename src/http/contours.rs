@@ -1,0 +1,142 @@
+//! `GET /v1/contours/{aircraft}/{wind_case}.geojson?bbox=W,S,E,N&interval_m=&res_m=`: isolines
+//! of the reachable-height field (required altitude AMSL every `interval_m`) as a GeoJSON
+//! FeatureCollection of MultiLineStrings, for a GIS to style as vectors.
+
+use std::sync::Arc;
+
+use axum::extract::{Path, Query, State};
+use axum::http::HeaderMap;
+use axum::response::Response;
+use axum::routing::get;
+use axum::Router;
+use serde_json::{json, Value};
+
+use super::error::ApiError;
+use super::input::params::QueryParams;
+use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
+use super::raster::http_grid;
+use super::state::AppState;
+use super::tiles::{cached_response, reach_map};
+use crate::tiles::encode::contours::{isolines, levels, ContourError};
+
+/// The query parameters of the contour route.
+pub const CONTOUR_PARAMS: &[Param] = &[BBOX, INTERVAL, RES_M];
+
+/// The `{aircraft}/{wind_case}` path segments (`{wind_case}` ends in `.geojson`).
+pub const CONTOUR_PATH: &[Param] = &[
+    Param::path(
+        "aircraft",
+        Kind::Text { default: None },
+        "aircraft profile id (GET /v1/aircraft)",
+    ),
+    Param::path(
+        "wind_case",
+        Kind::Text { default: None },
+        "wind case id (GET /v1/wind-cases) followed by `.geojson`, e.g. `calm.geojson`",
+    ),
+];
+
+const BBOX: Param = Param::required(
+    "bbox",
+    Kind::List {
+        parts: BBOX_PARTS,
+        unit: "degrees",
+    },
+    "box W,S,E,N",
+);
+const INTERVAL: Param = Param::query(
+    "interval_m",
+    closed(10.0, 5000.0, "m", Some(100.0)),
+    "altitude between isolines (levels are its multiples; too many levels over the box is a 422)",
+);
+const RES_M: Param = Param::query(
+    "res_m",
+    closed(10.0, 100_000.0, "m", Some(250.0)),
+    "cell size of the field the lines are traced on (a grid above the HTTP cell limit is refused, 422)",
+);
+
+/// The routes of this resource.
+pub fn router() -> Router<Arc<AppState>> {
+    Router::new().route("/v1/contours/{aircraft}/{wind_case}", get(contours))
+}
+
+/// `GET /v1/contours/{aircraft}/{wind_case}.geojson`.
+pub async fn contours(
+    State(state): State<Arc<AppState>>,
+    Path((aircraft, file)): Path<(String, String)>,
+    Query(pairs): Query<Vec<(String, String)>>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let wind_case = file
+        .strip_suffix(".geojson")
+        .ok_or_else(|| {
+            ApiError::bad_param("wind_case", format!("`{file}` does not end in .geojson"))
+        })?
+        .to_string();
+    let mut q = QueryParams::new(pairs, &query_names(&[CONTOUR_PARAMS]));
+    let bbox = q.list(&BBOX);
+    let interval_m = q.number(&INTERVAL);
+    let res_m = q.number(&RES_M);
+    q.finish()?;
+    let (Some(bbox), Some(interval_m), Some(res_m)) = (bbox, interval_m, res_m) else {
+        return Err(ApiError::bad_param("bbox", "required"));
+    };
+    let grid = http_grid(bbox, res_m)?;
+    let map = reach_map(&state, &aircraft, &wind_case).await?;
+    let body = state
+        .compute
+        .run(u64::MAX, move |_| {
+            let values = map.raster(&grid)?;
+            let cap_m = map.cap_alt_m();
+            let levels = levels(&values, interval_m, cap_m).map_err(contour_error)?;
+            let lines = isolines(&grid, &values, cap_m, &levels).map_err(contour_error)?;
+            let features: Vec<Value> = lines
+                .iter()
+                .filter(|l| !l.lines.is_empty())
+                .map(|l| {
+                    let coordinates: Vec<Vec<[f64; 2]>> = l
+                        .lines
+                        .iter()
+                        .map(|line| {
+                            line.iter()
+                                .map(|p| [round7(p.lon_deg), round7(p.lat_deg)])
+                                .collect()
+                        })
+                        .collect();
+                    json!({
+                        "type": "Feature",
+                        "properties": {"required_alt_m": l.alt_m, "interval_m": interval_m},
+                        "geometry": {"type": "MultiLineString", "coordinates": coordinates},
+                    })
+                })
+                .collect();
+            let doc = json!({
+                "type": "FeatureCollection",
+                "features": features,
+                "cap_alt_m": cap_m,
+                "res_m": res_m,
+            });
+            serde_json::to_vec(&doc).map_err(ApiError::from)
+        })
+        .await?;
+    Ok(cached_response(
+        &state,
+        &headers,
+        &body,
+        "application/geo+json",
+    ))
+}
+
+/// A coordinate to 1e-7° (1 cm), what it means.
+fn round7(deg: f64) -> f64 {
+    (deg * 1e7).round() / 1e7
+}
+
+/// A contour failure: too many levels is the caller's (422 naming `interval_m`), a size mismatch
+/// the server's.
+fn contour_error(e: ContourError) -> ApiError {
+    match e {
+        ContourError::TooManyLevels { .. } => ApiError::out_of_range("interval_m", e.to_string()),
+        ContourError::Size { .. } => ApiError::internal_from("isolines", e),
+    }
+}
