@@ -743,3 +743,88 @@ async fn contours_separate_the_raster_cells_below_and_above_their_level() {
         assert!(String::from_utf8_lossy(&body).contains(name), "{uri}");
     }
 }
+
+/// `/v1/raster` and `/v1/contours` over the Cumberland ridges on a server with a DEM: the
+/// terrain-aware field (method §14.11, eq 90), stated in the GeoTIFF's metadata; never below
+/// the flat-earth field of the same cells, raised somewhere by the ridges, equal to the point
+/// answer of `/v1/reach/height` at a cell's centre; `terrain=false` is the flat field.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn terrain_aware_raster_and_contours_over_the_cumberland_mountains() {
+    use gdal::Metadata;
+    let app = reachmap::http::app(cumberland_state());
+    let q = "bbox=-84.35,36.55,-84.20,36.67&res_m=1000&aircraft=c182&wind_case=calm";
+    let read = |name: &str, body: Vec<u8>| {
+        let path = format!("/vsimem/tiles_test_{name}.tif");
+        gdal::vsi::create_mem_file(&path, body).unwrap();
+        let ds = gdal::Dataset::open(&path).unwrap();
+        let data = ds.rasterband(1).unwrap().read_band_as::<f32>().unwrap();
+        (ds, data.data().to_vec())
+    };
+    let (status, _, body) = get(&app, &format!("/v1/raster?{q}"), None).await;
+    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&body));
+    let (on, on_values) = read("terrain_on", body);
+    assert_eq!(on.metadata_item("TERRAIN", "").as_deref(), Some("checked"));
+    assert_eq!(
+        on.metadata_item("TERRAIN_CLEARANCE_M", "").as_deref(),
+        Some("150")
+    );
+    let (_, _, body) = get(&app, &format!("/v1/raster?{q}&terrain=false"), None).await;
+    let (off, off_values) = read("terrain_off", body);
+    assert_eq!(off.metadata_item("TERRAIN", "").as_deref(), Some("off"));
+    let mut raised = 0;
+    for (t, f) in on_values.iter().zip(&off_values) {
+        match (*t == -9999.0, *f == -9999.0) {
+            (false, false) => {
+                // The flat field is the tile kernel's (within its 1 m tolerance of the exact
+                // table answer); terrain only ever raises the height.
+                assert!(t + 1.0 >= *f, "terrain {t} below flat {f}");
+                raised += usize::from(*t > f + 10.0);
+            }
+            (true, _) => {}
+            (false, true) => panic!("reachable over terrain ({t}) but not over a flat earth"),
+        }
+    }
+    assert!(raised > 0, "the ridges raise the height somewhere");
+    let gt = on.geo_transform().unwrap();
+    let (w, h) = on.raster_size();
+    let (col, row) = (w / 2, h / 3);
+    let (lat, lon) = (
+        gt[3] + (row as f64 + 0.5) * gt[5],
+        gt[0] + (col as f64 + 0.5) * gt[1],
+    );
+    let (_, _, body) = get(
+        &app,
+        &format!("/v1/reach/height?lat={lat}&lon={lon}&aircraft=c182&wind_case=calm"),
+        None,
+    )
+    .await;
+    let point: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    let cell = f64::from(on_values[row * w + col]);
+    // The same cell walk in two tangent planes (the raster's centre, the point's own).
+    assert!(
+        (cell - point["required_alt_m"].as_f64().unwrap()).abs() < 1.0,
+        "{cell} vs {point}"
+    );
+    // Too many cells for a terrain-aware raster over HTTP: 422 naming res_m; fine flat.
+    let big = "bbox=-84.6,36.4,-84.0,36.8&res_m=100&aircraft=c182&wind_case=calm";
+    let (status, _, body) = get(&app, &format!("/v1/raster?{big}"), None).await;
+    assert_eq!(status, 422);
+    assert!(String::from_utf8_lossy(&body).contains("res_m"));
+    assert_eq!(
+        get(&app, &format!("/v1/raster?{big}&terrain=false"), None)
+            .await
+            .0,
+        200
+    );
+    // The contours of the same field say how they used the terrain.
+    let (status, _, body) = get(
+        &app,
+        "/v1/contours/c182/calm.geojson?bbox=-84.35,36.55,-84.20,36.67&res_m=1000&interval_m=250",
+        None,
+    )
+    .await;
+    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&body));
+    let doc: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(doc["terrain"]["terrain"], true, "{}", doc["terrain"]);
+    assert!(!doc["features"].as_array().unwrap().is_empty());
+}

@@ -12,7 +12,9 @@ use super::CliError;
 use crate::aircraft;
 use crate::catalogue::landing::LandingFilter;
 use crate::catalogue::Site;
+use crate::flight::numeric::stop::NeverStop;
 use crate::flight::Wind;
+use crate::terrain::statement::raster_metadata;
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::geotiff::{write_geotiff, Layout};
 use crate::tiles::field::reach_map::ReachMap;
@@ -107,12 +109,13 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
     .map_err(|e| CliError::usage(format!("--aircraft: {e}")))?;
     let values = match &terrain {
         Some(t) => map
-            .raster_over_terrain(&grid, &t.dem, &t.settings)
+            .raster_over_terrain(&grid, &t.dem, &t.settings, &NeverStop)
             .map_err(|e| CliError::Other(e.into()))?,
         None => map.raster(&grid).map_err(|e| CliError::Other(e.into()))?,
     };
     let layout = Layout::named(&args.format).unwrap_or_default();
-    write_geotiff(&args.out, &grid, &values, layout)
+    let metadata = raster_metadata(terrain.as_ref().map(|t| (t.dem.path(), &t.settings)));
+    write_geotiff(&args.out, &grid, &values, layout, &metadata)
         .map_err(|e| CliError::Other(anyhow::anyhow!("{}: {e}", args.out.display())))?;
     let reachable = values.iter().filter(|v| v.is_some()).count();
     println!(

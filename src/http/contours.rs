@@ -1,6 +1,7 @@
 //! `GET /v1/contours/{aircraft}/{wind_case}.geojson?bbox=W,S,E,N&interval_m=&res_m=`: isolines
 //! of the reachable-height field (required altitude AMSL every `interval_m`) as a GeoJSON
-//! FeatureCollection of MultiLineStrings, for a GIS to style as vectors.
+//! FeatureCollection of MultiLineStrings, for a GIS to style as vectors. Over the server's DEM
+//! when it has one (the terrain-aware field, method §14.11, eq 90), unless `terrain=false`.
 
 use std::sync::Arc;
 
@@ -14,9 +15,10 @@ use serde_json::{json, Value};
 use super::error::ApiError;
 use super::input::params::QueryParams;
 use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
-use super::raster::http_grid;
+use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
+use super::raster::{field_on_grid, http_grid};
 use super::state::AppState;
-use super::tiles::{cached_response, reach_map};
+use super::tiles::cached_response;
 use crate::tiles::encode::contours::{isolines, levels, ContourError};
 
 /// The query parameters of the contour route.
@@ -73,23 +75,24 @@ pub async fn contours(
             ApiError::bad_param("wind_case", format!("`{file}` does not end in .geojson"))
         })?
         .to_string();
-    let mut q = QueryParams::new(pairs, &query_names(&[CONTOUR_PARAMS]));
+    let mut q = QueryParams::new(pairs, &query_names(&[CONTOUR_PARAMS, TERRAIN_PARAMS]));
     let bbox = q.list(&BBOX);
     let interval_m = q.number(&INTERVAL);
     let res_m = q.number(&RES_M);
+    let terrain = TerrainQuery::parse(&mut q, &state);
     q.finish()?;
     let (Some(bbox), Some(interval_m), Some(res_m)) = (bbox, interval_m, res_m) else {
         return Err(ApiError::bad_param("bbox", "required"));
     };
     let grid = http_grid(bbox, res_m)?;
-    let map = reach_map(&state, &aircraft, &wind_case).await?;
+    let echo = terrain.echo();
+    let field = field_on_grid(&state, &aircraft, &wind_case, grid, terrain).await?;
     let body = state
         .compute
         .run(u64::MAX, move |_| {
-            let values = map.raster(&grid)?;
-            let cap_m = map.cap_alt_m();
-            let levels = levels(&values, interval_m, cap_m).map_err(contour_error)?;
-            let lines = isolines(&grid, &values, cap_m, &levels).map_err(contour_error)?;
+            let cap_m = field.cap_alt_m;
+            let levels = levels(&field.values, interval_m, cap_m).map_err(contour_error)?;
+            let lines = isolines(&grid, &field.values, cap_m, &levels).map_err(contour_error)?;
             let features: Vec<Value> = lines
                 .iter()
                 .filter(|l| !l.lines.is_empty())
@@ -110,12 +113,15 @@ pub async fn contours(
                     })
                 })
                 .collect();
-            let doc = json!({
+            let mut doc = json!({
                 "type": "FeatureCollection",
                 "features": features,
                 "cap_alt_m": cap_m,
                 "res_m": res_m,
             });
+            if let Some(echo) = echo {
+                doc["terrain"] = serde_json::to_value(echo)?;
+            }
             serde_json::to_vec(&doc).map_err(ApiError::from)
         })
         .await?;

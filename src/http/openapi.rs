@@ -112,11 +112,19 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
             "get",
             all(&[reach_height::HEIGHT_PARAMS, TERRAIN_PARAMS]),
         ),
-        ("/v1/raster", "get", all(&[raster::RASTER_PARAMS])),
+        (
+            "/v1/raster",
+            "get",
+            all(&[raster::RASTER_PARAMS, TERRAIN_PARAMS]),
+        ),
         (
             "/v1/contours/{aircraft}/{wind_case}",
             "get",
-            all(&[contours::CONTOUR_PATH, contours::CONTOUR_PARAMS]),
+            all(&[
+                contours::CONTOUR_PATH,
+                contours::CONTOUR_PARAMS,
+                TERRAIN_PARAMS,
+            ]),
         ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
@@ -408,6 +416,7 @@ fn geojson_schemas() -> Vec<(&'static str, Value)> {
                                              "properties": {"required_alt_m": {"type": "number", "description": "m AMSL"},
                                                             "interval_m": {"type": "number", "description": "m"}}}))},
                                   "cap_alt_m": {"type": "number", "description": "m AMSL: cells not reachable below it count as it"},
+                                  "terrain": {"$ref": "#/components/schemas/TerrainEcho"},
                                   "res_m": {"type": "number", "description": "cell size the lines are traced on, m"}}}),
         ),
     ]

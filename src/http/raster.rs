@@ -12,17 +12,37 @@ use axum::Router;
 use super::error::ApiError;
 use super::input::params::QueryParams;
 use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
+use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
+use crate::terrain::statement::raster_metadata;
 use crate::tiles::encode::geotiff::{geotiff_bytes, Layout};
+use crate::tiles::field::reach_map::TerrainFieldError;
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::xyz::Bounds;
 
 /// Largest raster served over HTTP, cells (the CLI allows `raster_grid::MAX_PIXELS`).
 pub const MAX_HTTP_PIXELS: u64 = 1 << 20;
 
+/// Largest terrain-aware raster served over HTTP, cells: each cell walks the DEM under its glide
+/// (0.14 ms of CPU per cell in a debug build over the Cumberland ridges: 15 008 cells in 2.1 s,
+/// docs/terrain.md), so 256 × 256 cells stay inside the request deadline; the CLI's
+/// `raster --dem` has no such limit.
+pub const MAX_HTTP_TERRAIN_PIXELS: u64 = 1 << 16;
+
 /// The query parameters of `GET /v1/raster`.
 pub const RASTER_PARAMS: &[Param] = &[MAP_AIRCRAFT, MAP_WIND_CASE, BBOX, RES_M, FORMAT];
+
+/// The terrain-aware products' grid: the reachable height on each cell and how it was found.
+pub struct GridField {
+    /// Required altitude AMSL per cell (row-major, north row first; `None`: not reachable below
+    /// the cap).
+    pub values: Vec<Option<f64>>,
+    /// The map's cap (m AMSL).
+    pub cap_alt_m: f64,
+    /// How the terrain was used, as raster metadata items.
+    pub metadata: Vec<(&'static str, String)>,
+}
 
 const BBOX: Param = Param::required(
     "bbox",
@@ -64,6 +84,56 @@ pub fn http_grid([w, s, e, n]: [f64; 4], res_m: f64) -> Result<RasterGrid, ApiEr
     Ok(grid)
 }
 
+/// The reachable-height field of (`aircraft`, `wind_case`) on `grid`: over the terrain when
+/// `terrain` has a DEM (method §14.11, eq 90; at most [`MAX_HTTP_TERRAIN_PIXELS`] cells, else a
+/// 422 naming `res_m`), the flat-earth map otherwise. On the solver threads, stopped at the
+/// request's deadline.
+pub async fn field_on_grid(
+    state: &Arc<AppState>,
+    aircraft: &str,
+    wind_case: &str,
+    grid: RasterGrid,
+    terrain: TerrainQuery,
+) -> Result<GridField, ApiError> {
+    let cells = u64::from(grid.width) * u64::from(grid.height);
+    if terrain.dem.is_some() && cells > MAX_HTTP_TERRAIN_PIXELS {
+        return Err(ApiError::out_of_range(
+            "res_m",
+            format!(
+                "{}x{} cells is above the {MAX_HTTP_TERRAIN_PIXELS} a terrain-aware raster may have over HTTP: raise res_m, shrink bbox, use terrain=false or the CLI's raster --dem",
+                grid.width, grid.height
+            ),
+        ));
+    }
+    let map = reach_map(state, aircraft, wind_case).await?;
+    state
+        .compute
+        .run(u64::MAX, move |deadline| {
+            let cap_alt_m = map.cap_alt_m();
+            match &terrain.dem {
+                Some(dem) => {
+                    let values = map
+                        .raster_over_terrain(&grid, dem, &terrain.settings, deadline)
+                        .map_err(|e| match e {
+                            TerrainFieldError::Stopped(s) => ApiError::from(s),
+                            other => ApiError::internal_from("terrain-aware raster", other),
+                        })?;
+                    Ok(GridField {
+                        values,
+                        cap_alt_m,
+                        metadata: raster_metadata(Some((dem.path(), &terrain.settings))),
+                    })
+                }
+                None => Ok(GridField {
+                    values: map.raster(&grid)?,
+                    cap_alt_m,
+                    metadata: raster_metadata(None),
+                }),
+            }
+        })
+        .await
+}
+
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
     Router::new().route("/v1/raster", get(raster))
@@ -75,7 +145,7 @@ pub async fn raster(
     Query(pairs): Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[RASTER_PARAMS]));
+    let mut q = QueryParams::new(pairs, &query_names(&[RASTER_PARAMS, TERRAIN_PARAMS]));
     let bbox = q.list(&BBOX);
     let res_m = q.number(&RES_M);
     let aircraft = q.text(&MAP_AIRCRAFT);
@@ -84,6 +154,7 @@ pub async fn raster(
         .one_of(&FORMAT)
         .and_then(Layout::named)
         .unwrap_or_default();
+    let terrain = TerrainQuery::parse(&mut q, &state);
     q.finish()?;
     let (Some([w, s, e, n]), Some(res_m), Some(aircraft), Some(wind_case)) =
         (bbox, res_m, aircraft, wind_case)
@@ -91,12 +162,11 @@ pub async fn raster(
         return Err(ApiError::bad_param("bbox", "required"));
     };
     let grid = http_grid([w, s, e, n], res_m)?;
-    let map = reach_map(&state, &aircraft, &wind_case).await?;
+    let field = field_on_grid(&state, &aircraft, &wind_case, grid, terrain).await?;
     let tif = state
         .compute
         .run(u64::MAX, move |_| {
-            let values = map.raster(&grid)?;
-            geotiff_bytes(&grid, &values, layout).map_err(ApiError::from)
+            geotiff_bytes(&grid, &field.values, layout, &field.metadata).map_err(ApiError::from)
         })
         .await?;
     let mut resp = cached_response(&state, &headers, &tif, "image/tiff");

@@ -9,7 +9,7 @@ use utoipa::ToSchema;
 
 use super::{DemCache, DemGrid, TerrainError};
 use crate::flight::reach::footprint::EnvelopeSample;
-use crate::flight::reach::terrain::{FootprintCut, TerrainCheck};
+use crate::flight::reach::terrain::{FootprintCut, TerrainCheck, TerrainSettings};
 use crate::flight::Vec2;
 use crate::geodesy::LocalFrame;
 
@@ -44,6 +44,30 @@ pub struct OptionTerrain {
     pub terrain_dem: String,
     /// Largest cell of the data under the path, m.
     pub terrain_cell_m: f64,
+}
+
+/// The metadata items a raster of the reachable height carries to say how it used the terrain
+/// (`gdalinfo` lists them): `TERRAIN` is `checked` (method §14.11, eq 90, against `TERRAIN_DEM`
+/// with `TERRAIN_CLEARANCE_M` en route and `CIRCUIT_CLEARANCE_M` in the circuit area) or `off`
+/// (the flat-earth field).
+pub fn raster_metadata(checked: Option<(&str, &TerrainSettings)>) -> Vec<(&'static str, String)> {
+    let mut items = vec![("REQUIRED_ALT", "m AMSL".to_string())];
+    match checked {
+        Some((dem, settings)) => items.extend([
+            ("TERRAIN", "checked".to_string()),
+            ("TERRAIN_DEM", dem.to_string()),
+            (
+                "TERRAIN_CLEARANCE_M",
+                settings.clearances.en_route_m().to_string(),
+            ),
+            (
+                "CIRCUIT_CLEARANCE_M",
+                settings.clearances.circuit_m().to_string(),
+            ),
+        ]),
+        None => items.push(("TERRAIN", "off".to_string())),
+    }
+    items
 }
 
 /// The state word of a check: `unknown` wins over `coarse`, which wins over `checked`.

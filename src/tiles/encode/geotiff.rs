@@ -8,7 +8,7 @@ use std::path::Path;
 
 use gdal::raster::{Buffer, RasterCreationOptions};
 use gdal::spatial_ref::SpatialRef;
-use gdal::DriverManager;
+use gdal::{DriverManager, Metadata};
 
 use crate::tiles::grid::raster_grid::RasterGrid;
 
@@ -57,12 +57,14 @@ impl Layout {
 }
 
 /// Write `values` (row-major, north row first, `None` = unreachable) on `grid` to `path` in
-/// `layout`.
+/// `layout`, with `metadata` (name, value) as dataset metadata items (what the values assumed,
+/// e.g. the terrain check; `gdalinfo` lists them).
 pub fn write_geotiff(
     path: &Path,
     grid: &RasterGrid,
     values: &[Option<f64>],
     layout: Layout,
+    metadata: &[(&str, String)],
 ) -> Result<(), GeoTiffError> {
     let expected = grid.width as usize * grid.height as usize;
     if values.len() != expected {
@@ -86,6 +88,7 @@ pub fn write_geotiff(
                 )?,
                 grid,
                 values,
+                metadata,
             )?;
         }
         Layout::Cog => {
@@ -96,7 +99,7 @@ pub fn write_geotiff(
                 grid.height as usize,
                 1,
             )?;
-            let mem = fill(mem, grid, values)?;
+            let mem = fill(mem, grid, values, metadata)?;
             let options = RasterCreationOptions::from_iter([
                 "COMPRESS=DEFLATE",
                 "PREDICTOR=YES",
@@ -111,13 +114,17 @@ pub fn write_geotiff(
     Ok(())
 }
 
-/// Georeference `ds` and write the band of `values` into it.
+/// Georeference `ds`, describe it with `metadata` and write the band of `values` into it.
 fn fill(
     mut ds: gdal::Dataset,
     grid: &RasterGrid,
     values: &[Option<f64>],
+    metadata: &[(&str, String)],
 ) -> Result<gdal::Dataset, GeoTiffError> {
     ds.set_geo_transform(&grid.geo_transform())?;
+    for (name, value) in metadata {
+        ds.set_metadata_item(name, value, "")?;
+    }
     ds.set_spatial_ref(&SpatialRef::from_epsg(4326)?)?;
     let mut band = ds.rasterband(1)?;
     band.set_no_data_value(Some(f64::from(NODATA)))?;
@@ -137,6 +144,7 @@ pub fn geotiff_bytes(
     grid: &RasterGrid,
     values: &[Option<f64>],
     layout: Layout,
+    metadata: &[(&str, String)],
 ) -> Result<Vec<u8>, GeoTiffError> {
     use std::sync::atomic::{AtomicU64, Ordering};
     static SEQ: AtomicU64 = AtomicU64::new(0);
@@ -145,7 +153,7 @@ pub fn geotiff_bytes(
         std::process::id(),
         SEQ.fetch_add(1, Ordering::Relaxed)
     );
-    write_geotiff(Path::new(&name), grid, values, layout)?;
+    write_geotiff(Path::new(&name), grid, values, layout, metadata)?;
     Ok(gdal::vsi::get_vsi_mem_file_bytes_owned(&name)?)
 }
 
@@ -153,7 +161,7 @@ pub fn geotiff_bytes(
 mod tests {
     use super::*;
     use crate::tiles::grid::xyz::Bounds;
-    use gdal::{Dataset, Metadata};
+    use gdal::Dataset;
 
     #[test]
     fn written_raster_reads_back_with_georeference_nodata_and_values() {
@@ -164,7 +172,14 @@ mod tests {
             .collect();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("reach.tif");
-        write_geotiff(&path, &grid, &values, Layout::Tiled).unwrap();
+        write_geotiff(
+            &path,
+            &grid,
+            &values,
+            Layout::Tiled,
+            &[("TERRAIN", "off".into())],
+        )
+        .unwrap();
         let ds = Dataset::open(&path).unwrap();
         assert_eq!(
             ds.raster_size(),
@@ -175,13 +190,14 @@ mod tests {
             assert!((a - b).abs() < 1e-12);
         }
         assert_eq!(ds.spatial_ref().unwrap().auth_code().unwrap(), 4326);
+        assert_eq!(ds.metadata_item("TERRAIN", "").as_deref(), Some("off"));
         let band = ds.rasterband(1).unwrap();
         assert_eq!(band.no_data_value(), Some(-9999.0));
         let buf = band.read_band_as::<f32>().unwrap();
         for (got, want) in buf.data().iter().zip(values.iter()) {
             assert_eq!(*got, want.map_or(NODATA, |h| h as f32));
         }
-        let bytes = geotiff_bytes(&grid, &values, Layout::Tiled).unwrap();
+        let bytes = geotiff_bytes(&grid, &values, Layout::Tiled, &[]).unwrap();
         assert_eq!(&bytes[..4], b"II*\0");
     }
 
@@ -199,14 +215,25 @@ mod tests {
             .collect();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("reach.cog.tif");
-        std::fs::write(&path, geotiff_bytes(&grid, &values, Layout::Cog).unwrap()).unwrap();
+        std::fs::write(
+            &path,
+            geotiff_bytes(
+                &grid,
+                &values,
+                Layout::Cog,
+                &[("TERRAIN", "checked".into())],
+            )
+            .unwrap(),
+        )
+        .unwrap();
         let ds = Dataset::open(&path).unwrap();
         assert_eq!(
             ds.metadata_item("LAYOUT", "IMAGE_STRUCTURE").as_deref(),
             Some("COG")
         );
+        assert_eq!(ds.metadata_item("TERRAIN", "").as_deref(), Some("checked"));
         let tiled = dir.path().join("reach.tif");
-        write_geotiff(&tiled, &grid, &values, Layout::Tiled).unwrap();
+        write_geotiff(&tiled, &grid, &values, Layout::Tiled, &[]).unwrap();
         assert_eq!(
             Dataset::open(&tiled)
                 .unwrap()

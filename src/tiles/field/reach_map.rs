@@ -18,6 +18,7 @@ use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::sigma;
 use crate::flight::manoeuvre::circuit::Circuit;
 use crate::flight::manoeuvre::descent::Descent;
+use crate::flight::numeric::stop::{Stop, Stopped};
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
 use crate::flight::reach::terrain::{reach_height_over_terrain, TerrainHeight, TerrainSettings};
@@ -57,6 +58,9 @@ pub enum TerrainFieldError {
     /// The path check failed.
     #[error(transparent)]
     Clearance(#[from] ClearanceError<TerrainError>),
+    /// The caller stopped the computation (its deadline passed).
+    #[error(transparent)]
+    Stopped(#[from] Stopped),
 }
 
 /// The answer at one point.
@@ -345,12 +349,13 @@ impl ReachMap {
 
     /// The terrain-aware field (method §14.11, eq 90) on a lon/lat raster grid, pixel by pixel in
     /// the tangent plane at the grid's centre (a cell walk per pixel: seconds for a large
-    /// raster, not a tile budget). Blocking: reads the DEM.
+    /// raster, not a tile budget), asking `stop` before each row. Blocking: reads the DEM.
     pub fn raster_over_terrain(
         &self,
         grid: &RasterGrid,
         dem: &DemCache,
         settings: &TerrainSettings,
+        stop: &dyn Stop,
     ) -> Result<Vec<Option<f64>>, TerrainFieldError> {
         let geo = self.candidates(&grid.bounds);
         self.inputs(&geo).check_table()?;
@@ -363,6 +368,7 @@ impl ReachMap {
         let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
         let mut out = Vec::with_capacity((grid.width * grid.height) as usize);
         for r in 0..grid.height {
+            stop.check()?;
             for c in 0..grid.width {
                 let p = frame.to_local(grid.pixel_centre(c, r));
                 let found = reach_height_over_terrain(
