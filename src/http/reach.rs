@@ -504,6 +504,27 @@ fn solve(
     })
 }
 
+/// One query given as `GET /v1/reach` parameter pairs (a batch item, a fleet report): parsed,
+/// prepared and solved on the calling thread (a solver thread), until `stop` says so.
+pub fn answer(
+    pairs: Vec<(String, String)>,
+    state: &AppState,
+    stop: &dyn Stop,
+) -> Result<ReachResponse, ApiError> {
+    let p = parse(pairs, state)?;
+    let prepared = prepare(&p, state)?;
+    solve(&p, state, prepared, stop)
+}
+
+/// Check one query given as parameter pairs as `GET /v1/reach` would (the same 4xx), the
+/// aircraft's height above the terrain included, without solving it. Blocking on a server with
+/// a DEM (it is read).
+pub fn check(pairs: Vec<(String, String)>, state: &AppState) -> Result<(), ApiError> {
+    let p = parse(pairs, state)?;
+    p.terrain
+        .check_ground(&p.flight.frame, p.flight.start.alt_m)
+}
+
 /// Reachable landing sites for one aircraft state.
 #[utoipa::path(get, path = "/v1/reach", tag = "reach", operation_id = "getReach",
     responses((status = 200, body = ReachResponse),
@@ -607,12 +628,7 @@ pub async fn post_batch(
                 .iter()
                 .map(|obj| {
                     deadline.check()?;
-                    let answer = pairs_of(obj)
-                        .and_then(|pairs| parse(pairs, &st))
-                        .and_then(|p| {
-                            let prepared = prepare(&p, &st)?;
-                            solve(&p, &st, prepared, deadline)
-                        });
+                    let answer = pairs_of(obj).and_then(|pairs| answer(pairs, &st, deadline));
                     Ok(match answer {
                         Ok(r) => BatchItem {
                             status: 200,
