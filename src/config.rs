@@ -23,6 +23,10 @@
 //! | `batch_max` | `REACHMAP_BATCH_MAX` | – | 256 |
 //! | `compute_threads` | `REACHMAP_COMPUTE_THREADS` | – | the cores available (solver threads: reach, footprint, tiles, raster) |
 //! | `compute_queue` | `REACHMAP_COMPUTE_QUEUE` | – | 256 (computations waiting for a solver thread; more are refused with 503) |
+//! | `fleet_max_vehicles` | `REACHMAP_FLEET_MAX_VEHICLES` | – | 1 000 (vehicles in `/v1/fleet`; a new one beyond is refused with 409) |
+//! | `fleet_stale_s` | `REACHMAP_FLEET_STALE_S` | – | 30 (a vehicle whose latest report is older is stale) |
+//! | `fleet_drop_s` | `REACHMAP_FLEET_DROP_S` | – | 300 (then it is dropped; at least `fleet_stale_s`) |
+//! | `fleet_min_interval_ms` | `REACHMAP_FLEET_MIN_INTERVAL_MS` | – | 1 000 (least time between two reach computations of one vehicle) |
 //! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
 //! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
 //! | `terrain_clearance_m` | `REACHMAP_TERRAIN_CLEARANCE_M` | – | 150 (height kept above terrain en route; ≥ 0) |
@@ -108,6 +112,14 @@ pub struct ConfigLayer {
     pub compute_threads: Option<usize>,
     /// Computations that may wait for a solver thread.
     pub compute_queue: Option<usize>,
+    /// Most vehicles in the fleet registry.
+    pub fleet_max_vehicles: Option<usize>,
+    /// Age of a vehicle's latest report after which it is stale, seconds.
+    pub fleet_stale_s: Option<u64>,
+    /// Age of a vehicle's latest report after which it is dropped, seconds.
+    pub fleet_drop_s: Option<u64>,
+    /// Least time between two reach computations of one vehicle, milliseconds.
+    pub fleet_min_interval_ms: Option<u64>,
     /// DEM (any GDAL raster or VRT in EPSG:4326) that paths are checked against.
     pub dem: Option<PathBuf>,
     /// Bytes of DEM blocks kept in memory.
@@ -219,6 +231,15 @@ pub struct Config {
     pub compute_threads: usize,
     /// Computations that may wait for a solver thread (0 ..= 65 536); more are refused with 503.
     pub compute_queue: usize,
+    /// Most vehicles in the fleet registry (1 ..= 100 000); a report from a new one beyond is
+    /// refused (409).
+    pub fleet_max_vehicles: usize,
+    /// Age of a vehicle's latest report after which it is stale, seconds (1 ..= 86 400).
+    pub fleet_stale_s: u64,
+    /// Age after which it is dropped, seconds (fleet_stale_s ..= 604 800).
+    pub fleet_drop_s: u64,
+    /// Least time between two reach computations of one vehicle, milliseconds (0 ..= 600 000).
+    pub fleet_min_interval_ms: u64,
     /// DEM that paths are checked against; `None`: no terrain. Opened (and refused when missing
     /// or not in EPSG:4326) by `reachmap serve` before it listens.
     pub dem: Option<PathBuf>,
@@ -260,6 +281,10 @@ impl Default for Config {
             batch_max: 256,
             compute_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             compute_queue: 256,
+            fleet_max_vehicles: 1000,
+            fleet_stale_s: 30,
+            fleet_drop_s: 300,
+            fleet_min_interval_ms: 1000,
             dem: None,
             dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
             clearances: Default::default(),
@@ -341,6 +366,10 @@ impl ConfigLayer {
             batch_max: parsed(&get, "REACHMAP_BATCH_MAX", "an integer")?,
             compute_threads: parsed(&get, "REACHMAP_COMPUTE_THREADS", "an integer")?,
             compute_queue: parsed(&get, "REACHMAP_COMPUTE_QUEUE", "an integer")?,
+            fleet_max_vehicles: parsed(&get, "REACHMAP_FLEET_MAX_VEHICLES", "an integer")?,
+            fleet_stale_s: parsed(&get, "REACHMAP_FLEET_STALE_S", "an integer")?,
+            fleet_drop_s: parsed(&get, "REACHMAP_FLEET_DROP_S", "an integer")?,
+            fleet_min_interval_ms: parsed(&get, "REACHMAP_FLEET_MIN_INTERVAL_MS", "an integer")?,
             dem: get("REACHMAP_DEM")
                 .filter(|p| !p.is_empty())
                 .map(PathBuf::from),
@@ -375,6 +404,10 @@ impl ConfigLayer {
             batch_max: over.batch_max.or(self.batch_max),
             compute_threads: over.compute_threads.or(self.compute_threads),
             compute_queue: over.compute_queue.or(self.compute_queue),
+            fleet_max_vehicles: over.fleet_max_vehicles.or(self.fleet_max_vehicles),
+            fleet_stale_s: over.fleet_stale_s.or(self.fleet_stale_s),
+            fleet_drop_s: over.fleet_drop_s.or(self.fleet_drop_s),
+            fleet_min_interval_ms: over.fleet_min_interval_ms.or(self.fleet_min_interval_ms),
             dem: over.dem.or(self.dem),
             dem_cache_bytes: over.dem_cache_bytes.or(self.dem_cache_bytes),
             terrain_clearance_m: over.terrain_clearance_m.or(self.terrain_clearance_m),
@@ -410,6 +443,12 @@ impl ConfigLayer {
             batch_max: self.batch_max.unwrap_or(d.batch_max),
             compute_threads: self.compute_threads.unwrap_or(d.compute_threads),
             compute_queue: self.compute_queue.unwrap_or(d.compute_queue),
+            fleet_max_vehicles: self.fleet_max_vehicles.unwrap_or(d.fleet_max_vehicles),
+            fleet_stale_s: self.fleet_stale_s.unwrap_or(d.fleet_stale_s),
+            fleet_drop_s: self.fleet_drop_s.unwrap_or(d.fleet_drop_s),
+            fleet_min_interval_ms: self
+                .fleet_min_interval_ms
+                .unwrap_or(d.fleet_min_interval_ms),
             dem: self.dem.or(d.dem),
             dem_cache_bytes: self.dem_cache_bytes.unwrap_or(d.dem_cache_bytes),
             clearances: crate::flight::reach::terrain::Clearances::new(
@@ -488,6 +527,28 @@ impl ConfigLayer {
             0,
             65_536,
             "0 ..= 65536",
+        )?;
+        check(
+            "fleet_max_vehicles",
+            cfg.fleet_max_vehicles as u64,
+            1,
+            100_000,
+            "1 ..= 100000",
+        )?;
+        check("fleet_stale_s", cfg.fleet_stale_s, 1, 86_400, "1 ..= 86400")?;
+        check(
+            "fleet_drop_s",
+            cfg.fleet_drop_s,
+            cfg.fleet_stale_s,
+            604_800,
+            "fleet_stale_s ..= 604800",
+        )?;
+        check(
+            "fleet_min_interval_ms",
+            cfg.fleet_min_interval_ms,
+            0,
+            600_000,
+            "0 ..= 600000",
         )?;
         check(
             "dem_cache_bytes",

@@ -9,6 +9,7 @@ pub mod aircraft;
 pub mod catalogue;
 pub mod cli;
 pub mod config;
+pub mod fleet;
 pub use reachmap_flight as flight;
 pub mod geodesy;
 pub mod http;

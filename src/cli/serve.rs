@@ -145,7 +145,13 @@ async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), Cli
     });
     println!("reachmap: listening on http://{addr}");
     tracing::info!(%addr, "listening");
-    http::serve(listener, http::app(state), limits, http::shutdown_signal())
+    let stopping = state.clone();
+    // Event streams never end by themselves: they are closed so in-flight requests can finish.
+    let shutdown = async move {
+        http::shutdown_signal().await;
+        stopping.fleet.close();
+    };
+    http::serve(listener, http::app(state), limits, shutdown)
         .await
         .map_err(|e| CliError::Other(e.into()))?;
     tracing::info!("shut down cleanly");

@@ -12,6 +12,7 @@ pub mod aircraft;
 pub mod compute;
 pub mod contours;
 pub mod error;
+pub mod fleet;
 pub mod footprint;
 pub mod glide_tables;
 pub mod health;
@@ -66,6 +67,7 @@ pub fn routes() -> Router<Arc<AppState>> {
         .merge(raster::router())
         .merge(contours::router())
         .merge(wmts::router())
+        .merge(fleet::router())
 }
 
 /// Wrap `routes` (plus a problem+json 404 fallback) in the service's middleware stack, configured

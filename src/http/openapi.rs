@@ -11,7 +11,7 @@ use super::public_url::base_url;
 use super::state::AppState;
 use super::wind_cases;
 use super::{
-    aircraft, contours, error, footprint, health, raster, reach, reach_height, sites, tiles,
+    aircraft, contours, error, fleet, footprint, health, raster, reach, reach_height, sites, tiles,
 };
 use crate::situation::Interval;
 use axum::extract::State;
@@ -54,6 +54,11 @@ use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
         aircraft::list,
         aircraft::show,
         footprint::get_footprint,
+        fleet::put_vehicle,
+        fleet::list,
+        fleet::show,
+        fleet::remove,
+        fleet::stream,
     ),
     components(schemas(error::Problem, error::InvalidParam)),
     modifiers(&BearerKey),
@@ -63,6 +68,7 @@ use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
         (name = "aircraft", description = "aircraft profiles"),
         (name = "reach", description = "reachable landing sites"),
         (name = "sites", description = "the landing-site catalogue (GeoJSON)"),
+        (name = "fleet", description = "live vehicles, their reach, and its event stream"),
         (name = "tiles", description = "maps of the reachable height: XYZ tiles, TileJSON, raster"),
     )
 )]

@@ -88,6 +88,8 @@ pub struct AppState {
     /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
     /// blocking: handlers use it inside `spawn_blocking`.
     pub terrain: Option<Arc<crate::terrain::DemCache>>,
+    /// The live fleet: vehicles' reports, their reach, the event stream (`http::fleet`).
+    pub fleet: super::fleet::FleetHub,
 }
 
 impl AppState {
@@ -117,6 +119,7 @@ impl AppState {
                 config.compute_queue,
                 std::time::Duration::from_millis(config.request_timeout_ms),
             ),
+            fleet: super::fleet::FleetHub::new(&config),
             config,
             metrics: Arc::new(Metrics::default()),
             ready: AtomicBool::new(false),

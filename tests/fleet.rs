@@ -1,0 +1,518 @@
+//! The fleet API against a real server on 127.0.0.1:0: position reports checked as reach
+//! queries, their reach computed on the solver threads (equal to `GET /v1/reach`), rate-limited,
+//! stale and dropped vehicles, and the Server-Sent Events stream with a client that reads too
+//! slowly.
+
+use axum::Router;
+use reachmap::config::{Config, ConfigLayer};
+use reachmap::http::{self, state::AppState};
+use reachmap::terrain::DemCache;
+use serde_json::{json, Value};
+use std::io::{BufRead, BufReader, Read};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+const KEY: &str = "s3cret";
+
+/// A server on its own runtime in a background thread, stopped when dropped.
+struct Server {
+    base: String,
+    state: Arc<AppState>,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+}
+
+impl Server {
+    /// A server over a fresh catalogue in `dir` holding EGNX 09/27, with `layer`'s settings.
+    fn start(dir: &tempfile::TempDir, layer: ConfigLayer, dem: Option<&str>) -> Server {
+        let cfg: Config = ConfigLayer {
+            api_key: Some(KEY.into()),
+            db_path: Some(dir.path().join("catalogue.db")),
+            request_timeout_ms: Some(60_000),
+            ..layer
+        }
+        .resolve()
+        .unwrap();
+        let mut state = AppState::new(cfg);
+        if let Some(rel) = dem {
+            let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel);
+            state = state.with_terrain(Arc::new(DemCache::open(&path, 8 << 20).unwrap()));
+        }
+        let state = Arc::new(state);
+        let (addr_tx, addr_rx) = std::sync::mpsc::channel();
+        let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+        let st = state.clone();
+        std::thread::spawn(move || {
+            let rt = tokio::runtime::Builder::new_multi_thread()
+                .worker_threads(2)
+                .enable_all()
+                .build()
+                .unwrap();
+            rt.block_on(async move {
+                let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+                let limits = http::ConnectionLimits::from_config(&st.config);
+                let loading = st.clone();
+                tokio::task::spawn_blocking(move || loading.load_catalogue().unwrap())
+                    .await
+                    .unwrap();
+                let app: Router = http::app(st.clone());
+                addr_tx.send(listener.local_addr().unwrap()).unwrap();
+                let fleet = st.clone();
+                http::serve(listener, app, limits, async move {
+                    let _ = stop_rx.await;
+                    fleet.fleet.close();
+                })
+                .await
+                .unwrap();
+            })
+        });
+        let addr = addr_rx.recv_timeout(Duration::from_secs(300)).unwrap();
+        let s = Server {
+            base: format!("http://{addr}"),
+            state,
+            stop: Some(stop_tx),
+        };
+        let rwy = json!({"source_id": "egnx", "name": "East Midlands 09/27", "kind": "runway",
+            "surface": "paved",
+            "ends": [{"ident": "09", "lat_deg": 52.830601, "lon_deg": -1.349570, "elevation_m": 93.0},
+                     {"ident": "27", "lat_deg": 52.831402, "lon_deg": -1.306670, "elevation_m": 93.0}]});
+        assert_eq!(send("POST", &s.url("/v1/sites"), Some(KEY), &rwy).0, 201);
+        s
+    }
+
+    fn url(&self, path: &str) -> String {
+        format!("{}{}", self.base, path)
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        if let Some(s) = self.stop.take() {
+            let _ = s.send(());
+        }
+    }
+}
+
+/// Status and JSON body (null when empty) of a request.
+fn send(method: &str, url: &str, key: Option<&str>, body: &Value) -> (u16, Value) {
+    let mut req = ureq::request(method, url);
+    if let Some(k) = key {
+        req = req.set("Authorization", &format!("Bearer {k}"));
+    }
+    let r = if body.is_null() {
+        req.call()
+    } else {
+        req.send_json(body.clone())
+    };
+    let r = match r {
+        Ok(r) => r,
+        Err(ureq::Error::Status(_, r)) => r,
+        Err(e) => panic!("transport error: {e}"),
+    };
+    let status = r.status();
+    let text = r.into_string().unwrap();
+    let body = if text.is_empty() {
+        Value::Null
+    } else {
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"))
+    };
+    (status, body)
+}
+
+fn get(url: &str) -> (u16, Value) {
+    send("GET", url, None, &Value::Null)
+}
+
+fn put(s: &Server, id: &str, report: &Value) -> (u16, Value) {
+    send("PUT", &s.url(&format!("/v1/fleet/{id}")), Some(KEY), report)
+}
+
+fn now_s() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64()
+}
+
+/// 6 km north of the EGNX 09/27 aiming point at 1088 m AMSL, heading 000 (method §12).
+fn report(time: Value) -> Value {
+    json!({"lat": 52.884909, "lon": -1.328115, "alt_m": 1088.0, "heading_deg": 0.0,
+           "aircraft": "c182", "time": time})
+}
+
+/// The names of a problem's invalid parameters.
+fn invalid(p: &Value) -> Vec<String> {
+    p["invalid_params"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|i| i["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// Poll `GET /v1/fleet/{id}` until `done` holds of it (at most `within`).
+fn wait_for(s: &Server, id: &str, within: Duration, done: impl Fn(&Value) -> bool) -> Value {
+    let started = Instant::now();
+    loop {
+        let (status, v) = get(&s.url(&format!("/v1/fleet/{id}")));
+        if status == 200 && done(&v) {
+            return v;
+        }
+        assert!(started.elapsed() < within, "{id} never got there: {v}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Server-Sent Events read off a response body.
+struct Events {
+    lines: BufReader<Box<dyn Read + Send + Sync>>,
+}
+
+impl Events {
+    fn open(s: &Server) -> Events {
+        let agent = ureq::AgentBuilder::new()
+            .timeout_read(Duration::from_secs(30))
+            .build();
+        let r = agent.get(&s.url("/v1/fleet/stream")).call().unwrap();
+        assert_eq!(r.content_type(), "text/event-stream");
+        Events {
+            lines: BufReader::new(r.into_reader()),
+        }
+    }
+
+    /// The next event: its name and JSON data (comments skipped).
+    fn next(&mut self) -> (String, Value) {
+        let (mut name, mut data) = (String::new(), String::new());
+        loop {
+            let mut line = String::new();
+            assert!(self.lines.read_line(&mut line).unwrap() > 0, "stream ended");
+            let line = line.trim_end_matches(['\r', '\n']);
+            if line.is_empty() {
+                if !data.is_empty() {
+                    return (name, serde_json::from_str(&data).unwrap());
+                }
+            } else if let Some(v) = line.strip_prefix("event:") {
+                name = v.trim().to_string();
+            } else if let Some(v) = line.strip_prefix("data:") {
+                data.push_str(v.trim_start());
+            }
+        }
+    }
+}
+
+#[test]
+fn a_reported_vehicle_gets_the_reach_of_the_same_get_reach_query() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(&dir, ConfigLayer::default(), None);
+    let mut events = Events::open(&s);
+    let (name, snapshot) = events.next();
+    assert_eq!(
+        (name.as_str(), snapshot["vehicles"].as_array().map(Vec::len)),
+        ("snapshot", Some(0))
+    );
+    // A report a second old, in RFC 3339.
+    let t = chrono_like_rfc3339(now_s() - 1.0);
+    let mut r = report(json!(t));
+    let (status, v) = put(&s, "G-ABCD", &r);
+    assert_eq!(status, 201, "{v}");
+    assert_eq!(v["id"], "G-ABCD");
+    assert_eq!(v["stale"], false);
+    assert!((v["age_s"].as_f64().unwrap() - 1.0).abs() < 1.0, "{v}");
+    let (name, first) = events.next();
+    assert_eq!((name.as_str(), &first["id"]), ("vehicle", &json!("G-ABCD")));
+    // The reach arrives on the stream, computed for this report.
+    let computed = loop {
+        let (name, e) = events.next();
+        assert_eq!(name, "vehicle");
+        if !e["reach"].is_null() {
+            break e;
+        }
+    };
+    assert_eq!(computed["reach"]["current"], true, "{computed}");
+    let direct =
+        get(&s.url("/v1/reach?lat=52.884909&lon=-1.328115&alt_m=1088&heading_deg=0&aircraft=c182"))
+            .1;
+    let reach = &computed["reach"];
+    assert_eq!(
+        reach["best"], direct["sites"][0],
+        "the best option is GET /v1/reach's"
+    );
+    assert_eq!(reach["options"], direct["sites"]);
+    assert_eq!(
+        reach["excess_m"],
+        direct["sites"][0]["excess_after_margins_m"]
+    );
+    let reachable = direct["sites"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|o| o["reachable"] == true)
+        .count();
+    assert!(reachable >= 1);
+    assert_eq!(reach["reachable"], reachable);
+    assert_eq!(reach["solver"], "table");
+    // The list has the summary without the options; one vehicle shows them.
+    let (_, list) = get(&s.url("/v1/fleet"));
+    assert_eq!(list["vehicles"].as_array().unwrap().len(), 1);
+    assert_eq!(list["vehicles"][0]["reach"]["best"], direct["sites"][0]);
+    assert!(list["vehicles"][0]["reach"]["options"].is_null());
+    assert_eq!(list["stale_after_s"], 30.0);
+    let (_, one) = get(&s.url("/v1/fleet/G-ABCD"));
+    assert_eq!(one["reach"]["options"], direct["sites"]);
+    assert_eq!(one["report"]["time"], json!(t));
+    // A second report of the same vehicle is 200; a DELETE is 204 and is streamed.
+    r["alt_m"] = json!(1000.0);
+    assert_eq!(put(&s, "G-ABCD", &r).0, 200);
+    assert_eq!(
+        send(
+            "DELETE",
+            &s.url("/v1/fleet/G-ABCD"),
+            Some(KEY),
+            &Value::Null
+        )
+        .0,
+        204
+    );
+    let removed = loop {
+        let (name, e) = events.next();
+        if name == "removed" {
+            break e;
+        }
+    };
+    assert_eq!(removed, json!({"id": "G-ABCD", "reason": "deleted"}));
+    assert_eq!(get(&s.url("/v1/fleet/G-ABCD")).0, 404);
+    assert_eq!(
+        send(
+            "DELETE",
+            &s.url("/v1/fleet/G-ABCD"),
+            Some(KEY),
+            &Value::Null
+        )
+        .0,
+        404
+    );
+}
+
+/// `t_s` (Unix seconds) as RFC 3339 UTC with milliseconds, computed by hand (the civil-from-days
+/// algorithm of H. Hinnant), independent of the server's formatting.
+fn chrono_like_rfc3339(t_s: f64) -> String {
+    let ms = (t_s * 1000.0).round() as i64;
+    let (days, ms_of_day) = (ms.div_euclid(86_400_000), ms.rem_euclid(86_400_000));
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    let (h, min, sec, milli) = (
+        ms_of_day / 3_600_000,
+        ms_of_day / 60_000 % 60,
+        ms_of_day / 1000 % 60,
+        ms_of_day % 1000,
+    );
+    format!("{y:04}-{m:02}-{d:02}T{h:02}:{min:02}:{sec:02}.{milli:03}Z")
+}
+
+#[test]
+fn the_hand_made_rfc3339_matches_known_dates() {
+    assert_eq!(chrono_like_rfc3339(0.0), "1970-01-01T00:00:00.000Z");
+    // `date -u -d @1797519845.25 +%FT%T.%3NZ`
+    assert_eq!(
+        chrono_like_rfc3339(1_797_519_845.25),
+        "2026-12-17T15:04:05.250Z"
+    );
+}
+
+#[test]
+fn bad_reports_are_problems_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let layer = ConfigLayer {
+        fleet_max_vehicles: Some(2),
+        ..ConfigLayer::default()
+    };
+    let s = Server::start(&dir, layer, None);
+    let ok = report(json!(now_s()));
+    let url = s.url("/v1/fleet/v1");
+    assert_eq!(send("PUT", &url, None, &ok).0, 401);
+    assert_eq!(send("PUT", &url, Some("nope"), &ok).0, 403);
+    let check = |id: &str, body: &Value, status: u16, field: &str| {
+        let (got, p) = put(&s, id, body);
+        assert_eq!(got, status, "{id} {body}: {p}");
+        assert!(p["type"].is_string() && p["status"] == status, "{p}");
+        assert!(
+            invalid(&p).iter().any(|n| n == field)
+                || p["detail"].as_str().unwrap_or("").contains(field),
+            "{field} not named: {p}"
+        );
+    };
+    check(&"x".repeat(65), &ok, 422, "vehicle_id");
+    check("a%20b", &ok, 422, "vehicle_id");
+    let with = |k: &str, v: Value| {
+        let mut r = ok.clone();
+        r[k] = v;
+        r
+    };
+    check("v1", &with("aircraft", json!("b747")), 422, "aircraft");
+    check("v1", &with("lat", json!(91.0)), 422, "lat");
+    check(
+        "v1",
+        &with("heading_deg", json!("north")),
+        422,
+        "heading_deg",
+    );
+    check("v1", &with("wind", json!("270/99kt")), 422, "wind");
+    check("v1", &with("wind_case", json!("nosuch")), 422, "wind_case");
+    check("v1", &with("colour", json!("red")), 422, "colour");
+    let mut no_lat = ok.clone();
+    no_lat.as_object_mut().unwrap().remove("lat");
+    check("v1", &no_lat, 422, "lat");
+    check("v1", &with("time", json!("yesterday")), 400, "time");
+    check("v1", &with("time", json!(now_s() - 400.0)), 422, "time");
+    check("v1", &with("time", json!(now_s() + 60.0)), 422, "time");
+    // Nothing refused was taken.
+    assert_eq!(get(&s.url("/v1/fleet")).1["vehicles"], json!([]));
+    // Reports only go forward in time; the fleet is bounded.
+    let t = now_s();
+    assert_eq!(put(&s, "v1", &with("time", json!(t))).0, 201);
+    let (status, p) = put(&s, "v1", &with("time", json!(t - 5.0)));
+    assert_eq!(status, 409, "{p}");
+    assert_eq!(put(&s, "v2", &ok).0, 201);
+    let (status, p) = put(&s, "v3", &ok);
+    assert_eq!(status, 409, "{p}");
+    assert!(p["detail"].as_str().unwrap().contains("2 vehicles"), "{p}");
+    assert_eq!(get(&s.url(&format!("/v1/fleet/{}", "x".repeat(65)))).0, 422);
+}
+
+#[test]
+fn a_position_below_the_terrain_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(&dir, ConfigLayer::default(), Some("data/dem/reachmap.vrt"));
+    let mut r = report(json!(now_s()));
+    // The ground near EGNX is about 90 m AMSL.
+    r["alt_m"] = json!(20.0);
+    let (status, p) = put(&s, "low", &r);
+    assert_eq!(status, 422, "{p}");
+    assert_eq!(invalid(&p), ["alt_m"], "{p}");
+    r["alt_m"] = json!(1088.0);
+    assert_eq!(put(&s, "low", &r).0, 201);
+}
+
+#[test]
+fn reports_are_rate_limited_per_vehicle_and_the_latest_is_computed() {
+    let dir = tempfile::tempdir().unwrap();
+    let layer = ConfigLayer {
+        fleet_min_interval_ms: Some(1500),
+        ..ConfigLayer::default()
+    };
+    let s = Server::start(&dir, layer, None);
+    let mut events = Events::open(&s);
+    events.next();
+    let t0 = now_s();
+    for i in 0..10 {
+        let mut r = report(json!(t0 + f64::from(i) * 0.01));
+        r["alt_m"] = json!(1088.0 - f64::from(i) * 10.0);
+        assert!(put(&s, "busy", &r).0 < 300);
+    }
+    let last = wait_for(&s, "busy", Duration::from_secs(30), |v| {
+        v["reach"]["current"] == true
+    });
+    assert_eq!(last["report"]["alt_m"], 998.0);
+    // Ten reports, two computations: the first at once, the second for the latest report.
+    let mut computed = std::collections::BTreeSet::new();
+    loop {
+        let (name, e) = events.next();
+        assert_eq!(name, "vehicle");
+        if let Some(at) = e["reach"]["computed_at"].as_str() {
+            computed.insert(at.to_string());
+        }
+        if e["reach"]["current"] == true && e["report"]["alt_m"] == 998.0 {
+            break;
+        }
+    }
+    assert_eq!(computed.len(), 2, "{computed:?}");
+    let at: Vec<f64> = computed.iter().map(|c| parse_rfc3339_s(c)).collect();
+    assert!(at[1] - at[0] >= 1.5 - 0.01, "{at:?}");
+}
+
+/// Seconds of the day of an RFC 3339 UTC time (enough to compare two close ones).
+fn parse_rfc3339_s(t: &str) -> f64 {
+    let clock = &t[11..t.len() - 1];
+    let parts: Vec<f64> = clock.split(':').map(|p| p.parse().unwrap()).collect();
+    parts[0] * 3600.0 + parts[1] * 60.0 + parts[2]
+}
+
+#[test]
+fn a_silent_vehicle_turns_stale_then_is_dropped() {
+    let dir = tempfile::tempdir().unwrap();
+    let layer = ConfigLayer {
+        fleet_stale_s: Some(1),
+        fleet_drop_s: Some(3),
+        ..ConfigLayer::default()
+    };
+    let s = Server::start(&dir, layer, None);
+    let mut events = Events::open(&s);
+    events.next();
+    let t0 = now_s();
+    assert_eq!(put(&s, "quiet", &report(json!(t0))).0, 201);
+    let stale = loop {
+        let (name, e) = events.next();
+        assert_eq!(name, "vehicle", "{e}");
+        if e["stale"] == true {
+            break e;
+        }
+    };
+    let age = stale["age_s"].as_f64().unwrap();
+    assert!((1.0..2.5).contains(&age), "{stale}");
+    assert_eq!(get(&s.url("/v1/fleet/quiet")).1["stale"], true);
+    let removed = loop {
+        let (name, e) = events.next();
+        if name == "removed" {
+            break e;
+        }
+    };
+    assert_eq!(removed, json!({"id": "quiet", "reason": "dropped"}));
+    assert!(now_s() - t0 >= 3.0);
+    assert_eq!(get(&s.url("/v1/fleet/quiet")).0, 404);
+}
+
+#[test]
+fn a_client_that_reads_too_slowly_is_told_what_it_missed_and_never_blocks_the_server() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(&dir, ConfigLayer::default(), None);
+    // This client reads nothing while the fleet reports: its socket buffers fill, then the
+    // broadcast runs past it.
+    let mut slow = Events::open(&s);
+    let started = Instant::now();
+    let t0 = now_s();
+    let reports = 3 * http::fleet::STREAM_BUFFER;
+    let mut slowest = Duration::ZERO;
+    for i in 0..reports {
+        let mut r = report(json!(t0 + i as f64 * 1e-3));
+        r["heading_deg"] = json!(i % 360);
+        let one = Instant::now();
+        assert!(put(&s, &format!("v{}", i % 50), &r).0 < 300);
+        slowest = slowest.max(one.elapsed());
+    }
+    // The server kept answering at its own pace (a blocked send would have stopped it).
+    assert!(slowest < Duration::from_secs(5), "{slowest:?}");
+    assert!(started.elapsed() < Duration::from_secs(120));
+    let (name, _) = slow.next();
+    assert_eq!(name, "snapshot");
+    let mut missed = 0;
+    let mut seen = 0;
+    while seen < reports {
+        let (name, e) = slow.next();
+        match name.as_str() {
+            "lagged" => {
+                missed += e["missed"].as_u64().unwrap();
+                break;
+            }
+            _ => seen += 1,
+        }
+    }
+    assert!(missed > 0, "no lag reported after {seen} events");
+    assert_eq!(s.state.fleet.len(), 50);
+}
