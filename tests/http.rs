@@ -1608,9 +1608,10 @@ fn gdal_reads_the_wmts_layers_and_agrees_with_the_point_height() {
             .into_reader()
             .read_to_end(&mut bytes)
             .unwrap();
-        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
-            .read_info()
-            .unwrap();
+        // RGBA as a map client sees it (the transparent colour expanded to alpha 0).
+        let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+        decoder.set_transformations(png::Transformations::EXPAND);
+        let mut reader = decoder.read_info().unwrap();
         let mut buf = vec![0; reader.output_buffer_size().unwrap()];
         reader.next_frame(&mut buf).unwrap();
         buf

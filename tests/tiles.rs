@@ -15,10 +15,11 @@ use reachmap::tiles::grid::xyz::TileId;
 const V_IO: f64 = 46.1150;
 const G: f64 = 13.3731;
 
+/// A tile's RGBA as a map client sees it (a transparent colour expanded to alpha 0).
 fn decode_png(bytes: &[u8]) -> (u32, Vec<u8>) {
-    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
-        .read_info()
-        .unwrap();
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
     let info = reader.next_frame(&mut buf).unwrap();
     buf.truncate(info.buffer_size());

@@ -3,7 +3,7 @@
 use crate::tiles::field::sample::FieldGrid;
 
 use super::colour_ramp::ColourRamp;
-use super::png_encode::{encode_rgba, PngError};
+use super::png_encode::{encode_rgb_keyed, encode_rgba, PngError};
 use super::{terrain_rgb, terrarium};
 
 /// The colour PNG of a sampled field on `ramp` (transparent where unreachable or above the cap).
@@ -12,8 +12,8 @@ pub fn colour_png(grid: &FieldGrid, ramp: &ColourRamp) -> Result<Vec<u8>, PngErr
     encode_rgba(grid.width, grid.height, &px)
 }
 
-/// The Terrarium PNG of a sampled field: RGB = Terrarium(required altitude), alpha 255; pixels
-/// with nothing reachable are `(0, 0, 0, 0)`.
+/// The Terrarium PNG of a sampled field: RGB = Terrarium(required altitude), opaque; pixels
+/// with nothing reachable are `(0, 0, 0)`, transparent (RGBA `(0, 0, 0, 0)` once decoded).
 pub fn terrarium_png(grid: &FieldGrid) -> Result<Vec<u8>, PngError> {
     numeric_png(grid, terrarium::encode)
 }
@@ -23,17 +23,13 @@ pub fn terrain_rgb_png(grid: &FieldGrid) -> Result<Vec<u8>, PngError> {
     numeric_png(grid, terrain_rgb::encode)
 }
 
-/// RGB = `encode`(required altitude), alpha 255; `(0, 0, 0, 0)` where nothing is reachable.
+/// RGB = `encode`(required altitude), opaque; `(0, 0, 0)`, transparent, where nothing is
+/// reachable. No altitude encodes to `(0, 0, 0)`: that is −32 768 m in Terrarium and −10 000 m
+/// in terrain-RGB, and required altitudes are at or above a landing site (≥ −500 m).
 fn numeric_png(grid: &FieldGrid, encode: fn(f64) -> [u8; 3]) -> Result<Vec<u8>, PngError> {
     let px: Vec<u8> = grid
         .altitudes()
-        .flat_map(|h| match h {
-            Some(h) => {
-                let [r, g, b] = encode(h);
-                [r, g, b, 255]
-            }
-            None => [0, 0, 0, 0],
-        })
+        .flat_map(|h| h.map_or([0, 0, 0], encode))
         .collect();
-    encode_rgba(grid.width, grid.height, &px)
+    encode_rgb_keyed(grid.width, grid.height, &px, [0, 0, 0])
 }
