@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Tile load test with wrk on loopback, bounded in time.
+#
+#   ./scripts/tileload.sh [seconds=20] [connections=8]
+#
+# Builds the release binary, imports the shipped OurAirports catalogue into a scratch database,
+# starts `reachmap serve` on 127.0.0.1:18090 (logs at warn), builds the c182/calm map with one
+# tile request, then runs wrk twice over colour tiles (scripts/loadtest/tiles.lua): (1) distinct
+# z11 tiles over Europe, each rendered on the solver threads (uncached), (2) 64 tiles served from
+# the tile cache. Prints one RESULT line per run (tiles/s, p50/p90/p99) and the time of the first
+# request, which builds the map. Figures: docs/performance.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs="${1:-20}"
+conns="${2:-8}"
+threads="${WRK_THREADS:-2}"
+port="${TILELOAD_PORT:-18090}"
+target="${CARGO_TARGET_DIR:-target}"
+work="$(mktemp -d)"
+trap 'kill "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
+
+cargo build --release --bin reachmap
+bin="$target/release/reachmap"
+db="$work/tileload.db"
+"$bin" import ourairports data/ourairports/airports.csv.gz data/ourairports/runways.csv.gz \
+  --db "$db" >/dev/null 2>&1
+RUST_LOG=warn "$bin" serve --bind "127.0.0.1:$port" --db "$db" >"$work/serve.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 1 100); do
+  curl -sf "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
+  sleep 0.2
+done
+curl -sf "http://127.0.0.1:$port/readyz" >/dev/null
+base="http://127.0.0.1:$port"
+curl -s -o /dev/null -w 'first tile (builds the c182/calm map): %{http_code} in %{time_total} s\n' \
+  --max-time 120 "$base/v1/tiles/c182/calm/8/127/83.png"
+echo "wrk -t$threads -c$conns -d${secs}s on 127.0.0.1:$port"
+for mode in uncached cached; do
+  TILE_MODE="$mode" TILE_STRIDE="$threads" timeout $((secs + 30)) wrk -t"$threads" -c"$conns" -d"${secs}s" --timeout 10s \
+    -s scripts/loadtest/tiles.lua "$base" | grep -E "RESULT|Socket errors" || true
+done
+kill -TERM "$server_pid"
+wait "$server_pid"
+echo "server exit: $?"
