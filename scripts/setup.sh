@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Installs everything reachmap needs on a fresh Debian 12 machine (idempotent; quick when done).
-# System: GDAL (DEM reading), SQLite, pkg-config, wrk (load tests), DejaVu fonts (PNG labels). Python venv: JSBSim and numpy
+# System: GDAL (DEM reading), SQLite, pkg-config, wrk (load tests), DejaVu fonts (PNG labels),
+# PostgreSQL (the shared catalogue; tests start a throwaway server with scripts/pg.sh) and nginx
+# (scripts/replicas.sh). Python venv: JSBSim and numpy
 # for the validation harness, matplotlib for its plots, openapi-spec-validator for the OpenAPI test.
 # Chromium, Node and puppeteer-core (tests/browser) for the cross-origin map-page test. Rust nightly and cargo-fuzz for scripts/fuzz.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 need_apt=()
-for pkg in libgdal-dev gdal-bin libsqlite3-dev sqlite3 pkg-config wrk fonts-dejavu-core chromium; do
+for pkg in libgdal-dev gdal-bin libsqlite3-dev sqlite3 pkg-config wrk fonts-dejavu-core chromium postgresql nginx; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
 command -v npm >/dev/null 2>&1 || need_apt+=(nodejs npm)

@@ -8,7 +8,8 @@
 //! |---|---|---|---|
 //! | `bind` | `REACHMAP_BIND` | `--bind` | `127.0.0.1:8080` |
 //! | `data_dir` | `REACHMAP_DATA_DIR` | `--data-dir` | the shipped `data/` (found as `reachmap::aircraft::data_dir`) |
-//! | `db_path` | `REACHMAP_DB` | `--db` | `state/reachmap.db` (the catalogue CLI's default) |
+//! | `db_path` | `REACHMAP_DB` | `--db` | `state/reachmap.db` (the catalogue CLI's default); a `postgres://user:password@host:port/db` URL selects PostgreSQL, which several replicas can share |
+//! | `db_poll_ms` | `REACHMAP_DB_POLL_MS` | – | 2 000 (how often a replica reads the catalogue generation, besides PostgreSQL's notifications; 50 ..= 60 000) |
 //! | `api_key` | `REACHMAP_API_KEY` | – (never on a command line) | unset: writes are refused (403) |
 //! | `cors_read_origins` | `REACHMAP_CORS_READ_ORIGINS` (comma-separated) | – | `*`: any page may read (GET) |
 //! | `cors_allow_origins` | `REACHMAP_CORS_ORIGINS` (comma-separated) | – | empty: no page may write (POST/PUT/DELETE) |
@@ -82,8 +83,10 @@ pub struct ConfigLayer {
     pub bind: Option<SocketAddr>,
     /// Directory holding `aircraft/`, the catalogue sources and DEMs.
     pub data_dir: Option<PathBuf>,
-    /// SQLite catalogue database.
+    /// Catalogue database: a SQLite file or a `postgres://` URL.
     pub db_path: Option<PathBuf>,
+    /// Milliseconds between reads of the catalogue generation.
+    pub db_poll_ms: Option<u64>,
     /// Bearer key that authorises site writes.
     pub api_key: Option<String>,
     /// Origins allowed by CORS to write (`*` for any).
@@ -198,8 +201,11 @@ pub struct Config {
     pub bind: SocketAddr,
     /// Directory holding `aircraft/`, the catalogue sources and DEMs.
     pub data_dir: PathBuf,
-    /// SQLite catalogue database.
+    /// Catalogue database: a SQLite file, or a `postgres://` URL ([`Config::database`]).
     pub db_path: PathBuf,
+    /// Milliseconds between reads of the catalogue generation (50 ..= 60 000): how late a
+    /// replica can be when a notification is lost.
+    pub db_poll_ms: u64,
     /// Bearer key that authorises site writes; `None` refuses every write.
     pub api_key: Option<String>,
     /// Origins whose pages may write (preflight for POST/PUT/DELETE); empty: none, `*`: any.
@@ -261,12 +267,20 @@ pub struct Config {
     pub log_filter: String,
 }
 
+impl Config {
+    /// The catalogue database `db_path` names (a SQLite file or a PostgreSQL URL).
+    pub fn database(&self) -> crate::catalogue::Database {
+        crate::catalogue::Database::from_setting(&self.db_path)
+    }
+}
+
 impl Default for Config {
     fn default() -> Self {
         Config {
             bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
             data_dir: crate::aircraft::data_dir(),
             db_path: PathBuf::from("state/reachmap.db"),
+            db_poll_ms: 2_000,
             api_key: None,
             cors_allow_origins: Vec::new(),
             cors_read_origins: vec!["*".to_string()],
@@ -339,6 +353,7 @@ impl ConfigLayer {
             )?,
             data_dir: get("REACHMAP_DATA_DIR").map(PathBuf::from),
             db_path: get("REACHMAP_DB").map(PathBuf::from),
+            db_poll_ms: parsed(&get, "REACHMAP_DB_POLL_MS", "an integer")?,
             api_key: get("REACHMAP_API_KEY").filter(|k| !k.is_empty()),
             cors_allow_origins: get("REACHMAP_CORS_ORIGINS").map(|v| comma_list(&v)),
             cors_read_origins: get("REACHMAP_CORS_READ_ORIGINS").map(|v| comma_list(&v)),
@@ -390,6 +405,7 @@ impl ConfigLayer {
             bind: over.bind.or(self.bind),
             data_dir: over.data_dir.or(self.data_dir),
             db_path: over.db_path.or(self.db_path),
+            db_poll_ms: over.db_poll_ms.or(self.db_poll_ms),
             api_key: over.api_key.or(self.api_key),
             cors_allow_origins: over.cors_allow_origins.or(self.cors_allow_origins),
             cors_read_origins: over.cors_read_origins.or(self.cors_read_origins),
@@ -427,6 +443,7 @@ impl ConfigLayer {
             bind: self.bind.unwrap_or(d.bind),
             data_dir: self.data_dir.unwrap_or(d.data_dir),
             db_path: self.db_path.unwrap_or(d.db_path),
+            db_poll_ms: self.db_poll_ms.unwrap_or(d.db_poll_ms),
             api_key: self.api_key.filter(|k| !k.is_empty()),
             cors_allow_origins: self.cors_allow_origins.unwrap_or(d.cors_allow_origins),
             cors_read_origins: self.cors_read_origins.unwrap_or(d.cors_read_origins),
@@ -514,6 +531,7 @@ impl ConfigLayer {
             "request_timeout_ms ..= 3600000 (a computing request moves no byte)",
         )?;
         check("batch_max", cfg.batch_max as u64, 1, 10_000, "1 ..= 10000")?;
+        check("db_poll_ms", cfg.db_poll_ms, 50, 60_000, "50 ..= 60000")?;
         check(
             "compute_threads",
             cfg.compute_threads as u64,

@@ -145,7 +145,7 @@ fn malformed_last_row_of_a_large_import_rolls_everything_back() {
         "{msg}"
     );
     drop(store);
-    let store = SqliteStore::open(&db).unwrap();
+    let mut store = SqliteStore::open(&db).unwrap();
     assert_eq!(store.all_sites().unwrap(), before);
 }
 

@@ -2161,8 +2161,14 @@ fn parallel_wind_case_creations_are_all_201_or_409() {
     });
     assert_eq!((count(&same, 201), count(&same, 409)), (1, 19));
     drop(s);
-    let store = reachmap::catalogue::SqliteStore::open(&dir.path().join("catalogue.db")).unwrap();
-    assert_eq!(store.wind_cases().unwrap().len(), 21);
+    let mut store =
+        reachmap::catalogue::SqliteStore::open(&dir.path().join("catalogue.db")).unwrap();
+    assert_eq!(
+        reachmap::catalogue::Store::wind_cases(&mut store)
+            .unwrap()
+            .len(),
+        21
+    );
 }
 
 #[test]

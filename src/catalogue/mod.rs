@@ -1,7 +1,8 @@
 //! The landing-site catalogue: the site model ([`site`]), importers ([`import`]), persistent
-//! storage ([`store`], SQLite with embedded migrations) and the in-memory R-tree ([`index`]).
+//! storage ([`store`]: SQLite by default, or PostgreSQL ([`pg_store`]), with embedded migrations)
+//! and the in-memory R-tree ([`index`]).
 //!
-//! Typical start-up: open the [`store::SqliteStore`], load [`store::Store::all_sites`], build a
+//! Typical start-up: open the store ([`store::Database::open`]), load [`store::Store::all_sites`], build a
 //! [`index::SiteIndex`] and share it as `Arc<SiteIndex>`; after an import, rebuild and swap it.
 
 pub mod cross_check;
@@ -9,10 +10,11 @@ pub mod feature;
 pub mod import;
 pub mod index;
 pub mod landing;
+pub mod pg_store;
 pub mod site;
 pub mod store;
 pub mod wind_case_store;
 
 pub use index::{Hit, SiteFilter, SiteIndex};
 pub use site::{Elevation, ElevationSource, Site, SiteEnd, SiteKind, SurfaceClass};
-pub use store::{SqliteStore, Store, StoreError};
+pub use store::{Database, SqliteStore, Store, StoreError};

@@ -1,27 +1,39 @@
-//! Persistent storage of the catalogue behind the [`Store`] trait, with the SQLite backend
-//! [`SqliteStore`] (rusqlite on the system libsqlite3; schema in `/migrations`, embedded and
-//! applied by refinery whenever a store is opened).
+//! Persistent storage of the catalogue behind the [`Store`] trait, on SQLite ([`SqliteStore`],
+//! rusqlite on the system libsqlite3, the embedded default) or PostgreSQL
+//! ([`super::pg_store::PgStore`]), chosen by [`Database`]. One migration history (`/migrations`,
+//! embedded, applied by refinery whenever a store is opened) serves both.
 //!
-//! The schema and the SQL are portable (no SQLite-only types; upsert is `INSERT … ON CONFLICT
-//! (source, source_id) DO UPDATE`, which PostgreSQL shares), so a PostgreSQL backend is a second
-//! implementation of [`Store`], not a redesign.
+//! The SQL is written once, in SQLite's spelling, and every statement runs on both backends
+//! through the small [`Sql`] trait. The dialect differences are few and explicit: placeholders
+//! `?N` become `$N` on PostgreSQL, and in the migrations `REAL` (8 bytes in SQLite, 4 in
+//! PostgreSQL) becomes `DOUBLE PRECISION` ([`postgres_dialect`]); booleans are `INTEGER` 0/1 in
+//! both. Every write also bumps the catalogue generation (`migrations/V3__catalogue_generation.sql`)
+//! in its own transaction and logs what it changed, which is how replicas follow one database
+//! ([`Store::changes_since`]); on PostgreSQL the commit also sends a `NOTIFY` on [`CHANNEL`].
 //!
-//! Concurrency: a [`SqliteStore`] owns one connection (`Send`, not `Sync`). From async code, open
-//! one per `tokio::task::spawn_blocking` call ([`SqliteStore::open`] is cheap once the file is
-//! migrated) or keep one behind a `Mutex`. The database runs in WAL mode with a busy timeout, so
-//! readers do not block on an import in another process.
+//! Concurrency: a store owns one connection (`Send`, not `Sync`). From async code, open one per
+//! `tokio::task::spawn_blocking` call ([`Database::open`] is cheap once the schema is migrated).
+//! SQLite runs in WAL mode with a busy timeout, so readers do not block on an import in another
+//! process; writers take the write lock when they begin (`BEGIN IMMEDIATE`). On PostgreSQL the
+//! generation row's lock serialises writers.
 
+use std::fmt;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use rusqlite::{params, Connection, OptionalExtension, Row, TransactionBehavior};
+use rusqlite::{Connection, TransactionBehavior};
 
 use super::site::{Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass};
+use super::wind_case_store::{self, WindCaseInsert, WindCaseRecord};
 use crate::geodesy::LatLon;
 
 mod embedded {
     refinery::embed_migrations!("migrations");
 }
+
+/// The PostgreSQL notification channel every committed write notifies, with the new generation
+/// as its payload.
+pub const CHANNEL: &str = "reachmap_catalogue";
 
 /// A storage failure.
 #[derive(Debug, thiserror::Error)]
@@ -34,22 +46,65 @@ pub enum StoreError {
         /// The SQLite error.
         source: rusqlite::Error,
     },
+    /// The database server could not be reached or refused the login.
+    #[error("cannot connect to {database}: {reason}")]
+    Connect {
+        /// The database URL, password hidden.
+        database: String,
+        /// Why, with the server's message.
+        reason: String,
+    },
+    /// The database holds a schema version this binary does not know (a newer reachmap migrated it).
+    #[error(
+        "the database schema is at version {database}, newer than this binary's {binary}: \
+         run a reachmap at least as new as the one that migrated it"
+    )]
+    SchemaNewer {
+        /// The newest migration applied to the database.
+        database: i64,
+        /// The newest migration embedded in this binary.
+        binary: i64,
+    },
     /// Applying the embedded migrations failed.
     #[error("database migration failed: {0}")]
     Migration(#[from] refinery::Error),
     /// A query failed.
     #[error("database error: {0}")]
     Sql(#[from] rusqlite::Error),
+    /// A PostgreSQL query failed, or the connection was lost.
+    #[error("database error: {0}")]
+    Postgres(String),
     /// A stored row holds a value the model does not allow (a hand-edited or foreign database).
-    #[error("site {id}: column {column} holds {value:?}, not one of the allowed values")]
+    #[error("{entity} {id}: column {column} holds {value:?}, not one of the allowed values")]
     Corrupt {
-        /// The site id.
+        /// What the row is (`site`, `wind case`, `generation`).
+        entity: &'static str,
+        /// The row's id.
         id: String,
         /// The offending column.
         column: &'static str,
         /// The stored value.
         value: String,
     },
+}
+
+impl From<postgres::Error> for StoreError {
+    fn from(e: postgres::Error) -> Self {
+        StoreError::Postgres(error_chain(&e))
+    }
+}
+
+/// `e` and its causes, `: `-separated (for the log; postgres errors say "db error" and keep the
+/// server's message in their source).
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        text.push_str(": ");
+        text.push_str(&s.to_string());
+        source = s.source();
+    }
+    text
 }
 
 /// What an upsert did.
@@ -61,10 +116,21 @@ pub enum Upsert {
     Updated,
 }
 
-/// One import in progress: every upsert goes into one transaction, committed at the end.
-/// Dropping it without [`ImportTx::commit`] rolls everything back. The transaction takes the
-/// write lock when it begins (`BEGIN IMMEDIATE`), so a second writer waits out the busy timeout
-/// instead of failing with "database is locked" when its read would have to become a write.
+/// What one catalogue generation changed ([`Store::changes_since`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Changed {
+    /// The site of this id was written or deleted.
+    Site(String),
+    /// The wind case of this id was written or deleted.
+    WindCase(String),
+    /// Anything may have changed (an import): reload everything.
+    All,
+}
+
+/// One import in progress: every upsert goes into one transaction, committed at the end (one
+/// generation for the whole import). Dropping it without [`ImportTx::commit`] rolls everything
+/// back. The transaction takes the write lock when it begins, so a second writer waits instead
+/// of failing with "database is locked" when its read would have to become a write.
 pub trait ImportTx {
     /// Insert the site, or update the one with the same (source, source id).
     fn upsert(&mut self, site: &Site) -> Result<Upsert, StoreError>;
@@ -72,21 +138,690 @@ pub trait ImportTx {
     fn commit(self: Box<Self>) -> Result<(), StoreError>;
 }
 
-/// A catalogue store. Implemented for SQLite; PostgreSQL can follow with the same schema.
-pub trait Store {
+/// A catalogue store: sites, wind cases and the generation they are at. Implemented once for
+/// every [`Backend`] (SQLite and PostgreSQL).
+pub trait Store: Send {
     /// Start an import transaction.
     fn begin_import(&mut self) -> Result<Box<dyn ImportTx + '_>, StoreError>;
     /// Every site, ordered by id (to build the in-memory index at start-up).
-    fn all_sites(&self) -> Result<Vec<Site>, StoreError>;
+    fn all_sites(&mut self) -> Result<Vec<Site>, StoreError>;
     /// One site by catalogue id.
-    fn site(&self, id: &str) -> Result<Option<Site>, StoreError>;
+    fn site(&mut self, id: &str) -> Result<Option<Site>, StoreError>;
     /// Number of sites.
-    fn count(&self) -> Result<usize, StoreError>;
+    fn count(&mut self) -> Result<usize, StoreError>;
     /// Add `site` unless its id or (source, source id) is taken, atomically; `false` (and nothing
     /// written) when it is.
     fn create(&mut self, site: &Site) -> Result<bool, StoreError>;
+    /// Insert `site`, or replace the one with its (source, source id), in one transaction.
+    fn upsert(&mut self, site: &Site) -> Result<Upsert, StoreError>;
     /// Remove one site by catalogue id; `false` when there was none.
     fn delete(&mut self, id: &str) -> Result<bool, StoreError>;
+    /// Store a new wind case unless the id exists or `max_cases` are stored; of concurrent
+    /// creators of one id exactly one succeeds and the count never passes `max_cases`.
+    fn insert_wind_case(
+        &mut self,
+        case: &WindCaseRecord,
+        max_cases: usize,
+    ) -> Result<WindCaseInsert, StoreError>;
+    /// Store `case`, replacing the stored case of its id (its knots too) or adding it unless
+    /// `max_cases` are stored: [`WindCaseInsert::Exists`] means it replaced one.
+    fn replace_wind_case(
+        &mut self,
+        case: &WindCaseRecord,
+        max_cases: usize,
+    ) -> Result<WindCaseInsert, StoreError>;
+    /// Delete a wind case and its knots; `false` if there was none.
+    fn delete_wind_case(&mut self, id: &str) -> Result<bool, StoreError>;
+    /// Every stored wind case, by id, with its knots in ascending altitude.
+    fn wind_cases(&mut self) -> Result<Vec<WindCaseRecord>, StoreError>;
+    /// One stored wind case by id.
+    fn wind_case(&mut self, id: &str) -> Result<Option<WindCaseRecord>, StoreError>;
+    /// The catalogue generation: how many writes have been committed (0 for a new database).
+    fn generation(&mut self) -> Result<u64, StoreError>;
+    /// What every generation after `generation` changed, oldest first, with the generation it
+    /// made. Read in the same snapshot as the ids' current rows only if the caller holds no
+    /// transaction, so a caller applies the changes and then records the last generation seen.
+    fn changes_since(&mut self, generation: u64) -> Result<Vec<(u64, Changed)>, StoreError>;
+}
+
+/// Where the catalogue lives, from the `--db` setting: a `postgres://` or `postgresql://` URL is
+/// a PostgreSQL server, anything else a SQLite file.
+#[derive(Clone, PartialEq, Eq)]
+pub enum Database {
+    /// A SQLite file (created with its parent directory when missing).
+    Sqlite(PathBuf),
+    /// A PostgreSQL connection URL (`postgres://user:password@host:port/dbname`).
+    Postgres(String),
+}
+
+impl Database {
+    /// Interpret a `--db` / `REACHMAP_DB` / `db_path` value.
+    pub fn from_setting(value: &Path) -> Self {
+        match value.to_str() {
+            Some(url) if url.starts_with("postgres://") || url.starts_with("postgresql://") => {
+                Database::Postgres(url.to_string())
+            }
+            _ => Database::Sqlite(value.to_path_buf()),
+        }
+    }
+
+    /// Open the store, applying pending migrations (a connection per call on PostgreSQL, with a
+    /// 5 s connect timeout).
+    pub fn open(&self) -> Result<Box<dyn Store>, StoreError> {
+        Ok(match self {
+            Database::Sqlite(path) => Box::new(SqliteStore::open(path)?),
+            Database::Postgres(url) => Box::new(super::pg_store::PgStore::connect(url)?),
+        })
+    }
+
+    /// Whether this is a PostgreSQL server (which replicas can share and be notified by).
+    pub fn is_postgres(&self) -> bool {
+        matches!(self, Database::Postgres(_))
+    }
+}
+
+/// The file path, or the URL with its password replaced by `***` (safe to log and print).
+impl fmt::Display for Database {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Database::Sqlite(path) => write!(f, "{}", path.display()),
+            Database::Postgres(url) => f.write_str(&redact_password(url)),
+        }
+    }
+}
+
+impl fmt::Debug for Database {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Database({self})")
+    }
+}
+
+/// `scheme://user:password@host/...` with the password replaced by `***`.
+fn redact_password(url: &str) -> String {
+    let Some((scheme, rest)) = url.split_once("://") else {
+        return url.to_string();
+    };
+    let authority_end = rest.find('/').unwrap_or(rest.len());
+    match rest[..authority_end].rfind('@') {
+        Some(at) => match rest[..at].split_once(':') {
+            Some((user, _password)) => format!("{scheme}://{user}:***{}", &rest[at..]),
+            None => url.to_string(),
+        },
+        None => url.to_string(),
+    }
+}
+
+/// The SQL dialect a migration or statement is written for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Dialect {
+    /// SQLite: the spelling everything is written in.
+    Sqlite,
+    /// PostgreSQL: [`postgres_dialect`] for migrations, `$N` placeholders for statements.
+    Postgres,
+}
+
+/// A migration in PostgreSQL's spelling: the SQL type `REAL` (a whole word, outside comments
+/// too) becomes `DOUBLE PRECISION`, so both backends store 8-byte floats.
+pub fn postgres_dialect(sql: &str) -> String {
+    replace_word(sql, "REAL", "DOUBLE PRECISION")
+}
+
+/// `text` with every whole-word occurrence of `word` replaced by `by`.
+fn replace_word(text: &str, word: &str, by: &str) -> String {
+    let is_word = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find(word) {
+        let before = rest[..at].chars().next_back();
+        let after = rest[at + word.len()..].chars().next();
+        out.push_str(&rest[..at]);
+        if before.is_some_and(is_word) || after.is_some_and(is_word) {
+            out.push_str(word);
+        } else {
+            out.push_str(by);
+        }
+        rest = &rest[at + word.len()..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The embedded migrations as a runner for `dialect`.
+pub(super) fn migrations(dialect: Dialect) -> Result<refinery::Runner, StoreError> {
+    let runner = embedded::migrations::runner();
+    match dialect {
+        Dialect::Sqlite => Ok(runner),
+        Dialect::Postgres => {
+            let translated = runner
+                .get_migrations()
+                .iter()
+                .map(|m| {
+                    let name = format!("V{}__{}", m.version(), m.name());
+                    refinery::Migration::unapplied(&name, &postgres_dialect(m.sql().unwrap_or("")))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(refinery::Runner::new(&translated))
+        }
+    }
+}
+
+/// Apply the pending migrations of `runner` on `conn`; a database migrated by a newer binary
+/// (an applied version this one does not have) is [`StoreError::SchemaNewer`].
+pub(super) fn migrate<C: refinery::Migrate>(
+    runner: &refinery::Runner,
+    conn: &mut C,
+) -> Result<(), StoreError> {
+    let binary = runner
+        .get_migrations()
+        .iter()
+        .map(|m| i64::from(m.version()))
+        .max()
+        .unwrap_or(0);
+    match runner.run(conn) {
+        Ok(_) => Ok(()),
+        Err(e) => match e.kind() {
+            refinery::error::Kind::MissingVersion(m) if i64::from(m.version()) > binary => {
+                Err(StoreError::SchemaNewer {
+                    database: i64::from(m.version()),
+                    binary,
+                })
+            }
+            _ => Err(e.into()),
+        },
+    }
+}
+
+/// A value bound to a statement parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum Param {
+    /// TEXT.
+    Text(String),
+    /// TEXT or NULL.
+    OptText(Option<String>),
+    /// REAL.
+    Real(f64),
+    /// REAL or NULL.
+    OptReal(Option<f64>),
+    /// A boolean, stored as INTEGER 0/1.
+    Flag(bool),
+    /// INTEGER or BIGINT.
+    Int(i64),
+}
+
+/// A value read from a result column.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum Value {
+    /// NULL.
+    Null,
+    /// INTEGER, BIGINT or a boolean (1/0).
+    Int(i64),
+    /// REAL / DOUBLE PRECISION.
+    Real(f64),
+    /// TEXT.
+    Text(String),
+}
+
+/// One result row.
+pub(super) type Values = Vec<Value>;
+
+/// A column read did not find the type the schema promises.
+fn wrong_type(column: usize, found: &Value) -> StoreError {
+    StoreError::Corrupt {
+        entity: "row",
+        id: String::new(),
+        column: "(by position)",
+        value: format!("column {column}: {found:?}"),
+    }
+}
+
+/// Typed reads of a row's columns by position.
+pub(super) trait Columns {
+    /// TEXT.
+    fn text(&self, i: usize) -> Result<String, StoreError>;
+    /// TEXT or NULL.
+    fn opt_text(&self, i: usize) -> Result<Option<String>, StoreError>;
+    /// REAL.
+    fn real(&self, i: usize) -> Result<f64, StoreError>;
+    /// REAL or NULL.
+    fn opt_real(&self, i: usize) -> Result<Option<f64>, StoreError>;
+    /// INTEGER.
+    fn int(&self, i: usize) -> Result<i64, StoreError>;
+    /// A boolean (INTEGER 0/1, or BOOLEAN).
+    fn flag(&self, i: usize) -> Result<bool, StoreError> {
+        Ok(self.int(i)? != 0)
+    }
+}
+
+impl Columns for [Value] {
+    fn text(&self, i: usize) -> Result<String, StoreError> {
+        match &self[i] {
+            Value::Text(s) => Ok(s.clone()),
+            other => Err(wrong_type(i, other)),
+        }
+    }
+
+    fn opt_text(&self, i: usize) -> Result<Option<String>, StoreError> {
+        match &self[i] {
+            Value::Null => Ok(None),
+            _ => self.text(i).map(Some),
+        }
+    }
+
+    fn real(&self, i: usize) -> Result<f64, StoreError> {
+        match &self[i] {
+            Value::Real(x) => Ok(*x),
+            // SQLite stores a REAL that is a whole number as such; the column is still a float.
+            Value::Int(n) => Ok(*n as f64),
+            other => Err(wrong_type(i, other)),
+        }
+    }
+
+    fn opt_real(&self, i: usize) -> Result<Option<f64>, StoreError> {
+        match &self[i] {
+            Value::Null => Ok(None),
+            _ => self.real(i).map(Some),
+        }
+    }
+
+    fn int(&self, i: usize) -> Result<i64, StoreError> {
+        match &self[i] {
+            Value::Int(n) => Ok(*n),
+            other => Err(wrong_type(i, other)),
+        }
+    }
+}
+
+/// A connection or transaction of one backend, running statements written with `?N` placeholders.
+pub(super) trait Sql {
+    /// Run a statement; the rows it changed.
+    fn execute(&mut self, sql: &str, params: &[Param]) -> Result<u64, StoreError>;
+    /// Run a query; every row.
+    fn rows(&mut self, sql: &str, params: &[Param]) -> Result<Vec<Values>, StoreError>;
+    /// Tell listeners, when the transaction commits, that the catalogue is at `generation`
+    /// (PostgreSQL `NOTIFY`; nothing on SQLite, which has no listeners).
+    fn notify(&mut self, generation: u64) -> Result<(), StoreError>;
+}
+
+/// A backend transaction.
+pub(super) trait Tx: Sql {
+    /// Commit it.
+    fn commit(self: Box<Self>) -> Result<(), StoreError>;
+}
+
+/// A database connection [`Store`] is implemented on.
+pub(super) trait Backend: Send {
+    /// The connection, outside any transaction.
+    fn conn(&mut self) -> &mut dyn Sql;
+    /// Begin a write transaction (holding the write lock from its start).
+    fn begin(&mut self) -> Result<Box<dyn Tx + '_>, StoreError>;
+}
+
+/// Bump the generation inside `tx`, log `changed` under it and notify; the new generation.
+fn bump(tx: &mut dyn Sql, changed: &Changed) -> Result<u64, StoreError> {
+    let rows = tx.rows(
+        "UPDATE catalogue_generation SET generation = generation + 1 WHERE singleton = 1 \
+         RETURNING generation",
+        &[],
+    )?;
+    let generation = rows
+        .first()
+        .map(|r| r.int(0))
+        .transpose()?
+        .and_then(|g| u64::try_from(g).ok())
+        .ok_or_else(|| StoreError::Corrupt {
+            entity: "generation",
+            id: "1".into(),
+            column: "generation",
+            value: "no row".into(),
+        })?;
+    let (entity, id) = match changed {
+        Changed::Site(id) => ("site", id.as_str()),
+        Changed::WindCase(id) => ("wind_case", id.as_str()),
+        Changed::All => ("all", ""),
+    };
+    tx.execute(
+        "INSERT INTO catalogue_changes (generation, entity, id) VALUES (?1, ?2, ?3)",
+        &[
+            Param::Int(generation as i64),
+            Param::Text(entity.into()),
+            Param::Text(id.into()),
+        ],
+    )?;
+    tx.notify(generation)?;
+    Ok(generation)
+}
+
+/// Run `write` in a transaction that also bumps the generation with `changed`, committing only
+/// when `write` says it changed something (`Ok((true, _))`).
+fn write_tx<B: Backend + ?Sized, T>(
+    backend: &mut B,
+    changed: Changed,
+    write: impl FnOnce(&mut dyn Sql) -> Result<(bool, T), StoreError>,
+) -> Result<T, StoreError> {
+    let mut tx = backend.begin()?;
+    let (wrote, out) = write(&mut *tx)?;
+    if wrote {
+        bump(&mut *tx, &changed)?;
+        tx.commit()?;
+    }
+    Ok(out)
+}
+
+const COLUMNS: &str = "id, source, source_id, name, kind, \
+    end1_ident, end1_lat_deg, end1_lon_deg, end1_elev_catalogue_m, end1_elev_dem_m, \
+    end2_ident, end2_lat_deg, end2_lon_deg, end2_elev_catalogue_m, end2_elev_dem_m, \
+    length_m, width_m, surface_class, surface_raw, lighted, closed, directions, approximate, \
+    polygon_json, aim_lat_deg, aim_lon_deg";
+
+/// `INSERT INTO sites (every column) VALUES (?1 ..= ?26)`, the statement [`site_params`] fills.
+macro_rules! insert_site {
+    () => {
+        "INSERT INTO sites (id, source, source_id, name, kind, \
+    end1_ident, end1_lat_deg, end1_lon_deg, end1_elev_catalogue_m, end1_elev_dem_m, \
+    end2_ident, end2_lat_deg, end2_lon_deg, end2_elev_catalogue_m, end2_elev_dem_m, \
+    length_m, width_m, surface_class, surface_raw, lighted, closed, directions, approximate, \
+    polygon_json, aim_lat_deg, aim_lon_deg) \
+    VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, \
+    ?20, ?21, ?22, ?23, ?24, ?25, ?26)"
+    };
+}
+
+const UPSERT: &str = concat!(
+    insert_site!(),
+    " ON CONFLICT (source, source_id) DO UPDATE SET id = excluded.id, name = excluded.name, \
+    kind = excluded.kind, end1_ident = excluded.end1_ident, end1_lat_deg = excluded.end1_lat_deg, \
+    end1_lon_deg = excluded.end1_lon_deg, end1_elev_catalogue_m = excluded.end1_elev_catalogue_m, \
+    end1_elev_dem_m = excluded.end1_elev_dem_m, end2_ident = excluded.end2_ident, \
+    end2_lat_deg = excluded.end2_lat_deg, end2_lon_deg = excluded.end2_lon_deg, \
+    end2_elev_catalogue_m = excluded.end2_elev_catalogue_m, \
+    end2_elev_dem_m = excluded.end2_elev_dem_m, length_m = excluded.length_m, \
+    width_m = excluded.width_m, surface_class = excluded.surface_class, \
+    surface_raw = excluded.surface_raw, lighted = excluded.lighted, closed = excluded.closed, \
+    directions = excluded.directions, approximate = excluded.approximate, \
+    polygon_json = excluded.polygon_json, aim_lat_deg = excluded.aim_lat_deg, \
+    aim_lon_deg = excluded.aim_lon_deg"
+);
+
+/// Insert only when no site has the id or the (source, source id): the existence check and the
+/// write are one statement, so concurrent creators cannot both succeed.
+const INSERT_IF_ABSENT: &str = concat!(insert_site!(), " ON CONFLICT DO NOTHING");
+
+/// `site`'s columns in [`insert_site!`] order.
+fn site_params(site: &Site) -> Vec<Param> {
+    let aim = site.aiming_point();
+    let polygon = site.polygon.as_ref().map(|ring| {
+        serde_json::Value::from(
+            ring.iter()
+                .map(|p| vec![p.lon_deg, p.lat_deg])
+                .collect::<Vec<_>>(),
+        )
+        .to_string()
+    });
+    let [a, b] = &site.ends;
+    let end = |e: &SiteEnd| {
+        [
+            Param::Text(e.ident.clone()),
+            Param::Real(e.position.lat_deg),
+            Param::Real(e.position.lon_deg),
+            Param::OptReal(e.elevation.catalogue_m),
+            Param::OptReal(e.elevation.dem_m),
+        ]
+    };
+    let mut params = vec![
+        Param::Text(site.id.clone()),
+        Param::Text(site.source.clone()),
+        Param::Text(site.source_id.clone()),
+        Param::Text(site.name.clone()),
+        Param::Text(site.kind.as_str().into()),
+    ];
+    params.extend(end(a));
+    params.extend(end(b));
+    params.extend([
+        Param::OptReal(site.length_m),
+        Param::OptReal(site.width_m),
+        Param::Text(site.surface.as_str().into()),
+        Param::OptText(site.surface_raw.clone()),
+        Param::Flag(site.lighted),
+        Param::Flag(site.closed),
+        Param::Text(site.directions.as_str().into()),
+        Param::Flag(site.approximate),
+        Param::OptText(polygon),
+        Param::Real(aim.lat_deg),
+        Param::Real(aim.lon_deg),
+    ]);
+    params
+}
+
+/// Insert or update `site` inside a transaction.
+fn upsert_site(tx: &mut dyn Sql, site: &Site) -> Result<Upsert, StoreError> {
+    let exists = !tx
+        .rows(
+            "SELECT 1 FROM sites WHERE source = ?1 AND source_id = ?2",
+            &[
+                Param::Text(site.source.clone()),
+                Param::Text(site.source_id.clone()),
+            ],
+        )?
+        .is_empty();
+    tx.execute(UPSERT, &site_params(site))?;
+    Ok(if exists {
+        Upsert::Updated
+    } else {
+        Upsert::Inserted
+    })
+}
+
+/// An import on any backend: one transaction, one generation (`all`) at commit.
+struct Import<'c> {
+    tx: Box<dyn Tx + 'c>,
+}
+
+impl ImportTx for Import<'_> {
+    fn upsert(&mut self, site: &Site) -> Result<Upsert, StoreError> {
+        upsert_site(&mut *self.tx, site)
+    }
+
+    fn commit(mut self: Box<Self>) -> Result<(), StoreError> {
+        bump(&mut *self.tx, &Changed::All)?;
+        self.tx.commit()
+    }
+}
+
+impl<B: Backend> Store for B {
+    fn begin_import(&mut self) -> Result<Box<dyn ImportTx + '_>, StoreError> {
+        Ok(Box::new(Import { tx: self.begin()? }))
+    }
+
+    fn all_sites(&mut self) -> Result<Vec<Site>, StoreError> {
+        self.conn()
+            .rows(&format!("SELECT {COLUMNS} FROM sites ORDER BY id"), &[])?
+            .iter()
+            .map(|r| site_from_row(r))
+            .collect()
+    }
+
+    fn site(&mut self, id: &str) -> Result<Option<Site>, StoreError> {
+        self.conn()
+            .rows(
+                &format!("SELECT {COLUMNS} FROM sites WHERE id = ?1"),
+                &[Param::Text(id.into())],
+            )?
+            .first()
+            .map(|r| site_from_row(r))
+            .transpose()
+    }
+
+    fn count(&mut self) -> Result<usize, StoreError> {
+        let rows = self.conn().rows("SELECT COUNT(*) FROM sites", &[])?;
+        let n = rows.first().map(|r| r.int(0)).transpose()?.unwrap_or(0);
+        Ok(usize::try_from(n).unwrap_or(0))
+    }
+
+    fn create(&mut self, site: &Site) -> Result<bool, StoreError> {
+        write_tx(self, Changed::Site(site.id.clone()), |tx| {
+            let created = tx.execute(INSERT_IF_ABSENT, &site_params(site))? > 0;
+            Ok((created, created))
+        })
+    }
+
+    fn upsert(&mut self, site: &Site) -> Result<Upsert, StoreError> {
+        // An upsert may change the id of the (source, source id) it replaces: both ids change.
+        let previous = self
+            .conn()
+            .rows(
+                "SELECT id FROM sites WHERE source = ?1 AND source_id = ?2",
+                &[
+                    Param::Text(site.source.clone()),
+                    Param::Text(site.source_id.clone()),
+                ],
+            )?
+            .first()
+            .map(|r| r.text(0))
+            .transpose()?;
+        let changed = match previous {
+            Some(old) if old != site.id => Changed::All,
+            _ => Changed::Site(site.id.clone()),
+        };
+        write_tx(self, changed, |tx| Ok((true, upsert_site(tx, site)?)))
+    }
+
+    fn delete(&mut self, id: &str) -> Result<bool, StoreError> {
+        write_tx(self, Changed::Site(id.into()), |tx| {
+            let deleted =
+                tx.execute("DELETE FROM sites WHERE id = ?1", &[Param::Text(id.into())])? > 0;
+            Ok((deleted, deleted))
+        })
+    }
+
+    fn insert_wind_case(
+        &mut self,
+        case: &WindCaseRecord,
+        max_cases: usize,
+    ) -> Result<WindCaseInsert, StoreError> {
+        write_tx(self, Changed::WindCase(case.id.clone()), |tx| {
+            let done = wind_case_store::insert(tx, case, max_cases, false)?;
+            Ok((
+                done != WindCaseInsert::Full && done != WindCaseInsert::Exists,
+                done,
+            ))
+        })
+    }
+
+    fn replace_wind_case(
+        &mut self,
+        case: &WindCaseRecord,
+        max_cases: usize,
+    ) -> Result<WindCaseInsert, StoreError> {
+        write_tx(self, Changed::WindCase(case.id.clone()), |tx| {
+            let done = wind_case_store::insert(tx, case, max_cases, true)?;
+            Ok((done != WindCaseInsert::Full, done))
+        })
+    }
+
+    fn delete_wind_case(&mut self, id: &str) -> Result<bool, StoreError> {
+        write_tx(self, Changed::WindCase(id.into()), |tx| {
+            let deleted = wind_case_store::delete(tx, id)?;
+            Ok((deleted, deleted))
+        })
+    }
+
+    fn wind_cases(&mut self) -> Result<Vec<WindCaseRecord>, StoreError> {
+        wind_case_store::load(self.conn(), None)
+    }
+
+    fn wind_case(&mut self, id: &str) -> Result<Option<WindCaseRecord>, StoreError> {
+        Ok(wind_case_store::load(self.conn(), Some(id))?.pop())
+    }
+
+    fn generation(&mut self) -> Result<u64, StoreError> {
+        let rows = self.conn().rows(
+            "SELECT generation FROM catalogue_generation WHERE singleton = 1",
+            &[],
+        )?;
+        let g = rows.first().map(|r| r.int(0)).transpose()?.unwrap_or(0);
+        Ok(u64::try_from(g).unwrap_or(0))
+    }
+
+    fn changes_since(&mut self, generation: u64) -> Result<Vec<(u64, Changed)>, StoreError> {
+        let since = i64::try_from(generation).unwrap_or(i64::MAX);
+        self.conn()
+            .rows(
+                "SELECT generation, entity, id FROM catalogue_changes WHERE generation > ?1 \
+                 ORDER BY generation",
+                &[Param::Int(since)],
+            )?
+            .iter()
+            .map(|r| {
+                let g = u64::try_from(r.int(0)?).unwrap_or(0);
+                let (entity, id) = (r.text(1)?, r.text(2)?);
+                let changed = match entity.as_str() {
+                    "site" => Changed::Site(id),
+                    "wind_case" => Changed::WindCase(id),
+                    "all" => Changed::All,
+                    _ => {
+                        return Err(StoreError::Corrupt {
+                            entity: "generation",
+                            id: g.to_string(),
+                            column: "entity",
+                            value: entity,
+                        })
+                    }
+                };
+                Ok((g, changed))
+            })
+            .collect()
+    }
+}
+
+/// A stored row as a [`Site`], its enum and polygon columns validated.
+fn site_from_row(r: &[Value]) -> Result<Site, StoreError> {
+    let id = r.text(0)?;
+    let corrupt = |column, value: String| StoreError::Corrupt {
+        entity: "site",
+        id: id.clone(),
+        column,
+        value,
+    };
+    let end = |o: usize| -> Result<SiteEnd, StoreError> {
+        Ok(SiteEnd {
+            ident: r.text(o)?,
+            position: LatLon::new(r.real(o + 1)?, r.real(o + 2)?),
+            elevation: Elevation {
+                catalogue_m: r.opt_real(o + 3)?,
+                dem_m: r.opt_real(o + 4)?,
+            },
+        })
+    };
+    let kind = r.text(4)?;
+    let surface = r.text(17)?;
+    let directions = r.text(21)?;
+    let polygon = r
+        .opt_text(23)?
+        .map(|text| {
+            serde_json::from_str::<Vec<[f64; 2]>>(&text)
+                .map(|ring| ring.iter().map(|p| LatLon::new(p[1], p[0])).collect())
+                .map_err(|_| corrupt("polygon_json", text.clone()))
+        })
+        .transpose()?;
+    Ok(Site {
+        kind: SiteKind::parse(&kind).ok_or_else(|| corrupt("kind", kind.clone()))?,
+        surface: SurfaceClass::parse(&surface)
+            .ok_or_else(|| corrupt("surface_class", surface.clone()))?,
+        directions: Directions::parse(&directions)
+            .ok_or_else(|| corrupt("directions", directions.clone()))?,
+        source: r.text(1)?,
+        source_id: r.text(2)?,
+        name: r.text(3)?,
+        ends: [end(5)?, end(10)?],
+        length_m: r.opt_real(15)?,
+        width_m: r.opt_real(16)?,
+        surface_raw: r.opt_text(18)?,
+        lighted: r.flag(19)?,
+        closed: r.flag(20)?,
+        approximate: r.flag(22)?,
+        polygon,
+        id,
+    })
 }
 
 /// The SQLite-backed [`Store`].
@@ -94,8 +829,8 @@ pub struct SqliteStore {
     pub(super) conn: Connection,
 }
 
-impl std::fmt::Debug for SqliteStore {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl fmt::Debug for SqliteStore {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("SqliteStore")
             .field("path", &self.conn.path())
             .finish()
@@ -143,291 +878,144 @@ impl SqliteStore {
     }
 
     fn migrated(mut conn: Connection) -> Result<Self, StoreError> {
-        embedded::migrations::runner().run(&mut conn)?;
+        migrate(&migrations(Dialect::Sqlite)?, &mut conn)?;
         Ok(SqliteStore { conn })
     }
 }
 
-const COLUMNS: &str = "id, source, source_id, name, kind, \
-    end1_ident, end1_lat_deg, end1_lon_deg, end1_elev_catalogue_m, end1_elev_dem_m, \
-    end2_ident, end2_lat_deg, end2_lon_deg, end2_elev_catalogue_m, end2_elev_dem_m, \
-    length_m, width_m, surface_class, surface_raw, lighted, closed, directions, approximate, \
-    polygon_json, aim_lat_deg, aim_lon_deg";
-
-/// `INSERT INTO sites (every column) VALUES (?1 ..= ?26)`, the statement [`bind_site`] fills.
-macro_rules! insert_site {
-    () => {
-        "INSERT INTO sites (id, source, source_id, name, kind, \
-    end1_ident, end1_lat_deg, end1_lon_deg, end1_elev_catalogue_m, end1_elev_dem_m, \
-    end2_ident, end2_lat_deg, end2_lon_deg, end2_elev_catalogue_m, end2_elev_dem_m, \
-    length_m, width_m, surface_class, surface_raw, lighted, closed, directions, approximate, \
-    polygon_json, aim_lat_deg, aim_lon_deg) \
-    VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, \
-    ?20, ?21, ?22, ?23, ?24, ?25, ?26)"
-    };
-}
-
-const UPSERT: &str = concat!(
-    insert_site!(),
-    " ON CONFLICT (source, source_id) DO UPDATE SET id = excluded.id, name = excluded.name, \
-    kind = excluded.kind, end1_ident = excluded.end1_ident, end1_lat_deg = excluded.end1_lat_deg, \
-    end1_lon_deg = excluded.end1_lon_deg, end1_elev_catalogue_m = excluded.end1_elev_catalogue_m, \
-    end1_elev_dem_m = excluded.end1_elev_dem_m, end2_ident = excluded.end2_ident, \
-    end2_lat_deg = excluded.end2_lat_deg, end2_lon_deg = excluded.end2_lon_deg, \
-    end2_elev_catalogue_m = excluded.end2_elev_catalogue_m, \
-    end2_elev_dem_m = excluded.end2_elev_dem_m, length_m = excluded.length_m, \
-    width_m = excluded.width_m, surface_class = excluded.surface_class, \
-    surface_raw = excluded.surface_raw, lighted = excluded.lighted, closed = excluded.closed, \
-    directions = excluded.directions, approximate = excluded.approximate, \
-    polygon_json = excluded.polygon_json, aim_lat_deg = excluded.aim_lat_deg, \
-    aim_lon_deg = excluded.aim_lon_deg"
-);
-
-/// Insert only when no site has the id or the (source, source id): the existence check and the
-/// write are one statement, so concurrent creators cannot both succeed.
-const INSERT_IF_ABSENT: &str = concat!(insert_site!(), " ON CONFLICT DO NOTHING");
-
-/// Run `stmt` (an [`insert_site!`] statement) with `site`'s columns; returns the rows changed.
-fn bind_site(stmt: &mut rusqlite::CachedStatement<'_>, site: &Site) -> rusqlite::Result<usize> {
-    let aim = site.aiming_point();
-    let polygon = site.polygon.as_ref().map(|ring| {
-        serde_json::Value::from(
-            ring.iter()
-                .map(|p| vec![p.lon_deg, p.lat_deg])
-                .collect::<Vec<_>>(),
-        )
-        .to_string()
-    });
-    let [a, b] = &site.ends;
-    stmt.execute(params![
-        site.id,
-        site.source,
-        site.source_id,
-        site.name,
-        site.kind.as_str(),
-        a.ident,
-        a.position.lat_deg,
-        a.position.lon_deg,
-        a.elevation.catalogue_m,
-        a.elevation.dem_m,
-        b.ident,
-        b.position.lat_deg,
-        b.position.lon_deg,
-        b.elevation.catalogue_m,
-        b.elevation.dem_m,
-        site.length_m,
-        site.width_m,
-        site.surface.as_str(),
-        site.surface_raw,
-        site.lighted,
-        site.closed,
-        site.directions.as_str(),
-        site.approximate,
-        polygon,
-        aim.lat_deg,
-        aim.lon_deg,
-    ])
-}
-
-struct SqliteImport<'c> {
-    tx: rusqlite::Transaction<'c>,
-}
-
-impl ImportTx for SqliteImport<'_> {
-    fn upsert(&mut self, site: &Site) -> Result<Upsert, StoreError> {
-        let exists = self
-            .tx
-            .prepare_cached("SELECT 1 FROM sites WHERE source = ?1 AND source_id = ?2")?
-            .exists(params![site.source, site.source_id])?;
-        bind_site(&mut self.tx.prepare_cached(UPSERT)?, site)?;
-        Ok(if exists {
-            Upsert::Updated
-        } else {
-            Upsert::Inserted
-        })
+impl rusqlite::ToSql for Param {
+    fn to_sql(&self) -> rusqlite::Result<rusqlite::types::ToSqlOutput<'_>> {
+        match self {
+            Param::Text(s) => s.to_sql(),
+            Param::OptText(s) => s.to_sql(),
+            Param::Real(x) => x.to_sql(),
+            Param::OptReal(x) => x.to_sql(),
+            Param::Flag(b) => b.to_sql(),
+            Param::Int(n) => n.to_sql(),
+        }
     }
+}
 
+/// Run `sql` on a SQLite connection (or a transaction, which derefs to one).
+fn sqlite_rows(conn: &Connection, sql: &str, params: &[Param]) -> Result<Vec<Values>, StoreError> {
+    use rusqlite::types::ValueRef;
+    let mut stmt = conn.prepare_cached(sql)?;
+    let n = stmt.column_count();
+    let mut rows = stmt.query(rusqlite::params_from_iter(params))?;
+    let mut out = Vec::new();
+    while let Some(row) = rows.next()? {
+        let values = (0..n)
+            .map(|i| {
+                Ok(match row.get_ref(i)? {
+                    ValueRef::Null => Value::Null,
+                    ValueRef::Integer(v) => Value::Int(v),
+                    ValueRef::Real(v) => Value::Real(v),
+                    ValueRef::Text(t) => Value::Text(String::from_utf8_lossy(t).into_owned()),
+                    ValueRef::Blob(b) => Value::Text(String::from_utf8_lossy(b).into_owned()),
+                })
+            })
+            .collect::<rusqlite::Result<Values>>()?;
+        out.push(values);
+    }
+    Ok(out)
+}
+
+fn sqlite_execute(conn: &Connection, sql: &str, params: &[Param]) -> Result<u64, StoreError> {
+    let n = conn
+        .prepare_cached(sql)?
+        .execute(rusqlite::params_from_iter(params))?;
+    Ok(n as u64)
+}
+
+/// [`Sql`] for a SQLite connection type (a transaction derefs to its connection).
+macro_rules! sqlite_sql {
+    ($($t:ty),*) => {$(
+        impl Sql for $t {
+            fn execute(&mut self, sql: &str, params: &[Param]) -> Result<u64, StoreError> {
+                sqlite_execute(self, sql, params)
+            }
+
+            fn rows(&mut self, sql: &str, params: &[Param]) -> Result<Vec<Values>, StoreError> {
+                sqlite_rows(self, sql, params)
+            }
+
+            fn notify(&mut self, _generation: u64) -> Result<(), StoreError> {
+                Ok(())
+            }
+        }
+    )*};
+}
+
+sqlite_sql!(Connection, rusqlite::Transaction<'_>);
+
+impl Tx for rusqlite::Transaction<'_> {
     fn commit(self: Box<Self>) -> Result<(), StoreError> {
-        self.tx.commit()?;
+        (*self).commit()?;
         Ok(())
     }
 }
 
-impl Store for SqliteStore {
-    fn begin_import(&mut self) -> Result<Box<dyn ImportTx + '_>, StoreError> {
-        Ok(Box::new(SqliteImport {
-            tx: self
-                .conn
-                .transaction_with_behavior(TransactionBehavior::Immediate)?,
-        }))
+impl Backend for SqliteStore {
+    fn conn(&mut self) -> &mut dyn Sql {
+        &mut self.conn
     }
 
-    fn all_sites(&self) -> Result<Vec<Site>, StoreError> {
-        let mut stmt = self
-            .conn
-            .prepare(&format!("SELECT {COLUMNS} FROM sites ORDER BY id"))?;
-        let rows = stmt.query_map([], RawSite::from_row)?;
-        rows.map(|r| r?.into_site()).collect()
-    }
-
-    fn site(&self, id: &str) -> Result<Option<Site>, StoreError> {
-        self.conn
-            .query_row(
-                &format!("SELECT {COLUMNS} FROM sites WHERE id = ?1"),
-                [id],
-                RawSite::from_row,
-            )
-            .optional()?
-            .map(RawSite::into_site)
-            .transpose()
-    }
-
-    fn count(&self) -> Result<usize, StoreError> {
-        let n: i64 = self
-            .conn
-            .query_row("SELECT COUNT(*) FROM sites", [], |r| r.get(0))?;
-        Ok(usize::try_from(n).unwrap_or(0))
-    }
-
-    fn create(&mut self, site: &Site) -> Result<bool, StoreError> {
-        Ok(bind_site(&mut self.conn.prepare_cached(INSERT_IF_ABSENT)?, site)? > 0)
-    }
-
-    fn delete(&mut self, id: &str) -> Result<bool, StoreError> {
-        Ok(self.conn.execute("DELETE FROM sites WHERE id = ?1", [id])? > 0)
-    }
-}
-
-/// A row as stored, before the enum columns are validated.
-struct RawSite {
-    site: Site,
-    kind: String,
-    surface: String,
-    directions: String,
-    polygon: Option<String>,
-}
-
-impl RawSite {
-    fn from_row(r: &Row<'_>) -> rusqlite::Result<Self> {
-        let end = |o: usize| -> rusqlite::Result<SiteEnd> {
-            Ok(SiteEnd {
-                ident: r.get(o)?,
-                position: LatLon::new(r.get(o + 1)?, r.get(o + 2)?),
-                elevation: Elevation {
-                    catalogue_m: r.get(o + 3)?,
-                    dem_m: r.get(o + 4)?,
-                },
-            })
-        };
-        Ok(RawSite {
-            site: Site {
-                id: r.get(0)?,
-                source: r.get(1)?,
-                source_id: r.get(2)?,
-                name: r.get(3)?,
-                kind: SiteKind::Runway,
-                ends: [end(5)?, end(10)?],
-                length_m: r.get(15)?,
-                width_m: r.get(16)?,
-                surface: SurfaceClass::Unknown,
-                surface_raw: r.get(18)?,
-                lighted: r.get(19)?,
-                closed: r.get(20)?,
-                directions: Directions::Both,
-                approximate: r.get(22)?,
-                polygon: None,
-            },
-            kind: r.get(4)?,
-            surface: r.get(17)?,
-            directions: r.get(21)?,
-            polygon: r.get(23)?,
-        })
-    }
-
-    fn into_site(self) -> Result<Site, StoreError> {
-        let RawSite {
-            mut site,
-            kind,
-            surface,
-            directions,
-            polygon,
-        } = self;
-        let corrupt = |column, value: String| StoreError::Corrupt {
-            id: site.id.clone(),
-            column,
-            value,
-        };
-        site.kind = SiteKind::parse(&kind).ok_or_else(|| corrupt("kind", kind.clone()))?;
-        site.surface = SurfaceClass::parse(&surface)
-            .ok_or_else(|| corrupt("surface_class", surface.clone()))?;
-        site.directions = Directions::parse(&directions)
-            .ok_or_else(|| corrupt("directions", directions.clone()))?;
-        if let Some(text) = polygon {
-            let ring: Vec<[f64; 2]> =
-                serde_json::from_str(&text).map_err(|_| corrupt("polygon_json", text.clone()))?;
-            site.polygon = Some(ring.iter().map(|p| LatLon::new(p[1], p[0])).collect());
-        }
-        Ok(site)
+    fn begin(&mut self) -> Result<Box<dyn Tx + '_>, StoreError> {
+        Ok(Box::new(self.conn.transaction_with_behavior(
+            TransactionBehavior::Immediate,
+        )?))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue::site::ends_from_centre;
 
-    fn strip(source_id: &str, name: &str) -> Site {
-        Site {
-            id: Site::make_id("test", source_id),
-            name: name.into(),
-            source: "test".into(),
-            source_id: source_id.into(),
-            kind: SiteKind::Field,
-            ends: ends_from_centre(
-                LatLon::new(52.9, -1.1),
-                0.5,
-                600.0,
-                ["A".into(), "B".into()],
-                Elevation::catalogue(Some(40.0)),
-            ),
-            length_m: Some(600.0),
-            width_m: None,
-            surface: SurfaceClass::Grass,
-            surface_raw: None,
-            lighted: false,
-            closed: false,
-            directions: Directions::FirstToSecond,
-            approximate: true,
-            polygon: Some(vec![
-                LatLon::new(52.9, -1.1),
-                LatLon::new(52.91, -1.1),
-                LatLon::new(52.91, -1.09),
-            ]),
+    #[test]
+    fn the_postgres_dialect_changes_only_the_real_type() {
+        let sql =
+            "CREATE TABLE t (a REAL NOT NULL, b REAL,\n c REALM, realty TEXT, d UNREAL, e REAL)";
+        assert_eq!(
+            postgres_dialect(sql),
+            "CREATE TABLE t (a DOUBLE PRECISION NOT NULL, b DOUBLE PRECISION,\n c REALM, \
+             realty TEXT, d UNREAL, e DOUBLE PRECISION)"
+        );
+    }
+
+    #[test]
+    fn every_embedded_migration_translates_and_keeps_its_version_and_name() {
+        let sqlite = migrations(Dialect::Sqlite).unwrap();
+        let pg = migrations(Dialect::Postgres).unwrap();
+        let names = |r: &refinery::Runner| -> Vec<(i64, String)> {
+            r.get_migrations()
+                .iter()
+                .map(|m| (i64::from(m.version()), m.name().to_string()))
+                .collect()
+        };
+        assert_eq!(names(&sqlite), names(&pg));
+        assert!(names(&sqlite).len() >= 3);
+        for m in pg.get_migrations() {
+            assert!(!m.sql().unwrap().contains(" REAL"), "{}", m.name());
         }
     }
 
     #[test]
-    fn round_trip_and_upsert_in_place() {
-        let mut store = SqliteStore::open_in_memory().unwrap();
-        let mut tx = store.begin_import().unwrap();
-        assert_eq!(tx.upsert(&strip("1", "first")).unwrap(), Upsert::Inserted);
-        tx.commit().unwrap();
-        let mut tx = store.begin_import().unwrap();
-        assert_eq!(tx.upsert(&strip("1", "renamed")).unwrap(), Upsert::Updated);
-        tx.commit().unwrap();
-        assert_eq!(store.count().unwrap(), 1);
-        let got = store.site("test:1").unwrap().unwrap();
-        assert_eq!(got, strip("1", "renamed"));
+    fn a_postgres_url_is_a_server_and_its_password_is_never_shown() {
+        let db = Database::from_setting(Path::new("postgres://app:s3cret@127.0.0.1:5433/cat"));
+        assert!(db.is_postgres());
+        assert_eq!(db.to_string(), "postgres://app:***@127.0.0.1:5433/cat");
+        assert!(!format!("{db:?}").contains("s3cret"));
+        let plain = Database::from_setting(Path::new("postgresql://app@db/cat"));
+        assert_eq!(plain.to_string(), "postgresql://app@db/cat");
+        let file = Database::from_setting(Path::new("state/reachmap.db"));
+        assert_eq!(file, Database::Sqlite(PathBuf::from("state/reachmap.db")));
     }
 
     #[test]
     fn a_sound_file_passes_quick_check_and_a_read_only_one_says_so() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("c.db");
-        let mut store = SqliteStore::open(&path).unwrap();
-        let mut tx = store.begin_import().unwrap();
-        tx.upsert(&strip("1", "x")).unwrap();
-        tx.commit().unwrap();
+        let store = SqliteStore::open(&path).unwrap();
         assert_eq!(store.quick_check().unwrap(), Vec::<String>::new());
         assert!(!store.is_read_only().unwrap());
         let ro = SqliteStore {
@@ -435,15 +1023,5 @@ mod tests {
                 .unwrap(),
         };
         assert!(ro.is_read_only().unwrap());
-    }
-
-    #[test]
-    fn dropped_import_rolls_back() {
-        let mut store = SqliteStore::open_in_memory().unwrap();
-        {
-            let mut tx = store.begin_import().unwrap();
-            tx.upsert(&strip("1", "x")).unwrap();
-        }
-        assert_eq!(store.count().unwrap(), 0);
     }
 }

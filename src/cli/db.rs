@@ -7,21 +7,22 @@ use std::path::{Path, PathBuf};
 
 use super::CliError;
 use crate::catalogue::landing::LandingFilter;
-use crate::catalogue::{Site, SiteIndex, SqliteStore, Store};
+use crate::catalogue::{Database, Site, SiteIndex, Store};
 use crate::geodesy::LatLon;
 
-/// The catalogue database file.
+/// The catalogue database.
 #[derive(Debug, Clone, clap::Args)]
 pub struct DbArg {
-    /// SQLite catalogue file (created and migrated on first use).
+    /// SQLite catalogue file (created and migrated on first use), or a PostgreSQL
+    /// `postgres://user:password@host:port/db` URL.
     #[arg(long, env = "REACHMAP_DB", default_value = "state/reachmap.db")]
     pub db: PathBuf,
 }
 
 impl DbArg {
     /// Open the store, applying migrations.
-    pub fn open(&self) -> anyhow::Result<SqliteStore> {
-        Ok(SqliteStore::open(&self.db)?)
+    pub fn open(&self) -> anyhow::Result<Box<dyn Store>> {
+        Ok(Database::from_setting(&self.db).open()?)
     }
 
     /// Open the store and build the in-memory index of every site.

@@ -91,7 +91,7 @@ pub fn run(args: ImportArgs) -> Result<(), CliError> {
         progress: Some(&progress),
     };
     let started = Instant::now();
-    let result = run_import(&mut store, format, &args.files, &options);
+    let result = run_import(&mut *store, format, &args.files, &options);
     bar.finish_and_clear();
     let report = result.map_err(|e| match e {
         ImportError::Malformed { .. } | ImportError::Files(_) | ImportError::Io { .. } => {

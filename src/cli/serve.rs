@@ -2,11 +2,12 @@
 //! settings and their precedence: config file < environment < these flags).
 //!
 //! It refuses to start (exit code 2, one line on stderr) on an invalid setting, a database that
-//! cannot be opened, fails `PRAGMA quick_check` or is read-only while writes are enabled, and a
+//! cannot be opened or reached (SQLite: fails `PRAGMA quick_check`, or is read-only while writes
+//! are enabled; PostgreSQL: unreachable, login refused), a schema newer than the binary, and a
 //! data directory without a loadable aircraft profile.
 
 use super::CliError;
-use crate::catalogue::SqliteStore;
+use crate::catalogue::{Database, SqliteStore};
 use crate::config::{Config, ConfigLayer, LogFormat};
 use crate::http::{self, state::AppState};
 use crate::terrain::DemCache;
@@ -24,7 +25,8 @@ pub struct ServeArgs {
     /// Listen address, e.g. 127.0.0.1:8080 (port 0 picks a free port).
     #[arg(long)]
     pub bind: Option<SocketAddr>,
-    /// SQLite catalogue database.
+    /// Catalogue database: a SQLite file, or a `postgres://user:password@host:port/db` URL
+    /// (several replicas can share one PostgreSQL database).
     #[arg(long)]
     pub db: Option<PathBuf>,
     /// Directory with `aircraft/` and the shipped data.
@@ -88,12 +90,18 @@ fn init_logging(config: &Config) {
     };
 }
 
-/// Refuse to serve from a database that cannot be opened, fails `PRAGMA quick_check`, or is
-/// read-only while writes are enabled (an API key is set): one line naming the file and why.
+/// Refuse to serve from a database that cannot be opened or migrated (a PostgreSQL server that
+/// cannot be reached or refuses the login, a schema newer than this binary), a SQLite file that
+/// fails `PRAGMA quick_check` or is read-only while writes are enabled (an API key is set): one
+/// line naming the database (password hidden) and why.
 fn check_database(config: &Config) -> Result<(), CliError> {
-    let path = config.db_path.display();
-    let unusable = |why: String| CliError::usage(format!("--db {path}: {why}"));
-    let store = SqliteStore::open(&config.db_path).map_err(|e| unusable(e.to_string()))?;
+    let database = config.database();
+    let unusable = |why: String| CliError::usage(format!("--db {database}: {why}"));
+    let Database::Sqlite(path) = &database else {
+        database.open().map_err(|e| unusable(e.to_string()))?;
+        return Ok(());
+    };
+    let store = SqliteStore::open(path).map_err(|e| unusable(e.to_string()))?;
     let problems = store.quick_check().map_err(|e| unusable(e.to_string()))?;
     if !problems.is_empty() {
         return Err(unusable(format!(

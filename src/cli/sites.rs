@@ -11,7 +11,7 @@ use super::db::DbArg;
 use super::CliError;
 use crate::catalogue::cross_check::{cross_check, DEFAULT_THRESHOLD_M};
 use crate::catalogue::feature::{feature_collection, site_feature};
-use crate::catalogue::{Site, SiteFilter, SiteIndex, Store};
+use crate::catalogue::{Site, SiteFilter, SiteIndex};
 use crate::geodesy::LatLon;
 use crate::terrain::{GdalDem, Terrain};
 

@@ -5,6 +5,7 @@
 //! detail and reach the client only as a generic message carrying the request id, so internals
 //! (paths, SQL, panics) never leak.
 
+use crate::catalogue::store::error_chain;
 use crate::catalogue::StoreError;
 use crate::flight::numeric::stop::Stopped;
 use crate::flight::reach::footprint::FootprintError;
@@ -288,22 +289,16 @@ impl IntoResponse for ApiError {
     }
 }
 
-/// `error: cause: cause …`, for the log.
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut out = e.to_string();
-    let mut next = e.source();
-    while let Some(cause) = next {
-        out.push_str(": ");
-        out.push_str(&cause.to_string());
-        next = cause.source();
-    }
-    out
-}
-
 impl From<StoreError> for ApiError {
-    /// A database locked past the busy timeout is worth a retry (503); anything else is a
-    /// server fault (500).
+    /// A database locked past the busy timeout, or a database server that cannot be reached, is
+    /// worth a retry (503); anything else is a server fault (500).
     fn from(e: StoreError) -> Self {
+        if let StoreError::Connect { .. } = &e {
+            tracing::warn!(error = %e, "catalogue database unreachable");
+            return ApiError::Unavailable(
+                "the catalogue database cannot be reached; retry shortly".to_string(),
+            );
+        }
         let busy = matches!(
             &e,
             StoreError::Sql(rusqlite::Error::SqliteFailure(f, _))
@@ -431,6 +426,7 @@ mod tests {
     #[test]
     fn a_corrupt_row_is_a_500_whose_detail_stays_in_the_log() {
         let e = ApiError::from(StoreError::Corrupt {
+            entity: "site",
             id: "EGNX".into(),
             column: "kind",
             value: "zeppelin".into(),

@@ -13,9 +13,7 @@ use super::middleware::auth::WriteAccess;
 use super::state::{AppState, Catalogue};
 use crate::catalogue::feature::{feature_collection, site_feature};
 use crate::catalogue::site::Directions;
-use crate::catalogue::{
-    Elevation, Site, SiteEnd, SiteFilter, SiteKind, SqliteStore, Store, SurfaceClass,
-};
+use crate::catalogue::{Elevation, Site, SiteEnd, SiteFilter, SiteKind, SurfaceClass};
 use crate::geodesy::{distance_m, LatLon};
 use axum::extract::{Path, Query, State};
 use axum::http::{header, StatusCode};
@@ -413,10 +411,10 @@ enum Change {
 /// (or deleters) of one id exactly one succeeds and the rest get 409 (404).
 async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> {
     let _writer = state.catalogue_writer.lock().await;
-    let db_path = state.config.db_path.clone();
+    let database = state.config.database();
     let snapshot = state.catalogue();
     let built = tokio::task::spawn_blocking(move || -> Result<(bool, Catalogue), ApiError> {
-        let mut store = SqliteStore::open(&db_path)?;
+        let mut store = database.open()?;
         let existed = match &change {
             Change::Create(site) => {
                 if !store.create(site)? {
@@ -428,9 +426,7 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
                 false
             }
             Change::Upsert(site) => {
-                let mut tx = store.begin_import()?;
-                tx.upsert(site)?;
-                tx.commit()?;
+                store.upsert(site)?;
                 snapshot.get(&site.id).is_some()
             }
             Change::Delete(id) => {

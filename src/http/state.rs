@@ -179,10 +179,10 @@ impl AppState {
 
     /// Load every site and stored wind case from the configured database, index the sites, swap
     /// the index in, build the `calm` tables and mark the service ready, then build the stored
-    /// cases' tables. Blocking (SQLite): call it from `spawn_blocking`. Returns the site count.
+    /// cases' tables. Blocking (a database connection): call it from `spawn_blocking`. Returns
+    /// the site count.
     pub fn load_catalogue(&self) -> Result<usize, crate::catalogue::StoreError> {
-        use crate::catalogue::Store;
-        let store = crate::catalogue::SqliteStore::open(&self.config.db_path)?;
+        let mut store = self.config.database().open()?;
         let catalogue = Catalogue::new(store.all_sites()?);
         let n = catalogue.index.len();
         let stored: Vec<WindCase> = store

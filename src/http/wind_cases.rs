@@ -14,7 +14,6 @@ use super::input::wind_case::{WindCase, CALM, MAX_WIND_CASES};
 use super::middleware::auth::WriteAccess;
 use super::state::AppState;
 use crate::catalogue::wind_case_store::{WindCaseInsert, WindCaseRecord};
-use crate::catalogue::SqliteStore;
 use axum::extract::{Path, State};
 use axum::http::{header, StatusCode};
 use axum::response::IntoResponse;
@@ -78,10 +77,10 @@ pub async fn create(
         return Err(conflict());
     }
     // The database first: a case the service answered 201 for survives a restart.
-    let db_path = state.config.db_path.clone();
+    let database = state.config.database();
     let record = WindCaseRecord::from(&case);
     let stored = tokio::task::spawn_blocking(move || {
-        SqliteStore::open(&db_path)?.insert_wind_case(&record, MAX_WIND_CASES)
+        database.open()?.insert_wind_case(&record, MAX_WIND_CASES)
     })
     .await??;
     match stored {
@@ -127,11 +126,10 @@ pub async fn remove(
         ));
     }
     // The database first: a case the service answered 204 for stays deleted after a restart.
-    let db_path = state.config.db_path.clone();
+    let database = state.config.database();
     let key = id.clone();
     let deleted =
-        tokio::task::spawn_blocking(move || SqliteStore::open(&db_path)?.delete_wind_case(&key))
-            .await??;
+        tokio::task::spawn_blocking(move || database.open()?.delete_wind_case(&key)).await??;
     if !state.remove_wind_case(&id) && !deleted {
         return Err(ApiError::NotFound(format!("no wind case `{id}`")));
     }
