@@ -14,9 +14,9 @@ use serde_json::{json, Value};
 
 use super::error::ApiError;
 use super::input::params::QueryParams;
-use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
+use super::input::spec::{closed, query_names, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
-use super::raster::{field_on_grid, http_grid};
+use super::raster::{field_on_grid, http_grid, BBOX};
 use super::state::AppState;
 use super::tiles::cached_response;
 use crate::tiles::encode::contours::{isolines, levels, ContourError};
@@ -24,28 +24,6 @@ use crate::tiles::encode::contours::{isolines, levels, ContourError};
 /// The query parameters of the contour route.
 pub const CONTOUR_PARAMS: &[Param] = &[BBOX, INTERVAL, RES_M];
 
-/// The `{aircraft}/{wind_case}` path segments (`{wind_case}` ends in `.geojson`).
-pub const CONTOUR_PATH: &[Param] = &[
-    Param::path(
-        "aircraft",
-        Kind::Text { default: None },
-        "aircraft profile id (GET /v1/aircraft)",
-    ),
-    Param::path(
-        "wind_case",
-        Kind::Text { default: None },
-        "wind case id (GET /v1/wind-cases) followed by `.geojson`, e.g. `calm.geojson`",
-    ),
-];
-
-const BBOX: Param = Param::required(
-    "bbox",
-    Kind::List {
-        parts: BBOX_PARTS,
-        unit: "degrees",
-    },
-    "box W,S,E,N",
-);
 const INTERVAL: Param = Param::query(
     "interval_m",
     closed(10.0, 5000.0, "m", Some(100.0)),

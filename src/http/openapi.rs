@@ -126,11 +126,7 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
         (
             "/v1/contours/{aircraft}/{wind_case}",
             "get",
-            all(&[
-                contours::CONTOUR_PATH,
-                contours::CONTOUR_PARAMS,
-                TERRAIN_PARAMS,
-            ]),
+            all(&[tiles::MAP_PATH, contours::CONTOUR_PARAMS, TERRAIN_PARAMS]),
         ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
@@ -338,7 +334,7 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
             "/v1/contours/{aircraft}/{wind_case}",
             "get",
             json!({"operationId": "getContours", "tags": ["tiles"],
-                   "summary": "isolines of the required altitude AMSL every interval_m: GeoJSON MultiLineStrings (property required_alt_m)",
+                   "summary": "isolines of the required altitude AMSL every interval_m: GeoJSON MultiLineStrings (property required_alt_m); the path's {wind_case} is followed by .geojson",
                    "responses": {"200": with_headers(json!({"description": "GeoJSON FeatureCollection",
                                      "content": {"application/geo+json": {"schema": {"$ref": "#/components/schemas/ContourFeatureCollection"}}}}), &etag),
                                  "304": not_modified,

@@ -44,7 +44,8 @@ pub struct GridField {
     pub metadata: Vec<(&'static str, String)>,
 }
 
-const BBOX: Param = Param::required(
+/// `bbox=W,S,E,N` of the map products over a box.
+pub const BBOX: Param = Param::required(
     "bbox",
     Kind::List {
         parts: BBOX_PARTS,
