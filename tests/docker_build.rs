@@ -4,8 +4,10 @@
 //! What this proves: the copied tree is a complete workspace (every member, every declared target,
 //! the lockfile current) and every crate of `--bin reachmap` type-checks from it (`cargo check`,
 //! so `include_str!`/`embed_migrations!` inputs are there too). What it does not: code generation
-//! and linking in release mode, the image's system packages, the runtime stage. The check uses its
-//! own target folder (`target/docker-replay`), so only the first run compiles the dependencies.
+//! and linking in release mode, the image's system packages, the runtime stage. The check shares
+//! the project's `target/` (cargo does not hold its lock while tests run): the dependencies' check
+//! artifacts (from `cargo clippy`) are reused and only the two workspace crates are checked again,
+//! under the copied tree's own path.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -103,7 +105,7 @@ fn cargo(work: &Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO"))
         .args(args)
         .current_dir(work)
-        .env("CARGO_TARGET_DIR", root().join("target/docker-replay"))
+        .env("CARGO_TARGET_DIR", root().join("target"))
         .output()
         .expect("cargo runs")
 }
