@@ -6,7 +6,6 @@
 #
 #   scripts/pg.sh start DIR PORT    initdb DIR if empty, start; prints the URL of database `postgres`
 #   scripts/pg.sh stop DIR          fast shutdown (the data stays)
-#   scripts/pg.sh kill DIR          SIGKILL the postmaster (a database that goes away)
 #   scripts/pg.sh watch DIR PORT PID
 #                                   start, print the URL, stay until process PID ends, then stop
 #                                   and delete DIR (the tests' server lives as long as they do)
@@ -51,7 +50,6 @@ cmd=${1:-}
 case "$cmd" in
   start) start "$2" "$3" ;;
   stop) as_owner "$bin/pg_ctl" -D "$2" -m fast -w stop >/dev/null ;;
-  kill) kill -9 "$(head -1 "$2/postmaster.pid")" ;;
   watch)
     dir=$2 port=$3 parent=$4
     start "$dir" "$port"
@@ -60,5 +58,5 @@ case "$cmd" in
     as_owner "$bin/pg_ctl" -D "$dir" -m immediate -w stop || true
     rm -rf "$dir"
     ;;
-  *) echo "usage: pg.sh start DIR PORT | stop DIR | kill DIR | watch DIR PORT PID" >&2; exit 2 ;;
+  *) echo "usage: pg.sh start DIR PORT | stop DIR | watch DIR PORT PID" >&2; exit 2 ;;
 esac

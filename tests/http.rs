@@ -1786,8 +1786,9 @@ fn two_slow_queries_do_not_stall_healthz_and_stop_at_their_deadline() {
     .unwrap();
     let mut sink = VecSink::default();
     reachmap::catalogue::import::csv::read(&csv, "many", &mut sink).unwrap();
+    let next = s.state.catalogue().generation() + 1;
     s.state
-        .replace_catalogue(reachmap::http::state::Catalogue::new(sink.0));
+        .replace_catalogue(reachmap::http::state::Catalogue::new(sink.0), next);
     // The adversarial queries: refused at once, naming what to narrow.
     let started = std::time::Instant::now();
     let reach = "/v1/reach?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&radius_km=500&delay_s=600&roll_rate_deg_s=0.5";

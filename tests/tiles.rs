@@ -228,7 +228,7 @@ fn ema_state_with(map_cache_bytes: usize) -> std::sync::Arc<reachmap::http::stat
         ..Default::default()
     };
     let state = std::sync::Arc::new(AppState::new(config));
-    state.replace_catalogue(Catalogue::new(sink.0));
+    state.replace_catalogue(Catalogue::new(sink.0), 1);
     state.set_ready(true);
     state
 }
@@ -541,7 +541,7 @@ fn cumberland_state() -> std::sync::Arc<reachmap::http::state::AppState> {
     .unwrap();
     let state = std::sync::Arc::new(AppState::new(config).with_terrain(std::sync::Arc::new(dem)));
     let k18i = sink.0.into_iter().filter(|s| s.name.contains("McCreary"));
-    state.replace_catalogue(Catalogue::new(k18i.collect()));
+    state.replace_catalogue(Catalogue::new(k18i.collect()), 1);
     state.set_ready(true);
     state
 }

@@ -125,7 +125,11 @@ async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), Cli
     let addr = listener
         .local_addr()
         .map_err(|e| CliError::Other(e.into()))?;
-    check_database(&config)?;
+    // Blocking (the PostgreSQL client runs its own runtime): off this async thread.
+    let checking = config.clone();
+    tokio::task::spawn_blocking(move || check_database(&checking))
+        .await
+        .map_err(|e| CliError::Other(e.into()))??;
     let limits = http::ConnectionLimits::from_config(&config);
     let mut state = AppState::new(config);
     if state.all_aircraft().is_empty() {
@@ -138,19 +142,9 @@ async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), Cli
         state = state.with_terrain(dem);
     }
     let state = Arc::new(state);
-    let loading = state.clone();
-    // The listener is up at once (healthz answers, readyz says 503) while the index builds.
-    tokio::task::spawn_blocking(move || {
-        let started = std::time::Instant::now();
-        match loading.load_catalogue() {
-            Ok(n) => tracing::info!(
-                sites = n,
-                seconds = started.elapsed().as_secs_f64(),
-                "catalogue loaded; ready"
-            ),
-            Err(e) => tracing::error!(error = %e, "catalogue failed to load; staying not ready"),
-        }
-    });
+    // The listener is up at once (healthz answers, readyz says 503) while the follower loads
+    // the catalogue; it then keeps this replica up with the database (`http::replica`).
+    http::replica::spawn_follower(state.clone()).map_err(|e| CliError::Other(e.into()))?;
     println!("reachmap: listening on http://{addr}");
     tracing::info!(%addr, "listening");
     let stopping = state.clone();

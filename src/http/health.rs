@@ -31,13 +31,21 @@ pub async fn healthz(State(state): State<Arc<AppState>>) -> Json<HealthStatus> {
     })
 }
 
-/// Readiness: 200 once the catalogue is loaded, 503 problem before.
+/// Readiness: 200 once the catalogue is loaded and while the catalogue database can be read
+/// (caught up after every reconnect); 503 problem before and while it cannot.
 #[utoipa::path(get, path = "/readyz", tag = "operations", operation_id = "readyz",
     responses((status = 200, description = "ready to answer every endpoint", body = HealthStatus),
-              (status = 503, description = "the catalogue is still loading", body = super::error::Problem, content_type = "application/problem+json")))]
+              (status = 503, description = "the catalogue is still loading, or its database cannot be read", body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn readyz(State(state): State<Arc<AppState>>) -> Result<Json<HealthStatus>, ApiError> {
     if !state.is_ready() {
         return Err(ApiError::NotReady);
+    }
+    if !state.replica.ready() {
+        return Err(ApiError::Unavailable(format!(
+            "the catalogue database cannot be read: answering reads from generation {}, \
+             not ready until it is back and caught up",
+            state.replica.applied()
+        )));
     }
     Ok(Json(HealthStatus {
         status: "ready",
@@ -80,6 +88,38 @@ pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoRespons
             "reachmap_solver_computations",
             "Computations queued or running on the solver threads.",
             state.compute.in_flight(),
+        ),
+    ] {
+        body.push_str(&format!(
+            "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {value}\n"
+        ));
+    }
+    let replica = &state.replica;
+    for (name, help, value) in [
+        (
+            "reachmap_catalogue_generation",
+            "Catalogue database generation this replica has applied (its caches are keyed by it).",
+            replica.applied() as f64,
+        ),
+        (
+            "reachmap_database_generation",
+            "Newest catalogue generation read from the database.",
+            replica.seen() as f64,
+        ),
+        (
+            "reachmap_catalogue_lag_generations",
+            "Generations read from the database but not applied yet.",
+            replica.seen().saturating_sub(replica.applied()) as f64,
+        ),
+        (
+            "reachmap_database_up",
+            "1 while the catalogue database could be read at the last try.",
+            f64::from(u8::from(replica.connected())),
+        ),
+        (
+            "reachmap_database_read_age_seconds",
+            "Seconds since the catalogue database was last read (a bound on how stale this replica can be; -1 before the first read).",
+            replica.read_age_s().unwrap_or(-1.0),
         ),
     ] {
         body.push_str(&format!(

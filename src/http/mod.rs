@@ -23,6 +23,7 @@ pub mod public_url;
 pub mod raster;
 pub mod reach;
 pub mod reach_height;
+pub mod replica;
 pub mod server;
 pub mod sites;
 pub mod state;

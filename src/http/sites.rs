@@ -13,6 +13,7 @@ use super::middleware::auth::WriteAccess;
 use super::state::{AppState, Catalogue};
 use crate::catalogue::feature::{feature_collection, site_feature};
 use crate::catalogue::site::Directions;
+use crate::catalogue::store::Upsert;
 use crate::catalogue::{Elevation, Site, SiteEnd, SiteFilter, SiteKind, SurfaceClass};
 use crate::geodesy::{distance_m, LatLon};
 use axum::extract::{Path, Query, State};
@@ -405,15 +406,17 @@ enum Change {
     Delete(String),
 }
 
-/// Apply `change` to the database, then swap in an index built from the current snapshot with
-/// the same change. Returns whether the site existed before. Whether a create finds its id taken
-/// or a delete finds nothing is decided by the database write itself, so of concurrent creators
-/// (or deleters) of one id exactly one succeeds and the rest get 409 (404).
+/// Apply `change` to the database, then catch this replica up with it (`http::replica`: the
+/// changed rows are read back, the index rebuilt and swapped), so the answer and every later
+/// read here reflect the write. Returns whether the site existed before. Whether a create finds
+/// its id taken or a delete finds nothing is decided by the database write itself, so of
+/// concurrent creators (or deleters) of one id, on any replica, exactly one succeeds and the
+/// rest get 409 (404).
 async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> {
     let _writer = state.catalogue_writer.lock().await;
     let database = state.config.database();
-    let snapshot = state.catalogue();
-    let built = tokio::task::spawn_blocking(move || -> Result<(bool, Catalogue), ApiError> {
+    let st = state.clone();
+    tokio::task::spawn_blocking(move || -> Result<bool, ApiError> {
         let mut store = database.open()?;
         let existed = match &change {
             Change::Create(site) => {
@@ -425,10 +428,7 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
                 }
                 false
             }
-            Change::Upsert(site) => {
-                store.upsert(site)?;
-                snapshot.get(&site.id).is_some()
-            }
+            Change::Upsert(site) => store.upsert(site)? == Upsert::Updated,
             Change::Delete(id) => {
                 if !store.delete(id)? {
                     return Err(ApiError::NotFound(format!("no site `{id}`")));
@@ -436,22 +436,10 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
                 true
             }
         };
-        let mut sites: Vec<Site> = snapshot.index.sites().to_vec();
-        match change {
-            Change::Create(site) | Change::Upsert(site) => {
-                match sites.iter().position(|s| s.id == site.id) {
-                    Some(i) => sites[i] = *site,
-                    None => sites.push(*site),
-                }
-            }
-            Change::Delete(id) => sites.retain(|s| s.id != id),
-        }
-        Ok((existed, Catalogue::new(sites)))
+        super::replica::catch_up(&st, &mut *store)?;
+        Ok(existed)
     })
-    .await??;
-    let (existed, catalogue) = built;
-    state.replace_catalogue(catalogue);
-    Ok(existed)
+    .await?
 }
 
 /// Create a site in the `api` source (bearer API key).

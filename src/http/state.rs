@@ -52,9 +52,10 @@ impl Catalogue {
         }
     }
 
-    /// Which snapshot this is: 0 before the first swap, then one more for every swap
-    /// ([`AppState::replace_catalogue`], i.e. every committed write). Derived caches (maps,
-    /// tiles) are keyed by it, never by the snapshot's address, which the allocator reuses.
+    /// Which snapshot this is: the database's catalogue generation it reflects (0 before the
+    /// first load; [`AppState::replace_catalogue`]), the same on every replica of one database.
+    /// Derived caches (maps, tiles) are keyed by it, never by the snapshot's address, which the
+    /// allocator reuses.
     pub fn generation(&self) -> u64 {
         self.generation
     }
@@ -85,6 +86,8 @@ pub struct AppState {
     pub glide_tables: super::glide_tables::GlideTables,
     /// The solver threads every route's CPU work runs on (`http::compute`).
     pub compute: super::compute::ComputePool,
+    /// Where this replica stands against the catalogue database (`http::replica`).
+    pub replica: super::replica::Replica,
     /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
     /// blocking: handlers use it inside `spawn_blocking`.
     pub terrain: Option<Arc<crate::terrain::DemCache>>,
@@ -128,6 +131,7 @@ impl AppState {
             wind_cases: RwLock::new(Arc::new(cases)),
             aircraft,
             glide_tables: Default::default(),
+            replica: Default::default(),
             terrain: None,
         }
     }
@@ -183,6 +187,8 @@ impl AppState {
     /// the site count.
     pub fn load_catalogue(&self) -> Result<usize, crate::catalogue::StoreError> {
         let mut store = self.config.database().open()?;
+        // The generation first: a write committed during the load is applied again later.
+        let generation = store.generation()?;
         let catalogue = Catalogue::new(store.all_sites()?);
         let n = catalogue.index.len();
         let stored: Vec<WindCase> = store
@@ -190,11 +196,12 @@ impl AppState {
             .into_iter()
             .map(WindCase::from)
             .collect();
-        self.replace_catalogue(catalogue);
+        self.replace_catalogue(catalogue, generation);
         for case in &stored {
             self.insert_wind_case(case.clone());
         }
         self.prebuild_tables(super::input::wind_case::CALM);
+        self.replica.loaded_at(generation);
         self.set_ready(true);
         // Tables of stored cases after readiness: a query that comes first builds its own.
         for case in &stored {
@@ -203,11 +210,11 @@ impl AppState {
         Ok(n)
     }
 
-    /// Swap in a completely built catalogue as the next generation (the current one's plus one,
-    /// assigned under the lock, so generations only grow); readers holding the old snapshot keep it.
-    pub fn replace_catalogue(&self, mut next: Catalogue) {
+    /// Swap in a completely built catalogue as database generation `generation` (callers apply
+    /// generations in order, `http::replica`); readers holding the old snapshot keep it.
+    pub fn replace_catalogue(&self, mut next: Catalogue, generation: u64) {
         let mut guard = self.catalogue.write().unwrap_or_else(|p| p.into_inner());
-        next.generation = guard.generation + 1;
+        next.generation = generation;
         *guard = Arc::new(next);
     }
 

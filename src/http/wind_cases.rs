@@ -92,7 +92,8 @@ pub async fn create(
             )))
         }
     }
-    if !state.insert_wind_case(case.clone()) {
+    // The replica's follower may have shown it already: it reads every committed write back.
+    if !state.insert_wind_case(case.clone()) && state.wind_cases().get(&case.id) != Some(&case) {
         return Err(conflict());
     }
     // Its tables are built in the background so the first reach query with it is fast.

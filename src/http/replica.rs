@@ -1,0 +1,263 @@
+//! Following the catalogue database, so several `reachmap serve` replicas on one PostgreSQL
+//! database answer from the same catalogue (a single SQLite server follows its file the same way,
+//! e.g. a `reachmap import` run next to it).
+//!
+//! Every committed write bumps the database's catalogue generation and logs what it changed
+//! ([`crate::catalogue::store`]). A follower thread per replica `LISTEN`s for the commits'
+//! notifications (PostgreSQL) and also reads the generation every `db_poll_ms` (notifications are
+//! not durable: one sent while the replica was disconnected is lost). When the database is ahead,
+//! [`catch_up`] reads only the sites and wind cases that changed (everything after an import),
+//! rebuilds the index off the request path and swaps it in atomically, labelled with the
+//! database generation, so every replica's map and tile caches use the same keys. A write through
+//! this replica catches up before it answers, so its own answer already reflects it.
+//!
+//! Readiness (`/readyz`) is false until the first load and while the database cannot be read; it
+//! turns true again only after a catch-up. Reads keep being answered from the last catalogue in
+//! memory while the database is away (writes fail with 503); `/metrics` shows how far behind.
+
+use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use super::input::wind_case::WindCase;
+use super::state::{AppState, Catalogue};
+use crate::catalogue::pg_store::PgStore;
+use crate::catalogue::store::{Changed, CHANNEL};
+use crate::catalogue::{Database, Site, Store, StoreError};
+
+/// Where this replica stands against the database.
+#[derive(Debug)]
+pub struct Replica {
+    /// Generation whose changes are all in memory.
+    applied: AtomicU64,
+    /// Newest generation read from the database.
+    seen: AtomicU64,
+    /// Whether the last read of the database succeeded (true until a follower says otherwise).
+    connected: AtomicBool,
+    /// Whether the catalogue has been loaded once.
+    loaded: AtomicBool,
+    /// When the database was last read successfully.
+    last_read: Mutex<Option<Instant>>,
+    /// Held while changes are applied, so two appliers never interleave.
+    apply: Mutex<()>,
+}
+
+impl Default for Replica {
+    fn default() -> Self {
+        Replica {
+            applied: AtomicU64::new(0),
+            seen: AtomicU64::new(0),
+            connected: AtomicBool::new(true),
+            loaded: AtomicBool::new(false),
+            last_read: Mutex::new(None),
+            apply: Mutex::new(()),
+        }
+    }
+}
+
+impl Replica {
+    /// The generation whose changes are all in memory.
+    pub fn applied(&self) -> u64 {
+        self.applied.load(Ordering::Acquire)
+    }
+
+    /// The newest generation read from the database.
+    pub fn seen(&self) -> u64 {
+        self.seen.load(Ordering::Acquire)
+    }
+
+    /// Whether the database could be read the last time it was tried.
+    pub fn connected(&self) -> bool {
+        self.connected.load(Ordering::Acquire)
+    }
+
+    /// Seconds since the database was last read successfully (`None` before the first read).
+    pub fn read_age_s(&self) -> Option<f64> {
+        self.last_read
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .map(|t| t.elapsed().as_secs_f64())
+    }
+
+    /// Record a successful read of the database at `generation`.
+    fn saw(&self, generation: u64) {
+        self.seen.fetch_max(generation, Ordering::AcqRel);
+        *self.last_read.lock().unwrap_or_else(|p| p.into_inner()) = Some(Instant::now());
+    }
+
+    /// Record that everything up to `generation` is in memory (a load at start-up, or a catch-up).
+    pub(super) fn loaded_at(&self, generation: u64) {
+        self.saw(generation);
+        self.applied.fetch_max(generation, Ordering::AcqRel);
+        self.loaded.store(true, Ordering::Release);
+    }
+
+    /// Whether the database side lets this replica take traffic from a load balancer: it was
+    /// readable at the last try and has been caught up with since (with [`AppState::is_ready`],
+    /// the catalogue loaded, this is `/readyz`).
+    pub fn ready(&self) -> bool {
+        self.connected()
+    }
+}
+
+/// Bring the in-memory catalogue and wind cases up to the database's generation: read what the
+/// generations since [`Replica::applied`] changed, reload those rows (everything after an
+/// import), rebuild and swap. Blocking (database reads, the index build): call it from a
+/// blocking thread. Returns the generation now applied.
+pub fn catch_up(state: &Arc<AppState>, store: &mut dyn Store) -> Result<u64, StoreError> {
+    let replica = &state.replica;
+    let _apply = replica.apply.lock().unwrap_or_else(|p| p.into_inner());
+    let current = store.generation()?;
+    replica.saw(current);
+    let applied = replica.applied();
+    if current <= applied {
+        return Ok(applied);
+    }
+    let changes = store.changes_since(applied)?;
+    let Some(&(last, _)) = changes.last() else {
+        return Ok(applied);
+    };
+    if changes.iter().any(|(_, c)| *c == Changed::All) {
+        state.replace_catalogue(Catalogue::new(store.all_sites()?), last);
+        let stored: Vec<WindCase> = store
+            .wind_cases()?
+            .into_iter()
+            .map(WindCase::from)
+            .collect();
+        let ids: BTreeSet<String> = stored.iter().map(|c| c.id.clone()).collect();
+        for case in stored {
+            show_wind_case(state, case);
+        }
+        for id in state.wind_cases().keys() {
+            if id != super::input::wind_case::CALM && !ids.contains(id) {
+                state.remove_wind_case(id);
+            }
+        }
+    } else {
+        let mut site_ids = BTreeSet::new();
+        let mut wind_ids = BTreeSet::new();
+        for (_, changed) in &changes {
+            match changed {
+                Changed::Site(id) => site_ids.insert(id.clone()),
+                Changed::WindCase(id) => wind_ids.insert(id.clone()),
+                Changed::All => false,
+            };
+        }
+        if !site_ids.is_empty() {
+            let mut sites: Vec<Site> = state.catalogue().index.sites().to_vec();
+            for id in &site_ids {
+                sites.retain(|s| &s.id != id);
+                sites.extend(store.site(id)?);
+            }
+            state.replace_catalogue(Catalogue::new(sites), last);
+        }
+        for id in &wind_ids {
+            match store.wind_case(id)? {
+                Some(record) => show_wind_case(state, WindCase::from(record)),
+                None => {
+                    state.remove_wind_case(id);
+                }
+            }
+        }
+    }
+    replica.loaded_at(last);
+    Ok(last)
+}
+
+/// Make `case` the visible wind case of its id unless it already is (this replica's own write),
+/// then build its tables on a thread of their own (a query that comes first builds its own), so
+/// the follower is free for the next change.
+fn show_wind_case(state: &Arc<AppState>, case: WindCase) {
+    if state.wind_cases().get(&case.id) == Some(&case) {
+        return;
+    }
+    let id = case.id.clone();
+    state.remove_wind_case(&id);
+    state.insert_wind_case(case);
+    let building = state.clone();
+    let spawned = std::thread::Builder::new()
+        .name("wind-tables".into())
+        .spawn(move || building.prebuild_tables(&id));
+    if let Err(e) = spawned {
+        tracing::warn!(error = %e, "glide tables not prebuilt");
+    }
+}
+
+/// Start the follower thread: load the catalogue, then keep up with the database until the
+/// process ends (see the module docs). Connection failures are logged once per outage, make the
+/// replica not ready ([`Replica::ready`]), and are retried every `db_poll_ms` (at most every
+/// second).
+pub fn spawn_follower(state: Arc<AppState>) -> std::io::Result<std::thread::JoinHandle<()>> {
+    std::thread::Builder::new()
+        .name("catalogue-follower".into())
+        .spawn(move || {
+            let poll = Duration::from_millis(state.config.db_poll_ms);
+            let retry = poll.min(Duration::from_secs(1));
+            loop {
+                let e = follow(&state, poll);
+                if state.replica.connected.swap(false, Ordering::AcqRel) {
+                    tracing::error!(error = %e, "catalogue database lost; not ready until it is back and caught up");
+                }
+                std::thread::sleep(retry);
+            }
+        })
+}
+
+/// Load (the first time), then catch up on every notification and poll, until the database
+/// fails; the failure.
+fn follow(state: &Arc<AppState>, poll: Duration) -> StoreError {
+    let database = state.config.database();
+    let result = (|| -> Result<std::convert::Infallible, StoreError> {
+        let mut store = database.open()?;
+        let mut listener = match &database {
+            Database::Postgres(url) => {
+                let mut client = PgStore::client(url)?;
+                client.batch_execute(&format!("LISTEN {CHANNEL}"))?;
+                Some(client)
+            }
+            Database::Sqlite(_) => None,
+        };
+        if !state.replica.loaded.load(Ordering::Acquire) {
+            let started = Instant::now();
+            let n = state.load_catalogue()?;
+            tracing::info!(
+                sites = n,
+                generation = state.replica.applied(),
+                seconds = started.elapsed().as_secs_f64(),
+                "catalogue loaded; ready"
+            );
+        }
+        loop {
+            catch_up(state, &mut *store)?;
+            if !state.replica.connected.swap(true, Ordering::AcqRel) {
+                tracing::info!(
+                    generation = state.replica.applied(),
+                    "catalogue database back; caught up, ready"
+                );
+            }
+            match listener.as_mut() {
+                Some(client) => wait_for_notification(client, poll)?,
+                None => std::thread::sleep(poll),
+            }
+        }
+    })();
+    match result {
+        Err(e) => e,
+        Ok(never) => match never {},
+    }
+}
+
+/// Block until a notification arrives or `poll` passes; drain any others that came with it.
+fn wait_for_notification(client: &mut postgres::Client, poll: Duration) -> Result<(), StoreError> {
+    use postgres::fallible_iterator::FallibleIterator;
+    {
+        let mut notifications = client.notifications();
+        notifications.timeout_iter(poll).next()?;
+        notifications.iter().count()?;
+    }
+    if client.is_closed() {
+        return Err(StoreError::Postgres("the LISTEN connection closed".into()));
+    }
+    Ok(())
+}
