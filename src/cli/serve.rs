@@ -77,7 +77,8 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
     runtime.block_on(serve(config, terrain.map(Arc::new)))
 }
 
-fn init_logging(config: &Config) {
+/// Log to stderr with the configured filter and format (`serve` and `mavlink`).
+pub(crate) fn init_logging(config: &Config) {
     let filter = tracing_subscriber::EnvFilter::try_new(&config.log_filter)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
     let builder = tracing_subscriber::fmt()
@@ -94,7 +95,7 @@ fn init_logging(config: &Config) {
 /// cannot be reached or refuses the login, a schema newer than this binary), a SQLite file that
 /// fails `PRAGMA quick_check` or is read-only while writes are enabled (an API key is set): one
 /// line naming the database (password hidden) and why.
-fn check_database(config: &Config) -> Result<(), CliError> {
+pub(crate) fn check_database(config: &Config) -> Result<(), CliError> {
     let database = config.database();
     let unusable = |why: String| CliError::usage(format!("--db {database}: {why}"));
     let Database::Sqlite(path) = &database else {
