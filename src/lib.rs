@@ -13,6 +13,7 @@ pub mod fleet;
 pub use reachmap_flight as flight;
 pub mod geodesy;
 pub mod http;
+pub mod mavlink;
 pub mod situation;
 pub mod terrain;
 pub mod tiles;

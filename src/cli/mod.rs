@@ -12,6 +12,7 @@ pub mod flight_args;
 pub mod footprint;
 pub mod footprint_png;
 pub mod import;
+pub mod mavlink;
 pub mod numeric_csv;
 pub mod polar;
 pub mod raster;
@@ -48,6 +49,8 @@ pub enum Command {
     Polar(polar::PolarArgs),
     /// Reachable-height raster of a bounding box as a GeoTIFF.
     Raster(raster::RasterArgs),
+    /// MAVLink bridge: vehicles' telemetry in, reachable landing sites out as rally points.
+    Mavlink(mavlink::MavlinkArgs),
 }
 
 /// A CLI failure, mapped to the process exit code.
@@ -87,5 +90,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Circuit(a) => circuit::run(&a),
         Command::Polar(a) => polar::run(&a),
         Command::Raster(a) => raster::run(&a),
+        Command::Mavlink(args) => mavlink::run(args),
     }
 }

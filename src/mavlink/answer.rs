@@ -1,0 +1,272 @@
+//! From a vehicle's fresh telemetry to its ranked rally points: the state is asked as a
+//! `GET /v1/reach` query of the service's own code ([`crate::http::reach::answer`]: a constant
+//! wind is solved exactly, calm from the `calm` wind case's tables), and the reachable options,
+//! best first, become rally points at their circuit join points. [`same_ranking`] is the
+//! hysteresis that keeps a set from being uploaded again for changes that do not matter.
+
+use crate::flight::numeric::stop::NeverStop;
+use crate::geodesy::{distance_m, LatLon};
+use crate::http::reach::{ReachSite, MAX_LIMIT};
+use crate::http::state::AppState;
+
+use super::telemetry::Snapshot;
+use super::upload::RallyPoint;
+
+/// Excess glide distance by which a reordering or a newcomer must win before the set is
+/// uploaded again, m.
+pub const HYSTERESIS_M: f64 = 150.0;
+/// Horizontal distance a join point may move before its rally point is uploaded again, m.
+pub const MOVE_TOLERANCE_M: f64 = 100.0;
+/// Join altitude change before its rally point is uploaded again, m.
+pub const ALT_TOLERANCE_M: f64 = 10.0;
+/// Options asked for beyond the rally count, so the hysteresis sees the runners-up.
+const RUNNERS_UP: usize = 5;
+
+/// One reachable landing option as a rally point, with what the status text names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Choice {
+    /// Catalogue site id.
+    pub site_id: String,
+    /// Site name.
+    pub name: String,
+    /// Runway designator of the landing direction (the threshold's ident), else the landing
+    /// heading as `hdg 268`.
+    pub runway: String,
+    /// Landing heading, degrees true.
+    pub landing_heading_deg: f64,
+    /// `clockwise` or `anticlockwise`.
+    pub circuit: &'static str,
+    /// The leg joined: `final`, `base` or `downwind`.
+    pub join: &'static str,
+    /// The rally point: the join point at the join altitude (m AMSL).
+    pub point: RallyPoint,
+    /// Spare glide distance after the margins, m (≥ 0).
+    pub excess_m: f64,
+}
+
+/// The answer for one state: its reachable options, best first, and how it was solved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Answer {
+    /// Reachable options, best first (at most the rally count plus a few runners-up).
+    pub choices: Vec<Choice>,
+    /// `table` or `exact`.
+    pub solver: &'static str,
+    /// Whether the airspeed was given to the solver (fresh and inside the polar's range).
+    pub used_airspeed: bool,
+}
+
+/// Why a state got no answer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnswerError {
+    /// The query was refused (a wind at or above 0.9 of best glide, an altitude out of range):
+    /// the service's own reason.
+    #[error("refused: {0}")]
+    Refused(String),
+    /// The aircraft profile is not loaded.
+    #[error("unknown aircraft `{0}`")]
+    UnknownAircraft(String),
+}
+
+/// The `GET /v1/reach` query of `snap` for `aircraft`, asking for `limit` options; the airspeed
+/// only if given.
+pub fn query(
+    aircraft: &str,
+    snap: &Snapshot,
+    eas_mps: Option<f64>,
+    limit: usize,
+) -> Vec<(String, String)> {
+    let p = &snap.position;
+    let mut q = vec![
+        ("lat".to_string(), p.lat_deg.to_string()),
+        ("lon".to_string(), p.lon_deg.to_string()),
+        ("alt_m".to_string(), p.alt_m.to_string()),
+        ("heading_deg".to_string(), p.heading_deg.to_string()),
+        ("aircraft".to_string(), aircraft.to_string()),
+        ("limit".to_string(), limit.to_string()),
+    ];
+    if snap.wind.speed_mps > 0.0 {
+        q.push((
+            "wind".to_string(),
+            format!("{}/{}mps", snap.wind.from_deg, snap.wind.speed_mps),
+        ));
+    }
+    if let Some(v) = eas_mps {
+        q.push(("eas_mps".to_string(), v.to_string()));
+    }
+    q
+}
+
+/// The ranked reachable options of `snap` for `aircraft`, `rally` of them and a few runners-up.
+/// An airspeed outside the polar's speed range is left out (the answer then starts at the speed
+/// to fly). Blocking: milliseconds per option solved exactly.
+pub fn answer(
+    state: &AppState,
+    aircraft: &str,
+    snap: &Snapshot,
+    rally: usize,
+) -> Result<Answer, AnswerError> {
+    let profile = state
+        .aircraft(aircraft)
+        .ok_or_else(|| AnswerError::UnknownAircraft(aircraft.to_string()))?;
+    let (lo, hi) = profile.polar.speed_range_eas(1.0);
+    let eas_mps = snap.eas_mps.filter(|v| (lo..=hi).contains(v));
+    let limit = (rally + RUNNERS_UP).min(MAX_LIMIT);
+    let pairs = query(aircraft, snap, eas_mps, limit);
+    let response = crate::http::reach::answer(pairs, state, &NeverStop).map_err(|e| {
+        let p = e.to_problem();
+        let params: Vec<String> = p
+            .invalid_params
+            .iter()
+            .map(|i| format!("{}: {}", i.name, i.reason))
+            .collect();
+        AnswerError::Refused(if params.is_empty() {
+            p.detail.unwrap_or(p.title)
+        } else {
+            params.join("; ")
+        })
+    })?;
+    let catalogue = state.catalogue();
+    let choices = response
+        .sites
+        .iter()
+        .filter(|s| s.reachable)
+        .map(|s| choice(s, catalogue.get(&s.site_id)))
+        .collect();
+    Ok(Answer {
+        choices,
+        solver: response.solver,
+        used_airspeed: eas_mps.is_some(),
+    })
+}
+
+fn choice(s: &ReachSite, site: Option<&crate::catalogue::Site>) -> Choice {
+    let heading_rad = s.landing_heading_deg.to_radians();
+    let ident = site.and_then(|site| {
+        site.landing_ends()
+            .iter()
+            .find(|&&end| {
+                site.landing_heading_rad(end)
+                    .is_some_and(|h| (h - heading_rad).abs() < 1e-9)
+            })
+            .map(|&end| site.ends[end].ident.clone())
+            .filter(|ident| !ident.is_empty())
+    });
+    Choice {
+        site_id: s.site_id.clone(),
+        name: s.name.clone(),
+        runway: ident.unwrap_or_else(|| format!("hdg {:03.0}", s.landing_heading_deg)),
+        landing_heading_deg: s.landing_heading_deg,
+        circuit: s.circuit,
+        join: s.join,
+        point: RallyPoint::new(s.join_lat, s.join_lon, s.join_alt_m),
+        excess_m: s.excess_after_margins_m.unwrap_or(0.0),
+    }
+}
+
+/// Whether `a` and `b` are the same landing option at (nearly) the same rally point: same site,
+/// landing direction, circuit and leg, join point within [`MOVE_TOLERANCE_M`] and
+/// [`ALT_TOLERANCE_M`].
+fn same_option(a: &Choice, b: &Choice) -> bool {
+    let at = |p: &RallyPoint| LatLon::new(f64::from(p.lat_e7) * 1e-7, f64::from(p.lon_e7) * 1e-7);
+    a.site_id == b.site_id
+        && (a.landing_heading_deg - b.landing_heading_deg).abs() < 1.0
+        && a.circuit == b.circuit
+        && a.join == b.join
+        && distance_m(at(&a.point), at(&b.point)) <= MOVE_TOLERANCE_M
+        && (f64::from(a.point.alt_m) - f64::from(b.point.alt_m)).abs() <= ALT_TOLERANCE_M
+}
+
+/// Whether `uploaded` (the rally points the vehicle has) still stands for `fresh` (a new answer's
+/// reachable options, best first) with `rally` points: every uploaded option is still reachable
+/// at nearly the same point, none has fallen behind one ranked after it by more than
+/// [`HYSTERESIS_M`], no free slot could be filled, and no newcomer among the best `rally`
+/// beats the worst uploaded option by more than [`HYSTERESIS_M`].
+pub fn same_ranking(uploaded: &[Choice], fresh: &[Choice], rally: usize) -> bool {
+    let mut now_excess = Vec::with_capacity(uploaded.len());
+    for u in uploaded {
+        match fresh.iter().find(|f| same_option(u, f)) {
+            Some(f) => now_excess.push(f.excess_m),
+            None => return false,
+        }
+    }
+    let order_kept = now_excess.iter().enumerate().all(|(i, &e)| {
+        now_excess[i + 1..]
+            .iter()
+            .all(|&later| later - e <= HYSTERESIS_M)
+    });
+    if !order_kept {
+        return false;
+    }
+    if uploaded.len() < rally.min(fresh.len()) {
+        return false;
+    }
+    let worst = now_excess.iter().copied().fold(f64::INFINITY, f64::min);
+    fresh
+        .iter()
+        .take(rally)
+        .all(|f| uploaded.iter().any(|u| same_option(u, f)) || f.excess_m - worst <= HYSTERESIS_M)
+}
+
+/// The `rally` best of `answer`, as they are uploaded.
+pub fn best(answer: &Answer, rally: usize) -> Vec<Choice> {
+    answer.choices.iter().take(rally).cloned().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn option(site: &str, heading: f64, lat: f64, excess_m: f64) -> Choice {
+        Choice {
+            site_id: site.to_string(),
+            name: site.to_string(),
+            runway: "27".to_string(),
+            landing_heading_deg: heading,
+            circuit: "clockwise",
+            join: "base",
+            point: RallyPoint::new(lat, -1.33, 398.0),
+            excess_m,
+        }
+    }
+
+    #[test]
+    fn small_changes_keep_the_ranking_and_real_ones_do_not() {
+        let up = vec![
+            option("A", 268.0, 52.83, 3000.0),
+            option("A", 88.0, 52.84, 2400.0),
+        ];
+        // The same options, excess a little lower, points moved 11 m (0.0001° of latitude).
+        let fresh = vec![
+            option("A", 268.0, 52.8301, 2900.0),
+            option("A", 88.0, 52.8401, 2300.0),
+        ];
+        assert!(same_ranking(&up, &fresh, 5));
+        // A swap by less than the hysteresis is not a change; by more it is.
+        let swapped = |d: f64| {
+            vec![
+                option("A", 88.0, 52.84, 2400.0 + d),
+                option("A", 268.0, 52.83, 2400.0),
+            ]
+        };
+        assert!(same_ranking(&up, &swapped(HYSTERESIS_M - 1.0), 5));
+        assert!(!same_ranking(&up, &swapped(HYSTERESIS_M + 1.0), 5));
+        // An uploaded option no longer reachable (absent from the fresh list) is a change.
+        assert!(!same_ranking(&up, &fresh[..1], 5));
+        // A join point that moved 111 m (0.001° of latitude) is a change.
+        let moved = vec![
+            option("A", 268.0, 52.831, 3000.0),
+            option("A", 88.0, 52.84, 2400.0),
+        ];
+        assert!(!same_ranking(&up, &moved, 5));
+        // A newcomer fills a free slot at once.
+        let mut more = fresh.clone();
+        more.push(option("B", 90.0, 52.92, 100.0));
+        assert!(!same_ranking(&up, &more, 5));
+        // With no free slot a newcomer must beat the worst uploaded option by the hysteresis.
+        assert!(same_ranking(&up, &more, 2));
+        more.insert(0, option("C", 90.0, 52.95, 2300.0 + HYSTERESIS_M + 1.0));
+        assert!(!same_ranking(&up, &more, 2));
+        // Nothing uploaded and nothing reachable is the same.
+        assert!(same_ranking(&[], &[], 5));
+    }
+}
