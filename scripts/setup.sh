@@ -3,7 +3,8 @@
 # System: GDAL (DEM reading), SQLite, pkg-config, wrk (load tests), DejaVu fonts (PNG labels),
 # PostgreSQL (the shared catalogue; tests start a throwaway server with scripts/pg.sh) and nginx
 # (scripts/replicas.sh). Python venv: JSBSim and numpy
-# for the validation harness, matplotlib for its plots, openapi-spec-validator for the OpenAPI test.
+# for the validation harness, matplotlib for its plots, openapi-spec-validator for the OpenAPI test,
+# pymavlink for the MAVLink bridge's vehicle peer (tests/mavlink.rs).
 # Chromium, Node and puppeteer-core (tests/browser) for the cross-origin map-page test. Rust nightly and cargo-fuzz for scripts/fuzz.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,7 +25,7 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv"
   python3 -m venv .venv
 fi
-if ! .venv/bin/python -c "import jsbsim, numpy, matplotlib, pytest, openapi_spec_validator" >/dev/null 2>&1; then
+if ! .venv/bin/python -c "import jsbsim, numpy, matplotlib, pytest, openapi_spec_validator, pymavlink" >/dev/null 2>&1; then
   echo "setup: installing Python packages"
   .venv/bin/pip install -q -r tests/validation/requirements.txt
 fi
