@@ -5,7 +5,8 @@
 //! `reachmap serve` on the same catalogue); a wind change and a descent re-upload them, stale
 //! telemetry stops uploads, the engine-failure flag of HIGH_LATENCY2 gets a STATUSTEXT within
 //! one second, and malformed frames, an unknown system id, a vehicle with no aircraft mapping
-//! and a dropped connection are logged and counted while the bridge keeps running.
+//! and a dropped connection are logged and counted while the bridge keeps running; `--server`
+//! puts the vehicle in that server's fleet view.
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
@@ -19,6 +20,8 @@ use serde_json::{json, Value};
 
 /// The bridge's rally count in this test.
 const RALLY: usize = 5;
+/// The write key of the server whose fleet view the bridge pushes to.
+const API_KEY: &str = "s3cret";
 /// MAV_FRAME_GLOBAL_INT and MAV_CMD_NAV_RALLY_POINT, as the peer reports them.
 const FRAME_GLOBAL_INT: i64 = 5;
 const CMD_RALLY_POINT: i64 = 5100;
@@ -310,6 +313,7 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
     let server = format!("http://127.0.0.1:{http_port}");
     let _serve = Killed(
         reachmap()
+            .env("REACHMAP_API_KEY", API_KEY)
             .args(["serve", "--bind", &format!("127.0.0.1:{http_port}"), "--db"])
             .arg(&db)
             .stderr(Stdio::null())
@@ -344,6 +348,8 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
                 "2",
             ])
             .args(["--metrics-bind", &format!("127.0.0.1:{metrics_port}")])
+            .args(["--server", &server])
+            .env("REACHMAP_API_KEY", API_KEY)
             .stderr(std::fs::File::create(&log_path).unwrap())
             .spawn()
             .unwrap(),
@@ -367,6 +373,16 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
     };
     peer.send(s1.command(1, true));
     let r1 = peer.upload_of(&server, &s1);
+    // --server: the same state is in the server's fleet view as mavlink-1.
+    let fleet: Value = wait_until("mavlink-1 in the fleet", Duration::from_secs(30), || {
+        get(&format!("{server}/v1/fleet/mavlink-1")).and_then(|b| serde_json::from_str(&b).ok())
+    });
+    assert_eq!(
+        fleet["report"]["lat"].as_f64(),
+        Some(f64::from(s1.lat_e7) * 1e-7),
+        "{fleet}"
+    );
+    assert_eq!(fleet["report"]["aircraft"], "c182", "{fleet}");
 
     // The same state for 3 s: no new upload (nothing changed).
     let quiet = peer.during(Duration::from_secs(3));
@@ -452,6 +468,7 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
         ("link_up_total", 2.0),
         ("rally_uploads_total{outcome=\"accepted\"}", 4.0),
         ("statustexts_total{occasion=\"engine_failed\"}", 1.0),
+        ("fleet_pushes_total{outcome=\"ok\"}", 1.0),
     ] {
         assert!(counter(&m, key) >= at_least, "{key} < {at_least}: {m:?}");
     }

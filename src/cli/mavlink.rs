@@ -72,6 +72,11 @@ pub struct MavlinkArgs {
     /// Serve the bridge's counters on GET /metrics here (Prometheus text), e.g. 127.0.0.1:9108.
     #[arg(long)]
     pub metrics_bind: Option<SocketAddr>,
+    /// Push each vehicle's state to this reachmap server's fleet view
+    /// (PUT /v1/fleet/mavlink-<system id>, write key from REACHMAP_API_KEY), e.g.
+    /// http://127.0.0.1:8080.
+    #[arg(long)]
+    pub server: Option<String>,
     /// Log line format: plain or json.
     #[arg(long)]
     pub log_format: Option<LogFormat>,
@@ -109,6 +114,13 @@ pub fn run(args: MavlinkArgs) -> Result<(), CliError> {
             "--stale-s {} is outside the allowed range (0, {MAX_STALE_S}]",
             args.stale_s
         )));
+    }
+    if let Some(url) = &args.server {
+        if !(url.starts_with("http://") && url.len() > "http://".len()) {
+            return Err(CliError::usage(format!(
+                "--server {url} is not an http://HOST[:PORT] URL"
+            )));
+        }
     }
     if args.system_id == 0 {
         return Err(CliError::usage(
@@ -199,6 +211,7 @@ pub fn run(args: MavlinkArgs) -> Result<(), CliError> {
         rate_hz: args.rate_hz,
         stale: Duration::from_secs_f64(args.stale_s),
         system_id: args.system_id,
+        server: args.server,
     };
     crate::mavlink::run(bridge, Arc::new(state), metrics).map_err(|e| {
         CliError::usage(format!(

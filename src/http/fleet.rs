@@ -88,7 +88,7 @@ impl Report {
     }
 
     /// The report as `GET /v1/reach` query parameters.
-    fn pairs(&self) -> Vec<(String, String)> {
+    pub fn pairs(&self) -> Vec<(String, String)> {
         let mut pairs = vec![
             ("lat".to_string(), self.lat.to_string()),
             ("lon".to_string(), self.lon.to_string()),

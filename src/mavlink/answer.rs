@@ -1,11 +1,13 @@
 //! From a vehicle's fresh telemetry to its ranked rally points: the state is asked as a
 //! `GET /v1/reach` query of the service's own code ([`crate::http::reach::answer`]: a constant
-//! wind is solved exactly, calm from the `calm` wind case's tables), and the reachable options,
+//! wind is solved exactly, calm from the `calm` wind case's tables), made of the same fleet
+//! [`Report`] `--server` is sent, and the reachable options,
 //! best first, become rally points at their circuit join points. [`same_ranking`] is the
 //! hysteresis that keeps a set from being uploaded again for changes that do not matter.
 
 use crate::flight::numeric::stop::NeverStop;
 use crate::geodesy::{distance_m, LatLon};
+use crate::http::fleet::Report;
 use crate::http::reach::{ReachSite, MAX_LIMIT};
 use crate::http::state::AppState;
 
@@ -67,51 +69,43 @@ pub enum AnswerError {
     UnknownAircraft(String),
 }
 
-/// The `GET /v1/reach` query of `snap` for `aircraft`, asking for `limit` options; the airspeed
-/// only if given.
-pub fn query(
-    aircraft: &str,
-    snap: &Snapshot,
-    eas_mps: Option<f64>,
-    limit: usize,
-) -> Vec<(String, String)> {
-    let p = &snap.position;
-    let mut q = vec![
-        ("lat".to_string(), p.lat_deg.to_string()),
-        ("lon".to_string(), p.lon_deg.to_string()),
-        ("alt_m".to_string(), p.alt_m.to_string()),
-        ("heading_deg".to_string(), p.heading_deg.to_string()),
-        ("aircraft".to_string(), aircraft.to_string()),
-        ("limit".to_string(), limit.to_string()),
-    ];
-    if snap.wind.speed_mps > 0.0 {
-        q.push((
-            "wind".to_string(),
-            format!("{}/{}mps", snap.wind.from_deg, snap.wind.speed_mps),
-        ));
-    }
-    if let Some(v) = eas_mps {
-        q.push(("eas_mps".to_string(), v.to_string()));
-    }
-    q
-}
-
-/// The ranked reachable options of `snap` for `aircraft`, `rally` of them and a few runners-up.
-/// An airspeed outside the polar's speed range is left out (the answer then starts at the speed
-/// to fly). Blocking: milliseconds per option solved exactly.
-pub fn answer(
+/// The fleet report of `snap` for `aircraft` at `time_s` (Unix seconds): what `--server` is
+/// sent and, as its `GET /v1/reach` parameters, what is asked. An airspeed outside the polar's
+/// speed range is left out (the answer then starts at the speed to fly); calm is the `calm`
+/// wind case.
+pub fn report(
     state: &AppState,
     aircraft: &str,
     snap: &Snapshot,
-    rally: usize,
-) -> Result<Answer, AnswerError> {
+    time_s: f64,
+) -> Result<Report, AnswerError> {
     let profile = state
         .aircraft(aircraft)
         .ok_or_else(|| AnswerError::UnknownAircraft(aircraft.to_string()))?;
     let (lo, hi) = profile.polar.speed_range_eas(1.0);
-    let eas_mps = snap.eas_mps.filter(|v| (lo..=hi).contains(v));
-    let limit = (rally + RUNNERS_UP).min(MAX_LIMIT);
-    let pairs = query(aircraft, snap, eas_mps, limit);
+    let p = &snap.position;
+    Ok(Report {
+        lat: p.lat_deg,
+        lon: p.lon_deg,
+        alt_m: p.alt_m,
+        heading_deg: p.heading_deg,
+        aircraft: aircraft.to_string(),
+        eas_mps: snap.eas_mps.filter(|v| (lo..=hi).contains(v)),
+        wind: (snap.wind.speed_mps > 0.0)
+            .then(|| format!("{}/{}mps", snap.wind.from_deg, snap.wind.speed_mps)),
+        wind_case: None,
+        time: time_s.into(),
+    })
+}
+
+/// The ranked reachable options of `report`, `rally` of them and a few runners-up. Blocking:
+/// milliseconds per option solved exactly.
+pub fn answer(state: &AppState, report: &Report, rally: usize) -> Result<Answer, AnswerError> {
+    let mut pairs = report.pairs();
+    pairs.push((
+        "limit".to_string(),
+        (rally + RUNNERS_UP).min(MAX_LIMIT).to_string(),
+    ));
     let response = crate::http::reach::answer(pairs, state, &NeverStop).map_err(|e| {
         let p = e.to_problem();
         let params: Vec<String> = p
@@ -135,7 +129,7 @@ pub fn answer(
     Ok(Answer {
         choices,
         solver: response.solver,
-        used_airspeed: eas_mps.is_some(),
+        used_airspeed: report.eas_mps.is_some(),
     })
 }
 

@@ -3,13 +3,14 @@
 //! (so a slow answer never delays a message), and each answer that changes the ranked set
 //! (past the hysteresis of [`same_ranking`]) starts an upload and a STATUSTEXT. The bridge
 //! sends a HEARTBEAT every second as an onboard computer (MAV_TYPE_ONBOARD_CONTROLLER,
-//! component 191), so `udpout` peers learn its address.
+//! component 191), so `udpout` peers learn its address. With `--server` each answered state
+//! is also pushed to that server's fleet view ([`super::fleet_push`]).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavMessage, MavMissionResult, MavMissionType, MavModeFlag, MavState, MavType,
@@ -18,6 +19,7 @@ use mavlink::dialects::ardupilotmega::{
 use mavlink::{MavHeader, Message};
 
 use super::answer::{self, best, same_ranking, Answer, AnswerError, Choice};
+use super::fleet_push::FleetPush;
 use super::frame::{self, Decoded};
 use super::link::{Endpoint, Link, LinkEvent};
 use super::metrics::{inc, Metrics};
@@ -52,6 +54,8 @@ pub struct Config {
     pub stale: Duration,
     /// The bridge's own system id.
     pub system_id: u8,
+    /// A reachmap server whose fleet view each vehicle state is pushed to.
+    pub server: Option<String>,
 }
 
 enum Event {
@@ -100,7 +104,11 @@ pub fn run(config: Config, state: Arc<AppState>, metrics: Arc<Metrics>) -> io::R
             let _ = link_tx.send(Event::Link(e));
         }),
     )?;
-    let jobs = spawn_solver(state, config.rally, tx);
+    let fleet = config
+        .server
+        .as_deref()
+        .map(|url| FleetPush::start(url, state.config.api_key.clone(), metrics.clone()));
+    let jobs = spawn_solver(state, config.rally, fleet, tx);
     tracing::info!(link = %config.endpoint, system_id = config.system_id, rally = config.rally,
         rate_hz = config.rate_hz, stale_s = config.stale.as_secs_f64(), "MAVLink bridge started");
     let mut bridge = Bridge {
@@ -117,12 +125,27 @@ pub fn run(config: Config, state: Arc<AppState>, metrics: Arc<Metrics>) -> io::R
     bridge.run(rx)
 }
 
-/// The thread that answers: one job at a time, each answer sent back as an event.
-fn spawn_solver(state: Arc<AppState>, rally: usize, events: Sender<Event>) -> Sender<Job> {
+/// The thread that answers: one job at a time, each answer sent back as an event; each job's
+/// report is pushed to the fleet view first if `fleet` is given.
+fn spawn_solver(
+    state: Arc<AppState>,
+    rally: usize,
+    fleet: Option<FleetPush>,
+    events: Sender<Event>,
+) -> Sender<Job> {
     let (tx, rx) = mpsc::channel::<Job>();
     std::thread::spawn(move || {
         for job in rx {
-            let result = answer::answer(&state, &job.aircraft, &job.snapshot, rally);
+            let time_s = SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .map_or(0.0, |d| d.as_secs_f64());
+            let result =
+                answer::report(&state, &job.aircraft, &job.snapshot, time_s).and_then(|report| {
+                    if let Some(f) = &fleet {
+                        f.push(job.system, report.clone());
+                    }
+                    answer::answer(&state, &report, rally)
+                });
             if events
                 .send(Event::Answered {
                     system: job.system,

@@ -37,6 +37,8 @@ pub struct Metrics {
     pub link_down: AtomicU64,
     /// Times the link was (re)established.
     pub link_up: AtomicU64,
+    /// Pushes to the fleet view (`--server`) by outcome (`ok`, `failed`).
+    pub fleet_pushes: Labelled,
 }
 
 /// A counter per label value.
@@ -113,7 +115,7 @@ impl Metrics {
         for (name, help, c) in plain {
             counter(&mut out, name, help, &[("", c.load(Ordering::Relaxed))], "");
         }
-        let labelled: [(&str, &str, &str, &Labelled); 4] = [
+        let labelled: [(&str, &str, &str, &Labelled); 5] = [
             (
                 "malformed_frames",
                 "received bytes that were not a good frame",
@@ -137,6 +139,12 @@ impl Metrics {
                 "STATUSTEXTs sent",
                 "occasion",
                 &self.statustexts,
+            ),
+            (
+                "fleet_pushes",
+                "pushes to the fleet view by outcome",
+                "outcome",
+                &self.fleet_pushes,
             ),
         ];
         for (name, help, label, c) in labelled {

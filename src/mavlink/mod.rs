@@ -7,10 +7,12 @@
 //! One file per concern: [`link`] (connection and reconnection), [`frame`] (framing and the
 //! malformed-input count), [`telemetry`] (each vehicle's inputs and their ages), [`answer`]
 //! (the reach query and the hysteresis), [`upload`] (the mission-upload state machine),
-//! [`statustext`], [`metrics`], and [`bridge`] (the loop that ties them together).
+//! [`statustext`], [`metrics`], [`fleet_push`] (`--server`), and [`bridge`] (the loop that ties
+//! them together).
 
 pub mod answer;
 pub mod bridge;
+pub mod fleet_push;
 pub mod frame;
 pub mod link;
 pub mod metrics;
