@@ -104,7 +104,7 @@ impl Decoder {
                     message,
                     len,
                 } => {
-                    out.push(Decoded::Message(header, Box::new(message)));
+                    out.push(Decoded::Message(header, message));
                     at += len;
                 }
             }
@@ -127,7 +127,7 @@ enum Frame {
     },
     Good {
         header: MavHeader,
-        message: MavMessage,
+        message: Box<MavMessage>,
         len: usize,
     },
 }
@@ -178,7 +178,7 @@ fn frame(b: &[u8]) -> Frame {
                 component_id,
                 sequence,
             },
-            message,
+            message: Box::new(message),
             len,
         },
         Err(_) => Frame::Bad(Malformed::Payload),

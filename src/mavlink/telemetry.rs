@@ -136,10 +136,8 @@ impl Telemetry {
                     );
                 }
             }
-            MavMessage::VFR_HUD(m) => {
-                if m.airspeed.is_finite() && m.airspeed >= 0.0 {
-                    self.airspeed = timed(f64::from(m.airspeed), now, "VFR_HUD");
-                }
+            MavMessage::VFR_HUD(m) if m.airspeed.is_finite() && m.airspeed >= 0.0 => {
+                self.airspeed = timed(f64::from(m.airspeed), now, "VFR_HUD");
             }
             MavMessage::WIND(m) => {
                 if let Some(w) = wind(f64::from(m.direction), f64::from(m.speed)) {

@@ -72,7 +72,7 @@ pub enum Outcome {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Step {
     /// Send this message.
-    Send(MavMessage),
+    Send(Box<MavMessage>),
     /// Nothing to do yet.
     Wait,
     /// The upload is over.
@@ -124,7 +124,7 @@ impl Upload {
     }
 
     /// Messages sent again so far.
-    pub fn resends(&self) -> u32 {
+    pub fn total_resends(&self) -> u32 {
         self.total_resends
     }
 
@@ -181,7 +181,7 @@ impl Upload {
         self.resends += 1;
         self.total_resends += 1;
         self.last_at = now;
-        Step::Send(self.last.clone())
+        Step::Send(Box::new(self.last.clone()))
     }
 }
 
@@ -260,14 +260,17 @@ mod tests {
         let mut t = t0;
         for _ in 0..MAX_RESENDS {
             t += RESEND_AFTER;
-            assert_eq!(up.on_tick(t), Step::Send(count.clone()));
+            assert_eq!(up.on_tick(t), Step::Send(Box::new(count.clone())));
         }
         t += RESEND_AFTER;
         assert_eq!(up.on_tick(t), Step::Done(Outcome::TimedOut));
-        assert_eq!(up.resends(), MAX_RESENDS);
+        assert_eq!(up.total_resends(), MAX_RESENDS);
         // A request restarts the count and becomes the message resent.
         let (mut up, _) = Upload::start(T, points(), t0);
         let item = up.on_request(1, t0 + RESEND_AFTER).unwrap();
-        assert_eq!(up.on_tick(t0 + RESEND_AFTER * 2), Step::Send(item));
+        assert_eq!(
+            up.on_tick(t0 + RESEND_AFTER * 2),
+            Step::Send(Box::new(item))
+        );
     }
 }
