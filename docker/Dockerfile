@@ -19,6 +19,7 @@ COPY crates ./crates
 COPY benches ./benches
 COPY src ./src
 COPY migrations ./migrations
+COPY web ./web
 RUN cargo build --release --locked --bin reachmap
 
 FROM debian:bookworm-slim AS runtime

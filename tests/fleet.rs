@@ -25,6 +25,17 @@ struct Server {
 impl Server {
     /// A server over a fresh catalogue in `dir` holding EGNX 09/27, with `layer`'s settings.
     fn start(dir: &tempfile::TempDir, layer: ConfigLayer, dem: Option<&str>) -> Server {
+        let s = Self::start_empty(dir, layer, dem);
+        let rwy = json!({"source_id": "egnx", "name": "East Midlands 09/27", "kind": "runway",
+            "surface": "paved",
+            "ends": [{"ident": "09", "lat_deg": 52.830601, "lon_deg": -1.349570, "elevation_m": 93.0},
+                     {"ident": "27", "lat_deg": 52.831402, "lon_deg": -1.306670, "elevation_m": 93.0}]});
+        assert_eq!(send("POST", &s.url("/v1/sites"), Some(KEY), &rwy).0, 201);
+        s
+    }
+
+    /// A server over the catalogue in `dir` as it is.
+    fn start_empty(dir: &tempfile::TempDir, layer: ConfigLayer, dem: Option<&str>) -> Server {
         let cfg: Config = ConfigLayer {
             api_key: Some(KEY.into()),
             db_path: Some(dir.path().join("catalogue.db")),
@@ -67,17 +78,11 @@ impl Server {
             })
         });
         let addr = addr_rx.recv_timeout(Duration::from_secs(300)).unwrap();
-        let s = Server {
+        Server {
             base: format!("http://{addr}"),
             state,
             stop: Some(stop_tx),
-        };
-        let rwy = json!({"source_id": "egnx", "name": "East Midlands 09/27", "kind": "runway",
-            "surface": "paved",
-            "ends": [{"ident": "09", "lat_deg": 52.830601, "lon_deg": -1.349570, "elevation_m": 93.0},
-                     {"ident": "27", "lat_deg": 52.831402, "lon_deg": -1.306670, "elevation_m": 93.0}]});
-        assert_eq!(send("POST", &s.url("/v1/sites"), Some(KEY), &rwy).0, 201);
-        s
+        }
     }
 
     fn url(&self, path: &str) -> String {
@@ -515,4 +520,159 @@ fn a_client_that_reads_too_slowly_is_told_what_it_missed_and_never_blocks_the_se
     }
     assert!(missed > 0, "no lag reported after {seen} events");
     assert_eq!(s.state.fleet.len(), 50);
+}
+
+/// The number a displayed length or speed starts with ("12,704 ft" → 12704).
+fn shown(text: &str) -> f64 {
+    let number: String = text
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || matches!(c, ',' | '.' | '-'))
+        .filter(|c| *c != ',')
+        .collect();
+    number
+        .parse()
+        .unwrap_or_else(|_| panic!("no number in {text:?}"))
+}
+
+#[test]
+fn the_dashboard_shows_the_fleet_in_headless_chromium() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("catalogue.db");
+    let sites = concat!(env!("CARGO_MANIFEST_DIR"), "/data/sites/ema.geojson");
+    let import = std::process::Command::new(env!("CARGO_BIN_EXE_reachmap"))
+        .args(["import", "geojson", sites, "--db"])
+        .arg(&db)
+        .output()
+        .unwrap();
+    assert!(
+        import.status.success(),
+        "{}",
+        String::from_utf8_lossy(&import.stderr)
+    );
+    let s = Server::start_empty(&dir, ConfigLayer::default(), None);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/browser/dashboard.mjs");
+    // REACHMAP_SCREENSHOTS=DIR also writes the README's screenshots there.
+    let out = std::process::Command::new("node")
+        .arg(script)
+        .arg(&s.base)
+        .arg(KEY)
+        .args(std::env::var_os("REACHMAP_SCREENSHOTS"))
+        .output()
+        .unwrap_or_else(|e| panic!("node: {e} (run scripts/setup.sh)"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_str(stdout.lines().last().unwrap_or("")).unwrap();
+    assert_eq!(r["errors"], json!([]), "{r}");
+    // Each layer changes the picture: the tiles most of it, the five runways some dozens of
+    // pixels, the land (under everything) most of it.
+    let share = |layer: &str| {
+        let p = &r["pixels"][layer];
+        (
+            p["differing"].as_f64().unwrap(),
+            p["pixels"].as_f64().unwrap(),
+        )
+    };
+    let (tiles, n) = share("tiles");
+    assert!(tiles > 0.3 * n, "{r}");
+    let (sites, _) = share("sites");
+    assert!(sites > 30.0, "{r}");
+    let (base, n) = share("base");
+    assert!(base > 0.3 * n, "{r}");
+    assert!(r["appear_ms"].as_f64().unwrap() < 2000.0, "{r}");
+    // The best option after a click is GET /v1/reach's for the same state.
+    let q = &r["query"];
+    let direct = get(&s.url(&format!(
+        "/v1/reach?lat={}&lon={}&alt_m={}&heading_deg={}&aircraft={}&eas_mps={}",
+        q["lat"], q["lon"], q["alt_m"], q["heading_deg"], "c182", q["eas_mps"]
+    )))
+    .1;
+    let best = &direct["sites"][0];
+    assert_eq!(r["best"]["site_id"], best["site_id"], "{r}");
+    assert_eq!(
+        r["best"]["landing_heading_deg"],
+        best["landing_heading_deg"]
+    );
+    let excess = best["excess_after_margins_m"].as_f64().unwrap();
+    assert_eq!(r["best"]["excess_m"].as_f64(), Some(excess));
+    // The unit toggles change the numbers shown: m to ft, m/s to kt.
+    let text = |k: &str| r[k].as_str().unwrap().to_string();
+    assert_eq!(
+        shown(r["best"]["excess_text"].as_str().unwrap()),
+        excess.round()
+    );
+    assert!(r["best"]["excess_text"].as_str().unwrap().ends_with(" m"));
+    assert_eq!(shown(&text("excess_text_ft")), (excess / 0.3048).round());
+    assert!(text("excess_text_ft").ends_with(" ft"), "{r}");
+    assert_eq!(text("list_excess_ft"), text("excess_text_ft"));
+    assert_eq!(r["best"]["speed_text"], "55.0 m/s");
+    assert_eq!(
+        shown(&text("speed_text_kt")),
+        (55.0 / (1852.0 / 3600.0) as f64).round()
+    );
+    // A vehicle whose report is older than the stale age is greyed; a current one is not.
+    assert!(
+        r["stale"]["class"].as_str().unwrap().contains("stale"),
+        "{r}"
+    );
+    assert!(
+        r["stale"]["opacity"]
+            .as_str()
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
+            < 1.0
+    );
+    assert!(!r["fresh_class"].as_str().unwrap().contains("stale"));
+    // The URL keeps the view: the selected vehicle and the units.
+    let hash = text("hash");
+    assert!(
+        hash.contains("v=G-TEST") && hash.contains("len=ft") && hash.contains("map="),
+        "{hash}"
+    );
+}
+
+#[test]
+fn the_dashboard_and_its_files_are_served_from_the_binary() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start_empty(&dir, ConfigLayer::default(), None);
+    let page = ureq::get(&s.url("/")).call().unwrap();
+    assert!(page.content_type().starts_with("text/html"));
+    let html = page.into_string().unwrap();
+    // Every file the page names is served; nothing comes from another origin.
+    for name in ["maplibre-gl.css", "app.css", "app.js"] {
+        assert!(html.contains(&format!("/web/{name}")), "{name}");
+    }
+    assert!(!html.contains("http://") && !html.contains("https://"));
+    for (name, media) in [
+        ("app.js", "text/javascript"),
+        ("maplibre-gl.mjs", "text/javascript"),
+        ("maplibre-gl-worker.mjs", "text/javascript"),
+        ("countries-50m.geojson", "application/geo+json"),
+        ("maplibre-gl-LICENSE.txt", "text/plain"),
+    ] {
+        let r = ureq::get(&s.url(&format!("/web/{name}"))).call().unwrap();
+        assert_eq!(r.status(), 200);
+        assert_eq!(r.content_type(), media, "{name}");
+    }
+    let countries: Value = ureq::get(&s.url("/web/countries-50m.geojson"))
+        .call()
+        .unwrap()
+        .into_json()
+        .unwrap();
+    let names: Vec<&str> = countries["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|f| f["properties"]["name"].as_str())
+        .collect();
+    assert!(
+        names.contains(&"United Kingdom") && names.len() > 200,
+        "{}",
+        names.len()
+    );
+    assert_eq!(get(&s.url("/web/nosuch.js")).0, 404);
 }

@@ -28,6 +28,7 @@ pub mod server;
 pub mod sites;
 pub mod state;
 pub mod tiles;
+pub mod web;
 pub mod wind_cases;
 pub mod wmts;
 
@@ -69,6 +70,7 @@ pub fn routes() -> Router<Arc<AppState>> {
         .merge(contours::router())
         .merge(wmts::router())
         .merge(fleet::router())
+        .merge(web::router())
 }
 
 /// Wrap `routes` (plus a problem+json 404 fallback) in the service's middleware stack, configured

@@ -12,6 +12,7 @@ use super::state::AppState;
 use super::wind_cases;
 use super::{
     aircraft, contours, error, fleet, footprint, health, raster, reach, reach_height, sites, tiles,
+    web,
 };
 use crate::situation::Interval;
 use axum::extract::State;
@@ -59,6 +60,8 @@ use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
         fleet::show,
         fleet::remove,
         fleet::stream,
+        web::index,
+        web::file,
     ),
     components(schemas(error::Problem, error::InvalidParam)),
     modifiers(&BearerKey),
@@ -68,6 +71,7 @@ use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
         (name = "aircraft", description = "aircraft profiles"),
         (name = "reach", description = "reachable landing sites"),
         (name = "sites", description = "the landing-site catalogue (GeoJSON)"),
+        (name = "dashboard", description = "the fleet dashboard page and its files"),
         (name = "fleet", description = "live vehicles, their reach, and its event stream"),
         (name = "tiles", description = "maps of the reachable height: XYZ tiles, TileJSON, raster"),
     )
