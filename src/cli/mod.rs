@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 pub mod circuit;
 pub mod db;
 pub mod dem_arg;
+pub mod fleet;
 pub mod flight_args;
 pub mod footprint;
 pub mod footprint_png;
@@ -51,6 +52,8 @@ pub enum Command {
     Raster(raster::RasterArgs),
     /// MAVLink bridge: vehicles' telemetry in, reachable landing sites out as rally points.
     Mavlink(mavlink::MavlinkArgs),
+    /// The live fleet: simulated aircraft reporting to a server.
+    Fleet(fleet::FleetArgs),
 }
 
 /// A CLI failure, mapped to the process exit code.
@@ -91,5 +94,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Polar(a) => polar::run(&a),
         Command::Raster(a) => raster::run(&a),
         Command::Mavlink(args) => mavlink::run(args),
+        Command::Fleet(a) => fleet::run(&a),
     }
 }
