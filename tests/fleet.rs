@@ -611,7 +611,7 @@ fn the_dashboard_shows_the_fleet_in_headless_chromium() {
     assert_eq!(r["best"]["speed_text"], "55.0 m/s");
     assert_eq!(
         shown(&text("speed_text_kt")),
-        (55.0 / (1852.0 / 3600.0) as f64).round()
+        (55.0_f64 / (1852.0 / 3600.0)).round()
     );
     // A vehicle whose report is older than the stale age is greyed; a current one is not.
     assert!(

@@ -11,6 +11,7 @@ const JOIN_HEIGHT_M = { final: 152.4, base: 304.8, downwind: 609.6 };
 // Footprints are fetched for every vehicle while the fleet is this small, else only for the
 // selected one; each at most once per FOOTPRINT_EVERY_MS (they are solved exactly).
 const FOOTPRINT_ALL_UP_TO = 20;
+const FOOTPRINTS_AT_ONCE = 2;
 const FOOTPRINT_EVERY_MS = 10000;
 const LABEL_MIN_ZOOM = 11;
 const SITES_MIN_ZOOM = 5;
@@ -231,6 +232,7 @@ function upsert(view) {
 }
 
 // ---------- footprints ----------
+let footprintsInFlight = 0;
 function wantsFootprint(id) {
   return state.vehicles.size <= FOOTPRINT_ALL_UP_TO || id === state.selected;
 }
@@ -239,6 +241,8 @@ async function footprintSoon(id) {
   const known = state.footprints.get(id);
   if (!entry || !wantsFootprint(id) || !entry.view.reach || !entry.view.reach.best) return;
   if (known && (known.busy || performance.now() - known.at < FOOTPRINT_EVERY_MS)) return;
+  // At most FOOTPRINTS_AT_ONCE in flight: the others are asked for on a later tick.
+  if (footprintsInFlight >= FOOTPRINTS_AT_ONCE) return;
   const r = entry.view.report;
   const best = entry.view.reach.best;
   // Drawn at the elevation of the vehicle's best landing site (its join altitude less the leg's height).
@@ -250,13 +254,17 @@ async function footprintSoon(id) {
   if (r.wind_case) q.set('wind_case', r.wind_case);
   if (r.eas_mps != null) q.set('eas_mps', r.eas_mps);
   state.footprints.set(id, { at: performance.now(), busy: true, feature: known && known.feature, time: known && known.time });
+  footprintsInFlight += 1;
   try {
     const resp = await fetch(`/v1/footprint?${q}`);
     const feature = resp.ok ? await resp.json() : null;
-    state.footprints.set(id, { at: performance.now(), busy: false, feature, time: r.time });
+    // A refused footprint keeps the previous one, drawn as not current.
+    state.footprints.set(id, { at: performance.now(), busy: false, feature: feature || (known && known.feature),
+      time: feature ? r.time : known && known.time });
   } catch (_) {
     state.footprints.set(id, { at: performance.now(), busy: false, feature: known && known.feature });
   }
+  footprintsInFlight -= 1;
   renderSoon();
 }
 
@@ -360,7 +368,9 @@ function renderMap() {
     }
     const fp = state.footprints.get(v.id);
     if (fp && fp.feature && fp.feature.geometry) {
-      footprints.push({ type: 'Feature', properties: { id: v.id, stale: stale || fp.time !== v.report.time }, geometry: fp.feature.geometry });
+      // Greyed when the vehicle is stale or the footprint is older than its refresh allows.
+      const old = performance.now() - fp.at > 1.5 * FOOTPRINT_EVERY_MS;
+      footprints.push({ type: 'Feature', properties: { id: v.id, stale: stale || old }, geometry: fp.feature.geometry });
     }
   }
   map.getSource('vehicles').setData({ type: 'FeatureCollection', features: vehicles });
@@ -456,5 +466,8 @@ const showUnits = () => { lenButton.textContent = state.len; speedButton.textCon
 lenButton.addEventListener('click', () => { state.len = state.len === 'm' ? 'ft' : 'm'; showUnits(); writeHash(); render(); });
 speedButton.addEventListener('click', () => { state.speed = state.speed === 'kt' ? 'mps' : 'kt'; showUnits(); writeHash(); render(); });
 showUnits();
-// Ages grow and vehicles turn stale between events.
-setInterval(renderSoon, 1000);
+// Ages grow and vehicles turn stale between events; footprints not fetched yet are asked for.
+setInterval(() => {
+  for (const id of state.vehicles.keys()) footprintSoon(id);
+  renderSoon();
+}, 1000);

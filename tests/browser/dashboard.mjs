@@ -46,13 +46,17 @@ try {
   await page.goto(`${base}/#map=10/52.86/-1.33`);
   await page.waitForFunction('window.dashboard && window.dashboard.loaded && window.dashboard.state.snapshot',
     { timeout: 120000 });
-  const settle = () => page.waitForFunction(
-    'window.dashboard.map.loaded() && window.dashboard.map.areTilesLoaded() && !window.dashboard.map.isMoving()',
-    { timeout: 120000 }).then(() => page.evaluate(() => new Promise((r) => {
-    const m = window.dashboard.map;
-    m.once('idle', () => r());
-    m.triggerRepaint();
-  })));
+  // Settled: the base map, tile and site sources loaded and the camera still (the fleet's own
+  // sources change every second, so the map as a whole need never be idle), then two frames.
+  const settle = async () => {
+    await page.waitForFunction(() => {
+      const m = window.dashboard.map;
+      return !m.isMoving() && ['countries', 'reach', 'sites', 'runways']
+        .every((s) => m.getSource(s) && m.isSourceLoaded(s));
+    }, { timeout: 120000 });
+    await new Promise((r) => setTimeout(r, 800));
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  };
   await page.waitForFunction('window.dashboard.state.sites.size > 0', { timeout: 60000 });
   await settle();
 
@@ -142,12 +146,13 @@ try {
 
   if (shots) {
     // The fleet over the East Midlands with footprints, then zoomed in with the runway labels.
-    await page.evaluate(() => window.dashboard.map.jumpTo({ center: [-1.3, 52.87], zoom: 9.3 }));
+    await page.evaluate(() => window.dashboard.map.jumpTo({ center: [-1.22, 52.93], zoom: 8.7 }));
+    await new Promise((r) => setTimeout(r, 3000));
     await page.waitForFunction(() => [...window.dashboard.state.footprints.values()].every((f) => !f.busy), { timeout: 120000 });
     await settle();
     writeFileSync(`${shots}/dashboard_fleet.png`, await page.screenshot());
     await page.click('#list li[data-id="G-TEST"]');
-    await page.evaluate(() => window.dashboard.map.jumpTo({ center: [-1.325, 52.845], zoom: 12.2 }));
+    await page.evaluate(() => window.dashboard.map.jumpTo({ center: [-1.33, 52.845], zoom: 11.4 }));
     await page.waitForFunction(() => document.querySelectorAll('.rwy-label').length > 0, { timeout: 30000 });
     await settle();
     writeFileSync(`${shots}/dashboard_zoom.png`, await page.screenshot());
