@@ -849,13 +849,32 @@ impl SqliteStore {
                 })?;
             }
         }
+        // refinery reads the applied versions outside its write transaction, and switching a new
+        // file to WAL needs it to itself, so two processes opening a new file at once would clash;
+        // an exclusive lock on the folder (not on the file, whose POSIX locks SQLite owns) makes
+        // the second wait and find the work done.
+        let folder = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let lock = std::fs::File::open(folder)
+            .and_then(|dir| dir.lock().map(|()| dir))
+            .map_err(|e| StoreError::Open {
+                path: path.to_path_buf(),
+                source: rusqlite::Error::InvalidPath(PathBuf::from(format!(
+                    "cannot lock {} while migrating: {e}",
+                    folder.display()
+                ))),
+            })?;
         let conn = Connection::open(path).map_err(|source| StoreError::Open {
             path: path.to_path_buf(),
             source,
         })?;
         conn.busy_timeout(Duration::from_secs(10))?;
         let _mode: String = conn.query_row("PRAGMA journal_mode=WAL", [], |r| r.get(0))?;
-        Self::migrated(conn)
+        let migrated = Self::migrated(conn);
+        drop(lock);
+        migrated
     }
 
     /// The problems `PRAGMA quick_check` finds (b-tree and page structure, not index contents);
