@@ -15,11 +15,17 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 const KEY: &str = "s3cret";
 
+/// Held by every running [`Server`]: the tests of this file run one server at a time, so the
+/// dashboard's 2 s appearance bar is measured against one server, not against the other tests'
+/// solver work on the same two cores.
+static ONE_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// A server on its own runtime in a background thread, stopped when dropped.
 struct Server {
     base: String,
     state: Arc<AppState>,
     stop: Option<tokio::sync::oneshot::Sender<()>>,
+    _alone: std::sync::MutexGuard<'static, ()>,
 }
 
 impl Server {
@@ -36,6 +42,7 @@ impl Server {
 
     /// A server over the catalogue in `dir` as it is.
     fn start_empty(dir: &tempfile::TempDir, layer: ConfigLayer, dem: Option<&str>) -> Server {
+        let alone = ONE_SERVER.lock().unwrap_or_else(|p| p.into_inner());
         let cfg: Config = ConfigLayer {
             api_key: Some(KEY.into()),
             db_path: Some(dir.path().join("catalogue.db")),
@@ -82,6 +89,7 @@ impl Server {
             base: format!("http://{addr}"),
             state,
             stop: Some(stop_tx),
+            _alone: alone,
         }
     }
 
