@@ -7,6 +7,7 @@
 //! point and raster resources.
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use axum::extract::{Path, State};
 use axum::http::request::Parts;
@@ -106,6 +107,10 @@ pub const ENCODING: Param = Param::query(
 
 /// The query parameters of the TileJSON route.
 pub const TILEJSON_QUERY: &[Param] = &[ENCODING];
+
+/// `Server-Timing` of a tile (W3C Server Timing): milliseconds spent sampling the field and
+/// encoding the PNG when it was rendered, or `cache;desc=hit` when it came from the tile cache.
+const SERVER_TIMING: header::HeaderName = header::HeaderName::from_static("server-timing");
 
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
@@ -292,27 +297,38 @@ pub async fn tile(
         size,
         layer,
     };
-    let bytes = match state.tiles.cached_tile(&key) {
-        Some(b) => b,
+    let (bytes, timing) = match state.tiles.cached_tile(&key) {
+        Some(b) => (b, "cache;desc=hit".to_string()),
         None => {
-            let png = state
+            let (png, field_ms, encode_ms) = state
                 .compute
                 .run(u64::MAX, move |_| {
+                    let t0 = Instant::now();
                     let (grid, _) = map.tile(id, size)?;
-                    match layer {
+                    let t1 = Instant::now();
+                    let png = match layer {
                         Layer::Colour => colour_png(&grid, &ColourRamp::default_ramp()),
                         Layer::Terrarium => terrarium_png(&grid),
                         Layer::TerrainRgb => terrain_rgb_png(&grid),
                     }
-                    .map_err(ApiError::from)
+                    .map_err(ApiError::from)?;
+                    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+                    Ok((png, ms(t1 - t0), ms(t1.elapsed())))
                 })
                 .await?;
             let b: Arc<[u8]> = png.into();
             state.tiles.store_tile(key, b.clone());
-            b
+            (
+                b,
+                format!("field;dur={field_ms:.3}, encode;dur={encode_ms:.3}"),
+            )
         }
     };
-    Ok(cached_response(&state, &headers, &bytes, "image/png"))
+    let mut response = cached_response(&state, &headers, &bytes, "image/png");
+    if let Ok(v) = HeaderValue::from_str(&timing) {
+        response.headers_mut().insert(SERVER_TIMING, v);
+    }
+    Ok(response)
 }
 
 /// `GET /v1/tiles/{aircraft}/{wind_case}/tilejson.json`: TileJSON 3.0.0 of the colour tiles
