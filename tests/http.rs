@@ -767,6 +767,121 @@ fn wind_case_queries_use_the_table_and_agree_with_the_exact_solver() {
     assert!(compared >= 10, "{compared} options compared");
 }
 
+/// The number of glide tables the server holds (`/metrics`).
+fn glide_tables(s: &Server) -> usize {
+    let text = get_url(&s.url("/metrics")).body;
+    text.lines()
+        .find_map(|l| l.strip_prefix("reachmap_glide_tables "))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap()
+}
+
+/// The finding: a new wind case's first query paid its table build (107 ms), and a case could
+/// not be changed. Creation and PUT now answer once the tables exist, and the very next query
+/// flies the new wind from them.
+#[test]
+fn a_put_wind_case_answers_with_the_new_wind_on_the_very_next_query() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = strips_server(&dir);
+    let aircraft = get_url(&s.url("/v1/aircraft")).json()["aircraft"]
+        .as_array()
+        .unwrap()
+        .len();
+    let case = |from: f64, kt: f64| {
+        json!({"id": "gcs", "description": "live estimate", "knots": [
+            {"alt_m": 0.0, "from_deg": from, "speed_mps": kt * 1852.0 / 3600.0}]})
+    };
+    let before = glide_tables(&s);
+    let created = send(
+        "POST",
+        &s.url("/v1/wind-cases"),
+        Some("s3cret"),
+        &case(250.0, 15.0),
+    );
+    assert_eq!(created.status, 201, "{}", created.body);
+    assert_eq!(
+        glide_tables(&s),
+        before + aircraft,
+        "every aircraft's table exists when the 201 arrives"
+    );
+    let q = "/v1/reach?lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&limit=100&wind_case=gcs";
+    let first = get_url(&s.url(q)).json();
+    let url = s.url("/v1/wind-cases/gcs");
+    send("PUT", &url, None, &case(70.0, 20.0)).problem(401);
+    let put = send("PUT", &url, Some("s3cret"), &case(70.0, 20.0));
+    assert_eq!(put.status, 200, "{}", put.body);
+    assert_eq!(put.json(), case(70.0, 20.0));
+    assert_eq!(
+        glide_tables(&s),
+        before + aircraft,
+        "the old wind's tables are dropped, the new one's built"
+    );
+    assert_eq!(get_url(&url).json(), case(70.0, 20.0));
+    let next = get_url(&s.url(q)).json();
+    assert_eq!(next["solver"], "table");
+    let exact = get_url(&s.url(&format!("{q}&exact=true"))).json();
+    let heights = |v: &Value| -> Vec<(String, f64, Option<f64>)> {
+        v["sites"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    r["site_id"].as_str().unwrap().to_string(),
+                    r["landing_heading_deg"].as_f64().unwrap(),
+                    r["required_height_m"].as_f64(),
+                )
+            })
+            .collect()
+    };
+    let (old, new, want) = (heights(&first), heights(&next), heights(&exact));
+    assert_ne!(old, new, "the answer changed with the wind");
+    let mut compared = 0;
+    for (id, heading, h) in &new {
+        let (_, _, he) = want
+            .iter()
+            .find(|(i, hd, _)| i == id && (hd - heading).abs() < 1e-9)
+            .unwrap();
+        if let (Some(h), Some(he)) = (h, he) {
+            // The table solver's accuracy: max(5 m, 0.5 %) of the required height (method §14.13).
+            assert!(
+                (h - he).abs() <= 5f64.max(0.005 * he),
+                "{id}: {h} vs exact {he}"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 10, "{compared} options compared");
+    // A PUT of a new id creates it; the built-in calm and a body for another id are refused.
+    let other = json!({"id": "fresh", "knots": []});
+    let r = send(
+        "PUT",
+        &s.url("/v1/wind-cases/fresh"),
+        Some("s3cret"),
+        &other,
+    );
+    assert_eq!(r.status, 201, "{}", r.body);
+    let calm = json!({"id": "calm", "knots": [{"alt_m": 0.0, "from_deg": 90.0, "speed_mps": 3.0}]});
+    let p = send("PUT", &s.url("/v1/wind-cases/calm"), Some("s3cret"), &calm).problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "id", "{p}");
+    assert!(
+        p["invalid_params"][0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("`calm`"),
+        "{p}"
+    );
+    let p = send("PUT", &url, Some("s3cret"), &other).problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "id", "{p}");
+    // Stored: a restart serves the replaced wind.
+    drop(s);
+    let s = server_with_db(&dir);
+    assert_eq!(
+        get_url(&s.url("/v1/wind-cases/gcs")).json(),
+        case(70.0, 20.0)
+    );
+}
+
 #[test]
 fn a_configured_glide_speed_has_its_own_table_and_schedule() {
     let dir = tempfile::tempdir().unwrap();

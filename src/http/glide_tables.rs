@@ -1,7 +1,9 @@
 //! The glide-envelope lookup tables of the service: one [`GlideTable`] per [`TableKey`]
-//! (aircraft, wind case, model, glide speed), built on first use (or ahead of it: every aircraft's `calm`
-//! tables at start-up, a new wind case's tables when it is created), shared by wind-case reach
-//! queries and the tile maps. Wind cases are immutable once created, so a table never goes stale.
+//! (aircraft, wind, model, glide speed), built on first use (or ahead of it: every aircraft's
+//! `calm` tables at start-up, a new or replaced wind case's tables before it becomes visible),
+//! shared by wind-case reach queries and the tile maps. A table is keyed by the wind's knots, not
+//! by the wind case's id, so a replaced case never reads its old wind's table and cases of one
+//! wind share theirs.
 //!
 //! The cache is bounded in bytes ([`TABLE_CACHE_BYTES`], least recently used first out): wind
 //! cases can be created without limit, and a standard table holds about 0.6 MB. An evicted table
@@ -16,16 +18,32 @@ use std::sync::{Arc, Mutex};
 /// few dozen wind cases).
 pub const TABLE_CACHE_BYTES: usize = 64 << 20;
 
-/// What a table is of: the aircraft, the wind case, the model it is flown in and the glide
-/// speed; the key's descent is the aircraft's polar and default turn model, the wind case's wind,
+/// A wind case's knots, bit for bit (none: calm): what its tables are keyed by.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
+pub struct WindKey(Vec<[u64; 3]>);
+
+impl WindKey {
+    /// The key of the knots `(alt_m, from_deg, speed_mps)`, in order.
+    pub fn of_knots(knots: impl IntoIterator<Item = (f64, f64, f64)>) -> Self {
+        WindKey(
+            knots
+                .into_iter()
+                .map(|(a, f, s)| [a.to_bits(), f.to_bits(), s.to_bits()])
+                .collect(),
+        )
+    }
+}
+
+/// What a table is of: the aircraft, the wind, the model it is flown in and the glide
+/// speed; the key's descent is the aircraft's polar and default turn model, the wind's,
 /// the model's settings and the glide speed (the caller's [`GlideTables::get_or_build`]
 /// argument).
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct TableKey {
     /// Aircraft id.
     pub aircraft: String,
-    /// Wind case id.
-    pub wind_case: String,
+    /// The wind case's knots.
+    pub wind: WindKey,
     /// Model name (`corrected` or `paper`).
     pub model: &'static str,
     /// The fixed glide speed of the straight legs, m/s EAS as `f64::to_bits` (`None`: the
@@ -80,9 +98,9 @@ impl GlideTables {
         self.tables.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// Drop every table of wind case `wind_case` (it was deleted; a new case may take its id).
-    pub fn forget_wind_case(&self, wind_case: &str) {
-        self.lock().retain(|k| k.wind_case != wind_case);
+    /// Drop every table of `wind` (no wind case has it any more).
+    pub fn forget_wind(&self, wind: &WindKey) {
+        self.lock().retain(|k| &k.wind != wind);
     }
 
     /// How many tables are held.
@@ -117,9 +135,10 @@ mod tests {
     }
 
     fn key(wind_case: &str) -> TableKey {
+        let tag = wind_case.bytes().map(f64::from);
         TableKey {
             aircraft: "c182".to_string(),
-            wind_case: wind_case.to_string(),
+            wind: WindKey::of_knots(tag.map(|b| (b, 0.0, 0.0))),
             model: "corrected",
             glide_eas_bits: None,
         }

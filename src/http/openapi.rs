@@ -44,6 +44,7 @@ use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
         wind_cases::list,
         wind_cases::show,
         wind_cases::create,
+        wind_cases::replace,
         wind_cases::remove,
         sites::list,
         sites::show,

@@ -172,13 +172,11 @@ fn show_wind_case(state: &Arc<AppState>, case: WindCase) {
     if state.wind_cases().get(&case.id) == Some(&case) {
         return;
     }
-    let id = case.id.clone();
-    state.remove_wind_case(&id);
-    state.insert_wind_case(case);
+    state.replace_wind_case(case.clone());
     let building = state.clone();
     let spawned = std::thread::Builder::new()
         .name("wind-tables".into())
-        .spawn(move || building.prebuild_tables(&id));
+        .spawn(move || building.prebuild_tables(&case));
     if let Err(e) = spawned {
         tracing::warn!(error = %e, "glide tables not prebuilt");
     }

@@ -77,6 +77,9 @@ pub struct AppState {
     catalogue: RwLock<Arc<Catalogue>>,
     /// Serialises catalogue writers (database write, then index rebuild and swap).
     pub catalogue_writer: tokio::sync::Mutex<()>,
+    /// Serialises wind-case writers (database write, table builds, then the swap), so the
+    /// visible case of an id is always the one stored last.
+    pub wind_case_writer: tokio::sync::Mutex<()>,
     wind_cases: RwLock<Arc<BTreeMap<String, WindCase>>>,
     aircraft: BTreeMap<String, Arc<Aircraft>>,
     /// Reachable-height maps and rendered tiles (`http::tiles`).
@@ -128,6 +131,7 @@ impl AppState {
             ready: AtomicBool::new(false),
             catalogue: RwLock::new(Arc::new(Catalogue::new(Vec::new()))),
             catalogue_writer: tokio::sync::Mutex::new(()),
+            wind_case_writer: tokio::sync::Mutex::new(()),
             wind_cases: RwLock::new(Arc::new(cases)),
             aircraft,
             glide_tables: Default::default(),
@@ -200,12 +204,12 @@ impl AppState {
         for case in &stored {
             self.insert_wind_case(case.clone());
         }
-        self.prebuild_tables(super::input::wind_case::CALM);
+        self.prebuild_tables(&WindCase::calm());
         self.replica.loaded_at(generation);
         self.set_ready(true);
         // Tables of stored cases after readiness: a query that comes first builds its own.
         for case in &stored {
-            self.prebuild_tables(&case.id);
+            self.prebuild_tables(case);
         }
         Ok(n)
     }
@@ -226,14 +230,15 @@ impl AppState {
             .clone()
     }
 
-    /// Build the glide tables of wind case `case_id` for every aircraft in the default
+    /// Build the glide tables of wind case `case` for every aircraft in the default
     /// (`corrected`) model ahead of the first query (milliseconds in still air, tens of
-    /// milliseconds per table in wind; about 0.6 MB each), with the profiles' own turns.
-    /// Blocking: call it from `spawn_blocking`. Returns how many tables were built or found.
-    pub fn prebuild_tables(&self, case_id: &str) -> usize {
+    /// milliseconds per table in wind; about 0.6 MB each), with the profiles' own turns; tables
+    /// of its wind that exist are kept. Blocking: call it from `spawn_blocking`. Returns how many
+    /// tables were built or found.
+    pub fn prebuild_tables(&self, case: &WindCase) -> usize {
         use super::glide_tables::TableKey;
         use crate::situation::Model;
-        let Some(wind) = self.wind_cases().get(case_id).and_then(|c| c.wind()) else {
+        let Some(wind) = case.wind() else {
             return 0;
         };
         let mut built = 0;
@@ -243,42 +248,61 @@ impl AppState {
             let descent = || model.table_descent(a, wind.wind(), a.glide_eas_mps);
             let key = TableKey {
                 aircraft: id.clone(),
-                wind_case: case_id.to_string(),
+                wind: case.wind_key(),
                 model: model.name(),
                 glide_eas_bits: a.glide_eas_mps.map(f64::to_bits),
             };
             match self.glide_tables.get_or_build(&key, descent) {
                 Ok(_) => built += 1,
                 Err(e) => {
-                    tracing::warn!(aircraft = %id, wind_case = %case_id, error = %e, "glide table not built")
+                    tracing::warn!(aircraft = %id, wind_case = %case.id, error = %e, "glide table not built")
                 }
             }
         }
         built
     }
 
-    /// Remove wind case `id` and everything derived from it (glide tables, maps, tiles); `false`
-    /// if there was none.
+    /// Remove wind case `id` and everything derived from it (its maps and tiles, and its wind's
+    /// glide tables unless another case has that wind); `false` if there was none.
     pub fn remove_wind_case(&self, id: &str) -> bool {
-        let removed = {
+        self.swap_wind_case(id, None).is_some()
+    }
+
+    /// Put `case` in place of the visible case of its id (adding it if there is none) and drop
+    /// what was derived from the one it replaces: its maps and tiles, and its wind's glide tables
+    /// unless another case has that wind. Build the new case's tables first
+    /// ([`Self::prebuild_tables`]) so that no query pays a build.
+    pub fn replace_wind_case(&self, case: WindCase) {
+        let id = case.id.clone();
+        self.swap_wind_case(&id, Some(case));
+    }
+
+    /// Set (or with `None` remove) the visible case `id`, then forget what the old one had
+    /// alone; returns the old one.
+    fn swap_wind_case(&self, id: &str, case: Option<WindCase>) -> Option<WindCase> {
+        let (old, next) = {
             let mut guard = self.wind_cases.write().unwrap_or_else(|p| p.into_inner());
             let mut next = (**guard).clone();
-            let removed = next.remove(id).is_some();
-            *guard = Arc::new(next);
-            removed
+            let old = match case {
+                Some(c) => next.insert(id.to_string(), c),
+                None => next.remove(id),
+            };
+            let next = Arc::new(next);
+            *guard = next.clone();
+            (old, next)
         };
-        self.forget_wind_case(id);
-        removed
-    }
-
-    /// Drop the glide tables, maps and tiles of wind case `id`.
-    fn forget_wind_case(&self, id: &str) {
-        self.glide_tables.forget_wind_case(id);
         self.tiles.forget_wind_case(id);
+        if let Some(old) = &old {
+            let wind = old.wind_key();
+            if !next.values().any(|c| c.wind_key() == wind) {
+                self.glide_tables.forget_wind(&wind);
+            }
+        }
+        old
     }
 
-    /// Add a wind case, dropping anything still derived from an earlier case of its id; `false`
-    /// (and no change) if the id is taken.
+    /// Add a wind case, dropping the maps and tiles still derived from an earlier case of its
+    /// id; `false` (and no change) if the id is taken.
     pub fn insert_wind_case(&self, case: WindCase) -> bool {
         let mut guard = self.wind_cases.write().unwrap_or_else(|p| p.into_inner());
         if guard.contains_key(&case.id) {
@@ -289,8 +313,8 @@ impl AppState {
         next.insert(id.clone(), case);
         *guard = Arc::new(next);
         drop(guard);
-        // Nothing of an earlier case of this id (deleted, or a build that outlived it) is kept.
-        self.forget_wind_case(&id);
+        // Nothing of an earlier case of this id (deleted, or a map that outlived it) is kept.
+        self.tiles.forget_wind_case(&id);
         true
     }
 }

@@ -149,6 +149,7 @@ async fn generation_map(
         .get(wind_case)
         .cloned()
         .ok_or_else(|| ApiError::NotFound(format!("no wind case `{wind_case}`")))?;
+    let wind_key = case.wind_key();
     let wind = case
         .wind()
         .ok_or_else(|| {
@@ -174,7 +175,7 @@ async fn generation_map(
                 let descent = ReachMap::descent_of(&profile, wind);
                 let key = TableKey {
                     aircraft: aircraft.clone(),
-                    wind_case: wind_case.clone(),
+                    wind: wind_key,
                     model: "corrected",
                     glide_eas_bits: profile.glide_eas_mps.map(f64::to_bits),
                 };

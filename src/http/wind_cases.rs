@@ -1,14 +1,16 @@
 //! `GET /v1/wind-cases`, `GET /v1/wind-cases/{id}`, `POST /v1/wind-cases`,
-//! `DELETE /v1/wind-cases/{id}`: named wind profiles
+//! `PUT /v1/wind-cases/{id}`, `DELETE /v1/wind-cases/{id}`: named wind profiles
 //! (method §8 knots: altitude AMSL, meteorological from-direction, speed) that reach and
 //! footprint queries refer to with `wind_case=<id>`. `calm` always exists.
 //!
 //! Wind cases are stored in the catalogue database (written there first, then made visible) and
-//! loaded at start-up; creating or deleting one needs the API key. At most `MAX_WIND_CASES` are
-//! stored. Each case's glide tables are built in the background when it is created or loaded;
-//! deleting a case drops its tables, maps and tiles.
+//! loaded at start-up; creating, replacing or deleting one needs the API key. At most
+//! `MAX_WIND_CASES` are stored. A created or replaced case's glide tables are built before it
+//! becomes visible and before the answer, so no query pays a table build (stored cases loaded at
+//! start-up are built in the background); replacing or deleting a case drops the tables, maps
+//! and tiles of its old wind.
 
-use super::error::ApiError;
+use super::error::{ApiError, InvalidParam};
 use super::input::json_body::JsonBody;
 use super::input::wind_case::{WindCase, CALM, MAX_WIND_CASES};
 use super::middleware::auth::WriteAccess;
@@ -73,6 +75,7 @@ pub async fn create(
     case.validate()?;
     let location = format!("/v1/wind-cases/{}", case.id);
     let conflict = || ApiError::Conflict(format!("wind case `{}` already exists", case.id));
+    let _writer = state.wind_case_writer.lock().await;
     if state.wind_cases().contains_key(&case.id) {
         return Err(conflict());
     }
@@ -86,23 +89,92 @@ pub async fn create(
     match stored {
         WindCaseInsert::Created => {}
         WindCaseInsert::Exists => return Err(conflict()),
-        WindCaseInsert::Full => {
-            return Err(ApiError::Conflict(format!(
-                "{MAX_WIND_CASES} wind cases are stored, the most allowed: DELETE /v1/wind-cases/{{id}} one first"
-            )))
-        }
+        WindCaseInsert::Full => return Err(full()),
     }
+    build_tables(&state, &case).await?;
     // The replica's follower may have shown it already: it reads every committed write back.
     if !state.insert_wind_case(case.clone()) && state.wind_cases().get(&case.id) != Some(&case) {
         return Err(conflict());
     }
-    // Its tables are built in the background so the first reach query with it is fast.
-    let building = state.clone();
-    let id = case.id.clone();
-    tokio::task::spawn_blocking(move || building.prebuild_tables(&id));
     Ok((
         StatusCode::CREATED,
         [(header::LOCATION, location)],
+        Json(case),
+    ))
+}
+
+/// The 409 of a store that holds [`MAX_WIND_CASES`].
+fn full() -> ApiError {
+    ApiError::Conflict(format!(
+        "{MAX_WIND_CASES} wind cases are stored, the most allowed: DELETE /v1/wind-cases/{{id}} one first"
+    ))
+}
+
+/// Build the glide tables of `case` (every aircraft, default model) before it becomes visible,
+/// so that no query pays a table build. Call with the wind-case writer lock held.
+async fn build_tables(state: &Arc<AppState>, case: &WindCase) -> Result<(), ApiError> {
+    let (building, case) = (state.clone(), case.clone());
+    tokio::task::spawn_blocking(move || building.prebuild_tables(&case))
+        .await
+        .map_err(|e| ApiError::internal_from("wind-case tables", e))?;
+    Ok(())
+}
+
+/// The 422 of a write to the built-in `calm`, naming the id.
+fn built_in(id: &str, what: &str) -> ApiError {
+    ApiError::out_of_range(
+        "id",
+        format!("`{id}` is built in (still air) and cannot be {what}; choose another id"),
+    )
+}
+
+/// Create or replace a wind case (bearer API key): 201 when new, 200 when it replaced one. The
+/// new wind's glide tables are built before the answer and before any query sees it; the old
+/// wind's tables, maps and tiles are dropped. The body's `id` must be the path's; `calm` is
+/// built in (422 naming `id`).
+#[utoipa::path(put, path = "/v1/wind-cases/{id}", tag = "wind", operation_id = "replaceWindCase",
+    params(("id" = String, Path, description = "wind case id")),
+    request_body = WindCase,
+    security(("api_key" = [])),
+    responses((status = 200, description = "replaced", body = WindCase),
+              (status = 201, description = "created", body = WindCase),
+              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 409, description = "the store is full", body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 422, description = "invalid case, `calm`, or an id other than the path's", body = super::error::Problem, content_type = "application/problem+json")))]
+pub async fn replace(
+    State(state): State<Arc<AppState>>,
+    _auth: WriteAccess,
+    Path(id): Path<String>,
+    JsonBody(case): JsonBody<WindCase>,
+) -> Result<impl IntoResponse, ApiError> {
+    if id == CALM {
+        return Err(built_in(&id, "replaced"));
+    }
+    if case.id != id {
+        return Err(ApiError::Unprocessable(vec![InvalidParam::new(
+            "id",
+            format!("`{}` is not the path's id `{id}`", case.id),
+        )]));
+    }
+    case.validate()?;
+    let _writer = state.wind_case_writer.lock().await;
+    let database = state.config.database();
+    let record = WindCaseRecord::from(&case);
+    let stored = tokio::task::spawn_blocking(move || {
+        database.open()?.replace_wind_case(&record, MAX_WIND_CASES)
+    })
+    .await??;
+    let status = match stored {
+        WindCaseInsert::Created => StatusCode::CREATED,
+        WindCaseInsert::Exists => StatusCode::OK,
+        WindCaseInsert::Full => return Err(full()),
+    };
+    build_tables(&state, &case).await?;
+    state.replace_wind_case(case.clone());
+    Ok((
+        status,
+        [(header::LOCATION, format!("/v1/wind-cases/{id}"))],
         Json(case),
     ))
 }
@@ -126,6 +198,7 @@ pub async fn remove(
             "`calm` is built in and cannot be deleted".to_string(),
         ));
     }
+    let _writer = state.wind_case_writer.lock().await;
     // The database first: a case the service answered 204 for stays deleted after a restart.
     let database = state.config.database();
     let key = id.clone();
@@ -141,5 +214,5 @@ pub async fn remove(
 pub fn router() -> Router<Arc<AppState>> {
     Router::new()
         .route("/v1/wind-cases", get(list).post(create))
-        .route("/v1/wind-cases/{id}", get(show).delete(remove))
+        .route("/v1/wind-cases/{id}", get(show).put(replace).delete(remove))
 }

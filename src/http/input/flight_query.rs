@@ -9,7 +9,7 @@ use crate::aircraft::Aircraft;
 use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::reach::bounds::RangeBound;
 use crate::geodesy::LocalFrame;
-use crate::http::glide_tables::TableKey;
+use crate::http::glide_tables::{TableKey, WindKey};
 use crate::http::state::AppState;
 use crate::situation::wind::{parse_wind, WindInput};
 use crate::situation::{
@@ -257,8 +257,9 @@ impl FlightQuery {
             },
             (None, case) => {
                 let id = case.unwrap_or_else(|| "calm".to_string());
-                match state.wind_cases().get(&id).and_then(|c| c.wind()) {
-                    Some(input) => Some((input, Some(id))),
+                let case = state.wind_cases().get(&id).cloned();
+                match case.and_then(|c| Some((c.wind()?, c.wind_key()))) {
+                    Some((input, key)) => Some((input, Some((id, key)))),
                     None => {
                         q.reject_range(
                             "wind_case",
@@ -295,9 +296,9 @@ impl FlightQuery {
         }
     }
 
-    /// The query of a validated situation whose wind is the wind case `wind_case` (`None`: an
-    /// ad-hoc `wind=`).
-    fn new(s: Situation, wind_case: Option<String>) -> FlightQuery {
+    /// The query of a validated situation whose wind is the wind case `wind_case` with its
+    /// table key (`None`: an ad-hoc `wind=`).
+    fn new(s: Situation, wind_case: Option<(String, WindKey)>) -> FlightQuery {
         let start_eas_mps = s.echo.start_eas_mps;
         let range = RangeBound::new(
             &s.descent,
@@ -308,9 +309,10 @@ impl FlightQuery {
             MIN_ALT_M,
         );
         let model = s.model.name();
-        let table_key = wind_case.clone().map(|wind_case| TableKey {
+        let (wind_case, wind) = wind_case.unzip();
+        let table_key = wind.map(|wind| TableKey {
             aircraft: s.aircraft.id.clone(),
-            wind_case,
+            wind,
             model,
             glide_eas_bits: s.echo.glide_eas_mps.map(f64::to_bits),
         });

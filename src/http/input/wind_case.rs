@@ -4,6 +4,7 @@
 use crate::catalogue::wind_case_store::{KnotRecord, WindCaseRecord};
 use crate::flight::WindKnot;
 use crate::http::error::{ApiError, InvalidParam};
+use crate::http::glide_tables::WindKey;
 use crate::situation::wind::WindInput;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
@@ -107,6 +108,15 @@ impl WindCase {
             })
             .collect();
         WindInput::from_knots(&knots).ok()
+    }
+
+    /// What this case's glide tables are keyed by: its knots.
+    pub fn wind_key(&self) -> WindKey {
+        WindKey::of_knots(
+            self.knots
+                .iter()
+                .map(|k| (k.alt_m, k.from_deg, k.speed_mps)),
+        )
     }
 
     /// Every field checked; the list names each offending field and its allowed range.
