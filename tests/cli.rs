@@ -555,3 +555,64 @@ fn a_good_dem_cuts_the_footprint_at_terrain_plus_clearance() {
         assert!(o["cut_alt_m"].as_f64().unwrap() - o["cut_terrain_m"].as_f64().unwrap() <= 150.0);
     }
 }
+
+#[test]
+fn altitude_in_feet_and_speeds_in_knots_are_one_unit_each() {
+    assert_usage(
+        &footprint_with("--alt-ft", "3570"),
+        &["give one of --alt and --alt-ft, not both"],
+    );
+    assert_usage(
+        &footprint_with("--glide-eas-kt", "500"),
+        &["--glide-eas-kt", "allowed range"],
+    );
+    let mut kt = footprint_with("--glide-eas-kt", "100");
+    kt.extend(["--glide-eas-mps".to_string(), "51".to_string()]);
+    assert_usage(&kt, &["--glide-eas-mps and --glide-eas-kt"]);
+    // --alt-ft alone: 3570 ft = 1088.136 m, the same footprint as --alt 1088.136.
+    let feet: Vec<String> = footprint_with("--alt", "1088.136")
+        .into_iter()
+        .map(|a| if a == "--alt" { "--alt-ft".into() } else { a })
+        .map(|a| if a == "1088.136" { "3570".into() } else { a })
+        .collect();
+    assert_eq!(
+        run_json(&feet),
+        run_json(&footprint_with("--alt", "1088.136"))
+    );
+}
+
+#[test]
+fn reach_as_a_qgc_plan_has_the_json_answer_s_reachable_joins_as_rally_points() {
+    let base: Vec<String> = [
+        "reach",
+        "--aircraft",
+        "c182",
+        "--sites",
+        &data("sites/ema.csv"),
+        "--lat",
+        "52.884909",
+        "--lon",
+        "-1.328115",
+        "--alt",
+        "1088",
+        "--heading",
+        "0",
+        "--wind",
+        "270/10kt",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let answer = run_json(&base);
+    let mut args = base.clone();
+    args.extend(["--format", "qgc-plan", "--rally-points", "1"].map(String::from));
+    let plan = run_json(&args);
+    assert_eq!(plan["fileType"], "Plan");
+    assert_eq!(plan["rallyPoints"]["version"], 2);
+    let best = &answer["sites"][0];
+    assert_eq!(best["reachable"], true);
+    assert_eq!(
+        plan["rallyPoints"]["points"],
+        serde_json::json!([[best["join_lat"], best["join_lon"], best["join_alt_m"]]])
+    );
+}

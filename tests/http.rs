@@ -882,6 +882,235 @@ fn a_put_wind_case_answers_with_the_new_wind_on_the_very_next_query() {
     );
 }
 
+/// The finding: an answer a pilot could not act on (a 17-digit heading, no runway, threshold or
+/// field elevation, nothing once no site is reachable, metres only).
+#[test]
+fn reach_answers_name_runway_threshold_and_pattern_and_list_the_closest_misses() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let mut site = egnx("egnx");
+    site["name"] = json!("East Midlands Airport (EGNX) 09/27");
+    assert_eq!(
+        send("POST", &s.url("/v1/sites"), Some("s3cret"), &site).status,
+        201
+    );
+    // 6 km north of the field (method §12), 3570 ft = 1088.1 m: both directions reachable.
+    let q = "/v1/reach?lat=52.8854&lon=-1.3281&heading_deg=0&aircraft=c182&wind=270/10kt";
+    let r = get_url(&s.url(&format!("{q}&alt_ft=3570"))).json();
+    let metres = get_url(&s.url(&format!("{q}&alt_m=1088.136"))).json();
+    assert_eq!(r["sites"], metres["sites"], "alt_ft is alt_m in feet");
+    assert!((r["query"]["alt_m"].as_f64().unwrap() - 1088.136).abs() < 1e-9);
+    let sites = r["sites"].as_array().unwrap();
+    assert_eq!(sites.len(), 2);
+    for o in sites {
+        assert_eq!(o["site_ident"], "EGNX");
+        assert_eq!(o["site_name"], "East Midlands Airport (EGNX) 09/27");
+        assert_eq!(o["field_elevation_m"], 93.0);
+        assert_eq!(o["reachable"], true);
+        assert!(o.get("deficit_m").is_none(), "{o}");
+        let heading = o["landing_heading_deg"].as_f64().unwrap();
+        let (runway, lon) = if heading > 180.0 {
+            ("27", -1.30667)
+        } else {
+            ("09", -1.34957)
+        };
+        assert_eq!(o["runway"], runway, "{o}");
+        assert_eq!(o["threshold_lon"], lon, "{o}");
+        let hand = if o["circuit"] == "clockwise" {
+            "right"
+        } else {
+            "left"
+        };
+        assert_eq!(o["pattern"], hand, "{o}");
+    }
+    assert!(r.get("unreachable").is_none());
+    // From 400 m nothing is reachable: the closest misses, with what they lack.
+    let low = get_url(&s.url(&format!("{q}&alt_m=400&include_unreachable=3"))).json();
+    let misses = low["unreachable"].as_array().unwrap();
+    assert_eq!(misses.len(), 2, "{low}");
+    for m in misses {
+        assert_eq!(m["reachable"], false);
+        let deficit = m["deficit_m"].as_f64().unwrap();
+        assert_eq!(deficit, -m["excess_after_margins_m"].as_f64().unwrap());
+        assert!(deficit > 0.0);
+    }
+    assert!(misses[0]["deficit_m"].as_f64() <= misses[1]["deficit_m"].as_f64());
+    // Knots for speeds: 100 kt is 51.44 m/s.
+    let kt = get_url(&s.url(&format!("{q}&alt_m=1088&glide_eas_kt=100"))).json();
+    let mps = get_url(&s.url(&format!(
+        "{q}&alt_m=1088&glide_eas_mps={}",
+        100.0 * 1852.0 / 3600.0
+    )))
+    .json();
+    let heights = |v: &Value| -> Vec<f64> {
+        v["sites"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| o["required_height_m"].as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(heights(&kt).len(), 2);
+    for (a, b) in heights(&kt).iter().zip(heights(&mps)) {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
+    assert_eq!(kt["query"]["glide_policy"], "fixed");
+    // Both units of one quantity, or neither altitude: 400 naming them.
+    let p = get_url(&s.url(&format!("{q}&alt_m=1088&alt_ft=3570"))).problem(400);
+    let names: Vec<&str> = p["invalid_params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["alt_m", "alt_ft"], "{p}");
+    let p = get_url(&s.url(q)).problem(400);
+    assert_eq!(p["invalid_params"][0]["name"], "alt_m", "{p}");
+    let p =
+        get_url(&s.url(&format!("{q}&alt_m=1088&turn_eas_mps=60&turn_eas_kt=120"))).problem(400);
+    assert_eq!(p["invalid_params"][1]["name"], "turn_eas_kt", "{p}");
+    // A knot value out of range is named as given.
+    let p = get_url(&s.url(&format!("{q}&alt_m=1088&glide_eas_kt=500"))).problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "glide_eas_kt", "{p}");
+    // The batch answers carry the same fields.
+    let batch = send(
+        "POST",
+        &s.url("/v1/reach/batch"),
+        None,
+        &json!({"queries": [{"lat": 52.8854, "lon": -1.3281, "alt_ft": 3570, "heading_deg": 0,
+                             "aircraft": "c182", "wind": "270/10kt"}]}),
+    )
+    .json();
+    assert_eq!(batch["results"][0]["result"]["sites"], r["sites"]);
+}
+
+/// QGroundControl's Plan File Format (docs.qgroundcontrol.com, "Plan File Format"): the
+/// top-level keys and their types, the mission and geofence objects, rally points version 2 as
+/// `[lat, lon, alt]` triples. Returns the rally points.
+fn qgc_rally_points(plan: &Value) -> Vec<[f64; 3]> {
+    assert_eq!(plan["fileType"], "Plan");
+    assert_eq!(plan["version"], 1);
+    assert!(plan["groundStation"].is_string());
+    let mission = &plan["mission"];
+    assert_eq!(mission["version"], 2);
+    for key in ["firmwareType", "vehicleType", "cruiseSpeed", "hoverSpeed"] {
+        assert!(mission[key].is_number(), "mission.{key}: {mission}");
+    }
+    assert_eq!(mission["items"], json!([]), "no mission items");
+    assert_eq!(mission["plannedHomePosition"].as_array().unwrap().len(), 3);
+    let fence = &plan["geoFence"];
+    assert_eq!(fence["version"], 2);
+    assert_eq!(
+        (fence["circles"].clone(), fence["polygons"].clone()),
+        (json!([]), json!([]))
+    );
+    assert_eq!(plan["rallyPoints"]["version"], 2);
+    assert_eq!(plan["reachmap"]["rally_altitude_frame"], "AMSL");
+    plan["rallyPoints"]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let p = p.as_array().unwrap();
+            assert_eq!(p.len(), 3);
+            [
+                p[0].as_f64().unwrap(),
+                p[1].as_f64().unwrap(),
+                p[2].as_f64().unwrap(),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn the_reach_plan_is_a_qgc_plan_whose_rally_points_are_the_top_reachable_joins() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = strips_server(&dir);
+    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&limit=6&wind=250/15kt";
+    let answer = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+    let r = get_url(&s.url(&format!("/v1/reach.plan?{q}")));
+    assert_eq!(r.status, 200, "{}", r.body);
+    assert!(
+        r.content_type.starts_with("application/json"),
+        "{}",
+        r.content_type
+    );
+    assert!(r
+        .header("content-disposition")
+        .unwrap()
+        .contains("reach.plan"));
+    let plan = r.json();
+    let points = qgc_rally_points(&plan);
+    let want: Vec<[f64; 3]> = answer["sites"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|o| o["reachable"] == true)
+        .map(|o| {
+            [
+                o["join_lat"].as_f64().unwrap(),
+                o["join_lon"].as_f64().unwrap(),
+                o["join_alt_m"].as_f64().unwrap(),
+            ]
+        })
+        .collect();
+    assert!(want.len() >= 3, "{answer}");
+    assert_eq!(points, want);
+    assert_eq!(
+        plan["mission"]["plannedHomePosition"],
+        json!([52.9, -1.3, 1400.0])
+    );
+    assert_eq!(
+        plan["reachmap"]["options"][0]["site_id"],
+        answer["sites"][0]["site_id"]
+    );
+    // The same parameters are checked the same way.
+    let p = get_url(&s.url("/v1/reach.plan?lat=91&lon=0&alt_m=1000&heading_deg=0&aircraft=c182"))
+        .problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "lat");
+}
+
+#[test]
+fn sites_are_found_by_aerodrome_code_and_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_db(&dir);
+    let mut site = egnx("egnx");
+    site["name"] = json!("East Midlands Airport (EGNX) 09/27");
+    assert_eq!(
+        send("POST", &s.url("/v1/sites"), Some("s3cret"), &site).status,
+        201
+    );
+    let mut other = egnx("other");
+    other["name"] = json!("Nottingham City Airport (EGBN) 09/27");
+    assert_eq!(
+        send("POST", &s.url("/v1/sites"), Some("s3cret"), &other).status,
+        201
+    );
+    let ids = |v: &Value| -> Vec<String> {
+        v["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["id"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let by_code = get_url(&s.url("/v1/sites?ident=egnx")).json();
+    assert_eq!(ids(&by_code), ["api:egnx"], "{by_code}");
+    assert_eq!(by_code["total"], 1);
+    let by_name = get_url(&s.url("/v1/sites?q=AIRPORT")).json();
+    assert_eq!(ids(&by_name), ["api:egnx", "api:other"]);
+    let p = get_url(&s.url("/v1/sites?ident=ZZZZ")).problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "ident", "{p}");
+    assert!(p["invalid_params"][0]["reason"]
+        .as_str()
+        .unwrap()
+        .contains("ZZZZ"));
+    let none = get_url(&s.url("/v1/sites?q=heathrow")).json();
+    assert_eq!(none["total"], 0, "a name search may find nothing");
+    let p = get_url(&s.url("/v1/sites?ident=EGNX&q=x")).problem(400);
+    assert_eq!(p["invalid_params"].as_array().unwrap().len(), 2, "{p}");
+}
+
 #[test]
 fn a_configured_glide_speed_has_its_own_table_and_schedule() {
     let dir = tempfile::tempdir().unwrap();

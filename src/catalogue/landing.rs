@@ -10,8 +10,11 @@
 
 use super::index::SiteFilter;
 use super::site::{LengthCheck, Site};
-use crate::flight::reach::LandingOption;
+use crate::flight::manoeuvre::circuit::CircuitDirection;
+use crate::flight::reach::{LandingOption, ReachResult};
 use crate::geodesy::LocalFrame;
+use serde::Serialize;
+use utoipa::ToSchema;
 
 /// Which sites the planners get.
 #[derive(Debug, Clone, Copy, Default)]
@@ -67,6 +70,69 @@ pub fn landing_options<'a>(
         .into_iter()
         .flat_map(|(site_index, site)| site_options(site_index, site, frame))
         .collect()
+}
+
+/// What a pilot acts on for one landing option, beside the solver's numbers: the runway, the
+/// aerodrome, the threshold to aim for, the field elevation, the hand of the circuit and, when
+/// it is out of reach, by how much. The one block every reach answer carries (HTTP reach and
+/// batch, the CLI's JSON).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct LandingFacts {
+    /// Runway designator of the landing direction (`27`, `09L`; from the true heading when the
+    /// source gives none).
+    pub runway: String,
+    /// Aerodrome code, ICAO or local (`EGNX`, `GB-0030`).
+    pub site_ident: String,
+    /// Site name.
+    pub site_name: String,
+    /// Latitude of the threshold the landing starts at, degrees.
+    pub threshold_lat: f64,
+    /// Longitude of that threshold, degrees.
+    pub threshold_lon: f64,
+    /// Field elevation (the site's, as planned with), m AMSL.
+    pub field_elevation_m: f64,
+    /// Hand of the circuit's turns: `right` (a clockwise circuit) or `left`.
+    pub pattern: &'static str,
+    /// Glide distance short of the join point after the margins, m (unreachable options with
+    /// a path only): "2.3 km short".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deficit_m: Option<f64>,
+}
+
+impl LandingFacts {
+    /// The facts of the answer `result` for a landing on `site`.
+    pub fn of(site: &Site, result: &ReachResult) -> Self {
+        Self::of_option(site, &result.option, result.join.direction).with_deficit(result)
+    }
+
+    /// The facts of landing `option` on `site` with a circuit flown `direction` (no deficit).
+    fn of_option(site: &Site, option: &LandingOption, direction: CircuitDirection) -> Self {
+        let end = site.landing_end(option.landing_heading_rad).unwrap_or(0);
+        let threshold = site.ends[end].position;
+        LandingFacts {
+            runway: site.runway_designator(end),
+            site_ident: site.ident(),
+            site_name: site.name.clone(),
+            threshold_lat: threshold.lat_deg,
+            threshold_lon: threshold.lon_deg,
+            field_elevation_m: option.elevation_m,
+            pattern: match direction {
+                CircuitDirection::Clockwise => "right",
+                CircuitDirection::Anticlockwise => "left",
+            },
+            deficit_m: None,
+        }
+    }
+
+    /// With the glide distance `result` is short by after its margins, if it is out of reach
+    /// and has a path.
+    fn with_deficit(mut self, result: &ReachResult) -> Self {
+        self.deficit_m = result
+            .excess_after_margins_m
+            .filter(|&e| !result.reachable && e < 0.0)
+            .map(|e| -e);
+        self
+    }
 }
 
 #[cfg(test)]
@@ -150,6 +216,43 @@ mod tests {
         let mut point = site(Directions::Both, None, Some(10.0));
         point.ends[1].position = point.ends[0].position;
         assert!(landing_options([(0, &point)], &frame).is_empty());
+    }
+
+    #[test]
+    fn the_facts_name_the_runway_threshold_and_hand_of_the_circuit() {
+        let frame = LocalFrame::new(LatLon::new(0.0, 0.0));
+        let mut s = site(Directions::Both, Some(1000.0), Some(10.0));
+        s.name = "East Midlands Airport (EGNX) 09/27".into();
+        let o = landing_options([(0, &s)], &frame);
+        let east = LandingFacts::of_option(&s, &o[0], CircuitDirection::Clockwise);
+        assert_eq!(
+            (east.runway.as_str(), east.site_ident.as_str(), east.pattern),
+            ("09", "EGNX", "right")
+        );
+        assert_eq!((east.threshold_lat, east.threshold_lon), (0.0, 0.0));
+        assert_eq!(east.field_elevation_m, 10.0);
+        let west = LandingFacts::of_option(&s, &o[1], CircuitDirection::Anticlockwise);
+        assert_eq!((west.runway.as_str(), west.pattern), ("27", "left"));
+        assert_eq!(
+            west.threshold_lon, 0.008983,
+            "the far end starts the westbound landing"
+        );
+        s.ends[1].ident = "27L".into();
+        assert_eq!(s.runway_designator(1), "27L", "the source's own designator");
+        for (source_id, ident) in [
+            ("EGNX-09-27", "EGNX"),
+            ("GB-0030-07-25", "GB-0030"),
+            ("FARM", "FARM"),
+            ("09-27", "09-27"),
+        ] {
+            s.name = "a field".into();
+            s.source_id = source_id.into();
+            assert_eq!(s.ident(), ident, "{source_id}");
+        }
+        // Due north: 0° is runway 36.
+        s.ends[1].position = LatLon::new(0.009, 0.0);
+        s.ends[0].ident.clear();
+        assert_eq!(s.runway_designator(0), "36");
     }
 
     #[test]

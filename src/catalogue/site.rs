@@ -290,6 +290,57 @@ impl Site {
         }
     }
 
+    /// The end a landing on `landing_heading_rad` starts from: the allowed end whose
+    /// [`Site::landing_heading_rad`] it is (bit for bit, as [`super::landing::site_options`]
+    /// computes it).
+    pub fn landing_end(&self, landing_heading_rad: f64) -> Option<usize> {
+        self.landing_ends()
+            .iter()
+            .copied()
+            .find(|&e| self.landing_heading_rad(e) == Some(landing_heading_rad))
+    }
+
+    /// The runway designator of a landing from end `from`: the end's own (`09`, `27L`), else,
+    /// when the source gave none, the true landing heading in tens of degrees (`09` for 88°,
+    /// `36` for 2°; no magnetic variation applied).
+    pub fn runway_designator(&self, from: usize) -> String {
+        let own = self.ends[from % 2].ident.trim();
+        if !own.is_empty() {
+            return own.to_string();
+        }
+        let tens = self
+            .landing_heading_rad(from)
+            .map_or(0.0, |h| (h.to_degrees() / 10.0).round());
+        format!("{:02.0}", if tens < 0.5 { 36.0 } else { tens })
+    }
+
+    /// The aerodrome's code (ICAO or local): the `(IDENT)` of an OurAirports name
+    /// (`East Midlands Airport (EGNX) 09/27`), else the source id without its trailing runway
+    /// designators (`EGNX-09-27` → `EGNX`, `GB-0030-07-25` → `GB-0030`), else the source id
+    /// (also when it starts with a designator: `09-27`).
+    pub fn ident(&self) -> String {
+        let in_name = self.name.rsplit_once(" (").and_then(|(_, rest)| {
+            let code = rest.split_once(')')?.0;
+            let ok = (2..=10).contains(&code.len())
+                && code.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-');
+            ok.then(|| code.to_string())
+        });
+        in_name.unwrap_or_else(|| {
+            let is_designator = |p: &str| {
+                let digits = p.bytes().take_while(u8::is_ascii_digit).count();
+                digits == 2 && matches!(&p[2..], "" | "L" | "R" | "C")
+            };
+            let mut parts: Vec<&str> = self.source_id.split('-').collect();
+            while parts.len() > 1
+                && !is_designator(parts[0])
+                && parts.last().is_some_and(|p| is_designator(p))
+            {
+                parts.pop();
+            }
+            parts.join("-")
+        })
+    }
+
     /// The site elevation: the mean of the ends' elevations that are known (m AMSL).
     pub fn elevation_m(&self) -> Option<f64> {
         match (

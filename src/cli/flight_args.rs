@@ -11,8 +11,9 @@ use clap::Args;
 use super::wind_arg::{constant_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft::{self, Aircraft};
+use crate::flight::numeric::units::KT_MPS;
 use crate::situation::wind::WindInput;
-use crate::situation::{self, Field, Model, Notation, RawSituation, Situation, SituationError};
+use crate::situation::{self, BothUnits, Field, Model, Notation, RawSituation, Situation, FT_M};
 use serde_json::{json, Value};
 
 /// The aircraft and how it flies.
@@ -38,9 +39,12 @@ pub struct FlightArgs {
     /// Aircraft longitude (degrees east, −180 to 180).
     #[arg(long, allow_hyphen_values = true)]
     pub lon: f64,
-    /// Aircraft altitude (m AMSL).
+    /// Aircraft altitude (m AMSL; or --alt-ft).
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "alt_ft")]
+    pub alt: Option<f64>,
+    /// Aircraft altitude in feet AMSL (instead of --alt).
     #[arg(long, allow_hyphen_values = true)]
-    pub alt: f64,
+    pub alt_ft: Option<f64>,
     /// Aircraft heading (degrees true, 0 to 360).
     #[arg(long, allow_hyphen_values = true)]
     pub heading: f64,
@@ -71,6 +75,15 @@ pub struct FlightArgs {
     /// Fly every turn at this EAS (m/s). Default: the glide speed × √(sec bank) (constant lift).
     #[arg(long, allow_hyphen_values = true)]
     pub turn_eas_mps: Option<f64>,
+    /// --eas-mps in knots.
+    #[arg(long, allow_hyphen_values = true)]
+    pub eas_kt: Option<f64>,
+    /// --glide-eas-mps in knots.
+    #[arg(long, allow_hyphen_values = true)]
+    pub glide_eas_kt: Option<f64>,
+    /// --turn-eas-mps in knots.
+    #[arg(long, allow_hyphen_values = true)]
+    pub turn_eas_kt: Option<f64>,
 }
 
 /// Check that `value` is finite and within `[lo, hi]`, naming `flag` otherwise.
@@ -91,35 +104,32 @@ impl AircraftArgs {
     }
 }
 
-/// The flag of a situation field.
-fn flag(field: Field) -> &'static str {
-    match field {
-        Field::Lat => "--lat",
-        Field::Lon => "--lon",
-        Field::Alt => "--alt",
-        Field::Heading => "--heading",
-        Field::Delay => "--delay-s",
-        Field::Bank => "--bank",
-        Field::RollRate => "--roll-rate",
-        Field::Wind => "--wind",
-        Field::WindProfile => "--wind-profile",
-        Field::Eas => "--eas-mps",
-        Field::GlideEas => "--glide-eas-mps",
-        Field::TurnEas => "--turn-eas-mps",
+/// The flag of a situation field: the SI one, or (`other_unit`) the one in feet or knots the
+/// caller gave instead.
+fn flag(field: Field, other_unit: bool) -> &'static str {
+    match (field, other_unit) {
+        (Field::Lat, _) => "--lat",
+        (Field::Lon, _) => "--lon",
+        (Field::Alt, false) => "--alt",
+        (Field::Alt, true) => "--alt-ft",
+        (Field::Heading, _) => "--heading",
+        (Field::Delay, _) => "--delay-s",
+        (Field::Bank, _) => "--bank",
+        (Field::RollRate, _) => "--roll-rate",
+        (Field::Wind, _) => "--wind",
+        (Field::WindProfile, _) => "--wind-profile",
+        (Field::Eas, false) => "--eas-mps",
+        (Field::Eas, true) => "--eas-kt",
+        (Field::GlideEas, false) => "--glide-eas-mps",
+        (Field::GlideEas, true) => "--glide-eas-kt",
+        (Field::TurnEas, false) => "--turn-eas-mps",
+        (Field::TurnEas, true) => "--turn-eas-kt",
     }
 }
 
-impl From<SituationError> for CliError {
-    /// The first failed field, named by its flag (one line, as every usage error).
-    fn from(e: SituationError) -> Self {
-        match e.0.first() {
-            Some(f) => CliError::usage(format!(
-                "{} {}",
-                flag(f.field),
-                f.reason(Notation::Brackets)
-            )),
-            None => CliError::usage(e.to_string()),
-        }
+impl From<BothUnits> for CliError {
+    fn from(e: BothUnits) -> Self {
+        CliError::usage(e.to_string())
     }
 }
 
@@ -132,21 +142,51 @@ impl FlightArgs {
             (None, Some(path)) => read_wind_profile(path)?,
             (None, None) => WindInput::Calm,
         };
+        let mps = |si, si_v, kt, kt_v| situation::one_unit((si, si_v), (kt, kt_v), KT_MPS);
+        let alt_m = situation::one_unit(("--alt", self.alt), ("--alt-ft", self.alt_ft), FT_M)?
+            .ok_or_else(|| CliError::usage("--alt (m AMSL) or --alt-ft is required"))?;
         let raw = RawSituation {
             lat_deg: self.lat,
             lon_deg: self.lon,
-            alt_m: self.alt,
+            alt_m,
             heading_deg: self.heading,
             wind,
             bank_deg: self.bank,
             roll_rate_deg_s: self.roll_rate,
             delay_s: Some(self.delay_s),
             model: Some(self.aircraft.model),
-            eas_mps: self.eas_mps,
-            glide_eas_mps: self.glide_eas_mps,
-            turn_eas_mps: self.turn_eas_mps,
+            eas_mps: mps("--eas-mps", self.eas_mps, "--eas-kt", self.eas_kt)?,
+            glide_eas_mps: mps(
+                "--glide-eas-mps",
+                self.glide_eas_mps,
+                "--glide-eas-kt",
+                self.glide_eas_kt,
+            )?,
+            turn_eas_mps: mps(
+                "--turn-eas-mps",
+                self.turn_eas_mps,
+                "--turn-eas-kt",
+                self.turn_eas_kt,
+            )?,
         };
-        Ok(situation::build(raw, aircraft)?)
+        // The first failed field, named by the flag given (one line, as every usage error).
+        situation::build(raw, aircraft).map_err(|e| match e.0.first() {
+            Some(f) => {
+                let other_unit = match f.field {
+                    Field::Alt => self.alt_ft.is_some(),
+                    Field::Eas => self.eas_kt.is_some(),
+                    Field::GlideEas => self.glide_eas_kt.is_some(),
+                    Field::TurnEas => self.turn_eas_kt.is_some(),
+                    _ => false,
+                };
+                CliError::usage(format!(
+                    "{} {}",
+                    flag(f.field, other_unit),
+                    f.reason(Notation::Brackets)
+                ))
+            }
+            None => CliError::usage(e.to_string()),
+        })
     }
 }
 

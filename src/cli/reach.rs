@@ -12,12 +12,13 @@ use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::CliError;
 use crate::aircraft::Aircraft;
 use crate::catalogue::import::sites_file;
-use crate::catalogue::landing::landing_options;
+use crate::catalogue::landing::{landing_options, LandingFacts};
 use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::manoeuvre::circuit::bank_range;
 use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
+use crate::qgc_plan::{plan, RallyPoint};
 use crate::situation::{ScheduleEcho, Situation};
 use crate::terrain::statement::OptionTerrain;
 use crate::terrain::DemGrid;
@@ -29,6 +30,8 @@ pub enum ReachFormat {
     Json,
     /// A human-readable table.
     Table,
+    /// A QGroundControl `.plan` with the best reachable options' join points as rally points.
+    QgcPlan,
 }
 
 /// Flags of `reachmap reach`.
@@ -59,9 +62,13 @@ pub struct ReachArgs {
     /// Plan with this fraction of the polar's L/D ((0, 1], default 1).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub glide_factor: f64,
-    /// json or table.
+    /// json, table or qgc-plan.
     #[arg(long, value_enum, default_value_t = ReachFormat::Json)]
     pub format: ReachFormat,
+    /// With --format qgc-plan: rally points for the best N reachable options (default 10, as
+    /// /v1/reach's limit).
+    #[arg(long, default_value_t = 10)]
+    pub rally_points: usize,
     /// The DEM paths are checked against.
     #[command(flatten)]
     pub terrain: DemArg,
@@ -148,7 +155,39 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
     match args.format {
         ReachFormat::Json => print_json(&results, &sites, &flight, &margins, terrain.as_ref()),
         ReachFormat::Table => print_table(&results, &sites, terrain.is_some()),
+        ReachFormat::QgcPlan => print_plan(&results, &sites, &flight, args.rally_points),
     }
+}
+
+/// The answer as a QGroundControl plan ([`crate::qgc_plan`]): the join points of the best
+/// `n` reachable options, best first.
+fn print_plan(
+    results: &[ReachResult],
+    sites: &[Site],
+    flight: &Situation,
+    n: usize,
+) -> Result<(), CliError> {
+    let points: Vec<RallyPoint> = results
+        .iter()
+        .filter(|r| r.reachable)
+        .take(n)
+        .map(|r| {
+            let join = flight.frame.to_latlon(r.join.point);
+            RallyPoint {
+                lat_deg: join.lat_deg,
+                lon_deg: join.lon_deg,
+                alt_m: r.join_alt_m,
+                site_id: sites[r.option.site_index].id.clone(),
+                runway: LandingFacts::of(&sites[r.option.site_index], r).runway,
+                join: r.join.leg.name(),
+            }
+        })
+        .collect();
+    let e = &flight.echo;
+    let doc = plan((e.lat_deg, e.lon_deg, e.alt_m), &points);
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Other(e.into()))?;
+    println!("{text}");
+    Ok(())
 }
 
 fn print_json(
@@ -182,6 +221,10 @@ fn print_json(
                 "schedule": r.schedule.map(ScheduleEcho::from),
                 "headwind_mps": r.headwind_mps,
             });
+            let facts = serde_json::to_value(LandingFacts::of(site, r))?;
+            if let (Some(row), Some(fields)) = (row.as_object_mut(), facts.as_object()) {
+                row.extend(fields.clone());
+            }
             if let (Some(t), Some(check)) = (terrain, &r.terrain) {
                 let fields = serde_json::to_value(OptionTerrain::new(check, frame, &t.dem))?;
                 if let (Some(row), Some(fields)) = (row.as_object_mut(), fields.as_object()) {

@@ -52,6 +52,7 @@ use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
         sites::replace,
         sites::remove,
         reach::get_reach,
+        reach::get_reach_plan,
         reach::post_batch,
         aircraft::list,
         aircraft::show,

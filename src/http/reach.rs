@@ -19,7 +19,7 @@ use super::input::params::QueryParams;
 use super::input::spec::{closed, left_open, query_names, Kind, Param};
 use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::{AppState, Catalogue};
-use crate::catalogue::landing::site_options;
+use crate::catalogue::landing::{site_options, LandingFacts};
 use crate::catalogue::SiteFilter;
 use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
 use crate::flight::numeric::stop::Stop;
@@ -28,14 +28,17 @@ use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table_until;
 use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{
-    reach_until, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M,
+    reach_until, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
 };
 use crate::flight::Vec2;
 use crate::http::glide_tables::TableKey;
+use crate::qgc_plan::RallyPoint;
 use crate::situation::ScheduleEcho;
 use crate::terrain::statement::OptionTerrain;
 use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
+use axum::http::header;
+use axum::response::IntoResponse;
 use axum::routing::{get, post};
 use axum::{Json, Router};
 use serde::{Deserialize, Serialize};
@@ -51,6 +54,8 @@ pub const MAX_RADIUS_KM: f64 = 500.0;
 /// Solver time one query may ask for, µs of one core (release build): 2 s. The estimate is the
 /// worst case, every landing option inside the glide bound solved, at the per-option costs below.
 pub const WORK_BUDGET_US: u64 = 2_000_000;
+/// With `include_unreachable`, sites are searched within this many times the glide-range bound.
+const UNREACHABLE_RADIUS_FACTOR: f64 = 2.0;
 /// Cost of one landing option read off a glide table, µs (docs/performance.md).
 const TABLE_OPTION_US: u64 = 5;
 /// Cost of one landing option solved exactly, µs (docs/performance.md: 1.4–5.5 ms).
@@ -65,6 +70,7 @@ pub const REACH_PARAMS: &[Param] = &[
     LIMIT,
     RADIUS,
     EXACT,
+    INCLUDE_UNREACHABLE,
 ];
 
 const CIRCUIT_BANK: Param = Param::query(
@@ -107,6 +113,18 @@ const EXACT: Param = Param::query(
     "solve every option exactly instead of from the wind case's glide table",
 );
 
+const INCLUDE_UNREACHABLE: Param = Param::query(
+    "include_unreachable",
+    Kind::Integer {
+        min: 0,
+        max: MAX_LIMIT as u64,
+        default: Some(0),
+    },
+    "also list the N best landing options that are not reachable, with their deficit_m, under \
+     `unreachable`: the sites within twice the glide-range bound (capped by radius_km) are all \
+     solved",
+);
+
 /// One landing direction of one site, as the CLI's `reach --format json` prints it.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct ReachSite {
@@ -143,6 +161,9 @@ pub struct ReachSite {
     pub schedule: Option<ScheduleEcho>,
     /// Headwind on the landing heading at the site, m/s (positive = into wind).
     pub headwind_mps: f64,
+    /// Runway, aerodrome, threshold, field elevation, circuit hand and deficit.
+    #[serde(flatten)]
+    pub facts: LandingFacts,
     /// The terrain check of the flown path (on a server with a DEM, unless `terrain=false`).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub terrain: Option<OptionTerrain>,
@@ -183,6 +204,10 @@ pub struct ReachResponse {
     pub query: ReachEcho,
     /// Landing options ranked by excess (largest first, unreachable last), at most `limit`.
     pub sites: Vec<ReachSite>,
+    /// With `include_unreachable=N`: the N best options that are not reachable (the closest
+    /// misses first), whether or not they are among `sites`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unreachable: Option<Vec<ReachSite>>,
     /// The margins.
     pub margins: MarginsEcho,
     /// Landing options inside the glide bound.
@@ -205,6 +230,7 @@ struct Parsed {
     circuit_bank_deg: Option<f64>,
     margins: Margins,
     limit: usize,
+    include_unreachable: usize,
     radius_km: Option<f64>,
     terrain: TerrainQuery,
 }
@@ -223,6 +249,7 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
         glide_ratio_factor: q.number(&GLIDE_FACTOR).unwrap_or_default(),
     };
     let limit = q.integer(&LIMIT).unwrap_or_default() as usize;
+    let include_unreachable = q.integer(&INCLUDE_UNREACHABLE).unwrap_or_default() as usize;
     let radius_km = q.number(&RADIUS);
     let exact = q.boolean(&EXACT);
     let terrain = TerrainQuery::parse(&mut q, state);
@@ -234,6 +261,7 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
         circuit_bank_deg,
         margins,
         limit,
+        include_unreachable,
         radius_km,
         terrain,
     })
@@ -311,6 +339,11 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         .range
         .range_m(f.start.alt_m - catalogue.min_elevation_m - FINAL_JOIN_HEIGHT_M)
         + offset_m;
+    // The closest misses lie beyond the bound: look twice as far and keep every site there.
+    let misses_too = p.include_unreachable > 0;
+    if misses_too {
+        radius_m *= UNREACHABLE_RADIUS_FACTOR;
+    }
     if let Some(r) = p.radius_km {
         radius_m = radius_m.min(r * 1000.0);
     }
@@ -336,7 +369,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
             f.range
                 .toward_m(f.start.alt_m - z - FINAL_JOIN_HEIGHT_M, toward, chord)
                 - (dist_m - offset_m).max(0.0);
-        if z >= f.start.alt_m || excess_bound_m < 0.0 {
+        if z >= f.start.alt_m || (excess_bound_m < 0.0 && !misses_too) {
             continue;
         }
         let sigma = f.descent.atmosphere.sigma(z + CIRCUIT_SIGMA_HEIGHT_M);
@@ -439,7 +472,13 @@ fn solve(
         .map(|dem| DemGrid::new(dem, &f.frame))
         .transpose()
         .map_err(|e| ApiError::internal_from("DEM read", e))?;
-    let (mut results, solved) = best_k(options, p.limit, |batch| {
+    // The best unreachable options can rank anywhere after the reachable ones: solve them all.
+    let k = if p.include_unreachable > 0 {
+        options.len()
+    } else {
+        p.limit
+    };
+    let (results, solved) = best_k(options, k, |batch| {
         let mut results = match table.as_deref() {
             Some(t) => reach_with_table_until(&f.descent, t, &query, batch, stop),
             None => reach_until(&f.descent, &query, batch, stop),
@@ -450,39 +489,44 @@ fn solve(
         }
         Ok::<_, ApiError>(results)
     })?;
-    results.truncate(p.limit);
-    let sites = results
-        .iter()
-        .take(p.limit)
-        .map(|r| {
-            let site = &catalogue.index.sites()[r.option.site_index];
-            let join = f.frame.to_latlon(r.join.point);
-            ReachSite {
-                site_id: site.id.clone(),
-                name: site.name.clone(),
-                landing_heading_deg: r.option.landing_heading_rad.to_degrees(),
-                circuit: r.join.direction.name(),
-                join: r.join.leg.name(),
-                join_lat: join.lat_deg,
-                join_lon: join.lon_deg,
-                join_alt_m: r.join_alt_m,
-                distance_m: r.distance_m,
-                required_height_m: r.required_height_m,
-                excess_m: r.excess_m,
-                excess_after_margins_m: r.excess_after_margins_m,
-                reachable: r.reachable,
-                turn_deg: r.turn_rad.map(f64::to_degrees),
-                schedule: r.schedule.map(ScheduleEcho::from),
-                headwind_mps: r.headwind_mps,
-                terrain: p
-                    .terrain
-                    .dem
-                    .as_deref()
-                    .zip(r.terrain.as_ref())
-                    .map(|(dem, t)| OptionTerrain::new(t, &f.frame, dem)),
-            }
-        })
-        .collect();
+    let row = |r: &ReachResult| {
+        let site = &catalogue.index.sites()[r.option.site_index];
+        let join = f.frame.to_latlon(r.join.point);
+        ReachSite {
+            site_id: site.id.clone(),
+            name: site.name.clone(),
+            landing_heading_deg: r.option.landing_heading_rad.to_degrees(),
+            circuit: r.join.direction.name(),
+            join: r.join.leg.name(),
+            join_lat: join.lat_deg,
+            join_lon: join.lon_deg,
+            join_alt_m: r.join_alt_m,
+            distance_m: r.distance_m,
+            required_height_m: r.required_height_m,
+            excess_m: r.excess_m,
+            excess_after_margins_m: r.excess_after_margins_m,
+            reachable: r.reachable,
+            turn_deg: r.turn_rad.map(f64::to_degrees),
+            schedule: r.schedule.map(ScheduleEcho::from),
+            headwind_mps: r.headwind_mps,
+            facts: LandingFacts::of(site, r),
+            terrain: p
+                .terrain
+                .dem
+                .as_deref()
+                .zip(r.terrain.as_ref())
+                .map(|(dem, t)| OptionTerrain::new(t, &f.frame, dem)),
+        }
+    };
+    let sites = results.iter().take(p.limit).map(row).collect();
+    let unreachable = (p.include_unreachable > 0).then(|| {
+        results
+            .iter()
+            .filter(|r| !r.reachable)
+            .take(p.include_unreachable)
+            .map(row)
+            .collect()
+    });
     Ok(ReachResponse {
         query: ReachEcho {
             flight: f.echo.clone(),
@@ -492,6 +536,7 @@ fn solve(
             terrain: p.terrain.echo(),
         },
         sites,
+        unreachable,
         margins: MarginsEcho {
             arrival_height_m: p.margins.arrival_height_m,
             distance_fraction: p.margins.distance_fraction,
@@ -548,6 +593,47 @@ pub async fn get_reach(
         })
         .await
         .map(Json)
+}
+
+/// The reach answer of one query as a QGroundControl `.plan` file: rally points at the circuit
+/// join points of its reachable options (at most `limit`, best first), at their join altitude
+/// AMSL ([`crate::qgc_plan`]).
+#[utoipa::path(get, path = "/v1/reach.plan", tag = "reach", operation_id = "getReachPlan",
+    responses((status = 200, description = "QGroundControl plan file (fileType Plan, version 1): empty mission and geofence, rallyPoints version 2 [lat, lon, alt m AMSL]", content_type = "application/json"),
+              (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 422, body = super::error::Problem, content_type = "application/problem+json"),
+              (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
+pub async fn get_reach_plan(
+    state: State<Arc<AppState>>,
+    pairs: Query<Vec<(String, String)>>,
+) -> Result<impl IntoResponse, ApiError> {
+    let Json(answer) = get_reach(state, pairs).await?;
+    let q = &answer.query.flight;
+    let plan = crate::qgc_plan::plan((q.lat, q.lon, q.alt_m), &rally_points(&answer));
+    Ok((
+        [(
+            header::CONTENT_DISPOSITION,
+            "attachment; filename=\"reach.plan\"",
+        )],
+        Json(plan),
+    ))
+}
+
+/// The rally points of an answer: its reachable options' join points, in rank order.
+pub fn rally_points(answer: &ReachResponse) -> Vec<RallyPoint> {
+    answer
+        .sites
+        .iter()
+        .filter(|s| s.reachable)
+        .map(|s| RallyPoint {
+            lat_deg: s.join_lat,
+            lon_deg: s.join_lon,
+            alt_m: s.join_alt_m,
+            site_id: s.site_id.clone(),
+            runway: s.facts.runway.clone(),
+            join: s.join,
+        })
+        .collect()
 }
 
 /// A batch of reach queries (a fleet).
@@ -658,5 +744,6 @@ pub async fn post_batch(
 pub fn router() -> Router<Arc<AppState>> {
     Router::new()
         .route("/v1/reach", get(get_reach))
+        .route("/v1/reach.plan", get(get_reach_plan))
         .route("/v1/reach/batch", post(post_batch))
 }

@@ -35,7 +35,12 @@ pub const MAX_LIMIT: usize = 1000;
 pub const MAX_RADIUS_KM: f64 = 1000.0;
 
 /// The query parameters of `GET /v1/sites`.
-pub const LIST_PARAMS: &[Param] = &[BBOX, NEAR, RADIUS, LIMIT, OFFSET, WATER, CLOSED];
+pub const LIST_PARAMS: &[Param] = &[
+    BBOX, NEAR, IDENT, NAME_QUERY, RADIUS, LIMIT, OFFSET, WATER, CLOSED,
+];
+
+/// Longest `ident` and `q` (bytes).
+const MAX_SEARCH_BYTES: usize = 100;
 
 const BBOX: Param = Param::query(
     "bbox",
@@ -43,7 +48,17 @@ const BBOX: Param = Param::query(
         parts: BBOX_PARTS,
         unit: "degrees",
     },
-    "box W,S,E,N (W > E crosses the antimeridian); exactly one of bbox, near",
+    "box W,S,E,N (W > E crosses the antimeridian); exactly one of bbox, near, ident, q",
+);
+const IDENT: Param = Param::query(
+    "ident",
+    Kind::Text { default: None },
+    "aerodrome code, ICAO or local, any case (EGNX): its runways, by id; an unknown code is 422",
+);
+const NAME_QUERY: Param = Param::query(
+    "q",
+    Kind::Text { default: None },
+    "part of the site name, any case (`midlands`): the matching sites, by id",
 );
 const NEAR: Param = Param::query(
     "near",
@@ -87,7 +102,7 @@ const CLOSED: Param = Param::query(
     "include closed aerodromes",
 );
 
-/// List sites in a bounding box or near a point, paged.
+/// List sites in a bounding box, near a point, of an aerodrome code or by name, paged.
 #[utoipa::path(get, path = "/v1/sites", tag = "sites", operation_id = "listSites",
     responses(
         (status = 200, description = "GeoJSON FeatureCollection with `total`, `offset`, `limit` and `next_offset` (null on the last page)", content_type = "application/geo+json"),
@@ -109,14 +124,29 @@ pub async fn list(
         include_water: q.boolean(&WATER),
         include_closed: q.boolean(&CLOSED),
     };
-    match (q.raw("bbox").is_some(), q.raw("near").is_some()) {
-        (true, true) | (false, false) => {
-            q.reject("bbox", "give exactly one of bbox=W,S,E,N or near=lat,lon")
+    let ident = q.text(&IDENT);
+    let name_query = q.text(&NAME_QUERY);
+    let ways = ["bbox", "near", "ident", "q"];
+    let given: Vec<&str> = ways.into_iter().filter(|w| q.raw(w).is_some()).collect();
+    if given.len() != 1 {
+        let why = "give exactly one of bbox=W,S,E,N, near=lat,lon, ident=CODE, q=NAME";
+        for name in if given.is_empty() {
+            vec!["bbox"]
+        } else {
+            given.clone()
+        } {
+            q.reject(name, why);
         }
-        (true, false) if q.raw("radius_km").is_some() => {
-            q.reject("radius_km", "only with near=lat,lon")
+    } else if given != ["near"] && q.raw("radius_km").is_some() {
+        q.reject("radius_km", "only with near=lat,lon");
+    }
+    for (name, text) in [("ident", &ident), ("q", &name_query)] {
+        if text
+            .as_ref()
+            .is_some_and(|t| t.trim().is_empty() || t.len() > MAX_SEARCH_BYTES)
+        {
+            q.reject(name, format!("1 ..= {MAX_SEARCH_BYTES} bytes of text"));
         }
-        _ => {}
     }
     if let Some([_, s, _, n]) = bbox {
         if s > n {
@@ -155,7 +185,35 @@ pub async fn list(
             .collect();
         (page, hits.len())
     } else {
-        (Vec::new(), 0)
+        let hits: Vec<&Site> = match (&ident, &name_query) {
+            (Some(code), _) => catalogue.with_ident(code.trim()).collect(),
+            (None, Some(text)) => {
+                let text = text.trim().to_lowercase();
+                let mut hits: Vec<&Site> = catalogue
+                    .index
+                    .sites()
+                    .iter()
+                    .filter(|s| s.name.to_lowercase().contains(&text))
+                    .collect();
+                hits.sort_by(|a, b| a.id.cmp(&b.id));
+                hits
+            }
+            (None, None) => Vec::new(),
+        };
+        let hits: Vec<&Site> = hits.into_iter().filter(|s| filter.accepts(s)).collect();
+        if let (Some(code), true) = (&ident, hits.is_empty()) {
+            return Err(ApiError::out_of_range(
+                "ident",
+                format!("no site of aerodrome `{code}` (ICAO or local code); try q=NAME"),
+            ));
+        }
+        let page = hits
+            .iter()
+            .skip(offset)
+            .take(limit)
+            .map(|site| site_feature(site, Map::new()))
+            .collect();
+        (page, hits.len())
     };
     let next = offset.saturating_add(limit);
     let mut paging = Map::new();

@@ -20,6 +20,8 @@ pub struct Catalogue {
     /// The spatial index (owns the sites).
     pub index: SiteIndex,
     by_id: HashMap<String, usize>,
+    /// Site indices by upper-case [`Site::ident`], in id order.
+    by_ident: HashMap<String, Vec<usize>>,
     /// Lowest site elevation (m AMSL, at most 0): the floor of every range bound.
     pub min_elevation_m: f64,
     generation: u64,
@@ -35,6 +37,16 @@ impl Catalogue {
             .enumerate()
             .map(|(i, s)| (s.id.clone(), i))
             .collect();
+        let mut by_ident: HashMap<String, Vec<usize>> = HashMap::new();
+        for (i, s) in index.sites().iter().enumerate() {
+            by_ident
+                .entry(s.ident().to_ascii_uppercase())
+                .or_default()
+                .push(i);
+        }
+        for hits in by_ident.values_mut() {
+            hits.sort_by(|&a, &b| index.sites()[a].id.cmp(&index.sites()[b].id));
+        }
         let min_elevation_m = index
             .sites()
             .iter()
@@ -43,6 +55,7 @@ impl Catalogue {
         Catalogue {
             index,
             by_id,
+            by_ident,
             min_elevation_m: if min_elevation_m.is_finite() {
                 min_elevation_m.min(0.0)
             } else {
@@ -58,6 +71,15 @@ impl Catalogue {
     /// allocator reuses.
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    /// The sites of aerodrome `ident` (ICAO or local code, any case; [`Site::ident`]), by id.
+    pub fn with_ident(&self, ident: &str) -> impl Iterator<Item = &Site> {
+        self.by_ident
+            .get(&ident.to_ascii_uppercase())
+            .into_iter()
+            .flatten()
+            .map(|&i| &self.index.sites()[i])
     }
 
     /// A site by catalogue id, in O(1).
@@ -232,34 +254,46 @@ impl AppState {
 
     /// Build the glide tables of wind case `case` for every aircraft in the default
     /// (`corrected`) model ahead of the first query (milliseconds in still air, tens of
-    /// milliseconds per table in wind; about 0.6 MB each), with the profiles' own turns; tables
-    /// of its wind that exist are kept. Blocking: call it from `spawn_blocking`. Returns how many
-    /// tables were built or found.
+    /// milliseconds per table in wind; about 0.6 MB each), with the profiles' own turns, one
+    /// thread per aircraft; tables of its wind that exist are kept. Blocking: call it from
+    /// `spawn_blocking`. Returns how many tables were built or found.
     pub fn prebuild_tables(&self, case: &WindCase) -> usize {
         use super::glide_tables::TableKey;
         use crate::situation::Model;
         let Some(wind) = case.wind() else {
             return 0;
         };
-        let mut built = 0;
-        for (id, a) in &self.aircraft {
-            // The default model only: `model=paper` tables are built on first use.
-            let model = Model::default();
-            let descent = || model.table_descent(a, wind.wind(), a.glide_eas_mps);
-            let key = TableKey {
-                aircraft: id.clone(),
-                wind: case.wind_key(),
-                model: model.name(),
-                glide_eas_bits: a.glide_eas_mps.map(f64::to_bits),
-            };
-            match self.glide_tables.get_or_build(&key, descent) {
-                Ok(_) => built += 1,
-                Err(e) => {
-                    tracing::warn!(aircraft = %id, wind_case = %case.id, error = %e, "glide table not built")
-                }
-            }
-        }
-        built
+        // One thread per aircraft: a creation waits for the slowest table, not for their sum.
+        std::thread::scope(|scope| {
+            let builds: Vec<_> = self
+                .aircraft
+                .iter()
+                .map(|(id, a)| {
+                    let wind = &wind;
+                    scope.spawn(move || {
+                        // The default model only: `model=paper` tables are built on first use.
+                        let model = Model::default();
+                        let descent = || model.table_descent(a, wind.wind(), a.glide_eas_mps);
+                        let key = TableKey {
+                            aircraft: id.clone(),
+                            wind: case.wind_key(),
+                            model: model.name(),
+                            glide_eas_bits: a.glide_eas_mps.map(f64::to_bits),
+                        };
+                        let built = self.glide_tables.get_or_build(&key, descent);
+                        if let Err(e) = &built {
+                            tracing::warn!(aircraft = %id, wind_case = %case.id, error = %e, "glide table not built");
+                        }
+                        built.is_ok()
+                    })
+                })
+                .collect();
+            builds
+                .into_iter()
+                .map(|b| b.join().unwrap_or(false))
+                .filter(|&built| built)
+                .count()
+        })
     }
 
     /// Remove wind case `id` and everything derived from it (its maps and tiles, and its wind's

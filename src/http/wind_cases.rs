@@ -111,12 +111,20 @@ fn full() -> ApiError {
 }
 
 /// Build the glide tables of `case` (every aircraft, default model) before it becomes visible,
-/// so that no query pays a table build. Call with the wind-case writer lock held.
+/// so that no query pays a table build. Call with the wind-case writer lock held. A build that
+/// takes more than half the request timeout (a debug build on a loaded machine; a release build
+/// takes about 0.1 s) goes on in the background and the write is answered: its request must not
+/// time out after the case was stored.
 async fn build_tables(state: &Arc<AppState>, case: &WindCase) -> Result<(), ApiError> {
     let (building, case) = (state.clone(), case.clone());
-    tokio::task::spawn_blocking(move || building.prebuild_tables(&case))
-        .await
-        .map_err(|e| ApiError::internal_from("wind-case tables", e))?;
+    let build = tokio::task::spawn_blocking(move || building.prebuild_tables(&case));
+    let patience = std::time::Duration::from_millis(state.config.request_timeout_ms / 2);
+    match tokio::time::timeout(patience, build).await {
+        Ok(done) => {
+            done.map_err(|e| ApiError::internal_from("wind-case tables", e))?;
+        }
+        Err(_) => tracing::warn!("wind-case tables still building after {patience:?}"),
+    }
     Ok(())
 }
 

@@ -46,6 +46,30 @@ pub const HEADING_DEG: Interval = Interval::closed(0.0, 360.0);
 /// Accepted reaction delays (s).
 pub const DELAY_S: Interval = Interval::closed(0.0, MAX_DELAY_S);
 
+/// One foot, in metres.
+pub const FT_M: f64 = 0.3048;
+
+/// Both spellings of one quantity were given (e.g. `alt_m` and `alt_ft`): the shell's two names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("give one of {0} and {1}, not both")]
+pub struct BothUnits(pub &'static str, pub &'static str);
+
+/// The SI value of one quantity that a caller may give in its SI unit, `si` = (name, value), or
+/// in another, `other` = (name, value), of `si_per_other` SI units each (feet: [`FT_M`], knots:
+/// [`KT_MPS`]): `None` when neither is given, [`BothUnits`] naming the two when both are. The
+/// converted value is then range-checked by [`build`] like the SI one. CLI and HTTP alike.
+pub fn one_unit(
+    si: (&'static str, Option<f64>),
+    other: (&'static str, Option<f64>),
+    si_per_other: f64,
+) -> Result<Option<f64>, BothUnits> {
+    match (si.1, other.1) {
+        (Some(_), Some(_)) => Err(BothUnits(si.0, other.0)),
+        (v, None) => Ok(v),
+        (None, Some(v)) => Ok(Some(v * si_per_other)),
+    }
+}
+
 /// The flight as the caller gave it, in SI units (angles in degrees as named); `None` takes the
 /// default named on each field.
 #[derive(Debug, Clone)]
@@ -1000,6 +1024,30 @@ mod tests {
             all.starts_with("lat_deg: 91 is outside the allowed range [-90, 90]; alt_m: NaN"),
             "{all}"
         );
+    }
+
+    #[test]
+    fn a_quantity_is_given_in_one_unit_and_converted() {
+        let (m, ft) = ("alt_m", "alt_ft");
+        assert_eq!(
+            one_unit((m, Some(1088.0)), (ft, None), FT_M),
+            Ok(Some(1088.0))
+        );
+        // 3570 ft × 0.3048 m/ft = 1088.136 m.
+        let v = one_unit((m, None), (ft, Some(3570.0)), FT_M)
+            .unwrap()
+            .unwrap();
+        assert!((v - 1088.136).abs() < 1e-9, "{v}");
+        // 100 kt × 1852/3600 = 51.444… m/s.
+        let v = one_unit(
+            ("glide_eas_mps", None),
+            ("glide_eas_kt", Some(100.0)),
+            KT_MPS,
+        );
+        assert!((v.unwrap().unwrap() - 51.444_444).abs() < 1e-6);
+        assert_eq!(one_unit((m, None), (ft, None), FT_M), Ok(None));
+        let both = one_unit((m, Some(1.0)), (ft, Some(3.0)), FT_M).unwrap_err();
+        assert_eq!(both.to_string(), "give one of alt_m and alt_ft, not both");
     }
 
     #[test]

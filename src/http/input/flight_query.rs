@@ -7,14 +7,15 @@ use super::params::QueryParams;
 use super::spec::{number, Kind, Param, POSITIVE};
 use crate::aircraft::Aircraft;
 use crate::flight::manoeuvre::descent::{Descent, State};
+use crate::flight::numeric::units::KT_MPS;
 use crate::flight::reach::bounds::RangeBound;
 use crate::geodesy::LocalFrame;
 use crate::http::glide_tables::{TableKey, WindKey};
 use crate::http::state::AppState;
 use crate::situation::wind::{parse_wind, WindInput};
 use crate::situation::{
-    self, Field, Interval, Model, Notation, RawSituation, Situation, ALT_M, DELAY_S, HEADING_DEG,
-    LAT_DEG, LON_DEG, MIN_ALT_M, ROLL_RATE_DEG_S,
+    self, Field, Interval, Model, Notation, RawSituation, Situation, ALT_M, DELAY_S, FT_M,
+    HEADING_DEG, LAT_DEG, LON_DEG, MAX_ALT_M, MIN_ALT_M, ROLL_RATE_DEG_S,
 };
 use serde::Serialize;
 use std::sync::Arc;
@@ -29,7 +30,16 @@ pub const FLIGHT_PARAMS: &[Param] = &[
         number(LON_DEG, "degrees", None),
         "aircraft longitude",
     ),
-    Param::required("alt_m", number(ALT_M, "m AMSL", None), "aircraft altitude"),
+    Param::query(
+        "alt_m",
+        number(ALT_M, "m AMSL", None),
+        "aircraft altitude (exactly one of alt_m, alt_ft)",
+    ),
+    Param::query(
+        "alt_ft",
+        number(ALT_FT, "ft AMSL", None),
+        "aircraft altitude in feet (exactly one of alt_m, alt_ft)",
+    ),
     Param::required(
         "heading_deg",
         number(HEADING_DEG, "degrees true", None),
@@ -95,7 +105,32 @@ pub const FLIGHT_PARAMS: &[Param] = &[
         "fly every turn at this EAS, within the polar speed range at the bank, 1.05 × stall × \
          √(sec bank) to V_NE (default: the glide speed × √(sec bank), constant lift)",
     ),
+    Param::query(
+        "eas_kt",
+        number(POSITIVE, "kt EAS", None),
+        "eas_mps in knots (at most one of the two)",
+    ),
+    Param::query(
+        "glide_eas_kt",
+        number(POSITIVE, "kt EAS", None),
+        "glide_eas_mps in knots (at most one of the two)",
+    ),
+    Param::query(
+        "turn_eas_kt",
+        number(POSITIVE, "kt EAS", None),
+        "turn_eas_mps in knots (at most one of the two)",
+    ),
 ];
+
+/// Accepted altitudes in feet: [`ALT_M`] converted (−1640.4 ..= 36089.2 ft AMSL).
+const ALT_FT: Interval = Interval {
+    lo: MIN_ALT_M / FT_M,
+    hi: MAX_ALT_M / FT_M,
+    lo_open: false,
+    hi_open: false,
+    decimals: Some(1),
+    suffix: std::borrow::Cow::Borrowed(""),
+};
 
 /// The wind as understood, echoed back.
 #[derive(Debug, Clone, Serialize, ToSchema)]
@@ -176,21 +211,41 @@ pub struct FlightQuery {
     pub table_key: Option<TableKey>,
 }
 
-/// The query parameter of a situation field.
-fn param(field: Field) -> &'static str {
-    match field {
-        Field::Lat => "lat",
-        Field::Lon => "lon",
-        Field::Alt => "alt_m",
-        Field::Heading => "heading_deg",
-        Field::Delay => "delay_s",
-        Field::Bank => "bank_deg",
-        Field::RollRate => "roll_rate_deg_s",
-        Field::Wind => "wind",
-        Field::WindProfile => "wind_case",
-        Field::Eas => "eas_mps",
-        Field::GlideEas => "glide_eas_mps",
-        Field::TurnEas => "turn_eas_mps",
+/// The query parameter of a situation field: the SI one, or (`other_unit`) the one in feet or
+/// knots the caller gave instead.
+fn param(field: Field, other_unit: bool) -> &'static str {
+    match (field, other_unit) {
+        (Field::Lat, _) => "lat",
+        (Field::Lon, _) => "lon",
+        (Field::Alt, false) => "alt_m",
+        (Field::Alt, true) => "alt_ft",
+        (Field::Heading, _) => "heading_deg",
+        (Field::Delay, _) => "delay_s",
+        (Field::Bank, _) => "bank_deg",
+        (Field::RollRate, _) => "roll_rate_deg_s",
+        (Field::Wind, _) => "wind",
+        (Field::WindProfile, _) => "wind_case",
+        (Field::Eas, false) => "eas_mps",
+        (Field::Eas, true) => "eas_kt",
+        (Field::GlideEas, false) => "glide_eas_mps",
+        (Field::GlideEas, true) => "glide_eas_kt",
+        (Field::TurnEas, false) => "turn_eas_mps",
+        (Field::TurnEas, true) => "turn_eas_kt",
+    }
+}
+
+/// The SI value of a quantity given as `si` or `other` (see [`situation::one_unit`]), both
+/// names rejected (400) when both are given.
+fn one_unit(q: &mut QueryParams, si: &'static str, other: &'static str, per: f64) -> Option<f64> {
+    let what = "a finite number";
+    let (a, b) = (q.opt_number(si, what), q.opt_number(other, what));
+    match situation::one_unit((si, a), (other, b), per) {
+        Ok(v) => v,
+        Err(e) => {
+            q.reject(si, e.to_string());
+            q.reject(other, e.to_string());
+            None
+        }
     }
 }
 
@@ -207,14 +262,32 @@ impl FlightQuery {
     pub fn parse(q: &mut QueryParams, state: &AppState) -> Option<FlightQuery> {
         let lat = q.req_number("lat", &number_in(&LAT_DEG));
         let lon = q.req_number("lon", &number_in(&LON_DEG));
-        let alt_m = q.req_number("alt_m", &number_in(&ALT_M));
+        let given = |q: &QueryParams, name| q.raw(name).is_some();
+        let in_other_unit = |field: Field, q: &QueryParams| match field {
+            Field::Alt => given(q, "alt_ft"),
+            Field::Eas => given(q, "eas_kt"),
+            Field::GlideEas => given(q, "glide_eas_kt"),
+            Field::TurnEas => given(q, "turn_eas_kt"),
+            _ => false,
+        };
+        let alt_m = one_unit(q, "alt_m", "alt_ft", FT_M);
+        if !given(q, "alt_m") && !given(q, "alt_ft") {
+            q.reject(
+                "alt_m",
+                format!(
+                    "required (or alt_ft): {} m, {} ft",
+                    number_in(&ALT_M),
+                    ALT_FT.show(Notation::Rust)
+                ),
+            );
+        }
         let heading_deg = q.req_number("heading_deg", &number_in(&HEADING_DEG));
         let delay_s = q.opt_number("delay_s", &number_in(&DELAY_S));
         let bank_deg = q.opt_number("bank_deg", "a finite number of degrees");
         let roll_rate_deg_s = q.opt_number("roll_rate_deg_s", "a finite number of deg/s");
-        let eas_mps = q.opt_number("eas_mps", "a finite number of m/s EAS");
-        let glide_eas_mps = q.opt_number("glide_eas_mps", "a finite number of m/s EAS");
-        let turn_eas_mps = q.opt_number("turn_eas_mps", "a finite number of m/s EAS");
+        let eas_mps = one_unit(q, "eas_mps", "eas_kt", KT_MPS);
+        let glide_eas_mps = one_unit(q, "glide_eas_mps", "glide_eas_kt", KT_MPS);
+        let turn_eas_mps = one_unit(q, "turn_eas_mps", "turn_eas_kt", KT_MPS);
         let model = match q.raw("model").map(str::parse::<Model>).transpose() {
             Ok(m) => m,
             Err(e) => {
@@ -289,7 +362,8 @@ impl FlightQuery {
             Ok(s) => Some(FlightQuery::new(s, wind_case)),
             Err(e) => {
                 for f in &e.0 {
-                    q.reject_range(param(f.field), f.reason(Notation::Rust));
+                    let name = param(f.field, in_other_unit(f.field, q));
+                    q.reject_range(name, f.reason(Notation::Rust));
                 }
                 None
             }
