@@ -7,9 +7,9 @@ one fails (proxy_next_upstream), tiles cached by nginx honouring the replicas' E
 Cache-Control. Then:
 
   visibility  N site PUTs through A; after each, the time until B's /v1/reach answers with the new
-              site (p50/p99), and every 10th also until B's tile there changes its ETag; then B
-              is killed, sites are written through A, B restarted: time until B is ready, and
-              whether it answers with them.
+              site, and until B's z11 tile over the new site changes its bytes (p50/p99 of
+              each); then B is killed, sites are written through A, B restarted: time until B
+              is ready, and whether it answers with them.
   failover    a fixed-rate load through nginx (reach, tiles, site reads, a few PUTs) for D s; one
               replica is kill -9'd at D/3 and restarted at 2D/3: failed client requests (anything
               but 2xx/304, or no answer), acknowledged writes missing afterwards on either replica,
@@ -18,8 +18,8 @@ Cache-Control. Then:
               of nginx's upstream), in the same run.
 
 Every check prints one RESULT line; the exit status is 1 if any requirement failed
-(visibility p99 <= 1 s, zero failed requests, zero lost writes, ready <= --ready-limit (5 s)
-after a restart). The tile check is reported only.
+(visibility of reach answers and of tiles: p99 <= 1 s, none missed; zero failed requests, zero
+lost writes, ready <= --ready-limit (5 s) after a restart).
 """
 
 import argparse
@@ -50,7 +50,7 @@ def result(name, ok, **figures):
 
 
 def request(method, url, body=None, key=None, headers=None, timeout=10.0):
-    """(status, headers, body bytes); status 0 when there was no answer."""
+    """(status, headers with lower-case names, body bytes); status 0 when there was no answer."""
     data = json.dumps(body).encode() if body is not None else None
     req = urllib.request.Request(url, data=data, method=method)
     if data is not None:
@@ -61,11 +61,16 @@ def request(method, url, body=None, key=None, headers=None, timeout=10.0):
         req.add_header(k, v)
     try:
         with urllib.request.urlopen(req, timeout=timeout) as r:
-            return r.status, dict(r.headers), r.read()
+            return r.status, lower_names(r.headers), r.read()
     except urllib.error.HTTPError as e:
-        return e.code, dict(e.headers), e.read()
+        return e.code, lower_names(e.headers), e.read()
     except OSError:
         return 0, {}, b""
+
+
+def lower_names(headers):
+    """Header names as the server sent them differ in case (`etag`, not `ETag`): one case."""
+    return {k.lower(): v for k, v in headers.items()}
 
 
 def free_port():
@@ -240,56 +245,65 @@ def wait_until(check, limit):
     return None
 
 
-def visibility(t, writes):
+def percentiles(latencies):
+    """(p50, p99, max) in ms, as text; "inf" without any."""
+    if not latencies:
+        return "inf", "inf", "inf"
+    latencies = sorted(latencies)
+    p99 = latencies[min(len(latencies) - 1, int(0.99 * len(latencies)))]
+    return tuple(f"{v * 1000:.0f}" for v in (statistics.median(latencies), p99, latencies[-1]))
+
+
+def visibility(t, writes, limit=5.0):
+    """Each write through A, then the time until B answers with it: its /v1/reach, and the z11
+    tile over the new site (which holds the site's own reach cone), by its bytes."""
     a, b = t.url("A"), t.url("B")
     lat0, lon0 = 10.0, 20.0  # far from every shipped site: the nearest is the one just written
-    latencies, tile_latencies, missed = [], [], 0
+    latencies, tile_latencies, missed, tiles_missed = [], [], 0, 0
     for i in range(writes):
         lat, lon = lat0 + 0.05 * i, lon0
         sid = f"vis{i}"
-        check_tile = i == 0
-        if check_tile:
-            z, x, y = tile_of(lat, lon, 9)
-            tile = f"{b}/v1/tiles/c182/calm/{z}/{x}/{y}.png"
-            before = request("GET", tile, timeout=30)[1].get("ETag")
+        z, x, y = tile_of(lat, lon, 11)
+        tile = f"{b}/v1/tiles/c182/calm/{z}/{x}/{y}.png"
+        before = request("GET", tile, timeout=30)[::2]
         status = request("PUT", f"{a}/v1/sites/api:{sid}", site_body(sid, lat, lon), key=KEY)[0]
         acked = time.monotonic()
         if status not in (200, 201):
             missed += 1
+            tiles_missed += 1
             continue
         seen = wait_until(
             lambda: f"api:{sid}".encode() in request("GET", reach_url(b, lat, lon), timeout=5)[2],
-            5.0,
+            limit,
         )
         if seen is None:
             missed += 1
-            continue
-        latencies.append(time.monotonic() - acked if seen is not None else None)
-        if check_tile:
-            changed = wait_until(
-                lambda: request("GET", tile, timeout=30)[1].get("ETag") not in (None, before), 20.0
-            )
-            tile_latencies.append(time.monotonic() - acked if changed is not None else float("inf"))
-    latencies.sort()
-    p50 = statistics.median(latencies) if latencies else float("inf")
-    p99 = latencies[min(len(latencies) - 1, int(0.99 * len(latencies)))] if latencies else float("inf")
-    result(
-        "visibility_reach",
-        missed == 0 and p99 <= 1.0,
-        writes=writes,
-        missed=missed,
-        p50_ms=f"{p50 * 1000:.0f}",
-        p99_ms=f"{p99 * 1000:.0f}",
-        max_ms=f"{max(latencies) * 1000:.0f}" if latencies else "inf",
-    )
-    # Reported, not required: the tile over a new site far from the shipped ones has not been
-    # seen to change (docs/performance.md), so this does not decide the exit status.
-    print(
-        "RESULT visibility_tiles measured",
-        f"checked={len(tile_latencies)}",
-        f"max_ms={max(tile_latencies) * 1000:.0f}" if tile_latencies else "max_ms=n/a",
-        flush=True,
-    )
+        else:
+            latencies.append(time.monotonic() - acked)
+
+        def tile_changed():
+            status, _, body = request("GET", tile, timeout=5)
+            return status == 200 and (status, body) != before
+
+        changed = wait_until(tile_changed, limit)
+        if changed is None:
+            tiles_missed += 1
+        else:
+            tile_latencies.append(time.monotonic() - acked)
+    for name, values, lost in (
+        ("visibility_reach", latencies, missed),
+        ("visibility_tiles", tile_latencies, tiles_missed),
+    ):
+        p50, p99, worst = percentiles(values)
+        result(
+            name,
+            lost == 0 and p99 != "inf" and float(p99) <= 1000.0,
+            writes=writes,
+            missed=lost,
+            p50_ms=p50,
+            p99_ms=p99,
+            max_ms=worst,
+        )
 
     # B away while A takes writes, then back.
     t.kill_replica("B")

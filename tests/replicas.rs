@@ -1,6 +1,7 @@
 //! Replicas on one PostgreSQL database (`http::replica`): two service states, each with its
-//! follower thread, see each other's writes; a replica whose database goes away is not ready,
-//! keeps answering from memory, and catches up when it comes back, without a restart.
+//! follower thread, see each other's writes (the catalogue, and the tiles drawn from it); a
+//! replica whose database goes away is not ready, keeps answering from memory, and catches up
+//! when it comes back, without a restart.
 
 #[path = "support/postgres.rs"]
 mod pg;
@@ -9,6 +10,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use axum::body::Body;
+use axum::http::Request;
+use axum::Router;
 use reachmap::catalogue::site::{ends_from_centre, Directions};
 use reachmap::catalogue::wind_case_store::{KnotRecord, WindCaseRecord};
 use reachmap::catalogue::{Database, Elevation, Site, SiteKind, SurfaceClass};
@@ -16,6 +20,12 @@ use reachmap::config::ConfigLayer;
 use reachmap::geodesy::LatLon;
 use reachmap::http::replica::spawn_follower;
 use reachmap::http::state::AppState;
+use reachmap::tiles::grid::xyz::TileId;
+use serde_json::json;
+use tower::ServiceExt;
+
+/// The write key of every replica here.
+const KEY: &str = "replica-test-key";
 
 fn strip(source_id: &str, lat: f64) -> Site {
     Site {
@@ -43,11 +53,13 @@ fn strip(source_id: &str, lat: f64) -> Site {
     }
 }
 
-/// A replica's state on `url`, polling every 200 ms, its follower started.
+/// A replica's state on `url`, polling every 200 ms, writes allowed with [`KEY`], its follower
+/// started.
 fn replica(url: &str) -> Arc<AppState> {
     let cfg = ConfigLayer {
         db_path: Some(PathBuf::from(url)),
         db_poll_ms: Some(200),
+        api_key: Some(KEY.into()),
         ..ConfigLayer::default()
     }
     .resolve()
@@ -114,6 +126,83 @@ fn a_write_through_one_replica_reaches_the_other_within_a_second_with_the_same_g
     assert!(store.delete_wind_case("w").unwrap());
     within(second, || !b.wind_cases().contains_key("w")).expect("its delete too");
     assert_eq!(b.replica.seen(), store.generation().unwrap());
+}
+
+/// One request to `app` (with the write key when it has a body): its status and body bytes.
+fn call(
+    rt: &tokio::runtime::Runtime,
+    app: &Router,
+    method: &str,
+    uri: &str,
+    body: Option<serde_json::Value>,
+) -> (u16, Vec<u8>) {
+    let request = Request::builder().method(method).uri(uri);
+    let request = match body {
+        Some(v) => request
+            .header("content-type", "application/json")
+            .header("authorization", format!("Bearer {KEY}"))
+            .body(Body::from(v.to_string())),
+        None => request.body(Body::empty()),
+    }
+    .unwrap();
+    rt.block_on(async {
+        let response = app.clone().oneshot(request).await.unwrap();
+        let status = response.status().as_u16();
+        let bytes = axum::body::to_bytes(response.into_body(), usize::MAX)
+            .await
+            .unwrap();
+        (status, bytes.to_vec())
+    })
+}
+
+#[test]
+fn a_tile_over_a_site_put_through_one_replica_changes_on_the_other_within_a_second() {
+    let url = pg::fresh_database();
+    let db = Database::Postgres(url.clone());
+    assert!(db.open().unwrap().create(&strip("0", 52.0)).unwrap());
+    let (a, b) = (replica(&url), replica(&url));
+    within(Duration::from_secs(60), || {
+        a.replica.ready() && b.replica.ready() && a.is_ready() && b.is_ready()
+    })
+    .expect("both load");
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    let (app_a, app_b) = (
+        reachmap::http::app(a.clone()),
+        reachmap::http::app(b.clone()),
+    );
+    // A new runway 2.2 km north of the only site: the z11 tile over it holds its reach cone.
+    let (lat, lon) = (52.02, -1.1);
+    let id = TileId::containing(LatLon::new(lat, lon), 11).unwrap();
+    let tile = format!("/v1/tiles/c182/calm/{}/{}/{}.png", id.z, id.x, id.y);
+    let before = call(&rt, &app_b, "GET", &tile, None);
+    assert_eq!(before.0, 200, "the tile has data before the write");
+    let d = 0.0045;
+    let put = call(
+        &rt,
+        &app_a,
+        "PUT",
+        "/v1/sites/api:north",
+        Some(
+            json!({"source_id": "north", "name": "north strip", "kind": "runway",
+            "surface": "paved",
+            "ends": [{"ident": "09", "lat_deg": lat, "lon_deg": lon - d, "elevation_m": 40.0},
+                     {"ident": "27", "lat_deg": lat, "lon_deg": lon + d, "elevation_m": 40.0}]}),
+        ),
+    );
+    assert_eq!(put.0, 201, "{}", String::from_utf8_lossy(&put.1));
+    let changed = || {
+        let now = call(&rt, &app_b, "GET", &tile, None);
+        now.0 == 200 && now.1 != before.1
+    };
+    within(Duration::from_secs(1), changed).expect("B's tile over the new site within 1 s");
+    assert_eq!(
+        call(&rt, &app_b, "GET", &tile, None),
+        call(&rt, &app_a, "GET", &tile, None),
+        "both replicas draw the tile of one generation alike"
+    );
 }
 
 #[test]
