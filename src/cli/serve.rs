@@ -15,6 +15,7 @@ use clap::Args;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::time::Instant;
 
 /// Flags of `reachmap serve`.
 #[derive(Debug, Args)]
@@ -127,12 +128,15 @@ async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), Cli
         .local_addr()
         .map_err(|e| CliError::Other(e.into()))?;
     // Blocking (the PostgreSQL client runs its own runtime): off this async thread.
+    let started = Instant::now();
     let checking = config.clone();
     tokio::task::spawn_blocking(move || check_database(&checking))
         .await
         .map_err(|e| CliError::Other(e.into()))??;
+    let checked = started.elapsed();
     let limits = http::ConnectionLimits::from_config(&config);
     let mut state = AppState::new(config);
+    let profiles = started.elapsed() - checked;
     if state.all_aircraft().is_empty() {
         return Err(CliError::usage(format!(
             "--data-dir {}: no aircraft profile loads from its aircraft/ directory",
@@ -147,7 +151,13 @@ async fn serve(config: Config, terrain: Option<Arc<DemCache>>) -> Result<(), Cli
     // the catalogue; it then keeps this replica up with the database (`http::replica`).
     http::replica::spawn_follower(state.clone()).map_err(|e| CliError::Other(e.into()))?;
     println!("reachmap: listening on http://{addr}");
-    tracing::info!(%addr, "listening");
+    tracing::info!(
+        %addr,
+        database_check_s = checked.as_secs_f64(),
+        aircraft = state.all_aircraft().len(),
+        profiles_s = profiles.as_secs_f64(),
+        "listening"
+    );
     let stopping = state.clone();
     // Event streams never end by themselves: they are closed so in-flight requests can finish.
     let shutdown = async move {

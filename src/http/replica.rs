@@ -207,6 +207,7 @@ pub fn spawn_follower(state: Arc<AppState>) -> std::io::Result<std::thread::Join
 fn follow(state: &Arc<AppState>, poll: Duration) -> StoreError {
     let database = state.config.database();
     let result = (|| -> Result<std::convert::Infallible, StoreError> {
+        let started = Instant::now();
         let mut store = database.open()?;
         let mut listener = match &database {
             Database::Postgres(url) => {
@@ -217,13 +218,14 @@ fn follow(state: &Arc<AppState>, poll: Duration) -> StoreError {
             Database::Sqlite(_) => None,
         };
         if !state.replica.loaded.load(Ordering::Acquire) {
-            let started = Instant::now();
-            let n = state.load_catalogue()?;
+            let connected = started.elapsed();
+            let n = state.load_catalogue_from(&mut *store)?;
             tracing::info!(
                 sites = n,
                 generation = state.replica.applied(),
+                connect_s = connected.as_secs_f64(),
                 seconds = started.elapsed().as_secs_f64(),
-                "catalogue loaded; ready"
+                "ready"
             );
         }
         loop {

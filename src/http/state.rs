@@ -13,6 +13,7 @@ use crate::config::Config;
 use std::collections::{BTreeMap, HashMap};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, RwLock};
+use std::time::Instant;
 
 /// The in-memory catalogue: the R-tree over the sites plus an id lookup; immutable once built.
 #[derive(Debug)]
@@ -212,21 +213,44 @@ impl AppState {
     /// cases' tables. Blocking (a database connection): call it from `spawn_blocking`. Returns
     /// the site count.
     pub fn load_catalogue(&self) -> Result<usize, crate::catalogue::StoreError> {
-        let mut store = self.config.database().open()?;
+        self.load_catalogue_from(&mut *self.config.database().open()?)
+    }
+
+    /// [`AppState::load_catalogue`] from an open `store` (a replica's follower loads through its
+    /// own connection). Logs how long each phase took: the database reads, the index, the tables
+    /// readiness waits for.
+    pub fn load_catalogue_from(
+        &self,
+        store: &mut dyn crate::catalogue::Store,
+    ) -> Result<usize, crate::catalogue::StoreError> {
+        let started = Instant::now();
         // The generation first: a write committed during the load is applied again later.
         let generation = store.generation()?;
-        let catalogue = Catalogue::new(store.all_sites()?);
-        let n = catalogue.index.len();
+        let sites = store.all_sites()?;
         let stored: Vec<WindCase> = store
             .wind_cases()?
             .into_iter()
             .map(WindCase::from)
             .collect();
+        let read = started.elapsed();
+        let catalogue = Catalogue::new(sites);
+        let n = catalogue.index.len();
+        let indexed = started.elapsed();
         self.replace_catalogue(catalogue, generation);
         for case in &stored {
             self.insert_wind_case(case.clone());
         }
-        self.prebuild_tables(&WindCase::calm());
+        let tables = self.prebuild_tables(&WindCase::calm());
+        let built = started.elapsed();
+        tracing::info!(
+            sites = n,
+            wind_cases = stored.len(),
+            calm_tables = tables,
+            read_s = read.as_secs_f64(),
+            index_s = (indexed - read).as_secs_f64(),
+            tables_s = (built - indexed).as_secs_f64(),
+            "catalogue loaded"
+        );
         self.replica.loaded_at(generation);
         self.set_ready(true);
         // Tables of stored cases after readiness: a query that comes first builds its own.
