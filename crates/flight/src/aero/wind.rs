@@ -228,6 +228,16 @@ impl Wind {
         !matches!(self, Wind::Profile(_))
     }
 
+    /// Whether the air is still at every altitude (calm, or no knot with any speed): a glide's
+    /// motion then does not depend on its direction (method §6 with w(h) ≡ 0).
+    pub fn is_still(&self) -> bool {
+        match self {
+            Wind::Calm => true,
+            Wind::Constant(w) => *w == Vec2::ZERO,
+            Wind::Profile(p) => p.winds.iter().all(|w| *w == Vec2::ZERO),
+        }
+    }
+
     /// Wind drift while descending from `alt_start_m` to `alt_end_m` at a constant sink `sink_mps`
     /// (method §8, eq 50): Δp = ∫_{h_end}^{h_start} w(h)/Vs dh, exact for the piecewise-linear
     /// profile. No height change is no drift (whatever `sink_mps`, so a zero-angle turn drifts

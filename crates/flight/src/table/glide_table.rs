@@ -124,6 +124,25 @@ pub struct TrackGlide {
     pub v_eas_mps: f64,
 }
 
+/// The integrand of `descent`'s table: the straight glide holding track χ at altitude h, flown
+/// at its speed policy in its wind, atmosphere and physics (method §14.2, `glide::track_motion`).
+fn integrand(descent: &Descent) -> impl Fn(f64, f64) -> Option<TrackGlide> + '_ {
+    let settings = GlideSettings {
+        policy: descent.policy,
+        atmosphere: descent.atmosphere,
+        physics: descent.physics,
+    };
+    move |chi, h| {
+        track_motion(&descent.polar, &descent.wind, chi, h, &settings)
+            .ok()
+            .map(|m| TrackGlide {
+                ground_glide_ratio: m.ground_glide_ratio(),
+                crab_rad: m.crab_rad,
+                v_eas_mps: m.v_eas_mps,
+            })
+    }
+}
+
 /// Cumulative ground distance per bearing and altitude, plus the turn table; see the module docs.
 #[derive(Debug, Clone)]
 pub struct GlideTable {
@@ -172,6 +191,16 @@ impl GlideTable {
         grid: TableGrid,
         glide: impl Fn(f64, f64) -> Option<TrackGlide>,
     ) -> Result<Self, EnvelopeError> {
+        Self::tabulate(grid, glide, false)
+    }
+
+    /// [`GlideTable::from_track_glides`]; when `same_every_track` (`glide` does not depend on
+    /// the track: still air) only the north column is evaluated, and every bearing gets a copy.
+    fn tabulate(
+        grid: TableGrid,
+        glide: impl Fn(f64, f64) -> Option<TrackGlide>,
+        same_every_track: bool,
+    ) -> Result<Self, EnvelopeError> {
         grid.validate()?;
         let (nb, na, dh) = (grid.n_bearings, grid.n_alts, grid.alt_step_m);
         let mut cum_m = vec![0.0; nb * na];
@@ -205,7 +234,8 @@ impl GlideTable {
                 v_eas[idx] = v.v_eas_mps;
             }
         };
-        for i in 0..nb {
+        let evaluated = if same_every_track { 1 } else { nb };
+        for i in 0..evaluated {
             let chi = TAU * i as f64 / nb as f64;
             let first = checked(chi, grid.alt_min_m)?;
             store(i * na, first);
@@ -230,6 +260,12 @@ impl GlideTable {
                 }
                 lower = upper;
             }
+        }
+        for i in evaluated..nb {
+            for column in [&mut cum_m, &mut g_node, &mut crab_rad, &mut v_eas] {
+                column.copy_within(0..na, i * na);
+            }
+            blocked.copy_within(0..na, i * na);
         }
         let dchi = TAU / nb as f64;
         let crab_slope_max = (0..nb * na)
@@ -257,22 +293,11 @@ impl GlideTable {
     /// w_t = w(h)·ĥ(χ), w_c = w(h)·r̂(χ); `glide::track_motion`), the integrand of
     /// `glide::glide_track`; the turn table holds the height lost per radian of a turn of its turn
     /// model (method §5/§7) at each altitude node. The table keeps the descent's [`TableFingerprint`].
+    /// In still air ([`Wind::is_still`](crate::aero::wind::Wind::is_still)) g does not depend on
+    /// χ: one column is evaluated for all (a service's start-up waits for these tables).
     pub fn for_descent(descent: &Descent, grid: TableGrid) -> Result<Self, EnvelopeError> {
         descent.wind.validated()?;
-        let settings = GlideSettings {
-            policy: descent.policy,
-            atmosphere: descent.atmosphere,
-            physics: descent.physics,
-        };
-        let table = GlideTable::from_track_glides(grid, |chi, h| {
-            track_motion(&descent.polar, &descent.wind, chi, h, &settings)
-                .ok()
-                .map(|m| TrackGlide {
-                    ground_glide_ratio: m.ground_glide_ratio(),
-                    crab_rad: m.crab_rad,
-                    v_eas_mps: m.v_eas_mps,
-                })
-        })?;
+        let table = GlideTable::tabulate(grid, integrand(descent), descent.wind.is_still())?;
         let sigma = |h| descent.atmosphere.sigma(h);
         let mut table = table.with_turn_table(|h| {
             turn(
@@ -810,6 +835,55 @@ mod tests {
         // East track: pure tailwind, no crab, V_g = V + 10.
         assert!(t.crab_rad(std::f64::consts::FRAC_PI_2, 10.0).abs() < 1e-9);
         assert!(t.crab_slope_max() > 0.0);
+    }
+
+    #[test]
+    fn a_still_air_table_is_the_table_evaluated_at_every_bearing() {
+        use crate::numeric::vec2::Vec2;
+        let knot = |alt_m, from_rad| WindKnot {
+            alt_m,
+            from_rad,
+            speed_mps: 0.0,
+        };
+        let profile = WindProfile::new(&[knot(0.0, 4.7), knot(3000.0, 1.0)]).unwrap();
+        for (wind, physics) in [
+            (Wind::Calm, Physics::ENERGY),
+            (Wind::Constant(Vec2::ZERO), Physics::SmallAngle),
+            (Wind::Profile(profile), Physics::ENERGY),
+        ] {
+            assert!(wind.is_still());
+            let descent = Descent {
+                polar: c182(),
+                wind,
+                turn_model: TurnModel::default(),
+                atmosphere: Atmosphere::Isa,
+                policy: SpeedPolicy::Optimal,
+                physics,
+            };
+            let fast = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
+            let every =
+                GlideTable::from_track_glides(TableGrid::standard(), integrand(&descent)).unwrap();
+            // Equal but for rounding: evaluated at χ, g is |V_ground ĥ(χ)| / Vs, whose norm
+            // rounds differently at each bearing (the north column's is exact).
+            let close = |a: &[f64], b: &[f64]| {
+                a.len() == b.len()
+                    && a.iter()
+                        .zip(b)
+                        .all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(1.0))
+            };
+            assert!(close(&fast.cum_m, &every.cum_m));
+            assert!(close(&fast.g_node, &every.g_node));
+            assert!(close(&fast.crab_rad, &every.crab_rad));
+            assert!(close(&fast.v_eas, &every.v_eas));
+            assert!(close(&[fast.g_max], &[every.g_max]));
+            assert_eq!(fast.blocked, every.blocked);
+            assert_eq!(fast.crab_slope_max, 0.0);
+            if physics == Physics::SmallAngle {
+                // C182 best glide L/D (method §12 row 2) at any bearing and altitude.
+                assert!((fast.ground_glide_ratio(2.345, 1234.0) - 13.3731).abs() < 1e-3);
+            }
+        }
+        assert!(!Wind::Constant(Vec2::new(0.0, 1e-9)).is_still());
     }
 
     #[test]
