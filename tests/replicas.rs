@@ -89,7 +89,6 @@ fn a_write_through_one_replica_reaches_the_other_within_a_second_with_the_same_g
     assert!(store.create(&strip("0", 52.0)).unwrap());
     let (a, b) = (replica(&url), replica(&url));
     let second = Duration::from_secs(1);
-    // Loading includes the still-air tables of every aircraft: slow in a debug build.
     let minute = Duration::from_secs(60);
     within(minute, || {
         a.replica.ready() && b.replica.ready() && a.is_ready() && b.is_ready()
@@ -293,23 +292,15 @@ fn serve_refuses_a_wrong_postgres_password_with_exit_2_naming_the_reason_not_the
 }
 
 /// The topology of scripts/replicas.sh in its short form: PostgreSQL, two `reachmap serve`
-/// processes and nginx on loopback; writes through one seen by the other within 1 s, a replica
-/// killed under load costs no client request and no acknowledged write (its own requirements,
-/// checked by the script, which fails otherwise). A restarted debug replica on this shared machine
-/// may take longer than the 5 s readiness target (its still-air tables are built before it is
-/// ready): that figure is measured by the full run and reported in docs/performance.md; here it
-/// must only be ready within 30 s.
+/// processes and nginx on loopback; writes through one seen by the other (reach answers and
+/// tiles) within 1 s, a replica killed under load costs no client request and no acknowledged
+/// write and is ready again within 5 s of its restart (its own requirements, checked by the
+/// script, which fails otherwise).
 #[test]
 fn the_replica_topology_short_run_meets_its_requirements() {
     let out =
         std::process::Command::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/replicas.sh"))
-            .args([
-                "--quick",
-                "--ready-limit",
-                "30",
-                "--bin",
-                env!("CARGO_BIN_EXE_reachmap"),
-            ])
+            .args(["--quick", "--bin", env!("CARGO_BIN_EXE_reachmap")])
             .output()
             .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
