@@ -5,7 +5,7 @@
 mod pg;
 
 use reachmap::catalogue::site::{ends_from_centre, Directions};
-use reachmap::catalogue::store::{Changed, Upsert};
+use reachmap::catalogue::store::{CatchUpRows, Changed, Upsert, CHANGE_LOG_GENERATIONS};
 use reachmap::catalogue::wind_case_store::{KnotRecord, WindCaseInsert, WindCaseRecord};
 use reachmap::catalogue::{Database, Elevation, Site, SiteKind, StoreError, SurfaceClass};
 use reachmap::geodesy::LatLon;
@@ -145,6 +145,127 @@ fn every_committed_write_is_one_generation_and_says_what_it_changed() {
         assert_eq!(store.changes_since(5).unwrap(), vec![]);
         // Another connection sees the same generation.
         assert_eq!(db.open().unwrap().generation().unwrap(), 5);
+    });
+}
+
+/// Ids, each with whether its row is there.
+type Present = Vec<(String, bool)>;
+
+/// Whether a catch-up reloads everything, and the ids of its sites and wind cases.
+fn caught_up_ids(rows: &CatchUpRows) -> (bool, Present, Present) {
+    match rows {
+        CatchUpRows::All { sites, wind_cases } => (
+            true,
+            sites.iter().map(|s| (s.id.clone(), true)).collect(),
+            wind_cases.iter().map(|c| (c.id.clone(), true)).collect(),
+        ),
+        CatchUpRows::Changed { sites, wind_cases } => (
+            false,
+            sites
+                .iter()
+                .map(|(id, row)| (id.clone(), row.is_some()))
+                .collect(),
+            wind_cases
+                .iter()
+                .map(|(id, row)| (id.clone(), row.is_some()))
+                .collect(),
+        ),
+    }
+}
+
+#[test]
+fn a_catch_up_reads_what_changed_and_everything_after_an_import_or_past_the_kept_log() {
+    on_both(|db| {
+        let mut store = db.open().unwrap();
+        let mut tx = store.begin_import().unwrap();
+        tx.upsert(&strip("1", "a")).unwrap();
+        tx.upsert(&strip("2", "b")).unwrap();
+        tx.commit().unwrap();
+        let up = store.catch_up(0).unwrap();
+        assert_eq!(up.generation, 1);
+        let yes = |id: &str| (id.to_string(), true);
+        assert_eq!(
+            caught_up_ids(&up.rows),
+            (true, vec![yes("test:1"), yes("test:2")], vec![]),
+            "{db}: an import reloads everything"
+        );
+        assert!(store.create(&strip("3", "c")).unwrap());
+        assert!(store.delete("test:1").unwrap());
+        store.insert_wind_case(&case("w"), 9).unwrap();
+        let up = store.catch_up(1).unwrap();
+        assert_eq!(up.generation, 4);
+        assert_eq!(
+            caught_up_ids(&up.rows),
+            (
+                false,
+                vec![("test:1".into(), false), yes("test:3")],
+                vec![yes("w")]
+            ),
+            "{db}"
+        );
+        let up = store.catch_up(4).unwrap();
+        assert_eq!(
+            (up.generation, caught_up_ids(&up.rows)),
+            (4, (false, vec![], vec![]))
+        );
+
+        // The log keeps the last CHANGE_LOG_GENERATIONS: from generation 4 on it still reaches
+        // back to 4, not to 3.
+        for i in 0..CHANGE_LOG_GENERATIONS {
+            assert!(store.create(&strip(&format!("n{i}"), "n")).unwrap());
+        }
+        let newest = 4 + CHANGE_LOG_GENERATIONS;
+        assert_eq!(
+            store.changes_since(0).unwrap().len() as u64,
+            CHANGE_LOG_GENERATIONS
+        );
+        let up = store.catch_up(4).unwrap();
+        let (all, sites, _) = caught_up_ids(&up.rows);
+        assert!(!all, "{db}");
+        assert_eq!(sites.len() as u64, CHANGE_LOG_GENERATIONS);
+        let up = store.catch_up(3).unwrap();
+        assert_eq!(up.generation, newest);
+        let (all, sites, cases) = caught_up_ids(&up.rows);
+        assert!(all, "{db}: further behind than the log, everything");
+        assert_eq!(sites.len() as u64, 2 + CHANGE_LOG_GENERATIONS);
+        assert_eq!(cases, vec![yes("w")]);
+    });
+}
+
+#[test]
+fn a_catch_up_reads_its_rows_in_the_snapshot_of_its_generation() {
+    on_both(|db| {
+        let mut store = db.open().unwrap();
+        assert!(store.create(&strip("x", "0")).unwrap());
+        let base = store.generation().unwrap();
+        let writes = 150u64;
+        std::thread::scope(|s| {
+            // Write k names site test:x "k" and makes generation base + k.
+            s.spawn(|| {
+                let mut writer = db.open().unwrap();
+                for k in 1..=writes {
+                    writer.upsert(&strip("x", &k.to_string())).unwrap();
+                }
+            });
+            let mut reader = db.open().unwrap();
+            loop {
+                let up = reader.catch_up(base - 1).unwrap();
+                let CatchUpRows::Changed { sites, .. } = &up.rows else {
+                    panic!("{db}: no import, no pruning");
+                };
+                let (_, row) = sites.first().expect("test:x changed");
+                let name = &row.as_ref().expect("test:x is there").name;
+                assert_eq!(
+                    name,
+                    &(up.generation - base).to_string(),
+                    "{db}: the row of generation {}",
+                    up.generation
+                );
+                if up.generation == base + writes {
+                    break;
+                }
+            }
+        });
     });
 }
 

@@ -205,6 +205,16 @@ impl Backend for PgStore {
     fn begin(&mut self) -> Result<Box<dyn Tx + '_>, StoreError> {
         Ok(Box::new(self.client.transaction()?))
     }
+
+    fn snapshot(&mut self) -> Result<Box<dyn Tx + '_>, StoreError> {
+        Ok(Box::new(
+            self.client
+                .build_transaction()
+                .isolation_level(postgres::IsolationLevel::RepeatableRead)
+                .read_only(true)
+                .start()?,
+        ))
+    }
 }
 
 #[cfg(test)]

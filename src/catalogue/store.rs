@@ -35,6 +35,10 @@ mod embedded {
 /// as its payload.
 pub const CHANNEL: &str = "reachmap_catalogue";
 
+/// How many generations the change log keeps (every write deletes the entries older than that):
+/// a replica further behind reloads everything ([`CatchUpRows::All`]).
+pub const CHANGE_LOG_GENERATIONS: u64 = 1000;
+
 /// A storage failure.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
@@ -127,6 +131,37 @@ pub enum Changed {
     All,
 }
 
+/// What a replica at some generation must apply to reach [`CatchUp::generation`], read in one
+/// snapshot ([`Store::catch_up`]).
+#[derive(Debug, Clone)]
+pub struct CatchUp {
+    /// The database's generation in the snapshot (the caller's own when nothing is newer).
+    pub generation: u64,
+    /// The rows to apply.
+    pub rows: CatchUpRows,
+}
+
+/// The rows of a [`CatchUp`].
+#[derive(Debug, Clone)]
+pub enum CatchUpRows {
+    /// Every site and wind case: an import was among the changes, or the change log no longer
+    /// reaches back to the caller's generation (it keeps [`CHANGE_LOG_GENERATIONS`]).
+    All {
+        /// Every site, by id.
+        sites: Vec<Site>,
+        /// Every wind case, by id.
+        wind_cases: Vec<WindCaseRecord>,
+    },
+    /// The ids that changed, each with its current row (`None`: deleted); none when the caller
+    /// is up to date.
+    Changed {
+        /// Changed sites.
+        sites: Vec<(String, Option<Site>)>,
+        /// Changed wind cases.
+        wind_cases: Vec<(String, Option<WindCaseRecord>)>,
+    },
+}
+
 /// One import in progress: every upsert goes into one transaction, committed at the end (one
 /// generation for the whole import). Dropping it without [`ImportTx::commit`] rolls everything
 /// back. The transaction takes the write lock when it begins, so a second writer waits instead
@@ -182,6 +217,10 @@ pub trait Store: Send {
     /// made. Read in the same snapshot as the ids' current rows only if the caller holds no
     /// transaction, so a caller applies the changes and then records the last generation seen.
     fn changes_since(&mut self, generation: u64) -> Result<Vec<(u64, Changed)>, StoreError>;
+    /// Everything a replica at `generation` must apply, read in one snapshot (a read-only
+    /// REPEATABLE READ transaction on PostgreSQL, one read transaction on SQLite): the rows are
+    /// exactly those of the generation returned, never of a write committed meanwhile.
+    fn catch_up(&mut self, generation: u64) -> Result<CatchUp, StoreError>;
 }
 
 /// Where the catalogue lives, from the `--db` setting: a `postgres://` or `postgresql://` URL is
@@ -454,9 +493,12 @@ pub(super) trait Backend: Send {
     fn conn(&mut self) -> &mut dyn Sql;
     /// Begin a write transaction (holding the write lock from its start).
     fn begin(&mut self) -> Result<Box<dyn Tx + '_>, StoreError>;
+    /// Begin a read-only transaction whose reads all see one snapshot of the database.
+    fn snapshot(&mut self) -> Result<Box<dyn Tx + '_>, StoreError>;
 }
 
-/// Bump the generation inside `tx`, log `changed` under it and notify; the new generation.
+/// Bump the generation inside `tx`, log `changed` under it (dropping the log's entries older than
+/// [`CHANGE_LOG_GENERATIONS`]) and notify; the new generation.
 fn bump(tx: &mut dyn Sql, changed: &Changed) -> Result<u64, StoreError> {
     let rows = tx.rows(
         "UPDATE catalogue_generation SET generation = generation + 1 WHERE singleton = 1 \
@@ -486,6 +528,12 @@ fn bump(tx: &mut dyn Sql, changed: &Changed) -> Result<u64, StoreError> {
             Param::Text(entity.into()),
             Param::Text(id.into()),
         ],
+    )?;
+    tx.execute(
+        "DELETE FROM catalogue_changes WHERE generation <= ?1",
+        &[Param::Int(
+            generation.saturating_sub(CHANGE_LOG_GENERATIONS) as i64,
+        )],
     )?;
     tx.notify(generation)?;
     Ok(generation)
@@ -633,22 +681,11 @@ impl<B: Backend> Store for B {
     }
 
     fn all_sites(&mut self) -> Result<Vec<Site>, StoreError> {
-        self.conn()
-            .rows(&format!("SELECT {COLUMNS} FROM sites ORDER BY id"), &[])?
-            .iter()
-            .map(|r| site_from_row(r))
-            .collect()
+        read_all_sites(self.conn())
     }
 
     fn site(&mut self, id: &str) -> Result<Option<Site>, StoreError> {
-        self.conn()
-            .rows(
-                &format!("SELECT {COLUMNS} FROM sites WHERE id = ?1"),
-                &[Param::Text(id.into())],
-            )?
-            .first()
-            .map(|r| site_from_row(r))
-            .transpose()
+        read_site(self.conn(), id)
     }
 
     fn count(&mut self) -> Result<usize, StoreError> {
@@ -734,43 +771,120 @@ impl<B: Backend> Store for B {
     }
 
     fn generation(&mut self) -> Result<u64, StoreError> {
-        let rows = self.conn().rows(
-            "SELECT generation FROM catalogue_generation WHERE singleton = 1",
-            &[],
-        )?;
-        let g = rows.first().map(|r| r.int(0)).transpose()?.unwrap_or(0);
-        Ok(u64::try_from(g).unwrap_or(0))
+        read_generation(self.conn())
     }
 
     fn changes_since(&mut self, generation: u64) -> Result<Vec<(u64, Changed)>, StoreError> {
-        let since = i64::try_from(generation).unwrap_or(i64::MAX);
-        self.conn()
-            .rows(
-                "SELECT generation, entity, id FROM catalogue_changes WHERE generation > ?1 \
-                 ORDER BY generation",
-                &[Param::Int(since)],
-            )?
-            .iter()
-            .map(|r| {
-                let g = u64::try_from(r.int(0)?).unwrap_or(0);
-                let (entity, id) = (r.text(1)?, r.text(2)?);
-                let changed = match entity.as_str() {
-                    "site" => Changed::Site(id),
-                    "wind_case" => Changed::WindCase(id),
-                    "all" => Changed::All,
-                    _ => {
-                        return Err(StoreError::Corrupt {
-                            entity: "generation",
-                            id: g.to_string(),
-                            column: "entity",
-                            value: entity,
-                        })
-                    }
-                };
-                Ok((g, changed))
-            })
-            .collect()
+        read_changes(self.conn(), generation)
     }
+
+    fn catch_up(&mut self, generation: u64) -> Result<CatchUp, StoreError> {
+        let mut tx = self.snapshot()?;
+        let caught_up = catch_up_in(&mut *tx, generation)?;
+        tx.commit()?;
+        Ok(caught_up)
+    }
+}
+
+/// [`Store::catch_up`] inside the snapshot `sql`.
+fn catch_up_in(sql: &mut dyn Sql, since: u64) -> Result<CatchUp, StoreError> {
+    let generation = read_generation(sql)?;
+    let nothing = CatchUpRows::Changed {
+        sites: Vec::new(),
+        wind_cases: Vec::new(),
+    };
+    if generation <= since {
+        return Ok(CatchUp {
+            generation: since,
+            rows: nothing,
+        });
+    }
+    let log = read_changes(sql, since)?;
+    // One log row per generation: fewer than the generations since means the log was pruned.
+    let complete = log.len() as u64 == generation - since;
+    let rows = if !complete || log.iter().any(|(_, c)| *c == Changed::All) {
+        CatchUpRows::All {
+            sites: read_all_sites(sql)?,
+            wind_cases: wind_case_store::load(sql, None)?,
+        }
+    } else {
+        let mut site_ids = std::collections::BTreeSet::new();
+        let mut case_ids = std::collections::BTreeSet::new();
+        for (_, changed) in log {
+            match changed {
+                Changed::Site(id) => site_ids.insert(id),
+                Changed::WindCase(id) => case_ids.insert(id),
+                Changed::All => false,
+            };
+        }
+        let mut sites = Vec::new();
+        for id in site_ids {
+            let row = read_site(sql, &id)?;
+            sites.push((id, row));
+        }
+        let mut wind_cases = Vec::new();
+        for id in case_ids {
+            let row = wind_case_store::load(sql, Some(&id))?.pop();
+            wind_cases.push((id, row));
+        }
+        CatchUpRows::Changed { sites, wind_cases }
+    };
+    Ok(CatchUp { generation, rows })
+}
+
+fn read_all_sites(sql: &mut dyn Sql) -> Result<Vec<Site>, StoreError> {
+    sql.rows(&format!("SELECT {COLUMNS} FROM sites ORDER BY id"), &[])?
+        .iter()
+        .map(|r| site_from_row(r))
+        .collect()
+}
+
+fn read_site(sql: &mut dyn Sql, id: &str) -> Result<Option<Site>, StoreError> {
+    sql.rows(
+        &format!("SELECT {COLUMNS} FROM sites WHERE id = ?1"),
+        &[Param::Text(id.into())],
+    )?
+    .first()
+    .map(|r| site_from_row(r))
+    .transpose()
+}
+
+fn read_generation(sql: &mut dyn Sql) -> Result<u64, StoreError> {
+    let rows = sql.rows(
+        "SELECT generation FROM catalogue_generation WHERE singleton = 1",
+        &[],
+    )?;
+    let g = rows.first().map(|r| r.int(0)).transpose()?.unwrap_or(0);
+    Ok(u64::try_from(g).unwrap_or(0))
+}
+
+fn read_changes(sql: &mut dyn Sql, since: u64) -> Result<Vec<(u64, Changed)>, StoreError> {
+    let since = i64::try_from(since).unwrap_or(i64::MAX);
+    sql.rows(
+        "SELECT generation, entity, id FROM catalogue_changes WHERE generation > ?1 \
+         ORDER BY generation",
+        &[Param::Int(since)],
+    )?
+    .iter()
+    .map(|r| {
+        let g = u64::try_from(r.int(0)?).unwrap_or(0);
+        let (entity, id) = (r.text(1)?, r.text(2)?);
+        let changed = match entity.as_str() {
+            "site" => Changed::Site(id),
+            "wind_case" => Changed::WindCase(id),
+            "all" => Changed::All,
+            _ => {
+                return Err(StoreError::Corrupt {
+                    entity: "generation",
+                    id: g.to_string(),
+                    column: "entity",
+                    value: entity,
+                })
+            }
+        };
+        Ok((g, changed))
+    })
+    .collect()
 }
 
 /// A stored row as a [`Site`], its enum and polygon columns validated.
@@ -982,6 +1096,13 @@ impl Backend for SqliteStore {
     fn begin(&mut self) -> Result<Box<dyn Tx + '_>, StoreError> {
         Ok(Box::new(self.conn.transaction_with_behavior(
             TransactionBehavior::Immediate,
+        )?))
+    }
+
+    fn snapshot(&mut self) -> Result<Box<dyn Tx + '_>, StoreError> {
+        // WAL: a deferred transaction reads one snapshot from its first read to its end.
+        Ok(Box::new(self.conn.transaction_with_behavior(
+            TransactionBehavior::Deferred,
         )?))
     }
 }

@@ -6,7 +6,10 @@
 //! ([`crate::catalogue::store`]). A follower thread per replica `LISTEN`s for the commits'
 //! notifications (PostgreSQL) and also reads the generation every `db_poll_ms` (notifications are
 //! not durable: one sent while the replica was disconnected is lost). When the database is ahead,
-//! [`catch_up`] reads only the sites and wind cases that changed (everything after an import),
+//! [`catch_up`] reads, in one snapshot, only the sites and wind cases that changed (everything
+//! after an import, or when the change log, which keeps the last
+//! [`CHANGE_LOG_GENERATIONS`](crate::catalogue::store::CHANGE_LOG_GENERATIONS), no longer
+//! reaches back to this replica's generation),
 //! rebuilds the index off the request path and swaps it in atomically, labelled with the
 //! database generation, so every replica's map and tile caches use the same keys. A write through
 //! this replica catches up before it answers, so its own answer already reflects it.
@@ -23,7 +26,7 @@ use std::time::{Duration, Instant};
 use super::input::wind_case::WindCase;
 use super::state::{AppState, Catalogue};
 use crate::catalogue::pg_store::PgStore;
-use crate::catalogue::store::{Changed, CHANNEL};
+use crate::catalogue::store::{CatchUp, CatchUpRows, CHANNEL};
 use crate::catalogue::{Database, Site, Store, StoreError};
 
 /// Where this replica stands against the database.
@@ -101,68 +104,55 @@ impl Replica {
     }
 }
 
-/// Bring the in-memory catalogue and wind cases up to the database's generation: read what the
-/// generations since [`Replica::applied`] changed, reload those rows (everything after an
-/// import), rebuild and swap. Blocking (database reads, the index build): call it from a
-/// blocking thread. Returns the generation now applied.
+/// Bring the in-memory catalogue and wind cases up to the database's generation: read, in one
+/// snapshot, the rows the generations since [`Replica::applied`] changed (everything after an
+/// import, or when the change log no longer reaches back that far), rebuild and swap. Blocking
+/// (database reads, the index build): call it from a blocking thread. Returns the generation
+/// now applied.
 pub fn catch_up(state: &Arc<AppState>, store: &mut dyn Store) -> Result<u64, StoreError> {
     let replica = &state.replica;
     let _apply = replica.apply.lock().unwrap_or_else(|p| p.into_inner());
-    let current = store.generation()?;
-    replica.saw(current);
     let applied = replica.applied();
-    if current <= applied {
+    let CatchUp { generation, rows } = store.catch_up(applied)?;
+    replica.saw(generation);
+    if generation <= applied {
         return Ok(applied);
     }
-    let changes = store.changes_since(applied)?;
-    let Some(&(last, _)) = changes.last() else {
-        return Ok(applied);
-    };
-    if changes.iter().any(|(_, c)| *c == Changed::All) {
-        state.replace_catalogue(Catalogue::new(store.all_sites()?), last);
-        let stored: Vec<WindCase> = store
-            .wind_cases()?
-            .into_iter()
-            .map(WindCase::from)
-            .collect();
-        let ids: BTreeSet<String> = stored.iter().map(|c| c.id.clone()).collect();
-        for case in stored {
-            show_wind_case(state, case);
-        }
-        for id in state.wind_cases().keys() {
-            if id != super::input::wind_case::CALM && !ids.contains(id) {
-                state.remove_wind_case(id);
+    match rows {
+        CatchUpRows::All { sites, wind_cases } => {
+            state.replace_catalogue(Catalogue::new(sites), generation);
+            let stored: Vec<WindCase> = wind_cases.into_iter().map(WindCase::from).collect();
+            let ids: BTreeSet<String> = stored.iter().map(|c| c.id.clone()).collect();
+            for case in stored {
+                show_wind_case(state, case);
             }
-        }
-    } else {
-        let mut site_ids = BTreeSet::new();
-        let mut wind_ids = BTreeSet::new();
-        for (_, changed) in &changes {
-            match changed {
-                Changed::Site(id) => site_ids.insert(id.clone()),
-                Changed::WindCase(id) => wind_ids.insert(id.clone()),
-                Changed::All => false,
-            };
-        }
-        if !site_ids.is_empty() {
-            let mut sites: Vec<Site> = state.catalogue().index.sites().to_vec();
-            for id in &site_ids {
-                sites.retain(|s| &s.id != id);
-                sites.extend(store.site(id)?);
-            }
-            state.replace_catalogue(Catalogue::new(sites), last);
-        }
-        for id in &wind_ids {
-            match store.wind_case(id)? {
-                Some(record) => show_wind_case(state, WindCase::from(record)),
-                None => {
+            for id in state.wind_cases().keys() {
+                if id != super::input::wind_case::CALM && !ids.contains(id) {
                     state.remove_wind_case(id);
                 }
             }
         }
+        CatchUpRows::Changed { sites, wind_cases } => {
+            if !sites.is_empty() {
+                let mut all: Vec<Site> = state.catalogue().index.sites().to_vec();
+                for (id, row) in sites {
+                    all.retain(|s| s.id != id);
+                    all.extend(row);
+                }
+                state.replace_catalogue(Catalogue::new(all), generation);
+            }
+            for (id, row) in wind_cases {
+                match row {
+                    Some(record) => show_wind_case(state, WindCase::from(record)),
+                    None => {
+                        state.remove_wind_case(&id);
+                    }
+                }
+            }
+        }
     }
-    replica.loaded_at(last);
-    Ok(last)
+    replica.loaded_at(generation);
+    Ok(generation)
 }
 
 /// Make `case` the visible wind case of its id unless it already is (this replica's own write),
