@@ -7,9 +7,9 @@
 # starts `reachmap serve` on 127.0.0.1:18090 (logs at warn), builds the c182/calm map with one
 # tile request, then runs wrk twice over colour tiles (scripts/loadtest/tiles.lua): (1) distinct
 # z11 tiles over Europe, each rendered on the solver threads (uncached), (2) 64 tiles served from
-# the tile cache. Before them, scripts/loadtest/tile_serial.py asks 60 other uncached tiles one at
-# a time and sets each end-to-end time against the server's own field and encode times
-# (`Server-Timing`). Prints one RESULT line per run (tiles/s, p50/p90/p99) and the time of the
+# the tile cache. Before them, scripts/loadtest/tile_serial.py asks the 64 z10 tiles around East
+# Midlands one at a time, colour then Terrarium (uncached; not among the wrk runs' tiles) and sets each end-to-end time
+# against the server's own wait, field and encode times (`Server-Timing`). Prints one RESULT line per run (tiles/s, p50/p90/p99) and the time of the
 # first request, which builds the map. REACHMAP_BIN=path uses that binary instead of building one.
 # Figures: docs/performance.md.
 set -euo pipefail
@@ -41,7 +41,9 @@ curl -sf "http://127.0.0.1:$port/readyz" >/dev/null
 base="http://127.0.0.1:$port"
 curl -s -o /dev/null -w 'first tile (builds the c182/calm map): %{http_code} in %{time_total} s\n' \
   --max-time 120 "$base/v1/tiles/c182/calm/8/127/83.png"
-python3 scripts/loadtest/tile_serial.py "$base" 60 11
+for format in png terrarium.png; do
+  python3 scripts/loadtest/tile_serial.py "$base" 64 10 52.87 -1.1 "$format"
+done
 echo "wrk -t$threads -c$conns -d${secs}s on 127.0.0.1:$port"
 for mode in uncached cached; do
   TILE_MODE="$mode" TILE_STRIDE="$threads" timeout $((secs + 30)) wrk -t"$threads" -c"$conns" -d"${secs}s" --timeout 10s \

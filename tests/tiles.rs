@@ -309,8 +309,19 @@ async fn http_tiles_etag_bounds_tilejson_legend_point_and_raster() {
     assert_eq!(h["cache-control"], "public, max-age=60, must-revalidate");
     let etag = h["etag"].to_str().unwrap().to_string();
     assert_eq!(decode_png(&body).0, 256);
-    let (status, _, body) = get(&app, &uri, Some(&etag)).await;
+    // Rendered: the field's and the encoder's milliseconds; then served from the tile cache.
+    let timing = h["server-timing"].to_str().unwrap();
+    let durations: Vec<f64> = ["field;dur=", "encode;dur="]
+        .iter()
+        .map(|k| {
+            let after = &timing[timing.find(k).unwrap_or_else(|| panic!("{timing}")) + k.len()..];
+            after.split(',').next().unwrap().parse().unwrap()
+        })
+        .collect();
+    assert!(durations.iter().all(|&ms| ms > 0.0), "{timing}");
+    let (status, h, body) = get(&app, &uri, Some(&etag)).await;
     assert_eq!((status, body.len()), (304, 0));
+    assert_eq!(h["server-timing"], "cache;desc=hit");
     let (status, _, body) = get(
         &app,
         &format!("/v1/tiles/c182/calm/10/{}/{}@2x.terrarium.png", t.x, t.y),

@@ -108,8 +108,9 @@ pub const ENCODING: Param = Param::query(
 /// The query parameters of the TileJSON route.
 pub const TILEJSON_QUERY: &[Param] = &[ENCODING];
 
-/// `Server-Timing` of a tile (W3C Server Timing): milliseconds spent sampling the field and
-/// encoding the PNG when it was rendered, or `cache;desc=hit` when it came from the tile cache.
+/// `Server-Timing` of a tile (W3C Server Timing): milliseconds waiting for a solver thread,
+/// sampling the field and encoding the PNG when it was rendered, or `cache;desc=hit` when it
+/// came from the tile cache.
 const SERVER_TIMING: header::HeaderName = header::HeaderName::from_static("server-timing");
 
 /// The routes of this resource.
@@ -301,7 +302,8 @@ pub async fn tile(
     let (bytes, timing) = match state.tiles.cached_tile(&key) {
         Some(b) => (b, "cache;desc=hit".to_string()),
         None => {
-            let (png, field_ms, encode_ms) = state
+            let asked = Instant::now();
+            let (png, wait_ms, field_ms, encode_ms) = state
                 .compute
                 .run(u64::MAX, move |_| {
                     let t0 = Instant::now();
@@ -314,14 +316,16 @@ pub async fn tile(
                     }
                     .map_err(ApiError::from)?;
                     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-                    Ok((png, ms(t1 - t0), ms(t1.elapsed())))
+                    Ok((png, ms(t0 - asked), ms(t1 - t0), ms(t1.elapsed())))
                 })
                 .await?;
             let b: Arc<[u8]> = png.into();
             state.tiles.store_tile(key, b.clone());
             (
                 b,
-                format!("field;dur={field_ms:.3}, encode;dur={encode_ms:.3}"),
+                format!(
+                    "wait;dur={wait_ms:.3}, field;dur={field_ms:.3}, encode;dur={encode_ms:.3}"
+                ),
             )
         }
     };

@@ -1,8 +1,13 @@
 //! PNG encoding with the `png` crate, the filter and deflate level chosen per kind of image
-//! (docs/performance.md, bytes per tile): colour images as 8-bit RGBA with the Sub filter, the
-//! numeric encodings (Terrarium, terrain-RGB) as 8-bit RGB with one transparent colour (tRNS) and
-//! the Up filter (their rows repeat the row above more than the pixel to the left), both at the
-//! balanced deflate level. Lossless: a decoder that expands tRNS gets the same RGBA.
+//! (docs/performance.md, bytes per tile and tile speed): colour images as 8-bit RGBA with the Sub
+//! filter, the numeric encodings (Terrarium, terrain-RGB) as 8-bit RGB with one transparent
+//! colour (tRNS) and the Up filter (their rows repeat the row above more than the pixel to the
+//! left), both at zlib level 2: an uncached tile then stays within twice its field sampling time
+//! (level 6, the `png` crate's balanced default, took 1.8–2.5 × the field's time alone for about
+//! a third fewer bytes). Lossless: a decoder that expands tRNS gets the same RGBA.
+
+/// The zlib level of every tile (module docs).
+const ZLIB_LEVEL: u8 = 2;
 
 /// Why a raster could not be encoded.
 #[derive(Debug, thiserror::Error)]
@@ -86,7 +91,7 @@ fn encode(
         let mut enc = png::Encoder::new(&mut out, width, height);
         enc.set_color(color);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Balanced);
+        enc.set_deflate_compression(png::DeflateCompression::Level(ZLIB_LEVEL));
         enc.set_filter(filter);
         if let Some([r, g, b]) = transparent {
             // tRNS of an 8-bit RGB image: one 16-bit sample per channel.
