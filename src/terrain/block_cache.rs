@@ -12,6 +12,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use super::gdal_dem::VrtSources;
 use super::{GdalDem, TerrainError};
+use crate::geodesy::LatLon;
 
 /// One block of raw band values (row-major, `f32`: a 16-bit DEM exactly, a float one to its
 /// own precision).
@@ -224,14 +225,62 @@ impl DemCache {
 
     /// Elevation (m) of pixel `(col, row)`: `Ok(None)` outside the raster or on nodata. Blocking.
     pub fn pixel_m(&self, col: i64, row: i64) -> Result<Option<f64>, TerrainError> {
+        PixelReader::new(self).pixel_m(col, row)
+    }
+
+    /// The pixel `(col, row)` whose area contains `p` (the pixel `gdallocationinfo -wgs84`
+    /// reports), which may lie outside the raster.
+    pub fn pixel_containing(&self, p: LatLon) -> (i64, i64) {
+        let g = self.geo_transform;
+        (
+            ((p.lon_deg - g[0]) / g[1]).floor() as i64,
+            ((p.lat_deg - g[3]) / g[5]).floor() as i64,
+        )
+    }
+
+    /// The raster's outer edges in degrees: west, south, east, north.
+    pub fn edges_deg(&self) -> [f64; 4] {
+        let g = self.geo_transform;
+        let (w, h) = (self.size.0 as f64, self.size.1 as f64);
+        let (x0, x1) = (g[0], g[0] + w * g[1]);
+        let (y0, y1) = (g[3], g[3] + h * g[5]);
+        [x0.min(x1), y0.min(y1), x0.max(x1), y0.max(y1)]
+    }
+}
+
+/// Pixels of a [`DemCache`] read one after another, remembering the last block read: a run of
+/// pixels inside one block takes no lock. Blocking, like the cache.
+#[derive(Debug)]
+pub struct PixelReader<'a> {
+    dem: &'a DemCache,
+    last: Option<(BlockKey, Arc<Block>)>,
+}
+
+impl<'a> PixelReader<'a> {
+    /// A reader of `dem` that has read nothing yet.
+    pub fn new(dem: &'a DemCache) -> Self {
+        PixelReader { dem, last: None }
+    }
+
+    /// Elevation (m) of pixel `(col, row)`: `Ok(None)` outside the raster or on nodata.
+    pub fn pixel_m(&mut self, col: i64, row: i64) -> Result<Option<f64>, TerrainError> {
         let (Ok(c), Ok(r)) = (usize::try_from(col), usize::try_from(row)) else {
             return Ok(None);
         };
-        if c >= self.size.0 || r >= self.size.1 {
+        let dem = self.dem;
+        if c >= dem.size.0 || r >= dem.size.1 {
             return Ok(None);
         }
-        let (key, block) = self.block_of(c, r)?;
-        Ok(self.decode(key, &block, c, r))
+        let key = (c / dem.block.0, r / dem.block.1);
+        let (key, block) = match &self.last {
+            Some((k, b)) if *k == key => (*k, b.clone()),
+            _ => {
+                let found = dem.block_of(c, r)?;
+                self.last = Some(found.clone());
+                found
+            }
+        };
+        Ok(dem.decode(key, &block, c, r))
     }
 }
 

@@ -7,9 +7,8 @@
 //! `spawn_blocking` on an async runtime.
 
 use std::cell::RefCell;
-use std::sync::Arc;
 
-use super::block_cache::{Block, BlockKey, DemCache};
+use super::block_cache::{DemCache, PixelReader};
 use super::TerrainError;
 use crate::flight::terrain::{Cell, GridGeometry, TerrainGrid};
 use crate::flight::Vec2;
@@ -20,7 +19,7 @@ use crate::geodesy::LocalFrame;
 pub struct DemGrid<'a> {
     dem: &'a DemCache,
     geometry: GridGeometry,
-    last: RefCell<Option<(BlockKey, Arc<Block>)>>,
+    reader: RefCell<PixelReader<'a>>,
 }
 
 impl<'a> DemGrid<'a> {
@@ -42,31 +41,13 @@ impl<'a> DemGrid<'a> {
         Ok(DemGrid {
             dem,
             geometry,
-            last: RefCell::new(None),
+            reader: RefCell::new(PixelReader::new(dem)),
         })
     }
 
     /// Elevation of post `(col, row)` (m), `None` outside the raster or on nodata.
     pub fn post_m(&self, col: i64, row: i64) -> Result<Option<f64>, TerrainError> {
-        let (Ok(c), Ok(r)) = (usize::try_from(col), usize::try_from(row)) else {
-            return Ok(None);
-        };
-        let (w, h) = self.dem.size();
-        if c >= w || r >= h {
-            return Ok(None);
-        }
-        let (bw, bh) = self.dem.block_size();
-        let key = (c / bw, r / bh);
-        let mut last = self.last.borrow_mut();
-        let (key, block) = match &*last {
-            Some((k, b)) if *k == key => (*k, b.clone()),
-            _ => {
-                let found = self.dem.block_of(c, r)?;
-                *last = Some(found.clone());
-                found
-            }
-        };
-        Ok(self.dem.decode(key, &block, c, r))
+        self.reader.borrow_mut().pixel_m(col, row)
     }
 }
 

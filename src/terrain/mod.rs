@@ -11,7 +11,7 @@ mod gdal_dem;
 mod grid;
 pub mod statement;
 
-pub use block_cache::{Block, BlockKey, CacheStats, DemCache};
+pub use block_cache::{Block, BlockKey, CacheStats, DemCache, PixelReader};
 pub use gdal_dem::{GdalDem, VrtSources};
 pub use grid::DemGrid;
 
