@@ -542,6 +542,9 @@ fn shown(text: &str) -> f64 {
         .unwrap_or_else(|_| panic!("no number in {text:?}"))
 }
 
+/// Least share of the map's pixels the hillshade changes.
+const HILLSHADE_MIN: f64 = 0.1;
+
 #[test]
 fn the_dashboard_shows_the_fleet_in_headless_chromium() {
     let dir = tempfile::tempdir().unwrap();
@@ -557,7 +560,7 @@ fn the_dashboard_shows_the_fleet_in_headless_chromium() {
         "{}",
         String::from_utf8_lossy(&import.stderr)
     );
-    let s = Server::start_empty(&dir, ConfigLayer::default(), None);
+    let s = Server::start_empty(&dir, ConfigLayer::default(), Some("data/dem/reachmap.vrt"));
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/browser/dashboard.mjs");
     // REACHMAP_SCREENSHOTS=DIR also writes the README's screenshots there.
     let out = std::process::Command::new("node")
@@ -590,6 +593,11 @@ fn the_dashboard_shows_the_fleet_in_headless_chromium() {
     assert!(sites > 30.0, "{r}");
     let (base, n) = share("base");
     assert!(base > 0.3 * n, "{r}");
+    // The server has a DEM: the page found its terrain tiles, and their hillshade shades the
+    // Cumberland Mountains (about a quarter of the pixels at zoom 10).
+    assert_eq!(r["terrain"], true, "{r}");
+    let (hillshade, n) = share("hillshade");
+    assert!(hillshade > HILLSHADE_MIN * n, "{r}");
     assert!(r["appear_ms"].as_f64().unwrap() < 2000.0, "{r}");
     // The best option after a click is GET /v1/reach's for the same state.
     let q = &r["query"];
@@ -683,4 +691,88 @@ fn the_dashboard_and_its_files_are_served_from_the_binary() {
         names.len()
     );
     assert_eq!(get(&s.url("/web/nosuch.js")).0, 404);
+}
+
+/// The RGB bytes of a PNG body and its side in pixels.
+fn png_rgb(bytes: &[u8]) -> (Vec<u8>, u32, png::ColorType) {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (buf, info.width, info.color_type)
+}
+
+#[test]
+fn the_terrain_tiles_of_the_dem_are_served_with_validators_and_only_with_a_dem() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(&dir, ConfigLayer::default(), Some("data/dem/reachmap.vrt"));
+    let (status, doc) = get(&s.url("/v1/terrain/tilejson.json"));
+    assert_eq!(status, 200, "{doc}");
+    assert_eq!(doc["encoding"], "terrarium");
+    assert_eq!(
+        doc["tiles"][0],
+        s.url("/v1/terrain/{z}/{x}/{y}.terrarium.png")
+    );
+    // The shipped mosaic's 3″ lattice: zooms 9 (3.3 DEM pixels per tile pixel) to 11.
+    assert_eq!(
+        (doc["minzoom"].as_u64(), doc["maxzoom"].as_u64()),
+        (Some(9), Some(11))
+    );
+    // The zoom-9 tile of EGNX: opaque ground about 90 m AMSL around the airfield.
+    let tile = s.url("/v1/terrain/9/254/169.terrarium.png");
+    let r = ureq::get(&tile).call().unwrap();
+    assert_eq!(r.content_type(), "image/png");
+    let etag = r.header("etag").unwrap().to_string();
+    assert!(r.header("cache-control").unwrap().contains("max-age"));
+    let mut body = Vec::new();
+    r.into_reader().read_to_end(&mut body).unwrap();
+    let (rgb, width, colour) = png_rgb(&body);
+    assert_eq!((width, colour), (256, png::ColorType::Rgb));
+    let decode = |i: usize| {
+        f64::from(rgb[i]) * 256.0 + f64::from(rgb[i + 1]) + f64::from(rgb[i + 2]) / 256.0 - 32768.0
+    };
+    let heights: Vec<f64> = (0..rgb.len()).step_by(3).map(decode).collect();
+    let (lo, hi) = heights
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| {
+            (a.min(h), b.max(h))
+        });
+    assert!(lo > -10.0 && hi < 400.0 && hi - lo > 20.0, "{lo} … {hi}");
+    let again = ureq::get(&tile).set("If-None-Match", &etag).call().unwrap();
+    assert_eq!(again.status(), 304);
+    let big = ureq::get(&s.url("/v1/terrain/9/254/169@2x.terrarium.png"))
+        .call()
+        .unwrap();
+    let mut body = Vec::new();
+    big.into_reader().read_to_end(&mut body).unwrap();
+    assert_eq!(png_rgb(&body).1, 512);
+    // Mid-Atlantic (the world DEM's oceans are nodata): every pixel the transparent key.
+    let r = ureq::get(&s.url("/v1/terrain/9/199/213.terrarium.png"))
+        .call()
+        .unwrap();
+    let mut body = Vec::new();
+    r.into_reader().read_to_end(&mut body).unwrap();
+    assert!(png_rgb(&body).0.iter().all(|&b| b == 0));
+    // Below the minimum zoom: 404 (clients do not ask); not a terrain tile: 400 naming `y`.
+    let (status, p) = get(&s.url("/v1/terrain/8/127/84.terrarium.png"));
+    assert_eq!(status, 404, "{p}");
+    let (status, p) = get(&s.url("/v1/terrain/9/254/169.png"));
+    assert_eq!((status, invalid(&p)), (400, vec!["y".to_string()]), "{p}");
+    // A server without a DEM has no terrain: 404 problems (one server at a time).
+    drop(s);
+    let flat_dir = tempfile::tempdir().unwrap();
+    let flat = Server::start(&flat_dir, ConfigLayer::default(), None);
+    for path in [
+        "/v1/terrain/tilejson.json",
+        "/v1/terrain/9/254/169.terrarium.png",
+    ] {
+        let r = match ureq::get(&flat.url(path)).call() {
+            Err(ureq::Error::Status(_, r)) => r,
+            other => panic!("{path}: {other:?}"),
+        };
+        assert_eq!(r.status(), 404, "{path}");
+        assert_eq!(r.content_type(), "application/problem+json");
+    }
 }

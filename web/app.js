@@ -134,6 +134,21 @@ function setTiles() {
   document.getElementById('legend-what').textContent = `${state.aircraft}, wind case ${state.windCase}`;
 }
 
+// ---------- hillshade of the server's DEM ----------
+/** A hillshade under the reach tiles from the server's terrain tiles, if it has a DEM (else its
+ * TileJSON is a 404 and the base map stays flat). */
+async function addHillshade() {
+  const url = new URL('/v1/terrain/tilejson.json', location.href).href;
+  const r = await fetch(url);
+  if (!r.ok) return;
+  const doc = await r.json();
+  map.addSource('terrain', { type: 'raster-dem', url, encoding: doc.encoding, tileSize: doc.tileSize });
+  map.addLayer({ id: 'hillshade', type: 'hillshade', source: 'terrain',
+    paint: { 'hillshade-exaggeration': 0.6, 'hillshade-shadow-color': '#59604a',
+      'hillshade-highlight-color': '#ffffff', 'hillshade-accent-color': '#59604a' } }, 'borders');
+  window.dashboard.terrain = true;
+}
+
 async function fillSelectors() {
   const [aircraft, cases] = await Promise.all([
     fetch('/v1/aircraft').then((r) => r.json()),
@@ -440,6 +455,11 @@ map.on('load', async () => {
     await fillSelectors();
   } catch (err) {
     setStatus(`aircraft / wind cases not loaded: ${err}`, true);
+  }
+  try {
+    await addHillshade();
+  } catch (err) {
+    setStatus(`hillshade not loaded: ${err}`, true);
   }
   setTiles();
   window.dashboard.loaded = true;

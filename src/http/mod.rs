@@ -27,6 +27,7 @@ pub mod replica;
 pub mod server;
 pub mod sites;
 pub mod state;
+pub mod terrain_tiles;
 pub mod tiles;
 pub mod web;
 pub mod wind_cases;
@@ -65,6 +66,7 @@ pub fn routes() -> Router<Arc<AppState>> {
         .merge(aircraft::router())
         .merge(footprint::router())
         .merge(tiles::router())
+        .merge(terrain_tiles::router())
         .merge(reach_height::router())
         .merge(raster::router())
         .merge(contours::router())

@@ -11,8 +11,8 @@ use super::public_url::base_url;
 use super::state::AppState;
 use super::wind_cases;
 use super::{
-    aircraft, contours, error, fleet, footprint, health, raster, reach, reach_height, sites, tiles,
-    web,
+    aircraft, contours, error, fleet, footprint, health, raster, reach, reach_height, sites,
+    terrain_tiles, tiles, web,
 };
 use crate::situation::Interval;
 use axum::extract::State;
@@ -143,6 +143,12 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
             "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
             "get",
             all(&[tiles::MAP_PATH, tiles::TILE_PATH]),
+        ),
+        (
+            "/v1/terrain/{z}/{x}/{y}",
+            "get",
+            // The reach tiles' `z` and `x`, then the terrain tile's own `y`.
+            all(&[&tiles::TILE_PATH[..2], terrain_tiles::TERRAIN_Y]),
         ),
     ]
 }
@@ -303,6 +309,24 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
                                  "400": problem("malformed tile address"),
                                  "404": problem("unknown aircraft or wind case, a zoom below the minimum, or outside the data"),
                                  "503": problem("the catalogue is still loading")}}),
+        ),
+        (
+            "/v1/terrain/tilejson.json",
+            "get",
+            json!({"operationId": "getTerrainTileJson", "tags": ["tiles"],
+                   "summary": "TileJSON 3.0.0 of the terrain tiles of the server's DEM",
+                   "responses": {"200": with_headers(json_body("TileJSON 3.0.0", "TileJson"), &etag),
+                                 "304": not_modified, "404": problem("the server has no DEM")}}),
+        ),
+        (
+            "/v1/terrain/{z}/{x}/{y}",
+            "get",
+            json!({"operationId": "getTerrainTile", "tags": ["tiles"],
+                   "summary": "the server's DEM as a Terrarium XYZ tile (the DEM pixel under each pixel centre; nodata transparent)",
+                   "responses": {"200": with_headers(binary("Terrarium PNG tile", "image/png"), &etag),
+                                 "304": not_modified, "400": problem("malformed tile address"),
+                                 "404": problem("no DEM, a zoom below the TileJSON's minzoom, or outside the DEM"),
+                                 "503": problem("every solver thread is busy")}}),
         ),
         (
             "/v1/wmts/WMTSCapabilities.xml",

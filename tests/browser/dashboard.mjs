@@ -2,7 +2,8 @@
 // SwiftShader), against the reachmap server given as the first argument, with its write key as
 // the second. Prints one JSON line of findings for tests/fleet.rs to judge:
 //   - console errors and page errors (a 404 of a tile outside the data is by design and left out);
-//   - pixels: the map screenshot with and without each layer (base map, reach tiles, sites);
+//   - pixels: the map screenshot with and without each layer (base map, hillshade of the
+//     server's DEM, reach tiles, sites);
 //   - a vehicle PUT: ms until it is in the list and on the map;
 //   - its best option as the page shows it after a click (compared by the Rust test with
 //     GET /v1/reach), the displayed excess before and after the m/ft toggle, and the speed
@@ -39,7 +40,7 @@ try {
   page.on('console', (m) => {
     if (m.type() !== 'error') return;
     const url = (m.location() && m.location().url) || '';
-    if (/\/v1\/tiles\//.test(url) && /404/.test(m.text())) return;
+    if (/\/v1\/(tiles|terrain)\//.test(url) && /404/.test(m.text())) return;
     out.errors.push(`${m.text()} ${url}`);
   });
   page.on('pageerror', (e) => out.errors.push(`pageerror: ${e.message}`));
@@ -51,8 +52,8 @@ try {
   const settle = async () => {
     await page.waitForFunction(() => {
       const m = window.dashboard.map;
-      return !m.isMoving() && ['countries', 'reach', 'sites', 'runways']
-        .every((s) => m.getSource(s) && m.isSourceLoaded(s));
+      const sources = ['countries', 'reach', 'sites', 'runways'].concat(window.dashboard.terrain ? ['terrain'] : []);
+      return !m.isMoving() && sources.every((s) => m.getSource(s) && m.isSourceLoaded(s));
     }, { timeout: 120000 });
     await new Promise((r) => setTimeout(r, 800));
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
@@ -86,19 +87,37 @@ try {
     }
     return { differing: n, pixels: pa.length / 4 };
   }, a, b);
-  const all = await shot();
+  // A screenshot once two taken half a second apart agree (terrain tiles and their hillshade
+  // arrive over several frames after the sources report loaded).
+  const stableShot = async () => {
+    let prev = await shot();
+    for (let i = 0; i < 30; i++) {
+      await new Promise((r) => setTimeout(r, 500));
+      const next = await shot();
+      if ((await differing(prev, next)).differing === 0) return next;
+      prev = next;
+    }
+    throw new Error('the map never settled for a screenshot');
+  };
+  // The attribution lists the sources of the visible layers: hidden, so that only the layers'
+  // own pixels are compared.
+  await page.evaluate(() => { document.querySelector('.maplibregl-ctrl-attrib').style.visibility = 'hidden'; });
+  const all = await stableShot();
   await visibility(['reach'], 'none');
-  const noTiles = await shot();
+  const noTiles = await stableShot();
   await visibility(['site-clusters', 'site-points', 'runway-lines'], 'none');
-  const noSites = await shot();
-  await visibility(['land', 'borders'], 'none');
-  const nothing = await shot();
+  const noSites = await stableShot();
+  out.terrain = await page.evaluate(() => Boolean(window.dashboard.terrain && window.dashboard.map.getLayer('hillshade')));
+  const shaded = out.terrain ? ['hillshade'] : [];
+  await visibility([...shaded, 'land', 'borders'], 'none');
+  const nothing = await stableShot();
   out.pixels = {
     tiles: await differing(all, noTiles),
     sites: await differing(noTiles, noSites),
     base: await differing(noSites, nothing),
   };
-  await visibility(['reach', 'site-clusters', 'site-points', 'runway-lines', 'land', 'borders'], 'visible');
+  await visibility(['reach', 'site-clusters', 'site-points', 'runway-lines', 'land', 'borders', ...shaded], 'visible');
+  await page.evaluate(() => { document.querySelector('.maplibregl-ctrl-attrib').style.visibility = ''; });
 
   // A vehicle PUT appears in the list and on the map.
   const now = () => new Date().toISOString();
@@ -143,6 +162,23 @@ try {
     opacity: getComputedStyle(li).opacity,
   }));
   out.fresh_class = await page.$eval('#list li[data-id="G-TEST"]', (li) => li.className);
+
+  if (out.terrain) {
+    // The hillshade where the shipped DEM has relief (the 3″ Cumberland Mountains; the East
+    // Midlands' 5′ cells are too gentle to show at zoom 10), then back; after the timed
+    // checks, so that its tiles are not drawn while a vehicle's appearance is timed.
+    const view = await page.evaluate(() => ({ center: window.dashboard.map.getCenter(), zoom: window.dashboard.map.getZoom() }));
+    await page.evaluate(() => window.dashboard.map.jumpTo({ center: [-84.25, 36.6], zoom: 10 }));
+    await settle();
+    await page.evaluate(() => { document.querySelector('.maplibregl-ctrl-attrib').style.visibility = 'hidden'; });
+    const hills = await stableShot();
+    await visibility(shaded, 'none');
+    out.pixels.hillshade = await differing(hills, await stableShot());
+    await visibility(shaded, 'visible');
+    await page.evaluate(() => { document.querySelector('.maplibregl-ctrl-attrib').style.visibility = ''; });
+    await page.evaluate((v) => window.dashboard.map.jumpTo(v), view);
+    await settle();
+  }
 
   if (shots) {
     // The fleet over the East Midlands with footprints, then zoomed in with the runway labels.

@@ -3,6 +3,8 @@
 //! [−32768, 32768) m. MapLibre reads it as `raster-dem` with `encoding: "terrarium"`, QGIS as
 //! `interpretation=terrariumterrain`.
 
+use super::png_encode::{encode_rgb_keyed, PngError};
+
 /// Offset added before packing, metres.
 const OFFSET_M: f64 = 32_768.0;
 
@@ -21,6 +23,17 @@ pub fn encode(h_m: f64) -> [u8; 3] {
 /// Unpack Terrarium RGB into metres: `R·256 + G + B/256 − 32768`.
 pub fn decode(rgb: [u8; 3]) -> f64 {
     f64::from(rgb[0]) * 256.0 + f64::from(rgb[1]) + f64::from(rgb[2]) / 256.0 - OFFSET_M
+}
+
+/// The Terrarium PNG of `width` × `height` heights (m, row-major, top row first), as the
+/// numeric reach tiles are: RGB, `None` (no data) the `(0, 0, 0)` colour marked transparent
+/// (a height at or below −32 768 m would be too).
+pub fn heights_png(width: u32, height: u32, heights: &[Option<f64>]) -> Result<Vec<u8>, PngError> {
+    let px: Vec<u8> = heights
+        .iter()
+        .flat_map(|h| h.map_or([0, 0, 0], encode))
+        .collect();
+    encode_rgb_keyed(width, height, &px, [0, 0, 0])
 }
 
 #[cfg(test)]

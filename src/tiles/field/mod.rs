@@ -2,6 +2,7 @@
 //! block by block, and the map of one (aircraft, wind case) that owns the landing targets.
 
 pub mod block_field;
+pub mod dem;
 pub mod inputs;
 pub mod reach_map;
 pub mod sample;

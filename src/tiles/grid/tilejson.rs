@@ -44,6 +44,10 @@ pub const ATTRIBUTION: &str =
      (public domain), Mapzen terrain tiles (SRTM, GMTED2010, ETOPO1, 3DEP, EU-DEM) via pvlib · \
      Reachable height: reachmap";
 
+/// Who to credit for the terrain tiles: the shipped DEMs (data/README.md), or the one configured.
+pub const DEM_ATTRIBUTION: &str =
+    "Terrain: the server's DEM (shipped: USGS 3\u{2033}, Mapzen terrain tiles via pvlib)";
+
 /// Why a TileJSON document could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TileJsonError {
@@ -126,30 +130,63 @@ impl TileJson {
         minzoom: u8,
         maxzoom: u8,
     ) -> Result<Self, TileJsonError> {
-        if !(base_url.starts_with("http://") || base_url.starts_with("https://")) {
-            return Err(TileJsonError::BaseUrl(base_url.to_string()));
-        }
+        let base = absolute(base_url)?;
+        let suffix = layer.suffix();
+        Self::document(
+            format!("reachmap {aircraft} {wind_case}"),
+            "Reachable height: the minimum altitude AMSL (m) from which a glide on the best \
+             track reaches the circuit join point of a landing site",
+            ATTRIBUTION,
+            format!("{base}/v1/tiles/{aircraft}/{wind_case}/{{z}}/{{x}}/{{y}}.{suffix}"),
+            layer.encoding(),
+            bounds,
+            (minzoom, maxzoom),
+        )
+    }
+
+    /// The TileJSON of the Terrarium tiles of the server's DEM (`/v1/terrain/…`), served below
+    /// `base_url`, over `bounds`.
+    pub fn for_dem(
+        base_url: &str,
+        bounds: Bounds,
+        minzoom: u8,
+        maxzoom: u8,
+    ) -> Result<Self, TileJsonError> {
+        let base = absolute(base_url)?;
+        Self::document(
+            "reachmap terrain".to_string(),
+            "Terrain: the elevation AMSL (m) of the DEM pixel under each tile pixel's centre",
+            DEM_ATTRIBUTION,
+            format!("{base}/v1/terrain/{{z}}/{{x}}/{{y}}.terrarium.png"),
+            Layer::Terrarium.encoding(),
+            bounds,
+            (minzoom, maxzoom),
+        )
+    }
+
+    fn document(
+        name: String,
+        description: &str,
+        attribution: &str,
+        tiles: String,
+        encoding: Option<&'static str>,
+        bounds: Bounds,
+        (minzoom, maxzoom): (u8, u8),
+    ) -> Result<Self, TileJsonError> {
         if minzoom > maxzoom {
             return Err(TileJsonError::Zoom {
                 min: minzoom,
                 max: maxzoom,
             });
         }
-        let base = base_url.trim_end_matches('/');
-        let (suffix, encoding) = (layer.suffix(), layer.encoding());
         let c = bounds.centre();
         Ok(TileJson {
             tilejson: "3.0.0",
-            name: format!("reachmap {aircraft} {wind_case}"),
-            description:
-                "Reachable height: the minimum altitude AMSL (m) from which a glide on the best \
-                          track reaches the circuit join point of a landing site"
-                    .to_string(),
-            attribution: ATTRIBUTION.to_string(),
+            name,
+            description: description.to_string(),
+            attribution: attribution.to_string(),
             scheme: "xyz",
-            tiles: vec![format!(
-                "{base}/v1/tiles/{aircraft}/{wind_case}/{{z}}/{{x}}/{{y}}.{suffix}"
-            )],
+            tiles: vec![tiles],
             minzoom,
             maxzoom,
             bounds: [
@@ -162,6 +199,15 @@ impl TileJson {
             tile_size: 256,
             encoding,
         })
+    }
+}
+
+/// `base_url` without a trailing `/`, if it is absolute.
+fn absolute(base_url: &str) -> Result<&str, TileJsonError> {
+    if base_url.starts_with("http://") || base_url.starts_with("https://") {
+        Ok(base_url.trim_end_matches('/'))
+    } else {
+        Err(TileJsonError::BaseUrl(base_url.to_string()))
     }
 }
 
