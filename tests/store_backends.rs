@@ -233,7 +233,7 @@ fn a_catch_up_reads_what_changed_and_everything_after_an_import_or_past_the_kept
 }
 
 #[test]
-fn a_catch_up_reads_its_rows_in_the_snapshot_of_its_generation() {
+fn a_catch_up_and_a_load_read_their_rows_in_the_snapshot_of_their_generation() {
     on_both(|db| {
         let mut store = db.open().unwrap();
         assert!(store.create(&strip("x", "0")).unwrap());
@@ -260,6 +260,14 @@ fn a_catch_up_reads_its_rows_in_the_snapshot_of_its_generation() {
                     &(up.generation - base).to_string(),
                     "{db}: the row of generation {}",
                     up.generation
+                );
+                let all = reader.load_all().unwrap();
+                let x = all.sites.iter().find(|s| s.id == "test:x").expect("test:x");
+                assert_eq!(
+                    x.name,
+                    (all.generation - base).to_string(),
+                    "{db}: a load of generation {}",
+                    all.generation
                 );
                 if up.generation == base + writes {
                     break;

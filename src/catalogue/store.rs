@@ -131,6 +131,17 @@ pub enum Changed {
     All,
 }
 
+/// The whole catalogue at one generation, read in one snapshot ([`Store::load_all`]).
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The generation the rows are of.
+    pub generation: u64,
+    /// Every site, by id.
+    pub sites: Vec<Site>,
+    /// Every wind case, by id.
+    pub wind_cases: Vec<WindCaseRecord>,
+}
+
 /// What a replica at some generation must apply to reach [`CatchUp::generation`], read in one
 /// snapshot ([`Store::catch_up`]).
 #[derive(Debug, Clone)]
@@ -221,6 +232,9 @@ pub trait Store: Send {
     /// REPEATABLE READ transaction on PostgreSQL, one read transaction on SQLite): the rows are
     /// exactly those of the generation returned, never of a write committed meanwhile.
     fn catch_up(&mut self, generation: u64) -> Result<CatchUp, StoreError>;
+    /// Every site and wind case and the generation they are of, read in one snapshot (as
+    /// [`Store::catch_up`]): what a replica loads at start-up.
+    fn load_all(&mut self) -> Result<Loaded, StoreError>;
 }
 
 /// Where the catalogue lives, from the `--db` setting: a `postgres://` or `postgresql://` URL is
@@ -783,6 +797,17 @@ impl<B: Backend> Store for B {
         let caught_up = catch_up_in(&mut *tx, generation)?;
         tx.commit()?;
         Ok(caught_up)
+    }
+
+    fn load_all(&mut self) -> Result<Loaded, StoreError> {
+        let mut tx = self.snapshot()?;
+        let loaded = Loaded {
+            generation: read_generation(&mut *tx)?,
+            sites: read_all_sites(&mut *tx)?,
+            wind_cases: wind_case_store::load(&mut *tx, None)?,
+        };
+        tx.commit()?;
+        Ok(loaded)
     }
 }
 

@@ -217,21 +217,20 @@ impl AppState {
     }
 
     /// [`AppState::load_catalogue`] from an open `store` (a replica's follower loads through its
-    /// own connection). Logs how long each phase took: the database reads, the index, the tables
-    /// readiness waits for.
+    /// own connection), the sites and wind cases read in one snapshot with the generation they
+    /// are of. Logs how long each phase took: the database reads, the index, the tables readiness
+    /// waits for.
     pub fn load_catalogue_from(
         &self,
         store: &mut dyn crate::catalogue::Store,
     ) -> Result<usize, crate::catalogue::StoreError> {
         let started = Instant::now();
-        // The generation first: a write committed during the load is applied again later.
-        let generation = store.generation()?;
-        let sites = store.all_sites()?;
-        let stored: Vec<WindCase> = store
-            .wind_cases()?
-            .into_iter()
-            .map(WindCase::from)
-            .collect();
+        let crate::catalogue::store::Loaded {
+            generation,
+            sites,
+            wind_cases,
+        } = store.load_all()?;
+        let stored: Vec<WindCase> = wind_cases.into_iter().map(WindCase::from).collect();
         let read = started.elapsed();
         let catalogue = Catalogue::new(sites);
         let n = catalogue.index.len();
