@@ -7,7 +7,7 @@ one fails (proxy_next_upstream), tiles cached by nginx honouring the replicas' E
 Cache-Control. Then:
 
   visibility  N site PUTs through A; after each, the time until B's /v1/reach answers with the new
-              site, and until B's z11 tile over the new site changes its bytes (p50/p99 of
+              site, and until B's z11 tile over the new site changes its ETag (p50/p99 of
               each); then B is killed, sites are written through A, B restarted: time until B
               is ready, and whether it answers with them.
   failover    a fixed-rate load through nginx (reach, tiles, site reads, a few PUTs) for D s; one
@@ -256,7 +256,7 @@ def percentiles(latencies):
 
 def visibility(t, writes, limit=5.0):
     """Each write through A, then the time until B answers with it: its /v1/reach, and the z11
-    tile over the new site (which holds the site's own reach cone), by its bytes."""
+    tile over the new site (which holds the site's own reach cone), by its ETag."""
     a, b = t.url("A"), t.url("B")
     lat0, lon0 = 10.0, 20.0  # far from every shipped site: the nearest is the one just written
     latencies, tile_latencies, missed, tiles_missed = [], [], 0, 0
@@ -265,7 +265,9 @@ def visibility(t, writes, limit=5.0):
         sid = f"vis{i}"
         z, x, y = tile_of(lat, lon, 11)
         tile = f"{b}/v1/tiles/c182/calm/{z}/{x}/{y}.png"
-        before = request("GET", tile, timeout=30)[::2]
+        # By ETag (of the tile's pixels): its bytes also change when it is re-encoded smaller.
+        status, headers, _ = request("GET", tile, timeout=30)
+        before = (status, headers.get("etag"))
         status = request("PUT", f"{a}/v1/sites/api:{sid}", site_body(sid, lat, lon), key=KEY)[0]
         acked = time.monotonic()
         if status not in (200, 201):
@@ -282,8 +284,8 @@ def visibility(t, writes, limit=5.0):
             latencies.append(time.monotonic() - acked)
 
         def tile_changed():
-            status, _, body = request("GET", tile, timeout=5)
-            return status == 200 and (status, body) != before
+            status, headers, _ = request("GET", tile, timeout=5)
+            return status == 200 and (status, headers.get("etag")) != before
 
         changed = wait_until(tile_changed, limit)
         if changed is None:

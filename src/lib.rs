@@ -14,6 +14,7 @@ pub use reachmap_flight as flight;
 pub mod geodesy;
 pub mod http;
 pub mod mavlink;
+pub mod priority;
 pub mod qgc_plan;
 pub mod situation;
 pub mod terrain;

@@ -319,16 +319,14 @@ impl reachmap::catalogue::import::SiteSink for VecSink {
     fn progress(&mut self, _done: u64, _total: Option<u64>) {}
 }
 
-/// A tile's status and bytes.
-fn get_bytes(url: &str) -> (u16, Vec<u8>) {
+/// A tile's status and ETag, which is of its pixels (its bytes also change when it is
+/// re-encoded smaller in the background).
+fn tile_etag(url: &str) -> (u16, String) {
     let r = match ureq::get(url).call() {
         Ok(r) | Err(ureq::Error::Status(_, r)) => r,
         Err(e) => panic!("transport error: {e}"),
     };
-    let status = r.status();
-    let mut body = Vec::new();
-    r.into_reader().read_to_end(&mut body).unwrap();
-    (status, body)
+    (r.status(), r.header("etag").unwrap_or("").to_string())
 }
 
 /// The finding: maps were cached under the catalogue snapshot's address, which the allocator
@@ -374,7 +372,7 @@ fn no_stale_map_after_a_delete_and_another_write() {
             format!("api:{x}"),
             "round {round}: {before}"
         );
-        let (status, tile_before) = get_bytes(&tile_url);
+        let (status, tile_before) = tile_etag(&tile_url);
         assert_eq!(status, 200, "round {round}");
         delete(&x);
         // Y about 350 km north of X: nowhere near the height query or the tile.
@@ -389,7 +387,7 @@ fn no_stale_map_after_a_delete_and_another_write() {
             "round {round}: {after}"
         );
         assert_eq!(after["reachable"], false, "round {round}: {after}");
-        let tile_after = get_bytes(&tile_url);
+        let tile_after = tile_etag(&tile_url);
         assert_ne!(
             tile_after,
             (200, tile_before),
@@ -2020,8 +2018,8 @@ fn a_page_on_another_origin_loads_tilejson_and_a_tile_in_headless_chromium() {
     assert_eq!(r["width"], 256);
     // ETag and X-Request-Id are exposed to the page's script; the canvas is not tainted.
     assert!(
-        r["etag"].as_str().is_some_and(|e| e.starts_with('"')),
-        "{r}"
+        r["etag"].as_str().is_some_and(|e| e.starts_with("W/\"")),
+        "a tile's ETag, weak (of its pixels): {r}"
     );
     assert!(r["request_id"].is_string(), "{r}");
     assert_eq!(r["pixel"].as_array().map(Vec::len), Some(4), "{r}");

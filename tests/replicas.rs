@@ -154,6 +154,17 @@ fn call(
     })
 }
 
+/// The status and ETag of `GET uri`: a tile's ETag is of its pixels (its bytes change once when
+/// it is re-encoded smaller in the background, its pixels and ETag do not).
+fn etag(rt: &tokio::runtime::Runtime, app: &Router, uri: &str) -> (u16, String) {
+    let request = Request::builder().uri(uri).body(Body::empty()).unwrap();
+    rt.block_on(async {
+        let response = app.clone().oneshot(request).await.unwrap();
+        let tag = response.headers().get("etag").and_then(|v| v.to_str().ok());
+        (response.status().as_u16(), tag.unwrap_or("").to_string())
+    })
+}
+
 #[test]
 fn a_tile_over_a_site_put_through_one_replica_changes_on_the_other_within_a_second() {
     let url = pg::fresh_database();
@@ -176,7 +187,7 @@ fn a_tile_over_a_site_put_through_one_replica_changes_on_the_other_within_a_seco
     let (lat, lon) = (52.02, -1.1);
     let id = TileId::containing(LatLon::new(lat, lon), 11).unwrap();
     let tile = format!("/v1/tiles/c182/calm/{}/{}/{}.png", id.z, id.x, id.y);
-    let before = call(&rt, &app_b, "GET", &tile, None);
+    let before = etag(&rt, &app_b, &tile);
     assert_eq!(before.0, 200, "the tile has data before the write");
     let d = 0.0045;
     let put = call(
@@ -193,13 +204,13 @@ fn a_tile_over_a_site_put_through_one_replica_changes_on_the_other_within_a_seco
     );
     assert_eq!(put.0, 201, "{}", String::from_utf8_lossy(&put.1));
     let changed = || {
-        let now = call(&rt, &app_b, "GET", &tile, None);
+        let now = etag(&rt, &app_b, &tile);
         now.0 == 200 && now.1 != before.1
     };
     within(Duration::from_secs(1), changed).expect("B's tile over the new site within 1 s");
     assert_eq!(
-        call(&rt, &app_b, "GET", &tile, None),
-        call(&rt, &app_a, "GET", &tile, None),
+        etag(&rt, &app_b, &tile),
+        etag(&rt, &app_a, &tile),
         "both replicas draw the tile of one generation alike"
     );
 }

@@ -5,7 +5,8 @@ use reachmap::flight::reach::height::ReachHeightOptions;
 use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
 use reachmap::flight::test_support::c182;
 use reachmap::geodesy::{LatLon, LocalFrame};
-use reachmap::tiles::encode::field_png::terrarium_png;
+use reachmap::tiles::encode::field_png::terrarium_pixels;
+use reachmap::tiles::encode::png_encode::{encode, Effort};
 use reachmap::tiles::encode::terrarium;
 use reachmap::tiles::field::inputs::{FieldInputs, GeoTarget};
 use reachmap::tiles::field::sample::sample_tile;
@@ -53,7 +54,11 @@ fn still_air_flat_single_site_tile_is_the_analytic_cone() {
         cap_alt_m: 4000.0,
     };
     let tile = TileId::containing(iap, 10).unwrap();
-    let png = terrarium_png(&sample_tile(tile, 256, &inputs).unwrap()).unwrap();
+    let png = encode(
+        &terrarium_pixels(&sample_tile(tile, 256, &inputs).unwrap()),
+        Effort::Small,
+    )
+    .unwrap();
     let (w, px) = decode_png(&png);
     assert_eq!(w, 256);
     let frame = LocalFrame::new(iap);
@@ -147,7 +152,7 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
     );
     let tile = TileId::containing(LatLon::new(52.87, -1.1), 10).unwrap();
     let (grid, targets) = map.tile(tile, 256).unwrap();
-    let png = terrarium_png(&grid).unwrap();
+    let png = encode(&terrarium_pixels(&grid), Effort::Small).unwrap();
     let (_, px) = decode_png(&png);
     let mut checked = 0;
     for row in (7..256).step_by(31) {
@@ -296,6 +301,39 @@ async fn the_map_cache_is_bounded_in_bytes_and_shown_in_metrics() {
         gauge(&app, "reachmap_map_cache_capacity_bytes").await,
         held - 1
     );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_tile_is_served_fast_encoded_then_smaller_with_the_same_etag_and_pixels() {
+    let app = reachmap::http::app(ema_state());
+    for suffix in ["png", "terrarium.png"] {
+        let t = TileId::containing(LatLon::new(52.87, -1.1), 10).unwrap();
+        let uri = format!("/v1/tiles/c182/calm/10/{}/{}.{suffix}", t.x, t.y);
+        let (status, h, fast) = get(&app, &uri, None).await;
+        assert_eq!(status, 200);
+        let etag = h["etag"].to_str().unwrap().to_string();
+        assert!(etag.starts_with("W/\""), "{etag}");
+        // The background re-encoding swaps the cached tile for a smaller one.
+        let started = std::time::Instant::now();
+        let small = loop {
+            let (status, h, body) = get(&app, &uri, None).await;
+            assert_eq!((status, h["etag"].to_str().unwrap()), (200, etag.as_str()));
+            if body.len() < fast.len() {
+                break body;
+            }
+            assert!(started.elapsed().as_secs() < 60, "{uri} never re-encoded");
+            tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+        };
+        assert!(
+            small.len() * 10 < fast.len() * 8,
+            "{uri}: {} -> {} bytes",
+            fast.len(),
+            small.len()
+        );
+        assert_eq!(decode_png(&small), decode_png(&fast), "{uri}");
+        // A client holding the fast tile's ETag revalidates to a 304.
+        assert_eq!(get(&app, &uri, Some(&etag)).await.0, 304);
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

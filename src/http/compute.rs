@@ -151,7 +151,7 @@ impl ComputePool {
 
 /// A solver thread: lower its priority, then run jobs until the pool is dropped.
 fn solver_thread(inbox: &Mutex<Receiver<Job>>) {
-    lower_priority();
+    crate::priority::lower_this_thread(SOLVER_NICE);
     loop {
         let job = match inbox.lock() {
             Ok(rx) => rx.recv(),
@@ -160,22 +160,6 @@ fn solver_thread(inbox: &Mutex<Receiver<Job>>) {
         match job {
             Ok(job) => job(),
             Err(_) => return,
-        }
-    }
-}
-
-/// Renice the calling thread by [`SOLVER_NICE`] (Linux: `setpriority` on a thread id affects
-/// that thread only). A failure only costs the preference, so it is logged, not fatal.
-fn lower_priority() {
-    #[cfg(target_os = "linux")]
-    {
-        // SAFETY: plain syscalls on the calling thread's own id, no pointers involved.
-        let rc = unsafe {
-            let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
-            libc::setpriority(libc::PRIO_PROCESS, tid, SOLVER_NICE)
-        };
-        if rc != 0 {
-            tracing::warn!(error = %std::io::Error::last_os_error(), "solver thread priority unchanged");
         }
     }
 }

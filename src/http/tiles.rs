@@ -25,13 +25,14 @@ use super::state::AppState;
 use crate::catalogue::landing::LandingFilter;
 use crate::flight::reach::height::ReachHeightOptions;
 use crate::tiles::encode::colour_ramp::ColourRamp;
-use crate::tiles::encode::field_png::{colour_png, terrain_rgb_png, terrarium_png};
+use crate::tiles::encode::field_png::{colour_pixels, terrain_rgb_pixels, terrarium_pixels};
 use crate::tiles::encode::legend::legend_png;
+use crate::tiles::encode::png_encode::{encode, Effort};
 use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::tilejson::{Layer, TileJson};
 use crate::tiles::grid::xyz::{Bounds, TileId, MAX_LAT_DEG, MAX_ZOOM};
-use crate::tiles::serve::etag::{etag_of, if_none_match_hits};
-use crate::tiles::serve::service::TileKey;
+use crate::tiles::serve::etag::{etag_of, if_none_match_hits, weak_etag_of};
+use crate::tiles::serve::service::{Tile, TileKey};
 
 /// Lowest zoom served: a z5 tile is ~1000 km wide; below that a tile would gather thousands of
 /// sites (clients overscale down from here, TileJSON `minzoom`).
@@ -205,9 +206,19 @@ pub fn cached_response(
     bytes: &[u8],
     content_type: &'static str,
 ) -> Response {
-    let etag = etag_of(bytes);
+    tagged_response(state, req, &etag_of(bytes), bytes, content_type)
+}
+
+/// [`cached_response`] with the given `etag`.
+fn tagged_response(
+    state: &AppState,
+    req: &HeaderMap,
+    etag: &str,
+    bytes: &[u8],
+    content_type: &'static str,
+) -> Response {
     let mut headers = HeaderMap::new();
-    if let Ok(v) = HeaderValue::from_str(&etag) {
+    if let Ok(v) = HeaderValue::from_str(etag) {
         headers.insert(header::ETAG, v);
     }
     if let Ok(v) = HeaderValue::from_str(&state.config.tile_cache_control) {
@@ -216,7 +227,7 @@ pub fn cached_response(
     let hit = req
         .get(header::IF_NONE_MATCH)
         .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| if_none_match_hits(v, &etag));
+        .is_some_and(|v| if_none_match_hits(v, etag));
     if hit {
         return (StatusCode::NOT_MODIFIED, headers).into_response();
     }
@@ -299,37 +310,40 @@ pub async fn tile(
         size,
         layer,
     };
-    let (bytes, timing) = match state.tiles.cached_tile(&key) {
-        Some(b) => (b, "cache;desc=hit".to_string()),
+    let (tile, timing) = match state.tiles.cached_tile(&key) {
+        Some(t) => (t, "cache;desc=hit".to_string()),
         None => {
             let asked = Instant::now();
-            let (png, wait_ms, field_ms, encode_ms) = state
+            let (tile, pixels, wait_ms, field_ms, encode_ms) = state
                 .compute
                 .run(u64::MAX, move |_| {
                     let t0 = Instant::now();
                     let (grid, _) = map.tile(id, size)?;
                     let t1 = Instant::now();
-                    let png = match layer {
-                        Layer::Colour => colour_png(&grid, &ColourRamp::default_ramp()),
-                        Layer::Terrarium => terrarium_png(&grid),
-                        Layer::TerrainRgb => terrain_rgb_png(&grid),
-                    }
-                    .map_err(ApiError::from)?;
+                    let pixels = match layer {
+                        Layer::Colour => colour_pixels(&grid, &ColourRamp::default_ramp()),
+                        Layer::Terrarium => terrarium_pixels(&grid),
+                        Layer::TerrainRgb => terrain_rgb_pixels(&grid),
+                    };
+                    let tile = Tile {
+                        etag: weak_etag_of(&pixels.data),
+                        png: encode(&pixels, Effort::Fast).map_err(ApiError::from)?,
+                    };
                     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-                    Ok((png, ms(t0 - asked), ms(t1 - t0), ms(t1.elapsed())))
+                    Ok((tile, pixels, ms(t0 - asked), ms(t1 - t0), ms(t1.elapsed())))
                 })
                 .await?;
-            let b: Arc<[u8]> = png.into();
-            state.tiles.store_tile(key, b.clone());
+            let tile = Arc::new(tile);
+            state.tiles.store_tile(key, tile.clone(), Some(pixels));
             (
-                b,
+                tile,
                 format!(
                     "wait;dur={wait_ms:.3}, field;dur={field_ms:.3}, encode;dur={encode_ms:.3}"
                 ),
             )
         }
     };
-    let mut response = cached_response(&state, &headers, &bytes, "image/png");
+    let mut response = tagged_response(&state, &headers, &tile.etag, &tile.png, "image/png");
     if let Ok(v) = HeaderValue::from_str(&timing) {
         response.headers_mut().insert(SERVER_TIMING, v);
     }

@@ -77,6 +77,25 @@ impl<K: Clone + Eq + Hash, V: Weigh + ?Sized> ByteLru<K, V> {
         self.entries.insert(key, (value, self.tick));
     }
 
+    /// The value for `key`, leaving its age as it is.
+    pub fn peek(&self, key: &K) -> Option<&Arc<V>> {
+        self.entries.get(key).map(|(v, _)| v)
+    }
+
+    /// Swap the value of a present `key` for `value`, keeping its age; no-op when absent. A
+    /// heavier value evicts older entries as [`ByteLru::insert`] does.
+    pub fn replace(&mut self, key: K, value: Arc<V>) {
+        let Some(tick) = self.entries.get(&key).map(|(_, t)| *t) else {
+            return;
+        };
+        self.insert(key.clone(), value);
+        if let Some(now) = self.entries.get_mut(&key) {
+            self.by_age.remove(&now.1);
+            now.1 = tick;
+            self.by_age.insert(tick, key);
+        }
+    }
+
     /// Drop `key` if present.
     pub fn remove(&mut self, key: &K) {
         if let Some((v, tick)) = self.entries.remove(key) {
@@ -143,6 +162,22 @@ mod tests {
         c.insert(1, blob(6));
         c.insert(1, blob(4));
         assert_eq!((c.len(), c.used_bytes()), (1, 4));
+    }
+
+    #[test]
+    fn a_replaced_value_keeps_its_age_and_an_absent_key_is_not_added() {
+        let mut c = ByteLru::new(100);
+        c.insert("a", blob(40));
+        c.insert("b", blob(40));
+        c.replace("a", blob(10));
+        assert_eq!(c.used_bytes(), 50);
+        assert_eq!(c.peek(&"a").map(|v| v.len()), Some(10));
+        c.replace("z", blob(10));
+        assert!(c.peek(&"z").is_none());
+        // "a" is still the oldest (peek does not touch): the next insert that needs room evicts it.
+        c.insert("c", blob(55));
+        assert!(c.peek(&"a").is_none() && c.peek(&"b").is_some());
+        assert_eq!(c.used_bytes(), 95);
     }
 
     #[test]

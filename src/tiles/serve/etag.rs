@@ -1,20 +1,32 @@
-//! Strong entity tags for tile and raster responses: a hash of the bytes served, so equal content
-//! always has equal tags across restarts (FNV-1a 64, fixed constants; unlike `std`'s hasher it
-//! is stable across Rust versions), and `If-None-Match` matching (RFC 9110 §13.1.2).
+//! Entity tags for tile and raster responses: a hash of the bytes served (strong), or of a tile's
+//! pixels (weak: its PNG is re-encoded once, smaller, with the same pixels; RFC 9110 §8.8.1), so
+//! equal content always has equal tags across restarts (FNV-1a 64, fixed constants; unlike
+//! `std`'s hasher it is stable across Rust versions), and `If-None-Match` matching (RFC 9110
+//! §13.1.2).
 
-/// The quoted strong ETag of `bytes`, e.g. `"\"af63bd4c8601b7df\""`.
-pub fn etag_of(bytes: &[u8]) -> String {
+fn fnv1a_64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {
         h ^= u64::from(*b);
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
-    format!("\"{h:016x}\"")
+    h
+}
+
+/// The quoted strong ETag of `bytes`, e.g. `"\"af63bd4c8601b7df\""`.
+pub fn etag_of(bytes: &[u8]) -> String {
+    format!("\"{:016x}\"", fnv1a_64(bytes))
+}
+
+/// The weak ETag of an image whose pixels are `pixels`, e.g. `W/"af63bd4c8601b7df"`.
+pub fn weak_etag_of(pixels: &[u8]) -> String {
+    format!("W/{}", etag_of(pixels))
 }
 
 /// Whether an `If-None-Match` header value matches `etag`: `*`, or any listed tag equal to it
-/// (weak comparison: a `W/` prefix is ignored).
+/// (weak comparison: a `W/` prefix on either is ignored).
 pub fn if_none_match_hits(header: &str, etag: &str) -> bool {
+    let etag = etag.trim_start_matches("W/");
     header
         .split(',')
         .map(|t| t.trim())
@@ -39,5 +51,8 @@ mod tests {
         assert!(if_none_match_hits(&format!("\"x\", W/{e}"), &e));
         assert!(if_none_match_hits("*", &e));
         assert!(!if_none_match_hits("\"0000\"", &e));
+        let w = weak_etag_of(b"tile");
+        assert_eq!(w, format!("W/{e}"));
+        assert!(if_none_match_hits(&w, &w) && if_none_match_hits(&e, &w));
     }
 }

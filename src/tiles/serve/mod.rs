@@ -2,4 +2,5 @@
 
 pub mod cache;
 pub mod etag;
+pub mod polish;
 pub mod service;

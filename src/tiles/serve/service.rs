@@ -1,12 +1,15 @@
 //! The tile service's shared caches: one [`ReachMap`] per (aircraft, wind case) built on first use
-//! from the current catalogue snapshot, and the byte-bounded cache of encoded tiles. Both are
-//! keyed by the snapshot's generation (monotonic, one more per committed write): a newer
-//! generation drops both, and nothing built from an older one is stored or served, so no map or
-//! tile outlives the sites it was drawn from.
+//! from the current catalogue snapshot, and the byte-bounded cache of encoded tiles (each stored
+//! fast-encoded, then re-encoded small in the background: [`super::polish`]). Both are keyed by
+//! the snapshot's generation (monotonic, one more per committed write): a newer generation drops
+//! both, and nothing built from an older one is stored or served, so no map or tile outlives the
+//! sites it was drawn from.
 
 use std::sync::{Arc, Mutex};
 
 use super::cache::{ByteLru, Weigh};
+use super::polish::Polisher;
+use crate::tiles::encode::png_encode::Pixels;
 use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::tilejson::Layer;
 
@@ -27,6 +30,24 @@ pub struct TileKey {
     pub layer: Layer,
 }
 
+/// An encoded tile and its ETag (of its pixels, so re-encoding keeps it).
+#[derive(Debug)]
+pub struct Tile {
+    /// The entity tag, `W/"…"`.
+    pub etag: String,
+    /// The PNG file.
+    pub png: Vec<u8>,
+}
+
+impl Weigh for Tile {
+    fn weight_bytes(&self) -> usize {
+        self.png.len() + self.etag.len()
+    }
+}
+
+/// Tiles waiting to be re-encoded small, at most (a 512 px tile's pixels are 1 MiB).
+const POLISH_QUEUE: usize = 32;
+
 /// Maps by (aircraft, wind case), tagged with the catalogue generation they were built from.
 type Maps = (u64, ByteLru<(String, String), ReachMap>);
 
@@ -41,16 +62,20 @@ impl Weigh for ReachMap {
 pub struct TileService {
     /// (aircraft, wind case) → map, plus the catalogue generation they were built from.
     maps: Mutex<Maps>,
-    tiles: Mutex<ByteLru<TileKey>>,
+    tiles: Arc<Mutex<ByteLru<TileKey, Tile>>>,
+    polisher: Polisher,
 }
 
 impl TileService {
     /// Empty caches; at most `map_cache_bytes` of maps and `tile_cache_bytes` of encoded tiles
-    /// are kept, least recently used first out (an evicted map is rebuilt on its next use).
+    /// are kept, least recently used first out (an evicted map is rebuilt on its next use). Starts
+    /// the tile re-encoding thread, which ends with the service.
     pub fn new(map_cache_bytes: usize, tile_cache_bytes: usize) -> Self {
+        let tiles = Arc::new(Mutex::new(ByteLru::new(tile_cache_bytes)));
         TileService {
             maps: Mutex::new((0, ByteLru::new(map_cache_bytes))),
-            tiles: Mutex::new(ByteLru::new(tile_cache_bytes)),
+            polisher: Polisher::start(tiles.clone(), POLISH_QUEUE),
+            tiles,
         }
     }
 
@@ -136,7 +161,7 @@ impl TileService {
     }
 
     /// A cached tile.
-    pub fn cached_tile(&self, key: &TileKey) -> Option<Arc<[u8]>> {
+    pub fn cached_tile(&self, key: &TileKey) -> Option<Arc<Tile>> {
         self.tiles
             .lock()
             .unwrap_or_else(|p| p.into_inner())
@@ -144,16 +169,22 @@ impl TileService {
     }
 
     /// Cache a tile, unless it is drawn from an older catalogue generation than the maps held
-    /// (it could never be looked up again, and would only take space).
-    pub fn store_tile(&self, key: TileKey, bytes: Arc<[u8]>) {
+    /// (it could never be looked up again, and would only take space); with its `pixels`, it is
+    /// also queued to be re-encoded small.
+    pub fn store_tile(&self, key: TileKey, tile: Arc<Tile>, pixels: Option<Pixels>) {
         let maps = self.lock_maps();
         if key.generation < maps.0 {
             return;
         }
+        let etag = tile.etag.clone();
         self.tiles
             .lock()
             .unwrap_or_else(|p| p.into_inner())
-            .insert(key, bytes);
+            .insert(key.clone(), tile);
+        drop(maps);
+        if let Some(pixels) = pixels {
+            self.polisher.offer(key, pixels, etag);
+        }
     }
 }
 
@@ -172,7 +203,7 @@ mod tests {
             size: 256,
             layer: Layer::Colour,
         };
-        svc.store_tile(key.clone(), vec![1u8; 10].into());
+        svc.store_tile(key.clone(), tile(1), None);
         let mut builds = 0;
         let mut build = || -> Result<ReachMap, ()> {
             builds += 1;
@@ -184,6 +215,13 @@ mod tests {
             svc.cached_tile(&key).is_none(),
             "a new snapshot id drops the tile cache"
         );
+    }
+
+    fn tile(n: u8) -> Arc<Tile> {
+        Arc::new(Tile {
+            etag: format!("W/\"{n}\""),
+            png: vec![n; 10],
+        })
     }
 
     fn tile_key(generation: u64) -> TileKey {
@@ -202,13 +240,13 @@ mod tests {
         let svc = TileService::new(1000, 1000);
         let fail = || -> Result<ReachMap, ()> { Err(()) };
         assert!(svc.map(3, "a", "calm", fail).is_err());
-        svc.store_tile(tile_key(3), vec![3u8; 10].into());
+        svc.store_tile(tile_key(3), tile(3), None);
         assert!(svc.map(2, "a", "calm", fail).is_err());
         assert!(
             svc.cached_tile(&tile_key(3)).is_some(),
             "a reader of an older snapshot does not drop the newer tiles"
         );
-        svc.store_tile(tile_key(2), vec![2u8; 10].into());
+        svc.store_tile(tile_key(2), tile(2), None);
         assert!(
             svc.cached_tile(&tile_key(2)).is_none(),
             "a tile of an older generation is not stored"
