@@ -14,12 +14,15 @@ Cache-Control. Then:
               replica is kill -9'd at D/3 and restarted at 2D/3: failed client requests (anything
               but 2xx/304, or no answer), acknowledged writes missing afterwards on either replica,
               and the restarted replica's time to ready.
+  nginx tiles a tile through nginx: kept by its cache for the replicas' Cache-Control max-age,
+              then fetched again; the time until a write shows in it (full run only).
   throughput  wrk on /v1/reach through nginx with two replicas, then with one (the other taken out
               of nginx's upstream), in the same run.
 
 Every check prints one RESULT line; the exit status is 1 if any requirement failed
-(visibility of reach answers and of tiles: p99 <= 1 s, none missed; zero failed requests, zero
-lost writes, ready <= --ready-limit (5 s) after a restart).
+(visibility of reach answers and of tiles: p99 <= 1 s, none missed; through nginx, a tile
+cached and then changed within its max-age + 5 s; zero failed requests, zero lost writes,
+ready <= --ready-limit (5 s) after a restart).
 """
 
 import argparse
@@ -326,6 +329,41 @@ def visibility(t, writes, limit=5.0):
     )
 
 
+def nginx_tiles(t):
+    """Through nginx: a tile is kept by its cache (a HIT) for the replicas' Cache-Control max-age,
+    then fetched again (revalidated with its ETag); the time until a write through A shows in
+    the tile nginx serves (its ETag changes), required within max-age + 5 s."""
+    a, b = t.url("A"), t.url("B")
+    lat, lon = -10.0, 20.0  # far from every other site written here
+    z, x, y = tile_of(lat, lon, 11)
+    path = f"/v1/tiles/c182/calm/{z}/{x}/{y}.png"
+    request("PUT", f"{a}/v1/sites/api:nginx0", site_body("nginx0", lat, lon), key=KEY)
+    wait_until(lambda: request("GET", b + path, timeout=5)[0] == 200, 5.0)
+    url = t.base + path
+    status, headers, _ = request("GET", url, timeout=30)
+    first = headers.get("etag")
+    cached = request("GET", url, timeout=30)[1].get("x-cache-status")
+    control = headers.get("cache-control", "")
+    max_age = next(
+        (int(p.split("=")[1]) for p in control.replace(" ", "").split(",") if p.startswith("max-age=")),
+        None,
+    )
+    request("PUT", f"{a}/v1/sites/api:nginx1", site_body("nginx1", lat + 0.02, lon), key=KEY)
+
+    def tile_changed():
+        status, headers, _ = request("GET", url, timeout=5)
+        return status == 200 and headers.get("etag") != first
+
+    changed = wait_until(tile_changed, (max_age or 0) + 5.0)
+    result(
+        "visibility_tiles_nginx",
+        status == 200 and cached == "HIT" and max_age is not None and changed is not None,
+        second_request=cached,
+        max_age_s=max_age,
+        changed_after_s=f"{changed:.1f}" if changed is not None else "never",
+    )
+
+
 def failover(t, duration, rate):
     """Fixed-rate mixed load through nginx; kill -9 A at duration/3, restart at 2*duration/3."""
     base = t.base
@@ -460,6 +498,8 @@ def main():
     try:
         up(t)
         visibility(t, args.writes)
+        if not args.quick:
+            nginx_tiles(t)
         failover(t, args.duration, args.rate)
         if not args.quick:
             throughput(t, args.wrk_seconds, args.wrk_connections)
