@@ -219,6 +219,11 @@ fn thread_cpu_ns() -> Option<u64> {
 /// batch (the kernel updates the counter about every 4 ms, so single calls cannot be timed):
 /// unlike wall time, not inflated when other processes share the cores (docs/performance.md).
 fn cpu_ms(mut f: impl FnMut()) -> Option<(f64, f64)> {
+    // `cargo test` runs this file once as a test (no `--bench`): the figures are for benchmarks
+    // only, and 280 tiles of a debug build would add a minute to every test run.
+    if !std::env::args().any(|a| a == "--bench") {
+        return None;
+    }
     const BATCHES: usize = 7;
     const CALLS: u32 = 40;
     let mut ms = Vec::with_capacity(BATCHES);
