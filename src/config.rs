@@ -34,6 +34,7 @@
 //! | `circuit_clearance_m` | `REACHMAP_CIRCUIT_CLEARANCE_M` | – | 50 (inside the circuit area; ≤ `terrain_clearance_m`) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
 //! | `map_cache_bytes` | `REACHMAP_MAP_CACHE_BYTES` | – | 256 MiB (reachable-height maps kept in memory, least recently used out; a world map is about 18 MB) |
+//! | `table_cache_bytes` | `REACHMAP_TABLE_CACHE_BYTES` | – | 64 MiB (glide tables kept in memory, least recently used out; a standard table is about 0.6 MB) |
 //! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=60, must-revalidate` (with the ETag: a catalogue change reaches clients within a minute) |
 //! | `log_format` | `REACHMAP_LOG_FORMAT` | `--log-format` | `plain` (or `json`) |
 //! | `log_filter` | `RUST_LOG` | – | `info` |
@@ -47,6 +48,10 @@
 //! log filter `tracing` cannot parse is a start-up error naming the key.
 
 use serde::Deserialize;
+
+/// Default bytes of glide tables kept (`table_cache_bytes`): 64 MiB, about a hundred standard
+/// tables (a few aircraft times a few dozen wind cases).
+pub const DEFAULT_TABLE_CACHE_BYTES: usize = 64 << 20;
 
 /// Default bytes of DEM blocks kept in memory (`dem_cache_bytes`; the CLI's cache too).
 pub const DEFAULT_DEM_CACHE_BYTES: usize = 64 << 20;
@@ -135,6 +140,8 @@ pub struct ConfigLayer {
     pub tile_cache_bytes: Option<usize>,
     /// Bytes of reachable-height maps kept in memory.
     pub map_cache_bytes: Option<usize>,
+    /// Bytes of glide tables kept in memory.
+    pub table_cache_bytes: Option<usize>,
     /// `Cache-Control` header of tile and raster responses.
     pub tile_cache_control: Option<String>,
     /// Log line format.
@@ -259,6 +266,9 @@ pub struct Config {
     /// Bytes of reachable-height maps kept in memory (0 ..= 16 GiB; 0 builds every map per
     /// request).
     pub map_cache_bytes: usize,
+    /// Bytes of glide tables kept in memory (1 MiB ..= 16 GiB; a table evicted is rebuilt on its
+    /// next use).
+    pub table_cache_bytes: usize,
     /// `Cache-Control` header of tile and raster responses.
     pub tile_cache_control: String,
     /// Log line format.
@@ -304,6 +314,7 @@ impl Default for Config {
             clearances: Default::default(),
             tile_cache_bytes: 64 << 20,
             map_cache_bytes: 256 << 20,
+            table_cache_bytes: DEFAULT_TABLE_CACHE_BYTES,
             tile_cache_control: "public, max-age=60, must-revalidate".to_string(),
             log_format: LogFormat::Plain,
             log_filter: "info".to_string(),
@@ -393,6 +404,7 @@ impl ConfigLayer {
             circuit_clearance_m: parsed(&get, "REACHMAP_CIRCUIT_CLEARANCE_M", "a number")?,
             tile_cache_bytes: parsed(&get, "REACHMAP_TILE_CACHE_BYTES", "an integer")?,
             map_cache_bytes: parsed(&get, "REACHMAP_MAP_CACHE_BYTES", "an integer")?,
+            table_cache_bytes: parsed(&get, "REACHMAP_TABLE_CACHE_BYTES", "an integer")?,
             tile_cache_control: get("REACHMAP_TILE_CACHE_CONTROL"),
             log_format: parsed(&get, "REACHMAP_LOG_FORMAT", "plain or json")?,
             log_filter: get("RUST_LOG"),
@@ -430,6 +442,7 @@ impl ConfigLayer {
             circuit_clearance_m: over.circuit_clearance_m.or(self.circuit_clearance_m),
             tile_cache_bytes: over.tile_cache_bytes.or(self.tile_cache_bytes),
             map_cache_bytes: over.map_cache_bytes.or(self.map_cache_bytes),
+            table_cache_bytes: over.table_cache_bytes.or(self.table_cache_bytes),
             tile_cache_control: over.tile_cache_control.or(self.tile_cache_control),
             log_format: over.log_format.or(self.log_format),
             log_filter: over.log_filter.or(self.log_filter),
@@ -484,6 +497,7 @@ impl ConfigLayer {
             })?,
             tile_cache_bytes: self.tile_cache_bytes.unwrap_or(d.tile_cache_bytes),
             map_cache_bytes: self.map_cache_bytes.unwrap_or(d.map_cache_bytes),
+            table_cache_bytes: self.table_cache_bytes.unwrap_or(d.table_cache_bytes),
             tile_cache_control: self.tile_cache_control.unwrap_or(d.tile_cache_control),
             log_format: self.log_format.unwrap_or(d.log_format),
             log_filter: self.log_filter.unwrap_or(d.log_filter),
@@ -588,6 +602,13 @@ impl ConfigLayer {
             0,
             16 << 30,
             "0 ..= 17179869184",
+        )?;
+        check(
+            "table_cache_bytes",
+            cfg.table_cache_bytes as u64,
+            1 << 20,
+            16 << 30,
+            "1048576 ..= 17179869184",
         )?;
         let origin_lists = [
             (

@@ -5,7 +5,7 @@
 //! by the wind case's id, so a replaced case never reads its old wind's table and cases of one
 //! wind share theirs.
 //!
-//! The cache is bounded in bytes ([`TABLE_CACHE_BYTES`], least recently used first out): wind
+//! The cache is bounded in bytes (`table_cache_bytes` of the config, least recently used first out): wind
 //! cases can be created without limit, and a standard table holds about 0.6 MB. An evicted table
 //! is rebuilt on its next use (milliseconds in still air, tens of milliseconds in wind).
 
@@ -13,10 +13,6 @@ use crate::flight::manoeuvre::descent::Descent;
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
 use crate::tiles::serve::cache::{ByteLru, Weigh};
 use std::sync::{Arc, Mutex};
-
-/// Bytes of glide tables kept: 64 MiB, about a hundred standard tables (a few aircraft times a
-/// few dozen wind cases).
-pub const TABLE_CACHE_BYTES: usize = 64 << 20;
 
 /// A wind case's knots, bit for bit (none: calm): what its tables are keyed by.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
@@ -64,9 +60,9 @@ pub struct GlideTables {
 }
 
 impl Default for GlideTables {
-    /// An empty cache of [`TABLE_CACHE_BYTES`].
+    /// An empty cache of the default `table_cache_bytes`.
     fn default() -> Self {
-        GlideTables::with_capacity_bytes(TABLE_CACHE_BYTES)
+        GlideTables::with_capacity_bytes(crate::config::DEFAULT_TABLE_CACHE_BYTES)
     }
 }
 
@@ -101,6 +97,12 @@ impl GlideTables {
     /// Drop every table of `wind` (no wind case has it any more).
     pub fn forget_wind(&self, wind: &WindKey) {
         self.lock().retain(|k| &k.wind != wind);
+    }
+
+    /// (bytes held, capacity) of the cache, for `/metrics`.
+    pub fn usage(&self) -> (usize, usize) {
+        let t = self.lock();
+        (t.used_bytes(), t.capacity_bytes())
     }
 
     /// How many tables are held.

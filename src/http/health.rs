@@ -63,6 +63,7 @@ pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoRespons
         state.glide_tables.len(),
     );
     let [(map_bytes, map_capacity), (tile_bytes, tile_capacity)] = state.tiles.usage();
+    let (table_bytes, table_capacity) = state.glide_tables.usage();
     for (name, help, value) in [
         (
             "reachmap_map_cache_bytes",
@@ -83,6 +84,16 @@ pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoRespons
             "reachmap_tile_cache_capacity_bytes",
             "Bytes of tiles the cache may hold (tile_cache_bytes).",
             tile_capacity,
+        ),
+        (
+            "reachmap_table_cache_bytes",
+            "Bytes of glide tables held.",
+            table_bytes,
+        ),
+        (
+            "reachmap_table_cache_capacity_bytes",
+            "Bytes of glide tables the cache may hold (table_cache_bytes).",
+            table_capacity,
         ),
         (
             "reachmap_solver_computations",

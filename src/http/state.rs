@@ -139,6 +139,9 @@ impl AppState {
         let calm = WindCase::calm();
         cases.insert(calm.id.clone(), calm);
         AppState {
+            glide_tables: super::glide_tables::GlideTables::with_capacity_bytes(
+                config.table_cache_bytes,
+            ),
             tiles: crate::tiles::serve::service::TileService::new(
                 config.map_cache_bytes,
                 config.tile_cache_bytes,
@@ -157,7 +160,6 @@ impl AppState {
             wind_case_writer: tokio::sync::Mutex::new(()),
             wind_cases: RwLock::new(Arc::new(cases)),
             aircraft,
-            glide_tables: Default::default(),
             replica: Default::default(),
             terrain: None,
         }
