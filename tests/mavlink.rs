@@ -457,8 +457,7 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
     let r4 = peer.upload_of(&server, &s4);
     assert_ne!(r3, r4, "the descent changed the reachable set");
 
-    let m = metrics(&metrics_url);
-    for (key, at_least) in [
+    let expected = [
         ("malformed_frames_total{reason=\"crc\"}", 1.0),
         ("malformed_frames_total{reason=\"garbage\"}", 1.0),
         ("malformed_frames_total{reason=\"truncated\"}", 1.0),
@@ -469,7 +468,19 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
         ("rally_uploads_total{outcome=\"accepted\"}", 4.0),
         ("statustexts_total{occasion=\"engine_failed\"}", 1.0),
         ("fleet_pushes_total{outcome=\"ok\"}", 1.0),
-    ] {
+    ];
+    // The peer has the last upload once it sent its MISSION_ACK; the bridge counts the upload
+    // when that ACK arrives, a moment later: read the counters until they are all there.
+    let started = Instant::now();
+    let m = loop {
+        let m = metrics(&metrics_url);
+        let all = expected.iter().all(|(key, n)| counter(&m, key) >= *n);
+        if all || started.elapsed() > Duration::from_secs(10) {
+            break m;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    for (key, at_least) in expected {
         assert!(counter(&m, key) >= at_least, "{key} < {at_least}: {m:?}");
     }
     assert!(
