@@ -1,6 +1,7 @@
-//! Reachability with the straight glide read off a [`GlideTable`] (method §14.13): the same
-//! method §11 target-directed solve as [`reach`](crate::reach::exact::reach), in microseconds
-//! instead of milliseconds per landing option.
+//! Reachability with the straight glide read off a table ([`TrackGlides`]: a wind's glide
+//! table, method §14.13, or the σ-normalised table under a constant wind, method §14.18):
+//! the same method §11 target-directed solve as [`reach`](crate::reach::exact::reach), in
+//! microseconds instead of milliseconds per landing option.
 //!
 //! The turn is flown exactly once per query and sampled every 1° of heading on both sides. For a
 //! join point p the heading mismatch after turning a is
@@ -18,7 +19,9 @@
 //! energy physics' exit speed change) come from the table; the ground glide ratio at the join is
 //! solved exactly (one speed to fly per landing option).
 //!
-//! The table must be the descent's ([`GlideTable::for_descent`]; checked, see
+//! The table must be the descent's
+//! ([`GlideTable::for_descent`](crate::table::glide_table::GlideTable::for_descent) or
+//! [`ConstantWindGlides::new`](crate::table::sigma_table::ConstantWindGlides::new); checked, see
 //! [`crate::table::fingerprint`]) up to the turn model: the turn (bank, roll rate) and the
 //! reaction delay are the descent's own and are flown exactly.
 
@@ -30,7 +33,7 @@ use crate::numeric::root::brent_root;
 use crate::numeric::stop::{NeverStop, Stop};
 use crate::reach::exact::{check_margins, evaluate, reach_until, wrap_pi, Path, PathSolver};
 use crate::reach::query::{LandingOption, ReachError, ReachQuery, ReachResult};
-use crate::table::glide_table::GlideTable;
+use crate::table::TrackGlides;
 use crate::Vec2;
 
 /// Samples over a full turn (the scan grid is 1°).
@@ -120,15 +123,15 @@ impl Samples {
 }
 
 /// The table-driven solver of one query: both sides' samples and the table.
-struct TableSolver<'a> {
+struct TableSolver<'a, T: TrackGlides + ?Sized> {
     descent: &'a Descent,
-    table: &'a GlideTable,
+    table: &'a T,
     start: State,
     sides: [Samples; 2],
 }
 
-impl<'a> TableSolver<'a> {
-    fn new(descent: &'a Descent, table: &'a GlideTable, s: State) -> Result<Self, DescentError> {
+impl<'a, T: TrackGlides + ?Sized> TableSolver<'a, T> {
+    fn new(descent: &'a Descent, table: &'a T, s: State) -> Result<Self, DescentError> {
         let slope = table.crab_slope_max();
         let [right, left] = descent.turn_paths(s)?;
         Ok(TableSolver {
@@ -186,7 +189,7 @@ impl<'a> TableSolver<'a> {
     /// bottom node's glide ratio, down to the exact glide's floor ([`MIN_ALT_M`]). Such a site is
     /// out of reach; its required height still says by how much.
     fn below_grid_end_alt_m(&self, track: f64, alt_from_m: f64, distance_m: f64) -> Option<f64> {
-        let bottom = self.table.grid().alt_min_m;
+        let bottom = self.table.floor_alt_m();
         let covered = self.table.distance_m(track, alt_from_m, bottom)?;
         let g = self.table.ground_glide_ratio(track, bottom);
         let end = bottom - (distance_m - covered) / g;
@@ -299,7 +302,7 @@ impl<'a> TableSolver<'a> {
     }
 }
 
-impl PathSolver for TableSolver<'_> {
+impl<T: TrackGlides + ?Sized> PathSolver for TableSolver<'_, T> {
     fn best_path(&self, p: Vec2) -> Result<Option<Path>, DescentError> {
         let mut best: Option<Path> = None;
         for side in &self.sides {
@@ -317,7 +320,7 @@ impl PathSolver for TableSolver<'_> {
     /// table's layers smooth, and join heights (152.4, 304.8, 609.6 m above a site) sit on the
     /// rule-of-thumb profile's knots.
     fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
-        let layer = self.table.grid().alt_step_m;
+        let layer = self.table.layer_m();
         let near_knot = self
             .descent
             .wind
@@ -339,16 +342,16 @@ impl PathSolver for TableSolver<'_> {
     }
 }
 
-/// [`reach`] with the straight glides read off `table`, which must be `descent`'s
-/// ([`GlideTable::for_descent`]; its turn model aside, the turns being flown exactly): another
-/// descent's table is [`ReachError::Table`]. Agrees with the exact solver within the table's
+/// [`reach`] with the straight glides read off `table`, which must be `descent`'s (a wind's
+/// glide table or the σ-normalised one under its constant wind, [`TrackGlides`]; its turn model
+/// aside, the turns being flown exactly): another descent's table is [`ReachError::Table`]. Agrees with the exact solver within the table's
 /// accuracy (max(5 m, 0.5 %) of the required height; see tests).
 ///
 /// A glide-ratio margin other than 1 changes the polar, which the table does not cover: those
 /// queries are solved exactly.
-pub fn reach_with_table(
+pub fn reach_with_table<T: TrackGlides + ?Sized>(
     descent: &Descent,
-    table: &GlideTable,
+    table: &T,
     query: &ReachQuery,
     options: &[LandingOption],
 ) -> Result<Vec<ReachResult>, ReachError> {
@@ -357,9 +360,9 @@ pub fn reach_with_table(
 
 /// [`reach_with_table`], checking `stop` before each landing option: [`ReachError::Stopped`]
 /// once it says so.
-pub fn reach_with_table_until(
+pub fn reach_with_table_until<T: TrackGlides + ?Sized>(
     descent: &Descent,
-    table: &GlideTable,
+    table: &T,
     query: &ReachQuery,
     options: &[LandingOption],
     stop: &dyn Stop,
@@ -386,7 +389,7 @@ mod tests {
     use crate::reach::exact::reach;
     use crate::reach::query::Margins;
     use crate::table::fingerprint::TableMismatch;
-    use crate::table::glide_table::TableGrid;
+    use crate::table::glide_table::{GlideTable, TableGrid};
     use crate::test_support::c182;
 
     fn descent(wind: Wind, turn_model: TurnModel) -> Descent {
@@ -501,6 +504,46 @@ mod tests {
                     "{:?} {alt} m: {worst} of the tolerance",
                     d.wind
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn one_sigma_table_agrees_with_the_exact_solver_in_any_constant_wind() {
+        use crate::table::sigma_table::{ConstantWindGlides, SigmaTable};
+        let options = ring(120.0);
+        let sigma = SigmaTable::for_descent(
+            &descent(Wind::Calm, TurnModel::instant(45f64.to_radians())),
+            42.0,
+        );
+        for (from_deg, kt) in [(270.0, 10.0), (40.0, 30.0), (123.0, 25.0), (0.0, 0.0)] {
+            let wind = Wind::Constant(from_met(f64::to_radians(from_deg), kt * KT));
+            let d = descent(wind, TurnModel::instant(45f64.to_radians()));
+            let glides = ConstantWindGlides::new(&sigma, &d).unwrap();
+            for (alt, heading) in [(1500.0, 0.0), (2600.0, 135.0), (700.0, 250.0)] {
+                let q = query(alt, heading, 0.0);
+                let exact = reach(&d, &q, &options).unwrap();
+                let fast = reach_with_table(&d, &glides, &q, &options).unwrap();
+                let mut compared = 0;
+                for e in &exact {
+                    let f = fast
+                        .iter()
+                        .find(|f| f.option.site_index == e.option.site_index)
+                        .unwrap();
+                    match (e.required_height_m, f.required_height_m) {
+                        (Some(he), Some(hf)) => {
+                            assert!(
+                                (he - hf).abs() < 0.5 * tol(he),
+                                "{from_deg}/{kt} {alt} m option {}: {hf} vs exact {he}",
+                                e.option.site_index
+                            );
+                            compared += 1;
+                        }
+                        (None, None) => {}
+                        (he, hf) => panic!("option {}: {he:?} vs {hf:?}", e.option.site_index),
+                    }
+                }
+                assert!(compared > 20, "only {compared} compared");
             }
         }
     }
