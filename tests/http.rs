@@ -717,9 +717,18 @@ fn wind_case_queries_use_the_table_and_agree_with_the_exact_solver() {
     let adhoc = get_url(&s.url(&format!("/v1/reach?{q}&wind=250/15kt"))).json();
     assert_eq!(table["solver"], "table");
     assert_eq!(exact["solver"], "exact");
-    assert_eq!(adhoc["solver"], "exact");
+    assert_eq!(adhoc["solver"], "sigma_table");
     let calm = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
     assert_eq!(calm["solver"], "table", "no wind is the calm wind case");
+    let (compared, _) = agree_with_exact(&table, &exact, "w250");
+    assert!(compared >= 10, "{compared} options compared");
+}
+
+/// Every option of a table answer against the exact one: the same options, required heights
+/// within the table solver's accuracy, max(5 m, 0.5 %) (method §14.13), and the same verdict
+/// away from the edge. Returns how many heights were compared and the worst error as a fraction
+/// of the tolerance.
+fn agree_with_exact(table: &Value, exact: &Value, what: &str) -> (usize, f64) {
     let by_key = |v: &Value| -> std::collections::BTreeMap<(String, i64), Value> {
         v["sites"]
             .as_array()
@@ -736,33 +745,120 @@ fn wind_case_queries_use_the_table_and_agree_with_the_exact_solver() {
             })
             .collect()
     };
-    let (t, e) = (by_key(&table), by_key(&exact));
+    let (t, e) = (by_key(table), by_key(exact));
     assert_eq!(
         t.keys().collect::<Vec<_>>(),
         e.keys().collect::<Vec<_>>(),
-        "the same candidate options"
+        "{what}: the same candidate options"
     );
     let mut compared = 0;
+    let mut worst: f64 = 0.0;
     for (k, ev) in &e {
         let tv = &t[k];
         let (Some(he), Some(ht)) = (
             ev["required_height_m"].as_f64(),
             tv["required_height_m"].as_f64(),
         ) else {
-            assert_eq!(ev["required_height_m"], tv["required_height_m"], "{k:?}");
+            assert_eq!(
+                ev["required_height_m"], tv["required_height_m"],
+                "{what} {k:?}"
+            );
             continue;
         };
-        // The table solver's accuracy: max(5 m, 0.5 %) of the required height (method §14.13).
-        assert!(
-            (he - ht).abs() <= 5f64.max(0.005 * he),
-            "{k:?}: {ht} vs exact {he}"
-        );
+        let tol = 5f64.max(0.005 * he);
+        assert!((he - ht).abs() <= tol, "{what} {k:?}: {ht} vs exact {he}");
+        worst = worst.max((he - ht).abs() / tol);
         if ev["excess_m"].as_f64().unwrap().abs() > 200.0 {
-            assert_eq!(ev["reachable"], tv["reachable"], "{k:?}");
+            assert_eq!(ev["reachable"], tv["reachable"], "{what} {k:?}");
         }
         compared += 1;
     }
+    (compared, worst)
+}
+
+/// An ad-hoc `wind_profile=` is read off its own glide table, built by its first query and kept
+/// apart from the wind cases': the answers agree with `exact=true` within the table tolerance
+/// and echo the knots.
+#[test]
+fn an_adhoc_wind_profile_is_read_off_its_own_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = strips_server(&dir);
+    let tables = s.state.glide_tables.len();
+    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&limit=100\
+             &wind_profile=0:250/10kt,900:270/20kt,2500:290/30kt";
+    let fast = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+    assert_eq!(fast["solver"], "table");
+    assert_eq!(s.state.profile_tables.len(), 1);
+    let again = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+    assert_eq!(again["sites"], fast["sites"]);
+    assert_eq!(
+        s.state.profile_tables.len(),
+        1,
+        "the second query reads the first's"
+    );
+    assert_eq!(
+        s.state.glide_tables.len(),
+        tables,
+        "the wind cases' tables untouched"
+    );
+    let knots = &fast["query"]["wind"]["profile"];
+    assert_eq!(knots.as_array().unwrap().len(), 3, "{knots}");
+    assert_eq!(knots[1]["alt_m"], 900.0);
+    assert_eq!(knots[1]["from_deg"], 270.0);
+    assert!((knots[1]["speed_mps"].as_f64().unwrap() - 20.0 * 1852.0 / 3600.0).abs() < 1e-9);
+    let exact = get_url(&s.url(&format!("/v1/reach?{q}&exact=true"))).json();
+    assert_eq!(exact["solver"], "exact");
+    let (compared, _) = agree_with_exact(&fast, &exact, q);
     assert!(compared >= 10, "{compared} options compared");
+}
+
+/// An ad-hoc constant `wind=` is read off the aircraft's σ-normalised table (method §14.18):
+/// over a grid of winds (0–359°, 0–25 kt, below each aircraft's wind limit), positions and every
+/// shipped aircraft, its answers agree with `exact=true` within the table tolerance.
+#[test]
+fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = strips_server(&dir);
+    let aircraft = get_url(&s.url("/v1/aircraft")).json()["aircraft"]
+        .as_array()
+        .unwrap()
+        .clone();
+    assert!(aircraft.len() >= 5, "every shipped profile");
+    let kt = 1852.0 / 3600.0;
+    let winds = [
+        (0.0, 0.0),
+        (37.0, 7.0),
+        (123.0, 13.0),
+        (211.0, 19.0),
+        (299.0, 25.0),
+    ];
+    let positions = [
+        "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30",
+        "lat=52.97&lon=-1.22&alt_m=900&heading_deg=200",
+        "lat=52.85&lon=-1.4&alt_m=2600&heading_deg=110",
+    ];
+    let (mut compared, mut worst) = (0, 0.0_f64);
+    for a in &aircraft {
+        let id = a["id"].as_str().unwrap();
+        // Below the aircraft's wind limit, 0.9 × best glide (method §4).
+        let limit_kt = 0.85 * a["best_glide_eas_mps"].as_f64().unwrap() / kt;
+        for (&(from, speed_kt), position) in winds
+            .iter()
+            .flat_map(|w| positions.iter().map(move |p| (w, p)))
+        {
+            let speed_kt = f64::min(speed_kt, limit_kt);
+            let q = format!("{position}&aircraft={id}&wind={from}/{speed_kt:.1}kt&limit=100");
+            let fast = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+            let exact = get_url(&s.url(&format!("/v1/reach?{q}&exact=true"))).json();
+            assert_eq!(fast["solver"], "sigma_table", "{q}");
+            assert_eq!(exact["solver"], "exact", "{q}");
+            let (n, w) = agree_with_exact(&fast, &exact, &q);
+            compared += n;
+            worst = worst.max(w);
+        }
+    }
+    eprintln!("{compared} required heights compared, worst error {worst:.3} of the tolerance");
+    assert!(compared >= 500, "{compared} options compared");
 }
 
 /// The number of glide tables the server holds (`/metrics`).
@@ -1263,7 +1359,9 @@ fn pruning_and_top_k_never_change_the_answer() {
     use reachmap::flight::aero::wind::{from_met, Wind};
     let dir = tempfile::tempdir().unwrap();
     let (s, frame, strips) = strips_server(&dir);
-    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&wind=250/15kt";
+    // Solved exactly, so that the answer is the reference's to rounding: the bound is tested,
+    // not the table.
+    let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&wind=250/15kt&exact=true";
     let wind = Wind::Constant(from_met(250f64.to_radians(), 15.0 * 1852.0 / 3600.0));
     let all = assert_pruning_keeps_every_reachable_option(
         &s,
@@ -1381,6 +1479,29 @@ fn reach_validation_names_each_parameter_and_range() {
     )))
     .problem(422);
     assert_eq!(p["invalid_params"][0]["name"], "wind_case");
+    // A profile written out: malformed (400) or too strong (422), naming wind_profile; with
+    // another wind, naming the first.
+    for bad in ["0:270", "0:270/10kt,0:280/5kt", "270/10kt", "a:270/10kt"] {
+        let p = get_url(&s.url(&format!(
+            "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&wind_profile={bad}"
+        )))
+        .problem(400);
+        assert_eq!(p["invalid_params"][0]["name"], "wind_profile", "{bad}: {p}");
+        assert!(p["invalid_params"][0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("e.g. 0:270/10kt,1500:290/25kt"));
+    }
+    let p = get_url(&s.url(&format!(
+        "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&wind_profile=0:270/10kt,3000:280/90kt"
+    )))
+    .problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "wind_profile", "{p}");
+    let p = get_url(&s.url(&format!(
+        "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&wind=270/5kt&wind_profile=0:270/5kt"
+    )))
+    .problem(400);
+    assert_eq!(p["invalid_params"][0]["name"], "wind", "{p}");
     // The present airspeed: inside the aircraft's speed range, and only in the corrected model.
     let p = get_url(&s.url(&format!(
         "/v1/reach?lat=52&lon=-1.3&alt_m=1000&{base}&eas_mps=12"
@@ -2134,14 +2255,14 @@ fn two_slow_queries_do_not_stall_healthz_and_stop_at_their_deadline() {
     // The issue's adversarial queries: refused at once, naming what to narrow.
     let started = std::time::Instant::now();
     let reach = "/v1/reach?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&radius_km=500&delay_s=600&roll_rate_deg_s=0.5";
-    let p = get_url(&s.url(&format!("{reach}&limit=100&wind=90/40kt"))).problem(422);
+    let p = get_url(&s.url(&format!("{reach}&limit=100&wind=90/40kt&exact=true"))).problem(422);
     let names: Vec<&str> = p["invalid_params"]
         .as_array()
         .unwrap()
         .iter()
         .map(|i| i["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["radius_km", "wind", "limit"], "{p}");
+    assert_eq!(names, ["radius_km", "exact", "limit"], "{p}");
     let p = get_url(
         &s.url("/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=1"),
     )
@@ -2159,7 +2280,7 @@ fn two_slow_queries_do_not_stall_healthz_and_stop_at_their_deadline() {
     );
     // Narrowed as the answer says (a 5 km radius: a few strips; from 3000 m), it is solved.
     let r = get_url(&s.url(
-        "/v1/reach?lat=40&lon=-86&alt_m=3000&heading_deg=0&aircraft=ask21&radius_km=5&wind=90/40kt",
+        "/v1/reach?lat=40&lon=-86&alt_m=3000&heading_deg=0&aircraft=ask21&radius_km=5&wind=90/40kt&exact=true",
     ));
     assert_eq!(r.status, 200, "{}", r.body);
     assert_eq!(r.json()["solver"], "exact");

@@ -51,7 +51,8 @@ pub struct FlightArgs {
     /// Constant wind: FROM/SPEED with kt or mps, e.g. 270/10kt.
     #[arg(long, conflicts_with = "wind_profile", allow_hyphen_values = true)]
     pub wind: Option<String>,
-    /// Wind profile CSV with columns alt_m,from_deg,speed_mps.
+    /// Wind profile: a CSV file with columns alt_m,from_deg,speed_mps, or the knots written out
+    /// ALT:FROM/SPEED,... (ALT m AMSL), e.g. 0:270/10kt,1500:290/25kt.
     #[arg(long)]
     pub wind_profile: Option<PathBuf>,
     /// Bank of the turns (degrees; default: the profile's, 45 for most).

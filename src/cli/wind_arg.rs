@@ -1,20 +1,26 @@
 //! The wind flags: `--wind FROM/SPEED{kt|mps}` (parsed by [`parse_wind`]) and
-//! `--wind-profile file.csv` (columns `alt_m,from_deg,speed_mps`, method §8). Errors name the
-//! flag or the file line.
+//! `--wind-profile file.csv` (columns `alt_m,from_deg,speed_mps`, method §8) or
+//! `--wind-profile ALT:FROM/SPEED,...` (parsed by [`parse_wind_profile`], as HTTP's
+//! `wind_profile=`). Errors name the flag or the file line.
 
 use std::path::Path;
 
 use super::{numeric_csv, CliError};
 use crate::flight::WindKnot;
-use crate::situation::wind::{parse_wind, ConstantWind, WindInput};
+use crate::situation::wind::{parse_wind, parse_wind_profile, ConstantWind, WindInput};
 
 /// The `--wind FROM/SPEED{kt|mps}` flag (see [`parse_wind`]).
 pub fn constant_wind(text: &str) -> Result<ConstantWind, CliError> {
     parse_wind(text).map_err(|e| CliError::usage(format!("--wind {e}")))
 }
 
-/// Read a wind-profile CSV.
+/// Read a wind-profile CSV, or (no such file, and a `:` in it) the knots written out.
 pub fn read_wind_profile(path: &Path) -> Result<WindInput, CliError> {
+    if let Some(text) = path.to_str().filter(|t| t.contains(':') && !path.exists()) {
+        return parse_wind_profile(text)
+            .map(|(wind, _)| wind)
+            .map_err(|e| CliError::usage(format!("--wind-profile {e}")));
+    }
     let rows = numeric_csv::read("--wind-profile", path, &["alt_m", "from_deg", "speed_mps"])?;
     let mut knots = Vec::new();
     for row in &rows {
@@ -63,6 +69,16 @@ mod tests {
             Err(CliError::Usage(m)) => {
                 assert!(m.starts_with("--wind `270/ten` is not FROM/SPEED"), "{m}")
             }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_written_out_wind_profile_is_read_as_http_reads_it() {
+        let w = read_wind_profile(Path::new("0:270/10kt,1500:290/25kt")).unwrap();
+        assert!((w.max_speed_mps() - 25.0 * 1852.0 / 3600.0).abs() < 1e-9);
+        match read_wind_profile(Path::new("0:270/10kt,0:290/25kt")) {
+            Err(CliError::Usage(m)) => assert!(m.starts_with("--wind-profile `0:270"), "{m}"),
             other => panic!("{other:?}"),
         }
     }

@@ -1,7 +1,9 @@
 //! `GET /v1/reach` and `POST /v1/reach/batch`: which catalogue sites the aircraft can still
-//! reach, ranked by excess glide distance (method §10–§11): with a wind case (`calm` when no
-//! wind is given) through [`crate::flight::reach::table`] and the case's glide table, with an ad-hoc
-//! `wind=` (or `exact=true`) through the exact [`crate::flight::reach`].
+//! reach, ranked by excess glide distance (method §10–§11), through
+//! [`crate::flight::reach::table`]: with a wind case (`calm` when no wind is given) off the
+//! case's glide table, with an ad-hoc constant `wind=` off the aircraft's σ-normalised table
+//! (method §14.18); with `exact=true` (or a `glide_factor` below 1) through the exact
+//! [`crate::flight::reach`].
 //!
 //! Speed: only sites inside a conservative glide-range bound are solved. The R-tree returns the
 //! sites within `(alt − z_min − h_final)·(G + w_max/Vs_min) + delay + circuit offset` of the
@@ -30,8 +32,11 @@ use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{
     reach_until, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
 };
+use crate::flight::table::glide_table::GlideTable;
+use crate::flight::table::sigma_table::{ConstantWindGlides, SigmaTable};
 use crate::flight::Vec2;
-use crate::http::glide_tables::TableKey;
+use crate::http::glide_tables::{GlideTables, TableKey};
+use crate::http::input::flight_query::GlidesKey;
 use crate::qgc_plan::RallyPoint;
 use crate::situation::ScheduleEcho;
 use crate::terrain::statement::OptionTerrain;
@@ -110,7 +115,8 @@ const RADIUS: Param = Param::query(
 const EXACT: Param = Param::query(
     "exact",
     Kind::Boolean { default: false },
-    "solve every option exactly instead of from the wind case's glide table",
+    "solve every option exactly instead of from a glide table (the wind case's, or for an ad-hoc \
+     wind= the aircraft's σ-normalised one)",
 );
 
 const INCLUDE_UNREACHABLE: Param = Param::query(
@@ -216,8 +222,9 @@ pub struct ReachResponse {
     /// `limit` (branch and bound on the excess bound).
     pub solved: usize,
     /// How the landing options were solved: `table` (the straight glides read off the wind
-    /// case's glide-envelope table, within max(5 m, 0.5 %) of the exact required height) or
-    /// `exact` (an ad-hoc `wind=`, a `glide_factor` below 1, or `exact=true`).
+    /// case's glide-envelope table, or the `wind_profile=`'s own), `sigma_table` (an ad-hoc constant `wind=`: read off the
+    /// aircraft's σ-normalised table, method §14.18), both within max(5 m, 0.5 %) of the exact
+    /// required height, or `exact` (a `glide_factor` below 1, or `exact=true`).
     pub solver: &'static str,
     /// Server-side computation time, ms.
     pub computation_ms: f64,
@@ -283,16 +290,13 @@ fn over_budget(p: &Parsed, options: usize, cost_us: u64) -> ApiError {
         Some("exact")
     } else if p.margins.glide_ratio_factor != 1.0 {
         Some("glide_factor")
-    } else if p.flight.table_key.is_none() {
-        Some("wind")
     } else {
         None
     };
     if let Some(name) = solver_param {
         params.push(InvalidParam::new(
             name,
-            "solved exactly (about 1000 times the cost of the table solver): query with a \
-             wind_case (POST /v1/wind-cases) instead",
+            "solved exactly (about 1000 times the cost of the table solver): leave it out",
         ));
     }
     params.push(InvalidParam::new(
@@ -400,7 +404,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         circuit_bank_rad: bank_rad,
         margins: p.margins,
     };
-    let option_us = if table_key(p).is_some() {
+    let option_us = if glides_key(p).is_some() {
         TABLE_OPTION_US
     } else {
         EXACT_OPTION_US
@@ -420,16 +424,34 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
     })
 }
 
-/// The glide table key a query is read off, if any: a wind case's table, unless the query asks
-/// for the exact solver or scales the glide ratio (the table has the profile's own polar).
-fn table_key(p: &Parsed) -> Option<&TableKey> {
-    match (
-        &p.flight.table_key,
-        p.exact,
-        p.margins.glide_ratio_factor == 1.0,
-    ) {
-        (Some(key), false, true) => Some(key),
-        _ => None,
+/// The table a query is read off, if any: its wind case's glide table or the σ-normalised
+/// table of its constant wind, unless the query asks for the exact solver or scales the glide
+/// ratio (the tables have the profile's own polar).
+fn glides_key(p: &Parsed) -> Option<&GlidesKey> {
+    (!p.exact && p.margins.glide_ratio_factor == 1.0).then_some(&p.flight.glides)
+}
+
+/// A table fetched for one query (see [`glides_key`]).
+enum Tables {
+    Wind(Arc<GlideTable>),
+    Sigma(Arc<SigmaTable>),
+}
+
+/// How one query's landing options are solved.
+enum Solver<'a> {
+    Table(&'a GlideTable),
+    Sigma(ConstantWindGlides<'a>),
+    Exact,
+}
+
+impl Solver<'_> {
+    /// The answer's `solver` field.
+    fn name(&self) -> &'static str {
+        match self {
+            Solver::Table(_) => "table",
+            Solver::Sigma(_) => "sigma_table",
+            Solver::Exact => "exact",
+        }
     }
 }
 
@@ -451,17 +473,33 @@ fn solve(
         ..
     } = prep;
     // The table is fetched here, on a solver thread: a miss builds it (tens of milliseconds).
-    let table = table_key(p)
-        .map(|key| {
-            state
-                .glide_tables
-                .get_or_build(key, || {
-                    f.model
-                        .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
-                })
-                .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e))
+    let wind_table = |cache: &GlideTables, key: &TableKey| {
+        cache
+            .get_or_build(key, || {
+                f.model
+                    .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
+            })
+            .map(Tables::Wind)
+            .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e))
+    };
+    let tables = glides_key(p)
+        .map(|key| match key {
+            GlidesKey::Table(key) => wind_table(&state.glide_tables, key),
+            GlidesKey::Profile(key) => wind_table(&state.profile_tables, key),
+            GlidesKey::Sigma(key) => Ok(Tables::Sigma(state.sigma_tables.get_or_build(
+                key,
+                &f.aircraft,
+                f.model,
+            ))),
         })
         .transpose()?;
+    let solver = match &tables {
+        Some(Tables::Wind(t)) => Solver::Table(t),
+        Some(Tables::Sigma(t)) => {
+            ConstantWindGlides::new(t, &f.descent).map_or(Solver::Exact, Solver::Sigma)
+        }
+        None => Solver::Exact,
+    };
     let candidates = options.len();
     // DEM reads block: this runs on a solver thread, never on the async runtime.
     p.terrain.check_ground(&f.frame, f.start.alt_m)?;
@@ -479,9 +517,10 @@ fn solve(
         p.limit
     };
     let (results, solved) = best_k(options, k, |batch| {
-        let mut results = match table.as_deref() {
-            Some(t) => reach_with_table_until(&f.descent, t, &query, batch, stop),
-            None => reach_until(&f.descent, &query, batch, stop),
+        let mut results = match &solver {
+            Solver::Table(t) => reach_with_table_until(&f.descent, *t, &query, batch, stop),
+            Solver::Sigma(g) => reach_with_table_until(&f.descent, g, &query, batch, stop),
+            Solver::Exact => reach_until(&f.descent, &query, batch, stop),
         }?;
         if let Some(grid) = &grid {
             check_reach_terrain(&f.descent, &query, &mut results, grid, &p.terrain.settings)
@@ -544,7 +583,7 @@ fn solve(
         },
         candidates,
         solved,
-        solver: if table.is_some() { "table" } else { "exact" },
+        solver: solver.name(),
         computation_ms: started.elapsed().as_secs_f64() * 1000.0,
     })
 }

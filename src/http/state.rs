@@ -110,6 +110,11 @@ pub struct AppState {
     /// Glide-envelope tables per (aircraft, wind case, model), shared by wind-case reach queries
     /// and the tile maps.
     pub glide_tables: super::glide_tables::GlideTables,
+    /// σ-normalised tables per (aircraft, model, glide speed), for ad-hoc constant winds
+    /// (shared with the thread that builds them at start-up).
+    pub sigma_tables: Arc<super::glide_tables::SigmaTables>,
+    /// Glide tables of ad-hoc `wind_profile=` queries, apart from the wind cases' own.
+    pub profile_tables: super::glide_tables::GlideTables,
     /// The solver threads every route's CPU work runs on (`http::compute`).
     pub compute: super::compute::ComputePool,
     /// Where this replica stands against the catalogue database (`http::replica`).
@@ -160,6 +165,10 @@ impl AppState {
             wind_case_writer: tokio::sync::Mutex::new(()),
             wind_cases: RwLock::new(Arc::new(cases)),
             aircraft,
+            sigma_tables: Default::default(),
+            profile_tables: super::glide_tables::GlideTables::with_capacity_bytes(
+                super::glide_tables::PROFILE_CACHE_BYTES,
+            ),
             replica: Default::default(),
             terrain: None,
         }
@@ -258,7 +267,34 @@ impl AppState {
         for case in &stored {
             self.prebuild_tables(case);
         }
+        self.prebuild_sigma_tables();
         Ok(n)
+    }
+
+    /// Start building every aircraft's σ-normalised table (default model and glide speed),
+    /// which serves every ad-hoc constant `wind=`, on one background thread (a few hundred
+    /// milliseconds in all; the loader and a replica's catch-up go on meanwhile, and an ad-hoc
+    /// query that comes first builds its own). The thread, if it could be started.
+    pub fn prebuild_sigma_tables(&self) -> Option<std::thread::JoinHandle<()>> {
+        use super::glide_tables::SigmaKey;
+        use crate::situation::Model;
+        let (tables, aircraft) = (self.sigma_tables.clone(), self.aircraft.clone());
+        let spawned = std::thread::Builder::new()
+            .name("sigma-tables".into())
+            .spawn(move || {
+                let model = Model::default();
+                for (id, a) in &aircraft {
+                    let key = SigmaKey {
+                        aircraft: id.clone(),
+                        model: model.name(),
+                        glide_eas_bits: a.glide_eas_mps.map(f64::to_bits),
+                    };
+                    tables.get_or_build(&key, a, model);
+                }
+            });
+        spawned
+            .inspect_err(|e| tracing::warn!(error = %e, "σ-normalised tables not prebuilt"))
+            .ok()
     }
 
     /// Swap in a completely built catalogue as database generation `generation` (callers apply

@@ -1,6 +1,7 @@
 //! From a vehicle's fresh telemetry to its ranked rally points: the state is asked as a
 //! `GET /v1/reach` query of the service's own code ([`crate::http::reach::answer`]: a constant
-//! wind is solved exactly, calm from the `calm` wind case's tables), made of the same fleet
+//! wind is read off the aircraft's σ-normalised table, calm from the `calm` wind case's tables),
+//! made of the same fleet
 //! [`Report`] `--server` is sent, and the reachable options,
 //! best first, become rally points at their circuit join points. [`same_ranking`] is the
 //! hysteresis that keeps a set from being uploaded again for changes that do not matter.
@@ -99,7 +100,8 @@ pub fn report(
 }
 
 /// The ranked reachable options of `report`, `rally` of them and a few runners-up. Blocking:
-/// milliseconds per option solved exactly.
+/// microseconds per option read off a table (the first query of an aircraft may build its
+/// σ-normalised table).
 pub fn answer(state: &AppState, report: &Report, rally: usize) -> Result<Answer, AnswerError> {
     let mut pairs = report.pairs();
     pairs.push((

@@ -1,6 +1,7 @@
-//! The one wind parser: a constant wind `FROM/SPEED{kt|mps}` (the CLI's `--wind`, HTTP's `wind=`)
-//! and a wind profile from its knots (the CLI's `--wind-profile` file, HTTP's wind cases;
-//! method §8), each with its strongest speed for the wind limit of [`super::build`].
+//! The one wind parser: a constant wind `FROM/SPEED{kt|mps}` (the CLI's `--wind`, HTTP's `wind=`),
+//! a wind profile written out `ALT:FROM/SPEED,...` (the CLI's `--wind-profile`, HTTP's
+//! `wind_profile=`) and a wind profile from its knots (the CLI's `--wind-profile` file, HTTP's wind
+//! cases; method §8), each with its strongest speed for the wind limit of [`super::build`].
 
 use crate::flight::numeric::units::KT_MPS;
 use crate::flight::{from_met, Wind, WindError, WindKnot, WindProfile};
@@ -51,6 +52,60 @@ pub fn parse_wind(text: &str) -> Result<ConstantWind, BadWind> {
         from_deg,
         speed_mps: value * per_unit,
     })
+}
+
+/// Most knots of a profile written out (as of a wind case).
+pub const MAX_PROFILE_KNOTS: usize = 64;
+
+/// A wind-profile text that is not `ALT:FROM/SPEED,...`, or whose knots are not a profile.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{text}` is not ALT:FROM/SPEED,... (1 to 64 knots, ALT in m AMSL strictly ascending, FROM/SPEED as in wind=, e.g. 0:270/10kt,1500:290/25kt): {why}")]
+pub struct BadWindProfile {
+    /// The text as given.
+    pub text: String,
+    /// What is wrong with it.
+    pub why: String,
+}
+
+/// Parse `ALT:FROM/SPEED,...`: knots at ALT metres AMSL (finite, strictly ascending), each wind
+/// as [`parse_wind`] reads it, 1 to [`MAX_PROFILE_KNOTS`] of them; the profile (the wind between
+/// them as method §8 interpolates it) and the knots as given.
+pub fn parse_wind_profile(
+    text: &str,
+) -> Result<(WindInput, Vec<(f64, ConstantWind)>), BadWindProfile> {
+    let bad = |why: String| BadWindProfile {
+        text: text.to_string(),
+        why,
+    };
+    let parts: Vec<&str> = text.split(',').collect();
+    if parts.len() > MAX_PROFILE_KNOTS {
+        return Err(bad(format!("{} knots", parts.len())));
+    }
+    let mut knots: Vec<WindKnot> = Vec::with_capacity(parts.len());
+    let mut given = Vec::with_capacity(parts.len());
+    for part in parts {
+        let (alt, wind) = part
+            .split_once(':')
+            .ok_or_else(|| bad(format!("knot `{part}` has no ALT:")))?;
+        let alt_m: f64 = alt
+            .trim()
+            .parse()
+            .ok()
+            .filter(|a: &f64| a.is_finite())
+            .ok_or_else(|| bad(format!("ALT `{alt}` is not a finite number")))?;
+        if knots.last().is_some_and(|k| alt_m <= k.alt_m) {
+            return Err(bad(format!("ALT {alt_m} is not above the knot before")));
+        }
+        let w = parse_wind(wind).map_err(|e| bad(e.to_string()))?;
+        given.push((alt_m, w));
+        knots.push(WindKnot {
+            alt_m,
+            from_rad: w.from_deg.to_radians(),
+            speed_mps: w.speed_mps,
+        });
+    }
+    let input = WindInput::from_knots(&knots).map_err(|e| bad(e.to_string()))?;
+    Ok((input, given))
 }
 
 /// The wind profile through `knots` (ascending altitudes) and its strongest speed (m/s).
@@ -127,6 +182,39 @@ mod tests {
             let e = parse_wind(bad).unwrap_err();
             assert!(e.to_string().contains("e.g. 270/10kt"), "{bad}: {e}");
         }
+    }
+
+    #[test]
+    fn a_written_out_profile_reads_its_knots_in_si() {
+        let (w, given) = parse_wind_profile("0:270/10kt, 1500:290/25kt,3000 : 300/12mps").unwrap();
+        assert_eq!(given[2].0, 3000.0);
+        assert_eq!(given[2].1, parse_wind("300/12mps").unwrap());
+        let WindInput::Profile {
+            profile,
+            max_speed_mps,
+        } = &w
+        else {
+            panic!("{w:?}")
+        };
+        assert!((max_speed_mps - 25.0 * KT_MPS).abs() < 1e-12);
+        // 25 kt = 12.8611 m/s from 290 at 1500 m: blowing toward 110 degrees.
+        let v = Wind::Profile(profile.clone()).at(1500.0);
+        let want = from_met(290f64.to_radians(), 25.0 * KT_MPS);
+        assert!((v - want).norm() < 1e-9, "{v:?} vs {want:?}");
+        for bad in [
+            "",
+            "270/10kt",
+            "0:270/10kt,0:280/10kt",
+            "100:270/10kt,50:280/10kt",
+            "x:270/10kt",
+            "0:270/10",
+            "0:270/10kt,",
+        ] {
+            let e = parse_wind_profile(bad).unwrap_err().to_string();
+            assert!(e.contains("e.g. 0:270/10kt,1500:290/25kt"), "{bad}: {e}");
+        }
+        let many = vec!["0:270/1kt"; 65].join(",");
+        assert!(parse_wind_profile(&many).is_err());
     }
 
     #[test]

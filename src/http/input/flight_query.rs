@@ -1,5 +1,6 @@
 //! The aircraft situation shared by `/v1/reach`, `/v1/reach/batch` and `/v1/footprint`:
-//! position, altitude, heading, aircraft, wind (`wind=FROM/SPEED{kt|mps}` or `wind_case=<id>`),
+//! position, altitude, heading, aircraft, wind (`wind=FROM/SPEED{kt|mps}`,
+//! `wind_profile=ALT:FROM/SPEED,...` or `wind_case=<id>`),
 //! bank, roll rate, reaction delay and model, validated into a [`Descent`] and a start [`State`]
 //! with the same ranges as the CLI's flags.
 
@@ -10,9 +11,10 @@ use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::numeric::units::KT_MPS;
 use crate::flight::reach::bounds::RangeBound;
 use crate::geodesy::LocalFrame;
-use crate::http::glide_tables::{TableKey, WindKey};
+use crate::http::glide_tables::{SigmaKey, TableKey, WindKey};
+use crate::http::input::wind_case::WindKnotDto;
 use crate::http::state::AppState;
-use crate::situation::wind::{parse_wind, WindInput};
+use crate::situation::wind::{parse_wind, parse_wind_profile, WindInput};
 use crate::situation::{
     self, Field, Interval, Model, Notation, RawSituation, Situation, ALT_M, DELAY_S, FT_M,
     HEADING_DEG, LAT_DEG, LON_DEG, MAX_ALT_M, MIN_ALT_M, ROLL_RATE_DEG_S,
@@ -53,8 +55,20 @@ pub const FLIGHT_PARAMS: &[Param] = &[
     Param::query(
         "wind",
         Kind::Text { default: None },
-        "constant wind FROM/SPEED with kt or mps, e.g. 270/10kt (at most one of wind, wind_case; \
-         the strongest wind below 0.9 × the aircraft's best-glide speed)",
+        "constant wind FROM/SPEED with kt or mps, e.g. 270/10kt (at most one of wind, \
+         wind_profile, wind_case; \
+         the strongest wind below 0.9 × the aircraft's best-glide speed); reach answers read it off \
+         the aircraft's σ-normalised glide table (solver sigma_table)",
+    ),
+    Param::query(
+        "wind_profile",
+        Kind::Text { default: None },
+        "wind profile ALT:FROM/SPEED,... with ALT in m AMSL, strictly ascending, and FROM/SPEED \
+         as in wind, 1 to 64 knots, e.g. 0:270/10kt,1500:290/25kt (linear between knots, the \
+         nearest knot outside them; at most one of wind, wind_profile, wind_case; the strongest \
+         knot below 0.9 × the aircraft's best-glide speed); reach answers read it off its own \
+         glide table, built by the first query of that profile (tens of ms) and kept for the \
+         next ones (solver table)",
     ),
     Param::query(
         "wind_case",
@@ -144,6 +158,9 @@ pub struct WindEcho {
     /// Constant wind: speed, m/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub speed_mps: Option<f64>,
+    /// `wind_profile=`: its knots, in SI.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<Vec<WindKnotDto>>,
 }
 
 /// The aircraft situation as understood, echoed in every answer.
@@ -205,10 +222,31 @@ pub struct FlightQuery {
     pub echo: FlightEcho,
     /// The formulation.
     pub model: Model,
-    /// The glide table this flight's straight glides can be read from: (aircraft, wind case,
-    /// model, glide speed) when the wind is a named wind case (`calm` when no wind was given); `None` for an
-    /// ad-hoc `wind=`, which is solved exactly.
-    pub table_key: Option<TableKey>,
+    /// The table this flight's straight glides are read from (see [`GlidesKey`]).
+    pub glides: GlidesKey,
+}
+
+/// Where a flight's straight glides are read from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum GlidesKey {
+    /// The wind's own glide table (aircraft, wind, model, glide speed): a named wind case
+    /// (`calm` when no wind was given).
+    Table(TableKey),
+    /// The aircraft's σ-normalised table under the ad-hoc constant `wind=` (method §14.18).
+    Sigma(SigmaKey),
+    /// The glide table of an ad-hoc `wind_profile=` (kept apart from the wind cases' so that
+    /// profiles never evict a case's tables).
+    Profile(TableKey),
+}
+
+/// Where a flight's wind came from.
+enum WindSource {
+    /// `wind=` (or nothing but `wind_case=calm`'s default: see [`FlightQuery::parse`]).
+    Constant,
+    /// `wind_profile=`: its knots.
+    Profile(Vec<WindKnotDto>),
+    /// A wind case: its id and table key.
+    Case(String, WindKey),
 }
 
 /// The query parameter of a situation field: the SI one, or (`other_unit`) the one in feet or
@@ -224,7 +262,8 @@ fn param(field: Field, other_unit: bool) -> &'static str {
         (Field::Bank, _) => "bank_deg",
         (Field::RollRate, _) => "roll_rate_deg_s",
         (Field::Wind, _) => "wind",
-        (Field::WindProfile, _) => "wind_case",
+        (Field::WindProfile, false) => "wind_case",
+        (Field::WindProfile, true) => "wind_profile",
         (Field::Eas, false) => "eas_mps",
         (Field::Eas, true) => "eas_kt",
         (Field::GlideEas, false) => "glide_eas_mps",
@@ -268,6 +307,7 @@ impl FlightQuery {
             Field::Eas => given(q, "eas_kt"),
             Field::GlideEas => given(q, "glide_eas_kt"),
             Field::TurnEas => given(q, "turn_eas_kt"),
+            Field::WindProfile => given(q, "wind_profile"),
             _ => false,
         };
         let alt_m = one_unit(q, "alt_m", "alt_ft", FT_M);
@@ -313,26 +353,14 @@ impl FlightQuery {
                 found
             }
         };
-        let wind = match (
-            q.raw("wind").map(str::to_owned),
-            q.raw("wind_case").map(str::to_owned),
-        ) {
-            (Some(_), Some(_)) => {
-                q.reject("wind", "give at most one of wind and wind_case");
-                None
-            }
-            (Some(w), None) => match parse_wind(&w) {
-                Ok(c) => Some((WindInput::Constant(c), None)),
-                Err(e) => {
-                    q.reject("wind", e.to_string());
-                    None
-                }
-            },
-            (None, case) => {
-                let id = case.unwrap_or_else(|| "calm".to_string());
+        let sources = ["wind", "wind_profile", "wind_case"];
+        let given_sources: Vec<&str> = sources.into_iter().filter(|n| given(q, n)).collect();
+        let wind = match given_sources[..] {
+            [] | ["wind_case"] => {
+                let id = q.raw("wind_case").unwrap_or("calm").to_string();
                 let case = state.wind_cases().get(&id).cloned();
                 match case.and_then(|c| Some((c.wind()?, c.wind_key()))) {
-                    Some((input, key)) => Some((input, Some((id, key)))),
+                    Some((input, key)) => Some((input, WindSource::Case(id, key))),
                     None => {
                         q.reject_range(
                             "wind_case",
@@ -342,8 +370,42 @@ impl FlightQuery {
                     }
                 }
             }
+            ["wind"] => match parse_wind(q.raw("wind").unwrap_or_default()) {
+                Ok(c) => Some((WindInput::Constant(c), WindSource::Constant)),
+                Err(e) => {
+                    q.reject("wind", e.to_string());
+                    None
+                }
+            },
+            ["wind_profile"] => {
+                match parse_wind_profile(q.raw("wind_profile").unwrap_or_default()) {
+                    Ok((input, given)) => {
+                        let knots = given
+                            .into_iter()
+                            .map(|(alt_m, w)| WindKnotDto {
+                                alt_m,
+                                from_deg: w.from_deg,
+                                speed_mps: w.speed_mps,
+                            })
+                            .collect();
+                        Some((input, WindSource::Profile(knots)))
+                    }
+                    Err(e) => {
+                        q.reject("wind_profile", e.to_string());
+                        None
+                    }
+                }
+            }
+            _ => {
+                let msg = format!(
+                    "give at most one of wind, wind_profile and wind_case ({} given)",
+                    given_sources.join(", ")
+                );
+                q.reject(given_sources[0], msg);
+                None
+            }
         };
-        let (aircraft, (wind, wind_case)) = (aircraft?, wind?);
+        let (aircraft, (wind, source)) = (aircraft?, wind?);
         let raw = RawSituation {
             lat_deg: lat?,
             lon_deg: lon?,
@@ -359,7 +421,7 @@ impl FlightQuery {
             turn_eas_mps,
         };
         match situation::build(raw, aircraft) {
-            Ok(s) => Some(FlightQuery::new(s, wind_case)),
+            Ok(s) => Some(FlightQuery::new(s, source)),
             Err(e) => {
                 for f in &e.0 {
                     let name = param(f.field, in_other_unit(f.field, q));
@@ -370,9 +432,8 @@ impl FlightQuery {
         }
     }
 
-    /// The query of a validated situation whose wind is the wind case `wind_case` with its
-    /// table key (`None`: an ad-hoc `wind=`).
-    fn new(s: Situation, wind_case: Option<(String, WindKey)>) -> FlightQuery {
+    /// The query of a validated situation whose wind came from `source`.
+    fn new(s: Situation, source: WindSource) -> FlightQuery {
         let start_eas_mps = s.echo.start_eas_mps;
         let range = RangeBound::new(
             &s.descent,
@@ -383,15 +444,35 @@ impl FlightQuery {
             MIN_ALT_M,
         );
         let model = s.model.name();
-        let (wind_case, wind) = wind_case.unzip();
-        let table_key = wind.map(|wind| TableKey {
-            aircraft: s.aircraft.id.clone(),
+        let (aircraft, glide_eas_bits) = (
+            s.aircraft.id.clone(),
+            s.echo.glide_eas_mps.map(f64::to_bits),
+        );
+        let table_key = |wind| TableKey {
+            aircraft: aircraft.clone(),
             wind,
             model,
-            glide_eas_bits: s.echo.glide_eas_mps.map(f64::to_bits),
-        });
+            glide_eas_bits,
+        };
+        let (glides, wind_case, profile) = match source {
+            WindSource::Constant => (
+                GlidesKey::Sigma(SigmaKey {
+                    aircraft: aircraft.clone(),
+                    model,
+                    glide_eas_bits,
+                }),
+                None,
+                None,
+            ),
+            WindSource::Profile(knots) => {
+                let key =
+                    WindKey::of_knots(knots.iter().map(|k| (k.alt_m, k.from_deg, k.speed_mps)));
+                (GlidesKey::Profile(table_key(key)), None, Some(knots))
+            }
+            WindSource::Case(id, key) => (GlidesKey::Table(table_key(key)), Some(id), None),
+        };
         FlightQuery {
-            table_key,
+            glides,
             range,
             echo: FlightEcho {
                 lat: s.echo.lat_deg,
@@ -403,6 +484,7 @@ impl FlightQuery {
                     wind_case,
                     from_deg: s.echo.wind.map(|w| w.from_deg),
                     speed_mps: s.echo.wind.map(|w| w.speed_mps),
+                    profile,
                 },
                 bank_deg: s.echo.bank_deg,
                 roll_rate_deg_s: s.echo.roll_rate_deg_s,
