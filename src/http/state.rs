@@ -272,9 +272,10 @@ impl AppState {
     }
 
     /// Start building every aircraft's σ-normalised table (default model and glide speed),
-    /// which serves every ad-hoc constant `wind=`, on one background thread (a few hundred
-    /// milliseconds in all; the loader and a replica's catch-up go on meanwhile, and an ad-hoc
-    /// query that comes first builds its own). The thread, if it could be started.
+    /// which serves every ad-hoc constant `wind=`, on one background thread at nice 10 (a few
+    /// hundred milliseconds in all; the loader, a replica's catch-up and the requests go on
+    /// meanwhile, and an ad-hoc query that comes first builds its own). The thread, if it could
+    /// be started.
     pub fn prebuild_sigma_tables(&self) -> Option<std::thread::JoinHandle<()>> {
         use super::glide_tables::SigmaKey;
         use crate::situation::Model;
@@ -282,6 +283,11 @@ impl AppState {
         let spawned = std::thread::Builder::new()
             .name("sigma-tables".into())
             .spawn(move || {
+                // Behind the request threads: nice 10 (on Linux a thread's own).
+                // SAFETY: setpriority reads no memory of ours; a failure leaves the priority.
+                unsafe {
+                    libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, 10);
+                }
                 let model = Model::default();
                 for (id, a) in &aircraft {
                     let key = SigmaKey {

@@ -65,7 +65,10 @@ impl SigmaTable {
     /// The table of `descent`'s polar, speed policy and physics (its wind is not used) for
     /// every constant wind up to `max_wind_mps` at every altitude down to [`MIN_ALT_M`] in its
     /// atmosphere (normalised components up to `max_wind_mps`·√σ(MIN_ALT_M)): one sea-level
-    /// crab-to-track speed to fly per node (`glide::track_motion`).
+    /// crab-to-track speed to fly per node (`glide::track_motion`). Only the nodes of a cell a
+    /// wind of that strength can fall in are solved (the rest are read exactly, see
+    /// [`Self::at`]), and a crosswind from the right mirrors one from the left (the same glide
+    /// ratio and airspeed, the opposite crab).
     pub fn for_descent(descent: &Descent, max_wind_mps: f64) -> Self {
         let bound_mps = max_wind_mps.max(0.0) * descent.atmosphere.sigma(MIN_ALT_M).sqrt();
         let step_mps = descent.polar.best_glide().v_eas_mps / NODES_PER_BEST_GLIDE;
@@ -78,14 +81,20 @@ impl SigmaTable {
             nodes: Vec::with_capacity(n * n),
             fingerprint: TableFingerprint::of(&normalised(descent)),
         };
+        let reach_mps = bound_mps + 2.0 * step_mps;
+        table.nodes.resize(n * n, [f64::NAN; 3]);
         for i in 0..n {
-            for j in 0..n {
-                let tau = (i as f64 - half as f64) * step_mps;
-                let kappa = (j as f64 - half as f64) * step_mps;
+            let tau = (i as f64 - half as f64) * step_mps;
+            for j in half..n {
+                let kappa = (j - half) as f64 * step_mps;
+                if tau.hypot(kappa) > reach_mps {
+                    break;
+                }
                 let node = table.solve(tau, kappa).map_or([f64::NAN; 3], |g| {
                     [g.ground_glide_ratio, g.crab_rad, g.v_eas_mps]
                 });
-                table.nodes.push(node);
+                table.nodes[i * n + j] = node;
+                table.nodes[i * n + 2 * half - j] = [node[0], -node[1], node[2]];
             }
         }
         table
