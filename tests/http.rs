@@ -812,11 +812,17 @@ fn an_adhoc_wind_profile_is_read_off_its_own_table() {
     assert!(compared >= 10, "{compared} options compared");
 }
 
+/// Held by the test that solves thousands of options exactly and by the one that times
+/// `/healthz` beside two slow queries, so that the first's solver threads do not eat the
+/// second's margin.
+static HEAVY_OR_TIMED: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// An ad-hoc constant `wind=` is read off the aircraft's σ-normalised table (method §14.18):
 /// over a grid of winds (0–359°, 0–25 kt, below each aircraft's wind limit), positions and every
 /// shipped aircraft, its answers agree with `exact=true` within the table tolerance.
 #[test]
 fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
+    let _alone = HEAVY_OR_TIMED.lock().unwrap_or_else(|p| p.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let (s, _, _) = strips_server(&dir);
     let aircraft = get_url(&s.url("/v1/aircraft")).json()["aircraft"]
@@ -2223,6 +2229,7 @@ fn slow_requests_time_out_with_503() {
 /// the solver threads, stop at their deadline, and `/healthz` stays fast meanwhile.
 #[test]
 fn two_slow_queries_do_not_stall_healthz_and_stop_at_their_deadline() {
+    let _alone = HEAVY_OR_TIMED.lock().unwrap_or_else(|p| p.into_inner());
     let cfg = ConfigLayer {
         request_timeout_ms: Some(3_000),
         ..ConfigLayer::default()
