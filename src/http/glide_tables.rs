@@ -1,21 +1,21 @@
-//! The glide-envelope lookup tables of the service, in two byte-bounded caches.
+//! The glide-envelope lookup tables of the service, in byte-bounded caches.
 //!
 //! [`GlideTables`]: one [`GlideTable`] per [`TableKey`] (aircraft, wind, model, glide speed),
 //! built on first use (or ahead of it: every aircraft's `calm` tables at start-up, a new or
 //! replaced wind case's tables before it becomes visible), shared by wind-case reach queries
 //! and the tile maps; a second such cache holds ad-hoc `wind_profile=` queries' tables, each
-//! built by the first query of its profile. A table is keyed by the wind's knots, not by the wind case's id, so a
-//! replaced case never reads its old wind's table and cases of one wind share theirs.
+//! built by the first query of its profile. A table is keyed by the wind's knots, not by the
+//! wind case's id, so a replaced case never reads its old wind's table and cases of one wind
+//! share theirs.
 //!
 //! [`SigmaTables`]: one σ-normalised [`SigmaTable`] per [`SigmaKey`] (aircraft, model, glide
 //! speed), which serves every constant wind at every altitude (method §14.18, eq 91): the tables
 //! of ad-hoc `wind=` queries, each aircraft's built at start-up.
 //!
-//! Both are bounded in bytes (least recently used first out; the wind cases' by the config's
-//! `table_cache_bytes`): wind cases can be created and
-//! glide speeds asked for without limit, and a table holds about 0.6 MB. An evicted table is
-//! rebuilt on its next use (milliseconds in still air, tens of milliseconds in wind, a few
-//! hundred for a σ-normalised table).
+//! Each is bounded in bytes (least recently used first out; the wind cases' by the config's
+//! `table_cache_bytes`): wind cases can be created and glide speeds asked for without limit, and
+//! a table holds about 0.6 MB. An evicted table is rebuilt on its next use (milliseconds in still
+//! air, tens of milliseconds in wind, a few hundred for a σ-normalised table).
 
 use crate::aircraft::Aircraft;
 use crate::flight::aero::speed_to_fly::MAX_WIND_FRACTION;
