@@ -3,15 +3,17 @@
 #
 #   ./scripts/loadtest.sh [seconds=60] [connections=32]
 #
-# Builds the release binary, imports the shipped OurAirports catalogue into a scratch database,
+# Builds the release binary (or uses REACHMAP_BIN, e.g. a binary built elsewhere), imports the shipped OurAirports catalogue into a scratch database,
 # starts `reachmap serve` on 127.0.0.1:18080 (logs at warn), creates 24 constant-wind cases
 # (8 directions x 5, 10, 20 kt) and waits until their glide tables are built, then runs wrk for the
 # given time: (1) valid reach queries from positions around real catalogue sites, each with a
 # random wind case or calm (the table-driven solver), (2) the same with 10 % malformed requests
-# mixed in (which must all be 400/422), (3) valid queries with an ad-hoc random `wind=` (the exact
-# solver; skip with ADHOC=0), then with SLOW=1 (4) run (1) again while two clients keep repeating
-# the issue's adversarial queries (a 500 km ad-hoc-wind reach from 11 000 m, a 1° footprint from
-# 11 000 m: refused for their cost) and (5) while two keep repeating slow queries within the work
+# mixed in (which must all be 400/422), (3) valid queries with an ad-hoc random `wind=` (0-359
+# degrees, 0-25 kt: the sigma-normalised tables) and (4) with an ad-hoc `wind_profile=` of three
+# knots, one of 24 random profiles (each one's first query builds its glide table; skip both with
+# ADHOC=0), then with SLOW=1 (5) run (1) again while two clients keep repeating
+# the issue's adversarial queries (a 500 km exact ad-hoc-wind reach from 11 000 m, a 1° footprint from
+# 11 000 m: refused for their cost) and (6) while two keep repeating slow queries within the work
 # budget (5° footprints from 11 000 m, calm and 90/40 kt, on the solver threads). Prints one
 # RESULT line per wrk run: throughput, p50/p90/p99 latency, and the counts by status class; and
 # one SLOW line per slow client: answers by status and their mean time. Figures:
@@ -26,8 +28,11 @@ target="${CARGO_TARGET_DIR:-target}"
 work="$(mktemp -d)"
 trap 'kill "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
 
-cargo build --release --bin reachmap
-bin="$target/release/reachmap"
+bin="${REACHMAP_BIN:-}"
+if [ -z "$bin" ]; then
+  cargo build --release --bin reachmap
+  bin="$target/release/reachmap"
+fi
 db="$work/loadtest.db"
 "$bin" import ourairports data/ourairports/airports.csv.gz data/ourairports/runways.csv.gz \
   --db "$db" >/dev/null 2>&1
@@ -71,7 +76,7 @@ echo "glide tables: ${have:-0} of $want built in $(awk "BEGIN{printf \"%.1f\", $
 echo "catalogue: $sites sites; wrk -t$threads -c$conns -d${secs}s on 127.0.0.1:$port"
 
 base="http://127.0.0.1:$port"
-adversarial=("/v1/reach?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&limit=100&radius_km=500&wind=90/40kt&delay_s=600&roll_rate_deg_s=0.5"
+adversarial=("/v1/reach?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&limit=100&radius_km=500&wind=90/40kt&exact=true&delay_s=600&roll_rate_deg_s=0.5"
   "/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=1")
 in_budget=("/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=5"
   "/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=5&wind=90/40kt")
@@ -82,7 +87,7 @@ slow_client() {
   done
 }
 runs=("case 0 -" "case 10 -")
-[ "${ADHOC:-1}" = 1 ] && runs+=("adhoc 0 -")
+[ "${ADHOC:-1}" = 1 ] && runs+=("adhoc 0 -" "profile 0 -")
 [ "${SLOW:-0}" = 1 ] && runs+=("case 0 adversarial" "case 0 in_budget")
 for run in "${runs[@]}"; do
   read -r mode pct slow <<<"$run"
