@@ -278,7 +278,7 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
 /// parameters that narrow it.
 fn over_budget(p: &Parsed, options: usize, cost_us: u64) -> ApiError {
     let what = format!(
-        "{options} landing options inside the glide range, about {:.1} s of solver time: above the {:.0} s allowed",
+        "at least {options} landing options inside the glide range, at least {:.1} s of solver time: above the {:.0} s allowed",
         cost_us as f64 * 1e-6,
         WORK_BUDGET_US as f64 * 1e-6
     );
@@ -351,6 +351,11 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
     if let Some(r) = p.radius_km {
         radius_m = radius_m.min(r * 1000.0);
     }
+    let option_us = if glides_key(p).is_some() {
+        TABLE_OPTION_US
+    } else {
+        EXACT_OPTION_US
+    };
     let centre = f.frame.origin();
     let hits = catalogue
         .index
@@ -385,6 +390,12 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
             bank_lo = bank_lo.max(lo);
             bank_hi = bank_hi.min(hi);
         }
+        // Refused as soon as it is over: gathering every option of a huge radius would itself
+        // be the CPU work the budget keeps off these (async) threads.
+        let cost_us = options.len() as u64 * option_us;
+        if cost_us > WORK_BUDGET_US {
+            return Err(over_budget(p, options.len(), cost_us));
+        }
     }
     let bank_ok = (bank_lo.to_degrees() - 1e-9..=bank_hi.to_degrees() + 1e-9).contains(&bank_deg);
     if !options.is_empty() && !bank_ok {
@@ -404,15 +415,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         circuit_bank_rad: bank_rad,
         margins: p.margins,
     };
-    let option_us = if glides_key(p).is_some() {
-        TABLE_OPTION_US
-    } else {
-        EXACT_OPTION_US
-    };
     let cost_us = options.len() as u64 * option_us;
-    if cost_us > WORK_BUDGET_US {
-        return Err(over_budget(p, options.len(), cost_us));
-    }
     Ok(Prepared {
         started,
         catalogue,
