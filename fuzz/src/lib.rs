@@ -47,7 +47,7 @@ pub fn state() -> &'static Arc<AppState> {
             "csv",
         )
         .expect("ema.csv imports");
-        state.replace_catalogue(Catalogue::new(sites));
+        state.replace_catalogue(Catalogue::new(sites), 1);
         state.insert_wind_case(WindCase {
             id: "w270".into(),
             description: "constant 270/10 kt".into(),
