@@ -247,7 +247,7 @@ pub fn assert_reach_response(r: &Value) {
     let solved = r["solved"].as_u64().expect("solved");
     assert!(solved <= candidates, "solved {solved} of {candidates}");
     assert!(
-        matches!(r["solver"].as_str(), Some("table" | "exact")),
+        matches!(r["solver"].as_str(), Some("table" | "sigma_table" | "exact")),
         "{r}"
     );
     assert_number_in(r, "computation_ms", 0.0, f64::MAX);
