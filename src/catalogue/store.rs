@@ -980,22 +980,20 @@ impl SqliteStore {
     /// Open (creating if needed) the database file and apply pending migrations. Creates the
     /// parent directory when missing (the default `state/` directory).
     pub fn open(path: &Path) -> Result<Self, StoreError> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            if !dir.exists() {
-                std::fs::create_dir_all(dir).map_err(|e| StoreError::Open {
-                    path: path.to_path_buf(),
-                    source: rusqlite::Error::InvalidPath(PathBuf::from(e.to_string())),
-                })?;
-            }
+        let folder = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        if !folder.exists() {
+            std::fs::create_dir_all(folder).map_err(|e| StoreError::Open {
+                path: path.to_path_buf(),
+                source: rusqlite::Error::InvalidPath(PathBuf::from(e.to_string())),
+            })?;
         }
         // refinery reads the applied versions outside its write transaction, and switching a new
         // file to WAL needs it to itself, so two processes opening a new file at once would clash;
         // an exclusive lock on the folder (not on the file, whose POSIX locks SQLite owns) makes
         // the second wait and find the work done.
-        let folder = path
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
         let lock = std::fs::File::open(folder)
             .and_then(|dir| dir.lock().map(|()| dir))
             .map_err(|e| StoreError::Open {

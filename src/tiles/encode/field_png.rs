@@ -32,13 +32,5 @@ pub fn terrain_rgb_pixels(grid: &FieldGrid) -> Pixels {
 /// altitude encodes to `(0, 0, 0)`: that is −32 768 m in Terrarium and −10 000 m in terrain-RGB,
 /// and required altitudes are at or above a landing site (≥ −500 m).
 fn numeric_pixels(grid: &FieldGrid, encode: fn(f64) -> [u8; 3]) -> Pixels {
-    Pixels {
-        width: grid.width,
-        height: grid.height,
-        layout: Layout::RgbKeyed([0, 0, 0]),
-        data: grid
-            .altitudes()
-            .flat_map(|h| h.map_or([0, 0, 0], encode))
-            .collect(),
-    }
+    Pixels::keyed_rgb(grid.width, grid.height, grid.altitudes(), encode)
 }

@@ -59,6 +59,25 @@ pub enum PngError {
     Encode(#[from] png::EncodingError),
 }
 
+impl Pixels {
+    /// RGB pixels of `encode`(value), `(0, 0, 0)` (transparent) where there is no value: the
+    /// numeric tiles' layout (Terrarium, terrain-RGB). `encode` must never give `(0, 0, 0)` for a
+    /// value it is given.
+    pub fn keyed_rgb(
+        width: u32,
+        height: u32,
+        values: impl Iterator<Item = Option<f64>>,
+        encode: fn(f64) -> [u8; 3],
+    ) -> Self {
+        Pixels {
+            width,
+            height,
+            layout: Layout::RgbKeyed([0, 0, 0]),
+            data: values.flat_map(|v| v.map_or([0, 0, 0], encode)).collect(),
+        }
+    }
+}
+
 /// Encode straight-alpha RGBA8 pixels (row-major, top row first) as a small PNG file in memory.
 pub fn encode_rgba(width: u32, height: u32, rgba: &[u8]) -> Result<Vec<u8>, PngError> {
     encode(

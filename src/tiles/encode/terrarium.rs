@@ -3,7 +3,7 @@
 //! [−32768, 32768) m. MapLibre reads it as `raster-dem` with `encoding: "terrarium"`, QGIS as
 //! `interpretation=terrariumterrain`.
 
-use super::png_encode::{encode as encode_png, Effort, Layout, Pixels, PngError};
+use super::png_encode::{encode as encode_png, Effort, Pixels, PngError};
 
 /// Offset added before packing, metres.
 const OFFSET_M: f64 = 32_768.0;
@@ -30,15 +30,7 @@ pub fn decode(rgb: [u8; 3]) -> f64 {
 /// (a height at or below −32 768 m would be too). Fast-encoded: these tiles are rendered on every
 /// request, not cached.
 pub fn heights_png(width: u32, height: u32, heights: &[Option<f64>]) -> Result<Vec<u8>, PngError> {
-    let px = Pixels {
-        width,
-        height,
-        layout: Layout::RgbKeyed([0, 0, 0]),
-        data: heights
-            .iter()
-            .flat_map(|h| h.map_or([0, 0, 0], encode))
-            .collect(),
-    };
+    let px = Pixels::keyed_rgb(width, height, heights.iter().copied(), encode);
     encode_png(&px, Effort::Fast)
 }
 
