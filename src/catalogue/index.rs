@@ -22,6 +22,15 @@ fn unit_vector(p: LatLon) -> [f64; 3] {
     [lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin()]
 }
 
+/// The squared chord between normals that holds every point within `radius_m` (geodesic): the
+/// normal-angle bound of the module doc, padded by a relative 1e-12 against rounding.
+fn chord_ball(radius_m: f64) -> f64 {
+    let half_angle =
+        (radius_m.max(0.0) / (2.0 * MIN_RADIUS_OF_CURVATURE_M)).min(std::f64::consts::FRAC_PI_2);
+    let chord = 2.0 * half_angle.sin();
+    chord * chord * (1.0 + 1e-12)
+}
+
 /// A site found by a query, with its geodesic distance from the query point.
 #[derive(Debug, Clone, Copy)]
 pub struct Hit<'a> {
@@ -102,17 +111,33 @@ impl SiteIndex {
 
     /// Sites whose aiming point lies within `radius_m` (geodesic) of `centre`, nearest first.
     pub fn within_radius(&self, centre: LatLon, radius_m: f64, filter: SiteFilter) -> Vec<Hit<'_>> {
-        let half_angle = (radius_m.max(0.0) / (2.0 * MIN_RADIUS_OF_CURVATURE_M))
-            .min(std::f64::consts::FRAC_PI_2);
-        let chord = 2.0 * half_angle.sin();
         let mut hits: Vec<Hit<'_>> = self
             .tree
-            .locate_within_distance(unit_vector(centre), chord * chord * (1.0 + 1e-12))
+            .locate_within_distance(unit_vector(centre), chord_ball(radius_m))
+            .filter(|e| filter.accepts(&self.sites[e.data]))
             .map(|e| self.hit(e.data, centre))
-            .filter(|h| h.distance_m <= radius_m && filter.accepts(h.site))
+            .filter(|h| h.distance_m <= radius_m)
             .collect();
         hits.sort_by(|a, b| a.distance_m.total_cmp(&b.distance_m));
         hits
+    }
+
+    /// The same sites as [`SiteIndex::within_radius`], found lazily in order of the angle between
+    /// the normals (near, not exactly, geodesic order): a caller that stops early (a query refused
+    /// for its cost) pays only for the sites it took, each geodesic computed as it is reached.
+    pub fn walk_within_radius(
+        &self,
+        centre: LatLon,
+        radius_m: f64,
+        filter: SiteFilter,
+    ) -> impl Iterator<Item = Hit<'_>> + '_ {
+        let ball = chord_ball(radius_m);
+        self.tree
+            .nearest_neighbor_iter_with_distance_2(unit_vector(centre))
+            .take_while(move |(_, chord2)| *chord2 <= ball)
+            .filter(move |(e, _)| filter.accepts(&self.sites[e.data]))
+            .map(move |(e, _)| self.hit(e.data, centre))
+            .filter(move |h| h.distance_m <= radius_m)
     }
 
     /// The `k` sites nearest to `centre` (geodesic) that pass `filter`, nearest first.
@@ -215,7 +240,10 @@ mod tests {
                 .collect();
             want.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
             let got: Vec<usize> = index.within_radius(centre, radius_m, filter).iter().map(|h| h.index).collect();
-            prop_assert_eq!(got, want.clone());
+            prop_assert_eq!(&got, &want);
+            let mut walked: Vec<Hit<'_>> = index.walk_within_radius(centre, radius_m, filter).collect();
+            walked.sort_by(|a, b| a.distance_m.total_cmp(&b.distance_m));
+            prop_assert_eq!(walked.iter().map(|h| h.index).collect::<Vec<_>>(), want.clone());
 
             let everything = SiteFilter { include_water: true, include_closed: true };
             let mut order: Vec<usize> = (0..dist.len()).collect();

@@ -357,12 +357,14 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         EXACT_OPTION_US
     };
     let centre = f.frame.origin();
-    let hits = catalogue
-        .index
-        .within_radius(centre, radius_m, SiteFilter::default());
-    let mut options = Vec::new();
+    // Walked lazily (near, not exact, distance order) so a refusal stops early; each option
+    // keeps its site's distance, to be handed on nearest first as the catalogue orders them.
+    let mut options: Vec<(f64, (LandingOption, f64))> = Vec::new();
     let (mut bank_lo, mut bank_hi) = (0.0_f64, f64::INFINITY);
-    for h in &hits {
+    for h in catalogue
+        .index
+        .walk_within_radius(centre, radius_m, SiteFilter::default())
+    {
         let Some(z) = h.site.elevation_m() else {
             continue;
         };
@@ -386,7 +388,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
             continue;
         };
         for option in site_options(h.index, h.site, &f.frame) {
-            options.push((option, excess_bound_m));
+            options.push((h.distance_m, (option, excess_bound_m)));
             bank_lo = bank_lo.max(lo);
             bank_hi = bank_hi.min(hi);
         }
@@ -397,6 +399,8 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
             return Err(over_budget(p, options.len(), cost_us));
         }
     }
+    options.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let options: Vec<(LandingOption, f64)> = options.into_iter().map(|(_, o)| o).collect();
     let bank_ok = (bank_lo.to_degrees() - 1e-9..=bank_hi.to_degrees() + 1e-9).contains(&bank_deg);
     if !options.is_empty() && !bank_ok {
         return Err(ApiError::Unprocessable(vec![InvalidParam::new(
