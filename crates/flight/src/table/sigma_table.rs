@@ -212,16 +212,37 @@ impl<'a> ConstantWindGlides<'a> {
 
     /// The glide holding `track_rad` at `alt_m`; `None` where it cannot be held.
     pub fn glide(&self, track_rad: f64, alt_m: f64) -> Option<TrackGlide> {
-        let root_sigma = self.atmosphere.sigma(alt_m).sqrt();
-        let tau = self.wind.dot(Vec2::heading(track_rad)) * root_sigma;
-        let kappa = self.wind.dot(Vec2::right_of(track_rad)) * root_sigma;
-        self.table.at(tau, kappa)
+        self.glide_on(self.track_wind(track_rad), alt_m)
     }
 
-    /// Simpson's rule for the ground distance of the layer from `hi` down to `lo`.
-    fn layer_distance_m(&self, track_rad: f64, hi: f64, lo: f64) -> Option<f64> {
-        let g = |h: f64| self.glide(track_rad, h).map(|g| g.ground_glide_ratio);
-        Some((hi - lo) * (g(hi)? + 4.0 * g(0.5 * (hi + lo))? + g(lo)?) / 6.0)
+    /// The wind's (tailwind, right crosswind) components along `track_rad` (m/s), before the
+    /// √σ scaling: computed once per track, not once per altitude read.
+    fn track_wind(&self, track_rad: f64) -> (f64, f64) {
+        let (s, c) = track_rad.sin_cos();
+        (
+            self.wind.dot(Vec2 { x: s, y: c }),
+            self.wind.dot(Vec2 { x: c, y: -s }),
+        )
+    }
+
+    /// The glide at `alt_m` under a track's wind components ([`Self::track_wind`]), read at the
+    /// normalised wind (tail·√σ, cross·√σ) (method §14.18, eq 91).
+    fn glide_on(&self, (tail_mps, cross_mps): (f64, f64), alt_m: f64) -> Option<TrackGlide> {
+        let root_sigma = self.atmosphere.sigma(alt_m).sqrt();
+        self.table.at(tail_mps * root_sigma, cross_mps * root_sigma)
+    }
+
+    /// Ground distance per metre of height at `alt_m` under a track's wind components.
+    fn ratio_on(&self, wind: (f64, f64), alt_m: f64) -> Option<f64> {
+        self.glide_on(wind, alt_m).map(|g| g.ground_glide_ratio)
+    }
+
+    /// Simpson's rule for the ground distance of the layer from `hi` down to `lo`, given the
+    /// ratio already read at `hi`; also returns the ratio at `lo`, the next layer's top.
+    fn layer_from(&self, wind: (f64, f64), hi: f64, g_hi: f64, lo: f64) -> Option<(f64, f64)> {
+        let g_mid = self.ratio_on(wind, 0.5 * (hi + lo))?;
+        let g_lo = self.ratio_on(wind, lo)?;
+        Some(((hi - lo) * (g_hi + 4.0 * g_mid + g_lo) / 6.0, g_lo))
     }
 }
 
@@ -258,12 +279,17 @@ impl TrackGlides for ConstantWindGlides<'_> {
         }
         let layers = ((alt_from_m - alt_to_m) / LAYER_M).ceil().max(1.0);
         let dh = (alt_from_m - alt_to_m) / layers;
-        (0..layers as usize)
-            .map(|k| {
-                let hi = alt_from_m - dh * k as f64;
-                self.layer_distance_m(track_rad, hi, (hi - dh).max(alt_to_m))
-            })
-            .sum()
+        let wind = self.track_wind(track_rad);
+        // Each layer's bottom is read once and is the next layer's top.
+        let mut g_hi = self.ratio_on(wind, alt_from_m)?;
+        let mut total = 0.0;
+        for k in 0..layers as usize {
+            let hi = alt_from_m - dh * k as f64;
+            let (layer, g_lo) = self.layer_from(wind, hi, g_hi, (hi - dh).max(alt_to_m))?;
+            total += layer;
+            g_hi = g_lo;
+        }
+        Some(total)
     }
 
     /// The altitude at which a straight glide along `track_rad` from `alt_from_m` has covered
@@ -274,19 +300,20 @@ impl TrackGlides for ConstantWindGlides<'_> {
         if !(distance_m >= 0.0 && track_rad.is_finite() && alt_from_m.is_finite()) {
             return None;
         }
+        let wind = self.track_wind(track_rad);
         let (mut hi, mut left) = (alt_from_m, distance_m);
+        let mut g_hi = self.ratio_on(wind, hi)?;
         loop {
             let lo = (hi - LAYER_M).max(MIN_ALT_M);
             if lo >= hi {
                 return None;
             }
-            let layer = self.layer_distance_m(track_rad, hi, lo)?;
+            let (layer, g_lo) = self.layer_from(wind, hi, g_hi, lo)?;
             if layer >= left {
                 // Within this layer: start from the mean ratio, correct with the local one.
                 let mut x = hi - left * (hi - lo) / layer.max(f64::MIN_POSITIVE);
                 for _ in 0..2 {
-                    let covered = self.layer_distance_m(track_rad, hi, x)?;
-                    let g = self.ground_glide_ratio(track_rad, x);
+                    let (covered, g) = self.layer_from(wind, hi, g_hi, x)?;
                     if g <= 0.0 {
                         return None;
                     }
@@ -296,6 +323,7 @@ impl TrackGlides for ConstantWindGlides<'_> {
             }
             left -= layer;
             hi = lo;
+            g_hi = g_lo;
         }
     }
 
