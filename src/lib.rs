@@ -16,6 +16,7 @@ pub mod http;
 pub mod mavlink;
 pub mod priority;
 pub mod qgc_plan;
+pub mod rounding;
 pub mod situation;
 pub mod terrain;
 pub mod tiles;

@@ -2,11 +2,13 @@
 //! --format qgc-plan`): a plan file (QGC's "Plan File Format": `fileType` "Plan", `version` 1,
 //! `groundStation`) whose `mission` has no items and `geoFence` no shapes, and whose
 //! `rallyPoints` (version 2) are the circuit join points of the best reachable landing options,
-//! `[lat, lon, alt]` at their join altitude. The altitudes are AMSL, which the file states in its
+//! `[lat, lon, alt]` at their join altitude (1e-7°, 0.1 m, as the reach answer prints them). The altitudes are AMSL, which the file states in its
 //! `reachmap` block (QGroundControl and Mission Planner read the keys they know and keep the
 //! rest), with the options the points stand for.
 
 use serde_json::{json, Value};
+
+use crate::rounding::{coordinate, metres};
 
 /// One rally point: a reachable option's circuit join point and what it stands for.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,7 +37,13 @@ const GENERIC_FIRMWARE: u32 = 0;
 pub fn plan(home: (f64, f64, f64), points: &[RallyPoint]) -> Value {
     let rally: Vec<Value> = points
         .iter()
-        .map(|p| json!([p.lat_deg, p.lon_deg, p.alt_m]))
+        .map(|p| {
+            json!([
+                coordinate(p.lat_deg),
+                coordinate(p.lon_deg),
+                metres(p.alt_m)
+            ])
+        })
         .collect();
     let options: Vec<Value> = points
         .iter()
@@ -52,7 +60,7 @@ pub fn plan(home: (f64, f64, f64), points: &[RallyPoint]) -> Value {
             "cruiseSpeed": 0,
             "hoverSpeed": 0,
             "globalPlanAltitudeMode": 0,
-            "plannedHomePosition": [home.0, home.1, home.2],
+            "plannedHomePosition": [coordinate(home.0), coordinate(home.1), metres(home.2)],
             "items": [],
         },
         "geoFence": {"version": 2, "circles": [], "polygons": []},

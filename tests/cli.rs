@@ -453,7 +453,8 @@ fn a_configured_glide_speed_is_flown_echoed_and_checked() {
     assert_eq!(doc["speeds"]["glide_policy"], "fixed");
     assert_eq!(doc["speeds"]["glide_eas_mps"], 55.0);
     let turn = doc["speeds"]["turn_eas_mps"].as_f64().unwrap();
-    assert!((turn - 55.0 * 2f64.powf(0.25)).abs() < 1e-9, "{turn}");
+    // The echo is printed to 0.01 m/s: within half of that of V·√(sec 45°).
+    assert!((turn - 55.0 * 2f64.powf(0.25)).abs() <= 0.005, "{turn}");
     assert_eq!(
         run(&["--turn-eas-mps", "60"])["speeds"]["turn_eas_mps"],
         60.0

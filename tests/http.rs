@@ -999,7 +999,7 @@ fn reach_answers_name_runway_threshold_and_pattern_and_list_the_closest_misses()
     let r = get_url(&s.url(&format!("{q}&alt_ft=3570"))).json();
     let metres = get_url(&s.url(&format!("{q}&alt_m=1088.136"))).json();
     assert_eq!(r["sites"], metres["sites"], "alt_ft is alt_m in feet");
-    assert!((r["query"]["alt_m"].as_f64().unwrap() - 1088.136).abs() < 1e-9);
+    assert_eq!(r["query"]["alt_m"], 1088.1, "3570 ft, echoed to 0.1 m");
     let sites = r["sites"].as_array().unwrap();
     assert_eq!(sites.len(), 2);
     for o in sites {
@@ -1333,7 +1333,11 @@ fn assert_pruning_keeps_every_reachable_option(
     );
     let e_ref = reference[0].excess_m.unwrap();
     let e_http = all_sites[0]["excess_m"].as_f64().unwrap();
-    assert!((e_http - e_ref).abs() < excess_tol_m, "{e_http} vs {e_ref}");
+    // The answer prints the excess to 0.1 m: within half of that, plus the tolerance.
+    assert!(
+        (e_http - e_ref).abs() <= 0.05 + excess_tol_m,
+        "{e_http} vs {e_ref}"
+    );
     all
 }
 

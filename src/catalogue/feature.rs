@@ -14,16 +14,11 @@ use geojson::{Feature, FeatureCollection, GeometryValue};
 use serde_json::{json, Map, Value};
 
 use super::site::Site;
-
-/// Round to `decimals` places (keeps the JSON readable; 7 decimals of a degree is 1 cm).
-fn round(x: f64, decimals: i32) -> f64 {
-    let f = 10f64.powi(decimals);
-    (x * f).round() / f
-}
+use crate::rounding::{coordinate, metres, to_places};
 
 /// One site as a GeoJSON Feature; `extra` properties (e.g. `distance_m`) are merged in.
 pub fn site_feature(site: &Site, extra: Map<String, Value>) -> Feature {
-    let lonlat = |p: crate::geodesy::LatLon| [round(p.lon_deg, 7), round(p.lat_deg, 7)];
+    let lonlat = |p: crate::geodesy::LatLon| [coordinate(p.lon_deg), coordinate(p.lat_deg)];
     let geometry = match &site.polygon {
         Some(ring) => GeometryValue::new_polygon([ring.iter().map(|p| lonlat(*p))]),
         None => GeometryValue::new_line_string([
@@ -39,33 +34,33 @@ pub fn site_feature(site: &Site, extra: Map<String, Value>) -> Feature {
         .map(|(i, e)| {
             json!({
                 "ident": e.ident,
-                "lat": round(e.position.lat_deg, 7),
-                "lon": round(e.position.lon_deg, 7),
-                "elevation_m": e.elevation.value_m().map(|v| round(v, 1)),
+                "lat": coordinate(e.position.lat_deg),
+                "lon": coordinate(e.position.lon_deg),
+                "elevation_m": e.elevation.value_m().map(metres),
                 "elevation_source": e.elevation.source().as_str(),
-                "catalogue_elevation_m": e.elevation.catalogue_m.map(|v| round(v, 1)),
-                "dem_elevation_m": e.elevation.dem_m.map(|v| round(v, 1)),
-                "dem_difference_m": e.elevation.difference_m().map(|v| round(v, 1)),
+                "catalogue_elevation_m": e.elevation.catalogue_m.map(metres),
+                "dem_elevation_m": e.elevation.dem_m.map(metres),
+                "dem_difference_m": e.elevation.difference_m().map(metres),
                 "landing_heading_deg": landing_from
                     .contains(&i)
                     .then(|| site.landing_heading_rad(i))
                     .flatten()
-                    .map(|h| round(h.to_degrees(), 1)),
+                    .map(|h| to_places(h.to_degrees(), 1)),
             })
         })
         .collect();
     let props = json!({
         "id": site.id,
         "name": site.name,
-        "elevation_m": site.elevation_m().map(|v| round(v, 1)),
+        "elevation_m": site.elevation_m().map(metres),
         "elevation_source": site.elevation_source().as_str(),
         "source": site.source,
         "source_id": site.source_id,
         "kind": site.kind.as_str(),
         "surface": site.surface.as_str(),
         "surface_raw": site.surface_raw,
-        "length_m": site.length_m.map(|v| round(v, 1)),
-        "width_m": site.width_m.map(|v| round(v, 1)),
+        "length_m": site.length_m.map(metres),
+        "width_m": site.width_m.map(metres),
         "lighted": site.lighted,
         "closed": site.closed,
         "approximate": site.approximate,

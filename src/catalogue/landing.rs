@@ -13,6 +13,7 @@ use super::site::{LengthCheck, Site};
 use crate::flight::manoeuvre::circuit::CircuitDirection;
 use crate::flight::reach::{LandingOption, ReachResult};
 use crate::geodesy::LocalFrame;
+use crate::rounding;
 use serde::Serialize;
 use utoipa::ToSchema;
 
@@ -86,16 +87,20 @@ pub struct LandingFacts {
     /// Site name.
     pub site_name: String,
     /// Latitude of the threshold the landing starts at, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate")]
     pub threshold_lat: f64,
     /// Longitude of that threshold, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate")]
     pub threshold_lon: f64,
     /// Field elevation (the site's, as planned with), m AMSL.
+    #[serde(serialize_with = "rounding::ser::metres")]
     pub field_elevation_m: f64,
     /// Hand of the circuit's turns: `right` (a clockwise circuit) or `left`.
     pub pattern: &'static str,
     /// Glide distance short of the join point after the margins, m (unreachable options with
     /// a path only): "2.3 km short".
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
     pub deficit_m: Option<f64>,
 }
 

@@ -3,6 +3,7 @@
 //! mapped onto a [`RawSituation`] and validated by [`situation::build`] into a [`Situation`].
 //! Every bad value is a [`CliError::Usage`] naming the flag and the allowed range.
 
+use crate::rounding;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -197,10 +198,10 @@ pub fn speeds_json(flight: &Situation) -> Value {
     let e = &flight.echo;
     let mut v = json!({
         "glide_policy": e.glide_policy,
-        "turn_eas_mps": e.turn_eas_mps,
+        "turn_eas_mps": rounding::speed(e.turn_eas_mps),
     });
     if let (Some(g), Some(map)) = (e.glide_eas_mps, v.as_object_mut()) {
-        map.insert("glide_eas_mps".into(), json!(g));
+        map.insert("glide_eas_mps".into(), json!(rounding::speed(g)));
     }
     v
 }

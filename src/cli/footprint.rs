@@ -11,10 +11,11 @@ use super::dem_arg::DemArg;
 use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::footprint_png;
 use super::CliError;
-use crate::flight::reach::footprint::{bearing_envelope, heading_fan, EnvelopeSample, FanSample};
+use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
 use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
-use crate::situation::{ScheduleEcho, Situation};
+use crate::situation::answer::{envelope_sample, fan_sample};
+use crate::situation::Situation;
 use crate::terrain::statement::{footprint_ring, with_cut};
 use crate::terrain::DemGrid;
 
@@ -101,7 +102,9 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
             )
             .map_err(|e| CliError::Other(e.into()))?;
             (
-                fan.iter().map(|s| fan_json(&flight, s)).collect::<Vec<_>>(),
+                fan.iter()
+                    .map(|s| fan_sample(&flight.frame, s))
+                    .collect::<Vec<_>>(),
                 fan.iter().map(|s| s.end).collect::<Vec<Vec2>>(),
             )
         }
@@ -131,7 +134,7 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
                 .enumerate()
                 .map(|(i, s)| {
                     let cut = cuts.as_ref().and_then(|c| c.get(i));
-                    with_cut(envelope_json(&flight, s), cut, &flight.frame)
+                    with_cut(envelope_sample(&flight.frame, s), cut, &flight.frame)
                 })
                 .collect();
             let ring = footprint_ring(&env, cuts.as_deref());
@@ -161,37 +164,6 @@ fn write(
             Ok(())
         }
     }
-}
-
-/// One heading-fan sample as the JSON object of the footprint output.
-fn fan_json(flight: &Situation, s: &FanSample) -> Value {
-    let ll = flight.frame.to_latlon(s.end);
-    json!({
-        "turn_deg": s.turn_rad.to_degrees(),
-        "final_heading_deg": s.final_heading_rad.to_degrees(),
-        "end_east_m": s.end.x,
-        "end_north_m": s.end.y,
-        "end_lat": ll.lat_deg,
-        "end_lon": ll.lon_deg,
-        "ground_range_m": s.end.norm(),
-        "time_s": s.time_s,
-        "turn_height_loss_m": s.turn_height_loss_m,
-        "schedule": ScheduleEcho::from(s.schedule),
-    })
-}
-
-/// One bearing-envelope sample as the JSON object of the footprint output.
-fn envelope_json(flight: &Situation, s: &EnvelopeSample) -> Value {
-    let ll = flight.frame.to_latlon(s.end);
-    json!({
-        "bearing_deg": s.bearing_rad.to_degrees(),
-        "max_range_m": s.max_range_m,
-        "end_lat": ll.lat_deg,
-        "end_lon": ll.lon_deg,
-        "turn_deg": s.turn_rad.to_degrees(),
-        "time_s": s.time_s,
-        "schedule": ScheduleEcho::from(s.schedule),
-    })
 }
 
 /// The footprint as an RFC 7946 Feature: a closed polygon ring, [lon, lat] order.

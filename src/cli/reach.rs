@@ -19,8 +19,8 @@ use crate::flight::manoeuvre::circuit::bank_range;
 use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::qgc_plan::{plan, RallyPoint};
-use crate::situation::{ScheduleEcho, Situation};
-use crate::terrain::statement::OptionTerrain;
+use crate::situation::answer::ReachSite;
+use crate::situation::Situation;
 use crate::terrain::DemGrid;
 
 /// Output format of `reach`.
@@ -198,43 +198,17 @@ fn print_json(
     terrain: Option<&CliTerrain>,
 ) -> Result<(), CliError> {
     let frame = &flight.frame;
-    let sites: Vec<_> = results
+    let sites: Vec<ReachSite> = results
         .iter()
         .map(|r| {
-            let site = &sites[r.option.site_index];
-            let join = frame.to_latlon(r.join.point);
-            let mut row = json!({
-                "site_id": site.id,
-                "name": site.name,
-                "landing_heading_deg": r.option.landing_heading_rad.to_degrees(),
-                "circuit": r.join.direction.name(),
-                "join": r.join.leg.name(),
-                "join_lat": join.lat_deg,
-                "join_lon": join.lon_deg,
-                "join_alt_m": r.join_alt_m,
-                "distance_m": r.distance_m,
-                "required_height_m": r.required_height_m,
-                "excess_m": r.excess_m,
-                "excess_after_margins_m": r.excess_after_margins_m,
-                "reachable": r.reachable,
-                "turn_deg": r.turn_rad.map(f64::to_degrees),
-                "schedule": r.schedule.map(ScheduleEcho::from),
-                "headwind_mps": r.headwind_mps,
-            });
-            let facts = serde_json::to_value(LandingFacts::of(site, r))?;
-            if let (Some(row), Some(fields)) = (row.as_object_mut(), facts.as_object()) {
-                row.extend(fields.clone());
-            }
-            if let (Some(t), Some(check)) = (terrain, &r.terrain) {
-                let fields = serde_json::to_value(OptionTerrain::new(check, frame, &t.dem))?;
-                if let (Some(row), Some(fields)) = (row.as_object_mut(), fields.as_object()) {
-                    row.extend(fields.clone());
-                }
-            }
-            Ok(row)
+            ReachSite::new(
+                r,
+                &sites[r.option.site_index],
+                frame,
+                terrain.map(|t| &t.dem),
+            )
         })
-        .collect::<Result<_, serde_json::Error>>()
-        .map_err(|e| CliError::Other(e.into()))?;
+        .collect();
     let mut doc = json!({
         "sites": sites,
         "margins": {

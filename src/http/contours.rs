@@ -3,6 +3,7 @@
 //! FeatureCollection of MultiLineStrings, for a GIS to style as vectors. Over the server's DEM
 //! when it has one (the terrain-aware field, method §14.11, eq 90), unless `terrain=false`.
 
+use crate::rounding::coordinate;
 use std::sync::Arc;
 
 use axum::extract::{Path, Query, State};
@@ -80,7 +81,7 @@ pub async fn contours(
                         .iter()
                         .map(|line| {
                             line.iter()
-                                .map(|p| [round7(p.lon_deg), round7(p.lat_deg)])
+                                .map(|p| [coordinate(p.lon_deg), coordinate(p.lat_deg)])
                                 .collect()
                         })
                         .collect();
@@ -109,11 +110,6 @@ pub async fn contours(
         &body,
         "application/geo+json",
     ))
-}
-
-/// A coordinate to 1e-7° (1 cm), what it means.
-fn round7(deg: f64) -> f64 {
-    (deg * 1e7).round() / 1e7
 }
 
 /// A contour failure: too many levels is the caller's (422 naming `interval_m`), a size mismatch

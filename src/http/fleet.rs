@@ -13,9 +13,11 @@ use super::compute::INLINE_COST_US;
 use super::error::{ApiError, Problem};
 use super::input::json_body::JsonBody;
 use super::middleware::auth::WriteAccess;
-use super::reach::{self, ReachSite};
+use super::reach;
 use super::state::AppState;
 use crate::fleet::{check_id, Refused, Registry, Settings};
+use crate::rounding;
+use crate::situation::answer::ReachSite;
 use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::response::sse::{Event, KeepAlive, Sse};
@@ -141,6 +143,7 @@ pub struct ReachSummary {
     /// The best landing option (the first of `GET /v1/reach`), if any site is in range.
     pub best: Option<ReachSite>,
     /// The best option's excess after the margins, m (negative: not reachable).
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
     pub excess_m: Option<f64>,
     /// Reachable landing options among the `GET /v1/reach` answer's (its default `limit`).
     pub reachable: usize,

@@ -11,7 +11,9 @@ use super::state::AppState;
 use crate::flight::reach::footprint::{bearing_envelope_until, heading_fan_until};
 use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
-use crate::situation::{ScheduleEcho, ALT_M};
+use crate::rounding;
+use crate::situation::answer::{envelope_sample, fan_sample};
+use crate::situation::ALT_M;
 use crate::terrain::statement::{footprint_ring, with_cut};
 use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
@@ -87,19 +89,9 @@ pub async fn get_footprint(
             terrain.check_ground(&f.frame, f.start.alt_m)?;
             let step_rad = step_deg.to_radians();
             let (ring, samples): (Vec<Vec2>, Vec<Value>) = if fan == "heading" {
-                let fan = heading_fan_until(
-                    &f.descent, f.start, f.delay_s, floor_m, step_rad, deadline,
-                )?;
-                let samples = fan
-                    .iter()
-                    .map(|s| {
-                        let ll = f.frame.to_latlon(s.end);
-                        json!({"turn_deg": s.turn_rad.to_degrees(), "final_heading_deg": s.final_heading_rad.to_degrees(),
-                               "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "ground_range_m": s.end.norm(),
-                               "time_s": s.time_s, "turn_height_loss_m": s.turn_height_loss_m,
-                               "schedule": ScheduleEcho::from(s.schedule)})
-                    })
-                    .collect();
+                let fan =
+                    heading_fan_until(&f.descent, f.start, f.delay_s, floor_m, step_rad, deadline)?;
+                let samples = fan.iter().map(|s| fan_sample(&f.frame, s)).collect();
                 (fan.iter().map(|s| s.end).collect(), samples)
             } else {
                 let env = bearing_envelope_until(
@@ -119,12 +111,8 @@ pub async fn get_footprint(
                     .iter()
                     .enumerate()
                     .map(|(i, s)| {
-                        let ll = f.frame.to_latlon(s.end);
-                        let v = json!({"bearing_deg": s.bearing_rad.to_degrees(), "max_range_m": s.max_range_m,
-                               "end_lat": ll.lat_deg, "end_lon": ll.lon_deg, "turn_deg": s.turn_rad.to_degrees(),
-                               "time_s": s.time_s, "schedule": ScheduleEcho::from(s.schedule)});
                         let cut = cuts.as_ref().and_then(|c| c.get(i));
-                        with_cut(v, cut, &f.frame)
+                        with_cut(envelope_sample(&f.frame, s), cut, &f.frame)
                     })
                     .collect();
                 let ring = footprint_ring(&env, cuts.as_deref());
@@ -136,7 +124,7 @@ pub async fn get_footprint(
                 "floor_m": floor_m,
                 "step_deg": step_deg,
                 "samples": samples,
-                "computation_ms": started.elapsed().as_secs_f64() * 1000.0,
+                "computation_ms": rounding::millis(started.elapsed().as_secs_f64() * 1000.0),
             });
             if let (Some(echo), Some(obj)) = (terrain.echo(), properties.as_object_mut()) {
                 obj.insert("terrain".into(), serde_json::to_value(echo)?);

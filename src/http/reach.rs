@@ -21,7 +21,7 @@ use super::input::params::QueryParams;
 use super::input::spec::{closed, left_open, query_names, Kind, Param};
 use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::{AppState, Catalogue};
-use crate::catalogue::landing::{site_options, LandingFacts};
+use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
 use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
 use crate::flight::numeric::stop::Stop;
@@ -38,8 +38,8 @@ use crate::flight::Vec2;
 use crate::http::glide_tables::{GlideTables, TableKey};
 use crate::http::input::flight_query::GlidesKey;
 use crate::qgc_plan::RallyPoint;
-use crate::situation::ScheduleEcho;
-use crate::terrain::statement::OptionTerrain;
+use crate::rounding;
+use crate::situation::answer::ReachSite;
 use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
 use axum::http::header;
@@ -131,50 +131,6 @@ const INCLUDE_UNREACHABLE: Param = Param::query(
      solved",
 );
 
-/// One landing direction of one site, as the CLI's `reach --format json` prints it.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-pub struct ReachSite {
-    /// Catalogue id.
-    pub site_id: String,
-    /// Site name.
-    pub name: String,
-    /// Landing heading, degrees true.
-    pub landing_heading_deg: f64,
-    /// `clockwise` or `anticlockwise` circuit.
-    pub circuit: &'static str,
-    /// Joined leg: `final`, `base` or `downwind`.
-    pub join: &'static str,
-    /// Join point latitude, degrees.
-    pub join_lat: f64,
-    /// Join point longitude, degrees.
-    pub join_lon: f64,
-    /// Join altitude, m AMSL.
-    pub join_alt_m: f64,
-    /// Straight-line distance from the aircraft to the join point, m.
-    pub distance_m: f64,
-    /// Height needed to get to the join point, m (null if no path exists).
-    pub required_height_m: Option<f64>,
-    /// Spare glide distance beyond the join point, m (the paper's excess).
-    pub excess_m: Option<f64>,
-    /// Spare distance after the margins, m; reachable ⇔ ≥ 0.
-    pub excess_after_margins_m: Option<f64>,
-    /// Reached with the margins to spare.
-    pub reachable: bool,
-    /// Signed turn before the straight glide, degrees (positive = right).
-    pub turn_deg: Option<f64>,
-    /// The speeds and bank of that path: the turn, then the leg holding its track to the join
-    /// point (null if no path exists).
-    pub schedule: Option<ScheduleEcho>,
-    /// Headwind on the landing heading at the site, m/s (positive = into wind).
-    pub headwind_mps: f64,
-    /// Runway, aerodrome, threshold, field elevation, circuit hand and deficit.
-    #[serde(flatten)]
-    pub facts: LandingFacts,
-    /// The terrain check of the flown path (on a server with a DEM, unless `terrain=false`).
-    #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    pub terrain: Option<OptionTerrain>,
-}
-
 /// The margins applied, echoed.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct MarginsEcho {
@@ -193,10 +149,12 @@ pub struct ReachEcho {
     #[serde(flatten)]
     pub flight: FlightEcho,
     /// Circuit bank, degrees.
+    #[serde(serialize_with = "rounding::ser::degrees")]
     pub circuit_bank_deg: f64,
     /// Results asked for.
     pub limit: usize,
     /// Search radius used (the glide bound, capped by `radius_km`), km.
+    #[serde(serialize_with = "rounding::ser::kilometres")]
     pub radius_km: f64,
     /// The terrain settings (on a server with a DEM).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
@@ -227,6 +185,7 @@ pub struct ReachResponse {
     /// required height, or `exact` (a `glide_factor` below 1, or `exact=true`).
     pub solver: &'static str,
     /// Server-side computation time, ms.
+    #[serde(serialize_with = "rounding::ser::millis")]
     pub computation_ms: f64,
 }
 
@@ -535,34 +494,14 @@ fn solve(
         }
         Ok::<_, ApiError>(results)
     })?;
+    let dem = p.terrain.dem.as_deref();
     let row = |r: &ReachResult| {
-        let site = &catalogue.index.sites()[r.option.site_index];
-        let join = f.frame.to_latlon(r.join.point);
-        ReachSite {
-            site_id: site.id.clone(),
-            name: site.name.clone(),
-            landing_heading_deg: r.option.landing_heading_rad.to_degrees(),
-            circuit: r.join.direction.name(),
-            join: r.join.leg.name(),
-            join_lat: join.lat_deg,
-            join_lon: join.lon_deg,
-            join_alt_m: r.join_alt_m,
-            distance_m: r.distance_m,
-            required_height_m: r.required_height_m,
-            excess_m: r.excess_m,
-            excess_after_margins_m: r.excess_after_margins_m,
-            reachable: r.reachable,
-            turn_deg: r.turn_rad.map(f64::to_degrees),
-            schedule: r.schedule.map(ScheduleEcho::from),
-            headwind_mps: r.headwind_mps,
-            facts: LandingFacts::of(site, r),
-            terrain: p
-                .terrain
-                .dem
-                .as_deref()
-                .zip(r.terrain.as_ref())
-                .map(|(dem, t)| OptionTerrain::new(t, &f.frame, dem)),
-        }
+        ReachSite::new(
+            r,
+            &catalogue.index.sites()[r.option.site_index],
+            &f.frame,
+            dem,
+        )
     };
     let sites = results.iter().take(p.limit).map(row).collect();
     let unreachable = (p.include_unreachable > 0).then(|| {

@@ -9,8 +9,9 @@
 use crate::flight::numeric::stop::NeverStop;
 use crate::geodesy::{distance_m, LatLon};
 use crate::http::fleet::Report;
-use crate::http::reach::{ReachSite, MAX_LIMIT};
+use crate::http::reach::MAX_LIMIT;
 use crate::http::state::AppState;
+use crate::situation::answer::ReachSite;
 
 use super::telemetry::Snapshot;
 use super::upload::RallyPoint;

@@ -7,6 +7,7 @@
 //!
 //! Shell, not core: it holds loaded aircraft profiles and a [`LocalFrame`] of geodesy.
 
+pub mod answer;
 pub mod model;
 pub mod schedule;
 pub mod wind;

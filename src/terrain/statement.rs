@@ -4,6 +4,7 @@
 //! at all because part of the path lies outside the DEM or over nodata (`unknown`); and the check
 //! that the aircraft is above the ground at all.
 
+use crate::rounding;
 use serde::Serialize;
 use utoipa::ToSchema;
 
@@ -29,20 +30,27 @@ pub struct OptionTerrain {
     /// option is not reachable.
     pub terrain_blocked: bool,
     /// Height of the path above the terrain at the critical point, m.
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
     pub min_clearance_m: Option<f64>,
     /// The clearance that applies at the critical point, m: en route or inside the circuit area.
+    #[serde(serialize_with = "rounding::ser::metres")]
     pub required_clearance_m: f64,
     /// Critical point latitude, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate_opt")]
     pub critical_lat: Option<f64>,
     /// Critical point longitude, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate_opt")]
     pub critical_lon: Option<f64>,
     /// Terrain the path was held against there (the highest post of the cell), m AMSL.
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
     pub critical_terrain_m: Option<f64>,
     /// The path's altitude there, m AMSL.
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
     pub critical_path_alt_m: Option<f64>,
     /// The DEM checked against.
     pub terrain_dem: String,
     /// Largest cell of the data under the path, m.
+    #[serde(serialize_with = "rounding::ser::metres")]
     pub terrain_cell_m: f64,
 }
 
@@ -108,13 +116,13 @@ pub fn cut_fields(
     let mut m = serde_json::Map::new();
     m.insert("terrain".into(), status(cut.known, cut.coarse).into());
     m.insert("terrain_cut".into(), cut.cut.is_some().into());
-    m.insert("terrain_cell_m".into(), cut.cell_m.into());
+    m.insert("terrain_cell_m".into(), rounding::metres(cut.cell_m).into());
     if let Some(c) = cut.cut {
         let at = frame.to_latlon(c.position);
-        m.insert("cut_lat".into(), at.lat_deg.into());
-        m.insert("cut_lon".into(), at.lon_deg.into());
-        m.insert("cut_terrain_m".into(), c.terrain_m.into());
-        m.insert("cut_alt_m".into(), c.path_alt_m.into());
+        m.insert("cut_lat".into(), rounding::coordinate(at.lat_deg).into());
+        m.insert("cut_lon".into(), rounding::coordinate(at.lon_deg).into());
+        m.insert("cut_terrain_m".into(), rounding::metres(c.terrain_m).into());
+        m.insert("cut_alt_m".into(), rounding::metres(c.path_alt_m).into());
     }
     m
 }

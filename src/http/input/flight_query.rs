@@ -14,6 +14,7 @@ use crate::geodesy::LocalFrame;
 use crate::http::glide_tables::{SigmaKey, TableKey, WindKey};
 use crate::http::input::wind_case::WindKnotDto;
 use crate::http::state::AppState;
+use crate::rounding;
 use crate::situation::wind::{parse_wind, parse_wind_profile, WindInput};
 use crate::situation::{
     self, Field, Interval, Model, Notation, RawSituation, Situation, ALT_M, DELAY_S, FT_M,
@@ -167,18 +168,23 @@ pub struct WindEcho {
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct FlightEcho {
     /// Latitude, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate")]
     pub lat: f64,
     /// Longitude, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate")]
     pub lon: f64,
     /// Altitude, m AMSL.
+    #[serde(serialize_with = "rounding::ser::metres")]
     pub alt_m: f64,
     /// Heading, degrees true.
+    #[serde(serialize_with = "rounding::ser::degrees")]
     pub heading_deg: f64,
     /// Aircraft profile id.
     pub aircraft: String,
     /// Wind.
     pub wind: WindEcho,
     /// Turn bank, degrees.
+    #[serde(serialize_with = "rounding::ser::degrees")]
     pub bank_deg: f64,
     /// Roll rate, deg/s (absent = instant bank).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -189,6 +195,7 @@ pub struct FlightEcho {
     pub model: &'static str,
     /// Airspeed at the start, m/s EAS: `eas_mps` as given, else the speed to fly on the heading
     /// (best glide in the paper model). The corrected model charges every change of it as height.
+    #[serde(serialize_with = "rounding::ser::speed")]
     pub start_eas_mps: f64,
     /// How straight legs are flown: `speed_to_fly`, `best_glide` (paper model) or `fixed` (at
     /// `glide_eas_mps`).
@@ -196,8 +203,10 @@ pub struct FlightEcho {
     /// The fixed straight-leg airspeed, m/s EAS: `glide_eas_mps` as given, else the aircraft's
     /// configured one (absent: the glide policy chooses).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(serialize_with = "rounding::ser::speed_opt")]
     pub glide_eas_mps: Option<f64>,
     /// The turns' airspeed, m/s EAS: `turn_eas_mps` as given, else the glide speed × √(sec bank).
+    #[serde(serialize_with = "rounding::ser::speed")]
     pub turn_eas_mps: f64,
 }
 

@@ -1,0 +1,133 @@
+//! The answers' rows as the CLI and HTTP print them, rounded to what they mean
+//! ([`crate::rounding`]): one landing option of a reach answer (the solver's numbers, the facts a
+//! pilot acts on, the terrain check) and one sample of a footprint.
+
+use serde::Serialize;
+use serde_json::{json, Value};
+use utoipa::ToSchema;
+
+use super::ScheduleEcho;
+use crate::catalogue::landing::LandingFacts;
+use crate::catalogue::Site;
+use crate::flight::reach::footprint::{EnvelopeSample, FanSample};
+use crate::flight::reach::ReachResult;
+use crate::geodesy::LocalFrame;
+use crate::rounding::{self, coordinate, degrees, metres};
+use crate::terrain::statement::OptionTerrain;
+use crate::terrain::DemCache;
+
+/// One landing direction of one site as every reach answer prints it (HTTP reach and batch, the
+/// fleet's best options, the CLI's `reach --format json`), numbers rounded to what they mean.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ReachSite {
+    /// Catalogue id.
+    pub site_id: String,
+    /// Site name.
+    pub name: String,
+    /// Landing heading, degrees true.
+    #[serde(serialize_with = "rounding::ser::degrees")]
+    pub landing_heading_deg: f64,
+    /// `clockwise` or `anticlockwise` circuit.
+    pub circuit: &'static str,
+    /// Joined leg: `final`, `base` or `downwind`.
+    pub join: &'static str,
+    /// Join point latitude, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate")]
+    pub join_lat: f64,
+    /// Join point longitude, degrees.
+    #[serde(serialize_with = "rounding::ser::coordinate")]
+    pub join_lon: f64,
+    /// Join altitude, m AMSL.
+    #[serde(serialize_with = "rounding::ser::metres")]
+    pub join_alt_m: f64,
+    /// Straight-line distance from the aircraft to the join point, m.
+    #[serde(serialize_with = "rounding::ser::metres")]
+    pub distance_m: f64,
+    /// Height needed to get to the join point, m (null if no path exists).
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    pub required_height_m: Option<f64>,
+    /// Spare glide distance beyond the join point, m (the paper's excess).
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    pub excess_m: Option<f64>,
+    /// Spare distance after the margins, m; reachable ⇔ ≥ 0.
+    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    pub excess_after_margins_m: Option<f64>,
+    /// Reached with the margins to spare.
+    pub reachable: bool,
+    /// Signed turn before the straight glide, degrees (positive = right).
+    #[serde(serialize_with = "rounding::ser::degrees_opt")]
+    pub turn_deg: Option<f64>,
+    /// The speeds and bank of that path: the turn, then the leg holding its track to the join
+    /// point (null if no path exists).
+    pub schedule: Option<ScheduleEcho>,
+    /// Headwind on the landing heading at the site, m/s (positive = into wind).
+    #[serde(serialize_with = "rounding::ser::speed")]
+    pub headwind_mps: f64,
+    /// Runway, aerodrome, threshold, field elevation, circuit hand and deficit.
+    #[serde(flatten)]
+    pub facts: LandingFacts,
+    /// The terrain check of the flown path (on a server with a DEM, unless `terrain=false`).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<OptionTerrain>,
+}
+
+impl ReachSite {
+    /// The row of answer `r` for a landing on `site`, its join point placed through `frame`;
+    /// with the terrain fields when its path was checked against `dem`.
+    pub fn new(r: &ReachResult, site: &Site, frame: &LocalFrame, dem: Option<&DemCache>) -> Self {
+        let join = frame.to_latlon(r.join.point);
+        ReachSite {
+            site_id: site.id.clone(),
+            name: site.name.clone(),
+            landing_heading_deg: r.option.landing_heading_rad.to_degrees(),
+            circuit: r.join.direction.name(),
+            join: r.join.leg.name(),
+            join_lat: join.lat_deg,
+            join_lon: join.lon_deg,
+            join_alt_m: r.join_alt_m,
+            distance_m: r.distance_m,
+            required_height_m: r.required_height_m,
+            excess_m: r.excess_m,
+            excess_after_margins_m: r.excess_after_margins_m,
+            reachable: r.reachable,
+            turn_deg: r.turn_rad.map(f64::to_degrees),
+            schedule: r.schedule.map(ScheduleEcho::from),
+            headwind_mps: r.headwind_mps,
+            facts: LandingFacts::of(site, r),
+            terrain: dem
+                .zip(r.terrain.as_ref())
+                .map(|(dem, t)| OptionTerrain::new(t, frame, dem)),
+        }
+    }
+}
+
+/// One sample of the paper's heading fan (a turn, then a straight glide on the final heading).
+pub fn fan_sample(frame: &LocalFrame, s: &FanSample) -> Value {
+    let ll = frame.to_latlon(s.end);
+    json!({
+        "turn_deg": degrees(s.turn_rad.to_degrees()),
+        "final_heading_deg": degrees(s.final_heading_rad.to_degrees()),
+        "end_east_m": metres(s.end.x),
+        "end_north_m": metres(s.end.y),
+        "end_lat": coordinate(ll.lat_deg),
+        "end_lon": coordinate(ll.lon_deg),
+        "ground_range_m": metres(s.end.norm()),
+        "time_s": rounding::to_places(s.time_s, 1),
+        "turn_height_loss_m": metres(s.turn_height_loss_m),
+        "schedule": ScheduleEcho::from(s.schedule),
+    })
+}
+
+/// One sample of the bearing envelope (the longest range along one ground bearing).
+pub fn envelope_sample(frame: &LocalFrame, s: &EnvelopeSample) -> Value {
+    let ll = frame.to_latlon(s.end);
+    json!({
+        "bearing_deg": degrees(s.bearing_rad.to_degrees()),
+        "max_range_m": metres(s.max_range_m),
+        "end_lat": coordinate(ll.lat_deg),
+        "end_lon": coordinate(ll.lon_deg),
+        "turn_deg": degrees(s.turn_rad.to_degrees()),
+        "time_s": rounding::to_places(s.time_s, 1),
+        "schedule": ScheduleEcho::from(s.schedule),
+    })
+}
