@@ -12,12 +12,10 @@ use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::footprint_png;
 use super::CliError;
 use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
-use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
-use crate::situation::answer::{envelope_sample, fan_sample};
+use crate::situation::answer::fan_sample;
 use crate::situation::Situation;
-use crate::terrain::statement::{footprint_ring, with_cut};
-use crate::terrain::DemGrid;
+use crate::terrain::statement::envelope_answer;
 
 /// Which footprint to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -117,27 +115,14 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
                 step_deg.to_radians(),
             )
             .map_err(|e| CliError::Other(e.into()))?;
-            let cuts = match &terrain {
-                Some(t) => {
-                    let grid = DemGrid::new(&t.dem, &flight.frame)
-                        .map_err(|e| CliError::Other(e.into()))?;
-                    let cuts = cut_footprint(&grid, &flight.start, &env, args.floor, &t.settings)
-                        .map_err(|e| {
-                        CliError::Other(anyhow::anyhow!("footprint terrain cut: {e}"))
-                    })?;
-                    Some(cuts)
-                }
-                None => None,
-            };
-            let samples = env
-                .iter()
-                .enumerate()
-                .map(|(i, s)| {
-                    let cut = cuts.as_ref().and_then(|c| c.get(i));
-                    with_cut(envelope_sample(&flight.frame, s), cut, &flight.frame)
-                })
-                .collect();
-            let ring = footprint_ring(&env, cuts.as_deref());
+            let (samples, ring) = envelope_answer(
+                &flight.frame,
+                &flight.start,
+                &env,
+                args.floor,
+                terrain.as_ref().map(|t| (&t.dem, &t.settings)),
+            )
+            .map_err(|e| CliError::Other(anyhow::anyhow!("footprint terrain cut: {e}")))?;
             (samples, ring)
         }
     };

@@ -9,13 +9,11 @@ use super::input::spec::{closed, number, query_names, Kind, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use crate::flight::reach::footprint::{bearing_envelope_until, heading_fan_until};
-use crate::flight::reach::terrain::cut_footprint;
 use crate::flight::Vec2;
 use crate::rounding;
-use crate::situation::answer::{envelope_sample, fan_sample};
+use crate::situation::answer::fan_sample;
 use crate::situation::ALT_M;
-use crate::terrain::statement::{footprint_ring, with_cut};
-use crate::terrain::DemGrid;
+use crate::terrain::statement::envelope_answer;
 use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -97,25 +95,14 @@ pub async fn get_footprint(
                 let env = bearing_envelope_until(
                     &f.descent, f.start, f.delay_s, floor_m, step_rad, deadline,
                 )?;
-                let cuts = match &terrain.dem {
-                    Some(dem) => {
-                        let grid = DemGrid::new(dem, &f.frame)
-                            .map_err(|e| ApiError::internal_from("DEM read", e))?;
-                        let cuts = cut_footprint(&grid, &f.start, &env, floor_m, &terrain.settings)
-                            .map_err(|e| ApiError::internal_from("footprint terrain cut", e))?;
-                        Some(cuts)
-                    }
-                    None => None,
-                };
-                let samples = env
-                    .iter()
-                    .enumerate()
-                    .map(|(i, s)| {
-                        let cut = cuts.as_ref().and_then(|c| c.get(i));
-                        with_cut(envelope_sample(&f.frame, s), cut, &f.frame)
-                    })
-                    .collect();
-                let ring = footprint_ring(&env, cuts.as_deref());
+                let (samples, ring) = envelope_answer(
+                    &f.frame,
+                    &f.start,
+                    &env,
+                    floor_m,
+                    terrain.dem.as_deref().map(|dem| (dem, &terrain.settings)),
+                )
+                .map_err(|e| ApiError::internal_from("footprint terrain cut", e))?;
                 (ring, samples)
             };
             let mut properties = json!({
