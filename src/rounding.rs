@@ -4,6 +4,10 @@
 //!
 //! A value is scaled by a power of ten, rounded and divided back, so `serde_json` prints the
 //! shortest decimal (`465.3`, not `465.30000000000001`); a rounded zero is `0.0`, never `-0.0`.
+//! A safety margin is rounded to the safe side instead: spare height or distance down
+//! ([`spare_metres`]), a needed one up ([`needed_metres`]), so a printed number never promises more
+//! than was computed and keeps its sign (an excess of −0.04 m prints −0.1, not 0.0, beside
+//! `reachable: false`).
 //! The `serde` adapters take `&f64` or `&Option<f64>` for `#[serde(serialize_with = "...")]`.
 
 use serde::Serializer;
@@ -17,6 +21,45 @@ pub fn to_places(x: f64, decimals: i32) -> f64 {
     } else {
         r
     }
+}
+
+/// `x` to `decimals` places towards −∞ (`up` false) or +∞ (`up` true), keeping its sign: a
+/// negative value never becomes 0 going down, a positive one never going up. Values within 1e-6 of
+/// a step are taken as on it, so a decimal that binary cannot hold exactly (2.3) is not moved a
+/// step by its representation error.
+fn directed(x: f64, decimals: i32, up: bool) -> f64 {
+    let scale = 10f64.powi(decimals);
+    let y = x * scale;
+    let r = if up {
+        let c = (y - 1e-6).ceil();
+        if x > 0.0 && c <= 0.0 {
+            1.0
+        } else {
+            c
+        }
+    } else {
+        let f = (y + 1e-6).floor();
+        if x < 0.0 && f >= 0.0 {
+            -1.0
+        } else {
+            f
+        }
+    };
+    if r == 0.0 {
+        0.0
+    } else {
+        r / scale
+    }
+}
+
+/// Spare height or distance (excess, clearance): 0.1 m, rounded down.
+pub fn spare_metres(x: f64) -> f64 {
+    directed(x, 1, false)
+}
+
+/// Needed height or distance (required height, deficit): 0.1 m, rounded up.
+pub fn needed_metres(x: f64) -> f64 {
+    directed(x, 1, true)
 }
 
 /// Heights and distances: 0.1 m.
@@ -74,6 +117,8 @@ macro_rules! adapters {
 
 adapters! {
     metres / metres_opt => metres,
+    spare_metres / spare_metres_opt => spare_metres,
+    needed_metres / needed_metres_opt => needed_metres,
     degrees / degrees_opt => degrees,
     coordinate / coordinate_opt => coordinate,
     speed / speed_opt => speed,
@@ -96,6 +141,29 @@ mod tests {
         assert_eq!(printed(speed(5.142001531965911)), "5.14");
         assert_eq!(printed(millis(0.123456)), "0.123");
         assert_eq!(printed(kilometres(12.345678)), "12.3457");
+    }
+
+    #[test]
+    fn margins_round_to_the_safe_side_and_keep_their_sign() {
+        assert_eq!(spare_metres(3061.5257), 3061.5);
+        assert_eq!(spare_metres(3061.59), 3061.5);
+        assert_eq!(spare_metres(-0.04), -0.1);
+        assert_eq!(spare_metres(-1e-12), -0.1);
+        assert_eq!(spare_metres(0.04), 0.0);
+        assert_eq!(spare_metres(2.3), 2.3);
+        assert_eq!(needed_metres(465.2984), 465.3);
+        assert_eq!(needed_metres(465.21), 465.3);
+        assert_eq!(needed_metres(1e-12), 0.1);
+        assert_eq!(needed_metres(-0.04), 0.0);
+        assert_eq!(needed_metres(2.3), 2.3);
+        for k in 0..10_000 {
+            let x = -500.0 + 0.010_37 * f64::from(k);
+            let (down, up) = (spare_metres(x), needed_metres(x));
+            assert!(down <= x + 1e-7 && x - down < 0.1 + 1e-9, "{x} {down}");
+            assert!(up >= x - 1e-7 && up - x < 0.1 + 1e-9, "{x} {up}");
+            assert_eq!(down >= 0.0, x >= 0.0, "{x} {down}");
+            assert_eq!(up > 0.0, x > 0.0, "{x} {up}");
+        }
     }
 
     #[test]

@@ -1333,9 +1333,9 @@ fn assert_pruning_keeps_every_reachable_option(
     );
     let e_ref = reference[0].excess_m.unwrap();
     let e_http = all_sites[0]["excess_m"].as_f64().unwrap();
-    // The answer prints the excess to 0.1 m: within half of that, plus the tolerance.
+    // The answer prints the excess rounded down to 0.1 m: within that, plus the tolerance.
     assert!(
-        (e_http - e_ref).abs() <= 0.05 + excess_tol_m,
+        (e_http - e_ref).abs() <= 0.1 + excess_tol_m,
         "{e_http} vs {e_ref}"
     );
     all

@@ -100,7 +100,7 @@ pub struct LandingFacts {
     /// Glide distance short of the join point after the margins, m (unreachable options with
     /// a path only): "2.3 km short".
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    #[serde(serialize_with = "rounding::ser::needed_metres_opt")]
     pub deficit_m: Option<f64>,
 }
 

@@ -143,7 +143,7 @@ pub struct ReachSummary {
     /// The best landing option (the first of `GET /v1/reach`), if any site is in range.
     pub best: Option<ReachSite>,
     /// The best option's excess after the margins, m (negative: not reachable).
-    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    #[serde(serialize_with = "rounding::ser::spare_metres_opt")]
     pub excess_m: Option<f64>,
     /// Reachable landing options among the `GET /v1/reach` answer's (its default `limit`).
     pub reachable: usize,

@@ -44,13 +44,13 @@ pub struct ReachSite {
     #[serde(serialize_with = "rounding::ser::metres")]
     pub distance_m: f64,
     /// Height needed to get to the join point, m (null if no path exists).
-    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    #[serde(serialize_with = "rounding::ser::needed_metres_opt")]
     pub required_height_m: Option<f64>,
     /// Spare glide distance beyond the join point, m (the paper's excess).
-    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    #[serde(serialize_with = "rounding::ser::spare_metres_opt")]
     pub excess_m: Option<f64>,
     /// Spare distance after the margins, m; reachable ⇔ ≥ 0.
-    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    #[serde(serialize_with = "rounding::ser::spare_metres_opt")]
     pub excess_after_margins_m: Option<f64>,
     /// Reached with the margins to spare.
     pub reachable: bool,

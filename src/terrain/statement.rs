@@ -33,7 +33,7 @@ pub struct OptionTerrain {
     /// option is not reachable.
     pub terrain_blocked: bool,
     /// Height of the path above the terrain at the critical point, m.
-    #[serde(serialize_with = "rounding::ser::metres_opt")]
+    #[serde(serialize_with = "rounding::ser::spare_metres_opt")]
     pub min_clearance_m: Option<f64>,
     /// The clearance that applies at the critical point, m: en route or inside the circuit area.
     #[serde(serialize_with = "rounding::ser::metres")]
