@@ -206,15 +206,13 @@ pub fn glide_heading(
     settings: &GlideSettings,
 ) -> Result<StraightGlide, GlideError> {
     check_inputs(wind, "heading_rad", heading_rad, alt_from_m, alt_to_m)?;
-    let rates = |h: f64| -> Result<[f64; 3], GlideError> {
-        let m = heading_motion(polar, wind, heading_rad, h, settings)?;
-        let per_m = 1.0 / m.sink_mps;
-        Ok([m.ground_mps.x * per_m, m.ground_mps.y * per_m, per_m])
-    };
-    let [x, y, t] = integrate(wind, settings.atmosphere, alt_to_m, alt_from_m, rates)?;
+    let motion = |h: f64| heading_motion(polar, wind, heading_rad, h, settings);
+    let ([x, y], time_s) = integrate_motion(wind, settings, alt_from_m, alt_to_m, motion, |m| {
+        [m.ground_mps.x, m.ground_mps.y]
+    })?;
     Ok(StraightGlide {
         ground: Vec2::new(x, y),
-        time_s: t,
+        time_s,
     })
 }
 
@@ -230,15 +228,14 @@ pub fn glide_track(
     settings: &GlideSettings,
 ) -> Result<StraightGlide, GlideError> {
     check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_to_m)?;
-    let rates = |h: f64| -> Result<[f64; 3], GlideError> {
-        let m = track_motion(polar, wind, track_rad, h, settings)?;
-        let per_m = 1.0 / m.sink_mps;
-        Ok([m.ground_mps.norm() * per_m, per_m, 0.0])
-    };
-    let [distance, t, _] = integrate(wind, settings.atmosphere, alt_to_m, alt_from_m, rates)?;
+    let motion = |h: f64| track_motion(polar, wind, track_rad, h, settings);
+    let ([distance, _], time_s) =
+        integrate_motion(wind, settings, alt_from_m, alt_to_m, motion, |m| {
+            [m.ground_mps.norm(), 0.0]
+        })?;
     Ok(StraightGlide {
         ground: Vec2::heading(track_rad) * distance,
-        time_s: t,
+        time_s,
     })
 }
 
@@ -374,6 +371,27 @@ fn check_inputs(
         }));
     }
     Ok(())
+}
+
+/// The two ground-velocity components `ground` picks of `motion`, and time, run up per metre of
+/// height from `alt_to_m` to `alt_from_m`: ∫ V_g/Vs dh and ∫ 1/Vs dh (method §6, §14.2), the one
+/// integral both straight glides are.
+fn integrate_motion(
+    wind: &Wind,
+    settings: &GlideSettings,
+    alt_from_m: f64,
+    alt_to_m: f64,
+    motion: impl Fn(f64) -> Result<LegMotion, GlideError>,
+    ground: impl Fn(&LegMotion) -> [f64; 2],
+) -> Result<([f64; 2], f64), GlideError> {
+    let rates = |h: f64| -> Result<[f64; 3], GlideError> {
+        let m = motion(h)?;
+        let per_m = 1.0 / m.sink_mps;
+        let [a, b] = ground(&m);
+        Ok([a * per_m, b * per_m, per_m])
+    };
+    let [a, b, time_s] = integrate(wind, settings.atmosphere, alt_to_m, alt_from_m, rates)?;
+    Ok(([a, b], time_s))
 }
 
 /// ∫_{lo}^{hi} rates(h) dh: one evaluation when the integrand is constant (uniform wind, σ ≡ 1),
@@ -558,26 +576,11 @@ mod tests {
     }
 
     fn shear_profile() -> Wind {
-        Wind::Profile(
-            WindProfile::new(&[
-                WindKnot {
-                    alt_m: 100.0,
-                    from_rad: 180f64.to_radians(),
-                    speed_mps: 2.0,
-                },
-                WindKnot {
-                    alt_m: 600.0,
-                    from_rad: 250f64.to_radians(),
-                    speed_mps: 12.0,
-                },
-                WindKnot {
-                    alt_m: 1500.0,
-                    from_rad: 300f64.to_radians(),
-                    speed_mps: 20.0,
-                },
-            ])
-            .unwrap(),
-        )
+        Wind::Profile(crate::test_support::profile(&[
+            (100.0, 180.0, 2.0),
+            (600.0, 250.0, 12.0),
+            (1500.0, 300.0, 20.0),
+        ]))
     }
 
     #[test]
@@ -791,119 +794,34 @@ mod tests {
     fn bad_inputs_name_the_field() {
         let p = c182();
         let calm = Wind::Calm;
-        let pol = SpeedPolicy::Optimal;
-        let atm = Atmosphere::Isa;
+        let settings = GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa);
         let field = |e: GlideError| match e {
             GlideError::OutOfRange(OutOfRange { field, .. }) => field,
             other => panic!("{other:?}"),
         };
+        let heading = |wind: &Wind, from: f64| glide_heading(&p, wind, 0.0, from, 0.0, &settings);
+        let height =
+            |distance: f64| height_for_track_distance(&p, &calm, 0.0, 100.0, distance, &settings);
+        let nan_heading = glide_heading(&p, &calm, f64::NAN, 900.0, 0.0, &settings);
+        let upward = glide_track(&p, &calm, 0.0, 100.0, 200.0, &settings);
+        assert_eq!(field(nan_heading.unwrap_err()), "heading_rad");
         assert_eq!(
-            field(
-                glide_heading(
-                    &p,
-                    &calm,
-                    f64::NAN,
-                    900.0,
-                    0.0,
-                    &GlideSettings::small_angle(pol, atm)
-                )
-                .unwrap_err()
-            ),
-            "heading_rad"
-        );
-        assert_eq!(
-            field(
-                glide_heading(
-                    &p,
-                    &calm,
-                    0.0,
-                    f64::INFINITY,
-                    0.0,
-                    &GlideSettings::small_angle(pol, atm)
-                )
-                .unwrap_err()
-            ),
+            field(heading(&calm, f64::INFINITY).unwrap_err()),
             "alt_from_m"
         );
-        assert_eq!(
-            field(
-                glide_track(
-                    &p,
-                    &calm,
-                    0.0,
-                    100.0,
-                    200.0,
-                    &GlideSettings::small_angle(pol, atm)
-                )
-                .unwrap_err()
-            ),
-            "alt_to_m"
-        );
-        assert_eq!(
-            field(
-                glide_heading(
-                    &p,
-                    &calm,
-                    0.0,
-                    1e300,
-                    0.0,
-                    &GlideSettings::small_angle(pol, atm)
-                )
-                .unwrap_err()
-            ),
-            "alt_from_m"
-        );
-        assert_eq!(
-            field(
-                height_for_track_distance(
-                    &p,
-                    &calm,
-                    0.0,
-                    100.0,
-                    -5.0,
-                    &GlideSettings::small_angle(pol, atm)
-                )
-                .unwrap_err()
-            ),
-            "distance_m"
-        );
-        assert_eq!(
-            field(
-                height_for_track_distance(
-                    &p,
-                    &calm,
-                    0.0,
-                    100.0,
-                    1e9,
-                    &GlideSettings::small_angle(pol, atm)
-                )
-                .unwrap_err()
-            ),
-            "distance_m"
-        );
+        assert_eq!(field(upward.unwrap_err()), "alt_to_m");
+        assert_eq!(field(heading(&calm, 1e300).unwrap_err()), "alt_from_m");
+        assert_eq!(field(height(-5.0).unwrap_err()), "distance_m");
+        assert_eq!(field(height(1e9).unwrap_err()), "distance_m");
         let gale = Wind::Constant(Vec2::new(0.0, -45.0));
         assert!(matches!(
-            glide_heading(
-                &p,
-                &gale,
-                0.0,
-                900.0,
-                0.0,
-                &GlideSettings::small_angle(pol, atm)
-            ),
+            heading(&gale, 900.0),
             Err(GlideError::SpeedToFly(
                 SpeedToFlyError::WindTooStrong { .. }
             ))
         ));
         assert!(matches!(
-            glide_heading(
-                &p,
-                &Wind::Constant(Vec2::new(f64::NAN, 0.0)),
-                0.0,
-                900.0,
-                0.0,
-                &GlideSettings::small_angle(pol, atm)
-            ),
+            heading(&Wind::Constant(Vec2::new(f64::NAN, 0.0)), 900.0),
             Err(GlideError::Wind(_))
         ));
     }
