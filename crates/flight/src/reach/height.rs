@@ -261,17 +261,6 @@ pub fn reach_height(
     cap_alt_m: f64,
     hint: Option<usize>,
 ) -> Option<ReachHeight> {
-    search(p, targets, table, opts, cap_alt_m, hint)
-}
-
-fn search(
-    p: Vec2,
-    targets: &[CircuitTarget],
-    table: &GlideTable,
-    opts: &ReachHeightOptions,
-    cap_alt_m: f64,
-    hint: Option<usize>,
-) -> Option<ReachHeight> {
     let g_max = table.g_max();
     if g_max <= 0.0 {
         return None;
