@@ -3,7 +3,13 @@
 //! the `test-support` feature, the main crate's tests and benches (which check that the profile
 //! it loads is exactly this polar). Not compiled into normal builds.
 
+use crate::aero::atmosphere::Atmosphere;
+use crate::aero::physics::Physics;
 use crate::aero::polar::{Polar, PolarGeometry, SpeedLimits};
+use crate::aero::speed_to_fly::SpeedPolicy;
+use crate::aero::wind::{Wind, WindKnot, WindProfile};
+use crate::manoeuvre::descent::Descent;
+use crate::manoeuvre::turn::TurnModel;
 
 /// Paper Table 2 (method §2): A = 1.758145e-5 s²/m², B = 79.5104 m²/s²; V_io = 46.115 m/s
 /// EAS, L/D 13.373.
@@ -27,4 +33,31 @@ pub const C182_DEFAULT_BANK_DEG: f64 = 45.0;
 /// The C182 polar of the shipped profile.
 pub fn c182() -> Polar {
     Polar::from_geometry(&C182_GEOMETRY, C182_LIMITS).expect("the C182 fixture is a valid polar")
+}
+
+/// The C182 descent the table tests build their tables for: default turn model, ISA, the
+/// optimal speed policy, in `wind` with `physics`.
+pub fn c182_descent(wind: Wind, physics: Physics) -> Descent {
+    Descent {
+        polar: c182(),
+        wind,
+        turn_model: TurnModel::default(),
+        atmosphere: Atmosphere::Isa,
+        policy: SpeedPolicy::Optimal,
+        physics,
+    }
+}
+
+/// A wind profile from its knots: (altitude AMSL m, direction the wind blows from in degrees,
+/// speed m/s).
+pub fn profile(knots: &[(f64, f64, f64)]) -> WindProfile {
+    let knots: Vec<WindKnot> = knots
+        .iter()
+        .map(|&(alt_m, from_deg, speed_mps)| WindKnot {
+            alt_m,
+            from_rad: from_deg.to_radians(),
+            speed_mps,
+        })
+        .collect();
+    WindProfile::new(&knots).expect("the profile fixture is valid")
 }

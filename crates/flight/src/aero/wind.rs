@@ -284,20 +284,10 @@ mod tests {
     #[test]
     fn shear_is_the_segment_slope() {
         // Knots 100 m: 2 m/s from 180°, 600 m: 12 m/s from 270° ⇒ w = (0, 2) → (12, 0) over 500 m.
-        let p = WindProfile::new(&[
-            WindKnot {
-                alt_m: 100.0,
-                from_rad: 180f64.to_radians(),
-                speed_mps: 2.0,
-            },
-            WindKnot {
-                alt_m: 600.0,
-                from_rad: 270f64.to_radians(),
-                speed_mps: 12.0,
-            },
-        ])
-        .unwrap();
-        let w = Wind::Profile(p);
+        let w = Wind::Profile(crate::test_support::profile(&[
+            (100.0, 180.0, 2.0),
+            (600.0, 270.0, 12.0),
+        ]));
         assert!(close(w.shear_at(300.0), Vec2::new(0.024, -0.004), 1e-12));
         assert!(close(w.shear_at(100.0), Vec2::new(0.024, -0.004), 1e-12));
         assert_eq!(w.shear_at(50.0), Vec2::ZERO);

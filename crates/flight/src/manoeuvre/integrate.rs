@@ -898,24 +898,10 @@ mod tests {
                     ..high
                 };
                 let m = manoeuvre(0.0, 45.0);
-                let tr = fly(
-                    &p,
-                    &wind,
-                    start,
-                    &m,
-                    50.0,
-                    &options(policy, Atmosphere::Isa),
-                )
-                .unwrap();
-                let g = glide_heading(
-                    &p,
-                    &wind,
-                    psi,
-                    2500.0,
-                    50.0,
-                    &GlideSettings::small_angle(policy, Atmosphere::Isa),
-                )
-                .unwrap();
+                let opts = options(policy, Atmosphere::Isa);
+                let settings = GlideSettings::small_angle(policy, Atmosphere::Isa);
+                let tr = fly(&p, &wind, start, &m, 50.0, &opts).unwrap();
+                let g = glide_heading(&p, &wind, psi, 2500.0, 50.0, &settings).unwrap();
                 let range = tr.end.position.norm();
                 assert!(
                     (tr.end.position - g.ground).norm() < 1e-4 * range,
@@ -929,24 +915,10 @@ mod tests {
                     straight: StraightMode::HoldTrack,
                     ..m
                 };
-                let trk = fly(
-                    &p,
-                    &wind,
-                    start,
-                    &mt,
-                    50.0,
-                    &options(policy, Atmosphere::Isa),
-                )
-                .unwrap();
-                let gt = crate::manoeuvre::glide::glide_track(
-                    &p,
-                    &wind,
-                    psi,
-                    2500.0,
-                    50.0,
-                    &GlideSettings::small_angle(policy, Atmosphere::Isa),
-                )
-                .unwrap();
+                let trk = fly(&p, &wind, start, &mt, 50.0, &opts).unwrap();
+                let gt =
+                    crate::manoeuvre::glide::glide_track(&p, &wind, psi, 2500.0, 50.0, &settings)
+                        .unwrap();
                 assert!((trk.end.position - gt.ground).norm() < 1e-4 * range);
             }
         }

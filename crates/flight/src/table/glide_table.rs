@@ -649,7 +649,7 @@ mod tests {
     use crate::aero::wind::{from_met, Hemisphere, Wind, WindKnot, WindProfile};
     use crate::manoeuvre::glide::glide_track;
     use crate::manoeuvre::turn::TurnModel;
-    use crate::test_support::c182;
+    use crate::test_support::{c182, c182_descent};
 
     /// Exact start altitude: bisection on altitude with the exact straight glide `glide_track`.
     fn exact_start_alt(
@@ -764,18 +764,8 @@ mod tests {
     #[test]
     fn c182_still_air_turn_table_is_the_closed_form() {
         // method §5 table: 45° bank, sea level, 101.9 m per 180°.
-        let t = GlideTable::for_descent(
-            &Descent {
-                polar: c182(),
-                wind: Wind::Calm,
-                turn_model: TurnModel::default(),
-                atmosphere: Atmosphere::Isa,
-                policy: SpeedPolicy::Optimal,
-                physics: Physics::SmallAngle,
-            },
-            TableGrid::standard(),
-        )
-        .unwrap();
+        let descent = c182_descent(Wind::Calm, Physics::SmallAngle);
+        let t = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
         assert!((t.turn_loss_m_per_rad(0.0) * std::f64::consts::PI - 101.9).abs() < 0.1);
         assert!((t.g_max() - 13.3731).abs() < 1e-3);
     }
@@ -852,14 +842,7 @@ mod tests {
             (Wind::Profile(profile), Physics::ENERGY),
         ] {
             assert!(wind.is_still());
-            let descent = Descent {
-                polar: c182(),
-                wind,
-                turn_model: TurnModel::default(),
-                atmosphere: Atmosphere::Isa,
-                policy: SpeedPolicy::Optimal,
-                physics,
-            };
+            let descent = c182_descent(wind, physics);
             let fast = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
             let every =
                 GlideTable::from_track_glides(TableGrid::standard(), integrand(&descent)).unwrap();
@@ -896,14 +879,7 @@ mod tests {
 
     #[test]
     fn a_descents_table_checks_against_it_and_weighs_its_nodes() {
-        let descent = Descent {
-            polar: c182(),
-            wind: Wind::Calm,
-            turn_model: TurnModel::default(),
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
-        };
+        let descent = c182_descent(Wind::Calm, Physics::ENERGY);
         let t = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
         assert_eq!(t.check(&descent), Ok(()));
         // 180 × 91 nodes of C, g, crab and airspeed (f64) and blocked counts (u32), plus 91 turn

@@ -314,17 +314,10 @@ mod tests {
 
     #[test]
     fn the_c182_still_air_table_is_bearing_free() {
-        use crate::test_support::c182;
-        use crate::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
+        use crate::test_support::c182_descent;
+        use crate::{Physics, Wind};
         for physics in [Physics::ENERGY, Physics::SmallAngle] {
-            let descent = Descent {
-                polar: c182(),
-                wind: Wind::Calm,
-                turn_model: TurnModel::default(),
-                atmosphere: Atmosphere::Isa,
-                policy: SpeedPolicy::Optimal,
-                physics,
-            };
+            let descent = c182_descent(Wind::Calm, physics);
             let table = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
             let inv = TableInverse::new(&table, &descent).unwrap();
             assert!(inv.bearing_free, "{physics:?}");
@@ -333,16 +326,9 @@ mod tests {
 
     #[test]
     fn another_descents_table_is_an_error() {
-        use crate::test_support::c182;
-        use crate::{Atmosphere, Physics, SpeedPolicy, TurnModel, Wind};
-        let descent = Descent {
-            polar: c182(),
-            wind: Wind::Calm,
-            turn_model: TurnModel::default(),
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
-        };
+        use crate::test_support::c182_descent;
+        use crate::{Atmosphere, Physics, Wind};
+        let descent = c182_descent(Wind::Calm, Physics::ENERGY);
         let table = GlideTable::for_descent(&descent, TableGrid::standard()).unwrap();
         let paper = Descent {
             atmosphere: Atmosphere::SeaLevel,
