@@ -20,47 +20,24 @@
 # docs/performance.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/lib/serve.sh
 secs="${1:-60}"
 conns="${2:-32}"
 threads="${WRK_THREADS:-2}"
 port="${LOADTEST_PORT:-18080}"
-target="${CARGO_TARGET_DIR:-target}"
 work="$(mktemp -d)"
 trap 'kill "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
 
-bin="${REACHMAP_BIN:-}"
-if [ -z "$bin" ]; then
-  cargo build --release --bin reachmap
-  bin="$target/release/reachmap"
-fi
+serve_bin "${REACHMAP_BIN:-}"
 db="$work/loadtest.db"
-"$bin" import ourairports data/ourairports/airports.csv.gz data/ourairports/runways.csv.gz \
-  --db "$db" >/dev/null 2>&1
+import_catalogue "$db"
 sites=$(sqlite3 "$db" "SELECT COUNT(*) FROM sites")
-# Query positions: every 11th site with a known elevation (deterministic).
-{
-  echo "return {"
-  sqlite3 -separator ',' "$db" \
-    "SELECT aim_lat_deg, aim_lon_deg, COALESCE(end1_elev_catalogue_m, end1_elev_dem_m)
-       FROM sites WHERE COALESCE(end1_elev_catalogue_m, end1_elev_dem_m) IS NOT NULL
-        AND rowid % 11 = 0" | sed 's/^/{/; s/$/},/'
-  echo "}"
-} > "$work/sites.lua"
-
-REACHMAP_API_KEY=loadtest RUST_LOG=warn "$bin" serve --bind "127.0.0.1:$port" --db "$db" >"$work/serve.log" 2>&1 &
-server_pid=$!
-for _ in $(seq 1 100); do
-  curl -sf "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
-  sleep 0.2
-done
-curl -sf "http://127.0.0.1:$port/readyz" >/dev/null
+write_sites_lua "$db" "$work/sites.lua"
+start_server "$port" "$db" "$work/serve.log" loadtest
 cases=0
 for from in 0 45 90 135 180 225 270 315; do
   for kt in 5 10 20; do
-    mps=$(awk "BEGIN{print $kt*1852/3600}")
-    curl -sf -o /dev/null -X POST "http://127.0.0.1:$port/v1/wind-cases" \
-      -H "Authorization: Bearer loadtest" -H "Content-Type: application/json" \
-      -d "{\"id\":\"w${from}-${kt}\",\"description\":\"constant ${from}/${kt}kt\",\"knots\":[{\"alt_m\":0,\"from_deg\":${from},\"speed_mps\":${mps}}]}"
+    post_wind_case "http://127.0.0.1:$port" loadtest "$from" "$kt"
     cases=$((cases + 1))
   done
 done

@@ -14,6 +14,7 @@
 # Not part of CI (it takes ten minutes); figures in docs/reliability.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/lib/serve.sh
 secs="${1:-600}"
 conns="${2:-16}"
 threads="${WRK_THREADS:-2}"
@@ -26,41 +27,14 @@ base="http://127.0.0.1:$port"
 work="$(mktemp -d)"
 trap 'kill "${sampler_pid:-0}" "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
 
-if [ -n "${SOAK_BIN:-}" ]; then
-  bin="$SOAK_BIN"
-else
-  cargo build --release --bin reachmap
-  bin="$target/release/reachmap"
-fi
+serve_bin "${SOAK_BIN:-}"
 db="$work/soak.db"
-"$bin" import ourairports data/ourairports/airports.csv.gz data/ourairports/runways.csv.gz \
-  --db "$db" >/dev/null 2>&1
+import_catalogue "$db"
 sites=$(sqlite3 "$db" "SELECT COUNT(*) FROM sites")
-# Query positions: every 11th site with a known elevation (deterministic).
-{
-  echo "return {"
-  sqlite3 -separator ',' "$db" \
-    "SELECT aim_lat_deg, aim_lon_deg, COALESCE(end1_elev_catalogue_m, end1_elev_dem_m)
-       FROM sites WHERE COALESCE(end1_elev_catalogue_m, end1_elev_dem_m) IS NOT NULL
-        AND rowid % 11 = 0" | sed 's/^/{/; s/$/},/'
-  echo "}"
-} > "$work/sites.lua"
-
-REACHMAP_API_KEY=$key RUST_LOG=warn "$bin" serve --bind "127.0.0.1:$port" --db "$db" \
-  >"$work/serve.log" 2>&1 &
-server_pid=$!
-for _ in $(seq 1 100); do
-  curl -sf "$base/readyz" >/dev/null 2>&1 && break
-  sleep 0.2
-done
-curl -sf "$base/readyz" >/dev/null
+write_sites_lua "$db" "$work/sites.lua"
+start_server "$port" "$db" "$work/serve.log" "$key"
 for spec in 0-10 90-10 180-20 270-20; do
-  from=${spec%-*}
-  kt=${spec#*-}
-  mps=$(awk "BEGIN{print $kt*1852/3600}")
-  curl -sf -o /dev/null -X POST "$base/v1/wind-cases" \
-    -H "Authorization: Bearer $key" -H "Content-Type: application/json" \
-    -d "{\"id\":\"w$spec\",\"description\":\"constant $from/${kt}kt\",\"knots\":[{\"alt_m\":0,\"from_deg\":$from,\"speed_mps\":$mps}]}"
+  post_wind_case "$base" "$key" "${spec%-*}" "${spec#*-}"
 done
 
 rss_kb() { awk '/^VmRSS:/{print $2}' "/proc/$server_pid/status"; }

@@ -14,30 +14,18 @@
 # Figures: docs/performance.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/lib/serve.sh
 secs="${1:-20}"
 conns="${2:-8}"
 threads="${WRK_THREADS:-2}"
 port="${TILELOAD_PORT:-18090}"
-target="${CARGO_TARGET_DIR:-target}"
 work="$(mktemp -d)"
 trap 'kill "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
 
-if [ -n "${REACHMAP_BIN:-}" ]; then
-  bin="$REACHMAP_BIN"
-else
-  cargo build --release --bin reachmap
-  bin="$target/release/reachmap"
-fi
+serve_bin "${REACHMAP_BIN:-}"
 db="$work/tileload.db"
-"$bin" import ourairports data/ourairports/airports.csv.gz data/ourairports/runways.csv.gz \
-  --db "$db" >/dev/null 2>&1
-RUST_LOG=warn "$bin" serve --bind "127.0.0.1:$port" --db "$db" >"$work/serve.log" 2>&1 &
-server_pid=$!
-for _ in $(seq 1 100); do
-  curl -sf "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
-  sleep 0.2
-done
-curl -sf "http://127.0.0.1:$port/readyz" >/dev/null
+import_catalogue "$db"
+start_server "$port" "$db" "$work/serve.log"
 base="http://127.0.0.1:$port"
 curl -s -o /dev/null -w 'first tile (builds the c182/calm map): %{http_code} in %{time_total} s\n' \
   --max-time 120 "$base/v1/tiles/c182/calm/8/127/83.png"
