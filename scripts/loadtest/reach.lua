@@ -6,6 +6,8 @@
 -- read off the aircraft's sigma-normalised table; WIND_MODE=profile: a `wind_profile=` of three
 -- knots (0, 1000, 2500 m; random directions and speeds 0-25 kt), one of PROFILES (env, default
 -- 24) drawn per thread at start, each read off its own glide table once its first query built it.
+package.path = debug.getinfo(1, "S").source:match("^@(.-)[^/]*$") .. "?.lua;" .. package.path
+local common = require("common")
 local sites = dofile(os.getenv("SITES_LUA"))
 local malformed_pct = tonumber(os.getenv("MALFORMED_PCT") or "0")
 local wind_mode = os.getenv("WIND_MODE") or "case"
@@ -26,14 +28,7 @@ local bad = {
   "lat=52&lon=-1.3&alt_m=1000&heading_deg=0&aircraft=" .. aircraft .. "&bogus=1",
 }
 
-local threads = {}
-local counter = 0
-
-function setup(thread)
-  counter = counter + 1
-  thread:set("id", counter)
-  table.insert(threads, thread)
-end
+setup = common.setup_from(1)
 
 function init(args)
   -- The same profiles in every thread, then each thread's own query stream.
@@ -53,10 +48,8 @@ function request()
   if math.random(100) <= malformed_pct then
     return wrk.format("GET", "/v1/reach?" .. bad[math.random(#bad)])
   end
-  local s = sites[math.random(#sites)]
-  local lat = s[1] + (math.random() - 0.5) * 0.2
-  local lon = s[2] + (math.random() - 0.5) * 0.3
-  local alt = s[3] + 300 + math.random() * 1200
+  local lat, lon, elev = common.near_site(sites)
+  local alt = elev + 300 + math.random() * 1200
   local wind
   if wind_mode == "adhoc" then
     wind = string.format("wind=%d/%dkt", math.random(0, 359), math.random(0, 25))
@@ -67,10 +60,7 @@ function request()
   else
     wind = string.format("wind_case=w%d-%d", froms[math.random(#froms)], speeds[math.random(#speeds)])
   end
-  local path = string.format(
-    "/v1/reach?lat=%.5f&lon=%.5f&alt_m=%.0f&heading_deg=%d&aircraft=%s&%s&limit=5",
-    lat, lon, alt, math.random(0, 359), aircraft, wind)
-  return wrk.format("GET", path)
+  return common.reach(lat, lon, alt, aircraft, wind)
 end
 
 function response(status, headers, body)
@@ -81,16 +71,8 @@ function response(status, headers, body)
 end
 
 function done(summary, latency, requests)
-  local t = { ok = 0, client_err = 0, server_err = 0, other = 0 }
-  for _, th in ipairs(threads) do
-    for k, _ in pairs(t) do t[k] = t[k] + (th:get(k) or 0) end
-  end
-  local secs = summary.duration / 1e6
-  io.write(string.format(
-    "RESULT requests=%d seconds=%.1f rps=%.0f p50_ms=%.2f p90_ms=%.2f p99_ms=%.2f max_ms=%.2f " ..
-    "ok=%d rejected_4xx=%d server_5xx=%d other=%d socket_errors=%d\n",
-    summary.requests, secs, summary.requests / secs,
-    latency:percentile(50) / 1000, latency:percentile(90) / 1000, latency:percentile(99) / 1000,
-    latency.max / 1000, t.ok, t.client_err, t.server_err, t.other,
-    summary.errors.connect + summary.errors.read + summary.errors.write + summary.errors.timeout))
+  local t = common.totals({ "ok", "client_err", "server_err", "other" })
+  common.result(summary, latency, "", "rps", { 50, 90, 99 }, {
+    { "ok", t.ok }, { "rejected_4xx", t.client_err }, { "server_5xx", t.server_err },
+    { "other", t.other } })
 end

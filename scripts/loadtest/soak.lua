@@ -7,6 +7,8 @@
 -- writes instead, with API_KEY: a site PUT or DELETE within a pool of 8 ids per thread, or a
 -- wind-case POST of one of two ids (201 the first time, 409 after), so the catalogue and the wind
 -- cases stay bounded and any memory growth is the server's, not the data's.
+package.path = debug.getinfo(1, "S").source:match("^@(.-)[^/]*$") .. "?.lua;" .. package.path
+local common = require("common")
 local sites = dofile(os.getenv("SITES_LUA"))
 local malformed_pct = tonumber(os.getenv("MALFORMED_PCT") or "10")
 local write_every_s = tonumber(os.getenv("WRITE_EVERY_S") or "3")
@@ -35,14 +37,7 @@ local bad = {
   end,
 }
 
-local threads = {}
-local counter = 0
-
-function setup(thread)
-  counter = counter + 1
-  thread:set("id", counter)
-  table.insert(threads, thread)
-end
+setup = common.setup_from(1)
 
 function init(args)
   math.randomseed(2000 + id)
@@ -51,34 +46,24 @@ function init(args)
   write_n = 0
 end
 
-local function near_site()
-  local s = sites[math.random(#sites)]
-  return s[1] + (math.random() - 0.5) * 0.2, s[2] + (math.random() - 0.5) * 0.3, s[3]
-end
-
 local function tile()
-  local lat, lon = near_site()
+  local lat, lon = common.near_site(sites)
   local z = math.random(8, 12)
-  local n = 2 ^ z
-  local x = math.floor((lon + 180) / 360 * n)
-  local r = math.rad(lat)
-  local y = math.floor((1 - math.log(math.tan(r) + 1 / math.cos(r)) / math.pi) / 2 * n)
+  local x, y = common.tile_xy(lat, lon, z)
   local suffix = ({ ".png", "@2x.png", ".terrarium.png" })[math.random(3)]
   return wrk.format("GET", string.format("/v1/tiles/%s/%s/%d/%d/%d%s",
     aircraft, cases[math.random(#cases)], z, x, y, suffix))
 end
 
 local function reach(adhoc)
-  local lat, lon, elev = near_site()
+  local lat, lon, elev = common.near_site(sites)
   local wind
   if adhoc then
     wind = string.format("wind=%d/%dkt", math.random(0, 359), math.random(0, 20))
   else
     wind = "wind_case=" .. cases[math.random(#cases)]
   end
-  return wrk.format("GET", string.format(
-    "/v1/reach?lat=%.5f&lon=%.5f&alt_m=%.0f&heading_deg=%d&aircraft=%s&%s&limit=5",
-    lat, lon, elev + 300 + math.random() * 1200, math.random(0, 359), aircraft, wind))
+  return common.reach(lat, lon, elev + 300 + math.random() * 1200, aircraft, wind)
 end
 
 local function write()
@@ -88,7 +73,7 @@ local function write()
   local kind = write_n % 3
   local sid = string.format("api:soak-%d-%d", id, math.random(0, 7))
   if kind == 1 then
-    local lat, lon, elev = near_site()
+    local lat, lon, elev = common.near_site(sites)
     local body = string.format(
       "{\"name\": \"soak\", \"kind\": \"field\", \"ends\": [" ..
       "{\"lat_deg\": %.6f, \"lon_deg\": %.6f, \"elevation_m\": %.0f}, " ..
@@ -129,16 +114,8 @@ function response(status, headers, body)
 end
 
 function done(summary, latency, requests)
-  local t = { ok = 0, client_err = 0, server_err = 0, writes = 0 }
-  for _, th in ipairs(threads) do
-    for k, _ in pairs(t) do t[k] = t[k] + (th:get(k) or 0) end
-  end
-  local secs = summary.duration / 1e6
-  io.write(string.format(
-    "RESULT requests=%d seconds=%.1f rps=%.0f p50_ms=%.2f p99_ms=%.2f max_ms=%.2f " ..
-    "ok=%d rejected_4xx=%d server_5xx=%d writes=%d socket_errors=%d\n",
-    summary.requests, secs, summary.requests / secs,
-    latency:percentile(50) / 1000, latency:percentile(99) / 1000, latency.max / 1000,
-    t.ok, t.client_err, t.server_err, t.writes,
-    summary.errors.connect + summary.errors.read + summary.errors.write + summary.errors.timeout))
+  local t = common.totals({ "ok", "client_err", "server_err", "writes" })
+  common.result(summary, latency, "", "rps", { 50, 99 }, {
+    { "ok", t.ok }, { "rejected_4xx", t.client_err }, { "server_5xx", t.server_err },
+    { "writes", t.writes } })
 end

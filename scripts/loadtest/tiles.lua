@@ -2,26 +2,16 @@
 -- distinct z11 tiles over Europe (a new address per request across all threads, so each is
 -- rendered: no tile is asked twice in a run); TILE_MODE=cached cycles through the first 64 of
 -- them (rendered once, then served from the tile cache). TILE_ZOOM changes the zoom.
+package.path = debug.getinfo(1, "S").source:match("^@(.-)[^/]*$") .. "?.lua;" .. package.path
+local common = require("common")
 local mode = os.getenv("TILE_MODE") or "uncached"
 local z = tonumber(os.getenv("TILE_ZOOM") or "11")
-local n = 2 ^ z
-local function tile_x(lon) return math.floor((lon + 180) / 360 * n) end
-local function tile_y(lat)
-  local r = math.rad(lat)
-  return math.floor((1 - math.log(math.tan(r) + 1 / math.cos(r)) / math.pi) / 2 * n)
-end
 -- Europe: 10° W … 30° E, 60° N … 36° N.
-local x0, x1, y0, y1 = tile_x(-10), tile_x(30), tile_y(60), tile_y(36)
+local x0, y0 = common.tile_xy(60, -10, z)
+local x1, y1 = common.tile_xy(36, 30, z)
 local width = x1 - x0 + 1
 
-local threads = {}
-local counter = 0
-
-function setup(thread)
-  thread:set("id", counter)
-  counter = counter + 1
-  table.insert(threads, thread)
-end
+setup = common.setup_from(0)
 
 function init(args)
   -- Each thread has its own interpreter: the thread count comes from the environment.
@@ -48,16 +38,8 @@ function response(status, headers, body)
 end
 
 function done(summary, latency, requests)
-  local t = { ok = 0, not_found = 0, client_err = 0, server_err = 0, other = 0 }
-  for _, th in ipairs(threads) do
-    for key, _ in pairs(t) do t[key] = t[key] + (th:get(key) or 0) end
-  end
-  local secs = summary.duration / 1e6
-  io.write(string.format(
-    "RESULT mode=%s requests=%d seconds=%.1f tiles_per_s=%.0f p50_ms=%.2f p90_ms=%.2f " ..
-    "p99_ms=%.2f max_ms=%.2f ok=%d not_found=%d other_4xx=%d server_5xx=%d socket_errors=%d\n",
-    mode, summary.requests, secs, summary.requests / secs,
-    latency:percentile(50) / 1000, latency:percentile(90) / 1000, latency:percentile(99) / 1000,
-    latency.max / 1000, t.ok, t.not_found, t.client_err, t.server_err,
-    summary.errors.connect + summary.errors.read + summary.errors.write + summary.errors.timeout))
+  local t = common.totals({ "ok", "not_found", "client_err", "server_err", "other" })
+  common.result(summary, latency, "mode=" .. mode .. " ", "tiles_per_s", { 50, 90, 99 }, {
+    { "ok", t.ok }, { "not_found", t.not_found }, { "other_4xx", t.client_err },
+    { "server_5xx", t.server_err } })
 end
