@@ -89,16 +89,12 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
             .ok_or_else(|| CliError::usage("--format png needs --out <file.png>"))?;
         return footprint_png::draw(&args.flight, &flight, args.floor, out);
     }
+    let (descent, start, delay_s) = (&flight.descent, flight.start, flight.delay_s);
+    let step_rad = step_deg.to_radians();
     let (samples, ring) = match args.fan {
         Fan::Heading => {
-            let fan = heading_fan(
-                &flight.descent,
-                flight.start,
-                flight.delay_s,
-                args.floor,
-                step_deg.to_radians(),
-            )
-            .map_err(|e| CliError::Other(e.into()))?;
+            let fan = heading_fan(descent, start, delay_s, args.floor, step_rad)
+                .map_err(|e| CliError::Other(e.into()))?;
             (
                 fan.iter()
                     .map(|s| fan_sample(&flight.frame, s))
@@ -107,14 +103,8 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
             )
         }
         Fan::Bearing => {
-            let env = bearing_envelope(
-                &flight.descent,
-                flight.start,
-                flight.delay_s,
-                args.floor,
-                step_deg.to_radians(),
-            )
-            .map_err(|e| CliError::Other(e.into()))?;
+            let env = bearing_envelope(descent, start, delay_s, args.floor, step_rad)
+                .map_err(|e| CliError::Other(e.into()))?;
             let (samples, ring) = envelope_answer(
                 &flight.frame,
                 &flight.start,
