@@ -3,7 +3,7 @@
 use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::reach::height::ReachHeightOptions;
 use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
-use reachmap::flight::test_support::c182;
+use reachmap::flight::test_support::{c182, exact_start_alt_m};
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::tiles::encode::field_png::terrarium_pixels;
 use reachmap::tiles::encode::png_encode::{encode, Effort};
@@ -83,41 +83,6 @@ fn still_air_flat_single_site_tile_is_the_analytic_cone() {
     assert!(checked > 300);
 }
 
-/// Exact minimum start altitude to glide from `p` to `(join, join_alt)`: bisection on altitude with
-/// the exact straight glide `glide_track` (crab to track, ISA, speed to fly re-evaluated).
-fn exact_required(
-    polar: &reachmap::flight::Polar,
-    wind: &reachmap::flight::Wind,
-    p: reachmap::flight::Vec2,
-    join: reachmap::flight::Vec2,
-    join_alt: f64,
-) -> f64 {
-    use reachmap::flight::{glide_track, Atmosphere, GlideSettings, Physics, SpeedPolicy};
-    let settings = GlideSettings {
-        policy: SpeedPolicy::Optimal,
-        atmosphere: Atmosphere::Isa,
-        physics: Physics::ENERGY,
-    };
-    let v = join - p;
-    let (chi, d) = (v.bearing(), v.norm());
-    let covered = |h: f64| {
-        glide_track(polar, wind, chi, h, join_alt, &settings).map_or(0.0, |g| g.ground.norm())
-    };
-    let (mut lo, mut hi) = (join_alt, join_alt + 1.0);
-    while covered(hi) < d {
-        hi = join_alt + 2.0 * (hi - join_alt);
-    }
-    for _ in 0..50 {
-        let mid = 0.5 * (lo + hi);
-        if covered(mid) < d {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
 #[test]
 fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
     use reachmap::flight::manoeuvre::descent::Descent;
@@ -166,7 +131,8 @@ fn terrarium_pixels_equal_the_exact_minimum_over_sites_in_a_wind_profile() {
                 .map(|t| {
                     let local = t.in_frame(&frame);
                     let (_, _, join, join_alt) = local.join_for(reachmap::flight::Vec2::ZERO);
-                    exact_required(&polar, &wind, reachmap::flight::Vec2::ZERO, join, join_alt)
+                    let (chi, d) = (join.bearing(), join.norm());
+                    exact_start_alt_m(&polar, &wind, Physics::ENERGY, chi, join_alt, d)
                 })
                 .fold(f64::INFINITY, f64::min);
             if exact > 3000.0 {

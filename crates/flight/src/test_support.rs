@@ -1,7 +1,8 @@
 //! Test fixtures: the shipped Cessna 182 (`data/aircraft/c182.toml`: the paper's Table 2 geometry,
 //! method §2, and the POH speed limits), one definition for the core's unit tests and, through
 //! the `test-support` feature, the main crate's tests and benches (which check that the profile
-//! it loads is exactly this polar). Not compiled into normal builds.
+//! it loads is exactly this polar), with the descents, wind profiles and exact-glide oracle the
+//! tests share. Not compiled into normal builds.
 
 use crate::aero::atmosphere::Atmosphere;
 use crate::aero::physics::Physics;
@@ -9,6 +10,7 @@ use crate::aero::polar::{Polar, PolarGeometry, SpeedLimits};
 use crate::aero::speed_to_fly::SpeedPolicy;
 use crate::aero::wind::{Wind, WindKnot, WindProfile};
 use crate::manoeuvre::descent::Descent;
+use crate::manoeuvre::glide::{glide_track, GlideSettings};
 use crate::manoeuvre::turn::TurnModel;
 
 /// Paper Table 2 (method §2): A = 1.758145e-5 s²/m², B = 79.5104 m²/s²; V_io = 46.115 m/s
@@ -60,4 +62,38 @@ pub fn profile(knots: &[(f64, f64, f64)]) -> WindProfile {
         })
         .collect();
     WindProfile::new(&knots).expect("the profile fixture is valid")
+}
+
+/// The exact start altitude (m) of the flat glide that covers `distance_m` along `track_rad` and
+/// arrives at `alt_to_m` (ISA, optimal speeds, `physics`): bisection on altitude with the exact
+/// straight glide [`glide_track`] (method §14.2), the oracle the tables are tested against.
+pub fn exact_start_alt_m(
+    polar: &Polar,
+    wind: &Wind,
+    physics: Physics,
+    track_rad: f64,
+    alt_to_m: f64,
+    distance_m: f64,
+) -> f64 {
+    let settings = GlideSettings {
+        policy: SpeedPolicy::Optimal,
+        atmosphere: Atmosphere::Isa,
+        physics,
+    };
+    let covered = |h: f64| {
+        glide_track(polar, wind, track_rad, h, alt_to_m, &settings).map_or(0.0, |g| g.ground.norm())
+    };
+    let (mut lo, mut hi) = (alt_to_m, alt_to_m + 1.0);
+    while covered(hi) < distance_m {
+        hi = alt_to_m + 2.0 * (hi - alt_to_m);
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if covered(mid) < distance_m {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }

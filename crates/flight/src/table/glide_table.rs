@@ -644,44 +644,10 @@ mod tests {
 
     use crate::aero::atmosphere::Atmosphere;
     use crate::aero::physics::Physics;
-    use crate::aero::polar::Polar;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Hemisphere, Wind, WindKnot, WindProfile};
-    use crate::manoeuvre::glide::glide_track;
     use crate::manoeuvre::turn::TurnModel;
-    use crate::test_support::{c182, c182_descent};
-
-    /// Exact start altitude: bisection on altitude with the exact straight glide `glide_track`.
-    fn exact_start_alt(
-        polar: &Polar,
-        wind: &Wind,
-        physics: Physics,
-        chi: f64,
-        alt_to_m: f64,
-        d: f64,
-    ) -> f64 {
-        let settings = GlideSettings {
-            policy: SpeedPolicy::Optimal,
-            atmosphere: Atmosphere::Isa,
-            physics,
-        };
-        let covered = |h: f64| {
-            glide_track(polar, wind, chi, h, alt_to_m, &settings).map_or(0.0, |g| g.ground.norm())
-        };
-        let (mut lo, mut hi) = (alt_to_m, alt_to_m + 1.0);
-        while covered(hi) < d {
-            hi = alt_to_m + 2.0 * (hi - alt_to_m);
-        }
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if covered(mid) < d {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    }
+    use crate::test_support::{c182, c182_descent, exact_start_alt_m};
 
     #[test]
     fn aircraft_table_matches_the_exact_glide_over_a_grid_of_profiles() {
@@ -746,7 +712,7 @@ mod tests {
                     (1200.0, 27_000.0),
                     (-20.0, 500.0),
                 ] {
-                    let exact = exact_start_alt(&polar, wind, physics, chi, alt_to, d);
+                    let exact = exact_start_alt_m(&polar, wind, physics, chi, alt_to, d);
                     let got = t.start_alt_m(chi, alt_to, d).unwrap();
                     let tol = 5f64.max(0.005 * (exact - alt_to));
                     worst = worst.max((got - exact).abs() / tol);
