@@ -432,14 +432,23 @@ mod tests {
         speeds.map(|v| (v, f(v))).collect()
     }
 
+    /// The C182's parabola coefficients (method §2): A (s²/m²) and B (m²/s²).
+    const C182_A: f64 = 1.758145e-5;
+    const C182_B: f64 = 79.5104;
+
+    /// The C182 parabola A v³ + B / v sampled at `n` speeds `step` m/s apart from 30 m/s.
+    fn c182_parabola(n: i32, step: f64) -> Vec<(f64, f64)> {
+        sampled(
+            |v| C182_A * v.powi(3) + C182_B / v,
+            (0..n).map(|i| 30.0 + step * f64::from(i)),
+        )
+    }
+
     #[test]
     fn measured_from_parabola_recovers_best_glide() {
         // Points sampled from the C182 parabola every 5 m/s (30…85): V_io and L/D within 1e-3.
-        let (a, b) = (1.758145e-5, 79.5104);
-        let pts = sampled(
-            |v| a * v.powi(3) + b / v,
-            (0..12).map(|i| 30.0 + 5.0 * f64::from(i)),
-        );
+        let (a, b) = (C182_A, C182_B);
+        let pts = c182_parabola(12, 5.0);
         let m = Polar::measured(&pts, C182_LIMITS).unwrap();
         let bg = m.best_glide();
         assert!(rel(bg.v_eas_mps, 46.1150) < 1e-3, "{bg:?}");
@@ -471,11 +480,7 @@ mod tests {
     #[test]
     fn measured_speed_to_fly_matches_the_parabola() {
         use crate::aero::speed_to_fly::{speed_to_fly, SpeedPolicy};
-        let (a, b) = (1.758145e-5, 79.5104);
-        let pts = sampled(
-            |v| a * v.powi(3) + b / v,
-            (0..23).map(|i| 30.0 + 2.5 * f64::from(i)),
-        );
+        let pts = c182_parabola(23, 2.5);
         let m = Polar::measured(&pts, C182_LIMITS).unwrap();
         for (tail, cross) in [(-10.0, 0.0), (8.0, 0.0), (-5.0, 7.0)] {
             let exact = speed_to_fly(&c182(), 0.9, tail, cross, SpeedPolicy::Optimal).unwrap();

@@ -596,13 +596,18 @@ mod tests {
         }
     }
 
-    #[test]
-    fn height_varying_integrand_inverts_its_own_integral() {
-        // g(h) = 10 + h/1000: ∫_{a}^{b} g = 10(b − a) + (b² − a²)/2000.
+    /// The table of g(h) = 10 + h/1000, two altitudes a = 123 m < b = 2345 m and the distance
+    /// between them, ∫_{a}^{b} g = 10(b − a) + (b² − a²)/2000.
+    fn rising_table() -> (GlideTable, f64, f64, f64) {
         let t = GlideTable::from_integrand(TableGrid::standard(), |_, h| Some(10.0 + h / 1000.0))
             .unwrap();
         let (a, b) = (123.0_f64, 2345.0_f64);
-        let d = 10.0 * (b - a) + (b * b - a * a) / 2000.0;
+        (t, a, b, 10.0 * (b - a) + (b * b - a * a) / 2000.0)
+    }
+
+    #[test]
+    fn height_varying_integrand_inverts_its_own_integral() {
+        let (t, a, b, d) = rising_table();
         assert!((t.distance_m(0.3, b, a).unwrap() - d).abs() < 0.5);
         assert!((t.start_alt_m(0.3, a, d).unwrap() - b).abs() < 0.05);
     }
@@ -738,11 +743,8 @@ mod tests {
 
     #[test]
     fn end_alt_inverts_distance_from_the_top() {
-        // g(h) = 10 + h/1000 again: from b = 2345 m the glide covering d lands at a = 123 m.
-        let t = GlideTable::from_integrand(TableGrid::standard(), |_, h| Some(10.0 + h / 1000.0))
-            .unwrap();
-        let (a, b) = (123.0_f64, 2345.0_f64);
-        let d = 10.0 * (b - a) + (b * b - a * a) / 2000.0;
+        // From b the glide covering d lands at a.
+        let (t, a, b, d) = rising_table();
         assert!((t.end_alt_m(0.3, b, d).unwrap() - a).abs() < 0.05);
         assert_eq!(t.end_alt_m(0.3, b, 0.0), Some(b));
         assert!(t.end_alt_m(0.3, b, 1e7).is_none());
