@@ -818,34 +818,22 @@ mod tests {
 
     #[test]
     fn spec_row6_isa_fig14() {
-        let pol = SpeedPolicy::BestGlide;
-        let isa = Atmosphere::Isa;
+        let at = |dpsi: f64, wind: &Wind| {
+            fig14(dpsi, wind, SpeedPolicy::BestGlide, Atmosphere::Isa)
+                .end
+                .position
+        };
         let calm = Wind::Calm;
-        assert_near(fig14(0.0, &calm, pol, isa).end.position, 0.0, 8660.0, 3.0);
-        assert_near(
-            fig14(FRAC_PI_2, &calm, pol, isa).end.position,
-            7861.0,
-            1342.0,
-            3.0,
-        );
-        let r180 = fig14(PI, &calm, pol, isa).end.position;
+        assert_near(at(0.0, &calm), 0.0, 8660.0, 3.0);
+        assert_near(at(FRAC_PI_2, &calm), 7861.0, 1342.0, 3.0);
+        let r180 = at(PI, &calm);
         assert_near(r180, 2657.0, -4396.0, 3.0);
         assert!((r180.norm() - 5136.0).abs() < 3.0);
         let wind = Wind::Constant(from_met(270f64.to_radians(), 10.0 * KT));
-        assert_near(fig14(0.0, &wind, pol, isa).end.position, 944.0, 8660.0, 3.0);
-        assert_near(
-            fig14(FRAC_PI_2, &wind, pol, isa).end.position,
-            8800.0,
-            1342.0,
-            3.0,
-        );
-        assert_near(
-            fig14(-FRAC_PI_2, &wind, pol, isa).end.position,
-            -6922.0,
-            1342.0,
-            3.0,
-        );
-        let r180 = fig14(PI, &wind, pol, isa).end.position;
+        assert_near(at(0.0, &wind), 944.0, 8660.0, 3.0);
+        assert_near(at(FRAC_PI_2, &wind), 8800.0, 1342.0, 3.0);
+        assert_near(at(-FRAC_PI_2, &wind), -6922.0, 1342.0, 3.0);
+        let r180 = at(PI, &wind);
         assert_near(r180, 3591.0, -4396.0, 3.0);
         assert!((r180.norm() - 5676.0).abs() < 3.0);
     }
