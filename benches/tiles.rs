@@ -118,6 +118,7 @@ fn bench_reach(c: &mut Criterion) {
         },
         delay_s: 0.0,
         circuit_bank_rad: 45f64.to_radians(),
+        circuit_speeds: Default::default(),
         margins: Margins::default(),
     };
     let t = table(&descent);

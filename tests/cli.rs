@@ -184,6 +184,84 @@ fn circuit_bank_outside_the_valid_range_names_it() {
 }
 
 #[test]
+fn the_circuit_is_flown_at_the_configured_speeds_and_echoes_them() {
+    // Paper model (σ = 1): legs at 52 m/s EAS give the final leg Y2 = 152.4·V/Vs(V) with the
+    // C182's Vs(V) = A V³ + B/V (A = 1.758145e-5, B = 79.5104), 1980.64 m; turns at the
+    // constant-lift 52·2^{1/4} m/s, radius V²/(g tan 45°) (method §14.16, eq 92).
+    let circuit = |extra: &[&str]| -> Vec<String> {
+        let mut args: Vec<String> = [
+            "circuit",
+            "--aircraft",
+            "c182",
+            "--model",
+            "paper",
+            "--sites",
+            &data("sites/ema.csv"),
+            "--site",
+            "EGNX-09-27",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args
+    };
+    let doc = run_json(&circuit(&["--glide-eas-mps", "52"]));
+    let y2 = 152.4 * 52.0 / (1.758145e-5 * 52f64.powi(3) + 79.5104 / 52.0);
+    let final_leg = doc["final_leg_m"].as_f64().unwrap();
+    assert!((final_leg - y2).abs() < 0.01, "{final_leg} vs {y2}");
+    assert_eq!(doc["glide_eas_mps"], 52.0);
+    let turn = doc["turn_eas_mps"].as_f64().unwrap();
+    assert!((turn - 52.0 * 2f64.powf(0.25)).abs() < 1e-9, "{turn}");
+    let radius = doc["radius_m"].as_f64().unwrap();
+    assert!((radius - turn * turn / 9.80665).abs() < 1e-6, "{radius}");
+    // Without configured speeds: the paper's best-glide circuit, no speeds echoed.
+    let paper = run_json(&circuit(&[]));
+    assert!((paper["final_leg_m"].as_f64().unwrap() - 2038.1).abs() < 0.1);
+    assert!(paper.get("glide_eas_mps").is_none());
+    let geo = run_json(&circuit(&["--turn-eas-kt", "110", "--format", "geojson"]));
+    let props = &geo["features"][0]["properties"];
+    assert!((props["turn_eas_mps"].as_f64().unwrap() - 110.0 * 1852.0 / 3600.0).abs() < 1e-9);
+    // A turn speed alone keeps the legs at best glide, V_io = 46.115 m/s (method §3).
+    assert!((props["glide_eas_mps"].as_f64().unwrap() - 46.115).abs() < 0.001);
+    assert_usage(
+        &circuit(&["--turn-eas-mps", "35"]),
+        &[
+            "--turn-eas-mps 35",
+            "[36.0, 90.0] m/s EAS for c182 at 45.0° bank",
+        ],
+    );
+    assert_usage(
+        &circuit(&["--glide-eas-mps", "100"]),
+        &["--glide-eas-mps 100", "[30.3, 90.0] m/s EAS for c182"],
+    );
+    // At 55 m/s every constant-lift circuit turn loses more than a base leg leaves (least at
+    // 45°: Δh90 = π V² γ/(g sin 2φ) = 77.0 m > 76.2 m).
+    assert_usage(
+        &circuit(&["--glide-eas-mps", "55"]),
+        &[
+            "--circuit-bank",
+            "no circuit bank",
+            "with legs at 55.0 m/s EAS",
+        ],
+    );
+    // A turn speed is checked at the circuit bank, whose stall floor grows by √(sec φ).
+    assert_usage(
+        &circuit(&["--turn-eas-mps", "40", "--circuit-bank", "60"]),
+        &["--turn-eas-mps 40", "at 60.0° bank"],
+    );
+    // Turns at 40 m/s lose over 76.2 m per 90° below 15.3°: the range at those speeds is named.
+    assert_usage(
+        &circuit(&["--turn-eas-mps", "40", "--circuit-bank", "15"]),
+        &[
+            "--circuit-bank 15",
+            "15.3°–55.1°",
+            "with legs at 46.1 m/s EAS and turns at 40.0 m/s EAS",
+        ],
+    );
+}
+
+#[test]
 fn footprint_json_and_geojson_are_well_formed() {
     let args = footprint_with("--wind", "270/10kt");
     let doc = run_json(&args);

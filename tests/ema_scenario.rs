@@ -73,6 +73,7 @@ fn scenario_delayed(
         },
         delay_s,
         circuit_bank_rad: bank_deg.to_radians(),
+        circuit_speeds: Default::default(),
         margins: Margins::default(),
     };
     let options = landing_options(runways.iter().enumerate(), &frame);

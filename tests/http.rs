@@ -1217,7 +1217,16 @@ fn a_configured_glide_speed_has_its_own_table_and_schedule() {
     let (s, _, _) = strips_server(&dir);
     let q = "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30&aircraft=c182&limit=100";
     let default = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
-    let fixed_q = format!("{q}&glide_eas_mps=55");
+    // At 52 m/s the constant-lift circuit at 45° still has a base leg; at 55 m/s it has not
+    // (method §14.16, eq 92), which is a 422 naming the circuit bank and the speeds.
+    let p = get_url(&s.url(&format!("/v1/reach?{q}&glide_eas_mps=55"))).problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "circuit_bank_deg", "{p}");
+    let reason = p["invalid_params"][0]["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("no circuit bank") && reason.contains("with legs at 55.0 m/s EAS"),
+        "{reason}"
+    );
+    let fixed_q = format!("{q}&glide_eas_mps=52");
     let table = get_url(&s.url(&format!("/v1/reach?{fixed_q}"))).json();
     let exact = get_url(&s.url(&format!("/v1/reach?{fixed_q}&exact=true"))).json();
     assert_eq!(
@@ -1225,7 +1234,7 @@ fn a_configured_glide_speed_has_its_own_table_and_schedule() {
         ("table".into(), "exact".into())
     );
     assert_eq!(table["query"]["glide_policy"], "fixed");
-    assert_eq!(table["query"]["glide_eas_mps"], 55.0);
+    assert_eq!(table["query"]["glide_eas_mps"], 52.0);
     assert_eq!(default["query"]["glide_policy"], "speed_to_fly");
     let sites = |v: &Value| v["sites"].as_array().unwrap().clone();
     let mut compared = 0;
@@ -1243,17 +1252,19 @@ fn a_configured_glide_speed_has_its_own_table_and_schedule() {
             "{ht} vs exact {he}"
         );
         for v in [t, e] {
-            assert_eq!(v["schedule"]["leg_start_eas_mps"], 55.0, "{v}");
-            assert_eq!(v["schedule"]["leg_end_eas_mps"], 55.0, "{v}");
+            assert_eq!(v["schedule"]["leg_start_eas_mps"], 52.0, "{v}");
+            assert_eq!(v["schedule"]["leg_end_eas_mps"], 52.0, "{v}");
             assert_eq!(v["schedule"]["leg_holds"], "track");
         }
-        // 55 m/s is faster than best glide (46.1 m/s): every site needs more height.
-        let d = sites(&default)
-            .into_iter()
-            .find(|d| {
-                d["site_id"] == e["site_id"] && d["landing_heading_deg"] == e["landing_heading_deg"]
-            })
-            .unwrap();
+        // 52 m/s is faster than best glide (46.1 m/s): every site needs more height. (At 52 m/s
+        // no 45° circuit fits in the air 300 m above the aircraft, so the join-offset bound is
+        // the 10 km fallback and the answer also lists farther, unreachable options.)
+        let Some(d) = sites(&default).into_iter().find(|d| {
+            d["site_id"] == e["site_id"] && d["landing_heading_deg"] == e["landing_heading_deg"]
+        }) else {
+            assert_eq!(e["reachable"], false, "{e}");
+            continue;
+        };
         assert!(he > d["required_height_m"].as_f64().unwrap(), "{e} vs {d}");
         compared += 1;
     }
@@ -1303,6 +1314,7 @@ fn assert_pruning_keeps_every_reachable_option(
         },
         delay_s: 0.0,
         circuit_bank_rad: aircraft.default_bank_rad,
+        circuit_speeds: Default::default(),
         margins: Margins::default(),
     };
     let reference = reach(descent, &query, &options).unwrap();

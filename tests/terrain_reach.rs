@@ -94,6 +94,7 @@ fn query(alt_m: f64, heading_deg: f64) -> ReachQuery {
         },
         delay_s: 3.0,
         circuit_bank_rad: 45f64.to_radians(),
+        circuit_speeds: Default::default(),
         margins: Margins::default(),
     }
 }

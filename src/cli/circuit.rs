@@ -6,13 +6,15 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
 
-use super::flight_args::AircraftArgs;
+use super::flight_args::{field_error, AircraftArgs, SpeedArgs};
 use super::reach::{circuit_bank_rad, sites_file};
 use super::CliError;
 use crate::catalogue::landing::landing_options;
 use crate::flight::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, KeyPoint};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
+use crate::flight::Speeds;
 use crate::geodesy::{LatLon, LocalFrame};
+use crate::situation;
 
 /// Output format of `circuit`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -38,6 +40,10 @@ pub struct CircuitArgs {
     /// Circuit bank (degrees; default: the profile's default bank).
     #[arg(long, allow_hyphen_values = true)]
     pub circuit_bank: Option<f64>,
+    /// The circuit's airspeeds: legs at the glide speed (default: the profile's [speeds]
+    /// glide_eas_mps, else best glide), turns at the turn speed (default: constant lift).
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
     /// json or geojson.
     #[arg(long, value_enum, default_value_t = CircuitFormat::Json)]
     pub format: CircuitFormat,
@@ -61,7 +67,17 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
             ))
         })?;
     let sites = [site];
-    let bank = circuit_bank_rad(args.circuit_bank, &aircraft, atmosphere, &sites)?;
+    let speed_flags = args.speeds.mps()?;
+    let flag_bank_rad = args
+        .circuit_bank
+        .map_or(aircraft.default_bank_rad, f64::to_radians);
+    let speeds = situation::circuit_speeds(speed_flags, &aircraft, flag_bank_rad).map_err(|e| {
+        match e.0.first() {
+            Some(f) => field_error(f, args.speeds.in_knots(f.field)),
+            None => CliError::usage(e.to_string()),
+        }
+    })?;
+    let bank = circuit_bank_rad(args.circuit_bank, &aircraft, atmosphere, &sites, &speeds)?;
     let site = &sites[0];
     let frame = LocalFrame::new(site.ends[0].position);
     let options = landing_options([(0, site)], &frame);
@@ -71,10 +87,12 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
             site.id
         )));
     };
-    let best = aircraft.polar.best_glide();
     let sigma = atmosphere.sigma(elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
-    let circuit = Circuit::at_bank(best.v_eas_mps, best.glide_ratio, sigma, bank)
+    let circuit = Circuit::flown(&aircraft.polar, &speeds, sigma, bank)
         .map_err(|e| CliError::usage(format!("--circuit-bank: {e}")))?;
+    // Echoed when any speed is configured; without, the paper's best-glide circuit as before.
+    let speeds_echo =
+        (speeds != Speeds::default()).then(|| speeds.circuit_eas_mps(&aircraft.polar, bank));
     let dir_name = |d| match d {
         CircuitDirection::Clockwise => "clockwise",
         CircuitDirection::Anticlockwise => "anticlockwise",
@@ -125,14 +143,16 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
                     })
                 })
                 .collect();
-            json!({
+            let mut doc = json!({
                 "site_id": site.id,
                 "radius_m": circuit.radius_m(),
                 "turn_height_loss_90_m": circuit.dh90_m(),
                 "base_leg_m": circuit.base_leg_m(),
                 "final_leg_m": circuit.final_leg_m(),
                 "circuits": list,
-            })
+            });
+            with_speeds(&mut doc, speeds_echo);
+            doc
         }
         CircuitFormat::Geojson => {
             let features: Vec<Value> = circuits
@@ -144,14 +164,16 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
                         .chain(std::iter::once(iap))
                         .map(|ll| [ll.lon_deg, ll.lat_deg])
                         .collect();
+                    let mut properties = json!({
+                        "site_id": site.id,
+                        "landing_heading_deg": heading_deg,
+                        "circuit": dir_name(*dir),
+                    });
+                    with_speeds(&mut properties, speeds_echo);
                     json!({
                         "type": "Feature",
                         "geometry": { "type": "LineString", "coordinates": coords },
-                        "properties": {
-                            "site_id": site.id,
-                            "landing_heading_deg": heading_deg,
-                            "circuit": dir_name(*dir),
-                        },
+                        "properties": properties,
                     })
                 })
                 .collect();
@@ -161,4 +183,12 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Other(e.into()))?;
     println!("{text}");
     Ok(())
+}
+
+/// Add the circuit's airspeeds `(glide, turn)` (m/s EAS), if configured, to the object `doc`.
+fn with_speeds(doc: &mut Value, speeds: Option<(f64, f64)>) {
+    if let (Some(map), Some((glide, turn))) = (doc.as_object_mut(), speeds) {
+        map.insert("glide_eas_mps".into(), json!(glide));
+        map.insert("turn_eas_mps".into(), json!(turn));
+    }
 }

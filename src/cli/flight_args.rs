@@ -14,7 +14,9 @@ use super::CliError;
 use crate::aircraft::{self, Aircraft};
 use crate::flight::numeric::units::KT_MPS;
 use crate::situation::wind::WindInput;
-use crate::situation::{self, BothUnits, Field, Model, Notation, RawSituation, Situation, FT_M};
+use crate::situation::{
+    self, BothUnits, Field, FieldError, Model, Notation, RawSituation, Situation, FT_M,
+};
 use serde_json::{json, Value};
 
 /// The aircraft and how it flies.
@@ -70,6 +72,17 @@ pub struct FlightArgs {
     /// glide speeds cost or return height. Default: the speed to fly on the present heading.
     #[arg(long, allow_hyphen_values = true)]
     pub eas_mps: Option<f64>,
+    /// The configured glide and turn speeds.
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
+    /// --eas-mps in knots.
+    #[arg(long, allow_hyphen_values = true)]
+    pub eas_kt: Option<f64>,
+}
+
+/// The configured airspeeds, for the flight subcommands and `circuit` alike.
+#[derive(Debug, Clone, Args)]
+pub struct SpeedArgs {
     /// Fly every straight leg at this EAS (m/s), e.g. an autopilot's glide airspeed. Default:
     /// the profile's [speeds] glide_eas_mps, else the speed to fly.
     #[arg(long, allow_hyphen_values = true)]
@@ -77,15 +90,42 @@ pub struct FlightArgs {
     /// Fly every turn at this EAS (m/s). Default: the glide speed × √(sec bank) (constant lift).
     #[arg(long, allow_hyphen_values = true)]
     pub turn_eas_mps: Option<f64>,
-    /// --eas-mps in knots.
-    #[arg(long, allow_hyphen_values = true)]
-    pub eas_kt: Option<f64>,
     /// --glide-eas-mps in knots.
     #[arg(long, allow_hyphen_values = true)]
     pub glide_eas_kt: Option<f64>,
     /// --turn-eas-mps in knots.
     #[arg(long, allow_hyphen_values = true)]
     pub turn_eas_kt: Option<f64>,
+}
+
+impl SpeedArgs {
+    /// The glide and turn speeds in m/s EAS (each given in at most one unit).
+    pub fn mps(&self) -> Result<(Option<f64>, Option<f64>), CliError> {
+        let mps = |si, si_v, kt, kt_v| situation::one_unit((si, si_v), (kt, kt_v), KT_MPS);
+        Ok((
+            mps(
+                "--glide-eas-mps",
+                self.glide_eas_mps,
+                "--glide-eas-kt",
+                self.glide_eas_kt,
+            )?,
+            mps(
+                "--turn-eas-mps",
+                self.turn_eas_mps,
+                "--turn-eas-kt",
+                self.turn_eas_kt,
+            )?,
+        ))
+    }
+
+    /// Whether `field`, a speed, was given in knots (for naming the flag of its error).
+    pub fn in_knots(&self, field: Field) -> bool {
+        match field {
+            Field::GlideEas => self.glide_eas_kt.is_some(),
+            Field::TurnEas => self.turn_eas_kt.is_some(),
+            _ => false,
+        }
+    }
 }
 
 /// Check that `value` is finite and within `[lo, hi]`, naming `flag` otherwise.
@@ -129,6 +169,16 @@ fn flag(field: Field, other_unit: bool) -> &'static str {
     }
 }
 
+/// A field's error as the one-line usage error naming its flag (`other_unit`: the flag in feet
+/// or knots).
+pub fn field_error(f: &FieldError, other_unit: bool) -> CliError {
+    CliError::usage(format!(
+        "{} {}",
+        flag(f.field, other_unit),
+        f.reason(Notation::Brackets)
+    ))
+}
+
 impl From<BothUnits> for CliError {
     fn from(e: BothUnits) -> Self {
         CliError::usage(e.to_string())
@@ -144,7 +194,7 @@ impl FlightArgs {
             (None, Some(path)) => read_wind_profile(path)?,
             (None, None) => WindInput::Calm,
         };
-        let mps = |si, si_v, kt, kt_v| situation::one_unit((si, si_v), (kt, kt_v), KT_MPS);
+        let (glide_eas_mps, turn_eas_mps) = self.speeds.mps()?;
         let alt_m = situation::one_unit(("--alt", self.alt), ("--alt-ft", self.alt_ft), FT_M)?
             .ok_or_else(|| CliError::usage("--alt (m AMSL) or --alt-ft is required"))?;
         let raw = RawSituation {
@@ -157,19 +207,13 @@ impl FlightArgs {
             roll_rate_deg_s: self.roll_rate,
             delay_s: Some(self.delay_s),
             model: Some(self.aircraft.model),
-            eas_mps: mps("--eas-mps", self.eas_mps, "--eas-kt", self.eas_kt)?,
-            glide_eas_mps: mps(
-                "--glide-eas-mps",
-                self.glide_eas_mps,
-                "--glide-eas-kt",
-                self.glide_eas_kt,
+            eas_mps: situation::one_unit(
+                ("--eas-mps", self.eas_mps),
+                ("--eas-kt", self.eas_kt),
+                KT_MPS,
             )?,
-            turn_eas_mps: mps(
-                "--turn-eas-mps",
-                self.turn_eas_mps,
-                "--turn-eas-kt",
-                self.turn_eas_kt,
-            )?,
+            glide_eas_mps,
+            turn_eas_mps,
         };
         // The first failed field, named by the flag given (one line, as every usage error).
         situation::build(raw, aircraft).map_err(|e| match e.0.first() {
@@ -177,15 +221,9 @@ impl FlightArgs {
                 let other_unit = match f.field {
                     Field::Alt => self.alt_ft.is_some(),
                     Field::Eas => self.eas_kt.is_some(),
-                    Field::GlideEas => self.glide_eas_kt.is_some(),
-                    Field::TurnEas => self.turn_eas_kt.is_some(),
-                    _ => false,
+                    field => self.speeds.in_knots(field),
                 };
-                CliError::usage(format!(
-                    "{} {}",
-                    flag(f.field, other_unit),
-                    f.reason(Notation::Brackets)
-                ))
+                field_error(f, other_unit)
             }
             None => CliError::usage(e.to_string()),
         })

@@ -15,12 +15,13 @@ use crate::catalogue::import::sites_file;
 use crate::catalogue::landing::{landing_options, LandingFacts};
 use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
-use crate::flight::manoeuvre::circuit::bank_range;
+use crate::flight::manoeuvre::circuit::flown_bank_range;
 use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
+use crate::flight::Speeds;
 use crate::qgc_plan::{plan, RallyPoint};
 use crate::situation::answer::ReachSite;
-use crate::situation::Situation;
+use crate::situation::{circuit_speeds_note, Situation};
 use crate::terrain::DemGrid;
 
 /// Output format of `reach`.
@@ -79,26 +80,28 @@ pub fn sites_file(path: &Path) -> Result<Vec<Site>, CliError> {
     sites_file::load(path).map_err(|e| CliError::usage(format!("--sites: {e}")))
 }
 
-/// Check `--circuit-bank` against every site's valid range (method §10), naming the range.
+/// Check `--circuit-bank` (default: the aircraft's bank, degrees) against every site's valid
+/// range at the configured `speeds` (method §10; §14.16, eq 92), naming the range.
 pub fn circuit_bank_rad(
     flag_deg: Option<f64>,
     aircraft: &Aircraft,
     atmosphere: Atmosphere,
     sites: &[Site],
+    speeds: &Speeds,
 ) -> Result<f64, CliError> {
     let bank_deg = flag_deg.unwrap_or(aircraft.default_bank_rad.to_degrees());
-    let best = aircraft.polar.best_glide();
+    let at_speeds = circuit_speeds_note(speeds, &aircraft.polar, bank_deg.to_radians());
     for s in sites {
         let Some(elevation_m) = s.elevation_m() else {
             continue;
         };
         let sigma = atmosphere.sigma(elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
-        let (lo, hi) = bank_range(best.v_eas_mps, best.glide_ratio, sigma)
-            .map_err(|e| CliError::usage(format!("--circuit-bank: {e}")))?;
+        let (lo, hi) = flown_bank_range(&aircraft.polar, speeds, sigma)
+            .map_err(|e| CliError::usage(format!("--circuit-bank: {e}{at_speeds}")))?;
         let (lo, hi) = (lo.to_degrees(), hi.to_degrees());
         if !(bank_deg.is_finite() && bank_deg >= lo - 1e-9 && bank_deg <= hi + 1e-9) {
             return Err(CliError::usage(format!(
-                "--circuit-bank {bank_deg} is outside the valid range {lo:.1}°–{hi:.1}° for {} at {} ({elevation_m} m)",
+                "--circuit-bank {bank_deg} is outside the valid range {lo:.1}°–{hi:.1}° for {} at {} ({elevation_m} m){at_speeds}",
                 aircraft.id, s.id
             )));
         }
@@ -132,6 +135,7 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
         &flight.aircraft,
         flight.descent.atmosphere,
         &sites,
+        &flight.speeds,
     )?;
     let options = landing_options(sites.iter().enumerate(), &flight.frame);
     if options.is_empty() {
@@ -143,6 +147,7 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
         start: flight.start,
         delay_s: flight.delay_s,
         circuit_bank_rad: bank,
+        circuit_speeds: flight.speeds,
         margins,
     };
     let mut results =

@@ -23,7 +23,7 @@ use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::{AppState, Catalogue};
 use crate::catalogue::landing::site_options;
 use crate::catalogue::SiteFilter;
-use crate::flight::manoeuvre::circuit::{bank_range, FINAL_JOIN_HEIGHT_M};
+use crate::flight::manoeuvre::circuit::{flown_bank_range, FINAL_JOIN_HEIGHT_M};
 use crate::flight::numeric::stop::Stop;
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::rank::best_k;
@@ -40,6 +40,7 @@ use crate::http::input::flight_query::GlidesKey;
 use crate::qgc_plan::RallyPoint;
 use crate::rounding;
 use crate::situation::answer::ReachSite;
+use crate::situation::circuit_speeds_note;
 use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
 use axum::http::header;
@@ -287,11 +288,10 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         .circuit_bank_deg
         .unwrap_or(f.aircraft.default_bank_rad.to_degrees());
     let bank_rad = bank_deg.to_radians();
-    let best = f.aircraft.polar.best_glide();
     // The largest circuit a reachable site can have: σ at the aircraft's altitude + 300 m.
     let offset_m = join_offset_bound_m(
-        best.v_eas_mps,
-        best.glide_ratio,
+        &f.aircraft.polar,
+        &f.speeds,
         f.descent
             .atmosphere
             .sigma(f.start.alt_m + CIRCUIT_SIGMA_HEIGHT_M),
@@ -320,6 +320,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
     // keeps its site's distance, to be handed on nearest first as the catalogue orders them.
     let mut options: Vec<(f64, (LandingOption, f64))> = Vec::new();
     let (mut bank_lo, mut bank_hi) = (0.0_f64, f64::INFINITY);
+    let mut no_circuit = None;
     for h in catalogue
         .index
         .walk_within_radius(centre, radius_m, SiteFilter::default())
@@ -343,8 +344,12 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
             continue;
         }
         let sigma = f.descent.atmosphere.sigma(z + CIRCUIT_SIGMA_HEIGHT_M);
-        let Ok((lo, hi)) = bank_range(best.v_eas_mps, best.glide_ratio, sigma) else {
-            continue;
+        let (lo, hi) = match flown_bank_range(&f.aircraft.polar, &f.speeds, sigma) {
+            Ok(range) => range,
+            Err(e) => {
+                no_circuit.get_or_insert(e);
+                continue;
+            }
         };
         for option in site_options(h.index, h.site, &f.frame) {
             options.push((h.distance_m, (option, excess_bound_m)));
@@ -360,12 +365,21 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
     }
     options.sort_by(|a, b| a.0.total_cmp(&b.0));
     let options: Vec<(LandingOption, f64)> = options.into_iter().map(|(_, o)| o).collect();
+    let at_speeds = circuit_speeds_note(&f.speeds, &f.aircraft.polar, bank_rad);
+    // At configured speeds no circuit may fit at all (its turns losing more than a base leg
+    // leaves): said, rather than an empty answer.
+    if let (true, Some(e), false) = (options.is_empty(), no_circuit, at_speeds.is_empty()) {
+        return Err(ApiError::Unprocessable(vec![InvalidParam::new(
+            "circuit_bank_deg",
+            format!("{bank_deg:.1}: {e}{at_speeds}"),
+        )]));
+    }
     let bank_ok = (bank_lo.to_degrees() - 1e-9..=bank_hi.to_degrees() + 1e-9).contains(&bank_deg);
     if !options.is_empty() && !bank_ok {
         return Err(ApiError::Unprocessable(vec![InvalidParam::new(
             "circuit_bank_deg",
             format!(
-                "{bank_deg:.1} is outside the range valid for {} at every candidate site: {:.1} ..= {:.1} degrees",
+                "{bank_deg:.1} is outside the range valid for {} at every candidate site: {:.1} ..= {:.1} degrees{at_speeds}",
                 f.aircraft.id,
                 bank_lo.to_degrees(),
                 bank_hi.to_degrees()
@@ -376,6 +390,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         start: f.start,
         delay_s: f.delay_s,
         circuit_bank_rad: bank_rad,
+        circuit_speeds: f.speeds,
         margins: p.margins,
     };
     let cost_us = options.len() as u64 * option_us;

@@ -24,7 +24,7 @@ use crate::aircraft::Aircraft;
 use crate::flight::aero::speed_to_fly::MAX_WIND_FRACTION;
 use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::numeric::units::KT_MPS;
-use crate::flight::{Physics, SpeedPolicy, Speeds, SpeedsError, TurnModel, Vec2};
+use crate::flight::{Physics, Polar, SpeedPolicy, Speeds, SpeedsError, TurnModel, Vec2};
 use crate::geodesy::{LatLon, LocalFrame};
 
 /// Lowest accepted aircraft altitude (m AMSL).
@@ -340,6 +340,8 @@ pub struct Situation {
     pub model: Model,
     /// How it descends.
     pub descent: Descent,
+    /// The configured airspeeds the descent flies (and its landing circuit, method §14.16).
+    pub speeds: Speeds,
     /// The start state, at the origin of `frame`.
     pub start: State,
     /// Local east/north frame centred on the aircraft.
@@ -420,28 +422,12 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
             })
         }
     };
-    let speeds = Speeds {
-        glide_eas_mps: raw.glide_eas_mps.or(aircraft.glide_eas_mps),
-        turn_eas_mps: raw.turn_eas_mps,
-    };
-    let units = format!("m/s EAS for {}", aircraft.id);
-    if let Err(SpeedsError::Glide { value, lo, hi }) = speeds.check_glide(&aircraft.polar) {
-        let allowed = Interval::closed(lo, hi).with(Some(1), units.clone());
-        checked(&mut errors, Field::GlideEas, value, allowed);
-    }
-    if let Some(bank) = bank_rad {
-        if let Err(SpeedsError::Turn {
-            value,
-            bank_deg,
-            lo,
-            hi,
-        }) = speeds.check_turn(&aircraft.polar, bank)
-        {
-            let allowed =
-                Interval::closed(lo, hi).with(Some(1), format!("{units} at {bank_deg:.1}° bank"));
-            checked(&mut errors, Field::TurnEas, value, allowed);
-        }
-    }
+    let speeds = checked_speeds(
+        &mut errors,
+        (raw.glide_eas_mps, raw.turn_eas_mps),
+        &aircraft,
+        bank_rad,
+    );
     let max_wind_mps = raw.wind.max_speed_mps();
     let limit_mps = MAX_WIND_FRACTION * aircraft.polar.best_glide().v_eas_mps;
     if max_wind_mps >= limit_mps {
@@ -548,12 +534,88 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
         aircraft,
         model,
         descent,
+        speeds,
         start,
         frame: LocalFrame::new(LatLon::new(lat, lon)),
         delay_s,
         max_wind_mps,
         echo,
     })
+}
+
+/// The configured airspeeds `(glide, turn)` (m/s EAS) for `aircraft` — the glide speed
+/// defaulting to its profile's `[speeds] glide_eas_mps` — each checked against the polar's
+/// range (method §14.16), the turn speed at `bank_rad` (none: unchecked); a failure is pushed
+/// onto `errors` naming the field and the range.
+fn checked_speeds(
+    errors: &mut Vec<FieldError>,
+    (glide, turn): (Option<f64>, Option<f64>),
+    aircraft: &Aircraft,
+    bank_rad: Option<f64>,
+) -> Speeds {
+    let speeds = Speeds {
+        glide_eas_mps: glide.or(aircraft.glide_eas_mps),
+        turn_eas_mps: turn,
+    };
+    let glide = speeds.check_glide(&aircraft.polar);
+    let turn = bank_rad.map_or(Ok(()), |bank| speeds.check_turn(&aircraft.polar, bank));
+    for e in [glide, turn].into_iter().filter_map(Result::err) {
+        errors.push(speed_error(e, &aircraft.id));
+    }
+    speeds
+}
+
+/// A configured airspeed outside the polar's range as the field's error, the range in m/s EAS
+/// for `aircraft_id` (at the turn's bank for a turn speed).
+pub fn speed_error(e: SpeedsError, aircraft_id: &str) -> FieldError {
+    let units = format!("m/s EAS for {aircraft_id}");
+    let (field, value, allowed) = match e {
+        SpeedsError::Glide { value, lo, hi } => (
+            Field::GlideEas,
+            value,
+            Interval::closed(lo, hi).with(Some(1), units),
+        ),
+        SpeedsError::Turn {
+            value,
+            bank_deg,
+            lo,
+            hi,
+        } => (
+            Field::TurnEas,
+            value,
+            Interval::closed(lo, hi).with(Some(1), format!("{units} at {bank_deg:.1}° bank")),
+        ),
+    };
+    FieldError {
+        field,
+        problem: Problem::OutOfRange { value, allowed },
+    }
+}
+
+/// The circuit's configured airspeeds `(glide, turn)` (m/s EAS; `reachmap circuit`), validated
+/// as [`build`] validates a flight's, the turn speed at the circuit bank `bank_rad`.
+pub fn circuit_speeds(
+    speeds: (Option<f64>, Option<f64>),
+    aircraft: &Aircraft,
+    bank_rad: f64,
+) -> Result<Speeds, SituationError> {
+    let mut errors = Vec::new();
+    let checked = checked_speeds(&mut errors, speeds, aircraft, Some(bank_rad));
+    if errors.is_empty() {
+        Ok(checked)
+    } else {
+        Err(SituationError(errors))
+    }
+}
+
+/// The circuit's airspeeds at `bank_rad` for an error message, `" with legs at … and turns at
+/// … m/s EAS"` (method §14.16, eq 92); empty when none is configured (the paper's circuit).
+pub fn circuit_speeds_note(speeds: &Speeds, polar: &Polar, bank_rad: f64) -> String {
+    if *speeds == Speeds::default() {
+        return String::new();
+    }
+    let (glide, turn) = speeds.circuit_eas_mps(polar, bank_rad);
+    format!(" with legs at {glide:.1} m/s EAS and turns at {turn:.1} m/s EAS")
 }
 
 /// The name a straight-leg policy is echoed by.

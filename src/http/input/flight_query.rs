@@ -10,6 +10,7 @@ use crate::aircraft::Aircraft;
 use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::numeric::units::KT_MPS;
 use crate::flight::reach::bounds::RangeBound;
+use crate::flight::Speeds;
 use crate::geodesy::LocalFrame;
 use crate::http::glide_tables::{SigmaKey, TableKey, WindKey};
 use crate::http::input::wind_case::WindKnotDto;
@@ -217,6 +218,8 @@ pub struct FlightQuery {
     pub aircraft: Arc<Aircraft>,
     /// How it descends.
     pub descent: Descent,
+    /// The configured airspeeds the descent and its landing circuits fly (method §14.16).
+    pub speeds: Speeds,
     /// Start state, at the origin of `frame`.
     pub start: State,
     /// Local east/north frame centred on the aircraft.
@@ -507,6 +510,7 @@ impl FlightQuery {
             model: s.model,
             aircraft: s.aircraft,
             descent: s.descent,
+            speeds: s.speeds,
             start: s.start,
             frame: s.frame,
             delay_s: s.delay_s,

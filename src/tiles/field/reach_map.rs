@@ -26,6 +26,7 @@ use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
 use crate::flight::terrain::ClearanceError;
+use crate::flight::Speeds;
 use crate::flight::Vec2;
 use crate::flight::Wind;
 use crate::geodesy::{LatLon, LocalFrame};
@@ -165,8 +166,8 @@ impl ReachMap {
         // No site whose circuit joins below the cap has its circuit in thinner air than σ at
         // cap + 300 m, and circuits grow as 1/σ.
         let join_offset_m = join_offset_bound_m(
-            best.v_eas_mps,
-            best.glide_ratio,
+            &descent.polar,
+            &Speeds::default(),
             sigma(cap_alt_m + CIRCUIT_SIGMA_HEIGHT_M),
             descent.turn_model.bank_rad,
         );

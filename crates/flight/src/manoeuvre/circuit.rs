@@ -9,6 +9,9 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
+use crate::aero::polar::Polar;
+use crate::manoeuvre::speeds::{Speeds, SpeedsError};
+use crate::manoeuvre::turn::MAX_BANK_RAD;
 use crate::numeric::units::G0;
 use crate::Vec2;
 
@@ -139,6 +142,23 @@ pub enum CircuitError {
     /// No bank at all keeps the base leg non-negative (a very poor glider).
     #[error("no circuit bank gives a non-negative base leg for this aircraft (90° turn loses more than 76.2 m at every bank)")]
     NoValidBank,
+    /// At the configured airspeeds a 90° circuit turn loses more than 76.2 m, so the base leg
+    /// would be negative (method §14.16, eq 92).
+    #[error(
+        "at {turn_eas_mps:.1} m/s EAS and {bank_deg:.1}° bank a 90° circuit turn loses {dh90_m:.1} m, more than the 76.2 m that leave a base leg",
+        bank_deg = bank_rad.to_degrees()
+    )]
+    TurnTooCostly {
+        /// The circuit's turn airspeed (m/s EAS).
+        turn_eas_mps: f64,
+        /// The circuit bank (rad).
+        bank_rad: f64,
+        /// The 90° turn's height loss (m).
+        dh90_m: f64,
+    },
+    /// A configured airspeed cannot be flown at the circuit bank (method §14.16).
+    #[error(transparent)]
+    Speed(#[from] SpeedsError),
     /// An input was not finite or out of its physical range.
     #[error("circuit input {name} = {value} must be finite and positive")]
     BadInput {
@@ -174,6 +194,51 @@ fn positive(name: &'static str, value: f64) -> Result<(), CircuitError> {
     } else {
         Err(CircuitError::BadInput { name, value })
     }
+}
+
+/// The valid circuit bank range `[φ_min, φ_max]` (rad) at the configured `speeds`: with none,
+/// [`bank_range`] at best glide; else the banks at which [`Circuit::flown`] leaves a base leg and
+/// the turn speed lies in the polar's range (method §14.16, eq 92), found on a 0.5° scan and
+/// bisected to 1e-9 rad at both ends. The scan keeps the first run of valid banks.
+pub fn flown_bank_range(
+    polar: &Polar,
+    speeds: &Speeds,
+    sigma: f64,
+) -> Result<(f64, f64), CircuitError> {
+    if *speeds == Speeds::default() {
+        let best = polar.best_glide();
+        return bank_range(best.v_eas_mps, best.glide_ratio, sigma);
+    }
+    positive("sigma", sigma)?;
+    let valid = |b: f64| Circuit::flown(polar, speeds, sigma, b).is_ok();
+    let step = 0.5f64.to_radians();
+    let count = (MAX_BANK_RAD / step).round() as usize;
+    let bank = |k: usize| (k as f64 * step).min(MAX_BANK_RAD);
+    let first = (1..=count)
+        .find(|&k| valid(bank(k)))
+        .ok_or(CircuitError::NoValidBank)?;
+    let last = (first..=count)
+        .take_while(|&k| valid(bank(k)))
+        .last()
+        .unwrap_or(first);
+    let edge = |mut ok: f64, mut bad: f64| {
+        while (ok - bad).abs() > 1e-9 {
+            let mid = 0.5 * (ok + bad);
+            if valid(mid) {
+                ok = mid;
+            } else {
+                bad = mid;
+            }
+        }
+        ok
+    };
+    let lo = edge(bank(first), bank(first - 1));
+    let hi = if last == count {
+        MAX_BANK_RAD
+    } else {
+        edge(bank(last), bank(last + 1))
+    };
+    Ok((lo, hi))
 }
 
 /// A circuit's shape: turn radius, 90° turn height loss and glide ratio, and the derived
@@ -227,6 +292,64 @@ impl Circuit {
         }
         let radius_m = v_io_eas_mps * v_io_eas_mps / (sigma * G0 * bank_rad.sin());
         let dh90_m = FRAC_PI_2 * radius_m / (glide_ratio * bank_rad.cos());
+        Circuit::new(radius_m, dh90_m, glide_ratio)
+    }
+
+    /// The circuit flown at the configured `speeds` (method §14.16, eq 92): with none set, the
+    /// paper's [`Circuit::at_bank`] at best glide; else [`Circuit::at_speeds`] at the airspeeds
+    /// of [`Speeds::circuit_eas_mps`] — the glide speed (else V_io) on the straight legs and the
+    /// turn speed at the circuit bank (else the glide speed's constant-lift V·√(sec φ)).
+    pub fn flown(
+        polar: &Polar,
+        speeds: &Speeds,
+        sigma: f64,
+        bank_rad: f64,
+    ) -> Result<Self, CircuitError> {
+        if *speeds == Speeds::default() {
+            let best = polar.best_glide();
+            return Circuit::at_bank(best.v_eas_mps, best.glide_ratio, sigma, bank_rad);
+        }
+        let (glide_eas_mps, turn_eas_mps) = speeds.circuit_eas_mps(polar, bank_rad);
+        Circuit::at_speeds(polar, glide_eas_mps, turn_eas_mps, sigma, bank_rad)
+    }
+
+    /// The circuit with straight legs at `glide_eas_mps` and turns at `turn_eas_mps` (both EAS)
+    /// at bank `bank_rad` in air of density ratio `sigma` (method §14.16, eq 92): G = V_g/Vs(V_g),
+    /// R = V_T²/(g tan φ) with V_T = V_t/√σ, Δh90 = (π/2) R Vs_T(V_T, sec φ)/V_T (the polar's turn
+    /// sink, its fitted correction included). Both speeds are checked against the polar's range
+    /// (the turn's at sec φ); a 90° turn losing more than 76.2 m is [`CircuitError::TurnTooCostly`].
+    pub fn at_speeds(
+        polar: &Polar,
+        glide_eas_mps: f64,
+        turn_eas_mps: f64,
+        sigma: f64,
+        bank_rad: f64,
+    ) -> Result<Self, CircuitError> {
+        positive("sigma", sigma)?;
+        if !(bank_rad.is_finite() && bank_rad > 0.0 && bank_rad <= MAX_BANK_RAD) {
+            return Err(CircuitError::BadInput {
+                name: "bank_rad",
+                value: bank_rad,
+            });
+        }
+        let speeds = Speeds {
+            glide_eas_mps: Some(glide_eas_mps),
+            turn_eas_mps: Some(turn_eas_mps),
+        };
+        speeds.check_glide(polar)?;
+        speeds.check_turn(polar, bank_rad)?;
+        let n = 1.0 / bank_rad.cos();
+        let v_tas_mps = turn_eas_mps / sigma.sqrt();
+        let radius_m = v_tas_mps * v_tas_mps / (G0 * bank_rad.tan());
+        let dh90_m = FRAC_PI_2 * radius_m * polar.sink_tas_mps(v_tas_mps, n, sigma) / v_tas_mps;
+        if dh90_m > MAX_DH90_M * (1.0 + 1e-12) {
+            return Err(CircuitError::TurnTooCostly {
+                turn_eas_mps,
+                bank_rad,
+                dh90_m,
+            });
+        }
+        let glide_ratio = glide_eas_mps / polar.sink_eas_mps(glide_eas_mps, 1.0);
         Circuit::new(radius_m, dh90_m, glide_ratio)
     }
 
@@ -342,6 +465,135 @@ mod tests {
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol
+    }
+
+    /// The paper's C182 polar coefficients (method §2, Table 2): Vs_E = A V³ + B n²/V.
+    const A: f64 = 1.758145e-5;
+    const B: f64 = 79.5104;
+
+    fn sink_eas(v: f64, n: f64) -> f64 {
+        A * v.powi(3) + B * n * n / v
+    }
+
+    #[test]
+    fn a_circuit_at_set_speeds_loses_the_closed_form_heights() {
+        // Glide 52 m/s, turn 58 m/s EAS at 45° bank, σ = 0.9 (method §14.16, eq 92): a straight
+        // leg of d metres at V loses d·Vs(V)/V, a 180° turn π r Vs_T/V_T, r = V_T²/(g tan φ).
+        let polar = crate::test_support::c182();
+        let (vg, vt, sigma, phi) = (52.0, 58.0, 0.9, 45f64.to_radians());
+        let c = Circuit::at_speeds(&polar, vg, vt, sigma, phi).unwrap();
+        let final_loss = c.final_leg_m() * sink_eas(vg, 1.0) / vg;
+        assert!(
+            (final_loss - FINAL_JOIN_HEIGHT_M).abs() < 1e-4,
+            "{final_loss}"
+        );
+        let v_tas = vt / sigma.sqrt();
+        let r = v_tas * v_tas / (9.80665 * phi.tan());
+        assert!((c.radius_m() - r).abs() < 1e-9 * r, "{}", c.radius_m());
+        let sink_tas = sink_eas(vt, 1.0 / phi.cos()) / sigma.sqrt();
+        let loss_180 = PI * r * sink_tas / v_tas;
+        assert!(
+            (2.0 * c.dh90_m() - loss_180).abs() < 1e-5,
+            "{} vs {loss_180}",
+            2.0 * c.dh90_m()
+        );
+        // The heights still close: EB1 → DH2 loses 2 Δh90 + L_b/G = 152.4 m.
+        let base_loss = c.base_leg_m() * sink_eas(vg, 1.0) / vg;
+        assert!((2.0 * c.dh90_m() + base_loss - FINAL_JOIN_HEIGHT_M).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_circuit_at_set_speeds_turns_as_the_turn_model_does() {
+        // The same 180° turn flown by the turn model at the same TAS loses 2 Δh90 (method §5).
+        use crate::manoeuvre::turn::{turn_at_tas, Side, TurnModel};
+        let polar = crate::test_support::c182();
+        let (vt, sigma, phi) = (58.0, 0.8, 45f64.to_radians());
+        let c = Circuit::at_speeds(&polar, 50.0, vt, sigma, phi).unwrap();
+        let t = turn_at_tas(
+            &polar,
+            &TurnModel::instant(phi),
+            sigma,
+            vt / sigma.sqrt(),
+            PI,
+            Side::Left,
+        )
+        .unwrap();
+        assert!((t.height_loss_m - 2.0 * c.dh90_m()).abs() < 1e-9, "{t:?}");
+        assert!((t.radius_m - c.radius_m()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_circuit_at_best_glide_speeds_is_the_papers() {
+        let polar = crate::test_support::c182();
+        let best = polar.best_glide();
+        let phi = 45f64.to_radians();
+        let paper = Circuit::at_bank(best.v_eas_mps, best.glide_ratio, 0.95, phi).unwrap();
+        assert_eq!(
+            Circuit::flown(&polar, &Speeds::default(), 0.95, phi),
+            Ok(paper)
+        );
+        // V_io set explicitly turns at V_io √(sec φ): the constant-C_L turn of eq 78.
+        let at_vio = Speeds {
+            glide_eas_mps: Some(best.v_eas_mps),
+            turn_eas_mps: None,
+        };
+        let c = Circuit::flown(&polar, &at_vio, 0.95, phi).unwrap();
+        for (a, b) in [
+            (c.radius_m(), paper.radius_m()),
+            (c.dh90_m(), paper.dh90_m()),
+            (c.final_leg_m(), paper.final_leg_m()),
+            (c.base_leg_m(), paper.base_leg_m()),
+        ] {
+            assert!((a - b).abs() < 1e-9 * b, "{a} vs {b}");
+        }
+        let (lo, hi) = flown_bank_range(&polar, &at_vio, 0.95).unwrap();
+        let (plo, phi_hi) = bank_range(best.v_eas_mps, best.glide_ratio, 0.95).unwrap();
+        assert!(
+            (lo - plo).abs() < 1e-8 && (hi - phi_hi).abs() < 1e-8,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn a_faster_glide_shortens_the_final_leg_and_a_fixed_turn_speed_bounds_the_bank() {
+        let polar = crate::test_support::c182();
+        let fast = Speeds {
+            glide_eas_mps: Some(52.0),
+            turn_eas_mps: None,
+        };
+        let c = Circuit::flown(&polar, &fast, 1.0, 45f64.to_radians()).unwrap();
+        let g = 52.0 / sink_eas(52.0, 1.0);
+        assert!((c.final_leg_m() - FINAL_JOIN_HEIGHT_M * g).abs() < 1e-3);
+        assert!(c.final_leg_m() < FINAL_JOIN_HEIGHT_M * G);
+        // A turn at 40 m/s: the stall floor 1.05·28.81·√(sec φ) = 40 at cos φ = (30.25/40)²,
+        // φ = 55.1°, caps the range; the Δh90 = 76.2 m edge sets its floor.
+        let slow_turn = Speeds {
+            glide_eas_mps: None,
+            turn_eas_mps: Some(40.0),
+        };
+        let (lo, hi) = flown_bank_range(&polar, &slow_turn, 1.0).unwrap();
+        let stall_bank = ((1.05f64 * 28.81 / 40.0).powi(2)).acos();
+        assert!(
+            (hi - stall_bank).abs() < 1e-8,
+            "{} vs {}",
+            hi.to_degrees(),
+            stall_bank.to_degrees()
+        );
+        let edge = Circuit::at_speeds(&polar, 46.115, 40.0, 1.0, lo + 1e-7).unwrap();
+        assert!((edge.dh90_m() - 76.2).abs() < 1e-3, "{}", edge.dh90_m());
+        let e = Circuit::flown(&polar, &slow_turn, 1.0, 60f64.to_radians()).unwrap_err();
+        assert!(
+            matches!(e, CircuitError::Speed(SpeedsError::Turn { .. })),
+            "{e}"
+        );
+        let steep = Circuit::flown(&polar, &slow_turn, 1.0, lo - 1e-3).unwrap_err();
+        assert!(
+            steep.to_string().starts_with("at 40.0 m/s EAS and ")
+                && steep
+                    .to_string()
+                    .ends_with("more than the 76.2 m that leave a base leg"),
+            "{steep}"
+        );
     }
 
     #[test]

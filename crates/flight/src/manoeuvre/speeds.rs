@@ -116,6 +116,21 @@ impl Speeds {
         })
     }
 
+    /// The airspeeds the landing circuit is flown at, EAS (m/s): the glide speed, else best
+    /// glide V_io, on the straight legs, and [`Self::turn_speed_eas_mps`] of that glide speed at
+    /// the circuit bank `bank_rad` in its turns (method §14.16, eq 92).
+    pub fn circuit_eas_mps(&self, polar: &Polar, bank_rad: f64) -> (f64, f64) {
+        let glide = self.glide_eas_mps.unwrap_or(polar.best_glide().v_eas_mps);
+        let at_glide = Speeds {
+            glide_eas_mps: Some(glide),
+            ..*self
+        };
+        let turn = at_glide
+            .turn_speed_eas_mps(polar, bank_rad)
+            .unwrap_or(glide);
+        (glide, turn)
+    }
+
     /// `descent` flown at these speeds: [`Self::applied`] once both are checked (the glide
     /// speed first).
     pub fn apply(&self, descent: Descent) -> Result<Descent, SpeedsError> {

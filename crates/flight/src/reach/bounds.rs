@@ -8,9 +8,11 @@
 //! height the start airspeed's kinetic energy can buy back.
 
 use crate::aero::physics::Physics;
+use crate::aero::polar::Polar;
 use crate::aero::wind::Wind;
 use crate::manoeuvre::circuit::Circuit;
 use crate::manoeuvre::descent::Descent;
+use crate::manoeuvre::speeds::Speeds;
 use crate::numeric::units::G0;
 use crate::Vec2;
 
@@ -129,12 +131,12 @@ impl RangeBound {
 }
 
 /// Farthest a circuit join point lies from its aiming point (m), 1 % over, for circuits flown at
-/// `bank_rad` by an aircraft with best glide `v_io_eas_mps` / `glide_ratio` in air of density
-/// ratio `sigma` (circuits grow as 1/σ: pass the thinnest air a reachable circuit can be in). Scans the join chosen from
-/// 72 bearings 100 km out (every Table 1 sector is wider than 5°, method §10);
-/// [`FALLBACK_JOIN_OFFSET_M`] when no circuit can be flown there at that bank.
-pub fn join_offset_bound_m(v_io_eas_mps: f64, glide_ratio: f64, sigma: f64, bank_rad: f64) -> f64 {
-    match Circuit::at_bank(v_io_eas_mps, glide_ratio, sigma, bank_rad) {
+/// `bank_rad` and the configured `speeds` ([`Circuit::flown`]) by an aircraft with `polar` in air
+/// of density ratio `sigma` (circuits grow as 1/σ: pass the thinnest air a reachable circuit can
+/// be in). Scans the join chosen from 72 bearings 100 km out (every Table 1 sector is wider than
+/// 5°, method §10); [`FALLBACK_JOIN_OFFSET_M`] when no circuit can be flown there at that bank.
+pub fn join_offset_bound_m(polar: &Polar, speeds: &Speeds, sigma: f64, bank_rad: f64) -> f64 {
+    match Circuit::flown(polar, speeds, sigma, bank_rad) {
         Ok(c) => {
             (0..72)
                 .map(|k| {
@@ -268,13 +270,20 @@ mod tests {
         // method §10 table at 45°, σ = 1: the base join and downwind points lie at
         // (±1288.9, ±2038.1) m from the aiming point, √(1288.9² + 2038.1²) = 2411.45 m, the
         // farthest of the join points; 1 % over is 2435.6 m.
-        let (v_io, g) = (46.1150, 13.3731);
-        let r = join_offset_bound_m(v_io, g, 1.0, 45f64.to_radians());
+        let polar = crate::test_support::c182();
+        let none = Speeds::default();
+        let r = join_offset_bound_m(&polar, &none, 1.0, 45f64.to_radians());
         assert!((r - 2435.6).abs() < 0.5, "{r}");
         // No circuit at 10° (below the 21° minimum): the fallback.
         assert_eq!(
-            join_offset_bound_m(v_io, g, 1.0, 10f64.to_radians()),
+            join_offset_bound_m(&polar, &none, 1.0, 10f64.to_radians()),
             FALLBACK_JOIN_OFFSET_M
         );
+        // A faster glide flies a shorter final, so its join points lie nearer the aiming point.
+        let fast = Speeds {
+            glide_eas_mps: Some(52.0),
+            turn_eas_mps: None,
+        };
+        assert!(join_offset_bound_m(&polar, &fast, 1.0, 45f64.to_radians()) < r);
     }
 }

@@ -239,10 +239,9 @@ pub(crate) fn evaluate(
     degraded: Option<(&dyn PathSolver, State)>,
     stop: &dyn Stop,
 ) -> Result<Vec<ReachResult>, ReachError> {
-    let best = descent.polar.best_glide();
-    Circuit::at_bank(
-        best.v_eas_mps,
-        best.glide_ratio,
+    Circuit::flown(
+        &descent.polar,
+        &query.circuit_speeds,
         descent.atmosphere.sigma(CIRCUIT_SIGMA_HEIGHT_M),
         query.circuit_bank_rad,
     )?;
@@ -252,14 +251,19 @@ pub(crate) fn evaluate(
         let sigma = descent
             .atmosphere
             .sigma(o.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
-        let circuit = match Circuit::at_bank(
-            best.v_eas_mps,
-            best.glide_ratio,
+        let circuit = match Circuit::flown(
+            &descent.polar,
+            &query.circuit_speeds,
             sigma,
             query.circuit_bank_rad,
         ) {
             Ok(c) => c,
-            Err(CircuitError::BankOutOfRange { .. } | CircuitError::NoValidBank) => continue,
+            Err(
+                CircuitError::BankOutOfRange { .. }
+                | CircuitError::NoValidBank
+                | CircuitError::TurnTooCostly { .. }
+                | CircuitError::Speed(_),
+            ) => continue,
             Err(e) => return Err(e.into()),
         };
         let join = circuit.join(o.iap, o.landing_heading_rad, query.start.position);
@@ -333,6 +337,8 @@ pub(crate) mod tests {
     use crate::aero::physics::Physics;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Wind};
+    use crate::manoeuvre::circuit::{CircuitDirection, KeyPoint, FINAL_JOIN_HEIGHT_M};
+    use crate::manoeuvre::speeds::Speeds;
     use crate::manoeuvre::turn::{turn, Side, TurnModel};
     use crate::test_support::c182;
 
@@ -425,9 +431,54 @@ pub(crate) mod tests {
             },
             delay_s: 0.0,
             circuit_bank_rad: bank_deg.to_radians(),
+            circuit_speeds: Default::default(),
             margins: Margins::default(),
         };
         reach(d, &q, &options).unwrap()
+    }
+
+    #[test]
+    fn the_circuit_is_flown_at_the_queried_speeds() {
+        // EMA (method §12): joined at the clockwise base of runway 27, EB1 = (2R + L_b, Y2) in
+        // the runway frame. At a fixed 52 m/s glide the final leg is Y2 = 152.4·V/Vs(V) with
+        // the paper's Vs = A V³ + B/V (A = 1.758145e-5, B = 79.5104; method §14.16, eq 92).
+        let d = paper_still_air(45.0);
+        let speeds = Speeds {
+            glide_eas_mps: Some(52.0),
+            turn_eas_mps: None,
+        };
+        let fixed = speeds.applied(d.clone());
+        let options = [LandingOption {
+            site_index: 0,
+            iap: Vec2::ZERO,
+            landing_heading_rad: 270f64.to_radians(),
+            elevation_m: 93.0,
+        }];
+        let q = ReachQuery {
+            start: State {
+                position: Vec2::new(0.0, 6000.0),
+                ..start(1088.0)
+            },
+            delay_s: 0.0,
+            circuit_bank_rad: 45f64.to_radians(),
+            circuit_speeds: speeds,
+            margins: Margins::default(),
+        };
+        let r = reach(&fixed, &q, &options).unwrap();
+        let y2 = FINAL_JOIN_HEIGHT_M * 52.0 / (1.758145e-5 * 52f64.powi(3) + 79.5104 / 52.0);
+        assert!(
+            (r[0].join.point.x - y2).abs() < 1e-3,
+            "{:?} vs {y2}",
+            r[0].join
+        );
+        let circuit = Circuit::flown(&d.polar, &speeds, 1.0, q.circuit_bank_rad).unwrap();
+        let eb1 = circuit
+            .point(KeyPoint::BaseJoin, CircuitDirection::Clockwise)
+            .0;
+        assert!((r[0].join.point.y - eb1.x.abs()).abs() < 1e-6, "{eb1:?}");
+        // The paper's circuit at best glide joins farther out (Y2 = 2038.1 m).
+        let paper = ema(&d, 45.0);
+        assert!(paper[0].join.point.x > y2 + 50.0, "{:?}", paper[0].join);
     }
 
     #[test]
@@ -443,6 +494,7 @@ pub(crate) mod tests {
             start: start(1500.0),
             delay_s: 0.0,
             circuit_bank_rad: 45f64.to_radians(),
+            circuit_speeds: Default::default(),
             margins: Margins::default(),
         };
         let checks = std::cell::Cell::new(0);
@@ -477,6 +529,7 @@ pub(crate) mod tests {
             start: start(4000.0),
             delay_s: 0.0,
             circuit_bank_rad: f64::to_radians(bank_deg),
+            circuit_speeds: Default::default(),
             margins: Margins::default(),
         };
         let got = reach(&d, &query(30.0), &options).unwrap();
@@ -579,6 +632,7 @@ pub(crate) mod tests {
             start: start(1088.0),
             delay_s: 0.0,
             circuit_bank_rad: 10f64.to_radians(),
+            circuit_speeds: Default::default(),
             margins: Margins::default(),
         };
         let o = LandingOption {
@@ -597,6 +651,7 @@ pub(crate) mod tests {
             start: start(1000.0),
             delay_s: 0.0,
             circuit_bank_rad: 45f64.to_radians(),
+            circuit_speeds: Default::default(),
             margins: Margins {
                 glide_ratio_factor: 1.5,
                 ..Margins::default()

@@ -5,7 +5,7 @@ use super::terrain::TerrainCheck;
 use crate::aero::polar_error::PolarError;
 use crate::manoeuvre::circuit::{CircuitError, Join};
 use crate::manoeuvre::descent::{DescentError, State};
-use crate::manoeuvre::speeds::SpeedSchedule;
+use crate::manoeuvre::speeds::{SpeedSchedule, Speeds};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::stop::Stopped;
 use crate::table::fingerprint::TableMismatch;
@@ -63,6 +63,9 @@ pub struct ReachQuery {
     pub delay_s: f64,
     /// Bank of the circuit's turns (rad); must lie in the aircraft's valid range (method §10).
     pub circuit_bank_rad: f64,
+    /// The configured airspeeds the circuit is flown at, the same as the descent's (method
+    /// §14.16, eq 92); none set: best glide, the paper's circuit.
+    pub circuit_speeds: Speeds,
     /// Safety margins.
     pub margins: Margins,
 }

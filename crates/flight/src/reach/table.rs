@@ -436,6 +436,7 @@ mod tests {
             },
             delay_s,
             circuit_bank_rad: 45f64.to_radians(),
+            circuit_speeds: Default::default(),
             margins: Margins::default(),
         }
     }

@@ -352,14 +352,13 @@ where
     }
     let delayed = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
     let turns = descent.turn_paths(delayed)?;
-    let best = descent.polar.best_glide();
     for r in results.iter_mut() {
         let sigma = descent
             .atmosphere
             .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
-        let circuit = Circuit::at_bank(
-            best.v_eas_mps,
-            best.glide_ratio,
+        let circuit = Circuit::flown(
+            &descent.polar,
+            &query.circuit_speeds,
             sigma,
             query.circuit_bank_rad,
         )?;
@@ -658,6 +657,7 @@ mod tests {
             },
             delay_s: 3.0,
             circuit_bank_rad: 30f64.to_radians(),
+            circuit_speeds: Default::default(),
             margins: Margins::default(),
         }
     }
