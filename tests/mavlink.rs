@@ -136,7 +136,13 @@ impl State {
 /// The rally points `/v1/reach` gives for `state`: its reachable top options' join points, as
 /// MAVLink carries them (degE7, f32 metres AMSL).
 fn expected(server: &str, state: &State) -> Vec<(i64, i64, f32)> {
-    let body = get(&format!("{server}/v1/reach?{}", state.reach_query())).expect("/v1/reach");
+    expected_with(server, state, "")
+}
+
+/// [`expected`] with `extra` appended to the query (e.g. `&glide_eas_mps=52`).
+fn expected_with(server: &str, state: &State, extra: &str) -> Vec<(i64, i64, f32)> {
+    let body =
+        get(&format!("{server}/v1/reach?{}{extra}", state.reach_query())).expect("/v1/reach");
     let doc: Value = serde_json::from_str(&body).unwrap();
     doc["sites"]
         .as_array()
@@ -497,9 +503,89 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
         "link down",
         "no answer from missing or stale telemetry",
         "HIGH_LATENCY2 reports the engine failed",
+        // The peer answers no PARAM_REQUEST_READ here: the profile's default is flown.
+        "no PARAM_VALUE for the glide speed: the profile's default glide policy is flown",
     ] {
         assert!(log.contains(line), "the log lacks `{line}`:\n{log}");
     }
+}
+
+/// `reachmap serve` and `reachmap mavlink` (vehicle 1 = c182) on the EMA catalogue in `dir`:
+/// the server's URL, the bridge's log and the two processes.
+fn serve_and_bridge(dir: &Path) -> (String, PathBuf, Killed, Killed, u16) {
+    let db = dir.join("catalogue.db");
+    import_ema(&db);
+    let http_port = free_tcp_port();
+    let server = format!("http://127.0.0.1:{http_port}");
+    let serve = Killed(
+        reachmap()
+            .args(["serve", "--bind", &format!("127.0.0.1:{http_port}"), "--db"])
+            .arg(&db)
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    wait_until("serve /readyz", Duration::from_secs(120), || {
+        get(&format!("{server}/readyz"))
+    });
+    let udp_port = free_udp_port();
+    let log_path = dir.join("bridge.log");
+    let bridge = Killed(
+        reachmap()
+            .args([
+                "mavlink",
+                "--connect",
+                &format!("udpin:127.0.0.1:{udp_port}"),
+            ])
+            .args(["--aircraft", "c182", "--db"])
+            .arg(&db)
+            .args(["--rally", &RALLY.to_string(), "--rate-hz", "2"])
+            .stderr(std::fs::File::create(&log_path).unwrap())
+            .spawn()
+            .unwrap(),
+    );
+    (server, log_path, serve, bridge, udp_port)
+}
+
+#[test]
+fn the_vehicles_configured_glide_speed_is_flown() {
+    let dir = tempfile::tempdir().unwrap();
+    let (server, log_path, _serve, _bridge, udp_port) = serve_and_bridge(dir.path());
+    let _log = LogOnPanic(log_path.clone());
+    let mut peer = Peer::start(udp_port);
+    // The state of the first test, the engine-out script's glide speed set to 52 m/s (EAS, as
+    // ArduPilot's airspeed parameters are): the rally points are /v1/reach's at
+    // glide_eas_mps=52, which differ from the speed to fly's.
+    let s1 = State {
+        lat_e7: 529_570_000,
+        lon_e7: -13_281_000,
+        alt_mm: 2_000_000,
+        hdg_cdeg: 18_000,
+        wind_from: 270.0,
+        wind_speed: 5.0,
+        airspeed: 45.0,
+    };
+    let mut command = s1.command(1, true);
+    command["params"] = json!({"ENGOUT_GLIDE_SPD": 52.0});
+    peer.send(command);
+    let read = peer.next("param_read", Duration::from_secs(30), |e| e["sysid"] == 1);
+    assert_eq!(read["param_id"], "ENGOUT_GLIDE_SPD", "{read}");
+    assert_eq!(read["answered"], true, "{read}");
+    let want = expected_with(&server, &s1, "&glide_eas_mps=52");
+    assert!(!want.is_empty(), "nothing reachable at 52 m/s");
+    assert_ne!(want, expected(&server, &s1), "52 m/s changes nothing here");
+    let event = peer.next("rally", UPLOAD_WAIT, |e| e["sysid"] == 1);
+    assert_eq!(
+        received(&event),
+        want,
+        "rally points at the vehicle's glide speed"
+    );
+    peer.send(json!({"cmd": "quit"}));
+    let log = std::fs::read_to_string(&log_path).unwrap();
+    assert!(
+        log.contains("the vehicle's configured glide speed is flown"),
+        "{log}"
+    );
 }
 
 #[test]

@@ -100,11 +100,20 @@ pub fn report(
     })
 }
 
-/// The ranked reachable options of `report`, `rally` of them and a few runners-up. Blocking:
-/// microseconds per option read off a table (the first query of an aircraft may build its
-/// σ-normalised table).
-pub fn answer(state: &AppState, report: &Report, rally: usize) -> Result<Answer, AnswerError> {
+/// The ranked reachable options of `report`, `rally` of them and a few runners-up, flown at the
+/// vehicle's configured glide speed `glide_eas_mps` if it has one (else the profile's default).
+/// Blocking: microseconds per option read off a table (the first query of an aircraft or glide
+/// speed may build its σ-normalised table).
+pub fn answer(
+    state: &AppState,
+    report: &Report,
+    rally: usize,
+    glide_eas_mps: Option<f64>,
+) -> Result<Answer, AnswerError> {
     let mut pairs = report.pairs();
+    if let Some(v) = glide_eas_mps {
+        pairs.push(("glide_eas_mps".to_string(), v.to_string()));
+    }
     pairs.push((
         "limit".to_string(),
         (rally + RUNNERS_UP).min(MAX_LIMIT).to_string(),

@@ -21,6 +21,7 @@ use mavlink::{MavHeader, Message};
 use super::answer::{self, best, same_ranking, Answer, AnswerError, Choice};
 use super::fleet_push::FleetPush;
 use super::frame::{self, Decoded};
+use super::glide_speed::{self, GlideSpeed, Poll, Received};
 use super::link::{Endpoint, Link, LinkEvent};
 use super::metrics::{inc, Metrics};
 use super::statustext::{self, Occasion};
@@ -70,6 +71,8 @@ struct Job {
     system: u8,
     aircraft: String,
     snapshot: Snapshot,
+    /// The vehicle's configured glide speed, m/s EAS (`None`: the profile's default).
+    glide_eas_mps: Option<f64>,
 }
 
 /// One vehicle the bridge follows.
@@ -91,6 +94,8 @@ struct Vehicle {
     retry_at: Option<Instant>,
     /// The engine-failure STATUSTEXT waits for the next answer.
     engine_text_due: bool,
+    /// The autopilot's configured glide speed, asked for when the vehicle is found.
+    glide: GlideSpeed,
 }
 
 /// Run the bridge until the link's reader stops (it does not on its own): `state` answers the
@@ -108,11 +113,12 @@ pub fn run(config: Config, state: Arc<AppState>, metrics: Arc<Metrics>) -> io::R
         .server
         .as_deref()
         .map(|url| FleetPush::start(url, state.config.api_key.clone(), metrics.clone()));
-    let jobs = spawn_solver(state, config.rally, fleet, tx);
+    let jobs = spawn_solver(state.clone(), config.rally, fleet, tx);
     tracing::info!(link = %config.endpoint, system_id = config.system_id, rally = config.rally,
         rate_hz = config.rate_hz, stale_s = config.stale.as_secs_f64(), "MAVLink bridge started");
     let mut bridge = Bridge {
         config,
+        state: state.clone(),
         link,
         jobs,
         metrics,
@@ -144,7 +150,7 @@ fn spawn_solver(
                     if let Some(f) = &fleet {
                         f.push(job.system, report.clone());
                     }
-                    answer::answer(&state, &report, rally)
+                    answer::answer(&state, &report, rally, job.glide_eas_mps)
                 });
             if events
                 .send(Event::Answered {
@@ -162,6 +168,8 @@ fn spawn_solver(
 
 struct Bridge {
     config: Config,
+    /// The service state (the aircraft profiles a vehicle's glide speed is checked against).
+    state: Arc<AppState>,
     link: Arc<Link>,
     jobs: Sender<Job>,
     metrics: Arc<Metrics>,
@@ -212,6 +220,7 @@ impl Bridge {
             }
             let now = Instant::now();
             self.drive_uploads(now);
+            self.drive_glide_speed_requests(now);
             if now >= next_heartbeat {
                 self.send(None, &heartbeat());
                 next_heartbeat = now + HEARTBEAT_EVERY;
@@ -342,6 +351,9 @@ impl Bridge {
             {
                 self.on_ack(system, m.mavtype, now)
             }
+            MavMessage::PARAM_VALUE(m) if glide_speed::is_glide_speed(&m) => {
+                self.on_glide_speed(system, m.param_value)
+            }
             _ => {}
         }
         if changed.engine_failed {
@@ -383,8 +395,63 @@ impl Bridge {
                 pending: None,
                 retry_at: None,
                 engine_text_due: false,
+                glide: GlideSpeed::new(Instant::now()),
             },
         );
+    }
+
+    /// Ask each vehicle still unanswered for its configured glide speed when a request is due;
+    /// once the tries are over, log that the profile's default is flown.
+    fn drive_glide_speed_requests(&mut self, now: Instant) {
+        let mut asks = Vec::new();
+        for (&system, v) in &mut self.vehicles {
+            if v.aircraft.is_none() {
+                continue;
+            }
+            match v.glide.poll(now) {
+                Poll::Wait => {}
+                Poll::Ask => asks.push((system, v.component)),
+                Poll::GaveUp => tracing::warn!(
+                    system,
+                    param = glide_speed::PARAM_ID,
+                    tries = glide_speed::TRIES,
+                    "no PARAM_VALUE for the glide speed: the profile's default glide policy is flown"
+                ),
+            }
+        }
+        for (system, component) in asks {
+            self.send(Some(system), &glide_speed::request(system, component));
+        }
+    }
+
+    /// The vehicle's PARAM_VALUE of its glide speed: flown if the aircraft's polar can fly it.
+    fn on_glide_speed(&mut self, system: u8, value: f32) {
+        let Some(v) = self.vehicles.get_mut(&system) else {
+            return;
+        };
+        let Some(profile) = v.aircraft.as_deref().and_then(|a| self.state.aircraft(a)) else {
+            return;
+        };
+        let param = glide_speed::PARAM_ID;
+        match v.glide.on_value(value, profile.polar.speed_range_eas(1.0)) {
+            Received::Configured(eas) => tracing::info!(
+                system,
+                param,
+                glide_eas_mps = eas,
+                "the vehicle's configured glide speed is flown"
+            ),
+            Received::Unset => tracing::warn!(
+                system,
+                param,
+                "the vehicle's glide speed is 0 (not configured): the profile's default glide policy is flown"
+            ),
+            Received::OutOfRange { value, lo, hi } => tracing::warn!(
+                system,
+                param,
+                value,
+                "the vehicle's glide speed is outside the polar's range [{lo:.1}, {hi:.1}] m/s EAS: the profile's default glide policy is flown"
+            ),
+        }
     }
 
     /// Ask the solver for `system`'s answer if its inputs are fresh and none is being computed;
@@ -397,7 +464,9 @@ impl Bridge {
         let Some(aircraft) = v.aircraft.clone() else {
             return;
         };
-        if v.computing {
+        // No answer before the glide speed is known (or given up on, at most
+        // TRIES × ASK_EVERY): an answer at another speed would be uploaded.
+        if v.computing || matches!(v.glide, GlideSpeed::Asking { .. }) {
             return;
         }
         let (snapshot, airspeed) = v.telemetry.snapshot(now, stale);
@@ -431,6 +500,7 @@ impl Bridge {
                     system,
                     aircraft,
                     snapshot,
+                    glide_eas_mps: v.glide.eas_mps(),
                 };
                 if self.jobs.send(job).is_err() {
                     tracing::error!("the solver thread stopped");

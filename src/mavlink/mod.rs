@@ -7,6 +7,7 @@
 //! One file per concern: [`link`] (connection and reconnection), [`frame`] (framing and the
 //! malformed-input count), [`telemetry`] (each vehicle's inputs and their ages), [`answer`]
 //! (the reach query and the hysteresis), [`upload`] (the mission-upload state machine),
+//! [`glide_speed`] (the autopilot's configured glide airspeed, asked by PARAM_REQUEST_READ),
 //! [`statustext`], [`metrics`], [`fleet_push`] (`--server`), and [`bridge`] (the loop that ties
 //! them together).
 
@@ -14,6 +15,7 @@ pub mod answer;
 pub mod bridge;
 pub mod fleet_push;
 pub mod frame;
+pub mod glide_speed;
 pub mod link;
 pub mod metrics;
 pub mod statustext;

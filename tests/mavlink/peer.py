@@ -10,6 +10,8 @@ time.monotonic() seconds):
   {"cmd": "state", "sysid": 1, "lat_e7": .., "lon_e7": .., "alt_mm": .., "hdg_cdeg": ..,
    "wind_from": 270.0, "wind_speed": 5.0, "airspeed": 45.0}   stream this state (5 Hz;
    "position": false streams it without GLOBAL_POSITION_INT)
+   "params": {"ENGOUT_GLIDE_SPD": 52.0} is optional: the parameters PARAM_REQUEST_READ is
+   answered for (PARAM_VALUE, REAL32); any other read goes unanswered, as for an unknown name
   {"cmd": "stop_position", "sysid": 1}      stop GLOBAL_POSITION_INT (heartbeat and wind go on)
   {"cmd": "hl2", "sysid": 1, "engine": true}  one HIGH_LATENCY2 of the state -> "hl2_sent"
   {"cmd": "malformed"}                       noise, a bad-CRC frame and a truncated frame
@@ -18,7 +20,8 @@ time.monotonic() seconds):
   {"cmd": "quit"}
 
 Events: "ready", "count" (a MISSION_COUNT), "rally" (an upload completed and acknowledged:
-its items), "statustext", "hl2_sent", "reopened".
+its items), "statustext", "hl2_sent", "reopened", "param_read" (a PARAM_REQUEST_READ: its
+param_id, and whether it was answered).
 """
 
 import argparse
@@ -77,6 +80,7 @@ class Vehicle:
         self.state = None
         self.position = True
         self.upload = None  # (bridge sysid, bridge compid, count, items)
+        self.params = {}  # name -> value answered to PARAM_REQUEST_READ
 
 
 def main():
@@ -120,6 +124,7 @@ def main():
                     v = vehicle(c["sysid"])
                     v.state = c
                     v.position = c.get("position", True)
+                    v.params = c.get("params", v.params)
                 elif cmd == "stop_position":
                     vehicle(c["sysid"]).position = False
                 elif cmd == "hl2":
@@ -173,6 +178,13 @@ def main():
                 emit(event="count_for_unknown", target=target)
             return
         src_sys, src_comp = m.get_srcSystem(), m.get_srcComponent()
+        if t == "PARAM_REQUEST_READ":
+            name = m.param_id.rstrip("\x00")
+            answered = name in v.params
+            if answered:
+                v.mav.param_value_send(name.encode(), v.params[name], mav.MAV_PARAM_TYPE_REAL32, len(v.params), list(v.params).index(name))
+            emit(event="param_read", sysid=v.sysid, param_id=name, answered=answered)
+            return
         if t == "MISSION_COUNT" and m.mission_type == RALLY:
             emit(event="count", sysid=v.sysid, count=m.count)
             v.upload = (src_sys, src_comp, m.count, [])
