@@ -418,6 +418,11 @@ pub(crate) mod tests {
     /// The EMA scenario of method §12 in the local frame (IAP at the origin, aircraft 6000 m
     /// north).
     fn ema(d: &Descent, bank_deg: f64) -> Vec<ReachResult> {
+        ema_at(d, bank_deg, Speeds::default())
+    }
+
+    /// [`ema`] with the circuit flown at `circuit_speeds`.
+    fn ema_at(d: &Descent, bank_deg: f64, circuit_speeds: Speeds) -> Vec<ReachResult> {
         let options = [270.0, 90.0].map(|h: f64| LandingOption {
             site_index: 0,
             iap: Vec2::ZERO,
@@ -431,7 +436,7 @@ pub(crate) mod tests {
             },
             delay_s: 0.0,
             circuit_bank_rad: bank_deg.to_radians(),
-            circuit_speeds: Default::default(),
+            circuit_speeds,
             margins: Margins::default(),
         };
         reach(d, &q, &options).unwrap()
@@ -448,37 +453,23 @@ pub(crate) mod tests {
             turn_eas_mps: None,
         };
         let fixed = speeds.applied(d.clone());
-        let options = [LandingOption {
-            site_index: 0,
-            iap: Vec2::ZERO,
-            landing_heading_rad: 270f64.to_radians(),
-            elevation_m: 93.0,
-        }];
-        let q = ReachQuery {
-            start: State {
-                position: Vec2::new(0.0, 6000.0),
-                ..start(1088.0)
-            },
-            delay_s: 0.0,
-            circuit_bank_rad: 45f64.to_radians(),
-            circuit_speeds: speeds,
-            margins: Margins::default(),
+        let all = ema_at(&fixed, 45.0, speeds);
+        let rwy27 = |r: &[ReachResult]| {
+            *r.iter()
+                .find(|o| (o.option.landing_heading_rad.to_degrees() - 270.0).abs() < 1e-9)
+                .unwrap()
         };
-        let r = reach(&fixed, &q, &options).unwrap();
+        let r = rwy27(&all);
         let y2 = FINAL_JOIN_HEIGHT_M * 52.0 / (1.758145e-5 * 52f64.powi(3) + 79.5104 / 52.0);
-        assert!(
-            (r[0].join.point.x - y2).abs() < 1e-3,
-            "{:?} vs {y2}",
-            r[0].join
-        );
-        let circuit = Circuit::flown(&d.polar, &speeds, 1.0, q.circuit_bank_rad).unwrap();
+        assert!((r.join.point.x - y2).abs() < 1e-3, "{:?} vs {y2}", r.join);
+        let circuit = Circuit::flown(&d.polar, &speeds, 1.0, 45f64.to_radians()).unwrap();
         let eb1 = circuit
             .point(KeyPoint::BaseJoin, CircuitDirection::Clockwise)
             .0;
-        assert!((r[0].join.point.y - eb1.x.abs()).abs() < 1e-6, "{eb1:?}");
+        assert!((r.join.point.y - eb1.x.abs()).abs() < 1e-6, "{eb1:?}");
         // The paper's circuit at best glide joins farther out (Y2 = 2038.1 m).
-        let paper = ema(&d, 45.0);
-        assert!(paper[0].join.point.x > y2 + 50.0, "{:?}", paper[0].join);
+        let paper = rwy27(&ema(&d, 45.0));
+        assert!(paper.join.point.x > y2 + 50.0, "{:?}", paper.join);
     }
 
     #[test]
