@@ -81,7 +81,7 @@ pub fn sites_file(path: &Path) -> Result<Vec<Site>, CliError> {
 }
 
 /// Check `--circuit-bank` (default: the aircraft's bank, degrees) against every site's valid
-/// range at the configured `speeds` (method §10; §14.16, eq 92), naming the range.
+/// range at the configured `speeds` (method §10; method §14.16, eq 92), naming the range.
 pub fn circuit_bank_rad(
     flag_deg: Option<f64>,
     aircraft: &Aircraft,

@@ -532,7 +532,7 @@ mod tests {
             Circuit::flown(&polar, &Speeds::default(), 0.95, phi),
             Ok(paper)
         );
-        // V_io set explicitly turns at V_io √(sec φ): the constant-C_L turn of eq 78.
+        // V_io set explicitly turns at V_io √(sec φ): the constant-C_L turn (method §10, eq 78).
         let at_vio = Speeds {
             glide_eas_mps: Some(best.v_eas_mps),
             turn_eas_mps: None,
