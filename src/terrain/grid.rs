@@ -93,6 +93,19 @@ impl TerrainGrid for DemGrid<'_> {
         Ok(Some(top))
     }
 
+    fn block_top_m(&self, first: Cell, cols: i64, rows: i64) -> Result<Option<f64>, TerrainError> {
+        let mut top = f64::NEG_INFINITY;
+        for row in first.row..=first.row + rows {
+            for col in first.col..=first.col + cols {
+                match self.post_m(col, row)? {
+                    Some(z) => top = top.max(z),
+                    None => return Ok(None),
+                }
+            }
+        }
+        Ok(Some(top))
+    }
+
     fn source_cell_m(&self, cell: Cell) -> f64 {
         let (px, py) = match (usize::try_from(cell.col), usize::try_from(cell.row)) {
             (Ok(c), Ok(r)) => self.dem.sources().pixels_per_source_pixel(c, r),

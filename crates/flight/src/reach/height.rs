@@ -27,6 +27,12 @@ const SECTORS: [(CircuitDirection, JoinLeg); 5] = [
     (CircuitDirection::Clockwise, JoinLeg::Base),
 ];
 
+/// The circuit direction and leg of join index `k` in [`CircuitTarget::joins`] order (final is
+/// index 0 for both directions: its key points are the same).
+pub fn sector_of_join(k: usize) -> (CircuitDirection, JoinLeg) {
+    SECTORS[k.min(SECTORS.len() - 1)]
+}
+
 /// method §10 Table 1 (corrected, `circuit::select_join`) without an angle: the relative
 /// bearing β of the aircraft from the IAP is measured clockwise from the direction Ψ_L + π, and
 /// its sector [330°, 30°) final, [30°, 120°) anticlockwise base, [120°, 180°) anticlockwise
@@ -169,6 +175,12 @@ impl CircuitTarget {
     pub fn join_for(&self, p: Vec2) -> (CircuitDirection, JoinLeg, Vec2, f64) {
         let (k, dir, leg) = self.axes.sector(p - self.iap);
         (dir, leg, self.joins[k].0, self.joins[k].1)
+    }
+
+    /// The index of the join [`CircuitTarget::join_for`] picks for `p` in [`CircuitTarget::joins`]
+    /// order.
+    pub fn join_index_for(&self, p: Vec2) -> usize {
+        self.axes.sector(p - self.iap).0
     }
 
     /// A lower bound on the required altitude from `p` for this target: the lowest join

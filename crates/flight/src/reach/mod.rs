@@ -9,6 +9,7 @@ pub mod query;
 pub mod rank;
 pub mod table;
 pub mod terrain;
+pub mod terrain_sweep;
 
 pub use exact::*;
 pub use query::*;

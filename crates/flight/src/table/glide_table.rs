@@ -503,6 +503,57 @@ impl GlideTable {
         (b_hi - b_lo < 1e-9).then_some(alt_m)
     }
 
+    /// [`GlideTable::start_alt_m`] at the distances `k · step_m`, k = 0..n, appended to `out`
+    /// (`None` from the first one the table cannot cover): the flat glide that just reaches
+    /// `alt_to_m` along `track_rad`, seen from ever farther out. The distances grow, so each layer
+    /// search resumes where the last one ended (one pass up the column, not a bisection each).
+    pub fn start_alt_profile(
+        &self,
+        track_rad: f64,
+        alt_to_m: f64,
+        step_m: f64,
+        n: usize,
+        out: &mut Vec<Option<f64>>,
+    ) {
+        let first = out.len();
+        if !(step_m >= 0.0 && track_rad.is_finite() && alt_to_m.is_finite()) {
+            out.resize(first + n, None);
+            return;
+        }
+        let cell = self.bearing_cell(track_rad);
+        let (c_lo, b_lo) = self.at(cell, alt_to_m);
+        let na = self.grid.n_alts;
+        let top = self.column_node(cell, na - 1);
+        let (k_lo, _) = self.alt_cell(alt_to_m);
+        let mut hi = k_lo + 1;
+        for k in 0..n {
+            let target = c_lo + k as f64 * step_m;
+            if top < target {
+                break;
+            }
+            // The first node above `k_lo` whose C reaches the target: where `alt_where`'s
+            // bisection ends.
+            while hi < na - 1 && self.column_node(cell, hi) < target {
+                hi += 1;
+            }
+            let lo = hi - 1;
+            let (c_a, c_b) = (self.column_node(cell, lo), self.column_node(cell, hi));
+            let frac = if c_b > c_a {
+                ((target - c_a) / (c_b - c_a)).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            let alt_m =
+                (self.grid.alt_min_m + self.grid.alt_step_m * (lo as f64 + frac)).max(alt_to_m);
+            let (_, b_hi) = self.at(cell, alt_m);
+            if b_hi - b_lo >= 1e-9 {
+                break;
+            }
+            out.push(Some(alt_m));
+        }
+        out.resize(first + n, None);
+    }
+
     /// C at altitude node `k` of the bearing cell (interpolated between its two columns).
     fn column_node(&self, (i, j, s): (usize, usize, f64), k: usize) -> f64 {
         let na = self.grid.n_alts;
@@ -579,6 +630,35 @@ mod tests {
         let d = t.distance_m(5.0, 1000.0, 252.24).unwrap();
         assert!((d - 747.76 * 13.3731).abs() < 1e-6);
         assert_eq!(t.g_max(), 13.3731);
+    }
+
+    /// The one-pass profile is `start_alt_m` at every distance, bit for bit, in wind (bearing-
+    /// dependent columns), from an arrival between nodes, up to the top of the grid, and across
+    /// layers that cannot hold the track (a 50 m/s wind against a 46 m/s glide aloft).
+    #[test]
+    fn start_alt_profile_is_start_alt_at_each_distance() {
+        let calm_below = |chi: f64, h: f64| {
+            wind_g(46.115, 3.44835, if h < 4000.0 { 20.0 } else { 50.0 })(chi, h)
+        };
+        let t = GlideTable::from_integrand(TableGrid::standard(), calm_below).unwrap();
+        let mut out = Vec::new();
+        let (mut some, mut none) = (0, 0);
+        for k in 0..37 {
+            let chi = 0.1745 * k as f64 + 0.003;
+            out.clear();
+            t.start_alt_profile(chi, 417.6, 250.0, 800, &mut out);
+            assert_eq!(out.len(), 800);
+            for (i, got) in out.iter().enumerate() {
+                let want = t.start_alt_m(chi, 417.6, 250.0 * i as f64);
+                assert_eq!(*got, want, "track {chi}, distance {}", 250.0 * i as f64);
+                if got.is_some() {
+                    some += 1;
+                } else {
+                    none += 1;
+                }
+            }
+        }
+        assert!(some > 5000 && none > 5000, "{some} / {none}");
     }
 
     #[test]

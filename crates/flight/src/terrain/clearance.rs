@@ -331,7 +331,7 @@ fn axis(p0: f64, d: f64, cell: f64) -> (i64, f64, f64) {
 /// interval `[t0, t1] ⊂ [0, 1]` it spends there (Amanatides & Woo 1987). Each axis steps exactly
 /// as often as the end cell is away from the start cell on it, so rounding can neither skip the
 /// end cell nor run past it.
-fn traverse<G: TerrainGrid>(
+pub(crate) fn traverse<G: TerrainGrid>(
     grid: &G,
     a: Vec2,
     b: Vec2,

@@ -116,6 +116,22 @@ pub trait TerrainGrid {
     /// cell is unknown: a corner outside the grid or on nodata.
     fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Self::Error>;
 
+    /// The highest post of the `cols` × `rows` cells from `first` (columns and rows upward in
+    /// lattice index), `Ok(None)` when any of them is unknown: a max-pooled cell. Cell by cell
+    /// unless the grid reads its posts more directly.
+    fn block_top_m(&self, first: Cell, cols: i64, rows: i64) -> Result<Option<f64>, Self::Error> {
+        let mut top = f64::NEG_INFINITY;
+        for row in first.row..first.row + rows {
+            for col in first.col..first.col + cols {
+                match self.cell_top_m(Cell { col, row })? {
+                    Some(z) => top = top.max(z),
+                    None => return Ok(None),
+                }
+            }
+        }
+        Ok(Some(top))
+    }
+
     /// The cell size of the data behind `cell` (m): the lattice's own unless the grid resamples a
     /// coarser source (a mosaic that paints a coarse DEM onto a fine lattice), in which case the
     /// coarse source's, because that is the resolution at which peaks were seen.

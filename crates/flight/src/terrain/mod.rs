@@ -4,9 +4,11 @@
 
 pub mod clearance;
 pub mod grid;
+pub mod pooled;
 
 pub use clearance::{
     first_below, path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint,
     QualitySettings, COARSE_CELL_M,
 };
 pub use grid::{Cell, GridGeometry, TerrainGrid};
+pub use pooled::PooledGrid;
