@@ -2,7 +2,8 @@
 //! a reach query, pruned (R-tree within the glide bound, then the table-driven method §11 solver,
 //! with the exact solver as the baseline of the same run) versus brute force (the exact solver over
 //! every landing option of the catalogue); (b) one 256×256 tile at zoom 10 over the East
-//! Midlands; (c) the glide-table build per wind case. Figures and commands: docs/performance.md.
+//! Midlands; (c) the glide-table build per wind case; (d) terrain-aware against flat over the
+//! Cumberland Mountains: a z10 tile and a reach query. Figures and commands: docs/performance.md.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -264,5 +265,103 @@ fn bench_tile(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_table_build, bench_tile, bench_reach);
+/// The four sites of `data/sites/cumberland.csv`, around the shipped 3″ Jacksboro DEM.
+fn cumberland() -> Vec<Site> {
+    let mut sink = VecSink::default();
+    reachmap::catalogue::import::csv::read(
+        Path::new("data/sites/cumberland.csv"),
+        "cumberland",
+        &mut sink,
+    )
+    .unwrap();
+    sink.0
+}
+
+/// Terrain-aware against flat, in the same run, over the Cumberland Mountains (the fine DEM,
+/// the four Cumberland sites, C182 in calm air): (a) the z10 256² tile over the ridges south-east
+/// of K18I, the sweep of method §14.11, eq 92; (b) a reach query from over the ridges (the
+/// table-driven solve, then the flown path of each option checked against the DEM).
+fn bench_terrain(c: &mut Criterion) {
+    use reachmap::flight::numeric::stop::NeverStop;
+    use reachmap::flight::reach::terrain::{check_reach_terrain, TerrainSettings};
+    use reachmap::terrain::{DemCache, DemGrid};
+    let sites = cumberland();
+    let dem = DemCache::open(Path::new("data/dem/jacksboro_3arcsec.tif"), 64 << 20).unwrap();
+    let settings = TerrainSettings::default();
+    let d = descent(Wind::Calm);
+    let t = Arc::new(table(&d));
+    let map = ReachMap::new(&sites, d.clone(), t.clone(), Default::default(), 3000.0);
+    let tile = TileId::new(10, 272, 400).unwrap();
+    let flat_tile = || black_box(map.tile(tile, 256).unwrap());
+    let terrain_tile = || {
+        black_box(
+            map.tile_over_terrain(tile, 256, &dem, &settings, &NeverStop)
+                .unwrap(),
+        )
+    };
+    if let (Some((flat, _)), Some((on, on_min))) = (
+        cpu_ms(|| drop(flat_tile())),
+        cpu_ms(|| drop(terrain_tile())),
+    ) {
+        eprintln!(
+            "terrain tile z10 256² over Cumberland: flat on-CPU median {flat:.2} ms, terrain-aware {on:.2} ms (min {on_min:.2}) = {:.1} × flat",
+            on / flat
+        );
+    }
+    let mut g = c.benchmark_group("terrain_tile_z10_256_cumberland");
+    g.sample_size(20);
+    g.bench_function("flat", |b| b.iter(flat_tile));
+    g.bench_function("terrain", |b| b.iter(terrain_tile));
+    g.finish();
+
+    let start = LatLon::new(36.62, -84.30);
+    let frame = LocalFrame::new(start);
+    let options: Vec<LandingOption> = landing_options(sites.iter().enumerate(), &frame);
+    let query = ReachQuery {
+        start: State {
+            position: Vec2::ZERO,
+            alt_m: 1500.0,
+            heading_rad: 0.0,
+            time_s: 0.0,
+        },
+        delay_s: 3.0,
+        circuit_bank_rad: 45f64.to_radians(),
+        margins: Margins::default(),
+    };
+    let flat_reach = || black_box(reach_with_table(&d, &*t, &query, &options).unwrap());
+    let terrain_reach = || {
+        let mut results = reach_with_table(&d, &*t, &query, &options).unwrap();
+        let grid = DemGrid::new(&dem, &frame).unwrap();
+        check_reach_terrain(&d, &query, &mut results, &grid, &settings).unwrap();
+        black_box(results)
+    };
+    let blocked = terrain_reach()
+        .iter()
+        .filter(|r| r.terrain.is_some_and(|t| t.blocked))
+        .count();
+    if let (Some((flat, _)), Some((on, _))) = (
+        cpu_ms(|| drop(flat_reach())),
+        cpu_ms(|| drop(terrain_reach())),
+    ) {
+        eprintln!(
+            "terrain reach over Cumberland ({} options, {blocked} blocked): flat on-CPU median {:.1} µs, terrain-aware {:.1} µs = {:.2} × flat",
+            options.len(),
+            flat * 1e3,
+            on * 1e3,
+            on / flat
+        );
+    }
+    let mut g = c.benchmark_group("terrain_reach_cumberland");
+    g.bench_function("flat", |b| b.iter(flat_reach));
+    g.bench_function("terrain", |b| b.iter(terrain_reach));
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_table_build,
+    bench_tile,
+    bench_reach,
+    bench_terrain
+);
 criterion_main!(benches);

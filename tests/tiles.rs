@@ -844,3 +844,214 @@ async fn terrain_aware_raster_and_contours_over_the_cumberland_mountains() {
     assert_eq!(doc["terrain"]["terrain"], true, "{}", doc["terrain"]);
     assert!(!doc["features"].as_array().unwrap().is_empty());
 }
+
+/// The four Cumberland sites of `data/sites/cumberland.csv`.
+fn cumberland_sites() -> Vec<reachmap::catalogue::Site> {
+    let mut sink = VecSink::default();
+    reachmap::catalogue::import::csv::read(
+        std::path::Path::new("data/sites/cumberland.csv"),
+        "cumberland",
+        &mut sink,
+    )
+    .unwrap();
+    sink.0
+}
+
+/// Terrain-aware XYZ tiles over the Cumberland Mountains (the shipped 3″ Jacksboro DEM, the four
+/// real sites around it, C182 in calm air) against the per-pixel cell walk of `raster --dem` and
+/// `/v1/reach/height` (`reach_height_over_terrain` on the DEM itself, in the plane of the pixel's
+/// block, where the tile takes its flat value), every
+/// 8th pixel of a z10 tile (DEM cells, the sweep unpooled) and of a z9 tile (pooled 3 × 2 cells):
+/// never more than 1 m (the tile kernel's tolerance) below the walk, and above it by at most
+/// 5 % of the height above the join plus one cell's relief (the largest of the DEM) and the
+/// glide over one pooled cell. Where the walk met no data the tile says so; nowhere is it below
+/// the flat tile; the ridges raise it somewhere.
+#[test]
+fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains() {
+    use reachmap::flight::numeric::stop::NeverStop;
+    use reachmap::flight::reach::terrain::{reach_height_over_terrain, TerrainSettings};
+    use reachmap::terrain::{DemCache, DemGrid};
+    use reachmap::tiles::field::reach_map::ReachMap;
+    use reachmap::tiles::field::sample::block_frame;
+    let sites = cumberland_sites();
+    let aircraft = reachmap::aircraft::resolve("c182").unwrap();
+    let map =
+        ReachMap::for_aircraft(&sites, &aircraft, reachmap::flight::Wind::Calm, 3000.0).unwrap();
+    let dem = DemCache::open(
+        std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
+        16 << 20,
+    )
+    .unwrap();
+    let (cols, rows) = dem.size();
+    let mut relief = 0.0f64;
+    for r in 0..rows as i64 - 1 {
+        for c in 0..cols as i64 - 1 {
+            let z: Vec<f64> = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                .iter()
+                .filter_map(|(dc, dr)| dem.pixel_m(c + dc, r + dr).unwrap())
+                .collect();
+            if z.len() == 4 {
+                let hi = z.iter().copied().fold(f64::MIN, f64::max);
+                let lo = z.iter().copied().fold(f64::MAX, f64::min);
+                relief = relief.max(hi - lo);
+            }
+        }
+    }
+    let settings = TerrainSettings::default();
+    let opts = ReachHeightOptions::default();
+    for (z, x, y, pooled_cell_m) in [(10, 272, 400, 93.0), (9, 136, 200, 3.0 * 93.0)] {
+        let tile = TileId::new(z, x, y).unwrap();
+        let (grid, unknown) = map
+            .tile_over_terrain(tile, 256, &dem, &settings, &NeverStop)
+            .unwrap();
+        let (flat, _) = map.tile(tile, 256).unwrap();
+        let b = tile.bounds();
+        let geo = map.candidates(&b);
+        let lons: Vec<f64> = (0..256)
+            .map(|c| tile.pixel_centre(c, 0, 256).lon_deg)
+            .collect();
+        let lats: Vec<f64> = (0..256)
+            .map(|r| tile.pixel_centre(0, r, 256).lat_deg)
+            .collect();
+        let (mut checked, mut limited, mut over_unknown, mut worst) = (0, 0, 0, 0.0f64);
+        for r in (3..256).step_by(8) {
+            for c in (5..256).step_by(8) {
+                let i = r * 256 + c;
+                // The walk in the plane the tile takes this pixel's flat value in (its block's).
+                let (_, _, frame) = block_frame(&lons, &lats, c / 16 * 16, r / 16 * 16);
+                let fine = DemGrid::new(&dem, &frame).unwrap();
+                let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
+                let p = frame.to_local(LatLon::new(lats[r], lons[c]));
+                let walk = reach_height_over_terrain(
+                    p,
+                    &local,
+                    map.table(),
+                    &opts,
+                    map.cap_alt_m(),
+                    &fine,
+                    &settings,
+                )
+                .unwrap();
+                match (grid.cells[i], walk) {
+                    (Some(g), Some((w, t))) => {
+                        let (g, h) = (g.required_alt_m, w.required_alt_m);
+                        let bound = 0.05 * (h - w.join_alt_m) + relief + pooled_cell_m / 9.0;
+                        assert!(
+                            g >= h - 1.0,
+                            "{z}/{x}/{y} ({c}, {r}): tile {g} below walk {h}"
+                        );
+                        assert!(
+                            g <= h + bound,
+                            "{z}/{x}/{y} ({c}, {r}): tile {g} more than {bound} above walk {h}"
+                        );
+                        worst = worst.max(g - h);
+                        if t.first_unknown.is_some() {
+                            assert!(unknown[i], "{z}/{x}/{y} ({c}, {r}): the walk met no data");
+                            over_unknown += 1;
+                        }
+                        limited += usize::from(t.limited);
+                        checked += 1;
+                    }
+                    (None, None) => {}
+                    // The sweep may raise a value past the cap the walk stays just under.
+                    (None, Some((w, _))) => assert!(
+                        w.required_alt_m + 0.05 * (w.required_alt_m - w.join_alt_m) + relief
+                            >= map.cap_alt_m(),
+                        "{z}/{x}/{y} ({c}, {r}): tile unreachable, walk {w:?}"
+                    ),
+                    (Some(g), None) => panic!("{z}/{x}/{y} ({c}, {r}): tile {g:?}, walk none"),
+                }
+            }
+        }
+        for (i, (t, f)) in grid.cells.iter().zip(&flat.cells).enumerate() {
+            if let (Some(t), Some(f)) = (t, f) {
+                assert!(
+                    t.required_alt_m >= f.required_alt_m - 1.0,
+                    "{z}/{x}/{y} pixel {i}: {t:?} below the flat tile's {f:?}"
+                );
+            }
+        }
+        eprintln!(
+            "{z}/{x}/{y}: {checked} pixels checked, {limited} raised, {over_unknown} over no data, \
+             tile at most {worst:.1} m above the walk (largest cell relief {relief:.1} m)"
+        );
+        assert!(
+            checked > 500 && limited > 20,
+            "{checked} checked, {limited} raised"
+        );
+    }
+}
+
+/// The tile routes on a server with a DEM: terrain-aware by default, `terrain=false` and other
+/// clearances give other tiles with other ETags, bad clearances are 422 problems naming the
+/// parameter, and the TileJSON states the DEM and clearances and carries them in its tile URL.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn tile_routes_take_the_terrain_parameters() {
+    let app = reachmap::http::app(cumberland_state());
+    let base = "/v1/tiles/c182/calm/11/544/800.terrarium.png";
+    let (status, h, on) = get(&app, base, None).await;
+    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&on));
+    let etag = |h: &axum::http::HeaderMap| h["etag"].to_str().unwrap().to_string();
+    let (status, h_off, off) = get(&app, &format!("{base}?terrain=false"), None).await;
+    assert_eq!(status, 200);
+    let (status, h_hi, hi) = get(&app, &format!("{base}?terrain_clearance_m=600"), None).await;
+    assert_eq!(status, 200);
+    assert!(on != off && on != hi && off != hi, "three different tiles");
+    assert!(etag(&h) != etag(&h_off) && etag(&h) != etag(&h_hi));
+    let (status, h_same, same) = get(
+        &app,
+        &format!("{base}?terrain_clearance_m=150&circuit_clearance_m=50"),
+        None,
+    )
+    .await;
+    assert_eq!(status, 200);
+    assert_eq!(etag(&h_same), etag(&h), "the defaults, spelt out");
+    assert_eq!(decode_png(&same), decode_png(&on));
+    for (query, name) in [
+        ("terrain_clearance_m=-1", "terrain_clearance_m"),
+        ("circuit_clearance_m=200", "circuit_clearance_m"),
+        (
+            "terrain_clearance_m=100&circuit_clearance_m=120",
+            "circuit_clearance_m",
+        ),
+    ] {
+        let (status, _, body) = get(&app, &format!("{base}?{query}"), None).await;
+        let problem: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        assert_eq!(status, 422, "{query}: {problem}");
+        assert_eq!(problem["invalid_params"][0]["name"], name, "{problem}");
+    }
+    let (status, _, _) = get(&app, &format!("{base}?clearance=1"), None).await;
+    assert_eq!(status, 400, "an unknown parameter");
+    let (_, _, body) = get(&app, "/v1/tiles/c182/calm/tilejson.json", None).await;
+    let tj: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(tj["terrain"], "checked", "{tj}");
+    assert_eq!(tj["terrain_dem"], "data/dem/jacksboro_3arcsec.tif");
+    assert_eq!(tj["terrain_clearance_m"], 150.0);
+    let cell = tj["terrain_cell_m"].as_f64().unwrap();
+    assert!((cell - 92.6).abs() < 0.5, "{cell}");
+    assert!(tj["tiles"][0]
+        .as_str()
+        .unwrap()
+        .ends_with(".png?terrain_clearance_m=150&circuit_clearance_m=50"));
+    let (_, _, body) = get(
+        &app,
+        "/v1/tiles/c182/calm/tilejson.json?terrain=false",
+        None,
+    )
+    .await;
+    let tj: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(tj["terrain"], "off", "{tj}");
+    assert!(tj["tiles"][0].as_str().unwrap().ends_with("?terrain=false"));
+    // Without a DEM: no terrain statement, and terrain=true is refused.
+    let flat = reachmap::http::app(ema_state());
+    let (_, _, body) = get(&flat, "/v1/tiles/c182/calm/tilejson.json", None).await;
+    let tj: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert!(tj.get("terrain").is_none(), "{tj}");
+    let (status, _, _) = get(
+        &flat,
+        "/v1/tiles/c182/calm/10/510/337.png?terrain=true",
+        None,
+    )
+    .await;
+    assert_eq!(status, 422);
+}

@@ -137,12 +137,12 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
         (
             "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
             "get",
-            all(&[tiles::MAP_PATH, tiles::TILEJSON_QUERY]),
+            all(&[tiles::MAP_PATH, tiles::TILEJSON_QUERY, TERRAIN_PARAMS]),
         ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
             "get",
-            all(&[tiles::MAP_PATH, tiles::TILE_PATH]),
+            all(&[tiles::MAP_PATH, tiles::TILE_PATH, TERRAIN_PARAMS]),
         ),
         (
             "/v1/terrain/{z}/{x}/{y}",

@@ -20,19 +20,21 @@ use super::error::ApiError;
 use super::glide_tables::TableKey;
 use super::input::params::QueryParams;
 use super::input::spec::{query_names, Kind, Param};
+use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::public_url::base_url;
 use super::state::AppState;
 use crate::catalogue::landing::LandingFilter;
 use crate::flight::reach::height::ReachHeightOptions;
+use crate::geodesy::{LatLon, LocalFrame};
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::field_png::{colour_pixels, terrain_rgb_pixels, terrarium_pixels};
 use crate::tiles::encode::legend::legend_png;
 use crate::tiles::encode::png_encode::{encode, Effort};
-use crate::tiles::field::reach_map::ReachMap;
-use crate::tiles::grid::tilejson::{Layer, TileJson};
+use crate::tiles::field::reach_map::{ReachMap, TerrainFieldError};
+use crate::tiles::grid::tilejson::{Layer, TileJson, TileTerrain, TERRAIN_UNKNOWN};
 use crate::tiles::grid::xyz::{Bounds, TileId, MAX_LAT_DEG, MAX_ZOOM};
 use crate::tiles::serve::etag::{etag_of, if_none_match_hits, weak_etag_of};
-use crate::tiles::serve::service::{Tile, TileKey};
+use crate::tiles::serve::service::{TerrainKey, Tile, TileKey};
 
 /// Lowest zoom served: a z5 tile is ~1000 km wide; below that a tile would gather thousands of
 /// sites (clients overscale down from here, TileJSON `minzoom`).
@@ -106,7 +108,8 @@ pub const ENCODING: Param = Param::query(
     "which tiles the TileJSON points at",
 );
 
-/// The query parameters of the TileJSON route.
+/// The query parameters of the TileJSON route (with the terrain parameters, which its tile URLs
+/// then carry).
 pub const TILEJSON_QUERY: &[Param] = &[ENCODING];
 
 /// `Server-Timing` of a tile (W3C Server Timing): milliseconds waiting for a solver thread,
@@ -285,12 +288,29 @@ pub fn parse_address(z: &str, x: &str, y: &str) -> Result<(TileId, u32, Layer), 
     Ok((id, size, layer))
 }
 
-/// `GET /v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}.png` (and `@2x`, `.terrarium.png`).
+/// The terrain a tile is checked against, as cached: the DEM and the clearances (bits).
+fn terrain_key(terrain: &TerrainQuery) -> Option<TerrainKey> {
+    let dem = terrain.dem.as_ref()?;
+    let c = terrain.settings.clearances;
+    Some(TerrainKey {
+        dem: dem.path().to_string(),
+        en_route_bits: c.en_route_m().to_bits(),
+        circuit_bits: c.circuit_m().to_bits(),
+    })
+}
+
+/// `GET /v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}.png` (and `@2x`, `.terrarium.png`); on a
+/// server with a DEM the terrain-aware value (method §14.11, eqs 90, 92) unless `terrain=false`,
+/// with the clearances of the query.
 pub async fn tile(
     State(state): State<Arc<AppState>>,
     Path((aircraft, wind_case, z, x, y)): Path<(String, String, String, String, String)>,
+    axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
+    let mut q = QueryParams::new(pairs, &query_names(&[TERRAIN_PARAMS]));
+    let terrain = TerrainQuery::parse(&mut q, &state);
+    q.finish()?;
     let (id, size, layer) = parse_address(&z, &x, &y)?;
     let (z, x, y) = (id.z, id.x, id.y);
     let (generation, map) = generation_map(&state, &aircraft, &wind_case).await?;
@@ -309,16 +329,28 @@ pub async fn tile(
         zxy: (z, x, y),
         size,
         layer,
+        terrain: terrain_key(&terrain),
     };
+    let salt = key.terrain.as_ref().map(TerrainKey::etag_salt);
     let (tile, timing) = match state.tiles.cached_tile(&key) {
         Some(t) => (t, "cache;desc=hit".to_string()),
         None => {
             let asked = Instant::now();
             let (tile, pixels, wait_ms, field_ms, encode_ms) = state
                 .compute
-                .run(u64::MAX, move |_| {
+                .run(u64::MAX, move |deadline| {
                     let t0 = Instant::now();
-                    let (grid, _) = map.tile(id, size)?;
+                    let grid = match &terrain.dem {
+                        Some(dem) => {
+                            map.tile_over_terrain(id, size, dem, &terrain.settings, deadline)
+                                .map_err(|e| match e {
+                                    TerrainFieldError::Stopped(s) => ApiError::from(s),
+                                    other => ApiError::internal_from("terrain-aware tile", other),
+                                })?
+                                .0
+                        }
+                        None => map.tile(id, size)?.0,
+                    };
                     let t1 = Instant::now();
                     let pixels = match layer {
                         Layer::Colour => colour_pixels(&grid, &ColourRamp::default_ramp()),
@@ -326,7 +358,10 @@ pub async fn tile(
                         Layer::TerrainRgb => terrain_rgb_pixels(&grid),
                     };
                     let tile = Tile {
-                        etag: weak_etag_of(&pixels.data),
+                        etag: match &salt {
+                            Some(salt) => weak_etag_of(&[pixels.data.as_slice(), salt].concat()),
+                            None => weak_etag_of(&pixels.data),
+                        },
                         png: encode(&pixels, Effort::Fast).map_err(ApiError::from)?,
                     };
                     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
@@ -350,6 +385,40 @@ pub async fn tile(
     Ok(response)
 }
 
+/// The terrain statement of a layer and the query its tile URLs carry, on a server with a DEM
+/// (`None` without one: the document is as it always was).
+fn tile_terrain(terrain: &TerrainQuery, centre: LatLon) -> Option<(TileTerrain, String)> {
+    let echo = terrain.echo()?;
+    let Some(dem) = &terrain.dem else {
+        let t = TileTerrain {
+            terrain: "off",
+            terrain_clearance_m: echo.terrain_clearance_m,
+            circuit_clearance_m: echo.circuit_clearance_m,
+            terrain_dem: None,
+            terrain_cell_m: None,
+            terrain_bounds: None,
+            terrain_unknown: None,
+        };
+        return Some((t, "?terrain=false".to_string()));
+    };
+    let g = dem.geo_transform();
+    let k = LocalFrame::new(centre).metres_per_degree();
+    let t = TileTerrain {
+        terrain: "checked",
+        terrain_clearance_m: echo.terrain_clearance_m,
+        circuit_clearance_m: echo.circuit_clearance_m,
+        terrain_dem: echo.terrain_dem,
+        terrain_cell_m: Some((g[1] * k.x).abs().max((g[5] * k.y).abs())),
+        terrain_bounds: Some(dem.edges_deg()),
+        terrain_unknown: Some(TERRAIN_UNKNOWN),
+    };
+    let query = format!(
+        "?terrain_clearance_m={}&circuit_clearance_m={}",
+        echo.terrain_clearance_m, echo.circuit_clearance_m
+    );
+    Some((t, query))
+}
+
 /// `GET /v1/tiles/{aircraft}/{wind_case}/tilejson.json`: TileJSON 3.0.0 of the colour tiles
 /// (`?encoding=terrarium` for the Terrarium ones), centred on the data, absolute URLs from
 /// [`base_url`] (never the request's `Host`), with an ETag and the tiles' `Cache-Control`.
@@ -359,11 +428,12 @@ pub async fn tilejson(
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     parts: Parts,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[TILEJSON_QUERY]));
+    let mut q = QueryParams::new(pairs, &query_names(&[TILEJSON_QUERY, TERRAIN_PARAMS]));
     let layer = q
         .one_of(&ENCODING)
         .and_then(Layer::named)
         .unwrap_or(Layer::Colour);
+    let terrain = TerrainQuery::parse(&mut q, &state);
     q.finish()?;
     let map = reach_map(&state, &aircraft, &wind_case).await?;
     let (Some(b), Some(centre)) = (map.data_bounds(), map.data_centre()) else {
@@ -388,6 +458,10 @@ pub async fn tilejson(
         MAX_ADVERTISED_ZOOM,
     )?
     .with_centre(centre.lon_deg, centre.lat_deg);
+    let doc = match tile_terrain(&terrain, centre) {
+        Some((t, query)) => doc.with_terrain(t, &query),
+        None => doc,
+    };
     let body = serde_json::to_vec(&doc).map_err(|e| ApiError::internal_from("TileJSON", e))?;
     Ok(cached_response(
         &state,

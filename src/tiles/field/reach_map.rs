@@ -22,10 +22,11 @@ use crate::flight::numeric::stop::{Stop, Stopped};
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
 use crate::flight::reach::terrain::{reach_height_over_terrain, TerrainHeight, TerrainSettings};
+use crate::flight::reach::terrain_sweep::{SweepArea, SweptField};
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
-use crate::flight::terrain::ClearanceError;
+use crate::flight::terrain::{ClearanceError, PooledGrid, TerrainGrid};
 use crate::flight::Speeds;
 use crate::flight::Vec2;
 use crate::flight::Wind;
@@ -34,7 +35,7 @@ use crate::situation::Model;
 use crate::terrain::{DemCache, DemGrid, TerrainError};
 
 use super::inputs::{FieldInputs, GeoTarget};
-use super::sample::{sample, sample_tile, FieldGrid};
+use super::sample::{block_frame, sample, sample_tile, FieldGrid, BLOCK_PX};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::tilejson::median_point;
 use crate::tiles::grid::xyz::{Bounds, TileId};
@@ -385,6 +386,116 @@ impl ReachMap {
             }
         }
         Ok(out)
+    }
+
+    /// The terrain-aware field over an XYZ tile (method §14.11, eqs 90, 92): the flat value of each
+    /// pixel as the flat tile takes it (block by block) raised by the shortfall read off a sweep
+    /// out of its join in the tangent plane at the tile's centre, over `dem` max-pooled by whole
+    /// DEM cells to about a pixel, asking `stop` before each row of blocks. With it, per pixel,
+    /// whether its glide crossed unknown terrain (outside the DEM, nodata: not checked there).
+    /// Blocking: reads the DEM.
+    pub fn tile_over_terrain(
+        &self,
+        tile: TileId,
+        size: u32,
+        dem: &DemCache,
+        settings: &TerrainSettings,
+        stop: &dyn Stop,
+    ) -> Result<(FieldGrid, Vec<bool>), TerrainFieldError> {
+        let geo = self.candidates(&tile.bounds());
+        self.inputs(&geo).check_table()?;
+        let b = tile.bounds();
+        let frame = LocalFrame::new(LatLon::new(
+            0.5 * (b.south_deg + b.north_deg),
+            0.5 * (b.west_deg + b.east_deg),
+        ));
+        let fine = DemGrid::new(dem, &frame)?;
+        let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
+        let n = size as usize;
+        let xs: Vec<f64> = (0..size)
+            .map(|c| frame.to_local(tile.pixel_centre(c, 0, size)).x)
+            .collect();
+        let ys: Vec<f64> = (0..size)
+            .map(|r| frame.to_local(tile.pixel_centre(0, r, size)).y)
+            .collect();
+        let area = SweepArea {
+            min: Vec2::new(xs[0].min(xs[n - 1]), ys[0].min(ys[n - 1])),
+            max: Vec2::new(xs[0].max(xs[n - 1]), ys[0].max(ys[n - 1])),
+        };
+        let pixel = Vec2::new(
+            (area.max.x - area.min.x) / (n.max(2) - 1) as f64,
+            (area.max.y - area.min.y) / (n.max(2) - 1) as f64,
+        );
+        let g = fine.geometry();
+        let pool = |px: f64, cell: f64| ((px / cell).floor() as i64).max(1);
+        // The pooled tops are remembered over the tile and every join the candidates have.
+        let (mut lo, mut hi) = (area.min, area.max);
+        for j in local.iter().flat_map(|t| t.joins().iter().map(|j| j.0)) {
+            lo = Vec2::new(lo.x.min(j.x), lo.y.min(j.y));
+            hi = Vec2::new(hi.x.max(j.x), hi.y.max(j.y));
+        }
+        let pooled = PooledGrid::new(
+            &fine,
+            pool(pixel.x, g.col_step_m()),
+            pool(pixel.y, g.row_step_m()),
+            lo,
+            hi,
+        )
+        .map_err(|e| TerrainError::Gdal {
+            path: dem.path().to_string(),
+            message: format!("pooled lattice: {e}"),
+        })?;
+        let mut field = SweptField::new(
+            &pooled,
+            &local,
+            &self.table,
+            self.options,
+            self.cap_alt_m,
+            *settings,
+            area,
+        );
+        let mut cells = vec![None; n * n];
+        let mut unknown = vec![false; n * n];
+        let lons: Vec<f64> = (0..size)
+            .map(|c| tile.pixel_centre(c, 0, size).lon_deg)
+            .collect();
+        let lats: Vec<f64> = (0..size)
+            .map(|r| tile.pixel_centre(0, r, size).lat_deg)
+            .collect();
+        let mut hint = None;
+        // The flat values block by block in the planes the flat tile uses (so the terrain only
+        // raises it), the sweeps in the tile's plane; rows checked against `stop` per block row.
+        for by in (0..n).step_by(BLOCK_PX as usize) {
+            stop.check()?;
+            for bx in (0..n).step_by(BLOCK_PX as usize) {
+                let (ex, ey, block) = block_frame(&lons, &lats, bx, by);
+                let in_block: Vec<_> = geo.iter().map(|t| t.in_frame(&block)).collect();
+                for r in by..ey {
+                    for c in bx..ex {
+                        let at = LatLon::new(lats[r], lons[c]);
+                        let found = field.at_in_plane(
+                            Vec2::new(xs[c], ys[r]),
+                            &in_block,
+                            block.to_local(at),
+                            hint,
+                        )?;
+                        hint = found.map(|s| s.height.target_index);
+                        if let Some(s) = found {
+                            cells[r * n + c] = Some(s.height);
+                            unknown[r * n + c] = s.unknown;
+                        }
+                    }
+                }
+            }
+        }
+        Ok((
+            FieldGrid {
+                width: size,
+                height: size,
+                cells,
+            },
+            unknown,
+        ))
     }
 
     /// The reachable height at `p` and the landing that achieves it (`None`: nothing reachable

@@ -15,7 +15,7 @@ use super::block_field::BlockField;
 use super::inputs::FieldInputs;
 
 /// Pixels per side of an evaluation block (one tangent plane, one ranked candidate list).
-const BLOCK_PX: u32 = 16;
+pub const BLOCK_PX: u32 = 16;
 
 /// A sampled field: one optional answer per pixel, row-major, top row first.
 #[derive(Debug, Clone)]
@@ -33,6 +33,22 @@ impl FieldGrid {
     pub fn altitudes(&self) -> impl Iterator<Item = Option<f64>> + '_ {
         self.cells.iter().map(|c| c.map(|r| r.required_alt_m))
     }
+}
+
+/// The block of pixels from column `bx` and row `by` of a grid with these column longitudes
+/// and row latitudes: its end column and row (exclusive) and its tangent plane, centred on its
+/// middle pixel.
+pub fn block_frame(
+    columns_lon_deg: &[f64],
+    rows_lat_deg: &[f64],
+    bx: usize,
+    by: usize,
+) -> (usize, usize, LocalFrame) {
+    let block = BLOCK_PX as usize;
+    let ex = (bx + block).min(columns_lon_deg.len());
+    let ey = (by + block).min(rows_lat_deg.len());
+    let centre = LatLon::new(rows_lat_deg[(by + ey) / 2], columns_lon_deg[(bx + ex) / 2]);
+    (ex, ey, LocalFrame::new(centre))
 }
 
 /// Sample the field on the pixel grid whose column `col` is centred on longitude
@@ -54,9 +70,8 @@ pub fn sample(
     let mut winner: Option<usize> = None;
     for by in (0..height).step_by(block) {
         for bx in (0..width).step_by(block) {
-            let (ex, ey) = ((bx + block).min(width), (by + block).min(height));
-            let centre = LatLon::new(rows_lat_deg[(by + ey) / 2], columns_lon_deg[(bx + ex) / 2]);
-            let frame = LocalFrame::new(centre);
+            let (ex, ey, frame) = block_frame(columns_lon_deg, rows_lat_deg, bx, by);
+            let centre = frame.origin();
             // The plane's x depends on longitude only and y on latitude only.
             xs.clear();
             xs.extend(

@@ -36,7 +36,41 @@ pub struct TileJson {
     /// absent for colour tiles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub encoding: Option<&'static str>,
+    /// How the values used the terrain, on a server with a DEM (absent without one).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TileTerrain>,
 }
+
+/// The terrain statement of a tile layer: which DEM and clearances its values keep, and what
+/// they do where the DEM has no data.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct TileTerrain {
+    /// `checked`: each value keeps the clearances over the DEM (method §14.11, eq 90) wherever
+    /// it has data; `off`: flat earth (`terrain=false`).
+    pub terrain: &'static str,
+    /// Height kept above the terrain en route, m.
+    pub terrain_clearance_m: f64,
+    /// Height kept above the terrain inside the circuit area and at its key points, m.
+    pub circuit_clearance_m: f64,
+    /// The DEM (when checked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain_dem: Option<String>,
+    /// Its cell size at the layer's centre, m (when checked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain_cell_m: Option<f64>,
+    /// The DEM's extent `[W, S, E, N]`, degrees (when checked): outside it, or on its nodata,
+    /// nothing was checked.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain_bounds: Option<[f64; 4]>,
+    /// What a value means where the glide crosses no data (when checked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain_unknown: Option<&'static str>,
+}
+
+/// [`TileTerrain::terrain_unknown`] of a checked layer.
+pub const TERRAIN_UNKNOWN: &str = "where a glide crosses cells outside the DEM or on its nodata, \
+     those cells are not checked: the value keeps the clearances over the known cells only, \
+     and is the flat-earth value where none is known (see terrain_bounds)";
 
 /// Who to credit: the catalogue and the elevations the sites are checked against (data/README.md).
 pub const ATTRIBUTION: &str =
@@ -119,6 +153,16 @@ impl Layer {
 }
 
 impl TileJson {
+    /// The document with `terrain`'s statement, its tile URLs carrying `query` (the terrain
+    /// parameters, so a client asks for the tiles this document describes).
+    pub fn with_terrain(mut self, terrain: TileTerrain, query: &str) -> Self {
+        for t in &mut self.tiles {
+            t.push_str(query);
+        }
+        self.terrain = Some(terrain);
+        self
+    }
+
     /// The TileJSON of the tiles of `aircraft` under `wind_case`, served below `base_url`
     /// (e.g. `http://127.0.0.1:8080`; a trailing `/` is ignored).
     pub fn for_layer(
@@ -198,6 +242,7 @@ impl TileJson {
             center: [c.lon_deg, c.lat_deg, f64::from(minzoom.max(8).min(maxzoom))],
             tile_size: 256,
             encoding,
+            terrain: None,
         })
     }
 }

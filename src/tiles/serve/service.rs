@@ -28,6 +28,30 @@ pub struct TileKey {
     pub size: u32,
     /// Colour, Terrarium or terrain-RGB.
     pub layer: Layer,
+    /// The terrain the values keep their clearances over; `None`: flat earth.
+    pub terrain: Option<TerrainKey>,
+}
+
+/// What a terrain-aware tile was checked against: the DEM and the clearances (their bits, so the
+/// key is exact).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct TerrainKey {
+    /// The DEM's path.
+    pub dem: String,
+    /// `terrain_clearance_m`, as bits.
+    pub en_route_bits: u64,
+    /// `circuit_clearance_m`, as bits.
+    pub circuit_bits: u64,
+}
+
+impl TerrainKey {
+    /// Bytes hashed into the tile's ETag with its pixels, so two checks never share a tag.
+    pub fn etag_salt(&self) -> Vec<u8> {
+        let mut salt = self.dem.as_bytes().to_vec();
+        salt.extend_from_slice(&self.en_route_bits.to_le_bytes());
+        salt.extend_from_slice(&self.circuit_bits.to_le_bytes());
+        salt
+    }
 }
 
 /// An encoded tile and its ETag (of its pixels, so re-encoding keeps it).
@@ -202,6 +226,7 @@ mod tests {
             zxy: (1, 0, 0),
             size: 256,
             layer: Layer::Colour,
+            terrain: None,
         };
         svc.store_tile(key.clone(), tile(1), None);
         let mut builds = 0;
@@ -232,6 +257,7 @@ mod tests {
             zxy: (1, 0, 0),
             size: 256,
             layer: Layer::Colour,
+            terrain: None,
         }
     }
 

@@ -69,22 +69,47 @@ pub struct SweepJoin<'a> {
     pub key_points: &'a [PathPoint],
 }
 
-/// The running maxima of eq 90's shortfall on the rays out of one join (method §14.11, eq 92).
+/// The running maxima of eq 90's shortfall on the rays out of one join (method §14.11, eq 92),
+/// swept wedge by wedge as pixels first need them (a join serves only its Table 1 sector, a part
+/// of the window).
 #[derive(Debug, Clone)]
 pub struct JoinSweep {
     join: Vec2,
+    arrival_alt_m: f64,
+    iap: Vec2,
+    circuit_area_m: f64,
+    distance_factor: f64,
+    settings: TerrainSettings,
     phi0: f64,
     dphi: f64,
-    wedges: usize,
     dr: f64,
     bins: usize,
-    /// Per wedge and radial bin: the largest shortfall from J out to that bin (−∞: none known).
-    peak: Vec<f64>,
-    /// Per wedge and bin: a cell from J out to that bin was unknown.
-    unknown: Vec<bool>,
+    reach: f64,
+    /// Per wedge, once swept.
+    wedges: Vec<Option<Wedge>>,
+    /// The last two rays swept (a wedge's neighbour shares one).
+    rays: Vec<(usize, Ray)>,
     /// The key points' shortfall (−∞: none known) and whether one was unknown.
     key_shortfall_m: f64,
     key_unknown: bool,
+}
+
+/// One wedge's running maximum as a step function of the radial bin, and the first bin from
+/// which some crossed cell was unknown.
+#[derive(Debug, Clone)]
+struct Wedge {
+    /// (first bin, shortfall from there on), increasing; before the first: nothing known.
+    steps: Vec<(u32, f64)>,
+    unknown_from: u32,
+}
+
+/// One ray: the flat glide's altitude by bin (`None` beyond the table), the largest clearance
+/// plus top of the cells whose nearest point to J falls in each bin, and whether one was unknown.
+#[derive(Debug, Clone, Default)]
+struct Ray {
+    profile: Vec<Option<f64>>,
+    raw: Vec<f64>,
+    unknown: Vec<bool>,
 }
 
 /// What the sweep says at one point for one join.
@@ -96,13 +121,27 @@ pub struct SweepShortfall {
     pub unknown: bool,
 }
 
+/// The top of `c` on `grid` plus the coarse allowance where its source is coarse.
+fn top_of<G: TerrainGrid>(
+    grid: &G,
+    c: Cell,
+    settings: &TerrainSettings,
+) -> Result<Option<f64>, G::Error> {
+    let q = settings.quality;
+    let allowance = if grid.source_cell_m(c) > q.coarse_cell_m {
+        q.coarse_allowance_m
+    } else {
+        0.0
+    };
+    Ok(grid.cell_top_m(c)?.map(|z| z + allowance))
+}
+
 impl JoinSweep {
-    /// Sweep `grid` out of `j` over `area` for glides read off `table` with distance factor
-    /// `distance_factor` (method §14.11, eq 92).
+    /// The sweep of `grid` out of `j` over `area` for glides with distance factor
+    /// `distance_factor` (method §14.11, eq 92): its rays and bins, and the key points checked.
     pub fn new<G: TerrainGrid>(
         grid: &G,
         j: &SweepJoin<'_>,
-        table: &GlideTable,
         distance_factor: f64,
         area: &SweepArea,
         settings: &TerrainSettings,
@@ -127,139 +166,196 @@ impl JoinSweep {
         };
         let dphi_max = GAP_FRACTION * 2.0 * (cell / (2.0 * reach)).atan();
         let wedges = ((span / dphi_max).ceil() as usize).max(1);
-        let dphi = span / wedges as f64;
         let dr = 0.5 * cell;
-        let bins = (reach / dr).ceil() as usize + 1;
-        let (en_route, circuit) = (
-            settings.clearances.en_route_m(),
-            settings.clearances.circuit_m(),
-        );
-        let quality = settings.quality;
-        let top_of = |c: Cell| -> Result<Option<f64>, G::Error> {
-            let coarse = grid.source_cell_m(c) > quality.coarse_cell_m;
-            let allowance = if coarse {
-                quality.coarse_allowance_m
-            } else {
-                0.0
-            };
-            Ok(grid.cell_top_m(c)?.map(|z| z + allowance))
-        };
-        // One ray: the flat glide's altitudes by bin, and per bin the largest clearance plus top
-        // of the cells whose nearest point to J falls in it, and whether one was unknown.
-        let ray = |i: usize,
-                   profile: &mut Vec<Option<f64>>,
-                   raw: &mut Vec<f64>,
-                   unknown: &mut Vec<bool>|
-         -> Result<(), G::Error> {
-            let phi = phi0 + i as f64 * dphi;
-            let dir = Vec2::new(phi.cos(), phi.sin());
-            profile.clear();
-            table.start_alt_profile(
-                (-dir).bearing(),
-                j.arrival_alt_m,
-                distance_factor * dr,
-                bins,
-                profile,
-            );
-            raw.clear();
-            raw.resize(bins, f64::NEG_INFINITY);
-            unknown.clear();
-            unknown.resize(bins, false);
-            let mut visit = |c: Cell, _t0: f64, _t1: f64| -> Result<(), G::Error> {
-                let (a, b) = (
-                    geometry.position(c.col as f64, c.row as f64),
-                    geometry.position((c.col + 1) as f64, (c.row + 1) as f64),
-                );
-                let (lo, hi) = (
-                    Vec2::new(a.x.min(b.x), a.y.min(b.y)),
-                    Vec2::new(a.x.max(b.x), a.y.max(b.y)),
-                );
-                let near = Vec2::new(
-                    (lo.x - j.join.x).max(j.join.x - hi.x).max(0.0),
-                    (lo.y - j.join.y).max(j.join.y - hi.y).max(0.0),
-                )
-                .norm();
-                let bin = ((near / dr) as usize).min(bins - 1);
-                let far = Vec2::new(
-                    (lo.x - j.iap.x).abs().max((hi.x - j.iap.x).abs()),
-                    (lo.y - j.iap.y).abs().max((hi.y - j.iap.y).abs()),
-                )
-                .norm();
-                let clearance = if far <= j.circuit_area_m {
-                    circuit
-                } else {
-                    en_route
-                };
-                match top_of(c)? {
-                    Some(z) => raw[bin] = raw[bin].max(z + clearance),
-                    None => unknown[bin] = true,
-                }
-                Ok(())
-            };
-            traverse(grid, j.join, j.join + dir * reach, &mut visit)
-        };
-        let mut peak = vec![f64::NEG_INFINITY; wedges * bins];
-        let mut unknown = vec![false; wedges * bins];
-        let (mut prof_a, mut raw_a, mut unk_a) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut prof_b, mut raw_b, mut unk_b) = (Vec::new(), Vec::new(), Vec::new());
-        ray(0, &mut prof_a, &mut raw_a, &mut unk_a)?;
-        for w in 0..wedges {
-            ray(w + 1, &mut prof_b, &mut raw_b, &mut unk_b)?;
-            let (mut run, mut unk_run) = (f64::NEG_INFINITY, false);
-            for b in 0..bins {
-                let low = match (prof_a[b], prof_b[b]) {
-                    (Some(x), Some(y)) => x.min(y),
-                    // Beyond the table: no glide from here reaches J, nothing to raise.
-                    _ => f64::INFINITY,
-                };
-                run = run.max(raw_a[b].max(raw_b[b]) - low);
-                unk_run |= unk_a[b] | unk_b[b];
-                peak[w * bins + b] = run;
-                unknown[w * bins + b] = unk_run;
-            }
-            std::mem::swap(&mut prof_a, &mut prof_b);
-            std::mem::swap(&mut raw_a, &mut raw_b);
-            std::mem::swap(&mut unk_a, &mut unk_b);
-        }
         let mut key_shortfall_m = f64::NEG_INFINITY;
         let mut key_unknown = false;
         for k in j.key_points {
-            match top_of(geometry.cell_of(k.position))? {
-                Some(z) => key_shortfall_m = key_shortfall_m.max(z + circuit - k.alt_m),
+            match top_of(grid, geometry.cell_of(k.position), settings)? {
+                Some(z) => {
+                    key_shortfall_m =
+                        key_shortfall_m.max(z + settings.clearances.circuit_m() - k.alt_m)
+                }
                 None => key_unknown = true,
             }
         }
         Ok(JoinSweep {
             join: j.join,
+            arrival_alt_m: j.arrival_alt_m,
+            iap: j.iap,
+            circuit_area_m: j.circuit_area_m,
+            distance_factor,
+            settings: *settings,
             phi0,
-            dphi,
-            wedges,
+            dphi: span / wedges as f64,
             dr,
-            bins,
-            peak,
-            unknown,
+            bins: (reach / dr).ceil() as usize + 1,
+            reach,
+            wedges: vec![None; wedges],
+            rays: Vec::with_capacity(2),
             key_shortfall_m,
             key_unknown,
         })
     }
 
-    /// The shortfall of the flat glide from `p` (a point of the swept area) to the join.
-    pub fn at(&self, p: Vec2) -> SweepShortfall {
+    /// Wedges swept so far.
+    pub fn wedges_swept(&self) -> usize {
+        self.wedges.iter().filter(|w| w.is_some()).count()
+    }
+
+    /// Sweep ray `i` into `out`.
+    fn ray<G: TerrainGrid>(
+        &self,
+        grid: &G,
+        table: &GlideTable,
+        i: usize,
+        out: &mut Ray,
+    ) -> Result<(), G::Error> {
+        let geometry = grid.geometry();
+        let (bins, dr, join, iap) = (self.bins, self.dr, self.join, self.iap);
+        let phi = self.phi0 + i as f64 * self.dphi;
+        let dir = Vec2::new(phi.cos(), phi.sin());
+        out.profile.clear();
+        table.start_alt_profile(
+            (-dir).bearing(),
+            self.arrival_alt_m,
+            self.distance_factor * dr,
+            bins,
+            &mut out.profile,
+        );
+        out.raw.clear();
+        out.raw.resize(bins, f64::NEG_INFINITY);
+        out.unknown.clear();
+        out.unknown.resize(bins, false);
+        let (en_route, circuit) = (
+            self.settings.clearances.en_route_m(),
+            self.settings.clearances.circuit_m(),
+        );
+        let mut visit = |c: Cell, _t0: f64, _t1: f64| -> Result<(), G::Error> {
+            let (a, b) = (
+                geometry.position(c.col as f64, c.row as f64),
+                geometry.position((c.col + 1) as f64, (c.row + 1) as f64),
+            );
+            let (lo, hi) = (
+                Vec2::new(a.x.min(b.x), a.y.min(b.y)),
+                Vec2::new(a.x.max(b.x), a.y.max(b.y)),
+            );
+            let near = Vec2::new(
+                (lo.x - join.x).max(join.x - hi.x).max(0.0),
+                (lo.y - join.y).max(join.y - hi.y).max(0.0),
+            )
+            .norm();
+            let bin = ((near / dr) as usize).min(bins - 1);
+            let far = Vec2::new(
+                (lo.x - iap.x).abs().max((hi.x - iap.x).abs()),
+                (lo.y - iap.y).abs().max((hi.y - iap.y).abs()),
+            )
+            .norm();
+            let clearance = if far <= self.circuit_area_m {
+                circuit
+            } else {
+                en_route
+            };
+            match top_of(grid, c, &self.settings)? {
+                Some(z) => out.raw[bin] = out.raw[bin].max(z + clearance),
+                None => out.unknown[bin] = true,
+            }
+            Ok(())
+        };
+        traverse(grid, join, join + dir * self.reach, &mut visit)
+    }
+
+    /// Ray `i`, swept unless it is one of the last two.
+    fn cached_ray<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        table: &GlideTable,
+        i: usize,
+    ) -> Result<Ray, G::Error> {
+        if let Some((_, r)) = self.rays.iter().find(|(k, _)| *k == i) {
+            return Ok(r.clone());
+        }
+        let mut r = if self.rays.len() == 2 {
+            self.rays.remove(0).1
+        } else {
+            Ray::default()
+        };
+        self.ray(grid, table, i, &mut r)?;
+        self.rays.push((i, r.clone()));
+        Ok(r)
+    }
+
+    /// Wedge `w` from its two rays (eq 92).
+    fn sweep_wedge<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        table: &GlideTable,
+        w: usize,
+    ) -> Result<Wedge, G::Error> {
+        let a = self.cached_ray(grid, table, w)?;
+        let b = self.cached_ray(grid, table, w + 1)?;
+        let mut steps = Vec::new();
+        let mut run = f64::NEG_INFINITY;
+        let mut unknown_from = self.bins as u32;
+        for k in 0..self.bins {
+            let low = match (a.profile[k], b.profile[k]) {
+                (Some(x), Some(y)) => x.min(y),
+                // Beyond the table: no glide from here reaches J, nothing to raise.
+                _ => f64::INFINITY,
+            };
+            let s = a.raw[k].max(b.raw[k]) - low;
+            if s > run {
+                run = s;
+                steps.push((k as u32, s));
+            }
+            if unknown_from == self.bins as u32 && (a.unknown[k] || b.unknown[k]) {
+                unknown_from = k as u32;
+            }
+        }
+        Ok(Wedge {
+            steps,
+            unknown_from,
+        })
+    }
+
+    /// The shortfall of the flat glide from `p` (a point of the swept area) to the join, its
+    /// wedge swept on first use over `grid` with `table`.
+    pub fn at<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        table: &GlideTable,
+        p: Vec2,
+    ) -> Result<SweepShortfall, G::Error> {
         let rel = p - self.join;
+        let n = self.wedges.len();
         let u = (angle(rel) - self.phi0).rem_euclid(TAU) / self.dphi;
-        let wedge = if u < self.wedges as f64 {
+        let w = if u < n as f64 {
             u as usize
-        } else if u - self.wedges as f64 <= 0.5 * (TAU / self.dphi - self.wedges as f64) {
-            self.wedges - 1
+        } else if u - n as f64 <= 0.5 * (TAU / self.dphi - n as f64) {
+            n - 1
         } else {
             0
         };
-        let bin = ((rel.norm() / self.dr) as usize).min(self.bins - 1);
-        let i = wedge * self.bins + bin;
-        SweepShortfall {
-            shortfall_m: self.peak[i].max(self.key_shortfall_m).max(0.0),
-            unknown: self.unknown[i] || self.key_unknown,
+        if self.wedges[w].is_none() {
+            let wedge = self.sweep_wedge(grid, table, w)?;
+            self.wedges[w] = Some(wedge);
         }
+        let bin = ((rel.norm() / self.dr) as usize).min(self.bins - 1) as u32;
+        let (peak, unknown) = match &self.wedges[w] {
+            Some(wedge) => {
+                let i = wedge.steps.partition_point(|&(b, _)| b <= bin);
+                let peak = if i == 0 {
+                    f64::NEG_INFINITY
+                } else {
+                    wedge.steps[i - 1].1
+                };
+                (peak, bin >= wedge.unknown_from)
+            }
+            None => (f64::NEG_INFINITY, false),
+        };
+        Ok(SweepShortfall {
+            shortfall_m: peak.max(self.key_shortfall_m).max(0.0),
+            unknown: unknown || self.key_unknown,
+        })
     }
 }
 
@@ -319,12 +415,15 @@ where
         }
     }
 
-    /// Joins swept so far.
-    pub fn sweeps_built(&self) -> usize {
-        self.sweeps.iter().filter(|s| s.is_some()).count()
+    /// Joins set up so far and the wedges swept over all of them.
+    pub fn sweeps_built(&self) -> (usize, usize) {
+        self.sweeps
+            .iter()
+            .flatten()
+            .fold((0, 0), |(j, w), s| (j + 1, w + s.wedges_swept()))
     }
 
-    /// The shortfall at `p` on the sweep of `target`'s join `join`, swept on first use.
+    /// The shortfall at `p` on the sweep of `target`'s join `join`, set up on first use.
     fn shortfall(
         &mut self,
         target: usize,
@@ -332,35 +431,36 @@ where
         p: Vec2,
     ) -> Result<SweepShortfall, G::Error> {
         let slot = target * 5 + join;
-        if let Some(s) = &self.sweeps[slot] {
-            return Ok(s.at(p));
-        }
-        let t = &self.targets[target];
-        let (position, alt_m) = t.joins()[join];
-        let (direction, leg) = sector_of_join(join);
-        let key_points: Vec<PathPoint> = t
-            .joins_from(direction, leg)
-            .into_iter()
-            .map(|(position, alt_m)| PathPoint { position, alt_m })
-            .collect();
-        let j = SweepJoin {
-            join: position,
-            arrival_alt_m: alt_m + self.opts.arrival_margin_m,
-            iap: t.iap,
-            circuit_area_m: t.join_radius_m(),
-            key_points: &key_points,
+        let mut sweep = match self.sweeps[slot].take() {
+            Some(s) => s,
+            None => {
+                let t = &self.targets[target];
+                let (position, alt_m) = t.joins()[join];
+                let (direction, leg) = sector_of_join(join);
+                let key_points: Vec<PathPoint> = t
+                    .joins_from(direction, leg)
+                    .into_iter()
+                    .map(|(position, alt_m)| PathPoint { position, alt_m })
+                    .collect();
+                let j = SweepJoin {
+                    join: position,
+                    arrival_alt_m: alt_m + self.opts.arrival_margin_m,
+                    iap: t.iap,
+                    circuit_area_m: t.join_radius_m(),
+                    key_points: &key_points,
+                };
+                JoinSweep::new(
+                    self.grid,
+                    &j,
+                    self.opts.distance_factor,
+                    &self.area,
+                    &self.settings,
+                )?
+            }
         };
-        let s = JoinSweep::new(
-            self.grid,
-            &j,
-            self.table,
-            self.opts.distance_factor,
-            &self.area,
-            &self.settings,
-        )?;
-        let out = s.at(p);
-        self.sweeps[slot] = Some(s);
-        Ok(out)
+        let out = sweep.at(self.grid, self.table, p);
+        self.sweeps[slot] = Some(sweep);
+        out
     }
 
     /// The terrain-aware reachable height at `p` (`None`: nothing reachable at or below the
@@ -370,30 +470,46 @@ where
         p: Vec2,
         hint: Option<usize>,
     ) -> Result<Option<SweptHeight>, ClearanceError<G::Error>> {
+        let targets = self.targets;
+        self.at_in_plane(p, targets, p, hint)
+    }
+
+    /// [`SweptField::at`] with the flat values and the Table 1 joins taken in another plane:
+    /// `local` (the same targets, in the same order) at `p_local`, the point that is `p` in the
+    /// swept area's plane. A tile takes its flat values block by block, each in its own plane
+    /// (as its flat-earth twin does, so the terrain only ever raises it), and its sweeps in one.
+    pub fn at_in_plane(
+        &mut self,
+        p: Vec2,
+        local: &[CircuitTarget],
+        p_local: Vec2,
+        hint: Option<usize>,
+    ) -> Result<Option<SweptHeight>, ClearanceError<G::Error>> {
         let g_max = self.table.g_max();
         if g_max <= 0.0 {
             return Ok(None);
         }
         let mut best: Option<SweptHeight> = None;
         let mut bound = self.cap_alt_m;
+        let n = local.len().min(self.targets.len());
         let order = hint
-            .filter(|&h| h < self.targets.len())
+            .filter(|&h| h < n)
             .into_iter()
-            .chain((0..self.targets.len()).filter(|&i| Some(i) != hint));
+            .chain((0..n).filter(|&i| Some(i) != hint));
         for i in order {
-            let t = &self.targets[i];
-            if t.lower_bound_alt_m(p, &self.opts, g_max) > bound {
+            let t = &local[i];
+            if t.lower_bound_alt_m(p_local, &self.opts, g_max) > bound {
                 continue;
             }
             let Some((h, direction, leg, join, join_alt_m)) =
-                required_alt_for(t, p, self.table, &self.opts)
+                required_alt_for(t, p_local, self.table, &self.opts)
             else {
                 continue;
             };
             if h > bound {
                 continue;
             }
-            let k = t.join_index_for(p);
+            let k = t.join_index_for(p_local);
             let s = self.shortfall(i, k, p).map_err(ClearanceError::Grid)?;
             let v = h + s.shortfall_m;
             if v <= bound {
@@ -550,7 +666,8 @@ mod tests {
         }
         assert!(limited > n / 5, "{limited} of {n} raised");
         assert!(unknown > 10, "{unknown} of {n} over unknown terrain");
-        assert!(swept.sweeps_built() <= 15);
+        let (joins, wedges) = swept.sweeps_built();
+        assert!(joins <= 15 && wedges > 0, "{joins} joins, {wedges} wedges");
     }
 
     /// The gap between neighbouring rays stays under a cell at the far edge, and a point in the
@@ -573,14 +690,14 @@ mod tests {
             circuit_area_m: 0.0,
             key_points: &[],
         };
-        let s =
-            JoinSweep::new(&flat, &j, &table(), 1.0, &area, &TerrainSettings::default()).unwrap();
+        let mut s = JoinSweep::new(&flat, &j, 1.0, &area, &TerrainSettings::default()).unwrap();
         let reach = Vec2::new(20_000.0, 5_000.0).norm() + 2.0 * 100f64.hypot(125.0);
         assert!(reach * s.dphi < 100.0, "{}", reach * s.dphi);
         // The window is the area's angle from the join, ±atan(5/10) at the near side.
-        assert!((s.wedges as f64 * s.dphi - 2.0 * 0.5f64.atan()).abs() < 1e-5);
+        assert!((s.wedges.len() as f64 * s.dphi - 2.0 * 0.5f64.atan()).abs() < 1e-5);
         // Flat ground at 0 m: the glide arrives at 100 m, 50 m short of its 150 m clearance.
-        let near = s.at(Vec2::new(10_000.0, 0.0));
+        let near = s.at(&flat, &table(), Vec2::new(10_000.0, 0.0)).unwrap();
+        assert_eq!(s.wedges_swept(), 1);
         assert!(
             (near.shortfall_m - 50.0).abs() < 1e-9 && !near.unknown,
             "{near:?}"
