@@ -35,7 +35,7 @@ use crate::situation::Model;
 use crate::terrain::{DemCache, DemGrid, TerrainError};
 
 use super::inputs::{FieldInputs, GeoTarget};
-use super::sample::{block_frame, sample, sample_tile, FieldGrid, BLOCK_PX};
+use super::sample::{block_frame, sample, sample_tile, tile_axes, FieldGrid, BLOCK_PX};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::tilejson::median_point;
 use crate::tiles::grid::xyz::{Bounds, TileId};
@@ -412,11 +412,16 @@ impl ReachMap {
         let fine = DemGrid::new(dem, &frame)?;
         let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
         let n = size as usize;
-        let xs: Vec<f64> = (0..size)
-            .map(|c| frame.to_local(tile.pixel_centre(c, 0, size)).x)
+        let (lons, lats) = tile_axes(tile, size);
+        let o = frame.origin();
+        // The plane's x depends on longitude only and y on latitude only.
+        let xs: Vec<f64> = lons
+            .iter()
+            .map(|&lon| frame.to_local(LatLon::new(o.lat_deg, lon)).x)
             .collect();
-        let ys: Vec<f64> = (0..size)
-            .map(|r| frame.to_local(tile.pixel_centre(0, r, size)).y)
+        let ys: Vec<f64> = lats
+            .iter()
+            .map(|&lat| frame.to_local(LatLon::new(lat, o.lon_deg)).y)
             .collect();
         let area = SweepArea {
             min: Vec2::new(xs[0].min(xs[n - 1]), ys[0].min(ys[n - 1])),
@@ -456,12 +461,6 @@ impl ReachMap {
         );
         let mut cells = vec![None; n * n];
         let mut unknown = vec![false; n * n];
-        let lons: Vec<f64> = (0..size)
-            .map(|c| tile.pixel_centre(c, 0, size).lon_deg)
-            .collect();
-        let lats: Vec<f64> = (0..size)
-            .map(|r| tile.pixel_centre(0, r, size).lat_deg)
-            .collect();
         let mut hint = None;
         // The flat values block by block in the planes the flat tile uses (so the terrain only
         // raises it), the sweeps in the tile's plane; rows checked against `stop` per block row.

@@ -121,11 +121,18 @@ pub fn sample_tile(
     size: u32,
     inputs: &FieldInputs<'_>,
 ) -> Result<FieldGrid, TableMismatch> {
-    let columns: Vec<f64> = (0..size)
+    let (columns, rows) = tile_axes(tile, size);
+    sample(&columns, &rows, inputs)
+}
+
+/// The longitudes of the pixel columns and the latitudes of the pixel rows of XYZ tile `tile` at
+/// `size` pixels.
+pub fn tile_axes(tile: TileId, size: u32) -> (Vec<f64>, Vec<f64>) {
+    let columns = (0..size)
         .map(|c| tile.pixel_centre(c, 0, size).lon_deg)
         .collect();
-    let rows: Vec<f64> = (0..size)
+    let rows = (0..size)
         .map(|r| tile.pixel_centre(0, r, size).lat_deg)
         .collect();
-    sample(&columns, &rows, inputs)
+    (columns, rows)
 }
