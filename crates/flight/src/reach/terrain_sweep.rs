@@ -2,9 +2,9 @@
 //! map tiles, where a cell walk per pixel ([`super::terrain::reach_height_over_terrain`]) is
 //! too slow.
 //!
-//! Eq 90's shortfall at q, S(q) = c(q) + z̄(q) − h_cone(q), depends on q and the join J only (the
-//! flat glide that just reaches J from q), so along each ray out of J the shortfall of a point
-//! is a running maximum, as in a viewshed sweep. Rays leave J at angles φ_0 + i·Δφ over the
+//! The shortfall at q (method §14.11, eq 90), S(q) = c(q) + z̄(q) − h_cone(q), depends on q and the
+//! join J only (the flat glide that just reaches J from q), so along each ray out of J the
+//! shortfall of a point is a running maximum, as in a viewshed sweep. Rays leave J at angles φ_0 + i·Δφ over the
 //! area's angular window, close enough that the gap between two neighbours stays below one
 //! cell of the grid everywhere out to the area's far edge: then no cell fits between them, and
 //! every cell that a glide from a point of the wedge between rays i and i + 1 to J crosses is
@@ -69,9 +69,9 @@ pub struct SweepJoin<'a> {
     pub key_points: &'a [PathPoint],
 }
 
-/// The running maxima of eq 90's shortfall on the rays out of one join (method §14.11, eq 92),
-/// swept wedge by wedge as pixels first need them (a join serves only its Table 1 sector, a part
-/// of the window).
+/// The running maxima of the shortfall (method §14.11, eq 90) on the rays out of one join
+/// (method §14.11, eq 92), swept wedge by wedge as pixels first need them (a join serves only
+/// its Table 1 sector, a part of the window).
 #[derive(Debug, Clone)]
 pub struct JoinSweep {
     join: Vec2,
@@ -284,7 +284,7 @@ impl JoinSweep {
         Ok(r)
     }
 
-    /// Wedge `w` from its two rays (eq 92).
+    /// Wedge `w` from its two rays (method §14.11, eq 92).
     fn sweep_wedge<G: TerrainGrid>(
         &mut self,
         grid: &G,
@@ -607,7 +607,8 @@ mod tests {
         ]
     }
 
-    /// Against the per-point cell walk over the same grid (the independent reference, eq 90):
+    /// Against the per-point cell walk over the same grid (the independent reference, method
+    /// §14.11, eq 90):
     /// never more than 1 m below it, above it by at most the terrain within two cell diagonals
     /// of the path (slope × 2 diagonals) plus one radial bin of glide, and raised by the ridges
     /// at many points; where the walk met unknown terrain the sweep says so too. Pooled 3 × 2,
