@@ -303,7 +303,7 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
             "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
             "get",
             json!({"operationId": "getTile", "tags": ["tiles"],
-                   "summary": "reachable-height XYZ tile: colour or Terrarium PNG",
+                   "summary": "reachable-height XYZ tile: colour, Terrarium or terrain-RGB PNG (terrain-aware on a server with a DEM unless terrain=false)",
                    "responses": {"200": with_headers(binary("PNG tile", "image/png"), &etag),
                                  "304": not_modified,
                                  "400": problem("malformed tile address"),
@@ -473,6 +473,10 @@ fn extra_schemas() -> Vec<(String, Value)> {
     add(
         crate::tiles::grid::tilejson::TileJson::name().into_owned(),
         crate::tiles::grid::tilejson::TileJson::schema(),
+    );
+    add(
+        crate::tiles::grid::tilejson::TileTerrain::name().into_owned(),
+        crate::tiles::grid::tilejson::TileTerrain::schema(),
     );
     add(
         reach_height::ReachHeightDto::name().into_owned(),
