@@ -279,7 +279,7 @@ fn cumberland() -> Vec<Site> {
 
 /// Terrain-aware against flat, in the same run, over the Cumberland Mountains (the fine DEM,
 /// the four Cumberland sites, C182 in calm air): (a) the z10 256² tile over the ridges south-east
-/// of K18I, the sweep of method §14.11, eq 92; (b) a reach query from over the ridges (the
+/// of K18I, the sweep of method §14.11, eq 93; (b) a reach query from over the ridges (the
 /// table-driven solve, then the flown path of each option checked against the DEM).
 fn bench_terrain(c: &mut Criterion) {
     use reachmap::flight::numeric::stop::NeverStop;

@@ -300,7 +300,7 @@ fn terrain_key(terrain: &TerrainQuery) -> Option<TerrainKey> {
 }
 
 /// `GET /v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}.png` (and `@2x`, `.terrarium.png`); on a
-/// server with a DEM the terrain-aware value (method §14.11, eqs 90, 92) unless `terrain=false`,
+/// server with a DEM the terrain-aware value (method §14.11, eqs 90, 93) unless `terrain=false`,
 /// with the clearances of the query.
 pub async fn tile(
     State(state): State<Arc<AppState>>,

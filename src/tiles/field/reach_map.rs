@@ -388,7 +388,7 @@ impl ReachMap {
         Ok(out)
     }
 
-    /// The terrain-aware field over an XYZ tile (method §14.11, eqs 90, 92): the flat value of each
+    /// The terrain-aware field over an XYZ tile (method §14.11, eqs 90, 93): the flat value of each
     /// pixel as the flat tile takes it (block by block) raised by the shortfall read off a sweep
     /// out of its join in the tangent plane at the tile's centre, over `dem` max-pooled by whole
     /// DEM cells to about a pixel, asking `stop` before each row of blocks. With it, per pixel,

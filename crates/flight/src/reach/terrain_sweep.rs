@@ -1,4 +1,4 @@
-//! The terrain-aware reachable height over a whole area at once (method §14.11, eqs 90, 92): for
+//! The terrain-aware reachable height over a whole area at once (method §14.11, eqs 90, 93): for
 //! map tiles, where a cell walk per pixel ([`super::terrain::reach_height_over_terrain`]) is
 //! too slow.
 //!
@@ -11,7 +11,7 @@
 //! crossed by one of the two rays. Each cell a ray crosses counts, in every later radial bin
 //! (width Δr) of both wedges beside the ray, with its top plus the larger clearance it may
 //! need, against the flat glide's altitude at the cell's nearest point to J, rounded down to a
-//! bin and taken on the lower of the wedge's two tracks (method §14.11, eq 92). So the sweep is
+//! bin and taken on the lower of the wedge's two tracks (method §14.11, eq 93). So the sweep is
 //! never below the per-pixel walk over the same grid (up to the walk's own altitude steps)
 //! and above it by at most the terrain within one cell of the path plus Δr of glide.
 
@@ -70,7 +70,7 @@ pub struct SweepJoin<'a> {
 }
 
 /// The running maxima of the shortfall (method §14.11, eq 90) on the rays out of one join
-/// (method §14.11, eq 92), swept wedge by wedge as pixels first need them (a join serves only
+/// (method §14.11, eq 93), swept wedge by wedge as pixels first need them (a join serves only
 /// its Table 1 sector, a part of the window).
 #[derive(Debug, Clone)]
 pub struct JoinSweep {
@@ -138,7 +138,7 @@ fn top_of<G: TerrainGrid>(
 
 impl JoinSweep {
     /// The sweep of `grid` out of `j` over `area` for glides with distance factor
-    /// `distance_factor` (method §14.11, eq 92): its rays and bins, and the key points checked.
+    /// `distance_factor` (method §14.11, eq 93): its rays and bins, and the key points checked.
     pub fn new<G: TerrainGrid>(
         grid: &G,
         j: &SweepJoin<'_>,
@@ -284,7 +284,7 @@ impl JoinSweep {
         Ok(r)
     }
 
-    /// Wedge `w` from its two rays (method §14.11, eq 92).
+    /// Wedge `w` from its two rays (method §14.11, eq 93).
     fn sweep_wedge<G: TerrainGrid>(
         &mut self,
         grid: &G,
@@ -370,7 +370,7 @@ pub struct SweptHeight {
     pub unknown: bool,
 }
 
-/// The terrain-aware field over one area (method §14.11, eqs 90, 92): each join's sweep built on
+/// The terrain-aware field over one area (method §14.11, eqs 90, 93): each join's sweep built on
 /// first use, the least over the targets as in
 /// [`super::terrain::reach_height_over_terrain`].
 #[derive(Debug)]
