@@ -326,6 +326,7 @@ fn bench_terrain(c: &mut Criterion) {
         },
         delay_s: 3.0,
         circuit_bank_rad: 45f64.to_radians(),
+        circuit_speeds: Default::default(),
         margins: Margins::default(),
     };
     let flat_reach = || black_box(reach_with_table(&d, &*t, &query, &options).unwrap());
