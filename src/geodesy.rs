@@ -22,6 +22,12 @@ const E2: f64 = 6.694_379_990_14e-3;
 /// curvature, 1/this, so a geodesic of length s has s ≥ this × the angle between its end normals.
 pub const MIN_RADIUS_OF_CURVATURE_M: f64 = A * (1.0 - E2);
 
+/// The largest radius of curvature of the WGS84 ellipsoid, at the poles: a/√(1 − e²) (m). The
+/// curve whose normals sweep the great circle between two end normals has its length at most
+/// this × their angle (its radii of curvature are at most this), so a geodesic, no longer than
+/// that curve, has s ≤ this × the angle between its end normals.
+pub const MAX_RADIUS_OF_CURVATURE_M: f64 = 6_399_593.625_758_489;
+
 /// A latitude/longitude in degrees (WGS84).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LatLon {
@@ -188,11 +194,14 @@ mod tests {
     #[test]
     fn no_geodesic_is_shorter_than_the_normal_angle_bound() {
         // Equator north-south (the tightest case, curvature 1/MIN_RADIUS) and a high-latitude
-        // east-west pair: s ≥ MIN_RADIUS_OF_CURVATURE_M × the angle between the end normals.
+        // east-west pair: MIN_RADIUS_OF_CURVATURE_M × the angle between the end normals ≤ s ≤
+        // MAX_RADIUS_OF_CURVATURE_M × that angle.
         for (a, b) in [
             (LatLon::new(0.0, 10.0), LatLon::new(0.5, 10.0)),
             (LatLon::new(70.0, 10.0), LatLon::new(70.0, 12.0)),
             (LatLon::new(-30.0, 179.5), LatLon::new(-29.0, -179.5)),
+            (LatLon::new(89.0, 0.0), LatLon::new(89.0, 180.0)),
+            (LatLon::new(45.0, -3.0), LatLon::new(47.0, 4.0)),
         ] {
             let n = |p: LatLon| {
                 let (la, lo) = (p.lat_deg.to_radians(), p.lon_deg.to_radians());
@@ -204,10 +213,7 @@ mod tests {
                 .acos();
             let s = distance_m(a, b);
             assert!(s >= MIN_RADIUS_OF_CURVATURE_M * angle, "{a:?} {b:?}: {s}");
-            assert!(
-                s <= 1.01 * MIN_RADIUS_OF_CURVATURE_M * angle,
-                "{a:?} {b:?}: {s}"
-            );
+            assert!(s <= MAX_RADIUS_OF_CURVATURE_M * angle, "{a:?} {b:?}: {s}");
         }
     }
 

@@ -13,7 +13,7 @@ use rstar::primitives::GeomWithData;
 use rstar::RTree;
 
 use super::site::{Site, SiteKind};
-use crate::geodesy::{distance_m, LatLon, MIN_RADIUS_OF_CURVATURE_M};
+use crate::geodesy::{distance_m, LatLon, MAX_RADIUS_OF_CURVATURE_M, MIN_RADIUS_OF_CURVATURE_M};
 
 type Entry = GeomWithData<[f64; 3], usize>;
 
@@ -40,6 +40,24 @@ pub struct Hit<'a> {
     pub index: usize,
     /// Geodesic (WGS84) distance from the query point to the aiming point (m).
     pub distance_m: f64,
+}
+
+/// A site found by [`SiteIndex::walk_within_radius`]: within the radius, its geodesic distance
+/// computed only when asked.
+#[derive(Debug, Clone, Copy)]
+pub struct Near<'a> {
+    /// The site.
+    pub site: &'a Site,
+    /// Its position in [`SiteIndex::sites`].
+    pub index: usize,
+    centre: LatLon,
+}
+
+impl Near<'_> {
+    /// Geodesic (WGS84) distance from the query point to the aiming point (m).
+    pub fn distance_m(&self) -> f64 {
+        distance_m(self.centre, self.site.aiming_point())
+    }
 }
 
 /// Which sites a query returns.
@@ -122,22 +140,32 @@ impl SiteIndex {
         hits
     }
 
-    /// The same sites as [`SiteIndex::within_radius`], found lazily in order of the angle between
-    /// the normals (near, not exactly, geodesic order): a caller that stops early (a query refused
-    /// for its cost) pays only for the sites it took, each geodesic computed as it is reached.
+    /// The same sites as [`SiteIndex::within_radius`], found lazily in order of the angle ψ
+    /// between the normals (near, not exactly, geodesic order): a caller that stops early (a query
+    /// refused for its cost) pays only for the sites it took. A site with
+    /// [`MAX_RADIUS_OF_CURVATURE_M`]·ψ within the radius is inside without a geodesic (module doc);
+    /// only those in the band between the two bounds are decided by one.
     pub fn walk_within_radius(
         &self,
         centre: LatLon,
         radius_m: f64,
         filter: SiteFilter,
-    ) -> impl Iterator<Item = Hit<'_>> + '_ {
+    ) -> impl Iterator<Item = Near<'_>> + '_ {
         let ball = chord_ball(radius_m);
         self.tree
             .nearest_neighbor_iter_with_distance_2(unit_vector(centre))
             .take_while(move |(_, chord2)| *chord2 <= ball)
             .filter(move |(e, _)| filter.accepts(&self.sites[e.data]))
-            .map(move |(e, _)| self.hit(e.data, centre))
-            .filter(move |h| h.distance_m <= radius_m)
+            .filter(move |(e, chord2)| {
+                let psi = 2.0 * (0.5 * chord2.sqrt()).min(1.0).asin();
+                MAX_RADIUS_OF_CURVATURE_M * psi * (1.0 + 1e-9) <= radius_m
+                    || distance_m(centre, self.sites[e.data].aiming_point()) <= radius_m
+            })
+            .map(move |(e, _)| Near {
+                site: &self.sites[e.data],
+                index: e.data,
+                centre,
+            })
     }
 
     /// The `k` sites nearest to `centre` (geodesic) that pass `filter`, nearest first.
@@ -241,8 +269,8 @@ mod tests {
             want.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
             let got: Vec<usize> = index.within_radius(centre, radius_m, filter).iter().map(|h| h.index).collect();
             prop_assert_eq!(&got, &want);
-            let mut walked: Vec<Hit<'_>> = index.walk_within_radius(centre, radius_m, filter).collect();
-            walked.sort_by(|a, b| a.distance_m.total_cmp(&b.distance_m));
+            let mut walked: Vec<Near<'_>> = index.walk_within_radius(centre, radius_m, filter).collect();
+            walked.sort_by(|a, b| a.distance_m().total_cmp(&b.distance_m()));
             prop_assert_eq!(walked.iter().map(|h| h.index).collect::<Vec<_>>(), want.clone());
 
             let everything = SiteFilter { include_water: true, include_closed: true };

@@ -317,8 +317,10 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
     };
     let centre = f.frame.origin();
     // Walked lazily (near, not exact, distance order) so a refusal stops early; each option
-    // keeps its site's distance, to be handed on nearest first as the catalogue orders them.
-    let mut options: Vec<(f64, (LandingOption, f64))> = Vec::new();
+    // keeps its site, to be handed on nearest first (as the catalogue orders them) once the
+    // query is accepted: only then are the sites' geodesics computed.
+    let mut options: Vec<(usize, (LandingOption, f64))> = Vec::new();
+    let mut taken = Vec::new();
     let (mut bank_lo, mut bank_hi) = (0.0_f64, f64::INFINITY);
     let mut no_circuit = None;
     for h in catalogue
@@ -351,8 +353,9 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
                 continue;
             }
         };
+        taken.push(h);
         for option in site_options(h.index, h.site, &f.frame) {
-            options.push((h.distance_m, (option, excess_bound_m)));
+            options.push((taken.len() - 1, (option, excess_bound_m)));
             bank_lo = bank_lo.max(lo);
             bank_hi = bank_hi.min(hi);
         }
@@ -363,7 +366,8 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
             return Err(over_budget(p, options.len(), cost_us));
         }
     }
-    options.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let distances: Vec<f64> = taken.iter().map(|h| h.distance_m()).collect();
+    options.sort_by(|a, b| distances[a.0].total_cmp(&distances[b.0]));
     let options: Vec<(LandingOption, f64)> = options.into_iter().map(|(_, o)| o).collect();
     let at_speeds = circuit_speeds_note(&f.speeds, &f.aircraft.polar, bank_rad);
     // At configured speeds no circuit may fit at all (its turns losing more than a base leg
