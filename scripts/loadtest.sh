@@ -11,8 +11,9 @@
 # mixed in (which must all be 400/422), (3) valid queries with an ad-hoc random `wind=` (0-359
 # degrees, 0-25 kt: the sigma-normalised tables) and (4) with an ad-hoc `wind_profile=` of three
 # knots, one of 24 random profiles (each one's first query builds its glide table; skip both with
-# ADHOC=0), then with SLOW=1 (5) run (1) again while two clients keep repeating
-# the issue's adversarial queries (a 500 km exact ad-hoc-wind reach from 11 000 m, a 1° footprint from
+# ADHOC=0), then with SLOW=1 (5) run (1) again while two clients (each one keep-alive
+# connection, the next request as soon as the last is answered) keep repeating
+# the hardening review's adversarial queries (a 500 km exact ad-hoc-wind reach from 11 000 m, a 1° footprint from
 # 11 000 m: refused for their cost) and (6) while two keep repeating slow queries within the work
 # budget (5° footprints from 11 000 m, calm and 90/40 kt, on the solver threads). Prints one
 # RESULT line per wrk run: throughput, p50/p90/p99 latency, and the counts by status class; and
@@ -57,11 +58,10 @@ adversarial=("/v1/reach?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&
   "/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=1")
 in_budget=("/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=5"
   "/v1/footprint?lat=40&lon=-86&alt_m=11000&heading_deg=0&aircraft=ask21&step_deg=5&wind=90/40kt")
-# One client repeating $1 until $work/slow.on is removed; one line per answer into $2.
+# One client repeating $1 on a keep-alive connection until $work/slow.on is removed; one line
+# per answer into $2 (scripts/loadtest/slow_client.py).
 slow_client() {
-  while [ -e "$work/slow.on" ]; do
-    curl -s -o /dev/null -w '%{http_code} %{time_total}\n' --max-time 30 "$base$1" >>"$2" || true
-  done
+  python3 scripts/loadtest/slow_client.py "$base" "$1" "$2" "$work/slow.on"
 }
 runs=("case 0 -" "case 10 -")
 [ "${ADHOC:-1}" = 1 ] && runs+=("adhoc 0 -" "profile 0 -")
@@ -87,7 +87,7 @@ for run in "${runs[@]}"; do
     rm -f "$work/slow.on"
     wait "${pids[@]}"
     for i in 0 1; do
-      awk -v q="${urls[$i]}" '{n[$1]++; t+=$2} END {printf "SLOW %s:", q; for (s in n) printf " %s x%d", s, n[s]; printf "; mean %.2f s\n", t/NR}' "$work/slow$i.txt"
+      awk -v q="${urls[$i]}" '{n[$1]++; t+=$2} END {printf "SLOW %s:", q; for (s in n) printf " %s x%d", s, n[s]; printf "; mean %.4f s\n", t/NR}' "$work/slow$i.txt"
     done
     unset -n urls
   fi
