@@ -56,6 +56,17 @@ pub fn parse_distance_m(text: &str) -> Option<f64> {
         .filter(|m| m.is_finite())
 }
 
+/// Lines as the CSV reader ends them (`\r\n`, a lone `\r` or a lone `\n`, and a last line
+/// without one): at least as many as its records, so progress never passes its total.
+fn csv_lines(text: &str) -> u64 {
+    let b = text.as_bytes();
+    let ends = (0..b.len())
+        .filter(|&i| b[i] == b'\n' || (b[i] == b'\r' && b.get(i + 1) != Some(&b'\n')))
+        .count();
+    let unterminated = !matches!(b.last(), None | Some(b'\n' | b'\r'));
+    (ends + usize::from(unterminated)) as u64
+}
+
 /// Stream the landable waypoints of `path` into `sink` under `source`.
 pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), ImportError> {
     let text = read_text_maybe_gz(path)?;
@@ -63,7 +74,7 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
         Some(i) => &text[..i],
         None => &text[..],
     };
-    let total = waypoints.lines().count().saturating_sub(1) as u64;
+    let total = csv_lines(waypoints).saturating_sub(1);
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(false)
@@ -185,6 +196,15 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lines_are_counted_as_the_csv_reader_ends_them() {
+        assert_eq!(csv_lines(""), 0);
+        assert_eq!(csv_lines("a\nb\n"), 2);
+        assert_eq!(csv_lines("a\r\nb"), 2);
+        assert_eq!(csv_lines("a\rb\rc\r\n"), 3);
+        assert_eq!(csv_lines("a\n\rb"), 3);
+    }
 
     #[test]
     fn coordinates() {
