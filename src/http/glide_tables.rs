@@ -140,6 +140,11 @@ impl<K: Clone + Eq + Hash, V: Weigh> TableCache<K, V> {
         Ok(built)
     }
 
+    /// Whether the table of `key` is held (without touching its place in the LRU order).
+    pub fn contains(&self, key: &K) -> bool {
+        self.lock().peek(key).is_some()
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, ByteLru<K, V>> {
         self.tables.lock().unwrap_or_else(|p| p.into_inner())
     }
@@ -233,7 +238,9 @@ mod tests {
     #[test]
     fn a_table_is_built_once_per_key() {
         let cache = GlideTables::default();
+        assert!(!cache.contains(&key("calm")));
         let a = cache.get_or_build(&key("calm"), calm_descent).unwrap();
+        assert!(cache.contains(&key("calm")));
         let b = cache
             .get_or_build(&key("calm"), || unreachable!("cached"))
             .unwrap();

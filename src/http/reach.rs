@@ -66,6 +66,9 @@ const UNREACHABLE_RADIUS_FACTOR: f64 = 2.0;
 const TABLE_OPTION_US: u64 = 5;
 /// Cost of one landing option solved exactly, µs (docs/performance.md: 1.4–5.5 ms).
 const EXACT_OPTION_US: u64 = 5_000;
+/// Cost of building a glide table a query needs and the cache lacks, µs (docs/performance.md:
+/// 5–30 ms): counted so such a query is solved on a solver thread, not on the async runtime.
+const TABLE_BUILD_US: u64 = 30_000;
 
 /// The parameters of `GET /v1/reach` besides the flight's.
 pub const REACH_PARAMS: &[Param] = &[
@@ -397,7 +400,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         circuit_speeds: f.speeds,
         margins: p.margins,
     };
-    let cost_us = options.len() as u64 * option_us;
+    let cost_us = options.len() as u64 * option_us + missing_table_us(p, state);
     Ok(Prepared {
         started,
         catalogue,
@@ -414,6 +417,21 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
 /// ratio (the tables have the profile's own polar).
 fn glides_key(p: &Parsed) -> Option<&GlidesKey> {
     (!p.exact && p.margins.glide_ratio_factor == 1.0).then_some(&p.flight.glides)
+}
+
+/// [`TABLE_BUILD_US`] when the table the query is read off is not built yet, else 0.
+fn missing_table_us(p: &Parsed, state: &AppState) -> u64 {
+    let built = match glides_key(p) {
+        None => true,
+        Some(GlidesKey::Table(key)) => state.glide_tables.contains(key),
+        Some(GlidesKey::Profile(key)) => state.profile_tables.contains(key),
+        Some(GlidesKey::Sigma(key)) => state.sigma_tables.contains(key),
+    };
+    if built {
+        0
+    } else {
+        TABLE_BUILD_US
+    }
 }
 
 /// A table fetched for one query (see [`glides_key`]).
