@@ -93,18 +93,20 @@ pub fn kilometres(x: f64) -> f64 {
 }
 
 macro_rules! adapters {
-    ($($name:ident / $opt:ident => $f:ident),* $(,)?) => {
-        /// `serialize_with` adapters, one pair (value, optional value) per kind of number.
+    (values: $($v:ident),*; options: $($o:ident => $f:ident),* $(,)?) => {
+        /// `serialize_with` adapters for the kinds of number the answers print: a value, or an
+        /// optional value (`null` stays `null`).
         pub mod ser {
             use super::Serializer;
             $(
-                #[doc = concat!("Serialize through [`", stringify!($f), "`](super::", stringify!($f), ").")]
-                pub fn $name<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-                    s.serialize_f64(super::$f(*x))
+                #[doc = concat!("Serialize through [`", stringify!($v), "`](super::", stringify!($v), ").")]
+                pub fn $v<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+                    s.serialize_f64(super::$v(*x))
                 }
-
+            )*
+            $(
                 #[doc = concat!("An optional value through [`", stringify!($f), "`](super::", stringify!($f), ").")]
-                pub fn $opt<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+                pub fn $o<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
                     match x {
                         Some(x) => s.serialize_some(&super::$f(*x)),
                         None => s.serialize_none(),
@@ -116,14 +118,13 @@ macro_rules! adapters {
 }
 
 adapters! {
-    metres / metres_opt => metres,
-    spare_metres / spare_metres_opt => spare_metres,
-    needed_metres / needed_metres_opt => needed_metres,
-    degrees / degrees_opt => degrees,
-    coordinate / coordinate_opt => coordinate,
-    speed / speed_opt => speed,
-    millis / millis_opt => millis,
-    kilometres / kilometres_opt => kilometres,
+    values: metres, degrees, coordinate, speed, millis, kilometres;
+    options: metres_opt => metres,
+        degrees_opt => degrees,
+        coordinate_opt => coordinate,
+        speed_opt => speed,
+        spare_metres_opt => spare_metres,
+        needed_metres_opt => needed_metres,
 }
 
 #[cfg(test)]
