@@ -14,6 +14,8 @@
 //!   layer answered 503, or the client went away). The solvers check it in their loops
 //!   ([`crate::flight::numeric::stop::Stop`]) and give up, so a timed-out request stops using
 //!   CPU; a computation still queued at its deadline is never started.
+//! - The same kind of pool, one thread at the async threads' priority, builds the glide tables
+//!   `GET /v1/reach` waits for (`AppState::table_builds`, `http::glide_tables::ensure`).
 
 use super::error::ApiError;
 use crate::flight::numeric::stop::Stop;
@@ -91,13 +93,25 @@ impl ComputePool {
     /// `budget`. The threads end when the pool is dropped. A thread the OS refuses is logged and
     /// left out (with none, every computation waits out its deadline: 503s, not a hang).
     pub fn new(threads: usize, queue: usize, budget: Duration) -> Self {
+        Self::with_priority("solver", threads, queue, budget, SOLVER_NICE)
+    }
+
+    /// A pool as [`Self::new`] whose threads are named `name-<i>` and run at OS priority
+    /// `nice` (Linux nice, 0: that of the async threads).
+    pub fn with_priority(
+        name: &str,
+        threads: usize,
+        queue: usize,
+        budget: Duration,
+        nice: i32,
+    ) -> Self {
         let (jobs, inbox) = sync_channel::<Job>(queue);
         let inbox = Arc::new(Mutex::new(inbox));
         for i in 0..threads.max(1) {
             let inbox = inbox.clone();
             let spawned = std::thread::Builder::new()
-                .name(format!("solver-{i}"))
-                .spawn(move || solver_thread(&inbox));
+                .name(format!("{name}-{i}"))
+                .spawn(move || solver_thread(&inbox, nice));
             if let Err(e) = spawned {
                 tracing::error!(error = %e, "solver thread not started");
             }
@@ -149,9 +163,11 @@ impl ComputePool {
     }
 }
 
-/// A solver thread: lower its priority, then run jobs until the pool is dropped.
-fn solver_thread(inbox: &Mutex<Receiver<Job>>) {
-    crate::priority::lower_this_thread(SOLVER_NICE);
+/// A pool thread: lower its priority by `nice`, then run jobs until the pool is dropped.
+fn solver_thread(inbox: &Mutex<Receiver<Job>>, nice: i32) {
+    if nice != 0 {
+        crate::priority::lower_this_thread(nice);
+    }
     loop {
         let job = match inbox.lock() {
             Ok(rx) => rx.recv(),

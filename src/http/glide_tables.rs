@@ -12,11 +12,20 @@
 //! speed), which serves every constant wind at every altitude (method §14.18, eq 91): the tables
 //! of ad-hoc `wind=` queries, each aircraft's built at start-up.
 //!
+//! A table is built once however many queries ask for it first: the first to miss claims the
+//! build and the others wait for it (a request's future without holding a thread, a solver
+//! thread blocking), instead of building it again beside it ([`TableCache::lookup`]). A
+//! `GET /v1/reach` has its table built by the one table-build thread, at the async threads'
+//! priority ([`ensure`]), so under full load it is not starved by the cheap queries the solver
+//! threads yield to.
+//!
 //! Each is bounded in bytes (least recently used first out; the wind cases' by the config's
 //! `table_cache_bytes`): wind cases can be created and glide speeds asked for without limit, and
 //! a table holds about 0.6 MB. An evicted table is rebuilt on its next use (milliseconds in still
 //! air, tens of milliseconds in wind, a few hundred for a σ-normalised table).
 
+use super::error::ApiError;
+use super::state::AppState;
 use crate::aircraft::Aircraft;
 use crate::flight::aero::speed_to_fly::MAX_WIND_FRACTION;
 use crate::flight::aero::wind::Wind;
@@ -25,8 +34,9 @@ use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
 use crate::flight::table::sigma_table::SigmaTable;
 use crate::situation::Model;
 use crate::tiles::serve::cache::{ByteLru, Weigh};
+use std::collections::HashMap;
 use std::hash::Hash;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 
 /// Bytes of glide tables of ad-hoc `wind_profile=` queries kept: 32 MiB, about fifty profiles
 /// (apart from the wind cases', which they never evict).
@@ -92,10 +102,83 @@ impl Weigh for SigmaTable {
     }
 }
 
-/// A byte-bounded cache of tables built on a miss; see the module docs.
+/// A byte-bounded cache of tables built on a miss, each by one builder at a time; see the
+/// module docs.
 #[derive(Debug)]
 pub struct TableCache<K, V> {
-    tables: Mutex<ByteLru<K, V>>,
+    held: Mutex<Held<K, V>>,
+}
+
+/// The tables held and those being built, under one lock so that a lookup sees either.
+#[derive(Debug)]
+struct Held<K, V> {
+    tables: ByteLru<K, V>,
+    building: HashMap<K, Arc<Build>>,
+}
+
+/// One table being built: whoever else needs it waits for it instead of building it again
+/// (from a solver thread, [`Build::wait`], or from a request's future, [`Build::wait_async`]).
+#[derive(Debug, Default)]
+pub struct Build {
+    done: Mutex<bool>,
+    finished: Condvar,
+    notify: tokio::sync::Notify,
+}
+
+impl Build {
+    fn is_done(&self) -> bool {
+        *self.done.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Block until the build has ended (built, failed or abandoned).
+    pub fn wait(&self) {
+        let mut done = self.done.lock().unwrap_or_else(|p| p.into_inner());
+        while !*done {
+            done = self.finished.wait(done).unwrap_or_else(|p| p.into_inner());
+        }
+    }
+
+    /// Wait, without holding a thread, until the build has ended.
+    pub async fn wait_async(&self) {
+        loop {
+            let notified = self.notify.notified();
+            tokio::pin!(notified);
+            // Registered before the check, so an end between the two still wakes this waiter.
+            notified.as_mut().enable();
+            if self.is_done() {
+                return;
+            }
+            notified.await;
+        }
+    }
+
+    fn finish(&self) {
+        *self.done.lock().unwrap_or_else(|p| p.into_inner()) = true;
+        self.finished.notify_all();
+        self.notify.notify_waiters();
+    }
+}
+
+/// The right to build one key's table, given to one caller at a time: dropping it (after
+/// [`TableCache::store`], or on failure, or with an abandoned job) lets the key's waiters go.
+#[derive(Debug)]
+pub struct BuildClaim(Arc<Build>);
+
+impl Drop for BuildClaim {
+    fn drop(&mut self) {
+        self.0.finish();
+    }
+}
+
+/// What [`TableCache::lookup`] found for a key.
+#[derive(Debug)]
+pub enum Lookup<V> {
+    /// The table, held.
+    Held(Arc<V>),
+    /// Another caller is building it: wait for that build, then look again.
+    Wait(Arc<Build>),
+    /// Nobody is: build it, [`TableCache::store`] it, then drop the claim.
+    Build(BuildClaim),
 }
 
 /// The per-wind glide tables.
@@ -121,43 +204,76 @@ impl<K: Clone + Eq + Hash, V: Weigh> TableCache<K, V> {
     /// An empty cache holding at most `capacity_bytes` of tables.
     pub fn with_capacity_bytes(capacity_bytes: usize) -> Self {
         TableCache {
-            tables: Mutex::new(ByteLru::new(capacity_bytes)),
+            held: Mutex::new(Held {
+                tables: ByteLru::new(capacity_bytes),
+                building: HashMap::new(),
+            }),
         }
     }
 
-    /// The table of `key`, `build()` if absent. Building runs outside the lock; two racing
-    /// builders both build and the last one stored stays.
+    /// The table of `key` if held, else the build of it in progress, else the claim to build
+    /// it (one claim per key at a time, so concurrent first queries build a table once).
+    pub fn lookup(&self, key: &K) -> Lookup<V> {
+        let mut held = self.lock();
+        if let Some(t) = held.tables.get(key) {
+            return Lookup::Held(t);
+        }
+        // A build that ended without storing (failed or abandoned) is claimed afresh.
+        held.building.retain(|_, b| !b.is_done());
+        if let Some(b) = held.building.get(key) {
+            return Lookup::Wait(b.clone());
+        }
+        let build = Arc::new(Build::default());
+        held.building.insert(key.clone(), build.clone());
+        Lookup::Build(BuildClaim(build))
+    }
+
+    /// Keep the built table of `key` (its claim's holder calls this, then drops the claim).
+    pub fn store(&self, key: K, table: Arc<V>) {
+        let mut held = self.lock();
+        held.building.remove(&key);
+        held.tables.insert(key, table);
+    }
+
+    /// The table of `key`, `build()` on this thread if absent (outside the lock). A table that
+    /// another caller is building is waited for, not built again.
     fn get_or_insert_with<E>(
         &self,
         key: &K,
         build: impl FnOnce() -> Result<V, E>,
     ) -> Result<Arc<V>, E> {
-        if let Some(t) = self.lock().get(key) {
-            return Ok(t);
+        loop {
+            match self.lookup(key) {
+                Lookup::Held(t) => return Ok(t),
+                Lookup::Wait(b) => b.wait(),
+                Lookup::Build(claim) => {
+                    let built = Arc::new(build()?);
+                    self.store(key.clone(), built.clone());
+                    drop(claim);
+                    return Ok(built);
+                }
+            }
         }
-        let built = Arc::new(build()?);
-        self.lock().insert(key.clone(), built.clone());
-        Ok(built)
     }
 
     /// Whether the table of `key` is held (without touching its place in the LRU order).
     pub fn contains(&self, key: &K) -> bool {
-        self.lock().peek(key).is_some()
+        self.lock().tables.peek(key).is_some()
     }
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, ByteLru<K, V>> {
-        self.tables.lock().unwrap_or_else(|p| p.into_inner())
+    fn lock(&self) -> std::sync::MutexGuard<'_, Held<K, V>> {
+        self.held.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// (bytes held, capacity) of the cache, for `/metrics`.
     pub fn usage(&self) -> (usize, usize) {
-        let t = self.lock();
-        (t.used_bytes(), t.capacity_bytes())
+        let held = self.lock();
+        (held.tables.used_bytes(), held.tables.capacity_bytes())
     }
 
     /// How many tables are held.
     pub fn len(&self) -> usize {
-        self.lock().len()
+        self.lock().tables.len()
     }
 
     /// True when no table is held.
@@ -174,14 +290,12 @@ impl GlideTables {
         key: &TableKey,
         descent: impl FnOnce() -> Descent,
     ) -> Result<Arc<GlideTable>, EnvelopeError> {
-        self.get_or_insert_with(key, || {
-            GlideTable::for_descent(&descent(), TableGrid::standard())
-        })
+        self.get_or_insert_with(key, || build_glide_table(&descent()))
     }
 
     /// Drop every table of `wind` (no wind case has it any more).
     pub fn forget_wind(&self, wind: &WindKey) {
-        self.lock().retain(|k| &k.wind != wind);
+        self.lock().tables.retain(|k| &k.wind != wind);
     }
 }
 
@@ -195,13 +309,62 @@ impl SigmaTables {
         aircraft: &Aircraft,
         model: Model,
     ) -> Arc<SigmaTable> {
-        let glide_eas_mps = key.glide_eas_bits.map(f64::from_bits);
         let Ok(table) = self.get_or_insert_with(key, || {
-            let descent = model.table_descent(aircraft, Wind::Calm, glide_eas_mps);
-            let max_wind_mps = MAX_WIND_FRACTION * aircraft.polar.best_glide().v_eas_mps;
-            Ok::<_, std::convert::Infallible>(SigmaTable::for_descent(&descent, max_wind_mps))
+            Ok::<_, std::convert::Infallible>(build_sigma_table(key, aircraft, model))
         });
         table
+    }
+}
+
+/// The glide table of `descent` on the standard grid (tens of milliseconds in wind).
+pub fn build_glide_table(descent: &Descent) -> Result<GlideTable, EnvelopeError> {
+    GlideTable::for_descent(descent, TableGrid::standard())
+}
+
+/// The σ-normalised table of `key` for `aircraft` in `model` (a few hundred milliseconds); see
+/// [`SigmaTables::get_or_build`].
+pub fn build_sigma_table(key: &SigmaKey, aircraft: &Aircraft, model: Model) -> SigmaTable {
+    let glide_eas_mps = key.glide_eas_bits.map(f64::from_bits);
+    let descent = model.table_descent(aircraft, Wind::Calm, glide_eas_mps);
+    let max_wind_mps = MAX_WIND_FRACTION * aircraft.polar.best_glide().v_eas_mps;
+    SigmaTable::for_descent(&descent, max_wind_mps)
+}
+
+/// Cost of a table build counted against the table-build thread's queue, µs of one core.
+pub const TABLE_BUILD_US: u64 = 30_000;
+
+/// Make sure the table of `key` in `state`'s cache `cache` is held, for a request about to be
+/// answered from it: a build in progress is waited for without holding a thread, and a missing
+/// table is built by `build` on the table-build thread (`AppState::table_builds`). So the
+/// first queries of a new wind never build it twice, nor wait behind the solver threads' slow
+/// queries.
+pub async fn ensure<K, V>(
+    state: &Arc<AppState>,
+    cache: fn(&AppState) -> &TableCache<K, V>,
+    key: &K,
+    build: impl FnOnce() -> Result<V, ApiError> + Send + 'static,
+) -> Result<(), ApiError>
+where
+    K: Clone + Eq + Hash + Send + 'static,
+    V: Weigh + Send + Sync + 'static,
+{
+    loop {
+        match cache(state).lookup(key) {
+            Lookup::Held(_) => return Ok(()),
+            Lookup::Wait(b) => b.wait_async().await,
+            Lookup::Build(claim) => {
+                let (st, key) = (state.clone(), key.clone());
+                return state
+                    .table_builds
+                    .run(TABLE_BUILD_US, move |_| {
+                        let table = Arc::new(build()?);
+                        cache(&st).store(key, table);
+                        drop(claim);
+                        Ok(())
+                    })
+                    .await;
+            }
+        }
     }
 }
 
@@ -273,6 +436,70 @@ mod tests {
         cache
             .get_or_build(&key("c"), || unreachable!("c was kept"))
             .unwrap();
+    }
+
+    /// A calm table that takes `ms` to build and counts its builds.
+    fn slow_build(builds: &std::sync::atomic::AtomicUsize, ms: u64) -> Descent {
+        builds.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+        calm_descent()
+    }
+
+    #[test]
+    fn concurrent_first_uses_build_a_table_once() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let cache = GlideTables::default();
+        let builds = AtomicUsize::new(0);
+        let tables: Vec<Arc<GlideTable>> = std::thread::scope(|s| {
+            let workers: Vec<_> = (0..4)
+                .map(|_| s.spawn(|| cache.get_or_build(&key("w"), || slow_build(&builds, 100))))
+                .collect();
+            workers
+                .into_iter()
+                .map(|w| w.join().unwrap().unwrap())
+                .collect()
+        });
+        assert_eq!(
+            builds.load(Ordering::SeqCst),
+            1,
+            "the waiters did not build"
+        );
+        assert!(tables.iter().all(|t| Arc::ptr_eq(t, &tables[0])));
+    }
+
+    #[test]
+    fn a_failed_or_abandoned_build_lets_the_next_caller_build() {
+        let cache = GlideTables::default();
+        let Lookup::Build(claim) = cache.lookup(&key("w")) else {
+            panic!("nothing was held or building")
+        };
+        assert!(matches!(cache.lookup(&key("w")), Lookup::Wait(_)));
+        drop(claim);
+        assert!(matches!(cache.lookup(&key("w")), Lookup::Build(_)));
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn first_queries_wait_for_one_build_on_the_table_build_thread() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let state = Arc::new(AppState::new(crate::config::Config::default()));
+        let builds = Arc::new(AtomicUsize::new(0));
+        let waiters: Vec<_> = (0..8)
+            .map(|_| {
+                let (state, builds) = (state.clone(), builds.clone());
+                tokio::spawn(async move {
+                    let build = move || {
+                        build_glide_table(&slow_build(&builds, 100))
+                            .map_err(|e| ApiError::internal_from("glide table", e))
+                    };
+                    ensure(&state, |s| &s.profile_tables, &key("p"), build).await
+                })
+            })
+            .collect();
+        for w in waiters {
+            w.await.unwrap().unwrap();
+        }
+        assert_eq!(builds.load(Ordering::SeqCst), 1);
+        assert!(state.profile_tables.contains(&key("p")));
     }
 
     #[test]

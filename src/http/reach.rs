@@ -35,7 +35,9 @@ use crate::flight::reach::{
 use crate::flight::table::glide_table::GlideTable;
 use crate::flight::table::sigma_table::{ConstantWindGlides, SigmaTable};
 use crate::flight::Vec2;
-use crate::http::glide_tables::{GlideTables, TableKey};
+use crate::http::glide_tables::{
+    build_glide_table, build_sigma_table, ensure, GlideTables, TableKey, TABLE_BUILD_US,
+};
 use crate::http::input::flight_query::GlidesKey;
 use crate::qgc_plan::RallyPoint;
 use crate::rounding;
@@ -66,9 +68,6 @@ const UNREACHABLE_RADIUS_FACTOR: f64 = 2.0;
 const TABLE_OPTION_US: u64 = 5;
 /// Cost of one landing option solved exactly, µs (docs/performance.md: 1.4–5.5 ms).
 const EXACT_OPTION_US: u64 = 5_000;
-/// Cost of building a glide table a query needs and the cache lacks, µs (docs/performance.md:
-/// 5–30 ms): counted so such a query is solved on a solver thread, not on the async runtime.
-const TABLE_BUILD_US: u64 = 30_000;
 
 /// The parameters of `GET /v1/reach` besides the flight's.
 pub const REACH_PARAMS: &[Param] = &[
@@ -419,7 +418,32 @@ fn glides_key(p: &Parsed) -> Option<&GlidesKey> {
     (!p.exact && p.margins.glide_ratio_factor == 1.0).then_some(&p.flight.glides)
 }
 
-/// [`TABLE_BUILD_US`] when the table the query is read off is not built yet, else 0.
+/// Make sure the table `p` is read off is held before `p` is prepared and solved: the first
+/// queries of a new wind wait for its one build ([`ensure`]) without holding a solver thread.
+async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError> {
+    let f = &p.flight;
+    let wind_build = || {
+        let descent =
+            f.model
+                .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps);
+        move || build_glide_table(&descent).map_err(|e| ApiError::internal_from("glide table", e))
+    };
+    match glides_key(p) {
+        None => Ok(()),
+        Some(GlidesKey::Table(key)) => ensure(state, |s| &s.glide_tables, key, wind_build()).await,
+        Some(GlidesKey::Profile(key)) => {
+            ensure(state, |s| &s.profile_tables, key, wind_build()).await
+        }
+        Some(GlidesKey::Sigma(key)) => {
+            let (aircraft, model, k) = (f.aircraft.clone(), f.model, key.clone());
+            let build = move || Ok(build_sigma_table(&k, &aircraft, model));
+            ensure(state, |s| &*s.sigma_tables, key, build).await
+        }
+    }
+}
+
+/// [`TABLE_BUILD_US`] when the table the query is read off is not built yet, else 0 (a batch
+/// item or fleet report, or a table evicted since [`ensure_table`]).
 fn missing_table_us(p: &Parsed, state: &AppState) -> u64 {
     let built = match glides_key(p) {
         None => true,
@@ -606,6 +630,7 @@ pub async fn get_reach(
     if !state.is_ready() {
         return Err(ApiError::NotReady);
     }
+    ensure_table(&parsed, &state).await?;
     let prepared = prepare(&parsed, &state)?;
     let st = state.clone();
     state

@@ -117,6 +117,10 @@ pub struct AppState {
     pub profile_tables: super::glide_tables::GlideTables,
     /// The solver threads every route's CPU work runs on (`http::compute`).
     pub compute: super::compute::ComputePool,
+    /// The thread that builds the glide tables a reach query waits for
+    /// (`http::glide_tables::ensure`), at the async threads' priority: a first query of a new
+    /// wind must not wait behind the slow queries the solver threads yield to.
+    pub table_builds: super::compute::ComputePool,
     /// Where this replica stands against the catalogue database (`http::replica`).
     pub replica: super::replica::Replica,
     /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
@@ -155,6 +159,13 @@ impl AppState {
                 config.compute_threads,
                 config.compute_queue,
                 std::time::Duration::from_millis(config.request_timeout_ms),
+            ),
+            table_builds: super::compute::ComputePool::with_priority(
+                "table-build",
+                1,
+                config.compute_queue,
+                std::time::Duration::from_millis(config.request_timeout_ms),
+                0,
             ),
             fleet: super::fleet::FleetHub::new(&config),
             config,
