@@ -199,13 +199,26 @@ impl<'a> ConstantWindGlides<'a> {
             crab_slope_max: 0.0,
         };
         // |∂crab/∂χ| on 1° steps at the bottom (the largest √σ, the strongest normalised wind)
-        // and at sea level, with a quarter added for what lies between the samples.
+        // and at sea level, with a quarter added for what lies between the samples. Each
+        // track's wind components serve both heights and each sample both of its steps.
         let step = 1f64.to_radians();
-        let slope = [MIN_ALT_M, 0.0]
-            .iter()
-            .flat_map(|&h| (0..360).map(move |k| (h, f64::from(k) * step)))
-            .map(|(h, chi)| (glides.crab_rad(chi + step, h) - glides.crab_rad(chi, h)).abs() / step)
-            .fold(0.0, f64::max);
+        let winds: Vec<(f64, f64)> = (0..=360)
+            .map(|k| glides.track_wind(f64::from(k) * step))
+            .collect();
+        let mut slope = 0.0f64;
+        for h in [MIN_ALT_M, 0.0] {
+            let root_sigma = glides.atmosphere.sigma(h).sqrt();
+            let crabs: Vec<f64> = winds
+                .iter()
+                .map(|&(tail, cross)| {
+                    let g = table.at(tail * root_sigma, cross * root_sigma);
+                    g.map_or(0.0, |g| g.crab_rad)
+                })
+                .collect();
+            for pair in crabs.windows(2) {
+                slope = slope.max((pair[1] - pair[0]).abs() / step);
+            }
+        }
         glides.crab_slope_max = 1.25 * slope;
         Some(glides)
     }
