@@ -695,3 +695,43 @@ fn reach_as_a_qgc_plan_has_the_json_answer_s_reachable_joins_as_rally_points() {
         serde_json::json!([[best["join_lat"], best["join_lon"], best["join_alt_m"]]])
     );
 }
+
+/// `reachmap raster` flies the configured speeds as the map routes do: a glide speed changes the
+/// field, one outside the polar is a usage error naming the flag and the range.
+#[test]
+fn raster_takes_the_configured_speeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let raster = |out: &str, extra: &[&str]| {
+        let path = dir.path().join(out).display().to_string();
+        let mut args = vec![
+            "raster",
+            "--bbox",
+            "-1.6,52.7,-1.1,53.0",
+            "--res-m",
+            "2000",
+            "--aircraft",
+            "c182",
+            "--sites",
+            &data("sites/ema.csv"),
+            "--out",
+            &path,
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args
+    };
+    run_ok(&raster("default.tif", &[]));
+    run_ok(&raster("fast.tif", &["--glide-eas-mps", "52"]));
+    let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+    assert_ne!(read("default.tif"), read("fast.tif"));
+    assert_usage(
+        &raster("bad.tif", &["--glide-eas-mps", "25"]),
+        &["--glide-eas-mps 25", "[30.3, 90.0]"],
+    );
+    assert_usage(
+        &raster("bad.tif", &["--turn-eas-kt", "60"]),
+        &["--turn-eas-kt", "45.0° bank"],
+    );
+}

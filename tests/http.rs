@@ -3014,3 +3014,241 @@ fn a_data_directory_without_aircraft_and_invalid_settings_stop_the_start() {
         assert!(err.contains(key), "{var}: {err}");
     }
 }
+
+/// A server on a fresh catalogue in `dir` holding EGNX 09/27, whose aircraft are the shipped
+/// c182 and `c182-52`, the same profile configured to glide at 52 m/s EAS (`[speeds]`).
+fn server_with_a_glide_speed_profile(dir: &tempfile::TempDir) -> Server {
+    let aircraft = dir.path().join("data/aircraft");
+    std::fs::create_dir_all(&aircraft).unwrap();
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/aircraft/c182.toml");
+    let c182 = std::fs::read_to_string(shipped).unwrap();
+    std::fs::write(aircraft.join("c182.toml"), &c182).unwrap();
+    let fast = c182.replacen("id = \"c182\"", "id = \"c182-52\"", 1)
+        + "\n[speeds]\nglide_eas_mps = 52.0\n";
+    std::fs::write(aircraft.join("c182-52.toml"), fast).unwrap();
+    let cfg = ConfigLayer {
+        api_key: Some("s3cret".into()),
+        data_dir: Some(dir.path().join("data")),
+        db_path: Some(dir.path().join("catalogue.db")),
+        request_timeout_ms: Some(DEBUG_REQUEST_TIMEOUT_MS),
+        ..ConfigLayer::default()
+    }
+    .resolve()
+    .unwrap();
+    let s = Server::start_state(AppState::new(cfg), false, |state| {
+        state.load_catalogue().unwrap();
+        http::app(state)
+    });
+    let r = send("POST", &s.url("/v1/sites"), Some("s3cret"), &egnx("egnx"));
+    assert_eq!(r.status, 201, "{}", r.body);
+    s
+}
+
+/// A tile's decoded RGBA and its ETag.
+fn tile_pixels(url: &str) -> (Vec<u8>, String) {
+    let r = ureq::get(url).call().unwrap();
+    let etag = r.header("etag").unwrap().to_string();
+    let mut bytes = Vec::new();
+    r.into_reader().read_to_end(&mut bytes).unwrap();
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    reader.next_frame(&mut buf).unwrap();
+    (buf, etag)
+}
+
+/// Terrarium heights of the reachable pixels of an RGBA tile (m; `None` where transparent).
+fn terrarium_heights(rgba: &[u8]) -> Vec<Option<f64>> {
+    rgba.chunks(4)
+        .map(|p| {
+            (p[3] == 255).then(|| {
+                f64::from(p[0]) * 256.0 + f64::from(p[1]) + f64::from(p[2]) / 256.0 - 32768.0
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn tiles_fly_the_glide_speed_asked_for_as_a_profile_configured_to_it_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_a_glide_speed_profile(&dir);
+    let tile = |aircraft: &str, query: &str| {
+        tile_pixels(&s.url(&format!(
+            "/v1/tiles/{aircraft}/calm/10/508/334.terrarium.png{query}"
+        )))
+    };
+    let (default, default_tag) = tile("c182", "");
+    let (fast, fast_tag) = tile("c182", "?glide_eas_mps=52");
+    let (profile, profile_tag) = tile("c182-52", "");
+    assert_ne!(fast, default, "52 m/s is not the speed to fly");
+    assert_ne!(fast_tag, default_tag);
+    assert_eq!(fast, profile, "the query's 52 m/s is the profile's");
+    assert_eq!(fast_tag, profile_tag);
+    // The profile's own speed asked for again is the same map; knots are converted.
+    assert_eq!(tile("c182-52", "?glide_eas_mps=52").0, profile);
+    assert_eq!(
+        tile(
+            "c182",
+            &format!("?glide_eas_kt={}", 52.0 / (1852.0 / 3600.0))
+        )
+        .0,
+        fast
+    );
+    // Faster than best glide (46.1 m/s) glides less far: L/D 13.0 against 13.37, so a pixel
+    // over 500 m above the circuits (some 7 km out) needs more height at 52 m/s, whatever the
+    // circuits' own differences near the runway (a few metres).
+    let (h_default, h_fast) = (terrarium_heights(&default), terrarium_heights(&fast));
+    let mut compared = 0;
+    for (d, f) in h_default.iter().zip(&h_fast) {
+        if let (Some(d), Some(f)) = (d, f) {
+            if *d > 93.0 + 152.4 + 500.0 {
+                assert!(f > d, "52 m/s {f} m vs speed to fly {d} m");
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 1000, "{compared}");
+    // A turn speed is part of the map too (its circuits turn at it).
+    let (turn, turn_tag) = tile("c182", "?glide_eas_mps=52&turn_eas_mps=58");
+    assert_ne!(turn, fast);
+    assert_ne!(turn_tag, fast_tag);
+    // The point query answers off the same map and echoes the speeds.
+    let t = reachmap::tiles::grid::xyz::TileId::new(10, 508, 334).unwrap();
+    let at = t.pixel_centre(128, 128, 256);
+    let height = |query: &str| {
+        get_url(&s.url(&format!(
+            "/v1/reach/height?lat={}&lon={}&aircraft=c182{query}",
+            at.lat_deg, at.lon_deg
+        )))
+        .json()
+    };
+    let point = height("&glide_eas_mps=52");
+    assert_eq!(point["glide_policy"], "fixed", "{point}");
+    assert_eq!(point["glide_eas_mps"], 52.0);
+    // 52·2^{1/4} m/s at the profile's 45° bank (method §5, eq 25).
+    assert!(
+        (point["turn_eas_mps"].as_f64().unwrap() - 61.84).abs() < 0.01,
+        "{point}"
+    );
+    let px = h_fast[128 * 256 + 128].unwrap();
+    let want = point["required_alt_m"].as_f64().unwrap();
+    assert!((px - want).abs() < 1.0, "tile {px} vs point {want}");
+    assert!(
+        height("").get("glide_policy").is_none(),
+        "the default answer is as it was"
+    );
+}
+
+#[test]
+fn tilejson_wmts_and_rasters_carry_the_speeds_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_a_glide_speed_profile(&dir);
+    let doc = get_url(&s.url("/v1/tiles/c182/calm/tilejson.json?glide_eas_mps=52&turn_eas_mps=58"))
+        .json();
+    assert_eq!(doc["glide_policy"], "fixed", "{doc}");
+    assert_eq!(doc["glide_eas_mps"], 52.0);
+    assert_eq!(doc["turn_eas_mps"], 58.0);
+    let url = doc["tiles"][0].as_str().unwrap();
+    assert!(
+        url.ends_with("/v1/tiles/c182/calm/{z}/{x}/{y}.png?glide_eas_mps=52&turn_eas_mps=58"),
+        "{url}"
+    );
+    let plain = get_url(&s.url("/v1/tiles/c182/calm/tilejson.json")).json();
+    assert!(plain.get("glide_policy").is_none(), "{plain}");
+    assert!(plain["tiles"][0].as_str().unwrap().ends_with("{y}.png"));
+    // The profile configured to 52 m/s states it; its URLs need no query.
+    let profile = get_url(&s.url("/v1/tiles/c182-52/calm/tilejson.json")).json();
+    assert_eq!(profile["glide_eas_mps"], 52.0, "{profile}");
+    assert!(profile["tiles"][0].as_str().unwrap().ends_with("{y}.png"));
+    // WMTS: every layer's template carries the speeds.
+    let caps = get_url(&s.url("/v1/wmts/WMTSCapabilities.xml?glide_eas_mps=52&SERVICE=WMTS")).body;
+    assert!(
+        caps.contains(
+            "/v1/tiles/c182/calm/{TileMatrix}/{TileCol}/{TileRow}.png?glide_eas_mps=52\""
+        ),
+        "{caps}"
+    );
+    // Rasters and contours are drawn from the same map.
+    let raster = |query: &str| {
+        let r = ureq::get(&s.url(&format!(
+            "/v1/raster?aircraft=c182&bbox=-1.6,52.7,-1.1,53.0&res_m=2000{query}"
+        )))
+        .call()
+        .unwrap();
+        let etag = r.header("etag").unwrap().to_string();
+        let mut bytes = Vec::new();
+        r.into_reader().read_to_end(&mut bytes).unwrap();
+        (bytes, etag)
+    };
+    assert_ne!(raster("").1, raster("&glide_eas_mps=52").1);
+    let lines = get_url(&s.url(
+        "/v1/contours/c182/calm.geojson?bbox=-1.6,52.7,-1.1,53.0&res_m=2000&glide_eas_mps=52",
+    ))
+    .json();
+    assert_eq!(
+        lines["speeds"]["glide_eas_mps"], 52.0,
+        "{}",
+        lines["speeds"]
+    );
+}
+
+#[test]
+fn map_speeds_outside_the_polar_are_422_naming_the_parameter_and_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = server_with_a_glide_speed_profile(&dir);
+    let routes = [
+        "/v1/tiles/c182/calm/10/508/334.png?",
+        "/v1/tiles/c182/calm/tilejson.json?",
+        "/v1/reach/height?lat=52.9&lon=-1.3&aircraft=c182&",
+        "/v1/raster?aircraft=c182&bbox=-1.6,52.7,-1.1,53.0&res_m=2000&",
+        "/v1/contours/c182/calm.geojson?bbox=-1.6,52.7,-1.1,53.0&",
+    ];
+    // C182: 1.05 × stall 28.81 = 30.25 m/s to V_NE 90.03; at 45° the turn floor grows by
+    // √(√2) to 35.97 m/s.
+    let cases = [
+        (
+            "glide_eas_mps=25",
+            "glide_eas_mps",
+            "30.3 ..= 90.0 m/s EAS for c182",
+        ),
+        (
+            "glide_eas_mps=95",
+            "glide_eas_mps",
+            "30.3 ..= 90.0 m/s EAS for c182",
+        ),
+        (
+            "glide_eas_kt=40",
+            "glide_eas_kt",
+            "30.3 ..= 90.0 m/s EAS for c182",
+        ),
+        ("turn_eas_mps=35", "turn_eas_mps", "45.0° bank"),
+        // At 55 m/s no circuit fits at 45° (a 90° turn loses more than a base leg leaves).
+        (
+            "glide_eas_mps=55",
+            "glide_eas_mps",
+            "no site has a landing circuit",
+        ),
+    ];
+    for route in routes {
+        for (query, name, says) in cases {
+            let p = get_url(&s.url(&format!("{route}{query}"))).problem(422);
+            let bad = &p["invalid_params"][0];
+            assert_eq!(bad["name"], name, "{route}{query}: {p}");
+            assert!(
+                bad["reason"].as_str().unwrap().contains(says),
+                "{route}{query}: {p}"
+            );
+        }
+        let p = get_url(&s.url(&format!("{route}glide_eas_mps=52&glide_eas_kt=100"))).problem(400);
+        assert_eq!(
+            p["invalid_params"][0]["name"], "glide_eas_mps",
+            "{route}: {p}"
+        );
+        let p = get_url(&s.url(&format!("{route}turn_eas_mps=fast"))).problem(400);
+        assert_eq!(
+            p["invalid_params"][0]["name"], "turn_eas_mps",
+            "{route}: {p}"
+        );
+    }
+}

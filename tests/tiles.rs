@@ -875,8 +875,14 @@ fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains(
     use reachmap::tiles::field::sample::block_frame;
     let sites = cumberland_sites();
     let aircraft = reachmap::aircraft::resolve("c182").unwrap();
-    let map =
-        ReachMap::for_aircraft(&sites, &aircraft, reachmap::flight::Wind::Calm, 3000.0).unwrap();
+    let map = ReachMap::for_aircraft(
+        &sites,
+        &aircraft,
+        reachmap::flight::Wind::Calm,
+        &Default::default(),
+        3000.0,
+    )
+    .unwrap();
     let dem = DemCache::open(
         std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
         16 << 20,

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
 
-use super::flight_args::{field_error, AircraftArgs, SpeedArgs};
+use super::flight_args::{AircraftArgs, SpeedArgs};
 use super::reach::{circuit_bank_rad, sites_file};
 use super::CliError;
 use crate::catalogue::landing::landing_options;
@@ -14,7 +14,6 @@ use crate::flight::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, Key
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::Speeds;
 use crate::geodesy::{LatLon, LocalFrame};
-use crate::situation;
 
 /// Output format of `circuit`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -67,16 +66,10 @@ pub fn run(args: &CircuitArgs) -> Result<(), CliError> {
             ))
         })?;
     let sites = [site];
-    let speed_flags = args.speeds.mps()?;
     let flag_bank_rad = args
         .circuit_bank
         .map_or(aircraft.default_bank_rad, f64::to_radians);
-    let speeds = situation::circuit_speeds(speed_flags, &aircraft, flag_bank_rad).map_err(|e| {
-        match e.0.first() {
-            Some(f) => field_error(f, args.speeds.in_knots(f.field)),
-            None => CliError::usage(e.to_string()),
-        }
-    })?;
+    let speeds = args.speeds.checked(&aircraft, flag_bank_rad)?;
     let bank = circuit_bank_rad(args.circuit_bank, &aircraft, atmosphere, &sites, &speeds)?;
     let site = &sites[0];
     let frame = LocalFrame::new(site.ends[0].position);

@@ -13,6 +13,7 @@ use super::wind_arg::{constant_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft::{self, Aircraft};
 use crate::flight::numeric::units::KT_MPS;
+use crate::flight::Speeds;
 use crate::situation::wind::WindInput;
 use crate::situation::{
     self, BothUnits, Field, FieldError, Model, Notation, RawSituation, Situation, FT_M,
@@ -116,6 +117,15 @@ impl SpeedArgs {
                 self.turn_eas_kt,
             )?,
         ))
+    }
+
+    /// The speeds as `aircraft` flies them, checked by [`situation::circuit_speeds`] with the
+    /// turn speed at `bank_rad`: a usage error naming the flag and the range.
+    pub fn checked(&self, aircraft: &Aircraft, bank_rad: f64) -> Result<Speeds, CliError> {
+        situation::circuit_speeds(self.mps()?, aircraft, bank_rad).map_err(|e| match e.0.first() {
+            Some(f) => field_error(f, self.in_knots(f.field)),
+            None => CliError::usage(e.to_string()),
+        })
     }
 
     /// Whether `field`, a speed, was given in knots (for naming the flag of its error).

@@ -7,6 +7,7 @@ use clap::Args;
 
 use super::db::DbArg;
 use super::dem_arg::DemArg;
+use super::flight_args::SpeedArgs;
 use super::wind_arg::{constant_wind, read_wind_profile};
 use super::CliError;
 use crate::aircraft;
@@ -56,6 +57,9 @@ pub struct RasterArgs {
     /// The DEM paths are checked against.
     #[command(flatten)]
     pub terrain: DemArg,
+    /// The configured airspeeds of the legs, turns and circuits (default: the profile's).
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
 }
 
 /// Parse `W,S,E,N`.
@@ -100,10 +104,12 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
             sites
         }
     };
+    let speeds = args.speeds.checked(&profile, profile.default_bank_rad)?;
     let map = ReachMap::for_aircraft(
         &sites,
         &profile,
         wind,
+        &speeds,
         ColourRamp::default_ramp().cap_alt_m(),
     )
     .map_err(|e| CliError::usage(format!("--aircraft: {e}")))?;
@@ -114,7 +120,10 @@ pub fn run(args: &RasterArgs) -> Result<(), CliError> {
         None => map.raster(&grid).map_err(|e| CliError::Other(e.into()))?,
     };
     let layout = Layout::named(&args.format).unwrap_or_default();
-    let metadata = raster_metadata(terrain.as_ref().map(|t| (t.dem.path(), &t.settings)));
+    let mut metadata = raster_metadata(terrain.as_ref().map(|t| (t.dem.path(), &t.settings)));
+    if let Some(s) = map.speeds() {
+        metadata.extend(s.raster_metadata());
+    }
     write_geotiff(&args.out, &grid, &values, layout, &metadata)
         .map_err(|e| CliError::Other(anyhow::anyhow!("{}: {e}", args.out.display())))?;
     let reachable = values.iter().filter(|v| v.is_some()).count();

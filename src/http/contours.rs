@@ -14,12 +14,13 @@ use axum::Router;
 use serde_json::{json, Value};
 
 use super::error::ApiError;
+use super::input::map_speeds::SPEED_PARAMS;
 use super::input::params::QueryParams;
 use super::input::spec::{closed, query_names, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::raster::{field_on_grid, http_grid, BBOX};
 use super::state::AppState;
-use super::tiles::cached_response;
+use super::tiles::{cached_response, map_speeds};
 use crate::tiles::encode::contours::{isolines, levels, ContourError};
 
 /// The query parameters of the contour route.
@@ -54,18 +55,22 @@ pub async fn contours(
             ApiError::bad_param("wind_case", format!("`{file}` does not end in .geojson"))
         })?
         .to_string();
-    let mut q = QueryParams::new(pairs, &query_names(&[CONTOUR_PARAMS, TERRAIN_PARAMS]));
+    let mut q = QueryParams::new(
+        pairs,
+        &query_names(&[CONTOUR_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
+    );
     let bbox = q.list(&BBOX);
     let interval_m = q.number(&INTERVAL);
     let res_m = q.number(&RES_M);
     let terrain = TerrainQuery::parse(&mut q, &state);
+    let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;
     let (Some(bbox), Some(interval_m), Some(res_m)) = (bbox, interval_m, res_m) else {
         return Err(ApiError::bad_param("bbox", "required"));
     };
     let grid = http_grid(bbox, res_m)?;
     let echo = terrain.echo();
-    let field = field_on_grid(&state, &aircraft, &wind_case, grid, terrain).await?;
+    let field = field_on_grid(&state, &aircraft, &wind_case, grid, terrain, &speeds).await?;
     let body = state
         .compute
         .run(u64::MAX, move |_| {
@@ -100,6 +105,9 @@ pub async fn contours(
             });
             if let Some(echo) = echo {
                 doc["terrain"] = serde_json::to_value(echo)?;
+            }
+            if let Some(echo) = &field.speeds {
+                doc["speeds"] = serde_json::to_value(echo)?;
             }
             serde_json::to_vec(&doc).map_err(ApiError::from)
         })

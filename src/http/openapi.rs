@@ -5,6 +5,7 @@
 //! cannot drift from the code. `servers` is the service's public URL. No UI is served.
 
 use super::input::flight_query::FLIGHT_PARAMS;
+use super::input::map_speeds::SPEED_PARAMS;
 use super::input::spec::{Kind, Location, Param};
 use super::input::terrain_query::TERRAIN_PARAMS;
 use super::public_url::base_url;
@@ -122,28 +123,44 @@ fn route_params() -> Vec<(&'static str, &'static str, Vec<&'static Param>)> {
         (
             "/v1/reach/height",
             "get",
-            all(&[reach_height::HEIGHT_PARAMS, TERRAIN_PARAMS]),
+            all(&[reach_height::HEIGHT_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
         ),
         (
             "/v1/raster",
             "get",
-            all(&[raster::RASTER_PARAMS, TERRAIN_PARAMS]),
+            all(&[raster::RASTER_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
         ),
         (
             "/v1/contours/{aircraft}/{wind_case}",
             "get",
-            all(&[tiles::MAP_PATH, contours::CONTOUR_PARAMS, TERRAIN_PARAMS]),
+            all(&[
+                tiles::MAP_PATH,
+                contours::CONTOUR_PARAMS,
+                TERRAIN_PARAMS,
+                SPEED_PARAMS,
+            ]),
         ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
             "get",
-            all(&[tiles::MAP_PATH, tiles::TILEJSON_QUERY, TERRAIN_PARAMS]),
+            all(&[
+                tiles::MAP_PATH,
+                tiles::TILEJSON_QUERY,
+                TERRAIN_PARAMS,
+                SPEED_PARAMS,
+            ]),
         ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
             "get",
-            all(&[tiles::MAP_PATH, tiles::TILE_PATH, TERRAIN_PARAMS]),
+            all(&[
+                tiles::MAP_PATH,
+                tiles::TILE_PATH,
+                TERRAIN_PARAMS,
+                SPEED_PARAMS,
+            ]),
         ),
+        ("/v1/wmts/WMTSCapabilities.xml", "get", all(&[SPEED_PARAMS])),
         (
             "/v1/terrain/{z}/{x}/{y}",
             "get",
@@ -297,6 +314,7 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
                    "responses": {"200": json_body("TileJSON 3.0.0", "TileJson"),
                                  "400": problem("bad query parameter"),
                                  "404": problem("unknown aircraft or wind case, or no sites"),
+                                 "422": problem("a parameter out of range (a speed outside the aircraft's polar, or one no circuit can be flown at)"),
                                  "503": problem("the catalogue is still loading")}}),
         ),
         (
@@ -306,8 +324,9 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
                    "summary": "reachable-height XYZ tile: colour, Terrarium or terrain-RGB PNG (terrain-aware on a server with a DEM unless terrain=false)",
                    "responses": {"200": with_headers(binary("PNG tile", "image/png"), &etag),
                                  "304": not_modified,
-                                 "400": problem("malformed tile address"),
+                                 "400": problem("malformed tile address or query parameter"),
                                  "404": problem("unknown aircraft or wind case, a zoom below the minimum, or outside the data"),
+                                 "422": problem("a parameter out of range (a speed outside the aircraft's polar, or one no circuit can be flown at)"),
                                  "503": problem("the catalogue is still loading")}}),
         ),
         (
@@ -332,9 +351,10 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
             "/v1/wmts/WMTSCapabilities.xml",
             "get",
             json!({"operationId": "getWmtsCapabilities", "tags": ["tiles"],
-                   "summary": "OGC WMTS 1.0.0 capabilities (RESTful): one layer per aircraft, wind case and encoding",
+                   "summary": "OGC WMTS 1.0.0 capabilities (RESTful): one layer per aircraft, wind case and encoding (with glide_eas_mps / turn_eas_mps: flown at those speeds, for the aircraft that can fly them)",
                    "responses": {"200": with_headers(binary("WMTS capabilities", "application/xml"), &etag),
                                  "304": not_modified,
+                                 "400": problem("malformed speed parameter"),
                                  "503": problem("the catalogue is still loading")}}),
         ),
         (
@@ -477,6 +497,10 @@ fn extra_schemas() -> Vec<(String, Value)> {
     add(
         crate::tiles::grid::tilejson::TileTerrain::name().into_owned(),
         crate::tiles::grid::tilejson::TileTerrain::schema(),
+    );
+    add(
+        crate::tiles::grid::tilejson::TileSpeeds::name().into_owned(),
+        crate::tiles::grid::tilejson::TileSpeeds::schema(),
     );
     add(
         reach_height::ReachHeightDto::name().into_owned(),

@@ -10,15 +10,17 @@ use axum::routing::get;
 use axum::Router;
 
 use super::error::ApiError;
+use super::input::map_speeds::{MapSpeeds, SPEED_PARAMS};
 use super::input::params::QueryParams;
 use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
-use super::tiles::{cached_response, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
+use super::tiles::{cached_response, map_speeds, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
 use crate::terrain::statement::raster_metadata;
 use crate::tiles::encode::geotiff::{geotiff_bytes, Layout};
 use crate::tiles::field::reach_map::TerrainFieldError;
 use crate::tiles::grid::raster_grid::RasterGrid;
+use crate::tiles::grid::tilejson::TileSpeeds;
 use crate::tiles::grid::xyz::Bounds;
 
 /// Largest raster served over HTTP, cells (the CLI allows `raster_grid::MAX_PIXELS`).
@@ -40,8 +42,10 @@ pub struct GridField {
     pub values: Vec<Option<f64>>,
     /// The map's cap (m AMSL).
     pub cap_alt_m: f64,
-    /// How the terrain was used, as raster metadata items.
+    /// How the terrain was used and the speeds flown, as raster metadata items.
     pub metadata: Vec<(&'static str, String)>,
+    /// The configured airspeeds flown (absent: the model's own).
+    pub speeds: Option<TileSpeeds>,
 }
 
 /// `bbox=W,S,E,N` of the map products over a box.
@@ -85,7 +89,7 @@ pub fn http_grid([w, s, e, n]: [f64; 4], res_m: f64) -> Result<RasterGrid, ApiEr
     Ok(grid)
 }
 
-/// The reachable-height field of (`aircraft`, `wind_case`) on `grid`: over the terrain when
+/// The reachable-height field of (`aircraft`, `wind_case`) flown at `speeds` on `grid`: over the terrain when
 /// `terrain` has a DEM (method §14.11, eq 90; at most [`MAX_HTTP_TERRAIN_PIXELS`] cells, else a
 /// 422 naming `res_m`), the flat-earth map otherwise. On the solver threads, stopped at the
 /// request's deadline.
@@ -95,6 +99,7 @@ pub async fn field_on_grid(
     wind_case: &str,
     grid: RasterGrid,
     terrain: TerrainQuery,
+    speeds: &MapSpeeds,
 ) -> Result<GridField, ApiError> {
     let cells = u64::from(grid.width) * u64::from(grid.height);
     if terrain.dem.is_some() && cells > MAX_HTTP_TERRAIN_PIXELS {
@@ -106,7 +111,12 @@ pub async fn field_on_grid(
             ),
         ));
     }
-    let map = reach_map(state, aircraft, wind_case).await?;
+    let map = reach_map(state, aircraft, wind_case, speeds).await?;
+    let flown = map.speeds();
+    let speed_items = flown
+        .as_ref()
+        .map(TileSpeeds::raster_metadata)
+        .unwrap_or_default();
     state
         .compute
         .run(u64::MAX, move |deadline| {
@@ -122,13 +132,19 @@ pub async fn field_on_grid(
                     Ok(GridField {
                         values,
                         cap_alt_m,
-                        metadata: raster_metadata(Some((dem.path(), &terrain.settings))),
+                        metadata: [
+                            raster_metadata(Some((dem.path(), &terrain.settings))),
+                            speed_items,
+                        ]
+                        .concat(),
+                        speeds: flown,
                     })
                 }
                 None => Ok(GridField {
                     values: map.raster(&grid)?,
                     cap_alt_m,
-                    metadata: raster_metadata(None),
+                    metadata: [raster_metadata(None), speed_items].concat(),
+                    speeds: flown,
                 }),
             }
         })
@@ -146,7 +162,10 @@ pub async fn raster(
     Query(pairs): Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[RASTER_PARAMS, TERRAIN_PARAMS]));
+    let mut q = QueryParams::new(
+        pairs,
+        &query_names(&[RASTER_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
+    );
     let bbox = q.list(&BBOX);
     let res_m = q.number(&RES_M);
     let aircraft = q.text(&MAP_AIRCRAFT);
@@ -156,6 +175,7 @@ pub async fn raster(
         .and_then(Layout::named)
         .unwrap_or_default();
     let terrain = TerrainQuery::parse(&mut q, &state);
+    let speeds = map_speeds(&mut q, &state, aircraft.as_deref().unwrap_or_default());
     q.finish()?;
     let (Some([w, s, e, n]), Some(res_m), Some(aircraft), Some(wind_case)) =
         (bbox, res_m, aircraft, wind_case)
@@ -163,7 +183,7 @@ pub async fn raster(
         return Err(ApiError::bad_param("bbox", "required"));
     };
     let grid = http_grid([w, s, e, n], res_m)?;
-    let field = field_on_grid(&state, &aircraft, &wind_case, grid, terrain).await?;
+    let field = field_on_grid(&state, &aircraft, &wind_case, grid, terrain, &speeds).await?;
     let tif = state
         .compute
         .run(u64::MAX, move |_| {

@@ -10,15 +10,17 @@ use axum::{Json, Router};
 use serde::Serialize;
 
 use super::error::ApiError;
+use super::input::map_speeds::SPEED_PARAMS;
 use super::input::params::QueryParams;
 use super::input::spec::{number, query_names, Param};
 use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
-use super::tiles::{reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
+use super::tiles::{map_speeds, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
 use crate::flight::reach::terrain::TerrainHeight;
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::situation::{LAT_DEG, LON_DEG};
 use crate::terrain::statement::status;
+use crate::tiles::grid::tilejson::TileSpeeds;
 use utoipa::ToSchema;
 
 /// The routes of this resource.
@@ -51,6 +53,9 @@ pub struct ReachHeightDto {
     pub join_alt_m: Option<f64>,
     /// The altitude cap of the map (m AMSL).
     pub cap_alt_m: f64,
+    /// The configured airspeeds the answer is flown at (absent: the model's own speeds).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub speeds: Option<TileSpeeds>,
     /// The terrain settings (on a server with a DEM).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub settings: Option<TerrainEcho>,
@@ -101,18 +106,23 @@ pub async fn reach_height(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Json<ReachHeightDto>, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[HEIGHT_PARAMS, TERRAIN_PARAMS]));
+    let mut q = QueryParams::new(
+        pairs,
+        &query_names(&[HEIGHT_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
+    );
     let lat = q.number(&LAT);
     let lon = q.number(&LON);
     let aircraft = q.text(&MAP_AIRCRAFT);
     let wind_case = q.text(&MAP_WIND_CASE);
     let terrain = TerrainQuery::parse(&mut q, &state);
+    let speeds = map_speeds(&mut q, &state, aircraft.as_deref().unwrap_or_default());
     q.finish()?;
     let (Some(lat), Some(lon), Some(aircraft), Some(wind_case)) = (lat, lon, aircraft, wind_case)
     else {
         return Err(ApiError::bad_param("lat/lon", "required"));
     };
-    let map = reach_map(&state, &aircraft, &wind_case).await?;
+    let map = reach_map(&state, &aircraft, &wind_case, &speeds).await?;
+    let speeds = map.speeds();
     let cap_alt_m = map.cap_alt_m();
     let settings = terrain.echo();
     let p = LatLon::new(lat, lon);
@@ -137,6 +147,7 @@ pub async fn reach_height(
             join_lon: Some(r.join.lon_deg),
             join_alt_m: Some(r.join_alt_m),
             cap_alt_m,
+            speeds,
             settings,
             terrain_check: t.map(|t| HeightTerrain::new(&t, &frame)),
         },
@@ -149,6 +160,7 @@ pub async fn reach_height(
             join_lon: None,
             join_alt_m: None,
             cap_alt_m,
+            speeds,
             settings,
             terrain_check: None,
         },

@@ -18,14 +18,17 @@ use axum::Router;
 
 use super::error::ApiError;
 use super::glide_tables::TableKey;
+use super::input::map_speeds::{MapSpeeds, SPEED_PARAMS};
 use super::input::params::QueryParams;
 use super::input::spec::{query_names, Kind, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::public_url::base_url;
 use super::state::AppState;
+use crate::aircraft::Aircraft;
 use crate::catalogue::landing::LandingFilter;
 use crate::flight::reach::height::ReachHeightOptions;
 use crate::geodesy::{LatLon, LocalFrame};
+use crate::situation::{circuit_speeds_note, Model};
 use crate::tiles::encode::colour_ramp::ColourRamp;
 use crate::tiles::encode::field_png::{colour_pixels, terrain_rgb_pixels, terrarium_pixels};
 use crate::tiles::encode::legend::legend_png;
@@ -108,8 +111,8 @@ pub const ENCODING: Param = Param::query(
     "which tiles the TileJSON points at",
 );
 
-/// The query parameters of the TileJSON route (with the terrain parameters, which its tile URLs
-/// then carry).
+/// The query parameters of the TileJSON route (with the terrain and speed parameters, which its
+/// tile URLs then carry).
 pub const TILEJSON_QUERY: &[Param] = &[ENCODING];
 
 /// `Server-Timing` of a tile (W3C Server Timing): milliseconds waiting for a solver thread,
@@ -128,15 +131,22 @@ pub fn router() -> Router<Arc<AppState>> {
         .route("/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}", get(tile))
 }
 
-/// The cached map of (`aircraft`, `wind_case`) over the current catalogue, built on first use
-/// (off the async threads) on the `corrected` glide table of the shared cache
-/// (`AppState::glide_tables`). Unknown aircraft or wind case: 404; catalogue loading: 503.
+/// The cached map of (`aircraft`, `wind_case`) flown at `speeds` over the current catalogue,
+/// built on first use (off the async threads) on the `corrected` glide table of the shared cache
+/// (`AppState::glide_tables`) at its glide speed. Unknown aircraft or wind case: 404; catalogue
+/// loading: 503; configured speeds at which no site has a circuit: 422 naming the speed.
 pub async fn reach_map(
     state: &Arc<AppState>,
     aircraft: &str,
     wind_case: &str,
+    speeds: &MapSpeeds,
 ) -> Result<Arc<ReachMap>, ApiError> {
-    Ok(generation_map(state, aircraft, wind_case).await?.1)
+    Ok(generation_map(state, aircraft, wind_case, speeds).await?.1)
+}
+
+/// The map speeds of `aircraft` given in `q` (see [`MapSpeeds::parse`]).
+pub fn map_speeds(q: &mut QueryParams, state: &AppState, aircraft: &str) -> MapSpeeds {
+    MapSpeeds::parse(q, state.aircraft(aircraft).as_deref())
 }
 
 /// [`reach_map`] with the generation of the catalogue snapshot it is drawn from (what the
@@ -145,6 +155,7 @@ async fn generation_map(
     state: &Arc<AppState>,
     aircraft: &str,
     wind_case: &str,
+    speeds: &MapSpeeds,
 ) -> Result<(u64, Arc<ReachMap>), ApiError> {
     if !state.is_ready() {
         return Err(ApiError::NotReady);
@@ -166,39 +177,71 @@ async fn generation_map(
         .ok_or_else(|| ApiError::NotFound(format!("no aircraft `{aircraft}`")))?;
     let catalogue = state.catalogue();
     let generation = catalogue.generation();
-    if let Some(map) = state.tiles.cached_map(generation, aircraft, wind_case) {
-        return Ok((generation, map));
+    let key = speeds.key();
+    let map = match state.tiles.cached_map(generation, aircraft, wind_case, key) {
+        Some(map) => map,
+        None => {
+            let (st, profile) = (state.clone(), profile.clone());
+            let (aircraft, wind_case, flown) =
+                (aircraft.to_string(), wind_case.to_string(), speeds.speeds);
+            state
+                .compute
+                .run(u64::MAX, move |_| {
+                    st.tiles.map(generation, &aircraft, &wind_case, key, || {
+                        let filter = LandingFilter::default();
+                        let sites = catalogue.index.sites().iter().filter(|s| filter.accepts(s));
+                        let key = TableKey {
+                            aircraft: aircraft.clone(),
+                            wind: wind_key,
+                            model: "corrected",
+                            glide_eas_bits: flown.glide_eas_mps.map(f64::to_bits),
+                        };
+                        let table = st
+                            .glide_tables
+                            .get_or_build(&key, || {
+                                Model::Corrected.table_descent(
+                                    &profile,
+                                    wind.clone(),
+                                    flown.glide_eas_mps,
+                                )
+                            })
+                            .map_err(|e| ApiError::out_of_range("aircraft", e.to_string()))?;
+                        Ok(ReachMap::new(
+                            sites,
+                            ReachMap::descent_of(&profile, wind, &flown),
+                            table,
+                            ReachHeightOptions::default(),
+                            ColourRamp::default_ramp().cap_alt_m(),
+                        ))
+                    })
+                })
+                .await?
+        }
+    };
+    no_circuit_at(&map, speeds, &profile)?;
+    Ok((generation, map))
+}
+
+/// A 422 naming the speed given when `map` has no site because no circuit can be flown at its
+/// speeds (method §14.16, eq 92: its turns would leave no base leg), rather than an empty map.
+fn no_circuit_at(map: &ReachMap, speeds: &MapSpeeds, aircraft: &Aircraft) -> Result<(), ApiError> {
+    let name = match speeds.given {
+        (_, Some(_)) => "turn_eas_mps",
+        (Some(_), None) => "glide_eas_mps",
+        (None, None) => return Ok(()),
+    };
+    if map.data_bounds().is_some() || map.skipped_sites() == 0 {
+        return Ok(());
     }
-    let st = state.clone();
-    let (aircraft, wind_case) = (aircraft.to_string(), wind_case.to_string());
-    state
-        .compute
-        .run(u64::MAX, move |_| {
-            st.tiles.map(generation, &aircraft, &wind_case, || {
-                let filter = LandingFilter::default();
-                let sites = catalogue.index.sites().iter().filter(|s| filter.accepts(s));
-                let descent = ReachMap::descent_of(&profile, wind);
-                let key = TableKey {
-                    aircraft: aircraft.clone(),
-                    wind: wind_key,
-                    model: "corrected",
-                    glide_eas_bits: profile.glide_eas_mps.map(f64::to_bits),
-                };
-                let table = st
-                    .glide_tables
-                    .get_or_build(&key, || descent.clone())
-                    .map_err(|e| ApiError::out_of_range("aircraft", e.to_string()))?;
-                Ok(ReachMap::new(
-                    sites,
-                    descent,
-                    table,
-                    ReachHeightOptions::default(),
-                    ColourRamp::default_ramp().cap_alt_m(),
-                ))
-            })
-        })
-        .await
-        .map(|map| (generation, map))
+    let bank_rad = aircraft.default_bank_rad;
+    Err(ApiError::out_of_range(
+        name,
+        format!(
+            "no site has a landing circuit at {:.1}° bank{}: its 90° turns lose more than the base leg leaves",
+            bank_rad.to_degrees(),
+            circuit_speeds_note(&speeds.speeds, &aircraft.polar, bank_rad)
+        ),
+    ))
 }
 
 /// A `200` with `bytes`, `content_type`, a strong ETag and the configured `Cache-Control`, or
@@ -308,12 +351,13 @@ pub async fn tile(
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[TERRAIN_PARAMS]));
+    let mut q = QueryParams::new(pairs, &query_names(&[TERRAIN_PARAMS, SPEED_PARAMS]));
     let terrain = TerrainQuery::parse(&mut q, &state);
+    let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;
     let (id, size, layer) = parse_address(&z, &x, &y)?;
     let (z, x, y) = (id.z, id.x, id.y);
-    let (generation, map) = generation_map(&state, &aircraft, &wind_case).await?;
+    let (generation, map) = generation_map(&state, &aircraft, &wind_case, &speeds).await?;
     let inside = map
         .data_bounds()
         .is_some_and(|b| b.intersects(&id.bounds()));
@@ -330,8 +374,16 @@ pub async fn tile(
         size,
         layer,
         terrain: terrain_key(&terrain),
+        speeds: speeds.key(),
     };
-    let salt = key.terrain.as_ref().map(TerrainKey::etag_salt);
+    let salt = [
+        key.terrain
+            .as_ref()
+            .map_or_else(Vec::new, TerrainKey::etag_salt),
+        key.speeds.etag_salt(),
+    ]
+    .concat();
+    let salt = (!salt.is_empty()).then_some(salt);
     let (tile, timing) = match state.tiles.cached_tile(&key) {
         Some(t) => (t, "cache;desc=hit".to_string()),
         None => {
@@ -428,14 +480,18 @@ pub async fn tilejson(
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     parts: Parts,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[TILEJSON_QUERY, TERRAIN_PARAMS]));
+    let mut q = QueryParams::new(
+        pairs,
+        &query_names(&[TILEJSON_QUERY, TERRAIN_PARAMS, SPEED_PARAMS]),
+    );
     let layer = q
         .one_of(&ENCODING)
         .and_then(Layer::named)
         .unwrap_or(Layer::Colour);
     let terrain = TerrainQuery::parse(&mut q, &state);
+    let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;
-    let map = reach_map(&state, &aircraft, &wind_case).await?;
+    let map = reach_map(&state, &aircraft, &wind_case, &speeds).await?;
     let (Some(b), Some(centre)) = (map.data_bounds(), map.data_centre()) else {
         return Err(ApiError::NotFound(
             "no landing sites in the catalogue".to_string(),
@@ -460,6 +516,10 @@ pub async fn tilejson(
     .with_centre(centre.lon_deg, centre.lat_deg);
     let doc = match tile_terrain(&terrain, centre) {
         Some((t, query)) => doc.with_terrain(t, &query),
+        None => doc,
+    };
+    let doc = match map.speeds() {
+        Some(t) => doc.with_speeds(t, &speeds.query_pairs()),
         None => doc,
     };
     let body = serde_json::to_vec(&doc).map_err(|e| ApiError::internal_from("TileJSON", e))?;

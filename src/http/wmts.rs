@@ -2,18 +2,23 @@
 //! and GDAL add the maps from one URL. One layer per (aircraft, wind case) and encoding (colour,
 //! Terrarium, terrain-RGB PNG), all in the GoogleMapsCompatible tile matrix set restricted to the zooms
 //! the service serves, each with a `ResourceURL` template into the tile routes (so a layer that
-//! no longer exists is a 404 problem there) and the colour legend as `LegendURL`.
+//! no longer exists is a 404 problem there) and the colour legend as `LegendURL`. With
+//! `glide_eas_mps` / `turn_eas_mps` the layers are flown at those speeds (their templates carry
+//! them; an aircraft that cannot fly them has no layer).
 
 use std::fmt::Write as _;
 use std::sync::Arc;
 
-use axum::extract::State;
+use axum::extract::{Query, State};
 use axum::http::request::Parts;
 use axum::response::Response;
 use axum::routing::get;
 use axum::Router;
 
 use super::error::ApiError;
+use super::input::map_speeds::{MapSpeeds, SPEED_PARAMS};
+use super::input::params::QueryParams;
+use super::input::spec::query_names;
 use super::public_url::base_url;
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map, MAX_ADVERTISED_ZOOM, MIN_ZOOM};
@@ -57,16 +62,29 @@ fn xml(s: &str) -> String {
 /// `GET /v1/wmts/WMTSCapabilities.xml`.
 pub async fn capabilities(
     State(state): State<Arc<AppState>>,
+    Query(pairs): Query<Vec<(String, String)>>,
     parts: Parts,
 ) -> Result<Response, ApiError> {
+    // Only the speeds are read: a client's own parameters (SERVICE=WMTS, …) are ignored.
+    let names = query_names(&[SPEED_PARAMS]);
+    let pairs = pairs
+        .into_iter()
+        .filter(|(n, _)| names.contains(&n.as_str()));
+    let mut q = QueryParams::new(pairs.collect(), &names);
+    let given = MapSpeeds::given(&mut q);
+    q.finish()?;
     if !state.is_ready() {
         return Err(ApiError::NotReady);
     }
     let mut layers = Vec::new();
     for aircraft in state.all_aircraft().values() {
+        // An aircraft that cannot fly the speeds given has no layer.
+        let Ok(speeds) = MapSpeeds::checked(given, aircraft) else {
+            continue;
+        };
         for case in state.wind_cases().keys() {
             // A pair without a map (a wind too strong for the aircraft) has no layer.
-            let Ok(map) = reach_map(&state, &aircraft.id, case).await else {
+            let Ok(map) = reach_map(&state, &aircraft.id, case, &speeds).await else {
                 continue;
             };
             if let Some(b) = map.data_bounds() {
@@ -74,6 +92,7 @@ pub async fn capabilities(
                     aircraft: aircraft.id.clone(),
                     title: aircraft.name.clone(),
                     wind_case: case.clone(),
+                    query: speeds.query_pairs(),
                     bounds: [
                         b.west_deg.max(-180.0),
                         b.south_deg.max(-MAX_LAT_DEG),
@@ -104,6 +123,8 @@ pub struct MapLayer {
     pub wind_case: String,
     /// The map's data bounds `[W, S, E, N]`, degrees (tiles outside are 404).
     pub bounds: [f64; 4],
+    /// The query its tile URLs carry, `name=value` each (the speeds given).
+    pub query: Vec<String>,
 }
 
 /// The capabilities document of `layers` (each in every encoding), served below `base`.
@@ -127,9 +148,13 @@ pub fn capabilities_xml(base: &str, layers: &[MapLayer]) -> String {
         let [w, s, e, n] = layer.bounds;
         for encoding in Layer::ALL {
             let (suffix, what) = (encoding.suffix(), meaning(encoding));
-            let template = format!(
+            let mut template = format!(
                 "{base}/v1/tiles/{id}/{case}/{{TileMatrix}}/{{TileCol}}/{{TileRow}}.{suffix}"
             );
+            if !layer.query.is_empty() {
+                template.push('?');
+                template.push_str(&layer.query.join("&"));
+            }
             let _ = write!(
                 out,
                 r#"    <Layer>
@@ -213,6 +238,7 @@ mod tests {
             title: "Cessna & co".into(),
             wind_case: case.into(),
             bounds: [-2.0, 52.0, -1.0, 53.0],
+            query: Vec::new(),
         };
         let doc = capabilities_xml("http://h:1", &[layer("calm"), layer("w270")]);
         assert_eq!(doc.matches("<Layer>").count(), 6);
@@ -221,6 +247,13 @@ mod tests {
             r#"template="http://h:1/v1/tiles/c182/calm/{TileMatrix}/{TileCol}/{TileRow}.png""#
         ));
         assert!(doc.contains("Cessna &amp; co"));
+        let fast = MapLayer {
+            query: vec!["glide_eas_mps=52".into(), "turn_eas_mps=60".into()],
+            ..layer("calm")
+        };
+        assert!(capabilities_xml("http://h:1", &[fast]).contains(
+            r#"template="http://h:1/v1/tiles/c182/calm/{TileMatrix}/{TileCol}/{TileRow}.png?glide_eas_mps=52&amp;turn_eas_mps=60""#
+        ));
         assert_eq!(
             doc.matches("<TileMatrix>").count(),
             usize::from(MAX_ADVERTISED_ZOOM - MIN_ZOOM + 1)

@@ -4,6 +4,7 @@
 //! bank, roll rate, reaction delay and model, validated into a [`Descent`] and a start [`State`]
 //! with the same ranges as the CLI's flags.
 
+use super::map_speeds::{GLIDE_EAS_KT, GLIDE_EAS_MPS, TURN_EAS_KT, TURN_EAS_MPS};
 use super::params::QueryParams;
 use super::spec::{number, Kind, Param, POSITIVE};
 use crate::aircraft::Aircraft;
@@ -108,34 +109,15 @@ pub const FLIGHT_PARAMS: &[Param] = &[
         "present airspeed, corrected model only, within the profile's polar speed range \
          (default the speed to fly on the heading): every change from it is charged as height",
     ),
-    Param::query(
-        "glide_eas_mps",
-        number(POSITIVE, "m/s EAS", None),
-        "fly every straight leg at this EAS (an autopilot's glide airspeed), within the profile's \
-         polar speed range, 1.05 × stall to V_NE (default: the profile's [speeds] glide_eas_mps, \
-         else the speed to fly)",
-    ),
-    Param::query(
-        "turn_eas_mps",
-        number(POSITIVE, "m/s EAS", None),
-        "fly every turn at this EAS, within the polar speed range at the bank, 1.05 × stall × \
-         √(sec bank) to V_NE (default: the glide speed × √(sec bank), constant lift)",
-    ),
+    GLIDE_EAS_MPS,
+    TURN_EAS_MPS,
     Param::query(
         "eas_kt",
         number(POSITIVE, "kt EAS", None),
         "eas_mps in knots (at most one of the two)",
     ),
-    Param::query(
-        "glide_eas_kt",
-        number(POSITIVE, "kt EAS", None),
-        "glide_eas_mps in knots (at most one of the two)",
-    ),
-    Param::query(
-        "turn_eas_kt",
-        number(POSITIVE, "kt EAS", None),
-        "turn_eas_mps in knots (at most one of the two)",
-    ),
+    GLIDE_EAS_KT,
+    TURN_EAS_KT,
 ];
 
 /// Accepted altitudes in feet: [`ALT_M`] converted (−1640.4 ..= 36089.2 ft AMSL).
@@ -263,7 +245,7 @@ enum WindSource {
 
 /// The query parameter of a situation field: the SI one, or (`other_unit`) the one in feet or
 /// knots the caller gave instead.
-fn param(field: Field, other_unit: bool) -> &'static str {
+pub fn param(field: Field, other_unit: bool) -> &'static str {
     match (field, other_unit) {
         (Field::Lat, _) => "lat",
         (Field::Lon, _) => "lon",
@@ -285,9 +267,28 @@ fn param(field: Field, other_unit: bool) -> &'static str {
     }
 }
 
+/// Whether `field` was given in its other unit (feet, knots) or, for the wind, as a profile:
+/// which parameter [`param`] names for it.
+pub fn in_other_unit(field: Field, q: &QueryParams) -> bool {
+    let other = match field {
+        Field::Alt => "alt_ft",
+        Field::Eas => "eas_kt",
+        Field::GlideEas => "glide_eas_kt",
+        Field::TurnEas => "turn_eas_kt",
+        Field::WindProfile => "wind_profile",
+        _ => return false,
+    };
+    q.raw(other).is_some()
+}
+
 /// The SI value of a quantity given as `si` or `other` (see [`situation::one_unit`]), both
 /// names rejected (400) when both are given.
-fn one_unit(q: &mut QueryParams, si: &'static str, other: &'static str, per: f64) -> Option<f64> {
+pub fn one_unit(
+    q: &mut QueryParams,
+    si: &'static str,
+    other: &'static str,
+    per: f64,
+) -> Option<f64> {
     let what = "a finite number";
     let (a, b) = (q.opt_number(si, what), q.opt_number(other, what));
     match situation::one_unit((si, a), (other, b), per) {
@@ -314,14 +315,6 @@ impl FlightQuery {
         let lat = q.req_number("lat", &number_in(&LAT_DEG));
         let lon = q.req_number("lon", &number_in(&LON_DEG));
         let given = |q: &QueryParams, name| q.raw(name).is_some();
-        let in_other_unit = |field: Field, q: &QueryParams| match field {
-            Field::Alt => given(q, "alt_ft"),
-            Field::Eas => given(q, "eas_kt"),
-            Field::GlideEas => given(q, "glide_eas_kt"),
-            Field::TurnEas => given(q, "turn_eas_kt"),
-            Field::WindProfile => given(q, "wind_profile"),
-            _ => false,
-        };
         let alt_m = one_unit(q, "alt_m", "alt_ft", FT_M);
         if !given(q, "alt_m") && !given(q, "alt_ft") {
             q.reject(

@@ -31,13 +31,13 @@ use crate::flight::Speeds;
 use crate::flight::Vec2;
 use crate::flight::Wind;
 use crate::geodesy::{LatLon, LocalFrame};
-use crate::situation::Model;
+use crate::situation::{glide_policy_name, Model};
 use crate::terrain::{DemCache, DemGrid, TerrainError};
 
 use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{block_frame, sample, sample_tile, tile_axes, FieldGrid, BLOCK_PX};
 use crate::tiles::grid::raster_grid::RasterGrid;
-use crate::tiles::grid::tilejson::median_point;
+use crate::tiles::grid::tilejson::{median_point, TileSpeeds};
 use crate::tiles::grid::xyz::{Bounds, TileId};
 
 /// Why a map could not be built.
@@ -96,15 +96,22 @@ pub struct ReachMap {
 }
 
 impl ReachMap {
-    /// The descent of `aircraft`'s maps in `wind`: the corrected model (ISA, speed to fly or the
-    /// profile's configured glide speed, the energy physics) and the profile's default bank and
-    /// roll rate for the circuit and the turn table ([`Model::table_descent`]).
-    pub fn descent_of(aircraft: &Aircraft, wind: Wind) -> Descent {
-        Model::Corrected.table_descent(aircraft, wind, aircraft.glide_eas_mps)
+    /// The descent of `aircraft`'s maps in `wind` at the configured `speeds` (checked already,
+    /// [`crate::situation::circuit_speeds`]): the corrected model (ISA, speed to fly or the fixed
+    /// glide speed, the energy physics) and the profile's default bank and roll rate for the
+    /// circuit and the turn table. Its straight glides are those of
+    /// [`Model::table_descent`] at the same glide speed, the table it is drawn on.
+    pub fn descent_of(aircraft: &Aircraft, wind: Wind, speeds: &Speeds) -> Descent {
+        speeds.applied(Model::Corrected.descent(
+            aircraft.polar.clone(),
+            wind,
+            aircraft.turn_model(),
+        ))
     }
 
-    /// The map of `sites` for `descent` (circuits flown at best glide of its polar and at its
-    /// turn model's bank), glide table `table` (the descent's: checked on use, see
+    /// The map of `sites` for `descent` (circuits flown at its speeds, [`Speeds::of_descent`],
+    /// and at its turn model's bank: the paper's best-glide circuit when it flies none, method
+    /// §14.16, eq 92), glide table `table` (the descent's: checked on use, see
     /// [`FieldInputs::check_table`]), margins `options` and cap `cap_alt_m`. Each site's landing
     /// options ([`site_options`]) are placed in its own tangent plane at its aiming point.
     /// Circuits use σ at z_site + 300 m (method §10); a site where no circuit can be flown at that
@@ -117,7 +124,7 @@ impl ReachMap {
         options: ReachHeightOptions,
         cap_alt_m: f64,
     ) -> Self {
-        let best = descent.polar.best_glide();
+        let speeds = Speeds::of_descent(&descent);
         let mut site_ids = Vec::new();
         let mut targets = Vec::new();
         let mut skipped_sites = 0;
@@ -128,9 +135,9 @@ impl ReachMap {
             let Some(elevation_m) = options.first().map(|o| o.elevation_m) else {
                 continue;
             };
-            let Ok(circuit) = Circuit::at_bank(
-                best.v_eas_mps,
-                best.glide_ratio,
+            let Ok(circuit) = Circuit::flown(
+                &descent.polar,
+                &speeds,
                 sigma(elevation_m + CIRCUIT_SIGMA_HEIGHT_M),
                 descent.turn_model.bank_rad,
             ) else {
@@ -168,7 +175,7 @@ impl ReachMap {
         // cap + 300 m, and circuits grow as 1/σ.
         let join_offset_m = join_offset_bound_m(
             &descent.polar,
-            &Speeds::default(),
+            &speeds,
             sigma(cap_alt_m + CIRCUIT_SIGMA_HEIGHT_M),
             descent.turn_model.bank_rad,
         );
@@ -183,6 +190,24 @@ impl ReachMap {
             cap_alt_m,
             search_radius_m: reach_m + join_offset_m,
         }
+    }
+
+    /// The configured airspeeds the map is flown at, as its layers state them (method §14.16):
+    /// `None` when it flies the model's own (speed to fly, constant-lift turns).
+    pub fn speeds(&self) -> Option<TileSpeeds> {
+        let speeds = Speeds::of_descent(&self.descent);
+        if speeds == Speeds::default() {
+            return None;
+        }
+        Some(TileSpeeds {
+            glide_policy: glide_policy_name(self.descent.policy),
+            glide_eas_mps: speeds.glide_eas_mps,
+            turn_eas_mps: self
+                .descent
+                .turn_model
+                .speed_eas_mps(&self.descent.polar)
+                .ok()?,
+        })
     }
 
     /// Sites left out because no circuit can be flown there at the bank.
@@ -204,15 +229,16 @@ impl ReachMap {
         ids + self.targets.capacity() * size_of::<GeoTarget>() + 2 * leaves
     }
 
-    /// The map of `sites` for `aircraft` in `wind` ([`ReachMap::descent_of`]) with a glide table
-    /// of its own, no margins, cap `cap_alt_m`.
+    /// The map of `sites` for `aircraft` in `wind` at `speeds` ([`ReachMap::descent_of`]) with a
+    /// glide table of its own, no margins, cap `cap_alt_m`.
     pub fn for_aircraft<'a>(
         sites: impl IntoIterator<Item = &'a Site>,
         aircraft: &Aircraft,
         wind: Wind,
+        speeds: &Speeds,
         cap_alt_m: f64,
     ) -> Result<Self, ReachMapError> {
-        let descent = ReachMap::descent_of(aircraft, wind);
+        let descent = ReachMap::descent_of(aircraft, wind, speeds);
         let table = GlideTable::for_descent(&descent, TableGrid::standard())?;
         Ok(ReachMap::new(
             sites,

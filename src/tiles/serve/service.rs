@@ -9,6 +9,7 @@ use std::sync::{Arc, Mutex};
 
 use super::cache::{ByteLru, Weigh};
 use super::polish::Polisher;
+use crate::flight::Speeds;
 use crate::tiles::encode::png_encode::Pixels;
 use crate::tiles::field::reach_map::ReachMap;
 use crate::tiles::grid::tilejson::Layer;
@@ -30,6 +31,41 @@ pub struct TileKey {
     pub layer: Layer,
     /// The terrain the values keep their clearances over; `None`: flat earth.
     pub terrain: Option<TerrainKey>,
+    /// The configured airspeeds the map flies.
+    pub speeds: SpeedsKey,
+}
+
+/// The configured airspeeds a map flies (method §14.16), as bits so the key is exact; both
+/// `None`: the model's own speeds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub struct SpeedsKey {
+    /// The fixed glide speed, m/s EAS, as bits.
+    pub glide_eas_bits: Option<u64>,
+    /// The turn speed, m/s EAS, as bits.
+    pub turn_eas_bits: Option<u64>,
+}
+
+impl SpeedsKey {
+    /// The key of `speeds`.
+    pub fn of(speeds: &Speeds) -> Self {
+        SpeedsKey {
+            glide_eas_bits: speeds.glide_eas_mps.map(f64::to_bits),
+            turn_eas_bits: speeds.turn_eas_mps.map(f64::to_bits),
+        }
+    }
+
+    /// Bytes hashed into a tile's ETag with its pixels, so two speed policies never share a
+    /// tag: none for the model's own speeds (their tags are as they always were).
+    pub fn etag_salt(&self) -> Vec<u8> {
+        let mut salt = Vec::new();
+        for (tag, bits) in [(b'g', self.glide_eas_bits), (b't', self.turn_eas_bits)] {
+            if let Some(bits) = bits {
+                salt.push(tag);
+                salt.extend_from_slice(&bits.to_le_bytes());
+            }
+        }
+        salt
+    }
 }
 
 /// What a terrain-aware tile was checked against: the DEM and the clearances (their bits, so the
@@ -72,8 +108,11 @@ impl Weigh for Tile {
 /// Tiles waiting to be re-encoded small, at most (a 512 px tile's pixels are 1 MiB).
 const POLISH_QUEUE: usize = 32;
 
-/// Maps by (aircraft, wind case), tagged with the catalogue generation they were built from.
-type Maps = (u64, ByteLru<(String, String), ReachMap>);
+/// What a cached map is: (aircraft, wind case, configured airspeeds).
+type MapKey = (String, String, SpeedsKey);
+
+/// Maps by [`MapKey`], tagged with the catalogue generation they were built from.
+type Maps = (u64, ByteLru<MapKey, ReachMap>);
 
 impl Weigh for ReachMap {
     fn weight_bytes(&self) -> usize {
@@ -84,7 +123,7 @@ impl Weigh for ReachMap {
 /// The caches; see the module docs.
 #[derive(Debug)]
 pub struct TileService {
-    /// (aircraft, wind case) → map, plus the catalogue generation they were built from.
+    /// (aircraft, wind case, speeds) → map, plus the catalogue generation they were built from.
     maps: Mutex<Maps>,
     tiles: Arc<Mutex<ByteLru<TileKey, Tile>>>,
     polisher: Polisher,
@@ -113,7 +152,7 @@ impl TileService {
         ]
     }
 
-    /// The map of (`aircraft`, `wind_case`) for the catalogue snapshot of `generation`, built by
+    /// The map of (`aircraft`, `wind_case`, `speeds`) for the catalogue snapshot of `generation`, built by
     /// `build` if absent. A newer generation than the cached one drops every map and tile; a map
     /// of an older one (a reader still holding a superseded snapshot) is built but not stored.
     /// Building runs outside the lock; two racing builders both build and the first one stored wins.
@@ -122,9 +161,10 @@ impl TileService {
         generation: u64,
         aircraft: &str,
         wind_case: &str,
+        speeds: SpeedsKey,
         build: impl FnOnce() -> Result<ReachMap, E>,
     ) -> Result<Arc<ReachMap>, E> {
-        let key = (aircraft.to_string(), wind_case.to_string());
+        let key = (aircraft.to_string(), wind_case.to_string(), speeds);
         {
             let mut g = self.lock_maps();
             if generation > g.0 {
@@ -150,18 +190,20 @@ impl TileService {
         Ok(built)
     }
 
-    /// The map of (`aircraft`, `wind_case`) for `generation` if it is built (no building).
+    /// The map of (`aircraft`, `wind_case`, `speeds`) for `generation` if it is built (no
+    /// building).
     pub fn cached_map(
         &self,
         generation: u64,
         aircraft: &str,
         wind_case: &str,
+        speeds: SpeedsKey,
     ) -> Option<Arc<ReachMap>> {
         let mut g = self.lock_maps();
         if g.0 != generation {
             return None;
         }
-        g.1.get(&(aircraft.to_string(), wind_case.to_string()))
+        g.1.get(&(aircraft.to_string(), wind_case.to_string(), speeds))
     }
 
     fn lock_maps(&self) -> std::sync::MutexGuard<'_, Maps> {
@@ -177,7 +219,7 @@ impl TileService {
     /// Drop every map and tile of wind case `wind_case` (it was deleted; a new case may take
     /// its id).
     pub fn forget_wind_case(&self, wind_case: &str) {
-        self.lock_maps().1.retain(|(_, w)| w != wind_case);
+        self.lock_maps().1.retain(|(_, w, _)| w != wind_case);
         self.tiles
             .lock()
             .unwrap_or_else(|p| p.into_inner())
@@ -227,6 +269,7 @@ mod tests {
             size: 256,
             layer: Layer::Colour,
             terrain: None,
+            speeds: SpeedsKey::default(),
         };
         svc.store_tile(key.clone(), tile(1), None);
         let mut builds = 0;
@@ -234,7 +277,9 @@ mod tests {
             builds += 1;
             Err(())
         };
-        assert!(svc.map(1, "a", "calm", &mut build).is_err());
+        assert!(svc
+            .map(1, "a", "calm", SpeedsKey::default(), &mut build)
+            .is_err());
         assert_eq!(builds, 1);
         assert!(
             svc.cached_tile(&key).is_none(),
@@ -258,6 +303,7 @@ mod tests {
             size: 256,
             layer: Layer::Colour,
             terrain: None,
+            speeds: SpeedsKey::default(),
         }
     }
 
@@ -265,9 +311,9 @@ mod tests {
     fn an_older_generation_neither_rolls_the_cache_back_nor_stores_tiles() {
         let svc = TileService::new(1000, 1000);
         let fail = || -> Result<ReachMap, ()> { Err(()) };
-        assert!(svc.map(3, "a", "calm", fail).is_err());
+        assert!(svc.map(3, "a", "calm", SpeedsKey::default(), fail).is_err());
         svc.store_tile(tile_key(3), tile(3), None);
-        assert!(svc.map(2, "a", "calm", fail).is_err());
+        assert!(svc.map(2, "a", "calm", SpeedsKey::default(), fail).is_err());
         assert!(
             svc.cached_tile(&tile_key(3)).is_some(),
             "a reader of an older snapshot does not drop the newer tiles"

@@ -139,6 +139,20 @@ impl Speeds {
         Ok(self.applied(descent))
     }
 
+    /// The speeds `descent` flies (method §14.16): its fixed glide speed, if its straight-leg
+    /// policy is [`SpeedPolicy::Fixed`], and its turn model's airspeed, if set. At the turn
+    /// model's bank these give the descent's own turn speed, and so the circuit the descent's
+    /// speeds fly there ([`Self::circuit_eas_mps`]).
+    pub fn of_descent(descent: &Descent) -> Speeds {
+        Speeds {
+            glide_eas_mps: match descent.policy {
+                SpeedPolicy::Fixed { v_eas_mps } => Some(v_eas_mps),
+                SpeedPolicy::Optimal | SpeedPolicy::BestGlide => None,
+            },
+            turn_eas_mps: descent.turn_model.v_eas_mps,
+        }
+    }
+
     /// `descent` with the fixed glide speed as its straight-leg policy and the turn speed of
     /// [`Self::turn_speed_eas_mps`] in its turn model, unchecked: for speeds checked already
     /// (a speed outside the range is an error of the first leg or turn flown).
@@ -202,6 +216,35 @@ mod tests {
         .apply(descent())
         .unwrap();
         assert_eq!(fast.turn_model.v_eas_mps, Some(90.03));
+    }
+
+    #[test]
+    fn a_descent_flies_the_speeds_applied_to_it() {
+        assert_eq!(Speeds::of_descent(&descent()), Speeds::default());
+        let bank = descent().turn_model.bank_rad;
+        for (glide, turn) in [
+            (Some(52.0), None),
+            (None, Some(58.0)),
+            (Some(50.0), Some(58.0)),
+        ] {
+            let given = Speeds {
+                glide_eas_mps: glide,
+                turn_eas_mps: turn,
+            };
+            let of = Speeds::of_descent(&given.apply(descent()).unwrap());
+            assert_eq!(of.glide_eas_mps, glide);
+            // 52 m/s at 45°: the constant-lift 52·2^{1/4} = 61.8388 m/s (method §5, eq 25).
+            let want_turn = turn.unwrap_or(61.8388);
+            assert!(
+                (of.turn_eas_mps.unwrap() - want_turn).abs() < 1e-4,
+                "{of:?}"
+            );
+            let polar = c182();
+            assert_eq!(
+                of.circuit_eas_mps(&polar, bank),
+                given.circuit_eas_mps(&polar, bank)
+            );
+        }
     }
 
     #[test]
