@@ -15,7 +15,7 @@
 //! A table is built once however many queries ask for it first: the first to miss claims the
 //! build and the others wait for it (a request's future without holding a thread, a solver
 //! thread blocking), instead of building it again beside it ([`TableCache::lookup`]). A
-//! `GET /v1/reach` has its table built by the one table-build thread, at the async threads'
+//! `GET /v1/reach` has its table built by the table-build threads, at the async threads'
 //! priority ([`ensure`]), so under full load it is not starved by the cheap queries the solver
 //! threads yield to.
 //!
@@ -330,12 +330,16 @@ pub fn build_sigma_table(key: &SigmaKey, aircraft: &Aircraft, model: Model) -> S
     SigmaTable::for_descent(&descent, max_wind_mps)
 }
 
-/// Cost of a table build counted against the table-build thread's queue, µs of one core.
+/// Threads building the tables `GET /v1/reach` waits for ([`ensure`]): two, so a burst of new
+/// winds is built on both cores, while the async threads keep at least half of the CPU.
+pub const TABLE_BUILD_THREADS: usize = 2;
+
+/// Cost of a table build counted against the table-build threads' queue, µs of one core.
 pub const TABLE_BUILD_US: u64 = 30_000;
 
 /// Make sure the table of `key` in `state`'s cache `cache` is held, for a request about to be
 /// answered from it: a build in progress is waited for without holding a thread, and a missing
-/// table is built by `build` on the table-build thread (`AppState::table_builds`). So the
+/// table is built by `build` on the table-build threads (`AppState::table_builds`). So the
 /// first queries of a new wind never build it twice, nor wait behind the solver threads' slow
 /// queries.
 pub async fn ensure<K, V>(

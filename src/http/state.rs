@@ -117,7 +117,7 @@ pub struct AppState {
     pub profile_tables: super::glide_tables::GlideTables,
     /// The solver threads every route's CPU work runs on (`http::compute`).
     pub compute: super::compute::ComputePool,
-    /// The thread that builds the glide tables a reach query waits for
+    /// The threads that build the glide tables a reach query waits for
     /// (`http::glide_tables::ensure`), at the async threads' priority: a first query of a new
     /// wind must not wait behind the slow queries the solver threads yield to.
     pub table_builds: super::compute::ComputePool,
@@ -162,7 +162,7 @@ impl AppState {
             ),
             table_builds: super::compute::ComputePool::with_priority(
                 "table-build",
-                1,
+                super::glide_tables::TABLE_BUILD_THREADS,
                 config.compute_queue,
                 std::time::Duration::from_millis(config.request_timeout_ms),
                 0,
