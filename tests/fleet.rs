@@ -378,6 +378,18 @@ fn bad_reports_are_problems_naming_the_field() {
     );
     check("v1", &with("wind", json!("270/99kt")), 422, "wind");
     check("v1", &with("wind_case", json!("nosuch")), 422, "wind_case");
+    check(
+        "v1",
+        &with("glide_eas_mps", json!(25.0)),
+        422,
+        "glide_eas_mps",
+    );
+    check(
+        "v1",
+        &with("turn_eas_mps", json!(35.0)),
+        422,
+        "turn_eas_mps",
+    );
     check("v1", &with("colour", json!("red")), 422, "colour");
     let mut no_lat = ok.clone();
     no_lat.as_object_mut().unwrap().remove("lat");
@@ -775,4 +787,49 @@ fn the_terrain_tiles_of_the_dem_are_served_with_validators_and_only_with_a_dem()
         assert_eq!(r.status(), 404, "{path}");
         assert_eq!(r.content_type(), "application/problem+json");
     }
+}
+
+/// A vehicle whose autopilot glides at a set speed reports it: its reach is `GET /v1/reach`'s at
+/// that speed, and the fleet's views say which glide speed each vehicle's answers use.
+#[test]
+fn the_fleet_states_the_glide_speed_each_vehicles_answer_is_flown_at() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(&dir, ConfigLayer::default(), None);
+    let mut fast = report(json!(now_s()));
+    fast["glide_eas_mps"] = json!(52.0);
+    assert_eq!(put(&s, "FAST", &fast).0, 201);
+    assert_eq!(put(&s, "PLAIN", &report(json!(now_s()))).0, 201);
+    let reached = |v: &Value| v["reach"]["current"] == true;
+    let fast = wait_for(&s, "FAST", Duration::from_secs(60), reached);
+    let plain = wait_for(&s, "PLAIN", Duration::from_secs(60), reached);
+    assert_eq!(fast["report"]["glide_eas_mps"], 52.0, "{fast}");
+    let q = "/v1/reach?lat=52.884909&lon=-1.328115&alt_m=1088&heading_deg=0&aircraft=c182";
+    let direct = get(&s.url(&format!("{q}&glide_eas_mps=52"))).1;
+    assert_eq!(fast["reach"]["options"], direct["sites"], "{fast}");
+    assert_eq!(fast["reach"]["glide_policy"], "fixed");
+    assert_eq!(fast["reach"]["glide_eas_mps"], 52.0);
+    assert_eq!(
+        fast["reach"]["turn_eas_mps"],
+        direct["query"]["turn_eas_mps"]
+    );
+    // Without one, the speed to fly: no fixed speed, the constant-lift turn V_io·2^{1/4}.
+    assert_eq!(plain["reach"]["glide_policy"], "speed_to_fly", "{plain}");
+    assert!(plain["reach"].get("glide_eas_mps").is_none(), "{plain}");
+    assert_eq!(
+        plain["reach"]["turn_eas_mps"],
+        get(&s.url(q)).1["query"]["turn_eas_mps"]
+    );
+    // The list states them as well.
+    let (_, list) = get(&s.url("/v1/fleet"));
+    let by_id = |id: &str| {
+        list["vehicles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|v| v["id"] == id)
+            .unwrap()["reach"]
+            .clone()
+    };
+    assert_eq!(by_id("FAST")["glide_eas_mps"], 52.0);
+    assert_eq!(by_id("PLAIN")["glide_policy"], "speed_to_fly");
 }

@@ -510,8 +510,8 @@ fn rally_points_are_the_reach_answer_and_bad_input_never_stops_the_bridge() {
     }
 }
 
-/// `reachmap serve` and `reachmap mavlink` (vehicle 1 = c182) on the EMA catalogue in `dir`:
-/// the server's URL, the bridge's log and the two processes.
+/// `reachmap serve` and `reachmap mavlink` (vehicle 1 = c182, pushed to the server's fleet view)
+/// on the EMA catalogue in `dir`: the server's URL, the bridge's log and the two processes.
 fn serve_and_bridge(dir: &Path) -> (String, PathBuf, Killed, Killed, u16) {
     let db = dir.join("catalogue.db");
     import_ema(&db);
@@ -519,6 +519,7 @@ fn serve_and_bridge(dir: &Path) -> (String, PathBuf, Killed, Killed, u16) {
     let server = format!("http://127.0.0.1:{http_port}");
     let serve = Killed(
         reachmap()
+            .env("REACHMAP_API_KEY", API_KEY)
             .args(["serve", "--bind", &format!("127.0.0.1:{http_port}"), "--db"])
             .arg(&db)
             .stderr(Stdio::null())
@@ -540,6 +541,8 @@ fn serve_and_bridge(dir: &Path) -> (String, PathBuf, Killed, Killed, u16) {
             .args(["--aircraft", "c182", "--db"])
             .arg(&db)
             .args(["--rally", &RALLY.to_string(), "--rate-hz", "2"])
+            .args(["--server", &server])
+            .env("REACHMAP_API_KEY", API_KEY)
             .stderr(std::fs::File::create(&log_path).unwrap())
             .spawn()
             .unwrap(),
@@ -580,6 +583,19 @@ fn the_vehicles_configured_glide_speed_is_flown() {
         want,
         "rally points at the vehicle's glide speed"
     );
+    // The server's fleet view is told the glide speed too, and answers at it.
+    let fleet: Value = wait_until(
+        "mavlink-1 reached at 52 m/s",
+        Duration::from_secs(30),
+        || {
+            get(&format!("{server}/v1/fleet/mavlink-1"))
+                .and_then(|b| serde_json::from_str::<Value>(&b).ok())
+                .filter(|v| v["reach"].is_object())
+        },
+    );
+    assert_eq!(fleet["report"]["glide_eas_mps"], 52.0, "{fleet}");
+    assert_eq!(fleet["reach"]["glide_policy"], "fixed", "{fleet}");
+    assert_eq!(fleet["reach"]["glide_eas_mps"], 52.0, "{fleet}");
     peer.send(json!({"cmd": "quit"}));
     let log = std::fs::read_to_string(&log_path).unwrap();
     assert!(

@@ -58,6 +58,14 @@ pub struct Report {
     /// Present airspeed, m/s EAS (default: the speed to fly on the heading).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eas_mps: Option<f64>,
+    /// The glide airspeed the vehicle's autopilot is set to, m/s EAS: every straight leg and
+    /// circuit of its answers is flown at it (default: the profile's `[speeds] glide_eas_mps`,
+    /// else the speed to fly), within the polar's speed range as `GET /v1/reach` checks it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub glide_eas_mps: Option<f64>,
+    /// The turns' airspeed, m/s EAS (default: the glide speed × √(sec bank)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_eas_mps: Option<f64>,
     /// Constant wind `FROM/SPEED` with `kt` or `mps`, e.g. `270/10kt` (at most one of `wind`
     /// and `wind_case`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -100,6 +108,8 @@ impl Report {
         ];
         let optional = [
             ("eas_mps", self.eas_mps.map(|v| v.to_string())),
+            ("glide_eas_mps", self.glide_eas_mps.map(|v| v.to_string())),
+            ("turn_eas_mps", self.turn_eas_mps.map(|v| v.to_string())),
             ("wind", self.wind.clone()),
             ("wind_case", self.wind_case.clone()),
         ];
@@ -149,6 +159,17 @@ pub struct ReachSummary {
     pub reachable: usize,
     /// How they were solved: `table` or `exact` (as `GET /v1/reach`).
     pub solver: &'static str,
+    /// How the answer's straight legs are flown: `speed_to_fly`, `best_glide` or `fixed` (at
+    /// `glide_eas_mps`).
+    pub glide_policy: &'static str,
+    /// The fixed glide airspeed the answer is flown at, m/s EAS: the report's, else the
+    /// profile's (absent: the speed to fly, stated per option in its `schedule`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(serialize_with = "rounding::ser::speed_opt")]
+    pub glide_eas_mps: Option<f64>,
+    /// The answer's turn airspeed, m/s EAS.
+    #[serde(serialize_with = "rounding::ser::speed")]
+    pub turn_eas_mps: f64,
     /// Every option of the answer, ranked (`GET /v1/fleet/{id}` and the stream only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub options: Option<Vec<ReachSite>>,
@@ -304,6 +325,9 @@ impl FleetHub {
                             best,
                             reachable: r.sites.iter().filter(|s| s.reachable).count(),
                             solver: r.solver,
+                            glide_policy: r.query.flight.glide_policy,
+                            glide_eas_mps: r.query.flight.glide_eas_mps,
+                            turn_eas_mps: r.query.flight.turn_eas_mps,
                             options: detail.then(|| r.sites.clone()),
                         }),
                         None,

@@ -71,14 +71,17 @@ pub enum AnswerError {
     UnknownAircraft(String),
 }
 
-/// The fleet report of `snap` for `aircraft` at `time_s` (Unix seconds): what `--server` is
-/// sent and, as its `GET /v1/reach` parameters, what is asked. An airspeed outside the polar's
-/// speed range is left out (the answer then starts at the speed to fly); calm is the `calm`
-/// wind case.
+/// The fleet report of `snap` for `aircraft` at `time_s` (Unix seconds), flown at the vehicle's
+/// configured glide speed `glide_eas_mps` if it has one (else the profile's default): what
+/// `--server` is sent and, as its `GET /v1/reach` parameters, what is asked, so the server's
+/// fleet view answers at the speed the rally points were chosen at. An airspeed outside the
+/// polar's speed range is left out (the answer then starts at the speed to fly); calm is the
+/// `calm` wind case.
 pub fn report(
     state: &AppState,
     aircraft: &str,
     snap: &Snapshot,
+    glide_eas_mps: Option<f64>,
     time_s: f64,
 ) -> Result<Report, AnswerError> {
     let profile = state
@@ -93,6 +96,8 @@ pub fn report(
         heading_deg: p.heading_deg,
         aircraft: aircraft.to_string(),
         eas_mps: snap.eas_mps.filter(|v| (lo..=hi).contains(v)),
+        glide_eas_mps,
+        turn_eas_mps: None,
         wind: (snap.wind.speed_mps > 0.0)
             .then(|| format!("{}/{}mps", snap.wind.from_deg, snap.wind.speed_mps)),
         wind_case: None,
@@ -100,20 +105,11 @@ pub fn report(
     })
 }
 
-/// The ranked reachable options of `report`, `rally` of them and a few runners-up, flown at the
-/// vehicle's configured glide speed `glide_eas_mps` if it has one (else the profile's default).
-/// Blocking: microseconds per option read off a table (the first query of an aircraft or glide
-/// speed may build its σ-normalised table).
-pub fn answer(
-    state: &AppState,
-    report: &Report,
-    rally: usize,
-    glide_eas_mps: Option<f64>,
-) -> Result<Answer, AnswerError> {
+/// The ranked reachable options of `report` (at its glide speed), `rally` of them and a few
+/// runners-up. Blocking: microseconds per option read off a table (the first query of an
+/// aircraft or glide speed may build its σ-normalised table).
+pub fn answer(state: &AppState, report: &Report, rally: usize) -> Result<Answer, AnswerError> {
     let mut pairs = report.pairs();
-    if let Some(v) = glide_eas_mps {
-        pairs.push(("glide_eas_mps".to_string(), v.to_string()));
-    }
     pairs.push((
         "limit".to_string(),
         (rally + RUNNERS_UP).min(MAX_LIMIT).to_string(),

@@ -145,13 +145,19 @@ fn spawn_solver(
             let time_s = SystemTime::now()
                 .duration_since(UNIX_EPOCH)
                 .map_or(0.0, |d| d.as_secs_f64());
-            let result =
-                answer::report(&state, &job.aircraft, &job.snapshot, time_s).and_then(|report| {
-                    if let Some(f) = &fleet {
-                        f.push(job.system, report.clone());
-                    }
-                    answer::answer(&state, &report, rally, job.glide_eas_mps)
-                });
+            let result = answer::report(
+                &state,
+                &job.aircraft,
+                &job.snapshot,
+                job.glide_eas_mps,
+                time_s,
+            )
+            .and_then(|report| {
+                if let Some(f) = &fleet {
+                    f.push(job.system, report.clone());
+                }
+                answer::answer(&state, &report, rally)
+            });
             if events
                 .send(Event::Answered {
                     system: job.system,
