@@ -196,7 +196,7 @@ fn shipped_dems_at_known_points() {
 use reachmap::flight::terrain::{path_clearance, PathPoint, QualitySettings, TerrainGrid};
 use reachmap::flight::Vec2;
 use reachmap::geodesy::LocalFrame;
-use reachmap::terrain::{DemCache, DemGrid};
+use reachmap::terrain::{DemCache, DemGrid, PixelReader};
 
 /// Every pixel of the fine DEM read through a cache two blocks small equals GDAL's own read, the
 /// cache never holds more than its budget (or one block), and two threads sharing it agree.
@@ -238,6 +238,70 @@ fn cached_blocks_equal_direct_reads_within_the_budget_across_threads() {
     assert!(s.hits > s.misses * 1000, "{s:?}");
     assert_eq!(cache.pixel_m(-1, 0).unwrap(), None);
     assert_eq!(cache.pixel_m(w as i64, 0).unwrap(), None);
+}
+
+/// The highest post of a window read through the cache (one run per block it overlaps) equals
+/// the highest of GDAL's own read of it, for windows inside one block, across block edges and
+/// corners (where a reader holds up to four blocks), one post wide and many; a window that
+/// leaves the raster is unknown.
+#[test]
+fn window_tops_equal_direct_reads_across_block_edges() {
+    let path = data("jacksboro_3arcsec.tif");
+    let direct = GdalDem::open(&path).unwrap();
+    let (w, h) = direct.size();
+    let all: Vec<f64> = direct.read_window::<f64>(0, 0, w, h).unwrap();
+    let (bw, bh) = direct.block_size();
+    assert!(
+        w > bw && h > bh,
+        "the test needs 2 × 2 blocks: {:?}",
+        (w, h)
+    );
+    let cache = DemCache::open(&path, 64 << 20).unwrap();
+    let mut reader = PixelReader::new(&cache);
+    let top = |c0: usize, r0: usize, cols: usize, rows: usize| {
+        (r0..=r0 + rows)
+            .flat_map(|r| (c0..=c0 + cols).map(move |c| (c, r)))
+            .map(|(c, r)| all[r * w + c])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let mut seed = 0x2545_F491_4F6C_DD1Du64;
+    let mut next = |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    let mut windows = vec![
+        (bw - 1, 0, 1, 1),
+        (0, bh - 1, 1, 1),
+        (bw - 1, bh - 1, 1, 1),
+        (bw - 3, bh - 2, 5, 4),
+        (0, 0, w - 1, h - 1),
+    ];
+    for _ in 0..2000 {
+        let (cols, rows) = (1 + next(12), 1 + next(12));
+        // Half of them near the block corner, so most of those cross an edge.
+        let (c, r) = if next(2) == 0 {
+            (bw - 1 - next(cols + 1), bh - 1 - next(rows + 1))
+        } else {
+            (next(w - cols), next(h - rows))
+        };
+        windows.push((c, r, cols, rows));
+    }
+    for (c, r, cols, rows) in windows {
+        let got = reader
+            .window_top_m(c as i64, r as i64, cols as i64, rows as i64)
+            .unwrap();
+        assert_eq!(
+            got,
+            Some(top(c, r, cols, rows)),
+            "window {:?}",
+            (c, r, cols, rows)
+        );
+    }
+    for (c, r) in [(-1, 0), (0, -1), (w as i64 - 1, 0), (0, h as i64 - 1)] {
+        assert_eq!(reader.window_top_m(c, r, 1, 1).unwrap(), None, "({c}, {r})");
+    }
 }
 
 #[test]

@@ -27,11 +27,6 @@ impl Block {
     pub fn bytes(&self) -> usize {
         self.values.len() * std::mem::size_of::<f32>()
     }
-
-    /// The raw value at `(col, row)` inside the block.
-    fn raw(&self, col: usize, row: usize) -> f32 {
-        self.values[row * self.width + col]
-    }
 }
 
 /// Block index (column, row of blocks).
@@ -215,10 +210,8 @@ impl DemCache {
         Ok((key, block))
     }
 
-    /// Elevation (m) of the raw value at pixel `(col, row)` of `block` (keyed `key`): `None` on
-    /// nodata.
-    pub fn decode(&self, key: BlockKey, block: &Block, col: usize, row: usize) -> Option<f64> {
-        let raw = block.raw(col - key.0 * self.block.0, row - key.1 * self.block.1);
+    /// Elevation (m) of the raw value `raw`: `None` on nodata.
+    fn value_m(&self, raw: f32) -> Option<f64> {
         let valid = raw.is_finite() && self.nodata != Some(raw);
         valid.then(|| f64::from(raw) * self.scale + self.offset)
     }
@@ -248,39 +241,132 @@ impl DemCache {
     }
 }
 
-/// Pixels of a [`DemCache`] read one after another, remembering the last block read: a run of
-/// pixels inside one block takes no lock. Blocking, like the cache.
+/// Blocks a [`PixelReader`] holds: enough for the four blocks that meet at a block corner, so
+/// a path along a block edge takes no lock per post.
+const HELD_BLOCKS: usize = 4;
+
+/// A block a reader holds, with the raster pixels it covers.
+#[derive(Debug)]
+struct Held {
+    /// Pixel of the raster at the block's first value (column, row).
+    first: (usize, usize),
+    /// Columns and rows of values (a block at the raster's edge is cut there).
+    size: (usize, usize),
+    block: Arc<Block>,
+}
+
+impl Held {
+    /// Index of raster pixel `(c, r)` in the block's values, if the block holds it.
+    fn index(&self, c: usize, r: usize) -> Option<usize> {
+        let (dc, dr) = (c.wrapping_sub(self.first.0), r.wrapping_sub(self.first.1));
+        (dc < self.size.0 && dr < self.size.1).then(|| dr * self.size.0 + dc)
+    }
+}
+
+/// Pixels of a [`DemCache`] read one after another, holding the last few blocks read: a run of
+/// pixels inside them takes no lock and no cache lookup. Blocking, like the cache.
 #[derive(Debug)]
 pub struct PixelReader<'a> {
     dem: &'a DemCache,
-    last: Option<(BlockKey, Arc<Block>)>,
+    /// Most recently used first.
+    held: Vec<Held>,
 }
 
 impl<'a> PixelReader<'a> {
     /// A reader of `dem` that has read nothing yet.
     pub fn new(dem: &'a DemCache) -> Self {
-        PixelReader { dem, last: None }
+        PixelReader {
+            dem,
+            held: Vec::with_capacity(HELD_BLOCKS),
+        }
+    }
+
+    /// The held block of raster pixel `(c, r)` (inside the raster), read through the cache when
+    /// none holds it, and the pixel's index in it.
+    fn held(&mut self, c: usize, r: usize) -> Result<(&Held, usize), TerrainError> {
+        let found = self
+            .held
+            .iter()
+            .enumerate()
+            .find_map(|(k, h)| h.index(c, r).map(|i| (k, i)));
+        let (k, i) = match found {
+            Some(hit) => hit,
+            None => {
+                let (key, block) = self.dem.block_of(c, r)?;
+                let (bw, bh) = self.dem.block;
+                let first = (key.0 * bw, key.1 * bh);
+                let size = (block.width, block.values.len() / block.width.max(1));
+                if self.held.len() == HELD_BLOCKS {
+                    self.held.pop();
+                }
+                self.held.push(Held { first, size, block });
+                // `block_of` returns the block that holds the pixel.
+                (self.held.len() - 1, (r - first.1) * size.0 + (c - first.0))
+            }
+        };
+        if k > 0 {
+            self.held[..=k].rotate_right(1);
+        }
+        Ok((&self.held[0], i))
+    }
+
+    /// Raster pixel `(col, row)` if it lies inside the raster.
+    fn inside(&self, col: i64, row: i64) -> Option<(usize, usize)> {
+        let (c, r) = (usize::try_from(col).ok()?, usize::try_from(row).ok()?);
+        (c < self.dem.size.0 && r < self.dem.size.1).then_some((c, r))
     }
 
     /// Elevation (m) of pixel `(col, row)`: `Ok(None)` outside the raster or on nodata.
     pub fn pixel_m(&mut self, col: i64, row: i64) -> Result<Option<f64>, TerrainError> {
-        let (Ok(c), Ok(r)) = (usize::try_from(col), usize::try_from(row)) else {
+        let Some((c, r)) = self.inside(col, row) else {
             return Ok(None);
         };
         let dem = self.dem;
-        if c >= dem.size.0 || r >= dem.size.1 {
+        let (held, i) = self.held(c, r)?;
+        Ok(dem.value_m(held.block.values[i]))
+    }
+
+    /// The highest elevation (m) of the pixels `(col ..= col + cols, row ..= row + rows)`, `Ok(None)`
+    /// when any is outside the raster or on nodata: with `cols = rows = 1` the highest corner of
+    /// a DEM cell. Each held block's part of the window is read in one run.
+    pub fn window_top_m(
+        &mut self,
+        col: i64,
+        row: i64,
+        cols: i64,
+        rows: i64,
+    ) -> Result<Option<f64>, TerrainError> {
+        let (Some((c0, r0)), Some((c1, r1))) =
+            (self.inside(col, row), self.inside(col + cols, row + rows))
+        else {
             return Ok(None);
-        }
-        let key = (c / dem.block.0, r / dem.block.1);
-        let (key, block) = match &self.last {
-            Some((k, b)) if *k == key => (*k, b.clone()),
-            _ => {
-                let found = dem.block_of(c, r)?;
-                self.last = Some(found.clone());
-                found
-            }
         };
-        Ok(dem.decode(key, &block, c, r))
+        let dem = self.dem;
+        let mut top = f64::NEG_INFINITY;
+        let mut r = r0;
+        while r <= r1 {
+            let mut c = c0;
+            let mut next_r = r1 + 1;
+            while c <= c1 {
+                let (held, _) = self.held(c, r)?;
+                let (fc, fr) = held.first;
+                let (w, h) = held.size;
+                let (end_c, end_r) = ((fc + w - 1).min(c1), (fr + h - 1).min(r1));
+                next_r = next_r.min(end_r + 1);
+                for rr in r..=end_r {
+                    let start = (rr - fr) * w + (c - fc);
+                    for &raw in &held.block.values[start..=start + (end_c - c)] {
+                        match dem.value_m(raw) {
+                            Some(z) => top = top.max(z),
+                            None => return Ok(None),
+                        }
+                    }
+                }
+                c = end_c + 1;
+            }
+            r = next_r;
+        }
+        Ok(Some(top))
     }
 }
 

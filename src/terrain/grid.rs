@@ -2,8 +2,8 @@
 //! centres (GDAL's pixel-is-area convention puts pixel `(c, r)`'s value at `(c + ½, r + ½)`),
 //! the lattice the frame's constant east/north scales make of the latitude/longitude raster.
 //!
-//! A grid is made per check (it remembers the last block it read, so a path that stays inside a
-//! block takes no lock); it reads through [`DemCache`], so it is blocking: call it from
+//! A grid is made per check (it holds the last blocks it read, so a path that stays inside them
+//! takes no lock); it reads through [`DemCache`], so it is blocking: call it from
 //! `spawn_blocking` on an async runtime.
 
 use std::cell::RefCell;
@@ -83,27 +83,15 @@ impl TerrainGrid for DemGrid<'_> {
     }
 
     fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, TerrainError> {
-        let mut top = f64::NEG_INFINITY;
-        for (dc, dr) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-            match self.post_m(cell.col + dc, cell.row + dr)? {
-                Some(z) => top = top.max(z),
-                None => return Ok(None),
-            }
-        }
-        Ok(Some(top))
+        self.reader
+            .borrow_mut()
+            .window_top_m(cell.col, cell.row, 1, 1)
     }
 
     fn block_top_m(&self, first: Cell, cols: i64, rows: i64) -> Result<Option<f64>, TerrainError> {
-        let mut top = f64::NEG_INFINITY;
-        for row in first.row..=first.row + rows {
-            for col in first.col..=first.col + cols {
-                match self.post_m(col, row)? {
-                    Some(z) => top = top.max(z),
-                    None => return Ok(None),
-                }
-            }
-        }
-        Ok(Some(top))
+        self.reader
+            .borrow_mut()
+            .window_top_m(first.col, first.row, cols, rows)
     }
 
     fn source_cell_m(&self, cell: Cell) -> f64 {
