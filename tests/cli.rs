@@ -735,3 +735,27 @@ fn raster_takes_the_configured_speeds() {
         &["--turn-eas-kt", "45.0° bank"],
     );
 }
+
+/// `reachmap reach --circuit-bank` other than the flight's bank: every option states the
+/// circuit's speeds (legs at best glide 46.115 m/s, turns at V_io·√(sec 30°) = 49.55 m/s).
+#[test]
+fn reach_options_state_the_circuits_speeds_at_another_bank() {
+    let mut args = footprint_with("--bank", "45");
+    args[0] = "reach".to_string();
+    args.extend(["--sites".to_string(), data("sites/ema.csv")]);
+    let plain = run_json(&args);
+    let rows = |doc: &serde_json::Value| doc["sites"].as_array().unwrap().clone();
+    assert!(rows(&plain)
+        .iter()
+        .all(|s| s.get("circuit_schedule").is_none()));
+    args.extend(["--circuit-bank".to_string(), "30".to_string()]);
+    let at_30 = run_json(&args);
+    assert!(!rows(&at_30).is_empty());
+    for site in rows(&at_30) {
+        assert_eq!(
+            site["circuit_schedule"],
+            serde_json::json!({"bank_deg": 30.0, "turn_eas_mps": 49.55, "leg_eas_mps": 46.12}),
+            "{site}"
+        );
+    }
+}

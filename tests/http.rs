@@ -3252,3 +3252,42 @@ fn map_speeds_outside_the_polar_are_422_naming_the_parameter_and_range() {
         );
     }
 }
+
+/// A circuit flown at another bank than the flight's turns states its own speeds with every
+/// option (its turns at that bank, its legs), so a simulator can fly it as it was computed.
+#[test]
+fn reach_options_state_the_circuits_speeds_when_its_bank_is_not_the_flights() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, lat, lon) = ema_server(&dir);
+    let reach = |extra: &str| {
+        get_url(&s.url(&format!(
+            "/v1/reach?lat={lat}&lon={lon}&alt_m=1088&heading_deg=0&aircraft=c182&bank_deg=45{extra}"
+        )))
+        .json()
+    };
+    let sites = |r: &Value| r["sites"].as_array().unwrap().clone();
+    for site in sites(&reach("&circuit_bank_deg=45")) {
+        assert!(site.get("circuit_schedule").is_none(), "{site}");
+    }
+    // Best glide V_io = 46.115 m/s on the legs, the constant-lift V_io·√(sec 30°) = 49.55 m/s
+    // in the turns (method §5, eq 25).
+    let at_30 = reach("&circuit_bank_deg=30");
+    assert!(!sites(&at_30).is_empty());
+    for site in sites(&at_30) {
+        assert_eq!(
+            site["circuit_schedule"],
+            json!({"bank_deg": 30.0, "turn_eas_mps": 49.55, "leg_eas_mps": 46.12}),
+            "{site}"
+        );
+    }
+    // At a configured 52 m/s (circuits from 32.7° bank): 52·√(sec 35°) = 57.45 m/s in the turns.
+    let fast = reach("&circuit_bank_deg=35&glide_eas_mps=52");
+    assert!(!sites(&fast).is_empty(), "{fast}");
+    for site in sites(&fast) {
+        assert_eq!(
+            site["circuit_schedule"],
+            json!({"bank_deg": 35.0, "turn_eas_mps": 57.45, "leg_eas_mps": 52.0}),
+            "{site}"
+        );
+    }
+}

@@ -21,7 +21,7 @@ use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGM
 use crate::flight::Speeds;
 use crate::qgc_plan::{plan, RallyPoint};
 use crate::situation::answer::ReachSite;
-use crate::situation::{circuit_speeds_note, Situation};
+use crate::situation::{circuit_speeds_note, CircuitScheduleEcho, Situation};
 use crate::terrain::DemGrid;
 
 /// Output format of `reach`.
@@ -158,7 +158,7 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::Other(anyhow::anyhow!("terrain check: {e}")))?;
     }
     match args.format {
-        ReachFormat::Json => print_json(&results, &sites, &flight, &margins, terrain.as_ref()),
+        ReachFormat::Json => print_json(&results, &sites, &flight, &query, terrain.as_ref()),
         ReachFormat::Table => print_table(&results, &sites, terrain.is_some()),
         ReachFormat::QgcPlan => print_plan(&results, &sites, &flight, args.rally_points),
     }
@@ -199,10 +199,17 @@ fn print_json(
     results: &[ReachResult],
     sites: &[Site],
     flight: &Situation,
-    m: &Margins,
+    query: &ReachQuery,
     terrain: Option<&CliTerrain>,
 ) -> Result<(), CliError> {
     let frame = &flight.frame;
+    let m = &query.margins;
+    let circuit = CircuitScheduleEcho::of(
+        &flight.speeds,
+        &flight.aircraft.polar,
+        query.circuit_bank_rad,
+        flight.descent.turn_model.bank_rad,
+    );
     let sites: Vec<ReachSite> = results
         .iter()
         .map(|r| {
@@ -210,6 +217,7 @@ fn print_json(
                 r,
                 &sites[r.option.site_index],
                 frame,
+                circuit,
                 terrain.map(|t| &t.dem),
             )
         })

@@ -42,7 +42,7 @@ use crate::http::input::flight_query::GlidesKey;
 use crate::qgc_plan::RallyPoint;
 use crate::rounding;
 use crate::situation::answer::ReachSite;
-use crate::situation::circuit_speeds_note;
+use crate::situation::{circuit_speeds_note, CircuitScheduleEcho};
 use crate::terrain::DemGrid;
 use axum::extract::{Query, State};
 use axum::http::header;
@@ -556,11 +556,18 @@ fn solve(
         Ok::<_, ApiError>(results)
     })?;
     let dem = p.terrain.dem.as_deref();
+    let circuit = CircuitScheduleEcho::of(
+        &f.speeds,
+        &f.aircraft.polar,
+        query.circuit_bank_rad,
+        f.descent.turn_model.bank_rad,
+    );
     let row = |r: &ReachResult| {
         ReachSite::new(
             r,
             &catalogue.index.sites()[r.option.site_index],
             &f.frame,
+            circuit,
             dem,
         )
     };

@@ -6,7 +6,7 @@ use serde::Serialize;
 use serde_json::{json, Value};
 use utoipa::ToSchema;
 
-use super::ScheduleEcho;
+use super::{CircuitScheduleEcho, ScheduleEcho};
 use crate::catalogue::landing::LandingFacts;
 use crate::catalogue::Site;
 use crate::flight::reach::footprint::{EnvelopeSample, FanSample};
@@ -60,6 +60,10 @@ pub struct ReachSite {
     /// The speeds and bank of that path: the turn, then the leg holding its track to the join
     /// point (null if no path exists).
     pub schedule: Option<ScheduleEcho>,
+    /// The landing circuit's bank and airspeeds, when it is flown at another bank than the
+    /// path's turn (its legs at the glide speed, its turns at the turn speed at its bank).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub circuit_schedule: Option<CircuitScheduleEcho>,
     /// Headwind on the landing heading at the site, m/s (positive = into wind).
     #[serde(serialize_with = "rounding::ser::speed")]
     pub headwind_mps: f64,
@@ -72,9 +76,16 @@ pub struct ReachSite {
 }
 
 impl ReachSite {
-    /// The row of answer `r` for a landing on `site`, its join point placed through `frame`;
-    /// with the terrain fields when its path was checked against `dem`.
-    pub fn new(r: &ReachResult, site: &Site, frame: &LocalFrame, dem: Option<&DemCache>) -> Self {
+    /// The row of answer `r` for a landing on `site`, its join point placed through `frame`,
+    /// its circuit flown at `circuit` (see [`CircuitScheduleEcho::of`]); with the terrain fields
+    /// when its path was checked against `dem`.
+    pub fn new(
+        r: &ReachResult,
+        site: &Site,
+        frame: &LocalFrame,
+        circuit: Option<CircuitScheduleEcho>,
+        dem: Option<&DemCache>,
+    ) -> Self {
         let join = frame.to_latlon(r.join.point);
         ReachSite {
             site_id: site.id.clone(),
@@ -92,6 +103,7 @@ impl ReachSite {
             reachable: r.reachable,
             turn_deg: r.turn_rad.map(f64::to_degrees),
             schedule: r.schedule.map(ScheduleEcho::from),
+            circuit_schedule: circuit,
             headwind_mps: r.headwind_mps,
             facts: LandingFacts::of(site, r),
             terrain: dem

@@ -17,7 +17,7 @@ use std::fmt;
 use std::sync::Arc;
 
 pub use model::{Model, UnknownModel};
-pub use schedule::ScheduleEcho;
+pub use schedule::{CircuitScheduleEcho, ScheduleEcho};
 pub use wind::{parse_wind, BadWind, ConstantWind, WindInput};
 
 use crate::aircraft::Aircraft;
