@@ -726,6 +726,18 @@ fn raster_takes_the_configured_speeds() {
     run_ok(&raster("fast.tif", &["--glide-eas-mps", "52"]));
     let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
     assert_ne!(read("default.tif"), read("fast.tif"));
+    // The file says what it was flown at (gdalinfo lists it); the default one says nothing.
+    use gdal::Metadata;
+    let item = |name: &str, key: &str| {
+        gdal::Dataset::open(dir.path().join(name))
+            .unwrap()
+            .metadata_item(key, "")
+    };
+    assert_eq!(item("fast.tif", "GLIDE_POLICY").as_deref(), Some("fixed"));
+    assert_eq!(item("fast.tif", "GLIDE_EAS_MPS").as_deref(), Some("52"));
+    // 52·2^{1/4} at the profile's 45° bank (method §5, eq 25).
+    assert_eq!(item("fast.tif", "TURN_EAS_MPS").as_deref(), Some("61.84"));
+    assert_eq!(item("default.tif", "GLIDE_POLICY"), None);
     assert_usage(
         &raster("bad.tif", &["--glide-eas-mps", "25"]),
         &["--glide-eas-mps 25", "[30.3, 90.0]"],

@@ -87,16 +87,13 @@ pub struct TileTerrain {
 
 impl TileSpeeds {
     /// The metadata items a raster flown at these speeds carries with its terrain items
-    /// (`gdalinfo` lists them): `GLIDE_POLICY`, `GLIDE_EAS_MPS` when fixed, `TURN_EAS_MPS`.
+    /// (`gdalinfo` lists them): `GLIDE_POLICY`, `GLIDE_EAS_MPS` when fixed, `TURN_EAS_MPS`,
+    /// rounded as the JSON answers round them.
     pub fn raster_metadata(&self) -> Vec<(&'static str, String)> {
+        let speed = |v: f64| crate::rounding::speed(v).to_string();
         let mut items = vec![("GLIDE_POLICY", self.glide_policy.to_string())];
-        if let Some(v) = self.glide_eas_mps {
-            items.push(("GLIDE_EAS_MPS", v.to_string()));
-        }
-        items.push((
-            "TURN_EAS_MPS",
-            crate::rounding::speed(self.turn_eas_mps).to_string(),
-        ));
+        items.extend(self.glide_eas_mps.map(|v| ("GLIDE_EAS_MPS", speed(v))));
+        items.push(("TURN_EAS_MPS", speed(self.turn_eas_mps)));
         items
     }
 }
