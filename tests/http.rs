@@ -3169,6 +3169,16 @@ fn tilejson_wmts_and_rasters_carry_the_speeds_asked_for() {
         ),
         "{caps}"
     );
+    // Speeds no aircraft can fly are a 422 naming them, not an empty document.
+    let p = get_url(&s.url("/v1/wmts/WMTSCapabilities.xml?glide_eas_kt=200")).problem(422);
+    assert_eq!(p["invalid_params"][0]["name"], "glide_eas_kt", "{p}");
+    assert!(
+        p["invalid_params"][0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("30.3 ..= 90.0 m/s EAS for c182-52"),
+        "{p}"
+    );
     // Rasters and contours are drawn from the same map.
     let raster = |query: &str| {
         let r = ureq::get(&s.url(&format!(

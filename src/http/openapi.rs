@@ -355,6 +355,7 @@ fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
                    "responses": {"200": with_headers(binary("WMTS capabilities", "application/xml"), &etag),
                                  "304": not_modified,
                                  "400": problem("malformed speed parameter"),
+                                 "422": problem("speeds no aircraft can fly"),
                                  "503": problem("the catalogue is still loading")}}),
         ),
         (

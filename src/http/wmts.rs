@@ -4,7 +4,8 @@
 //! the service serves, each with a `ResourceURL` template into the tile routes (so a layer that
 //! no longer exists is a 404 problem there) and the colour legend as `LegendURL`. With
 //! `glide_eas_mps` / `turn_eas_mps` the layers are flown at those speeds (their templates carry
-//! them; an aircraft that cannot fly them has no layer).
+//! them; an aircraft that cannot fly them has no layer, and speeds no aircraft can fly are a
+//! 422).
 
 use std::fmt::Write as _;
 use std::sync::Arc;
@@ -16,12 +17,14 @@ use axum::routing::get;
 use axum::Router;
 
 use super::error::ApiError;
+use super::input::flight_query::{in_other_unit, param};
 use super::input::map_speeds::{MapSpeeds, SPEED_PARAMS};
 use super::input::params::QueryParams;
 use super::input::spec::query_names;
 use super::public_url::base_url;
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map, MAX_ADVERTISED_ZOOM, MIN_ZOOM};
+use crate::situation::{Field, Notation};
 use crate::tiles::grid::tilejson::Layer;
 use crate::tiles::grid::xyz::MAX_LAT_DEG;
 
@@ -72,16 +75,24 @@ pub async fn capabilities(
         .filter(|(n, _)| names.contains(&n.as_str()));
     let mut q = QueryParams::new(pairs.collect(), &names);
     let given = MapSpeeds::given(&mut q);
+    let name = |f: Field| param(f, in_other_unit(f, &q));
+    let speed_names = [Field::GlideEas, Field::TurnEas].map(|f| (f, name(f)));
     q.finish()?;
     if !state.is_ready() {
         return Err(ApiError::NotReady);
     }
     let mut layers = Vec::new();
+    let (mut refused, mut flown) = (Vec::new(), 0);
     for aircraft in state.all_aircraft().values() {
         // An aircraft that cannot fly the speeds given has no layer.
-        let Ok(speeds) = MapSpeeds::checked(given, aircraft) else {
-            continue;
+        let speeds = match MapSpeeds::checked(given, aircraft) {
+            Ok(speeds) => speeds,
+            Err(e) => {
+                refused.extend(e.0.into_iter().map(|f| (f.field, f.reason(Notation::Rust))));
+                continue;
+            }
         };
+        flown += 1;
         for case in state.wind_cases().keys() {
             // A pair without a map (a wind too strong for the aircraft) has no layer.
             let Ok(map) = reach_map(&state, &aircraft.id, case, &speeds).await else {
@@ -101,6 +112,20 @@ pub async fn capabilities(
                     ],
                 });
             }
+        }
+    }
+    // Speeds no aircraft can fly are refused, rather than answered with no layer.
+    if flown == 0 {
+        if let Some((field, _)) = refused.first() {
+            let name = speed_names
+                .iter()
+                .find(|(f, _)| f == field)
+                .map_or("glide_eas_mps", |(_, n)| n);
+            let reasons: Vec<String> = refused.iter().map(|(_, r)| r.clone()).collect();
+            return Err(ApiError::out_of_range(
+                name,
+                format!("no aircraft can fly it: {}", reasons.join("; ")),
+            ));
         }
     }
     let doc = capabilities_xml(&base_url(&state.config, &parts), &layers);
