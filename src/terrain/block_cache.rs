@@ -216,6 +216,12 @@ impl DemCache {
         valid.then(|| f64::from(raw) * self.scale + self.offset)
     }
 
+    /// The highest of `top` and the elevations of the raw values `raw`: `None` on a nodata one.
+    fn top_of(&self, raw: &[f32], top: f64) -> Option<f64> {
+        raw.iter()
+            .try_fold(top, |top, &r| self.value_m(r).map(|z| top.max(z)))
+    }
+
     /// Elevation (m) of pixel `(col, row)`: `Ok(None)` outside the raster or on nodata. Blocking.
     pub fn pixel_m(&self, col: i64, row: i64) -> Result<Option<f64>, TerrainError> {
         PixelReader::new(self).pixel_m(col, row)
@@ -342,6 +348,22 @@ impl<'a> PixelReader<'a> {
             return Ok(None);
         };
         let dem = self.dem;
+        // A window inside the block read last (a cell of a path, mostly): no search.
+        if let Some(held) = self.held.first() {
+            if let (Some(i), Some(_)) = (held.index(c0, r0), held.index(c1, r1)) {
+                let w = held.size.0;
+                let mut top = f64::NEG_INFINITY;
+                for row in 0..=r1 - r0 {
+                    let start = i + row * w;
+                    let Some(t) = dem.top_of(&held.block.values[start..=start + (c1 - c0)], top)
+                    else {
+                        return Ok(None);
+                    };
+                    top = t;
+                }
+                return Ok(Some(top));
+            }
+        }
         let mut top = f64::NEG_INFINITY;
         let mut r = r0;
         while r <= r1 {
@@ -355,12 +377,11 @@ impl<'a> PixelReader<'a> {
                 next_r = next_r.min(end_r + 1);
                 for rr in r..=end_r {
                     let start = (rr - fr) * w + (c - fc);
-                    for &raw in &held.block.values[start..=start + (end_c - c)] {
-                        match dem.value_m(raw) {
-                            Some(z) => top = top.max(z),
-                            None => return Ok(None),
-                        }
-                    }
+                    let Some(t) = dem.top_of(&held.block.values[start..=start + (end_c - c)], top)
+                    else {
+                        return Ok(None);
+                    };
+                    top = t;
                 }
                 c = end_c + 1;
             }
