@@ -19,7 +19,7 @@ use reachmap::catalogue::landing::landing_options;
 use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::manoeuvre::descent::{Descent, State};
 use reachmap::flight::reach::terrain::{
-    check_reach_terrain, flown_path, FlownPath, TerrainSettings,
+    check_path, check_reach_terrain, flown_path, FlownPath, TerrainSettings,
 };
 use reachmap::flight::reach::{
     reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
@@ -387,4 +387,83 @@ fn cumberland_mountains_reach_k18i_against_the_reference() {
             .count();
     }
     eprintln!("{blocked} blocked options");
+}
+
+/// Over the real Cumberland Mountains with the four Cumberland sites, from 40 seeded random
+/// starts (position, altitude, heading, calm or a constant wind): every option's verdict as
+/// `check_reach_terrain` finds it, taking only the glide altitudes that can matter, equals to the
+/// bit the full walk's: the flown path with every altitude taken, checked cell by cell.
+#[test]
+fn cumberland_verdicts_equal_the_full_walk() {
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data");
+    let cache = DemCache::open(&data.join("dem/jacksboro_3arcsec.tif"), 16 << 20).unwrap();
+    let sites = sites_file::load(&data.join("sites/cumberland.csv")).unwrap();
+    let settings = TerrainSettings::default();
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut checked, mut blocked) = (0, 0);
+    for case in 0..40 {
+        let start = LatLon::new(uniform(36.45, 36.75), uniform(-84.45, -84.05));
+        let (alt, heading) = (uniform(900.0, 2500.0), uniform(0.0, 360.0));
+        let wind = if case % 2 == 0 {
+            Wind::Calm
+        } else {
+            Wind::Constant(Vec2::heading(uniform(0.0, 6.3)) * uniform(0.0, 10.0))
+        };
+        let d = Descent { wind, ..descent() };
+        let frame = LocalFrame::new(start);
+        let grid = DemGrid::new(&cache, &frame).unwrap();
+        let options = landing_options(sites.iter().enumerate(), &frame);
+        let q = query(alt, heading);
+        let mut results = reach(&d, &q, &options).unwrap();
+        let delayed = d.delay(q.start, q.delay_s, f64::NEG_INFINITY).unwrap();
+        let turns = d.turn_paths(delayed).unwrap();
+        let mut want: Vec<_> = results
+            .iter()
+            .map(|r| {
+                let sigma = d
+                    .atmosphere
+                    .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
+                let circuit =
+                    Circuit::flown(&d.polar, &q.circuit_speeds, sigma, q.circuit_bank_rad).unwrap();
+                let check = flown_path(&d, &q, delayed, &turns, &circuit, r)
+                    .unwrap()
+                    .map(|p| check_path(&grid, &p, &settings).unwrap());
+                (
+                    r.option.site_index,
+                    r.option.landing_heading_rad.to_bits(),
+                    check,
+                )
+            })
+            .collect();
+        check_reach_terrain(&d, &q, &mut results, &grid, &settings).unwrap();
+        let mut got: Vec<_> = results
+            .iter()
+            .map(|r| {
+                (
+                    r.option.site_index,
+                    r.option.landing_heading_rad.to_bits(),
+                    r.terrain,
+                )
+            })
+            .collect();
+        want.sort_by_key(|w| (w.0, w.1));
+        got.sort_by_key(|g| (g.0, g.1));
+        assert_eq!(got, want, "case {case}: {start:?} at {alt:.0} m");
+        checked += got.iter().filter(|g| g.2.is_some()).count();
+        blocked += got
+            .iter()
+            .filter(|g| g.2.is_some_and(|t| t.blocked))
+            .count();
+    }
+    assert!(
+        checked > 100 && blocked > 10,
+        "{checked} checked, {blocked} blocked"
+    );
+    eprintln!("{checked} options checked, {blocked} blocked");
 }

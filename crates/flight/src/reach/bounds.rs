@@ -113,6 +113,12 @@ impl RangeBound {
         (height_m + self.bonus_height_m).max(0.0) * self.per_m + self.delay_m
     }
 
+    /// The least height (m) any descent loses to cover `distance_m` of ground: the inverse of
+    /// [`Self::range_m`] (none within the delay's distance and the kinetic energy's bonus).
+    pub fn least_height_m(&self, distance_m: f64) -> f64 {
+        ((distance_m - self.delay_m) / self.per_m - self.bonus_height_m).max(0.0)
+    }
+
     /// [`Self::range_m`] for targets in a cone around the unit direction `toward`: the ground
     /// displacement projected on a direction û gains at most w·û / Vs_min per metre of height
     /// from the wind (nothing from a headwind), and every direction within the cone of
@@ -198,6 +204,9 @@ mod tests {
             b.range_m(1000.0)
         );
         assert_eq!(b.range_m(-10.0), 0.0);
+        // Its inverse: 28.8675 km of ground cost at least 1000 m; none is free.
+        assert!(close(b.least_height_m(G * 1000.0), 1000.0, 1e-6));
+        assert_eq!(b.least_height_m(0.0), 0.0);
         // Calm: no direction gains anything from the wind.
         assert!(close(
             b.toward_m(1000.0, Vec2::new(1.0, 0.0), 0.5),

@@ -16,17 +16,20 @@
 
 use std::f64::consts::TAU;
 
+use super::bounds::RangeBound;
 use super::footprint::EnvelopeSample;
 use super::height::{required_alt_for, CircuitTarget, ReachHeight, ReachHeightOptions};
 use super::query::{ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
 use super::rank::rank;
+use crate::aero::wind::Wind;
 use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, CircuitError, KeyPoint};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::glide::MIN_ALT_M;
 use crate::manoeuvre::turn::Side;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::table::glide_table::GlideTable;
 use crate::terrain::{
-    first_below, path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint,
+    first_below, path_clearance, CellWalk, ClearanceError, CriticalPoint, PathClearance, PathPoint,
     QualitySettings, TerrainGrid,
 };
 use crate::Vec2;
@@ -41,6 +44,9 @@ pub const DEFAULT_CIRCUIT_CLEARANCE_M: f64 = 50.0;
 const TURN_PIECE_RAD: f64 = TAU / 180.0;
 /// Longest straight-glide piece between two vertices whose altitudes are flown exactly (m).
 const LEG_PIECE_M: f64 = 1000.0;
+/// Margin (m) off each lower bound on a piece's slack (method §14.11, eq 94), for the rounding of
+/// the altitudes it bounds (the glide's are solved to 1e-9 m).
+const BOUND_MARGIN_M: f64 = 0.01;
 
 /// The heights a path must keep above the terrain (method §14.11, eq 89).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -171,61 +177,238 @@ pub fn flown_path(
     circuit: &Circuit,
     result: &ReachResult,
 ) -> Result<Option<FlownPath>, DescentError> {
-    let Some(turn_rad) = result.turn_rad else {
+    let Some(mut plan) = PathPlan::new(descent, query, delayed, turns, circuit, result)? else {
         return Ok(None);
     };
-    let vertex = |s: &State| PathPoint {
-        position: s.position,
-        alt_m: s.alt_m,
-    };
-    let mut path = vec![vertex(&query.start), vertex(&delayed)];
-    let turn = match Side::of_turn(turn_rad) {
-        Side::Right => &turns[0],
-        Side::Left => &turns[1],
-    };
-    let angle = turn_rad.abs().min(TAU);
-    let pieces = (angle / TURN_PIECE_RAD).ceil() as usize;
-    for k in 1..=pieces {
-        let a = (k as f64 * TURN_PIECE_RAD).min(angle);
-        path.push(vertex(&turn.at(a)?.state));
+    for i in plan.glide_start + 1..plan.positions.len() {
+        plan.alt(descent, i)?;
     }
-    let end = turn.at(angle)?;
-    let to_join = result.join.point - end.state.position;
-    let track = to_join.bearing();
-    let leg_eas_mps = descent.track_motion(track, end.state.alt_m)?.v_eas_mps;
-    let s = descent.roll_out(&end, leg_eas_mps);
-    path.push(vertex(&s));
-    let dist = to_join.norm();
-    let legs = ((dist / LEG_PIECE_M).ceil() as usize).max(1);
-    for k in 1..=legs {
-        let d = dist * k as f64 / legs as f64;
-        path.push(PathPoint {
-            position: s.position + to_join * (d / dist.max(f64::MIN_POSITIVE)),
-            alt_m: s.alt_m - descent.height_for_track_distance(track, s.alt_m, d)?,
-        });
-    }
-    let o = &result.option;
-    let (en_route, circuit_part) =
-        split_at_circuit_area(path, o.iap, circuit_area_radius_m(circuit));
-    let joined = KeyPoint::ALL
-        .iter()
-        .position(|&k| k == result.join.leg.key_point())
-        .unwrap_or(0);
-    let key_points = KeyPoint::ALL[joined..]
-        .iter()
-        .map(|&k| {
-            let (p, height_m) = circuit.point(k, result.join.direction);
-            PathPoint {
-                position: to_world(o.iap, o.landing_heading_rad, p),
-                alt_m: o.elevation_m + height_m,
-            }
-        })
-        .collect();
+    let (en_route, circuit_part) = plan.split.parts();
+    let point = |v: &Vertex| plan.point(v);
     Ok(Some(FlownPath {
-        en_route,
-        circuit: circuit_part,
-        key_points,
+        en_route: en_route.iter().map(point).collect(),
+        circuit: circuit_part.iter().map(point).collect(),
+        key_points: plan.key_points.clone(),
     }))
+}
+
+/// A vertex of a flown path by where it comes from: a vertex of the polyline, the point where
+/// the polyline enters the circuit area, or a key point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Vertex {
+    At(usize),
+    Entry,
+    Key(usize),
+}
+
+/// Where a polyline of `n` vertices enters the circuit area: the first vertex inside and the
+/// parameter t of the entry on the piece before it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Split {
+    /// It starts inside.
+    Inside(usize),
+    /// It never enters: the circuit part is the last vertex alone.
+    Never(usize),
+    /// It enters on the piece to vertex `first` (≥ 1), at `t` along it.
+    Enters { first: usize, t: f64, n: usize },
+}
+
+impl Split {
+    /// Where the polyline through `positions` first comes within `radius` of `iap`.
+    fn of(positions: &[Vec2], iap: Vec2, radius: f64) -> Self {
+        let n = positions.len();
+        match positions.iter().position(|p| (*p - iap).norm() <= radius) {
+            Some(0) => Split::Inside(n),
+            None => Split::Never(n),
+            Some(first) => Split::Enters {
+                first,
+                t: circle_entry(positions[first - 1] - iap, positions[first] - iap, radius),
+                n,
+            },
+        }
+    }
+
+    /// The vertices before the circuit area (empty if it starts inside) and from there on (at
+    /// least the last vertex; none for an empty polyline).
+    fn parts(&self) -> (Vec<Vertex>, Vec<Vertex>) {
+        match *self {
+            Split::Inside(n) => (Vec::new(), (0..n).map(Vertex::At).collect()),
+            Split::Never(n) => (
+                (0..n).map(Vertex::At).collect(),
+                n.checked_sub(1).map(Vertex::At).into_iter().collect(),
+            ),
+            Split::Enters { first, n, .. } => {
+                let before = (0..first).map(Vertex::At).chain([Vertex::Entry]);
+                let after = std::iter::once(Vertex::Entry).chain((first..n).map(Vertex::At));
+                (before.collect(), after.collect())
+            }
+        }
+    }
+}
+
+/// A flown path whose straight glide's altitudes are taken only when asked for (each is a glide
+/// integration, method §14.2): its vertex positions, the known altitudes, where it enters the
+/// circuit area and its key points.
+#[derive(Debug, Clone)]
+struct PathPlan {
+    /// The delay, the turn's chords, the exit speed change, then the straight glide's vertices.
+    positions: Vec<Vec2>,
+    /// Altitude of each vertex (m AMSL), NaN for a glide vertex not taken yet.
+    alts: Vec<f64>,
+    /// Index of the straight glide's first vertex.
+    glide_start: usize,
+    /// Ground track of the straight glide (rad).
+    track_rad: f64,
+    /// Its length (m) and number of pieces.
+    glide_m: f64,
+    glide_pieces: usize,
+    split: Split,
+    key_points: Vec<PathPoint>,
+}
+
+impl PathPlan {
+    /// The path of [`flown_path`], its glide's altitudes not taken; `None` without a path.
+    fn new(
+        descent: &Descent,
+        query: &ReachQuery,
+        delayed: State,
+        turns: &[TurnPath<'_>; 2],
+        circuit: &Circuit,
+        result: &ReachResult,
+    ) -> Result<Option<Self>, DescentError> {
+        let Some(turn_rad) = result.turn_rad else {
+            return Ok(None);
+        };
+        let mut head = vec![query.start, delayed];
+        let turn = match Side::of_turn(turn_rad) {
+            Side::Right => &turns[0],
+            Side::Left => &turns[1],
+        };
+        let angle = turn_rad.abs().min(TAU);
+        let pieces = (angle / TURN_PIECE_RAD).ceil() as usize;
+        for k in 1..=pieces {
+            let a = (k as f64 * TURN_PIECE_RAD).min(angle);
+            head.push(turn.at(a)?.state);
+        }
+        let end = turn.at(angle)?;
+        let to_join = result.join.point - end.state.position;
+        let track_rad = to_join.bearing();
+        let leg_eas_mps = descent.track_motion(track_rad, end.state.alt_m)?.v_eas_mps;
+        let s = descent.roll_out(&end, leg_eas_mps);
+        head.push(s);
+        let glide_m = to_join.norm();
+        let glide_pieces = ((glide_m / LEG_PIECE_M).ceil() as usize).max(1);
+        let mut positions: Vec<Vec2> = head.iter().map(|s| s.position).collect();
+        let mut alts: Vec<f64> = head.iter().map(|s| s.alt_m).collect();
+        for k in 1..=glide_pieces {
+            let d = glide_m * k as f64 / glide_pieces as f64;
+            positions.push(s.position + to_join * (d / glide_m.max(f64::MIN_POSITIVE)));
+            alts.push(f64::NAN);
+        }
+        let o = &result.option;
+        let split = Split::of(&positions, o.iap, circuit_area_radius_m(circuit));
+        let joined = KeyPoint::ALL
+            .iter()
+            .position(|&k| k == result.join.leg.key_point())
+            .unwrap_or(0);
+        let key_points = KeyPoint::ALL[joined..]
+            .iter()
+            .map(|&k| {
+                let (p, height_m) = circuit.point(k, result.join.direction);
+                PathPoint {
+                    position: to_world(o.iap, o.landing_heading_rad, p),
+                    alt_m: o.elevation_m + height_m,
+                }
+            })
+            .collect();
+        Ok(Some(PathPlan {
+            positions,
+            alts,
+            glide_start: head.len() - 1,
+            track_rad,
+            glide_m,
+            glide_pieces,
+            split,
+            key_points,
+        }))
+    }
+
+    /// Distance (m) along the straight glide of its vertex `i`.
+    fn glide_distance_m(&self, i: usize) -> f64 {
+        self.glide_m * (i - self.glide_start) as f64 / self.glide_pieces as f64
+    }
+
+    /// The altitude of vertex `i`, the glide's taken (and kept) now if not yet.
+    fn alt(&mut self, descent: &Descent, i: usize) -> Result<f64, DescentError> {
+        if self.alts[i].is_nan() {
+            let from = self.alts[self.glide_start];
+            let lost = descent.height_for_track_distance(
+                self.track_rad,
+                from,
+                self.glide_distance_m(i),
+            )?;
+            self.alts[i] = from - lost;
+        }
+        Ok(self.alts[i])
+    }
+
+    /// The polyline vertices `v` takes its altitude from.
+    fn sources(&self, v: Vertex) -> [Option<usize>; 2] {
+        match (v, self.split) {
+            (Vertex::At(i), _) => [Some(i), None],
+            (Vertex::Entry, Split::Enters { first, .. }) => [Some(first - 1), Some(first)],
+            _ => [None, None],
+        }
+    }
+
+    /// The vertex `v` with its altitude, which must be known.
+    fn point(&self, v: &Vertex) -> PathPoint {
+        match (*v, self.split) {
+            (Vertex::At(i), _) => PathPoint {
+                position: self.positions[i],
+                alt_m: self.alts[i],
+            },
+            (Vertex::Entry, Split::Enters { first, t, .. }) => {
+                let (a, b) = (first - 1, first);
+                let (pa, pb) = (self.positions[a], self.positions[b]);
+                PathPoint {
+                    position: pa + (pb - pa) * t,
+                    alt_m: self.alts[a] + (self.alts[b] - self.alts[a]) * t,
+                }
+            }
+            (Vertex::Key(k), _) => self.key_points[k],
+            (Vertex::Entry, _) => PathPoint {
+                position: Vec2::ZERO,
+                alt_m: f64::NAN,
+            },
+        }
+    }
+
+    /// A lower bound on the altitude of `v` (method §14.11, eq 94): a known altitude itself; for
+    /// a glide vertex not taken yet, the next taken glide vertex's altitude plus the least height
+    /// any descent loses over the distance between them (`range`); the entry, the lower of its
+    /// two vertices'.
+    fn alt_floor_m(&self, v: Vertex, range: &RangeBound) -> f64 {
+        let floor = |i: usize| {
+            if !self.alts[i].is_nan() {
+                return self.alts[i];
+            }
+            let j = (i + 1..self.alts.len())
+                .find(|&j| !self.alts[j].is_nan())
+                .unwrap_or(self.alts.len() - 1);
+            let gap_m = self.glide_distance_m(j) - self.glide_distance_m(i);
+            self.alts[j] + range.least_height_m(gap_m)
+        };
+        match v {
+            Vertex::Key(k) => self.key_points[k].alt_m,
+            _ => self
+                .sources(v)
+                .into_iter()
+                .flatten()
+                .map(floor)
+                .fold(f64::INFINITY, f64::min),
+        }
+    }
 }
 
 /// `path` split where it first comes within `radius` of `iap` (the circuit area): the part before
@@ -235,30 +418,23 @@ fn split_at_circuit_area(
     iap: Vec2,
     radius: f64,
 ) -> (Vec<PathPoint>, Vec<PathPoint>) {
-    let Some(&last) = path.last() else {
-        return (Vec::new(), Vec::new());
+    let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
+    let plan = PathPlan {
+        split: Split::of(&positions, iap, radius),
+        alts: path.iter().map(|p| p.alt_m).collect(),
+        positions,
+        glide_start: 0,
+        track_rad: 0.0,
+        glide_m: 0.0,
+        glide_pieces: 1,
+        key_points: Vec::new(),
     };
-    match path
-        .iter()
-        .position(|p| (p.position - iap).norm() <= radius)
-    {
-        Some(0) => (Vec::new(), path),
-        None => (path, vec![last]),
-        Some(first) => {
-            let (a, b) = (path[first - 1], path[first]);
-            let t = circle_entry(a.position - iap, b.position - iap, radius);
-            let q = PathPoint {
-                position: a.position + (b.position - a.position) * t,
-                alt_m: a.alt_m + (b.alt_m - a.alt_m) * t,
-            };
-            let mut rest = vec![q];
-            rest.extend_from_slice(&path[first..]);
-            let mut before = path;
-            before.truncate(first);
-            before.push(q);
-            (before, rest)
-        }
-    }
+    let (before, after) = plan.split.parts();
+    let point = |v: &Vertex| plan.point(v);
+    (
+        before.iter().map(point).collect(),
+        after.iter().map(point).collect(),
+    )
 }
 
 /// The parameter t ∈ [0, 1] where the segment a → b (relative to the circle's centre) first comes
@@ -305,10 +481,16 @@ where
             c.circuit_m,
         ));
     }
+    Ok(verdict(parts, c.en_route_m))
+}
+
+/// The verdict on a path from the checks of its parts in path order, each with the clearance it
+/// must keep: the critical point is the first part's lowest point of least slack.
+fn verdict(parts: impl IntoIterator<Item = (PathClearance, f64)>, en_route_m: f64) -> TerrainCheck {
     let mut out = TerrainCheck {
         blocked: false,
         critical: None,
-        required_clearance_m: c.en_route_m,
+        required_clearance_m: en_route_m,
         first_unknown: None,
         cell_m: 0.0,
         coarse: false,
@@ -330,12 +512,13 @@ where
         }
     }
     out.blocked = least_slack < 0.0;
-    Ok(out)
+    out
 }
 
 /// Check the flown path of every result of `query` against `grid` (method §14.11, eq 89), mark the
 /// blocked ones unreachable, and rank again (method §11): blocked options rank with the ones no
-/// path reaches.
+/// path reaches. Each verdict is [`check_path`]'s on [`flown_path`]'s path, found taking only the
+/// glide altitudes that can matter (method §14.11, eq 94).
 pub fn check_reach_terrain<G>(
     descent: &Descent,
     query: &ReachQuery,
@@ -352,6 +535,14 @@ where
     }
     let delayed = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
     let turns = descent.turn_paths(delayed)?;
+    let range = RangeBound::new(
+        descent,
+        query.start.alt_m,
+        0.0,
+        max_wind_mps(&descent.wind),
+        descent.polar.limits().never_exceed_eas_mps,
+        MIN_ALT_M,
+    );
     for r in results.iter_mut() {
         let sigma = descent
             .atmosphere
@@ -362,15 +553,127 @@ where
             sigma,
             query.circuit_bank_rad,
         )?;
-        let Some(path) = flown_path(descent, query, delayed, &turns, &circuit, r)? else {
+        let Some(mut plan) = PathPlan::new(descent, query, delayed, &turns, &circuit, r)? else {
             continue;
         };
-        let check = check_path(grid, &path, settings)?;
+        let check = check_plan(descent, grid, &mut plan, settings, &range)?;
         r.reachable &= !check.blocked;
         r.terrain = Some(check);
     }
     results.sort_by(rank);
     Ok(())
+}
+
+/// The strongest wind at any altitude (m/s): a profile's is at a knot (it is linear between them
+/// and constant beyond).
+fn max_wind_mps(wind: &Wind) -> f64 {
+    wind.breakpoints_m()
+        .iter()
+        .map(|&h| wind.at(h).norm())
+        .fold(wind.at(0.0).norm(), f64::max)
+}
+
+/// [`check_path`] on the path of `plan`, by branch and bound (method §14.11, eq 94): the cells are
+/// walked once; the pieces whose altitudes are known are checked; then, lowest bound first, each
+/// piece whose lower bound on the slack (clearance less the clearance required) is not above the
+/// least slack found has its glide altitudes taken and is checked, until none is left. A piece
+/// left out cannot hold the least slack, so the verdict is [`check_path`]'s to the bit.
+fn check_plan<G>(
+    descent: &Descent,
+    grid: &G,
+    plan: &mut PathPlan,
+    settings: &TerrainSettings,
+    range: &RangeBound,
+) -> Result<TerrainCheck, TerrainReachError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    let c = settings.clearances;
+    let (en_route, circuit) = plan.split.parts();
+    let mut parts: Vec<(Vec<Vertex>, f64)> = Vec::with_capacity(2 + plan.key_points.len());
+    if !en_route.is_empty() {
+        parts.push((en_route, c.en_route_m));
+    }
+    parts.push((circuit, c.circuit_m));
+    parts.extend((0..plan.key_points.len()).map(|k| (vec![Vertex::Key(k)], c.circuit_m)));
+    let walks = parts
+        .iter()
+        .map(|(vertices, _)| {
+            let positions: Vec<Vec2> = vertices.iter().map(|v| plan.point(v).position).collect();
+            CellWalk::new(grid, &positions, &settings.quality)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let ends =
+        |vertices: &[Vertex], k: usize| (vertices[k], vertices[(k + 1).min(vertices.len() - 1)]);
+    // The join's altitude anchors the bounds of the glide vertices before it.
+    plan.alt(descent, plan.alts.len() - 1)?;
+    // The lower bound (method §14.11, eq 94) on the slack of piece `k` of part `p` under the
+    // cells' highest top `top_m`; −∞ once its altitudes are all known (it is checked at once).
+    let bound = |plan: &PathPlan, p: usize, k: usize, top_m: f64| {
+        let (u, v) = ends(&parts[p].0, k);
+        let known = plan
+            .sources(u)
+            .into_iter()
+            .chain(plan.sources(v))
+            .flatten()
+            .all(|i| !plan.alts[i].is_nan());
+        if known {
+            f64::NEG_INFINITY
+        } else {
+            plan.alt_floor_m(u, range).min(plan.alt_floor_m(v, range))
+                - top_m
+                - parts[p].1
+                - BOUND_MARGIN_M
+        }
+    };
+    let mut todo: Vec<(f64, usize, usize, f64)> = Vec::new();
+    for (p, walk) in walks.iter().enumerate() {
+        for k in 0..walk.piece_count() {
+            if let Some(top_m) = walk.piece_top_m(k) {
+                todo.push((bound(plan, p, k, top_m), p, k, top_m));
+            }
+        }
+    }
+    // The pieces known already (all checked) first, then lowest bound first; the order among
+    // equal bounds does not matter (ties go to the first in path order below).
+    todo.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // Per part: the first lowest point found and its piece; the least slack over the parts.
+    let mut best: Vec<Option<(CriticalPoint, usize)>> = vec![None; parts.len()];
+    let mut least_slack = f64::INFINITY;
+    for (first_bound, p, k, top_m) in todo {
+        if first_bound > least_slack {
+            break;
+        }
+        // The altitudes taken since may have raised the bound above the least slack.
+        if bound(plan, p, k, top_m) > least_slack {
+            continue;
+        }
+        let (u, v) = ends(&parts[p].0, k);
+        for j in plan.sources(u).into_iter().chain(plan.sources(v)).flatten() {
+            plan.alt(descent, j)?;
+        }
+        let (a, b) = (plan.point(&u), plan.point(&v));
+        let Some(here) = walks[p].piece_critical(k, a.alt_m, b.alt_m) else {
+            continue;
+        };
+        let first = best[p].is_none_or(|(cp, at)| {
+            here.clearance_m() < cp.clearance_m()
+                || (here.clearance_m() == cp.clearance_m() && k < at)
+        });
+        if first {
+            best[p] = Some((here, k));
+            least_slack = least_slack.min(here.clearance_m() - parts[p].1);
+        }
+    }
+    let checked = walks
+        .iter()
+        .zip(&best)
+        .map(|(walk, b)| walk.clearance(b.map(|(cp, _)| cp)));
+    Ok(verdict(
+        checked.zip(parts.iter().map(|(_, required)| *required)),
+        c.en_route_m,
+    ))
 }
 
 /// The terrain-aware reachable height at one point for one join (method §14.11, eq 90).
@@ -679,6 +982,108 @@ mod tests {
                 elevation_m: 0.0,
             },
         ]
+    }
+
+    /// The reference the branch and bound must equal: every option's [`flown_path`] with all
+    /// its glide altitudes taken, checked by [`check_path`] cell by cell.
+    fn full_walk<G>(
+        d: &Descent,
+        q: &ReachQuery,
+        results: &[ReachResult],
+        grid: &G,
+        settings: &TerrainSettings,
+    ) -> Vec<(usize, f64, Option<TerrainCheck>)>
+    where
+        G: TerrainGrid,
+        G::Error: std::error::Error + 'static,
+    {
+        let delayed = d.delay(q.start, q.delay_s, f64::NEG_INFINITY).unwrap();
+        let turns = d.turn_paths(delayed).unwrap();
+        let mut out: Vec<_> = results
+            .iter()
+            .map(|r| {
+                let sigma = d
+                    .atmosphere
+                    .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
+                let circuit =
+                    Circuit::flown(&d.polar, &q.circuit_speeds, sigma, q.circuit_bank_rad).unwrap();
+                let check = flown_path(d, q, delayed, &turns, &circuit, r)
+                    .unwrap()
+                    .map(|p| check_path(grid, &p, settings).unwrap());
+                (r.option.site_index, r.option.landing_heading_rad, check)
+            })
+            .collect();
+        out.sort_by(|a, b| (a.0, a.1).partial_cmp(&(b.0, b.1)).unwrap());
+        out
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
+
+        /// Random rough terrain (with a ridge and random posts), random sites, altitudes, winds
+        /// and clearances, in the standard atmosphere (whose glide altitudes are integrated):
+        /// every option's verdict by branch and bound equals the full cell walk's to the bit.
+        #[test]
+        fn branch_and_bound_equals_the_full_walk(
+            seed in proptest::prelude::any::<u64>(),
+            alt_m in 700.0f64..2500.0,
+            ridge_m in 0.0f64..1400.0,
+            wind_kt in 0.0f64..25.0,
+            wind_from_deg in 0.0f64..360.0,
+            en_route_m in 50.0f64..300.0,
+            sites in proptest::collection::vec(
+                (-14_000.0f64..14_000.0, -14_000.0f64..14_000.0, 0.0f64..360.0, 0.0f64..300.0),
+                1..5,
+            ),
+        ) {
+            let hash = move |p: Vec2| {
+                let (c, r) = ((p.x / 90.0).round() as i64, (p.y / 90.0).round() as i64);
+                let mut h = seed
+                    ^ (c as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                    ^ (r as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+                h ^= h >> 31;
+                h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                (h >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let grid = Field {
+                step: 90.0,
+                extent: 16_000.0,
+                f: move |p: Vec2| {
+                    let ridge = ridge_m * (-((p.x - 0.4 * p.y - 3000.0) / 600.0).powi(2)).exp();
+                    150.0 + 250.0 * hash(p) + ridge
+                },
+            };
+            let wind = crate::aero::wind::from_met(wind_from_deg.to_radians(), wind_kt * 1852.0 / 3600.0);
+            let d = Descent {
+                atmosphere: crate::aero::atmosphere::Atmosphere::Isa,
+                wind: if wind_kt < 1.0 { Wind::Calm } else { Wind::Constant(wind) },
+                ..paper_still_air(30.0)
+            };
+            let q = query(alt_m);
+            let options: Vec<LandingOption> = sites
+                .iter()
+                .enumerate()
+                .map(|(i, &(x, y, heading_deg, z))| LandingOption {
+                    site_index: i,
+                    iap: Vec2::new(x, y),
+                    landing_heading_rad: heading_deg.to_radians(),
+                    elevation_m: z,
+                })
+                .collect();
+            let settings = TerrainSettings {
+                clearances: Clearances::new(en_route_m, 50.0).unwrap(),
+                ..Default::default()
+            };
+            let mut results = reach(&d, &q, &options).unwrap();
+            let want = full_walk(&d, &q, &results, &grid, &settings);
+            check_reach_terrain(&d, &q, &mut results, &grid, &settings).unwrap();
+            let mut got: Vec<_> = results
+                .iter()
+                .map(|r| (r.option.site_index, r.option.landing_heading_rad, r.terrain))
+                .collect();
+            got.sort_by(|a, b| (a.0, a.1).partial_cmp(&(b.0, b.1)).unwrap());
+            proptest::prop_assert_eq!(got, want);
+        }
     }
 
     #[test]

@@ -165,53 +165,142 @@ where
     G::Error: std::error::Error + 'static,
 {
     validate(grid, path)?;
-    let mut out = PathClearance {
-        critical: None,
-        first_unknown: None,
-        cell_m: 0.0,
-        coarse: false,
-        allowance_m: 0.0,
-        cells: 0,
-    };
-    for (a, b) in pieces(path) {
-        let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<(), G::Error> {
-            out.cells += 1;
-            let source_m = grid.source_cell_m(cell);
-            out.cell_m = out.cell_m.max(source_m);
-            let coarse = source_m > quality.coarse_cell_m;
-            let Some(top_m) = grid.cell_top_m(cell)? else {
-                if out.first_unknown.is_none() {
-                    out.first_unknown = Some(lerp(a.position, b.position, t0));
-                }
-                return Ok(());
-            };
-            let allowance_m = if coarse {
-                quality.coarse_allowance_m
-            } else {
-                0.0
-            };
-            // Altitude is linear in t: the cell's lowest point is one of its two ends.
-            let t = if b.alt_m < a.alt_m { t1 } else { t0 };
-            let here = CriticalPoint {
-                position: lerp(a.position, b.position, t),
-                terrain_m: top_m + allowance_m,
-                path_alt_m: a.alt_m + t * (b.alt_m - a.alt_m),
-            };
-            if out
-                .critical
-                .is_none_or(|c| here.clearance_m() < c.clearance_m())
-            {
-                out.critical = Some(here);
+    let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
+    let walk = CellWalk::new(grid, &positions, quality)?;
+    let mut critical: Option<CriticalPoint> = None;
+    for (k, (a, b)) in pieces(path).enumerate() {
+        if let Some(here) = walk.piece_critical(k, a.alt_m, b.alt_m) {
+            if critical.is_none_or(|c| here.clearance_m() < c.clearance_m()) {
+                critical = Some(here);
             }
-            if coarse {
-                out.allowance_m = quality.coarse_allowance_m;
-            }
-            Ok(())
-        };
-        traverse(grid, a.position, b.position, &mut visit).map_err(ClearanceError::Grid)?;
+        }
     }
-    out.coarse = out.cell_m > quality.coarse_cell_m;
-    Ok(out)
+    Ok(walk.clearance(critical))
+}
+
+/// A known cell a piece of a path crosses: its top (the coarse allowance added) and the
+/// parameter interval the piece spends in it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CellTop {
+    top_m: f64,
+    t0: f64,
+    t1: f64,
+}
+
+/// The cells the pieces of a path cross, walked once from the vertex positions alone: all a check
+/// states about the DEM (unknown terrain, cell size, coarse), and each piece's known cells with
+/// their highest top, so a piece's clearance is taken once its vertex altitudes are known and is
+/// bounded below before (method §14.11, eq 94).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellWalk {
+    /// Per piece: its vertex positions, its cells in `cells` and their highest top
+    /// (`-∞` when none is known).
+    pieces: Vec<(Vec2, Vec2, std::ops::Range<usize>, f64)>,
+    cells: Vec<CellTop>,
+    first_unknown: Option<Vec2>,
+    cell_m: f64,
+    allowance_m: f64,
+    coarse_cell_m: f64,
+    visited: u64,
+}
+
+impl CellWalk {
+    /// Walk the pieces of the polyline through `positions` (a lone position is one piece from
+    /// itself to itself) through `grid`, each cell held at its highest corner plus the coarse
+    /// allowance on a coarse cell.
+    pub fn new<G>(
+        grid: &G,
+        positions: &[Vec2],
+        quality: &QualitySettings,
+    ) -> Result<Self, ClearanceError<G::Error>>
+    where
+        G: TerrainGrid,
+        G::Error: std::error::Error + 'static,
+    {
+        let most = validate_positions(grid, positions)?;
+        let mut walk = CellWalk {
+            pieces: Vec::with_capacity(positions.len()),
+            cells: Vec::with_capacity(usize::try_from(most).unwrap_or(0)),
+            first_unknown: None,
+            cell_m: 0.0,
+            allowance_m: 0.0,
+            coarse_cell_m: quality.coarse_cell_m,
+            visited: 0,
+        };
+        for (a, b) in pieces(positions) {
+            let first = walk.cells.len();
+            let mut top = f64::NEG_INFINITY;
+            let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<(), G::Error> {
+                walk.visited += 1;
+                let source_m = grid.source_cell_m(cell);
+                walk.cell_m = walk.cell_m.max(source_m);
+                let coarse = source_m > quality.coarse_cell_m;
+                let Some(top_m) = grid.cell_top_m(cell)? else {
+                    if walk.first_unknown.is_none() {
+                        walk.first_unknown = Some(lerp(a, b, t0));
+                    }
+                    return Ok(());
+                };
+                let allowance_m = if coarse {
+                    walk.allowance_m = quality.coarse_allowance_m;
+                    quality.coarse_allowance_m
+                } else {
+                    0.0
+                };
+                let top_m = top_m + allowance_m;
+                top = top.max(top_m);
+                walk.cells.push(CellTop { top_m, t0, t1 });
+                Ok(())
+            };
+            traverse(grid, a, b, &mut visit).map_err(ClearanceError::Grid)?;
+            walk.pieces.push((a, b, first..walk.cells.len(), top));
+        }
+        Ok(walk)
+    }
+
+    /// Pieces walked.
+    pub fn piece_count(&self) -> usize {
+        self.pieces.len()
+    }
+
+    /// The highest terrain (m AMSL) of the known cells piece `k` crosses, `None` when it crosses
+    /// none: the path there clears the terrain by at least its lower end's altitude minus this.
+    pub fn piece_top_m(&self, k: usize) -> Option<f64> {
+        let top = self.pieces[k].3;
+        (top > f64::NEG_INFINITY).then_some(top)
+    }
+
+    /// Where piece `k`, flown from `alt_a_m` to `alt_b_m` (linear along it), first comes lowest
+    /// above its cells: within a cell the path is lowest at the end where it leaves (or enters,
+    /// if it climbs), so a cell's clearance is that end's altitude minus its top.
+    pub fn piece_critical(&self, k: usize, alt_a_m: f64, alt_b_m: f64) -> Option<CriticalPoint> {
+        let (a, b, cells, _) = &self.pieces[k];
+        let mut critical: Option<CriticalPoint> = None;
+        for c in &self.cells[cells.clone()] {
+            let t = if alt_b_m < alt_a_m { c.t1 } else { c.t0 };
+            let here = CriticalPoint {
+                position: lerp(*a, *b, t),
+                terrain_m: c.top_m,
+                path_alt_m: alt_a_m + t * (alt_b_m - alt_a_m),
+            };
+            if critical.is_none_or(|c| here.clearance_m() < c.clearance_m()) {
+                critical = Some(here);
+            }
+        }
+        critical
+    }
+
+    /// The check's statement with `critical` as its lowest point.
+    pub fn clearance(&self, critical: Option<CriticalPoint>) -> PathClearance {
+        PathClearance {
+            critical,
+            first_unknown: self.first_unknown,
+            cell_m: self.cell_m,
+            coarse: self.cell_m > self.coarse_cell_m,
+            allowance_m: self.allowance_m,
+            cells: self.visited,
+        }
+    }
 }
 
 /// Refuse a path with a non-finite vertex or more than [`MAX_CELLS`] cells to cross.
@@ -220,12 +309,28 @@ where
     G: TerrainGrid,
     G::Error: std::error::Error + 'static,
 {
-    for p in path {
-        for (field, value) in [
-            ("path.x", p.position.x),
-            ("path.y", p.position.y),
-            ("path.alt_m", p.alt_m),
-        ] {
+    let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
+    validate_positions(grid, &positions)?;
+    match path.iter().find(|p| !p.alt_m.is_finite()) {
+        Some(p) => Err(OutOfRange {
+            field: "path.alt_m",
+            value: p.alt_m,
+            allowed: "finite",
+        }
+        .into()),
+        None => Ok(()),
+    }
+}
+
+/// Refuse a polyline with a non-finite position or more than [`MAX_CELLS`] cells to cross; the
+/// most cells it can cross.
+fn validate_positions<G>(grid: &G, positions: &[Vec2]) -> Result<u64, ClearanceError<G::Error>>
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    for p in positions {
+        for (field, value) in [("path.x", p.x), ("path.y", p.y)] {
             if !value.is_finite() {
                 return Err(OutOfRange {
                     field,
@@ -237,16 +342,16 @@ where
         }
     }
     let geometry = grid.geometry();
-    let cells: u64 = pieces(path)
+    let cells: u64 = pieces(positions)
         .map(|(a, b)| {
-            let (ca, cb) = (geometry.cell_of(a.position), geometry.cell_of(b.position));
+            let (ca, cb) = (geometry.cell_of(a), geometry.cell_of(b));
             ca.col.abs_diff(cb.col) + ca.row.abs_diff(cb.row) + 1
         })
         .sum();
     if cells > MAX_CELLS {
         return Err(ClearanceError::TooManyCells { cells });
     }
-    Ok(())
+    Ok(cells)
 }
 
 /// The first point of `path` closer than `clearance_m` to the terrain it crosses (each cell held
@@ -306,7 +411,7 @@ where
 }
 
 /// The pieces of a polyline as vertex pairs; a lone vertex is one piece from itself to itself.
-fn pieces(path: &[PathPoint]) -> impl Iterator<Item = (PathPoint, PathPoint)> + '_ {
+fn pieces<T: Copy>(path: &[T]) -> impl Iterator<Item = (T, T)> + '_ {
     let lone = (path.len() == 1).then(|| (path[0], path[0]));
     path.windows(2).map(|w| (w[0], w[1])).chain(lone)
 }

@@ -7,7 +7,7 @@ pub mod grid;
 pub mod pooled;
 
 pub use clearance::{
-    first_below, path_clearance, ClearanceError, CriticalPoint, PathClearance, PathPoint,
+    first_below, path_clearance, CellWalk, ClearanceError, CriticalPoint, PathClearance, PathPoint,
     QualitySettings, COARSE_CELL_M,
 };
 pub use grid::{Cell, GridGeometry, TerrainGrid};
