@@ -285,6 +285,7 @@ fn bench_terrain(c: &mut Criterion) {
     use reachmap::flight::numeric::stop::NeverStop;
     use reachmap::flight::reach::terrain::{check_reach_terrain, TerrainSettings};
     use reachmap::terrain::{DemCache, DemGrid};
+    use reachmap::tiles::field::sweep_cache::{SweepCache, DEFAULT_SWEEP_CACHE_BYTES};
     let sites = cumberland();
     let dem = DemCache::open(Path::new("data/dem/jacksboro_3arcsec.tif"), 64 << 20).unwrap();
     let settings = TerrainSettings::default();
@@ -293,25 +294,37 @@ fn bench_terrain(c: &mut Criterion) {
     let map = ReachMap::new(&sites, d.clone(), t.clone(), Default::default(), 3000.0);
     let tile = TileId::new(10, 272, 400).unwrap();
     let flat_tile = || black_box(map.tile(tile, 256).unwrap());
-    let terrain_tile = || {
+    let terrain_tile = |sweeps: &SweepCache| {
         black_box(
-            map.tile_over_terrain(tile, 256, &dem, &settings, &NeverStop)
+            map.tile_over_terrain(tile, 256, &dem, sweeps, &settings, &NeverStop)
                 .unwrap(),
         )
     };
-    if let (Some((flat, _)), Some((on, on_min))) = (
+    // Warm: the join fields the tile reads were swept before (the steady state of a server);
+    // cold: a fresh cache per tile, so the tile sweeps every chunk it reads.
+    let warm = SweepCache::new(DEFAULT_SWEEP_CACHE_BYTES);
+    drop(terrain_tile(&warm));
+    let cold_tile = || terrain_tile(&SweepCache::new(DEFAULT_SWEEP_CACHE_BYTES));
+    if let (Some((flat, _)), Some((on, on_min)), Some((first, first_min))) = (
         cpu_ms(|| drop(flat_tile())),
-        cpu_ms(|| drop(terrain_tile())),
+        cpu_ms(|| drop(terrain_tile(&warm))),
+        cpu_ms(|| drop(cold_tile())),
     ) {
+        let s = warm.stats();
         eprintln!(
-            "terrain tile z10 256² over Cumberland: flat on-CPU median {flat:.2} ms, terrain-aware {on:.2} ms (min {on_min:.2}) = {:.1} × flat",
-            on / flat
+            "terrain tile z10 256² over Cumberland: flat on-CPU median {flat:.2} ms; terrain-aware warm {on:.2} ms (min {on_min:.2}) = {:.2} × flat, cold {first:.1} ms (min {first_min:.1}) = {:.1} × flat; {} join fields, {} chunks, {:.1} MB swept",
+            on / flat,
+            first / flat,
+            s.fields,
+            s.chunks_swept,
+            s.bytes as f64 / 1e6
         );
     }
     let mut g = c.benchmark_group("terrain_tile_z10_256_cumberland");
     g.sample_size(20);
     g.bench_function("flat", |b| b.iter(flat_tile));
-    g.bench_function("terrain", |b| b.iter(terrain_tile));
+    g.bench_function("terrain", |b| b.iter(|| terrain_tile(&warm)));
+    g.bench_function("terrain_cold", |b| b.iter(cold_tile));
     g.finish();
 
     let start = LatLon::new(36.62, -84.30);

@@ -33,6 +33,7 @@
 //! | `terrain_clearance_m` | `REACHMAP_TERRAIN_CLEARANCE_M` | – | 150 (height kept above terrain en route; ≥ 0) |
 //! | `circuit_clearance_m` | `REACHMAP_CIRCUIT_CLEARANCE_M` | – | 50 (inside the circuit area; ≤ `terrain_clearance_m`) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
+//! | `sweep_cache_bytes` | `REACHMAP_SWEEP_CACHE_BYTES` | – | 256 MiB (terrain sweeps of join points kept for later terrain-aware tiles, least recently used out) |
 //! | `map_cache_bytes` | `REACHMAP_MAP_CACHE_BYTES` | – | 256 MiB (reachable-height maps kept in memory, least recently used out; a world map is about 18 MB) |
 //! | `table_cache_bytes` | `REACHMAP_TABLE_CACHE_BYTES` | – | 64 MiB (glide tables kept in memory, least recently used out; a standard table is about 0.6 MB) |
 //! | `tile_cache_control` | `REACHMAP_TILE_CACHE_CONTROL` | – | `public, max-age=60, must-revalidate` (with the ETag: a catalogue change reaches clients within a minute) |
@@ -138,6 +139,8 @@ pub struct ConfigLayer {
     pub circuit_clearance_m: Option<f64>,
     /// Bytes of rendered tiles kept in memory.
     pub tile_cache_bytes: Option<usize>,
+    /// Bytes of join points' terrain sweeps kept in memory.
+    pub sweep_cache_bytes: Option<usize>,
     /// Bytes of reachable-height maps kept in memory.
     pub map_cache_bytes: Option<usize>,
     /// Bytes of glide tables kept in memory.
@@ -263,6 +266,9 @@ pub struct Config {
     pub clearances: crate::flight::reach::terrain::Clearances,
     /// Bytes of rendered tiles kept in memory (0 ..= 4 GiB; 0 disables the cache).
     pub tile_cache_bytes: usize,
+    /// Bytes of join points' terrain sweeps kept between terrain-aware tiles (0 ..= 16 GiB; 0
+    /// keeps none: every tile sweeps its own).
+    pub sweep_cache_bytes: usize,
     /// Bytes of reachable-height maps kept in memory (0 ..= 16 GiB; 0 builds every map per
     /// request).
     pub map_cache_bytes: usize,
@@ -313,6 +319,7 @@ impl Default for Config {
             dem_cache_bytes: DEFAULT_DEM_CACHE_BYTES,
             clearances: Default::default(),
             tile_cache_bytes: 64 << 20,
+            sweep_cache_bytes: crate::tiles::field::sweep_cache::DEFAULT_SWEEP_CACHE_BYTES,
             map_cache_bytes: 256 << 20,
             table_cache_bytes: DEFAULT_TABLE_CACHE_BYTES,
             tile_cache_control: "public, max-age=60, must-revalidate".to_string(),
@@ -403,6 +410,7 @@ impl ConfigLayer {
             terrain_clearance_m: parsed(&get, "REACHMAP_TERRAIN_CLEARANCE_M", "a number")?,
             circuit_clearance_m: parsed(&get, "REACHMAP_CIRCUIT_CLEARANCE_M", "a number")?,
             tile_cache_bytes: parsed(&get, "REACHMAP_TILE_CACHE_BYTES", "an integer")?,
+            sweep_cache_bytes: parsed(&get, "REACHMAP_SWEEP_CACHE_BYTES", "an integer")?,
             map_cache_bytes: parsed(&get, "REACHMAP_MAP_CACHE_BYTES", "an integer")?,
             table_cache_bytes: parsed(&get, "REACHMAP_TABLE_CACHE_BYTES", "an integer")?,
             tile_cache_control: get("REACHMAP_TILE_CACHE_CONTROL"),
@@ -441,6 +449,7 @@ impl ConfigLayer {
             terrain_clearance_m: over.terrain_clearance_m.or(self.terrain_clearance_m),
             circuit_clearance_m: over.circuit_clearance_m.or(self.circuit_clearance_m),
             tile_cache_bytes: over.tile_cache_bytes.or(self.tile_cache_bytes),
+            sweep_cache_bytes: over.sweep_cache_bytes.or(self.sweep_cache_bytes),
             map_cache_bytes: over.map_cache_bytes.or(self.map_cache_bytes),
             table_cache_bytes: over.table_cache_bytes.or(self.table_cache_bytes),
             tile_cache_control: over.tile_cache_control.or(self.tile_cache_control),
@@ -496,6 +505,7 @@ impl ConfigLayer {
                 reason: e.allowed.to_string(),
             })?,
             tile_cache_bytes: self.tile_cache_bytes.unwrap_or(d.tile_cache_bytes),
+            sweep_cache_bytes: self.sweep_cache_bytes.unwrap_or(d.sweep_cache_bytes),
             map_cache_bytes: self.map_cache_bytes.unwrap_or(d.map_cache_bytes),
             table_cache_bytes: self.table_cache_bytes.unwrap_or(d.table_cache_bytes),
             tile_cache_control: self.tile_cache_control.unwrap_or(d.tile_cache_control),
@@ -595,6 +605,13 @@ impl ConfigLayer {
             0,
             4 << 30,
             "0 ..= 4294967296",
+        )?;
+        check(
+            "sweep_cache_bytes",
+            cfg.sweep_cache_bytes as u64,
+            0,
+            16 << 30,
+            "0 ..= 17179869184",
         )?;
         check(
             "map_cache_bytes",

@@ -873,6 +873,7 @@ fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains(
     use reachmap::terrain::{DemCache, DemGrid};
     use reachmap::tiles::field::reach_map::ReachMap;
     use reachmap::tiles::field::sample::block_frame;
+    use reachmap::tiles::field::sweep_cache::{SweepCache, DEFAULT_SWEEP_CACHE_BYTES};
     let sites = cumberland_sites();
     let aircraft = reachmap::aircraft::resolve("c182").unwrap();
     let map = ReachMap::for_aircraft(
@@ -905,10 +906,11 @@ fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains(
     }
     let settings = TerrainSettings::default();
     let opts = ReachHeightOptions::default();
+    let sweeps = SweepCache::new(DEFAULT_SWEEP_CACHE_BYTES);
     for (z, x, y, pooled_cell_m) in [(10, 272, 400, 93.0), (9, 136, 200, 3.0 * 93.0)] {
         let tile = TileId::new(z, x, y).unwrap();
         let (grid, unknown) = map
-            .tile_over_terrain(tile, 256, &dem, &settings, &NeverStop)
+            .tile_over_terrain(tile, 256, &dem, &sweeps, &settings, &NeverStop)
             .unwrap();
         let (flat, _) = map.tile(tile, 256).unwrap();
         let b = tile.bounds();
@@ -986,6 +988,78 @@ fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains(
             "{checked} checked, {limited} raised"
         );
     }
+}
+
+/// Terrain-aware tiles over the Cumberland Mountains read off join fields kept in a
+/// [`SweepCache`](reachmap::tiles::field::sweep_cache::SweepCache): a tile rendered with warm
+/// fields (swept before by itself and by its neighbour) has exactly the values, so the encoded
+/// bytes, of one rendered cold, sweeps nothing more, and a cache whose budget is below what
+/// the tiles sweep drops fields to keep it (and still renders the same tiles).
+#[test]
+fn terrain_tiles_from_warm_sweeps_are_the_cold_ones_and_the_cache_keeps_its_budget() {
+    use reachmap::flight::numeric::stop::NeverStop;
+    use reachmap::flight::reach::terrain::TerrainSettings;
+    use reachmap::terrain::DemCache;
+    use reachmap::tiles::field::reach_map::ReachMap;
+    use reachmap::tiles::field::sweep_cache::SweepCache;
+    let sites = cumberland_sites();
+    let aircraft = reachmap::aircraft::resolve("c182").unwrap();
+    let map =
+        ReachMap::for_aircraft(&sites, &aircraft, reachmap::flight::Wind::Calm, 3000.0).unwrap();
+    let dem = DemCache::open(
+        std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
+        16 << 20,
+    )
+    .unwrap();
+    let settings = TerrainSettings::default();
+    let (here, east) = (
+        TileId::new(10, 272, 400).unwrap(),
+        TileId::new(10, 273, 400).unwrap(),
+    );
+    let render = |tile, sweeps: &SweepCache| {
+        let (grid, unknown) = map
+            .tile_over_terrain(tile, 64, &dem, sweeps, &settings, &NeverStop)
+            .unwrap();
+        let png = encode(&terrarium_pixels(&grid), Effort::Fast).unwrap();
+        (grid.cells, unknown, png)
+    };
+    let warm = SweepCache::new(1 << 30);
+    let cold_here = render(here, &warm);
+    let swept_here = warm.stats();
+    assert!(
+        swept_here.chunks_swept > 0 && swept_here.bytes > 0,
+        "{swept_here:?}"
+    );
+    let cold_east = render(east, &SweepCache::new(1 << 30));
+    assert_eq!(
+        render(east, &warm),
+        cold_east,
+        "east from fields its neighbour swept"
+    );
+    let swept = warm.stats();
+    assert_eq!(
+        render(here, &warm),
+        cold_here,
+        "a warm tile is the cold one"
+    );
+    assert_eq!(warm.stats(), swept, "a warm tile sweeps nothing");
+    assert_eq!(swept.evicted, 0);
+    // A budget of half what the two tiles swept: fields are dropped, the budget holds.
+    let small = SweepCache::new(swept.bytes / 2);
+    for tile in [here, east, here] {
+        let got = render(tile, &small);
+        assert_eq!(
+            got,
+            if tile == here { &cold_here } else { &cold_east }.clone()
+        );
+        let s = small.stats();
+        assert!(s.bytes <= small.budget_bytes(), "{s:?}");
+    }
+    assert!(small.stats().evicted > 0, "{:?}", small.stats());
+    // No budget: every tile sweeps its own.
+    let none = SweepCache::new(0);
+    assert_eq!(render(here, &none), cold_here);
+    assert_eq!((none.stats().fields, none.stats().bytes), (0, 0));
 }
 
 /// The tile routes on a server with a DEM: terrain-aware by default, `terrain=false` and other

@@ -96,6 +96,16 @@ pub async fn get_metrics(State(state): State<Arc<AppState>>) -> impl IntoRespons
             table_capacity,
         ),
         (
+            "reachmap_sweep_cache_bytes",
+            "Bytes of join points' terrain sweeps held.",
+            state.sweeps.stats().bytes,
+        ),
+        (
+            "reachmap_sweep_cache_capacity_bytes",
+            "Bytes of terrain sweeps the cache may hold (sweep_cache_bytes).",
+            state.sweeps.budget_bytes(),
+        ),
+        (
             "reachmap_solver_computations",
             "Computations queued or running on the solver threads.",
             state.compute.in_flight(),

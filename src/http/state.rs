@@ -107,6 +107,8 @@ pub struct AppState {
     aircraft: BTreeMap<String, Arc<Aircraft>>,
     /// Reachable-height maps and rendered tiles (`http::tiles`).
     pub tiles: crate::tiles::serve::service::TileService,
+    /// The join points' terrain sweeps shared by terrain-aware tiles (`sweep_cache_bytes`).
+    pub sweeps: Arc<crate::tiles::field::sweep_cache::SweepCache>,
     /// Glide-envelope tables per (aircraft, wind case, model), shared by wind-case reach queries
     /// and the tile maps.
     pub glide_tables: super::glide_tables::GlideTables,
@@ -155,6 +157,9 @@ impl AppState {
                 config.map_cache_bytes,
                 config.tile_cache_bytes,
             ),
+            sweeps: Arc::new(crate::tiles::field::sweep_cache::SweepCache::new(
+                config.sweep_cache_bytes,
+            )),
             compute: super::compute::ComputePool::new(
                 config.compute_threads,
                 config.compute_queue,

@@ -384,6 +384,7 @@ pub async fn tile(
     ]
     .concat();
     let salt = (!salt.is_empty()).then_some(salt);
+    let sweeps = state.sweeps.clone();
     let (tile, timing) = match state.tiles.cached_tile(&key) {
         Some(t) => (t, "cache;desc=hit".to_string()),
         None => {
@@ -394,12 +395,19 @@ pub async fn tile(
                     let t0 = Instant::now();
                     let grid = match &terrain.dem {
                         Some(dem) => {
-                            map.tile_over_terrain(id, size, dem, &terrain.settings, deadline)
-                                .map_err(|e| match e {
-                                    TerrainFieldError::Stopped(s) => ApiError::from(s),
-                                    other => ApiError::internal_from("terrain-aware tile", other),
-                                })?
-                                .0
+                            map.tile_over_terrain(
+                                id,
+                                size,
+                                dem,
+                                &sweeps,
+                                &terrain.settings,
+                                deadline,
+                            )
+                            .map_err(|e| match e {
+                                TerrainFieldError::Stopped(s) => ApiError::from(s),
+                                other => ApiError::internal_from("terrain-aware tile", other),
+                            })?
+                            .0
                         }
                         None => map.tile(id, size)?.0,
                     };

@@ -94,6 +94,18 @@ impl TerrainGrid for DemGrid<'_> {
             .window_top_m(first.col, first.row, cols, rows)
     }
 
+    /// The cells whose corner posts all lie in the raster (and one more each way).
+    fn known_cells(&self) -> Option<(Cell, Cell)> {
+        let (cols, rows) = self.dem.size();
+        Some((
+            Cell { col: -1, row: -1 },
+            Cell {
+                col: cols as i64 - 1,
+                row: rows as i64 - 1,
+            },
+        ))
+    }
+
     fn source_cell_m(&self, cell: Cell) -> f64 {
         let (px, py) = match (usize::try_from(cell.col), usize::try_from(cell.row)) {
             (Ok(c), Ok(r)) => self.dem.sources().pixels_per_source_pixel(c, r),

@@ -6,3 +6,4 @@ pub mod dem;
 pub mod inputs;
 pub mod reach_map;
 pub mod sample;
+pub mod sweep_cache;

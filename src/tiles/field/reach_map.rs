@@ -22,11 +22,11 @@ use crate::flight::numeric::stop::{Stop, Stopped};
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
 use crate::flight::reach::terrain::{reach_height_over_terrain, TerrainHeight, TerrainSettings};
-use crate::flight::reach::terrain_sweep::{SweepArea, SweptField};
+use crate::flight::reach::terrain_sweep::SweptField;
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
-use crate::flight::table::fingerprint::TableMismatch;
+use crate::flight::table::fingerprint::{TableFingerprint, TableMismatch};
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
-use crate::flight::terrain::{ClearanceError, PooledGrid, TerrainGrid};
+use crate::flight::terrain::{ClearanceError, TerrainGrid};
 use crate::flight::Speeds;
 use crate::flight::Vec2;
 use crate::flight::Wind;
@@ -36,6 +36,7 @@ use crate::terrain::{DemCache, DemGrid, TerrainError};
 
 use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{block_frame, sample, sample_tile, tile_axes, FieldGrid, BLOCK_PX};
+use super::sweep_cache::{SweepCache, TileSweepInputs, TileSweeps};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::tilejson::{median_point, TileSpeeds};
 use crate::tiles::grid::xyz::{Bounds, TileId};
@@ -93,6 +94,9 @@ pub struct ReachMap {
     options: ReachHeightOptions,
     cap_alt_m: f64,
     search_radius_m: f64,
+    /// What the terrain sweeps of this map depend on besides the targets (its glides, margins
+    /// and cap, as exact text): their key in a [`SweepCache`].
+    sweep_id: Arc<str>,
 }
 
 impl ReachMap {
@@ -179,6 +183,14 @@ impl ReachMap {
             sigma(cap_alt_m + CIRCUIT_SIGMA_HEIGHT_M),
             descent.turn_model.bank_rad,
         );
+        let sweep_id = format!(
+            "{:?} {:?} {:?} {:?}",
+            TableFingerprint::of(&descent),
+            table.grid(),
+            options,
+            cap_alt_m.to_bits()
+        )
+        .into();
         ReachMap {
             site_ids,
             skipped_sites,
@@ -189,6 +201,7 @@ impl ReachMap {
             options,
             cap_alt_m,
             search_radius_m: reach_m + join_offset_m,
+            sweep_id,
         }
     }
 
@@ -414,17 +427,18 @@ impl ReachMap {
         Ok(out)
     }
 
-    /// The terrain-aware field over an XYZ tile (method §14.11, eqs 90, 93): the flat value of each
-    /// pixel as the flat tile takes it (block by block) raised by the shortfall read off a sweep
-    /// out of its join in the tangent plane at the tile's centre, over `dem` max-pooled by whole
-    /// DEM cells to about a pixel, asking `stop` before each row of blocks. With it, per pixel,
-    /// whether its glide crossed unknown terrain (outside the DEM, nodata: not checked there).
-    /// Blocking: reads the DEM.
+    /// The terrain-aware field over an XYZ tile (method §14.11, eqs 90, 93, 95): the flat value of
+    /// each pixel as the flat tile takes it (block by block) raised by the shortfall read off the
+    /// field of its join, over `dem` max-pooled by whole DEM cells to about a pixel, the fields
+    /// and their swept chunks kept in `sweeps` for later tiles; asking `stop` before each row of
+    /// blocks. With it, per pixel, whether its glide crossed unknown terrain (outside the DEM,
+    /// nodata: not checked there). Blocking: reads the DEM.
     pub fn tile_over_terrain(
         &self,
         tile: TileId,
         size: u32,
         dem: &DemCache,
+        sweeps: &SweepCache,
         settings: &TerrainSettings,
         stop: &dyn Stop,
     ) -> Result<(FieldGrid, Vec<bool>), TerrainFieldError> {
@@ -449,41 +463,31 @@ impl ReachMap {
             .iter()
             .map(|&lat| frame.to_local(LatLon::new(lat, o.lon_deg)).y)
             .collect();
-        let area = SweepArea {
-            min: Vec2::new(xs[0].min(xs[n - 1]), ys[0].min(ys[n - 1])),
-            max: Vec2::new(xs[0].max(xs[n - 1]), ys[0].max(ys[n - 1])),
-        };
         let pixel = Vec2::new(
-            (area.max.x - area.min.x) / (n.max(2) - 1) as f64,
-            (area.max.y - area.min.y) / (n.max(2) - 1) as f64,
+            (xs[n - 1] - xs[0]).abs() / (n.max(2) - 1) as f64,
+            (ys[n - 1] - ys[0]).abs() / (n.max(2) - 1) as f64,
         );
         let g = fine.geometry();
         let pool = |px: f64, cell: f64| ((px / cell).floor() as i64).max(1);
-        // The pooled tops are remembered over the tile and every join the candidates have.
-        let (mut lo, mut hi) = (area.min, area.max);
-        for j in local.iter().flat_map(|t| t.joins().iter().map(|j| j.0)) {
-            lo = Vec2::new(lo.x.min(j.x), lo.y.min(j.y));
-            hi = Vec2::new(hi.x.max(j.x), hi.y.max(j.y));
-        }
-        let pooled = PooledGrid::new(
-            &fine,
-            pool(pixel.x, g.col_step_m()),
-            pool(pixel.y, g.row_step_m()),
-            lo,
-            hi,
-        )
-        .map_err(|e| TerrainError::Gdal {
-            path: dem.path().to_string(),
-            message: format!("pooled lattice: {e}"),
-        })?;
+        let inputs = TileSweepInputs {
+            cache: sweeps,
+            dem,
+            geo: &geo,
+            map_id: &self.sweep_id,
+            table: &self.table,
+            opts: self.options,
+            cap_alt_m: self.cap_alt_m,
+            settings: *settings,
+            plane: frame,
+            pool: (pool(pixel.x, g.col_step_m()), pool(pixel.y, g.row_step_m())),
+            block_radius_m: pixel.norm() * BLOCK_PX as f64,
+        };
         let mut field = SweptField::new(
-            &pooled,
+            TileSweeps::new(inputs),
             &local,
             &self.table,
             self.options,
             self.cap_alt_m,
-            *settings,
-            area,
         );
         let mut cells = vec![None; n * n];
         let mut unknown = vec![false; n * n];
@@ -513,6 +517,8 @@ impl ReachMap {
                 }
             }
         }
+        drop(field);
+        sweeps.trim();
         Ok((
             FieldGrid {
                 width: size,

@@ -1,21 +1,28 @@
-//! The terrain-aware reachable height over a whole area at once (method §14.11, eqs 90, 93): for
-//! map tiles, where a cell walk per pixel ([`super::terrain::reach_height_over_terrain`]) is
+//! The terrain-aware reachable height over a whole area at once (method §14.11, eqs 90, 93, 95):
+//! for map tiles, where a cell walk per pixel ([`super::terrain::reach_height_over_terrain`]) is
 //! too slow.
 //!
 //! The shortfall at q (method §14.11, eq 90), S(q) = c(q) + z̄(q) − h_cone(q), depends on q and the
 //! join J only (the flat glide that just reaches J from q), so along each ray out of J the
-//! shortfall of a point is a running maximum, as in a viewshed sweep. Rays leave J at angles φ_0 + i·Δφ over the
-//! area's angular window, close enough that the gap between two neighbours stays below one
-//! cell of the grid everywhere out to the area's far edge: then no cell fits between them, and
-//! every cell that a glide from a point of the wedge between rays i and i + 1 to J crosses is
-//! crossed by one of the two rays. Each cell a ray crosses counts, in every later radial bin
-//! (width Δr) of both wedges beside the ray, with its top plus the larger clearance it may
-//! need, against the flat glide's altitude at the cell's nearest point to J, rounded down to a
-//! bin and taken on the lower of the wedge's two tracks (method §14.11, eq 93). So the sweep is
-//! never below the per-pixel walk over the same grid (up to the walk's own altitude steps)
-//! and above it by at most the terrain within one cell of the path plus Δr of glide.
+//! shortfall of a point is a running maximum, as in a viewshed sweep. A [`JoinField`] holds the
+//! rays of one join over the whole circle, at angles i·Δφ, close enough that the gap between two
+//! neighbours stays below one cell of the grid out to the farthest point whose flat glide reaches
+//! J under the cap: then no cell fits between them, and every cell that a glide from a point of
+//! the wedge between rays i and i + 1 to J crosses is crossed by one of the two rays. Each cell a
+//! ray crosses counts, in every later radial bin (width Δr) of both wedges beside the ray, with
+//! its top plus the larger clearance it may need, against the flat glide's altitude at the
+//! cell's nearest point to J, rounded down to a bin and taken on the lower of the wedge's two
+//! tracks (method §14.11, eq 93). So the sweep is never below the per-pixel walk over the same
+//! grid (up to the walk's own altitude steps) and above it by at most the terrain within one
+//! cell of the path plus Δr of glide.
+//!
+//! The rays do not depend on the area asked for, so a field is built in chunks of
+//! [`CHUNK_WEDGES`] wedges as areas first need them and can serve every later area
+//! ([`JoinSweeps`]: a shell keeps them across map tiles); distances in the join's plane are
+//! scaled so that the field holds for any other plane a caller measures its glides in (method
+//! §14.11, eq 95).
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 use super::height::{
     required_alt_for, sector_of_join, CircuitTarget, ReachHeight, ReachHeightOptions,
@@ -23,84 +30,71 @@ use super::height::{
 use super::terrain::TerrainSettings;
 use crate::table::glide_table::GlideTable;
 use crate::terrain::clearance::traverse;
-use crate::terrain::{Cell, ClearanceError, PathPoint, TerrainGrid};
+use crate::terrain::{Cell, PathPoint, TerrainGrid};
 use crate::Vec2;
 
-/// Largest fraction of a cell the gap between neighbouring rays may reach at the far edge.
+/// Largest fraction of a cell the gap between neighbouring rays may reach at the far end.
 const GAP_FRACTION: f64 = 0.95;
 
-/// The rectangle of the local plane an area's pixel centres lie in.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SweepArea {
-    /// South-west corner.
-    pub min: Vec2,
-    /// North-east corner.
-    pub max: Vec2,
-}
+/// Wedges swept together (one run of rays, each shared by the two wedges beside it): the unit a
+/// field is built and kept in.
+pub const CHUNK_WEDGES: usize = 64;
 
-impl SweepArea {
-    fn corners(&self) -> [Vec2; 4] {
-        [
-            self.min,
-            Vec2::new(self.max.x, self.min.y),
-            self.max,
-            Vec2::new(self.min.x, self.max.y),
-        ]
-    }
+/// Rays run this fraction farther than the farthest point whose flat glide reaches the join
+/// under the cap (method §14.11, eq 95): a margin on the table's largest glide ratio.
+const REACH_MARGIN: f64 = 0.05;
 
-    fn contains(&self, p: Vec2, margin: f64) -> bool {
-        (self.min.x - margin..=self.max.x + margin).contains(&p.x)
-            && (self.min.y - margin..=self.max.y + margin).contains(&p.y)
-    }
-}
-
-/// One join point as the sweep sees it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SweepJoin<'a> {
-    /// The join point.
-    pub join: Vec2,
-    /// The altitude the flat glide arrives at there (join altitude plus the arrival margin, m).
-    pub arrival_alt_m: f64,
-    /// The site's aiming point, centre of the circuit area.
-    pub iap: Vec2,
-    /// Radius of the circuit area (m).
-    pub circuit_area_m: f64,
-    /// The key points flown from the join on, at their pattern heights.
-    pub key_points: &'a [PathPoint],
-}
-
-/// The running maxima of the shortfall (method §14.11, eq 90) on the rays out of one join
-/// (method §14.11, eq 93), swept wedge by wedge as pixels first need them (a join serves only
-/// its Table 1 sector, a part of the window).
+/// The rays of one join over the whole circle (method §14.11, eqs 93, 95): their geometry, the
+/// join's key points checked, and the chunks of wedges swept on demand
+/// ([`JoinField::sweep_chunk`]).
 #[derive(Debug, Clone)]
-pub struct JoinSweep {
+pub struct JoinField {
     join: Vec2,
     arrival_alt_m: f64,
     iap: Vec2,
     circuit_area_m: f64,
     distance_factor: f64,
+    distance_scale: f64,
     settings: TerrainSettings,
-    phi0: f64,
     dphi: f64,
+    wedges: usize,
     dr: f64,
     bins: usize,
     reach: f64,
-    /// Per wedge, once swept.
-    wedges: Vec<Option<Wedge>>,
-    /// The last two rays swept (a wedge's neighbour shares one).
-    rays: Vec<(usize, Ray)>,
     /// The key points' shortfall (−∞: none known) and whether one was unknown.
     key_shortfall_m: f64,
     key_unknown: bool,
 }
 
-/// One wedge's running maximum as a step function of the radial bin, and the first bin from
-/// which some crossed cell was unknown.
-#[derive(Debug, Clone)]
-struct Wedge {
-    /// (first bin, shortfall from there on), increasing; before the first: nothing known.
+/// Where a point falls in a [`JoinField`]: its chunk, its wedge in the chunk and its radial bin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Spot {
+    /// Chunk index.
+    pub chunk: usize,
+    wedge: usize,
+    bin: u32,
+}
+
+/// The running maxima of [`CHUNK_WEDGES`] wedges of one join (method §14.11, eq 93): per wedge a
+/// step function of the radial bin, and the first bin from which some crossed cell was unknown.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WedgeChunk {
+    /// Where each wedge's steps start in `steps`, and the end.
+    starts: Vec<u32>,
+    /// (first bin, shortfall from there on), increasing per wedge; before a wedge's first:
+    /// nothing known.
     steps: Vec<(u32, f64)>,
-    unknown_from: u32,
+    unknown_from: Vec<u32>,
+}
+
+impl WedgeChunk {
+    /// Bytes the chunk holds (what a cache of fields weighs it by).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        (self.starts.capacity() + self.unknown_from.capacity()) * size_of::<u32>()
+            + self.steps.capacity() * size_of::<(u32, f64)>()
+            + size_of::<Self>()
+    }
 }
 
 /// One ray: the flat glide's altitude by bin (`None` beyond the table), the largest clearance
@@ -115,10 +109,20 @@ struct Ray {
 /// What the sweep says at one point for one join.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepShortfall {
-    /// How far the flat glide from the point falls short of the clearances (m, ≥ 0).
+    /// How far the flat glide from the point falls short of the clearances (m, ≥ 0; +∞ beyond
+    /// the field's reach, where no glide under the cap reaches the join).
     pub shortfall_m: f64,
     /// Some terrain under the glide or at a key point was unknown (not checked there).
     pub unknown: bool,
+}
+
+impl SweepShortfall {
+    /// Beyond a field's reach ([`JoinField::locate`] is `None`): no glide from there reaches the
+    /// join under the cap.
+    pub const UNREACHED: SweepShortfall = SweepShortfall {
+        shortfall_m: f64::INFINITY,
+        unknown: false,
+    };
 }
 
 /// The top of `c` on `grid` plus the coarse allowance where its source is coarse.
@@ -136,40 +140,50 @@ fn top_of<G: TerrainGrid>(
     Ok(grid.cell_top_m(c)?.map(|z| z + allowance))
 }
 
-impl JoinSweep {
-    /// The sweep of `grid` out of `j` over `area` for glides with distance factor
-    /// `distance_factor` (method §14.11, eq 93): its rays and bins, and the key points checked.
+impl JoinField {
+    /// The field of `target`'s join `join` (in [`CircuitTarget::joins`] order) over `grid`, for
+    /// glides read off `table` with margins `opts` under the cap `cap_alt_m`: rays out to the
+    /// farthest point such a glide can start from, divided by `distance_scale` (≤ 1: the least
+    /// ratio of a caller's distances to this plane's, method §14.11, eq 95), and the join's key
+    /// points checked.
+    #[allow(clippy::too_many_arguments)]
     pub fn new<G: TerrainGrid>(
         grid: &G,
-        j: &SweepJoin<'_>,
-        distance_factor: f64,
-        area: &SweepArea,
+        target: &CircuitTarget,
+        join: usize,
+        table: &GlideTable,
+        opts: &ReachHeightOptions,
+        cap_alt_m: f64,
+        distance_scale: f64,
         settings: &TerrainSettings,
     ) -> Result<Self, G::Error> {
         let geometry = grid.geometry();
         let cell = geometry.col_step_m().min(geometry.row_step_m());
         let diagonal = geometry.col_step_m().hypot(geometry.row_step_m());
-        let corners = area.corners();
-        let reach = corners
-            .iter()
-            .map(|c| (*c - j.join).norm())
-            .fold(0.0, f64::max)
+        let (position, alt_m) = target.joins()[join];
+        let arrival_alt_m = alt_m + opts.arrival_margin_m;
+        let distance_scale = distance_scale.clamp(f64::MIN_POSITIVE, 1.0);
+        let reach = Self::glide_reach_m(target, join, table, opts, cap_alt_m) / distance_scale
             + 2.0 * diagonal;
-        let (phi0, span) = if area.contains(j.join, diagonal) {
-            (0.0, TAU)
-        } else {
-            let centre = angle((area.min + area.max) * 0.5 - j.join);
-            let rel = corners.map(|c| wrap_pi(angle(c - j.join) - centre));
-            let lo = rel.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = rel.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            (centre + lo - 1e-6, hi - lo + 2e-6)
-        };
-        let dphi_max = GAP_FRACTION * 2.0 * (cell / (2.0 * reach)).atan();
-        let wedges = ((span / dphi_max).ceil() as usize).max(1);
+        // Past the farthest corner of the known box every cell is unknown: the rays need be a
+        // cell apart, and binned, only out to there.
+        let swept = grid.known_cells().map_or(reach, |(lo, hi)| {
+            let (c, r) = ([lo.col, hi.col + 1], [lo.row, hi.row + 1]);
+            let far = c
+                .iter()
+                .flat_map(|&c| r.iter().map(move |&r| (c, r)))
+                .map(|(c, r)| (geometry.position(c as f64, r as f64) - position).norm())
+                .fold(0.0, f64::max);
+            reach.min(far + 2.0 * diagonal)
+        });
+        let dphi_max = GAP_FRACTION * 2.0 * (cell / (2.0 * swept)).atan();
+        let wedges = ((TAU / dphi_max).ceil() as usize).max(1);
         let dr = 0.5 * cell;
+        let (direction, leg) = sector_of_join(join);
         let mut key_shortfall_m = f64::NEG_INFINITY;
         let mut key_unknown = false;
-        for k in j.key_points {
+        for (position, alt_m) in target.joins_from(direction, leg) {
+            let k = PathPoint { position, alt_m };
             match top_of(grid, geometry.cell_of(k.position), settings)? {
                 Some(z) => {
                     key_shortfall_m =
@@ -178,28 +192,79 @@ impl JoinSweep {
                 None => key_unknown = true,
             }
         }
-        Ok(JoinSweep {
-            join: j.join,
-            arrival_alt_m: j.arrival_alt_m,
-            iap: j.iap,
-            circuit_area_m: j.circuit_area_m,
-            distance_factor,
+        Ok(JoinField {
+            join: position,
+            arrival_alt_m,
+            iap: target.iap,
+            circuit_area_m: target.join_radius_m(),
+            distance_factor: opts.distance_factor,
+            distance_scale,
             settings: *settings,
-            phi0,
-            dphi: span / wedges as f64,
+            dphi: TAU / wedges as f64,
+            wedges,
             dr,
-            bins: (reach / dr).ceil() as usize + 1,
+            bins: (swept / dr).ceil() as usize + 1,
             reach,
-            wedges: vec![None; wedges],
-            rays: Vec::with_capacity(2),
             key_shortfall_m,
             key_unknown,
         })
     }
 
-    /// Wedges swept so far.
-    pub fn wedges_swept(&self) -> usize {
-        self.wedges.iter().filter(|w| w.is_some()).count()
+    /// How far from `target`'s join `join` a glide under `cap_alt_m` may start, measured in the
+    /// plane the glides are (the table's largest glide ratio over the height to the cap, with
+    /// margins `opts`, and 5 % more): the rays of its field run this far, over the distance
+    /// scale (method §14.11, eq 95).
+    pub fn glide_reach_m(
+        target: &CircuitTarget,
+        join: usize,
+        table: &GlideTable,
+        opts: &ReachHeightOptions,
+        cap_alt_m: f64,
+    ) -> f64 {
+        let arrival_alt_m = target.joins()[join].1 + opts.arrival_margin_m;
+        (cap_alt_m - arrival_alt_m).max(0.0) * table.g_max().max(0.0)
+            / opts.distance_factor.max(1.0)
+            * (1.0 + REACH_MARGIN)
+    }
+
+    /// Chunks of [`CHUNK_WEDGES`] wedges the circle is divided into.
+    pub fn chunks(&self) -> usize {
+        self.wedges.div_ceil(CHUNK_WEDGES)
+    }
+
+    /// Where `p` falls, `None` beyond the rays' reach.
+    pub fn locate(&self, p: Vec2) -> Option<Spot> {
+        let rel = p - self.join;
+        let d = rel.norm();
+        if d.is_nan() || d > self.reach {
+            return None;
+        }
+        let u = angle(rel).rem_euclid(TAU) / self.dphi;
+        let w = (u as usize).min(self.wedges - 1);
+        Some(Spot {
+            chunk: w / CHUNK_WEDGES,
+            wedge: w % CHUNK_WEDGES,
+            bin: ((d / self.dr) as usize).min(self.bins - 1) as u32,
+        })
+    }
+
+    /// The shortfall at `spot` (from [`JoinField::locate`]) read off its swept `chunk`.
+    pub fn read(&self, chunk: &WedgeChunk, spot: Spot) -> SweepShortfall {
+        let (a, b) = (
+            chunk.starts[spot.wedge] as usize,
+            chunk.starts[spot.wedge + 1] as usize,
+        );
+        let steps = &chunk.steps[a..b];
+        let i = steps.partition_point(|&(b, _)| b <= spot.bin);
+        let peak = if i == 0 {
+            f64::NEG_INFINITY
+        } else {
+            steps[i - 1].1
+        };
+        SweepShortfall {
+            shortfall_m: peak.max(self.key_shortfall_m).max(0.0),
+            unknown: spot.bin >= chunk.unknown_from[spot.wedge] || self.key_unknown,
+        }
     }
 
     /// Sweep ray `i` into `out`.
@@ -212,13 +277,13 @@ impl JoinSweep {
     ) -> Result<(), G::Error> {
         let geometry = grid.geometry();
         let (bins, dr, join, iap) = (self.bins, self.dr, self.join, self.iap);
-        let phi = self.phi0 + i as f64 * self.dphi;
+        let phi = i as f64 * self.dphi;
         let dir = Vec2::new(phi.cos(), phi.sin());
         out.profile.clear();
         table.start_alt_profile(
             (-dir).bearing(),
             self.arrival_alt_m,
-            self.distance_factor * dr,
+            self.distance_factor * self.distance_scale * dr,
             bins,
             &mut out.profile,
         );
@@ -230,6 +295,19 @@ impl JoinSweep {
             self.settings.clearances.en_route_m(),
             self.settings.clearances.circuit_m(),
         );
+        // Only the part of the ray inside the grid's known box is walked, and one cell past it
+        // each way: every cell outside is unknown, which the first one outside states.
+        let swept = (bins - 1) as f64 * dr;
+        let end = join + dir * swept;
+        let Some((t0, t1)) = grid.known_cells().map_or(Some((0.0, 1.0)), |(lo, hi)| {
+            clip(&geometry.lattice(join), &geometry.lattice(end), lo, hi)
+        }) else {
+            out.unknown[0] = true;
+            return Ok(());
+        };
+        let past = 1e-6;
+        let (t0, t1) = (if t0 > 0.0 { t0 - past } else { 0.0 }, (t1 + past).min(1.0));
+        out.unknown[0] = t0 > 0.0;
         let mut visit = |c: Cell, _t0: f64, _t1: f64| -> Result<(), G::Error> {
             let (a, b) = (
                 geometry.position(c.col as f64, c.row as f64),
@@ -261,102 +339,73 @@ impl JoinSweep {
             }
             Ok(())
         };
-        traverse(grid, join, join + dir * self.reach, &mut visit)
+        traverse(
+            grid,
+            join + dir * (swept * t0),
+            join + dir * (swept * t1),
+            &mut visit,
+        )
     }
 
-    /// Ray `i`, swept unless it is one of the last two.
-    fn cached_ray<G: TerrainGrid>(
-        &mut self,
+    /// Chunk `k` of the field (method §14.11, eq 93): its wedges from their rays, each ray
+    /// swept once. The same for every area that asks, so a chunk may be kept and shared.
+    pub fn sweep_chunk<G: TerrainGrid>(
+        &self,
         grid: &G,
         table: &GlideTable,
-        i: usize,
-    ) -> Result<Ray, G::Error> {
-        if let Some((_, r)) = self.rays.iter().find(|(k, _)| *k == i) {
-            return Ok(r.clone());
-        }
-        let mut r = if self.rays.len() == 2 {
-            self.rays.remove(0).1
-        } else {
-            Ray::default()
+        k: usize,
+    ) -> Result<WedgeChunk, G::Error> {
+        let first = k * CHUNK_WEDGES;
+        let end = (first + CHUNK_WEDGES).min(self.wedges);
+        let mut chunk = WedgeChunk {
+            starts: vec![0],
+            steps: Vec::new(),
+            unknown_from: Vec::new(),
         };
-        self.ray(grid, table, i, &mut r)?;
-        self.rays.push((i, r.clone()));
-        Ok(r)
-    }
-
-    /// Wedge `w` from its two rays (method §14.11, eq 93).
-    fn sweep_wedge<G: TerrainGrid>(
-        &mut self,
-        grid: &G,
-        table: &GlideTable,
-        w: usize,
-    ) -> Result<Wedge, G::Error> {
-        let a = self.cached_ray(grid, table, w)?;
-        let b = self.cached_ray(grid, table, w + 1)?;
-        let mut steps = Vec::new();
-        let mut run = f64::NEG_INFINITY;
-        let mut unknown_from = self.bins as u32;
-        for k in 0..self.bins {
-            let low = match (a.profile[k], b.profile[k]) {
-                (Some(x), Some(y)) => x.min(y),
-                // Beyond the table: no glide from here reaches J, nothing to raise.
-                _ => f64::INFINITY,
-            };
-            let s = a.raw[k].max(b.raw[k]) - low;
-            if s > run {
-                run = s;
-                steps.push((k as u32, s));
-            }
-            if unknown_from == self.bins as u32 && (a.unknown[k] || b.unknown[k]) {
-                unknown_from = k as u32;
-            }
-        }
-        Ok(Wedge {
-            steps,
-            unknown_from,
-        })
-    }
-
-    /// The shortfall of the flat glide from `p` (a point of the swept area) to the join, its
-    /// wedge swept on first use over `grid` with `table`.
-    pub fn at<G: TerrainGrid>(
-        &mut self,
-        grid: &G,
-        table: &GlideTable,
-        p: Vec2,
-    ) -> Result<SweepShortfall, G::Error> {
-        let rel = p - self.join;
-        let n = self.wedges.len();
-        let u = (angle(rel) - self.phi0).rem_euclid(TAU) / self.dphi;
-        let w = if u < n as f64 {
-            u as usize
-        } else if u - n as f64 <= 0.5 * (TAU / self.dphi - n as f64) {
-            n - 1
-        } else {
-            0
-        };
-        if self.wedges[w].is_none() {
-            let wedge = self.sweep_wedge(grid, table, w)?;
-            self.wedges[w] = Some(wedge);
-        }
-        let bin = ((rel.norm() / self.dr) as usize).min(self.bins - 1) as u32;
-        let (peak, unknown) = match &self.wedges[w] {
-            Some(wedge) => {
-                let i = wedge.steps.partition_point(|&(b, _)| b <= bin);
-                let peak = if i == 0 {
-                    f64::NEG_INFINITY
-                } else {
-                    wedge.steps[i - 1].1
+        let (mut a, mut b) = (Ray::default(), Ray::default());
+        self.ray(grid, table, first, &mut a)?;
+        for w in first..end {
+            self.ray(grid, table, w + 1, &mut b)?;
+            let mut run = f64::NEG_INFINITY;
+            let mut unknown_from = self.bins as u32;
+            for k in 0..self.bins {
+                let low = match (a.profile[k], b.profile[k]) {
+                    (Some(x), Some(y)) => x.min(y),
+                    // Beyond the table: no glide from here reaches J, nothing to raise.
+                    _ => f64::INFINITY,
                 };
-                (peak, bin >= wedge.unknown_from)
+                let s = a.raw[k].max(b.raw[k]) - low;
+                if s > run {
+                    run = s;
+                    chunk.steps.push((k as u32, s));
+                }
+                if unknown_from == self.bins as u32 && (a.unknown[k] || b.unknown[k]) {
+                    unknown_from = k as u32;
+                }
             }
-            None => (f64::NEG_INFINITY, false),
-        };
-        Ok(SweepShortfall {
-            shortfall_m: peak.max(self.key_shortfall_m).max(0.0),
-            unknown: unknown || self.key_unknown,
-        })
+            chunk.unknown_from.push(unknown_from);
+            chunk.starts.push(chunk.steps.len() as u32);
+            std::mem::swap(&mut a, &mut b);
+        }
+        chunk.steps.shrink_to_fit();
+        Ok(chunk)
     }
+}
+
+/// Where a [`SweptField`] reads each join's sweep: a field of the area's own, or one a shell
+/// keeps across areas (map tiles).
+pub trait JoinSweeps {
+    /// A failure to read the terrain.
+    type Error;
+
+    /// The shortfall (method §14.11, eq 93) at `p`, a point of the field's plane, for the join
+    /// `join` ([`CircuitTarget::joins`] order) of the field's target `target`.
+    fn shortfall(
+        &mut self,
+        target: usize,
+        join: usize,
+        p: Vec2,
+    ) -> Result<SweepShortfall, Self::Error>;
 }
 
 /// The terrain-aware reachable height at one point of a swept area.
@@ -370,113 +419,52 @@ pub struct SweptHeight {
     pub unknown: bool,
 }
 
-/// The terrain-aware field over one area (method §14.11, eqs 90, 93): each join's sweep built on
-/// first use, the least over the targets as in
+/// The terrain-aware field over one area (method §14.11, eqs 90, 93): the flat value of each
+/// target raised by its join's shortfall from `sweeps`, the least over the targets as in
 /// [`super::terrain::reach_height_over_terrain`].
 #[derive(Debug)]
-pub struct SweptField<'a, G> {
-    grid: &'a G,
+pub struct SweptField<'a, S> {
+    sweeps: S,
     targets: &'a [CircuitTarget],
     table: &'a GlideTable,
     opts: ReachHeightOptions,
     cap_alt_m: f64,
-    settings: TerrainSettings,
-    area: SweepArea,
-    /// By target and join index ([`CircuitTarget::joins`] order).
-    sweeps: Vec<Option<JoinSweep>>,
 }
 
-impl<'a, G> SweptField<'a, G>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
-    /// The field over `area` for `targets`, glides read off `table`, margins `opts`, cap
-    /// `cap_alt_m`, terrain `grid` (usually a [`crate::terrain::PooledGrid`] at the area's
-    /// pixel size) and `settings`.
+impl<'a, S: JoinSweeps> SweptField<'a, S> {
+    /// The field for `targets` (in the plane of `sweeps`' points), glides read off `table`,
+    /// margins `opts`, cap `cap_alt_m`.
     pub fn new(
-        grid: &'a G,
+        sweeps: S,
         targets: &'a [CircuitTarget],
         table: &'a GlideTable,
         opts: ReachHeightOptions,
         cap_alt_m: f64,
-        settings: TerrainSettings,
-        area: SweepArea,
     ) -> Self {
         SweptField {
-            grid,
+            sweeps,
             targets,
             table,
             opts,
             cap_alt_m,
-            settings,
-            area,
-            sweeps: vec![None; targets.len() * 5],
         }
     }
 
-    /// Joins set up so far and the wedges swept over all of them.
-    pub fn sweeps_built(&self) -> (usize, usize) {
-        self.sweeps
-            .iter()
-            .flatten()
-            .fold((0, 0), |(j, w), s| (j + 1, w + s.wedges_swept()))
-    }
-
-    /// The shortfall at `p` on the sweep of `target`'s join `join`, set up on first use.
-    fn shortfall(
-        &mut self,
-        target: usize,
-        join: usize,
-        p: Vec2,
-    ) -> Result<SweepShortfall, G::Error> {
-        let slot = target * 5 + join;
-        let mut sweep = match self.sweeps[slot].take() {
-            Some(s) => s,
-            None => {
-                let t = &self.targets[target];
-                let (position, alt_m) = t.joins()[join];
-                let (direction, leg) = sector_of_join(join);
-                let key_points: Vec<PathPoint> = t
-                    .joins_from(direction, leg)
-                    .into_iter()
-                    .map(|(position, alt_m)| PathPoint { position, alt_m })
-                    .collect();
-                let j = SweepJoin {
-                    join: position,
-                    arrival_alt_m: alt_m + self.opts.arrival_margin_m,
-                    iap: t.iap,
-                    circuit_area_m: t.join_radius_m(),
-                    key_points: &key_points,
-                };
-                JoinSweep::new(
-                    self.grid,
-                    &j,
-                    self.opts.distance_factor,
-                    &self.area,
-                    &self.settings,
-                )?
-            }
-        };
-        let out = sweep.at(self.grid, self.table, p);
-        self.sweeps[slot] = Some(sweep);
-        out
+    /// The sweeps read.
+    pub fn sweeps(&self) -> &S {
+        &self.sweeps
     }
 
     /// The terrain-aware reachable height at `p` (`None`: nothing reachable at or below the
     /// cap), trying target `hint` first (the previous pixel's winner).
-    pub fn at(
-        &mut self,
-        p: Vec2,
-        hint: Option<usize>,
-    ) -> Result<Option<SweptHeight>, ClearanceError<G::Error>> {
+    pub fn at(&mut self, p: Vec2, hint: Option<usize>) -> Result<Option<SweptHeight>, S::Error> {
         let targets = self.targets;
         self.at_in_plane(p, targets, p, hint)
     }
 
     /// [`SweptField::at`] with the flat values and the Table 1 joins taken in another plane:
     /// `local` (the same targets, in the same order) at `p_local`, the point that is `p` in the
-    /// swept area's plane. A tile takes its flat values block by block, each in its own plane
+    /// field's plane. A tile takes its flat values block by block, each in its own plane
     /// (as its flat-earth twin does, so the terrain only ever raises it), and its sweeps in one.
     pub fn at_in_plane(
         &mut self,
@@ -484,7 +472,7 @@ where
         local: &[CircuitTarget],
         p_local: Vec2,
         hint: Option<usize>,
-    ) -> Result<Option<SweptHeight>, ClearanceError<G::Error>> {
+    ) -> Result<Option<SweptHeight>, S::Error> {
         let g_max = self.table.g_max();
         if g_max <= 0.0 {
             return Ok(None);
@@ -510,7 +498,7 @@ where
                 continue;
             }
             let k = t.join_index_for(p_local);
-            let s = self.shortfall(i, k, p).map_err(ClearanceError::Grid)?;
+            let s = self.sweeps.shortfall(i, k, p)?;
             let v = h + s.shortfall_m;
             if v <= bound {
                 bound = v;
@@ -532,19 +520,31 @@ where
     }
 }
 
+/// The parameter interval `[t0, t1] ⊂ [0, 1]` of the segment `a → b` (lattice coordinates)
+/// inside the cells `lo..=hi`, `None` if it misses them (slab clipping).
+fn clip(a: &(f64, f64), b: &(f64, f64), lo: Cell, hi: Cell) -> Option<(f64, f64)> {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q, min, max) in [
+        (a.0, b.0, lo.col as f64, (hi.col + 1) as f64),
+        (a.1, b.1, lo.row as f64, (hi.row + 1) as f64),
+    ] {
+        let d = q - p;
+        if d == 0.0 {
+            if !(min..=max).contains(&p) {
+                return None;
+            }
+            continue;
+        }
+        let (u, v) = ((min - p) / d, (max - p) / d);
+        t0 = t0.max(u.min(v));
+        t1 = t1.min(u.max(v));
+    }
+    (t0 <= t1).then_some((t0, t1))
+}
+
 /// Mathematical angle of `v` (rad, anticlockwise from east).
 fn angle(v: Vec2) -> f64 {
     v.y.atan2(v.x)
-}
-
-/// `a` wrapped to (−π, π].
-fn wrap_pi(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
-    if w > PI {
-        w - TAU
-    } else {
-        w
-    }
 }
 
 #[cfg(test)]
@@ -554,6 +554,8 @@ mod tests {
     use crate::reach::terrain::{reach_height_over_terrain, Clearances};
     use crate::table::glide_table::TableGrid;
     use crate::terrain::{GridGeometry, PooledGrid};
+    use std::collections::hash_map::Entry;
+    use std::collections::HashMap;
     use std::convert::Infallible;
 
     /// Posts of `f` every `step` m (east) × `step · 1.25` m (south), unknown outside `extent`
@@ -583,6 +585,77 @@ mod tests {
             }
             Ok(Some(top))
         }
+        /// One cell more each way than the cells whose posts all lie inside the extent.
+        fn known_cells(&self) -> Option<(Cell, Cell)> {
+            let n = |step: f64| (2.0 * self.extent / step).floor() as i64;
+            Some((
+                Cell { col: -1, row: -1 },
+                Cell {
+                    col: n(self.step),
+                    row: n(1.25 * self.step),
+                },
+            ))
+        }
+    }
+
+    /// The fields of every join in the targets' own plane, chunks swept on first use.
+    struct PlaneSweeps<'a, G> {
+        grid: &'a G,
+        targets: &'a [CircuitTarget],
+        table: &'a GlideTable,
+        opts: ReachHeightOptions,
+        cap_alt_m: f64,
+        settings: TerrainSettings,
+        fields: HashMap<(usize, usize), (JoinField, HashMap<usize, WedgeChunk>)>,
+    }
+
+    impl<G: TerrainGrid> JoinSweeps for PlaneSweeps<'_, G> {
+        type Error = G::Error;
+        fn shortfall(&mut self, t: usize, k: usize, p: Vec2) -> Result<SweepShortfall, G::Error> {
+            let (field, chunks) = match self.fields.entry((t, k)) {
+                Entry::Occupied(e) => e.into_mut(),
+                Entry::Vacant(e) => {
+                    let f = JoinField::new(
+                        self.grid,
+                        &self.targets[t],
+                        k,
+                        self.table,
+                        &self.opts,
+                        self.cap_alt_m,
+                        1.0,
+                        &self.settings,
+                    )?;
+                    e.insert((f, HashMap::new()))
+                }
+            };
+            let Some(s) = field.locate(p) else {
+                return Ok(SweepShortfall::UNREACHED);
+            };
+            let chunk = match chunks.entry(s.chunk) {
+                Entry::Occupied(e) => e.into_mut(),
+                Entry::Vacant(e) => e.insert(field.sweep_chunk(self.grid, self.table, s.chunk)?),
+            };
+            Ok(field.read(chunk, s))
+        }
+    }
+
+    fn plane_field<'a, G: TerrainGrid>(
+        grid: &'a G,
+        targets: &'a [CircuitTarget],
+        table: &'a GlideTable,
+        settings: TerrainSettings,
+    ) -> SweptField<'a, PlaneSweeps<'a, G>> {
+        let opts = ReachHeightOptions::default();
+        let sweeps = PlaneSweeps {
+            grid,
+            targets,
+            table,
+            opts,
+            cap_alt_m: 5000.0,
+            settings,
+            fields: HashMap::new(),
+        };
+        SweptField::new(sweeps, targets, table, opts, 5000.0)
     }
 
     /// Ridges up to 950 m, slope at most 600·(1/2700 + 1/1900) < 0.54.
@@ -627,22 +700,22 @@ mod tests {
             extent: 20_000.0,
             f: ridges,
         };
-        let area = SweepArea {
-            min: Vec2::new(-12_000.0, -9_000.0),
-            max: Vec2::new(13_000.0, 14_000.0),
-        };
+        let (min, max) = (
+            Vec2::new(-12_000.0, -9_000.0),
+            Vec2::new(13_000.0, 14_000.0),
+        );
         let pooled =
             PooledGrid::new(&fine, 3, 2, Vec2::new(-40e3, -40e3), Vec2::new(40e3, 40e3)).unwrap();
-        let mut swept = SweptField::new(&fine, &targets, &table, opts, 5000.0, settings, area);
-        let mut coarse = SweptField::new(&pooled, &targets, &table, opts, 5000.0, settings, area);
+        let mut swept = plane_field(&fine, &targets, &table, settings);
+        let mut coarse = plane_field(&pooled, &targets, &table, settings);
         let diagonal = 90f64.hypot(112.5);
         let above_m = 0.54 * 2.0 * diagonal + 45.0 / 30.0 + 1.0;
         let (mut limited, mut unknown, mut n) = (0, 0, 0);
         for i in 0..31 {
             for k in 0..29 {
                 let p = Vec2::new(
-                    area.min.x + (area.max.x - area.min.x) * i as f64 / 30.0,
-                    area.min.y + (area.max.y - area.min.y) * k as f64 / 28.0,
+                    min.x + (max.x - min.x) * i as f64 / 30.0,
+                    min.y + (max.y - min.y) * k as f64 / 28.0,
                 );
                 let (walk, t) =
                     reach_height_over_terrain(p, &targets, &table, &opts, 5000.0, &fine, &settings)
@@ -667,41 +740,59 @@ mod tests {
         }
         assert!(limited > n / 5, "{limited} of {n} raised");
         assert!(unknown > 10, "{unknown} of {n} over unknown terrain");
-        let (joins, wedges) = swept.sweeps_built();
-        assert!(joins <= 15 && wedges > 0, "{joins} joins, {wedges} wedges");
+        let fields = &swept.sweeps().fields;
+        let chunks: usize = fields.values().map(|(_, c)| c.len()).sum();
+        assert!(
+            fields.len() <= 15 && chunks > 0,
+            "{} joins, {chunks} chunks",
+            fields.len()
+        );
     }
 
-    /// The gap between neighbouring rays stays under a cell at the far edge, and a point in the
-    /// window finds its own wedge.
+    /// The gap between neighbouring rays stays under a cell at the far end, the far end is the
+    /// glide from the cap (with its margin and the distance scale), a point finds its own wedge
+    /// and bin, and a point beyond the reach is never reached.
     #[test]
-    fn rays_are_a_cell_apart_at_the_far_edge() {
+    fn rays_are_a_cell_apart_at_the_far_end() {
         let flat = Field {
             step: 100.0,
             extent: 50_000.0,
             f: |_| 0.0,
         };
-        let area = SweepArea {
-            min: Vec2::new(10_000.0, -5_000.0),
-            max: Vec2::new(20_000.0, 5_000.0),
-        };
-        let j = SweepJoin {
-            join: Vec2::ZERO,
-            arrival_alt_m: 100.0,
-            iap: Vec2::ZERO,
-            circuit_area_m: 0.0,
-            key_points: &[],
-        };
-        let mut s = JoinSweep::new(&flat, &j, 1.0, &area, &TerrainSettings::default()).unwrap();
-        let reach = Vec2::new(20_000.0, 5_000.0).norm() + 2.0 * 100f64.hypot(125.0);
-        assert!(reach * s.dphi < 100.0, "{}", reach * s.dphi);
-        // The window is the area's angle from the join, ±atan(5/10) at the near side.
-        assert!((s.wedges.len() as f64 * s.dphi - 2.0 * 0.5f64.atan()).abs() < 1e-5);
-        // Flat ground at 0 m: the glide arrives at 100 m, 50 m short of its 150 m clearance.
-        let near = s.at(&flat, &table(), Vec2::new(10_000.0, 0.0)).unwrap();
-        assert_eq!(s.wedges_swept(), 1);
+        let circuit = Circuit::at_bank(46.115, 13.3731, 1.0, 45f64.to_radians()).unwrap();
+        let target = CircuitTarget::new(0, Vec2::ZERO, 0.0, 0.0, &circuit);
+        // Calm air, glide ratio 10: from a 1000 m cap the final join at 152.4 m is reached from
+        // 8476 m; the rays run 5 % farther, over a distance scale of 0.99, plus two diagonals.
+        let table = GlideTable::from_integrand(TableGrid::standard(), |_, _| Some(10.0)).unwrap();
+        let opts = ReachHeightOptions::default();
+        let f = JoinField::new(
+            &flat,
+            &target,
+            0,
+            &table,
+            &opts,
+            1000.0,
+            0.99,
+            &TerrainSettings::default(),
+        )
+        .unwrap();
+        let (join, join_alt_m) = target.joins()[0];
+        let reach = (1000.0 - join_alt_m) * 10.0 * 1.05 / 0.99 + 2.0 * 100f64.hypot(125.0);
         assert!(
-            (near.shortfall_m - 50.0).abs() < 1e-9 && !near.unknown,
-            "{near:?}"
+            (f.reach - reach).abs() < 1e-6,
+            "{} against {reach}",
+            f.reach
         );
+        assert!(f.reach * f.dphi < 100.0, "{}", f.reach * f.dphi);
+        assert!((f.wedges as f64 * f.dphi - TAU).abs() < 1e-9);
+        // Flat ground at 0 m: the glide arrives at the join's 152.4 m, at its circuit height;
+        // from 3 km out the en-route clearance of 150 m is kept.
+        let p = join + Vec2::new(3000.0, 10.0);
+        let spot = f.locate(p).unwrap();
+        assert_eq!(spot.bin, (3000f64.hypot(10.0) / 50.0) as u32);
+        let chunk = f.sweep_chunk(&flat, &table, spot.chunk).unwrap();
+        let s = f.read(&chunk, spot);
+        assert!(s.shortfall_m == 0.0 && !s.unknown, "{s:?}");
+        assert!(f.locate(join + Vec2::new(reach + 1.0, 0.0)).is_none());
     }
 }

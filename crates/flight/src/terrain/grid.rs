@@ -132,6 +132,13 @@ pub trait TerrainGrid {
         Ok(Some(top))
     }
 
+    /// The first and last cell (inclusive, lowest lattice indices first) of a box outside which
+    /// every cell is unknown, if the grid has such a box: a sweep stops its rays where they
+    /// leave it. `None` (the default): any cell may be known.
+    fn known_cells(&self) -> Option<(Cell, Cell)> {
+        None
+    }
+
     /// The cell size of the data behind `cell` (m): the lattice's own unless the grid resamples a
     /// coarser source (a mosaic that paints a coarse DEM onto a fine lattice), in which case the
     /// coarse source's, because that is the resolution at which peaks were seen.

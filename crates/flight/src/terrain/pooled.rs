@@ -111,6 +111,22 @@ impl<G: TerrainGrid> TerrainGrid for PooledGrid<'_, G> {
         Ok(top)
     }
 
+    /// The pooled cells that hold a cell of the fine grid's box: every other block lies wholly
+    /// outside it, so it is unknown.
+    fn known_cells(&self) -> Option<(Cell, Cell)> {
+        let (a, b) = self.fine.known_cells()?;
+        Some((
+            Cell {
+                col: a.col.div_euclid(self.cols),
+                row: a.row.div_euclid(self.rows),
+            },
+            Cell {
+                col: (b.col + 1).div_euclid(self.cols),
+                row: (b.row + 1).div_euclid(self.rows),
+            },
+        ))
+    }
+
     /// The coarsest source cell at the block's corners (a mosaic changes source between them), and
     /// at least the pooled cell itself is not claimed finer than the fine grid's.
     fn source_cell_m(&self, cell: Cell) -> f64 {
