@@ -1004,8 +1004,14 @@ fn terrain_tiles_from_warm_sweeps_are_the_cold_ones_and_the_cache_keeps_its_budg
     use reachmap::tiles::field::sweep_cache::SweepCache;
     let sites = cumberland_sites();
     let aircraft = reachmap::aircraft::resolve("c182").unwrap();
-    let map =
-        ReachMap::for_aircraft(&sites, &aircraft, reachmap::flight::Wind::Calm, 3000.0).unwrap();
+    let map = ReachMap::for_aircraft(
+        &sites,
+        &aircraft,
+        reachmap::flight::Wind::Calm,
+        &Default::default(),
+        3000.0,
+    )
+    .unwrap();
     let dem = DemCache::open(
         std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
         16 << 20,

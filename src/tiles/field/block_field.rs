@@ -23,6 +23,7 @@
 
 use crate::flight::manoeuvre::circuit::{CircuitDirection, JoinLeg};
 use crate::flight::reach::height::{ReachHeight, ReachHeightOptions, Table1Axes};
+use crate::flight::reach::terrain_sweep::SweepShortfall;
 use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::inverse::{Arrival, TableInverse};
 use crate::flight::Vec2;
@@ -66,6 +67,8 @@ struct Best {
     sector: usize,
     direction: CircuitDirection,
     leg: JoinLeg,
+    /// What the terrain raised it by (nothing on the flat field).
+    raised: SweepShortfall,
 }
 
 /// The field's search state for one area, reused block after block.
@@ -198,24 +201,34 @@ impl<'a> BlockField<'a> {
     }
 
     /// The reachable height at `p` (block-plane metres) and the rank of its target, trying rank
-    /// `hint` first; `None` if nothing is reachable at or below the cap.
+    /// `hint` first; `None` if nothing is reachable at or below the cap. Each target's value is
+    /// raised by `raise(target, join)` (the target's index in the inputs, its join in
+    /// `CircuitTarget::from_joins` order): nothing for the flat field, the terrain shortfall for
+    /// the terrain-aware one (method §14.11, eq 90), which is then the least over the targets of
+    /// flat value plus shortfall. The bounds still hold (a raise is never negative), so the same
+    /// targets are skipped.
     #[inline]
-    pub fn at(&self, p: Vec2, hint: Option<usize>) -> Option<(usize, ReachHeight)> {
+    pub fn at_raised<E>(
+        &self,
+        p: Vec2,
+        hint: Option<usize>,
+        raise: &mut impl FnMut(usize, usize) -> Result<SweepShortfall, E>,
+    ) -> Result<Option<(usize, ReachHeight, SweepShortfall)>, E> {
         let mut best: Option<Best> = None;
         let mut bound = self.inputs.cap_alt_m;
         if let Some(h) = hint.filter(|&h| h < self.ranked.len()) {
-            self.consider(h, p, &mut best, &mut bound);
+            self.consider(h, p, &mut best, &mut bound, raise)?;
         }
         for (rank, t) in self.ranked.iter().enumerate() {
             if t.floor_m > bound {
                 break;
             }
             if Some(rank) != hint {
-                self.consider(rank, p, &mut best, &mut bound);
+                self.consider(rank, p, &mut best, &mut bound, raise)?;
             }
         }
         // The answer is assembled once, from the winner's rank and sector (not copied around).
-        best.map(|b| {
+        Ok(best.map(|b| {
             let t = &self.ranked[b.rank];
             (
                 b.rank,
@@ -227,13 +240,21 @@ impl<'a> BlockField<'a> {
                     join: t.joins[b.sector],
                     join_alt_m: self.area[t.area].join_alt_m[b.sector],
                 },
+                b.raised,
             )
-        })
+        }))
     }
 
-    /// Evaluate the target at `rank` at `p`; if it needs no more than `bound`, it becomes `best`
-    /// and its altitude the new `bound`.
-    fn consider(&self, rank: usize, p: Vec2, best: &mut Option<Best>, bound: &mut f64) {
+    /// Evaluate the target at `rank` at `p`, raised by `raise`; if it needs no more than
+    /// `bound`, it becomes `best` and its altitude the new `bound`.
+    fn consider<E>(
+        &self,
+        rank: usize,
+        p: Vec2,
+        best: &mut Option<Best>,
+        bound: &mut f64,
+        raise: &mut impl FnMut(usize, usize) -> Result<SweepShortfall, E>,
+    ) -> Result<(), E> {
         let opts: &ReachHeightOptions = &self.inputs.options;
         let t = &self.ranked[rank];
         let a = &self.area[t.area];
@@ -244,14 +265,21 @@ impl<'a> BlockField<'a> {
         let room = (*bound - arrival.alt_m) * t.slope_per_factor;
         let q = to_join.x * to_join.x + to_join.y * to_join.y;
         if room < 0.0 || q > room * room {
-            return;
+            return Ok(());
         }
         let d = opts.distance_factor * q.sqrt();
         let Some(mut h) = self.inverse.start_alt_m(to_join, d, arrival) else {
-            return;
+            return Ok(());
         };
         if opts.turn_allowance_rad > 0.0 {
             h += opts.turn_allowance_rad * self.inputs.table.turn_loss_m_per_rad(h);
+        }
+        if h > *bound {
+            return Ok(());
+        }
+        let raised = raise(t.area, sector)?;
+        if raised.shortfall_m > 0.0 {
+            h += raised.shortfall_m;
         }
         if h <= *bound {
             *bound = h;
@@ -260,8 +288,10 @@ impl<'a> BlockField<'a> {
                 sector,
                 direction,
                 leg,
+                raised,
             });
         }
+        Ok(())
     }
 }
 

@@ -22,7 +22,6 @@ use crate::flight::numeric::stop::{Stop, Stopped};
 use crate::flight::reach::bounds::join_offset_bound_m;
 use crate::flight::reach::height::{reach_height, ReachHeight, ReachHeightOptions};
 use crate::flight::reach::terrain::{reach_height_over_terrain, TerrainHeight, TerrainSettings};
-use crate::flight::reach::terrain_sweep::SweptField;
 use crate::flight::reach::CIRCUIT_SIGMA_HEIGHT_M;
 use crate::flight::table::fingerprint::{TableFingerprint, TableMismatch};
 use crate::flight::table::glide_table::{EnvelopeError, GlideTable, TableGrid};
@@ -35,7 +34,7 @@ use crate::situation::{glide_policy_name, Model};
 use crate::terrain::{DemCache, DemGrid, TerrainError};
 
 use super::inputs::{FieldInputs, GeoTarget};
-use super::sample::{block_frame, sample, sample_tile, tile_axes, FieldGrid, BLOCK_PX};
+use super::sample::{sample, sample_raised, sample_tile, tile_axes, FieldGrid, BLOCK_PX};
 use super::sweep_cache::{SweepCache, TileSweepInputs, TileSweeps};
 use crate::tiles::grid::raster_grid::RasterGrid;
 use crate::tiles::grid::tilejson::{median_point, TileSpeeds};
@@ -427,11 +426,11 @@ impl ReachMap {
         Ok(out)
     }
 
-    /// The terrain-aware field over an XYZ tile (method §14.11, eqs 90, 93, 95): the flat value of
-    /// each pixel as the flat tile takes it (block by block) raised by the shortfall read off the
-    /// field of its join, over `dem` max-pooled by whole DEM cells to about a pixel, the fields
-    /// and their swept chunks kept in `sweeps` for later tiles; asking `stop` before each row of
-    /// blocks. With it, per pixel, whether its glide crossed unknown terrain (outside the DEM,
+    /// The terrain-aware field over an XYZ tile (method §14.11, eqs 90, 93, 95): the flat tile's
+    /// own search ([`sample_raised`]), each target's value raised by the shortfall read off the
+    /// field of its join in the tile's plane, over `dem` max-pooled by whole DEM cells to about a
+    /// pixel, the fields and their swept chunks kept in `sweeps` for later tiles; asking `stop`
+    /// before each row of blocks. With it, per pixel, whether its glide crossed unknown terrain (outside the DEM,
     /// nodata: not checked there). Blocking: reads the DEM.
     pub fn tile_over_terrain(
         &self,
@@ -450,7 +449,6 @@ impl ReachMap {
             0.5 * (b.west_deg + b.east_deg),
         ));
         let fine = DemGrid::new(dem, &frame)?;
-        let local: Vec<_> = geo.iter().map(|t| t.in_frame(&frame)).collect();
         let n = size as usize;
         let (lons, lats) = tile_axes(tile, size);
         let o = frame.origin();
@@ -482,51 +480,18 @@ impl ReachMap {
             pool: (pool(pixel.x, g.col_step_m()), pool(pixel.y, g.row_step_m())),
             block_radius_m: pixel.norm() * BLOCK_PX as f64,
         };
-        let mut field = SweptField::new(
-            TileSweeps::new(inputs),
-            &local,
-            &self.table,
-            self.options,
-            self.cap_alt_m,
-        );
-        let mut cells = vec![None; n * n];
-        let mut unknown = vec![false; n * n];
-        let mut hint = None;
-        // The flat values block by block in the planes the flat tile uses (so the terrain only
-        // raises it), the sweeps in the tile's plane; rows checked against `stop` per block row.
-        for by in (0..n).step_by(BLOCK_PX as usize) {
-            stop.check()?;
-            for bx in (0..n).step_by(BLOCK_PX as usize) {
-                let (ex, ey, block) = block_frame(&lons, &lats, bx, by);
-                let in_block: Vec<_> = geo.iter().map(|t| t.in_frame(&block)).collect();
-                for r in by..ey {
-                    for c in bx..ex {
-                        let at = LatLon::new(lats[r], lons[c]);
-                        let found = field.at_in_plane(
-                            Vec2::new(xs[c], ys[r]),
-                            &in_block,
-                            block.to_local(at),
-                            hint,
-                        )?;
-                        hint = found.map(|s| s.height.target_index);
-                        if let Some(s) = found {
-                            cells[r * n + c] = Some(s.height);
-                            unknown[r * n + c] = s.unknown;
-                        }
-                    }
-                }
-            }
-        }
-        drop(field);
+        let mut joins = TileSweeps::new(inputs);
+        let mut raise = |t: usize, k: usize, col: usize, row: usize| {
+            joins
+                .shortfall(t, k, Vec2::new(xs[col], ys[row]))
+                .map_err(TerrainFieldError::from)
+        };
+        let sampled = sample_raised(&lons, &lats, &self.inputs(&geo), &mut raise, &mut || {
+            stop.check().map_err(TerrainFieldError::from)
+        });
+        drop(joins);
         sweeps.trim();
-        Ok((
-            FieldGrid {
-                width: size,
-                height: size,
-                cells,
-            },
-            unknown,
-        ))
+        sampled
     }
 
     /// The reachable height at `p` and the landing that achieves it (`None`: nothing reachable

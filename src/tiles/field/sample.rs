@@ -6,6 +6,7 @@
 //! (`geodesy` docs).
 
 use crate::flight::reach::height::ReachHeight;
+use crate::flight::reach::terrain_sweep::SweepShortfall;
 use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
@@ -62,13 +63,37 @@ pub fn sample(
     rows_lat_deg: &[f64],
     inputs: &FieldInputs<'_>,
 ) -> Result<FieldGrid, TableMismatch> {
+    let mut flat = |_: usize, _: usize, _: usize, _: usize| Ok(SweepShortfall::NONE);
+    let (grid, _) = sample_raised(
+        columns_lon_deg,
+        rows_lat_deg,
+        inputs,
+        &mut flat,
+        &mut || Ok(()),
+    )?;
+    Ok(grid)
+}
+
+/// [`sample`] with each target's value raised by `raise(target, join, col, row)` at pixel
+/// (`col`, `row`) ([`BlockField::at_raised`]: the terrain-aware field), `before_row` asked
+/// before each row of blocks (a deadline); with it, per pixel, whether the winner's raise met
+/// unknown terrain.
+pub fn sample_raised<E: From<TableMismatch>>(
+    columns_lon_deg: &[f64],
+    rows_lat_deg: &[f64],
+    inputs: &FieldInputs<'_>,
+    raise: &mut impl FnMut(usize, usize, usize, usize) -> Result<SweepShortfall, E>,
+    before_row: &mut impl FnMut() -> Result<(), E>,
+) -> Result<(FieldGrid, Vec<bool>), E> {
     let (width, height) = (columns_lon_deg.len(), rows_lat_deg.len());
     let mut cells = vec![None; width * height];
+    let mut unknown = vec![false; width * height];
     let mut field = BlockField::new(inputs)?;
     let block = BLOCK_PX as usize;
     let (mut xs, mut ys) = (Vec::with_capacity(block), Vec::with_capacity(block));
     let mut winner: Option<usize> = None;
     for by in (0..height).step_by(block) {
+        before_row()?;
         for bx in (0..width).step_by(block) {
             let (ex, ey, frame) = block_frame(columns_lon_deg, rows_lat_deg, bx, by);
             let centre = frame.origin();
@@ -95,9 +120,12 @@ pub fn sample(
                 let row = by + r;
                 for i in 0..xs.len() {
                     let c = if r % 2 == 0 { i } else { xs.len() - 1 - i };
-                    hint = match field.at(Vec2::new(xs[c], y), hint) {
-                        Some((rank, cell)) => {
-                            cells[row * width + bx + c] = Some(cell);
+                    let col = bx + c;
+                    let mut at = |t: usize, j: usize| raise(t, j, col, row);
+                    hint = match field.at_raised(Vec2::new(xs[c], y), hint, &mut at)? {
+                        Some((rank, cell, raised)) => {
+                            cells[row * width + col] = Some(cell);
+                            unknown[row * width + col] = raised.unknown;
                             Some(rank)
                         }
                         None => None,
@@ -107,11 +135,14 @@ pub fn sample(
             winner = hint.map(|h| field.area_of(h));
         }
     }
-    Ok(FieldGrid {
-        width: width as u32,
-        height: height as u32,
-        cells,
-    })
+    Ok((
+        FieldGrid {
+            width: width as u32,
+            height: height as u32,
+            cells,
+        },
+        unknown,
+    ))
 }
 
 /// Sample the field over XYZ tile `tile` at `size` pixels (256, or 512 for `@2x`); an error if

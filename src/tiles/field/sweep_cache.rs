@@ -15,9 +15,9 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use crate::flight::reach::height::ReachHeightOptions;
 use crate::flight::reach::terrain::TerrainSettings;
-use crate::flight::reach::terrain_sweep::{JoinField, JoinSweeps, SweepShortfall, WedgeChunk};
+use crate::flight::reach::terrain_sweep::{JoinField, SweepShortfall, WedgeChunk};
 use crate::flight::table::glide_table::GlideTable;
-use crate::flight::terrain::{Cell, GridGeometry, PooledGrid, TerrainGrid};
+use crate::flight::terrain::PooledGrid;
 use crate::flight::Vec2;
 use crate::geodesy::{LatLon, LocalFrame};
 use crate::terrain::{DemCache, DemGrid, TerrainError};
@@ -222,7 +222,7 @@ pub struct TileSweepInputs<'a> {
     pub block_radius_m: f64,
 }
 
-/// The join fields of one tile, from the cache ([`JoinSweeps`] for the tile's field).
+/// The join fields of one tile, from the cache.
 #[derive(Debug)]
 pub struct TileSweeps<'a> {
     inputs: TileSweepInputs<'a>,
@@ -280,7 +280,8 @@ impl<'a> TileSweeps<'a> {
         };
         let shared = i.cache.field(key, || {
             let fine = DemGrid::new(i.dem, &frame)?;
-            let grid = field_grid(&fine, i.dem, i.pool)?;
+            let join = local.joins()[k].0;
+            let grid = field_grid(&fine, i.dem, i.pool, (join, join))?;
             let field = JoinField::new(
                 &grid,
                 &local,
@@ -313,7 +314,12 @@ impl<'a> TileSweeps<'a> {
             return Ok(c);
         }
         let fine = DemGrid::new(self.inputs.dem, &shared.frame)?;
-        let grid = field_grid(&fine, self.inputs.dem, shared.pool)?;
+        let grid = field_grid(
+            &fine,
+            self.inputs.dem,
+            shared.pool,
+            shared.field.chunk_box(k),
+        )?;
         let swept = shared.field.sweep_chunk(&grid, self.inputs.table, k)?;
         let bytes = swept.heap_bytes();
         let mut stored = false;
@@ -329,67 +335,30 @@ impl<'a> TileSweeps<'a> {
     }
 }
 
-/// A field's grid: the DEM's cells, or blocks of them max-pooled.
-enum FieldGrid<'g, 'd> {
-    Fine(&'g DemGrid<'d>),
-    Pooled(PooledGrid<'g, DemGrid<'d>>),
-}
-
-impl TerrainGrid for FieldGrid<'_, '_> {
-    type Error = TerrainError;
-
-    fn geometry(&self) -> GridGeometry {
-        match self {
-            FieldGrid::Fine(g) => g.geometry(),
-            FieldGrid::Pooled(g) => g.geometry(),
-        }
-    }
-
-    fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, TerrainError> {
-        match self {
-            FieldGrid::Fine(g) => g.cell_top_m(cell),
-            FieldGrid::Pooled(g) => g.cell_top_m(cell),
-        }
-    }
-
-    fn known_cells(&self) -> Option<(Cell, Cell)> {
-        match self {
-            FieldGrid::Fine(g) => g.known_cells(),
-            FieldGrid::Pooled(g) => g.known_cells(),
-        }
-    }
-
-    fn source_cell_m(&self, cell: Cell) -> f64 {
-        match self {
-            FieldGrid::Fine(g) => g.source_cell_m(cell),
-            FieldGrid::Pooled(g) => g.source_cell_m(cell),
-        }
-    }
-}
-
-/// `fine` as is, or max-pooled by `pool` cells (its memo window empty: a field reads each
-/// pooled cell about once per ray).
+/// `fine` max-pooled by `pool` cells (1 × 1: the cells themselves), remembering the pooled tops
+/// over the box `lo`..`hi`.
 fn field_grid<'g, 'd>(
     fine: &'g DemGrid<'d>,
     dem: &DemCache,
     pool: (i64, i64),
-) -> Result<FieldGrid<'g, 'd>, TerrainError> {
-    if pool == (1, 1) {
-        return Ok(FieldGrid::Fine(fine));
-    }
-    let o = fine.geometry().position(0.0, 0.0);
-    PooledGrid::new(fine, pool.0, pool.1, o, o)
-        .map(FieldGrid::Pooled)
-        .map_err(|e| TerrainError::Gdal {
-            path: dem.path().to_string(),
-            message: format!("pooled lattice: {e}"),
-        })
+    (lo, hi): (Vec2, Vec2),
+) -> Result<PooledGrid<'g, DemGrid<'d>>, TerrainError> {
+    PooledGrid::new(fine, pool.0, pool.1, lo, hi).map_err(|e| TerrainError::Gdal {
+        path: dem.path().to_string(),
+        message: format!("pooled lattice: {e}"),
+    })
 }
 
-impl JoinSweeps for TileSweeps<'_> {
-    type Error = TerrainError;
-
-    fn shortfall(&mut self, t: usize, k: usize, p: Vec2) -> Result<SweepShortfall, TerrainError> {
+impl TileSweeps<'_> {
+    /// The shortfall (method §14.11, eq 93) at `p`, a point of the tile's plane, for join `k`
+    /// ([`GeoTarget::joins`] order) of candidate `t`: its field fetched or made on first use,
+    /// the chunk swept if no tile has yet.
+    pub fn shortfall(
+        &mut self,
+        t: usize,
+        k: usize,
+        p: Vec2,
+    ) -> Result<SweepShortfall, TerrainError> {
         let i = t * 5 + k;
         if self.slots[i].is_none() {
             self.slots[i] = Some(self.slot(t, k)?);

@@ -17,16 +17,14 @@
 //! cell of the path plus Δr of glide.
 //!
 //! The rays do not depend on the area asked for, so a field is built in chunks of
-//! [`CHUNK_WEDGES`] wedges as areas first need them and can serve every later area
-//! ([`JoinSweeps`]: a shell keeps them across map tiles); distances in the join's plane are
-//! scaled so that the field holds for any other plane a caller measures its glides in (method
-//! §14.11, eq 95).
+//! [`CHUNK_WEDGES`] wedges as areas first need them and can serve every later area (a shell
+//! keeps them across map tiles and takes, per target, its flat value plus the shortfall of its
+//! join); distances in the join's plane are scaled so that the field holds for any other plane
+//! a caller measures its glides in (method §14.11, eq 95).
 
 use std::f64::consts::TAU;
 
-use super::height::{
-    required_alt_for, sector_of_join, CircuitTarget, ReachHeight, ReachHeightOptions,
-};
+use super::height::{sector_of_join, CircuitTarget, ReachHeightOptions};
 use super::terrain::TerrainSettings;
 use crate::table::glide_table::GlideTable;
 use crate::terrain::clearance::traverse;
@@ -97,11 +95,10 @@ impl WedgeChunk {
     }
 }
 
-/// One ray: the flat glide's altitude by bin (`None` beyond the table), the largest clearance
-/// plus top of the cells whose nearest point to J falls in each bin, and whether one was unknown.
+/// One ray: the largest clearance plus top of the cells whose nearest point to J falls in each
+/// bin, and whether one was unknown.
 #[derive(Debug, Clone, Default)]
 struct Ray {
-    profile: Vec<Option<f64>>,
     raw: Vec<f64>,
     unknown: Vec<bool>,
 }
@@ -117,6 +114,12 @@ pub struct SweepShortfall {
 }
 
 impl SweepShortfall {
+    /// Nothing to raise: the flat field.
+    pub const NONE: SweepShortfall = SweepShortfall {
+        shortfall_m: 0.0,
+        unknown: false,
+    };
+
     /// Beyond a field's reach ([`JoinField::locate`] is `None`): no glide from there reaches the
     /// join under the cap.
     pub const UNREACHED: SweepShortfall = SweepShortfall {
@@ -132,7 +135,8 @@ fn top_of<G: TerrainGrid>(
     settings: &TerrainSettings,
 ) -> Result<Option<f64>, G::Error> {
     let q = settings.quality;
-    let allowance = if grid.source_cell_m(c) > q.coarse_cell_m {
+    // The source cell is looked up only when an allowance would be added.
+    let allowance = if q.coarse_allowance_m != 0.0 && grid.source_cell_m(c) > q.coarse_cell_m {
         q.coarse_allowance_m
     } else {
         0.0
@@ -232,6 +236,27 @@ impl JoinField {
         self.wedges.div_ceil(CHUNK_WEDGES)
     }
 
+    /// The box (south-west, north-east corners) the rays of chunk `k` run in: where a grid
+    /// that remembers what it read ([`crate::terrain::PooledGrid`]) should remember, since the
+    /// chunk's rays cross the cells near the join many times.
+    pub fn chunk_box(&self, k: usize) -> (Vec2, Vec2) {
+        let first = k * CHUNK_WEDGES;
+        let end = (first + CHUNK_WEDGES).min(self.wedges);
+        let (a, b) = (first as f64 * self.dphi, end as f64 * self.dphi);
+        let swept = (self.bins - 1) as f64 * self.dr;
+        // The ends of the arc and every axis direction between them.
+        let quarter = std::f64::consts::FRAC_PI_2;
+        let axes = ((a / quarter).ceil() as usize..=(b / quarter).floor() as usize)
+            .map(|q| q as f64 * quarter);
+        let (mut lo, mut hi) = (self.join, self.join);
+        for phi in [a, b].into_iter().chain(axes) {
+            let p = self.join + Vec2::new(phi.cos(), phi.sin()) * swept;
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        (lo, hi)
+    }
+
     /// Where `p` falls, `None` beyond the rays' reach.
     pub fn locate(&self, p: Vec2) -> Option<Spot> {
         let rel = p - self.join;
@@ -268,25 +293,11 @@ impl JoinField {
     }
 
     /// Sweep ray `i` into `out`.
-    fn ray<G: TerrainGrid>(
-        &self,
-        grid: &G,
-        table: &GlideTable,
-        i: usize,
-        out: &mut Ray,
-    ) -> Result<(), G::Error> {
+    fn ray<G: TerrainGrid>(&self, grid: &G, i: usize, out: &mut Ray) -> Result<(), G::Error> {
         let geometry = grid.geometry();
         let (bins, dr, join, iap) = (self.bins, self.dr, self.join, self.iap);
         let phi = i as f64 * self.dphi;
         let dir = Vec2::new(phi.cos(), phi.sin());
-        out.profile.clear();
-        table.start_alt_profile(
-            (-dir).bearing(),
-            self.arrival_alt_m,
-            self.distance_factor * self.distance_scale * dr,
-            bins,
-            &mut out.profile,
-        );
         out.raw.clear();
         out.raw.resize(bins, f64::NEG_INFINITY);
         out.unknown.clear();
@@ -362,18 +373,46 @@ impl JoinField {
             steps: Vec::new(),
             unknown_from: Vec::new(),
         };
+        // The flat glide's altitude by bin at the table's bearing nodes around the chunk's
+        // tracks (toward J: the bearing falls as the ray's angle rises). Between two nodes the
+        // table is linear in bearing, so a glide on any track between them needs at least the
+        // lower of the two nodes' altitudes (+∞ where neither covers the distance).
+        let nb = table.grid().n_bearings;
+        let step = TAU / nb as f64;
+        let phi = first as f64 * self.dphi;
+        let first_track = Vec2::new(-phi.cos(), -phi.sin()).bearing();
+        // Ray i's track, unwrapped from the chunk's first (it may go below zero).
+        let track = |i: usize| first_track - (i - first) as f64 * self.dphi;
+        let (n0, n1) = ((track(end) / step).floor(), (first_track / step).ceil());
+        let mut nodes = Vec::with_capacity((n1 - n0) as usize + 1);
+        let mut profile = Vec::with_capacity(self.bins);
+        for n in n0 as i64..=n1 as i64 {
+            profile.clear();
+            table.start_alt_profile(
+                n as f64 * step,
+                self.arrival_alt_m,
+                self.distance_factor * self.distance_scale * self.dr,
+                self.bins,
+                &mut profile,
+            );
+            nodes.push(
+                profile
+                    .iter()
+                    .map(|h| h.unwrap_or(f64::INFINITY))
+                    .collect::<Vec<f64>>(),
+            );
+        }
         let (mut a, mut b) = (Ray::default(), Ray::default());
-        self.ray(grid, table, first, &mut a)?;
+        self.ray(grid, first, &mut a)?;
         for w in first..end {
-            self.ray(grid, table, w + 1, &mut b)?;
+            self.ray(grid, w + 1, &mut b)?;
+            let lo = ((track(w + 1) / step).floor() - n0) as usize;
+            let hi = ((track(w) / step).ceil() - n0) as usize;
+            let around = &nodes[lo..=hi.min(nodes.len() - 1)];
             let mut run = f64::NEG_INFINITY;
             let mut unknown_from = self.bins as u32;
             for k in 0..self.bins {
-                let low = match (a.profile[k], b.profile[k]) {
-                    (Some(x), Some(y)) => x.min(y),
-                    // Beyond the table: no glide from here reaches J, nothing to raise.
-                    _ => f64::INFINITY,
-                };
+                let low = around.iter().map(|n| n[k]).fold(f64::INFINITY, f64::min);
                 let s = a.raw[k].max(b.raw[k]) - low;
                 if s > run {
                     run = s;
@@ -389,134 +428,6 @@ impl JoinField {
         }
         chunk.steps.shrink_to_fit();
         Ok(chunk)
-    }
-}
-
-/// Where a [`SweptField`] reads each join's sweep: a field of the area's own, or one a shell
-/// keeps across areas (map tiles).
-pub trait JoinSweeps {
-    /// A failure to read the terrain.
-    type Error;
-
-    /// The shortfall (method §14.11, eq 93) at `p`, a point of the field's plane, for the join
-    /// `join` ([`CircuitTarget::joins`] order) of the field's target `target`.
-    fn shortfall(
-        &mut self,
-        target: usize,
-        join: usize,
-        p: Vec2,
-    ) -> Result<SweepShortfall, Self::Error>;
-}
-
-/// The terrain-aware reachable height at one point of a swept area.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SweptHeight {
-    /// The height and the landing that achieves it.
-    pub height: ReachHeight,
-    /// The terrain raised it above the flat value.
-    pub limited: bool,
-    /// Part of the terrain under its glide was unknown (not checked there).
-    pub unknown: bool,
-}
-
-/// The terrain-aware field over one area (method §14.11, eqs 90, 93): the flat value of each
-/// target raised by its join's shortfall from `sweeps`, the least over the targets as in
-/// [`super::terrain::reach_height_over_terrain`].
-#[derive(Debug)]
-pub struct SweptField<'a, S> {
-    sweeps: S,
-    targets: &'a [CircuitTarget],
-    table: &'a GlideTable,
-    opts: ReachHeightOptions,
-    cap_alt_m: f64,
-}
-
-impl<'a, S: JoinSweeps> SweptField<'a, S> {
-    /// The field for `targets` (in the plane of `sweeps`' points), glides read off `table`,
-    /// margins `opts`, cap `cap_alt_m`.
-    pub fn new(
-        sweeps: S,
-        targets: &'a [CircuitTarget],
-        table: &'a GlideTable,
-        opts: ReachHeightOptions,
-        cap_alt_m: f64,
-    ) -> Self {
-        SweptField {
-            sweeps,
-            targets,
-            table,
-            opts,
-            cap_alt_m,
-        }
-    }
-
-    /// The sweeps read.
-    pub fn sweeps(&self) -> &S {
-        &self.sweeps
-    }
-
-    /// The terrain-aware reachable height at `p` (`None`: nothing reachable at or below the
-    /// cap), trying target `hint` first (the previous pixel's winner).
-    pub fn at(&mut self, p: Vec2, hint: Option<usize>) -> Result<Option<SweptHeight>, S::Error> {
-        let targets = self.targets;
-        self.at_in_plane(p, targets, p, hint)
-    }
-
-    /// [`SweptField::at`] with the flat values and the Table 1 joins taken in another plane:
-    /// `local` (the same targets, in the same order) at `p_local`, the point that is `p` in the
-    /// field's plane. A tile takes its flat values block by block, each in its own plane
-    /// (as its flat-earth twin does, so the terrain only ever raises it), and its sweeps in one.
-    pub fn at_in_plane(
-        &mut self,
-        p: Vec2,
-        local: &[CircuitTarget],
-        p_local: Vec2,
-        hint: Option<usize>,
-    ) -> Result<Option<SweptHeight>, S::Error> {
-        let g_max = self.table.g_max();
-        if g_max <= 0.0 {
-            return Ok(None);
-        }
-        let mut best: Option<SweptHeight> = None;
-        let mut bound = self.cap_alt_m;
-        let n = local.len().min(self.targets.len());
-        let order = hint
-            .filter(|&h| h < n)
-            .into_iter()
-            .chain((0..n).filter(|&i| Some(i) != hint));
-        for i in order {
-            let t = &local[i];
-            if t.lower_bound_alt_m(p_local, &self.opts, g_max) > bound {
-                continue;
-            }
-            let Some((h, direction, leg, join, join_alt_m)) =
-                required_alt_for(t, p_local, self.table, &self.opts)
-            else {
-                continue;
-            };
-            if h > bound {
-                continue;
-            }
-            let k = t.join_index_for(p_local);
-            let s = self.sweeps.shortfall(i, k, p)?;
-            let v = h + s.shortfall_m;
-            if v <= bound {
-                bound = v;
-                best = Some(SweptHeight {
-                    height: ReachHeight {
-                        required_alt_m: v,
-                        target_index: i,
-                        direction,
-                        leg,
-                        join,
-                        join_alt_m,
-                    },
-                    limited: s.shortfall_m > 0.0,
-                    unknown: s.unknown,
-                });
-            }
-        }
-        Ok(best)
     }
 }
 
@@ -551,6 +462,7 @@ fn angle(v: Vec2) -> f64 {
 mod tests {
     use super::*;
     use crate::manoeuvre::circuit::Circuit;
+    use crate::reach::height::required_alt_for;
     use crate::reach::terrain::{reach_height_over_terrain, Clearances};
     use crate::table::glide_table::TableGrid;
     use crate::terrain::{GridGeometry, PooledGrid};
@@ -598,20 +510,43 @@ mod tests {
         }
     }
 
-    /// The fields of every join in the targets' own plane, chunks swept on first use.
-    struct PlaneSweeps<'a, G> {
+    /// The sweep's field in the targets' own plane: every join's field made and its chunks
+    /// swept on first use; at a point, the least over the targets of the flat value plus the
+    /// shortfall of the target's join (what a tile takes per pixel).
+    struct PlaneField<'a, G> {
         grid: &'a G,
         targets: &'a [CircuitTarget],
         table: &'a GlideTable,
-        opts: ReachHeightOptions,
-        cap_alt_m: f64,
         settings: TerrainSettings,
         fields: HashMap<(usize, usize), (JoinField, HashMap<usize, WedgeChunk>)>,
     }
 
-    impl<G: TerrainGrid> JoinSweeps for PlaneSweeps<'_, G> {
-        type Error = G::Error;
+    /// The terrain-aware height at a point: the value, whether the terrain raised it and
+    /// whether its glide met unknown terrain.
+    struct Swept {
+        alt_m: f64,
+        limited: bool,
+        unknown: bool,
+    }
+
+    impl<'a, G: TerrainGrid> PlaneField<'a, G> {
+        fn new(
+            grid: &'a G,
+            targets: &'a [CircuitTarget],
+            table: &'a GlideTable,
+            settings: TerrainSettings,
+        ) -> Self {
+            PlaneField {
+                grid,
+                targets,
+                table,
+                settings,
+                fields: HashMap::new(),
+            }
+        }
+
         fn shortfall(&mut self, t: usize, k: usize, p: Vec2) -> Result<SweepShortfall, G::Error> {
+            let opts = ReachHeightOptions::default();
             let (field, chunks) = match self.fields.entry((t, k)) {
                 Entry::Occupied(e) => e.into_mut(),
                 Entry::Vacant(e) => {
@@ -620,8 +555,8 @@ mod tests {
                         &self.targets[t],
                         k,
                         self.table,
-                        &self.opts,
-                        self.cap_alt_m,
+                        &opts,
+                        CAP_M,
                         1.0,
                         &self.settings,
                     )?;
@@ -637,26 +572,30 @@ mod tests {
             };
             Ok(field.read(chunk, s))
         }
+
+        fn at(&mut self, p: Vec2) -> Result<Option<Swept>, G::Error> {
+            let opts = ReachHeightOptions::default();
+            let mut best: Option<Swept> = None;
+            for (i, t) in self.targets.iter().enumerate() {
+                let Some((h, ..)) = required_alt_for(t, p, self.table, &opts) else {
+                    continue;
+                };
+                let s = self.shortfall(i, t.join_index_for(p), p)?;
+                let v = h + s.shortfall_m;
+                if v <= CAP_M && best.as_ref().is_none_or(|b| v < b.alt_m) {
+                    best = Some(Swept {
+                        alt_m: v,
+                        limited: s.shortfall_m > 0.0,
+                        unknown: s.unknown,
+                    });
+                }
+            }
+            Ok(best)
+        }
     }
 
-    fn plane_field<'a, G: TerrainGrid>(
-        grid: &'a G,
-        targets: &'a [CircuitTarget],
-        table: &'a GlideTable,
-        settings: TerrainSettings,
-    ) -> SweptField<'a, PlaneSweeps<'a, G>> {
-        let opts = ReachHeightOptions::default();
-        let sweeps = PlaneSweeps {
-            grid,
-            targets,
-            table,
-            opts,
-            cap_alt_m: 5000.0,
-            settings,
-            fields: HashMap::new(),
-        };
-        SweptField::new(sweeps, targets, table, opts, 5000.0)
-    }
+    /// The cap of the test fields (m).
+    const CAP_M: f64 = 5000.0;
 
     /// Ridges up to 950 m, slope at most 600·(1/2700 + 1/1900) < 0.54.
     fn ridges(p: Vec2) -> f64 {
@@ -706,8 +645,8 @@ mod tests {
         );
         let pooled =
             PooledGrid::new(&fine, 3, 2, Vec2::new(-40e3, -40e3), Vec2::new(40e3, 40e3)).unwrap();
-        let mut swept = plane_field(&fine, &targets, &table, settings);
-        let mut coarse = plane_field(&pooled, &targets, &table, settings);
+        let mut swept = PlaneField::new(&fine, &targets, &table, settings);
+        let mut coarse = PlaneField::new(&pooled, &targets, &table, settings);
         let diagonal = 90f64.hypot(112.5);
         let above_m = 0.54 * 2.0 * diagonal + 45.0 / 30.0 + 1.0;
         let (mut limited, mut unknown, mut n) = (0, 0, 0);
@@ -718,18 +657,15 @@ mod tests {
                     min.y + (max.y - min.y) * k as f64 / 28.0,
                 );
                 let (walk, t) =
-                    reach_height_over_terrain(p, &targets, &table, &opts, 5000.0, &fine, &settings)
+                    reach_height_over_terrain(p, &targets, &table, &opts, CAP_M, &fine, &settings)
                         .unwrap()
                         .unwrap();
-                let s = swept.at(p, None).unwrap().unwrap();
-                let c = coarse.at(p, None).unwrap().unwrap();
-                let (w, got) = (walk.required_alt_m, s.height.required_alt_m);
+                let s = swept.at(p).unwrap().unwrap();
+                let c = coarse.at(p).unwrap().unwrap();
+                let (w, got) = (walk.required_alt_m, s.alt_m);
                 assert!(got >= w - 1.0, "{p:?}: sweep {got} below walk {w}");
                 assert!(got <= w + above_m, "{p:?}: sweep {got}, walk {w}");
-                assert!(
-                    c.height.required_alt_m >= w - 1.0,
-                    "{p:?}: pooled {c:?}, walk {w}"
-                );
+                assert!(c.alt_m >= w - 1.0, "{p:?}: pooled {}, walk {w}", c.alt_m);
                 if t.first_unknown.is_some() {
                     assert!(s.unknown, "{p:?}: the walk met unknown terrain");
                     unknown += 1;
@@ -740,7 +676,7 @@ mod tests {
         }
         assert!(limited > n / 5, "{limited} of {n} raised");
         assert!(unknown > 10, "{unknown} of {n} over unknown terrain");
-        let fields = &swept.sweeps().fields;
+        let fields = &swept.fields;
         let chunks: usize = fields.values().map(|(_, c)| c.len()).sum();
         assert!(
             fields.len() <= 15 && chunks > 0,
