@@ -260,7 +260,8 @@ impl JoinField {
     /// Where `p` falls, `None` beyond the rays' reach.
     pub fn locate(&self, p: Vec2) -> Option<Spot> {
         let rel = p - self.join;
-        let d = rel.norm();
+        // Not `hypot`: no overflow to guard against here, and this runs per pixel and target.
+        let d = (rel.x * rel.x + rel.y * rel.y).sqrt();
         if d.is_nan() || d > self.reach {
             return None;
         }
