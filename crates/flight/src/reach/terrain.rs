@@ -377,9 +377,12 @@ impl PathPlan {
                 }
             }
             (Vertex::Key(k), _) => self.key_points[k],
+            // No entry vertex is made unless the path enters the circuit area. Were one asked
+            // for all the same, an altitude of −∞ fails the clearance (the safe side) where NaN
+            // would compare as neither blocked nor clear.
             (Vertex::Entry, _) => PathPoint {
-                position: Vec2::ZERO,
-                alt_m: f64::NAN,
+                position: self.positions.first().copied().unwrap_or(Vec2::ZERO),
+                alt_m: f64::NEG_INFINITY,
             },
         }
     }
