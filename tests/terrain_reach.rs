@@ -19,13 +19,13 @@ use reachmap::catalogue::landing::landing_options;
 use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::manoeuvre::descent::{Descent, State};
 use reachmap::flight::reach::terrain::{
-    check_path, check_reach_terrain, flown_path, FlownPath, TerrainSettings,
+    check_reach_terrain, flown_path, FlownPath, TerrainSettings,
 };
 use reachmap::flight::reach::{
     reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
 };
 use reachmap::flight::terrain::TerrainGrid;
-use reachmap::flight::test_support::c182;
+use reachmap::flight::test_support::{c182, terrain_full_walk, terrain_verdicts};
 use reachmap::flight::{Atmosphere, Physics, SpeedPolicy, TurnModel, Vec2, Wind};
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::terrain::{DemCache, DemGrid, GdalDem, Terrain};
@@ -421,39 +421,9 @@ fn cumberland_verdicts_equal_the_full_walk() {
         let options = landing_options(sites.iter().enumerate(), &frame);
         let q = query(alt, heading);
         let mut results = reach(&d, &q, &options).unwrap();
-        let delayed = d.delay(q.start, q.delay_s, f64::NEG_INFINITY).unwrap();
-        let turns = d.turn_paths(delayed).unwrap();
-        let mut want: Vec<_> = results
-            .iter()
-            .map(|r| {
-                let sigma = d
-                    .atmosphere
-                    .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
-                let circuit =
-                    Circuit::flown(&d.polar, &q.circuit_speeds, sigma, q.circuit_bank_rad).unwrap();
-                let check = flown_path(&d, &q, delayed, &turns, &circuit, r)
-                    .unwrap()
-                    .map(|p| check_path(&grid, &p, &settings).unwrap());
-                (
-                    r.option.site_index,
-                    r.option.landing_heading_rad.to_bits(),
-                    check,
-                )
-            })
-            .collect();
+        let want = terrain_full_walk(&d, &q, &results, &grid, &settings);
         check_reach_terrain(&d, &q, &mut results, &grid, &settings).unwrap();
-        let mut got: Vec<_> = results
-            .iter()
-            .map(|r| {
-                (
-                    r.option.site_index,
-                    r.option.landing_heading_rad.to_bits(),
-                    r.terrain,
-                )
-            })
-            .collect();
-        want.sort_by_key(|w| (w.0, w.1));
-        got.sort_by_key(|g| (g.0, g.1));
+        let got = terrain_verdicts(&results);
         assert_eq!(got, want, "case {case}: {start:?} at {alt:.0} m");
         checked += got.iter().filter(|g| g.2.is_some()).count();
         blocked += got

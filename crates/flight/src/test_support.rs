@@ -9,9 +9,13 @@ use crate::aero::physics::Physics;
 use crate::aero::polar::{Polar, PolarGeometry, SpeedLimits};
 use crate::aero::speed_to_fly::SpeedPolicy;
 use crate::aero::wind::{Wind, WindKnot, WindProfile};
+use crate::manoeuvre::circuit::Circuit;
 use crate::manoeuvre::descent::Descent;
 use crate::manoeuvre::glide::{glide_track, GlideSettings};
 use crate::manoeuvre::turn::TurnModel;
+use crate::reach::terrain::{check_path, flown_path, TerrainCheck, TerrainSettings};
+use crate::reach::{ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
+use crate::terrain::TerrainGrid;
 
 /// Paper Table 2 (method §2): A = 1.758145e-5 s²/m², B = 79.5104 m²/s²; V_io = 46.115 m/s
 /// EAS, L/D 13.373.
@@ -96,4 +100,60 @@ pub fn exact_start_alt_m(
         }
     }
     0.5 * (lo + hi)
+}
+
+/// Each result's terrain verdict keyed by (site index, landing heading bits), sorted: the form
+/// the terrain check's tests compare.
+pub type TerrainVerdicts = Vec<(usize, u64, Option<TerrainCheck>)>;
+
+/// The verdicts `results` carry (after `check_reach_terrain`), as [`TerrainVerdicts`].
+pub fn terrain_verdicts(results: &[ReachResult]) -> TerrainVerdicts {
+    let mut out: TerrainVerdicts = results
+        .iter()
+        .map(|r| {
+            let heading = r.option.landing_heading_rad.to_bits();
+            (r.option.site_index, heading, r.terrain)
+        })
+        .collect();
+    out.sort_by_key(|v| (v.0, v.1));
+    out
+}
+
+/// The reference the terrain check's branch and bound must equal (method §14.11, eq 94): every
+/// result's flown path with all its glide altitudes taken, checked cell by cell by
+/// [`check_path`], as [`TerrainVerdicts`].
+pub fn terrain_full_walk<G>(
+    d: &Descent,
+    q: &ReachQuery,
+    results: &[ReachResult],
+    grid: &G,
+    settings: &TerrainSettings,
+) -> TerrainVerdicts
+where
+    G: TerrainGrid,
+    G::Error: std::error::Error + 'static,
+{
+    let delayed = d
+        .delay(q.start, q.delay_s, f64::NEG_INFINITY)
+        .expect("the reference's delay is flown");
+    let turns = d
+        .turn_paths(delayed)
+        .expect("the reference's turns are flown");
+    let mut out: TerrainVerdicts = results
+        .iter()
+        .map(|r| {
+            let sigma = d
+                .atmosphere
+                .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
+            let circuit = Circuit::flown(&d.polar, &q.circuit_speeds, sigma, q.circuit_bank_rad)
+                .expect("the reference's circuit is flown");
+            let check = flown_path(d, q, delayed, &turns, &circuit, r)
+                .expect("the reference's path is flown")
+                .map(|p| check_path(grid, &p, settings).expect("the reference's walk reads"));
+            let heading = r.option.landing_heading_rad.to_bits();
+            (r.option.site_index, heading, check)
+        })
+        .collect();
+    out.sort_by_key(|v| (v.0, v.1));
+    out
 }

@@ -925,6 +925,7 @@ mod tests {
     use crate::reach::exact::tests::paper_still_air;
     use crate::reach::{reach, LandingOption, Margins};
     use crate::terrain::{Cell, GridGeometry};
+    use crate::test_support::{terrain_full_walk, terrain_verdicts};
     use std::convert::Infallible;
 
     /// A synthetic terrain: `f(x, y)` at posts every `step` metres, unknown outside `extent`.
@@ -987,39 +988,6 @@ mod tests {
         ]
     }
 
-    /// The reference the branch and bound must equal: every option's [`flown_path`] with all
-    /// its glide altitudes taken, checked by [`check_path`] cell by cell.
-    fn full_walk<G>(
-        d: &Descent,
-        q: &ReachQuery,
-        results: &[ReachResult],
-        grid: &G,
-        settings: &TerrainSettings,
-    ) -> Vec<(usize, f64, Option<TerrainCheck>)>
-    where
-        G: TerrainGrid,
-        G::Error: std::error::Error + 'static,
-    {
-        let delayed = d.delay(q.start, q.delay_s, f64::NEG_INFINITY).unwrap();
-        let turns = d.turn_paths(delayed).unwrap();
-        let mut out: Vec<_> = results
-            .iter()
-            .map(|r| {
-                let sigma = d
-                    .atmosphere
-                    .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
-                let circuit =
-                    Circuit::flown(&d.polar, &q.circuit_speeds, sigma, q.circuit_bank_rad).unwrap();
-                let check = flown_path(d, q, delayed, &turns, &circuit, r)
-                    .unwrap()
-                    .map(|p| check_path(grid, &p, settings).unwrap());
-                (r.option.site_index, r.option.landing_heading_rad, check)
-            })
-            .collect();
-        out.sort_by(|a, b| (a.0, a.1).partial_cmp(&(b.0, b.1)).unwrap());
-        out
-    }
-
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
 
@@ -1078,14 +1046,9 @@ mod tests {
                 ..Default::default()
             };
             let mut results = reach(&d, &q, &options).unwrap();
-            let want = full_walk(&d, &q, &results, &grid, &settings);
+            let want = terrain_full_walk(&d, &q, &results, &grid, &settings);
             check_reach_terrain(&d, &q, &mut results, &grid, &settings).unwrap();
-            let mut got: Vec<_> = results
-                .iter()
-                .map(|r| (r.option.site_index, r.option.landing_heading_rad, r.terrain))
-                .collect();
-            got.sort_by(|a, b| (a.0, a.1).partial_cmp(&(b.0, b.1)).unwrap());
-            proptest::prop_assert_eq!(got, want);
+            proptest::prop_assert_eq!(terrain_verdicts(&results), want);
         }
     }
 
