@@ -269,7 +269,8 @@ fn over_budget(p: &Parsed, options: usize, cost_us: u64) -> ApiError {
 }
 
 /// A validated query ready to solve against one catalogue snapshot: its landing options inside
-/// the glide bound, its solver (a glide table or exact) and that work's estimated cost.
+/// the glide bound, its solver (a glide table or exact) and that work's estimated cost (its
+/// table's build not counted: see [`missing_table_us`]).
 struct Prepared {
     started: Instant,
     catalogue: Arc<Catalogue>,
@@ -399,7 +400,7 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         circuit_speeds: f.speeds,
         margins: p.margins,
     };
-    let cost_us = options.len() as u64 * option_us + missing_table_us(p, state);
+    let cost_us = options.len() as u64 * option_us;
     Ok(Prepared {
         started,
         catalogue,
@@ -418,7 +419,7 @@ fn glides_key(p: &Parsed) -> Option<&GlidesKey> {
     (!p.exact && p.margins.glide_ratio_factor == 1.0).then_some(&p.flight.glides)
 }
 
-/// Make sure the table `p` is read off is held before `p` is prepared and solved: the first
+/// Make sure the table `p` is read off is held before `p` is solved: the first
 /// queries of a new wind wait for its one build ([`ensure`]) without holding a solver thread.
 async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError> {
     let f = &p.flight;
@@ -442,8 +443,8 @@ async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError>
     }
 }
 
-/// [`TABLE_BUILD_US`] when the table the query is read off is not built yet, else 0 (a batch
-/// item or fleet report, or a table evicted since [`ensure_table`]).
+/// [`TABLE_BUILD_US`] when the table the query is read off is not built yet, else 0 (a table
+/// evicted since [`ensure_table`]): counted so that the build runs on a solver thread.
 fn missing_table_us(p: &Parsed, state: &AppState) -> u64 {
     let built = match glides_key(p) {
         None => true,
@@ -637,12 +638,14 @@ pub async fn get_reach(
     if !state.is_ready() {
         return Err(ApiError::NotReady);
     }
-    ensure_table(&parsed, &state).await?;
+    // Prepared first, so a query refused there never has a table built for it.
     let prepared = prepare(&parsed, &state)?;
+    ensure_table(&parsed, &state).await?;
+    let cost_us = prepared.cost_us + missing_table_us(&parsed, &state);
     let st = state.clone();
     state
         .compute
-        .run(prepared.cost_us, move |deadline| {
+        .run(cost_us, move |deadline| {
             solve(&parsed, &st, prepared, deadline)
         })
         .await
