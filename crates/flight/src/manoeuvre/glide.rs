@@ -127,6 +127,23 @@ fn commanded_slope(
     Ok(dv_dw * rate / settings.atmosphere.sigma(alt_m).sqrt())
 }
 
+/// The factor the shear's energy term multiplies the sink by at `alt_m` (method §9a, eq 75):
+/// q = the shear along the heading flown `heading` plus the speed to fly's slope
+/// ([`commanded_slope`], from `v_eas_at(w)`, the EAS flown in wind w at `alt_m`), at true
+/// airspeed `v_tas_mps`; 1 without shear or with the small-angle physics.
+pub fn shear_sink_factor(
+    wind: &Wind,
+    settings: &GlideSettings,
+    alt_m: f64,
+    heading: Vec2,
+    v_tas_mps: f64,
+    v_eas_at: impl Fn(Vec2) -> Result<f64, GlideError>,
+) -> Result<f64, GlideError> {
+    let slope = commanded_slope(wind, settings, alt_m, v_eas_at)?;
+    let q = wind.shear_at(alt_m).dot(heading) + slope;
+    Ok(settings.physics.sink_factor(v_tas_mps, q)?)
+}
+
 /// The motion at `alt_m` gliding at constant heading `heading_rad`: speed to fly for
 /// w_t = w·ĥ(ψ) (method §4), ground velocity V_h ĥ(ψ) + w, with the physics' terms.
 pub fn heading_motion(
@@ -140,17 +157,16 @@ pub fn heading_motion(
     let sigma = settings.atmosphere.sigma(alt_m);
     let w = wind.at(alt_m);
     let stf = speed_to_fly(polar, sigma, w.dot(along), 0.0, settings.policy)?;
-    let slope = commanded_slope(wind, settings, alt_m, |w| {
+    let factor = shear_sink_factor(wind, settings, alt_m, along, stf.v_tas_mps, |w| {
         Ok(speed_to_fly(polar, sigma, w.dot(along), 0.0, settings.policy)?.v_eas_mps)
     })?;
     let physics = settings.physics;
-    let q = wind.shear_at(alt_m).dot(along) + slope;
     Ok(LegMotion {
         v_eas_mps: stf.v_eas_mps,
         v_tas_mps: stf.v_tas_mps,
         crab_rad: 0.0,
         ground_mps: along * physics.horizontal_tas_mps(stf.v_tas_mps, stf.sink_tas_mps) + w,
-        sink_mps: stf.sink_tas_mps * physics.sink_factor(stf.v_tas_mps, q)?,
+        sink_mps: stf.sink_tas_mps * factor,
     })
 }
 
@@ -178,19 +194,16 @@ pub fn track_motion(
     }
     let crab_rad = -(cross / v_h).asin();
     let sigma = settings.atmosphere.sigma(alt_m);
-    let slope = commanded_slope(wind, settings, alt_m, |w| {
+    let heading = Vec2::heading(track_rad + crab_rad);
+    let factor = shear_sink_factor(wind, settings, alt_m, heading, stf.v_tas_mps, |w| {
         Ok(speed_to_fly_on_track(polar, sigma, w, track_rad, settings.policy)?.v_eas_mps)
     })?;
-    let q = wind
-        .shear_at(alt_m)
-        .dot(Vec2::heading(track_rad + crab_rad))
-        + slope;
     Ok(LegMotion {
         v_eas_mps: stf.v_eas_mps,
         v_tas_mps: stf.v_tas_mps,
         crab_rad,
         ground_mps: Vec2::heading(track_rad) * ground_speed,
-        sink_mps: stf.sink_tas_mps * physics.sink_factor(stf.v_tas_mps, q)?,
+        sink_mps: stf.sink_tas_mps * factor,
     })
 }
 
