@@ -18,6 +18,7 @@ use reachmap::flight::manoeuvre::descent::{Descent, State};
 use reachmap::flight::reach::table::reach_with_table;
 use reachmap::flight::reach::{reach, LandingOption, Margins, ReachQuery, CIRCUIT_SIGMA_HEIGHT_M};
 use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
+use reachmap::flight::table::sigma_table::SigmaTable;
 use reachmap::flight::test_support::c182;
 use reachmap::flight::{
     from_met, Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Vec2, Wind, WindProfile,
@@ -199,9 +200,15 @@ fn bench_reach(c: &mut Criterion) {
 
 fn bench_table_build(c: &mut Criterion) {
     let mut g = c.benchmark_group("table_build");
+    let sigma = SigmaTable::for_descent(&descent(Wind::Calm), 0.9 * c182().best_glide().v_eas_mps);
     for (name, wind) in winds() {
         let d = descent(wind);
         g.bench_function(name, |b| b.iter(|| black_box(table(&d))));
+        // The same table with its nodes read off the aircraft's σ table (method §14.18, eq 96).
+        let read_off = format!("{name}_read_off_sigma_table");
+        g.bench_function(&read_off, |b| {
+            b.iter(|| black_box(sigma.glide_table(&d, TableGrid::standard()).unwrap()))
+        });
     }
     g.finish();
 }

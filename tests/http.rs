@@ -867,6 +867,60 @@ fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
     assert!(compared >= 500, "{compared} options compared");
 }
 
+/// An ad-hoc `wind_profile=` is read off a table whose nodes come from the aircraft's σ table
+/// (method §14.18, eq 96): over a grid of sheared profiles (veering and backing, 0–25 kt, below
+/// each aircraft's wind limit), positions and every shipped aircraft, its answers agree with
+/// `exact=true` within the table tolerance.
+#[test]
+fn adhoc_wind_profiles_agree_with_the_exact_solver_for_every_aircraft() {
+    let _alone = HEAVY_OR_TIMED.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let (s, _, _) = strips_server(&dir);
+    let aircraft = get_url(&s.url("/v1/aircraft")).json()["aircraft"]
+        .as_array()
+        .unwrap()
+        .clone();
+    assert!(aircraft.len() >= 5, "every shipped profile");
+    let kt = 1852.0 / 3600.0;
+    // (alt_m, from_deg, kt) knots: veering with height, backing, and a strong low-level shear.
+    let profiles: [[(f64, f64, f64); 3]; 3] = [
+        [(0.0, 250.0, 5.0), (900.0, 270.0, 15.0), (2500.0, 290.0, 25.0)],
+        [(0.0, 40.0, 20.0), (1200.0, 10.0, 8.0), (3000.0, 300.0, 12.0)],
+        [(100.0, 160.0, 0.0), (600.0, 180.0, 25.0), (2000.0, 200.0, 10.0)],
+    ];
+    let positions = [
+        "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30",
+        "lat=52.85&lon=-1.4&alt_m=2600&heading_deg=110",
+    ];
+    let (mut compared, mut worst) = (0, 0.0_f64);
+    for a in &aircraft {
+        let id = a["id"].as_str().unwrap();
+        let limit_kt = 0.85 * a["best_glide_eas_mps"].as_f64().unwrap() / kt;
+        for (knots, position) in profiles
+            .iter()
+            .flat_map(|k| positions.iter().map(move |p| (k, p)))
+        {
+            let profile = knots
+                .iter()
+                .map(|&(alt, from, speed_kt)| {
+                    format!("{alt}:{from}/{:.1}kt", f64::min(speed_kt, limit_kt))
+                })
+                .collect::<Vec<_>>()
+                .join(",");
+            let q = format!("{position}&aircraft={id}&wind_profile={profile}&limit=100");
+            let fast = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+            let exact = get_url(&s.url(&format!("/v1/reach?{q}&exact=true"))).json();
+            assert_eq!(fast["solver"], "table", "{q}");
+            assert_eq!(exact["solver"], "exact", "{q}");
+            let (n, w) = agree_with_exact(&fast, &exact, &q);
+            compared += n;
+            worst = worst.max(w);
+        }
+    }
+    eprintln!("{compared} required heights compared, worst error {worst:.3} of the tolerance");
+    assert!(compared >= 300, "{compared} options compared");
+}
+
 /// The number of glide tables the server holds (`/metrics`).
 fn glide_tables(s: &Server) -> usize {
     let text = get_url(&s.url("/metrics")).body;

@@ -90,6 +90,17 @@ pub struct SigmaKey {
     pub glide_eas_bits: Option<u64>,
 }
 
+impl TableKey {
+    /// The key of the σ-normalised table of this key's aircraft, model and glide speed.
+    pub fn sigma_key(&self) -> SigmaKey {
+        SigmaKey {
+            aircraft: self.aircraft.clone(),
+            model: self.model,
+            glide_eas_bits: self.glide_eas_bits,
+        }
+    }
+}
+
 impl Weigh for GlideTable {
     fn weight_bytes(&self) -> usize {
         self.heap_bytes()
@@ -293,6 +304,21 @@ impl GlideTables {
         self.get_or_insert_with(key, || build_glide_table(&descent()))
     }
 
+    /// The table of the ad-hoc profile `key`, read off the σ table if absent
+    /// ([`build_profile_table`]).
+    pub fn get_or_build_profile(
+        &self,
+        sigma_tables: &SigmaTables,
+        key: &TableKey,
+        aircraft: &Aircraft,
+        model: Model,
+        descent: impl FnOnce() -> Descent,
+    ) -> Result<Arc<GlideTable>, EnvelopeError> {
+        self.get_or_insert_with(key, || {
+            build_profile_table(sigma_tables, key, aircraft, model, descent)
+        })
+    }
+
     /// Drop every table of `wind` (no wind case has it any more).
     pub fn forget_wind(&self, wind: &WindKey) {
         self.lock().tables.retain(|k| &k.wind != wind);
@@ -319,6 +345,20 @@ impl SigmaTables {
 /// The glide table of `descent` on the standard grid (tens of milliseconds in wind).
 pub fn build_glide_table(descent: &Descent) -> Result<GlideTable, EnvelopeError> {
     GlideTable::for_descent(descent, TableGrid::standard())
+}
+
+/// The glide table of an ad-hoc profile `key` on the standard grid, its nodes read off the
+/// aircraft's σ-normalised table (method §14.18, eq 96; a few milliseconds, the σ table built
+/// first if it is not held): `descent()` is the key's descent.
+pub fn build_profile_table(
+    sigma_tables: &SigmaTables,
+    key: &TableKey,
+    aircraft: &Aircraft,
+    model: Model,
+    descent: impl FnOnce() -> Descent,
+) -> Result<GlideTable, EnvelopeError> {
+    let sigma = sigma_tables.get_or_build(&key.sigma_key(), aircraft, model);
+    sigma.glide_table(&descent(), TableGrid::standard())
 }
 
 /// The σ-normalised table of `key` for `aircraft` in `model` (a few hundred milliseconds); see

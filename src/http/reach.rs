@@ -36,7 +36,8 @@ use crate::flight::table::glide_table::GlideTable;
 use crate::flight::table::sigma_table::{ConstantWindGlides, SigmaTable};
 use crate::flight::Vec2;
 use crate::http::glide_tables::{
-    build_glide_table, build_sigma_table, ensure, GlideTables, TableKey, TABLE_BUILD_US,
+    build_glide_table, build_profile_table, build_sigma_table, ensure, GlideTables, TableKey,
+    TABLE_BUILD_US,
 };
 use crate::http::input::flight_query::GlidesKey;
 use crate::qgc_plan::RallyPoint;
@@ -433,7 +434,15 @@ async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError>
         None => Ok(()),
         Some(GlidesKey::Table(key)) => ensure(state, |s| &s.glide_tables, key, wind_build()).await,
         Some(GlidesKey::Profile(key)) => {
-            ensure(state, |s| &s.profile_tables, key, wind_build()).await
+            let (st, k, aircraft, model) =
+                (state.clone(), key.clone(), f.aircraft.clone(), f.model);
+            let (wind, glide_eas_mps) = (f.descent.wind.clone(), f.echo.glide_eas_mps);
+            let build = move || {
+                let descent = || model.table_descent(&aircraft, wind, glide_eas_mps);
+                build_profile_table(&st.sigma_tables, &k, &aircraft, model, descent)
+                    .map_err(|e| ApiError::internal_from("glide table", e))
+            };
+            ensure(state, |s| &s.profile_tables, key, build).await
         }
         Some(GlidesKey::Sigma(key)) => {
             let (aircraft, model, k) = (f.aircraft.clone(), f.model, key.clone());
@@ -513,7 +522,14 @@ fn solve(
     let tables = glides_key(p)
         .map(|key| match key {
             GlidesKey::Table(key) => wind_table(&state.glide_tables, key),
-            GlidesKey::Profile(key) => wind_table(&state.profile_tables, key),
+            GlidesKey::Profile(key) => state
+                .profile_tables
+                .get_or_build_profile(&state.sigma_tables, key, &f.aircraft, f.model, || {
+                    f.model
+                        .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
+                })
+                .map(Tables::Wind)
+                .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e)),
             GlidesKey::Sigma(key) => Ok(Tables::Sigma(state.sigma_tables.get_or_build(
                 key,
                 &f.aircraft,

@@ -101,6 +101,9 @@ pub enum EnvelopeError {
     /// The wind case is not valid.
     #[error(transparent)]
     Wind(#[from] WindError),
+    /// The table the glides are read off is of another descent.
+    #[error(transparent)]
+    Mismatch(#[from] TableMismatch),
     /// The integrand returned a non-finite or negative distance per height.
     #[error("ground distance per height at track {track_rad} rad, {alt_m} m is {value}: must be finite and >= 0")]
     Integrand {
@@ -296,8 +299,18 @@ impl GlideTable {
     /// In still air ([`Wind::is_still`](crate::aero::wind::Wind::is_still)) g does not depend on
     /// χ: one column is evaluated for all (a service's start-up waits for these tables).
     pub fn for_descent(descent: &Descent, grid: TableGrid) -> Result<Self, EnvelopeError> {
+        Self::of_glides(descent, grid, integrand(descent))
+    }
+
+    /// The table of `descent` with the straight glides `glide(track_rad, alt_m)` (the
+    /// descent's, however they are obtained), its turn table and its fingerprint.
+    pub(crate) fn of_glides(
+        descent: &Descent,
+        grid: TableGrid,
+        glide: impl Fn(f64, f64) -> Option<TrackGlide>,
+    ) -> Result<Self, EnvelopeError> {
         descent.wind.validated()?;
-        let table = GlideTable::tabulate(grid, integrand(descent), descent.wind.is_still())?;
+        let table = GlideTable::tabulate(grid, glide, descent.wind.is_still())?;
         let sigma = |h| descent.atmosphere.sigma(h);
         let mut table = table.with_turn_table(|h| {
             turn(

@@ -20,10 +20,13 @@
 use crate::aero::atmosphere::Atmosphere;
 use crate::aero::wind::Wind;
 use crate::manoeuvre::descent::Descent;
-use crate::manoeuvre::glide::{track_motion, GlideSettings, MIN_ALT_M};
+use crate::manoeuvre::glide::{
+    shear_sink_factor, track_motion, GlideError, GlideSettings, MIN_ALT_M,
+};
+use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::vec2::Vec2;
 use crate::table::fingerprint::{TableFingerprint, TableMismatch};
-use crate::table::glide_table::TrackGlide;
+use crate::table::glide_table::{EnvelopeError, GlideTable, TableGrid, TrackGlide};
 use crate::table::TrackGlides;
 
 /// Normalised wind nodes per best-glide speed: the spacing is V_io/100 (0.46 m/s for the C182,
@@ -119,6 +122,59 @@ impl SigmaTable {
                 crab_rad: m.crab_rad,
                 v_eas_mps: m.v_eas_mps,
             })
+    }
+
+    /// The glide holding `track_rad` at `alt_m` in `descent`'s wind, whatever its shape, read
+    /// at the height's own wind (method §14.18, eq 96): the constant-wind glide at
+    /// (w_t, w_c)(h)·√σ(h) (eq 91), its sink times the shear's energy term (method §9a, eq 75)
+    /// with the speed to fly's slope from the table's airspeeds at w ± δw. `descent` must be
+    /// one the table serves ([`Self::check`]).
+    pub fn glide_aloft(&self, descent: &Descent, track_rad: f64, alt_m: f64) -> Option<TrackGlide> {
+        let (ahead, right) = (Vec2::heading(track_rad), Vec2::right_of(track_rad));
+        let root_sigma = descent.atmosphere.sigma(alt_m).sqrt();
+        let read = |w: Vec2| self.at(w.dot(ahead) * root_sigma, w.dot(right) * root_sigma);
+        let glide = read(descent.wind.at(alt_m))?;
+        if descent.wind.is_uniform() {
+            return Some(glide);
+        }
+        let heading = Vec2::heading(track_rad + glide.crab_rad);
+        let v_tas_mps = glide.v_eas_mps / root_sigma;
+        let v_eas_at = |w| {
+            read(w)
+                .map(|g| g.v_eas_mps)
+                .ok_or(GlideError::OutOfRange(OutOfRange {
+                    field: "wind along the shear",
+                    value: w.norm(),
+                    allowed: "a wind the track can be held in",
+                }))
+        };
+        let settings = descent.settings();
+        let factor = shear_sink_factor(
+            &descent.wind,
+            &settings,
+            alt_m,
+            heading,
+            v_tas_mps,
+            v_eas_at,
+        )
+        .ok()?;
+        Some(TrackGlide {
+            ground_glide_ratio: glide.ground_glide_ratio / factor,
+            ..glide
+        })
+    }
+
+    /// The glide table of `descent` (any wind: a profile's, for one) with every node read off
+    /// this table ([`Self::glide_aloft`], method §14.18, eq 96) instead of solved: a few
+    /// milliseconds where [`GlideTable::for_descent`] takes tens. Fails if the table does not
+    /// serve `descent` ([`Self::check`]).
+    pub fn glide_table(
+        &self,
+        descent: &Descent,
+        grid: TableGrid,
+    ) -> Result<GlideTable, EnvelopeError> {
+        self.check(descent)?;
+        GlideTable::of_glides(descent, grid, |chi, h| self.glide_aloft(descent, chi, h))
     }
 
     /// `Ok` when the table serves `descent`'s straight glides (its polar, speed policy and
@@ -450,6 +506,69 @@ mod tests {
             assert!((glides.crab_rad(0.0, alt) - want_crab).abs() < 1e-4);
             assert!((glides.v_eas_mps(0.0, alt) - best.v_eas_mps).abs() < 1e-9);
         }
+    }
+
+    /// A profile's glide table read off the σ table (method §14.18, eq 96) against the exact
+    /// straight glide through the same sheared profile (`glide::glide_track`, the altitude
+    /// integral of the solved speed to fly with the shear term): distances within 0.1 %, as the
+    /// constant-wind reads; with the speed to fly (whose slope the shear term carries) and at a
+    /// fixed speed; and in a constant wind the reads are those of [`ConstantWindGlides`].
+    #[test]
+    fn a_profile_table_read_off_the_sigma_table_matches_the_exact_track_glide() {
+        use crate::aero::wind::{WindKnot, WindProfile};
+        let knot = |alt_m: f64, from_deg: f64, kt: f64| WindKnot {
+            alt_m,
+            from_rad: from_deg.to_radians(),
+            speed_mps: kt * crate::numeric::units::KT_MPS,
+        };
+        let profiles = [
+            [
+                knot(0.0, 250.0, 5.0),
+                knot(900.0, 270.0, 20.0),
+                knot(2500.0, 290.0, 30.0),
+            ],
+            [
+                knot(100.0, 10.0, 25.0),
+                knot(1000.0, 140.0, 4.0),
+                knot(2500.0, 200.0, 18.0),
+            ],
+        ];
+        for policy in [SpeedPolicy::Optimal, SpeedPolicy::Fixed { v_eas_mps: 50.0 }] {
+            let table = SigmaTable::for_descent(&descent(Wind::Calm, policy), 42.0);
+            for knots in &profiles {
+                let wind = Wind::Profile(WindProfile::new(knots).unwrap());
+                let d = descent(wind.clone(), policy);
+                let glides = table.glide_table(&d, TableGrid::standard()).unwrap();
+                assert_eq!(glides.check_glides(&d), Ok(()));
+                for track_deg in [0.0, 45.0, 181.0, 275.0] {
+                    let chi = f64::to_radians(track_deg);
+                    let (from, to) = (2300.0, 310.0);
+                    let exact = glide_track(&d.polar, &wind, chi, from, to, &d.settings())
+                        .unwrap()
+                        .ground
+                        .norm();
+                    let got = glides.distance_m(chi, from, to).unwrap();
+                    assert!(
+                        (got / exact - 1.0).abs() < 1e-3,
+                        "{policy:?} {knots:?} {track_deg}°: {got} vs {exact}"
+                    );
+                }
+            }
+            let constant = descent(Wind::Constant(from_met(1.2, 9.0)), policy);
+            let reads = ConstantWindGlides::new(&table, &constant).unwrap();
+            for (chi, h) in [(0.3, 150.0), (2.9, 1800.0), (5.0, 4100.0)] {
+                assert_eq!(table.glide_aloft(&constant, chi, h), reads.glide(chi, h));
+            }
+        }
+        let other = Descent {
+            policy: SpeedPolicy::BestGlide,
+            ..descent(Wind::Calm, SpeedPolicy::Optimal)
+        };
+        let table = SigmaTable::for_descent(&descent(Wind::Calm, SpeedPolicy::Optimal), 42.0);
+        assert!(matches!(
+            table.glide_table(&other, TableGrid::standard()),
+            Err(EnvelopeError::Mismatch(_))
+        ));
     }
 
     /// The table read under a wind against the exact straight glide (`glide::glide_track`):
