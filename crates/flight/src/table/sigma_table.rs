@@ -125,10 +125,10 @@ impl SigmaTable {
     }
 
     /// The glide holding `track_rad` at `alt_m` in `descent`'s wind, whatever its shape, read
-    /// at the height's own wind (method §14.18, eq 96): the constant-wind glide at
-    /// (w_t, w_c)(h)·√σ(h) (eq 91), its sink times the shear's energy term (method §9a, eq 75)
-    /// with the speed to fly's slope from the table's airspeeds at w ± δw. `descent` must be
-    /// one the table serves ([`Self::check`]).
+    /// at the height's own wind (method §14.18, eqs 91, 96): the constant-wind glide at
+    /// (w_t, w_c)(h)·√σ(h), its sink times the shear's energy term (method §9a, eq 75) with
+    /// the speed to fly's slope from the table's airspeeds at w ± δw. `descent` must be one
+    /// the table serves ([`Self::check`]).
     pub fn glide_aloft(&self, descent: &Descent, track_rad: f64, alt_m: f64) -> Option<TrackGlide> {
         let (ahead, right) = (Vec2::heading(track_rad), Vec2::right_of(track_rad));
         let root_sigma = descent.atmosphere.sigma(alt_m).sqrt();
