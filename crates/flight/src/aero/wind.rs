@@ -138,27 +138,39 @@ impl WindProfile {
     /// Air-mass velocity at `alt_m`: linear in components between knots, constant outside
     /// (method §8).
     pub fn at(&self, alt_m: f64) -> Vec2 {
-        let i = self.alts_m.partition_point(|&h| h <= alt_m);
-        if i == 0 {
-            return self.winds[0];
-        }
-        if i == self.alts_m.len() {
-            return self.winds[i - 1];
-        }
-        let (h0, h1) = (self.alts_m[i - 1], self.alts_m[i]);
-        let f = (alt_m - h0) / (h1 - h0);
-        self.winds[i - 1] * (1.0 - f) + self.winds[i] * f
+        self.segment(alt_m).at(alt_m)
     }
 
     /// Shear dw/dh at `alt_m` ((m/s)/m per component): the slope of the segment holding `alt_m`
     /// (the one above at a knot), zero below the first and above the last knot (method §8).
     pub fn shear_at(&self, alt_m: f64) -> Vec2 {
+        self.segment(alt_m).shear()
+    }
+
+    /// The piece of the profile holding `alt_m` (the one above at a knot; below the first and
+    /// above the last knot the constant wind there).
+    pub fn segment(&self, alt_m: f64) -> WindSegment {
         let i = self.alts_m.partition_point(|&h| h <= alt_m);
-        if i == 0 || i == self.alts_m.len() {
-            return Vec2::ZERO;
+        let n = self.alts_m.len();
+        if i == 0 || i == n {
+            let (k, lo_m, hi_m) = if i == 0 {
+                (0, f64::NEG_INFINITY, self.alts_m[0])
+            } else {
+                (n - 1, self.alts_m[n - 1], f64::INFINITY)
+            };
+            return WindSegment {
+                lo_m,
+                hi_m,
+                w_lo: self.winds[k],
+                w_hi: self.winds[k],
+            };
         }
-        let (h0, h1) = (self.alts_m[i - 1], self.alts_m[i]);
-        (self.winds[i] - self.winds[i - 1]) * (1.0 / (h1 - h0))
+        WindSegment {
+            lo_m: self.alts_m[i - 1],
+            hi_m: self.alts_m[i],
+            w_lo: self.winds[i - 1],
+            w_hi: self.winds[i],
+        }
     }
 
     /// ∫ w(h) dh from `alt_lo_m` to `alt_hi_m` (exact: trapezoid rule on the knots inside,
@@ -185,6 +197,40 @@ impl WindProfile {
     }
 }
 
+/// One piece of a wind: the altitudes [lo, hi) over which it is linear in the components, and
+/// its winds at both ends (method §8); unbounded and constant outside a profile's knots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindSegment {
+    lo_m: f64,
+    hi_m: f64,
+    w_lo: Vec2,
+    w_hi: Vec2,
+}
+
+impl WindSegment {
+    /// Whether `alt_m` lies in this piece (the piece [`WindProfile::segment`] gives for it).
+    pub fn contains(&self, alt_m: f64) -> bool {
+        self.lo_m <= alt_m && alt_m < self.hi_m
+    }
+
+    /// Air-mass velocity at `alt_m` in this piece (m/s).
+    pub fn at(&self, alt_m: f64) -> Vec2 {
+        if !self.hi_m.is_finite() || !self.lo_m.is_finite() {
+            return self.w_lo;
+        }
+        let f = (alt_m - self.lo_m) / (self.hi_m - self.lo_m);
+        self.w_lo * (1.0 - f) + self.w_hi * f
+    }
+
+    /// Shear dw/dh of this piece ((m/s)/m; zero where it is unbounded).
+    pub fn shear(&self) -> Vec2 {
+        if !self.hi_m.is_finite() || !self.lo_m.is_finite() {
+            return Vec2::ZERO;
+        }
+        (self.w_hi - self.w_lo) * (1.0 / (self.hi_m - self.lo_m))
+    }
+}
+
 /// The wind a computation flies in.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum Wind {
@@ -204,6 +250,23 @@ impl Wind {
             Wind::Calm => Vec2::ZERO,
             Wind::Constant(w) => *w,
             Wind::Profile(p) => p.at(alt_m),
+        }
+    }
+
+    /// The piece of the wind holding `alt_m` ([`WindProfile::segment`]; a uniform wind is one
+    /// piece).
+    pub fn segment(&self, alt_m: f64) -> WindSegment {
+        match self {
+            Wind::Profile(p) => p.segment(alt_m),
+            _ => {
+                let w = self.at(alt_m);
+                WindSegment {
+                    lo_m: f64::NEG_INFINITY,
+                    hi_m: f64::INFINITY,
+                    w_lo: w,
+                    w_hi: w,
+                }
+            }
         }
     }
 
@@ -296,6 +359,39 @@ mod tests {
             Wind::Constant(Vec2::new(3.0, 1.0)).shear_at(10.0),
             Vec2::ZERO
         );
+    }
+
+    /// A segment kept while the altitude stays in it is the one looked up afresh (the turn's
+    /// pieces keep theirs), with the hand-derived winds of `shear_is_the_segment_slope`: (0, 2)
+    /// at 100 m, (12, 0) at 600 m, so (6, 1) halfway.
+    #[test]
+    fn a_kept_segment_is_the_one_looked_up() {
+        let w = Wind::Profile(crate::test_support::profile(&[
+            (100.0, 180.0, 2.0),
+            (600.0, 270.0, 12.0),
+            (900.0, 270.0, 20.0),
+        ]));
+        assert!(close(
+            w.segment(350.0).at(350.0),
+            Vec2::new(6.0, 1.0),
+            1e-12
+        ));
+        let mut kept = w.segment(1000.0);
+        let mut changes = 0;
+        for step in 0..=1100 {
+            let h = 1000.0 - f64::from(step);
+            if !kept.contains(h) {
+                kept = w.segment(h);
+                changes += 1;
+            }
+            assert_eq!(kept, w.segment(h), "{h} m");
+            assert_eq!(kept.at(h), w.at(h), "{h} m");
+            assert_eq!(kept.shear(), w.shear_at(h), "{h} m");
+        }
+        assert_eq!(changes, 3, "into 600-900 m, 100-600 m and below 100 m");
+        let constant = Wind::Constant(Vec2::new(3.0, 1.0));
+        assert!(constant.segment(-500.0).contains(40_000.0));
+        assert_eq!(constant.segment(10.0).at(7000.0), Vec2::new(3.0, 1.0));
     }
 
     #[test]

@@ -270,13 +270,16 @@ impl Descent {
         let mean_body = unit.end_body * (1.0 / (unit.v_tas_mps * unit.time_s));
         // Per side: the body axes of the current heading, turned by the piece's heading change
         // at every step, the sign (the piece mirrored for a left turn) and the last piece's loss.
+        // σ marches down with each side's pieces: each from that side's last one (`sigma_near`).
+        let start_sigma = self.atmosphere.sigma(start.alt_m);
         let mut axes = sides.map(|side| {
             (
                 Vec2::heading(start.heading_rad),
                 Vec2::right_of(start.heading_rad),
                 (side.sign() * PIECE_RAD).sin_cos(),
                 side.sign(),
-                unit.height_loss_m / self.atmosphere.sigma(start.alt_m),
+                unit.height_loss_m / start_sigma,
+                (start.alt_m, start_sigma),
             )
         });
         let mut nodes = sides.map(|_| {
@@ -288,8 +291,8 @@ impl Descent {
         // wind has no shear and one value.
         let mut time_s = start.time_s;
         let uniform_wind = self.wind.is_uniform().then(|| self.wind.at(start.alt_m));
-        // σ marches down with the pieces: each from the last one computed (`sigma_near`).
-        let mut last_sigma = (start.alt_m, self.atmosphere.sigma(start.alt_m));
+        // The piece of the wind profile the pieces are in, looked up again only on leaving it.
+        let mut segment = self.wind.segment(start.alt_m);
         let sheared = uniform_wind.is_none() && self.physics != Physics::SmallAngle;
         for k in 1..=360 {
             // The mid-height from the previous piece's loss: pieces differ in loss by parts in
@@ -298,7 +301,7 @@ impl Descent {
             // sides at the same height.
             let mut shared: Option<(f64, f64, f64)> = None;
             let mut dt = 0.0;
-            for (side_nodes, (ahead, right, (step_sin, step_cos), sign, loss)) in
+            for (side_nodes, (ahead, right, (step_sin, step_cos), sign, loss, last_sigma)) in
                 nodes.iter_mut().zip(axes.iter_mut())
             {
                 let prev = side_nodes[k - 1];
@@ -306,19 +309,22 @@ impl Descent {
                 let (sigma, root_sigma) = match shared {
                     Some((h, sg, root)) if h == h_mid => (sg, root),
                     _ => {
-                        let (h_prev, sg_prev) = last_sigma;
+                        let (h_prev, sg_prev) = *last_sigma;
                         let sg = self.atmosphere.sigma_near(h_mid, h_prev, sg_prev);
-                        last_sigma = (h_mid, sg);
                         (sg, sg.sqrt())
                     }
                 };
+                *last_sigma = (h_mid, sigma);
+                if uniform_wind.is_none() && !segment.contains(h_mid) {
+                    segment = self.wind.segment(h_mid);
+                }
                 shared = Some((h_mid, sigma, root_sigma));
                 dt = unit.time_s / root_sigma;
                 let factor = if sheared {
                     let mean_heading = *right * (*sign * mean_body.x) + *ahead * mean_body.y;
                     self.physics.sink_factor(
                         unit.v_tas_mps / root_sigma,
-                        self.wind.shear_at(h_mid).dot(mean_heading),
+                        segment.shear().dot(mean_heading),
                     )?
                 } else {
                     1.0
@@ -326,7 +332,7 @@ impl Descent {
                 *loss = unit.height_loss_m / sigma * factor;
                 let air =
                     (*right * (*sign * unit.end_body.x) + *ahead * unit.end_body.y) * (1.0 / sigma);
-                let wind = uniform_wind.unwrap_or_else(|| self.wind.at(h_mid));
+                let wind = uniform_wind.unwrap_or_else(|| segment.at(h_mid));
                 side_nodes.push(State {
                     position: prev.position + air + wind * dt,
                     alt_m: prev.alt_m - *loss,
