@@ -59,10 +59,26 @@ def _wind_args(result: FlightResult, workdir: str) -> dict:
     return {"wind_profile_csv": path}
 
 
+def cli_sample(result: FlightResult, aircraft: str, kind: str, roll: float | None, workdir: str,
+               floor_m: float | None = None) -> cli.Prediction:
+    """The CLI's heading-fan sample for `result`'s flight (its start, wind, bank and speeds), down to
+    `floor_m` (default: the case's floor)."""
+    c = result.case
+    lat, lon = result.extra["origin"]
+    fan = cli.footprint_fan(
+        aircraft, lat, lon, c.alt0_m, c.heading0_deg, c.floor_m if floor_m is None else floor_m, c.bank_deg, 30.0,
+        roll_rate_deg_s=roll, model=kind, glide_eas_mps=c.glide_eas_mps, turn_eas_mps=c.turn_eas_mps,
+        **_wind_args(result, workdir),
+    )
+    p = min(fan, key=lambda s: abs(s.turn_deg - c.turn_deg))
+    if abs(p.turn_deg - c.turn_deg) > 1e-6:
+        raise RuntimeError(f"{c.name}: the CLI fan has no {c.turn_deg:+g}° sample")
+    return p
+
+
 def predict(result: FlightResult, profiles: Profiles, sched: SpeedSchedule, workdir: str) -> dict[str, Comparison]:
     """The end point under every model, with its error against `result`."""
     c = result.case
-    lat, lon = result.extra["origin"]
     turning = abs(c.turn_deg) > 0.0
     rate = result.roll_rate_deg_s if turning else None
     settings = {
@@ -75,14 +91,7 @@ def predict(result: FlightResult, profiles: Profiles, sched: SpeedSchedule, work
     out = {}
     dist = result.ground_distance_m
     for model, (aircraft, kind, roll) in settings.items():
-        fan = cli.footprint_fan(
-            aircraft, lat, lon, c.alt0_m, c.heading0_deg, c.floor_m, c.bank_deg, 30.0,
-            roll_rate_deg_s=roll, model=kind, glide_eas_mps=c.glide_eas_mps, turn_eas_mps=c.turn_eas_mps,
-            **_wind_args(result, workdir),
-        )
-        p = min(fan, key=lambda s: abs(s.turn_deg - c.turn_deg))
-        if abs(p.turn_deg - c.turn_deg) > 1e-6:
-            raise RuntimeError(f"{c.name}: the CLI fan has no {c.turn_deg:+g}° sample")
+        p = cli_sample(result, aircraft, kind, roll, workdir)
         err = math.hypot(p.end_east_m - result.end_x_m, p.end_north_m - result.end_y_m)
         out[model] = Comparison(model, p.end_east_m, p.end_north_m, p.time_s, err, 100.0 * err / dist)
     if c.glide_eas_mps is not None or c.turn_eas_mps is not None or c.flown is not None:
