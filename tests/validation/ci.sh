@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Reduced JSBSim validation for CI: the harness self-tests, two speed-policy flights (a fixed glide
-# airspeed, a reported schedule: jsbval.speeds --ci), then six flights from 800 m against the
-# committed identified profile. Prints `validation: N passed, M failed` last; non-zero exit on failure.
+# Reduced JSBSim validation for CI: the harness self-tests, three speed-policy flights (a fixed glide
+# airspeed, one airspeed throughout, a reported schedule: jsbval.speeds --ci), then six flights from
+# 800 m against the committed identified profile. Prints `validation: N passed, M failed` last;
+# non-zero exit on failure.
 # Binary: $REACHMAP_BIN, else ${CARGO_TARGET_DIR:-target}/debug/reachmap (`cargo build` output).
 # Python: $PYTHON, else the repository's .venv (scripts/setup.sh creates it).
 set -euo pipefail

@@ -13,6 +13,7 @@ from jsbval.flight import TurnGuide, new_fdm  # noqa: E402
 from jsbval.geo import LocalFrame  # noqa: E402
 from jsbval.identify import fit_parabola  # noqa: E402
 from jsbval.schedule import SpeedSchedule  # noqa: E402
+from jsbval.speeds import along_across, fixed_cases, one_speed_cases, rule_sink, turn_eas  # noqa: E402
 from jsbval.sweep import noisy_copy  # noqa: E402
 from jsbval.units import FT_M, KT_MPS  # noqa: E402
 from jsbval.wind import Knot, WindProfile, from_met, set_jsbsim_wind  # noqa: E402
@@ -112,3 +113,28 @@ def test_noisy_copy_is_seeded_and_repeats_speeds():
     pts = [(40.0, 3.8), (50.0, 5.1)]
     assert noisy_copy(pts) == noisy_copy(pts)
     assert len(noisy_copy(pts)) == 8
+
+
+def test_along_across_of_the_final_heading():
+    # Heading 000°: east is to the right; heading 090°: east is along; heading 180°: north is behind.
+    assert along_across(10.0, 0.0, 0.0) == pytest.approx((0.0, 10.0), abs=1e-12)
+    assert along_across(10.0, 0.0, math.pi / 2) == pytest.approx((10.0, 0.0), abs=1e-12)
+    assert along_across(0.0, 10.0, math.pi) == pytest.approx((-10.0, 0.0), abs=1e-12)
+    assert along_across(3.0, 4.0, math.radians(30.0)) == pytest.approx((3.0 * 0.5 + 4.0 * math.sqrt(3) / 2,
+                                                                         3.0 * math.sqrt(3) / 2 - 4.0 * 0.5))
+
+
+def test_rule_sink_is_the_parabolas_turn_sink():
+    # On a parabola Vs = a V³ + b/V the constant-C_L rule is exact: Vs(V, n) = a V³ + b n²/V (method §2).
+    a, b = 1.758145e-5, 79.5104
+    s = SpeedSchedule([(float(v), a * v**3 + b / v) for v in range(28, 91)], 28.0, 90.0)
+    assert rule_sink(s, 45.0, 60.0) == pytest.approx(a * 60.0**3 + b * 2.0 / 60.0, rel=1e-4)
+
+
+def test_one_speed_cases_turn_at_their_glide_speed():
+    fixed, one = fixed_cases(42.16), one_speed_cases(42.16)
+    assert [c.name.replace("one", "fixed", 1) for c in one] == [c.name for c in fixed]
+    for f, o in zip(fixed, one):
+        assert o.turn_eas_mps == o.glide_eas_mps == f.glide_eas_mps
+        assert turn_eas(o) == o.glide_eas_mps
+        assert turn_eas(f) == pytest.approx(f.glide_eas_mps * 2.0**0.25)  # V √(sec 45°)

@@ -1,17 +1,23 @@
 """The speeds the aircraft really flies (docs/method.md §14.16, §14.17), against JSBSim.
 
-Three groups, each reported in its own block of docs/validation.md (between the markers below,
-so `report.sh` keeps it):
+Four groups, reported in one block of docs/validation.md (between the markers below, so
+`report.sh` keeps it):
 - `fixed-speed`: the autopilot holds a configured glide airspeed 15 % or 20 % above best glide on
-  every straight leg, and turns at its constant-lift speed V √(sec φ), as an autopilot configured
-  with a glide speed does; the CLI is given the same `--glide-eas-mps`;
+  every straight leg, and turns at its constant-lift speed V √(sec φ) (the CLI's default turn
+  speed); the CLI is given the same `--glide-eas-mps`;
+- `one-speed`: the same flights with one airspeed throughout, turns included, as an autopilot
+  holding its one airspeed demand does (ArduPilot's engine-out script sets one; TECS holds it in
+  turns); the CLI is given `--glide-eas-mps V --turn-eas-mps V`;
 - `reported`: the autopilot flies exactly the schedule the CLI reports for the footprint sample
   (turn EAS, then the leg's EAS from its start to its end value, linear in altitude);
 - `turn-sweep`: steady coordinated turns of the c182 at 10°–60° bank at two speeds each; the
   constant-lift speed's samples feed `reachmap polar fit --turn-samples`, and the fitted profile's
   turn sink is compared with the simulated one at both speeds (the faster one not used in the fit).
 
-Run: `tests/validation/speeds.sh` (all groups) or `python -m jsbval.speeds --ci` (two flights).
+Every turning flight's error is split into what the turn leaves (model − simulated position just
+after the turn, at equal energy) and what the straight leg adds to it (`after_turn`).
+
+Run: `tests/validation/speeds.sh` (all groups) or `python -m jsbval.speeds --ci` (three flights).
 """
 
 import math
@@ -28,10 +34,12 @@ import numpy as np
 from . import cli, identify
 from .autopilot import Autopilot
 from .campaign import BAR_MODEL, Row, line, run, schedule
+from .compare import cli_sample
 from .cases import FAN_WIND, FLOOR_M, QUICK_ROLL_DEG_S, SHEAR
 from .flight import ORIGIN_LAT_DEG, ORIGIN_LON_DEG, Case, Flown, new_fdm
+from .reference import sigma_isa
 from .sweep import MEASURE_ALT_M
-from .units import FT_M
+from .units import FT_M, G0_MPS2
 from .wind import WindProfile
 
 DOC = "docs/validation.md"
@@ -43,10 +51,7 @@ SWEEP_BANKS_DEG = (10.0, 20.0, 30.0, 45.0, 60.0)
 FAST_FACTOR = 1.1  # the second sweep speed, × the constant-lift speed, not used in the fit
 TURN_SAMPLES_CSV = "data/validation/c182_turn_samples.csv"
 TURN_PROFILE = "data/validation/c182-jsbsim-turns.toml"
-TURN_ENTRY_NOTE = ("Every turning flight from 800 m is off by about 100 m, as the same turns flown at the speed to "
-                   "fly in the groups above (fan45 800 m): the airspeed steps into and out of the turn are charged "
-                   "as height at once but flown over several seconds (method §9a, what is left out, (b)); the "
-                   "straight flights are within 0.35 %.")
+LEG_CHECK_M = 10.0  # the point "just after the turn": this far below the model's turn end, on its leg
 
 
 def fixed_cases(v_bg: float) -> list[Case]:
@@ -64,6 +69,13 @@ def fixed_cases(v_bg: float) -> list[Case]:
             out.append(Case(f"fixed{factor:.2f}-{label} {alt:.0f} m {turn:+.0f}°", "fixed-speed", alt, 0.0, turn,
                             45.0, QUICK_ROLL_DEG_S, wind, FLOOR_M, glide_eas_mps=factor * v_bg))
     return out
+
+
+def one_speed_cases(v_bg: float) -> list[Case]:
+    """The fixed-speed flights with the turns at the glide speed too: one airspeed throughout
+    (at 45° above the turn's stall floor 1.05 V_stall √n, method §14.16)."""
+    return [replace(c, name=c.name.replace("fixed", "one", 1), group="one-speed", turn_eas_mps=c.glide_eas_mps)
+            for c in fixed_cases(v_bg)]
 
 
 def reported_schedule(case: Case, workdir: str) -> Flown:
@@ -134,6 +146,36 @@ def turn_sweep() -> tuple[list[TurnPoint], list[TurnPoint]]:
     return fit, check
 
 
+def rule_sink(sched, bank_deg: float, v_eas_mps: float) -> float:
+    """The turn sink rule n^(3/2) Vs(V/√n) of the identified polar (method §2, eq 65), sea level."""
+    n = 1.0 / math.cos(math.radians(bank_deg))
+    return n**1.5 * float(sched.sink_eas(v_eas_mps / math.sqrt(n)))
+
+
+def turn_eas(case: Case) -> float:
+    """The EAS a fixed-airspeed case turns at: its turn speed, else V √(sec φ) of its glide speed."""
+    return case.turn_eas_mps or case.glide_eas_mps * math.sqrt(1.0 / math.cos(math.radians(case.bank_deg)))
+
+
+def flown_turn_sinks(v_bg: float) -> list[tuple[float, float, TurnPoint, float]]:
+    """A steady turn at every (bank, EAS) the fixed-airspeed groups turn at: (bank, EAS, the
+    simulated turn, the rule's sink)."""
+    sched = schedule()
+    flown = sorted({(c.bank_deg, round(turn_eas(c), 4)) for c in fixed_cases(v_bg) + one_speed_cases(v_bg)})
+    return [(b, v, steady_turn_at(b, v), rule_sink(sched, b, v)) for b, v in flown]
+
+
+def flown_turns_md(points: list[tuple[float, float, TurnPoint, float]]) -> str:
+    """The table of `flown_turn_sinks`."""
+    out = ["**Turn sink at the turn speeds flown above** (steady turns of 80 s; the rule n^(3/2) Vs(V/√n) of the "
+           "identified polar, which predicts these flights):", "",
+           "| bank | EAS (m/s) | simulated (m/s) | rule (m/s) | rule err % |", "|---|---|---|---|---|"]
+    for b, v, p, rule in points:
+        err = 100.0 * (rule - p.sink_mps) / p.sink_mps
+        out.append(f"| {b:.0f}° | {v:.2f} | {p.sink_mps:.3f} | {rule:.3f} | {err:+.2f} |")
+    return "\n".join(out) + "\n"
+
+
 def write_turn_samples(path: str, points: list[TurnPoint]) -> None:
     """The `--turn-samples` file: bank_deg,v_eas_mps,sink_mps."""
     with open(path, "w") as f:
@@ -164,8 +206,7 @@ def turn_rows(fit: list[TurnPoint], check: list[TurnPoint]) -> tuple[list[tuple]
     rows = []
     for used, pts in ((True, fit), (False, check)):
         for p in pts:
-            n = 1.0 / math.cos(math.radians(p.bank_deg))
-            rule = n**1.5 * float(sched.sink_eas(p.v_eas_mps / math.sqrt(n)))
+            rule = rule_sink(sched, p.bank_deg, p.v_eas_mps)
             corrected = turn_factor(correction, p.bank_deg) * rule
             rows.append((p.bank_deg, p.v_eas_mps, p.sink_mps, rule, corrected,
                          100.0 * (rule - p.sink_mps) / p.sink_mps,
@@ -173,26 +214,112 @@ def turn_rows(fit: list[TurnPoint], check: list[TurnPoint]) -> tuple[list[tuple]
     return rows, toml_text
 
 
-def group_md(title: str, rows: list[Row], what: str) -> str:
+@dataclass
+class Split:
+    """Where a turning flight's error builds up: model − simulated position (m; along the final
+    heading, + = the model farther, and across it, + = the model to its right) just after the turn
+    and at the floor; through the turn, the simulated EAS less its command (mean, m/s), how much
+    later than the model's roll at the achieved rate the bank reaches half the commanded bank (s),
+    and the largest bank beyond the commanded one (°)."""
+
+    after_along_m: float
+    after_across_m: float
+    end_along_m: float
+    end_across_m: float
+    turn_eas_err_mps: float
+    roll_lag_s: float
+    bank_overshoot_deg: float
+
+
+def along_across(dx: float, dy: float, heading_rad: float) -> tuple[float, float]:
+    """(along, to the right of) the heading of the east/north offset (dx, dy)."""
+    return (dx * math.sin(heading_rad) + dy * math.cos(heading_rad),
+            dx * math.cos(heading_rad) - dy * math.sin(heading_rad))
+
+
+def after_turn(row: Row, workdir: str) -> Split | None:
+    """The turn's share of `row`'s error (None for a straight flight).
+
+    "Just after the turn" is where the model's leg is LEG_CHECK_M below its start (the turn's end,
+    or below that by the exit speed change when it costs height: charged at once, method §9a
+    eq 74); the simulated aircraft is taken where its energy height h + V_T²/2g equals the model's
+    there, so past the autopilot's exchange too, however long it took."""
+    r, c = row.result, row.result.case
+    if c.turn_deg == 0.0:
+        return None
+    aircraft, roll = identify.repo_path(identify.PROFILE), r.roll_rate_deg_s
+    full = cli_sample(r, aircraft, "corrected", roll, workdir)
+    h_end = c.alt0_m - full.turn_height_loss_m
+    v_turn, v_leg = full.schedule["turn_eas_mps"], full.schedule["leg_start_eas_mps"]
+    exit_cost_m = (v_leg**2 - v_turn**2) / sigma_isa(h_end) / (2.0 * G0_MPS2)  # method §9a eq 74
+    h_c = h_end - max(exit_cost_m, 0.0) - LEG_CHECK_M
+    p = cli_sample(r, aircraft, "corrected", roll, workdir, floor_m=h_c)
+    e_model = h_c + (p.schedule["leg_end_eas_mps"] ** 2 / sigma_isa(h_c)) / (2.0 * G0_MPS2)
+    tas = r.extra["tas"]
+    e_sim = r.h_m[: len(tas)] + tas**2 / (2.0 * G0_MPS2)
+    below = np.nonzero(e_sim[1:] <= e_model)[0]
+    if len(below) == 0:
+        raise RuntimeError(f"{c.name}: the simulation never reaches the model's energy after the turn")
+    i = int(below[0]) + 1
+    f = (e_sim[i - 1] - e_model) / (e_sim[i - 1] - e_sim[i])
+    xs = r.x_m[i - 1] + f * (r.x_m[i] - r.x_m[i - 1])
+    ys = r.y_m[i - 1] + f * (r.y_m[i] - r.y_m[i - 1])
+    psi = math.radians(c.heading0_deg + c.turn_deg)
+    after = along_across(p.end_east_m - xs, p.end_north_m - ys, psi)
+    cmp = row.cmp[BAR_MODEL]
+    end = along_across(cmp.end_x_m - r.end_x_m, cmp.end_y_m - r.end_y_m, psi)
+    # The turn lasts until the bank command is back near zero after its peak (the roll-out's end).
+    phi_cmd = np.abs(r.extra["phi_cmd"])
+    peak = int(np.argmax(phi_cmd))
+    done = np.nonzero(phi_cmd[peak:] < math.radians(1.0))[0]
+    k = peak + (int(done[0]) if len(done) else len(phi_cmd) - peak)
+    eas_err = float(np.mean(r.extra["eas"][:k] - r.extra["v_cmd"][:k]))
+    bank = math.radians(c.bank_deg)
+    phi = np.abs(r.extra["phi"][:k])
+    half = int(np.nonzero(phi >= 0.5 * bank)[0][0])
+    lag = float(r.t_s[half]) - 0.5 * c.bank_deg / r.roll_rate_deg_s
+    return Split(after[0], after[1], end[0], end[1], eas_err, lag, math.degrees(float(phi.max()) - bank))
+
+
+def group_md(title: str, rows: list[Row], what: str, splits: list[Split | None]) -> str:
     """One flight group: its bar line and a row per flight."""
     pct = [r.cmp[BAR_MODEL].error_pct for r in rows]
     med, mx = statistics.median(pct), max(pct)
     ok = med <= BAR_MEDIAN_PCT and mx <= BAR_MAX_PCT
     out = [f"**{title}** ({len(rows)} flights; {what}): median {med:.2f} %, max {mx:.2f} % of the simulated "
            f"ground distance (bar {BAR_MEDIAN_PCT} % / {BAR_MAX_PCT} %): **{'PASS' if ok else 'FAIL'}**.", "",
-           "| flight | glide / turn EAS (m/s) | distance (m) | error (m) | error % | EAS err mean (m/s) |",
-           "|---|---|---|---|---|---|"]
-    for r in rows:
+           "| flight | glide / turn EAS (m/s) | distance (m) | error (m) | error % | EAS err mean (m/s) "
+           "| after the turn: along / across (m) | at the floor: along / across (m) "
+           "| in the turn: EAS − command (m/s) | roll-in lag (s) | bank overshoot (°) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r, sp in zip(rows, splits):
         c = r.result.case
         if c.flown is not None:
             speeds = f"{c.flown.leg_start_eas_mps:.2f}→{c.flown.leg_end_eas_mps:.2f} / {c.flown.turn_eas_mps:.2f}"
         else:
-            v_turn = c.glide_eas_mps * math.sqrt(1.0 / math.cos(math.radians(c.bank_deg)))
-            speeds = f"{c.glide_eas_mps:.2f} / {v_turn:.2f}"
+            speeds = f"{c.glide_eas_mps:.2f} / {turn_eas(c):.2f}"
         cmp = r.cmp[BAR_MODEL]
+        split = ("– | – | – | – | –" if sp is None else
+                 f"{sp.after_along_m:+.0f} / {sp.after_across_m:+.0f} | {sp.end_along_m:+.0f} / "
+                 f"{sp.end_across_m:+.0f} | {sp.turn_eas_err_mps:+.2f} | {sp.roll_lag_s:.2f} | "
+                 f"{sp.bank_overshoot_deg:+.1f}")
         out.append(f"| {c.name} | {speeds} | {r.result.ground_distance_m:.0f} | {cmp.error_m:.1f} | "
-                   f"{cmp.error_pct:.2f} | {r.result.eas_err_mean_mps:.2f} |")
+                   f"{cmp.error_pct:.2f} | {r.result.eas_err_mean_mps:.2f} | {split} |")
     return "\n".join(out) + "\n"
+
+
+def split_summary(name: str, splits: list[Split | None]) -> str:
+    """Medians over a group's turning flights of its `Split` columns."""
+    sp = [s for s in splits if s is not None]
+
+    def med(f) -> float:
+        return statistics.median(f(s) for s in sp)
+
+    return (f"{name} ({len(sp)} turning flights): just after the turn {med(lambda s: s.after_along_m):+.0f} m along "
+            f"and {med(lambda s: abs(s.after_across_m)):.0f} m across, at the floor "
+            f"{med(lambda s: s.end_along_m):+.0f} m along; in the turn EAS {med(lambda s: s.turn_eas_err_mps):+.2f} "
+            f"m/s off its command, the bank {med(lambda s: s.roll_lag_s):.2f} s late at roll-in and up to "
+            f"{med(lambda s: s.bank_overshoot_deg):.1f}° steeper than commanded")
 
 
 def turns_md(rows: list[tuple], toml_text: str) -> str:
@@ -220,6 +347,48 @@ def turns_md(rows: list[tuple], toml_text: str) -> str:
     return "\n".join(out) + "\n"
 
 
+def where_md(rows: dict[str, list[Row]], splits: dict[str, list[Split | None]],
+             flown_turns: list[tuple[float, float, TurnPoint, float]]) -> str:
+    """The paragraph on where the turning flights' error builds up, and why."""
+    one = [s for s in splits["one"] if s is not None]
+    fixed = [s for s in splits["fixed"] if s is not None]
+    straight = max(r.cmp[BAR_MODEL].error_pct for k in ("fixed", "one") for r in rows[k]
+                   if r.result.case.turn_deg == 0.0)
+    v_one = min(turn_eas(r.result.case) for r in rows["one"])
+    v_fixed = min(turn_eas(r.result.case) for r in rows["fixed"])
+
+    def rule_err(v: float) -> float:
+        p, rule = next((p, rule) for _, u, p, rule in flown_turns if abs(u - v) < 1e-3)
+        return 100.0 * (rule - p.sink_mps) / p.sink_mps
+
+    lag = statistics.median(s.roll_lag_s for s in one)
+    tas = v_one / math.sqrt(sigma_isa(statistics.median(r.result.case.alt0_m for r in rows["one"])))
+    return ("**Where the error builds up** (medians; \"after the turn\": where the model's leg is "
+            f"{LEG_CHECK_M:g} m below its start, the simulation at the same energy height h + V_T²/2g, so "
+            "past both speed changes however long the autopilot took; along + = the model farther along the final "
+            "heading): " + "; ".join(split_summary(name, splits[k]) for name, k in (
+                ("fixed glide airspeed", "fixed"), ("one airspeed", "one"), ("reported schedule", "reported")))
+            + ".\n\n"
+            "With one airspeed throughout there is no speed step, and its turning flights are off by as much as "
+            f"the first group's, the model farther than the aircraft in {sum(s.end_along_m > 0.0 for s in one)} of "
+            f"{len(one)} (median {statistics.median(s.end_along_m for s in one):+.0f} m along at the floor): the "
+            "step is not what misses the bar. Most of it is there just after the turn "
+            f"({statistics.median(s.after_along_m for s in one):+.0f} m at equal energy); the legs add the rest "
+            f"(the straight flights are within {straight:.2f} %). In the turn the model differs from the flight in "
+            f"its sink rule at the speed flown ({rule_err(v_one):+.1f} % at {v_one:.2f} m/s, less sink than "
+            f"JSBSim's, so the model farther; {rule_err(v_fixed):+.1f} % at {v_fixed:.2f} m/s, more, so shorter; "
+            "table below), and in the autopilot's execution: its bank reaches half the commanded bank "
+            f"{lag:.2f} s late (about {lag * tas:.0f} m on the entry heading) and then overshoots it by up to "
+            f"{statistics.median(s.bank_overshoot_deg for s in one):.1f}°. With the turns at the constant-lift "
+            "speed the steps add a fourth difference: the aircraft flies the first part of the arc slower than the "
+            "turn speed, on a tighter radius, so the model's turn ends wider "
+            f"({statistics.median(abs(s.after_across_m) for s in fixed):.0f} m across) and, after 180°, short along "
+            f"the new heading ({min(s.after_along_m for s in fixed):+.0f} m): the step charged at once is the "
+            "conservative side. Flying it over time in the model would need the speed loop's response time, a "
+            "property of the autopilot, not of the aircraft (method §9a, what is left out, (b)); it would take "
+            "away that conservative part, not the rest.")
+
+
 def write_block(text: str) -> None:
     """Put `text` between the markers of docs/validation.md (appended the first time)."""
     path = identify.repo_path(DOC)
@@ -236,15 +405,16 @@ def write_block(text: str) -> None:
 
 
 def ci_cases(v_bg: float, workdir: str) -> list[Case]:
-    """Two flights for CI: one at a fixed glide speed, one on the reported schedule."""
-    fixed = [c for c in fixed_cases(v_bg) if c.name.startswith("fixed1.15-wind 800 m -90")]
+    """Three flights for CI: one at a fixed glide speed, the same at one airspeed throughout, one on
+    the reported schedule."""
+    fixed = [c for c in fixed_cases(v_bg) + one_speed_cases(v_bg) if c.name.endswith("1.15-wind 800 m -90°")]
     reported = Case("reported-wind 800 m +90°", "reported", 800.0, 0.0, 90.0, 45.0, QUICK_ROLL_DEG_S, FAN_WIND,
                     FLOOR_M)
     return fixed + [replace(reported, flown=reported_schedule(reported, workdir))]
 
 
 def main(argv: list[str]) -> int:
-    """All groups (write docs/validation.md's block), or `--ci`: two flights against the bar."""
+    """All groups (write docs/validation.md's block), or `--ci`: three flights against the bar."""
     t0 = time.monotonic()
     v_bg = schedule().v_bg_eas_mps
     with tempfile.TemporaryDirectory() as work:
@@ -257,18 +427,27 @@ def main(argv: list[str]) -> int:
             return 1 if bad else 0
         progress = lambda i, n, row: print(f"  [{i + 1:2d}/{n}] {line(row)}", flush=True)  # noqa: E731
         fixed = run(fixed_cases(v_bg), progress=progress)
+        one = run(one_speed_cases(v_bg), progress=progress)
         reported = run(reported_cases(work), progress=progress)
+        splits = {k: [after_turn(r, work) for r in rows] for k, rows in (("fixed", fixed), ("one", one),
+                                                                          ("reported", reported))}
     fit, check = turn_sweep()
     trows, toml_text = turn_rows(fit, check)
+    flown_turns = flown_turn_sinks(v_bg)
     text = ("## Configured and reported speeds (method §14.16, §14.17)\n\n"
             f"Flown by `tests/validation/speeds.sh` ({time.monotonic() - t0:.0f} s), the `{BAR_MODEL}` model "
             f"(corrected, roll-rate turn at the achieved roll rate) against JSBSim; best glide of the identified "
             f"polar {v_bg:.2f} m/s EAS.\n\n"
-            + group_md("Fixed glide airspeed", fixed, "the autopilot holds `--glide-eas-mps` on the legs and "
-                       "turns at its constant-lift speed; the CLI is given the same speed") + "\n"
+            + group_md("Fixed glide airspeed, turns at the constant-lift speed", fixed, "the autopilot holds "
+                       "`--glide-eas-mps` on the legs and turns at V √(sec φ) of it, the CLI's default turn speed; "
+                       "the CLI is given the same glide speed", splits["fixed"]) + "\n"
+            + group_md("One fixed airspeed, turns included", one, "the autopilot holds one airspeed throughout, "
+                       "as an autopilot with one airspeed demand does; the CLI is given `--glide-eas-mps V "
+                       "--turn-eas-mps V`", splits["one"]) + "\n"
             + group_md("Flown on the reported schedule", reported, "the autopilot flies the footprint sample's "
-                       "`schedule` as the CLI printed it") + "\n"
-            + TURN_ENTRY_NOTE + "\n\n"
+                       "`schedule` as the CLI printed it", splits["reported"]) + "\n"
+            + where_md({"fixed": fixed, "one": one, "reported": reported}, splits, flown_turns) + "\n\n"
+            + flown_turns_md(flown_turns) + "\n"
             + turns_md(trows, toml_text))
     write_block(text)
     print(text)
