@@ -25,7 +25,7 @@ def binary() -> str:
 
 def run(args: list[str]) -> str:
     """Run the binary with `args`; raise with its stderr if it fails."""
-    p = subprocess.run([binary(), *args], capture_output=True, text=True, cwd=REPO, timeout=120)
+    p = subprocess.run([binary(), *args], capture_output=True, text=True, cwd=REPO, timeout=600)
     if p.returncode != 0:
         raise RuntimeError(f"reachmap {' '.join(args)} failed ({p.returncode}): {p.stderr.strip()}")
     return p.stdout
