@@ -383,10 +383,10 @@ def where_md(rows: dict[str, list[Row]], splits: dict[str, list[Split | None]],
             "speed the steps add a fourth difference: the aircraft flies the first part of the arc slower than the "
             "turn speed, on a tighter radius, so the model's turn ends wider "
             f"({statistics.median(abs(s.after_across_m) for s in fixed):.0f} m across) and, after 180°, short along "
-            f"the new heading ({min(s.after_along_m for s in fixed):+.0f} m): the step charged at once is the "
-            "conservative side. Flying it over time in the model would need the speed loop's response time, a "
+            f"the new heading ({min(s.after_along_m for s in fixed):+.0f} m), where the model then errs on the "
+            "safe side. Flying the step over time in the model would need the speed loop's response time, a "
             "property of the autopilot, not of the aircraft (method §9a, what is left out, (b)); it would take "
-            "away that conservative part, not the rest.")
+            "away that safe-side part, not the rest.")
 
 
 def write_block(text: str) -> None:
