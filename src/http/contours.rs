@@ -16,7 +16,7 @@ use serde_json::{json, Value};
 use super::error::ApiError;
 use super::input::map_speeds::SPEED_PARAMS;
 use super::input::params::QueryParams;
-use super::input::spec::{closed, query_names, Param};
+use super::input::spec::{closed, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::raster::{field_on_grid, http_grid, BBOX};
 use super::state::AppState;
@@ -55,10 +55,7 @@ pub async fn contours(
             ApiError::bad_param("wind_case", format!("`{file}` does not end in .geojson"))
         })?
         .to_string();
-    let mut q = QueryParams::new(
-        pairs,
-        &query_names(&[CONTOUR_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
-    );
+    let mut q = QueryParams::of(pairs, &[CONTOUR_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]);
     let bbox = q.list(&BBOX);
     let interval_m = q.number(&INTERVAL);
     let res_m = q.number(&RES_M);

@@ -5,7 +5,7 @@
 use super::error::{ApiError, InvalidParam};
 use super::input::flight_query::{FlightQuery, FLIGHT_PARAMS};
 use super::input::params::QueryParams;
-use super::input::spec::{closed, number, query_names, Kind, Param};
+use super::input::spec::{closed, number, Kind, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use crate::flight::reach::footprint::{bearing_envelope_until, heading_fan_until};
@@ -56,10 +56,7 @@ pub async fn get_footprint(
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
     let started = Instant::now();
-    let mut q = QueryParams::new(
-        pairs,
-        &query_names(&[FLIGHT_PARAMS, FOOTPRINT_PARAMS, TERRAIN_PARAMS]),
-    );
+    let mut q = QueryParams::of(pairs, &[FLIGHT_PARAMS, FOOTPRINT_PARAMS, TERRAIN_PARAMS]);
     let flight = FlightQuery::parse(&mut q, &state);
     // A value that failed its check is replaced here; `finish` refuses the request.
     let floor_m = q.number(&FLOOR).unwrap_or_default();

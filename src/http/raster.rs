@@ -12,7 +12,7 @@ use axum::Router;
 use super::error::ApiError;
 use super::input::map_speeds::{MapSpeeds, SPEED_PARAMS};
 use super::input::params::QueryParams;
-use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS};
+use super::input::spec::{closed, Kind, Param, BBOX_PARTS};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use super::tiles::{cached_response, map_speeds, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
@@ -162,10 +162,7 @@ pub async fn raster(
     Query(pairs): Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(
-        pairs,
-        &query_names(&[RASTER_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
-    );
+    let mut q = QueryParams::of(pairs, &[RASTER_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]);
     let bbox = q.list(&BBOX);
     let res_m = q.number(&RES_M);
     let aircraft = q.text(&MAP_AIRCRAFT);

@@ -18,7 +18,7 @@ use super::error::{ApiError, InvalidParam};
 use super::input::flight_query::{FlightEcho, FlightQuery, FLIGHT_PARAMS};
 use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
-use super::input::spec::{closed, left_open, query_names, Kind, Param};
+use super::input::spec::{closed, left_open, Kind, Param};
 use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::{AppState, Catalogue};
 use crate::catalogue::landing::site_options;
@@ -206,10 +206,7 @@ struct Parsed {
 }
 
 fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiError> {
-    let mut q = QueryParams::new(
-        pairs,
-        &query_names(&[FLIGHT_PARAMS, REACH_PARAMS, TERRAIN_PARAMS]),
-    );
+    let mut q = QueryParams::of(pairs, &[FLIGHT_PARAMS, REACH_PARAMS, TERRAIN_PARAMS]);
     let flight = FlightQuery::parse(&mut q, state);
     let circuit_bank_deg = q.number(&CIRCUIT_BANK);
     // A value that failed its check is replaced by 0 here; `finish` refuses the request.

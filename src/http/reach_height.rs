@@ -12,7 +12,7 @@ use serde::Serialize;
 use super::error::ApiError;
 use super::input::map_speeds::SPEED_PARAMS;
 use super::input::params::QueryParams;
-use super::input::spec::{number, query_names, Param};
+use super::input::spec::{number, Param};
 use super::input::terrain_query::{TerrainEcho, TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use super::tiles::{map_speeds, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
@@ -106,10 +106,7 @@ pub async fn reach_height(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Json<ReachHeightDto>, ApiError> {
-    let mut q = QueryParams::new(
-        pairs,
-        &query_names(&[HEIGHT_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]),
-    );
+    let mut q = QueryParams::of(pairs, &[HEIGHT_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]);
     let lat = q.number(&LAT);
     let lon = q.number(&LON);
     let aircraft = q.text(&MAP_AIRCRAFT);

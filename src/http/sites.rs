@@ -8,7 +8,7 @@
 use super::error::{ApiError, InvalidParam};
 use super::input::json_body::JsonBody;
 use super::input::params::QueryParams;
-use super::input::spec::{closed, query_names, Kind, Param, BBOX_PARTS, POINT_PARTS};
+use super::input::spec::{closed, Kind, Param, BBOX_PARTS, POINT_PARTS};
 use super::middleware::auth::WriteAccess;
 use super::state::{AppState, Catalogue};
 use crate::catalogue::feature::{feature_collection, site_feature};
@@ -113,7 +113,7 @@ pub async fn list(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[LIST_PARAMS]));
+    let mut q = QueryParams::of(pairs, &[LIST_PARAMS]);
     let bbox = q.list(&BBOX);
     let near = q.list(&NEAR);
     // A value that failed its check is replaced here; `finish` refuses the request.

@@ -20,7 +20,7 @@ use super::error::ApiError;
 use super::glide_tables::TableKey;
 use super::input::map_speeds::{MapSpeeds, SPEED_PARAMS};
 use super::input::params::QueryParams;
-use super::input::spec::{query_names, Kind, Param};
+use super::input::spec::{Kind, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::public_url::base_url;
 use super::state::AppState;
@@ -351,7 +351,7 @@ pub async fn tile(
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(pairs, &query_names(&[TERRAIN_PARAMS, SPEED_PARAMS]));
+    let mut q = QueryParams::of(pairs, &[TERRAIN_PARAMS, SPEED_PARAMS]);
     let terrain = TerrainQuery::parse(&mut q, &state);
     let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;
@@ -488,10 +488,7 @@ pub async fn tilejson(
     axum::extract::Query(pairs): axum::extract::Query<Vec<(String, String)>>,
     parts: Parts,
 ) -> Result<Response, ApiError> {
-    let mut q = QueryParams::new(
-        pairs,
-        &query_names(&[TILEJSON_QUERY, TERRAIN_PARAMS, SPEED_PARAMS]),
-    );
+    let mut q = QueryParams::of(pairs, &[TILEJSON_QUERY, TERRAIN_PARAMS, SPEED_PARAMS]);
     let layer = q
         .one_of(&ENCODING)
         .and_then(Layer::named)

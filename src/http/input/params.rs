@@ -4,7 +4,7 @@
 //! are 400, well-formed values outside their range are 422. Unknown parameter names are 400, so a
 //! typo (`alt=` for `alt_m=`) is never silently ignored.
 
-use super::spec::{Kind, Param};
+use super::spec::{query_names, Kind, Param};
 use crate::http::error::{ApiError, InvalidParam, MAX_LISTED_PARAMS};
 use crate::situation::Notation;
 
@@ -25,6 +25,12 @@ pub struct QueryParams {
 }
 
 impl QueryParams {
+    /// [`QueryParams::new`] allowing the query parameters of `groups` (a route's parameter
+    /// lists, e.g. its own and [`super::flight_query::FLIGHT_PARAMS`]).
+    pub fn of(pairs: Vec<(String, String)>, groups: &[&[Param]]) -> Self {
+        Self::new(pairs, &query_names(groups))
+    }
+
     /// Start validating the decoded `pairs` (axum's `Query<Vec<(String, String)>>`), rejecting
     /// names not in `allowed` and repeated names.
     pub fn new(pairs: Vec<(String, String)>, allowed: &[&str]) -> Self {

@@ -119,7 +119,8 @@ impl Param {
     }
 }
 
-/// The query-parameter names of `groups`, for [`super::params::QueryParams::new`].
+/// The query-parameter names of `groups`, for [`super::params::QueryParams::new`] (see
+/// [`super::params::QueryParams::of`]).
 pub fn query_names(groups: &[&[Param]]) -> Vec<&'static str> {
     groups
         .iter()
