@@ -161,29 +161,17 @@ pub async fn list(
         let hits = catalogue
             .index
             .within_radius(centre, radius_km * 1000.0, filter);
-        let page = hits
-            .iter()
-            .skip(offset)
-            .take(limit)
-            .map(|h| {
-                let mut extra = Map::new();
-                extra.insert(
-                    "distance_m".into(),
-                    json!((h.distance_m * 10.0).round() / 10.0),
-                );
-                site_feature(h.site, extra)
-            })
-            .collect();
-        (page, hits.len())
+        page(&hits, offset, limit, |h| {
+            let mut extra = Map::new();
+            extra.insert(
+                "distance_m".into(),
+                json!((h.distance_m * 10.0).round() / 10.0),
+            );
+            site_feature(h.site, extra)
+        })
     } else if let Some([w, s, e, n]) = bbox {
         let hits = in_bbox(&catalogue, [w, s, e, n], filter);
-        let page = hits
-            .iter()
-            .skip(offset)
-            .take(limit)
-            .map(|site| site_feature(site, Map::new()))
-            .collect();
-        (page, hits.len())
+        page(&hits, offset, limit, |site| site_feature(site, Map::new()))
     } else {
         let hits: Vec<&Site> = match (&ident, &name_query) {
             (Some(code), _) => catalogue.with_ident(code.trim()).collect(),
@@ -207,13 +195,7 @@ pub async fn list(
                 format!("no site of aerodrome `{code}` (ICAO or local code); try q=NAME"),
             ));
         }
-        let page = hits
-            .iter()
-            .skip(offset)
-            .take(limit)
-            .map(|site| site_feature(site, Map::new()))
-            .collect();
-        (page, hits.len())
+        page(&hits, offset, limit, |site| site_feature(site, Map::new()))
     };
     let next = offset.saturating_add(limit);
     let mut paging = Map::new();
@@ -223,6 +205,17 @@ pub async fn list(
     paging.insert("next_offset".into(), json!((next < total).then_some(next)));
     let fc = feature_collection(features, paging);
     Ok(geojson(StatusCode::OK, &geojson_value(&fc)?))
+}
+
+/// The `limit` hits from index `offset` on as features, and how many hits there are in all.
+fn page<T>(
+    hits: &[T],
+    offset: usize,
+    limit: usize,
+    feature: impl Fn(&T) -> Feature,
+) -> (Vec<Feature>, usize) {
+    let features = hits.iter().skip(offset).take(limit).map(feature).collect();
+    (features, hits.len())
 }
 
 /// Sites whose aiming point is inside the box (W > E crosses the antimeridian), by id.
