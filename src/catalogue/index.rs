@@ -200,27 +200,14 @@ impl SiteIndex {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue::site::{ends_from_centre, Directions, Elevation, SurfaceClass};
+    use crate::catalogue::site::test_field;
     use proptest::prelude::*;
     use proptest::test_runner::{Config, RngSeed};
 
     fn site_at(i: usize, p: LatLon, kind: SiteKind) -> Site {
         Site {
-            id: format!("t:{i}"),
-            name: String::new(),
-            source: "t".into(),
-            source_id: i.to_string(),
             kind,
-            ends: ends_from_centre(p, 1.0, 600.0, Default::default(), Elevation::default()),
-            length_m: Some(600.0),
-            width_m: None,
-            surface: SurfaceClass::Unknown,
-            surface_raw: None,
-            lighted: false,
-            closed: false,
-            directions: Directions::Both,
-            approximate: false,
-            polygon: None,
+            ..test_field(i, p, 1.0, 600.0)
         }
     }
 

@@ -397,6 +397,35 @@ pub fn ends_from_centre(
     ]
 }
 
+/// A test site `t:{n}`: an unnamed field of unknown surface, `length_m` long through `centre`
+/// on `heading_rad`, both ways, its ends at unknown elevation.
+#[cfg(test)]
+pub(crate) fn test_field(n: usize, centre: LatLon, heading_rad: f64, length_m: f64) -> Site {
+    Site {
+        id: format!("t:{n}"),
+        name: String::new(),
+        source: "t".into(),
+        source_id: n.to_string(),
+        kind: SiteKind::Field,
+        ends: ends_from_centre(
+            centre,
+            heading_rad,
+            length_m,
+            Default::default(),
+            Elevation::default(),
+        ),
+        length_m: Some(length_m),
+        width_m: None,
+        surface: SurfaceClass::Unknown,
+        surface_raw: None,
+        lighted: false,
+        closed: false,
+        directions: Directions::Both,
+        approximate: false,
+        polygon: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -215,31 +215,14 @@ pub(crate) fn reader_quotes_closed<R: Read>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue::site::{ends_from_centre, Directions, Elevation, SiteKind, SurfaceClass};
+    use crate::catalogue::site::{test_field, SurfaceClass};
 
     fn strip(centre: LatLon, length_m: f64) -> Site {
         Site {
-            id: "t:1".into(),
             name: "strip".into(),
-            source: "t".into(),
-            source_id: "1".into(),
-            kind: SiteKind::Field,
-            ends: ends_from_centre(
-                centre,
-                0.3,
-                length_m,
-                Default::default(),
-                Elevation::default(),
-            ),
-            length_m: Some(length_m),
             width_m: Some(30.0),
             surface: SurfaceClass::Grass,
-            surface_raw: None,
-            lighted: false,
-            closed: false,
-            directions: Directions::Both,
-            approximate: false,
-            polygon: None,
+            ..test_field(1, centre, 0.3, length_m)
         }
     }
 
