@@ -194,13 +194,14 @@ pub fn encode(header: MavHeader, message: &MavMessage) -> Vec<u8> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use mavlink::dialects::ardupilotmega::{
         MavAutopilot, MavModeFlag, MavState, MavType, HEARTBEAT_DATA,
     };
 
-    fn heartbeat() -> MavMessage {
+    /// A fixed-wing ArduPilot heartbeat, the message the tests frame.
+    pub(in crate::mavlink) fn heartbeat() -> MavMessage {
         MavMessage::HEARTBEAT(HEARTBEAT_DATA {
             custom_mode: 0,
             mavtype: MavType::MAV_TYPE_FIXED_WING,

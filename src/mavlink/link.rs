@@ -461,23 +461,13 @@ mod tests {
     }
 
     fn heartbeat_frame(sys: u8) -> Vec<u8> {
-        use mavlink::dialects::ardupilotmega::{
-            MavAutopilot, MavMessage, MavModeFlag, MavState, MavType,
-        };
         super::super::frame::encode(
             mavlink::MavHeader {
                 system_id: u32::from(sys),
                 component_id: 1,
                 sequence: 0,
             },
-            &MavMessage::HEARTBEAT(mavlink::dialects::ardupilotmega::HEARTBEAT_DATA {
-                custom_mode: 0,
-                mavtype: MavType::MAV_TYPE_FIXED_WING,
-                autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
-                base_mode: MavModeFlag::empty(),
-                system_status: MavState::MAV_STATE_ACTIVE,
-                mavlink_version: 3,
-            }),
+            &super::super::frame::tests::heartbeat(),
         )
     }
 
