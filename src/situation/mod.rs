@@ -709,6 +709,17 @@ mod tests {
         build(raw, c182()).unwrap_err().0
     }
 
+    /// `e` is one error, of `field`, that states the allowed range `range`.
+    fn assert_only_error(e: &[FieldError], field: Field, range: &str) {
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].field, field);
+        let reason = e[0].reason(Notation::Brackets);
+        assert!(
+            reason.contains(&format!("allowed range {range}")),
+            "{reason}"
+        );
+    }
+
     #[test]
     fn defaults_are_the_aircraft_s_and_the_corrected_model() {
         let s = build(raw(), c182()).unwrap();
@@ -915,14 +926,7 @@ mod tests {
             ),
         ];
         for (raw, field, range) in cases {
-            let e = errors(raw);
-            assert_eq!(e.len(), 1, "{e:?}");
-            assert_eq!(e[0].field, field);
-            let reason = e[0].reason(Notation::Brackets);
-            assert!(
-                reason.contains(&format!("allowed range {range}")),
-                "{reason}"
-            );
+            assert_only_error(&errors(raw), field, range);
         }
     }
 
@@ -1048,14 +1052,7 @@ mod tests {
             ),
         ];
         for (glide, turn, field, range) in cases {
-            let e = fixed(glide, turn).unwrap_err().0;
-            assert_eq!(e.len(), 1, "{e:?}");
-            assert_eq!(e[0].field, field);
-            let reason = e[0].reason(Notation::Brackets);
-            assert!(
-                reason.contains(&format!("allowed range {range}")),
-                "{reason}"
-            );
+            assert_only_error(&fixed(glide, turn).unwrap_err().0, field, range);
         }
     }
 
