@@ -261,16 +261,7 @@ mod tests {
     #[test]
     fn maps_are_built_once_per_snapshot_and_tiles_dropped_on_a_swap() {
         let svc = TileService::new(1000, 1000);
-        let key = TileKey {
-            generation: 0,
-            aircraft: "a".into(),
-            wind_case: "calm".into(),
-            zxy: (1, 0, 0),
-            size: 256,
-            layer: Layer::Colour,
-            terrain: None,
-            speeds: SpeedsKey::default(),
-        };
+        let key = tile_key(0);
         svc.store_tile(key.clone(), tile(1), None);
         let mut builds = 0;
         let mut build = || -> Result<ReachMap, ()> {
