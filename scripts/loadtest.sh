@@ -22,16 +22,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/serve.sh
-secs="${1:-60}"
-conns="${2:-32}"
-threads="${WRK_THREADS:-2}"
-port="${LOADTEST_PORT:-18080}"
-work="$(mktemp -d)"
-trap 'kill "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
+load_args 60 32 "${LOADTEST_PORT:-18080}" "$@"
 
-serve_bin "${REACHMAP_BIN:-}"
-db="$work/loadtest.db"
-import_catalogue "$db"
+scratch_catalogue "${REACHMAP_BIN:-}" loadtest
 sites=$(sqlite3 "$db" "SELECT COUNT(*) FROM sites")
 write_sites_lua "$db" "$work/sites.lua"
 start_server "$port" "$db" "$work/serve.log" loadtest

@@ -15,21 +15,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/serve.sh
-secs="${1:-600}"
-conns="${2:-16}"
-threads="${WRK_THREADS:-2}"
-port="${SOAK_PORT:-18090}"
+load_args 600 16 "${SOAK_PORT:-18090}" "$@"
 sample_s="${SAMPLE_S:-10}"
 target="${CARGO_TARGET_DIR:-target}"
 csv="${SOAK_CSV:-$target/soak-rss.csv}"
 key=soak
 base="http://127.0.0.1:$port"
-work="$(mktemp -d)"
 trap 'kill "${sampler_pid:-0}" "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
 
-serve_bin "${SOAK_BIN:-}"
-db="$work/soak.db"
-import_catalogue "$db"
+scratch_catalogue "${SOAK_BIN:-}" soak
 sites=$(sqlite3 "$db" "SELECT COUNT(*) FROM sites")
 write_sites_lua "$db" "$work/sites.lua"
 start_server "$port" "$db" "$work/serve.log" "$key"

@@ -15,16 +15,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/serve.sh
-secs="${1:-20}"
-conns="${2:-8}"
-threads="${WRK_THREADS:-2}"
-port="${TILELOAD_PORT:-18090}"
-work="$(mktemp -d)"
-trap 'kill "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
+load_args 20 8 "${TILELOAD_PORT:-18090}" "$@"
 
-serve_bin "${REACHMAP_BIN:-}"
-db="$work/tileload.db"
-import_catalogue "$db"
+scratch_catalogue "${REACHMAP_BIN:-}" tileload
 start_server "$port" "$db" "$work/serve.log"
 base="http://127.0.0.1:$port"
 curl -s -o /dev/null -w 'first tile (builds the c182/calm map): %{http_code} in %{time_total} s\n' \

@@ -1,6 +1,27 @@
 # Sourced by the load scripts (loadtest.sh, soak.sh, tileload.sh), run from the repository root:
 # the binary, the scratch catalogue, the server on loopback and its wind cases, defined once.
 
+# load_args SECS CONNS PORT [SECONDS [CONNECTIONS]]: a load run's $secs and $conns (the
+# script's arguments, defaults SECS and CONNS), its server's $port, $threads (WRK_THREADS,
+# default 2) and a scratch folder $work, removed on exit with the server (a script with more to
+# stop sets its own EXIT trap).
+load_args() {
+  secs="${4:-$1}"
+  conns="${5:-$2}"
+  port="$3"
+  threads="${WRK_THREADS:-2}"
+  work="$(mktemp -d)"
+  trap 'kill "${server_pid:-0}" 2>/dev/null || true; rm -rf "$work"' EXIT
+}
+
+# scratch_catalogue [PATH] NAME: the binary (as serve_bin PATH) and the shipped catalogue
+# imported into $work/NAME.db; sets $bin and $db.
+scratch_catalogue() {
+  serve_bin "$1"
+  db="$work/$2.db"
+  import_catalogue "$db"
+}
+
 # serve_bin [PATH]: PATH when given, else the release binary, built; sets $bin.
 serve_bin() {
   if [ -n "${1:-}" ]; then
