@@ -173,18 +173,17 @@ fn read_end(
     c: &EndColumns,
     prefix: &str,
 ) -> Result<EndRecord, ImportError> {
-    let lat = number(
-        path,
-        line,
-        &format!("{prefix}_latitude_deg"),
-        field(record, Some(c.lat)),
-    )?;
-    let lon = number(
-        path,
-        line,
-        &format!("{prefix}_longitude_deg"),
-        field(record, Some(c.lon)),
-    )?;
+    // The number in column `col`, named `{prefix}_{name}` in its error.
+    let end_number = |name: &str, col: usize| {
+        number(
+            path,
+            line,
+            &format!("{prefix}_{name}"),
+            field(record, Some(col)),
+        )
+    };
+    let lat = end_number("latitude_deg", c.lat)?;
+    let lon = end_number("longitude_deg", c.lon)?;
     let position = match (lat, lon) {
         (Some(lat), Some(lon)) => Some(check_lat_lon(path, &format!("line {line}"), lat, lon)?),
         _ => None,
@@ -192,19 +191,8 @@ fn read_end(
     Ok(EndRecord {
         ident: field(record, Some(c.ident)).unwrap_or("").to_owned(),
         position,
-        elevation_m: number(
-            path,
-            line,
-            &format!("{prefix}_elevation_ft"),
-            field(record, Some(c.elevation_ft)),
-        )?
-        .map(|ft| ft * FT_M),
-        heading_deg: number(
-            path,
-            line,
-            &format!("{prefix}_heading_degT"),
-            field(record, Some(c.heading_deg_t)),
-        )?,
+        elevation_m: end_number("elevation_ft", c.elevation_ft)?.map(|ft| ft * FT_M),
+        heading_deg: end_number("heading_degT", c.heading_deg_t)?,
     })
 }
 
