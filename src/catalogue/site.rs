@@ -253,6 +253,35 @@ pub struct Site {
 }
 
 impl Site {
+    /// The site `source_id` of `source` (its id `source:source_id`) between `ends`, before
+    /// the source says more: no length, width or surface known, unlit, open, landable both ways,
+    /// surveyed ends, no outline.
+    pub fn new(
+        source: &str,
+        source_id: String,
+        name: String,
+        kind: SiteKind,
+        ends: [SiteEnd; 2],
+    ) -> Site {
+        Site {
+            id: Site::make_id(source, &source_id),
+            name,
+            source: source.to_owned(),
+            source_id,
+            kind,
+            ends,
+            length_m: None,
+            width_m: None,
+            surface: SurfaceClass::Unknown,
+            surface_raw: None,
+            lighted: false,
+            closed: false,
+            directions: Directions::Both,
+            approximate: false,
+            polygon: None,
+        }
+    }
+
     /// Build the catalogue id from a source and a source id.
     pub fn make_id(source: &str, source_id: &str) -> String {
         format!("{source}:{source_id}")
@@ -401,28 +430,16 @@ pub fn ends_from_centre(
 /// on `heading_rad`, both ways, its ends at unknown elevation.
 #[cfg(test)]
 pub(crate) fn test_field(n: usize, centre: LatLon, heading_rad: f64, length_m: f64) -> Site {
+    let ends = ends_from_centre(
+        centre,
+        heading_rad,
+        length_m,
+        Default::default(),
+        Elevation::default(),
+    );
     Site {
-        id: format!("t:{n}"),
-        name: String::new(),
-        source: "t".into(),
-        source_id: n.to_string(),
-        kind: SiteKind::Field,
-        ends: ends_from_centre(
-            centre,
-            heading_rad,
-            length_m,
-            Default::default(),
-            Elevation::default(),
-        ),
         length_m: Some(length_m),
-        width_m: None,
-        surface: SurfaceClass::Unknown,
-        surface_raw: None,
-        lighted: false,
-        closed: false,
-        directions: Directions::Both,
-        approximate: false,
-        polygon: None,
+        ..Site::new("t", n.to_string(), String::new(), SiteKind::Field, ends)
     }
 }
 

@@ -420,21 +420,13 @@ impl SiteInput {
             return Err(ApiError::Unprocessable(bad));
         };
         let site = Site {
-            id: Site::make_id(source, source_id),
-            name: self.name,
-            source: source.to_string(),
-            source_id: source_id.to_string(),
-            kind,
-            ends,
             length_m: self.length_m,
             width_m: self.width_m,
             surface,
-            surface_raw: None,
             lighted: self.lighted,
             closed: self.closed,
             directions,
-            approximate: false,
-            polygon: None,
+            ..Site::new(source, source_id.to_string(), self.name, kind, ends)
         };
         if site.landing_heading_rad(0).is_none() {
             return Err(ApiError::out_of_range(

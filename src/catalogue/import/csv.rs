@@ -9,9 +9,7 @@ use std::path::Path;
 
 use super::validate::{self, dimension_m, Records};
 use super::{csv_error, csv_reader, field, number, Columns, ImportError, SiteSink};
-use crate::catalogue::site::{
-    ends_from_centre, Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass,
-};
+use crate::catalogue::site::{ends_from_centre, Elevation, Site, SiteEnd, SiteKind, SurfaceClass};
 use crate::geodesy::{distance_m, LatLon};
 
 /// Stream the rows of `path` into `sink` under `source`.
@@ -127,22 +125,13 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             None if two_points => SiteKind::Runway,
             None => SiteKind::Field,
         };
+        let name = field(&record, name_c).unwrap_or(&source_id).to_owned();
         let site = Site {
-            id: Site::make_id(source, &source_id),
-            name: field(&record, name_c).unwrap_or(&source_id).to_owned(),
-            source: source.to_owned(),
-            source_id,
-            kind,
-            ends,
             length_m,
             width_m: dimension("width_m", width_c)?,
             surface,
             surface_raw,
-            lighted: false,
-            closed: false,
-            directions: Directions::Both,
-            approximate: false,
-            polygon: None,
+            ..Site::new(source, source_id, name, kind, ends)
         };
         checks.site(&loc, &site)?;
         sink.site(site).map_err(|e| e.located(path, &loc))?;

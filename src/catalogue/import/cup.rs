@@ -11,9 +11,7 @@ use std::path::Path;
 
 use super::validate::{self, dimension_m, Records};
 use super::{check_lat_lon, field, read_text_maybe_gz, Columns, ImportError, SiteSink};
-use crate::catalogue::site::{
-    ends_from_centre, Directions, Elevation, Site, SiteKind, SurfaceClass,
-};
+use crate::catalogue::site::{ends_from_centre, Elevation, Site, SiteKind, SurfaceClass};
 
 /// Parse a CUP coordinate: `DDMM.mmmN` (latitude, `deg_digits` = 2) or `DDDMM.mmmW` (longitude,
 /// 3). Returns signed decimal degrees.
@@ -161,28 +159,20 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
             format!("{:02.0}", (rwdir / 10.0).round()),
             format!("{:02.0}", (((rwdir + 180.0) % 360.0) / 10.0).round()),
         ];
+        let ends = ends_from_centre(
+            centre,
+            rwdir.to_radians(),
+            length_m,
+            idents,
+            Elevation::catalogue(elevation_m),
+        );
         let site = Site {
-            id: Site::make_id(source, &source_id),
-            name,
-            source: source.to_owned(),
-            source_id,
-            kind,
-            ends: ends_from_centre(
-                centre,
-                rwdir.to_radians(),
-                length_m,
-                idents,
-                Elevation::catalogue(elevation_m),
-            ),
             length_m: Some(length_m),
             width_m,
             surface,
             surface_raw: Some(format!("cup style {style}")),
-            lighted: false,
-            closed: false,
-            directions: Directions::Both,
             approximate: true,
-            polygon: None,
+            ..Site::new(source, source_id, name, kind, ends)
         };
         checks.site(&loc, &site)?;
         sink.site(site).map_err(|e| e.located(path, &loc))?;

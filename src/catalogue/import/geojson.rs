@@ -301,26 +301,19 @@ fn feature_site(
     };
     let source_id = opt_string(props, "id").unwrap_or_else(|| number.to_string());
     let one_way = props.get("one_way").and_then(Value::as_bool) == Some(true);
+    let name = opt_string(props, "name").unwrap_or_else(|| source_id.clone());
     Ok(Some(Site {
-        id: Site::make_id(source, &source_id),
-        name: opt_string(props, "name").unwrap_or_else(|| source_id.clone()),
-        source: source.to_owned(),
-        source_id,
-        kind,
-        ends,
         length_m,
         width_m,
         surface,
         surface_raw,
-        lighted: false,
-        closed: false,
         directions: if one_way {
             Directions::FirstToSecond
         } else {
             Directions::Both
         },
-        approximate: false,
         polygon,
+        ..Site::new(source, source_id, name, kind, ends)
     }))
 }
 

@@ -26,9 +26,7 @@ use std::path::Path;
 
 use super::validate::{self, dimension_m, Records};
 use super::{check_lat_lon, csv_error, csv_reader, field, number, Columns, ImportError, SiteSink};
-use crate::catalogue::site::{
-    ends_from_centre, Directions, Elevation, Site, SiteEnd, SiteKind, SurfaceClass,
-};
+use crate::catalogue::site::{ends_from_centre, Elevation, Site, SiteEnd, SiteKind, SurfaceClass};
 use crate::geodesy::{distance_m, LatLon};
 
 /// Feet to metres (exact).
@@ -321,22 +319,16 @@ pub fn read(
             .copied()
             .collect::<Vec<_>>()
             .join("/");
+        let name = format!("{} ({}) {}", airport.name, airport.ident, designators);
         let site = Site {
-            id: Site::make_id(source, source_id),
-            name: format!("{} ({}) {}", airport.name, airport.ident, designators),
-            source: source.to_owned(),
-            source_id: source_id.to_owned(),
-            kind,
-            ends,
             length_m,
             width_m,
             surface,
             surface_raw,
             lighted: field(&record, Some(cols.lighted)) == Some("1"),
             closed: airport.kind == "closed",
-            directions: Directions::Both,
             approximate,
-            polygon: None,
+            ..Site::new(source, source_id.to_owned(), name, kind, ends)
         };
         // The source is right about polar runways (NZSP); the local frame is not.
         if !validate::aim_between_thresholds(&site) {
