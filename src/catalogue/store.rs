@@ -445,6 +445,18 @@ pub(super) trait Columns {
     }
 }
 
+/// Column `i` of `row` read by `get`, or `None` when it is NULL.
+fn unless_null<T>(
+    row: &[Value],
+    i: usize,
+    get: impl Fn(&[Value], usize) -> Result<T, StoreError>,
+) -> Result<Option<T>, StoreError> {
+    match &row[i] {
+        Value::Null => Ok(None),
+        _ => get(row, i).map(Some),
+    }
+}
+
 impl Columns for [Value] {
     fn text(&self, i: usize) -> Result<String, StoreError> {
         match &self[i] {
@@ -454,10 +466,7 @@ impl Columns for [Value] {
     }
 
     fn opt_text(&self, i: usize) -> Result<Option<String>, StoreError> {
-        match &self[i] {
-            Value::Null => Ok(None),
-            _ => self.text(i).map(Some),
-        }
+        unless_null(self, i, <[Value]>::text)
     }
 
     fn real(&self, i: usize) -> Result<f64, StoreError> {
@@ -470,10 +479,7 @@ impl Columns for [Value] {
     }
 
     fn opt_real(&self, i: usize) -> Result<Option<f64>, StoreError> {
-        match &self[i] {
-            Value::Null => Ok(None),
-            _ => self.real(i).map(Some),
-        }
+        unless_null(self, i, <[Value]>::real)
     }
 
     fn int(&self, i: usize) -> Result<i64, StoreError> {
