@@ -188,6 +188,23 @@ impl<T> IdleTimeout<T> {
         self.timer.as_mut().poll(cx).is_ready()
     }
 
+    /// A read or write of the inner I/O as this connection answers it: ready counts as
+    /// progress, not ready past the idle timeout is `TimedOut`.
+    fn moved<R>(
+        &mut self,
+        cx: &mut Context<'_>,
+        polled: Poll<io::Result<R>>,
+    ) -> Poll<io::Result<R>> {
+        match polled {
+            Poll::Ready(r) => {
+                self.last_progress = Instant::now();
+                Poll::Ready(r)
+            }
+            Poll::Pending if self.idle_too_long(cx) => Poll::Ready(Err(Self::timed_out())),
+            Poll::Pending => Poll::Pending,
+        }
+    }
+
     fn timed_out() -> io::Error {
         io::Error::new(io::ErrorKind::TimedOut, "connection idle for too long")
     }
@@ -199,14 +216,8 @@ impl<T: AsyncRead + Unpin> AsyncRead for IdleTimeout<T> {
         cx: &mut Context<'_>,
         buf: &mut ReadBuf<'_>,
     ) -> Poll<io::Result<()>> {
-        match Pin::new(&mut self.io).poll_read(cx, buf) {
-            Poll::Ready(r) => {
-                self.last_progress = Instant::now();
-                Poll::Ready(r)
-            }
-            Poll::Pending if self.idle_too_long(cx) => Poll::Ready(Err(Self::timed_out())),
-            Poll::Pending => Poll::Pending,
-        }
+        let polled = Pin::new(&mut self.io).poll_read(cx, buf);
+        self.moved(cx, polled)
     }
 }
 
@@ -216,14 +227,8 @@ impl<T: AsyncWrite + Unpin> AsyncWrite for IdleTimeout<T> {
         cx: &mut Context<'_>,
         buf: &[u8],
     ) -> Poll<io::Result<usize>> {
-        match Pin::new(&mut self.io).poll_write(cx, buf) {
-            Poll::Ready(r) => {
-                self.last_progress = Instant::now();
-                Poll::Ready(r)
-            }
-            Poll::Pending if self.idle_too_long(cx) => Poll::Ready(Err(Self::timed_out())),
-            Poll::Pending => Poll::Pending,
-        }
+        let polled = Pin::new(&mut self.io).poll_write(cx, buf);
+        self.moved(cx, polled)
     }
 
     fn poll_flush(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
