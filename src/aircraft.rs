@@ -424,15 +424,13 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("a = -1"), "{e}");
-        let speeds = |v: &str| {
+        let with_section = |name: &str, body: &str| {
             parse(
-                &format!(
-                    "{}[speeds]\nglide_eas_mps = {v}\n",
-                    base("a = 1.758145e-5\nb = 79.5104")
-                ),
+                &format!("{}[{name}]\n{body}\n", base("a = 1.758145e-5\nb = 79.5104")),
                 "t",
             )
         };
+        let speeds = |v: &str| with_section("speeds", &format!("glide_eas_mps = {v}"));
         assert_eq!(speeds("52.0").unwrap().glide_eas_mps, Some(52.0));
         // 1.05 × 28 = 29.4 to 90 m/s EAS.
         let e = speeds("29.0").unwrap_err().to_string();
@@ -443,15 +441,7 @@ mod tests {
             "{e}"
         );
         assert!(speeds("95.0").is_err());
-        let turn_sink = |section: &str| {
-            parse(
-                &format!(
-                    "{}[turn_sink]\n{section}\n",
-                    base("a = 1.758145e-5\nb = 79.5104")
-                ),
-                "t",
-            )
-        };
+        let turn_sink = |body: &str| with_section("turn_sink", body);
         let ac =
             turn_sink("banks_deg = [30.0, 60.0]\nfactors = [1.01, 1.03]\nsource = \"sweep.csv\"")
                 .unwrap();
