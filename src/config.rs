@@ -759,6 +759,13 @@ mod tests {
         move |k| m.get(k).cloned()
     }
 
+    /// The error loading a configuration from these environment variables alone.
+    fn env_error(pairs: &[(&str, &str)]) -> String {
+        Config::load(None, env(pairs), ConfigLayer::default())
+            .unwrap_err()
+            .to_string()
+    }
+
     #[test]
     fn no_configuration_gives_the_documented_defaults() {
         let c = Config::load(None, env(&[]), ConfigLayer::default()).unwrap();
@@ -819,24 +826,12 @@ mod tests {
 
     #[test]
     fn bad_values_name_the_source_and_range() {
-        let e = Config::load(
-            None,
-            env(&[("REACHMAP_LOG_FORMAT", "xml")]),
-            ConfigLayer::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = env_error(&[("REACHMAP_LOG_FORMAT", "xml")]);
         assert!(
             e.contains("REACHMAP_LOG_FORMAT") && e.contains("plain or json"),
             "{e}"
         );
-        let e = Config::load(
-            None,
-            env(&[("REACHMAP_BATCH_MAX", "0")]),
-            ConfigLayer::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = env_error(&[("REACHMAP_BATCH_MAX", "0")]);
         assert!(e.contains("batch_max") && e.contains("1 ..= 10000"), "{e}");
     }
 
@@ -912,9 +907,7 @@ mod tests {
                 "REACHMAP_TRUSTED_PROXIES",
             ),
         ] {
-            let e = Config::load(None, env(&[(var, value)]), ConfigLayer::default())
-                .unwrap_err()
-                .to_string();
+            let e = env_error(&[(var, value)]);
             assert!(e.contains(key), "{var}={value:?}: {e}");
         }
         let ok = env(&[
