@@ -408,21 +408,16 @@ mod tests {
                 "id = \"x\"\nname = \"x\"\nsource = \"x\"\n[polar]\n{polar}\n[limits]\nstall_eas_mps = 28.0\nnever_exceed_eas_mps = 90.0\n[turn]\ndefault_bank_deg = 45.0\nmax_bank_deg = 60.0\n"
             )
         };
+        let error = |r: Result<Aircraft, AircraftError>| r.unwrap_err().to_string();
         assert!(parse(&base("a = 1.758145e-5\nb = 79.5104"), "t").is_ok());
-        let e = parse(&base("a = 1.758145e-5"), "t")
-            .unwrap_err()
-            .to_string();
+        let e = error(parse(&base("a = 1.758145e-5"), "t"));
         assert!(
             e.contains("needs exactly one form") || e.contains("needs both a and b"),
             "{e}"
         );
-        let e = parse(&base("a = 1.0\nb = 2.0\ncd0 = 0.02"), "t")
-            .unwrap_err()
-            .to_string();
+        let e = error(parse(&base("a = 1.0\nb = 2.0\ncd0 = 0.02"), "t"));
         assert!(e.contains("exactly one form"), "{e}");
-        let e = parse(&base("a = -1.0\nb = 79.5"), "t")
-            .unwrap_err()
-            .to_string();
+        let e = error(parse(&base("a = -1.0\nb = 79.5"), "t"));
         assert!(e.contains("a = -1"), "{e}");
         let with_section = |name: &str, body: &str| {
             parse(
@@ -433,7 +428,7 @@ mod tests {
         let speeds = |v: &str| with_section("speeds", &format!("glide_eas_mps = {v}"));
         assert_eq!(speeds("52.0").unwrap().glide_eas_mps, Some(52.0));
         // 1.05 × 28 = 29.4 to 90 m/s EAS.
-        let e = speeds("29.0").unwrap_err().to_string();
+        let e = error(speeds("29.0"));
         assert!(
             e.contains(
                 "speeds.glide_eas_mps = 29 must be in the polar's speed range [29.4, 90.0] m/s EAS"
@@ -450,17 +445,15 @@ mod tests {
         assert!(
             (ac.polar.sink_eas_mps(66.0, n60) / plain.sink_eas_mps(66.0, n60) - 1.03).abs() < 1e-9
         );
-        let e = turn_sink("banks_deg = [30.0]\nfactors = [1.01, 1.03]\nsource = \"x\"")
-            .unwrap_err()
-            .to_string();
+        let e = error(turn_sink(
+            "banks_deg = [30.0]\nfactors = [1.01, 1.03]\nsource = \"x\"",
+        ));
         assert!(e.contains("as many factors as banks_deg"), "{e}");
-        let e = turn_sink("banks_deg = [30.0, 80.0]\nfactors = [1.01, 1.03]\nsource = \"x\"")
-            .unwrap_err()
-            .to_string();
+        let e = error(turn_sink(
+            "banks_deg = [30.0, 80.0]\nfactors = [1.01, 1.03]\nsource = \"x\"",
+        ));
         assert!(e.contains("turn_sink bank"), "{e}");
-        let e = parse(&base("a = 1.758145e-5\nb = 79.5104\nzzz = 1"), "t")
-            .unwrap_err()
-            .to_string();
+        let e = error(parse(&base("a = 1.758145e-5\nb = 79.5104\nzzz = 1"), "t"));
         assert!(e.contains("zzz"), "{e}");
     }
 }
