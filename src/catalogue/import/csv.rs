@@ -38,9 +38,8 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
     let mut checks = Records::new(path);
     let mut line = 1;
     for (n, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| csv_error(path, e))?;
-        line = record.position().map_or(0, |p| p.line());
-        validate::one_line(path, line, &record)?;
+        let (record, at) = validate::record(path, record)?;
+        line = at;
         sink.progress(n as u64, None);
         let num = |name: &str, c: Option<usize>| number(path, line, name, field(&record, c));
         let need = |name: &str, c: Option<usize>| -> Result<f64, ImportError> {

@@ -90,9 +90,8 @@ pub fn read(path: &Path, source: &str, sink: &mut dyn SiteSink) -> Result<(), Im
     let mut checks = Records::new(path);
     let mut line = 1;
     for (n, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| super::csv_error(path, e))?;
-        line = record.position().map_or(0, |p| p.line());
-        validate::one_line(path, line, &record)?;
+        let (record, at) = validate::record(path, record)?;
+        line = at;
         sink.progress(n as u64, Some(total));
         let loc = format!("line {line}");
         let bad = |name: &str, v: Option<&str>| {

@@ -58,9 +58,8 @@ fn read_airports(path: &Path) -> Result<HashMap<String, Airport>, ImportError> {
     let mut airports = HashMap::new();
     let mut line = 1;
     for record in reader.records() {
-        let record = record.map_err(|e| csv_error(path, e))?;
-        line = record.position().map_or(0, |p| p.line());
-        validate::one_line(path, line, &record)?;
+        let (record, at) = validate::record(path, record)?;
+        line = at;
         let missing = |what: &str| ImportError::at_line(path, line, format!("`{what}` is empty"));
         let key = field(&record, Some(id)).ok_or_else(|| missing("id"))?;
         let lat_deg = number(path, line, "latitude_deg", field(&record, Some(lat)))?
@@ -216,9 +215,8 @@ pub fn read(
     let mut checks = Records::new(runways);
     let mut line = 1;
     for (n, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| csv_error(runways, e))?;
-        line = record.position().map_or(0, |p| p.line());
-        validate::one_line(runways, line, &record)?;
+        let (record, at) = validate::record(runways, record)?;
+        line = at;
         let loc = format!("line {line}");
         if n % 1024 == 0 {
             sink.progress(n as u64, Some(total));

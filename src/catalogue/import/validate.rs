@@ -173,6 +173,18 @@ impl<R: Read> Read for QuoteCounting<R> {
     }
 }
 
+/// One record as read from `file`, with the line it starts at, once it is well-formed CSV on
+/// one line ([`one_line`]).
+pub(crate) fn record(
+    file: &Path,
+    read: Result<::csv::StringRecord, ::csv::Error>,
+) -> Result<(::csv::StringRecord, u64), ImportError> {
+    let record = read.map_err(|e| super::csv_error(file, e))?;
+    let line = record.position().map_or(0, |p| p.line());
+    one_line(file, line, &record)?;
+    Ok((record, line))
+}
+
 /// Strict quoting for one record starting at `line`: a field holding a line break is a quote
 /// left open that swallowed the following line(s). No sites format has multi-line fields.
 pub(crate) fn one_line(
