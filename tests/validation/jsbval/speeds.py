@@ -15,7 +15,9 @@ Four groups, reported in one block of docs/validation.md (between the markers be
   turn sink is compared with the simulated one at both speeds (the faster one not used in the fit).
 
 Every turning flight's error is split into what the turn leaves (model − simulated position just
-after the turn, at equal energy) and what the straight leg adds to it (`after_turn`).
+after the turn, at equal energy) and what the straight leg adds to it (`after_turn`); the two
+fixed-airspeed groups are also predicted with the turn sink fitted from steady turns at their own
+turn speeds (`with_flown_turn_sink`).
 
 Run: `tests/validation/speeds.sh` (all groups) or `python -m jsbval.speeds --ci` (three flights).
 """
@@ -176,6 +178,33 @@ def flown_turns_md(points: list[tuple[float, float, TurnPoint, float]]) -> str:
     return "\n".join(out) + "\n"
 
 
+def flown_turn_profile(case: Case, workdir: str) -> str:
+    """A profile of the identified polar whose turn sink is fitted (method §14.17, `reachmap polar
+    fit --turn-samples`) from steady turns at every sweep bank flown at the speed `case`'s group
+    turns at on that bank: what an operator measures for an autopilot set to that speed."""
+    points = [steady_turn_at(b, turn_eas(replace(case, bank_deg=b))) for b in SWEEP_BANKS_DEG]
+    stem = os.path.join(workdir, f"turns-{case.group}-{case.glide_eas_mps:.2f}")
+    write_turn_samples(stem + ".csv", points)
+    with open(stem + ".toml", "w") as f:
+        f.write(cli.polar_fit(identify.SAMPLES_CSV, identify.WEIGHT_N, "c182-jsbsim-flown-turns", stem + ".csv"))
+    return stem + ".toml"
+
+
+def with_flown_turn_sink(rows: list[Row], workdir: str) -> list[float]:
+    """Each fixed-airspeed flight's error (% of the simulated ground distance) predicted with the
+    turn sink fitted at its own turn speeds (`flown_turn_profile`, one per group and glide speed)."""
+    profiles: dict[float, str] = {}
+    out = []
+    for row in rows:
+        r, c = row.result, row.result.case
+        if c.glide_eas_mps not in profiles:
+            profiles[c.glide_eas_mps] = flown_turn_profile(c, workdir)
+        roll = r.roll_rate_deg_s if c.turn_deg != 0.0 else None
+        p = cli_sample(r, profiles[c.glide_eas_mps], "corrected", roll, workdir)
+        out.append(100.0 * math.hypot(p.end_east_m - r.end_x_m, p.end_north_m - r.end_y_m) / r.ground_distance_m)
+    return out
+
+
 def write_turn_samples(path: str, points: list[TurnPoint]) -> None:
     """The `--turn-samples` file: bank_deg,v_eas_mps,sink_mps."""
     with open(path, "w") as f:
@@ -281,18 +310,30 @@ def after_turn(row: Row, workdir: str) -> Split | None:
     return Split(after[0], after[1], end[0], end[1], eas_err, lag, math.degrees(float(phi.max()) - bank))
 
 
-def group_md(title: str, rows: list[Row], what: str, splits: list[Split | None]) -> str:
-    """One flight group: its bar line and a row per flight."""
-    pct = [r.cmp[BAR_MODEL].error_pct for r in rows]
+def bar(pct: list[float]) -> str:
+    """Median and max of `pct` against the bar."""
     med, mx = statistics.median(pct), max(pct)
     ok = med <= BAR_MEDIAN_PCT and mx <= BAR_MAX_PCT
-    out = [f"**{title}** ({len(rows)} flights; {what}): median {med:.2f} %, max {mx:.2f} % of the simulated "
-           f"ground distance (bar {BAR_MEDIAN_PCT} % / {BAR_MAX_PCT} %): **{'PASS' if ok else 'FAIL'}**.", "",
-           "| flight | glide / turn EAS (m/s) | distance (m) | error (m) | error % | EAS err mean (m/s) "
-           "| after the turn: along / across (m) | at the floor: along / across (m) "
-           "| in the turn: EAS − command (m/s) | roll-in lag (s) | bank overshoot (°) |",
-           "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r, sp in zip(rows, splits):
+    return (f"median {med:.2f} %, max {mx:.2f} % of the simulated ground distance (bar {BAR_MEDIAN_PCT} % / "
+            f"{BAR_MAX_PCT} %): **{'PASS' if ok else 'FAIL'}**")
+
+
+def group_md(title: str, rows: list[Row], what: str, splits: list[Split | None],
+             fitted: list[float] | None = None) -> str:
+    """One flight group: its bar line and a row per flight (and, given `fitted`, the errors with the
+    turn sink fitted at the flown speeds, `with_flown_turn_sink`, as a last column and bar line)."""
+    out = [f"**{title}** ({len(rows)} flights; {what}): {bar([r.cmp[BAR_MODEL].error_pct for r in rows])}."]
+    if fitted is not None:
+        banks = ", ".join(f"{b:g}°" for b in SWEEP_BANKS_DEG)
+        out[0] += (f" With the turn sink fitted from steady turns at the speeds flown (method §14.17; "
+                   f"`reachmap polar fit --turn-samples` of a turn at each of {banks} at the group's turn speed "
+                   f"there): {bar(fitted)}.")
+    out += ["", "| flight | glide / turn EAS (m/s) | distance (m) | error (m) | error % | EAS err mean (m/s) "
+            "| after the turn: along / across (m) | at the floor: along / across (m) "
+            "| in the turn: EAS − command (m/s) | roll-in lag (s) | bank overshoot (°) |"
+            + (" error % with the fitted turn sink |" if fitted is not None else ""),
+            "|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if fitted is not None else "")]
+    for i, (r, sp) in enumerate(zip(rows, splits)):
         c = r.result.case
         if c.flown is not None:
             speeds = f"{c.flown.leg_start_eas_mps:.2f}→{c.flown.leg_end_eas_mps:.2f} / {c.flown.turn_eas_mps:.2f}"
@@ -304,7 +345,8 @@ def group_md(title: str, rows: list[Row], what: str, splits: list[Split | None])
                  f"{sp.end_across_m:+.0f} | {sp.turn_eas_err_mps:+.2f} | {sp.roll_lag_s:.2f} | "
                  f"{sp.bank_overshoot_deg:+.1f}")
         out.append(f"| {c.name} | {speeds} | {r.result.ground_distance_m:.0f} | {cmp.error_m:.1f} | "
-                   f"{cmp.error_pct:.2f} | {r.result.eas_err_mean_mps:.2f} | {split} |")
+                   f"{cmp.error_pct:.2f} | {r.result.eas_err_mean_mps:.2f} | {split} |"
+                   + (f" {fitted[i]:.2f} |" if fitted is not None else ""))
     return "\n".join(out) + "\n"
 
 
@@ -348,7 +390,7 @@ def turns_md(rows: list[tuple], toml_text: str) -> str:
 
 
 def where_md(rows: dict[str, list[Row]], splits: dict[str, list[Split | None]],
-             flown_turns: list[tuple[float, float, TurnPoint, float]]) -> str:
+             flown_turns: list[tuple[float, float, TurnPoint, float]], fitted: dict[str, list[float]]) -> str:
     """The paragraph on where the turning flights' error builds up, and why."""
     one = [s for s in splits["one"] if s is not None]
     fixed = [s for s in splits["fixed"] if s is not None]
@@ -377,7 +419,10 @@ def where_md(rows: dict[str, list[Row]], splits: dict[str, list[Split | None]],
             f"(the straight flights are within {straight:.2f} %). In the turn the model differs from the flight in "
             f"its sink rule at the speed flown ({rule_err(v_one):+.1f} % at {v_one:.2f} m/s, less sink than "
             f"JSBSim's, so the model farther; {rule_err(v_fixed):+.1f} % at {v_fixed:.2f} m/s, more, so shorter; "
-            "table below), and in the autopilot's execution: its bank reaches half the commanded bank "
+            "table below; fitted at those speeds, method §14.17, it leaves the medians at "
+            f"{statistics.median(fitted['one']):.2f} % and {statistics.median(fitted['fixed']):.2f} % and the "
+            f"maxima at {max(fitted['one']):.2f} % and {max(fitted['fixed']):.2f} %, the bar lines above), and in "
+            "the autopilot's execution: its bank reaches half the commanded bank "
             f"{lag:.2f} s late (about {lag * tas:.0f} m on the entry heading) and then overshoots it by up to "
             f"{statistics.median(s.bank_overshoot_deg for s in one):.1f}°. With the turns at the constant-lift "
             "speed the steps add a fourth difference: the aircraft flies the first part of the arc slower than the "
@@ -431,6 +476,7 @@ def main(argv: list[str]) -> int:
         reported = run(reported_cases(work), progress=progress)
         splits = {k: [after_turn(r, work) for r in rows] for k, rows in (("fixed", fixed), ("one", one),
                                                                           ("reported", reported))}
+        fitted = {"fixed": with_flown_turn_sink(fixed, work), "one": with_flown_turn_sink(one, work)}
     fit, check = turn_sweep()
     trows, toml_text = turn_rows(fit, check)
     flown_turns = flown_turn_sinks(v_bg)
@@ -440,13 +486,13 @@ def main(argv: list[str]) -> int:
             f"polar {v_bg:.2f} m/s EAS.\n\n"
             + group_md("Fixed glide airspeed, turns at the constant-lift speed", fixed, "the autopilot holds "
                        "`--glide-eas-mps` on the legs and turns at V √(sec φ) of it, the CLI's default turn speed; "
-                       "the CLI is given the same glide speed", splits["fixed"]) + "\n"
+                       "the CLI is given the same glide speed", splits["fixed"], fitted["fixed"]) + "\n"
             + group_md("One fixed airspeed, turns included", one, "the autopilot holds one airspeed throughout, "
                        "as an autopilot with one airspeed demand does; the CLI is given `--glide-eas-mps V "
-                       "--turn-eas-mps V`", splits["one"]) + "\n"
+                       "--turn-eas-mps V`", splits["one"], fitted["one"]) + "\n"
             + group_md("Flown on the reported schedule", reported, "the autopilot flies the footprint sample's "
                        "`schedule` as the CLI printed it", splits["reported"]) + "\n"
-            + where_md({"fixed": fixed, "one": one, "reported": reported}, splits, flown_turns) + "\n\n"
+            + where_md({"fixed": fixed, "one": one, "reported": reported}, splits, flown_turns, fitted) + "\n\n"
             + flown_turns_md(flown_turns) + "\n"
             + turns_md(trows, toml_text))
     write_block(text)
