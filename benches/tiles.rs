@@ -213,6 +213,23 @@ fn bench_table_build(c: &mut Criterion) {
     g.finish();
 }
 
+/// Both sides' composed turns from one start (`Descent::turn_paths`, method §5, §9): what every
+/// table-driven reach query computes first, in each wind of [`winds`].
+fn bench_turn_paths(c: &mut Criterion) {
+    let mut g = c.benchmark_group("turn_paths");
+    let start = State {
+        position: Vec2::ZERO,
+        alt_m: 1500.0,
+        heading_rad: 0.3,
+        time_s: 0.0,
+    };
+    for (name, wind) in winds() {
+        let d = descent(wind);
+        g.bench_function(name, |b| b.iter(|| black_box(d.turn_paths(start).unwrap())));
+    }
+    g.finish();
+}
+
 /// Nanoseconds this thread has spent on a CPU (Linux `/proc/thread-self/schedstat`, first field),
 /// `None` where that file is not available.
 fn thread_cpu_ns() -> Option<u64> {
@@ -381,6 +398,7 @@ fn bench_terrain(c: &mut Criterion) {
 criterion_group!(
     benches,
     bench_table_build,
+    bench_turn_paths,
     bench_tile,
     bench_reach,
     bench_terrain

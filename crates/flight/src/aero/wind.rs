@@ -152,25 +152,18 @@ impl WindProfile {
     pub fn segment(&self, alt_m: f64) -> WindSegment {
         let i = self.alts_m.partition_point(|&h| h <= alt_m);
         let n = self.alts_m.len();
-        if i == 0 || i == n {
-            let (k, lo_m, hi_m) = if i == 0 {
-                (0, f64::NEG_INFINITY, self.alts_m[0])
-            } else {
-                (n - 1, self.alts_m[n - 1], f64::INFINITY)
-            };
-            return WindSegment {
-                lo_m,
-                hi_m,
-                w_lo: self.winds[k],
-                w_hi: self.winds[k],
-            };
+        if i == 0 {
+            return WindSegment::constant(f64::NEG_INFINITY, self.alts_m[0], self.winds[0]);
         }
-        WindSegment {
-            lo_m: self.alts_m[i - 1],
-            hi_m: self.alts_m[i],
-            w_lo: self.winds[i - 1],
-            w_hi: self.winds[i],
+        if i == n {
+            return WindSegment::constant(self.alts_m[n - 1], f64::INFINITY, self.winds[n - 1]);
         }
+        WindSegment::between(
+            self.alts_m[i - 1],
+            self.alts_m[i],
+            self.winds[i - 1],
+            self.winds[i],
+        )
     }
 
     /// ∫ w(h) dh from `alt_lo_m` to `alt_hi_m` (exact: trapezoid rule on the knots inside,
@@ -203,31 +196,49 @@ impl WindProfile {
 pub struct WindSegment {
     lo_m: f64,
     hi_m: f64,
+    /// The wind at `lo_m` (at every height of an unbounded piece).
     w_lo: Vec2,
-    w_hi: Vec2,
+    /// dw/dh over the piece ((m/s)/m; zero for an unbounded one).
+    shear: Vec2,
 }
 
 impl WindSegment {
+    /// The piece [lo, hi) with winds `w_lo`, `w_hi` at its ends (finite and lo < hi).
+    fn between(lo_m: f64, hi_m: f64, w_lo: Vec2, w_hi: Vec2) -> Self {
+        WindSegment {
+            lo_m,
+            hi_m,
+            w_lo,
+            shear: (w_hi - w_lo) * (1.0 / (hi_m - lo_m)),
+        }
+    }
+
+    /// The constant wind `w` over [lo, hi).
+    fn constant(lo_m: f64, hi_m: f64, w: Vec2) -> Self {
+        WindSegment {
+            lo_m,
+            hi_m,
+            w_lo: w,
+            shear: Vec2::ZERO,
+        }
+    }
+
     /// Whether `alt_m` lies in this piece (the piece [`WindProfile::segment`] gives for it).
     pub fn contains(&self, alt_m: f64) -> bool {
         self.lo_m <= alt_m && alt_m < self.hi_m
     }
 
-    /// Air-mass velocity at `alt_m` in this piece (m/s).
+    /// Air-mass velocity at `alt_m` in this piece (m/s): w(lo) + (dw/dh)·(h − lo).
     pub fn at(&self, alt_m: f64) -> Vec2 {
-        if !self.hi_m.is_finite() || !self.lo_m.is_finite() {
+        if self.shear == Vec2::ZERO {
             return self.w_lo;
         }
-        let f = (alt_m - self.lo_m) / (self.hi_m - self.lo_m);
-        self.w_lo * (1.0 - f) + self.w_hi * f
+        self.w_lo + self.shear * (alt_m - self.lo_m)
     }
 
     /// Shear dw/dh of this piece ((m/s)/m; zero where it is unbounded).
     pub fn shear(&self) -> Vec2 {
-        if !self.hi_m.is_finite() || !self.lo_m.is_finite() {
-            return Vec2::ZERO;
-        }
-        (self.w_hi - self.w_lo) * (1.0 / (self.hi_m - self.lo_m))
+        self.shear
     }
 }
 
@@ -258,15 +269,7 @@ impl Wind {
     pub fn segment(&self, alt_m: f64) -> WindSegment {
         match self {
             Wind::Profile(p) => p.segment(alt_m),
-            _ => {
-                let w = self.at(alt_m);
-                WindSegment {
-                    lo_m: f64::NEG_INFINITY,
-                    hi_m: f64::INFINITY,
-                    w_lo: w,
-                    w_hi: w,
-                }
-            }
+            _ => WindSegment::constant(f64::NEG_INFINITY, f64::INFINITY, self.at(alt_m)),
         }
     }
 
