@@ -319,19 +319,20 @@ impl Descent {
                     segment = self.wind.segment(h_mid);
                 }
                 shared = Some((h_mid, sigma, root_sigma));
-                dt = unit.time_s / root_sigma;
+                // One division a piece: the scalings by 1/√σ and 1/σ are multiplications.
+                let inv_root = 1.0 / root_sigma;
+                let inv_sigma = inv_root * inv_root;
+                dt = unit.time_s * inv_root;
                 let factor = if sheared {
                     let mean_heading = *right * (*sign * mean_body.x) + *ahead * mean_body.y;
-                    self.physics.sink_factor(
-                        unit.v_tas_mps / root_sigma,
-                        segment.shear().dot(mean_heading),
-                    )?
+                    self.physics
+                        .sink_factor(unit.v_tas_mps * inv_root, segment.shear().dot(mean_heading))?
                 } else {
                     1.0
                 };
-                *loss = unit.height_loss_m / sigma * factor;
+                *loss = unit.height_loss_m * inv_sigma * factor;
                 let air =
-                    (*right * (*sign * unit.end_body.x) + *ahead * unit.end_body.y) * (1.0 / sigma);
+                    (*right * (*sign * unit.end_body.x) + *ahead * unit.end_body.y) * inv_sigma;
                 let wind = uniform_wind.unwrap_or_else(|| segment.at(h_mid));
                 side_nodes.push(State {
                     position: prev.position + air + wind * dt,
