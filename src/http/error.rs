@@ -83,6 +83,22 @@ impl Problem {
         }
     }
 
+    /// A plain-status problem with its `detail`.
+    fn with_detail(status: StatusCode, detail: &str) -> Self {
+        Problem {
+            detail: Some(detail.to_string()),
+            ..Problem::from_status(status)
+        }
+    }
+
+    /// A typed problem listing the parameters that failed (400 / 422), summed up in its detail.
+    fn invalid(status: StatusCode, slug: &str, title: &str, params: &[InvalidParam]) -> Self {
+        Problem {
+            invalid_params: listed(params),
+            ..Problem::typed(status, slug, title, summary(params))
+        }
+    }
+
     fn typed(status: StatusCode, slug: &str, title: &str, detail: String) -> Self {
         Problem {
             type_uri: format!("urn:reachmap:problem:{slug}"),
@@ -190,32 +206,20 @@ impl ApiError {
     /// The problem object for this error (5xx details replaced by a generic message).
     pub fn to_problem(&self) -> Problem {
         match self {
-            ApiError::BadRequest(params) => Problem {
-                invalid_params: listed(params),
-                ..Problem::typed(
-                    StatusCode::BAD_REQUEST,
-                    "invalid-params",
-                    "Invalid request parameters",
-                    summary(params),
-                )
-            },
-            ApiError::Unprocessable(params) => Problem {
-                invalid_params: listed(params),
-                ..Problem::typed(
-                    StatusCode::UNPROCESSABLE_ENTITY,
-                    "out-of-range",
-                    "Request parameters out of range",
-                    summary(params),
-                )
-            },
-            ApiError::Body(status, m) => Problem {
-                detail: Some(m.clone()),
-                ..Problem::from_status(*status)
-            },
-            ApiError::NotFound(m) => Problem {
-                detail: Some(m.clone()),
-                ..Problem::from_status(StatusCode::NOT_FOUND)
-            },
+            ApiError::BadRequest(params) => Problem::invalid(
+                StatusCode::BAD_REQUEST,
+                "invalid-params",
+                "Invalid request parameters",
+                params,
+            ),
+            ApiError::Unprocessable(params) => Problem::invalid(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "out-of-range",
+                "Request parameters out of range",
+                params,
+            ),
+            ApiError::Body(status, m) => Problem::with_detail(*status, m),
+            ApiError::NotFound(m) => Problem::with_detail(StatusCode::NOT_FOUND, m),
             ApiError::Unauthorized => Problem::typed(
                 StatusCode::UNAUTHORIZED,
                 "unauthorized",
@@ -225,10 +229,7 @@ impl ApiError {
             ApiError::Forbidden(m) => {
                 Problem::typed(StatusCode::FORBIDDEN, "forbidden", "Not allowed", m.clone())
             }
-            ApiError::Conflict(m) => Problem {
-                detail: Some(m.clone()),
-                ..Problem::from_status(StatusCode::CONFLICT)
-            },
+            ApiError::Conflict(m) => Problem::with_detail(StatusCode::CONFLICT, m),
             ApiError::NotReady => Problem::typed(
                 StatusCode::SERVICE_UNAVAILABLE,
                 "not-ready",
