@@ -18,7 +18,9 @@ use crate::tiles::grid::tilejson::TileJsonError;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
-use utoipa::ToSchema;
+use std::collections::BTreeMap;
+use utoipa::openapi::{Content, Ref, RefOr, ResponseBuilder};
+use utoipa::{IntoResponses, ToSchema};
 
 /// The media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
@@ -124,6 +126,42 @@ impl IntoResponse for Problem {
         // The problem-normalising middleware re-renders the body with `instance` and the request id.
         res.extensions_mut().insert(self);
         res
+    }
+}
+
+/// The [`Problem`] answers of `statuses`, as `#[utoipa::path(responses(...))]` lists them
+/// (no description of their own).
+fn problem_responses(statuses: &[u16]) -> BTreeMap<String, RefOr<utoipa::openapi::Response>> {
+    statuses
+        .iter()
+        .map(|status| {
+            let content = Content::new(Some(Ref::from_schema_name(Problem::name())));
+            let response = ResponseBuilder::new()
+                .description("")
+                .content(PROBLEM_JSON, content)
+                .build();
+            (status.to_string(), response.into())
+        })
+        .collect()
+}
+
+/// The answers of a write without the API key (401) or with a key that may not write (403),
+/// for a route's `#[utoipa::path(responses(...))]`.
+pub struct KeyRefusals;
+
+impl IntoResponses for KeyRefusals {
+    fn responses() -> BTreeMap<String, RefOr<utoipa::openapi::Response>> {
+        problem_responses(&[401, 403])
+    }
+}
+
+/// The answers of a request with malformed (400) or out-of-range (422) parameters, for a
+/// route's `#[utoipa::path(responses(...))]`.
+pub struct ParamRefusals;
+
+impl IntoResponses for ParamRefusals {
+    fn responses() -> BTreeMap<String, RefOr<utoipa::openapi::Response>> {
+        problem_responses(&[400, 422])
     }
 }
 

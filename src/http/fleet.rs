@@ -478,11 +478,9 @@ fn vehicle_id(id: String) -> Result<String, ApiError> {
     security(("api_key" = [])),
     responses((status = 200, description = "updated", body = VehicleView),
               (status = 201, description = "a new vehicle", body = VehicleView),
-              (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::ParamRefusals,
+              super::error::KeyRefusals,
               (status = 409, description = "the fleet is full, or the report is older than the vehicle's latest", body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json"),
               (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn put_vehicle(
     State(state): State<Arc<AppState>>,
@@ -562,8 +560,7 @@ pub async fn show(
     params(("vehicle_id" = String, Path, description = "the vehicle id")),
     security(("api_key" = [])),
     responses((status = 204, description = "deleted"),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::KeyRefusals,
               (status = 404, body = super::error::Problem, content_type = "application/problem+json"),
               (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn remove(

@@ -49,8 +49,7 @@ const FAN: Param = Param::query(
 /// Compute the footprint polygon and its samples.
 #[utoipa::path(get, path = "/v1/footprint", tag = "reach", operation_id = "getFootprint",
     responses((status = 200, description = "GeoJSON Feature (Polygon) with `samples` in its properties", content_type = "application/geo+json"),
-              (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::ParamRefusals))]
 pub async fn get_footprint(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,

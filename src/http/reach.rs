@@ -640,8 +640,7 @@ pub fn check(pairs: Vec<(String, String)>, state: &AppState) -> Result<(), ApiEr
 /// Reachable landing sites for one aircraft state.
 #[utoipa::path(get, path = "/v1/reach", tag = "reach", operation_id = "getReach",
     responses((status = 200, body = ReachResponse),
-              (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::ParamRefusals,
               (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn get_reach(
     State(state): State<Arc<AppState>>,
@@ -670,8 +669,7 @@ pub async fn get_reach(
 /// AMSL ([`crate::qgc_plan`]).
 #[utoipa::path(get, path = "/v1/reach.plan", tag = "reach", operation_id = "getReachPlan",
     responses((status = 200, description = "QGroundControl plan file (fileType Plan, version 1): empty mission and geofence, rallyPoints version 2 [lat, lon, alt m AMSL]", content_type = "application/json"),
-              (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::ParamRefusals,
               (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn get_reach_plan(
     state: State<Arc<AppState>>,
@@ -756,9 +754,8 @@ fn pairs_of(obj: &serde_json::Map<String, Value>) -> Result<Vec<(String, String)
 #[utoipa::path(post, path = "/v1/reach/batch", tag = "reach", operation_id = "postReachBatch",
     request_body = BatchRequest,
     responses((status = 200, body = BatchResponse),
-              (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::ParamRefusals,
               (status = 413, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json"),
               (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn post_batch(
     State(state): State<Arc<AppState>>,

@@ -106,8 +106,7 @@ const CLOSED: Param = Param::query(
 #[utoipa::path(get, path = "/v1/sites", tag = "sites", operation_id = "listSites",
     responses(
         (status = 200, description = "GeoJSON FeatureCollection with `total`, `offset`, `limit` and `next_offset` (null on the last page)", content_type = "application/geo+json"),
-        (status = 400, body = super::error::Problem, content_type = "application/problem+json"),
-        (status = 422, body = super::error::Problem, content_type = "application/problem+json"),
+        super::error::ParamRefusals,
         (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn list(
     State(state): State<Arc<AppState>>,
@@ -490,8 +489,7 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
     request_body = SiteInput,
     security(("api_key" = [])),
     responses((status = 201, description = "created: the GeoJSON Feature", content_type = "application/geo+json"),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::KeyRefusals,
               (status = 409, body = super::error::Problem, content_type = "application/problem+json"),
               (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn create(
@@ -525,8 +523,7 @@ pub async fn create(
     security(("api_key" = [])),
     responses((status = 200, description = "replaced", content_type = "application/geo+json"),
               (status = 201, description = "created", content_type = "application/geo+json"),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::KeyRefusals,
               (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn replace(
     State(state): State<Arc<AppState>>,
@@ -568,8 +565,7 @@ pub async fn replace(
     params(("id" = String, Path, description = "catalogue id")),
     security(("api_key" = [])),
     responses((status = 204, description = "deleted"),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::KeyRefusals,
               (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn remove(
     State(state): State<Arc<AppState>>,

@@ -63,8 +63,7 @@ pub async fn show(
     request_body = WindCase,
     security(("api_key" = [])),
     responses((status = 201, description = "created", body = WindCase),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::KeyRefusals,
               (status = 409, description = "the id exists", body = super::error::Problem, content_type = "application/problem+json"),
               (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn create(
@@ -146,8 +145,7 @@ fn built_in(id: &str, what: &str) -> ApiError {
     security(("api_key" = [])),
     responses((status = 200, description = "replaced", body = WindCase),
               (status = 201, description = "created", body = WindCase),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::KeyRefusals,
               (status = 409, description = "the store is full", body = super::error::Problem, content_type = "application/problem+json"),
               (status = 422, description = "invalid case, `calm`, or an id other than the path's", body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn replace(
@@ -192,8 +190,7 @@ pub async fn replace(
     params(("id" = String, Path, description = "wind case id")),
     security(("api_key" = [])),
     responses((status = 204, description = "deleted"),
-              (status = 401, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 403, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::KeyRefusals,
               (status = 404, body = super::error::Problem, content_type = "application/problem+json"),
               (status = 409, description = "`calm` is built in", body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn remove(
