@@ -265,6 +265,16 @@ impl Descent {
         start: State,
         sides: [Side; N],
     ) -> Result<[Vec<State>; N], DescentError> {
+        self.degree_nodes_to(start, sides, 360)
+    }
+
+    /// [`Self::degree_nodes`] for the first `degrees` (≤ 360) pieces only: the same states.
+    fn degree_nodes_to<const N: usize>(
+        &self,
+        start: State,
+        sides: [Side; N],
+        degrees: usize,
+    ) -> Result<[Vec<State>; N], DescentError> {
         let unit = turn(&self.polar, &self.turn_model, 1.0, PIECE_RAD, Side::Right)?;
         // The piece's mean heading vector in the body frame of its start (right piece).
         let mean_body = unit.end_body * (1.0 / (unit.v_tas_mps * unit.time_s));
@@ -283,7 +293,7 @@ impl Descent {
             )
         });
         let mut nodes = sides.map(|_| {
-            let mut v = Vec::with_capacity(361);
+            let mut v = Vec::with_capacity(degrees + 1);
             v.push(start);
             v
         });
@@ -294,7 +304,7 @@ impl Descent {
         // The piece of the wind profile the pieces are in, looked up again only on leaving it.
         let mut segment = self.wind.segment(start.alt_m);
         let sheared = uniform_wind.is_none() && self.physics != Physics::SmallAngle;
-        for k in 1..=360 {
+        for k in 1..=degrees {
             // The mid-height from the previous piece's loss: pieces differ in loss by parts in
             // 10⁵, so h_mid is off by ~10⁻⁵ m and σ by ~10⁻⁹ (the three-pass fixed point of
             // `piece_mid` agrees to 10⁻⁵ m over a full turn; see tests). σ is shared between
@@ -365,10 +375,30 @@ impl Descent {
         start: State,
         sides: [Side; N],
     ) -> Result<[TurnPath<'_>; N], DescentError> {
+        self.paths_to(start, sides, TAU)
+    }
+
+    /// [`Self::paths`] for turns of at most `max_rad` (in [0, 2π]): the pieces are composed only
+    /// as far as that angle needs.
+    fn paths_to<const N: usize>(
+        &self,
+        start: State,
+        sides: [Side; N],
+        max_rad: f64,
+    ) -> Result<[TurnPath<'_>; N], DescentError> {
+        if !(max_rad.is_finite() && (0.0..=TAU).contains(&max_rad)) {
+            return Err(DescentError::OutOfRange(OutOfRange {
+                field: "largest turn angle",
+                value: max_rad,
+                allowed: "in [0, 2π]",
+            }));
+        }
         let (entry, start_eas_mps, turn_eas_mps) = self.entry(&start)?;
         let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
+        // `at` reads node ⌊a / 1°⌋ for every a ≤ max_rad.
+        let degrees = ((max_rad / PIECE_RAD).floor() as usize + 1).min(360);
         let mut nodes = if composable {
-            self.degree_nodes(entry, sides)?
+            self.degree_nodes_to(entry, sides, degrees)?
         } else {
             // Validate the turn model once so later lookups only fail on real infeasibility.
             for side in sides {
@@ -383,6 +413,7 @@ impl Descent {
             start_eas_mps,
             turn_eas_mps,
             side: sides[i],
+            max_rad,
             nodes: std::mem::take(&mut nodes[i]),
         }))
     }
@@ -391,6 +422,17 @@ impl Descent {
     /// [`Self::turn_path`] calls, with the instant-bank pieces' density shared between the sides.
     pub fn turn_paths(&self, start: State) -> Result<[TurnPath<'_>; 2], DescentError> {
         self.paths(start, [Side::Right, Side::Left])
+    }
+
+    /// [`Self::turn_paths`] for turns of at most `max_rad` ∈ [0, 2π]: the same states at every
+    /// angle up to it, without composing the pieces past it; [`TurnPath::at`] refuses a larger
+    /// angle.
+    pub fn turn_paths_to(
+        &self,
+        start: State,
+        max_rad: f64,
+    ) -> Result<[TurnPath<'_>; 2], DescentError> {
+        self.paths_to(start, [Side::Right, Side::Left], max_rad)
     }
 
     /// The straight-leg motion at constant heading from `s` (method §4/§6 with the physics, at
@@ -494,8 +536,11 @@ pub struct TurnPath<'a> {
     /// The turn's airspeed V_φ (EAS, m/s).
     turn_eas_mps: f64,
     side: Side,
-    /// States after 0°, 1°, …, 360° when turns are composed of pieces; empty when one turn call
-    /// is exact (σ ≡ 1, uniform wind) or the roll-rate model is used.
+    /// The largest angle the path was built for (rad, ≤ 2π).
+    max_rad: f64,
+    /// States after 0°, 1°, …, 360° (or as far as `max_rad` needs) when turns are composed of
+    /// pieces; empty when one turn call is exact (σ ≡ 1, uniform wind) or the roll-rate model is
+    /// used.
     nodes: Vec<State>,
 }
 
@@ -515,6 +560,12 @@ impl TurnPath<'_> {
     /// degree needs), composed of 1° pieces for an instant bank, one roll-rate turn per degree
     /// otherwise.
     pub fn into_every_degree(self) -> Result<Vec<State>, DescentError> {
+        if self.max_rad < TAU {
+            return self
+                .descent
+                .turn_path(self.start, self.side)?
+                .into_every_degree();
+        }
         if !self.nodes.is_empty() {
             return Ok(self.nodes);
         }
@@ -548,11 +599,11 @@ impl TurnPath<'_> {
     /// The state after turning `angle_rad` ∈ [0, 2π] (method §5 instant bank, method §7 roll rate),
     /// with wind drift; a turn of 0 is the start state at the start airspeed.
     pub fn at(&self, angle_rad: f64) -> Result<TurnEnd, DescentError> {
-        if !(angle_rad.is_finite() && (0.0..=TAU).contains(&angle_rad)) {
+        if !(angle_rad.is_finite() && (0.0..=self.max_rad).contains(&angle_rad)) {
             return Err(DescentError::OutOfRange(OutOfRange {
                 field: "turn angle",
                 value: angle_rad,
-                allowed: "in [0, 2π]",
+                allowed: "in [0, 2π] and within the largest angle the turn path was built for",
             }));
         }
         if angle_rad == 0.0 {
@@ -784,6 +835,40 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Turn paths built only as far as the largest turn needed give the full paths' states to
+    /// the bit at every angle up to it, refuse a larger one, and still list every degree.
+    #[test]
+    fn turn_paths_to_a_largest_angle_are_the_full_paths_up_to_it() {
+        let d = Descent {
+            polar: c182(),
+            wind: Wind::Constant(from_met(1.3, 7.0)),
+            turn_model: TurnModel::instant(0.7),
+            atmosphere: Atmosphere::Isa,
+            policy: SpeedPolicy::Optimal,
+            physics: Physics::ENERGY,
+        };
+        let max = 2.2036793202604414;
+        let full = d.turn_paths(start()).unwrap();
+        let part = d.turn_paths_to(start(), max).unwrap();
+        for (f, p) in full.iter().zip(&part) {
+            for k in 0..=200 {
+                let a = max * f64::from(k) / 200.0;
+                assert_eq!(f.at(a).unwrap().state, p.at(a).unwrap().state, "{a}");
+            }
+            assert!(p.at(max + 1e-9).is_err());
+            assert_eq!(
+                p.clone().into_every_degree().unwrap(),
+                f.clone().into_every_degree().unwrap()
+            );
+        }
+        assert!(d.turn_paths_to(start(), 7.0).is_err());
+        let whole = d.turn_paths_to(start(), TAU).unwrap();
+        assert_eq!(
+            whole[1].at(TAU).unwrap().state,
+            full[1].at(TAU).unwrap().state
+        );
     }
 
     #[test]

@@ -537,7 +537,12 @@ where
         return Ok(());
     }
     let delayed = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
-    let turns = descent.turn_paths(delayed)?;
+    // The turn paths only as far as the largest turn an option flies.
+    let largest_turn_rad = results
+        .iter()
+        .filter_map(|r| r.turn_rad)
+        .fold(0.0, |m: f64, t| m.max(t.abs().min(TAU)));
+    let turns = descent.turn_paths_to(delayed, largest_turn_rad)?;
     let range = RangeBound::new(
         descent,
         query.start.alt_m,
