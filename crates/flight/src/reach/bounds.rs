@@ -119,6 +119,13 @@ impl RangeBound {
         ((distance_m - self.delay_m) / self.per_m - self.bonus_height_m).max(0.0)
     }
 
+    /// The least height (m) a steady glide loses over `distance_m` of ground: the per-metre bound
+    /// alone, without the delay's distance and the kinetic energy's bonus, which a descent spends
+    /// once and a straight glide between two of its points does not (method §14.11, eq 96).
+    pub fn least_glide_height_m(&self, distance_m: f64) -> f64 {
+        (distance_m / self.per_m).max(0.0)
+    }
+
     /// [`Self::range_m`] for targets in a cone around the unit direction `toward`: the ground
     /// displacement projected on a direction û gains at most w·û / Vs_min per metre of height
     /// from the wind (nothing from a headwind), and every direction within the cone of
@@ -272,6 +279,77 @@ mod tests {
             b.toward_m(1000.0, Vec2::new(1.0, 0.0), 0.0),
             b.range_m(1000.0)
         );
+        // Within a straight glide neither the bonus nor the delay is spent again: 1000 m of
+        // height per (G + 10/(0.98·Vs_min))·gain metres of ground.
+        let per_m = (G + 10.0 / (0.98 * VS_MIN)) * gain;
+        assert!(close(b.least_glide_height_m(per_m * 1000.0), 1000.0, 1e-5));
+        let delayed = RangeBound::new(&calm, 1000.0, 30.0, 0.0, 60.0, -500.0);
+        // 100 m of glide: the descent's bound spends the 30 s delay's 1800 m and the 161 m bonus.
+        assert!(close(delayed.least_glide_height_m(G * 100.0), 100.0, 1e-6));
+        assert_eq!(delayed.least_height_m(G * 100.0), 0.0);
+        assert_eq!(delayed.least_glide_height_m(-1.0), 0.0);
+    }
+
+    /// The glide-piece bound (method §14.11, eq 96) against the integrated glide itself: between
+    /// any two points of a straight glide along a held track, in calm, a constant wind and a
+    /// sheared profile, with the energy physics, the height lost is at least the bound, and in
+    /// calm within 0.5 % of it.
+    #[test]
+    fn a_straight_glide_loses_at_least_the_glide_bound() {
+        let c182 = crate::test_support::c182();
+        let profile = Wind::Profile(
+            WindProfile::rule_of_thumb(
+                250f64.to_radians(),
+                12.0,
+                60.0,
+                crate::aero::wind::Hemisphere::Northern,
+            )
+            .unwrap(),
+        );
+        let winds = [
+            Wind::Calm,
+            Wind::Constant(crate::aero::wind::from_met(1.0, 9.0)),
+            profile,
+        ];
+        for wind in winds {
+            let calm = wind == Wind::Calm;
+            let d = Descent {
+                polar: c182.clone(),
+                wind,
+                turn_model: TurnModel::instant(45f64.to_radians()),
+                atmosphere: Atmosphere::Isa,
+                policy: SpeedPolicy::Optimal,
+                physics: Physics::ENERGY,
+            };
+            let max_wind = [0.0, 500.0, 1000.0, 1500.0, 2500.0, 4000.0]
+                .iter()
+                .map(|&h| d.wind.at(h).norm())
+                .fold(0.0, f64::max);
+            let from = 2500.0;
+            let b = RangeBound::new(&d, from, 0.0, max_wind, 90.0, -1000.0);
+            for track_deg in [0.0, 70.0, 160.0, 250.0, 330.0] {
+                let track = f64::to_radians(track_deg);
+                let alt =
+                    |km: f64| from - d.height_for_track_distance(track, from, km * 1e3).unwrap();
+                for (i, j) in [
+                    (0.0, 1.0),
+                    (3.0, 4.0),
+                    (2.0, 9.0),
+                    (10.0, 11.0),
+                    (0.0, 20.0),
+                ] {
+                    let lost = alt(i) - alt(j);
+                    let bound = b.least_glide_height_m((j - i) * 1e3);
+                    assert!(lost >= bound, "{:?} {track_deg}°: {lost} < {bound}", d.wind);
+                    if calm {
+                        assert!(
+                            lost <= bound * 1.005,
+                            "calm {track_deg}°: {lost} vs {bound}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -387,10 +387,10 @@ impl PathPlan {
         }
     }
 
-    /// A lower bound on the altitude of `v` (method §14.11, eq 94): a known altitude itself; for
-    /// a glide vertex not taken yet, the next taken glide vertex's altitude plus the least height
-    /// any descent loses over the distance between them (`range`); the entry, the lower of its
-    /// two vertices'.
+    /// A lower bound on the altitude of `v` (method §14.11, eqs 94, 96): a known altitude itself;
+    /// for a glide vertex not taken yet, the next taken glide vertex's altitude plus the least
+    /// height a straight glide loses over the distance between them (`range`); the entry, the
+    /// lower of its two vertices'.
     fn alt_floor_m(&self, v: Vertex, range: &RangeBound) -> f64 {
         let floor = |i: usize| {
             if !self.alts[i].is_nan() {
@@ -400,7 +400,7 @@ impl PathPlan {
                 .find(|&j| !self.alts[j].is_nan())
                 .unwrap_or(self.alts.len() - 1);
             let gap_m = self.glide_distance_m(j) - self.glide_distance_m(i);
-            self.alts[j] + range.least_height_m(gap_m)
+            self.alts[j] + range.least_glide_height_m(gap_m)
         };
         match v {
             Vertex::Key(k) => self.key_points[k].alt_m,
