@@ -446,3 +446,63 @@ fn the_mosaic_states_the_cell_size_of_the_source_under_the_path() {
     let c = coarse.critical.unwrap();
     assert!(c.terrain_m > 0.0 && c.terrain_m < 200.0, "{c:?}");
 }
+
+/// The cache's max-pooled cover (method §14.11, eq 97) against the cells themselves, over the
+/// whole fine GeoTIFF and past its edges, and over the mosaic where the 3″ DEM meets the 5′
+/// world DEM: each block's top is the highest post of its cells and the ring of cells around
+/// them, its source cell the one they all share, and there is none where one of them is unknown
+/// or their sources differ.
+#[test]
+fn the_cover_is_the_highest_post_and_the_shared_source_of_each_block_and_its_ring() {
+    use reachmap::flight::terrain::Cell;
+    let reference = |grid: &DemGrid, n: i64, block: Cell| {
+        let first = Cell {
+            col: block.col * n - 1,
+            row: block.row * n - 1,
+        };
+        let source = grid.source_cell_m(first);
+        let shared = (first.row..first.row + n + 2).all(|row| {
+            (first.col..first.col + n + 2)
+                .all(|col| grid.source_cell_m(Cell { col, row }).to_bits() == source.to_bits())
+        });
+        let top = grid.block_top_m(first, n + 2, n + 2).unwrap();
+        top.filter(|_| shared).map(|z| (z, source))
+    };
+    let check =
+        |path: &str, centre: LatLon, cols: std::ops::Range<i64>, rows: std::ops::Range<i64>| {
+            let cache = DemCache::open(&data(path), 16 << 20).unwrap();
+            let grid = DemGrid::new(&cache, &LocalFrame::new(centre)).unwrap();
+            let n = grid.pool_cells().unwrap();
+            let (mut known, mut none) = (0, 0);
+            for row in rows {
+                for col in cols.clone() {
+                    let block = Cell { col, row };
+                    let got = grid.pooled_cover_m(block).unwrap();
+                    assert_eq!(got, reference(&grid, n, block), "{path} {block:?}");
+                    if got.is_some() {
+                        known += 1;
+                    } else {
+                        none += 1;
+                    }
+                }
+            }
+            (known, none)
+        };
+    // The 403 × 344 GeoTIFF: 4-cell blocks −2 ..= 101 by −2 ..= 86 reach past every edge.
+    let (known, none) = check(
+        "jacksboro_3arcsec.tif",
+        LatLon::new(36.6, -84.25),
+        -2..102,
+        -2..87,
+    );
+    assert!(known > 8000 && none > 300, "{known} known, {none} not");
+    // The mosaic: the fine DEM's west edge at pixel column 114 704, rows 63 921 ..= 64 264; the
+    // blocks astride it mix the 5′ and 3″ sources.
+    let (known, none) = check(
+        "reachmap.vrt",
+        LatLon::new(36.6, -84.4),
+        28_668..28_684,
+        15_978..15_986,
+    );
+    assert!(known > 40 && none >= 8, "{known} known, {none} not");
+}

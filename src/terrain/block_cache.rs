@@ -32,17 +32,41 @@ impl Block {
 /// Block index (column, row of blocks).
 pub type BlockKey = (usize, usize);
 
-/// The cached blocks and their use order (a tick per use; the smallest tick is evicted first).
-#[derive(Debug, Default)]
-struct Lru {
-    blocks: HashMap<BlockKey, (Arc<Block>, u64)>,
-    order: BTreeMap<u64, BlockKey>,
+/// What an [`Lru`] holds, by its size.
+trait Weighed {
+    /// Bytes held.
+    fn bytes(&self) -> usize;
+}
+
+impl Weighed for Block {
+    fn bytes(&self) -> usize {
+        Block::bytes(self)
+    }
+}
+
+/// The cached blocks (or covers) and their use order (a tick per use; the smallest tick is
+/// evicted first).
+#[derive(Debug)]
+struct Lru<K, V> {
+    blocks: HashMap<K, (Arc<V>, u64)>,
+    order: BTreeMap<u64, K>,
     tick: u64,
     bytes: usize,
 }
 
-impl Lru {
-    fn get(&mut self, key: BlockKey) -> Option<Arc<Block>> {
+impl<K, V> Default for Lru<K, V> {
+    fn default() -> Self {
+        Lru {
+            blocks: HashMap::new(),
+            order: BTreeMap::new(),
+            tick: 0,
+            bytes: 0,
+        }
+    }
+}
+
+impl<K: Copy + Eq + std::hash::Hash, V: Weighed> Lru<K, V> {
+    fn get(&mut self, key: K) -> Option<Arc<V>> {
         let (block, used) = self.blocks.get_mut(&key)?;
         self.order.remove(used);
         self.tick += 1;
@@ -53,7 +77,7 @@ impl Lru {
 
     /// Insert `block` and evict the least recently used until the budget holds (the newest block
     /// always stays, so a budget below one block still reads).
-    fn insert(&mut self, key: BlockKey, block: Arc<Block>, budget: usize) {
+    fn insert(&mut self, key: K, block: Arc<V>, budget: usize) {
         if self.get(key).is_some() {
             return;
         }
@@ -99,7 +123,8 @@ pub struct DemCache {
     offset: f64,
     sources: VrtSources,
     budget: usize,
-    lru: Mutex<Lru>,
+    lru: Mutex<Lru<BlockKey, Block>>,
+    covers: Mutex<Lru<CoverKey, Cover>>,
     hits: AtomicU64,
     misses: AtomicU64,
 }
@@ -135,6 +160,7 @@ impl DemCache {
             budget: budget_bytes,
             dem: Mutex::new(dem),
             lru: Mutex::new(Lru::default()),
+            covers: Mutex::new(Lru::default()),
             hits: AtomicU64::new(0),
             misses: AtomicU64::new(0),
         })
@@ -210,6 +236,17 @@ impl DemCache {
         Ok((key, block))
     }
 
+    /// The cover chunk `key` (see [`Cover`]), made from the pixels on first use and kept within
+    /// an eighth of the byte budget. Blocking.
+    pub fn cover(&self, key: CoverKey) -> Result<Arc<Cover>, TerrainError> {
+        if let Some(c) = locked(&self.covers).get(key) {
+            return Ok(c);
+        }
+        let cover = Arc::new(Cover::of(self, key)?);
+        locked(&self.covers).insert(key, cover.clone(), self.budget / 8);
+        Ok(cover)
+    }
+
     /// Elevation (m) of the raw value `raw`: `None` on nodata.
     fn value_m(&self, raw: f32) -> Option<f64> {
         let valid = raw.is_finite() && self.nodata != Some(raw);
@@ -244,6 +281,104 @@ impl DemCache {
         let (x0, x1) = (g[0], g[0] + w * g[1]);
         let (y0, y1) = (g[3], g[3] + h * g[5]);
         [x0.min(x1), y0.min(y1), x0.max(x1), y0.max(y1)]
+    }
+}
+
+/// Cells per side of a block of the max-pooled cover (method §14.11, eq 97): 4 cells, 370 m on
+/// the shipped 3″ DEM.
+pub const COVER_CELLS: i64 = 4;
+/// Cover blocks per side of one [`Cover`] chunk.
+const CHUNK_BLOCKS: i64 = 64;
+
+/// A chunk of cover blocks: `(col, row)` of chunks of [`CHUNK_BLOCKS`] blocks each way.
+pub type CoverKey = (i64, i64);
+
+/// The max-pooled cover of a DEM over one chunk of blocks of [`COVER_CELLS`] × [`COVER_CELLS`]
+/// cells (method §14.11, eq 97): per block, the highest pixel of its cells and of the ring of
+/// cells around them, and the mosaic source those cells all share, or nothing when one of them is
+/// unknown (outside the raster, nodata) or their sources differ. Cell `(c, r)` of the DEM's
+/// lattice has the pixels `(c ..= c + 1, r ..= r + 1)` at its corners.
+#[derive(Debug)]
+pub struct Cover {
+    /// Per block (row-major): the highest elevation (m), NaN when it has none.
+    tops: Vec<f64>,
+    /// Per block: its index in `sources`.
+    source: Vec<u8>,
+    /// The distinct pixels per source pixel of the chunk (see
+    /// [`VrtSources::pixels_per_source_pixel`]).
+    sources: Vec<(f64, f64)>,
+}
+
+impl Weighed for Cover {
+    fn bytes(&self) -> usize {
+        self.tops.len() * (std::mem::size_of::<f64>() + 1)
+    }
+}
+
+impl Cover {
+    /// The chunk `key` of `dem`'s cover, read from its pixels.
+    fn of(dem: &DemCache, key: CoverKey) -> Result<Self, TerrainError> {
+        let n = COVER_CELLS;
+        let blocks = (CHUNK_BLOCKS * CHUNK_BLOCKS) as usize;
+        let mut cover = Cover {
+            tops: Vec::with_capacity(blocks),
+            source: Vec::with_capacity(blocks),
+            sources: Vec::new(),
+        };
+        let mut reader = PixelReader::new(dem);
+        for j in 0..CHUNK_BLOCKS {
+            for i in 0..CHUNK_BLOCKS {
+                // The block's cells and the ring around them, cells col ..= col + n + 1: their
+                // corners are the pixels col ..= col + n + 2, and each cell's source is its first
+                // corner's (as `DemGrid::source_cell_m` reads it).
+                let col = (key.0 * CHUNK_BLOCKS + i) * n - 1;
+                let row = (key.1 * CHUNK_BLOCKS + j) * n - 1;
+                let top = reader.window_top_m(col, row, n + 2, n + 2)?;
+                let pixels = (usize::try_from(col), usize::try_from(row));
+                let shared = match (top, pixels) {
+                    (Some(_), (Ok(c), Ok(r))) => {
+                        let last = (n + 1) as usize;
+                        dem.sources.uniform_over(c, c + last, r, r + last)
+                    }
+                    _ => None,
+                };
+                match (top, shared) {
+                    (Some(z), Some(pps)) if cover.sources.len() < usize::from(u8::MAX) => {
+                        let k = match cover.sources.iter().position(|&s| s == pps) {
+                            Some(k) => k,
+                            None => {
+                                cover.sources.push(pps);
+                                cover.sources.len() - 1
+                            }
+                        };
+                        cover.tops.push(z);
+                        cover.source.push(k as u8);
+                    }
+                    _ => {
+                        cover.tops.push(f64::NAN);
+                        cover.source.push(0);
+                    }
+                }
+            }
+        }
+        Ok(cover)
+    }
+
+    /// Cover block `(col, row)` of the whole lattice, which lies in chunk `key`: its highest
+    /// elevation (m) and pixels per source pixel, `None` when it has none.
+    pub fn block(&self, key: CoverKey, col: i64, row: i64) -> Option<(f64, (f64, f64))> {
+        let (i, j) = (col - key.0 * CHUNK_BLOCKS, row - key.1 * CHUNK_BLOCKS);
+        if !((0..CHUNK_BLOCKS).contains(&i) && (0..CHUNK_BLOCKS).contains(&j)) {
+            return None;
+        }
+        let k = (j * CHUNK_BLOCKS + i) as usize;
+        let top = self.tops[k];
+        (!top.is_nan()).then(|| (top, self.sources[usize::from(self.source[k])]))
+    }
+
+    /// The chunk holding cover block `(col, row)`.
+    pub fn key_of(col: i64, row: i64) -> CoverKey {
+        (col.div_euclid(CHUNK_BLOCKS), row.div_euclid(CHUNK_BLOCKS))
     }
 }
 

@@ -54,6 +54,34 @@ impl VrtSources {
             })
             .map_or((1.0, 1.0), |s| s.pixels_per_source)
     }
+
+    /// [`Self::pixels_per_source_pixel`] shared by every pixel of the columns `c0 ..= c1` and rows
+    /// `r0 ..= r1`, `None` when they differ: at once when the topmost source that reaches the
+    /// rectangle covers all of it (or none does), else pixel by pixel.
+    pub fn uniform_over(&self, c0: usize, c1: usize, r0: usize, r1: usize) -> Option<(f64, f64)> {
+        let (x0, x1, y0, y1) = (
+            c0 as f64 + 0.5,
+            c1 as f64 + 0.5,
+            r0 as f64 + 0.5,
+            r1 as f64 + 0.5,
+        );
+        let reaching = self.0.iter().rev().find(|s| {
+            let [x, y, w, h] = s.dst;
+            x1 >= x && x0 < x + w && y1 >= y && y0 < y + h
+        });
+        match reaching {
+            None => return Some((1.0, 1.0)),
+            Some(s) => {
+                let [x, y, w, h] = s.dst;
+                if x0 >= x && x1 < x + w && y0 >= y && y1 < y + h {
+                    return Some(s.pixels_per_source);
+                }
+            }
+        }
+        let first = self.pixels_per_source_pixel(c0, r0);
+        let all = (r0..=r1).all(|r| (c0..=c1).all(|c| self.pixels_per_source_pixel(c, r) == first));
+        all.then_some(first)
+    }
 }
 
 /// Where a VRT mosaic paints one source raster, and how many of its own pixels one source pixel

@@ -7,8 +7,9 @@
 //! `spawn_blocking` on an async runtime.
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
-use super::block_cache::{DemCache, PixelReader};
+use super::block_cache::{Cover, CoverKey, DemCache, PixelReader, COVER_CELLS};
 use super::TerrainError;
 use crate::flight::terrain::{Cell, GridGeometry, TerrainGrid};
 use crate::flight::Vec2;
@@ -20,6 +21,8 @@ pub struct DemGrid<'a> {
     dem: &'a DemCache,
     geometry: GridGeometry,
     reader: RefCell<PixelReader<'a>>,
+    /// The cover chunk read last.
+    cover: RefCell<Option<(CoverKey, Arc<Cover>)>>,
 }
 
 impl<'a> DemGrid<'a> {
@@ -42,6 +45,7 @@ impl<'a> DemGrid<'a> {
             dem,
             geometry,
             reader: RefCell::new(PixelReader::new(dem)),
+            cover: RefCell::new(None),
         })
     }
 
@@ -52,6 +56,11 @@ impl<'a> DemGrid<'a> {
 }
 
 impl DemGrid<'_> {
+    /// The cell size (m) of data with `pps` pixels of the DEM per source pixel.
+    fn source_m(&self, pps: (f64, f64)) -> f64 {
+        (pps.0 * self.geometry.col_step_m()).max(pps.1 * self.geometry.row_step_m())
+    }
+
     /// The bilinear surface through the posts at the local point `p` (m AMSL), `None` when a
     /// post of its cell is unknown: the terrain under the aircraft itself.
     pub fn elevation_m(&self, p: Vec2) -> Result<Option<f64>, TerrainError> {
@@ -107,10 +116,31 @@ impl TerrainGrid for DemGrid<'_> {
     }
 
     fn source_cell_m(&self, cell: Cell) -> f64 {
-        let (px, py) = match (usize::try_from(cell.col), usize::try_from(cell.row)) {
+        let pps = match (usize::try_from(cell.col), usize::try_from(cell.row)) {
             (Ok(c), Ok(r)) => self.dem.sources().pixels_per_source_pixel(c, r),
             _ => (1.0, 1.0),
         };
-        (px * self.geometry.col_step_m()).max(py * self.geometry.row_step_m())
+        self.source_m(pps)
+    }
+
+    /// The DEM's cover (method §14.11, eq 97), kept by the cache for every grid of it.
+    fn pool_cells(&self) -> Option<i64> {
+        Some(COVER_CELLS)
+    }
+
+    fn pooled_cover_m(&self, block: Cell) -> Result<Option<(f64, f64)>, TerrainError> {
+        let key = Cover::key_of(block.col, block.row);
+        let mut held = self.cover.borrow_mut();
+        let cover = match &*held {
+            Some((k, c)) if *k == key => c.clone(),
+            _ => {
+                let c = self.dem.cover(key)?;
+                *held = Some((key, c.clone()));
+                c
+            }
+        };
+        Ok(cover
+            .block(key, block.col, block.row)
+            .map(|(top, pps)| (top, self.source_m(pps))))
     }
 }

@@ -30,7 +30,7 @@ use crate::numeric::out_of_range::OutOfRange;
 use crate::table::glide_table::GlideTable;
 use crate::terrain::{
     first_below, path_clearance, CellWalk, ClearanceError, CriticalPoint, PathClearance, PathPoint,
-    QualitySettings, TerrainGrid,
+    QualitySettings, TerrainGrid, WalkCells,
 };
 use crate::Vec2;
 
@@ -605,11 +605,11 @@ where
     }
     parts.push((circuit, c.circuit_m));
     parts.extend((0..plan.key_points.len()).map(|k| (vec![Vertex::Key(k)], c.circuit_m)));
-    let walks = parts
+    let mut walks = parts
         .iter()
         .map(|(vertices, _)| {
             let positions: Vec<Vec2> = vertices.iter().map(|v| plan.point(v).position).collect();
-            CellWalk::new(grid, &positions, &settings.quality)
+            CellWalk::new(grid, &positions, &settings.quality, WalkCells::WhenAsked)
         })
         .collect::<Result<Vec<_>, _>>()?;
     let ends =
@@ -653,16 +653,23 @@ where
         if first_bound > least_slack {
             break;
         }
-        // The altitudes taken since may have raised the bound above the least slack.
+        // The altitudes taken since may have raised the bound above the least slack, and the
+        // piece's own cells may be lower than its cover's bound (method §14.11, eq 97): both are
+        // cheaper than its altitudes.
         if bound(plan, p, k, top_m) > least_slack {
             continue;
+        }
+        walks[p].walk_piece(grid, k)?;
+        match walks[p].piece_top_m(k) {
+            Some(cells_top_m) if bound(plan, p, k, cells_top_m) <= least_slack => {}
+            _ => continue,
         }
         let (u, v) = ends(&parts[p].0, k);
         for j in plan.sources(u).into_iter().chain(plan.sources(v)).flatten() {
             plan.alt(descent, j)?;
         }
         let (a, b) = (plan.point(&u), plan.point(&v));
-        let Some(here) = walks[p].piece_critical(k, a.alt_m, b.alt_m) else {
+        let Some(here) = walks[p].piece_critical(grid, k, a.alt_m, b.alt_m)? else {
             continue;
         };
         let first = best[p].is_none_or(|(cp, at)| {
@@ -959,6 +966,26 @@ mod tests {
         }
     }
 
+    /// `grid` with the max-pooled cover of `n` × `n` cells the trait makes from its cells
+    /// (method §14.11, eq 97), none for `None`.
+    struct Covered<'g, G> {
+        grid: &'g G,
+        n: Option<i64>,
+    }
+
+    impl<G: TerrainGrid> TerrainGrid for Covered<'_, G> {
+        type Error = G::Error;
+        fn geometry(&self) -> GridGeometry {
+            self.grid.geometry()
+        }
+        fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, G::Error> {
+            self.grid.cell_top_m(cell)
+        }
+        fn pool_cells(&self) -> Option<i64> {
+            self.n
+        }
+    }
+
     fn query(alt_m: f64) -> ReachQuery {
         ReachQuery {
             start: State {
@@ -997,8 +1024,9 @@ mod tests {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
 
         /// Random rough terrain (with a ridge and random posts), random sites, altitudes, winds
-        /// and clearances, in the standard atmosphere (whose glide altitudes are integrated):
-        /// every option's verdict by branch and bound equals the full cell walk's to the bit.
+        /// and clearances, in the standard atmosphere (whose glide altitudes are integrated),
+        /// with and without a max-pooled cover of the grid: every option's verdict by branch and
+        /// bound equals the full cell walk's to the bit.
         #[test]
         fn branch_and_bound_equals_the_full_walk(
             seed in proptest::prelude::any::<u64>(),
@@ -1007,6 +1035,7 @@ mod tests {
             wind_kt in 0.0f64..25.0,
             wind_from_deg in 0.0f64..360.0,
             en_route_m in 50.0f64..300.0,
+            pool in proptest::option::of(2i64..9),
             sites in proptest::collection::vec(
                 (-14_000.0f64..14_000.0, -14_000.0f64..14_000.0, 0.0f64..360.0, 0.0f64..300.0),
                 1..5,
@@ -1052,7 +1081,8 @@ mod tests {
             };
             let mut results = reach(&d, &q, &options).unwrap();
             let want = terrain_full_walk(&d, &q, &results, &grid, &settings);
-            check_reach_terrain(&d, &q, &mut results, &grid, &settings).unwrap();
+            let covered = Covered { grid: &grid, n: pool };
+            check_reach_terrain(&d, &q, &mut results, &covered, &settings).unwrap();
             proptest::prop_assert_eq!(terrain_verdicts(&results), want);
         }
     }

@@ -20,7 +20,7 @@
 //! cell size of the data it was checked on and flags it `coarse` above [`QualitySettings`]'
 //! threshold, adding that setting's vertical allowance to the terrain of every coarse cell.
 
-use super::grid::{Cell, TerrainGrid};
+use super::grid::{Cell, GridGeometry, TerrainGrid};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::vec2::Vec2;
 
@@ -118,7 +118,7 @@ pub struct PathClearance {
     pub coarse: bool,
     /// The allowance added to the coarse cells (m; 0 when none is coarse).
     pub allowance_m: f64,
-    /// Cells visited.
+    /// Cells visited (a block of a pre-walk's cover counts as one).
     pub cells: u64,
 }
 
@@ -166,10 +166,10 @@ where
 {
     validate(grid, path)?;
     let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
-    let walk = CellWalk::new(grid, &positions, quality)?;
+    let mut walk = CellWalk::new(grid, &positions, quality, WalkCells::AtOnce)?;
     let mut critical: Option<CriticalPoint> = None;
     for (k, (a, b)) in pieces(path).enumerate() {
-        if let Some(here) = walk.piece_critical(k, a.alt_m, b.alt_m) {
+        if let Some(here) = walk.piece_critical(grid, k, a.alt_m, b.alt_m)? {
             if critical.is_none_or(|c| here.clearance_m() < c.clearance_m()) {
                 critical = Some(here);
             }
@@ -190,28 +190,55 @@ struct CellTop {
 /// The cells the pieces of a path cross, walked once from the vertex positions alone: all a check
 /// states about the DEM (unknown terrain, cell size, coarse), and each piece's known cells with
 /// their highest top, so a piece's clearance is taken once its vertex altitudes are known and is
-/// bounded below before (method §14.11, eq 94).
+/// bounded below before (method §14.11, eq 94). A piece may be bounded from the grid's max-pooled
+/// cover first and its cells walked only when they are asked for (method §14.11, eq 97).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellWalk {
-    /// Per piece: its vertex positions, its cells in `cells` and their highest top
-    /// (`-∞` when none is known).
-    pieces: Vec<(Vec2, Vec2, std::ops::Range<usize>, f64)>,
+    pieces: Vec<Piece>,
     cells: Vec<CellTop>,
     first_unknown: Option<Vec2>,
     cell_m: f64,
     allowance_m: f64,
-    coarse_cell_m: f64,
+    quality: QualitySettings,
     visited: u64,
+}
+
+/// A piece of a walked path: its vertex positions, its cells in [`CellWalk::cells`] once walked
+/// (`None` while only its cover is known), and the highest top of its known cells (`-∞` when
+/// none is known), or the cover's bound on it.
+#[derive(Debug, Clone, PartialEq)]
+struct Piece {
+    a: Vec2,
+    b: Vec2,
+    cells: Option<std::ops::Range<usize>>,
+    top_m: f64,
+}
+
+/// When [`CellWalk::new`] walks the cells of a piece.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WalkCells {
+    /// All of them, at once.
+    AtOnce,
+    /// Where the grid's max-pooled cover bounds the piece (method §14.11, eq 97), only when
+    /// asked ([`CellWalk::walk_piece`], [`CellWalk::piece_critical`]); elsewhere at once.
+    WhenAsked,
 }
 
 impl CellWalk {
     /// Walk the pieces of the polyline through `positions` (a lone position is one piece from
     /// itself to itself) through `grid`, each cell held at its highest corner plus the coarse
-    /// allowance on a coarse cell.
+    /// allowance on a coarse cell, the cells of a piece when `when` says.
+    ///
+    /// With [`WalkCells::WhenAsked`] a piece whose blocks of the grid's cover
+    /// ([`TerrainGrid::pooled_cover_m`]) are all known and of one source cell each is bounded by
+    /// their highest top until its cells are asked for (method §14.11, eq 97). The statement
+    /// (unknown terrain, cell size, allowance) is the full walk's either way: the cells such a
+    /// piece crosses lie in its blocks' covers.
     pub fn new<G>(
         grid: &G,
         positions: &[Vec2],
         quality: &QualitySettings,
+        when: WalkCells,
     ) -> Result<Self, ClearanceError<G::Error>>
     where
         G: TerrainGrid,
@@ -224,38 +251,117 @@ impl CellWalk {
             first_unknown: None,
             cell_m: 0.0,
             allowance_m: 0.0,
-            coarse_cell_m: quality.coarse_cell_m,
+            quality: *quality,
             visited: 0,
         };
+        let blocks = match (when, grid.pool_cells()) {
+            (WalkCells::WhenAsked, Some(n)) => Some(grid.geometry().pooled(n, n)?),
+            _ => None,
+        };
         for (a, b) in pieces(positions) {
-            let first = walk.cells.len();
-            let mut top = f64::NEG_INFINITY;
-            let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<(), G::Error> {
-                walk.visited += 1;
-                let source_m = grid.source_cell_m(cell);
-                walk.cell_m = walk.cell_m.max(source_m);
-                let coarse = source_m > quality.coarse_cell_m;
-                let Some(top_m) = grid.cell_top_m(cell)? else {
-                    if walk.first_unknown.is_none() {
-                        walk.first_unknown = Some(lerp(a, b, t0));
-                    }
+            let Some(blocks) = &blocks else {
+                walk.push_walked(grid, a, b)?;
+                continue;
+            };
+            // Per block crossed: its cover's top (the allowance added on a coarse source) and
+            // source cell; `None` once a block is unknown or mixes sources.
+            let mut cover: Option<(f64, f64, bool, u64)> = Some((f64::NEG_INFINITY, 0.0, false, 0));
+            traverse_lattice(blocks, a, b, &mut |block, _, _| {
+                let Some((top, cell_m, coarse, count)) = cover else {
                     return Ok(());
                 };
-                let allowance_m = if coarse {
-                    walk.allowance_m = quality.coarse_allowance_m;
-                    quality.coarse_allowance_m
-                } else {
-                    0.0
-                };
-                let top_m = top_m + allowance_m;
-                top = top.max(top_m);
-                walk.cells.push(CellTop { top_m, t0, t1 });
+                cover = grid.pooled_cover_m(block)?.map(|(z, source_m)| {
+                    let is_coarse = source_m > quality.coarse_cell_m;
+                    let allowance = if is_coarse {
+                        quality.coarse_allowance_m
+                    } else {
+                        0.0
+                    };
+                    (
+                        top.max(z + allowance),
+                        cell_m.max(source_m),
+                        coarse || is_coarse,
+                        count + 1,
+                    )
+                });
                 Ok(())
-            };
-            traverse(grid, a, b, &mut visit).map_err(ClearanceError::Grid)?;
-            walk.pieces.push((a, b, first..walk.cells.len(), top));
+            })
+            .map_err(ClearanceError::Grid)?;
+            match cover {
+                Some((top_m, cell_m, coarse, count)) => {
+                    walk.visited += count;
+                    walk.cell_m = walk.cell_m.max(cell_m);
+                    if coarse {
+                        walk.allowance_m = quality.coarse_allowance_m;
+                    }
+                    walk.pieces.push(Piece {
+                        a,
+                        b,
+                        cells: None,
+                        top_m,
+                    });
+                }
+                None => walk.push_walked(grid, a, b)?,
+            }
         }
         Ok(walk)
+    }
+
+    /// Walk the piece `a → b` cell by cell and add it.
+    fn push_walked<G>(&mut self, grid: &G, a: Vec2, b: Vec2) -> Result<(), ClearanceError<G::Error>>
+    where
+        G: TerrainGrid,
+        G::Error: std::error::Error + 'static,
+    {
+        let (cells, top_m) = self.walk_cells(grid, a, b)?;
+        self.pieces.push(Piece {
+            a,
+            b,
+            cells: Some(cells),
+            top_m,
+        });
+        Ok(())
+    }
+
+    /// Walk `a → b` cell by cell: its known cells appended to `cells`, their range and highest
+    /// top, and the statement updated.
+    fn walk_cells<G>(
+        &mut self,
+        grid: &G,
+        a: Vec2,
+        b: Vec2,
+    ) -> Result<(std::ops::Range<usize>, f64), ClearanceError<G::Error>>
+    where
+        G: TerrainGrid,
+        G::Error: std::error::Error + 'static,
+    {
+        let first = self.cells.len();
+        let quality = self.quality;
+        let mut top = f64::NEG_INFINITY;
+        let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<(), G::Error> {
+            self.visited += 1;
+            let source_m = grid.source_cell_m(cell);
+            self.cell_m = self.cell_m.max(source_m);
+            let coarse = source_m > quality.coarse_cell_m;
+            let Some(top_m) = grid.cell_top_m(cell)? else {
+                if self.first_unknown.is_none() {
+                    self.first_unknown = Some(lerp(a, b, t0));
+                }
+                return Ok(());
+            };
+            let allowance_m = if coarse {
+                self.allowance_m = quality.coarse_allowance_m;
+                quality.coarse_allowance_m
+            } else {
+                0.0
+            };
+            let top_m = top_m + allowance_m;
+            top = top.max(top_m);
+            self.cells.push(CellTop { top_m, t0, t1 });
+            Ok(())
+        };
+        traverse(grid, a, b, &mut visit).map_err(ClearanceError::Grid)?;
+        Ok((first..self.cells.len(), top))
     }
 
     /// Pieces walked.
@@ -263,23 +369,57 @@ impl CellWalk {
         self.pieces.len()
     }
 
-    /// The highest terrain (m AMSL) of the known cells piece `k` crosses, `None` when it crosses
-    /// none: the path there clears the terrain by at least its lower end's altitude minus this.
+    /// The highest terrain (m AMSL) of the known cells piece `k` crosses (or a bound on it from
+    /// the cover, for a piece not walked cell by cell yet), `None` when it crosses none: the
+    /// path there clears the terrain by at least its lower end's altitude minus this.
     pub fn piece_top_m(&self, k: usize) -> Option<f64> {
-        let top = self.pieces[k].3;
+        let top = self.pieces[k].top_m;
         (top > f64::NEG_INFINITY).then_some(top)
     }
 
+    /// Walk the cells of piece `k` through `grid` if the pre-walk did not: its top is then its
+    /// cells' ([`Self::piece_top_m`]).
+    pub fn walk_piece<G>(
+        &mut self,
+        grid: &G,
+        k: usize,
+    ) -> Result<std::ops::Range<usize>, ClearanceError<G::Error>>
+    where
+        G: TerrainGrid,
+        G::Error: std::error::Error + 'static,
+    {
+        if let Some(cells) = &self.pieces[k].cells {
+            return Ok(cells.clone());
+        }
+        let (a, b) = (self.pieces[k].a, self.pieces[k].b);
+        let (cells, top_m) = self.walk_cells(grid, a, b)?;
+        self.pieces[k].cells = Some(cells.clone());
+        self.pieces[k].top_m = top_m;
+        Ok(cells)
+    }
+
     /// Where piece `k`, flown from `alt_a_m` to `alt_b_m` (linear along it), first comes lowest
-    /// above its cells: within a cell the path is lowest at the end where it leaves (or enters,
-    /// if it climbs), so a cell's clearance is that end's altitude minus its top.
-    pub fn piece_critical(&self, k: usize, alt_a_m: f64, alt_b_m: f64) -> Option<CriticalPoint> {
-        let (a, b, cells, _) = &self.pieces[k];
+    /// above its cells (walked through `grid` now if they were not, [`Self::walk_piece`]):
+    /// within a cell the path is lowest at the end where it leaves (or enters, if it climbs), so
+    /// a cell's clearance is that end's altitude minus its top.
+    pub fn piece_critical<G>(
+        &mut self,
+        grid: &G,
+        k: usize,
+        alt_a_m: f64,
+        alt_b_m: f64,
+    ) -> Result<Option<CriticalPoint>, ClearanceError<G::Error>>
+    where
+        G: TerrainGrid,
+        G::Error: std::error::Error + 'static,
+    {
+        let cells = self.walk_piece(grid, k)?;
+        let (a, b) = (self.pieces[k].a, self.pieces[k].b);
         let mut critical: Option<CriticalPoint> = None;
-        for c in &self.cells[cells.clone()] {
+        for c in &self.cells[cells] {
             let t = if alt_b_m < alt_a_m { c.t1 } else { c.t0 };
             let here = CriticalPoint {
-                position: lerp(*a, *b, t),
+                position: lerp(a, b, t),
                 terrain_m: c.top_m,
                 path_alt_m: alt_a_m + t * (alt_b_m - alt_a_m),
             };
@@ -287,7 +427,7 @@ impl CellWalk {
                 critical = Some(here);
             }
         }
-        critical
+        Ok(critical)
     }
 
     /// The check's statement with `critical` as its lowest point.
@@ -296,7 +436,7 @@ impl CellWalk {
             critical,
             first_unknown: self.first_unknown,
             cell_m: self.cell_m,
-            coarse: self.cell_m > self.coarse_cell_m,
+            coarse: self.cell_m > self.quality.coarse_cell_m,
             allowance_m: self.allowance_m,
             cells: self.visited,
         }
@@ -442,7 +582,16 @@ pub(crate) fn traverse<G: TerrainGrid>(
     b: Vec2,
     visit: &mut impl FnMut(Cell, f64, f64) -> Result<(), G::Error>,
 ) -> Result<(), G::Error> {
-    let g = grid.geometry();
+    traverse_lattice(&grid.geometry(), a, b, visit)
+}
+
+/// [`traverse`] through the cells of the lattice `g`.
+fn traverse_lattice<E>(
+    g: &GridGeometry,
+    a: Vec2,
+    b: Vec2,
+    visit: &mut impl FnMut(Cell, f64, f64) -> Result<(), E>,
+) -> Result<(), E> {
     let ((u0, v0), (u1, v1)) = (g.lattice(a), g.lattice(b));
     let (start, end) = (g.cell_of(a), g.cell_of(b));
     let (step_u, mut next_u, delta_u) = axis(u0, u1 - u0, start.col as f64);
@@ -870,6 +1019,116 @@ mod tests {
             QualitySettings::new(1000.0, -1.0).unwrap_err().field,
             "coarse_allowance_m"
         );
+    }
+
+    /// `Posts` with a max-pooled cover of `n` × `n` cells (the trait's own, from the cells) and a
+    /// coarse source east of column `coarse_from`.
+    struct Covered<'a> {
+        posts: &'a Posts,
+        n: i64,
+        coarse_from: i64,
+    }
+
+    impl TerrainGrid for Covered<'_> {
+        type Error = Infallible;
+        fn geometry(&self) -> GridGeometry {
+            self.posts.geometry
+        }
+        fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Infallible> {
+            self.posts.cell_top_m(cell)
+        }
+        fn source_cell_m(&self, cell: Cell) -> f64 {
+            if cell.col >= self.coarse_from {
+                5000.0
+            } else {
+                self.posts.geometry.cell_m()
+            }
+        }
+        fn pool_cells(&self) -> Option<i64> {
+            Some(self.n)
+        }
+    }
+
+    /// Rough posts on `lattice()`, 3 % of them nodata when `holes`.
+    fn rough(seed: u64, holes: bool) -> Posts {
+        let mut grid = Posts::from_fn(lattice(), 200, 200, |_| Some(0.0));
+        for (i, z) in grid.z.iter_mut().enumerate() {
+            let mut h = seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            h ^= h >> 31;
+            h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            let v = (h >> 11) as f64 / (1u64 << 53) as f64;
+            *z = if holes && v < 0.03 {
+                None
+            } else {
+                Some(700.0 * v)
+            };
+        }
+        grid
+    }
+
+    /// A long path over known terrain is bounded from the cover's blocks, far fewer reads than
+    /// its cells, and its critical point, once asked for, is the full walk's.
+    #[test]
+    fn the_pre_walk_reads_blocks_and_walks_cells_only_when_asked() {
+        let posts = rough(7, false);
+        let grid = Covered {
+            posts: &posts,
+            n: 4,
+            coarse_from: i64::MAX,
+        };
+        let positions = [Vec2::new(-8000.0, 6000.0), Vec2::new(5000.0, -9000.0)];
+        let q = QualitySettings::default();
+        let mut pre = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked).unwrap();
+        let mut full = CellWalk::new(&grid, &positions, &q, WalkCells::AtOnce).unwrap();
+        let (before, all) = (pre.clearance(None).cells, full.clearance(None).cells);
+        assert!(before * 3 < all, "{before} blocks against {all} cells");
+        let top = full.piece_top_m(0).unwrap();
+        assert!(pre.piece_top_m(0).unwrap() >= top);
+        let want = full.piece_critical(&grid, 0, 1500.0, 900.0).unwrap();
+        assert_eq!(pre.piece_critical(&grid, 0, 1500.0, 900.0).unwrap(), want);
+        assert_eq!(pre.piece_top_m(0), Some(top));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The pre-walk (method §14.11, eq 97) against the full walk on rough terrain with
+        /// nodata holes, a coarse source and an allowance, random polylines that may leave the
+        /// grid: the same statement (first unknown point, cell size, allowance), a top never
+        /// below the cells', and each piece's critical point to the bit once asked for.
+        #[test]
+        fn the_pre_walk_states_and_checks_what_the_full_walk_does(
+            seed in any::<u64>(),
+            n in 2i64..9,
+            holes in any::<bool>(),
+            coarse_from in prop_oneof![Just(i64::MAX), 60i64..180],
+            pts in proptest::collection::vec((-9500.0f64..6500.0, -7000.0f64..8000.0), 1..6),
+            alts in proptest::collection::vec(0.0f64..1500.0, 6),
+        ) {
+            let posts = rough(seed, holes);
+            let grid = Covered { posts: &posts, n, coarse_from };
+            let positions: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+            let q = QualitySettings::new(1000.0, 40.0).unwrap();
+            let mut pre = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked).unwrap();
+            let mut full = CellWalk::new(&grid, &positions, &q, WalkCells::AtOnce).unwrap();
+            let (p, f) = (pre.clearance(None), full.clearance(None));
+            prop_assert_eq!(
+                (p.first_unknown, p.cell_m, p.coarse, p.allowance_m),
+                (f.first_unknown, f.cell_m, f.coarse, f.allowance_m)
+            );
+            prop_assert_eq!(pre.piece_count(), full.piece_count());
+            for k in (0..full.piece_count()).rev() {
+                match (pre.piece_top_m(k), full.piece_top_m(k)) {
+                    (Some(a), Some(b)) => prop_assert!(a >= b, "{} < {}", a, b),
+                    (a, b) => prop_assert_eq!(a, b),
+                }
+                let (a, b) = (alts[k % 6], alts[(k + 1) % 6]);
+                prop_assert_eq!(
+                    pre.piece_critical(&grid, k, a, b).unwrap(),
+                    full.piece_critical(&grid, k, a, b).unwrap()
+                );
+            }
+        }
     }
 
     proptest! {

@@ -85,6 +85,17 @@ impl GridGeometry {
         }
     }
 
+    /// The lattice of blocks of `cols` × `rows` cells: its cell `(I, J)` holds the cells
+    /// `(I·cols .. I·cols + cols, J·rows .. J·rows + rows)` of this one.
+    pub fn pooled(&self, cols: i64, rows: i64) -> Result<GridGeometry, OutOfRange> {
+        let origin = self.position(0.0, 0.0);
+        GridGeometry::new(
+            origin,
+            self.position(cols as f64, 0.0).x - origin.x,
+            self.position(0.0, rows as f64).y - origin.y,
+        )
+    }
+
     /// East size of a cell (m).
     pub fn col_step_m(&self) -> f64 {
         self.col_step_m.abs()
@@ -137,6 +148,40 @@ pub trait TerrainGrid {
     /// leave it. `None` (the default): any cell may be known.
     fn known_cells(&self) -> Option<(Cell, Cell)> {
         None
+    }
+
+    /// Cells per side of the blocks of [`Self::pooled_cover_m`] when the grid keeps that
+    /// max-pooled cover (method §14.11, eq 97), so a pre-walk can bound a path's terrain block by
+    /// block instead of cell by cell; `None` (the default): it does not, and paths are walked cell
+    /// by cell.
+    fn pool_cells(&self) -> Option<i64> {
+        None
+    }
+
+    /// For block `block` of the lattice pooled by `n` = [`Self::pool_cells`] (block `(I, J)` holds
+    /// the cells `(I·n .. I·n + n, J·n .. J·n + n)`): the highest post of every cell within one
+    /// cell of the block (its cells and the ring around them) and the source cell size those cells
+    /// share (m); `Ok(None)` when one of them is unknown or their source cells differ. From the
+    /// cells themselves unless the grid keeps the cover.
+    fn pooled_cover_m(&self, block: Cell) -> Result<Option<(f64, f64)>, Self::Error> {
+        let Some(n) = self.pool_cells() else {
+            return Ok(None);
+        };
+        let first = Cell {
+            col: block.col * n - 1,
+            row: block.row * n - 1,
+        };
+        let source_m = self.source_cell_m(first);
+        for row in first.row..first.row + n + 2 {
+            for col in first.col..first.col + n + 2 {
+                if self.source_cell_m(Cell { col, row }).to_bits() != source_m.to_bits() {
+                    return Ok(None);
+                }
+            }
+        }
+        Ok(self
+            .block_top_m(first, n + 2, n + 2)?
+            .map(|top| (top, source_m)))
     }
 
     /// The cell size of the data behind `cell` (m): the lattice's own unless the grid resamples a

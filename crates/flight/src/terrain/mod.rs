@@ -8,7 +8,7 @@ pub mod pooled;
 
 pub use clearance::{
     first_below, path_clearance, CellWalk, ClearanceError, CriticalPoint, PathClearance, PathPoint,
-    QualitySettings, COARSE_CELL_M,
+    QualitySettings, WalkCells, COARSE_CELL_M,
 };
 pub use grid::{Cell, GridGeometry, TerrainGrid};
 pub use pooled::PooledGrid;

@@ -48,13 +48,7 @@ impl<'g, G: TerrainGrid> PooledGrid<'g, G> {
                 });
             }
         }
-        let f = fine.geometry();
-        let origin = f.position(0.0, 0.0);
-        let geometry = GridGeometry::new(
-            origin,
-            f.position(cols as f64, 0.0).x - origin.x,
-            f.position(0.0, rows as f64).y - origin.y,
-        )?;
+        let geometry = fine.geometry().pooled(cols, rows)?;
         let (a, b) = (geometry.cell_of(min), geometry.cell_of(max));
         let first = Cell {
             col: a.col.min(b.col),
