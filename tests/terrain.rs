@@ -447,7 +447,7 @@ fn the_mosaic_states_the_cell_size_of_the_source_under_the_path() {
     assert!(c.terrain_m > 0.0 && c.terrain_m < 200.0, "{c:?}");
 }
 
-/// The cache's max-pooled cover (method §14.11, eq 97) against the cells themselves, over the
+/// The cache's max-pooled cover (method §14.11, eq 98) against the cells themselves, over the
 /// whole fine GeoTIFF and past its edges, and over the mosaic where the 3″ DEM meets the 5′
 /// world DEM: each block's top is the highest post of its cells and the ring of cells around
 /// them, its source cell the one they all share, and there is none where one of them is unknown

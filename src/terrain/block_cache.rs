@@ -284,7 +284,7 @@ impl DemCache {
     }
 }
 
-/// Cells per side of a block of the max-pooled cover (method §14.11, eq 97): 4 cells, 370 m on
+/// Cells per side of a block of the max-pooled cover (method §14.11, eq 98): 4 cells, 370 m on
 /// the shipped 3″ DEM.
 pub const COVER_CELLS: i64 = 4;
 /// Cover blocks per side of one [`Cover`] chunk.
@@ -294,7 +294,7 @@ const CHUNK_BLOCKS: i64 = 64;
 pub type CoverKey = (i64, i64);
 
 /// The max-pooled cover of a DEM over one chunk of blocks of [`COVER_CELLS`] × [`COVER_CELLS`]
-/// cells (method §14.11, eq 97): per block, the highest pixel of its cells and of the ring of
+/// cells (method §14.11, eq 98): per block, the highest pixel of its cells and of the ring of
 /// cells around them, and the mosaic source those cells all share, or nothing when one of them is
 /// unknown (outside the raster, nodata) or their sources differ. Cell `(c, r)` of the DEM's
 /// lattice has the pixels `(c ..= c + 1, r ..= r + 1)` at its corners.

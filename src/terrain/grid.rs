@@ -123,7 +123,7 @@ impl TerrainGrid for DemGrid<'_> {
         self.source_m(pps)
     }
 
-    /// The DEM's cover (method §14.11, eq 97), kept by the cache for every grid of it.
+    /// The DEM's cover (method §14.11, eq 98), kept by the cache for every grid of it.
     fn pool_cells(&self) -> Option<i64> {
         Some(COVER_CELLS)
     }

@@ -121,7 +121,7 @@ impl RangeBound {
 
     /// The least height (m) a steady glide loses over `distance_m` of ground: the per-metre bound
     /// alone, without the delay's distance and the kinetic energy's bonus, which a descent spends
-    /// once and a straight glide between two of its points does not (method §14.11, eq 96).
+    /// once and a straight glide between two of its points does not (method §14.11, eq 97).
     pub fn least_glide_height_m(&self, distance_m: f64) -> f64 {
         (distance_m / self.per_m).max(0.0)
     }
@@ -290,7 +290,7 @@ mod tests {
         assert_eq!(delayed.least_glide_height_m(-1.0), 0.0);
     }
 
-    /// The glide-piece bound (method §14.11, eq 96) against the integrated glide itself: between
+    /// The glide-piece bound (method §14.11, eq 97) against the integrated glide itself: between
     /// any two points of a straight glide along a held track, in calm, a constant wind and a
     /// sheared profile, with the energy physics, the height lost is at least the bound, and in
     /// calm within 0.5 % of it.

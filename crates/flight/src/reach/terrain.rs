@@ -387,7 +387,7 @@ impl PathPlan {
         }
     }
 
-    /// A lower bound on the altitude of `v` (method §14.11, eqs 94, 96): a known altitude itself;
+    /// A lower bound on the altitude of `v` (method §14.11, eqs 94, 97): a known altitude itself;
     /// for a glide vertex not taken yet, the next taken glide vertex's altitude plus the least
     /// height a straight glide loses over the distance between them (`range`); the entry, the
     /// lower of its two vertices'.
@@ -654,7 +654,7 @@ where
             break;
         }
         // The altitudes taken since may have raised the bound above the least slack, and the
-        // piece's own cells may be lower than its cover's bound (method §14.11, eq 97): both are
+        // piece's own cells may be lower than its cover's bound (method §14.11, eq 98): both are
         // cheaper than its altitudes.
         if bound(plan, p, k, top_m) > least_slack {
             continue;
@@ -967,7 +967,7 @@ mod tests {
     }
 
     /// `grid` with the max-pooled cover of `n` × `n` cells the trait makes from its cells
-    /// (method §14.11, eq 97), none for `None`.
+    /// (method §14.11, eq 98), none for `None`.
     struct Covered<'g, G> {
         grid: &'g G,
         n: Option<i64>,

@@ -191,7 +191,7 @@ struct CellTop {
 /// states about the DEM (unknown terrain, cell size, coarse), and each piece's known cells with
 /// their highest top, so a piece's clearance is taken once its vertex altitudes are known and is
 /// bounded below before (method §14.11, eq 94). A piece may be bounded from the grid's max-pooled
-/// cover first and its cells walked only when they are asked for (method §14.11, eq 97).
+/// cover first and its cells walked only when they are asked for (method §14.11, eq 98).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellWalk {
     pieces: Vec<Piece>,
@@ -219,7 +219,7 @@ struct Piece {
 pub enum WalkCells {
     /// All of them, at once.
     AtOnce,
-    /// Where the grid's max-pooled cover bounds the piece (method §14.11, eq 97), only when
+    /// Where the grid's max-pooled cover bounds the piece (method §14.11, eq 98), only when
     /// asked ([`CellWalk::walk_piece`], [`CellWalk::piece_critical`]); elsewhere at once.
     WhenAsked,
 }
@@ -231,7 +231,7 @@ impl CellWalk {
     ///
     /// With [`WalkCells::WhenAsked`] a piece whose blocks of the grid's cover
     /// ([`TerrainGrid::pooled_cover_m`]) are all known and of one source cell each is bounded by
-    /// their highest top until its cells are asked for (method §14.11, eq 97). The statement
+    /// their highest top until its cells are asked for (method §14.11, eq 98). The statement
     /// (unknown terrain, cell size, allowance) is the full walk's either way: the cells such a
     /// piece crosses lie in its blocks' covers.
     pub fn new<G>(
@@ -1092,7 +1092,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
-        /// The pre-walk (method §14.11, eq 97) against the full walk on rough terrain with
+        /// The pre-walk (method §14.11, eq 98) against the full walk on rough terrain with
         /// nodata holes, a coarse source and an allowance, random polylines that may leave the
         /// grid: the same statement (first unknown point, cell size, allowance), a top never
         /// below the cells', and each piece's critical point to the bit once asked for.

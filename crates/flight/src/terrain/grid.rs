@@ -151,7 +151,7 @@ pub trait TerrainGrid {
     }
 
     /// Cells per side of the blocks of [`Self::pooled_cover_m`] when the grid keeps that
-    /// max-pooled cover (method §14.11, eq 97), so a pre-walk can bound a path's terrain block by
+    /// max-pooled cover (method §14.11, eq 98), so a pre-walk can bound a path's terrain block by
     /// block instead of cell by cell; `None` (the default): it does not, and paths are walked cell
     /// by cell.
     fn pool_cells(&self) -> Option<i64> {
