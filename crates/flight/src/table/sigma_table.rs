@@ -508,6 +508,31 @@ mod tests {
         }
     }
 
+    /// Distances from 2300 m down to 310 m along four tracks read off `glides` against the exact
+    /// straight glide of `d` (`glide::glide_track`): within 0.1 %. Returns (track, from, got).
+    fn distances_match_the_exact_track_glide(
+        glides: &impl TrackGlides,
+        d: &Descent,
+        what: &str,
+    ) -> Vec<(f64, f64, f64)> {
+        let (from, to) = (2300.0, 310.0);
+        [0.0, 45.0, 181.0, 275.0]
+            .map(|track_deg: f64| {
+                let chi = track_deg.to_radians();
+                let exact = glide_track(&d.polar, &d.wind, chi, from, to, &d.settings())
+                    .unwrap()
+                    .ground
+                    .norm();
+                let got = glides.distance_m(chi, from, to).unwrap();
+                assert!(
+                    (got / exact - 1.0).abs() < 1e-3,
+                    "{what} {track_deg}°: {got} vs {exact}"
+                );
+                (chi, from, got)
+            })
+            .to_vec()
+    }
+
     /// A profile's glide table read off the σ table (method §14.18, eq 96) against the exact
     /// straight glide through the same sheared profile (`glide::glide_track`, the altitude
     /// integral of the solved speed to fly with the shear term): distances within 0.1 %, as the
@@ -540,19 +565,11 @@ mod tests {
                 let d = descent(wind.clone(), policy);
                 let glides = table.glide_table(&d, TableGrid::standard()).unwrap();
                 assert_eq!(glides.check_glides(&d), Ok(()));
-                for track_deg in [0.0, 45.0, 181.0, 275.0] {
-                    let chi = f64::to_radians(track_deg);
-                    let (from, to) = (2300.0, 310.0);
-                    let exact = glide_track(&d.polar, &wind, chi, from, to, &d.settings())
-                        .unwrap()
-                        .ground
-                        .norm();
-                    let got = glides.distance_m(chi, from, to).unwrap();
-                    assert!(
-                        (got / exact - 1.0).abs() < 1e-3,
-                        "{policy:?} {knots:?} {track_deg}°: {got} vs {exact}"
-                    );
-                }
+                distances_match_the_exact_track_glide(
+                    &glides,
+                    &d,
+                    &format!("{policy:?} {knots:?}"),
+                );
             }
             let constant = descent(Wind::Constant(from_met(1.2, 9.0)), policy);
             let reads = ConstantWindGlides::new(&table, &constant).unwrap();
@@ -584,25 +601,10 @@ mod tests {
             let d = descent(wind.clone(), SpeedPolicy::Optimal);
             let glides = ConstantWindGlides::new(&table, &d).unwrap();
             assert_eq!(glides.check_glides(&d), Ok(()));
-            let settings = GlideSettings {
-                policy: d.policy,
-                atmosphere: d.atmosphere,
-                physics: d.physics,
-            };
-            for track_deg in [0.0, 45.0, 181.0, 275.0] {
-                let chi = f64::to_radians(track_deg);
-                let (from, to) = (2300.0, 310.0);
-                let exact = glide_track(&d.polar, &wind, chi, from, to, &settings)
-                    .unwrap()
-                    .ground
-                    .norm();
-                let got = glides.distance_m(chi, from, to).unwrap();
-                assert!(
-                    (got / exact - 1.0).abs() < 1e-3,
-                    "{from_deg}/{kt} {track_deg}°: {got} vs {exact}"
-                );
+            let what = format!("{from_deg}/{kt}");
+            for (chi, from, got) in distances_match_the_exact_track_glide(&glides, &d, &what) {
                 let back = glides.end_alt_m(chi, from, got).unwrap();
-                assert!((back - to).abs() < 0.05, "{back} vs {to}");
+                assert!((back - 310.0).abs() < 0.05, "{back} vs 310 m");
             }
         }
         // Another polar's descent, or a profile, is not served.
