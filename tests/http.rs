@@ -817,11 +817,13 @@ fn an_adhoc_wind_profile_is_read_off_its_own_table() {
 /// second's margin.
 static HEAVY_OR_TIMED: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-/// An ad-hoc constant `wind=` is read off the aircraft's σ-normalised table (method §14.18):
-/// over a grid of winds (0–359°, 0–25 kt, below each aircraft's wind limit), positions and every
-/// shipped aircraft, its answers agree with `exact=true` within the table tolerance.
-#[test]
-fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
+/// Over every shipped aircraft, the queries `winds(wind limit in kt)` gives (each a position,
+/// aircraft and wind, without `aircraft=`) are answered by `solver` and agree with `exact=true`
+/// within the table tolerance: (heights compared, worst error as a fraction of the tolerance).
+fn adhoc_winds_agree_with_the_exact_solver(
+    solver: &str,
+    winds: impl Fn(f64) -> Vec<String>,
+) -> (usize, f64) {
     let _alone = HEAVY_OR_TIMED.lock().unwrap_or_else(|p| p.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let (s, _, _) = strips_server(&dir);
@@ -831,6 +833,31 @@ fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
         .clone();
     assert!(aircraft.len() >= 5, "every shipped profile");
     let kt = 1852.0 / 3600.0;
+    let (mut compared, mut worst) = (0, 0.0_f64);
+    for a in &aircraft {
+        let id = a["id"].as_str().unwrap();
+        // Below the aircraft's wind limit, 0.9 × best glide (method §4).
+        let limit_kt = 0.85 * a["best_glide_eas_mps"].as_f64().unwrap() / kt;
+        for query in winds(limit_kt) {
+            let q = format!("{query}&aircraft={id}&limit=100");
+            let fast = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
+            let exact = get_url(&s.url(&format!("/v1/reach?{q}&exact=true"))).json();
+            assert_eq!(fast["solver"], solver, "{q}");
+            assert_eq!(exact["solver"], "exact", "{q}");
+            let (n, w) = agree_with_exact(&fast, &exact, &q);
+            compared += n;
+            worst = worst.max(w);
+        }
+    }
+    eprintln!("{compared} required heights compared, worst error {worst:.3} of the tolerance");
+    (compared, worst)
+}
+
+/// An ad-hoc constant `wind=` is read off the aircraft's σ-normalised table (method §14.18):
+/// over a grid of winds (0–359°, 0–25 kt, below each aircraft's wind limit), positions and every
+/// shipped aircraft, its answers agree with `exact=true` within the table tolerance.
+#[test]
+fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
     let winds = [
         (0.0, 0.0),
         (37.0, 7.0),
@@ -843,27 +870,17 @@ fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
         "lat=52.97&lon=-1.22&alt_m=900&heading_deg=200",
         "lat=52.85&lon=-1.4&alt_m=2600&heading_deg=110",
     ];
-    let (mut compared, mut worst) = (0, 0.0_f64);
-    for a in &aircraft {
-        let id = a["id"].as_str().unwrap();
-        // Below the aircraft's wind limit, 0.9 × best glide (method §4).
-        let limit_kt = 0.85 * a["best_glide_eas_mps"].as_f64().unwrap() / kt;
-        for (&(from, speed_kt), position) in winds
+    let (compared, _) = adhoc_winds_agree_with_the_exact_solver("sigma_table", |limit_kt| {
+        winds
             .iter()
-            .flat_map(|w| positions.iter().map(move |p| (w, p)))
-        {
-            let speed_kt = f64::min(speed_kt, limit_kt);
-            let q = format!("{position}&aircraft={id}&wind={from}/{speed_kt:.1}kt&limit=100");
-            let fast = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
-            let exact = get_url(&s.url(&format!("/v1/reach?{q}&exact=true"))).json();
-            assert_eq!(fast["solver"], "sigma_table", "{q}");
-            assert_eq!(exact["solver"], "exact", "{q}");
-            let (n, w) = agree_with_exact(&fast, &exact, &q);
-            compared += n;
-            worst = worst.max(w);
-        }
-    }
-    eprintln!("{compared} required heights compared, worst error {worst:.3} of the tolerance");
+            .flat_map(|&(from, speed_kt)| {
+                let speed_kt = f64::min(speed_kt, limit_kt);
+                positions
+                    .iter()
+                    .map(move |p| format!("{p}&wind={from}/{speed_kt:.1}kt"))
+            })
+            .collect()
+    });
     assert!(compared >= 500, "{compared} options compared");
 }
 
@@ -873,15 +890,6 @@ fn adhoc_constant_winds_agree_with_the_exact_solver_for_every_aircraft() {
 /// `exact=true` within the table tolerance.
 #[test]
 fn adhoc_wind_profiles_agree_with_the_exact_solver_for_every_aircraft() {
-    let _alone = HEAVY_OR_TIMED.lock().unwrap_or_else(|p| p.into_inner());
-    let dir = tempfile::tempdir().unwrap();
-    let (s, _, _) = strips_server(&dir);
-    let aircraft = get_url(&s.url("/v1/aircraft")).json()["aircraft"]
-        .as_array()
-        .unwrap()
-        .clone();
-    assert!(aircraft.len() >= 5, "every shipped profile");
-    let kt = 1852.0 / 3600.0;
     // (alt_m, from_deg, kt) knots: veering with height, backing, and a strong low-level shear.
     let profiles: [[(f64, f64, f64); 3]; 3] = [
         [
@@ -904,32 +912,21 @@ fn adhoc_wind_profiles_agree_with_the_exact_solver_for_every_aircraft() {
         "lat=52.9&lon=-1.3&alt_m=1400&heading_deg=30",
         "lat=52.85&lon=-1.4&alt_m=2600&heading_deg=110",
     ];
-    let (mut compared, mut worst) = (0, 0.0_f64);
-    for a in &aircraft {
-        let id = a["id"].as_str().unwrap();
-        let limit_kt = 0.85 * a["best_glide_eas_mps"].as_f64().unwrap() / kt;
-        for (knots, position) in profiles
+    let (compared, _) = adhoc_winds_agree_with_the_exact_solver("table", |limit_kt| {
+        profiles
             .iter()
-            .flat_map(|k| positions.iter().map(move |p| (k, p)))
-        {
-            let profile = knots
-                .iter()
-                .map(|&(alt, from, speed_kt)| {
-                    format!("{alt}:{from}/{:.1}kt", f64::min(speed_kt, limit_kt))
-                })
-                .collect::<Vec<_>>()
-                .join(",");
-            let q = format!("{position}&aircraft={id}&wind_profile={profile}&limit=100");
-            let fast = get_url(&s.url(&format!("/v1/reach?{q}"))).json();
-            let exact = get_url(&s.url(&format!("/v1/reach?{q}&exact=true"))).json();
-            assert_eq!(fast["solver"], "table", "{q}");
-            assert_eq!(exact["solver"], "exact", "{q}");
-            let (n, w) = agree_with_exact(&fast, &exact, &q);
-            compared += n;
-            worst = worst.max(w);
-        }
-    }
-    eprintln!("{compared} required heights compared, worst error {worst:.3} of the tolerance");
+            .flat_map(|knots| {
+                let profile = knots
+                    .iter()
+                    .map(|&(alt, from, kt)| format!("{alt}:{from}/{:.1}kt", f64::min(kt, limit_kt)))
+                    .collect::<Vec<_>>()
+                    .join(",");
+                positions
+                    .iter()
+                    .map(move |p| format!("{p}&wind_profile={profile}"))
+            })
+            .collect()
+    });
     assert!(compared >= 300, "{compared} options compared");
 }
 
