@@ -845,6 +845,30 @@ async fn terrain_aware_raster_and_contours_over_the_cumberland_mountains() {
     assert!(!doc["features"].as_array().unwrap().is_empty());
 }
 
+/// The C182's calm-air reach map over the Cumberland sites (up to 3000 m) and the shipped
+/// 3″ Jacksboro DEM (16 MiB of blocks): what the terrain tile tests render.
+fn cumberland_map_and_dem() -> (
+    reachmap::tiles::field::reach_map::ReachMap,
+    reachmap::terrain::DemCache,
+) {
+    let sites = cumberland_sites();
+    let aircraft = reachmap::aircraft::resolve("c182").unwrap();
+    let map = reachmap::tiles::field::reach_map::ReachMap::for_aircraft(
+        &sites,
+        &aircraft,
+        reachmap::flight::Wind::Calm,
+        &Default::default(),
+        3000.0,
+    )
+    .unwrap();
+    let dem = reachmap::terrain::DemCache::open(
+        std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
+        16 << 20,
+    )
+    .unwrap();
+    (map, dem)
+}
+
 /// The four Cumberland sites of `data/sites/cumberland.csv`.
 fn cumberland_sites() -> Vec<reachmap::catalogue::Site> {
     let mut sink = VecSink::default();
@@ -870,25 +894,10 @@ fn cumberland_sites() -> Vec<reachmap::catalogue::Site> {
 fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains() {
     use reachmap::flight::numeric::stop::NeverStop;
     use reachmap::flight::reach::terrain::{reach_height_over_terrain, TerrainSettings};
-    use reachmap::terrain::{DemCache, DemGrid};
-    use reachmap::tiles::field::reach_map::ReachMap;
+    use reachmap::terrain::DemGrid;
     use reachmap::tiles::field::sample::block_frame;
     use reachmap::tiles::field::sweep_cache::{SweepCache, DEFAULT_SWEEP_CACHE_BYTES};
-    let sites = cumberland_sites();
-    let aircraft = reachmap::aircraft::resolve("c182").unwrap();
-    let map = ReachMap::for_aircraft(
-        &sites,
-        &aircraft,
-        reachmap::flight::Wind::Calm,
-        &Default::default(),
-        3000.0,
-    )
-    .unwrap();
-    let dem = DemCache::open(
-        std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
-        16 << 20,
-    )
-    .unwrap();
+    let (map, dem) = cumberland_map_and_dem();
     let (cols, rows) = dem.size();
     let mut relief = 0.0f64;
     for r in 0..rows as i64 - 1 {
@@ -999,24 +1008,8 @@ fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains(
 fn terrain_tiles_from_warm_sweeps_are_the_cold_ones_and_the_cache_keeps_its_budget() {
     use reachmap::flight::numeric::stop::NeverStop;
     use reachmap::flight::reach::terrain::TerrainSettings;
-    use reachmap::terrain::DemCache;
-    use reachmap::tiles::field::reach_map::ReachMap;
     use reachmap::tiles::field::sweep_cache::SweepCache;
-    let sites = cumberland_sites();
-    let aircraft = reachmap::aircraft::resolve("c182").unwrap();
-    let map = ReachMap::for_aircraft(
-        &sites,
-        &aircraft,
-        reachmap::flight::Wind::Calm,
-        &Default::default(),
-        3000.0,
-    )
-    .unwrap();
-    let dem = DemCache::open(
-        std::path::Path::new("data/dem/jacksboro_3arcsec.tif"),
-        16 << 20,
-    )
-    .unwrap();
+    let (map, dem) = cumberland_map_and_dem();
     let settings = TerrainSettings::default();
     let (here, east) = (
         TileId::new(10, 272, 400).unwrap(),
