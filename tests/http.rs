@@ -2302,6 +2302,25 @@ fn slow_requests_time_out_with_503() {
     assert_eq!(p["type"], "urn:reachmap:problem:timeout");
 }
 
+/// A connection is not idle while its request computes: with the idle timeout equal to the
+/// request timeout (the smallest the configuration allows), the 503 still reaches the client
+/// instead of the connection closing under it.
+#[test]
+fn a_request_timing_out_at_the_idle_timeout_still_gets_its_503() {
+    let cfg = ConfigLayer {
+        request_timeout_ms: Some(200),
+        idle_timeout_ms: Some(200),
+        ..ConfigLayer::default()
+    }
+    .resolve()
+    .unwrap();
+    let s = Server::start_with(cfg, true, misbehaving);
+    for _ in 0..5 {
+        let p = get_url(&s.url("/slow")).problem(503);
+        assert_eq!(p["type"], "urn:reachmap:problem:timeout");
+    }
+}
+
 /// The finding: `/v1/reach` and `/v1/footprint` computed on the async threads, so two slow
 /// queries stalled `/healthz` for 10.9 s, and a timed-out computation kept using CPU. Now the
 /// issue's two queries are refused for their cost, and two slow ones within the budget run on

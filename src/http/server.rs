@@ -5,7 +5,9 @@
 //!   start or the previous response (hyper's `header_read_timeout`): a client trickling its
 //!   headers, or keeping an idle connection alive, is closed.
 //! - A connection that moves no byte either way for the idle timeout is closed ([`IdleTimeout`]):
-//!   a client that stopped reading its response or sending its body.
+//!   a client that stopped reading its response or sending its body. While one of its requests
+//!   computes, the connection is not idle: the request timeout bounds that time, and its 503
+//!   must reach the client rather than the connection closing under it.
 //! - At most `max_connections` are open; the next waits in the listen queue until one closes.
 //! - An accept error that is not about one connection (`EMFILE`, `ENFILE`, `ENOBUFS`) is logged
 //!   and retried after a pause doubling from 10 ms to 1 s, so the loop neither spins nor exits,
@@ -21,6 +23,7 @@ use std::future::Future;
 use std::io;
 use std::net::SocketAddr;
 use std::pin::{pin, Pin};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::task::{Context, Poll};
 use std::time::Duration;
@@ -108,14 +111,24 @@ pub async fn serve(
             peer,
             local: stream.local_addr().ok(),
         };
-        let io = TokioIo::new(IdleTimeout::new(stream, limits.idle_timeout));
-        let service = TowerToHyperService::new(tower::ServiceExt::map_request(
+        let io = IdleTimeout::new(stream, limits.idle_timeout);
+        let computing = io.computing();
+        let io = TokioIo::new(io);
+        let app = tower::ServiceExt::map_request(
             app.clone(),
             move |mut req: axum::extract::Request<hyper::body::Incoming>| {
                 req.extensions_mut().insert(connection);
                 req
             },
-        ));
+        );
+        let service = TowerToHyperService::new(tower::ServiceExt::map_future(app, move |answer| {
+            let computing = Computing::enter(&computing);
+            async move {
+                let response = answer.await;
+                drop(computing);
+                response
+            }
+        }));
         let mut stopping = stopping.clone();
         tokio::spawn(async move {
             let _slot = slot;
@@ -158,12 +171,30 @@ fn is_connection_error(e: &io::Error) -> bool {
     )
 }
 
-/// A connection that fails with `TimedOut` once no byte has moved either way for `timeout`.
+/// A connection that fails with `TimedOut` once no byte has moved either way for `timeout`
+/// while none of its requests computes.
 pub struct IdleTimeout<T> {
     io: T,
     timeout: Duration,
     last_progress: Instant,
     timer: Pin<Box<Sleep>>,
+    computing: Arc<AtomicUsize>,
+}
+
+/// One request of a connection computing its response: the connection is not idle meanwhile.
+struct Computing(Arc<AtomicUsize>);
+
+impl Computing {
+    fn enter(count: &Arc<AtomicUsize>) -> Self {
+        count.fetch_add(1, Ordering::Relaxed);
+        Computing(count.clone())
+    }
+}
+
+impl Drop for Computing {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::Relaxed);
+    }
 }
 
 impl<T> IdleTimeout<T> {
@@ -175,12 +206,24 @@ impl<T> IdleTimeout<T> {
             timeout,
             last_progress: now,
             timer: Box::pin(tokio::time::sleep_until(now + timeout)),
+            computing: Arc::new(AtomicUsize::new(0)),
         }
+    }
+
+    /// The count of this connection's requests computing their responses, shared with its
+    /// service.
+    fn computing(&self) -> Arc<AtomicUsize> {
+        self.computing.clone()
     }
 
     /// Called when the inner I/O is not ready: whether the connection has been idle too long
     /// (otherwise the timer is armed to wake the task when it will have been).
     fn idle_too_long(&mut self, cx: &mut Context<'_>) -> bool {
+        if self.computing.load(Ordering::Relaxed) > 0 {
+            // Its response is progress to come; the idle time starts again after it.
+            self.last_progress = Instant::now();
+            return false;
+        }
         let deadline = self.last_progress + self.timeout;
         if self.timer.deadline() != deadline {
             self.timer.as_mut().reset(deadline);
@@ -266,5 +309,26 @@ mod tests {
         assert_eq!(e.kind(), io::ErrorKind::TimedOut);
         let waited = started.elapsed();
         assert!(waited >= timeout && waited < timeout * 3, "{waited:?}");
+    }
+
+    #[tokio::test]
+    async fn a_connection_is_not_idle_while_a_request_computes() {
+        let timeout = Duration::from_millis(200);
+        let (mut client, server) = tokio::io::duplex(64);
+        let mut server = IdleTimeout::new(server, timeout);
+        let computing = Computing::enter(&server.computing());
+        let mut byte = [0u8; 1];
+        // Silent for three timeouts while computing: the read waits instead of failing.
+        let waited = tokio::time::timeout(timeout * 3, server.read(&mut byte)).await;
+        assert!(
+            waited.is_err(),
+            "the read ended while computing: {waited:?}"
+        );
+        drop(computing);
+        client.write_all(b"x").await.unwrap();
+        server.read_exact(&mut byte).await.unwrap();
+        // Done computing: silence times out again.
+        let e = server.read(&mut byte).await.unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::TimedOut);
     }
 }
