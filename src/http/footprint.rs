@@ -63,15 +63,17 @@ pub async fn get_footprint(
     let fan = q.one_of(&FAN).unwrap_or_default();
     let terrain = TerrainQuery::parse(&mut q, &state);
     if let Some(f) = &flight {
-        if floor_m >= f.start.alt_m {
+        if floor_m >= f.situation.start.alt_m {
             q.reject_range(
                 "floor_m",
-                format!("{floor_m} must be below alt_m {}", f.start.alt_m),
+                format!("{floor_m} must be below alt_m {}", f.situation.start.alt_m),
             );
         }
     }
     q.finish()?;
-    let f = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
+    let FlightQuery {
+        situation: f, echo, ..
+    } = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
     let cost_us = cost_us(fan == "heading", step_deg, f.start.alt_m - floor_m);
     if cost_us > WORK_BUDGET_US {
         return Err(over_budget(cost_us, step_deg));
@@ -102,7 +104,7 @@ pub async fn get_footprint(
                 (ring, samples)
             };
             let mut properties = json!({
-                "query": f.echo,
+                "query": echo,
                 "fan": fan,
                 "floor_m": floor_m,
                 "step_deg": step_deg,

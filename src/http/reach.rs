@@ -283,7 +283,7 @@ struct Prepared {
 /// R-tree, microseconds) and refuse it (422) if solving them could exceed [`WORK_BUDGET_US`].
 fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
     let started = Instant::now();
-    let f = &p.flight;
+    let f = &p.flight.situation;
     let catalogue = state.catalogue();
     let bank_deg = p
         .circuit_bank_deg
@@ -299,7 +299,8 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
         bank_rad,
     );
     // No join point is lower than the final join height above its site (method §10).
-    let mut radius_m = f
+    let mut radius_m = p
+        .flight
         .range
         .range_m(f.start.alt_m - catalogue.min_elevation_m - FINAL_JOIN_HEIGHT_M)
         + offset_m;
@@ -340,7 +341,8 @@ fn prepare(p: &Parsed, state: &AppState) -> Result<Prepared, ApiError> {
             (Vec2::ZERO, 2.0)
         };
         let excess_bound_m =
-            f.range
+            p.flight
+                .range
                 .toward_m(f.start.alt_m - z - FINAL_JOIN_HEIGHT_M, toward, chord)
                 - (dist_m - offset_m).max(0.0);
         if z >= f.start.alt_m || (excess_bound_m < 0.0 && !misses_too) {
@@ -420,7 +422,7 @@ fn glides_key(p: &Parsed) -> Option<&GlidesKey> {
 /// Make sure the table `p` is read off is held before `p` is solved: the first
 /// queries of a new wind wait for its one build ([`ensure`]) without holding a solver thread.
 async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError> {
-    let f = &p.flight;
+    let f = &p.flight.situation;
     let wind_build = || {
         let descent =
             f.model
@@ -496,7 +498,7 @@ fn solve(
     prep: Prepared,
     stop: &dyn Stop,
 ) -> Result<ReachResponse, ApiError> {
-    let f = &p.flight;
+    let f = &p.flight.situation;
     let Prepared {
         started,
         catalogue,
@@ -596,7 +598,7 @@ fn solve(
     });
     Ok(ReachResponse {
         query: ReachEcho {
-            flight: f.echo.clone(),
+            flight: p.flight.echo.clone(),
             circuit_bank_deg: bank_deg,
             limit: p.limit,
             radius_km: radius_m / 1000.0,
@@ -634,7 +636,7 @@ pub fn answer(
 pub fn check(pairs: Vec<(String, String)>, state: &AppState) -> Result<(), ApiError> {
     let p = parse(pairs, state)?;
     p.terrain
-        .check_ground(&p.flight.frame, p.flight.start.alt_m)
+        .check_ground(&p.flight.situation.frame, p.flight.situation.start.alt_m)
 }
 
 /// Reachable landing sites for one aircraft state.

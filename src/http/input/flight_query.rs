@@ -1,18 +1,15 @@
 //! The aircraft situation shared by `/v1/reach`, `/v1/reach/batch` and `/v1/footprint`:
 //! position, altitude, heading, aircraft, wind (`wind=FROM/SPEED{kt|mps}`,
 //! `wind_profile=ALT:FROM/SPEED,...` or `wind_case=<id>`),
-//! bank, roll rate, reaction delay and model, validated into a [`Descent`] and a start [`State`]
-//! with the same ranges as the CLI's flags.
+//! bank, roll rate, reaction delay and model, validated into a [`Situation`] (its
+//! [`Descent`](crate::flight::manoeuvre::descent::Descent) and start
+//! [`State`](crate::flight::manoeuvre::descent::State)) with the same ranges as the CLI's flags.
 
 use super::map_speeds::{GLIDE_EAS_KT, GLIDE_EAS_MPS, TURN_EAS_KT, TURN_EAS_MPS};
 use super::params::QueryParams;
 use super::spec::{number, Kind, Param, POSITIVE};
-use crate::aircraft::Aircraft;
-use crate::flight::manoeuvre::descent::{Descent, State};
 use crate::flight::numeric::units::KT_MPS;
 use crate::flight::reach::bounds::RangeBound;
-use crate::flight::Speeds;
-use crate::geodesy::LocalFrame;
 use crate::http::glide_tables::{SigmaKey, TableKey, WindKey};
 use crate::http::input::wind_case::WindKnotDto;
 use crate::http::state::AppState;
@@ -23,7 +20,6 @@ use crate::situation::{
     HEADING_DEG, LAT_DEG, LON_DEG, MAX_ALT_M, MIN_ALT_M, ROLL_RATE_DEG_S,
 };
 use serde::Serialize;
-use std::sync::Arc;
 use utoipa::ToSchema;
 
 /// The parameters this parser reads, with the ranges [`situation::build`] checks (those that
@@ -193,29 +189,15 @@ pub struct FlightEcho {
     pub turn_eas_mps: f64,
 }
 
-/// A validated situation, ready for the flight core.
+/// A validated situation, ready for the flight core, with what HTTP adds to it.
 #[derive(Debug, Clone)]
 pub struct FlightQuery {
-    /// The aircraft profile.
-    pub aircraft: Arc<Aircraft>,
-    /// How it descends.
-    pub descent: Descent,
-    /// The configured airspeeds the descent and its landing circuits fly (method §14.16).
-    pub speeds: Speeds,
-    /// Start state, at the origin of `frame`.
-    pub start: State,
-    /// Local east/north frame centred on the aircraft.
-    pub frame: LocalFrame,
-    /// Reaction delay (s).
-    pub delay_s: f64,
-    /// Strongest wind speed at any altitude (m/s), for range bounds.
-    pub max_wind_mps: f64,
+    /// The situation [`situation::build`] validated.
+    pub situation: Situation,
     /// Bounds on the ground distance it can glide, for pruning sites.
     pub range: RangeBound,
     /// The echo.
     pub echo: FlightEcho,
-    /// The formulation.
-    pub model: Model,
     /// The table this flight's straight glides are read from (see [`GlidesKey`]).
     pub glides: GlidesKey,
 }
@@ -500,14 +482,7 @@ impl FlightQuery {
                 glide_eas_mps: s.echo.glide_eas_mps,
                 turn_eas_mps: s.echo.turn_eas_mps,
             },
-            model: s.model,
-            aircraft: s.aircraft,
-            descent: s.descent,
-            speeds: s.speeds,
-            start: s.start,
-            frame: s.frame,
-            delay_s: s.delay_s,
-            max_wind_mps: s.max_wind_mps,
+            situation: s,
         }
     }
 }
