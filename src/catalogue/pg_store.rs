@@ -11,8 +11,8 @@ use postgres::types::{IsNull, ToSql, Type};
 use postgres::{Client, GenericClient, NoTls};
 
 use super::store::{
-    error_chain, migrate, migrations, Backend, Dialect, Param, Sql, StoreError, Tx, Value, Values,
-    CHANNEL,
+    backend_sql, error_chain, migrate, migrations, Backend, Dialect, Param, Sql, StoreError, Tx,
+    Value, Values, CHANNEL,
 };
 
 /// How long a connection attempt may take before it is an error (a server that is away).
@@ -169,32 +169,12 @@ fn pg_notify(c: &mut impl GenericClient, generation: u64) -> Result<(), StoreErr
     Ok(())
 }
 
-/// [`Sql`] for a PostgreSQL connection type (a client, or a transaction on one).
-macro_rules! pg_sql {
-    ($($t:ty),*) => {$(
-        impl Sql for $t {
-            fn execute(&mut self, sql: &str, params: &[Param]) -> Result<u64, StoreError> {
-                pg_execute(self, sql, params)
-            }
-
-            fn rows(&mut self, sql: &str, params: &[Param]) -> Result<Vec<Values>, StoreError> {
-                pg_rows(self, sql, params)
-            }
-
-            fn notify(&mut self, generation: u64) -> Result<(), StoreError> {
-                pg_notify(self, generation)
-            }
-        }
-    )*};
-}
-
-pg_sql!(Client, postgres::Transaction<'_>);
-
-impl Tx for postgres::Transaction<'_> {
-    fn commit(self: Box<Self>) -> Result<(), StoreError> {
-        (*self).commit()?;
-        Ok(())
-    }
+backend_sql! {
+    conn: Client,
+    tx: postgres::Transaction<'_>,
+    execute: pg_execute,
+    rows: pg_rows,
+    notify: pg_notify,
 }
 
 impl Backend for PgStore {

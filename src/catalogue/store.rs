@@ -490,6 +490,39 @@ impl Columns for [Value] {
     }
 }
 
+/// [`Sql`] for a backend's connection type and its transaction type, through the backend's
+/// `execute`, `rows` and `notify` functions (each taking the connection or transaction as its
+/// first argument), and [`Tx`] for the transaction type, committed by its own `commit`.
+macro_rules! backend_sql {
+    (conn: $conn:ty, tx: $tx:ty, execute: $execute:path, rows: $rows:path, notify: $notify:path $(,)?) => {
+        backend_sql!(@sql $conn, $execute, $rows, $notify);
+        backend_sql!(@sql $tx, $execute, $rows, $notify);
+
+        impl Tx for $tx {
+            fn commit(self: Box<Self>) -> Result<(), StoreError> {
+                (*self).commit()?;
+                Ok(())
+            }
+        }
+    };
+    (@sql $t:ty, $execute:path, $rows:path, $notify:path) => {
+        impl Sql for $t {
+            fn execute(&mut self, sql: &str, params: &[Param]) -> Result<u64, StoreError> {
+                $execute(self, sql, params)
+            }
+
+            fn rows(&mut self, sql: &str, params: &[Param]) -> Result<Vec<Values>, StoreError> {
+                $rows(self, sql, params)
+            }
+
+            fn notify(&mut self, generation: u64) -> Result<(), StoreError> {
+                $notify(self, generation)
+            }
+        }
+    };
+}
+pub(super) use backend_sql;
+
 /// A connection or transaction of one backend, running statements written with `?N` placeholders.
 pub(super) trait Sql {
     /// Run a statement; the rows it changed.
@@ -1089,32 +1122,18 @@ fn sqlite_execute(conn: &Connection, sql: &str, params: &[Param]) -> Result<u64,
     Ok(n as u64)
 }
 
-/// [`Sql`] for a SQLite connection type (a transaction derefs to its connection).
-macro_rules! sqlite_sql {
-    ($($t:ty),*) => {$(
-        impl Sql for $t {
-            fn execute(&mut self, sql: &str, params: &[Param]) -> Result<u64, StoreError> {
-                sqlite_execute(self, sql, params)
-            }
-
-            fn rows(&mut self, sql: &str, params: &[Param]) -> Result<Vec<Values>, StoreError> {
-                sqlite_rows(self, sql, params)
-            }
-
-            fn notify(&mut self, _generation: u64) -> Result<(), StoreError> {
-                Ok(())
-            }
-        }
-    )*};
+/// SQLite has no listeners (replicas on one SQLite file poll [`Store::changes_since`]): nothing
+/// to notify.
+fn sqlite_notify(_conn: &Connection, _generation: u64) -> Result<(), StoreError> {
+    Ok(())
 }
 
-sqlite_sql!(Connection, rusqlite::Transaction<'_>);
-
-impl Tx for rusqlite::Transaction<'_> {
-    fn commit(self: Box<Self>) -> Result<(), StoreError> {
-        (*self).commit()?;
-        Ok(())
-    }
+backend_sql! {
+    conn: Connection,
+    tx: rusqlite::Transaction<'_>,
+    execute: sqlite_execute,
+    rows: sqlite_rows,
+    notify: sqlite_notify,
 }
 
 impl Backend for SqliteStore {
