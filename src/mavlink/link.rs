@@ -242,14 +242,11 @@ impl Link {
     fn read_udp(&self, socket: UdpSocket, on_event: OnEvent) {
         let mut decoder = Decoder::default();
         let mut buf = vec![0u8; 65_536];
-        let mut last_data = Instant::now();
-        let mut up = false;
+        let mut liveness = Liveness::new(false);
         loop {
             match socket.recv_from(&mut buf) {
                 Ok((n, from)) => {
-                    last_data = Instant::now();
-                    if !up {
-                        up = true;
+                    if liveness.data() {
                         on_event(LinkEvent::Up(format!("udp peer {from}")));
                     }
                     decoder.push(&buf[..n]);
@@ -263,20 +260,13 @@ impl Link {
                 Err(e) if is_timeout(&e) => {}
                 Err(e) => {
                     // E.g. ECONNREFUSED on loopback once the peer's port is closed.
-                    if up {
-                        up = false;
+                    if liveness.down() {
                         on_event(LinkEvent::Down(format!("udp: {e}")));
                     }
                     std::thread::sleep(READ_TIMEOUT);
                 }
             }
-            if up && last_data.elapsed() > SILENCE {
-                up = false;
-                on_event(LinkEvent::Down(format!(
-                    "no data for {:.0} s",
-                    SILENCE.as_secs_f64()
-                )));
-            }
+            liveness.check_silence(&on_event);
         }
     }
 
@@ -327,16 +317,13 @@ impl Link {
 fn read_stream(reader: &mut dyn Read, zero_is_end: bool, on_event: &OnEvent) -> String {
     let mut decoder = Decoder::default();
     let mut buf = vec![0u8; 4096];
-    let mut last_data = Instant::now();
-    let mut silent = false;
+    let mut liveness = Liveness::new(true);
     loop {
         match reader.read(&mut buf) {
             Ok(0) if zero_is_end => return "closed by the peer".to_string(),
             Ok(0) => {}
             Ok(n) => {
-                last_data = Instant::now();
-                if silent {
-                    silent = false;
+                if liveness.data() {
                     on_event(LinkEvent::Up("data again".to_string()));
                 }
                 decoder.push(&buf[..n]);
@@ -347,8 +334,40 @@ fn read_stream(reader: &mut dyn Read, zero_is_end: bool, on_event: &OnEvent) -> 
             Err(e) if is_timeout(&e) || e.kind() == io::ErrorKind::Interrupted => {}
             Err(e) => return e.to_string(),
         }
-        if !silent && last_data.elapsed() > SILENCE {
-            silent = true;
+        liveness.check_silence(on_event);
+    }
+}
+
+/// Whether a link's data is flowing: up from its first data until it fails or stays silent for
+/// [`SILENCE`], up again at the next data.
+struct Liveness {
+    last_data: Instant,
+    up: bool,
+}
+
+impl Liveness {
+    fn new(up: bool) -> Liveness {
+        Liveness {
+            last_data: Instant::now(),
+            up,
+        }
+    }
+
+    /// Data arrived: whether the link was down until now (the caller says it is up).
+    fn data(&mut self) -> bool {
+        self.last_data = Instant::now();
+        !std::mem::replace(&mut self.up, true)
+    }
+
+    /// The link failed: whether it was up until now (the caller says why it is down).
+    fn down(&mut self) -> bool {
+        std::mem::replace(&mut self.up, false)
+    }
+
+    /// Report the link down once it has been up and silent for longer than [`SILENCE`].
+    fn check_silence(&mut self, on_event: &OnEvent) {
+        if self.up && self.last_data.elapsed() > SILENCE {
+            self.up = false;
             on_event(LinkEvent::Down(format!(
                 "no data for {:.0} s",
                 SILENCE.as_secs_f64()
