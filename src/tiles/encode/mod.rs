@@ -7,5 +7,6 @@ pub mod field_png;
 pub mod geotiff;
 pub mod legend;
 pub mod png_encode;
+mod rgb24;
 pub mod terrain_rgb;
 pub mod terrarium;

@@ -2,6 +2,8 @@
 //! pixel as `h = −10000 + (R·65536 + G·256 + B)·0.1`, resolution 0.1 m, range
 //! [−10000, 1 667 721.5] m. MapLibre reads it as `raster-dem` with `encoding: "mapbox"`.
 
+use super::rgb24;
+
 /// Offset added before packing, metres.
 const OFFSET_M: f64 = 10_000.0;
 /// Metres per step.
@@ -15,14 +17,12 @@ const STEP_M: f64 = 0.1;
 /// assert!((decode(encode(1234.5)) - 1234.5).abs() < 1e-9);
 /// ```
 pub fn encode(h_m: f64) -> [u8; 3] {
-    let steps = ((h_m + OFFSET_M) / STEP_M).round().clamp(0.0, 16_777_215.0) as u32;
-    [(steps >> 16) as u8, (steps >> 8) as u8, steps as u8]
+    rgb24::pack((h_m + OFFSET_M) / STEP_M)
 }
 
 /// Unpack terrain-RGB into metres: `−10000 + (R·65536 + G·256 + B)·0.1`.
 pub fn decode(rgb: [u8; 3]) -> f64 {
-    let steps = u32::from(rgb[0]) << 16 | u32::from(rgb[1]) << 8 | u32::from(rgb[2]);
-    f64::from(steps) * STEP_M - OFFSET_M
+    f64::from(rgb24::unpack(rgb)) * STEP_M - OFFSET_M
 }
 
 #[cfg(test)]

@@ -4,9 +4,12 @@
 //! `interpretation=terrariumterrain`.
 
 use super::png_encode::{encode as encode_png, Effort, Pixels, PngError};
+use super::rgb24;
 
 /// Offset added before packing, metres.
 const OFFSET_M: f64 = 32_768.0;
+/// Steps per metre (B is the 1/256 m byte).
+const STEPS_PER_M: f64 = 256.0;
 
 /// Pack `h_m` into Terrarium RGB, rounding to the nearest 1/256 m and clamping to the range.
 ///
@@ -16,13 +19,12 @@ const OFFSET_M: f64 = 32_768.0;
 /// assert_eq!(decode(encode(1234.5)), 1234.5);
 /// ```
 pub fn encode(h_m: f64) -> [u8; 3] {
-    let steps = ((h_m + OFFSET_M) * 256.0).round().clamp(0.0, 16_777_215.0) as u32;
-    [(steps >> 16) as u8, (steps >> 8) as u8, steps as u8]
+    rgb24::pack((h_m + OFFSET_M) * STEPS_PER_M)
 }
 
 /// Unpack Terrarium RGB into metres: `R·256 + G + B/256 − 32768`.
 pub fn decode(rgb: [u8; 3]) -> f64 {
-    f64::from(rgb[0]) * 256.0 + f64::from(rgb[1]) + f64::from(rgb[2]) / 256.0 - OFFSET_M
+    f64::from(rgb24::unpack(rgb)) / STEPS_PER_M - OFFSET_M
 }
 
 /// The Terrarium PNG of `width` × `height` heights (m, row-major, top row first), as the
