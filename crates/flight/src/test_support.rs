@@ -54,6 +54,22 @@ pub fn c182_descent(wind: Wind, physics: Physics) -> Descent {
     }
 }
 
+/// The C182 descent of the paper's own figures (method §6): an instant bank of `bank_deg`, the
+/// small-angle physics, in `atmosphere` with `policy` and `wind`.
+pub fn c182_small_angle(
+    atmosphere: Atmosphere,
+    policy: SpeedPolicy,
+    wind: Wind,
+    bank_deg: f64,
+) -> Descent {
+    Descent {
+        turn_model: TurnModel::instant(bank_deg.to_radians()),
+        atmosphere,
+        policy,
+        ..c182_descent(wind, Physics::SmallAngle)
+    }
+}
+
 /// A wind profile from its knots: (altitude AMSL m, direction the wind blows from in degrees,
 /// speed m/s).
 pub fn profile(knots: &[(f64, f64, f64)]) -> WindProfile {

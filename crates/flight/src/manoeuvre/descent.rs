@@ -636,18 +636,11 @@ impl TurnPath<'_> {
 mod tests {
     use super::*;
     use crate::aero::wind::from_met;
-    use crate::test_support::c182;
+    use crate::test_support::{c182_descent, c182_small_angle};
     use std::f64::consts::PI;
 
     fn descent(atmosphere: Atmosphere, wind: Wind) -> Descent {
-        Descent {
-            polar: c182(),
-            wind,
-            turn_model: TurnModel::instant(10f64.to_radians()),
-            atmosphere,
-            policy: SpeedPolicy::BestGlide,
-            physics: Physics::SmallAngle,
-        }
+        c182_small_angle(atmosphere, SpeedPolicy::BestGlide, wind, 10.0)
     }
 
     fn start() -> State {
@@ -809,12 +802,9 @@ mod tests {
         ];
         for (atmosphere, wind, turn_model) in cases {
             let d = Descent {
-                polar: c182(),
-                wind,
                 turn_model,
                 atmosphere,
-                policy: SpeedPolicy::Optimal,
-                physics: Physics::ENERGY,
+                ..c182_descent(wind, Physics::ENERGY)
             };
             for (side, both) in [Side::Right, Side::Left]
                 .into_iter()
@@ -842,12 +832,8 @@ mod tests {
     #[test]
     fn turn_paths_to_a_largest_angle_are_the_full_paths_up_to_it() {
         let d = Descent {
-            polar: c182(),
-            wind: Wind::Constant(from_met(1.3, 7.0)),
             turn_model: TurnModel::instant(0.7),
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
+            ..c182_descent(Wind::Constant(from_met(1.3, 7.0)), Physics::ENERGY)
         };
         let max = 2.2036793202604414;
         let full = d.turn_paths(start()).unwrap();
@@ -875,12 +861,8 @@ mod tests {
     fn degree_nodes_are_the_mid_height_pieces_composed() {
         // The σ-scaled sea-level piece against pieces flown at their own σ (piece_mid).
         let d = Descent {
-            polar: c182(),
-            wind: Wind::Constant(from_met(4.0, 9.0)),
             turn_model: TurnModel::instant(0.7),
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
+            ..c182_descent(Wind::Constant(from_met(4.0, 9.0)), Physics::ENERGY)
         };
         let start = State {
             position: Vec2::ZERO,

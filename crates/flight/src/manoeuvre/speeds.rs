@@ -171,20 +171,15 @@ impl Speeds {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::aero::atmosphere::Atmosphere;
     use crate::aero::physics::Physics;
     use crate::aero::wind::Wind;
     use crate::manoeuvre::turn::TurnModel;
-    use crate::test_support::c182;
+    use crate::test_support::{c182, c182_descent};
 
     fn descent() -> Descent {
         Descent {
-            polar: c182(),
-            wind: Wind::Calm,
             turn_model: TurnModel::instant(45f64.to_radians()),
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
+            ..c182_descent(Wind::Calm, Physics::ENERGY)
         }
     }
 

@@ -334,30 +334,18 @@ pub(crate) fn evaluate(
 pub(crate) mod tests {
     use super::*;
     use crate::aero::atmosphere::Atmosphere;
-    use crate::aero::physics::Physics;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Wind};
     use crate::manoeuvre::circuit::{CircuitDirection, KeyPoint, FINAL_JOIN_HEIGHT_M};
     use crate::manoeuvre::speeds::Speeds;
-    use crate::manoeuvre::turn::{turn, Side, TurnModel};
-    use crate::test_support::c182;
+    use crate::manoeuvre::turn::{turn, Side};
+    use crate::test_support::c182_small_angle;
 
     use crate::numeric::units::KT_MPS as KT;
 
-    fn descent(atmosphere: Atmosphere, policy: SpeedPolicy, wind: Wind, bank_deg: f64) -> Descent {
-        Descent {
-            polar: c182(),
-            wind,
-            turn_model: TurnModel::instant(bank_deg.to_radians()),
-            atmosphere,
-            policy,
-            physics: Physics::SmallAngle,
-        }
-    }
-
     /// The paper's still-air model: σ ≡ 1, best-glide speed, no wind.
     pub(crate) fn paper_still_air(bank_deg: f64) -> Descent {
-        descent(
+        c182_small_angle(
             Atmosphere::SeaLevel,
             SpeedPolicy::BestGlide,
             Wind::Calm,
@@ -474,7 +462,7 @@ pub(crate) mod tests {
 
     #[test]
     fn a_stopped_reach_gives_up_before_the_next_option() {
-        let d = descent(Atmosphere::Isa, SpeedPolicy::Optimal, Wind::Calm, 45.0);
+        let d = c182_small_angle(Atmosphere::Isa, SpeedPolicy::Optimal, Wind::Calm, 45.0);
         let options = [0.0, 90.0, 180.0].map(|h: f64| LandingOption {
             site_index: 0,
             iap: Vec2::new(0.0, 3000.0),
@@ -509,7 +497,7 @@ pub(crate) mod tests {
     /// 3000 m field, where σ(3300 m) = 0.7195 needs sin 2φ ≥ 0.6686/0.7195, i.e. φ ≥ 34.2°.
     #[test]
     fn a_site_too_high_for_the_circuit_is_left_out_not_an_error() {
-        let d = descent(Atmosphere::Isa, SpeedPolicy::Optimal, Wind::Calm, 45.0);
+        let d = c182_small_angle(Atmosphere::Isa, SpeedPolicy::Optimal, Wind::Calm, 45.0);
         let options = [0.0, 3000.0].map(|elevation_m| LandingOption {
             site_index: elevation_m as usize,
             iap: Vec2::new(0.0, 3000.0),
@@ -567,7 +555,7 @@ pub(crate) mod tests {
             ),
         ];
         for (atm, pol, wind, bank, want) in cases {
-            let d = descent(atm, pol, wind, bank);
+            let d = c182_small_angle(atm, pol, wind, bank);
             let r = ema(&d, bank);
             let best = &r[0];
             assert!((best.option.landing_heading_rad.to_degrees() - 270.0).abs() < 1e-9);
@@ -581,7 +569,7 @@ pub(crate) mod tests {
     /// (φ < 21°), which [`Circuit::at_bank`] refuses; the test builds that join point from the
     /// method §10 table directly: cEB1 of runway 27 is (Y2, 2R + L_b) from the IAP.
     fn row_11_excess(bank_deg: f64, wind: Wind) -> f64 {
-        let d = descent(Atmosphere::SeaLevel, SpeedPolicy::BestGlide, wind, bank_deg);
+        let d = c182_small_angle(Atmosphere::SeaLevel, SpeedPolicy::BestGlide, wind, bank_deg);
         let t = turn(&d.polar, &d.turn_model, 1.0, PI / 2.0, Side::Right).unwrap();
         let g = d.polar.best_glide().glide_ratio;
         let (r, dh90) = (t.radius_m, t.height_loss_m);

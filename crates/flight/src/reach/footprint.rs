@@ -430,19 +430,12 @@ mod tests {
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Wind};
     use crate::manoeuvre::turn::TurnModel;
-    use crate::test_support::c182;
+    use crate::test_support::{c182, c182_small_angle};
 
     use crate::numeric::units::KT_MPS as KT;
 
     fn fig14(atmosphere: Atmosphere, policy: SpeedPolicy, wind: Wind) -> Descent {
-        Descent {
-            polar: c182(),
-            wind,
-            turn_model: TurnModel::instant(10f64.to_radians()),
-            atmosphere,
-            policy,
-            physics: Physics::SmallAngle,
-        }
+        c182_small_angle(atmosphere, policy, wind, 10.0)
     }
 
     /// Fig 14 case: h0 = 800 m, heading 000, floor 152.4 m (h_av = 647.6 m).

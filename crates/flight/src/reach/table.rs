@@ -380,9 +380,7 @@ pub fn reach_with_table_until<T: TrackGlides + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::aero::atmosphere::Atmosphere;
     use crate::aero::physics::Physics;
-    use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Hemisphere, Wind, WindProfile};
     use crate::manoeuvre::turn::TurnModel;
     use crate::numeric::units::KT_MPS as KT;
@@ -390,16 +388,12 @@ mod tests {
     use crate::reach::query::Margins;
     use crate::table::fingerprint::TableMismatch;
     use crate::table::glide_table::{GlideTable, TableGrid};
-    use crate::test_support::c182;
+    use crate::test_support::c182_descent;
 
     fn descent(wind: Wind, turn_model: TurnModel) -> Descent {
         Descent {
-            polar: c182(),
-            wind,
             turn_model,
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
+            ..c182_descent(wind, Physics::ENERGY)
         }
     }
 

@@ -86,16 +86,12 @@ mod tests {
     use super::*;
     use crate::aero::physics::Physics;
     use crate::aero::wind::from_met;
-    use crate::test_support::c182;
+    use crate::test_support::c182_descent;
 
     fn descent() -> Descent {
         Descent {
-            polar: c182(),
-            wind: Wind::Constant(from_met(4.7, 8.0)),
             turn_model: TurnModel::instant(0.7),
-            atmosphere: Atmosphere::Isa,
-            policy: SpeedPolicy::Optimal,
-            physics: Physics::ENERGY,
+            ..c182_descent(Wind::Constant(from_met(4.7, 8.0)), Physics::ENERGY)
         }
     }
 

@@ -433,16 +433,13 @@ mod tests {
     use crate::aero::wind::from_met;
     use crate::manoeuvre::glide::glide_track;
     use crate::manoeuvre::turn::TurnModel;
-    use crate::test_support::c182;
+    use crate::test_support::{c182, c182_descent};
 
     fn descent(wind: Wind, policy: SpeedPolicy) -> Descent {
         Descent {
-            polar: c182(),
-            wind,
             turn_model: TurnModel::instant(45f64.to_radians()),
-            atmosphere: Atmosphere::Isa,
             policy,
-            physics: Physics::ENERGY,
+            ..c182_descent(wind, Physics::ENERGY)
         }
     }
 
