@@ -88,7 +88,7 @@ pub async fn list(State(state): State<Arc<AppState>>) -> Json<AircraftList> {
 #[utoipa::path(get, path = "/v1/aircraft/{id}", tag = "aircraft", operation_id = "getAircraft",
     params(("id" = String, Path, description = "profile id")),
     responses((status = 200, body = AircraftInfo),
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::NotFoundRefusal))]
 pub async fn show(
     State(state): State<Arc<AppState>>,
     Path(id): Path<String>,

@@ -145,24 +145,33 @@ fn problem_responses(statuses: &[u16]) -> BTreeMap<String, RefOr<utoipa::openapi
         .collect()
 }
 
-/// The answers of a write without the API key (401) or with a key that may not write (403),
+/// Declare unit types whose [`IntoResponses`] are the [`Problem`] answers of the statuses given,
 /// for a route's `#[utoipa::path(responses(...))]`.
-pub struct KeyRefusals;
+macro_rules! problem_answers {
+    ($($(#[$doc:meta])* $name:ident = [$($status:literal),+];)+) => {$(
+        $(#[$doc])*
+        pub struct $name;
 
-impl IntoResponses for KeyRefusals {
-    fn responses() -> BTreeMap<String, RefOr<utoipa::openapi::Response>> {
-        problem_responses(&[401, 403])
-    }
+        impl IntoResponses for $name {
+            fn responses() -> BTreeMap<String, RefOr<utoipa::openapi::Response>> {
+                problem_responses(&[$($status),+])
+            }
+        }
+    )+};
 }
 
-/// The answers of a request with malformed (400) or out-of-range (422) parameters, for a
-/// route's `#[utoipa::path(responses(...))]`.
-pub struct ParamRefusals;
-
-impl IntoResponses for ParamRefusals {
-    fn responses() -> BTreeMap<String, RefOr<utoipa::openapi::Response>> {
-        problem_responses(&[400, 422])
-    }
+problem_answers! {
+    /// A write without the API key (401) or with a key that may not write (403).
+    KeyRefusals = [401, 403];
+    /// A request with malformed (400) or out-of-range (422) parameters.
+    ParamRefusals = [400, 422];
+    /// No resource of the id in the path (404).
+    NotFoundRefusal = [404];
+    /// A body or parameter that is well-formed but out of range or inconsistent (422).
+    RangeRefusal = [422];
+    /// The service cannot answer now: the catalogue is still loading, or every solver thread is
+    /// busy (503).
+    UnavailableRefusal = [503];
 }
 
 /// Everything a handler can fail with; each variant maps to one status.

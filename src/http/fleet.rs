@@ -481,7 +481,7 @@ fn vehicle_id(id: String) -> Result<String, ApiError> {
               super::error::ParamRefusals,
               super::error::KeyRefusals,
               (status = 409, description = "the fleet is full, or the report is older than the vehicle's latest", body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::UnavailableRefusal))]
 pub async fn put_vehicle(
     State(state): State<Arc<AppState>>,
     _auth: WriteAccess,
@@ -543,8 +543,8 @@ pub async fn list(State(state): State<Arc<AppState>>) -> Json<FleetList> {
 #[utoipa::path(get, path = "/v1/fleet/{vehicle_id}", tag = "fleet", operation_id = "getFleetVehicle",
     params(("vehicle_id" = String, Path, description = "the vehicle id")),
     responses((status = 200, body = VehicleView),
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::NotFoundRefusal,
+              super::error::RangeRefusal))]
 pub async fn show(
     State(state): State<Arc<AppState>>,
     Path(id): Path<String>,
@@ -561,8 +561,8 @@ pub async fn show(
     security(("api_key" = [])),
     responses((status = 204, description = "deleted"),
               super::error::KeyRefusals,
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::NotFoundRefusal,
+              super::error::RangeRefusal))]
 pub async fn remove(
     State(state): State<Arc<AppState>>,
     _auth: WriteAccess,

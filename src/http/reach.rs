@@ -643,7 +643,7 @@ pub fn check(pairs: Vec<(String, String)>, state: &AppState) -> Result<(), ApiEr
 #[utoipa::path(get, path = "/v1/reach", tag = "reach", operation_id = "getReach",
     responses((status = 200, body = ReachResponse),
               super::error::ParamRefusals,
-              (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::UnavailableRefusal))]
 pub async fn get_reach(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
@@ -672,7 +672,7 @@ pub async fn get_reach(
 #[utoipa::path(get, path = "/v1/reach.plan", tag = "reach", operation_id = "getReachPlan",
     responses((status = 200, description = "QGroundControl plan file (fileType Plan, version 1): empty mission and geofence, rallyPoints version 2 [lat, lon, alt m AMSL]", content_type = "application/json"),
               super::error::ParamRefusals,
-              (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::UnavailableRefusal))]
 pub async fn get_reach_plan(
     state: State<Arc<AppState>>,
     pairs: Query<Vec<(String, String)>>,
@@ -758,7 +758,7 @@ fn pairs_of(obj: &serde_json::Map<String, Value>) -> Result<Vec<(String, String)
     responses((status = 200, body = BatchResponse),
               super::error::ParamRefusals,
               (status = 413, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::UnavailableRefusal))]
 pub async fn post_batch(
     State(state): State<Arc<AppState>>,
     JsonBody(req): JsonBody<BatchRequest>,

@@ -107,7 +107,7 @@ const CLOSED: Param = Param::query(
     responses(
         (status = 200, description = "GeoJSON FeatureCollection with `total`, `offset`, `limit` and `next_offset` (null on the last page)", content_type = "application/geo+json"),
         super::error::ParamRefusals,
-        (status = 503, body = super::error::Problem, content_type = "application/problem+json")))]
+        super::error::UnavailableRefusal))]
 pub async fn list(
     State(state): State<Arc<AppState>>,
     Query(pairs): Query<Vec<(String, String)>>,
@@ -281,7 +281,7 @@ fn require_ready(state: &AppState) -> Result<(), ApiError> {
 #[utoipa::path(get, path = "/v1/sites/{id}", tag = "sites", operation_id = "getSite",
     params(("id" = String, Path, description = "catalogue id, `source:source_id`")),
     responses((status = 200, description = "GeoJSON Feature", content_type = "application/geo+json"),
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::NotFoundRefusal))]
 pub async fn show(
     State(state): State<Arc<AppState>>,
     Path(id): Path<String>,
@@ -491,7 +491,7 @@ async fn write(state: &Arc<AppState>, change: Change) -> Result<bool, ApiError> 
     responses((status = 201, description = "created: the GeoJSON Feature", content_type = "application/geo+json"),
               super::error::KeyRefusals,
               (status = 409, body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::RangeRefusal))]
 pub async fn create(
     State(state): State<Arc<AppState>>,
     _auth: WriteAccess,
@@ -524,7 +524,7 @@ pub async fn create(
     responses((status = 200, description = "replaced", content_type = "application/geo+json"),
               (status = 201, description = "created", content_type = "application/geo+json"),
               super::error::KeyRefusals,
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::RangeRefusal))]
 pub async fn replace(
     State(state): State<Arc<AppState>>,
     _auth: WriteAccess,
@@ -566,7 +566,7 @@ pub async fn replace(
     security(("api_key" = [])),
     responses((status = 204, description = "deleted"),
               super::error::KeyRefusals,
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::NotFoundRefusal))]
 pub async fn remove(
     State(state): State<Arc<AppState>>,
     _auth: WriteAccess,

@@ -76,7 +76,7 @@ pub async fn index() -> impl IntoResponse {
 #[utoipa::path(get, path = "/web/{file}", tag = "dashboard", operation_id = "getDashboardFile",
     params(("file" = String, Path, description = "file name: app.js, app.css, maplibre-gl.mjs, maplibre-gl-worker.mjs, maplibre-gl.css, countries-50m.geojson, and the two licences")),
     responses((status = 200, description = "the file", content_type = "application/octet-stream", body = String),
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::NotFoundRefusal))]
 pub async fn file(Path(name): Path<String>) -> Result<impl IntoResponse, ApiError> {
     let (_, media_type, bytes) = FILES
         .iter()

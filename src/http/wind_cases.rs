@@ -45,7 +45,7 @@ pub async fn list(State(state): State<Arc<AppState>>) -> Json<WindCaseList> {
 #[utoipa::path(get, path = "/v1/wind-cases/{id}", tag = "wind", operation_id = "getWindCase",
     params(("id" = String, Path, description = "wind case id")),
     responses((status = 200, body = WindCase),
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::NotFoundRefusal))]
 pub async fn show(
     State(state): State<Arc<AppState>>,
     Path(id): Path<String>,
@@ -65,7 +65,7 @@ pub async fn show(
     responses((status = 201, description = "created", body = WindCase),
               super::error::KeyRefusals,
               (status = 409, description = "the id exists", body = super::error::Problem, content_type = "application/problem+json"),
-              (status = 422, body = super::error::Problem, content_type = "application/problem+json")))]
+              super::error::RangeRefusal))]
 pub async fn create(
     State(state): State<Arc<AppState>>,
     _auth: WriteAccess,
@@ -191,7 +191,7 @@ pub async fn replace(
     security(("api_key" = [])),
     responses((status = 204, description = "deleted"),
               super::error::KeyRefusals,
-              (status = 404, body = super::error::Problem, content_type = "application/problem+json"),
+              super::error::NotFoundRefusal,
               (status = 409, description = "`calm` is built in", body = super::error::Problem, content_type = "application/problem+json")))]
 pub async fn remove(
     State(state): State<Arc<AppState>>,
