@@ -10,6 +10,7 @@ from .flight import Case, FlightResult, fly
 from .schedule import SpeedSchedule
 
 EAS_MEAN_LIMIT_MPS = 1.0  # a flight above this is a harness defect, not data
+BANK_MEAN_LIMIT_DEG = 0.25  # likewise (the worst of the 170 flights is 0.09°; before the rate feed-forwards 0.43°)
 BAR_MEDIAN_PCT = 2.0
 BAR_MAX_PCT = 4.0
 BAR_MODEL = "rollrate"
@@ -24,8 +25,9 @@ class Row:
 
     @property
     def control_ok(self) -> bool:
-        """The autopilot held the commanded EAS well enough for the flight to count as data."""
-        return self.result.eas_err_mean_mps <= EAS_MEAN_LIMIT_MPS
+        """The autopilot held the commanded EAS and bank well enough for the flight to count as data."""
+        return (self.result.eas_err_mean_mps <= EAS_MEAN_LIMIT_MPS
+                and self.result.bank_err_mean_deg <= BANK_MEAN_LIMIT_DEG)
 
 
 def profiles() -> Profiles:

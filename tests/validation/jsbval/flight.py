@@ -145,7 +145,7 @@ class TurnGuide:
     rate to stay on that curve, and never rolls out slower than the rate. Afterwards a gentle PI heading hold (±5° bank) trims the residual.
     """
 
-    LAG_S = 0.7  # the bank's lag behind its command (s)
+    LAG_S = 0.15  # the bank's lag behind its command (s): the roll mode's, with the autopilot's rate feed-forward
     ROLLOUT_RATE_FACTOR = 1.5  # the roll-out may steepen up to this multiple of the rate to capture
     HOLD_GAIN = 0.6  # rad of bank per rad of heading error
     HOLD_KI = 0.03  # rad of bank per rad·s of heading error (removes the steady offset)

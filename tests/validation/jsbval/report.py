@@ -17,6 +17,7 @@ from .campaign import (  # noqa: E402
     BAR_MAX_PCT,
     BAR_MEDIAN_PCT,
     BAR_MODEL,
+    BANK_MEAN_LIMIT_DEG,
     EAS_MEAN_LIMIT_MPS,
     Row,
     all_stats,
@@ -223,14 +224,16 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
       "this same configuration, which is the point of identification: it captures whatever the "
       "configuration's drag is.")
     a("- **Autopilot** (`jsbval/autopilot.py`): EAS by pitch (PI from EAS error to a pitch-attitude command, "
-      "PID on pitch attitude), bank by aileron (PID with roll-rate damping and feed-forward of the commanded "
-      "bank rate), zero sideslip by rudder (PI on β plus a yaw damper on the yaw rate beyond the "
-      "coordinated-turn rate). Surface gains scale with 1/q̄. Guidance (`jsbval/flight.py`) flies the "
+      "PID on pitch attitude, plus the steady-turn elevator at the present bank), bank by aileron (PD with "
+      "roll-rate damping, an aileron feed-forward of the commanded bank rate, and an integrator that trims "
+      "only a steady command), zero sideslip by rudder (PI on β, a yaw damper on the yaw rate beyond the "
+      "coordinated-turn rate, and a rudder feed-forward of the commanded bank rate against the adverse yaw "
+      "of rolling). Surface gains scale with 1/q̄. Guidance (`jsbval/flight.py`) flies the "
       "direction of the velocity through the air (the model's heading; the body heading swings by β in "
       "transients). Turns: the bank command ramps at the commanded roll rate (15°/s, or 5°/s for the "
       "roll-rate cases); the roll-out is a capture law that keeps the bank at or below the bank from which "
       "rolling out at that rate adds exactly the heading still to go, K ln sec φ (method §7), less the "
-      "heading added during the bank's 0.7 s lag; then a PI heading hold (±5°) trims the residual. Speeds: "
+      "heading added during the bank's 0.15 s lag; then a PI heading hold (±5°) trims the residual. Speeds: "
       "the harness flies what the model assumes — straight: the speed to fly for the tail component at the "
       "present altitude (method §4, re-evaluated every step, from the identified profile); turning: "
       "V_bg √(sec φ) (method §5).")
@@ -266,8 +269,9 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
         a(f"| {v:.2f} | {s:.4f} | {v / s:.2f} |")
     a("")
     a("## Control quality\n")
-    a(f"Every flight's mean |EAS error| must be ≤ {EAS_MEAN_LIMIT_MPS} m/s (a flight beyond it is a harness defect); "
-      f"{'all ' + str(len(rows)) + ' flights meet it' if not bad else str(len(bad)) + ' flights do not: ' + ', '.join(r.result.case.name for r in bad)}. "
+    a(f"Every flight's mean |EAS error| must be ≤ {EAS_MEAN_LIMIT_MPS} m/s and its mean |bank error| ≤ "
+      f"{BANK_MEAN_LIMIT_DEG}° (a flight beyond either is a harness defect); "
+      f"{'all ' + str(len(rows)) + ' flights meet them' if not bad else str(len(bad)) + ' flights do not: ' + ', '.join(r.result.case.name for r in bad)}. "
       f"Worst mean EAS error {worst_eas.result.eas_err_mean_mps:.2f} m/s ({worst_eas.result.case.name}); worst mean "
       f"bank error {worst_bank.result.bank_err_mean_deg:.2f}° ({worst_bank.result.case.name}). The maxima are "
       "the commanded steps between glide and turn speed and the lag behind the bank ramp at roll-in, "
