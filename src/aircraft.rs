@@ -115,11 +115,14 @@ struct SpeedsToml {
     glide_eas_mps: Option<f64>,
 }
 
-/// A per-bank turn-sink correction (method §14.17) and where its samples came from.
+/// A turn-sink correction (method §14.17) and where its samples came from: a factor per entry of
+/// `banks_deg`; with `speeds_eas_mps` the entries of one bank are its factors at those speeds,
+/// linear in EAS between them (method §14.17, eq 102).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TurnSinkToml {
     banks_deg: Vec<f64>,
+    speeds_eas_mps: Option<Vec<f64>>,
     factors: Vec<f64>,
     source: String,
 }
@@ -241,20 +244,25 @@ pub fn parse(text: &str, origin: &str) -> Result<Aircraft, AircraftError> {
     let polar = match &p.turn_sink {
         None => polar,
         Some(t) => {
-            if t.banks_deg.len() != t.factors.len() || t.source.trim().is_empty() {
+            let speeds = t.speeds_eas_mps.as_ref();
+            if t.banks_deg.len() != t.factors.len()
+                || speeds.is_some_and(|v| v.len() != t.banks_deg.len())
+                || t.source.trim().is_empty()
+            {
                 return Err(schema(format!(
-                    "[turn_sink] needs as many factors as banks_deg ({} and {}) and a source",
+                    "[turn_sink] needs as many factors (and speeds_eas_mps, if given) as banks_deg ({} and {}) and a source",
                     t.banks_deg.len(),
                     t.factors.len()
                 )));
             }
-            let points: Vec<(f64, f64)> = t
+            let points: Vec<(f64, Option<f64>, f64)> = t
                 .banks_deg
                 .iter()
                 .zip(&t.factors)
-                .map(|(b, k)| (b.to_radians(), *k))
+                .enumerate()
+                .map(|(i, (b, k))| (b.to_radians(), speeds.map(|v| v[i]), *k))
                 .collect();
-            let correction = TurnSinkCorrection::new(&points)
+            let correction = TurnSinkCorrection::with_speeds(&points)
                 .map_err(|e| schema(format!("[turn_sink]: {e}")))?;
             polar.with_turn_correction(correction)
         }
@@ -448,11 +456,30 @@ mod tests {
         let e = error(turn_sink(
             "banks_deg = [30.0]\nfactors = [1.01, 1.03]\nsource = \"x\"",
         ));
-        assert!(e.contains("as many factors as banks_deg"), "{e}");
+        assert!(e.contains("as many factors"), "{e}");
         let e = error(turn_sink(
             "banks_deg = [30.0, 80.0]\nfactors = [1.01, 1.03]\nsource = \"x\"",
         ));
         assert!(e.contains("turn_sink bank"), "{e}");
+        // With speeds: 45° from 0.98 at 50 m/s to 1.02 at 60 m/s, linear in EAS (method §14.17, eq 102).
+        let ac = turn_sink(
+            "banks_deg = [45.0, 45.0, 60.0]\nspeeds_eas_mps = [50.0, 60.0, 66.0]\nfactors = [0.98, 1.02, 1.03]\nsource = \"x\"",
+        )
+        .unwrap();
+        let plain = ac.polar.without_turn_correction();
+        let n45 = std::f64::consts::SQRT_2;
+        for (v, k) in [(45.0, 0.98), (55.0, 1.0), (60.0, 1.02), (70.0, 1.02)] {
+            let ratio = ac.polar.sink_eas_mps(v, n45) / plain.sink_eas_mps(v, n45);
+            assert!((ratio - k).abs() < 1e-9, "{v}: {ratio}");
+        }
+        let e = error(turn_sink(
+            "banks_deg = [45.0, 60.0]\nspeeds_eas_mps = [50.0]\nfactors = [1.0, 1.03]\nsource = \"x\"",
+        ));
+        assert!(e.contains("speeds_eas_mps"), "{e}");
+        let e = error(turn_sink(
+            "banks_deg = [45.0, 45.0]\nspeeds_eas_mps = [50.0, 50.0]\nfactors = [1.0, 1.03]\nsource = \"x\"",
+        ));
+        assert!(e.contains("once per distinct speed"), "{e}");
         let e = error(parse(&base("a = 1.758145e-5\nb = 79.5104\nzzz = 1"), "t"));
         assert!(e.contains("zzz"), "{e}");
     }

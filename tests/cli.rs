@@ -385,12 +385,23 @@ fn polar_fit_with_turn_samples_stores_a_per_bank_correction() {
     std::fs::write(path("fitted.toml"), &toml).unwrap();
     let ac = reachmap::aircraft::load(std::path::Path::new(&path("fitted.toml"))).unwrap();
     let c = ac.polar.turn_correction().unwrap();
-    let factors: Vec<f64> = c.points().iter().map(|p| p.1).collect();
+    let factors: Vec<f64> = c
+        .banks()
+        .iter()
+        .flat_map(|b| b.points.iter().map(|p| p.1))
+        .collect();
     // The measured polar's n^{3/2} rule is that of method §2, eq 3 exactly, to the
-    // interpolation of its points.
+    // interpolation of its points: a factor per bank and speed (62, 70, 78 m/s, method §14.17,
+    // eq 102), each the bank's.
+    assert_eq!(factors.len(), 6, "{factors:?}");
     assert!(
-        (factors[0] - 1.02).abs() < 2e-3 && (factors[1] - 1.033).abs() < 2e-3,
+        factors[..3].iter().all(|k| (k - 1.02).abs() < 2e-3)
+            && factors[3..].iter().all(|k| (k - 1.033).abs() < 2e-3),
         "{factors:?}"
+    );
+    assert!(
+        toml.contains("speeds_eas_mps = [62.0000, 70.0000, 78.0000, 62.0000, 70.0000, 78.0000]"),
+        "{toml}"
     );
     // Bad files: one bank only, a negative sink.
     std::fs::write(

@@ -12,7 +12,7 @@ use clap::{Args, Subcommand};
 use super::{numeric_csv, CliError};
 use crate::flight::aero::polar::SpeedLimits;
 use crate::flight::aero::polar_fit::{fit_polar, PolarFitOptions};
-use crate::flight::aero::turn_sink::{fit_turn_sink, BankFit, TurnSample};
+use crate::flight::aero::turn_sink::{fit_turn_sink, TurnSample};
 use crate::flight::manoeuvre::turn::MAX_BANK_RAD;
 
 /// Flags of `reachmap polar`.
@@ -43,7 +43,8 @@ pub struct FitArgs {
     #[arg(long)]
     pub name: Option<String>,
     /// CSV with columns bank_deg,v_eas_mps,sink_mps from steady banked glides (at least two
-    /// banks): fits a per-bank factor on the turn-sink rule, stored in the profile (method §14.17).
+    /// banks): fits a factor on the turn-sink rule per bank and speed flown, stored in the profile
+    /// (method §14.17).
     #[arg(long)]
     pub turn_samples: Option<PathBuf>,
 }
@@ -215,24 +216,41 @@ pub fn fit(args: &FitArgs) -> Result<String, CliError> {
             "# Turn sink against the rule n^(3/2) Vs(V/sqrt(n)) (docs/method.md §14.17), per bank:"
         );
         for b in &fit.banks {
+            let factors = b
+                .factor
+                .points
+                .iter()
+                .map(|(v, k)| format!("{k:.4} at {v:.2} m/s"))
+                .collect::<Vec<_>>()
+                .join(", ");
             let _ = writeln!(
                 t,
-                "#   {:.1} deg: {} samples, factor {:.4}, rms {:.4} m/s",
-                b.bank_rad.to_degrees(),
+                "#   {:.1} deg: {} samples, factor {factors}, rms {:.4} m/s",
+                b.factor.bank_rad.to_degrees(),
                 b.samples,
-                b.factor,
                 b.rms_mps
             );
         }
-        let list =
-            |f: &dyn Fn(&BankFit) -> String| fit.banks.iter().map(f).collect::<Vec<_>>().join(", ");
+        // One entry per bank and speed, at the speed's mean EAS (method §14.17, eq 102); the
+        // speeds are written when any bank has more than one.
+        let sloped = fit.banks.iter().any(|b| b.factor.points.len() > 1);
+        let entries: Vec<(f64, f64, f64)> = fit
+            .banks
+            .iter()
+            .flat_map(|b| {
+                let bank = b.factor.bank_rad.to_degrees();
+                b.factor.points.iter().map(move |&(v, k)| (bank, v, k))
+            })
+            .collect();
+        let list = |f: &dyn Fn(&(f64, f64, f64)) -> String| {
+            entries.iter().map(f).collect::<Vec<_>>().join(", ")
+        };
         let _ = writeln!(t, "[turn_sink]");
-        let _ = writeln!(
-            t,
-            "banks_deg = [{}]",
-            list(&|b| format!("{:.4}", b.bank_rad.to_degrees()))
-        );
-        let _ = writeln!(t, "factors = [{}]", list(&|b| format!("{:.6}", b.factor)));
+        let _ = writeln!(t, "banks_deg = [{}]", list(&|e| format!("{:.4}", e.0)));
+        if sloped {
+            let _ = writeln!(t, "speeds_eas_mps = [{}]", list(&|e| format!("{:.4}", e.1)));
+        }
+        let _ = writeln!(t, "factors = [{}]", list(&|e| format!("{:.6}", e.2)));
         let _ = writeln!(
             t,
             "source = \"reachmap polar fit --turn-samples {turn_src}: {n} steady banked glides at {} banks\"",

@@ -236,8 +236,8 @@ impl Polar {
         })
     }
 
-    /// The same polar with its turn sink multiplied by `correction`'s k(φ) at n = sec φ
-    /// (method §14.17, eq 88); wings level (n = 1) nothing changes.
+    /// The same polar with its turn sink multiplied by `correction`'s k(φ, V) at n = sec φ
+    /// (method §14.17, eqs 88, 102); wings level (n = 1) nothing changes.
     pub fn with_turn_correction(&self, correction: TurnSinkCorrection) -> Polar {
         Polar {
             turn: Some(correction),
@@ -258,10 +258,11 @@ impl Polar {
         self.turn.as_ref()
     }
 
-    /// The turn-sink factor k at load factor `n` (1 without a correction, or wings level).
-    fn turn_factor(&self, n: f64) -> f64 {
+    /// The turn-sink factor k at load factor `n` and EAS `v_eas_mps` (1 without a correction, or
+    /// wings level).
+    fn turn_factor(&self, n: f64, v_eas_mps: f64) -> f64 {
         match &self.turn {
-            Some(c) if n != 1.0 => c.factor(n),
+            Some(c) if n != 1.0 => c.factor(n, v_eas_mps),
             _ => 1.0,
         }
     }
@@ -289,16 +290,17 @@ impl Polar {
 
     /// Sink rate (m/s, EAS) at `v_eas_mps` and load factor `n`: A V³ + B n²/V (method §2), or for
     /// a measured polar n^{3/2} Vs(V/√n, 1) (constant-C_L rule, method §5); in a turn times the
-    /// correction's k(φ) if the polar carries one (method §14.17, eq 88).
+    /// correction's k(φ, V) if the polar carries one (method §14.17, eqs 88, 102).
     pub fn sink_eas_mps(&self, v_eas_mps: f64, n: f64) -> f64 {
-        self.shape.sink_eas_mps(v_eas_mps, n) * self.turn_factor(n)
+        self.shape.sink_eas_mps(v_eas_mps, n) * self.turn_factor(n, v_eas_mps)
     }
 
     /// Sink rate (m/s, true) at true airspeed `v_tas_mps`, load factor `n` and density ratio `sigma`:
     /// Vs_T(V_T) = Vs_E(√σ V_T)/√σ (method §2).
     pub fn sink_tas_mps(&self, v_tas_mps: f64, n: f64, sigma: f64) -> f64 {
         let root = sigma.sqrt();
-        self.shape.sink_eas_mps(v_tas_mps * root, n) * self.turn_factor(n) / root
+        let v_eas = v_tas_mps * root;
+        self.shape.sink_eas_mps(v_eas, n) * self.turn_factor(n, v_eas) / root
     }
 
     /// The still-air best-glide point (method §3), inside the speed limits.

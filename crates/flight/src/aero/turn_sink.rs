@@ -1,6 +1,7 @@
-//! Turn sink from flight data (method §14.17): a per-bank factor k(φ) on the polar's turn sink
-//! rule (method §2, eq 3 for a parabolic polar; method §2, eq 65 for a measured one), fitted to
-//! steady banked glides, so that Vs(V, sec φ) becomes k(φ)·Vs(V, sec φ).
+//! Turn sink from flight data (method §14.17): a factor k(φ, V) on the polar's turn sink rule
+//! (method §2, eq 3 for a parabolic polar; method §2, eq 65 for a measured one), fitted to steady
+//! banked glides, so that Vs(V, sec φ) becomes k(φ, V)·Vs(V, sec φ). Per bank k is one factor per
+//! speed the bank's samples were flown at, linear in the airspeed between those speeds.
 
 use crate::aero::polar::Polar;
 use crate::manoeuvre::turn::MAX_BANK_RAD;
@@ -9,12 +10,48 @@ use crate::numeric::out_of_range::OutOfRange;
 /// Banks closer than this (rad, 0.01°) are one bank of a sweep.
 const SAME_BANK_RAD: f64 = 0.01 * std::f64::consts::PI / 180.0;
 
-/// The factors k(φ) at the banks of a sweep: 1 wings level, linear in bank between the banks, the
-/// last bank's factor beyond it.
+/// Samples of one bank less than this apart in airspeed (m/s EAS, from the slowest of them) are
+/// one speed of it and get one factor (method §14.17, eq 102): a factor per closer speed would
+/// follow the samples' scatter, not the sink's change with speed.
+pub const SAME_SPEED_MPS: f64 = 1.0;
+
+/// The factor at one bank of a sweep: one value, or one per speed, linear in EAS between them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BankFactor {
+    /// Bank φ (rad), in (0, 75°].
+    pub bank_rad: f64,
+    /// (EAS in m/s, factor k) in ascending EAS, distinct speeds: k linear in EAS between them
+    /// and held beyond; one point: k at every speed.
+    pub points: Vec<(f64, f64)>,
+}
+
+impl BankFactor {
+    /// k at EAS `v_eas_mps`: linear between the points, held beyond the slowest and the fastest.
+    fn at(&self, v_eas_mps: f64) -> f64 {
+        let (first, last) = match (self.points.first(), self.points.last()) {
+            (Some(f), Some(l)) => (*f, *l),
+            _ => return 1.0,
+        };
+        if self.points.len() == 1 || v_eas_mps.is_nan() || v_eas_mps <= first.0 {
+            return first.1;
+        }
+        for w in self.points.windows(2) {
+            let ((v0, k0), (v1, k1)) = (w[0], w[1]);
+            if v_eas_mps <= v1 {
+                return k0 + (k1 - k0) * (v_eas_mps - v0) / (v1 - v0);
+            }
+        }
+        last.1
+    }
+}
+
+/// The factors k(φ, V) at the banks of a sweep: 1 wings level, linear in bank between the banks,
+/// the last bank's factor beyond it; at each bank linear in EAS between its speeds (method
+/// §14.17, eq 102).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TurnSinkCorrection {
-    /// (bank φ in rad, factor k), ascending distinct banks in (0, 75°], factors finite and > 0.
-    points: Vec<(f64, f64)>,
+    /// Ascending distinct banks, factors finite and > 0.
+    banks: Vec<BankFactor>,
 }
 
 /// Why a correction or a fit cannot be made; names the field and its allowed range.
@@ -48,10 +85,18 @@ pub enum TurnSinkError {
 }
 
 impl TurnSinkCorrection {
-    /// The correction through `(bank_rad, factor)` points (any order; banks distinct).
+    /// The correction through `(bank_rad, factor)` points (any order; banks distinct): one factor
+    /// per bank at every speed.
     pub fn new(points: &[(f64, f64)]) -> Result<Self, TurnSinkError> {
-        let mut pts = points.to_vec();
-        for &(bank, k) in &pts {
+        let pts: Vec<(f64, Option<f64>, f64)> = points.iter().map(|&(b, k)| (b, None, k)).collect();
+        Self::with_speeds(&pts)
+    }
+
+    /// The correction through `(bank_rad, EAS, factor)` points (any order): the points of one bank
+    /// are its factors at distinct speeds; a bank given without a speed has one factor, and then
+    /// only that one point.
+    pub fn with_speeds(points: &[(f64, Option<f64>, f64)]) -> Result<Self, TurnSinkError> {
+        for &(bank, v, k) in points {
             if !(bank.is_finite() && bank > 0.0 && bank <= MAX_BANK_RAD) {
                 return Err(OutOfRange {
                     field: "turn_sink bank",
@@ -59,6 +104,16 @@ impl TurnSinkCorrection {
                     allowed: "in (0°, 75°]",
                 }
                 .into());
+            }
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(OutOfRange {
+                        field: "turn_sink speed",
+                        value: v,
+                        allowed: "finite and > 0 m/s EAS",
+                    }
+                    .into());
+                }
             }
             if !(k.is_finite() && k > 0.0) {
                 return Err(OutOfRange {
@@ -69,36 +124,68 @@ impl TurnSinkCorrection {
                 .into());
             }
         }
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if pts.is_empty() || pts.windows(2).any(|w| w[1].0 - w[0].0 < SAME_BANK_RAD) {
+        let mut pts = points.to_vec();
+        pts.sort_by(|a, b| {
+            a.0.total_cmp(&b.0)
+                .then(a.1.unwrap_or(0.0).total_cmp(&b.1.unwrap_or(0.0)))
+        });
+        let mut banks: Vec<(BankFactor, bool)> = Vec::new();
+        for (bank, v, k) in pts {
+            match banks.last_mut() {
+                Some((b, timed)) if bank - b.bank_rad < SAME_BANK_RAD => {
+                    let last_v = b.points.last().map_or(0.0, |p| p.0);
+                    if !*timed || v.is_none() || v.is_some_and(|v| v - last_v < 1e-9) {
+                        return Err(OutOfRange {
+                            field: "turn_sink banks",
+                            value: bank.to_degrees(),
+                            allowed: "each bank once, or once per distinct speed",
+                        }
+                        .into());
+                    }
+                    b.points.push((v.unwrap_or(0.0), k));
+                }
+                _ => banks.push((
+                    BankFactor {
+                        bank_rad: bank,
+                        points: vec![(v.unwrap_or(0.0), k)],
+                    },
+                    v.is_some(),
+                )),
+            }
+        }
+        if banks.is_empty() {
             return Err(OutOfRange {
                 field: "turn_sink banks",
-                value: pts.len() as f64,
-                allowed: "at least one bank, each bank once",
+                value: 0.0,
+                allowed: "at least one bank",
             }
             .into());
         }
-        Ok(TurnSinkCorrection { points: pts })
+        Ok(TurnSinkCorrection {
+            banks: banks.into_iter().map(|(b, _)| b).collect(),
+        })
     }
 
-    /// The (bank in rad, factor) points, ascending bank.
-    pub fn points(&self) -> &[(f64, f64)] {
-        &self.points
+    /// The banks and their factors, ascending bank.
+    pub fn banks(&self) -> &[BankFactor] {
+        &self.banks
     }
 
-    /// k at load factor `n` = sec φ: 1 for n ≤ 1, linear in φ from (0, 1) through the points,
-    /// the last factor beyond the last bank (method §14.17, eq 88).
-    pub fn factor(&self, n: f64) -> f64 {
+    /// k at load factor `n` = sec φ and EAS `v_eas_mps`: 1 for n ≤ 1, linear in φ from (0, 1)
+    /// through the banks' factors at that speed, the last bank's beyond it (method §14.17,
+    /// eqs 88, 102).
+    pub fn factor(&self, n: f64, v_eas_mps: f64) -> f64 {
         if n.is_nan() || n <= 1.0 {
             return 1.0;
         }
         let bank = (1.0 / n).acos();
         let mut prev = (0.0, 1.0);
-        for &(b, k) in &self.points {
-            if bank <= b {
-                return prev.1 + (k - prev.1) * (bank - prev.0) / (b - prev.0);
+        for b in &self.banks {
+            let k = b.at(v_eas_mps);
+            if bank <= b.bank_rad {
+                return prev.1 + (k - prev.1) * (bank - prev.0) / (b.bank_rad - prev.0);
             }
-            prev = (b, k);
+            prev = (b.bank_rad, k);
         }
         prev.1
     }
@@ -116,31 +203,21 @@ pub struct TurnSample {
 }
 
 /// The fit at one bank of the sweep.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BankFit {
-    /// The bank (rad).
-    pub bank_rad: f64,
+    /// The bank and its factors, one per speed of its samples (closer than [`SAME_SPEED_MPS`]:
+    /// one speed) at their mean speed (method §14.17, eq 102).
+    pub factor: BankFactor,
     /// Samples at it.
     pub samples: usize,
-    /// The fitted factor k: least squares of measured = k × the rule.
-    pub factor: f64,
     /// Rms of measured − k × the rule (m/s).
     pub rms_mps: f64,
 }
 
-/// A fitted correction and its per-bank detail.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TurnSinkFit {
-    /// The correction to store with the polar.
-    pub correction: TurnSinkCorrection,
-    /// One entry per bank, ascending.
-    pub banks: Vec<BankFit>,
-}
-
-/// Fit k(φ) per bank to `samples` against `polar`'s rule (without any correction it carries):
-/// k = Σ Vs_meas·Vs_rule / Σ Vs_rule² over the samples of each bank (method §14.17, eq 88).
-/// Every sample needs a bank in (0°, 75°], a positive sink and a speed in the polar's range at
-/// its bank; at least two banks.
+/// Fit k per bank and speed to `samples` against `polar`'s rule (without any correction it
+/// carries): over the samples of each bank and speed, k = Σ Vs_meas·Vs_rule / Σ Vs_rule²
+/// (method §14.17, eqs 88, 102). Every sample needs a bank in (0°, 75°], a positive sink and a
+/// speed in the polar's range at its bank; at least two banks.
 pub fn fit_turn_sink(polar: &Polar, samples: &[TurnSample]) -> Result<TurnSinkFit, TurnSinkError> {
     let plain = polar.without_turn_correction();
     let mut rows: Vec<(TurnSample, f64)> = Vec::with_capacity(samples.len());
@@ -188,26 +265,66 @@ pub fn fit_turn_sink(polar: &Polar, samples: &[TurnSample]) -> Result<TurnSinkFi
             first_deg: samples.first().map_or(0.0, |s| s.bank_rad.to_degrees()),
         });
     }
-    let banks: Vec<BankFit> = groups
+    let banks: Vec<BankFit> = groups.iter().map(|g| fit_bank(g)).collect();
+    let points: Vec<(f64, Option<f64>, f64)> = banks
         .iter()
-        .map(|g| {
-            let mp: f64 = g.iter().map(|(s, p)| s.sink_mps * p).sum();
-            let pp: f64 = g.iter().map(|(_, p)| p * p).sum();
-            let k = mp / pp;
-            let sq: f64 = g.iter().map(|(s, p)| (s.sink_mps - k * p).powi(2)).sum();
-            BankFit {
-                bank_rad: g.iter().map(|(s, _)| s.bank_rad).sum::<f64>() / g.len() as f64,
-                samples: g.len(),
-                factor: k,
-                rms_mps: (sq / g.len() as f64).sqrt(),
-            }
+        .flat_map(|b| {
+            let one = b.factor.points.len() == 1;
+            b.factor
+                .points
+                .iter()
+                .map(move |&(v, k)| (b.factor.bank_rad, (!one).then_some(v), k))
         })
         .collect();
-    let points: Vec<(f64, f64)> = banks.iter().map(|b| (b.bank_rad, b.factor)).collect();
     Ok(TurnSinkFit {
-        correction: TurnSinkCorrection::new(&points)?,
+        correction: TurnSinkCorrection::with_speeds(&points)?,
         banks,
     })
+}
+
+/// The fit at one bank: `g` holds (sample, the rule's sink there), at least one; a factor per
+/// speed (method §14.17, eq 102).
+fn fit_bank(g: &[(TurnSample, f64)]) -> BankFit {
+    let mut rows = g.to_vec();
+    rows.sort_by(|a, b| a.0.v_eas_mps.total_cmp(&b.0.v_eas_mps));
+    let mut speeds: Vec<Vec<(TurnSample, f64)>> = Vec::new();
+    for r in rows {
+        match speeds.last_mut() {
+            Some(s) if r.0.v_eas_mps - s[0].0.v_eas_mps < SAME_SPEED_MPS => s.push(r),
+            _ => speeds.push(vec![r]),
+        }
+    }
+    let mut points = Vec::with_capacity(speeds.len());
+    let mut sq = 0.0;
+    for s in &speeds {
+        let mr: f64 = s.iter().map(|(t, p)| t.sink_mps * p).sum();
+        let rr: f64 = s.iter().map(|(_, p)| p * p).sum();
+        let k = mr / rr;
+        sq += s
+            .iter()
+            .map(|(t, p)| (t.sink_mps - k * p).powi(2))
+            .sum::<f64>();
+        let v = s.iter().map(|(t, _)| t.v_eas_mps).sum::<f64>() / s.len() as f64;
+        points.push((v, k));
+    }
+    let count = g.len() as f64;
+    BankFit {
+        factor: BankFactor {
+            bank_rad: g.iter().map(|(s, _)| s.bank_rad).sum::<f64>() / count,
+            points,
+        },
+        samples: g.len(),
+        rms_mps: (sq / count).sqrt(),
+    }
+}
+
+/// A fitted correction and its per-bank detail.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TurnSinkFit {
+    /// The correction to store with the polar.
+    pub correction: TurnSinkCorrection,
+    /// One entry per bank, ascending.
+    pub banks: Vec<BankFit>,
 }
 
 #[cfg(test)]
@@ -222,11 +339,13 @@ mod tests {
     #[test]
     fn the_factor_is_one_wings_level_linear_in_bank_and_held_beyond() {
         let c = TurnSinkCorrection::new(&[(deg(45.0), 1.02), (deg(30.0), 1.01)]).unwrap();
-        assert_eq!(c.factor(1.0), 1.0);
-        // 15° is half way to the first bank (30°): 1.005; 37.5° half way between: 1.015.
-        assert!((c.factor(1.0 / deg(15.0).cos()) - 1.005).abs() < 1e-12);
-        assert!((c.factor(1.0 / deg(37.5).cos()) - 1.015).abs() < 1e-12);
-        assert!((c.factor(1.0 / deg(60.0).cos()) - 1.02).abs() < 1e-12);
+        assert_eq!(c.factor(1.0, 50.0), 1.0);
+        // 15° is half way to the first bank (30°): 1.005; 37.5° half way between: 1.015; at any speed.
+        for v in [40.0, 50.0, 70.0] {
+            assert!((c.factor(1.0 / deg(15.0).cos(), v) - 1.005).abs() < 1e-12);
+            assert!((c.factor(1.0 / deg(37.5).cos(), v) - 1.015).abs() < 1e-12);
+            assert!((c.factor(1.0 / deg(60.0).cos(), v) - 1.02).abs() < 1e-12);
+        }
         assert!(TurnSinkCorrection::new(&[]).is_err());
         assert!(TurnSinkCorrection::new(&[(deg(30.0), 1.0), (deg(30.0), 1.1)]).is_err());
         assert!(TurnSinkCorrection::new(&[(deg(30.0), -1.0)]).is_err());
@@ -249,8 +368,19 @@ mod tests {
         ];
         let fit = fit_turn_sink(&p, &samples).unwrap();
         assert_eq!(fit.banks.len(), 2);
-        assert!((fit.banks[0].factor - 1.02).abs() < 1e-12, "{fit:?}");
-        assert!((fit.banks[1].factor - 1.033).abs() < 1e-12);
+        // Two speeds 6 and 4 m/s apart: a factor at each (method §14.17, eq 102), both the same.
+        for (b, k, speeds) in [
+            (&fit.banks[0], 1.02, [50.0, 56.0]),
+            (&fit.banks[1], 1.033, [66.0, 70.0]),
+        ] {
+            assert_eq!(b.factor.points.len(), 2, "{fit:?}");
+            for (&(v, f), want_v) in b.factor.points.iter().zip(speeds) {
+                assert!(
+                    (f - k).abs() < 1e-12 && (v - want_v).abs() < 1e-12,
+                    "{fit:?}"
+                );
+            }
+        }
         assert!(fit
             .banks
             .iter()
@@ -267,6 +397,76 @@ mod tests {
         // The glide-ratio margin keeps the correction.
         let margin = corrected.with_glide_ratio_factor(0.5).unwrap();
         assert!((margin.sink_eas_mps(66.0, n60) - 2.0 * 1.033 * 9.87341).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_factor_that_changes_with_speed_is_fitted_at_each_speed() {
+        // At 45° 0.98 at 50 m/s, 1.0 at 55 m/s, 1.03 at 60 m/s; at 30° 1.01 at both speeds; at 20°
+        // one speed only (48 and 48.5 m/s are one speed: one factor, method §14.17, eq 88).
+        // Sinks of the C182 (method §2, eq 3).
+        let p = c182();
+        let sample = |bank: f64, v: f64, k: f64| TurnSample {
+            bank_rad: deg(bank),
+            v_eas_mps: v,
+            sink_mps: k * p.sink_eas_mps(v, 1.0 / deg(bank).cos()),
+        };
+        let samples = [
+            sample(45.0, 50.0, 0.98),
+            sample(45.0, 55.0, 1.0),
+            sample(45.0, 60.0, 1.03),
+            sample(30.0, 50.0, 1.01),
+            sample(30.0, 56.0, 1.01),
+            sample(20.0, 48.0, 1.005),
+            sample(20.0, 48.5, 1.005),
+        ];
+        let fit = fit_turn_sink(&p, &samples).unwrap();
+        assert_eq!(fit.banks[0].factor.points.len(), 1, "{fit:?}");
+        assert!((fit.banks[0].factor.points[0].1 - 1.005).abs() < 1e-12);
+        assert!((fit.banks[0].factor.points[0].0 - 48.25).abs() < 1e-12);
+        let b45 = &fit.banks[2].factor;
+        let want = [(50.0, 0.98), (55.0, 1.0), (60.0, 1.03)];
+        assert_eq!(b45.points.len(), 3, "{b45:?}");
+        for (&(v, k), (wv, wk)) in b45.points.iter().zip(want) {
+            assert!((v - wv).abs() < 1e-12 && (k - wk).abs() < 1e-12, "{b45:?}");
+        }
+        assert!(fit.banks.iter().all(|b| b.rms_mps < 1e-12));
+        let c = &fit.correction;
+        let n45 = 1.0 / deg(45.0).cos();
+        // Linear in EAS between the bank's speeds, held beyond the slowest and the fastest.
+        assert!((c.factor(n45, 55.0) - 1.0).abs() < 1e-12);
+        assert!((c.factor(n45, 52.5) - 0.99).abs() < 1e-12);
+        assert!((c.factor(n45, 57.5) - 1.015).abs() < 1e-12);
+        assert!((c.factor(n45, 45.0) - 0.98).abs() < 1e-12);
+        assert!((c.factor(n45, 70.0) - 1.03).abs() < 1e-12);
+        // 37.5° is half way from 30° (1.01) to 45° (0.98 at 50 m/s): 0.995.
+        assert!((c.factor(1.0 / deg(37.5).cos(), 50.0) - 0.995).abs() < 1e-12);
+        // The polar's turn sink at 60 m/s, 45°: 1.03 (A·60³ + 2B/60) = 1.03 × 6.447940 m/s.
+        let corrected = p.with_turn_correction(c.clone());
+        assert!((p.sink_eas_mps(60.0, n45) - 6.447940).abs() < 1e-5);
+        assert!((corrected.sink_eas_mps(60.0, n45) - 1.03 * 6.447940).abs() < 1e-5);
+        // In true airspeed at σ = 0.8 the factor is the one at the EAS, 60 m/s.
+        let root = 0.8f64.sqrt();
+        let tas = corrected.sink_tas_mps(60.0 / root, n45, 0.8);
+        assert!((tas - 1.03 * 6.447940 / root).abs() < 1e-5, "{tas}");
+        // The profile's points round-trip: (bank, speed, factor) rebuild the same correction.
+        let pts: Vec<(f64, Option<f64>, f64)> = c
+            .banks()
+            .iter()
+            .flat_map(|b| {
+                let one = b.points.len() == 1;
+                b.points
+                    .iter()
+                    .map(move |&(v, k)| (b.bank_rad, (!one).then_some(v), k))
+            })
+            .collect();
+        assert_eq!(&TurnSinkCorrection::with_speeds(&pts).unwrap(), c);
+        // A bank given twice at one speed, or once with and once without a speed, is refused.
+        let twice = [(deg(30.0), Some(50.0), 1.0), (deg(30.0), Some(50.0), 1.1)];
+        assert!(TurnSinkCorrection::with_speeds(&twice).is_err());
+        let mixed = [(deg(30.0), None, 1.0), (deg(30.0), Some(50.0), 1.1)];
+        assert!(TurnSinkCorrection::with_speeds(&mixed).is_err());
+        let bad_speed = [(deg(30.0), Some(-5.0), 1.0)];
+        assert!(TurnSinkCorrection::with_speeds(&bad_speed).is_err());
     }
 
     #[test]
