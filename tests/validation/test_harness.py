@@ -13,7 +13,7 @@ from jsbval.flight import TurnGuide, new_fdm  # noqa: E402
 from jsbval.geo import LocalFrame  # noqa: E402
 from jsbval.identify import fit_parabola  # noqa: E402
 from jsbval.schedule import SpeedSchedule  # noqa: E402
-from jsbval.speeds import along_across, fixed_cases, one_speed_cases, rule_sink, turn_eas  # noqa: E402
+from jsbval.speeds import along_across, fixed_cases, one_speed_cases, rule_sink, turn_eas, turn_factor  # noqa: E402
 from jsbval.sweep import noisy_copy  # noqa: E402
 from jsbval.units import FT_M, KT_MPS  # noqa: E402
 from jsbval.wind import Knot, WindProfile, from_met, set_jsbsim_wind  # noqa: E402
@@ -138,3 +138,15 @@ def test_one_speed_cases_turn_at_their_glide_speed():
         assert o.turn_eas_mps == o.glide_eas_mps == f.glide_eas_mps
         assert turn_eas(o) == o.glide_eas_mps
         assert turn_eas(f) == pytest.approx(f.glide_eas_mps * 2.0**0.25)  # V √(sec 45°)
+
+
+def test_turn_factor_follows_the_profiles_line_in_eas():
+    # method §14.17, eq 102: 45° from 0.98 at 50 m/s to 1.02 at 60 m/s, held beyond; 30° one factor.
+    c = {"banks_deg": [30.0, 45.0, 45.0], "speeds_eas_mps": [53.0, 50.0, 60.0], "factors": [1.01, 0.98, 1.02]}
+    assert turn_factor(c, 45.0, 55.0) == pytest.approx(1.0, abs=1e-12)
+    assert turn_factor(c, 45.0, 40.0) == pytest.approx(0.98, abs=1e-12)
+    assert turn_factor(c, 60.0, 70.0) == pytest.approx(1.02, abs=1e-12)
+    assert turn_factor(c, 37.5, 50.0) == pytest.approx(0.995, abs=1e-12)
+    assert turn_factor(c, 15.0, 80.0) == pytest.approx(1.005, abs=1e-12)
+    # Without speeds (one factor per bank) it is k(φ) alone.
+    assert turn_factor({"banks_deg": [30.0], "factors": [1.02]}, 15.0, 99.0) == pytest.approx(1.01, abs=1e-12)

@@ -50,7 +50,8 @@ END = "<!-- speeds: end -->"
 BAR_MEDIAN_PCT = 1.0
 BAR_MAX_PCT = 2.5
 SWEEP_BANKS_DEG = (10.0, 20.0, 30.0, 45.0, 60.0)
-FAST_FACTOR = 1.1  # the second sweep speed, × the constant-lift speed, not used in the fit
+FIT_FACTORS = (0.95, 1.05, 1.15, 1.25)  # the sweep's fitted speeds at each bank, × its constant-lift speed
+CHECK_FACTORS = (1.0, 1.1, 1.2)  # speeds between them, × the constant-lift speed, not used in the fit
 TURN_SAMPLES_CSV = "data/validation/c182_turn_samples.csv"
 TURN_PROFILE = "data/validation/c182-jsbsim-turns.toml"
 LEG_CHECK_M = 10.0  # the point "just after the turn": this far below the model's turn end, on its leg
@@ -138,13 +139,14 @@ def steady_turn_at(bank_deg: float, v_eas_mps: float, settle_s: float = 40.0, me
 
 
 def turn_sweep() -> tuple[list[TurnPoint], list[TurnPoint]]:
-    """(fit samples at V_bg √n, check samples at FAST_FACTOR × that) for every sweep bank."""
+    """(fit samples at FIT_FACTORS × V_bg √n, check samples at CHECK_FACTORS × that) for every sweep
+    bank: the band of turn speeds an autopilot set 0–20 % above best glide flies."""
     sched = schedule()
     fit, check = [], []
     for b in SWEEP_BANKS_DEG:
         v = sched.turn_eas(math.radians(b))
-        fit.append(steady_turn_at(b, v))
-        check.append(steady_turn_at(b, FAST_FACTOR * v))
+        fit += [steady_turn_at(b, f * v) for f in FIT_FACTORS]
+        check += [steady_turn_at(b, f * v) for f in CHECK_FACTORS]
     return fit, check
 
 
@@ -190,19 +192,29 @@ def flown_turn_profile(case: Case, workdir: str) -> str:
     return stem + ".toml"
 
 
-def with_flown_turn_sink(rows: list[Row], workdir: str) -> list[float]:
-    """Each fixed-airspeed flight's error (% of the simulated ground distance) predicted with the
-    turn sink fitted at its own turn speeds (`flown_turn_profile`, one per group and glide speed)."""
-    profiles: dict[float, str] = {}
+def errors_with(rows: list[Row], profile_of, workdir: str) -> list[float]:
+    """Each flight's error (% of the simulated ground distance) predicted with the profile
+    `profile_of(case)` instead of the identified one."""
     out = []
     for row in rows:
         r, c = row.result, row.result.case
-        if c.glide_eas_mps not in profiles:
-            profiles[c.glide_eas_mps] = flown_turn_profile(c, workdir)
         roll = r.roll_rate_deg_s if c.turn_deg != 0.0 else None
-        p = cli_sample(r, profiles[c.glide_eas_mps], "corrected", roll, workdir)
+        p = cli_sample(r, profile_of(c), "corrected", roll, workdir)
         out.append(100.0 * math.hypot(p.end_east_m - r.end_x_m, p.end_north_m - r.end_y_m) / r.ground_distance_m)
     return out
+
+
+def with_flown_turn_sink(rows: list[Row], workdir: str) -> list[float]:
+    """Each fixed-airspeed flight's error predicted with the turn sink fitted at its own turn
+    speeds (`flown_turn_profile`, one per group and glide speed)."""
+    profiles: dict[float, str] = {}
+
+    def profile_of(c: Case) -> str:
+        if c.glide_eas_mps not in profiles:
+            profiles[c.glide_eas_mps] = flown_turn_profile(c, workdir)
+        return profiles[c.glide_eas_mps]
+
+    return errors_with(rows, profile_of, workdir)
 
 
 def write_turn_samples(path: str, points: list[TurnPoint]) -> None:
@@ -213,10 +225,27 @@ def write_turn_samples(path: str, points: list[TurnPoint]) -> None:
             f.write(f"{p.bank_deg:.4f},{p.v_eas_mps:.4f},{p.sink_mps:.4f}\n")
 
 
-def turn_factor(correction: dict, bank_deg: float) -> float:
-    """k(φ) of a profile's [turn_sink] (method §14.17: linear in bank from (0, 1), held beyond)."""
+def turn_factor(correction: dict, bank_deg: float, v_eas_mps: float) -> float:
+    """k(φ, V) of a profile's [turn_sink] (method §14.17, eqs 88, 102): at each bank linear in EAS
+    between its entries and held beyond (one entry: one factor), linear in bank from (0, 1), held
+    beyond the last bank."""
+    speeds = correction.get("speeds_eas_mps", [0.0] * len(correction["banks_deg"]))
+    lines: dict[float, list[tuple[float, float]]] = {}
+    for b, v, k in zip(correction["banks_deg"], speeds, correction["factors"]):
+        lines.setdefault(b, []).append((v, k))
+
+    def at(points: list[tuple[float, float]]) -> float:
+        pts = sorted(points)
+        if len(pts) == 1 or v_eas_mps <= pts[0][0]:
+            return pts[0][1]
+        for (v0, k0), (v1, k1) in zip(pts, pts[1:]):
+            if v_eas_mps <= v1:
+                return k0 + (k1 - k0) * (v_eas_mps - v0) / (v1 - v0)
+        return pts[-1][1]
+
     prev = (0.0, 1.0)
-    for b, k in zip(correction["banks_deg"], correction["factors"]):
+    for b in sorted(lines):
+        k = at(lines[b])
         if bank_deg <= b:
             return prev[1] + (k - prev[1]) * (bank_deg - prev[0]) / (b - prev[0])
         prev = (b, k)
@@ -225,21 +254,24 @@ def turn_factor(correction: dict, bank_deg: float) -> float:
 
 def turn_rows(fit: list[TurnPoint], check: list[TurnPoint]) -> tuple[list[tuple], str]:
     """Fit the sweep with `reachmap polar fit --turn-samples`, write its profile, and compare:
-    rows (bank, V, simulated, rule, corrected, rule error %, corrected error %, used in the fit)."""
+    rows (bank, V, simulated, rule, k(φ, V) × rule, k(φ) × rule, used in the fit), k(φ) one factor
+    per bank over the same samples (method §14.17, eq 88), for comparison."""
     write_turn_samples(identify.repo_path(TURN_SAMPLES_CSV), fit)
     toml_text = cli.polar_fit(identify.SAMPLES_CSV, identify.WEIGHT_N, "c182-jsbsim-turns", TURN_SAMPLES_CSV)
     with open(identify.repo_path(TURN_PROFILE), "w") as f:
         f.write(toml_text)
     correction = tomllib.loads(toml_text)["turn_sink"]
     sched = schedule()
+    one = {}  # one factor per bank over its fit samples (method §14.17, eq 88)
+    for b in SWEEP_BANKS_DEG:
+        pairs = [(p.sink_mps, rule_sink(sched, b, p.v_eas_mps)) for p in fit if p.bank_deg == b]
+        one[b] = sum(m * r for m, r in pairs) / sum(r * r for _, r in pairs)
     rows = []
     for used, pts in ((True, fit), (False, check)):
         for p in pts:
             rule = rule_sink(sched, p.bank_deg, p.v_eas_mps)
-            corrected = turn_factor(correction, p.bank_deg) * rule
-            rows.append((p.bank_deg, p.v_eas_mps, p.sink_mps, rule, corrected,
-                         100.0 * (rule - p.sink_mps) / p.sink_mps,
-                         100.0 * (corrected - p.sink_mps) / p.sink_mps, used, p.eas_err_mean_mps))
+            rows.append((p.bank_deg, p.v_eas_mps, p.sink_mps, rule,
+                         turn_factor(correction, p.bank_deg, p.v_eas_mps) * rule, one[p.bank_deg] * rule, used))
     return rows, toml_text
 
 
@@ -319,20 +351,17 @@ def bar(pct: list[float]) -> str:
 
 
 def group_md(title: str, rows: list[Row], what: str, splits: list[Split | None],
-             fitted: list[float] | None = None) -> str:
-    """One flight group: its bar line and a row per flight (and, given `fitted`, the errors with the
-    turn sink fitted at the flown speeds, `with_flown_turn_sink`, as a last column and bar line)."""
+             extra: list[tuple[str, str, list[float]]] = ()) -> str:
+    """One flight group: its bar line and a row per flight; each of `extra` (column header, what it
+    predicts with, the errors) adds a bar line and a last column."""
     out = [f"**{title}** ({len(rows)} flights; {what}): {bar([r.cmp[BAR_MODEL].error_pct for r in rows])}."]
-    if fitted is not None:
-        banks = ", ".join(f"{b:g}°" for b in SWEEP_BANKS_DEG)
-        out[0] += (f" With the turn sink fitted from steady turns at the speeds flown (method §14.17; "
-                   f"`reachmap polar fit --turn-samples` of a turn at each of {banks} at the group's turn speed "
-                   f"there): {bar(fitted)}.")
+    for _, how, errors in extra:
+        out[0] += f" {how}: {bar(errors)}."
     out += ["", "| flight | glide / turn EAS (m/s) | distance (m) | error (m) | error % | EAS err mean (m/s) "
             "| after the turn: along / across (m) | at the floor: along / across (m) "
-            "| in the turn: EAS − command (m/s) | roll-in lag (s) | bank overshoot (°) |"
-            + (" error % with the fitted turn sink |" if fitted is not None else ""),
-            "|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if fitted is not None else "")]
+            "| in the turn: EAS − command (m/s) | roll-in lag (s) | bank overshoot (°) | max \\|β\\| (°) |"
+            + "".join(f" {head} |" for head, _, _ in extra),
+            "|---|---|---|---|---|---|---|---|---|---|---|---|" + "---|" * len(extra)]
     for i, (r, sp) in enumerate(zip(rows, splits)):
         c = r.result.case
         if c.flown is not None:
@@ -345,9 +374,20 @@ def group_md(title: str, rows: list[Row], what: str, splits: list[Split | None],
                  f"{sp.end_across_m:+.0f} | {sp.turn_eas_err_mps:+.2f} | {sp.roll_lag_s:.2f} | "
                  f"{sp.bank_overshoot_deg:+.1f}")
         out.append(f"| {c.name} | {speeds} | {r.result.ground_distance_m:.0f} | {cmp.error_m:.1f} | "
-                   f"{cmp.error_pct:.2f} | {r.result.eas_err_mean_mps:.2f} | {split} |"
-                   + (f" {fitted[i]:.2f} |" if fitted is not None else ""))
+                   f"{cmp.error_pct:.2f} | {r.result.eas_err_mean_mps:.2f} | {split} | {r.result.beta_max_deg:.2f} |"
+                   + "".join(f" {errors[i]:.2f} |" for _, _, errors in extra))
     return "\n".join(out) + "\n"
+
+
+def extra_columns(flown: list[float], sweep: list[float]) -> list[tuple[str, str, list[float]]]:
+    """The two alternative turn sinks of a fixed-airspeed group, for `group_md`."""
+    banks = ", ".join(f"{b:g}°" for b in SWEEP_BANKS_DEG)
+    return [("error % with the turn sink fitted at the flown speeds",
+             "With the turn sink fitted from steady turns at the speeds flown (method §14.17; `reachmap polar fit "
+             f"--turn-samples` of a turn at each of {banks} at the group's turn speed there)", flown),
+            ("error % with the sweep's k(φ, V)",
+             f"With the steady-turn sweep's k(φ, V) (`{TURN_PROFILE}`; method §14.17, eq 102; table at the end)",
+             sweep)]
 
 
 def split_summary(name: str, splits: list[Split | None]) -> str:
@@ -366,26 +406,37 @@ def split_summary(name: str, splits: list[Split | None]) -> str:
 
 def turns_md(rows: list[tuple], toml_text: str) -> str:
     """The turn-sweep table."""
-    factors = tomllib.loads(toml_text)["turn_sink"]
-    ks = ", ".join(f"{b:.0f}° {k:.4f}" for b, k in zip(factors["banks_deg"], factors["factors"]))
+    c = tomllib.loads(toml_text)["turn_sink"]
+    ks = ", ".join(f"{b:.0f}° {k:.4f} at {v:.1f} m/s" for b, v, k in zip(c["banks_deg"], c["speeds_eas_mps"],
+                                                                         c["factors"]))
+    fit_f = ", ".join(f"{f:g}" for f in FIT_FACTORS)
+    check_f = ", ".join(f"{f:g}" for f in CHECK_FACTORS)
     out = [f"**Turn sink from a steady-turn sweep** ({len(rows)} steady turns of 80 s; `reachmap polar fit "
-           f"--samples {identify.SAMPLES_CSV} --turn-samples {TURN_SAMPLES_CSV}` → `{TURN_PROFILE}`, "
-           f"factors {ks}). Predicted sink: the rule n^(3/2) Vs(V/√n) of the identified polar, and k(φ) times it; "
-           f"the rows at {FAST_FACTOR:g} × the constant-lift speed were not used in the fit.", "",
-           "| bank | EAS (m/s) | in fit | simulated (m/s) | rule (m/s) | rule err % | with k(φ) (m/s) | k(φ) err % |",
-           "|---|---|---|---|---|---|---|---|"]
-    for b, v, sim, rule, corr, e_rule, e_corr, used, _ in sorted(rows, key=lambda r: (r[0], r[1])):
-        out.append(f"| {b:.0f}° | {v:.2f} | {'yes' if used else 'no'} | {sim:.3f} | {rule:.3f} | {e_rule:+.2f} | "
-                   f"{corr:.3f} | {e_corr:+.2f} |")
+           f"--samples {identify.SAMPLES_CSV} --turn-samples {TURN_SAMPLES_CSV}` → `{TURN_PROFILE}`, fitted at "
+           f"{fit_f} × the constant-lift speed of each bank, k(φ, V) linear in EAS between them "
+           f"(method §14.17, eq 102): {ks}). Predicted sink: the rule n^(3/2) Vs(V/√n) of the identified polar, "
+           "k(φ, V) times it, and for comparison one factor per bank over the same samples "
+           f"(method §14.17, eq 88); the rows at {check_f} × the constant-lift speed were not used in the fit.", "",
+           "| bank | EAS (m/s) | in fit | simulated (m/s) | rule (m/s) | rule err % | with k(φ, V) (m/s) | k(φ, V) err % "
+           "| one factor per bank err % |",
+           "|---|---|---|---|---|---|---|---|---|"]
+
+    def err(r: tuple, i: int) -> float:
+        return 100.0 * (r[i] - r[2]) / r[2]
+
+    for r in sorted(rows, key=lambda r: (r[0], r[1])):
+        b, v, sim, rule, corr, _, used = r
+        out.append(f"| {b:.0f}° | {v:.2f} | {'yes' if used else 'no'} | {sim:.3f} | {rule:.3f} | {err(r, 3):+.2f} | "
+                   f"{corr:.3f} | {err(r, 4):+.2f} | {err(r, 5):+.2f} |")
 
     def worst(used: bool, i: int) -> float:
-        return max(abs(r[i]) for r in rows if r[7] == used)
+        return max(abs(err(r, i)) for r in rows if r[6] == used)
 
-    out += ["", f"Largest |error| at the constant-lift speed (the fit's own samples): rule {worst(True, 5):.2f} %, "
-            f"with k(φ) {worst(True, 6):.2f} %; at {FAST_FACTOR:g} × that speed (not fitted): rule "
-            f"{worst(False, 5):.2f} %, with k(φ) {worst(False, 6):.2f} %. A factor per bank removes the rule's "
-            "error at the speed it was fitted at; it cannot follow the sink's change with speed at a given bank, "
-            "which in steep turns the rule over-states (more sink predicted than flown)."]
+    out += ["", f"Largest |error| at the fitted speeds: rule {worst(True, 3):.2f} %, k(φ, V) {worst(True, 4):.2f} %, "
+            f"one factor per bank {worst(True, 5):.2f} %; between them (not fitted): rule {worst(False, 3):.2f} %, "
+            f"k(φ, V) {worst(False, 4):.2f} %, one factor per bank {worst(False, 5):.2f} %. One factor per bank "
+            "cannot follow the rule's error as it changes with speed at a bank (too little sink predicted at the "
+            "slow end, too much at the fast end in steep turns)."]
     return "\n".join(out) + "\n"
 
 
@@ -405,33 +456,34 @@ def where_md(rows: dict[str, list[Row]], splits: dict[str, list[Split | None]],
 
     lag = statistics.median(s.roll_lag_s for s in one)
     tas = v_one / math.sqrt(sigma_isa(statistics.median(r.result.case.alt0_m for r in rows["one"])))
+    beta = max(r.result.beta_max_deg for k in ("fixed", "one") for r in rows[k])
     return ("**Where the error builds up** (medians; \"after the turn\": where the model's leg is "
             f"{LEG_CHECK_M:g} m below its start, the simulation at the same energy height h + V_T²/2g, so "
             "past both speed changes however long the autopilot took; along + = the model farther along the final "
             "heading): " + "; ".join(split_summary(name, splits[k]) for name, k in (
                 ("fixed glide airspeed", "fixed"), ("one airspeed", "one"), ("reported schedule", "reported")))
             + ".\n\n"
-            "With one airspeed throughout there is no speed step, and its turning flights are off by as much as "
-            f"the first group's, the model farther than the aircraft in {sum(s.end_along_m > 0.0 for s in one)} of "
-            f"{len(one)} (median {statistics.median(s.end_along_m for s in one):+.0f} m along at the floor): the "
-            "step is not what misses the bar. Most of it is there just after the turn "
-            f"({statistics.median(s.after_along_m for s in one):+.0f} m at equal energy); the legs add the rest "
-            f"(the straight flights are within {straight:.2f} %). In the turn the model differs from the flight in "
-            f"its sink rule at the speed flown ({rule_err(v_one):+.1f} % at {v_one:.2f} m/s, less sink than "
-            f"JSBSim's, so the model farther; {rule_err(v_fixed):+.1f} % at {v_fixed:.2f} m/s, more, so shorter; "
-            "table below; fitted at those speeds, method §14.17, it leaves the medians at "
+            "With one airspeed throughout there is no speed step; its turning flights end with the model farther "
+            f"than the aircraft in {sum(s.end_along_m > 0.0 for s in one)} of {len(one)} (median "
+            f"{statistics.median(s.end_along_m for s in one):+.0f} m along at the floor), "
+            f"{statistics.median(s.after_along_m for s in one):+.0f} m of it already just after the turn at equal "
+            f"energy; the legs add the rest (the straight flights are within {straight:.2f} %). In the turn the "
+            f"model differs from the flight in its sink rule at the speed flown ({rule_err(v_one):+.1f} % at "
+            f"{v_one:.2f} m/s, less sink than JSBSim's, so the model farther; {rule_err(v_fixed):+.1f} % at "
+            f"{v_fixed:.2f} m/s, more, so shorter; table below; fitted at those speeds, method §14.17, the medians are "
             f"{statistics.median(fitted['one']):.2f} % and {statistics.median(fitted['fixed']):.2f} % and the "
-            f"maxima at {max(fitted['one']):.2f} % and {max(fitted['fixed']):.2f} %, the bar lines above), and in "
-            "the autopilot's execution: its bank reaches half the commanded bank "
-            f"{lag:.2f} s late (about {lag * tas:.0f} m on the entry heading) and then overshoots it by up to "
-            f"{statistics.median(s.bank_overshoot_deg for s in one):.1f}°. With the turns at the constant-lift "
-            "speed the steps add a fourth difference: the aircraft flies the first part of the arc slower than the "
-            "turn speed, on a tighter radius, so the model's turn ends wider "
-            f"({statistics.median(abs(s.after_across_m) for s in fixed):.0f} m across) and, after 180°, short along "
-            f"the new heading ({min(s.after_along_m for s in fixed):+.0f} m), where the model then errs on the "
-            "safe side. Flying the step over time in the model would need the speed loop's response time, a "
-            "property of the autopilot, not of the aircraft (method §9a, what is left out, (b)); it would take "
-            "away that safe-side part, not the rest.")
+            f"maxima {max(fitted['one']):.2f} % and {max(fitted['fixed']):.2f} %, the bar lines above), and in the "
+            f"autopilot's execution: its bank reaches half the commanded bank {lag:.2f} s late (about "
+            f"{lag * tas:.0f} m on the entry heading), overshoots it by up to "
+            f"{statistics.median(s.bank_overshoot_deg for s in one):.1f}°, and the sideslip stays within "
+            f"{beta:.1f}° (the autopilot's rate feed-forwards, `jsbval/autopilot.py`: JSBSim's drag grows with |β|, "
+            "so a turn flown with a sideslip transient at roll-in and roll-out loses more height than the model's "
+            "coordinated one). With the turns at the constant-lift speed the steps add a fourth difference: the "
+            "aircraft flies the first part of the arc slower than the turn speed, on a tighter radius, so the "
+            f"model's turn ends wider ({statistics.median(abs(s.after_across_m) for s in fixed):.0f} m across) and, "
+            f"after 180°, short along the new heading ({min(s.after_along_m for s in fixed):+.0f} m), where the model "
+            "errs on the safe side. Flying the step over time in the model would need the speed loop's response "
+            "time, a property of the autopilot, not of the aircraft (method §9a, what is left out, (b)).")
 
 
 def write_block(text: str) -> None:
@@ -477,8 +529,10 @@ def main(argv: list[str]) -> int:
         splits = {k: [after_turn(r, work) for r in rows] for k, rows in (("fixed", fixed), ("one", one),
                                                                           ("reported", reported))}
         fitted = {"fixed": with_flown_turn_sink(fixed, work), "one": with_flown_turn_sink(one, work)}
-    fit, check = turn_sweep()
-    trows, toml_text = turn_rows(fit, check)
+        fit, check = turn_sweep()
+        trows, toml_text = turn_rows(fit, check)
+        sweep_profile = identify.repo_path(TURN_PROFILE)
+        swept = {k: errors_with(rows, lambda c: sweep_profile, work) for k, rows in (("fixed", fixed), ("one", one))}
     flown_turns = flown_turn_sinks(v_bg)
     text = ("## Configured and reported speeds (method §14.16, §14.17)\n\n"
             f"Flown by `tests/validation/speeds.sh` ({time.monotonic() - t0:.0f} s), the `{BAR_MODEL}` model "
@@ -486,10 +540,11 @@ def main(argv: list[str]) -> int:
             f"polar {v_bg:.2f} m/s EAS.\n\n"
             + group_md("Fixed glide airspeed, turns at the constant-lift speed", fixed, "the autopilot holds "
                        "`--glide-eas-mps` on the legs and turns at V √(sec φ) of it, the CLI's default turn speed; "
-                       "the CLI is given the same glide speed", splits["fixed"], fitted["fixed"]) + "\n"
+                       "the CLI is given the same glide speed", splits["fixed"],
+                       extra_columns(fitted["fixed"], swept["fixed"])) + "\n"
             + group_md("One fixed airspeed, turns included", one, "the autopilot holds one airspeed throughout, "
                        "as an autopilot with one airspeed demand does; the CLI is given `--glide-eas-mps V "
-                       "--turn-eas-mps V`", splits["one"], fitted["one"]) + "\n"
+                       "--turn-eas-mps V`", splits["one"], extra_columns(fitted["one"], swept["one"])) + "\n"
             + group_md("Flown on the reported schedule", reported, "the autopilot flies the footprint sample's "
                        "`schedule` as the CLI printed it", splits["reported"]) + "\n"
             + where_md({"fixed": fixed, "one": one, "reported": reported}, splits, flown_turns, fitted) + "\n\n"
