@@ -110,8 +110,9 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
       + ", ".join(f"{100 * t.elevator_drag_share:.1f} %" for t in turns)
       + " of the drag in those turns, and the lift from pitch rate and elevator (C_Lq, C_Lδe) shifts α at "
       "the same C_L, which on the c182's piecewise-linear C_D(α) table moves the drag either way. The "
-      "rule is good to a few per cent of the turn's height loss, a small share of the range. **Possible "
-      "refinement:** an optional measured turn-sink factor per bank in the profile, used by `turn.rs`; "
+      "rule is good to a few per cent of the turn's height loss, a small share of the range. **Done as an "
+      "option:** a measured turn-sink factor per bank and speed in the profile (`reachmap polar fit "
+      "--turn-samples`, method §14.17; the speeds block below checks it against a steady-turn sweep); "
       "the turn itself still flies the airspeed, not its horizontal component (cos γ in a turn at 45° is "
       "0.6 % of the turn's short path).")
     w = _med(rows, BAR_MODEL, lambda r: const_wind(r) and turning(r))
