@@ -62,11 +62,13 @@ impl Drop for AbandonOnDrop {
     }
 }
 
-/// Counts one computation in flight (queued or running) until dropped.
-struct InFlight(Arc<AtomicUsize>);
+/// Counts one task in flight until dropped: a computation queued or running, or a request of a
+/// connection computing its response (the connection is not idle meanwhile).
+pub(super) struct InFlight(Arc<AtomicUsize>);
 
 impl InFlight {
-    fn enter(counter: &Arc<AtomicUsize>) -> Self {
+    /// Count one more in `counter`, until the guard is dropped.
+    pub(super) fn enter(counter: &Arc<AtomicUsize>) -> Self {
         counter.fetch_add(1, Ordering::Relaxed);
         InFlight(counter.clone())
     }

@@ -15,6 +15,7 @@
 //!
 //! On shutdown the listener closes, idle connections close, in-flight requests finish.
 
+use super::compute::InFlight;
 use crate::config::Config;
 use axum::Router;
 use hyper_util::rt::{TokioIo, TokioTimer};
@@ -122,7 +123,7 @@ pub async fn serve(
             },
         );
         let service = TowerToHyperService::new(tower::ServiceExt::map_future(app, move |answer| {
-            let computing = Computing::enter(&computing);
+            let computing = InFlight::enter(&computing);
             async move {
                 let response = answer.await;
                 drop(computing);
@@ -179,22 +180,6 @@ pub struct IdleTimeout<T> {
     last_progress: Instant,
     timer: Pin<Box<Sleep>>,
     computing: Arc<AtomicUsize>,
-}
-
-/// One request of a connection computing its response: the connection is not idle meanwhile.
-struct Computing(Arc<AtomicUsize>);
-
-impl Computing {
-    fn enter(count: &Arc<AtomicUsize>) -> Self {
-        count.fetch_add(1, Ordering::Relaxed);
-        Computing(count.clone())
-    }
-}
-
-impl Drop for Computing {
-    fn drop(&mut self) {
-        self.0.fetch_sub(1, Ordering::Relaxed);
-    }
 }
 
 impl<T> IdleTimeout<T> {
@@ -316,7 +301,7 @@ mod tests {
         let timeout = Duration::from_millis(200);
         let (mut client, server) = tokio::io::duplex(64);
         let mut server = IdleTimeout::new(server, timeout);
-        let computing = Computing::enter(&server.computing());
+        let computing = InFlight::enter(&server.computing());
         let mut byte = [0u8; 1];
         // Silent for three timeouts while computing: the read waits instead of failing.
         let waited = tokio::time::timeout(timeout * 3, server.read(&mut byte)).await;
