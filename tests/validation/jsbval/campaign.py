@@ -11,6 +11,7 @@ from .schedule import SpeedSchedule
 
 EAS_MEAN_LIMIT_MPS = 1.0  # a flight above this is a harness defect, not data
 BANK_MEAN_LIMIT_DEG = 0.25  # likewise (the worst of the 170 flights is 0.09°; before the rate feed-forwards 0.43°)
+BETA_MAX_LIMIT_DEG = 1.5  # likewise for the largest |sideslip| (worst 0.78° of 190 flights; before, 2.3° in a 45° turn)
 BAR_MEDIAN_PCT = 2.0
 BAR_MAX_PCT = 4.0
 BAR_MODEL = "rollrate"
@@ -25,9 +26,11 @@ class Row:
 
     @property
     def control_ok(self) -> bool:
-        """The autopilot held the commanded EAS and bank well enough for the flight to count as data."""
+        """The autopilot held the commanded EAS and bank, coordinated, well enough for the flight to
+        count as data."""
         return (self.result.eas_err_mean_mps <= EAS_MEAN_LIMIT_MPS
-                and self.result.bank_err_mean_deg <= BANK_MEAN_LIMIT_DEG)
+                and self.result.bank_err_mean_deg <= BANK_MEAN_LIMIT_DEG
+                and self.result.beta_max_deg <= BETA_MAX_LIMIT_DEG)
 
 
 def profiles() -> Profiles:

@@ -1,8 +1,9 @@
 """Reduced validation for CI (≤ 6 flights, well under 3 minutes) against the committed profile.
 
-Each flight passes when its control is good (mean |EAS error| ≤ 1 m/s, mean |bank error| ≤ 0.25°)
-and its end-point error is within the bar's maximum (4 % of the simulated ground distance); the
-median over the flights must also meet the bar's 2 %. Prints `validation: N passed, M failed` last and exits non-zero on a failure.
+Each flight passes when its control is good (mean |EAS error| ≤ 1 m/s, mean |bank error| ≤ 0.25°,
+|sideslip| ≤ 1.5°) and its end-point error is within the bar's maximum (4 % of the simulated
+ground distance); the median over the flights must also meet the bar's 2 %. Prints
+`validation: N passed, M failed` last and exits non-zero on a failure.
 
 Known model gaps are strict expected failures: a check in `KNOWN_GAP` that misses the bar is
 reported `XFAIL` with its reason and does not fail the run; one that meets the bar is reported

@@ -18,6 +18,7 @@ from .campaign import (  # noqa: E402
     BAR_MEDIAN_PCT,
     BAR_MODEL,
     BANK_MEAN_LIMIT_DEG,
+    BETA_MAX_LIMIT_DEG,
     EAS_MEAN_LIMIT_MPS,
     Row,
     all_stats,
@@ -168,6 +169,7 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
     vbg_par, ld_par = identify.vbg_parabola(par)
     worst_eas = max(rows, key=lambda r: r.result.eas_err_mean_mps)
     worst_bank = max(rows, key=lambda r: r.result.bank_err_mean_deg)
+    worst_beta = max(rows, key=lambda r: r.result.beta_max_deg)
     bad = [r for r in rows if not r.control_ok]
     rates_quick = [r.result.roll_rate_deg_s for r in rows if r.result.roll_rate_deg_s and r.result.case.roll_rate_deg_s == 15.0]
     rates_slow = [r.result.roll_rate_deg_s for r in rows if r.result.roll_rate_deg_s and r.result.case.roll_rate_deg_s == 5.0]
@@ -269,11 +271,13 @@ def write_markdown(rows, samples, noisy, par, images, elapsed_s, findings_md) ->
         a(f"| {v:.2f} | {s:.4f} | {v / s:.2f} |")
     a("")
     a("## Control quality\n")
-    a(f"Every flight's mean |EAS error| must be ≤ {EAS_MEAN_LIMIT_MPS} m/s and its mean |bank error| ≤ "
-      f"{BANK_MEAN_LIMIT_DEG}° (a flight beyond either is a harness defect); "
+    a(f"Every flight's mean |EAS error| must be ≤ {EAS_MEAN_LIMIT_MPS} m/s, its mean |bank error| ≤ "
+      f"{BANK_MEAN_LIMIT_DEG}° and its largest |sideslip| ≤ {BETA_MAX_LIMIT_DEG}° (a flight beyond any is a harness "
+      "defect); "
       f"{'all ' + str(len(rows)) + ' flights meet them' if not bad else str(len(bad)) + ' flights do not: ' + ', '.join(r.result.case.name for r in bad)}. "
       f"Worst mean EAS error {worst_eas.result.eas_err_mean_mps:.2f} m/s ({worst_eas.result.case.name}); worst mean "
-      f"bank error {worst_bank.result.bank_err_mean_deg:.2f}° ({worst_bank.result.case.name}). The maxima are "
+      f"bank error {worst_bank.result.bank_err_mean_deg:.2f}° ({worst_bank.result.case.name}); largest sideslip "
+      f"{worst_beta.result.beta_max_deg:.2f}° ({worst_beta.result.case.name}). The maxima are "
       "the commanded steps between glide and turn speed and the lag behind the bank ramp at roll-in, "
       "which the aircraft cannot follow instantly; they are part of what is validated.")
     if rates_quick:
