@@ -23,8 +23,8 @@ use crate::aero::polar::Polar;
 use crate::aero::speed_to_fly::{speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError};
 use crate::aero::wind::Wind;
 use crate::manoeuvre::glide::{
-    glide_heading, glide_track, heading_motion, height_for_track_distance, track_motion,
-    GlideError, GlideSettings, LegMotion, StraightGlide,
+    glide_heading, glide_track, heading_motion, height_for_track_distance, track_glide_profile,
+    track_motion, GlideError, GlideSettings, LegMotion, StraightGlide, TrackGlideProfile,
 };
 use crate::manoeuvre::turn::{turn, Side, TurnError, TurnModel};
 use crate::numeric::out_of_range::OutOfRange;
@@ -473,6 +473,22 @@ impl Descent {
             track_rad.rem_euclid(TAU),
             alt_from_m,
             distance_m,
+            &self.settings(),
+        )?)
+    }
+
+    /// The heights lost gliding along ground track `track_rad` from `alt_from_m` over any
+    /// distance, from one quadrature (method §14.11, eq 99).
+    pub fn track_glide_profile(
+        &self,
+        track_rad: f64,
+        alt_from_m: f64,
+    ) -> Result<TrackGlideProfile<'_>, DescentError> {
+        Ok(track_glide_profile(
+            &self.polar,
+            &self.wind,
+            track_rad.rem_euclid(TAU),
+            alt_from_m,
             &self.settings(),
         )?)
     }

@@ -264,13 +264,7 @@ pub fn height_for_track_distance(
     settings: &GlideSettings,
 ) -> Result<f64, GlideError> {
     check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_from_m)?;
-    if !(distance_m.is_finite() && distance_m >= 0.0) {
-        return Err(GlideError::OutOfRange(OutOfRange {
-            field: "distance_m",
-            value: distance_m,
-            allowed: "finite and ≥ 0",
-        }));
-    }
+    check_distance(distance_m)?;
     let ratio = |h: f64| -> Result<f64, GlideError> {
         Ok(track_motion(polar, wind, track_rad, h, settings)?.ground_glide_ratio())
     };
@@ -284,14 +278,7 @@ pub fn height_for_track_distance(
     let mut hi = alt_from_m;
     let mut remaining = distance_m;
     while hi > floor {
-        let knot_below = wind
-            .breakpoints_m()
-            .iter()
-            .rev()
-            .copied()
-            .find(|&k| k < hi)
-            .unwrap_or(f64::NEG_INFINITY);
-        let lo = knot_below.max(hi - MAX_PIECE_M).max(floor);
+        let lo = piece_below(wind, hi, floor);
         let piece = piece_distance(lo, hi)?;
         if piece >= remaining {
             // Newton on δ: ∫_{hi−δ}^{hi} ratio = remaining, derivative ratio(hi − δ) > 0.
@@ -309,11 +296,231 @@ pub fn height_for_track_distance(
         remaining -= piece;
         hi = lo;
     }
+    Err(beyond_reach(distance_m))
+}
+
+/// Refuse a distance that is not finite and ≥ 0.
+fn check_distance(distance_m: f64) -> Result<(), GlideError> {
+    if distance_m.is_finite() && distance_m >= 0.0 {
+        return Ok(());
+    }
     Err(GlideError::OutOfRange(OutOfRange {
         field: "distance_m",
         value: distance_m,
-        allowed: "coverable within 20 000 m of height loss and above −1000 m AMSL",
+        allowed: "finite and ≥ 0",
     }))
+}
+
+/// A distance no glide within [`MAX_HEIGHT_LOSS_M`] and above [`MIN_ALT_M`] covers.
+fn beyond_reach(distance_m: f64) -> GlideError {
+    GlideError::OutOfRange(OutOfRange {
+        field: "distance_m",
+        value: distance_m,
+        allowed: "coverable within 20 000 m of height loss and above −1000 m AMSL",
+    })
+}
+
+/// The heights a glide holding one ground track from one altitude loses over any ground distance,
+/// from one quadrature (method §14.11, eq 99): [`height_for_track_distance`]'s altitude pieces,
+/// each sampled once at its eight Gauss–Legendre nodes, the ground glide ratio between them the
+/// degree-7 polynomial through those samples. Every later distance is then a root of that
+/// polynomial's integral instead of a new integration. The integral over a whole piece is the
+/// Gauss–Legendre sum itself, so the two agree to the quadrature's own error (test
+/// `the_glide_profile_is_the_integration`). Pieces are sampled as far down as distances ask.
+#[derive(Debug, Clone)]
+pub struct TrackGlideProfile<'a> {
+    polar: &'a Polar,
+    wind: &'a Wind,
+    settings: GlideSettings,
+    track_rad: f64,
+    alt_from_m: f64,
+    floor_m: f64,
+    /// The ground glide ratio when it is the same at every height (uniform wind, σ ≡ 1).
+    uniform_ratio: Option<f64>,
+    /// The pieces sampled so far, from the start down.
+    pieces: Vec<ProfilePiece>,
+}
+
+/// One altitude piece [lo, hi] of a [`TrackGlideProfile`]: the ground covered above it and the
+/// monomial coefficients, in x = (h − mid)/half ∈ [−1, 1], of the polynomial through the ground
+/// glide ratio at its eight Gauss–Legendre nodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ProfilePiece {
+    lo: f64,
+    hi: f64,
+    above_m: f64,
+    coeffs: [f64; 8],
+}
+
+impl ProfilePiece {
+    /// The piece [lo, hi] below `above_m` of ground, from the glide ratio `ratio`.
+    fn sample(
+        lo: f64,
+        hi: f64,
+        above_m: f64,
+        ratio: impl Fn(f64) -> Result<f64, GlideError>,
+    ) -> Result<Self, GlideError> {
+        let mut x = [0.0; 8];
+        for (i, &(a, _)) in GL8.iter().enumerate() {
+            (x[3 - i], x[4 + i]) = (-a, a);
+        }
+        let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        // Newton's divided differences, then the Newton form expanded into monomials.
+        let mut a = [0.0; 8];
+        for (ai, xi) in a.iter_mut().zip(x) {
+            *ai = ratio(mid + half * xi)?;
+        }
+        for j in 1..8 {
+            for i in (j..8).rev() {
+                a[i] = (a[i] - a[i - 1]) / (x[i] - x[i - j]);
+            }
+        }
+        let mut coeffs = [0.0; 8];
+        coeffs[0] = a[7];
+        for k in (0..7).rev() {
+            for i in (1..8).rev() {
+                coeffs[i] = coeffs[i - 1] - x[k] * coeffs[i];
+            }
+            coeffs[0] = a[k] - x[k] * coeffs[0];
+        }
+        Ok(ProfilePiece {
+            lo,
+            hi,
+            above_m,
+            coeffs,
+        })
+    }
+
+    fn half(&self) -> f64 {
+        0.5 * (self.hi - self.lo)
+    }
+
+    /// The polynomial's value at x.
+    fn ratio(&self, x: f64) -> f64 {
+        self.coeffs.iter().rev().fold(0.0, |acc, c| acc * x + c)
+    }
+
+    /// Its antiderivative at x, zero at x = 0.
+    fn integral(&self, x: f64) -> f64 {
+        let mut s = 0.0;
+        for (k, c) in self.coeffs.iter().enumerate().rev() {
+            s = s * x + c / (k as f64 + 1.0);
+        }
+        s * x
+    }
+
+    /// Ground covered (m) from the top of the piece down to x.
+    fn covered_m(&self, x: f64) -> f64 {
+        self.half() * (self.integral(1.0) - self.integral(x))
+    }
+
+    /// The height (m) below the top of the piece where `remaining_m` ≤ [`Self::covered_m`]`(−1)`
+    /// of ground is covered: Newton's method on x, kept inside a bracket of the root (bisecting
+    /// when a step would leave it), to 1e-9 m.
+    fn depth_m(&self, remaining_m: f64) -> f64 {
+        let half = self.half();
+        let total = self.covered_m(-1.0);
+        let (mut lo, mut hi) = (-1.0, 1.0);
+        let mut x = if total > 0.0 {
+            (1.0 - 2.0 * remaining_m / total).clamp(-1.0, 1.0)
+        } else {
+            -1.0
+        };
+        for _ in 0..60 {
+            let err = self.covered_m(x) - remaining_m;
+            if err > 0.0 {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let slope = half * self.ratio(x);
+            let newton = x + err / slope;
+            let next = if slope > 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            let step = (next - x) * half;
+            x = next;
+            if step.abs() < 1e-9 {
+                break;
+            }
+        }
+        half * (1.0 - x)
+    }
+}
+
+/// The [`TrackGlideProfile`] of the glide holding `track_rad` from `alt_from_m` (method §14.11,
+/// eq 99), nothing sampled yet.
+pub fn track_glide_profile<'a>(
+    polar: &'a Polar,
+    wind: &'a Wind,
+    track_rad: f64,
+    alt_from_m: f64,
+    settings: &GlideSettings,
+) -> Result<TrackGlideProfile<'a>, GlideError> {
+    check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_from_m)?;
+    let uniform_ratio = if wind.is_uniform() && settings.atmosphere == Atmosphere::SeaLevel {
+        Some(track_motion(polar, wind, track_rad, alt_from_m, settings)?.ground_glide_ratio())
+    } else {
+        None
+    };
+    Ok(TrackGlideProfile {
+        polar,
+        wind,
+        settings: *settings,
+        track_rad,
+        alt_from_m,
+        floor_m: (alt_from_m - MAX_HEIGHT_LOSS_M).max(MIN_ALT_M),
+        uniform_ratio,
+        pieces: Vec::new(),
+    })
+}
+
+impl TrackGlideProfile<'_> {
+    /// Height (m) lost over `distance_m` of ground (method §14.11, eq 99): what
+    /// [`height_for_track_distance`] integrates, from the pieces sampled once.
+    pub fn height_lost_m(&mut self, distance_m: f64) -> Result<f64, GlideError> {
+        check_distance(distance_m)?;
+        if let Some(ratio) = self.uniform_ratio {
+            return Ok(distance_m / ratio);
+        }
+        loop {
+            let found = self
+                .pieces
+                .iter()
+                .find(|p| distance_m <= p.above_m + p.covered_m(-1.0));
+            if let Some(p) = found {
+                return Ok(self.alt_from_m - p.hi + p.depth_m(distance_m - p.above_m));
+            }
+            let (hi, above_m) = self.pieces.last().map_or((self.alt_from_m, 0.0), |p| {
+                (p.lo, p.above_m + p.covered_m(-1.0))
+            });
+            if hi <= self.floor_m {
+                return Err(beyond_reach(distance_m));
+            }
+            let lo = piece_below(self.wind, hi, self.floor_m);
+            let (polar, wind, track, settings) =
+                (self.polar, self.wind, self.track_rad, &self.settings);
+            let piece = ProfilePiece::sample(lo, hi, above_m, |h| {
+                Ok(track_motion(polar, wind, track, h, settings)?.ground_glide_ratio())
+            })?;
+            self.pieces.push(piece);
+        }
+    }
+}
+
+/// The lower end of the quadrature piece of [`height_for_track_distance`] that ends at `hi`: the
+/// wind profile's next knot below, at most [`MAX_PIECE_M`] down and not below `floor`.
+fn piece_below(wind: &Wind, hi: f64, floor: f64) -> f64 {
+    let knot_below = wind
+        .breakpoints_m()
+        .iter()
+        .rev()
+        .copied()
+        .find(|&k| k < hi)
+        .unwrap_or(f64::NEG_INFINITY);
+    knot_below.max(hi - MAX_PIECE_M).max(floor)
 }
 
 fn no_ground_speed(track_rad: f64) -> GlideError {
@@ -697,6 +904,59 @@ mod tests {
             let lost = height_for_track_distance(&p, &wind, chi, h0, g.ground.norm(), &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa))
                 .unwrap();
             proptest::prop_assert!((lost - (h0 - h1)).abs() < 1e-6, "lost {} want {}", lost, h0 - h1);
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 64,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(12),
+            ..proptest::prelude::ProptestConfig::default()
+        })]
+        /// One profile from each start serves every distance: the heights it gives are those of
+        /// the forward glide to each height (`glide_track`) and of a fresh integration
+        /// (`height_for_track_distance`) to a micrometre, for any track, start, wind profile,
+        /// policy, density model and physics, across knots and quadrature pieces.
+        #[test]
+        fn the_glide_profile_is_the_integration(
+            chi in 0.0f64..std::f64::consts::TAU,
+            h0 in 300.0f64..4500.0,
+            from_lo in 0.0f64..std::f64::consts::TAU,
+            from_hi in 0.0f64..std::f64::consts::TAU,
+            speed_lo in 0.0f64..15.0,
+            speed_hi in 0.0f64..25.0,
+            kind in 0usize..4,
+            energy in proptest::bool::ANY,
+        ) {
+            let p = c182();
+            let wind = match kind {
+                0 => Wind::Calm,
+                1 => Wind::Constant(from_met(from_lo, speed_lo)),
+                _ => Wind::Profile(
+                    WindProfile::new(&[
+                        WindKnot { alt_m: 200.0, from_rad: from_lo, speed_mps: speed_lo },
+                        WindKnot { alt_m: 2200.0, from_rad: from_hi, speed_mps: speed_hi },
+                    ])
+                    .unwrap(),
+                ),
+            };
+            let settings = GlideSettings {
+                policy: if kind == 3 { SpeedPolicy::BestGlide } else { SpeedPolicy::Optimal },
+                atmosphere: if kind == 1 && !energy { Atmosphere::SeaLevel } else { Atmosphere::Isa },
+                physics: if energy { Physics::ENERGY } else { Physics::SmallAngle },
+            };
+            let mut profile = track_glide_profile(&p, &wind, chi, h0, &settings).unwrap();
+            for frac in [0.9, 0.02, 0.5, 0.31, 0.77, 0.0] {
+                let h1 = h0 * (1.0 - frac);
+                let d = glide_track(&p, &wind, chi, h0, h1, &settings).unwrap().ground.norm();
+                let lost = profile.height_lost_m(d).unwrap();
+                let fresh = height_for_track_distance(&p, &wind, chi, h0, d, &settings).unwrap();
+                proptest::prop_assert!((lost - (h0 - h1)).abs() < 1e-6, "lost {} want {}", lost, h0 - h1);
+                proptest::prop_assert!((lost - fresh).abs() < 1e-6, "lost {} fresh {}", lost, fresh);
+            }
+            proptest::prop_assert!(profile.height_lost_m(-1.0).is_err());
+            let far = height_for_track_distance(&p, &wind, chi, h0, 1e9, &settings);
+            proptest::prop_assert_eq!(profile.height_lost_m(1e9).is_err(), far.is_err());
         }
     }
 
