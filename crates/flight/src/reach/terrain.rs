@@ -24,6 +24,7 @@ use super::rank::rank;
 use crate::aero::wind::Wind;
 use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, CircuitError, KeyPoint};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::glide::TrackGlideProfile;
 use crate::manoeuvre::glide::MIN_ALT_M;
 use crate::manoeuvre::turn::Side;
 use crate::numeric::out_of_range::OutOfRange;
@@ -44,6 +45,9 @@ pub const DEFAULT_CIRCUIT_CLEARANCE_M: f64 = 50.0;
 const TURN_PIECE_RAD: f64 = TAU / 180.0;
 /// Longest straight-glide piece between two vertices whose altitudes are flown exactly (m).
 const LEG_PIECE_M: f64 = 1000.0;
+/// Margin (m) below the glide profile's altitudes (method §14.11, eq 99): they agree with a fresh
+/// integration to 1e-6 m (test `the_glide_profile_is_the_integration`), so each is below it.
+const PROFILE_MARGIN_M: f64 = 1e-3;
 /// Margin (m) off each lower bound on a piece's slack (method §14.11, eq 94), for the rounding of
 /// the altitudes it bounds (the glide's are solved to 1e-9 m).
 const BOUND_MARGIN_M: f64 = 0.01;
@@ -246,11 +250,11 @@ impl Split {
     }
 }
 
-/// A flown path whose straight glide's altitudes are taken only when asked for (each is a glide
-/// integration, method §14.2): its vertex positions, the known altitudes, where it enters the
-/// circuit area and its key points.
+/// A flown path whose straight glide's altitudes are taken only when asked for (each read off
+/// the glide's profile, method §14.11, eq 99): its vertex positions, the known altitudes, where
+/// it enters the circuit area and its key points.
 #[derive(Debug, Clone)]
-struct PathPlan {
+struct PathPlan<'d> {
     /// The delay, the turn's chords, the exit speed change, then the straight glide's vertices.
     positions: Vec<Vec2>,
     /// Altitude of each vertex (m AMSL), NaN for a glide vertex not taken yet.
@@ -262,11 +266,13 @@ struct PathPlan {
     /// Its length (m) and number of pieces.
     glide_m: f64,
     glide_pieces: usize,
+    /// The straight glide's heights lost, sampled on the first altitude asked for.
+    profile: Option<TrackGlideProfile<'d>>,
     split: Split,
     key_points: Vec<PathPoint>,
 }
 
-impl PathPlan {
+impl<'d> PathPlan<'d> {
     /// The path of [`flown_path`], its glide's altitudes not taken; `None` without a path.
     fn new(
         descent: &Descent,
@@ -328,6 +334,7 @@ impl PathPlan {
             track_rad,
             glide_m,
             glide_pieces,
+            profile: None,
             split,
             key_points,
         }))
@@ -338,16 +345,20 @@ impl PathPlan {
         self.glide_m * (i - self.glide_start) as f64 / self.glide_pieces as f64
     }
 
-    /// The altitude of vertex `i`, the glide's taken (and kept) now if not yet.
-    fn alt(&mut self, descent: &Descent, i: usize) -> Result<f64, DescentError> {
+    /// The altitude of vertex `i`, the glide's taken (and kept) now if not yet: read off the
+    /// glide's profile, [`PROFILE_MARGIN_M`] below it (method §14.11, eq 99).
+    fn alt(&mut self, descent: &'d Descent, i: usize) -> Result<f64, DescentError> {
         if self.alts[i].is_nan() {
             let from = self.alts[self.glide_start];
-            let lost = descent.height_for_track_distance(
-                self.track_rad,
-                from,
-                self.glide_distance_m(i),
-            )?;
-            self.alts[i] = from - lost;
+            let distance_m = self.glide_distance_m(i);
+            let profile = match &mut self.profile {
+                Some(p) => p,
+                None => self
+                    .profile
+                    .insert(descent.track_glide_profile(self.track_rad, from)?),
+            };
+            let lost = profile.height_lost_m(distance_m)?;
+            self.alts[i] = from - lost - PROFILE_MARGIN_M;
         }
         Ok(self.alts[i])
     }
@@ -430,6 +441,7 @@ fn split_at_circuit_area(
         track_rad: 0.0,
         glide_m: 0.0,
         glide_pieces: 1,
+        profile: None,
         key_points: Vec::new(),
     };
     let (before, after) = plan.split.parts();
@@ -586,10 +598,10 @@ fn max_wind_mps(wind: &Wind) -> f64 {
 /// piece whose lower bound on the slack (clearance less the clearance required) is not above the
 /// least slack found has its glide altitudes taken and is checked, until none is left. A piece
 /// left out cannot hold the least slack, so the verdict is [`check_path`]'s to the bit.
-fn check_plan<G>(
-    descent: &Descent,
+fn check_plan<'d, G>(
+    descent: &'d Descent,
     grid: &G,
-    plan: &mut PathPlan,
+    plan: &mut PathPlan<'d>,
     settings: &TerrainSettings,
     range: &RangeBound,
 ) -> Result<TerrainCheck, TerrainReachError<G::Error>>
