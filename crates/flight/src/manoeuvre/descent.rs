@@ -612,6 +612,14 @@ impl TurnPath<'_> {
         self.entry
     }
 
+    /// The state after `degrees` ≥ 1 whole degrees of a turn composed of 1° pieces, built at
+    /// least that far: the node [`Self::at`] starts its last piece from, read without a piece
+    /// solve; `None` when the turn is not composed or not built that far.
+    pub fn at_whole_degrees(&self, degrees: usize) -> Option<State> {
+        let within = degrees >= 1 && degrees as f64 * PIECE_RAD <= self.max_rad;
+        within.then(|| self.nodes.get(degrees).copied()).flatten()
+    }
+
     /// The state after turning `angle_rad` ∈ [0, 2π] (method §5 instant bank, method §7 roll rate),
     /// with wind drift; a turn of 0 is the start state at the start airspeed.
     pub fn at(&self, angle_rad: f64) -> Result<TurnEnd, DescentError> {
@@ -871,6 +879,35 @@ mod tests {
             whole[1].at(TAU).unwrap().state,
             full[1].at(TAU).unwrap().state
         );
+    }
+
+    /// A whole number of degrees of a composed turn is its node: the state `at` reaches by a last
+    /// piece from the node before (to 1e-6 m), without that piece; none past the largest angle
+    /// built for, none for a turn that is one exact arc.
+    #[test]
+    fn whole_degrees_of_a_composed_turn_are_its_nodes() {
+        let d = Descent {
+            turn_model: TurnModel::instant(0.7),
+            ..c182_descent(Wind::Constant(from_met(1.3, 7.0)), Physics::ENERGY)
+        };
+        let max = 2.2036793202604414;
+        let part = d.turn_paths_to(start(), max).unwrap();
+        let every = part[1].clone().into_every_degree().unwrap();
+        for (k, &state) in every.iter().enumerate().take(127).skip(1) {
+            let node = part[1].at_whole_degrees(k).unwrap();
+            assert_eq!(node, state);
+            let at = part[1].at(k as f64 * PIECE_RAD).unwrap().state;
+            assert!(
+                (node.position - at.position).norm() < 1e-6,
+                "{k}: {node:?} {at:?}"
+            );
+            assert!((node.alt_m - at.alt_m).abs() < 1e-6, "{k}");
+        }
+        assert_eq!(part[1].at_whole_degrees(0), None);
+        assert_eq!(part[1].at_whole_degrees(127), None);
+        let arc = descent(Atmosphere::SeaLevel, Wind::Calm);
+        let p = arc.turn_path(start(), Side::Right).unwrap();
+        assert_eq!(p.at_whole_degrees(10), None);
     }
 
     #[test]

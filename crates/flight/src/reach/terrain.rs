@@ -43,6 +43,8 @@ pub const DEFAULT_CIRCUIT_CLEARANCE_M: f64 = 50.0;
 /// Largest turn angle between two vertices of a flown path (rad): 2°, a chord that stays within
 /// R(1 − cos 1°) < 0.02 % of the radius of the arc.
 const TURN_PIECE_RAD: f64 = TAU / 180.0;
+/// [`TURN_PIECE_RAD`] in whole degrees.
+const TURN_PIECE_DEGREES: usize = 2;
 /// Longest straight-glide piece between two vertices whose altitudes are flown exactly (m).
 const LEG_PIECE_M: f64 = 1000.0;
 /// Margin (m) below the glide profile's altitudes (method §14.11, eq 99): they agree with a fresh
@@ -292,11 +294,19 @@ impl<'d> PathPlan<'d> {
         };
         let angle = turn_rad.abs().min(TAU);
         let pieces = (angle / TURN_PIECE_RAD).ceil() as usize;
-        for k in 1..=pieces {
-            let a = (k as f64 * TURN_PIECE_RAD).min(angle);
-            head.push(turn.at(a)?.state);
-        }
         let end = turn.at(angle)?;
+        for k in 1..pieces {
+            // A chord's end is a whole number of degrees: the composed turn's node when there is one.
+            let a = (k as f64 * TURN_PIECE_RAD).min(angle);
+            let state = match turn.at_whole_degrees(k * TURN_PIECE_DEGREES) {
+                Some(node) if a < angle => node,
+                _ => turn.at(a)?.state,
+            };
+            head.push(state);
+        }
+        if pieces > 0 {
+            head.push(end.state);
+        }
         let to_join = result.join.point - end.state.position;
         let track_rad = to_join.bearing();
         let leg_eas_mps = descent.track_motion(track_rad, end.state.alt_m)?.v_eas_mps;
