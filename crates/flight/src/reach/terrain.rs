@@ -639,23 +639,14 @@ where
     // The join's altitude anchors the bounds of the glide vertices before it.
     plan.alt(descent, plan.alts.len() - 1)?;
     // The lower bound (method §14.11, eq 94) on the slack of piece `k` of part `p` under the
-    // cells' highest top `top_m`; −∞ once its altitudes are all known (it is checked at once).
+    // cells' highest top `top_m`: from its ends' altitudes where they are known (the delay, the
+    // turn, the key points), from their floors where not.
     let bound = |plan: &PathPlan, p: usize, k: usize, top_m: f64| {
         let (u, v) = ends(&parts[p].0, k);
-        let known = plan
-            .sources(u)
-            .into_iter()
-            .chain(plan.sources(v))
-            .flatten()
-            .all(|i| !plan.alts[i].is_nan());
-        if known {
-            f64::NEG_INFINITY
-        } else {
-            plan.alt_floor_m(u, range).min(plan.alt_floor_m(v, range))
-                - top_m
-                - parts[p].1
-                - BOUND_MARGIN_M
-        }
+        plan.alt_floor_m(u, range).min(plan.alt_floor_m(v, range))
+            - top_m
+            - parts[p].1
+            - BOUND_MARGIN_M
     };
     let mut todo: Vec<(f64, usize, usize, f64)> = Vec::new();
     for (p, walk) in walks.iter().enumerate() {
@@ -665,8 +656,8 @@ where
             }
         }
     }
-    // The pieces known already (all checked) first, then lowest bound first; the order among
-    // equal bounds does not matter (ties go to the first in path order below).
+    // Lowest bound first; the order among equal bounds does not matter (ties go to the first in
+    // path order below).
     todo.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     // Per part: the first lowest point found and its piece; the least slack over the parts.
     let mut best: Vec<Option<(CriticalPoint, usize)>> = vec![None; parts.len()];
