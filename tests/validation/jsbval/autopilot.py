@@ -1,19 +1,19 @@
 """Closed-loop pilot for the JSBSim c182: EAS by pitch, bank by aileron, zero sideslip by rudder.
 
-Pitch: outer PI loop from EAS error to a pitch-attitude command, inner PID loop on pitch attitude
-(θ and dθ/dt, not the body rate q, which is non-zero in a steady turn), plus the elevator a steady
-turn at the present bank needs (feed-forward of sec φ − 1), so that the lift follows the bank in
-roll-in and roll-out instead of waiting for the trim integrator. Roll: PD on bank with roll-rate
-damping against the commanded bank rate, an aileron feed-forward of that rate (the aileron the
-aircraft needs to roll at it), and an integrator that only trims a steady command near its target
+Pitch: outer PI loop from EAS error to a pitch-attitude command, inner PID loop on pitch attitude (θ
+and dθ/dt, not the body rate q, which is non-zero in a steady turn), plus the elevator a steady turn
+at the present bank needs (feed-forward of sec φ − 1), so that the lift follows the bank in roll-in
+and roll-out instead of waiting for the trim integrator. Roll: PD on bank with roll-rate damping
+against the commanded bank rate, an aileron feed-forward of that rate (the aileron the aircraft
+needs to roll at it), and an integrator that only trims a steady command near its target
 (integrating the error of a ramp it follows wound up and overshot the bank by 2–2.7°). Yaw: PI on
 sideslip β (coordination), a yaw damper on the yaw rate in excess of the coordinated-turn rate, and
 a rudder feed-forward of the commanded bank rate against the adverse yaw of rolling (without it β
-reached 2.3° at roll-in and roll-out, and JSBSim's drag grows with |β|). Surface gains scale with
-1/q̄ so the loops keep their bandwidth from 1.2 V_stall to V_NE; the feed-forwards scale as the
-aircraft's response measured at 42–58 m/s EAS (roll rate per aileron ∝ V, the steady-turn elevator
-∝ √V). Signs were measured on the model: +aileron rolls right, +elevator pitches down, +rudder yaws
-left (raises β).
+reached 1.7–1.9° at roll-in and roll-out of a 45° turn, and JSBSim's drag grows with |β|). Surface
+gains scale with 1/q̄ so the loops keep their bandwidth from 1.2 V_stall to V_NE; the feed-forwards
+scale as the aircraft's response measured at 42–58 m/s EAS (roll rate per aileron ∝ V, the
+steady-turn elevator ∝ √V). Signs were measured on the model: +aileron rolls right, +elevator pitches down,
++rudder yaws left (raises β).
 """
 
 import math
@@ -46,7 +46,7 @@ class Gains:
     ki_beta: float = 4.0
     k_r: float = 2.0  # rudder per rad/s of yaw-rate error (yaw damper)
     # Rudder per rad/s of commanded bank rate at v_ref (scales with v_ref/V): the least peak |β| in a
-    # 45° turn at 15°/s (0.4°; 2.3° without, 0.55° at −1.6).
+    # 45° turn at 15°/s with the aileron feed-forward (0.4°; 2.3° without it, 0.55° at −1.6).
     k_r_ff: float = -1.2
     # Elevator per unit of load factor above 1 (sec φ − 1) at v_ref (scales with √(v_ref/V)): the
     # steady-turn elevator less the wings-level one, −0.40 ± 0.01 at 45° for 42–58 m/s EAS

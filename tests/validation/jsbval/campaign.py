@@ -11,7 +11,9 @@ from .schedule import SpeedSchedule
 
 EAS_MEAN_LIMIT_MPS = 1.0  # a flight above this is a harness defect, not data
 BANK_MEAN_LIMIT_DEG = 0.25  # likewise (the worst of the 170 flights is 0.09°; before the rate feed-forwards 0.43°)
-BETA_MAX_LIMIT_DEG = 1.5  # likewise for the largest |sideslip| (worst 0.78° of 190 flights; before, 2.3° in a 45° turn)
+# Likewise for the largest |sideslip| (worst 0.78° of 190 flights; before the rudder feed-forward
+# 1.7–1.9° in 45° turns).
+BETA_MAX_LIMIT_DEG = 1.5
 BAR_MEDIAN_PCT = 2.0
 BAR_MAX_PCT = 4.0
 BAR_MODEL = "rollrate"
