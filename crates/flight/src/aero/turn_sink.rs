@@ -332,6 +332,18 @@ mod tests {
     use super::*;
     use crate::test_support::c182;
 
+    /// Steady-turn samples `k` times the polar's turn sink (method §2, eq 3) at each (bank in
+    /// degrees, EAS m/s, k).
+    fn scaled_samples(p: &Polar, rows: &[(f64, f64, f64)]) -> Vec<TurnSample> {
+        rows.iter()
+            .map(|&(bank, v, k)| TurnSample {
+                bank_rad: deg(bank),
+                v_eas_mps: v,
+                sink_mps: k * p.sink_eas_mps(v, 1.0 / deg(bank).cos()),
+            })
+            .collect()
+    }
+
     fn deg(d: f64) -> f64 {
         d.to_radians()
     }
@@ -355,17 +367,15 @@ mod tests {
     fn a_sweep_with_known_factors_is_fitted_back_and_used_by_the_polar() {
         // Samples 2 % and 3.3 % above the C182's sink (method §2, eq 3) at 30° and 60°, two speeds each.
         let p = c182();
-        let sample = |bank: f64, v: f64, k: f64| TurnSample {
-            bank_rad: deg(bank),
-            v_eas_mps: v,
-            sink_mps: k * p.sink_eas_mps(v, 1.0 / deg(bank).cos()),
-        };
-        let samples = [
-            sample(30.0, 50.0, 1.02),
-            sample(60.0, 66.0, 1.033),
-            sample(30.0, 56.0, 1.02),
-            sample(60.0, 70.0, 1.033),
-        ];
+        let samples = scaled_samples(
+            &p,
+            &[
+                (30.0, 50.0, 1.02),
+                (60.0, 66.0, 1.033),
+                (30.0, 56.0, 1.02),
+                (60.0, 70.0, 1.033),
+            ],
+        );
         let fit = fit_turn_sink(&p, &samples).unwrap();
         assert_eq!(fit.banks.len(), 2);
         // Two speeds 6 and 4 m/s apart: a factor at each (method §14.17, eq 102), both the same.
@@ -405,20 +415,18 @@ mod tests {
         // one speed only (48 and 48.5 m/s are one speed: one factor, method §14.17, eq 88).
         // Sinks of the C182 (method §2, eq 3).
         let p = c182();
-        let sample = |bank: f64, v: f64, k: f64| TurnSample {
-            bank_rad: deg(bank),
-            v_eas_mps: v,
-            sink_mps: k * p.sink_eas_mps(v, 1.0 / deg(bank).cos()),
-        };
-        let samples = [
-            sample(45.0, 50.0, 0.98),
-            sample(45.0, 55.0, 1.0),
-            sample(45.0, 60.0, 1.03),
-            sample(30.0, 50.0, 1.01),
-            sample(30.0, 56.0, 1.01),
-            sample(20.0, 48.0, 1.005),
-            sample(20.0, 48.5, 1.005),
-        ];
+        let samples = scaled_samples(
+            &p,
+            &[
+                (45.0, 50.0, 0.98),
+                (45.0, 55.0, 1.0),
+                (45.0, 60.0, 1.03),
+                (30.0, 50.0, 1.01),
+                (30.0, 56.0, 1.01),
+                (20.0, 48.0, 1.005),
+                (20.0, 48.5, 1.005),
+            ],
+        );
         let fit = fit_turn_sink(&p, &samples).unwrap();
         assert_eq!(fit.banks[0].factor.points.len(), 1, "{fit:?}");
         assert!((fit.banks[0].factor.points[0].1 - 1.005).abs() < 1e-12);

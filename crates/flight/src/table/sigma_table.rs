@@ -537,28 +537,23 @@ mod tests {
     /// fixed speed; and in a constant wind the reads are those of [`ConstantWindGlides`].
     #[test]
     fn a_profile_table_read_off_the_sigma_table_matches_the_exact_track_glide() {
-        use crate::aero::wind::{WindKnot, WindProfile};
-        let knot = |alt_m: f64, from_deg: f64, kt: f64| WindKnot {
-            alt_m,
-            from_rad: from_deg.to_radians(),
-            speed_mps: kt * crate::numeric::units::KT_MPS,
-        };
+        let kt = crate::numeric::units::KT_MPS;
         let profiles = [
-            [
-                knot(0.0, 250.0, 5.0),
-                knot(900.0, 270.0, 20.0),
-                knot(2500.0, 290.0, 30.0),
-            ],
-            [
-                knot(100.0, 10.0, 25.0),
-                knot(1000.0, 140.0, 4.0),
-                knot(2500.0, 200.0, 18.0),
-            ],
+            crate::test_support::profile(&[
+                (0.0, 250.0, 5.0 * kt),
+                (900.0, 270.0, 20.0 * kt),
+                (2500.0, 290.0, 30.0 * kt),
+            ]),
+            crate::test_support::profile(&[
+                (100.0, 10.0, 25.0 * kt),
+                (1000.0, 140.0, 4.0 * kt),
+                (2500.0, 200.0, 18.0 * kt),
+            ]),
         ];
         for policy in [SpeedPolicy::Optimal, SpeedPolicy::Fixed { v_eas_mps: 50.0 }] {
             let table = SigmaTable::for_descent(&descent(Wind::Calm, policy), 42.0);
             for knots in &profiles {
-                let wind = Wind::Profile(WindProfile::new(knots).unwrap());
+                let wind = Wind::Profile(knots.clone());
                 let d = descent(wind.clone(), policy);
                 let glides = table.glide_table(&d, TableGrid::standard()).unwrap();
                 assert_eq!(glides.check_glides(&d), Ok(()));
