@@ -477,18 +477,16 @@ impl Descent {
         )?)
     }
 
-    /// The heights lost gliding along ground track `track_rad` from `alt_from_m` over any
+    /// The heights lost gliding along ground track `track_rad` from any start over any
     /// distance, from one quadrature (method §14.11, eq 99).
     pub fn track_glide_profile(
         &self,
         track_rad: f64,
-        alt_from_m: f64,
     ) -> Result<TrackGlideProfile<'_>, DescentError> {
         Ok(track_glide_profile(
             &self.polar,
             &self.wind,
             track_rad.rem_euclid(TAU),
-            alt_from_m,
             &self.settings(),
         )?)
     }

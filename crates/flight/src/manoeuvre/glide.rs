@@ -320,44 +320,42 @@ fn beyond_reach(distance_m: f64) -> GlideError {
     })
 }
 
-/// The heights a glide holding one ground track from one altitude loses over any ground distance,
-/// from one quadrature (method §14.11, eq 99): [`height_for_track_distance`]'s altitude pieces,
-/// each sampled once at its eight Gauss–Legendre nodes, the ground glide ratio between them the
-/// degree-7 polynomial through those samples. Every later distance is then a root of that
-/// polynomial's integral instead of a new integration. The integral over a whole piece is the
-/// Gauss–Legendre sum itself, so the two agree to the quadrature's own error (test
-/// `the_glide_profile_is_the_integration`). Pieces are sampled as far down as distances ask.
+/// The heights a glide holding one ground track loses over any ground distance from any start,
+/// from one quadrature (method §14.11, eq 99): the altitudes are cut into fixed pieces (every
+/// [`MAX_PIECE_M`] from 0 m and at the wind profile's knots), each sampled once, when a glide
+/// first crosses it, at its eight Gauss–Legendre nodes; the ground glide ratio inside a piece is
+/// the degree-7 polynomial through those samples, whose integral over the whole piece is the
+/// Gauss–Legendre sum. Every distance is then a root of that polynomial's integral instead of a
+/// new integration, and the pieces do not depend on the start, so glides from different starts
+/// read the same samples. The heights agree with [`height_for_track_distance`] to the
+/// quadrature's own error (test `the_glide_profile_is_the_integration`).
 #[derive(Debug, Clone)]
 pub struct TrackGlideProfile<'a> {
     polar: &'a Polar,
     wind: &'a Wind,
     settings: GlideSettings,
     track_rad: f64,
-    alt_from_m: f64,
-    floor_m: f64,
     /// The ground glide ratio when it is the same at every height (uniform wind, σ ≡ 1).
     uniform_ratio: Option<f64>,
-    /// The pieces sampled so far, from the start down.
+    /// The pieces sampled so far.
     pieces: Vec<ProfilePiece>,
 }
 
-/// One altitude piece [lo, hi] of a [`TrackGlideProfile`]: the ground covered above it and the
-/// monomial coefficients, in x = (h − mid)/half ∈ [−1, 1], of the polynomial through the ground
-/// glide ratio at its eight Gauss–Legendre nodes.
+/// One altitude piece [lo, hi] of a [`TrackGlideProfile`]: the monomial coefficients, in
+/// x = (h − mid)/half ∈ [−1, 1], of the polynomial through the ground glide ratio at its eight
+/// Gauss–Legendre nodes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ProfilePiece {
     lo: f64,
     hi: f64,
-    above_m: f64,
     coeffs: [f64; 8],
 }
 
 impl ProfilePiece {
-    /// The piece [lo, hi] below `above_m` of ground, from the glide ratio `ratio`.
+    /// The piece [lo, hi], from the glide ratio `ratio`.
     fn sample(
         lo: f64,
         hi: f64,
-        above_m: f64,
         ratio: impl Fn(f64) -> Result<f64, GlideError>,
     ) -> Result<Self, GlideError> {
         let mut x = [0.0; 8];
@@ -383,16 +381,21 @@ impl ProfilePiece {
             }
             coeffs[0] = a[k] - x[k] * coeffs[0];
         }
-        Ok(ProfilePiece {
-            lo,
-            hi,
-            above_m,
-            coeffs,
-        })
+        Ok(ProfilePiece { lo, hi, coeffs })
     }
 
     fn half(&self) -> f64 {
         0.5 * (self.hi - self.lo)
+    }
+
+    /// x of the height `h`.
+    fn x_of(&self, h: f64) -> f64 {
+        ((h - 0.5 * (self.lo + self.hi)) / self.half()).clamp(-1.0, 1.0)
+    }
+
+    /// The height at x.
+    fn h_of(&self, x: f64) -> f64 {
+        0.5 * (self.lo + self.hi) + self.half() * x
     }
 
     /// The polynomial's value at x.
@@ -409,25 +412,20 @@ impl ProfilePiece {
         s * x
     }
 
-    /// Ground covered (m) from the top of the piece down to x.
-    fn covered_m(&self, x: f64) -> f64 {
-        self.half() * (self.integral(1.0) - self.integral(x))
-    }
-
-    /// The height (m) below the top of the piece where `remaining_m` ≤ [`Self::covered_m`]`(−1)`
-    /// of ground is covered: Newton's method on x, kept inside a bracket of the root (bisecting
-    /// when a step would leave it), to 1e-9 m.
-    fn depth_m(&self, remaining_m: f64) -> f64 {
+    /// The x ∈ [`x_end`, `x_top`] down to which `remaining_m` of ground is covered from `x_top`,
+    /// `total_m` being the ground down to `x_end` (≥ `remaining_m`): Newton's method, kept inside
+    /// a bracket of the root (bisecting when a step would leave it), to 1e-9 m of height.
+    fn solve(&self, x_top: f64, x_end: f64, remaining_m: f64, total_m: f64) -> f64 {
         let half = self.half();
-        let total = self.covered_m(-1.0);
-        let (mut lo, mut hi) = (-1.0, 1.0);
-        let mut x = if total > 0.0 {
-            (1.0 - 2.0 * remaining_m / total).clamp(-1.0, 1.0)
+        let top = self.integral(x_top);
+        let (mut lo, mut hi) = (x_end, x_top);
+        let mut x = if total_m > 0.0 {
+            x_top - (x_top - x_end) * (remaining_m / total_m)
         } else {
-            -1.0
+            x_end
         };
         for _ in 0..60 {
-            let err = self.covered_m(x) - remaining_m;
+            let err = half * (top - self.integral(x)) - remaining_m;
             if err > 0.0 {
                 lo = x;
             } else {
@@ -446,22 +444,40 @@ impl ProfilePiece {
                 break;
             }
         }
-        half * (1.0 - x)
+        x
     }
 }
 
-/// The [`TrackGlideProfile`] of the glide holding `track_rad` from `alt_from_m` (method §14.11,
-/// eq 99), nothing sampled yet.
+/// The fixed piece of a [`TrackGlideProfile`] that holds the heights just below `h` (lo < h ≤ hi):
+/// between multiples of [`MAX_PIECE_M`] and the wind profile's knots.
+fn profile_piece(wind: &Wind, h: f64) -> (f64, f64) {
+    let k = (h / MAX_PIECE_M).ceil();
+    let knots = wind.breakpoints_m();
+    let hi = knots
+        .iter()
+        .copied()
+        .find(|&z| z >= h)
+        .map_or(k * MAX_PIECE_M, |z| z.min(k * MAX_PIECE_M));
+    let lo = knots
+        .iter()
+        .rev()
+        .copied()
+        .find(|&z| z < h)
+        .map_or((k - 1.0) * MAX_PIECE_M, |z| z.max((k - 1.0) * MAX_PIECE_M));
+    (lo, hi)
+}
+
+/// The [`TrackGlideProfile`] of glides holding `track_rad` (method §14.11, eq 99), nothing
+/// sampled yet.
 pub fn track_glide_profile<'a>(
     polar: &'a Polar,
     wind: &'a Wind,
     track_rad: f64,
-    alt_from_m: f64,
     settings: &GlideSettings,
 ) -> Result<TrackGlideProfile<'a>, GlideError> {
-    check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_from_m)?;
+    check_inputs(wind, "track_rad", track_rad, 0.0, 0.0)?;
     let uniform_ratio = if wind.is_uniform() && settings.atmosphere == Atmosphere::SeaLevel {
-        Some(track_motion(polar, wind, track_rad, alt_from_m, settings)?.ground_glide_ratio())
+        Some(track_motion(polar, wind, track_rad, 0.0, settings)?.ground_glide_ratio())
     } else {
         None
     };
@@ -470,43 +486,61 @@ pub fn track_glide_profile<'a>(
         wind,
         settings: *settings,
         track_rad,
-        alt_from_m,
-        floor_m: (alt_from_m - MAX_HEIGHT_LOSS_M).max(MIN_ALT_M),
         uniform_ratio,
         pieces: Vec::new(),
     })
 }
 
 impl TrackGlideProfile<'_> {
-    /// Height (m) lost over `distance_m` of ground (method §14.11, eq 99): what
+    /// The ground track (rad).
+    pub fn track_rad(&self) -> f64 {
+        self.track_rad
+    }
+
+    /// Height (m) lost over `distance_m` of ground from `alt_from_m` (method §14.11, eq 99): what
     /// [`height_for_track_distance`] integrates, from the pieces sampled once.
-    pub fn height_lost_m(&mut self, distance_m: f64) -> Result<f64, GlideError> {
+    pub fn height_lost_m(&mut self, alt_from_m: f64, distance_m: f64) -> Result<f64, GlideError> {
+        check_inputs(
+            self.wind,
+            "track_rad",
+            self.track_rad,
+            alt_from_m,
+            alt_from_m,
+        )?;
         check_distance(distance_m)?;
         if let Some(ratio) = self.uniform_ratio {
             return Ok(distance_m / ratio);
         }
-        loop {
-            let found = self
-                .pieces
-                .iter()
-                .find(|p| distance_m <= p.above_m + p.covered_m(-1.0));
-            if let Some(p) = found {
-                return Ok(self.alt_from_m - p.hi + p.depth_m(distance_m - p.above_m));
+        let floor = (alt_from_m - MAX_HEIGHT_LOSS_M).max(MIN_ALT_M);
+        let (mut h, mut remaining) = (alt_from_m, distance_m);
+        while h > floor {
+            let p = self.piece(h)?;
+            let end = floor.max(p.lo);
+            let (x_top, x_end) = (p.x_of(h), p.x_of(end));
+            let available = p.half() * (p.integral(x_top) - p.integral(x_end));
+            if remaining <= available {
+                let x = p.solve(x_top, x_end, remaining, available);
+                return Ok(alt_from_m - p.h_of(x));
             }
-            let (hi, above_m) = self.pieces.last().map_or((self.alt_from_m, 0.0), |p| {
-                (p.lo, p.above_m + p.covered_m(-1.0))
-            });
-            if hi <= self.floor_m {
-                return Err(beyond_reach(distance_m));
-            }
-            let lo = piece_below(self.wind, hi, self.floor_m);
-            let (polar, wind, track, settings) =
-                (self.polar, self.wind, self.track_rad, &self.settings);
-            let piece = ProfilePiece::sample(lo, hi, above_m, |h| {
-                Ok(track_motion(polar, wind, track, h, settings)?.ground_glide_ratio())
-            })?;
-            self.pieces.push(piece);
+            remaining -= available;
+            h = end;
         }
+        Err(beyond_reach(distance_m))
+    }
+
+    /// The piece holding the heights just below `h`, sampled now if not yet.
+    fn piece(&mut self, h: f64) -> Result<ProfilePiece, GlideError> {
+        let (lo, hi) = profile_piece(self.wind, h);
+        if let Some(p) = self.pieces.iter().find(|p| p.lo == lo && p.hi == hi) {
+            return Ok(*p);
+        }
+        let (polar, wind, track, settings) =
+            (self.polar, self.wind, self.track_rad, &self.settings);
+        let piece = ProfilePiece::sample(lo, hi, |h| {
+            Ok(track_motion(polar, wind, track, h, settings)?.ground_glide_ratio())
+        })?;
+        self.pieces.push(piece);
+        Ok(piece)
     }
 }
 
@@ -913,10 +947,11 @@ mod tests {
             rng_seed: proptest::test_runner::RngSeed::Fixed(12),
             ..proptest::prelude::ProptestConfig::default()
         })]
-        /// One profile from each start serves every distance: the heights it gives are those of
-        /// the forward glide to each height (`glide_track`) and of a fresh integration
+        /// One profile serves every start and distance: the heights it gives are those of the
+        /// forward glide to each height (`glide_track`) and of a fresh integration
         /// (`height_for_track_distance`) to a micrometre, for any track, start, wind profile,
-        /// policy, density model and physics, across knots and quadrature pieces.
+        /// policy, density model and physics, across knots and pieces; and a profile that
+        /// sampled nothing before gives the same, to the bit.
         #[test]
         fn the_glide_profile_is_the_integration(
             chi in 0.0f64..std::f64::consts::TAU,
@@ -945,18 +980,22 @@ mod tests {
                 atmosphere: if kind == 1 && !energy { Atmosphere::SeaLevel } else { Atmosphere::Isa },
                 physics: if energy { Physics::ENERGY } else { Physics::SmallAngle },
             };
-            let mut profile = track_glide_profile(&p, &wind, chi, h0, &settings).unwrap();
-            for frac in [0.9, 0.02, 0.5, 0.31, 0.77, 0.0] {
-                let h1 = h0 * (1.0 - frac);
-                let d = glide_track(&p, &wind, chi, h0, h1, &settings).unwrap().ground.norm();
-                let lost = profile.height_lost_m(d).unwrap();
-                let fresh = height_for_track_distance(&p, &wind, chi, h0, d, &settings).unwrap();
-                proptest::prop_assert!((lost - (h0 - h1)).abs() < 1e-6, "lost {} want {}", lost, h0 - h1);
+            let mut profile = track_glide_profile(&p, &wind, chi, &settings).unwrap();
+            for (frac, start) in [(0.9, 1.0), (0.02, 0.97), (0.5, 1.0), (0.31, 0.61), (0.77, 0.999), (0.0, 0.5)] {
+                let from = h0 * start;
+                let h1 = from * (1.0 - frac);
+                let d = glide_track(&p, &wind, chi, from, h1, &settings).unwrap().ground.norm();
+                let lost = profile.height_lost_m(from, d).unwrap();
+                let fresh = height_for_track_distance(&p, &wind, chi, from, d, &settings).unwrap();
+                proptest::prop_assert!((lost - (from - h1)).abs() < 1e-6, "lost {} want {}", lost, from - h1);
                 proptest::prop_assert!((lost - fresh).abs() < 1e-6, "lost {} fresh {}", lost, fresh);
+                // A profile that has sampled nothing yet reads the same samples.
+                let mut own = track_glide_profile(&p, &wind, chi, &settings).unwrap();
+                proptest::prop_assert_eq!(own.height_lost_m(from, d).unwrap(), lost);
             }
-            proptest::prop_assert!(profile.height_lost_m(-1.0).is_err());
+            proptest::prop_assert!(profile.height_lost_m(h0, -1.0).is_err());
             let far = height_for_track_distance(&p, &wind, chi, h0, 1e9, &settings);
-            proptest::prop_assert_eq!(profile.height_lost_m(1e9).is_err(), far.is_err());
+            proptest::prop_assert_eq!(profile.height_lost_m(h0, 1e9).is_err(), far.is_err());
         }
     }
 

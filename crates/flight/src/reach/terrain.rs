@@ -14,6 +14,8 @@
 //! Only the lowest path of the flat-earth solve is checked: a blocked option may still be reached
 //! by another turn, which this check does not look for (it can only say no too often, never yes).
 
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
 use std::f64::consts::TAU;
 
 use super::bounds::RangeBound;
@@ -45,6 +47,8 @@ pub const DEFAULT_CIRCUIT_CLEARANCE_M: f64 = 50.0;
 const TURN_PIECE_RAD: f64 = TAU / 180.0;
 /// [`TURN_PIECE_RAD`] in whole degrees.
 const TURN_PIECE_DEGREES: usize = 2;
+/// Most chords of a turn (a full circle).
+const TURN_CHORDS_MAX: usize = 360 / TURN_PIECE_DEGREES;
 /// Longest straight-glide piece between two vertices whose altitudes are flown exactly (m).
 const LEG_PIECE_M: f64 = 1000.0;
 /// Margin (m) below the glide profile's altitudes (method §14.11, eq 99): they agree with a fresh
@@ -186,8 +190,9 @@ pub fn flown_path(
     let Some(mut plan) = PathPlan::new(descent, query, delayed, turns, circuit, result)? else {
         return Ok(None);
     };
+    let mut glides = Glides::new(descent);
     for i in plan.glide_start + 1..plan.positions.len() {
-        plan.alt(descent, i)?;
+        plan.alt(&mut glides, i)?;
     }
     let (en_route, circuit_part) = plan.split.parts();
     let point = |v: &Vertex| plan.point(v);
@@ -223,7 +228,11 @@ impl Split {
     /// Where the polyline through `positions` first comes within `radius` of `iap`.
     fn of(positions: &[Vec2], iap: Vec2, radius: f64) -> Self {
         let n = positions.len();
-        match positions.iter().position(|p| (*p - iap).norm() <= radius) {
+        let inside = |p: &Vec2| {
+            let d = *p - iap;
+            d.dot(d) <= radius * radius
+        };
+        match positions.iter().position(inside) {
             Some(0) => Split::Inside(n),
             None => Split::Never(n),
             Some(first) => Split::Enters {
@@ -256,11 +265,14 @@ impl Split {
 /// the glide's profile, method §14.11, eq 99): its vertex positions, the known altitudes, where
 /// it enters the circuit area and its key points.
 #[derive(Debug, Clone)]
-struct PathPlan<'d> {
+struct PathPlan {
     /// The delay, the turn's chords, the exit speed change, then the straight glide's vertices.
     positions: Vec<Vec2>,
     /// Altitude of each vertex (m AMSL), NaN for a glide vertex not taken yet.
     alts: Vec<f64>,
+    /// Per vertex, the first vertex from it on whose altitude is known (the last vertex until
+    /// none is).
+    next_known: Vec<usize>,
     /// Index of the straight glide's first vertex.
     glide_start: usize,
     /// Ground track of the straight glide (rad).
@@ -268,13 +280,11 @@ struct PathPlan<'d> {
     /// Its length (m) and number of pieces.
     glide_m: f64,
     glide_pieces: usize,
-    /// The straight glide's heights lost, sampled on the first altitude asked for.
-    profile: Option<TrackGlideProfile<'d>>,
     split: Split,
     key_points: Vec<PathPoint>,
 }
 
-impl<'d> PathPlan<'d> {
+impl PathPlan {
     /// The path of [`flown_path`], its glide's altitudes not taken; `None` without a path.
     fn new(
         descent: &Descent,
@@ -287,7 +297,8 @@ impl<'d> PathPlan<'d> {
         let Some(turn_rad) = result.turn_rad else {
             return Ok(None);
         };
-        let mut head = vec![query.start, delayed];
+        let mut head = Vec::with_capacity(TURN_CHORDS_MAX + 3);
+        head.extend([query.start, delayed]);
         let turn = match Side::of_turn(turn_rad) {
             Side::Right => &turns[0],
             Side::Left => &turns[1],
@@ -314,8 +325,11 @@ impl<'d> PathPlan<'d> {
         head.push(s);
         let glide_m = to_join.norm();
         let glide_pieces = ((glide_m / LEG_PIECE_M).ceil() as usize).max(1);
-        let mut positions: Vec<Vec2> = head.iter().map(|s| s.position).collect();
-        let mut alts: Vec<f64> = head.iter().map(|s| s.alt_m).collect();
+        let n = head.len() + glide_pieces;
+        let mut positions: Vec<Vec2> = Vec::with_capacity(n);
+        positions.extend(head.iter().map(|s| s.position));
+        let mut alts: Vec<f64> = Vec::with_capacity(n);
+        alts.extend(head.iter().map(|s| s.alt_m));
         for k in 1..=glide_pieces {
             let d = glide_m * k as f64 / glide_pieces as f64;
             positions.push(s.position + to_join * (d / glide_m.max(f64::MIN_POSITIVE)));
@@ -339,12 +353,14 @@ impl<'d> PathPlan<'d> {
             .collect();
         Ok(Some(PathPlan {
             positions,
+            next_known: (0..n)
+                .map(|i| if i < head.len() { i } else { n - 1 })
+                .collect(),
             alts,
             glide_start: head.len() - 1,
             track_rad,
             glide_m,
             glide_pieces,
-            profile: None,
             split,
             key_points,
         }))
@@ -355,20 +371,17 @@ impl<'d> PathPlan<'d> {
         self.glide_m * (i - self.glide_start) as f64 / self.glide_pieces as f64
     }
 
-    /// The altitude of vertex `i`, the glide's taken (and kept) now if not yet: read off the
-    /// glide's profile, [`PROFILE_MARGIN_M`] below it (method §14.11, eq 99).
-    fn alt(&mut self, descent: &'d Descent, i: usize) -> Result<f64, DescentError> {
+    /// The altitude of vertex `i`, the glide's taken (and kept) now if not yet: read off
+    /// `glides`, [`PROFILE_MARGIN_M`] below it (method §14.11, eq 99).
+    fn alt(&mut self, glides: &mut Glides<'_>, i: usize) -> Result<f64, DescentError> {
         if self.alts[i].is_nan() {
             let from = self.alts[self.glide_start];
-            let distance_m = self.glide_distance_m(i);
-            let profile = match &mut self.profile {
-                Some(p) => p,
-                None => self
-                    .profile
-                    .insert(descent.track_glide_profile(self.track_rad, from)?),
-            };
-            let lost = profile.height_lost_m(distance_m)?;
+            let lost = glides.height_lost_m(self.track_rad, from, self.glide_distance_m(i))?;
             self.alts[i] = from - lost - PROFILE_MARGIN_M;
+            self.next_known[i] = i;
+            for k in (0..i).rev().take_while(|&k| self.alts[k].is_nan()) {
+                self.next_known[k] = i;
+            }
         }
         Ok(self.alts[i])
     }
@@ -417,9 +430,7 @@ impl<'d> PathPlan<'d> {
             if !self.alts[i].is_nan() {
                 return self.alts[i];
             }
-            let j = (i + 1..self.alts.len())
-                .find(|&j| !self.alts[j].is_nan())
-                .unwrap_or(self.alts.len() - 1);
+            let j = self.next_known[i];
             let gap_m = self.glide_distance_m(j) - self.glide_distance_m(i);
             self.alts[j] + range.least_glide_height_m(gap_m)
         };
@@ -435,6 +446,46 @@ impl<'d> PathPlan<'d> {
     }
 }
 
+/// The glide profiles the paths of one query read their straight glides' altitudes from (method
+/// §14.11, eq 99), one per track. In still air the glide does not depend on the track, so every
+/// path reads the profile along track 0: one quadrature for the whole query.
+#[derive(Debug)]
+struct Glides<'d> {
+    descent: &'d Descent,
+    profiles: Vec<TrackGlideProfile<'d>>,
+}
+
+impl<'d> Glides<'d> {
+    fn new(descent: &'d Descent) -> Self {
+        Glides {
+            descent,
+            profiles: Vec::new(),
+        }
+    }
+
+    /// Height (m) lost gliding `distance_m` along `track_rad` from `from_m`.
+    fn height_lost_m(
+        &mut self,
+        track_rad: f64,
+        from_m: f64,
+        distance_m: f64,
+    ) -> Result<f64, DescentError> {
+        let track = if self.descent.wind.is_still() {
+            0.0
+        } else {
+            track_rad.rem_euclid(TAU)
+        };
+        let i = match self.profiles.iter().position(|p| p.track_rad() == track) {
+            Some(i) => i,
+            None => {
+                self.profiles.push(self.descent.track_glide_profile(track)?);
+                self.profiles.len() - 1
+            }
+        };
+        Ok(self.profiles[i].height_lost_m(from_m, distance_m)?)
+    }
+}
+
 /// `path` split where it first comes within `radius` of `iap` (the circuit area): the part before
 /// (empty if it starts inside) and the rest (at least the last vertex).
 fn split_at_circuit_area(
@@ -445,13 +496,13 @@ fn split_at_circuit_area(
     let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
     let plan = PathPlan {
         split: Split::of(&positions, iap, radius),
+        next_known: (0..path.len()).collect(),
         alts: path.iter().map(|p| p.alt_m).collect(),
         positions,
         glide_start: 0,
         track_rad: 0.0,
         glide_m: 0.0,
         glide_pieces: 1,
-        profile: None,
         key_points: Vec::new(),
     };
     let (before, after) = plan.split.parts();
@@ -573,6 +624,7 @@ where
         descent.polar.limits().never_exceed_eas_mps,
         MIN_ALT_M,
     );
+    let mut glides = Glides::new(descent);
     for r in results.iter_mut() {
         let sigma = descent
             .atmosphere
@@ -586,7 +638,7 @@ where
         let Some(mut plan) = PathPlan::new(descent, query, delayed, &turns, &circuit, r)? else {
             continue;
         };
-        let check = check_plan(descent, grid, &mut plan, settings, &range)?;
+        let check = check_plan(&mut glides, grid, &mut plan, settings, &range)?;
         r.reachable &= !check.blocked;
         r.terrain = Some(check);
     }
@@ -608,10 +660,10 @@ fn max_wind_mps(wind: &Wind) -> f64 {
 /// piece whose lower bound on the slack (clearance less the clearance required) is not above the
 /// least slack found has its glide altitudes taken and is checked, until none is left. A piece
 /// left out cannot hold the least slack, so the verdict is [`check_path`]'s to the bit.
-fn check_plan<'d, G>(
-    descent: &'d Descent,
+fn check_plan<G>(
+    glides: &mut Glides<'_>,
     grid: &G,
-    plan: &mut PathPlan<'d>,
+    plan: &mut PathPlan,
     settings: &TerrainSettings,
     range: &RangeBound,
 ) -> Result<TerrainCheck, TerrainReachError<G::Error>>
@@ -637,7 +689,7 @@ where
     let ends =
         |vertices: &[Vertex], k: usize| (vertices[k], vertices[(k + 1).min(vertices.len() - 1)]);
     // The join's altitude anchors the bounds of the glide vertices before it.
-    plan.alt(descent, plan.alts.len() - 1)?;
+    plan.alt(glides, plan.alts.len() - 1)?;
     // The lower bound (method §14.11, eq 94) on the slack of piece `k` of part `p` under the
     // cells' highest top `top_m`: from its ends' altitudes where they are known (the delay, the
     // turn, the key points), from their floors where not.
@@ -648,21 +700,32 @@ where
             - parts[p].1
             - BOUND_MARGIN_M
     };
-    let mut todo: Vec<(f64, usize, usize, f64)> = Vec::new();
+    let mut todo = Vec::with_capacity(walks.iter().map(CellWalk::piece_count).sum());
     for (p, walk) in walks.iter().enumerate() {
         for k in 0..walk.piece_count() {
             if let Some(top_m) = walk.piece_top_m(k) {
-                todo.push((bound(plan, p, k, top_m), p, k, top_m));
+                todo.push(Waiting {
+                    bound: bound(plan, p, k, top_m),
+                    part: p,
+                    piece: k,
+                    top_m,
+                });
             }
         }
     }
-    // Lowest bound first; the order among equal bounds does not matter (ties go to the first in
-    // path order below).
-    todo.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // Lowest bound first, taken off a heap only as far as the bounds stay below the least slack;
+    // the order among equal bounds does not matter (ties go to the first in path order below).
+    let mut todo = BinaryHeap::from(todo);
     // Per part: the first lowest point found and its piece; the least slack over the parts.
     let mut best: Vec<Option<(CriticalPoint, usize)>> = vec![None; parts.len()];
     let mut least_slack = f64::INFINITY;
-    for (first_bound, p, k, top_m) in todo {
+    while let Some(Waiting {
+        bound: first_bound,
+        part: p,
+        piece: k,
+        top_m,
+    }) = todo.pop()
+    {
         if first_bound > least_slack {
             break;
         }
@@ -679,7 +742,7 @@ where
         }
         let (u, v) = ends(&parts[p].0, k);
         for j in plan.sources(u).into_iter().chain(plan.sources(v)).flatten() {
-            plan.alt(descent, j)?;
+            plan.alt(glides, j)?;
         }
         let (a, b) = (plan.point(&u), plan.point(&v));
         let Some(here) = walks[p].piece_critical(grid, k, a.alt_m, b.alt_m)? else {
@@ -702,6 +765,37 @@ where
         checked.zip(parts.iter().map(|(_, required)| *required)),
         c.en_route_m,
     ))
+}
+
+/// A piece of a part waiting in [`check_plan`]'s branch and bound with its lower bound on the
+/// slack (method §14.11, eq 94) under the top `top_m`; the lowest bound is the greatest, so a
+/// [`BinaryHeap`] gives it first.
+#[derive(Debug, Clone, Copy)]
+struct Waiting {
+    bound: f64,
+    part: usize,
+    piece: usize,
+    top_m: f64,
+}
+
+impl PartialEq for Waiting {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Waiting {}
+
+impl PartialOrd for Waiting {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Waiting {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.bound.total_cmp(&self.bound)
+    }
 }
 
 /// The terrain-aware reachable height at one point for one join (method §14.11, eq 90).
