@@ -55,6 +55,15 @@ impl VrtSources {
             .map_or((1.0, 1.0), |s| s.pixels_per_source)
     }
 
+    /// Every source lies within a raster of `cols` × `rows` pixels: outside it
+    /// [`Self::pixels_per_source_pixel`] is (1, 1).
+    pub fn within(&self, cols: usize, rows: usize) -> bool {
+        self.0.iter().all(|s| {
+            let [x, y, w, h] = s.dst;
+            x >= 0.0 && y >= 0.0 && x + w <= cols as f64 && y + h <= rows as f64
+        })
+    }
+
     /// [`Self::pixels_per_source_pixel`] shared by every pixel of the columns `c0 ..= c1` and rows
     /// `r0 ..= r1`, `None` when they differ: at once when the topmost source that reaches the
     /// rectangle covers all of it (or none does), else pixel by pixel.

@@ -115,6 +115,15 @@ impl TerrainGrid for DemGrid<'_> {
         ))
     }
 
+    /// The lattice's own cell outside the raster, unless a mosaic source reaches out there.
+    fn unknown_cell_m(&self) -> Option<f64> {
+        let (cols, rows) = self.dem.size();
+        self.dem
+            .sources()
+            .within(cols, rows)
+            .then(|| self.source_m((1.0, 1.0)))
+    }
+
     fn source_cell_m(&self, cell: Cell) -> f64 {
         let pps = match (usize::try_from(cell.col), usize::try_from(cell.row)) {
             (Ok(c), Ok(r)) => self.dem.sources().pixels_per_source_pixel(c, r),
@@ -132,12 +141,8 @@ impl TerrainGrid for DemGrid<'_> {
         let key = Cover::key_of(block.col, block.row);
         let mut held = self.cover.borrow_mut();
         let cover = match &*held {
-            Some((k, c)) if *k == key => c.clone(),
-            _ => {
-                let c = self.dem.cover(key)?;
-                *held = Some((key, c.clone()));
-                c
-            }
+            Some((k, c)) if *k == key => c,
+            _ => &held.insert((key, self.dem.cover(key)?)).1,
         };
         Ok(cover
             .block(key, block.col, block.row)

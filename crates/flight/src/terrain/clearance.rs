@@ -245,48 +245,76 @@ impl CellWalk {
         G::Error: std::error::Error + 'static,
     {
         let most = validate_positions(grid, positions)?;
+        let blocks = match (when, grid.pool_cells()) {
+            (WalkCells::WhenAsked, Some(n)) => Some(grid.geometry().pooled(n, n)?),
+            _ => None,
+        };
+        // Cells are kept only for the pieces walked: all of them without a cover.
+        let cells = if blocks.is_some() { 0 } else { most };
         let mut walk = CellWalk {
             pieces: Vec::with_capacity(positions.len()),
-            cells: Vec::with_capacity(usize::try_from(most).unwrap_or(0)),
+            cells: Vec::with_capacity(usize::try_from(cells).unwrap_or(0)),
             first_unknown: None,
             cell_m: 0.0,
             allowance_m: 0.0,
             quality: *quality,
             visited: 0,
         };
-        let blocks = match (when, grid.pool_cells()) {
-            (WalkCells::WhenAsked, Some(n)) => Some(grid.geometry().pooled(n, n)?),
-            _ => None,
-        };
+        // The block of the last piece's end, which the next piece starts from.
+        let mut end_block: Option<(Vec2, Cell)> = None;
+        // The block read last and its cover (the allowance added on a coarse source): the short
+        // pieces of a turn mostly lie in one block.
+        let mut last: Option<(Cell, Option<(f64, f64)>)> = None;
         for (a, b) in pieces(positions) {
             let Some(blocks) = &blocks else {
                 walk.push_walked(grid, a, b)?;
                 continue;
             };
-            // Per block crossed: its cover's top (the allowance added on a coarse source) and
-            // source cell; `None` once a block is unknown or mixes sources.
-            let mut cover: Option<(f64, f64, bool, u64)> = Some((f64::NEG_INFINITY, 0.0, false, 0));
-            traverse_lattice(blocks, a, b, &mut |block, _, _| {
-                let Some((top, cell_m, coarse, count)) = cover else {
-                    return Ok(());
-                };
-                cover = grid.pooled_cover_m(block)?.map(|(z, source_m)| {
-                    let is_coarse = source_m > quality.coarse_cell_m;
-                    let allowance = if is_coarse {
-                        quality.coarse_allowance_m
-                    } else {
-                        0.0
-                    };
+            // Per block crossed: its cover's top and source cell; `None` once a block is unknown
+            // or mixes sources.
+            let mut cover: Option<(f64, f64, u64)> = Some((f64::NEG_INFINITY, 0.0, 0));
+            let mut read = |block: Cell| -> Result<Option<(f64, f64)>, G::Error> {
+                if let Some((at, c)) = last {
+                    if at == block {
+                        return Ok(c);
+                    }
+                }
+                let c = grid.pooled_cover_m(block)?.map(|(z, source_m)| {
+                    let coarse = source_m > quality.coarse_cell_m;
                     (
-                        top.max(z + allowance),
-                        cell_m.max(source_m),
-                        coarse || is_coarse,
-                        count + 1,
+                        z + if coarse {
+                            quality.coarse_allowance_m
+                        } else {
+                            0.0
+                        },
+                        source_m,
                     )
                 });
+                last = Some((block, c));
+                Ok(c)
+            };
+            let first = match end_block {
+                Some((p, block)) if p == a => block,
+                _ => blocks.cell_of(a),
+            };
+            let end = blocks.cell_of(b);
+            end_block = Some((b, end));
+            let mut visit = |block: Cell, _: f64, _: f64| -> Result<(), G::Error> {
+                let Some((top, cell_m, count)) = cover else {
+                    return Ok(());
+                };
+                cover =
+                    read(block)?.map(|(z, source_m)| (top.max(z), cell_m.max(source_m), count + 1));
                 Ok(())
-            })
+            };
+            if first == end {
+                visit(first, 0.0, 1.0)
+            } else {
+                traverse_lattice(blocks, a, b, &mut visit)
+            }
             .map_err(ClearanceError::Grid)?;
+            let cover = cover
+                .map(|(top, cell_m, count)| (top, cell_m, cell_m > quality.coarse_cell_m, count));
             match cover {
                 Some((top_m, cell_m, coarse, count)) => {
                     walk.visited += count;
@@ -338,7 +366,26 @@ impl CellWalk {
         let first = self.cells.len();
         let quality = self.quality;
         let mut top = f64::NEG_INFINITY;
-        let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<(), G::Error> {
+        // Past the box of known cells, where every cell is unknown and of one source size, the
+        // rest of the piece is passed over once its first unknown point is stated: it stays out
+        // of the box if the rectangle from its cell to the last one does.
+        let geometry = grid.geometry();
+        let end = geometry.cell_of(b);
+        let outside = grid.known_cells().zip(grid.unknown_cell_m());
+        let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<bool, G::Error> {
+            if let Some(((lo, hi), source_m)) = outside {
+                let (c0, c1) = (cell.col.min(end.col), cell.col.max(end.col));
+                let (r0, r1) = (cell.row.min(end.row), cell.row.max(end.row));
+                let away = c1 < lo.col || c0 > hi.col || r1 < lo.row || r0 > hi.row;
+                if away {
+                    if self.first_unknown.is_none() {
+                        self.first_unknown = Some(lerp(a, b, t0));
+                    }
+                    self.visited += cell.col.abs_diff(end.col) + cell.row.abs_diff(end.row) + 1;
+                    self.cell_m = self.cell_m.max(source_m);
+                    return Ok(false);
+                }
+            }
             self.visited += 1;
             let source_m = grid.source_cell_m(cell);
             self.cell_m = self.cell_m.max(source_m);
@@ -347,7 +394,7 @@ impl CellWalk {
                 if self.first_unknown.is_none() {
                     self.first_unknown = Some(lerp(a, b, t0));
                 }
-                return Ok(());
+                return Ok(true);
             };
             let allowance_m = if coarse {
                 self.allowance_m = quality.coarse_allowance_m;
@@ -358,9 +405,9 @@ impl CellWalk {
             let top_m = top_m + allowance_m;
             top = top.max(top_m);
             self.cells.push(CellTop { top_m, t0, t1 });
-            Ok(())
+            Ok(true)
         };
-        traverse(grid, a, b, &mut visit).map_err(ClearanceError::Grid)?;
+        traverse_lattice_while(&geometry, a, b, &mut visit).map_err(ClearanceError::Grid)?;
         Ok((first..self.cells.len(), top))
     }
 
@@ -482,12 +529,15 @@ where
         }
     }
     let geometry = grid.geometry();
-    let cells: u64 = pieces(positions)
-        .map(|(a, b)| {
-            let (ca, cb) = (geometry.cell_of(a), geometry.cell_of(b));
-            ca.col.abs_diff(cb.col) + ca.row.abs_diff(cb.row) + 1
-        })
-        .sum();
+    let mut cells: u64 = u64::from(positions.len() == 1);
+    let mut before: Option<Cell> = None;
+    for p in positions {
+        let c = geometry.cell_of(*p);
+        if let Some(b) = before {
+            cells += b.col.abs_diff(c.col) + b.row.abs_diff(c.row) + 1;
+        }
+        before = Some(c);
+    }
     if cells > MAX_CELLS {
         return Err(ClearanceError::TooManyCells { cells });
     }
@@ -592,6 +642,18 @@ fn traverse_lattice<E>(
     b: Vec2,
     visit: &mut impl FnMut(Cell, f64, f64) -> Result<(), E>,
 ) -> Result<(), E> {
+    traverse_lattice_while(g, a, b, &mut |cell, t0, t1| {
+        visit(cell, t0, t1).map(|()| true)
+    })
+}
+
+/// [`traverse_lattice`] until `visit` says `false` (go on: `true`).
+fn traverse_lattice_while<E>(
+    g: &GridGeometry,
+    a: Vec2,
+    b: Vec2,
+    visit: &mut impl FnMut(Cell, f64, f64) -> Result<bool, E>,
+) -> Result<(), E> {
     let ((u0, v0), (u1, v1)) = (g.lattice(a), g.lattice(b));
     let (start, end) = (g.cell_of(a), g.cell_of(b));
     let (step_u, mut next_u, delta_u) = axis(u0, u1 - u0, start.col as f64);
@@ -601,11 +663,13 @@ fn traverse_lattice<E>(
     loop {
         let (u_left, v_left) = (cell.col != end.col, cell.row != end.row);
         if !u_left && !v_left {
-            return visit(cell, t, 1.0);
+            return visit(cell, t, 1.0).map(|_| ());
         }
         let step_col = u_left && (!v_left || next_u <= next_v);
         let t_next = if step_col { next_u } else { next_v }.clamp(t, 1.0);
-        visit(cell, t, t_next)?;
+        if !visit(cell, t, t_next)? {
+            return Ok(());
+        }
         t = t_next;
         if step_col {
             cell.col += step_u;
@@ -1046,6 +1110,58 @@ mod tests {
         }
         fn pool_cells(&self) -> Option<i64> {
             Some(self.n)
+        }
+    }
+
+    /// `posts` saying where its known cells end and that every cell past them is of the
+    /// lattice's size, so walks pass over those cells instead of visiting them.
+    struct Boxed<'a>(&'a Posts);
+
+    impl TerrainGrid for Boxed<'_> {
+        type Error = Infallible;
+        fn geometry(&self) -> GridGeometry {
+            self.0.geometry
+        }
+        fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Infallible> {
+            self.0.cell_top_m(cell)
+        }
+        fn known_cells(&self) -> Option<(Cell, Cell)> {
+            let (cols, rows) = (self.0.cols as i64, self.0.rows as i64);
+            Some((
+                Cell { col: 0, row: 0 },
+                Cell {
+                    col: cols - 2,
+                    row: rows - 2,
+                },
+            ))
+        }
+        fn unknown_cell_m(&self) -> Option<f64> {
+            Some(self.0.geometry.cell_m())
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Polylines in and far out of a grid with nodata holes: passing over the cells past the
+        /// known ones gives the check of visiting each, to the bit (cells counted included).
+        #[test]
+        fn passing_over_the_cells_past_the_grid_is_visiting_them(
+            seed in any::<u64>(),
+            pts in proptest::collection::vec((-30_000.0f64..30_000.0, -30_000.0f64..30_000.0), 1..6),
+            alts in proptest::collection::vec(0.0f64..1500.0, 6),
+        ) {
+            let posts = rough(seed, true);
+            let path: Vec<PathPoint> = pts
+                .iter()
+                .zip(&alts)
+                .map(|(&(x, y), &alt_m)| PathPoint { position: Vec2::new(x, y), alt_m })
+                .collect();
+            let q = QualitySettings::default();
+            prop_assert_eq!(
+                path_clearance(&Boxed(&posts), &path, &q).unwrap(),
+                path_clearance(&posts, &path, &q).unwrap()
+            );
         }
     }
 

@@ -80,8 +80,8 @@ impl GridGeometry {
     pub fn cell_of(&self, p: Vec2) -> Cell {
         let (c, r) = self.lattice(p);
         Cell {
-            col: c.floor() as i64,
-            row: r.floor() as i64,
+            col: floor_i64(c),
+            row: floor_i64(r),
         }
     }
 
@@ -109,6 +109,18 @@ impl GridGeometry {
     /// The cell size stated for a check on this lattice: the longer side of a cell (m).
     pub fn cell_m(&self) -> f64 {
         self.col_step_m().max(self.row_step_m())
+    }
+}
+
+/// `x.floor() as i64` without the library call `floor` is on a baseline x86-64: the cast
+/// truncates toward zero (saturating, NaN to 0), one less where that rounded a negative
+/// non-integer up.
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
     }
 }
 
@@ -147,6 +159,13 @@ pub trait TerrainGrid {
     /// every cell is unknown, if the grid has such a box: a sweep stops its rays where they
     /// leave it. `None` (the default): any cell may be known.
     fn known_cells(&self) -> Option<(Cell, Cell)> {
+        None
+    }
+
+    /// The source cell size (m) of every cell outside [`Self::known_cells`], when they all have
+    /// the same one: a walk then passes over the cells out there without visiting each (they are
+    /// all unknown). `None` (the default): they are visited one by one.
+    fn unknown_cell_m(&self) -> Option<f64> {
         None
     }
 
@@ -211,6 +230,33 @@ mod tests {
             Cell { col: -1, row: -1 }
         );
         assert_eq!(g.cell_m(), 92.5);
+    }
+
+    #[test]
+    fn floor_i64_is_the_floor_cast() {
+        for x in [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            -1.0,
+            -1.5,
+            2.0,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+            4.5e18,
+            -4.5e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            -f64::EPSILON,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
     }
 
     #[test]
