@@ -29,7 +29,7 @@
 //! | `fleet_drop_s` | `REACHMAP_FLEET_DROP_S` | – | 300 (then it is dropped; at least `fleet_stale_s`) |
 //! | `fleet_min_interval_ms` | `REACHMAP_FLEET_MIN_INTERVAL_MS` | – | 1 000 (least time between two reach computations of one vehicle) |
 //! | `dem` | `REACHMAP_DEM` | `--dem` | unset: no terrain (`./scripts/run.sh` passes `data/dem/reachmap.vrt`) |
-//! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one) |
+//! | `dem_cache_bytes` | `REACHMAP_DEM_CACHE_BYTES` | – | 64 MiB (DEM blocks kept in memory; at least one), plus up to an eighth of it for their max-pooled cover |
 //! | `terrain_clearance_m` | `REACHMAP_TERRAIN_CLEARANCE_M` | – | 150 (height kept above terrain en route; ≥ 0) |
 //! | `circuit_clearance_m` | `REACHMAP_CIRCUIT_CLEARANCE_M` | – | 50 (inside the circuit area; ≤ `terrain_clearance_m`) |
 //! | `tile_cache_bytes` | `REACHMAP_TILE_CACHE_BYTES` | – | 64 MiB (rendered tiles kept in memory) |
