@@ -307,7 +307,9 @@ fn cumberland() -> Vec<Site> {
 /// table-driven solve, then the flown path of each option checked against the DEM).
 fn bench_terrain(c: &mut Criterion) {
     use reachmap::flight::numeric::stop::NeverStop;
+    use reachmap::flight::reach::table::reach_with_table_until;
     use reachmap::flight::reach::terrain::{check_reach_terrain, TerrainSettings};
+    use reachmap::flight::reach::StartTurns;
     use reachmap::terrain::{DemCache, DemGrid};
     use reachmap::tiles::field::sweep_cache::{SweepCache, DEFAULT_SWEEP_CACHE_BYTES};
     let sites = cumberland();
@@ -368,9 +370,11 @@ fn bench_terrain(c: &mut Criterion) {
     };
     let flat_reach = || black_box(reach_with_table(&d, &*t, &query, &options).unwrap());
     let terrain_reach = || {
-        let mut results = reach_with_table(&d, &*t, &query, &options).unwrap();
+        let turns = StartTurns::new(&d, &query).unwrap();
+        let mut results =
+            reach_with_table_until(&d, &*t, &query, &turns, &options, &NeverStop).unwrap();
         let grid = DemGrid::new(&dem, &frame).unwrap();
-        check_reach_terrain(&d, &query, &mut results, &grid, &settings).unwrap();
+        check_reach_terrain(&d, &query, &turns, &mut results, &grid, &settings).unwrap();
         black_box(results)
     };
     let blocked = terrain_reach()

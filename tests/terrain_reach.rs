@@ -22,7 +22,7 @@ use reachmap::flight::reach::terrain::{
     check_reach_terrain, flown_path, FlownPath, TerrainSettings,
 };
 use reachmap::flight::reach::{
-    reach, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
+    reach, LandingOption, Margins, ReachQuery, ReachResult, StartTurns, CIRCUIT_SIGMA_HEIGHT_M,
 };
 use reachmap::flight::terrain::TerrainGrid;
 use reachmap::flight::test_support::{c182, terrain_full_walk, terrain_verdicts};
@@ -212,7 +212,15 @@ fn checked(
     let cell = grid.geometry();
     let diagonal = cell.col_step_m().hypot(cell.row_step_m());
     let mut results = reach(&d, q, options).unwrap();
-    check_reach_terrain(&d, q, &mut results, &grid, &settings).unwrap();
+    check_reach_terrain(
+        &d,
+        q,
+        &StartTurns::new(&d, q).unwrap(),
+        &mut results,
+        &grid,
+        &settings,
+    )
+    .unwrap();
     let delayed = d.delay(q.start, q.delay_s, f64::NEG_INFINITY).unwrap();
     let turns = d.turn_paths(delayed).unwrap();
     let best = d.polar.best_glide();
@@ -422,7 +430,15 @@ fn cumberland_verdicts_equal_the_full_walk() {
         let q = query(alt, heading);
         let mut results = reach(&d, &q, &options).unwrap();
         let want = terrain_full_walk(&d, &q, &results, &grid, &settings);
-        check_reach_terrain(&d, &q, &mut results, &grid, &settings).unwrap();
+        check_reach_terrain(
+            &d,
+            &q,
+            &StartTurns::new(&d, &q).unwrap(),
+            &mut results,
+            &grid,
+            &settings,
+        )
+        .unwrap();
         let got = terrain_verdicts(&results);
         assert_eq!(got, want, "case {case}: {start:?} at {alt:.0} m");
         checked += got.iter().filter(|g| g.2.is_some()).count();

@@ -17,7 +17,9 @@ use crate::catalogue::Site;
 use crate::flight::aero::atmosphere::Atmosphere;
 use crate::flight::manoeuvre::circuit::flown_bank_range;
 use crate::flight::reach::terrain::check_reach_terrain;
-use crate::flight::reach::{reach, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
+use crate::flight::reach::{
+    reach, Margins, ReachQuery, ReachResult, StartTurns, CIRCUIT_SIGMA_HEIGHT_M,
+};
 use crate::flight::Speeds;
 use crate::qgc_plan::{plan, RallyPoint};
 use crate::situation::answer::ReachSite;
@@ -154,8 +156,17 @@ pub fn run(args: &ReachArgs) -> Result<(), CliError> {
         reach(&flight.descent, &query, &options).map_err(|e| CliError::Other(e.into()))?;
     if let Some(t) = &terrain {
         let grid = DemGrid::new(&t.dem, &flight.frame).map_err(|e| CliError::Other(e.into()))?;
-        check_reach_terrain(&flight.descent, &query, &mut results, &grid, &t.settings)
-            .map_err(|e| CliError::Other(anyhow::anyhow!("terrain check: {e}")))?;
+        let turns =
+            StartTurns::new(&flight.descent, &query).map_err(|e| CliError::Other(e.into()))?;
+        check_reach_terrain(
+            &flight.descent,
+            &query,
+            &turns,
+            &mut results,
+            &grid,
+            &t.settings,
+        )
+        .map_err(|e| CliError::Other(anyhow::anyhow!("terrain check: {e}")))?;
     }
     match args.format {
         ReachFormat::Json => print_json(&results, &sites, &flight, &query, terrain.as_ref()),

@@ -30,7 +30,8 @@ use crate::flight::reach::rank::best_k;
 use crate::flight::reach::table::reach_with_table_until;
 use crate::flight::reach::terrain::check_reach_terrain;
 use crate::flight::reach::{
-    reach_until, LandingOption, Margins, ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M,
+    reach_until, LandingOption, Margins, ReachError, ReachQuery, ReachResult, StartTurns,
+    CIRCUIT_SIGMA_HEIGHT_M,
 };
 use crate::flight::table::glide_table::GlideTable;
 use crate::flight::table::sigma_table::{ConstantWindGlides, SigmaTable};
@@ -559,15 +560,24 @@ fn solve(
     } else {
         p.limit
     };
+    // Composed once: every batch's flat solve and terrain check turn on them.
+    let turns = StartTurns::new(&f.descent, &query).map_err(ReachError::from)?;
     let (results, solved) = best_k(options, k, |batch| {
         let mut results = match &solver {
-            Solver::Table(t) => reach_with_table_until(&f.descent, *t, &query, batch, stop),
-            Solver::Sigma(g) => reach_with_table_until(&f.descent, g, &query, batch, stop),
+            Solver::Table(t) => reach_with_table_until(&f.descent, *t, &query, &turns, batch, stop),
+            Solver::Sigma(g) => reach_with_table_until(&f.descent, g, &query, &turns, batch, stop),
             Solver::Exact => reach_until(&f.descent, &query, batch, stop),
         }?;
         if let Some(grid) = &grid {
-            check_reach_terrain(&f.descent, &query, &mut results, grid, &p.terrain.settings)
-                .map_err(|e| ApiError::internal_from("terrain check", e))?;
+            check_reach_terrain(
+                &f.descent,
+                &query,
+                &turns,
+                &mut results,
+                grid,
+                &p.terrain.settings,
+            )
+            .map_err(|e| ApiError::internal_from("terrain check", e))?;
         }
         Ok::<_, ApiError>(results)
     })?;

@@ -15,6 +15,7 @@
 //! ĥ̄ the piece's mean heading vector (air displacement / air path), and the reaction delay is
 //! flown at the present airspeed.
 
+use std::borrow::Cow;
 use std::f64::consts::TAU;
 
 use crate::aero::atmosphere::Atmosphere;
@@ -574,24 +575,34 @@ impl TurnPath<'_> {
     /// degree needs), composed of 1° pieces for an instant bank, one roll-rate turn per degree
     /// otherwise.
     pub fn into_every_degree(self) -> Result<Vec<State>, DescentError> {
+        if self.max_rad >= TAU && !self.nodes.is_empty() {
+            return Ok(self.nodes);
+        }
+        Ok(self.every_degree()?.into_owned())
+    }
+
+    /// [`Self::into_every_degree`] without giving the path up: its own nodes when it holds them
+    /// all, so a path shared by two solves is composed once.
+    pub fn every_degree(&self) -> Result<Cow<'_, [State]>, DescentError> {
         if self.max_rad < TAU {
-            return self
-                .descent
-                .turn_path(self.start, self.side)?
-                .into_every_degree();
+            return Ok(Cow::Owned(
+                self.descent
+                    .turn_path(self.start, self.side)?
+                    .into_every_degree()?,
+            ));
         }
         if !self.nodes.is_empty() {
-            return Ok(self.nodes);
+            return Ok(Cow::Borrowed(&self.nodes));
         }
         if self.descent.turn_model.roll_rate_rad_s.is_none() {
             let [nodes] = self.descent.degree_nodes(self.entry, [self.side])?;
-            return Ok(nodes);
+            return Ok(Cow::Owned(nodes));
         }
         let mut all = (0..=360)
             .map(|k| Ok(self.at((f64::from(k) * PIECE_RAD).min(TAU))?.state))
             .collect::<Result<Vec<State>, DescentError>>()?;
         all[0] = self.entry;
-        Ok(all)
+        Ok(Cow::Owned(all))
     }
 
     /// The start airspeed (EAS, m/s).

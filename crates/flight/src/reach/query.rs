@@ -4,7 +4,7 @@
 use super::terrain::TerrainCheck;
 use crate::aero::polar_error::PolarError;
 use crate::manoeuvre::circuit::{CircuitError, Join};
-use crate::manoeuvre::descent::{DescentError, State};
+use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::manoeuvre::speeds::{SpeedSchedule, Speeds};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::stop::Stopped;
@@ -51,6 +51,35 @@ impl Default for Margins {
             distance_fraction: 0.0,
             glide_ratio_factor: 1.0,
         }
+    }
+}
+
+/// A query's start after its delay and both turn paths from there (right, left), composed once
+/// for the flat solve and the terrain check of that query (method §5/§7).
+#[derive(Debug, Clone)]
+pub struct StartTurns<'d> {
+    delayed: State,
+    paths: [TurnPath<'d>; 2],
+}
+
+impl<'d> StartTurns<'d> {
+    /// The turns of `query` flown by `descent`: from its start after the delay, every angle.
+    pub fn new(descent: &'d Descent, query: &ReachQuery) -> Result<Self, DescentError> {
+        let delayed = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
+        Ok(StartTurns {
+            delayed,
+            paths: descent.turn_paths(delayed)?,
+        })
+    }
+
+    /// The start after the delay, where the turns begin.
+    pub fn delayed(&self) -> State {
+        self.delayed
+    }
+
+    /// The turn paths from [`Self::delayed`], right then left.
+    pub fn paths(&self) -> &[TurnPath<'d>; 2] {
+        &self.paths
     }
 }
 

@@ -25,6 +25,7 @@
 //! [`crate::table::fingerprint`]) up to the turn model: the turn (bank, roll rate) and the
 //! reaction delay are the descent's own and are flown exactly.
 
+use std::borrow::Cow;
 use std::f64::consts::TAU;
 
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
@@ -32,7 +33,7 @@ use crate::manoeuvre::glide::MIN_ALT_M;
 use crate::numeric::root::brent_root;
 use crate::numeric::stop::{NeverStop, Stop};
 use crate::reach::exact::{check_margins, evaluate, reach_until, wrap_pi, Path, PathSolver};
-use crate::reach::query::{LandingOption, ReachError, ReachQuery, ReachResult};
+use crate::reach::query::{LandingOption, ReachError, ReachQuery, ReachResult, StartTurns};
 use crate::table::TrackGlides;
 use crate::Vec2;
 
@@ -50,12 +51,12 @@ const ROOT_TOL_RAD: f64 = 1e-9;
 
 /// One side's turn sampled every 1° of heading, with per-block bounds for the scan.
 #[derive(Debug, Clone)]
-struct Samples {
+struct Samples<'a> {
     /// +1 right, −1 left.
     sign: f64,
     /// States after 0°, 1°, …, 360° of turn; the first is the turn's entry (after the entry
     /// speed change of the energy physics, so interpolation in the first degree has it).
-    states: Vec<State>,
+    states: Cow<'a, [State]>,
     /// The airspeed through the turn, V_φ (EAS, m/s), changed to the leg's at its end.
     turn_eas_mps: f64,
     /// Per block: largest ground distance moved per radian of heading in the block (m/rad),
@@ -67,11 +68,11 @@ struct Samples {
     whole_turn: (f64, f64),
 }
 
-impl Samples {
-    fn new(path: TurnPath<'_>, crab_slope: f64) -> Result<Self, DescentError> {
+impl<'a> Samples<'a> {
+    fn new(path: &'a TurnPath<'_>, crab_slope: f64) -> Result<Self, DescentError> {
         let sign = path.side().sign();
         let turn_eas_mps = path.turn_eas_mps();
-        let states = path.into_every_degree()?;
+        let states = path.every_degree()?;
         // Largest squared distance from `from` to any of `to` (one square root per maximum).
         let farthest = |from: Vec2, to: &[State]| {
             to.iter()
@@ -127,17 +128,21 @@ struct TableSolver<'a, T: TrackGlides + ?Sized> {
     descent: &'a Descent,
     table: &'a T,
     start: State,
-    sides: [Samples; 2],
+    sides: [Samples<'a>; 2],
 }
 
 impl<'a, T: TrackGlides + ?Sized> TableSolver<'a, T> {
-    fn new(descent: &'a Descent, table: &'a T, s: State) -> Result<Self, DescentError> {
+    fn new(
+        descent: &'a Descent,
+        table: &'a T,
+        turns: &'a StartTurns<'_>,
+    ) -> Result<Self, DescentError> {
         let slope = table.crab_slope_max();
-        let [right, left] = descent.turn_paths(s)?;
+        let [right, left] = turns.paths();
         Ok(TableSolver {
             descent,
             table,
-            start: s,
+            start: turns.delayed(),
             sides: [Samples::new(right, slope)?, Samples::new(left, slope)?],
         })
     }
@@ -355,15 +360,18 @@ pub fn reach_with_table<T: TrackGlides + ?Sized>(
     query: &ReachQuery,
     options: &[LandingOption],
 ) -> Result<Vec<ReachResult>, ReachError> {
-    reach_with_table_until(descent, table, query, options, &NeverStop)
+    let turns = StartTurns::new(descent, query)?;
+    reach_with_table_until(descent, table, query, &turns, options, &NeverStop)
 }
 
-/// [`reach_with_table`], checking `stop` before each landing option: [`ReachError::Stopped`]
-/// once it says so.
+/// [`reach_with_table`] on `turns` (the query's, [`StartTurns::new`]: the caller composes them
+/// once for this solve and the terrain check), checking `stop` before each landing option:
+/// [`ReachError::Stopped`] once it says so.
 pub fn reach_with_table_until<T: TrackGlides + ?Sized>(
     descent: &Descent,
     table: &T,
     query: &ReachQuery,
+    turns: &StartTurns<'_>,
     options: &[LandingOption],
     stop: &dyn Stop,
 ) -> Result<Vec<ReachResult>, ReachError> {
@@ -372,9 +380,16 @@ pub fn reach_with_table_until<T: TrackGlides + ?Sized>(
     if query.margins.glide_ratio_factor != 1.0 {
         return reach_until(descent, query, options, stop);
     }
-    let s = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
-    let solver = TableSolver::new(descent, table, s)?;
-    evaluate(descent, query, options, s, &solver, None, stop)
+    let solver = TableSolver::new(descent, table, turns)?;
+    evaluate(
+        descent,
+        query,
+        options,
+        turns.delayed(),
+        &solver,
+        None,
+        stop,
+    )
 }
 
 #[cfg(test)]
@@ -573,12 +588,11 @@ mod tests {
         // method §11 in still air at sea level with the best-glide speed (the exact solver's test).
         use crate::reach::exact::tests::{closed_form, paper_still_air, TANGENT_TARGETS};
         let d = paper_still_air(30.0);
-        let s = State {
-            position: Vec2::ZERO,
-            ..query(2000.0, 0.0, 0.0).start
-        };
+        let mut q = query(2000.0, 0.0, 0.0);
+        q.start.position = Vec2::ZERO;
         let t = table(&d);
-        let solver = TableSolver::new(&d, &t, s).unwrap();
+        let turns = StartTurns::new(&d, &q).unwrap();
+        let solver = TableSolver::new(&d, &t, &turns).unwrap();
         for p in TANGENT_TARGETS {
             let got = solver.best_path(p).unwrap().unwrap().required_height_m;
             let want = closed_form(&d, p);

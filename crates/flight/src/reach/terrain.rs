@@ -21,7 +21,7 @@ use std::f64::consts::TAU;
 use super::bounds::RangeBound;
 use super::footprint::EnvelopeSample;
 use super::height::{required_alt_for, CircuitTarget, ReachHeight, ReachHeightOptions};
-use super::query::{ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
+use super::query::{ReachQuery, ReachResult, StartTurns, CIRCUIT_SIGMA_HEIGHT_M};
 use super::rank::rank;
 use crate::aero::wind::Wind;
 use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, CircuitError, KeyPoint};
@@ -591,13 +591,15 @@ fn verdict(parts: impl IntoIterator<Item = (PathClearance, f64)>, en_route_m: f6
     out
 }
 
-/// Check the flown path of every result of `query` against `grid` (method §14.11, eq 89), mark the
+/// Check the flown path of every result of `query`, turning on `turns` (the query's, shared with
+/// its flat solve), against `grid` (method §14.11, eq 89), mark the
 /// blocked ones unreachable, and rank again (method §11): blocked options rank with the ones no
 /// path reaches. Each verdict is [`check_path`]'s on [`flown_path`]'s path, found taking only the
 /// glide altitudes that can matter (method §14.11, eq 94).
 pub fn check_reach_terrain<G>(
     descent: &Descent,
     query: &ReachQuery,
+    turns: &StartTurns<'_>,
     results: &mut [ReachResult],
     grid: &G,
     settings: &TerrainSettings,
@@ -609,13 +611,7 @@ where
     if results.is_empty() {
         return Ok(());
     }
-    let delayed = descent.delay(query.start, query.delay_s, f64::NEG_INFINITY)?;
-    // The turn paths only as far as the largest turn an option flies.
-    let largest_turn_rad = results
-        .iter()
-        .filter_map(|r| r.turn_rad)
-        .fold(0.0, |m: f64, t| m.max(t.abs().min(TAU)));
-    let turns = descent.turn_paths_to(delayed, largest_turn_rad)?;
+    let delayed = turns.delayed();
     let range = RangeBound::new(
         descent,
         query.start.alt_m,
@@ -635,7 +631,8 @@ where
             sigma,
             query.circuit_bank_rad,
         )?;
-        let Some(mut plan) = PathPlan::new(descent, query, delayed, &turns, &circuit, r)? else {
+        let Some(mut plan) = PathPlan::new(descent, query, delayed, turns.paths(), &circuit, r)?
+        else {
             continue;
         };
         let check = check_plan(&mut glides, grid, &mut plan, settings, &range)?;
@@ -1042,7 +1039,7 @@ where
 mod tests {
     use super::*;
     use crate::reach::exact::tests::paper_still_air;
-    use crate::reach::{reach, LandingOption, Margins};
+    use crate::reach::{reach, LandingOption, Margins, StartTurns};
     use crate::terrain::{Cell, GridGeometry};
     use crate::test_support::{terrain_full_walk, terrain_verdicts};
     use std::convert::Infallible;
@@ -1189,7 +1186,7 @@ mod tests {
             let mut results = reach(&d, &q, &options).unwrap();
             let want = terrain_full_walk(&d, &q, &results, &grid, &settings);
             let covered = Covered { grid: &grid, n: pool };
-            check_reach_terrain(&d, &q, &mut results, &covered, &settings).unwrap();
+            check_reach_terrain(&d, &q, &StartTurns::new(&d, &q).unwrap(), &mut results, &covered, &settings).unwrap();
             proptest::prop_assert_eq!(terrain_verdicts(&results), want);
         }
     }
@@ -1283,7 +1280,15 @@ mod tests {
             "flat earth: the far site first"
         );
         assert!(results.iter().all(|r| r.reachable));
-        check_reach_terrain(&d, &q, &mut results, &ridge, &TerrainSettings::default()).unwrap();
+        check_reach_terrain(
+            &d,
+            &q,
+            &StartTurns::new(&d, &q).unwrap(),
+            &mut results,
+            &ridge,
+            &TerrainSettings::default(),
+        )
+        .unwrap();
         let (first, second) = (&results[0], &results[1]);
         assert_eq!(first.option.site_index, 1);
         assert!(first.reachable && !first.terrain.unwrap().blocked);
@@ -1315,6 +1320,7 @@ mod tests {
         check_reach_terrain(
             &d,
             &q,
+            &StartTurns::new(&d, &q).unwrap(),
             &mut results,
             &flat(90.0),
             &TerrainSettings::default(),
@@ -1331,6 +1337,7 @@ mod tests {
         check_reach_terrain(
             &d,
             &q,
+            &StartTurns::new(&d, &q).unwrap(),
             &mut results,
             &flat(110.0),
             &TerrainSettings::default(),
@@ -1350,7 +1357,15 @@ mod tests {
             f: |_| 0.0,
         };
         let mut results = reach(&d, &q, &options()).unwrap();
-        check_reach_terrain(&d, &q, &mut results, &small, &TerrainSettings::default()).unwrap();
+        check_reach_terrain(
+            &d,
+            &q,
+            &StartTurns::new(&d, &q).unwrap(),
+            &mut results,
+            &small,
+            &TerrainSettings::default(),
+        )
+        .unwrap();
         let far = results.iter().find(|r| r.option.site_index == 0).unwrap();
         let t = far.terrain.unwrap();
         let u = t.first_unknown.unwrap();
