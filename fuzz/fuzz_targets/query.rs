@@ -36,13 +36,16 @@ fuzz_target!(|data: &[u8]| {
                 e.start_eas_mps.is_finite() && e.start_eas_mps > 0.0,
                 "{e:?}"
             );
-            assert!(f.max_wind_mps.is_finite() && f.max_wind_mps >= 0.0, "{e:?}");
             assert!(
-                (0.0..std::f64::consts::TAU).contains(&f.start.heading_rad),
+                f.situation.max_wind_mps.is_finite() && f.situation.max_wind_mps >= 0.0,
                 "{e:?}"
             );
-            assert_eq!(f.start.alt_m, e.alt_m);
-            assert_eq!(f.aircraft.id, e.aircraft);
+            assert!(
+                (0.0..std::f64::consts::TAU).contains(&f.situation.start.heading_rad),
+                "{e:?}"
+            );
+            assert_eq!(f.situation.start.alt_m, e.alt_m);
+            assert_eq!(f.situation.aircraft.id, e.aircraft);
             for h in [0.0, 100.0, e.alt_m - MIN_ALT_M] {
                 let b = f.range.range_m(h);
                 assert!(
