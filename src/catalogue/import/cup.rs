@@ -24,7 +24,10 @@ pub fn parse_coordinate(text: &str, deg_digits: usize) -> Option<f64> {
         _ => return None,
     };
     let body = &text[..text.len() - 1];
-    if body.len() < deg_digits + 2 || !body.is_char_boundary(deg_digits) {
+    if body.len() < deg_digits + 2
+        || !body.is_char_boundary(deg_digits)
+        || !body[..deg_digits].bytes().all(|b| b.is_ascii_digit())
+    {
         return None;
     }
     let deg: f64 = body[..deg_digits].parse().ok()?;
