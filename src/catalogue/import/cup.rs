@@ -14,7 +14,8 @@ use super::{check_lat_lon, field, read_text_maybe_gz, Columns, ImportError, Site
 use crate::catalogue::site::{ends_from_centre, Elevation, Site, SiteKind, SurfaceClass};
 
 /// Parse a CUP coordinate: `DDMM.mmmN` (latitude, `deg_digits` = 2) or `DDDMM.mmmW` (longitude,
-/// 3). Returns signed decimal degrees.
+/// 3). Returns signed decimal degrees. Degrees and minutes are plain digits (minutes with one
+/// optional decimal point), so `1e308N` or `36-5.0N` are refused rather than read as numbers.
 pub fn parse_coordinate(text: &str, deg_digits: usize) -> Option<f64> {
     let text = text.trim();
     let hemi = text.chars().last()?.to_ascii_uppercase();
@@ -27,6 +28,7 @@ pub fn parse_coordinate(text: &str, deg_digits: usize) -> Option<f64> {
     if body.len() < deg_digits + 2
         || !body.is_char_boundary(deg_digits)
         || !body[..deg_digits].bytes().all(|b| b.is_ascii_digit())
+        || !body[deg_digits..].bytes().all(|b| b.is_ascii_digit() || b == b'.')
     {
         return None;
     }
@@ -205,6 +207,12 @@ mod tests {
         assert!((parse_coordinate("08423.481W", 3).unwrap() + 84.39135).abs() < 1e-6);
         assert_eq!(parse_coordinate("3661.000N", 2), None);
         assert_eq!(parse_coordinate("3641.732X", 2), None);
+        // Found by the import_cup fuzz target: `1e3` parsed as 1000° of longitude.
+        assert_eq!(parse_coordinate("1e308n", 3), None);
+        assert_eq!(parse_coordinate("1e308n", 2), None);
+        assert_eq!(parse_coordinate("36-5.0N", 2), None);
+        assert_eq!(parse_coordinate("36inf N", 2), None);
+        assert_eq!(parse_coordinate("3641.7.2N", 2), None);
     }
 
     #[test]
