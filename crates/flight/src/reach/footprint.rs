@@ -17,7 +17,6 @@ use std::f64::consts::{PI, TAU};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::manoeuvre::integrate::StraightMode;
 use crate::manoeuvre::speeds::SpeedSchedule;
-use crate::manoeuvre::turn::Side;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::stop::{NeverStop, Stop, Stopped};
 use crate::Vec2;
@@ -105,6 +104,19 @@ fn check_step(step_rad: f64) -> Result<(), FootprintError> {
         }));
     }
     Ok(())
+}
+
+/// The right and left turns from `start` after the `delay_s` reaction delay ([`Descent::delay`]),
+/// once `floor_alt_m` is checked to be below the start.
+fn delayed_turns(
+    descent: &Descent,
+    start: State,
+    delay_s: f64,
+    floor_alt_m: f64,
+) -> Result<[TurnPath<'_>; 2], FootprintError> {
+    check_floor(&start, floor_alt_m)?;
+    let s = descent.delay(start, delay_s, floor_alt_m)?;
+    Ok(descent.turn_paths(s)?)
 }
 
 /// Where "turn, change to the leg's speed, straight to the floor" ends, and what it flew (the
@@ -225,11 +237,8 @@ pub fn heading_fan_until(
     step_rad: f64,
     stop: &dyn Stop,
 ) -> Result<Vec<FanSample>, FootprintError> {
-    check_floor(&start, floor_alt_m)?;
     check_step(step_rad)?;
-    let s = descent.delay(start, delay_s, floor_alt_m)?;
-    let right = descent.turn_path(s, Side::Right)?;
-    let left = descent.turn_path(s, Side::Left)?;
+    let [right, left] = delayed_turns(descent, start, delay_s, floor_alt_m)?;
     let n = (PI / step_rad).ceil() as i64;
     let mut out = Vec::with_capacity(2 * n as usize + 1);
     for i in -n..=n {
@@ -291,12 +300,7 @@ impl<'a> BearingEnvelope<'a> {
         floor_alt_m: f64,
         stop: &dyn Stop,
     ) -> Result<Self, FootprintError> {
-        check_floor(&start, floor_alt_m)?;
-        let s = descent.delay(start, delay_s, floor_alt_m)?;
-        let paths = [
-            descent.turn_path(s, Side::Right)?,
-            descent.turn_path(s, Side::Left)?,
-        ];
+        let paths = delayed_turns(descent, start, delay_s, floor_alt_m)?;
         let n = (TAU / ENVELOPE_SAMPLE_RAD).round() as usize;
         let mut curves = Vec::with_capacity(4);
         for (side, path) in paths.iter().enumerate() {
@@ -429,7 +433,7 @@ mod tests {
     use crate::aero::physics::Physics;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Wind};
-    use crate::manoeuvre::turn::TurnModel;
+    use crate::manoeuvre::turn::{Side, TurnModel};
     use crate::test_support::{c182, c182_small_angle};
 
     use crate::numeric::units::KT_MPS as KT;
