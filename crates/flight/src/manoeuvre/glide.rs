@@ -908,12 +908,37 @@ mod tests {
         }
     }
 
-    proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig {
-            cases: 48,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(11),
+    /// A proptest run of `cases` cases from the fixed seed `seed` (the same inputs every run).
+    fn seeded(cases: u32, seed: u64) -> proptest::prelude::ProptestConfig {
+        proptest::prelude::ProptestConfig {
+            cases,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
             ..proptest::prelude::ProptestConfig::default()
-        })]
+        }
+    }
+
+    /// The proptests' wind profile: from `from_lo` at `speed_lo` at 200 m AMSL to `from_hi` at
+    /// `speed_hi` at 2200 m.
+    fn two_knots(from_lo: f64, speed_lo: f64, from_hi: f64, speed_hi: f64) -> Wind {
+        Wind::Profile(
+            WindProfile::new(&[
+                WindKnot {
+                    alt_m: 200.0,
+                    from_rad: from_lo,
+                    speed_mps: speed_lo,
+                },
+                WindKnot {
+                    alt_m: 2200.0,
+                    from_rad: from_hi,
+                    speed_mps: speed_hi,
+                },
+            ])
+            .unwrap(),
+        )
+    }
+
+    proptest::proptest! {
+        #![proptest_config(seeded(48, 11))]
         /// `height_for_track_distance` inverts `glide_track` for any track, start and wind profile.
         #[test]
         fn height_for_distance_inverts_track_glide(
@@ -926,13 +951,7 @@ mod tests {
             speed_hi in 0.0f64..25.0,
         ) {
             let p = c182();
-            let wind = Wind::Profile(
-                WindProfile::new(&[
-                    WindKnot { alt_m: 200.0, from_rad: from_lo, speed_mps: speed_lo },
-                    WindKnot { alt_m: 2200.0, from_rad: from_hi, speed_mps: speed_hi },
-                ])
-                .unwrap(),
-            );
+            let wind = two_knots(from_lo, speed_lo, from_hi, speed_hi);
             let h1 = h0 * (1.0 - frac);
             let g = glide_track(&p, &wind, chi, h0, h1, &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa)).unwrap();
             let lost = height_for_track_distance(&p, &wind, chi, h0, g.ground.norm(), &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa))
@@ -942,11 +961,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig {
-            cases: 64,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(12),
-            ..proptest::prelude::ProptestConfig::default()
-        })]
+        #![proptest_config(seeded(64, 12))]
         /// One profile serves every start and distance: the heights it gives are those of the
         /// forward glide to each height (`glide_track`) and of a fresh integration
         /// (`height_for_track_distance`) to a micrometre, for any track, start, wind profile,
@@ -967,13 +982,7 @@ mod tests {
             let wind = match kind {
                 0 => Wind::Calm,
                 1 => Wind::Constant(from_met(from_lo, speed_lo)),
-                _ => Wind::Profile(
-                    WindProfile::new(&[
-                        WindKnot { alt_m: 200.0, from_rad: from_lo, speed_mps: speed_lo },
-                        WindKnot { alt_m: 2200.0, from_rad: from_hi, speed_mps: speed_hi },
-                    ])
-                    .unwrap(),
-                ),
+                _ => two_knots(from_lo, speed_lo, from_hi, speed_hi),
             };
             let settings = GlideSettings {
                 policy: if kind == 3 { SpeedPolicy::BestGlide } else { SpeedPolicy::Optimal },
