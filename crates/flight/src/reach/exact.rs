@@ -362,6 +362,18 @@ pub(crate) mod tests {
         }
     }
 
+    /// The tests' query: from [`start`] at `alt_m`, no reaction delay, the circuit flown at
+    /// `bank_deg` at the model's own speeds, no margins.
+    fn query(alt_m: f64, bank_deg: f64) -> ReachQuery {
+        ReachQuery {
+            start: start(alt_m),
+            delay_s: 0.0,
+            circuit_bank_rad: bank_deg.to_radians(),
+            circuit_speeds: Default::default(),
+            margins: Margins::default(),
+        }
+    }
+
     /// method §11 still-air closed form: mirror P to P′ = (s x_b, y_b), C′ = (R, 0), d = |P′ − C′|,
     /// β = atan2(P′x − R, P′y), a = (β + asin(R/d)) mod 2π, L = √(d² − R²),
     /// h_req = a R γ sec φ + L γ — the minimum over s.
@@ -422,10 +434,8 @@ pub(crate) mod tests {
                 position: Vec2::new(0.0, 6000.0),
                 ..start(1088.0)
             },
-            delay_s: 0.0,
-            circuit_bank_rad: bank_deg.to_radians(),
             circuit_speeds,
-            margins: Margins::default(),
+            ..query(1088.0, bank_deg)
         };
         reach(d, &q, &options).unwrap()
     }
@@ -469,13 +479,7 @@ pub(crate) mod tests {
             landing_heading_rad: h.to_radians(),
             elevation_m: 0.0,
         });
-        let q = ReachQuery {
-            start: start(1500.0),
-            delay_s: 0.0,
-            circuit_bank_rad: 45f64.to_radians(),
-            circuit_speeds: Default::default(),
-            margins: Margins::default(),
-        };
+        let q = query(1500.0, 45.0);
         let checks = std::cell::Cell::new(0);
         let after_two = || {
             checks.set(checks.get() + 1);
@@ -504,19 +508,12 @@ pub(crate) mod tests {
             landing_heading_rad: 0.0,
             elevation_m,
         });
-        let query = |bank_deg: f64| ReachQuery {
-            start: start(4000.0),
-            delay_s: 0.0,
-            circuit_bank_rad: f64::to_radians(bank_deg),
-            circuit_speeds: Default::default(),
-            margins: Margins::default(),
-        };
-        let got = reach(&d, &query(30.0), &options).unwrap();
+        let got = reach(&d, &query(4000.0, 30.0), &options).unwrap();
         assert_eq!(got.len(), 1);
         assert_eq!(got[0].option.elevation_m, 0.0);
-        assert_eq!(reach(&d, &query(40.0), &options).unwrap().len(), 2);
+        assert_eq!(reach(&d, &query(4000.0, 40.0), &options).unwrap().len(), 2);
         assert!(matches!(
-            reach(&d, &query(20.0), &options),
+            reach(&d, &query(4000.0, 20.0), &options),
             Err(ReachError::Circuit(CircuitError::BankOutOfRange { .. }))
         ));
     }
@@ -607,13 +604,7 @@ pub(crate) mod tests {
         }
         // Through the public API a 10° circuit is refused (method §10 validity 21.0°–69.0°).
         let d = paper_still_air(10.0);
-        let q = ReachQuery {
-            start: start(1088.0),
-            delay_s: 0.0,
-            circuit_bank_rad: 10f64.to_radians(),
-            circuit_speeds: Default::default(),
-            margins: Margins::default(),
-        };
+        let q = query(1088.0, 10.0);
         let o = LandingOption {
             site_index: 0,
             iap: Vec2::ZERO,
@@ -627,14 +618,11 @@ pub(crate) mod tests {
     fn bad_margins_are_rejected() {
         let d = paper_still_air(45.0);
         let q = ReachQuery {
-            start: start(1000.0),
-            delay_s: 0.0,
-            circuit_bank_rad: 45f64.to_radians(),
-            circuit_speeds: Default::default(),
             margins: Margins {
                 glide_ratio_factor: 1.5,
                 ..Margins::default()
             },
+            ..query(1000.0, 45.0)
         };
         assert!(matches!(
             reach(&d, &q, &[]),
