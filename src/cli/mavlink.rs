@@ -20,9 +20,9 @@ use std::time::Duration;
 use clap::Args;
 use serde::Deserialize;
 
-use super::serve::{check_database, init_logging};
+use super::serve::{check_database, init_logging, ServiceFlags};
 use super::CliError;
-use crate::config::{Config, ConfigLayer, LogFormat};
+use crate::config::Config;
 use crate::http::state::AppState;
 use crate::mavlink::link::{Endpoint, ENDPOINT_FORMS};
 use crate::mavlink::metrics::{self, Metrics};
@@ -48,15 +48,9 @@ pub struct MavlinkArgs {
     /// TOML file: `aircraft = "ID"` and a `[vehicles]` table of system id = aircraft id.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// SQLite catalogue database (as for serve).
-    #[arg(long)]
-    pub db: Option<PathBuf>,
-    /// DEM to check paths against (as for serve).
-    #[arg(long)]
-    pub dem: Option<PathBuf>,
-    /// Directory with `aircraft/` and the shipped data.
-    #[arg(long)]
-    pub data_dir: Option<PathBuf>,
+    /// The settings `mavlink` shares with `serve`.
+    #[command(flatten)]
+    pub service: ServiceFlags,
     /// Rally points uploaded: the best reachable options ([1, 10], default 5).
     #[arg(long, default_value_t = 5)]
     pub rally: usize,
@@ -77,9 +71,6 @@ pub struct MavlinkArgs {
     /// http://127.0.0.1:8080.
     #[arg(long)]
     pub server: Option<String>,
-    /// Log line format: plain or json.
-    #[arg(long)]
-    pub log_format: Option<LogFormat>,
 }
 
 /// The `--config` file.
@@ -155,14 +146,7 @@ pub fn run(args: MavlinkArgs) -> Result<(), CliError> {
             "--aircraft: required unless --config maps system ids under [vehicles]",
         ));
     }
-    let flags = ConfigLayer {
-        db_path: args.db,
-        data_dir: args.data_dir,
-        log_format: args.log_format,
-        dem: args.dem,
-        ..ConfigLayer::default()
-    };
-    let config = Config::load(None, |k| std::env::var(k).ok(), flags)
+    let config = Config::load(None, |k| std::env::var(k).ok(), args.service.layer())
         .map_err(|e| CliError::usage(e.to_string()))?;
     check_database(&config)?;
     let terrain = config

@@ -26,6 +26,15 @@ pub struct ServeArgs {
     /// Listen address, e.g. 127.0.0.1:8080 (port 0 picks a free port).
     #[arg(long)]
     pub bind: Option<SocketAddr>,
+    /// The settings `serve` shares with `mavlink`.
+    #[command(flatten)]
+    pub service: ServiceFlags,
+}
+
+/// The flags of the settings `serve` and `mavlink` both read (over the config file and the
+/// environment, [`Config::load`]).
+#[derive(Debug, Args)]
+pub struct ServiceFlags {
     /// Catalogue database: a SQLite file, or a `postgres://user:password@host:port/db` URL
     /// (several replicas can share one PostgreSQL database).
     #[arg(long)]
@@ -37,20 +46,29 @@ pub struct ServeArgs {
     #[arg(long)]
     pub log_format: Option<LogFormat>,
     /// DEM to check paths against: any GDAL raster or VRT in EPSG:4326, e.g.
-    /// data/dem/reachmap.vrt. Missing or in another CRS: the server refuses to start.
+    /// data/dem/reachmap.vrt. Missing or in another CRS: the command refuses to start.
     #[arg(long)]
     pub dem: Option<PathBuf>,
+}
+
+impl ServiceFlags {
+    /// The configuration layer these flags set.
+    pub fn layer(self) -> ConfigLayer {
+        ConfigLayer {
+            db_path: self.db,
+            data_dir: self.data_dir,
+            log_format: self.log_format,
+            dem: self.dem,
+            ..ConfigLayer::default()
+        }
+    }
 }
 
 /// Load the configuration, start the runtime and serve until SIGINT/SIGTERM.
 pub fn run(args: ServeArgs) -> Result<(), CliError> {
     let flags = ConfigLayer {
         bind: args.bind,
-        db_path: args.db,
-        data_dir: args.data_dir,
-        log_format: args.log_format,
-        dem: args.dem,
-        ..ConfigLayer::default()
+        ..args.service.layer()
     };
     let config = Config::load(args.config.as_deref(), |k| std::env::var(k).ok(), flags)
         .map_err(|e| CliError::usage(e.to_string()))?;
