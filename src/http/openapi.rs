@@ -291,108 +291,175 @@ fn json_body(description: &str, name: &str) -> Value {
         "schema": {"$ref": format!("#/components/schemas/{name}")}}}})
 }
 
+/// A map route's problem responses: (status, description).
+type Problems<'a> = &'a [(&'a str, &'a str)];
+
+/// The map routes' 503 while the catalogue loads.
+const LOADING: (&str, &str) = ("503", "the catalogue is still loading");
+/// The map routes' 422 for speeds the aircraft cannot fly.
+const SPEED_OUT_OF_RANGE: (&str, &str) = (
+    "422",
+    "a parameter out of range (a speed outside the aircraft's polar, or one no circuit can be flown at)",
+);
+
+/// A map route's operation (tag `tiles`): `ok` as its 200 response, with the ETag and the 304 of
+/// a matched `If-None-Match` when `cached`, and `problems` as problem+json responses.
+fn map_operation(id: &str, summary: &str, ok: Value, cached: bool, problems: Problems) -> Value {
+    let mut responses = Map::new();
+    if cached {
+        let etag = json!({"ETag": {"description": "strong validator (FNV-1a 64 of the bytes)",
+                                   "schema": {"type": "string"}}});
+        responses.insert("200".into(), with_headers(ok, &etag));
+        responses.insert(
+            "304".into(),
+            json!({"description": "not modified (If-None-Match matched the ETag)"}),
+        );
+    } else {
+        responses.insert("200".into(), ok);
+    }
+    for (status, description) in problems {
+        responses.insert((*status).into(), problem(description));
+    }
+    json!({"operationId": id, "tags": ["tiles"], "summary": summary, "responses": responses})
+}
+
 /// The map routes, whose handlers carry no utoipa annotations (parameters are added with the
 /// others by [`route_params`]).
 fn map_routes() -> Vec<(&'static str, &'static str, Value)> {
-    let etag = json!({"ETag": {"description": "strong validator (FNV-1a 64 of the bytes)",
-                               "schema": {"type": "string"}}});
-    let not_modified = json!({"description": "not modified (If-None-Match matched the ETag)"});
+    let tile_json = || json_body("TileJSON 3.0.0", "TileJson");
     vec![
         (
             "/v1/tiles/legend.png",
             "get",
-            json!({"operationId": "getLegend", "tags": ["tiles"],
-                   "summary": "colour legend of the reachable-height tiles",
-                   "responses": {"200": with_headers(binary("the colour ramp with its altitudes", "image/png"), &etag),
-                                 "304": not_modified}}),
+            map_operation(
+                "getLegend",
+                "colour legend of the reachable-height tiles",
+                binary("the colour ramp with its altitudes", "image/png"),
+                true,
+                &[],
+            ),
         ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/tilejson.json",
             "get",
-            json!({"operationId": "getTileJson", "tags": ["tiles"],
-                   "summary": "TileJSON 3.0.0 of the reachable-height tiles",
-                   "responses": {"200": json_body("TileJSON 3.0.0", "TileJson"),
-                                 "400": problem("bad query parameter"),
-                                 "404": problem("unknown aircraft or wind case, or no sites"),
-                                 "422": problem("a parameter out of range (a speed outside the aircraft's polar, or one no circuit can be flown at)"),
-                                 "503": problem("the catalogue is still loading")}}),
+            map_operation(
+                "getTileJson",
+                "TileJSON 3.0.0 of the reachable-height tiles",
+                tile_json(),
+                false,
+                &[
+                    ("400", "bad query parameter"),
+                    ("404", "unknown aircraft or wind case, or no sites"),
+                    SPEED_OUT_OF_RANGE,
+                    LOADING,
+                ],
+            ),
         ),
         (
             "/v1/tiles/{aircraft}/{wind_case}/{z}/{x}/{y}",
             "get",
-            json!({"operationId": "getTile", "tags": ["tiles"],
-                   "summary": "reachable-height XYZ tile: colour, Terrarium or terrain-RGB PNG (terrain-aware on a server with a DEM unless terrain=false)",
-                   "responses": {"200": with_headers(binary("PNG tile", "image/png"), &etag),
-                                 "304": not_modified,
-                                 "400": problem("malformed tile address or query parameter"),
-                                 "404": problem("unknown aircraft or wind case, a zoom below the minimum, or outside the data"),
-                                 "422": problem("a parameter out of range (a speed outside the aircraft's polar, or one no circuit can be flown at)"),
-                                 "503": problem("the catalogue is still loading")}}),
+            map_operation(
+                "getTile",
+                "reachable-height XYZ tile: colour, Terrarium or terrain-RGB PNG (terrain-aware on a server with a DEM unless terrain=false)",
+                binary("PNG tile", "image/png"),
+                true,
+                &[
+                    ("400", "malformed tile address or query parameter"),
+                    ("404", "unknown aircraft or wind case, a zoom below the minimum, or outside the data"),
+                    SPEED_OUT_OF_RANGE,
+                    LOADING,
+                ],
+            ),
         ),
         (
             "/v1/terrain/tilejson.json",
             "get",
-            json!({"operationId": "getTerrainTileJson", "tags": ["tiles"],
-                   "summary": "TileJSON 3.0.0 of the terrain tiles of the server's DEM",
-                   "responses": {"200": with_headers(json_body("TileJSON 3.0.0", "TileJson"), &etag),
-                                 "304": not_modified, "404": problem("the server has no DEM")}}),
+            map_operation(
+                "getTerrainTileJson",
+                "TileJSON 3.0.0 of the terrain tiles of the server's DEM",
+                tile_json(),
+                true,
+                &[("404", "the server has no DEM")],
+            ),
         ),
         (
             "/v1/terrain/{z}/{x}/{y}",
             "get",
-            json!({"operationId": "getTerrainTile", "tags": ["tiles"],
-                   "summary": "the server's DEM as a Terrarium XYZ tile (the DEM pixel under each pixel centre; nodata transparent)",
-                   "responses": {"200": with_headers(binary("Terrarium PNG tile", "image/png"), &etag),
-                                 "304": not_modified, "400": problem("malformed tile address"),
-                                 "404": problem("no DEM, a zoom below the TileJSON's minzoom, or outside the DEM"),
-                                 "503": problem("every solver thread is busy")}}),
+            map_operation(
+                "getTerrainTile",
+                "the server's DEM as a Terrarium XYZ tile (the DEM pixel under each pixel centre; nodata transparent)",
+                binary("Terrarium PNG tile", "image/png"),
+                true,
+                &[
+                    ("400", "malformed tile address"),
+                    ("404", "no DEM, a zoom below the TileJSON's minzoom, or outside the DEM"),
+                    ("503", "every solver thread is busy"),
+                ],
+            ),
         ),
         (
             "/v1/wmts/WMTSCapabilities.xml",
             "get",
-            json!({"operationId": "getWmtsCapabilities", "tags": ["tiles"],
-                   "summary": "OGC WMTS 1.0.0 capabilities (RESTful): one layer per aircraft, wind case and encoding (with glide_eas_mps / turn_eas_mps: flown at those speeds, for the aircraft that can fly them)",
-                   "responses": {"200": with_headers(binary("WMTS capabilities", "application/xml"), &etag),
-                                 "304": not_modified,
-                                 "400": problem("malformed speed parameter"),
-                                 "422": problem("speeds no aircraft can fly"),
-                                 "503": problem("the catalogue is still loading")}}),
+            map_operation(
+                "getWmtsCapabilities",
+                "OGC WMTS 1.0.0 capabilities (RESTful): one layer per aircraft, wind case and encoding (with glide_eas_mps / turn_eas_mps: flown at those speeds, for the aircraft that can fly them)",
+                binary("WMTS capabilities", "application/xml"),
+                true,
+                &[
+                    ("400", "malformed speed parameter"),
+                    ("422", "speeds no aircraft can fly"),
+                    LOADING,
+                ],
+            ),
         ),
         (
             "/v1/reach/height",
             "get",
-            json!({"operationId": "getReachHeight", "tags": ["tiles"],
-                   "summary": "reachable height at one point and the landing that achieves it",
-                   "responses": {"200": json_body("the required altitude", "ReachHeightDto"),
-                                 "400": problem("bad query parameter"),
-                                 "404": problem("unknown aircraft or wind case"),
-                                 "422": problem("parameter out of range"),
-                                 "503": problem("the catalogue is still loading")}}),
+            map_operation(
+                "getReachHeight",
+                "reachable height at one point and the landing that achieves it",
+                json_body("the required altitude", "ReachHeightDto"),
+                false,
+                &[
+                    ("400", "bad query parameter"),
+                    ("404", "unknown aircraft or wind case"),
+                    ("422", "parameter out of range"),
+                    LOADING,
+                ],
+            ),
         ),
         (
             "/v1/raster",
             "get",
-            json!({"operationId": "getRaster", "tags": ["tiles"],
-                   "summary": "reachable-height raster over a box: Float32 GeoTIFF, EPSG:4326, nodata -9999",
-                   "responses": {"200": with_headers(binary("GeoTIFF", "image/tiff"), &etag),
-                                 "304": not_modified,
-                                 "400": problem("bad query parameter"),
-                                 "404": problem("unknown aircraft or wind case"),
-                                 "422": problem("parameter out of range, or too many cells"),
-                                 "503": problem("the catalogue is still loading")}}),
+            map_operation(
+                "getRaster",
+                "reachable-height raster over a box: Float32 GeoTIFF, EPSG:4326, nodata -9999",
+                binary("GeoTIFF", "image/tiff"),
+                true,
+                &[
+                    ("400", "bad query parameter"),
+                    ("404", "unknown aircraft or wind case"),
+                    ("422", "parameter out of range, or too many cells"),
+                    LOADING,
+                ],
+            ),
         ),
         (
             "/v1/contours/{aircraft}/{wind_case}",
             "get",
-            json!({"operationId": "getContours", "tags": ["tiles"],
-                   "summary": "isolines of the required altitude AMSL every interval_m: GeoJSON MultiLineStrings (property required_alt_m); the path's {wind_case} is followed by .geojson",
-                   "responses": {"200": with_headers(json!({"description": "GeoJSON FeatureCollection",
-                                     "content": {"application/geo+json": {"schema": {"$ref": "#/components/schemas/ContourFeatureCollection"}}}}), &etag),
-                                 "304": not_modified,
-                                 "400": problem("bad query parameter, or a path not ending in .geojson"),
-                                 "404": problem("unknown aircraft or wind case"),
-                                 "422": problem("parameter out of range, too many cells or too many levels"),
-                                 "503": problem("the catalogue is still loading")}}),
+            map_operation(
+                "getContours",
+                "isolines of the required altitude AMSL every interval_m: GeoJSON MultiLineStrings (property required_alt_m); the path's {wind_case} is followed by .geojson",
+                json!({"description": "GeoJSON FeatureCollection",
+                       "content": {"application/geo+json": {"schema": {"$ref": "#/components/schemas/ContourFeatureCollection"}}}}),
+                true,
+                &[
+                    ("400", "bad query parameter, or a path not ending in .geojson"),
+                    ("404", "unknown aircraft or wind case"),
+                    ("422", "parameter out of range, too many cells or too many levels"),
+                    LOADING,
+                ],
+            ),
         ),
     ]
 }
