@@ -445,6 +445,10 @@ mod tests {
         );
         assert!(speeds("95.0").is_err());
         let turn_sink = |body: &str| with_section("turn_sink", body);
+        let refuses = |body: &str, why: &str| {
+            let e = error(turn_sink(body));
+            assert!(e.contains(why), "{body}: {e}");
+        };
         let ac =
             turn_sink("banks_deg = [30.0, 60.0]\nfactors = [1.01, 1.03]\nsource = \"sweep.csv\"")
                 .unwrap();
@@ -453,14 +457,14 @@ mod tests {
         assert!(
             (ac.polar.sink_eas_mps(66.0, n60) / plain.sink_eas_mps(66.0, n60) - 1.03).abs() < 1e-9
         );
-        let e = error(turn_sink(
+        refuses(
             "banks_deg = [30.0]\nfactors = [1.01, 1.03]\nsource = \"x\"",
-        ));
-        assert!(e.contains("as many factors"), "{e}");
-        let e = error(turn_sink(
+            "as many factors",
+        );
+        refuses(
             "banks_deg = [30.0, 80.0]\nfactors = [1.01, 1.03]\nsource = \"x\"",
-        ));
-        assert!(e.contains("turn_sink bank"), "{e}");
+            "turn_sink bank",
+        );
         // With speeds: 45° from 0.98 at 50 m/s to 1.02 at 60 m/s, linear in EAS (method §14.17, eq 102).
         let ac = turn_sink(
             "banks_deg = [45.0, 45.0, 60.0]\nspeeds_eas_mps = [50.0, 60.0, 66.0]\nfactors = [0.98, 1.02, 1.03]\nsource = \"x\"",
@@ -472,14 +476,14 @@ mod tests {
             let ratio = ac.polar.sink_eas_mps(v, n45) / plain.sink_eas_mps(v, n45);
             assert!((ratio - k).abs() < 1e-9, "{v}: {ratio}");
         }
-        let e = error(turn_sink(
+        refuses(
             "banks_deg = [45.0, 60.0]\nspeeds_eas_mps = [50.0]\nfactors = [1.0, 1.03]\nsource = \"x\"",
-        ));
-        assert!(e.contains("speeds_eas_mps"), "{e}");
-        let e = error(turn_sink(
+            "speeds_eas_mps",
+        );
+        refuses(
             "banks_deg = [45.0, 45.0]\nspeeds_eas_mps = [50.0, 50.0]\nfactors = [1.0, 1.03]\nsource = \"x\"",
-        ));
-        assert!(e.contains("once per distinct speed"), "{e}");
+            "once per distinct speed",
+        );
         let e = error(parse(&base("a = 1.758145e-5\nb = 79.5104\nzzz = 1"), "t"));
         assert!(e.contains("zzz"), "{e}");
     }
