@@ -20,13 +20,12 @@ use std::time::Duration;
 use clap::Args;
 use serde::Deserialize;
 
-use super::serve::{check_database, init_logging, ServiceFlags};
+use super::serve::{check_database, init_logging, open_dem, ServiceFlags};
 use super::CliError;
 use crate::config::Config;
 use crate::http::state::AppState;
 use crate::mavlink::link::{Endpoint, ENDPOINT_FORMS};
 use crate::mavlink::metrics::{self, Metrics};
-use crate::terrain::DemCache;
 
 /// Most rally points uploaded (ArduPilot keeps up to RALLY_TOTAL, at most 10 on most boards).
 pub const MAX_RALLY: usize = 10;
@@ -149,12 +148,7 @@ pub fn run(args: MavlinkArgs) -> Result<(), CliError> {
     let config = Config::load(None, |k| std::env::var(k).ok(), args.service.layer())
         .map_err(|e| CliError::usage(e.to_string()))?;
     check_database(&config)?;
-    let terrain = config
-        .dem
-        .as_deref()
-        .map(|path| DemCache::open(path, config.dem_cache_bytes))
-        .transpose()
-        .map_err(|e| CliError::usage(format!("--dem: {e}")))?;
+    let terrain = open_dem(&config)?;
     init_logging(&config);
     let mut state = AppState::new(config);
     for (flag, id) in default_aircraft

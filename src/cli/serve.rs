@@ -72,12 +72,7 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
     };
     let config = Config::load(args.config.as_deref(), |k| std::env::var(k).ok(), flags)
         .map_err(|e| CliError::usage(e.to_string()))?;
-    let terrain = config
-        .dem
-        .as_deref()
-        .map(|path| DemCache::open(path, config.dem_cache_bytes))
-        .transpose()
-        .map_err(|e| CliError::usage(format!("dem: {e}")))?;
+    let terrain = open_dem(&config)?;
     init_logging(&config);
     if let Some(dem) = &terrain {
         let (cols, rows) = dem.size();
@@ -94,6 +89,17 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
         .build()
         .map_err(|e| CliError::Other(e.into()))?;
     runtime.block_on(serve(config, terrain.map(Arc::new)))
+}
+
+/// The configured DEM, opened with the configured cache budget (`serve` and `mavlink`); one
+/// that is missing or not in EPSG:4326 is a usage error naming the `dem` setting.
+pub(crate) fn open_dem(config: &Config) -> Result<Option<DemCache>, CliError> {
+    config
+        .dem
+        .as_deref()
+        .map(|path| DemCache::open(path, config.dem_cache_bytes))
+        .transpose()
+        .map_err(|e| CliError::usage(format!("dem: {e}")))
 }
 
 /// Log to stderr with the configured filter and format (`serve` and `mavlink`).
