@@ -15,6 +15,23 @@ pub(super) fn unpack(rgb: [u8; 3]) -> u32 {
     u32::from(rgb[0]) << 16 | u32::from(rgb[1]) << 8 | u32::from(rgb[2])
 }
 
+/// The checks an elevation encoding on this packing passes: heights from −6434 m to 6431 m
+/// come back within `within_m` (its half step), and heights far outside its range clamp to the
+/// lowest and the highest pixel.
+#[cfg(test)]
+pub(super) fn assert_round_trips_and_clamps(
+    encode: fn(f64) -> [u8; 3],
+    decode: fn([u8; 3]) -> f64,
+    within_m: f64,
+) {
+    for i in -2000..2000 {
+        let h = f64::from(i) * 3.217;
+        assert!((decode(encode(h)) - h).abs() <= within_m, "{h}");
+    }
+    assert_eq!(encode(-1e9), [0, 0, 0]);
+    assert_eq!(encode(1e9), [255, 255, 255]);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -52,16 +52,7 @@ mod tests {
     }
 
     #[test]
-    fn round_trip_is_within_half_a_step() {
-        for i in -2000..2000 {
-            let h = f64::from(i) * 3.217;
-            assert!((decode(encode(h)) - h).abs() <= 0.5 / 256.0 + 1e-12, "{h}");
-        }
-    }
-
-    #[test]
-    fn out_of_range_clamps() {
-        assert_eq!(encode(-1e9), [0, 0, 0]);
-        assert_eq!(encode(1e9), [255, 255, 255]);
+    fn round_trip_is_within_half_a_step_and_out_of_range_clamps() {
+        rgb24::assert_round_trips_and_clamps(encode, decode, 0.5 / 256.0 + 1e-12);
     }
 }
