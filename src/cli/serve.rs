@@ -31,8 +31,8 @@ pub struct ServeArgs {
     pub service: ServiceFlags,
 }
 
-/// The flags of the settings `serve` and `mavlink` both read (over the config file and the
-/// environment, [`Config::load`]).
+/// The flags of the settings `serve` and `mavlink` both read: they win over the environment
+/// (and, for `serve`, the config file), [`Config::load`].
 #[derive(Debug, Args)]
 pub struct ServiceFlags {
     /// Catalogue database: a SQLite file, or a `postgres://user:password@host:port/db` URL
