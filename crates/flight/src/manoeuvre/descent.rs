@@ -266,16 +266,7 @@ impl Descent {
         start: State,
         sides: [Side; N],
     ) -> Result<[Vec<State>; N], DescentError> {
-        self.degree_nodes_to(start, sides, 360)
-    }
-
-    /// [`Self::degree_nodes`] for the first `degrees` (≤ 360) pieces only: the same states.
-    fn degree_nodes_to<const N: usize>(
-        &self,
-        start: State,
-        sides: [Side; N],
-        degrees: usize,
-    ) -> Result<[Vec<State>; N], DescentError> {
+        let degrees = 360;
         let unit = turn(&self.polar, &self.turn_model, 1.0, PIECE_RAD, Side::Right)?;
         // The piece's mean heading vector in the body frame of its start (right piece).
         let mean_body = unit.end_body * (1.0 / (unit.v_tas_mps * unit.time_s));
@@ -376,30 +367,10 @@ impl Descent {
         start: State,
         sides: [Side; N],
     ) -> Result<[TurnPath<'_>; N], DescentError> {
-        self.paths_to(start, sides, TAU)
-    }
-
-    /// [`Self::paths`] for turns of at most `max_rad` (in [0, 2π]): the pieces are composed only
-    /// as far as that angle needs.
-    fn paths_to<const N: usize>(
-        &self,
-        start: State,
-        sides: [Side; N],
-        max_rad: f64,
-    ) -> Result<[TurnPath<'_>; N], DescentError> {
-        if !(max_rad.is_finite() && (0.0..=TAU).contains(&max_rad)) {
-            return Err(DescentError::OutOfRange(OutOfRange {
-                field: "largest turn angle",
-                value: max_rad,
-                allowed: "in [0, 2π]",
-            }));
-        }
         let (entry, start_eas_mps, turn_eas_mps) = self.entry(&start)?;
         let composable = self.turn_model.roll_rate_rad_s.is_none() && !self.uniform();
-        // `at` reads node ⌊a / 1°⌋ for every a ≤ max_rad.
-        let degrees = ((max_rad / PIECE_RAD).floor() as usize + 1).min(360);
         let mut nodes = if composable {
-            self.degree_nodes_to(entry, sides, degrees)?
+            self.degree_nodes(entry, sides)?
         } else {
             // Validate the turn model once so later lookups only fail on real infeasibility.
             for side in sides {
@@ -414,7 +385,6 @@ impl Descent {
             start_eas_mps,
             turn_eas_mps,
             side: sides[i],
-            max_rad,
             nodes: std::mem::take(&mut nodes[i]),
         }))
     }
@@ -423,17 +393,6 @@ impl Descent {
     /// [`Self::turn_path`] calls, with the instant-bank pieces' density shared between the sides.
     pub fn turn_paths(&self, start: State) -> Result<[TurnPath<'_>; 2], DescentError> {
         self.paths(start, [Side::Right, Side::Left])
-    }
-
-    /// [`Self::turn_paths`] for turns of at most `max_rad` ∈ [0, 2π]: the same states at every
-    /// angle up to it, without composing the pieces past it; [`TurnPath::at`] refuses a larger
-    /// angle.
-    pub fn turn_paths_to(
-        &self,
-        start: State,
-        max_rad: f64,
-    ) -> Result<[TurnPath<'_>; 2], DescentError> {
-        self.paths_to(start, [Side::Right, Side::Left], max_rad)
     }
 
     /// The straight-leg motion at constant heading from `s` (method §4/§6 with the physics, at
@@ -551,10 +510,7 @@ pub struct TurnPath<'a> {
     /// The turn's airspeed V_φ (EAS, m/s).
     turn_eas_mps: f64,
     side: Side,
-    /// The largest angle the path was built for (rad, ≤ 2π).
-    max_rad: f64,
-    /// States after 0°, 1°, …, 360° (or as far as `max_rad` needs) when turns are composed of
-    /// pieces; empty when one turn call is exact (σ ≡ 1, uniform wind) or the roll-rate model is
+    /// States after 0°, 1°, …, 360° when turns are composed of pieces; empty when one turn call is exact (σ ≡ 1, uniform wind) or the roll-rate model is
     /// used.
     nodes: Vec<State>,
 }
@@ -573,24 +529,9 @@ impl TurnPath<'_> {
     /// The states after 0°, 1°, …, 360° of turn (what [`Self::at`] gives at whole degrees, but
     /// the first is the entry: the turn's limit as a → 0⁺, which interpolation in the first
     /// degree needs), composed of 1° pieces for an instant bank, one roll-rate turn per degree
-    /// otherwise.
-    pub fn into_every_degree(self) -> Result<Vec<State>, DescentError> {
-        if self.max_rad >= TAU && !self.nodes.is_empty() {
-            return Ok(self.nodes);
-        }
-        Ok(self.every_degree()?.into_owned())
-    }
-
-    /// [`Self::into_every_degree`] without giving the path up: its own nodes when it holds them
-    /// all, so a path shared by two solves is composed once.
+    /// otherwise: the path's own nodes when it holds them, so a path shared by two solves is
+    /// composed once.
     pub fn every_degree(&self) -> Result<Cow<'_, [State]>, DescentError> {
-        if self.max_rad < TAU {
-            return Ok(Cow::Owned(
-                self.descent
-                    .turn_path(self.start, self.side)?
-                    .into_every_degree()?,
-            ));
-        }
         if !self.nodes.is_empty() {
             return Ok(Cow::Borrowed(&self.nodes));
         }
@@ -621,22 +562,24 @@ impl TurnPath<'_> {
         self.entry
     }
 
-    /// The state after `degrees` ≥ 1 whole degrees of a turn composed of 1° pieces, built at
-    /// least that far: the node [`Self::at`] starts its last piece from, read without a piece
-    /// solve; `None` when the turn is not composed or not built that far.
+    /// The state after `degrees` ∈ [1, 360] whole degrees of a turn composed of 1° pieces: the
+    /// node [`Self::at`] starts its last piece from, read without a piece solve; `None` when the
+    /// turn is not composed or `degrees` is out of that range.
     pub fn at_whole_degrees(&self, degrees: usize) -> Option<State> {
-        let within = degrees >= 1 && degrees as f64 * PIECE_RAD <= self.max_rad;
-        within.then(|| self.nodes.get(degrees).copied()).flatten()
+        match degrees {
+            0 => None,
+            _ => self.nodes.get(degrees).copied(),
+        }
     }
 
     /// The state after turning `angle_rad` ∈ [0, 2π] (method §5 instant bank, method §7 roll rate),
     /// with wind drift; a turn of 0 is the start state at the start airspeed.
     pub fn at(&self, angle_rad: f64) -> Result<TurnEnd, DescentError> {
-        if !(angle_rad.is_finite() && (0.0..=self.max_rad).contains(&angle_rad)) {
+        if !(angle_rad.is_finite() && (0.0..=TAU).contains(&angle_rad)) {
             return Err(DescentError::OutOfRange(OutOfRange {
                 field: "turn angle",
                 value: angle_rad,
-                allowed: "in [0, 2π] and within the largest angle the turn path was built for",
+                allowed: "in [0, 2π]",
             }));
         }
         if angle_rad == 0.0 {
@@ -844,8 +787,8 @@ mod tests {
                 .zip(d.turn_paths(start).unwrap())
             {
                 let path = d.turn_path(start, side).unwrap();
-                let shared = both.into_every_degree().unwrap();
-                let all = path.clone().into_every_degree().unwrap();
+                let shared = both.every_degree().unwrap().into_owned();
+                let all = path.every_degree().unwrap().into_owned();
                 assert_eq!(all.len(), 361);
                 assert_eq!(shared, all, "turn_paths is turn_path per side");
                 // The first is the entry (a → 0⁺), not `at(0)`, which has no speed change.
@@ -860,60 +803,29 @@ mod tests {
         }
     }
 
-    /// Turn paths built only as far as the largest turn needed give the full paths' states to
-    /// the bit at every angle up to it, refuse a larger one, and still list every degree.
-    #[test]
-    fn turn_paths_to_a_largest_angle_are_the_full_paths_up_to_it() {
-        let d = Descent {
-            turn_model: TurnModel::instant(0.7),
-            ..c182_descent(Wind::Constant(from_met(1.3, 7.0)), Physics::ENERGY)
-        };
-        let max = 2.2036793202604414;
-        let full = d.turn_paths(start()).unwrap();
-        let part = d.turn_paths_to(start(), max).unwrap();
-        for (f, p) in full.iter().zip(&part) {
-            for k in 0..=200 {
-                let a = max * f64::from(k) / 200.0;
-                assert_eq!(f.at(a).unwrap().state, p.at(a).unwrap().state, "{a}");
-            }
-            assert!(p.at(max + 1e-9).is_err());
-            assert_eq!(
-                p.clone().into_every_degree().unwrap(),
-                f.clone().into_every_degree().unwrap()
-            );
-        }
-        assert!(d.turn_paths_to(start(), 7.0).is_err());
-        let whole = d.turn_paths_to(start(), TAU).unwrap();
-        assert_eq!(
-            whole[1].at(TAU).unwrap().state,
-            full[1].at(TAU).unwrap().state
-        );
-    }
-
     /// A whole number of degrees of a composed turn is its node: the state `at` reaches by a last
-    /// piece from the node before (to 1e-6 m), without that piece; none past the largest angle
-    /// built for, none for a turn that is one exact arc.
+    /// piece from the node before (to 1e-6 m), without that piece; none outside [1°, 360°], none
+    /// for a turn that is one exact arc.
     #[test]
     fn whole_degrees_of_a_composed_turn_are_its_nodes() {
         let d = Descent {
             turn_model: TurnModel::instant(0.7),
             ..c182_descent(Wind::Constant(from_met(1.3, 7.0)), Physics::ENERGY)
         };
-        let max = 2.2036793202604414;
-        let part = d.turn_paths_to(start(), max).unwrap();
-        let every = part[1].clone().into_every_degree().unwrap();
-        for (k, &state) in every.iter().enumerate().take(127).skip(1) {
-            let node = part[1].at_whole_degrees(k).unwrap();
+        let paths = d.turn_paths(start()).unwrap();
+        let every = paths[1].every_degree().unwrap();
+        for (k, &state) in every.iter().enumerate().skip(1) {
+            let node = paths[1].at_whole_degrees(k).unwrap();
             assert_eq!(node, state);
-            let at = part[1].at(k as f64 * PIECE_RAD).unwrap().state;
+            let at = paths[1].at((k as f64 * PIECE_RAD).min(TAU)).unwrap().state;
             assert!(
                 (node.position - at.position).norm() < 1e-6,
                 "{k}: {node:?} {at:?}"
             );
             assert!((node.alt_m - at.alt_m).abs() < 1e-6, "{k}");
         }
-        assert_eq!(part[1].at_whole_degrees(0), None);
-        assert_eq!(part[1].at_whole_degrees(127), None);
+        assert_eq!(paths[1].at_whole_degrees(0), None);
+        assert_eq!(paths[1].at_whole_degrees(361), None);
         let arc = descent(Atmosphere::SeaLevel, Wind::Calm);
         let p = arc.turn_path(start(), Side::Right).unwrap();
         assert_eq!(p.at_whole_degrees(10), None);
