@@ -66,8 +66,15 @@ try {
     const r = el.getBoundingClientRect();
     return { x: r.x, y: r.y, width: r.width, height: r.height };
   }), encoding: 'base64' }));
+  // A visibility change, then a frame drawn after it (on a loaded machine the next two
+  // screenshots could otherwise both show the map before the change, and agree).
   const visibility = async (layers, v) => {
-    await page.evaluate((layers, v) => { for (const l of layers) window.dashboard.map.setLayoutProperty(l, 'visibility', v); }, layers, v);
+    await page.evaluate((layers, v) => new Promise((drawn) => {
+      const m = window.dashboard.map;
+      for (const l of layers) m.setLayoutProperty(l, 'visibility', v);
+      m.once('render', () => requestAnimationFrame(() => requestAnimationFrame(drawn)));
+      m.triggerRepaint();
+    }), layers, v);
     await settle();
   };
   const differing = (a, b) => page.evaluate(async (a, b) => {
