@@ -28,7 +28,9 @@ pub fn parse_coordinate(text: &str, deg_digits: usize) -> Option<f64> {
     if body.len() < deg_digits + 2
         || !body.is_char_boundary(deg_digits)
         || !body[..deg_digits].bytes().all(|b| b.is_ascii_digit())
-        || !body[deg_digits..].bytes().all(|b| b.is_ascii_digit() || b == b'.')
+        || !body[deg_digits..]
+            .bytes()
+            .all(|b| b.is_ascii_digit() || b == b'.')
     {
         return None;
     }
