@@ -21,7 +21,7 @@ use reachmap::flight::table::glide_table::{GlideTable, TableGrid};
 use reachmap::flight::table::sigma_table::SigmaTable;
 use reachmap::flight::test_support::c182;
 use reachmap::flight::{
-    from_met, Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Vec2, Wind, WindProfile,
+    from_met, Atmosphere, Hemisphere, Physics, SpeedPolicy, TurnModel, Wind, WindProfile,
 };
 use reachmap::geodesy::{LatLon, LocalFrame};
 use reachmap::tiles::field::reach_map::ReachMap;
@@ -112,12 +112,7 @@ fn bench_reach(c: &mut Criterion) {
     };
     let frame = LocalFrame::new(ema_start());
     let query = ReachQuery {
-        start: State {
-            position: Vec2::ZERO,
-            alt_m: 1088.0,
-            heading_rad: 0.0,
-            time_s: 0.0,
-        },
+        start: State::at_origin(1088.0, 0.0),
         delay_s: 0.0,
         circuit_bank_rad: 45f64.to_radians(),
         circuit_speeds: Default::default(),
@@ -217,12 +212,7 @@ fn bench_table_build(c: &mut Criterion) {
 /// table-driven reach query computes first, in each wind of [`winds`].
 fn bench_turn_paths(c: &mut Criterion) {
     let mut g = c.benchmark_group("turn_paths");
-    let start = State {
-        position: Vec2::ZERO,
-        alt_m: 1500.0,
-        heading_rad: 0.3,
-        time_s: 0.0,
-    };
+    let start = State::at_origin(1500.0, 0.3);
     for (name, wind) in winds() {
         let d = descent(wind);
         g.bench_function(name, |b| b.iter(|| black_box(d.turn_paths(start).unwrap())));
@@ -357,12 +347,7 @@ fn bench_terrain(c: &mut Criterion) {
     let frame = LocalFrame::new(start);
     let options: Vec<LandingOption> = landing_options(sites.iter().enumerate(), &frame);
     let query = ReachQuery {
-        start: State {
-            position: Vec2::ZERO,
-            alt_m: 1500.0,
-            heading_rad: 0.0,
-            time_s: 0.0,
-        },
+        start: State::at_origin(1500.0, 0.0),
         delay_s: 3.0,
         circuit_bank_rad: 45f64.to_radians(),
         circuit_speeds: Default::default(),

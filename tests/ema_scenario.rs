@@ -65,12 +65,7 @@ fn scenario_delayed(
         },
     };
     let query = ReachQuery {
-        start: State {
-            position: Vec2::ZERO,
-            alt_m: 1088.0,
-            heading_rad: 0.0,
-            time_s: 0.0,
-        },
+        start: State::at_origin(1088.0, 0.0),
         delay_s,
         circuit_bank_rad: bank_deg.to_radians(),
         circuit_speeds: Default::default(),

@@ -1369,12 +1369,7 @@ fn assert_pruning_keeps_every_reachable_option(
         }
     }
     let query = ReachQuery {
-        start: State {
-            position: Vec2::ZERO,
-            alt_m: 1400.0,
-            heading_rad: 30f64.to_radians(),
-            time_s: 0.0,
-        },
+        start: State::at_origin(1400.0, 30f64.to_radians()),
         delay_s: 0.0,
         circuit_bank_rad: aircraft.default_bank_rad,
         circuit_speeds: Default::default(),

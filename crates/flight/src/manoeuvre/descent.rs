@@ -66,6 +66,24 @@ pub struct State {
     pub time_s: f64,
 }
 
+impl State {
+    /// At the origin of the local frame at time 0, the start of every query.
+    ///
+    /// ```
+    /// use reachmap_flight::manoeuvre::descent::State;
+    /// let s = State::at_origin(1088.0, 0.0);
+    /// assert_eq!((s.position.x, s.position.y, s.time_s), (0.0, 0.0, 0.0));
+    /// ```
+    pub const fn at_origin(alt_m: f64, heading_rad: f64) -> Self {
+        Self {
+            position: Vec2::ZERO,
+            alt_m,
+            heading_rad,
+            time_s: 0.0,
+        }
+    }
+}
+
 /// The state at the end of a turn and what the turn cost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TurnEnd {
@@ -620,12 +638,7 @@ mod tests {
     }
 
     fn start() -> State {
-        State {
-            position: Vec2::ZERO,
-            alt_m: 800.0,
-            heading_rad: 0.0,
-            time_s: 0.0,
-        }
+        State::at_origin(800.0, 0.0)
     }
 
     #[test]
@@ -838,12 +851,7 @@ mod tests {
             turn_model: TurnModel::instant(0.7),
             ..c182_descent(Wind::Constant(from_met(4.0, 9.0)), Physics::ENERGY)
         };
-        let start = State {
-            position: Vec2::ZERO,
-            alt_m: 6000.0,
-            heading_rad: 2.0,
-            time_s: 0.0,
-        };
+        let start = State::at_origin(6000.0, 2.0);
         let [nodes] = d.degree_nodes(start, [Side::Left]).unwrap();
         let mut s = start;
         let (mut worst_position_m, mut worst_alt_m): (f64, f64) = (0.0, 0.0);
