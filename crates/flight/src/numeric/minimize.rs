@@ -73,12 +73,9 @@ pub(crate) fn minimize(f: impl Fn(f64) -> f64, lo: f64, hi: f64, x_tol: f64) -> 
             } else {
                 a = x;
             }
-            v = w;
-            fv = fw;
-            w = x;
-            fw = fx;
-            x = u;
-            fx = fu;
+            (v, fv) = (w, fw);
+            (w, fw) = (x, fx);
+            (x, fx) = (u, fu);
         } else {
             if u < x {
                 a = u;
@@ -86,13 +83,10 @@ pub(crate) fn minimize(f: impl Fn(f64) -> f64, lo: f64, hi: f64, x_tol: f64) -> 
                 b = u;
             }
             if fu <= fw || w == x {
-                v = w;
-                fv = fw;
-                w = u;
-                fw = fu;
+                (v, fv) = (w, fw);
+                (w, fw) = (u, fu);
             } else if fu <= fv || v == x || v == w {
-                v = u;
-                fv = fu;
+                (v, fv) = (u, fu);
             }
         }
     }

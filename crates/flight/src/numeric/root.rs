@@ -25,18 +25,14 @@ pub fn brent_root<E>(
     let mut e = d;
     for _ in 0..100 {
         if fb.signum() == fc.signum() {
-            c = a;
-            fc = fa;
+            (c, fc) = (a, fa);
             d = b - a;
             e = d;
         }
         if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
+            (a, fa) = (b, fb);
+            (b, fb) = (c, fc);
+            (c, fc) = (a, fa);
         }
         let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * x_tol;
         let m = 0.5 * (c - b);
@@ -71,8 +67,7 @@ pub fn brent_root<E>(
             d = m;
             e = m;
         }
-        a = b;
-        fa = fb;
+        (a, fa) = (b, fb);
         b += if d.abs() > tol { d } else { tol.copysign(m) };
         fb = f(b)?;
     }
