@@ -9,6 +9,7 @@ use reachmap::flight::aero::speed_to_fly::SpeedPolicy;
 use reachmap::flight::aero::wind::{from_met, Wind};
 use reachmap::flight::manoeuvre::descent::{Descent, State};
 use reachmap::flight::manoeuvre::turn::TurnModel;
+use reachmap::flight::numeric::stop::NeverStop;
 use reachmap::flight::numeric::units::KT_MPS;
 use reachmap::flight::reach::footprint::{heading_fan, BearingEnvelope};
 use reachmap::flight::Physics;
@@ -67,7 +68,7 @@ proptest! {
     ) {
         let d = descent(bank, Wind::Calm, corrected);
         let s = start(alt, heading);
-        let fan = heading_fan(&d, s, 0.0, 0.0, 15f64.to_radians()).unwrap();
+        let fan = heading_fan(&d, s, 0.0, 0.0, 15f64.to_radians(), &NeverStop).unwrap();
         for f in &fan {
             let mirror = fan.iter().find(|g| (g.turn_rad + f.turn_rad).abs() < 1e-9).unwrap();
             let (a, b) = (f.end.to_body(s.heading_rad), mirror.end.to_body(s.heading_rad));
@@ -84,8 +85,8 @@ proptest! {
         let w = wind_from_kt(wind_from, wind_kt);
         let d = descent(bank, w, corrected);
         let step = 30f64.to_radians();
-        let low = heading_fan(&d, start(alt, 0.0), 0.0, 0.0, step).unwrap();
-        let high = heading_fan(&d, start(alt + extra, 0.0), 0.0, 0.0, step).unwrap();
+        let low = heading_fan(&d, start(alt, 0.0), 0.0, 0.0, step, &NeverStop).unwrap();
+        let high = heading_fan(&d, start(alt + extra, 0.0), 0.0, 0.0, step, &NeverStop).unwrap();
         for l in &low {
             let h = high.iter().find(|h| (h.turn_rad - l.turn_rad).abs() < 1e-9).unwrap();
             prop_assert!(h.end.norm() > l.end.norm(), "turn {}", l.turn_rad);
@@ -102,7 +103,7 @@ proptest! {
             // Wind from straight ahead.
             let w = wind_from_kt(heading, kt);
             let d = descent(45.0, w, corrected);
-            let fan = heading_fan(&d, start(alt, heading), 0.0, 0.0, std::f64::consts::PI).unwrap();
+            let fan = heading_fan(&d, start(alt, heading), 0.0, 0.0, std::f64::consts::PI, &NeverStop).unwrap();
             fan.iter().find(|f| f.turn_rad == 0.0).unwrap().end.norm()
         };
         prop_assert!(range(kt + more) <= range(kt) + 1e-9);
@@ -117,8 +118,8 @@ proptest! {
         let w = wind_from_kt(wind_from, wind_kt);
         let d = descent(bank, w, corrected);
         let s = start(alt, heading);
-        let env = BearingEnvelope::new(&d, s, 0.0, 0.0).unwrap();
-        for f in heading_fan(&d, s, 0.0, 0.0, 20f64.to_radians()).unwrap() {
+        let env = BearingEnvelope::new(&d, s, 0.0, 0.0, &NeverStop).unwrap();
+        for f in heading_fan(&d, s, 0.0, 0.0, 20f64.to_radians(), &NeverStop).unwrap() {
             let e = env.along(f.end.bearing()).unwrap();
             let reach = e.map_or(0.0, |e| e.max_range_m);
             // Bisection refines crossings to 0.5°/2⁴⁰ of turn: the end point is on the curve.

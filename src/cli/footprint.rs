@@ -11,7 +11,8 @@ use super::dem_arg::DemArg;
 use super::flight_args::{in_range, speeds_json, FlightArgs};
 use super::footprint_png;
 use super::CliError;
-use crate::flight::reach::footprint::{bearing_envelope, heading_fan};
+use crate::flight::numeric::stop::NeverStop;
+use crate::flight::reach::footprint::{heading_fan, BearingEnvelope};
 use crate::flight::Vec2;
 use crate::situation::answer::fan_sample;
 use crate::situation::Situation;
@@ -93,7 +94,7 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
     let step_rad = step_deg.to_radians();
     let (samples, ring) = match args.fan {
         Fan::Heading => {
-            let fan = heading_fan(descent, start, delay_s, args.floor, step_rad)
+            let fan = heading_fan(descent, start, delay_s, args.floor, step_rad, &NeverStop)
                 .map_err(|e| CliError::Other(e.into()))?;
             (
                 fan.iter()
@@ -103,7 +104,8 @@ pub fn run(args: &FootprintArgs) -> Result<(), CliError> {
             )
         }
         Fan::Bearing => {
-            let env = bearing_envelope(descent, start, delay_s, args.floor, step_rad)
+            let env = BearingEnvelope::new(descent, start, delay_s, args.floor, &NeverStop)
+                .and_then(|e| e.every(step_rad, &NeverStop))
                 .map_err(|e| CliError::Other(e.into()))?;
             let (samples, ring) = envelope_answer(
                 &flight.frame,

@@ -14,6 +14,7 @@ use super::flight_args::FlightArgs;
 use super::CliError;
 use crate::flight::manoeuvre::descent::DescentError;
 use crate::flight::manoeuvre::turn::Side;
+use crate::flight::numeric::stop::NeverStop;
 use crate::flight::reach::footprint::heading_fan;
 use crate::flight::Vec2;
 use crate::situation::{Model, Situation};
@@ -107,6 +108,7 @@ fn drawing(args: &FlightArgs, model: Model, floor_m: f64) -> Result<Drawing, Cli
         flight.delay_s,
         floor_m,
         2f64.to_radians(),
+        &NeverStop,
     )
     .map_err(|e| CliError::Other(e.into()))?;
     let mut paths = Vec::new();

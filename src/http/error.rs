@@ -8,7 +8,6 @@
 use crate::catalogue::store::error_chain;
 use crate::catalogue::StoreError;
 use crate::flight::numeric::stop::Stopped;
-use crate::flight::reach::footprint::FootprintError;
 use crate::flight::reach::ReachError;
 use crate::flight::table::fingerprint::TableMismatch;
 use crate::flight::table::glide_table::EnvelopeError;
@@ -369,17 +368,6 @@ impl From<ReachError> for ApiError {
         match e {
             ReachError::Table(t) => ApiError::internal_from("glide table", t),
             ReachError::Stopped(s) => s.into(),
-            other => ApiError::out_of_range("flight", other.to_string()),
-        }
-    }
-}
-
-impl From<FootprintError> for ApiError {
-    /// Footprint failures come from this query's flight inputs (422 on `flight`), but for a
-    /// computation stopped at its deadline.
-    fn from(e: FootprintError) -> Self {
-        match e {
-            FootprintError::Stopped(s) => s.into(),
             other => ApiError::out_of_range("flight", other.to_string()),
         }
     }

@@ -8,7 +8,7 @@ use super::input::params::QueryParams;
 use super::input::spec::{closed, number, Kind, Param};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
-use crate::flight::reach::footprint::{bearing_envelope_until, heading_fan_until};
+use crate::flight::reach::footprint::{heading_fan, BearingEnvelope};
 use crate::flight::Vec2;
 use crate::rounding;
 use crate::situation::answer::fan_sample;
@@ -85,14 +85,12 @@ pub async fn get_footprint(
             terrain.check_ground(&f.frame, f.start.alt_m)?;
             let step_rad = step_deg.to_radians();
             let (ring, samples): (Vec<Vec2>, Vec<Value>) = if fan == "heading" {
-                let fan =
-                    heading_fan_until(&f.descent, f.start, f.delay_s, floor_m, step_rad, deadline)?;
+                let fan = heading_fan(&f.descent, f.start, f.delay_s, floor_m, step_rad, deadline)?;
                 let samples = fan.iter().map(|s| fan_sample(&f.frame, s)).collect();
                 (fan.iter().map(|s| s.end).collect(), samples)
             } else {
-                let env = bearing_envelope_until(
-                    &f.descent, f.start, f.delay_s, floor_m, step_rad, deadline,
-                )?;
+                let env = BearingEnvelope::new(&f.descent, f.start, f.delay_s, floor_m, deadline)?
+                    .every(step_rad, deadline)?;
                 let (samples, ring) = envelope_answer(
                     &f.frame,
                     &f.start,

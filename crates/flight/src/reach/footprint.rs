@@ -14,11 +14,12 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::ReachError;
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
 use crate::manoeuvre::integrate::StraightMode;
 use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::numeric::out_of_range::OutOfRange;
-use crate::numeric::stop::{NeverStop, Stop, Stopped};
+use crate::numeric::stop::Stop;
 use crate::Vec2;
 
 /// Turn-angle spacing of the envelope's curve samples (rad): 0.5°.
@@ -27,20 +28,6 @@ const ENVELOPE_SAMPLE_RAD: f64 = PI / 360.0;
 const BISECTIONS: u32 = 40;
 /// A curve sample this close to a ray (relative to its distance) lies on it.
 const ON_RAY_REL: f64 = 1e-12;
-
-/// Why a footprint cannot be computed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum FootprintError {
-    /// A manoeuvre failed (bad turn model, wind too strong, ...).
-    #[error(transparent)]
-    Descent(#[from] DescentError),
-    /// An input is out of range.
-    #[error(transparent)]
-    OutOfRange(#[from] OutOfRange),
-    /// The caller stopped the computation (`*_until`).
-    #[error(transparent)]
-    Stopped(#[from] Stopped),
-}
 
 /// One end point of the heading fan.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,9 +71,9 @@ pub struct EnvelopeSample {
     pub leg_start_alt_m: f64,
 }
 
-fn check_floor(start: &State, floor_alt_m: f64) -> Result<(), FootprintError> {
+fn check_floor(start: &State, floor_alt_m: f64) -> Result<(), ReachError> {
     if !(floor_alt_m.is_finite() && floor_alt_m < start.alt_m) {
-        return Err(FootprintError::OutOfRange(OutOfRange {
+        return Err(ReachError::OutOfRange(OutOfRange {
             field: "floor_alt_m",
             value: floor_alt_m,
             allowed: "finite and below the aircraft",
@@ -95,9 +82,9 @@ fn check_floor(start: &State, floor_alt_m: f64) -> Result<(), FootprintError> {
     Ok(())
 }
 
-fn check_step(step_rad: f64) -> Result<(), FootprintError> {
+fn check_step(step_rad: f64) -> Result<(), ReachError> {
     if !(step_rad.is_finite() && step_rad > 0.0 && step_rad <= PI) {
-        return Err(FootprintError::OutOfRange(OutOfRange {
+        return Err(ReachError::OutOfRange(OutOfRange {
             field: "step_rad",
             value: step_rad,
             allowed: "in (0, π]",
@@ -113,7 +100,7 @@ fn delayed_turns(
     start: State,
     delay_s: f64,
     floor_alt_m: f64,
-) -> Result<[TurnPath<'_>; 2], FootprintError> {
+) -> Result<[TurnPath<'_>; 2], ReachError> {
     check_floor(&start, floor_alt_m)?;
     let s = descent.delay(start, delay_s, floor_alt_m)?;
     Ok(descent.turn_paths(s)?)
@@ -217,26 +204,16 @@ fn path_end(
 
 /// The paper's heading fan E(dψ) (method §6): dψ from −π to π by `step_rad` (both ends
 /// included), after a `delay_s` straight-ahead reaction delay. Turns that alone reach the floor
-/// are left out.
+/// are left out. `stop` is asked before each sample ([`ReachError::Stopped`] once it says so;
+/// [`NeverStop`](crate::numeric::stop::NeverStop) to run to the end).
 pub fn heading_fan(
     descent: &Descent,
     start: State,
     delay_s: f64,
     floor_alt_m: f64,
     step_rad: f64,
-) -> Result<Vec<FanSample>, FootprintError> {
-    heading_fan_until(descent, start, delay_s, floor_alt_m, step_rad, &NeverStop)
-}
-
-/// [`heading_fan`], checking `stop` before each sample: [`FootprintError::Stopped`] once it says so.
-pub fn heading_fan_until(
-    descent: &Descent,
-    start: State,
-    delay_s: f64,
-    floor_alt_m: f64,
-    step_rad: f64,
     stop: &dyn Stop,
-) -> Result<Vec<FanSample>, FootprintError> {
+) -> Result<Vec<FanSample>, ReachError> {
     check_step(step_rad)?;
     let [right, left] = delayed_turns(descent, start, delay_s, floor_alt_m)?;
     let n = (PI / step_rad).ceil() as i64;
@@ -283,23 +260,14 @@ struct Curve {
 impl<'a> BearingEnvelope<'a> {
     /// Build the envelope for an aircraft at `start`, after a `delay_s` reaction delay, down to
     /// `floor_alt_m` (turns up to 2π both ways, method §11, §14.8).
+    /// `stop` is asked before each curve sample.
     pub fn new(
         descent: &'a Descent,
         start: State,
         delay_s: f64,
         floor_alt_m: f64,
-    ) -> Result<Self, FootprintError> {
-        Self::new_until(descent, start, delay_s, floor_alt_m, &NeverStop)
-    }
-
-    /// [`BearingEnvelope::new`], checking `stop` before each curve sample.
-    pub fn new_until(
-        descent: &'a Descent,
-        start: State,
-        delay_s: f64,
-        floor_alt_m: f64,
         stop: &dyn Stop,
-    ) -> Result<Self, FootprintError> {
+    ) -> Result<Self, ReachError> {
         let paths = delayed_turns(descent, start, delay_s, floor_alt_m)?;
         let n = (TAU / ENVELOPE_SAMPLE_RAD).round() as usize;
         let mut curves = Vec::with_capacity(4);
@@ -330,9 +298,25 @@ impl<'a> BearingEnvelope<'a> {
         })
     }
 
+    /// The envelope sampled every `step_rad` from bearing 0 (bearings no glide reaches are left
+    /// out; method §11, §14.8). `stop` is asked before each bearing ([`ReachError::Stopped`]
+    /// once it says so).
+    pub fn every(&self, step_rad: f64, stop: &dyn Stop) -> Result<Vec<EnvelopeSample>, ReachError> {
+        check_step(step_rad)?;
+        let n = (TAU / step_rad).round().max(1.0) as usize;
+        let mut out = Vec::with_capacity(n);
+        for k in 0..n {
+            stop.check()?;
+            if let Some(s) = self.along(k as f64 * TAU / n as f64)? {
+                out.push(s);
+            }
+        }
+        Ok(out)
+    }
+
     /// The farthest point reached along ground bearing `bearing_rad`, or `None` if no glide
     /// ends on that bearing.
-    pub fn along(&self, bearing_rad: f64) -> Result<Option<EnvelopeSample>, FootprintError> {
+    pub fn along(&self, bearing_rad: f64) -> Result<Option<EnvelopeSample>, ReachError> {
         let u = Vec2::heading(bearing_rad);
         let off_ray = |p: Vec2| u.cross(p);
         let mut best: Option<(f64, PathEnd)> = None;
@@ -391,41 +375,6 @@ impl<'a> BearingEnvelope<'a> {
     }
 }
 
-/// The bearing envelope sampled every `step_rad` from bearing 0 (bearings no glide reaches are
-/// left out; method §11, §14.8). See [`BearingEnvelope`].
-pub fn bearing_envelope(
-    descent: &Descent,
-    start: State,
-    delay_s: f64,
-    floor_alt_m: f64,
-    step_rad: f64,
-) -> Result<Vec<EnvelopeSample>, FootprintError> {
-    bearing_envelope_until(descent, start, delay_s, floor_alt_m, step_rad, &NeverStop)
-}
-
-/// [`bearing_envelope`], checking `stop` before each curve sample and each bearing:
-/// [`FootprintError::Stopped`] once it says so.
-pub fn bearing_envelope_until(
-    descent: &Descent,
-    start: State,
-    delay_s: f64,
-    floor_alt_m: f64,
-    step_rad: f64,
-    stop: &dyn Stop,
-) -> Result<Vec<EnvelopeSample>, FootprintError> {
-    check_step(step_rad)?;
-    let env = BearingEnvelope::new_until(descent, start, delay_s, floor_alt_m, stop)?;
-    let n = (TAU / step_rad).round().max(1.0) as usize;
-    let mut out = Vec::with_capacity(n);
-    for k in 0..n {
-        stop.check()?;
-        if let Some(s) = env.along(k as f64 * TAU / n as f64)? {
-            out.push(s);
-        }
-    }
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -436,6 +385,7 @@ mod tests {
     use crate::manoeuvre::turn::{Side, TurnModel};
     use crate::test_support::{c182, c182_small_angle};
 
+    use crate::numeric::stop::{NeverStop, Stopped};
     use crate::numeric::units::KT_MPS as KT;
 
     fn fig14(atmosphere: Atmosphere, policy: SpeedPolicy, wind: Wind) -> Descent {
@@ -444,16 +394,11 @@ mod tests {
 
     /// Fig 14 case: h0 = 800 m, heading 000, floor 152.4 m (h_av = 647.6 m).
     fn start() -> State {
-        State {
-            position: Vec2::ZERO,
-            alt_m: 800.0,
-            heading_rad: 0.0,
-            time_s: 0.0,
-        }
+        State::at_origin(800.0, 0.0)
     }
 
     fn fan_at(d: &Descent, turn_deg: f64) -> FanSample {
-        let fan = heading_fan(d, start(), 0.0, 152.4, 90f64.to_radians()).unwrap();
+        let fan = heading_fan(d, start(), 0.0, 152.4, 90f64.to_radians(), &NeverStop).unwrap();
         *fan.iter()
             .find(|s| (s.turn_rad.to_degrees() - turn_deg).abs() < 1e-9)
             .unwrap()
@@ -480,8 +425,13 @@ mod tests {
             after: usize::MAX,
             checks: Default::default(),
         };
-        let full = bearing_envelope_until(&d, start(), 0.0, 152.4, step, &count);
-        assert_eq!(full, bearing_envelope(&d, start(), 0.0, 152.4, step));
+        let full = BearingEnvelope::new(&d, start(), 0.0, 152.4, &count)
+            .and_then(|e| e.every(step, &count));
+        assert_eq!(
+            full,
+            BearingEnvelope::new(&d, start(), 0.0, 152.4, &NeverStop)
+                .and_then(|e| e.every(step, &NeverStop))
+        );
         let total = count.checks.get();
         assert!(
             total > 12,
@@ -492,21 +442,26 @@ mod tests {
                 after,
                 checks: Default::default(),
             };
-            let got = bearing_envelope_until(&d, start(), 0.0, 152.4, step, &stop);
-            assert_eq!(got, Err(FootprintError::Stopped(Stopped)), "after {after}");
+            let got = BearingEnvelope::new(&d, start(), 0.0, 152.4, &stop)
+                .and_then(|e| e.every(step, &stop));
+            assert_eq!(got, Err(ReachError::Stopped(Stopped)), "after {after}");
             assert_eq!(stop.checks.get(), after + 1, "no check after the stop");
             let stop = StopAfter {
                 after,
                 checks: Default::default(),
             };
-            let got = heading_fan_until(&d, start(), 0.0, 152.4, step, &stop);
+            let got = heading_fan(&d, start(), 0.0, 152.4, step, &stop);
             if after < 13 {
-                assert_eq!(got, Err(FootprintError::Stopped(Stopped)), "after {after}");
+                assert_eq!(got, Err(ReachError::Stopped(Stopped)), "after {after}");
             }
         }
+        let count = StopAfter {
+            after: usize::MAX,
+            checks: Default::default(),
+        };
         assert_eq!(
-            heading_fan_until(&d, start(), 0.0, 152.4, step, &NeverStop),
-            heading_fan(&d, start(), 0.0, 152.4, step)
+            heading_fan(&d, start(), 0.0, 152.4, step, &count),
+            heading_fan(&d, start(), 0.0, 152.4, step, &NeverStop)
         );
     }
 
@@ -520,51 +475,47 @@ mod tests {
         );
     }
 
+    /// Method §12 rows 4–6 (the Fig 14 fan): the atmosphere, the wind from 270° (kt, `None`:
+    /// calm), the fan's ends (turn °, x m, y m), the R180 end's distance (m) and the tolerance (m).
+    /// Row 6 was computed with V_io,T on the straight (method §9 "or V_io,T"): ISA + best glide.
+    type SpecFan = (
+        Atmosphere,
+        Option<f64>,
+        &'static [(f64, f64, f64)],
+        f64,
+        f64,
+    );
+    #[rustfmt::skip]
+    const SPEC_FANS: [SpecFan; 4] = [
+        (Atmosphere::SeaLevel, None, &[(0.0, 0.0, 8660.4), (90.0, 7917.3, 1248.8), (-90.0, -7917.3, 1248.8), (180.0, 2497.6, -4676.6)], 5301.8, 0.5),
+        (Atmosphere::SeaLevel, Some(10.0), &[(0.0, 966.1, 8660.4), (90.0, 8878.4, 1248.8), (-90.0, -6956.2, 1248.8), (180.0, 3453.6, -4676.6)], 5813.7, 0.5),
+        (Atmosphere::Isa, None, &[(0.0, 0.0, 8660.0), (90.0, 7861.0, 1342.0), (180.0, 2657.0, -4396.0)], 5136.0, 3.0),
+        (Atmosphere::Isa, Some(10.0), &[(0.0, 944.0, 8660.0), (90.0, 8800.0, 1342.0), (-90.0, -6922.0, 1342.0), (180.0, 3591.0, -4396.0)], 5676.0, 3.0),
+    ];
+
     #[test]
-    fn spec_row_4_paper_model_still_air() {
-        let d = fig14(Atmosphere::SeaLevel, SpeedPolicy::BestGlide, Wind::Calm);
-        assert_end(&fan_at(&d, 0.0), 0.0, 8660.4, 0.5);
-        assert_end(&fan_at(&d, 90.0), 7917.3, 1248.8, 0.5);
-        assert_end(&fan_at(&d, -90.0), -7917.3, 1248.8, 0.5);
-        let r180 = fan_at(&d, 180.0);
-        assert_end(&r180, 2497.6, -4676.6, 0.5);
-        assert!((r180.end.norm() - 5301.8).abs() < 0.5);
+    fn spec_rows_4_to_6_fan_ends() {
+        for (atmosphere, kt, ends, r180_m, tol) in SPEC_FANS {
+            let wind = kt.map_or(Wind::Calm, |kt| {
+                Wind::Constant(from_met(270f64.to_radians(), kt * KT))
+            });
+            let d = fig14(atmosphere, SpeedPolicy::BestGlide, wind);
+            for &(turn, x, y) in ends {
+                assert_end(&fan_at(&d, turn), x, y, tol);
+            }
+            let r180 = fan_at(&d, 180.0).end.norm();
+            assert!((r180 - r180_m).abs() < tol, "R180 {r180:.1}, want {r180_m}");
+        }
     }
 
     #[test]
-    fn spec_row_5_paper_model_wind_270_10kt() {
+    fn spec_row_5_flight_times() {
         let w = Wind::Constant(from_met(270f64.to_radians(), 10.0 * KT));
         let d = fig14(Atmosphere::SeaLevel, SpeedPolicy::BestGlide, w);
-        let cases = [
-            (0.0, 966.1, 8660.4, 187.8),
-            (90.0, 8878.4, 1248.8, 186.8),
-            (-90.0, -6956.2, 1248.8, 186.8),
-            (180.0, 3453.6, -4676.6, 185.8),
-        ];
-        for (turn, x, y, t) in cases {
+        for (turn, t) in [(0.0, 187.8), (90.0, 186.8), (-90.0, 186.8), (180.0, 185.8)] {
             let s = fan_at(&d, turn);
-            assert_end(&s, x, y, 0.5);
             assert!((s.time_s - t).abs() < 0.05, "{turn}: {}", s.time_s);
         }
-        assert!((fan_at(&d, 180.0).end.norm() - 5813.7).abs() < 0.5);
-    }
-
-    #[test]
-    fn spec_row_6_tas_model() {
-        // Row 6 was computed with V_io,T on the straight (method §9 "or V_io,T"): ISA + best glide.
-        let d = fig14(Atmosphere::Isa, SpeedPolicy::BestGlide, Wind::Calm);
-        assert_end(&fan_at(&d, 0.0), 0.0, 8660.0, 3.0);
-        assert_end(&fan_at(&d, 90.0), 7861.0, 1342.0, 3.0);
-        assert_end(&fan_at(&d, 180.0), 2657.0, -4396.0, 3.0);
-        assert!((fan_at(&d, 180.0).end.norm() - 5136.0).abs() < 3.0);
-        let w = Wind::Constant(from_met(270f64.to_radians(), 10.0 * KT));
-        let d = fig14(Atmosphere::Isa, SpeedPolicy::BestGlide, w);
-        assert_end(&fan_at(&d, 0.0), 944.0, 8660.0, 3.0);
-        assert_end(&fan_at(&d, 90.0), 8800.0, 1342.0, 3.0);
-        assert_end(&fan_at(&d, -90.0), -6922.0, 1342.0, 3.0);
-        let r180 = fan_at(&d, 180.0);
-        assert_end(&r180, 3591.0, -4396.0, 3.0);
-        assert!((r180.end.norm() - 5676.0).abs() < 3.0);
     }
 
     #[test]
@@ -590,7 +541,7 @@ mod tests {
         // (unchanged); after a 180° turn the end moves 2 V_io t toward the original heading.
         let d = fig14(Atmosphere::SeaLevel, SpeedPolicy::BestGlide, Wind::Calm);
         let t = 20.0;
-        let fan = |delay| heading_fan(&d, start(), delay, 152.4, PI).unwrap();
+        let fan = |delay| heading_fan(&d, start(), delay, 152.4, PI, &NeverStop).unwrap();
         let (now, late) = (fan(0.0), fan(t));
         let pick = |f: &[FanSample], turn: f64| *f.iter().find(|s| s.turn_rad == turn).unwrap();
         assert!((pick(&late, 0.0).end - pick(&now, 0.0).end).norm() < 1e-6);
@@ -602,30 +553,35 @@ mod tests {
         assert!((pick(&late, PI).time_s - pick(&now, PI).time_s).abs() < 1e-6);
     }
 
-    #[test]
-    fn corrected_fan_matches_the_section_9_integrator_in_a_sheared_wind() {
+    /// The energy model at 30° bank (instant roll) in a rule-of-thumb-like shear: 270/8 kt at the
+    /// ground veering to 300/25 kt at 3000 m.
+    fn sheared_30deg_bank() -> Descent {
         use crate::aero::wind::{WindKnot, WindProfile};
-        use crate::manoeuvre::integrate::{
-            fly, FlightState, IntegratorOptions, Manoeuvre, StraightMode,
-        };
-        // Rule-of-thumb-like shear: 270/8 kt at the ground veering to 300/25 kt at 3000 m.
         let knots = [(0.0, 270.0, 8.0), (3000.0, 300.0, 25.0)].map(|(alt_m, from, kt)| WindKnot {
             alt_m,
             from_rad: f64::to_radians(from),
             speed_mps: kt * KT,
         });
         let wind = Wind::Profile(WindProfile::new(&knots).unwrap());
-        let d = Descent {
+        Descent {
             turn_model: TurnModel::instant(30f64.to_radians()),
             physics: Physics::ENERGY,
             ..fig14(Atmosphere::Isa, SpeedPolicy::Optimal, wind)
+        }
+    }
+
+    #[test]
+    fn corrected_fan_matches_the_section_9_integrator_in_a_sheared_wind() {
+        use crate::manoeuvre::integrate::{
+            fly, FlightState, IntegratorOptions, Manoeuvre, StraightMode,
         };
+        let d = sheared_30deg_bank();
         let s = State {
             alt_m: 2500.0,
             heading_rad: 0.4,
             ..start()
         };
-        let fan = heading_fan(&d, s, 0.0, 200.0, 45f64.to_radians()).unwrap();
+        let fan = heading_fan(&d, s, 0.0, 200.0, 45f64.to_radians(), &NeverStop).unwrap();
         let options = IntegratorOptions {
             dt_s: 0.05,
             ..IntegratorOptions::default()
@@ -668,7 +624,7 @@ mod tests {
         let s = start();
         let straight = d.glide_track_from(&s, 0.0, 152.4).unwrap().ground;
         assert!(straight.x.abs() < 1e-9);
-        let env = BearingEnvelope::new(&d, s, 0.0, 152.4).unwrap();
+        let env = BearingEnvelope::new(&d, s, 0.0, 152.4, &NeverStop).unwrap();
         let e = env.along(0.0).unwrap().unwrap();
         assert!(
             e.max_range_m >= straight.y - 1e-6,
@@ -686,10 +642,10 @@ mod tests {
             alt_m: 690.0,
             ..start()
         };
-        let fan = heading_fan(&d, s, 0.0, 0.0, 1f64.to_radians()).unwrap();
+        let fan = heading_fan(&d, s, 0.0, 0.0, 1f64.to_radians(), &NeverStop).unwrap();
         let fan_bearings: Vec<f64> = fan.iter().map(|f| f.end.bearing().to_degrees()).collect();
         assert!(!fan_bearings.iter().any(|b| (155.0..205.0).contains(b)));
-        let env = BearingEnvelope::new(&d, s, 0.0, 0.0).unwrap();
+        let env = BearingEnvelope::new(&d, s, 0.0, 0.0, &NeverStop).unwrap();
         for b in (154..=206).map(f64::from) {
             let e = env.along(b.to_radians()).unwrap();
             assert!(
@@ -729,12 +685,16 @@ mod tests {
         assert_eq!(fixed.policy, SpeedPolicy::Fixed { v_eas_mps: v });
         let step = 30f64.to_radians();
         assert_eq!(
-            heading_fan(&optimal, start(), 10.0, 152.4, step).unwrap(),
-            heading_fan(&fixed, start(), 10.0, 152.4, step).unwrap()
+            heading_fan(&optimal, start(), 10.0, 152.4, step, &NeverStop).unwrap(),
+            heading_fan(&fixed, start(), 10.0, 152.4, step, &NeverStop).unwrap()
         );
         assert_eq!(
-            bearing_envelope(&optimal, start(), 10.0, 152.4, step).unwrap(),
-            bearing_envelope(&fixed, start(), 10.0, 152.4, step).unwrap()
+            BearingEnvelope::new(&optimal, start(), 10.0, 152.4, &NeverStop)
+                .and_then(|e| e.every(step, &NeverStop))
+                .unwrap(),
+            BearingEnvelope::new(&fixed, start(), 10.0, 152.4, &NeverStop)
+                .and_then(|e| e.every(step, &NeverStop))
+                .unwrap()
         );
     }
 
@@ -774,22 +734,11 @@ mod tests {
     #[test]
     fn the_reported_schedule_flown_in_the_section_9_integrator_reproduces_the_footprint() {
         use crate::aero::speed_to_fly::speed_to_fly_on_track;
-        use crate::aero::wind::{WindKnot, WindProfile};
         use crate::manoeuvre::integrate::{fly, FlightState, IntegratorOptions, Manoeuvre};
         use crate::manoeuvre::speeds::Speeds;
         // The sheared wind of the fan test above, at 30° bank; the speed to fly and a fixed
         // glide speed 15 % above best glide with a turn speed of its own.
-        let knots = [(0.0, 270.0, 8.0), (3000.0, 300.0, 25.0)].map(|(alt_m, from, kt)| WindKnot {
-            alt_m,
-            from_rad: f64::to_radians(from),
-            speed_mps: kt * KT,
-        });
-        let wind = Wind::Profile(WindProfile::new(&knots).unwrap());
-        let optimal = Descent {
-            turn_model: TurnModel::instant(30f64.to_radians()),
-            physics: Physics::ENERGY,
-            ..fig14(Atmosphere::Isa, SpeedPolicy::Optimal, wind)
-        };
+        let optimal = sheared_30deg_bank();
         let fixed = Speeds {
             glide_eas_mps: Some(1.15 * 46.1150),
             turn_eas_mps: Some(56.0),
@@ -803,8 +752,10 @@ mod tests {
         };
         let floor = 200.0;
         for d in [&optimal, &fixed] {
-            let fan = heading_fan(d, s, 0.0, floor, 60f64.to_radians()).unwrap();
-            let env = bearing_envelope(d, s, 0.0, floor, 40f64.to_radians()).unwrap();
+            let fan = heading_fan(d, s, 0.0, floor, 60f64.to_radians(), &NeverStop).unwrap();
+            let env = BearingEnvelope::new(d, s, 0.0, floor, &NeverStop)
+                .and_then(|e| e.every(40f64.to_radians(), &NeverStop))
+                .unwrap();
             let samples = fan
                 .iter()
                 .map(|f| (f.turn_rad, f.end, f.time_s, f.schedule))
