@@ -962,11 +962,11 @@ fn terrain_aware_tiles_hold_to_the_per_pixel_walk_over_the_cumberland_mountains(
                             "{z}/{x}/{y} ({c}, {r}): tile {g} more than {bound} above walk {h}"
                         );
                         worst = worst.max(g - h);
-                        if t.first_unknown.is_some() {
+                        if t.flat_glide.first_unknown.is_some() {
                             assert!(unknown[i], "{z}/{x}/{y} ({c}, {r}): the walk met no data");
                             over_unknown += 1;
                         }
-                        limited += usize::from(t.limited);
+                        limited += usize::from(t.limited());
                         checked += 1;
                     }
                     (None, None) => {}

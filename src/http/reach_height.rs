@@ -86,11 +86,12 @@ pub struct HeightTerrain {
 }
 
 impl HeightTerrain {
-    fn new(t: &TerrainHeight, frame: &LocalFrame) -> Self {
+    fn new(h: &TerrainHeight, frame: &LocalFrame) -> Self {
+        let t = &h.flat_glide;
         let at = t.critical.map(|c| frame.to_latlon(c.position));
         HeightTerrain {
             terrain_state: status(t.first_unknown.is_none(), t.coarse),
-            terrain_limited: t.limited,
+            terrain_limited: h.limited(),
             critical_lat: at.map(|p| p.lat_deg),
             critical_lon: at.map(|p| p.lon_deg),
             critical_terrain_m: t.critical.map(|c| c.terrain_m),

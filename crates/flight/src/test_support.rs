@@ -15,7 +15,8 @@ use crate::manoeuvre::glide::{glide_track, GlideSettings};
 use crate::manoeuvre::turn::TurnModel;
 use crate::reach::terrain::{check_path, flown_path, TerrainCheck, TerrainSettings};
 use crate::reach::{ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
-use crate::terrain::TerrainGrid;
+use crate::terrain::{Cell, GridGeometry, TerrainGrid};
+use crate::Vec2;
 
 /// Paper Table 2 (method §2): A = 1.758145e-5 s²/m², B = 79.5104 m²/s²; V_io = 46.115 m/s
 /// EAS, L/D 13.373.
@@ -172,4 +173,44 @@ where
         .collect();
     out.sort_by_key(|v| (v.0, v.1));
     out
+}
+
+/// A synthetic terrain: heights `f(p)` at the posts of `geometry`, unknown beyond |x|, |y| ≤
+/// `extent` and inside the `hole` (centre, radius m); a known cell's top is its highest corner,
+/// so the brute-force checks see exactly what the walk sees.
+pub struct PostField<F: Fn(Vec2) -> f64> {
+    /// Where the posts are.
+    pub geometry: GridGeometry,
+    /// Half-width of the known square about the origin (m).
+    pub extent: f64,
+    /// A nodata hole, if any.
+    pub hole: Option<(Vec2, f64)>,
+    /// The box outside which every cell is unknown, if declared ([`TerrainGrid::known_cells`]).
+    pub known_cells: Option<(Cell, Cell)>,
+    /// The height at a post (m).
+    pub f: F,
+}
+
+impl<F: Fn(Vec2) -> f64> TerrainGrid for PostField<F> {
+    type Error = std::convert::Infallible;
+    fn geometry(&self) -> GridGeometry {
+        self.geometry
+    }
+    fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Self::Error> {
+        let mut top = f64::NEG_INFINITY;
+        for (dc, dr) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let p = self
+                .geometry
+                .position((cell.col + dc) as f64, (cell.row + dr) as f64);
+            let in_hole = self.hole.is_some_and(|(c, r)| (p - c).norm() < r);
+            if p.x.abs() > self.extent || p.y.abs() > self.extent || in_hole {
+                return Ok(None);
+            }
+            top = top.max((self.f)(p));
+        }
+        Ok(Some(top))
+    }
+    fn known_cells(&self) -> Option<(Cell, Cell)> {
+        self.known_cells
+    }
 }

@@ -801,18 +801,17 @@ pub struct TerrainHeight {
     /// The lowest altitude from which the straight glide to the join keeps the clearances (m
     /// AMSL): the flat value raised by the largest shortfall along the way.
     pub required_alt_m: f64,
-    /// The terrain raised it above the flat value.
-    pub limited: bool,
-    /// Where the glide from the flat altitude comes closest to its clearance.
-    pub critical: Option<CriticalPoint>,
-    /// The clearance that applies there (m).
-    pub required_clearance_m: f64,
-    /// The first point over unknown terrain, if any.
-    pub first_unknown: Option<Vec2>,
-    /// The largest source cell crossed (m).
-    pub cell_m: f64,
-    /// A crossed cell was coarse.
-    pub coarse: bool,
+    /// The check of the glide from the flat altitude: blocked exactly when the terrain raised the
+    /// height above the flat value, its critical point where that glide comes closest to its
+    /// clearance.
+    pub flat_glide: TerrainCheck,
+}
+
+impl TerrainHeight {
+    /// The terrain raised the height above the flat value.
+    pub fn limited(&self) -> bool {
+        self.flat_glide.blocked
+    }
 }
 
 /// The glide of a height-field point to its join, for [`terrain_height`].
@@ -860,12 +859,7 @@ where
     });
     Ok(Some(TerrainHeight {
         required_alt_m: start.alt_m + shortfall,
-        limited: shortfall > 0.0,
-        critical: check.critical,
-        required_clearance_m: check.required_clearance_m,
-        first_unknown: check.first_unknown,
-        cell_m: check.cell_m,
-        coarse: check.coarse,
+        flat_glide: check,
     }))
 }
 
@@ -1041,32 +1035,16 @@ mod tests {
     use crate::reach::exact::tests::paper_still_air;
     use crate::reach::{reach, LandingOption, Margins, StartTurns};
     use crate::terrain::{Cell, GridGeometry};
-    use crate::test_support::{terrain_full_walk, terrain_verdicts};
-    use std::convert::Infallible;
+    use crate::test_support::{terrain_full_walk, terrain_verdicts, PostField};
 
     /// A synthetic terrain: `f(x, y)` at posts every `step` metres, unknown outside `extent`.
-    struct Field<F: Fn(Vec2) -> f64> {
-        step: f64,
-        extent: f64,
-        f: F,
-    }
-
-    impl<F: Fn(Vec2) -> f64> TerrainGrid for Field<F> {
-        type Error = Infallible;
-        fn geometry(&self) -> GridGeometry {
-            GridGeometry::new(Vec2::new(-self.extent, -self.extent), self.step, self.step).unwrap()
-        }
-        fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Infallible> {
-            let g = self.geometry();
-            let mut top = f64::NEG_INFINITY;
-            for (dc, dr) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                let p = g.position((cell.col + dc) as f64, (cell.row + dr) as f64);
-                if p.x.abs() > self.extent || p.y.abs() > self.extent {
-                    return Ok(None);
-                }
-                top = top.max((self.f)(p));
-            }
-            Ok(Some(top))
+    fn field<F: Fn(Vec2) -> f64>(step: f64, extent: f64, f: F) -> PostField<F> {
+        PostField {
+            geometry: GridGeometry::new(Vec2::new(-extent, -extent), step, step).unwrap(),
+            extent,
+            hole: None,
+            known_cells: None,
+            f,
         }
     }
 
@@ -1092,17 +1070,26 @@ mod tests {
 
     fn query(alt_m: f64) -> ReachQuery {
         ReachQuery {
-            start: State {
-                position: Vec2::ZERO,
-                alt_m,
-                heading_rad: 0.0,
-                time_s: 0.0,
-            },
+            start: State::at_origin(alt_m, 0.0),
             delay_s: 3.0,
             circuit_bank_rad: 30f64.to_radians(),
             circuit_speeds: Default::default(),
             margins: Margins::default(),
         }
+    }
+
+    /// The flat-earth answer to `q` for [`options`], each option checked over `grid` with the
+    /// default settings.
+    fn checked_over<G>(d: &Descent, q: &ReachQuery, grid: &G) -> Vec<ReachResult>
+    where
+        G: TerrainGrid,
+        G::Error: std::error::Error + 'static,
+    {
+        let mut results = reach(d, q, &options()).unwrap();
+        let turns = StartTurns::new(d, q).unwrap();
+        let settings = TerrainSettings::default();
+        check_reach_terrain(d, q, &turns, &mut results, grid, &settings).unwrap();
+        results
     }
 
     /// Two sites landing north: 12 km due north (behind the test's ridge) and 13 km north-north-west
@@ -1154,14 +1141,10 @@ mod tests {
                 h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
                 (h >> 11) as f64 / (1u64 << 53) as f64
             };
-            let grid = Field {
-                step: 90.0,
-                extent: 16_000.0,
-                f: move |p: Vec2| {
+            let grid = field(90.0, 16_000.0, move |p: Vec2| {
                     let ridge = ridge_m * (-((p.x - 0.4 * p.y - 3000.0) / 600.0).powi(2)).exp();
                     150.0 + 250.0 * hash(p) + ridge
-                },
-            };
+                });
             let wind = crate::aero::wind::from_met(wind_from_deg.to_radians(), wind_kt * 1852.0 / 3600.0);
             let d = Descent {
                 atmosphere: crate::aero::atmosphere::Atmosphere::Isa,
@@ -1263,32 +1246,20 @@ mod tests {
     fn a_ridge_across_the_track_blocks_the_site_behind_it() {
         let d = paper_still_air(30.0);
         let q = query(1800.0);
-        let ridge = Field {
-            step: 50.0,
-            extent: 20_000.0,
-            f: |p: Vec2| {
-                if (p.y - 5000.0).abs() < 200.0 && p.x > -1500.0 {
-                    1350.0
-                } else {
-                    0.0
-                }
-            },
-        };
-        let mut results = reach(&d, &q, &options()).unwrap();
+        let ridge = field(50.0, 20_000.0, |p: Vec2| {
+            if (p.y - 5000.0).abs() < 200.0 && p.x > -1500.0 {
+                1350.0
+            } else {
+                0.0
+            }
+        });
+        let results = reach(&d, &q, &options()).unwrap();
         assert_eq!(
             results[0].option.site_index, 0,
             "flat earth: the far site first"
         );
         assert!(results.iter().all(|r| r.reachable));
-        check_reach_terrain(
-            &d,
-            &q,
-            &StartTurns::new(&d, &q).unwrap(),
-            &mut results,
-            &ridge,
-            &TerrainSettings::default(),
-        )
-        .unwrap();
+        let results = checked_over(&d, &q, &ridge);
         let (first, second) = (&results[0], &results[1]);
         assert_eq!(first.option.site_index, 1);
         assert!(first.reachable && !first.terrain.unwrap().blocked);
@@ -1311,21 +1282,8 @@ mod tests {
     fn circuit_key_points_are_held_to_the_circuit_clearance() {
         let d = paper_still_air(30.0);
         let q = query(2000.0);
-        let flat = |z: f64| Field {
-            step: 100.0,
-            extent: 30_000.0,
-            f: move |_| z,
-        };
-        let mut results = reach(&d, &q, &options()).unwrap();
-        check_reach_terrain(
-            &d,
-            &q,
-            &StartTurns::new(&d, &q).unwrap(),
-            &mut results,
-            &flat(90.0),
-            &TerrainSettings::default(),
-        )
-        .unwrap();
+        let flat = |z: f64| field(100.0, 30_000.0, move |_| z);
+        let results = checked_over(&d, &q, &flat(90.0));
         assert!(results.iter().all(|r| r.reachable), "{results:?}");
         let t = results[0].terrain.unwrap();
         assert_eq!(t.required_clearance_m, 50.0);
@@ -1333,16 +1291,7 @@ mod tests {
             (t.min_clearance_m().unwrap() - (152.4 - 90.0)).abs() < 1e-9,
             "{t:?}"
         );
-        let mut results = reach(&d, &q, &options()).unwrap();
-        check_reach_terrain(
-            &d,
-            &q,
-            &StartTurns::new(&d, &q).unwrap(),
-            &mut results,
-            &flat(110.0),
-            &TerrainSettings::default(),
-        )
-        .unwrap();
+        let results = checked_over(&d, &q, &flat(110.0));
         assert!(results.iter().all(|r| !r.reachable));
     }
 
@@ -1351,21 +1300,8 @@ mod tests {
     fn unknown_terrain_is_stated_not_assumed() {
         let d = paper_still_air(30.0);
         let q = query(2000.0);
-        let small = Field {
-            step: 100.0,
-            extent: 6000.0,
-            f: |_| 0.0,
-        };
-        let mut results = reach(&d, &q, &options()).unwrap();
-        check_reach_terrain(
-            &d,
-            &q,
-            &StartTurns::new(&d, &q).unwrap(),
-            &mut results,
-            &small,
-            &TerrainSettings::default(),
-        )
-        .unwrap();
+        let small = field(100.0, 6000.0, |_| 0.0);
+        let results = checked_over(&d, &q, &small);
         let far = results.iter().find(|r| r.option.site_index == 0).unwrap();
         let t = far.terrain.unwrap();
         let u = t.first_unknown.unwrap();
@@ -1395,36 +1331,31 @@ mod tests {
             circuit_area_m: 1500.0,
             key_points: &[],
         };
-        let ridge = Field {
-            step: 50.0,
-            extent: 20_000.0,
-            f: |p: Vec2| {
-                if (p.y - 5000.0).abs() <= 50.0 {
-                    800.0
-                } else {
-                    0.0
-                }
-            },
-        };
+        let ridge = field(50.0, 20_000.0, |p: Vec2| {
+            if (p.y - 5000.0).abs() <= 50.0 {
+                800.0
+            } else {
+                0.0
+            }
+        });
         let h = terrain_height(&ridge, &glide, &TerrainSettings::default())
             .unwrap()
             .unwrap();
-        assert!(h.limited, "{h:?}");
+        assert!(h.limited(), "{h:?}");
         assert!(
             h.required_alt_m >= 1455.0 && h.required_alt_m <= 1455.0 + 10.0,
             "{h:?}"
         );
-        let c = h.critical.unwrap();
-        assert_eq!((c.terrain_m, h.required_clearance_m), (800.0, 150.0));
-        let flat = Field {
-            step: 50.0,
-            extent: 20_000.0,
-            f: |_| 0.0,
-        };
+        let c = h.flat_glide.critical.unwrap();
+        assert_eq!(
+            (c.terrain_m, h.flat_glide.required_clearance_m),
+            (800.0, 150.0)
+        );
+        let flat = field(50.0, 20_000.0, |_| 0.0);
         let h = terrain_height(&flat, &glide, &TerrainSettings::default())
             .unwrap()
             .unwrap();
-        assert!(!h.limited && h.required_alt_m == 1200.0, "{h:?}");
+        assert!(!h.limited() && h.required_alt_m == 1200.0, "{h:?}");
         let none = ConeGlide { cone: &[], ..glide };
         assert!(terrain_height(&flat, &none, &TerrainSettings::default())
             .unwrap()
@@ -1435,12 +1366,7 @@ mod tests {
     /// 1150 m; the northward one keeps its end.
     #[test]
     fn the_footprint_is_cut_where_the_glide_meets_terrain_plus_clearance() {
-        let start = State {
-            position: Vec2::ZERO,
-            alt_m: 2000.0,
-            heading_rad: 0.0,
-            time_s: 0.0,
-        };
+        let start = State::at_origin(2000.0, 0.0);
         let sample = |bearing: f64| EnvelopeSample {
             bearing_rad: bearing,
             max_range_m: 20_000.0,
@@ -1457,11 +1383,11 @@ mod tests {
                 straight: crate::manoeuvre::integrate::StraightMode::ConstantHeading,
             },
         };
-        let wall = Field {
-            step: 50.0,
-            extent: 30_000.0,
-            f: |p: Vec2| if p.x > 4000.0 { 1000.0 } else { 0.0 },
-        };
+        let wall = field(
+            50.0,
+            30_000.0,
+            |p: Vec2| if p.x > 4000.0 { 1000.0 } else { 0.0 },
+        );
         let east = std::f64::consts::FRAC_PI_2;
         let cuts = cut_footprint(
             &wall,
@@ -1498,11 +1424,7 @@ mod tests {
             CircuitTarget::new(1, Vec2::new(-14573.8, -3584.5), 0.68, 417.0, &circuit),
             CircuitTarget::new(2, Vec2::new(5850.8, -43740.0), 0.79, 360.0, &circuit),
         ];
-        let low = Field {
-            step: 90.0,
-            extent: 80_000.0,
-            f: |_| -1000.0,
-        };
+        let low = field(90.0, 80_000.0, |_| -1000.0);
         let settings = TerrainSettings {
             clearances: Clearances::new(0.0, 0.0).unwrap(),
             ..Default::default()
@@ -1519,7 +1441,7 @@ mod tests {
             match (flat, over) {
                 (None, None) => {}
                 (Some(f), Some((h, t))) => {
-                    assert!(!t.limited, "{p:?}: {t:?}");
+                    assert!(!t.limited(), "{p:?}: {t:?}");
                     assert!(
                         (f.required_alt_m - h.required_alt_m).abs() < 1e-9,
                         "{p:?}: flat {f:?}, over terrain {h:?}"

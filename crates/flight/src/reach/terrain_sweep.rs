@@ -467,47 +467,27 @@ mod tests {
     use crate::reach::terrain::{reach_height_over_terrain, Clearances};
     use crate::table::glide_table::TableGrid;
     use crate::terrain::{GridGeometry, PooledGrid};
+    use crate::test_support::PostField;
     use std::collections::hash_map::Entry;
     use std::collections::HashMap;
-    use std::convert::Infallible;
 
     /// Posts of `f` every `step` m (east) × `step · 1.25` m (south), unknown outside `extent`
-    /// and in a nodata hole of 1.2 km radius.
-    struct Field<F: Fn(Vec2) -> f64> {
-        step: f64,
-        extent: f64,
-        f: F,
-    }
-
-    impl<F: Fn(Vec2) -> f64> TerrainGrid for Field<F> {
-        type Error = Infallible;
-        fn geometry(&self) -> GridGeometry {
-            let y0 = self.extent;
-            GridGeometry::new(Vec2::new(-self.extent, y0), self.step, -1.25 * self.step).unwrap()
-        }
-        fn cell_top_m(&self, cell: Cell) -> Result<Option<f64>, Infallible> {
-            let g = self.geometry();
-            let mut top = f64::NEG_INFINITY;
-            for (dc, dr) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                let p = g.position((cell.col + dc) as f64, (cell.row + dr) as f64);
-                let hole = (p - Vec2::new(4000.0, -3000.0)).norm() < 1200.0;
-                if p.x.abs() > self.extent || p.y.abs() > self.extent || hole {
-                    return Ok(None);
-                }
-                top = top.max((self.f)(p));
-            }
-            Ok(Some(top))
-        }
-        /// One cell more each way than the cells whose posts all lie inside the extent.
-        fn known_cells(&self) -> Option<(Cell, Cell)> {
-            let n = |step: f64| (2.0 * self.extent / step).floor() as i64;
-            Some((
+    /// and in a nodata hole of 1.2 km radius; its known box is one cell more each way than the
+    /// cells whose posts all lie inside the extent.
+    fn field<F: Fn(Vec2) -> f64>(step: f64, extent: f64, f: F) -> PostField<F> {
+        let n = |step: f64| (2.0 * extent / step).floor() as i64;
+        PostField {
+            geometry: GridGeometry::new(Vec2::new(-extent, extent), step, -1.25 * step).unwrap(),
+            extent,
+            hole: Some((Vec2::new(4000.0, -3000.0), 1200.0)),
+            known_cells: Some((
                 Cell { col: -1, row: -1 },
                 Cell {
-                    col: n(self.step),
-                    row: n(1.25 * self.step),
+                    col: n(step),
+                    row: n(1.25 * step),
                 },
-            ))
+            )),
+            f,
         }
     }
 
@@ -635,11 +615,7 @@ mod tests {
             clearances: Clearances::new(150.0, 50.0).unwrap(),
             ..Default::default()
         };
-        let fine = Field {
-            step: 90.0,
-            extent: 20_000.0,
-            f: ridges,
-        };
+        let fine = field(90.0, 20_000.0, ridges);
         let (min, max) = (
             Vec2::new(-12_000.0, -9_000.0),
             Vec2::new(13_000.0, 14_000.0),
@@ -667,11 +643,11 @@ mod tests {
                 assert!(got >= w - 1.0, "{p:?}: sweep {got} below walk {w}");
                 assert!(got <= w + above_m, "{p:?}: sweep {got}, walk {w}");
                 assert!(c.alt_m >= w - 1.0, "{p:?}: pooled {}, walk {w}", c.alt_m);
-                if t.first_unknown.is_some() {
+                if t.flat_glide.first_unknown.is_some() {
                     assert!(s.unknown, "{p:?}: the walk met unknown terrain");
                     unknown += 1;
                 }
-                limited += usize::from(t.limited && s.limited);
+                limited += usize::from(t.limited() && s.limited);
                 n += 1;
             }
         }
@@ -691,11 +667,7 @@ mod tests {
     /// and bin, and a point beyond the reach is never reached.
     #[test]
     fn rays_are_a_cell_apart_at_the_far_end() {
-        let flat = Field {
-            step: 100.0,
-            extent: 50_000.0,
-            f: |_| 0.0,
-        };
+        let flat = field(100.0, 50_000.0, |_| 0.0);
         let circuit = Circuit::at_bank(46.115, 13.3731, 1.0, 45f64.to_radians()).unwrap();
         let target = CircuitTarget::new(0, Vec2::ZERO, 0.0, 0.0, &circuit);
         // Calm air, glide ratio 10: from a 1000 m cap the final join at 152.4 m is reached from
