@@ -3,7 +3,6 @@
 //! mapped onto a [`RawSituation`] and validated by [`situation::build`] into a [`Situation`].
 //! Every bad value is a [`CliError::Usage`] naming the flag and the allowed range.
 
-use crate::rounding;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -243,13 +242,5 @@ impl FlightArgs {
 /// The speeds an answer was computed for, echoed in every flight answer: how straight legs are
 /// flown (`speed_to_fly`, `best_glide` or `fixed` at `glide_eas_mps`) and the turns' EAS.
 pub fn speeds_json(flight: &Situation) -> Value {
-    let e = &flight.echo;
-    let mut v = json!({
-        "glide_policy": e.glide_policy,
-        "turn_eas_mps": rounding::speed(e.turn_eas_mps),
-    });
-    if let (Some(g), Some(map)) = (e.glide_eas_mps, v.as_object_mut()) {
-        map.insert("glide_eas_mps".into(), json!(rounding::speed(g)));
-    }
-    v
+    json!(flight.echo.speeds)
 }

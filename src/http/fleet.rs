@@ -17,7 +17,7 @@ use super::reach;
 use super::state::AppState;
 use crate::fleet::{check_id, Refused, Registry, Settings};
 use crate::rounding;
-use crate::situation::answer::ReachSite;
+use crate::situation::answer::{ReachSite, SpeedsFlown};
 use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::response::sse::{Event, KeepAlive, Sse};
@@ -159,17 +159,9 @@ pub struct ReachSummary {
     pub reachable: usize,
     /// How they were solved: `table` or `exact` (as `GET /v1/reach`).
     pub solver: &'static str,
-    /// How the answer's straight legs are flown: `speed_to_fly`, `best_glide` or `fixed` (at
-    /// `glide_eas_mps`).
-    pub glide_policy: &'static str,
-    /// The fixed glide airspeed the answer is flown at, m/s EAS: the report's, else the
-    /// profile's (absent: the speed to fly, stated per option in its `schedule`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[serde(serialize_with = "rounding::ser::speed_opt")]
-    pub glide_eas_mps: Option<f64>,
-    /// The answer's turn airspeed, m/s EAS.
-    #[serde(serialize_with = "rounding::ser::speed")]
-    pub turn_eas_mps: f64,
+    /// The airspeeds the answer is flown at: the report's, else the profile's.
+    #[serde(flatten)]
+    pub speeds: SpeedsFlown,
     /// Every option of the answer, ranked (`GET /v1/fleet/{id}` and the stream only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub options: Option<Vec<ReachSite>>,
@@ -325,9 +317,7 @@ impl FleetHub {
                             best,
                             reachable: r.sites.iter().filter(|s| s.reachable).count(),
                             solver: r.solver,
-                            glide_policy: r.query.flight.glide_policy,
-                            glide_eas_mps: r.query.flight.glide_eas_mps,
-                            turn_eas_mps: r.query.flight.turn_eas_mps,
+                            speeds: r.query.flight.speeds,
                             options: detail.then(|| r.sites.clone()),
                         }),
                         None,

@@ -567,8 +567,8 @@ fn extra_schemas() -> Vec<(String, Value)> {
         crate::tiles::grid::tilejson::TileTerrain::schema(),
     );
     add(
-        crate::tiles::grid::tilejson::TileSpeeds::name().into_owned(),
-        crate::tiles::grid::tilejson::TileSpeeds::schema(),
+        crate::situation::answer::SpeedsFlown::name().into_owned(),
+        crate::situation::answer::SpeedsFlown::schema(),
     );
     add(
         reach_height::ReachHeightDto::name().into_owned(),

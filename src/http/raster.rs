@@ -16,11 +16,11 @@ use super::input::spec::{closed, Kind, Param, BBOX_PARTS};
 use super::input::terrain_query::{TerrainQuery, TERRAIN_PARAMS};
 use super::state::AppState;
 use super::tiles::{cached_response, map_speeds, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
+use crate::situation::answer::SpeedsFlown;
 use crate::terrain::statement::raster_metadata;
 use crate::tiles::encode::geotiff::{geotiff_bytes, Layout};
 use crate::tiles::field::reach_map::TerrainFieldError;
 use crate::tiles::grid::raster_grid::RasterGrid;
-use crate::tiles::grid::tilejson::TileSpeeds;
 use crate::tiles::grid::xyz::Bounds;
 
 /// Largest raster served over HTTP, cells (the CLI allows `raster_grid::MAX_PIXELS`).
@@ -45,7 +45,7 @@ pub struct GridField {
     /// How the terrain was used and the speeds flown, as raster metadata items.
     pub metadata: Vec<(&'static str, String)>,
     /// The configured airspeeds flown (absent: the model's own).
-    pub speeds: Option<TileSpeeds>,
+    pub speeds: Option<SpeedsFlown>,
 }
 
 /// `bbox=W,S,E,N` of the map products over a box.
@@ -115,7 +115,7 @@ pub async fn field_on_grid(
     let flown = map.speeds();
     let speed_items = flown
         .as_ref()
-        .map(TileSpeeds::raster_metadata)
+        .map(SpeedsFlown::raster_metadata)
         .unwrap_or_default();
     state
         .compute

@@ -425,9 +425,11 @@ fn glides_key(p: &Parsed) -> Option<&GlidesKey> {
 async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError> {
     let f = &p.flight.situation;
     let wind_build = || {
-        let descent =
-            f.model
-                .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps);
+        let descent = f.model.table_descent(
+            &f.aircraft,
+            f.descent.wind.clone(),
+            f.echo.speeds.glide_eas_mps,
+        );
         move || build_glide_table(&descent).map_err(|e| ApiError::internal_from("glide table", e))
     };
     match glides_key(p) {
@@ -436,7 +438,7 @@ async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError>
         Some(GlidesKey::Profile(key)) => {
             let (st, k, aircraft, model) =
                 (state.clone(), key.clone(), f.aircraft.clone(), f.model);
-            let (wind, glide_eas_mps) = (f.descent.wind.clone(), f.echo.glide_eas_mps);
+            let (wind, glide_eas_mps) = (f.descent.wind.clone(), f.echo.speeds.glide_eas_mps);
             let build = move || {
                 let descent = || model.table_descent(&aircraft, wind, glide_eas_mps);
                 build_profile_table(&st.sigma_tables, &k, &aircraft, model, descent)
@@ -513,8 +515,11 @@ fn solve(
     let wind_table = |cache: &GlideTables, key: &TableKey| {
         cache
             .get_or_build(key, || {
-                f.model
-                    .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
+                f.model.table_descent(
+                    &f.aircraft,
+                    f.descent.wind.clone(),
+                    f.echo.speeds.glide_eas_mps,
+                )
             })
             .map(Tables::Wind)
             .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e))
@@ -525,8 +530,11 @@ fn solve(
             GlidesKey::Profile(key) => state
                 .profile_tables
                 .get_or_build_profile(&state.sigma_tables, key, &f.aircraft, f.model, || {
-                    f.model
-                        .table_descent(&f.aircraft, f.descent.wind.clone(), f.echo.glide_eas_mps)
+                    f.model.table_descent(
+                        &f.aircraft,
+                        f.descent.wind.clone(),
+                        f.echo.speeds.glide_eas_mps,
+                    )
                 })
                 .map(Tables::Wind)
                 .map_err(|e| ApiError::internal_from(format!("glide table {key:?}"), e)),

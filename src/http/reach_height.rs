@@ -18,9 +18,9 @@ use super::state::AppState;
 use super::tiles::{map_speeds, reach_map, MAP_AIRCRAFT, MAP_WIND_CASE};
 use crate::flight::reach::terrain::TerrainHeight;
 use crate::geodesy::{LatLon, LocalFrame};
+use crate::situation::answer::SpeedsFlown;
 use crate::situation::{LAT_DEG, LON_DEG};
 use crate::terrain::statement::status;
-use crate::tiles::grid::tilejson::TileSpeeds;
 use utoipa::ToSchema;
 
 /// The routes of this resource.
@@ -55,7 +55,7 @@ pub struct ReachHeightDto {
     pub cap_alt_m: f64,
     /// The configured airspeeds the answer is flown at (absent: the model's own speeds).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    pub speeds: Option<TileSpeeds>,
+    pub speeds: Option<SpeedsFlown>,
     /// The terrain settings (on a server with a DEM).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub settings: Option<TerrainEcho>,

@@ -16,6 +16,37 @@ use crate::rounding::{self, coordinate, degrees, metres};
 use crate::terrain::statement::OptionTerrain;
 use crate::terrain::DemCache;
 
+/// The airspeeds an answer is flown at (method §14.16), as every answer states them: the reach
+/// and footprint echoes, the fleet's summaries, and the map layers that fly configured speeds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct SpeedsFlown {
+    /// How straight legs are flown: `speed_to_fly`, `best_glide` (paper model) or `fixed` (at
+    /// `glide_eas_mps`).
+    pub glide_policy: &'static str,
+    /// The fixed straight-leg airspeed, m/s EAS: `glide_eas_mps` as given, else the aircraft's
+    /// configured one (absent: the glide policy chooses, stated per option in its `schedule`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(serialize_with = "rounding::ser::speed_opt")]
+    pub glide_eas_mps: Option<f64>,
+    /// The turns' airspeed, m/s EAS: `turn_eas_mps` as given, else the glide speed × √(sec bank)
+    /// (at the profile's default bank for a map layer: the circuits' turns too).
+    #[serde(serialize_with = "rounding::ser::speed")]
+    pub turn_eas_mps: f64,
+}
+
+impl SpeedsFlown {
+    /// The metadata items a raster flown at these speeds carries with its terrain items
+    /// (`gdalinfo` lists them): `GLIDE_POLICY`, `GLIDE_EAS_MPS` when fixed, `TURN_EAS_MPS`,
+    /// rounded as the JSON answers round them.
+    pub fn raster_metadata(&self) -> Vec<(&'static str, String)> {
+        let speed = |v: f64| rounding::speed(v).to_string();
+        let mut items = vec![("GLIDE_POLICY", self.glide_policy.to_string())];
+        items.extend(self.glide_eas_mps.map(|v| ("GLIDE_EAS_MPS", speed(v))));
+        items.push(("TURN_EAS_MPS", speed(self.turn_eas_mps)));
+        items
+    }
+}
+
 /// One landing direction of one site as every reach answer prints it (HTTP reach and batch, the
 /// fleet's best options, the CLI's `reach --format json`), numbers rounded to what they mean.
 #[derive(Debug, Clone, Serialize, ToSchema)]

@@ -20,6 +20,8 @@ pub use model::{Model, UnknownModel};
 pub use schedule::{CircuitScheduleEcho, ScheduleEcho};
 pub use wind::{parse_wind, BadWind, ConstantWind, WindInput};
 
+use answer::SpeedsFlown;
+
 use crate::aircraft::Aircraft;
 use crate::flight::aero::speed_to_fly::MAX_WIND_FRACTION;
 use crate::flight::manoeuvre::descent::{Descent, State};
@@ -374,12 +376,9 @@ pub struct Echo {
     /// Airspeed at the start, m/s EAS: as given, else the speed to fly on the heading (best
     /// glide in the paper model).
     pub start_eas_mps: f64,
-    /// How straight legs are flown: `speed_to_fly`, `best_glide` (paper model) or `fixed`.
-    pub glide_policy: &'static str,
-    /// The fixed straight-leg airspeed, m/s EAS (`None` unless `glide_policy` is `fixed`).
-    pub glide_eas_mps: Option<f64>,
-    /// The turns' airspeed, m/s EAS: as given, else V·√(sec φ) of the glide speed.
-    pub turn_eas_mps: f64,
+    /// The airspeeds flown: the glide policy, the fixed glide speed (`None` unless the policy is
+    /// `fixed`) and the turns' (as given, else V·√(sec φ) of the glide speed).
+    pub speeds: SpeedsFlown,
 }
 
 /// Check every field of `raw` for `aircraft` (each once, every failure listed) and build the
@@ -526,9 +525,11 @@ pub fn build(raw: RawSituation, aircraft: Arc<Aircraft>) -> Result<Situation, Si
         bank_deg: bank_rad.to_degrees(),
         roll_rate_deg_s: roll_rate_rad_s.map(f64::to_degrees),
         start_eas_mps,
-        glide_policy: glide_policy_name(descent.policy),
-        glide_eas_mps: speeds.glide_eas_mps,
-        turn_eas_mps,
+        speeds: SpeedsFlown {
+            glide_policy: glide_policy_name(descent.policy),
+            glide_eas_mps: speeds.glide_eas_mps,
+            turn_eas_mps,
+        },
     };
     Ok(Situation {
         aircraft,
@@ -992,10 +993,10 @@ mod tests {
     #[test]
     fn configured_speeds_are_flown_checked_and_echoed() {
         let s = build(raw(), c182()).unwrap();
-        assert_eq!(s.echo.glide_policy, "speed_to_fly");
-        assert_eq!(s.echo.glide_eas_mps, None);
+        assert_eq!(s.echo.speeds.glide_policy, "speed_to_fly");
+        assert_eq!(s.echo.speeds.glide_eas_mps, None);
         // The constant-lift speed at 45°: 46.1150·2^{1/4} = 54.84 m/s (method §5 table).
-        assert!((s.echo.turn_eas_mps - 54.84).abs() < 0.01, "{s:?}");
+        assert!((s.echo.speeds.turn_eas_mps - 54.84).abs() < 0.01, "{s:?}");
         let fixed = |glide, turn| {
             build(
                 RawSituation {
@@ -1009,14 +1010,14 @@ mod tests {
         let s = fixed(Some(52.0), None).unwrap();
         assert_eq!(s.descent.policy, SpeedPolicy::Fixed { v_eas_mps: 52.0 });
         assert_eq!(
-            (s.echo.glide_policy, s.echo.glide_eas_mps),
+            (s.echo.speeds.glide_policy, s.echo.speeds.glide_eas_mps),
             ("fixed", Some(52.0))
         );
-        assert!((s.echo.turn_eas_mps - 52.0 * 2f64.powf(0.25)).abs() < 1e-9);
+        assert!((s.echo.speeds.turn_eas_mps - 52.0 * 2f64.powf(0.25)).abs() < 1e-9);
         assert_eq!(s.echo.start_eas_mps, 52.0, "starts at the glide speed");
         let s = fixed(None, Some(60.0)).unwrap();
         assert_eq!(s.descent.policy, SpeedPolicy::Optimal);
-        assert_eq!(s.echo.turn_eas_mps, 60.0);
+        assert_eq!(s.echo.speeds.turn_eas_mps, 60.0);
         // Below 1.05 × stall, above V_NE; a turn speed below the stall speed grown by √n at 45°
         // (30.25·2^{1/4} = 35.97 m/s), although above the wings-level one.
         let cases = [

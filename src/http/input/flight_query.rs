@@ -14,6 +14,7 @@ use crate::http::glide_tables::{SigmaKey, TableKey, WindKey};
 use crate::http::input::wind_case::WindKnotDto;
 use crate::http::state::AppState;
 use crate::rounding;
+use crate::situation::answer::SpeedsFlown;
 use crate::situation::wind::{parse_wind, parse_wind_profile, WindInput};
 use crate::situation::{
     self, Field, Interval, Model, Notation, RawSituation, Situation, ALT_M, DELAY_S, FT_M,
@@ -176,17 +177,9 @@ pub struct FlightEcho {
     /// (best glide in the paper model). The corrected model charges every change of it as height.
     #[serde(serialize_with = "rounding::ser::speed")]
     pub start_eas_mps: f64,
-    /// How straight legs are flown: `speed_to_fly`, `best_glide` (paper model) or `fixed` (at
-    /// `glide_eas_mps`).
-    pub glide_policy: &'static str,
-    /// The fixed straight-leg airspeed, m/s EAS: `glide_eas_mps` as given, else the aircraft's
-    /// configured one (absent: the glide policy chooses).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[serde(serialize_with = "rounding::ser::speed_opt")]
-    pub glide_eas_mps: Option<f64>,
-    /// The turns' airspeed, m/s EAS: `turn_eas_mps` as given, else the glide speed × √(sec bank).
-    #[serde(serialize_with = "rounding::ser::speed")]
-    pub turn_eas_mps: f64,
+    /// The airspeeds flown.
+    #[serde(flatten)]
+    pub speeds: SpeedsFlown,
 }
 
 /// A validated situation, ready for the flight core, with what HTTP adds to it.
@@ -433,7 +426,7 @@ impl FlightQuery {
         let model = s.model.name();
         let (aircraft, glide_eas_bits) = (
             s.aircraft.id.clone(),
-            s.echo.glide_eas_mps.map(f64::to_bits),
+            s.echo.speeds.glide_eas_mps.map(f64::to_bits),
         );
         let table_key = |wind| TableKey {
             aircraft: aircraft.clone(),
@@ -478,9 +471,7 @@ impl FlightQuery {
                 delay_s: s.delay_s,
                 model,
                 start_eas_mps,
-                glide_policy: s.echo.glide_policy,
-                glide_eas_mps: s.echo.glide_eas_mps,
-                turn_eas_mps: s.echo.turn_eas_mps,
+                speeds: s.echo.speeds,
             },
             situation: s,
         }

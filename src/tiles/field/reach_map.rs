@@ -36,8 +36,9 @@ use crate::terrain::{DemCache, DemGrid, TerrainError};
 use super::inputs::{FieldInputs, GeoTarget};
 use super::sample::{sample, sample_raised, sample_tile, tile_axes, FieldGrid, BLOCK_PX};
 use super::sweep_cache::{SweepCache, TileSweepInputs, TileSweeps};
+use crate::situation::answer::SpeedsFlown;
 use crate::tiles::grid::raster_grid::RasterGrid;
-use crate::tiles::grid::tilejson::{median_point, TileSpeeds};
+use crate::tiles::grid::tilejson::median_point;
 use crate::tiles::grid::xyz::{Bounds, TileId};
 
 /// Why a map could not be built.
@@ -206,12 +207,12 @@ impl ReachMap {
 
     /// The configured airspeeds the map is flown at, as its layers state them (method §14.16):
     /// `None` when it flies the model's own (speed to fly, constant-lift turns).
-    pub fn speeds(&self) -> Option<TileSpeeds> {
+    pub fn speeds(&self) -> Option<SpeedsFlown> {
         let speeds = Speeds::of_descent(&self.descent);
         if speeds == Speeds::default() {
             return None;
         }
-        Some(TileSpeeds {
+        Some(SpeedsFlown {
             glide_policy: glide_policy_name(self.descent.policy),
             glide_eas_mps: speeds.glide_eas_mps,
             turn_eas_mps: self

@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use super::xyz::Bounds;
+use crate::situation::answer::SpeedsFlown;
 
 /// A TileJSON 3.0.0 document.
 #[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
@@ -41,22 +42,7 @@ pub struct TileJson {
     pub terrain: Option<TileTerrain>,
     /// The configured airspeeds the values are flown at (absent: the model's own speeds).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    pub speeds: Option<TileSpeeds>,
-}
-
-/// The airspeeds a map is flown at when any is configured (method §14.16): the statement of a
-/// tile layer, and the echo of the map routes that take `glide_eas_mps` / `turn_eas_mps`.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
-pub struct TileSpeeds {
-    /// How straight legs are flown: `speed_to_fly` or `fixed` (at `glide_eas_mps`).
-    pub glide_policy: &'static str,
-    /// The fixed straight-leg airspeed, m/s EAS (absent: the speed to fly).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[serde(serialize_with = "crate::rounding::ser::speed_opt")]
-    pub glide_eas_mps: Option<f64>,
-    /// The turns' airspeed at the profile's default bank (the circuits' turns too), m/s EAS.
-    #[serde(serialize_with = "crate::rounding::ser::speed")]
-    pub turn_eas_mps: f64,
+    pub speeds: Option<SpeedsFlown>,
 }
 
 /// The terrain statement of a tile layer: which DEM and clearances its values keep, and what
@@ -83,19 +69,6 @@ pub struct TileTerrain {
     /// What a value means where the glide crosses no data (when checked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub terrain_unknown: Option<&'static str>,
-}
-
-impl TileSpeeds {
-    /// The metadata items a raster flown at these speeds carries with its terrain items
-    /// (`gdalinfo` lists them): `GLIDE_POLICY`, `GLIDE_EAS_MPS` when fixed, `TURN_EAS_MPS`,
-    /// rounded as the JSON answers round them.
-    pub fn raster_metadata(&self) -> Vec<(&'static str, String)> {
-        let speed = |v: f64| crate::rounding::speed(v).to_string();
-        let mut items = vec![("GLIDE_POLICY", self.glide_policy.to_string())];
-        items.extend(self.glide_eas_mps.map(|v| ("GLIDE_EAS_MPS", speed(v))));
-        items.push(("TURN_EAS_MPS", speed(self.turn_eas_mps)));
-        items
-    }
 }
 
 /// [`TileTerrain::terrain_unknown`] of a checked layer.
@@ -196,7 +169,7 @@ impl TileJson {
 
     /// The document with the airspeeds its values are flown at, its tile URLs carrying `query`
     /// (the speed parameters as given, `name=value` each, after any the URLs carry already).
-    pub fn with_speeds(mut self, speeds: TileSpeeds, query: &[String]) -> Self {
+    pub fn with_speeds(mut self, speeds: SpeedsFlown, query: &[String]) -> Self {
         if !query.is_empty() {
             let query = query.join("&");
             for t in &mut self.tiles {
