@@ -37,7 +37,7 @@ use crate::tiles::field::reach_map::{ReachMap, TerrainFieldError};
 use crate::tiles::grid::tilejson::{Layer, TileJson, TileTerrain, TERRAIN_UNKNOWN};
 use crate::tiles::grid::xyz::{Bounds, TileId, MAX_LAT_DEG, MAX_ZOOM};
 use crate::tiles::serve::etag::{etag_of, if_none_match_hits, weak_etag_of};
-use crate::tiles::serve::service::{TerrainKey, Tile, TileKey};
+use crate::tiles::serve::tile::{TerrainKey, Tile, TileKey};
 
 /// Lowest zoom served: a z5 tile is ~1000 km wide; below that a tile would gather thousands of
 /// sites (clients overscale down from here, TileJSON `minzoom`).

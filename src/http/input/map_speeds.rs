@@ -11,7 +11,7 @@ use crate::aircraft::Aircraft;
 use crate::flight::numeric::units::KT_MPS;
 use crate::flight::Speeds;
 use crate::situation::{self, Notation, SituationError};
-use crate::tiles::serve::service::SpeedsKey;
+use crate::tiles::serve::tile::SpeedsKey;
 
 /// `glide_eas_mps=`: the straight legs' fixed EAS.
 pub const GLIDE_EAS_MPS: Param = Param::query(

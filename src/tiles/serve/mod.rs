@@ -4,3 +4,4 @@ pub mod cache;
 pub mod etag;
 pub mod polish;
 pub mod service;
+pub mod tile;

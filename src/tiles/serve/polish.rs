@@ -8,7 +8,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::{Arc, Mutex};
 
 use super::cache::ByteLru;
-use super::service::{Tile, TileKey};
+use super::tile::{Tile, TileKey};
 use crate::tiles::encode::png_encode::{encode, Effort, Pixels};
 
 /// Linux nice of the polishing thread: the lowest priority, below the solver threads.
