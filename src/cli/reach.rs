@@ -296,7 +296,7 @@ fn print_table(results: &[ReachResult], sites: &[Site], terrain: bool) -> Result
 
 /// The table's terrain column: `blocked at 512 m` (the clearance at the critical point), or the
 /// state of the check.
-fn terrain_word(t: &crate::flight::reach::terrain::TerrainCheck) -> String {
+fn terrain_word(t: &crate::flight::reach::TerrainCheck) -> String {
     let state = crate::terrain::statement::status(t.first_unknown.is_none(), t.coarse);
     match (t.blocked, t.min_clearance_m()) {
         (true, Some(c)) => format!("blocked ({c:.0} m clear, {state})"),

@@ -13,8 +13,8 @@ use crate::manoeuvre::circuit::Circuit;
 use crate::manoeuvre::descent::Descent;
 use crate::manoeuvre::glide::{glide_track, GlideSettings};
 use crate::manoeuvre::turn::TurnModel;
-use crate::reach::terrain::{check_path, flown_path, TerrainCheck, TerrainSettings};
-use crate::reach::{ReachQuery, ReachResult, CIRCUIT_SIGMA_HEIGHT_M};
+use crate::reach::terrain::{check_path, flown_path, TerrainSettings};
+use crate::reach::{ReachQuery, ReachResult, TerrainCheck, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::terrain::{Cell, GridGeometry, TerrainGrid};
 use crate::Vec2;
 

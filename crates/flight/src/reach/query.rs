@@ -1,7 +1,6 @@
 //! What a reach question asks (the landing options, the aircraft's state, the margins) and what it
 //! answers, shared by the exact solver, the table solver and the ranking (method §10, §11).
 
-use super::terrain::TerrainCheck;
 use crate::aero::polar_error::PolarError;
 use crate::manoeuvre::circuit::{CircuitError, Join};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
@@ -9,6 +8,7 @@ use crate::manoeuvre::speeds::{SpeedSchedule, Speeds};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::stop::Stopped;
 use crate::table::fingerprint::TableMismatch;
+use crate::terrain::clearance::CriticalPoint;
 use crate::Vec2;
 
 /// Excesses closer than this (m) are a tie, broken in favour of the into-wind landing.
@@ -138,6 +138,31 @@ impl ReachResult {
             return None;
         }
         self.excess_m
+    }
+}
+
+/// The terrain verdict on one option's flown path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TerrainCheck {
+    /// The path comes closer to the terrain than the clearance that applies there.
+    pub blocked: bool,
+    /// Where the path comes closest to the clearance it must keep (the least of clearance minus
+    /// required clearance), if any terrain under it was known.
+    pub critical: Option<CriticalPoint>,
+    /// The clearance that applies at the critical point (m): en route or circuit.
+    pub required_clearance_m: f64,
+    /// The first point of the path over unknown terrain (outside the DEM, nodata), if any.
+    pub first_unknown: Option<Vec2>,
+    /// The largest source cell under the path (m).
+    pub cell_m: f64,
+    /// The path crossed cells coarser than the quality threshold.
+    pub coarse: bool,
+}
+
+impl TerrainCheck {
+    /// Height of the path above the terrain at the critical point (m).
+    pub fn min_clearance_m(&self) -> Option<f64> {
+        self.critical.map(|c| c.clearance_m())
     }
 }
 

@@ -66,7 +66,7 @@ pub fn best_k<E>(
 mod tests {
     use super::*;
     use crate::manoeuvre::circuit::{CircuitDirection, Join, JoinLeg};
-    use crate::reach::terrain::TerrainCheck;
+    use crate::reach::query::TerrainCheck;
     use crate::Vec2;
 
     fn option(site_index: usize) -> LandingOption {

@@ -21,7 +21,7 @@ use std::f64::consts::TAU;
 use super::bounds::RangeBound;
 use super::footprint::EnvelopeSample;
 use super::height::{required_alt_for, CircuitTarget, ReachHeight, ReachHeightOptions};
-use super::query::{ReachQuery, ReachResult, StartTurns, CIRCUIT_SIGMA_HEIGHT_M};
+use super::query::{ReachQuery, ReachResult, StartTurns, TerrainCheck, CIRCUIT_SIGMA_HEIGHT_M};
 use super::rank::rank;
 use crate::aero::wind::Wind;
 use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, CircuitError, KeyPoint};
@@ -115,31 +115,6 @@ pub struct TerrainSettings {
     pub clearances: Clearances,
     /// The coarse-DEM threshold and allowance.
     pub quality: QualitySettings,
-}
-
-/// The terrain verdict on one option's flown path.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TerrainCheck {
-    /// The path comes closer to the terrain than the clearance that applies there.
-    pub blocked: bool,
-    /// Where the path comes closest to the clearance it must keep (the least of clearance minus
-    /// required clearance), if any terrain under it was known.
-    pub critical: Option<CriticalPoint>,
-    /// The clearance that applies at the critical point (m): en route or circuit.
-    pub required_clearance_m: f64,
-    /// The first point of the path over unknown terrain (outside the DEM, nodata), if any.
-    pub first_unknown: Option<Vec2>,
-    /// The largest source cell under the path (m).
-    pub cell_m: f64,
-    /// The path crossed cells coarser than the quality threshold.
-    pub coarse: bool,
-}
-
-impl TerrainCheck {
-    /// Height of the path above the terrain at the critical point (m).
-    pub fn min_clearance_m(&self) -> Option<f64> {
-        self.critical.map(|c| c.clearance_m())
-    }
 }
 
 /// The flown path of one option, split where the clearance changes.
