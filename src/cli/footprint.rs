@@ -14,9 +14,8 @@ use super::CliError;
 use crate::flight::numeric::stop::NeverStop;
 use crate::flight::reach::footprint::{heading_fan, BearingEnvelope};
 use crate::flight::Vec2;
-use crate::situation::answer::fan_sample;
+use crate::situation::answer::{envelope_answer, fan_sample};
 use crate::situation::Situation;
-use crate::terrain::statement::envelope_answer;
 
 /// Which footprint to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -1,6 +1,7 @@
 //! The answers' rows as the CLI and HTTP print them, rounded to what they mean
 //! ([`crate::rounding`]): one landing option of a reach answer (the solver's numbers, the facts a
-//! pilot acts on, the terrain check) and one sample of a footprint.
+//! pilot acts on, the terrain check), one sample of a footprint, and a bearing envelope's samples
+//! with their terrain cuts.
 
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -9,12 +10,16 @@ use utoipa::ToSchema;
 use super::{CircuitScheduleEcho, ScheduleEcho};
 use crate::catalogue::landing::LandingFacts;
 use crate::catalogue::Site;
+use crate::flight::manoeuvre::descent::State;
 use crate::flight::reach::footprint::{EnvelopeSample, FanSample};
+use crate::flight::reach::terrain::{cut_footprint, TerrainSettings};
 use crate::flight::reach::ReachResult;
+use crate::flight::terrain::clearance::ClearanceError;
+use crate::flight::Vec2;
 use crate::geodesy::LocalFrame;
 use crate::rounding::{self, coordinate, degrees, metres};
-use crate::terrain::statement::OptionTerrain;
-use crate::terrain::DemCache;
+use crate::terrain::statement::{cut_fields, OptionTerrain};
+use crate::terrain::{DemCache, DemGrid, TerrainError};
 
 /// The airspeeds an answer is flown at (method §14.16), as every answer states them: the reach
 /// and footprint echoes, the fleet's summaries, and the map layers that fly configured speeds.
@@ -173,4 +178,40 @@ pub fn envelope_sample(frame: &LocalFrame, s: &EnvelopeSample) -> Value {
         "time_s": rounding::to_places(s.time_s, 1),
         "schedule": ScheduleEcho::from(s.schedule),
     })
+}
+
+/// A bearing envelope's samples and ring as the footprint answers print them: with `terrain`
+/// (the DEM and the clearances) each sample carries its terrain cut ([`cut_fields`], method
+/// §14.11) and the ring ends where the terrain cut each bearing; without, the flat envelope.
+pub fn envelope_answer(
+    frame: &LocalFrame,
+    start: &State,
+    env: &[EnvelopeSample],
+    floor_alt_m: f64,
+    terrain: Option<(&DemCache, &TerrainSettings)>,
+) -> Result<(Vec<serde_json::Value>, Vec<Vec2>), ClearanceError<TerrainError>> {
+    let cuts = terrain
+        .map(|(dem, settings)| {
+            let grid = DemGrid::new(dem, frame).map_err(ClearanceError::Grid)?;
+            cut_footprint(&grid, start, env, floor_alt_m, settings)
+        })
+        .transpose()?;
+    let samples = env
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let mut sample = envelope_sample(frame, s);
+            if let (Some(c), Some(obj)) =
+                (cuts.as_ref().and_then(|c| c.get(i)), sample.as_object_mut())
+            {
+                obj.extend(cut_fields(c, frame));
+            }
+            sample
+        })
+        .collect();
+    let ring = match cuts {
+        Some(cuts) => cuts.iter().map(|c| c.end).collect(),
+        None => env.iter().map(|s| s.end).collect(),
+    };
+    Ok((samples, ring))
 }

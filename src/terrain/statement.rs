@@ -9,14 +9,9 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::{DemCache, DemGrid, TerrainError};
-use crate::flight::manoeuvre::descent::State;
-use crate::flight::reach::footprint::EnvelopeSample;
-use crate::flight::reach::terrain::{cut_footprint, FootprintCut, TerrainSettings};
+use crate::flight::reach::terrain::{FootprintCut, TerrainSettings};
 use crate::flight::reach::TerrainCheck;
-use crate::flight::terrain::clearance::ClearanceError;
-use crate::flight::Vec2;
 use crate::geodesy::LocalFrame;
-use crate::situation::answer::envelope_sample;
 
 /// An aircraft less than this (m) above the DEM's surface at its position, or below it, is
 /// refused: that close to the ground it is not gliding anywhere, and the DEM itself is only good
@@ -129,42 +124,6 @@ pub fn cut_fields(
         m.insert("cut_alt_m".into(), rounding::metres(c.path_alt_m).into());
     }
     m
-}
-
-/// A bearing envelope's samples and ring as the footprint answers print them: with `terrain`
-/// (the DEM and the clearances) each sample carries its terrain cut ([`cut_fields`], method
-/// §14.11) and the ring ends where the terrain cut each bearing; without, the flat envelope.
-pub fn envelope_answer(
-    frame: &LocalFrame,
-    start: &State,
-    env: &[EnvelopeSample],
-    floor_alt_m: f64,
-    terrain: Option<(&DemCache, &TerrainSettings)>,
-) -> Result<(Vec<serde_json::Value>, Vec<Vec2>), ClearanceError<TerrainError>> {
-    let cuts = terrain
-        .map(|(dem, settings)| {
-            let grid = DemGrid::new(dem, frame).map_err(ClearanceError::Grid)?;
-            cut_footprint(&grid, start, env, floor_alt_m, settings)
-        })
-        .transpose()?;
-    let samples = env
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let mut sample = envelope_sample(frame, s);
-            if let (Some(c), Some(obj)) =
-                (cuts.as_ref().and_then(|c| c.get(i)), sample.as_object_mut())
-            {
-                obj.extend(cut_fields(c, frame));
-            }
-            sample
-        })
-        .collect();
-    let ring = match cuts {
-        Some(cuts) => cuts.iter().map(|c| c.end).collect(),
-        None => env.iter().map(|s| s.end).collect(),
-    };
-    Ok((samples, ring))
 }
 
 /// Why an aircraft's position cannot be answered for.
