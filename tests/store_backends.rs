@@ -435,7 +435,7 @@ fn postgres_a_committed_write_notifies_listeners_with_the_new_generation() {
     let mut store = db.open().unwrap();
     let mut listener = postgres::Client::connect(&url, postgres::NoTls).unwrap();
     listener
-        .batch_execute(&format!("LISTEN {}", reachmap::catalogue::store::CHANNEL))
+        .batch_execute(&format!("LISTEN {}", reachmap::catalogue::sql::CHANNEL))
         .unwrap();
     assert!(store.create(&strip("1", "x")).unwrap());
     let mut notes = listener.notifications();

@@ -1,7 +1,7 @@
-//! The PostgreSQL [`Store`](super::store::Store) backend: the `postgres` crate (synchronous, like
+//! The PostgreSQL backend of the catalogue's `Store`: the `postgres` crate (synchronous, like
 //! the SQLite store, so callers use both from `spawn_blocking` the same way), one connection per
 //! store, no TLS (loopback or a private network). The schema is the shared migration history in
-//! PostgreSQL's spelling ([`super::store::postgres_dialect`]); an advisory lock serialises
+//! PostgreSQL's spelling ([`postgres_dialect`](super::sql::postgres_dialect)); an advisory lock serialises
 //! replicas that migrate one database at the same moment.
 
 use std::time::Duration;
@@ -10,9 +10,9 @@ use bytes::BytesMut;
 use postgres::types::{IsNull, ToSql, Type};
 use postgres::{Client, GenericClient, NoTls};
 
-use super::store::{
-    backend_sql, error_chain, migrate, migrations, Backend, Dialect, Param, Sql, StoreError, Tx,
-    Value, Values, CHANNEL,
+use super::sql::{
+    backend_sql, error_chain, migrate, migrations, redact_password, Backend, Dialect, Param, Sql,
+    StoreError, Tx, Value, Values, CHANNEL,
 };
 
 /// How long a connection attempt may take before it is an error (a server that is away).
@@ -50,7 +50,7 @@ impl PgStore {
     /// A bare connection (no migration): what a replica `LISTEN`s on.
     pub fn client(url: &str) -> Result<Client, StoreError> {
         let connect_error = |reason: String| StoreError::Connect {
-            database: super::store::Database::Postgres(url.to_string()).to_string(),
+            database: redact_password(url),
             reason,
         };
         let mut config: postgres::Config =

@@ -1,9 +1,9 @@
 //! Named wind profiles in the catalogue database (`migrations/V2__wind_cases.sql`), so the wind
 //! cases a ground station or an operator created survive a restart. The HTTP service writes a
 //! case here before it becomes visible, and loads them all at start-up. The statements run on
-//! every backend ([`super::store::Store`]'s wind-case methods).
+//! every backend (the wind-case methods of the catalogue's `Store`).
 
-use super::store::{Columns, Param, Sql, StoreError};
+use super::sql::{Columns, Param, Sql, StoreError};
 
 /// One knot of a stored wind case: the wind at one altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]

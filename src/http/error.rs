@@ -5,7 +5,7 @@
 //! detail and reach the client only as a generic message carrying the request id, so internals
 //! (paths, SQL, panics) never leak.
 
-use crate::catalogue::store::error_chain;
+use crate::catalogue::sql::error_chain;
 use crate::catalogue::StoreError;
 use crate::flight::numeric::stop::Stopped;
 use crate::flight::reach::ReachError;

@@ -26,7 +26,8 @@ use std::time::{Duration, Instant};
 use super::input::wind_case::WindCase;
 use super::state::{AppState, Catalogue};
 use crate::catalogue::pg_store::PgStore;
-use crate::catalogue::store::{CatchUp, CatchUpRows, CHANNEL};
+use crate::catalogue::sql::CHANNEL;
+use crate::catalogue::store::{CatchUp, CatchUpRows};
 use crate::catalogue::{Database, Site, Store, StoreError};
 
 /// Where this replica stands against the database.

@@ -18,7 +18,8 @@ use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 
 use super::site::{Elevation, Site};
-use super::store::{ImportTx, Store, StoreError, Upsert};
+use super::sql::StoreError;
+use super::store::{ImportTx, Store, Upsert};
 use crate::terrain::{Terrain, TerrainError};
 
 /// The formats `reachmap import` understands.
