@@ -14,8 +14,9 @@ use serde::Deserialize;
 use crate::flight::aero::polar::{Polar, PolarGeometry, SpeedLimits};
 use crate::flight::aero::polar_error::PolarError;
 use crate::flight::aero::turn_sink::TurnSinkCorrection;
+use crate::flight::aero::turn_sink::MAX_BANK_RAD;
 use crate::flight::manoeuvre::speeds::{Speeds, SpeedsError};
-use crate::flight::manoeuvre::turn::{TurnModel, MAX_BANK_RAD};
+use crate::flight::manoeuvre::turn::TurnModel;
 
 /// Environment variable naming the data directory (holding `aircraft/`).
 pub const DATA_DIR_ENV: &str = "REACHMAP_DATA_DIR";

@@ -12,8 +12,8 @@ use clap::{Args, Subcommand};
 use super::{numeric_csv, CliError};
 use crate::flight::aero::polar::SpeedLimits;
 use crate::flight::aero::polar_fit::{fit_polar, PolarFitOptions};
-use crate::flight::aero::turn_sink::{fit_turn_sink, TurnSample};
-use crate::flight::manoeuvre::turn::MAX_BANK_RAD;
+use crate::flight::aero::turn_sink::MAX_BANK_RAD;
+use crate::flight::aero::turn_sink_fit::{fit_turn_sink, TurnSample};
 
 /// Flags of `reachmap polar`.
 #[derive(Debug, Clone, Args)]

@@ -12,4 +12,5 @@ pub mod polar_error;
 pub mod polar_fit;
 pub mod speed_to_fly;
 pub mod turn_sink;
+pub mod turn_sink_fit;
 pub mod wind;

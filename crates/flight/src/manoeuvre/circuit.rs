@@ -10,8 +10,8 @@
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use crate::aero::polar::Polar;
+use crate::aero::turn_sink::MAX_BANK_RAD;
 use crate::manoeuvre::speeds::{Speeds, SpeedsError};
-use crate::manoeuvre::turn::MAX_BANK_RAD;
 use crate::numeric::units::G0;
 use crate::Vec2;
 

@@ -10,8 +10,7 @@ use crate::Vec2;
 use std::f64::consts::{PI, TAU};
 use thiserror::Error;
 
-/// Steepest bank accepted (radians): 75°.
-pub const MAX_BANK_RAD: f64 = 75.0 * PI / 180.0;
+use crate::aero::turn_sink::MAX_BANK_RAD;
 
 /// Which way the aircraft turns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
