@@ -139,17 +139,13 @@ pub fn terrain_verdicts(results: &[ReachResult]) -> TerrainVerdicts {
 /// The reference the terrain check's branch and bound must equal (method §14.11, eq 94): every
 /// result's flown path with all its glide altitudes taken, checked cell by cell by
 /// [`check_path`], as [`TerrainVerdicts`].
-pub fn terrain_full_walk<G>(
+pub fn terrain_full_walk<G: TerrainGrid>(
     d: &Descent,
     q: &ReachQuery,
     results: &[ReachResult],
     grid: &G,
     settings: &TerrainSettings,
-) -> TerrainVerdicts
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> TerrainVerdicts {
     let delayed = d
         .delay(q.start, q.delay_s, f64::NEG_INFINITY)
         .expect("the reference's delay is flown");

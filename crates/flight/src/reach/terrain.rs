@@ -505,15 +505,11 @@ fn circle_entry(a: Vec2, b: Vec2, radius: f64) -> f64 {
 
 /// Check `path` against `grid` (method §14.11, eq 89): en route against the en-route clearance,
 /// the rest and the key points against the circuit clearance.
-pub fn check_path<G>(
+pub fn check_path<G: TerrainGrid>(
     grid: &G,
     path: &FlownPath,
     settings: &TerrainSettings,
-) -> Result<TerrainCheck, ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<TerrainCheck, ClearanceError<G::Error>> {
     let c = settings.clearances;
     let mut parts: Vec<(PathClearance, f64)> = Vec::with_capacity(2 + path.key_points.len());
     if !path.en_route.is_empty() {
@@ -571,18 +567,14 @@ fn verdict(parts: impl IntoIterator<Item = (PathClearance, f64)>, en_route_m: f6
 /// blocked ones unreachable, and rank again (method §11): blocked options rank with the ones no
 /// path reaches. Each verdict is [`check_path`]'s on [`flown_path`]'s path, found taking only the
 /// glide altitudes that can matter (method §14.11, eq 94).
-pub fn check_reach_terrain<G>(
+pub fn check_reach_terrain<G: TerrainGrid>(
     descent: &Descent,
     query: &ReachQuery,
     turns: &StartTurns<'_>,
     results: &mut [ReachResult],
     grid: &G,
     settings: &TerrainSettings,
-) -> Result<(), TerrainReachError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<(), TerrainReachError<G::Error>> {
     if results.is_empty() {
         return Ok(());
     }
@@ -632,17 +624,13 @@ fn max_wind_mps(wind: &Wind) -> f64 {
 /// piece whose lower bound on the slack (clearance less the clearance required) is not above the
 /// least slack found has its glide altitudes taken and is checked, until none is left. A piece
 /// left out cannot hold the least slack, so the verdict is [`check_path`]'s to the bit.
-fn check_plan<G>(
+fn check_plan<G: TerrainGrid>(
     glides: &mut Glides<'_>,
     grid: &G,
     plan: &mut PathPlan,
     settings: &TerrainSettings,
     range: &RangeBound,
-) -> Result<TerrainCheck, TerrainReachError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<TerrainCheck, TerrainReachError<G::Error>> {
     let c = settings.clearances;
     let (en_route, circuit) = plan.split.parts();
     let mut parts: Vec<(Vec<Vertex>, f64)> = Vec::with_capacity(2 + plan.key_points.len());
@@ -809,15 +797,11 @@ pub struct ConeGlide<'a> {
 /// to the circuit clearance too). Raising the start by Δ raises the whole straight glide by Δ (the
 /// glide loses the same height over the same distance; exactly so in still air), so this is the
 /// lowest altitude whose glide keeps the clearances. `None` when the cone is empty.
-pub fn terrain_height<G>(
+pub fn terrain_height<G: TerrainGrid>(
     grid: &G,
     glide: &ConeGlide<'_>,
     settings: &TerrainSettings,
-) -> Result<Option<TerrainHeight>, ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<Option<TerrainHeight>, ClearanceError<G::Error>> {
     let Some(start) = glide.cone.first() else {
         return Ok(None);
     };
@@ -843,7 +827,7 @@ where
 /// off `table`), at or below `cap_alt_m`, with the target that achieves it. Targets are tried in
 /// order of their flat value, which the terrain can only raise, so the search stops at the first flat
 /// value above the best found.
-pub fn reach_height_over_terrain<G>(
+pub fn reach_height_over_terrain<G: TerrainGrid>(
     p: Vec2,
     targets: &[CircuitTarget],
     table: &GlideTable,
@@ -851,11 +835,7 @@ pub fn reach_height_over_terrain<G>(
     cap_alt_m: f64,
     grid: &G,
     settings: &TerrainSettings,
-) -> Result<Option<(ReachHeight, TerrainHeight)>, ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<Option<(ReachHeight, TerrainHeight)>, ClearanceError<G::Error>> {
     let mut flat: Vec<_> = targets
         .iter()
         .enumerate()
@@ -943,17 +923,13 @@ pub struct FootprintCut {
 /// from the aircraft to the turn's end at the altitudes there, then the straight glide down to
 /// the floor at `floor_alt_m`, its altitude linear in distance — first comes closer than the
 /// en-route clearance to the terrain (method §14.11, eq 89).
-pub fn cut_footprint<G>(
+pub fn cut_footprint<G: TerrainGrid>(
     grid: &G,
     start: &State,
     samples: &[EnvelopeSample],
     floor_alt_m: f64,
     settings: &TerrainSettings,
-) -> Result<Vec<FootprintCut>, ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<Vec<FootprintCut>, ClearanceError<G::Error>> {
     let c = settings.clearances.en_route_m();
     samples
         .iter()
@@ -1055,11 +1031,7 @@ mod tests {
 
     /// The flat-earth answer to `q` for [`options`], each option checked over `grid` with the
     /// default settings.
-    fn checked_over<G>(d: &Descent, q: &ReachQuery, grid: &G) -> Vec<ReachResult>
-    where
-        G: TerrainGrid,
-        G::Error: std::error::Error + 'static,
-    {
+    fn checked_over<G: TerrainGrid>(d: &Descent, q: &ReachQuery, grid: &G) -> Vec<ReachResult> {
         let mut results = reach(d, q, &options()).unwrap();
         let turns = StartTurns::new(d, q).unwrap();
         let settings = TerrainSettings::default();

@@ -155,15 +155,11 @@ pub enum ClearanceError<E: std::error::Error + 'static> {
 /// crosses, the first unknown point and the DEM-quality statement (see the module head).
 ///
 /// A single vertex checks the cell under it.
-pub fn path_clearance<G>(
+pub fn path_clearance<G: TerrainGrid>(
     grid: &G,
     path: &[PathPoint],
     quality: &QualitySettings,
-) -> Result<PathClearance, ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<PathClearance, ClearanceError<G::Error>> {
     validate(grid, path)?;
     let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
     let mut walk = CellWalk::new(grid, &positions, quality, WalkCells::AtOnce)?;
@@ -234,16 +230,12 @@ impl CellWalk {
     /// their highest top until its cells are asked for (method §14.11, eq 98). The statement
     /// (unknown terrain, cell size, allowance) is the full walk's either way: the cells such a
     /// piece crosses lie in its blocks' covers.
-    pub fn new<G>(
+    pub fn new<G: TerrainGrid>(
         grid: &G,
         positions: &[Vec2],
         quality: &QualitySettings,
         when: WalkCells,
-    ) -> Result<Self, ClearanceError<G::Error>>
-    where
-        G: TerrainGrid,
-        G::Error: std::error::Error + 'static,
-    {
+    ) -> Result<Self, ClearanceError<G::Error>> {
         let most = validate_positions(grid, positions)?;
         let blocks = match (when, grid.pool_cells()) {
             (WalkCells::WhenAsked, Some(n)) => Some(grid.geometry().pooled(n, n)?),
@@ -336,11 +328,12 @@ impl CellWalk {
     }
 
     /// Walk the piece `a → b` cell by cell and add it.
-    fn push_walked<G>(&mut self, grid: &G, a: Vec2, b: Vec2) -> Result<(), ClearanceError<G::Error>>
-    where
-        G: TerrainGrid,
-        G::Error: std::error::Error + 'static,
-    {
+    fn push_walked<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        a: Vec2,
+        b: Vec2,
+    ) -> Result<(), ClearanceError<G::Error>> {
         let (cells, top_m) = self.walk_cells(grid, a, b)?;
         self.pieces.push(Piece {
             a,
@@ -353,16 +346,12 @@ impl CellWalk {
 
     /// Walk `a → b` cell by cell: its known cells appended to `cells`, their range and highest
     /// top, and the statement updated.
-    fn walk_cells<G>(
+    fn walk_cells<G: TerrainGrid>(
         &mut self,
         grid: &G,
         a: Vec2,
         b: Vec2,
-    ) -> Result<(std::ops::Range<usize>, f64), ClearanceError<G::Error>>
-    where
-        G: TerrainGrid,
-        G::Error: std::error::Error + 'static,
-    {
+    ) -> Result<(std::ops::Range<usize>, f64), ClearanceError<G::Error>> {
         let first = self.cells.len();
         let quality = self.quality;
         let mut top = f64::NEG_INFINITY;
@@ -426,15 +415,11 @@ impl CellWalk {
 
     /// Walk the cells of piece `k` through `grid` if the pre-walk did not: its top is then its
     /// cells' ([`Self::piece_top_m`]).
-    pub fn walk_piece<G>(
+    pub fn walk_piece<G: TerrainGrid>(
         &mut self,
         grid: &G,
         k: usize,
-    ) -> Result<std::ops::Range<usize>, ClearanceError<G::Error>>
-    where
-        G: TerrainGrid,
-        G::Error: std::error::Error + 'static,
-    {
+    ) -> Result<std::ops::Range<usize>, ClearanceError<G::Error>> {
         if let Some(cells) = &self.pieces[k].cells {
             return Ok(cells.clone());
         }
@@ -449,17 +434,13 @@ impl CellWalk {
     /// above its cells (walked through `grid` now if they were not, [`Self::walk_piece`]):
     /// within a cell the path is lowest at the end where it leaves (or enters, if it climbs), so
     /// a cell's clearance is that end's altitude minus its top.
-    pub fn piece_critical<G>(
+    pub fn piece_critical<G: TerrainGrid>(
         &mut self,
         grid: &G,
         k: usize,
         alt_a_m: f64,
         alt_b_m: f64,
-    ) -> Result<Option<CriticalPoint>, ClearanceError<G::Error>>
-    where
-        G: TerrainGrid,
-        G::Error: std::error::Error + 'static,
-    {
+    ) -> Result<Option<CriticalPoint>, ClearanceError<G::Error>> {
         let cells = self.walk_piece(grid, k)?;
         let (a, b) = (self.pieces[k].a, self.pieces[k].b);
         let mut critical: Option<CriticalPoint> = None;
@@ -491,11 +472,7 @@ impl CellWalk {
 }
 
 /// Refuse a path with a non-finite vertex or more than [`MAX_CELLS`] cells to cross.
-fn validate<G>(grid: &G, path: &[PathPoint]) -> Result<(), ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+fn validate<G: TerrainGrid>(grid: &G, path: &[PathPoint]) -> Result<(), ClearanceError<G::Error>> {
     let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
     validate_positions(grid, &positions)?;
     match path.iter().find(|p| !p.alt_m.is_finite()) {
@@ -511,11 +488,10 @@ where
 
 /// Refuse a polyline with a non-finite position or more than [`MAX_CELLS`] cells to cross; the
 /// most cells it can cross.
-fn validate_positions<G>(grid: &G, positions: &[Vec2]) -> Result<u64, ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+fn validate_positions<G: TerrainGrid>(
+    grid: &G,
+    positions: &[Vec2],
+) -> Result<u64, ClearanceError<G::Error>> {
     for p in positions {
         for (field, value) in [("path.x", p.x), ("path.y", p.y)] {
             if !value.is_finite() {
@@ -548,16 +524,12 @@ where
 /// at its highest corner, plus the coarse allowance on a coarse cell), in path order, or `None` if
 /// it keeps the clearance over all the known terrain (unknown cells are passed over). Where a
 /// glide meets terrain plus clearance: the footprint's edge.
-pub fn first_below<G>(
+pub fn first_below<G: TerrainGrid>(
     grid: &G,
     path: &[PathPoint],
     clearance_m: f64,
     quality: &QualitySettings,
-) -> Result<Option<CriticalPoint>, ClearanceError<G::Error>>
-where
-    G: TerrainGrid,
-    G::Error: std::error::Error + 'static,
-{
+) -> Result<Option<CriticalPoint>, ClearanceError<G::Error>> {
     validate(grid, path)?;
     let mut found: Option<CriticalPoint> = None;
     for (a, b) in pieces(path) {

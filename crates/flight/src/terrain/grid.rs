@@ -129,8 +129,9 @@ fn floor_i64(x: f64) -> i64 {
 /// Implementations read a DEM (the shells, through GDAL) or a synthetic field (tests); the core
 /// never sees the file.
 pub trait TerrainGrid {
-    /// A failure to read the grid (I/O in a shell). Unknown terrain is not an error.
-    type Error;
+    /// A failure to read the grid (I/O in a shell; [`std::convert::Infallible`] for a grid in
+    /// memory). Unknown terrain is not an error.
+    type Error: std::error::Error + 'static;
 
     /// Where the posts lie in the local plane of the path being checked.
     fn geometry(&self) -> GridGeometry;
