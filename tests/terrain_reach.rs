@@ -18,9 +18,7 @@ use reachmap::catalogue::import::sites_file;
 use reachmap::catalogue::landing::landing_options;
 use reachmap::flight::manoeuvre::circuit::Circuit;
 use reachmap::flight::manoeuvre::descent::{Descent, State};
-use reachmap::flight::reach::terrain::{
-    check_reach_terrain, flown_path, FlownPath, TerrainSettings,
-};
+use reachmap::flight::reach::terrain::{check_reach_terrain, FlownPath, PathPlan, TerrainSettings};
 use reachmap::flight::reach::{
     reach, LandingOption, Margins, ReachQuery, ReachResult, StartTurns, CIRCUIT_SIGMA_HEIGHT_M,
 };
@@ -234,8 +232,10 @@ fn checked(
             .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
         let circuit =
             Circuit::at_bank(best.v_eas_mps, best.glide_ratio, sigma, q.circuit_bank_rad).unwrap();
-        let path = flown_path(&d, q, delayed, &turns, &circuit, r)
+        let path = PathPlan::new(&d, q, delayed, &turns, &circuit, r)
             .unwrap()
+            .unwrap()
+            .flown(&d)
             .unwrap();
         let reference = reference(&gdal, frame, &path, &settings);
         assert_eq!(

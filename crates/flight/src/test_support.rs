@@ -13,7 +13,7 @@ use crate::manoeuvre::circuit::Circuit;
 use crate::manoeuvre::descent::Descent;
 use crate::manoeuvre::glide::{glide_track, GlideSettings};
 use crate::manoeuvre::turn::TurnModel;
-use crate::reach::terrain::{check_path, flown_path, TerrainSettings};
+use crate::reach::terrain::{check_path, PathPlan, TerrainSettings};
 use crate::reach::{ReachQuery, ReachResult, TerrainCheck, CIRCUIT_SIGMA_HEIGHT_M};
 use crate::terrain::{Cell, GridGeometry, TerrainGrid};
 use crate::Vec2;
@@ -160,7 +160,8 @@ pub fn terrain_full_walk<G: TerrainGrid>(
                 .sigma(r.option.elevation_m + CIRCUIT_SIGMA_HEIGHT_M);
             let circuit = Circuit::flown(&d.polar, &q.circuit_speeds, sigma, q.circuit_bank_rad)
                 .expect("the reference's circuit is flown");
-            let check = flown_path(d, q, delayed, &turns, &circuit, r)
+            let check = PathPlan::new(d, q, delayed, &turns, &circuit, r)
+                .and_then(|plan| plan.map(|p| p.flown(d)).transpose())
                 .expect("the reference's path is flown")
                 .map(|p| check_path(grid, &p, settings).expect("the reference's walk reads"));
             let heading = r.option.landing_heading_rad.to_bits();

@@ -150,34 +150,6 @@ pub fn circuit_area_radius_m(circuit: &Circuit) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The path flown for `result` from `query.start`: the delay to `delayed`, the turn of
-/// `result.turn_rad` on `turns` (the turn paths from `delayed`, right then left), the exit speed
-/// change and the straight glide to the join point at the altitudes the glide loses, split at the
-/// circuit area of `circuit`. `None` when the option has no path.
-pub fn flown_path(
-    descent: &Descent,
-    query: &ReachQuery,
-    delayed: State,
-    turns: &[TurnPath<'_>; 2],
-    circuit: &Circuit,
-    result: &ReachResult,
-) -> Result<Option<FlownPath>, DescentError> {
-    let Some(mut plan) = PathPlan::new(descent, query, delayed, turns, circuit, result)? else {
-        return Ok(None);
-    };
-    let mut glides = Glides::new(descent);
-    for i in plan.glide_start + 1..plan.positions.len() {
-        plan.alt(&mut glides, i)?;
-    }
-    let (en_route, circuit_part) = plan.split.parts();
-    let point = |v: &Vertex| plan.point(v);
-    Ok(Some(FlownPath {
-        en_route: en_route.iter().map(point).collect(),
-        circuit: circuit_part.iter().map(point).collect(),
-        key_points: plan.key_points.clone(),
-    }))
-}
-
 /// A vertex of a flown path by where it comes from: a vertex of the polyline, the point where
 /// the polyline enters the circuit area, or a key point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -236,11 +208,12 @@ impl Split {
     }
 }
 
-/// A flown path whose straight glide's altitudes are taken only when asked for (each read off
-/// the glide's profile, method §14.11, eq 99): its vertex positions, the known altitudes, where
-/// it enters the circuit area and its key points.
+/// The path flown for an option whose straight glide's altitudes are taken only when asked for
+/// (each read off the glide's profile, method §14.11, eq 99): its vertex positions, the known
+/// altitudes, where it enters the circuit area and its key points. [`PathPlan::flown`] takes
+/// them all.
 #[derive(Debug, Clone)]
-struct PathPlan {
+pub struct PathPlan {
     /// The delay, the turn's chords, the exit speed change, then the straight glide's vertices.
     positions: Vec<Vec2>,
     /// Altitude of each vertex (m AMSL), NaN for a glide vertex not taken yet.
@@ -260,8 +233,11 @@ struct PathPlan {
 }
 
 impl PathPlan {
-    /// The path of [`flown_path`], its glide's altitudes not taken; `None` without a path.
-    fn new(
+    /// The path flown for `result` from `query.start`: the delay to `delayed`, the turn of
+    /// `result.turn_rad` on `turns` (the turn paths from `delayed`, right then left), the exit
+    /// speed change and the straight glide to the join point, split at the circuit area of
+    /// `circuit`; its glide's altitudes not taken yet. `None` when the option has no path.
+    pub fn new(
         descent: &Descent,
         query: &ReachQuery,
         delayed: State,
@@ -344,6 +320,21 @@ impl PathPlan {
     /// Distance (m) along the straight glide of its vertex `i`.
     fn glide_distance_m(&self, i: usize) -> f64 {
         self.glide_m * (i - self.glide_start) as f64 / self.glide_pieces as f64
+    }
+
+    /// The whole path, every glide altitude taken (the altitudes the glide loses).
+    pub fn flown(mut self, descent: &Descent) -> Result<FlownPath, DescentError> {
+        let mut glides = Glides::new(descent);
+        for i in self.glide_start + 1..self.positions.len() {
+            self.alt(&mut glides, i)?;
+        }
+        let (en_route, circuit_part) = self.split.parts();
+        let point = |v: &Vertex| self.point(v);
+        Ok(FlownPath {
+            en_route: en_route.iter().map(point).collect(),
+            circuit: circuit_part.iter().map(point).collect(),
+            key_points: self.key_points.clone(),
+        })
     }
 
     /// The altitude of vertex `i`, the glide's taken (and kept) now if not yet: read off
@@ -565,7 +556,7 @@ fn verdict(parts: impl IntoIterator<Item = (PathClearance, f64)>, en_route_m: f6
 /// Check the flown path of every result of `query`, turning on `turns` (the query's, shared with
 /// its flat solve), against `grid` (method §14.11, eq 89), mark the
 /// blocked ones unreachable, and rank again (method §11): blocked options rank with the ones no
-/// path reaches. Each verdict is [`check_path`]'s on [`flown_path`]'s path, found taking only the
+/// path reaches. Each verdict is [`check_path`]'s on the [`PathPlan`]'s path, found taking only the
 /// glide altitudes that can matter (method §14.11, eq 94).
 pub fn check_reach_terrain<G: TerrainGrid>(
     descent: &Descent,
@@ -1165,8 +1156,10 @@ mod tests {
             let circuit =
                 Circuit::at_bank(best.v_eas_mps, best.glide_ratio, 1.0, q.circuit_bank_rad)
                     .unwrap();
-            let p = flown_path(&d, &q, delayed, &turns, &circuit, r)
+            let p = PathPlan::new(&d, &q, delayed, &turns, &circuit, r)
                 .unwrap()
+                .unwrap()
+                .flown(&d)
                 .unwrap();
             let all: Vec<PathPoint> = p.en_route.iter().chain(&p.circuit).copied().collect();
             assert_eq!(all[0].position, Vec2::ZERO);
