@@ -24,8 +24,8 @@
 //! a table holds about 0.6 MB. An evicted table is rebuilt on its next use (milliseconds in still
 //! air, tens of milliseconds in wind, a few hundred for a σ-normalised table).
 
+use super::compute::ComputePool;
 use super::error::ApiError;
-use super::state::AppState;
 use crate::aircraft::Aircraft;
 use crate::flight::aero::speed_to_fly::MAX_WIND_FRACTION;
 use crate::flight::aero::wind::Wind;
@@ -377,32 +377,33 @@ pub const TABLE_BUILD_THREADS: usize = 2;
 /// Cost of a table build counted against the table-build threads' queue, µs of one core.
 pub const TABLE_BUILD_US: u64 = 30_000;
 
-/// Make sure the table of `key` in `state`'s cache `cache` is held, for a request about to be
+/// Make sure the table of `key` in `owner`'s cache `cache` is held, for a request about to be
 /// answered from it: a build in progress is waited for without holding a thread, and a missing
-/// table is built by `build` on the table-build threads (`AppState::table_builds`). So the
-/// first queries of a new wind never build it twice, nor wait behind the solver threads' slow
-/// queries.
-pub async fn ensure<K, V>(
-    state: &Arc<AppState>,
-    cache: fn(&AppState) -> &TableCache<K, V>,
+/// table is built by `build` on the table-build threads `builds` (`AppState::table_builds`). So
+/// the first queries of a new wind never build it twice, nor wait behind the solver threads'
+/// slow queries.
+pub async fn ensure<S, K, V>(
+    owner: &Arc<S>,
+    cache: fn(&S) -> &TableCache<K, V>,
+    builds: &ComputePool,
     key: &K,
     build: impl FnOnce() -> Result<V, ApiError> + Send + 'static,
 ) -> Result<(), ApiError>
 where
+    S: Send + Sync + 'static,
     K: Clone + Eq + Hash + Send + 'static,
     V: Weigh + Send + Sync + 'static,
 {
     loop {
-        match cache(state).lookup(key) {
+        match cache(owner).lookup(key) {
             Lookup::Held(_) => return Ok(()),
             Lookup::Wait(b) => b.wait_async().await,
             Lookup::Build(claim) => {
-                let (st, key) = (state.clone(), key.clone());
-                return state
-                    .table_builds
+                let (owner, key) = (owner.clone(), key.clone());
+                return builds
                     .run(TABLE_BUILD_US, move |_| {
                         let table = Arc::new(build()?);
-                        cache(&st).store(key, table);
+                        cache(&owner).store(key, table);
                         drop(claim);
                         Ok(())
                     })
@@ -525,17 +526,25 @@ mod tests {
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn first_queries_wait_for_one_build_on_the_table_build_thread() {
         use std::sync::atomic::{AtomicUsize, Ordering};
-        let state = Arc::new(AppState::new(crate::config::Config::default()));
+        use std::time::Duration;
+        let tables = Arc::new(GlideTables::default());
+        let builds_pool = Arc::new(ComputePool::with_priority(
+            "table-build",
+            TABLE_BUILD_THREADS,
+            256,
+            Duration::from_secs(10),
+            0,
+        ));
         let builds = Arc::new(AtomicUsize::new(0));
         let waiters: Vec<_> = (0..8)
             .map(|_| {
-                let (state, builds) = (state.clone(), builds.clone());
+                let (tables, pool, builds) = (tables.clone(), builds_pool.clone(), builds.clone());
                 tokio::spawn(async move {
                     let build = move || {
                         build_glide_table(&slow_build(&builds, 100))
                             .map_err(|e| ApiError::internal_from("glide table", e))
                     };
-                    ensure(&state, |s| &s.profile_tables, &key("p"), build).await
+                    ensure(&tables, |t| t, &pool, &key("p"), build).await
                 })
             })
             .collect();
@@ -543,7 +552,7 @@ mod tests {
             w.await.unwrap().unwrap();
         }
         assert_eq!(builds.load(Ordering::SeqCst), 1);
-        assert!(state.profile_tables.contains(&key("p")));
+        assert!(tables.contains(&key("p")));
     }
 
     #[test]

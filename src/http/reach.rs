@@ -434,7 +434,16 @@ async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError>
     };
     match glides_key(p) {
         None => Ok(()),
-        Some(GlidesKey::Table(key)) => ensure(state, |s| &s.glide_tables, key, wind_build()).await,
+        Some(GlidesKey::Table(key)) => {
+            ensure(
+                state,
+                |s| &s.glide_tables,
+                &state.table_builds,
+                key,
+                wind_build(),
+            )
+            .await
+        }
         Some(GlidesKey::Profile(key)) => {
             let (st, k, aircraft, model) =
                 (state.clone(), key.clone(), f.aircraft.clone(), f.model);
@@ -444,12 +453,19 @@ async fn ensure_table(p: &Parsed, state: &Arc<AppState>) -> Result<(), ApiError>
                 build_profile_table(&st.sigma_tables, &k, &aircraft, model, descent)
                     .map_err(|e| ApiError::internal_from("glide table", e))
             };
-            ensure(state, |s| &s.profile_tables, key, build).await
+            ensure(
+                state,
+                |s| &s.profile_tables,
+                &state.table_builds,
+                key,
+                build,
+            )
+            .await
         }
         Some(GlidesKey::Sigma(key)) => {
             let (aircraft, model, k) = (f.aircraft.clone(), f.model, key.clone());
             let build = move || Ok(build_sigma_table(&k, &aircraft, model));
-            ensure(state, |s| &*s.sigma_tables, key, build).await
+            ensure(state, |s| &*s.sigma_tables, &state.table_builds, key, build).await
         }
     }
 }
