@@ -24,6 +24,7 @@ pub mod raster;
 pub mod reach;
 pub mod reach_height;
 pub mod replica;
+pub mod replica_status;
 pub mod server;
 pub mod sites;
 pub mod state;

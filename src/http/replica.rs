@@ -19,8 +19,8 @@
 //! memory while the database is away (writes fail with 503); `/metrics` shows how far behind.
 
 use std::collections::BTreeSet;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::input::wind_case::WindCase;
@@ -30,83 +30,8 @@ use crate::catalogue::sql::CHANNEL;
 use crate::catalogue::store::{CatchUp, CatchUpRows};
 use crate::catalogue::{Database, Site, Store, StoreError};
 
-/// Where this replica stands against the database.
-#[derive(Debug)]
-pub struct Replica {
-    /// Generation whose changes are all in memory.
-    applied: AtomicU64,
-    /// Newest generation read from the database.
-    seen: AtomicU64,
-    /// Whether the last read of the database succeeded (true until a follower says otherwise).
-    connected: AtomicBool,
-    /// Whether the catalogue has been loaded once.
-    loaded: AtomicBool,
-    /// When the database was last read successfully.
-    last_read: Mutex<Option<Instant>>,
-    /// Held while changes are applied, so two appliers never interleave.
-    apply: Mutex<()>,
-}
-
-impl Default for Replica {
-    fn default() -> Self {
-        Replica {
-            applied: AtomicU64::new(0),
-            seen: AtomicU64::new(0),
-            connected: AtomicBool::new(true),
-            loaded: AtomicBool::new(false),
-            last_read: Mutex::new(None),
-            apply: Mutex::new(()),
-        }
-    }
-}
-
-impl Replica {
-    /// The generation whose changes are all in memory.
-    pub fn applied(&self) -> u64 {
-        self.applied.load(Ordering::Acquire)
-    }
-
-    /// The newest generation read from the database.
-    pub fn seen(&self) -> u64 {
-        self.seen.load(Ordering::Acquire)
-    }
-
-    /// Whether the database could be read the last time it was tried.
-    pub fn connected(&self) -> bool {
-        self.connected.load(Ordering::Acquire)
-    }
-
-    /// Seconds since the database was last read successfully (`None` before the first read).
-    pub fn read_age_s(&self) -> Option<f64> {
-        self.last_read
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .map(|t| t.elapsed().as_secs_f64())
-    }
-
-    /// Record a successful read of the database at `generation`.
-    fn saw(&self, generation: u64) {
-        self.seen.fetch_max(generation, Ordering::AcqRel);
-        *self.last_read.lock().unwrap_or_else(|p| p.into_inner()) = Some(Instant::now());
-    }
-
-    /// Record that everything up to `generation` is in memory (a load at start-up, or a catch-up).
-    pub(super) fn loaded_at(&self, generation: u64) {
-        self.saw(generation);
-        self.applied.fetch_max(generation, Ordering::AcqRel);
-        self.loaded.store(true, Ordering::Release);
-    }
-
-    /// Whether the database side lets this replica take traffic from a load balancer: it was
-    /// readable at the last try and has been caught up with since (with [`AppState::is_ready`],
-    /// the catalogue loaded, this is `/readyz`).
-    pub fn ready(&self) -> bool {
-        self.connected()
-    }
-}
-
 /// Bring the in-memory catalogue and wind cases up to the database's generation: read, in one
-/// snapshot, the rows the generations since [`Replica::applied`] changed (everything after an
+/// snapshot, the rows the generations since [`Replica::applied`](super::replica_status::Replica::applied) changed (everything after an
 /// import, or when the change log no longer reaches back that far), rebuild and swap. Blocking
 /// (database reads, the index build): call it from a blocking thread. Returns the generation
 /// now applied.
@@ -175,7 +100,7 @@ fn show_wind_case(state: &Arc<AppState>, case: WindCase) {
 
 /// Start the follower thread: load the catalogue, then keep up with the database until the
 /// process ends (see the module docs). Connection failures are logged once per outage, make the
-/// replica not ready ([`Replica::ready`]), and are retried every `db_poll_ms` (at most every
+/// replica not ready ([`Replica::ready`](super::replica_status::Replica::ready)), and are retried every `db_poll_ms` (at most every
 /// second).
 pub fn spawn_follower(state: Arc<AppState>) -> std::io::Result<std::thread::JoinHandle<()>> {
     std::thread::Builder::new()

@@ -124,7 +124,7 @@ pub struct AppState {
     /// wind must not wait behind the slow queries the solver threads yield to.
     pub table_builds: super::compute::ComputePool,
     /// Where this replica stands against the catalogue database (`http::replica`).
-    pub replica: super::replica::Replica,
+    pub replica: super::replica_status::Replica,
     /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
     /// blocking: handlers use it inside `spawn_blocking`.
     pub terrain: Option<Arc<crate::terrain::DemCache>>,
