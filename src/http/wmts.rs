@@ -17,10 +17,10 @@ use axum::routing::get;
 use axum::Router;
 
 use super::error::ApiError;
-use super::input::flight_query::{in_other_unit, param};
 use super::input::map_speeds::{MapSpeeds, SPEED_PARAMS};
 use super::input::params::QueryParams;
 use super::input::spec::query_names;
+use super::input::units::{in_other_unit, param};
 use super::public_url::base_url;
 use super::state::AppState;
 use super::tiles::{cached_response, reach_map, MAX_ADVERTISED_ZOOM, MIN_ZOOM};

@@ -4,9 +4,9 @@
 //! [`situation::circuit_speeds`], the turn speed at the profile's default bank, which the maps'
 //! turns and circuits fly (method §14.16, eq 92).
 
-use super::flight_query::{in_other_unit, one_unit, param};
 use super::params::QueryParams;
 use super::spec::{number, Param, POSITIVE};
+use super::units::{in_other_unit, one_unit, param};
 use crate::aircraft::Aircraft;
 use crate::flight::numeric::units::KT_MPS;
 use crate::flight::Speeds;
