@@ -59,7 +59,7 @@ pub async fn contours(
     let bbox = q.list(&BBOX);
     let interval_m = q.number(&INTERVAL);
     let res_m = q.number(&RES_M);
-    let terrain = TerrainQuery::parse(&mut q, &state);
+    let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;
     let (Some(bbox), Some(interval_m), Some(res_m)) = (bbox, interval_m, res_m) else {

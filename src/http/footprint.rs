@@ -55,12 +55,12 @@ pub async fn get_footprint(
 ) -> Result<Response, ApiError> {
     let started = Instant::now();
     let mut q = QueryParams::of(pairs, &[FLIGHT_PARAMS, FOOTPRINT_PARAMS, TERRAIN_PARAMS]);
-    let flight = FlightQuery::parse(&mut q, &state);
+    let flight = FlightQuery::parse(&mut q, state.all_aircraft(), &state.wind_cases());
     // A value that failed its check is replaced here; `finish` refuses the request.
     let floor_m = q.number(&FLOOR).unwrap_or_default();
     let step_deg = q.number(&STEP).unwrap_or(1.0);
     let fan = q.one_of(&FAN).unwrap_or_default();
-    let terrain = TerrainQuery::parse(&mut q, &state);
+    let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     if let Some(f) = &flight {
         if floor_m >= f.situation.start.alt_m {
             q.reject_range(

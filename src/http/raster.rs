@@ -171,7 +171,7 @@ pub async fn raster(
         .one_of(&FORMAT)
         .and_then(Layout::named)
         .unwrap_or_default();
-    let terrain = TerrainQuery::parse(&mut q, &state);
+    let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     let speeds = map_speeds(&mut q, &state, aircraft.as_deref().unwrap_or_default());
     q.finish()?;
     let (Some([w, s, e, n]), Some(res_m), Some(aircraft), Some(wind_case)) =

@@ -208,7 +208,7 @@ struct Parsed {
 
 fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiError> {
     let mut q = QueryParams::of(pairs, &[FLIGHT_PARAMS, REACH_PARAMS, TERRAIN_PARAMS]);
-    let flight = FlightQuery::parse(&mut q, state);
+    let flight = FlightQuery::parse(&mut q, state.all_aircraft(), &state.wind_cases());
     let circuit_bank_deg = q.number(&CIRCUIT_BANK);
     // A value that failed its check is replaced by 0 here; `finish` refuses the request.
     let margins = Margins {
@@ -220,7 +220,7 @@ fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiEr
     let include_unreachable = q.integer(&INCLUDE_UNREACHABLE).unwrap_or_default() as usize;
     let radius_km = q.number(&RADIUS);
     let exact = q.boolean(&EXACT);
-    let terrain = TerrainQuery::parse(&mut q, state);
+    let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     q.finish()?;
     let flight = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
     Ok(Parsed {

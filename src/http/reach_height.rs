@@ -112,7 +112,7 @@ pub async fn reach_height(
     let lon = q.number(&LON);
     let aircraft = q.text(&MAP_AIRCRAFT);
     let wind_case = q.text(&MAP_WIND_CASE);
-    let terrain = TerrainQuery::parse(&mut q, &state);
+    let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     let speeds = map_speeds(&mut q, &state, aircraft.as_deref().unwrap_or_default());
     q.finish()?;
     let (Some(lat), Some(lon), Some(aircraft), Some(wind_case)) = (lat, lon, aircraft, wind_case)

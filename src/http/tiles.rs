@@ -352,7 +352,7 @@ pub async fn tile(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let mut q = QueryParams::of(pairs, &[TERRAIN_PARAMS, SPEED_PARAMS]);
-    let terrain = TerrainQuery::parse(&mut q, &state);
+    let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;
     let (id, size, layer) = parse_address(&z, &x, &y)?;
@@ -493,7 +493,7 @@ pub async fn tilejson(
         .one_of(&ENCODING)
         .and_then(Layer::named)
         .unwrap_or(Layer::Colour);
-    let terrain = TerrainQuery::parse(&mut q, &state);
+    let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;
     let map = reach_map(&state, &aircraft, &wind_case, &speeds).await?;

@@ -9,11 +9,11 @@ use super::map_speeds::{GLIDE_EAS_KT, GLIDE_EAS_MPS, TURN_EAS_KT, TURN_EAS_MPS};
 use super::params::QueryParams;
 use super::spec::{number, Kind, Param, POSITIVE};
 use super::units::{in_other_unit, one_unit, param};
+use crate::aircraft::Aircraft;
 use crate::flight::numeric::units::KT_MPS;
 use crate::flight::reach::bounds::RangeBound;
 use crate::http::glide_tables::{SigmaKey, TableKey, WindKey};
-use crate::http::input::wind_case::WindKnotDto;
-use crate::http::state::AppState;
+use crate::http::input::wind_case::{WindCase, WindKnotDto};
 use crate::rounding;
 use crate::situation::answer::SpeedsFlown;
 use crate::situation::wind::{parse_wind, parse_wind_profile, WindInput};
@@ -22,6 +22,8 @@ use crate::situation::{
     LAT_DEG, LON_DEG, MAX_ALT_M, MIN_ALT_M, ROLL_RATE_DEG_S,
 };
 use serde::Serialize;
+use std::collections::BTreeMap;
+use std::sync::Arc;
 use utoipa::ToSchema;
 
 /// The parameters this parser reads, with the ranges [`situation::build`] checks (those that
@@ -228,8 +230,14 @@ impl FlightQuery {
     /// Read the flight parameters and check them with [`situation::build`]; failures are
     /// recorded in `q` (malformed 400, out of range 422; the caller calls
     /// [`QueryParams::finish`]) and `None` is returned. The ranges are checked once the
-    /// parameters are well-formed.
-    pub fn parse(q: &mut QueryParams, state: &AppState) -> Option<FlightQuery> {
+    /// parameters are well-formed. `aircraft` and `wind_cases` are the loaded profiles and the
+    /// visible wind cases, by id.
+    pub fn parse(
+        q: &mut QueryParams,
+        aircraft: &BTreeMap<String, Arc<Aircraft>>,
+        wind_cases: &BTreeMap<String, WindCase>,
+    ) -> Option<FlightQuery> {
+        let aircraft_ids = || aircraft.keys().cloned().collect::<Vec<_>>().join(", ");
         let lat = q.req_number("lat", &number_in(&LAT_DEG));
         let lon = q.req_number("lon", &number_in(&LON_DEG));
         let given = |q: &QueryParams, name| q.raw(name).is_some();
@@ -260,17 +268,14 @@ impl FlightQuery {
         };
         let aircraft = match q.raw("aircraft").map(str::to_owned) {
             None => {
-                let msg = format!("required: one of {}", state.aircraft_ids().join(", "));
+                let msg = format!("required: one of {}", aircraft_ids());
                 q.reject("aircraft", msg);
                 None
             }
             Some(id) => {
-                let found = state.aircraft(&id);
+                let found = aircraft.get(&id).cloned();
                 if found.is_none() {
-                    let msg = format!(
-                        "unknown aircraft `{id}`; available: {}",
-                        state.aircraft_ids().join(", ")
-                    );
+                    let msg = format!("unknown aircraft `{id}`; available: {}", aircraft_ids());
                     q.reject_range("aircraft", msg);
                 }
                 found
@@ -281,7 +286,7 @@ impl FlightQuery {
         let wind = match given_sources[..] {
             [] | ["wind_case"] => {
                 let id = q.raw("wind_case").unwrap_or("calm").to_string();
-                let case = state.wind_cases().get(&id).cloned();
+                let case = wind_cases.get(&id).cloned();
                 match case.and_then(|c| Some((c.wind()?, c.wind_key()))) {
                     Some((input, key)) => Some((input, WindSource::Case(id, key))),
                     None => {

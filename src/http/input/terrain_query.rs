@@ -12,7 +12,6 @@ use super::params::QueryParams;
 use super::spec::{closed, Kind, Param};
 use crate::flight::reach::terrain::{Clearances, TerrainSettings};
 use crate::http::error::ApiError;
-use crate::http::state::AppState;
 use crate::terrain::statement::{ground_check, GroundError};
 use crate::terrain::DemCache;
 
@@ -69,8 +68,12 @@ pub struct TerrainEcho {
 impl TerrainQuery {
     /// Read the terrain parameters; failures are recorded in `q`. `terrain=true` on a server
     /// without a DEM is refused (422) rather than silently answered over a flat earth.
-    pub fn parse(q: &mut QueryParams, state: &AppState) -> TerrainQuery {
-        let defaults = state.config.clearances;
+    /// `defaults` are the configured clearances, `server_dem` the server's DEM if it has one.
+    pub fn parse(
+        q: &mut QueryParams,
+        defaults: Clearances,
+        server_dem: Option<&Arc<DemCache>>,
+    ) -> TerrainQuery {
         let asked = q.raw(TERRAIN.name).map(|v| v.trim() == "true");
         let wanted = q.boolean(&TERRAIN);
         let en_route = q
@@ -86,16 +89,16 @@ impl TerrainQuery {
                 defaults
             }
         };
-        if asked == Some(true) && state.terrain.is_none() {
+        if asked == Some(true) && server_dem.is_none() {
             q.reject_range(TERRAIN.name, "this server has no DEM (serve --dem)");
         }
         TerrainQuery {
-            dem: state.terrain.clone().filter(|_| wanted),
+            dem: server_dem.cloned().filter(|_| wanted),
             settings: TerrainSettings {
                 clearances,
                 ..Default::default()
             },
-            server_dem: state.terrain.is_some(),
+            server_dem: server_dem.is_some(),
         }
     }
 
