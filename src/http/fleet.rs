@@ -14,6 +14,7 @@ use super::error::{ApiError, Problem};
 use super::input::json_body::JsonBody;
 use super::middleware::auth::WriteAccess;
 use super::reach;
+use super::reach_response::ReachResponse;
 use super::state::AppState;
 use crate::fleet::{check_id, Refused, Registry, Settings};
 use crate::rounding;
@@ -130,7 +131,7 @@ struct Computed {
     /// When it was computed (Unix s).
     at_s: f64,
     /// The answer (or the problem that stopped it).
-    answer: Result<Arc<reach::ReachResponse>, Problem>,
+    answer: Result<Arc<ReachResponse>, Problem>,
 }
 
 /// What the registry holds per vehicle.

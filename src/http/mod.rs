@@ -23,6 +23,7 @@ pub mod public_url;
 pub mod raster;
 pub mod reach;
 pub mod reach_height;
+pub mod reach_response;
 pub mod replica;
 pub mod replica_status;
 pub mod server;
