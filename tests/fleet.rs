@@ -512,7 +512,7 @@ fn a_client_that_reads_too_slowly_is_told_what_it_missed_and_never_blocks_the_se
     let mut slow = Events::open(&s);
     let started = Instant::now();
     let t0 = now_s();
-    let reports = 3 * http::fleet::STREAM_BUFFER;
+    let reports = 3 * http::fleet_hub::STREAM_BUFFER;
     let mut slowest = Duration::ZERO;
     for i in 0..reports {
         let mut r = report(json!(t0 + i as f64 * 1e-3));

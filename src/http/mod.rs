@@ -13,6 +13,7 @@ pub mod compute;
 pub mod contours;
 pub mod error;
 pub mod fleet;
+pub mod fleet_hub;
 pub mod footprint;
 pub mod glide_tables;
 pub mod health;

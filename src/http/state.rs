@@ -128,8 +128,8 @@ pub struct AppState {
     /// The DEM paths are checked against, if one is configured (`serve --dem`). Its reads are
     /// blocking: handlers use it inside `spawn_blocking`.
     pub terrain: Option<Arc<crate::terrain::DemCache>>,
-    /// The live fleet: vehicles' reports, their reach, the event stream (`http::fleet`).
-    pub fleet: super::fleet::FleetHub,
+    /// The live fleet: vehicles' reports, their reach, the event stream (`http::fleet_hub`).
+    pub fleet: super::fleet_hub::FleetHub,
 }
 
 impl AppState {
@@ -172,7 +172,7 @@ impl AppState {
                 std::time::Duration::from_millis(config.request_timeout_ms),
                 0,
             ),
-            fleet: super::fleet::FleetHub::new(&config),
+            fleet: super::fleet_hub::FleetHub::new(&config),
             config,
             metrics: Arc::new(Metrics::default()),
             ready: AtomicBool::new(false),

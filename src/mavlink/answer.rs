@@ -8,7 +8,7 @@
 
 use crate::flight::numeric::stop::NeverStop;
 use crate::geodesy::{distance_m, LatLon};
-use crate::http::fleet::Report;
+use crate::http::fleet_hub::Report;
 use crate::http::reach::MAX_LIMIT;
 use crate::http::state::AppState;
 use crate::situation::answer::ReachSite;

@@ -9,7 +9,7 @@ use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
 
 use super::metrics::Metrics;
-use crate::http::fleet::Report;
+use crate::http::fleet_hub::Report;
 
 /// Longest wait for the server to answer one push.
 const PUSH_TIMEOUT: Duration = Duration::from_secs(5);
