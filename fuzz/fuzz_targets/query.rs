@@ -19,7 +19,8 @@ fuzz_target!(|data: &[u8]| {
     let pairs: Vec<(String, String)> = form_urlencoded::parse(data).into_owned().collect();
     let allowed = query_names(&[FLIGHT_PARAMS]);
     let mut q = QueryParams::new(pairs.clone(), &allowed);
-    let flight = FlightQuery::parse(&mut q, state());
+    let s = state();
+    let flight = FlightQuery::parse(&mut q, s.all_aircraft(), &s.wind_cases());
     match q.finish() {
         Ok(()) => {
             let f = flight.expect("accepted without a situation");
