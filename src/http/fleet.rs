@@ -4,9 +4,9 @@
 //! held in the bounded registry of [`crate::fleet`], and its reach is computed on the solver
 //! threads — at once, or once `fleet_min_interval_ms` has passed since the vehicle's last
 //! computation began (reports meanwhile fold into one more). Each change is pushed to every
-//! `stream` client as a Server-Sent Event; the broadcast is bounded ([`STREAM_BUFFER`](super::fleet_hub::STREAM_BUFFER) events),
-//! so a client that reads too slowly misses events and is told how many (`lagged`), and the
-//! server never waits for it. A vehicle silent for `fleet_stale_s` is stale, for `fleet_drop_s`
+//! `stream` client as a Server-Sent Event; the broadcast is bounded
+//! ([`STREAM_BUFFER`](super::fleet_hub::STREAM_BUFFER) events), so a client that reads too slowly
+//! misses events and is told how many (`lagged`), and the server never waits for it. A vehicle silent for `fleet_stale_s` is stale, for `fleet_drop_s`
 //! dropped.
 
 use super::compute::INLINE_COST_US;
