@@ -630,37 +630,67 @@ fn check_plan<G: TerrainGrid>(
     }
     parts.push((circuit, c.circuit_m));
     parts.extend((0..plan.key_points.len()).map(|k| (vec![Vertex::Key(k)], c.circuit_m)));
+    // The leading vertices of a part whose altitudes are flown, not taken (the delay, the turn's
+    // chords, the exit): their pieces are bounded together first.
+    let head = |vertices: &[Vertex]| {
+        let flown = |v: &Vertex| matches!(*v, Vertex::At(i) if i <= plan.glide_start);
+        vertices
+            .iter()
+            .take_while(|v| flown(v))
+            .count()
+            .saturating_sub(1)
+    };
     let mut walks = parts
         .iter()
         .map(|(vertices, _)| {
             let positions: Vec<Vec2> = vertices.iter().map(|v| plan.point(v).position).collect();
-            CellWalk::new(grid, &positions, &settings.quality, WalkCells::WhenAsked)
+            let when = WalkCells::WhenAsked {
+                head: head(vertices),
+            };
+            CellWalk::new(grid, &positions, &settings.quality, when)
         })
         .collect::<Result<Vec<_>, _>>()?;
     let ends =
         |vertices: &[Vertex], k: usize| (vertices[k], vertices[(k + 1).min(vertices.len() - 1)]);
     // The join's altitude anchors the bounds of the glide vertices before it.
     plan.alt(glides, plan.alts.len() - 1)?;
-    // The lower bound (method §14.11, eq 94) on the slack of piece `k` of part `p` under the
-    // cells' highest top `top_m`: from its ends' altitudes where they are known (the delay, the
-    // turn, the key points), from their floors where not.
-    let bound = |plan: &PathPlan, p: usize, k: usize, top_m: f64| {
-        let (u, v) = ends(&parts[p].0, k);
-        plan.alt_floor_m(u, range).min(plan.alt_floor_m(v, range))
+    // The lower bound (method §14.11, eq 94) on the slack of the pieces `pieces` of part `p`
+    // under the cells' highest top `top_m`: from their ends' altitudes where they are known (the
+    // delay, the turn, the key points), from their floors where not.
+    let bound = |plan: &PathPlan, p: usize, pieces: std::ops::Range<usize>, top_m: f64| {
+        let vertices = &parts[p].0;
+        let last = vertices.len() - 1;
+        (pieces.start..=pieces.end.min(last))
+            .map(|i| plan.alt_floor_m(vertices[i], range))
+            .fold(f64::INFINITY, f64::min)
             - top_m
             - parts[p].1
             - BOUND_MARGIN_M
     };
+    let waiting = |plan: &PathPlan, p: usize, item: Item, top_m: f64| {
+        let pieces = match item {
+            Item::Piece(k) => k..k + 1,
+            Item::Head(n) => 0..n,
+        };
+        Waiting {
+            bound: bound(plan, p, pieces, top_m),
+            part: p,
+            item,
+            top_m,
+        }
+    };
     let mut todo = Vec::with_capacity(walks.iter().map(CellWalk::piece_count).sum());
     for (p, walk) in walks.iter().enumerate() {
-        for k in 0..walk.piece_count() {
+        let first = match walk.head() {
+            Some((pieces, top_m)) => {
+                todo.push(waiting(plan, p, Item::Head(pieces.end), top_m));
+                pieces.end
+            }
+            None => 0,
+        };
+        for k in first..walk.piece_count() {
             if let Some(top_m) = walk.piece_top_m(k) {
-                todo.push(Waiting {
-                    bound: bound(plan, p, k, top_m),
-                    part: p,
-                    piece: k,
-                    top_m,
-                });
+                todo.push(waiting(plan, p, Item::Piece(k), top_m));
             }
         }
     }
@@ -673,22 +703,34 @@ fn check_plan<G: TerrainGrid>(
     while let Some(Waiting {
         bound: first_bound,
         part: p,
-        piece: k,
+        item,
         top_m,
     }) = todo.pop()
     {
         if first_bound > least_slack {
             break;
         }
+        let k = match item {
+            Item::Piece(k) => k,
+            // The head's bound is its pieces' lowest: each is bounded now from its own blocks.
+            Item::Head(_) => {
+                for k in walks[p].open_head(grid)? {
+                    if let Some(top_m) = walks[p].piece_top_m(k) {
+                        todo.push(waiting(plan, p, Item::Piece(k), top_m));
+                    }
+                }
+                continue;
+            }
+        };
         // The altitudes taken since may have raised the bound above the least slack, and the
         // piece's own cells may be lower than its cover's bound (method §14.11, eq 98): both are
         // cheaper than its altitudes.
-        if bound(plan, p, k, top_m) > least_slack {
+        if bound(plan, p, k..k + 1, top_m) > least_slack {
             continue;
         }
         walks[p].walk_piece(grid, k)?;
         match walks[p].piece_top_m(k) {
-            Some(cells_top_m) if bound(plan, p, k, cells_top_m) <= least_slack => {}
+            Some(cells_top_m) if bound(plan, p, k..k + 1, cells_top_m) <= least_slack => {}
             _ => continue,
         }
         let (u, v) = ends(&parts[p].0, k);
@@ -718,15 +760,24 @@ fn check_plan<G: TerrainGrid>(
     ))
 }
 
-/// A piece of a part waiting in [`check_plan`]'s branch and bound with its lower bound on the
-/// slack (method §14.11, eq 94) under the top `top_m`; the lowest bound is the greatest, so a
-/// [`BinaryHeap`] gives it first.
+/// A piece, or the head, of a part waiting in [`check_plan`]'s branch and bound with its lower
+/// bound on the slack (method §14.11, eq 94) under the top `top_m`; the lowest bound is the
+/// greatest, so a [`BinaryHeap`] gives it first.
 #[derive(Debug, Clone, Copy)]
 struct Waiting {
     bound: f64,
     part: usize,
-    piece: usize,
+    item: Item,
     top_m: f64,
+}
+
+/// What waits in [`check_plan`]'s branch and bound.
+#[derive(Debug, Clone, Copy)]
+enum Item {
+    /// One piece of the part.
+    Piece(usize),
+    /// Its first pieces, still bounded together ([`CellWalk::head`]).
+    Head(usize),
 }
 
 impl PartialEq for Waiting {

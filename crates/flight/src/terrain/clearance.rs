@@ -197,6 +197,12 @@ pub struct CellWalk {
     allowance_m: f64,
     quality: QualitySettings,
     visited: u64,
+    /// The lattice of the cover's blocks, when pieces are bounded from it.
+    blocks: Option<GridGeometry>,
+    /// The grid's box of known cells and the source cell size of every cell past it.
+    outside: Option<((Cell, Cell), f64)>,
+    /// Leading pieces still bounded together by the cover of the box around them (0: none).
+    head: usize,
 }
 
 /// A piece of a walked path: its vertex positions, its cells in [`CellWalk::cells`] once walked
@@ -216,8 +222,138 @@ pub enum WalkCells {
     /// All of them, at once.
     AtOnce,
     /// Where the grid's max-pooled cover bounds the piece (method §14.11, eq 98), only when
-    /// asked ([`CellWalk::walk_piece`], [`CellWalk::piece_critical`]); elsewhere at once.
-    WhenAsked,
+    /// asked ([`CellWalk::walk_piece`], [`CellWalk::piece_critical`]); elsewhere at once. The
+    /// first `head` pieces (the many short chords of a turn) are bounded together first, from
+    /// the cover of the box around them ([`CellWalk::head`]), and each from its own blocks only
+    /// once that is asked for ([`CellWalk::open_head`]).
+    WhenAsked {
+        /// Leading pieces bounded together.
+        head: usize,
+    },
+}
+
+/// Most blocks of the cover the box around a head may hold for it to be bounded as one (a turn
+/// of the 3″ DEM's 4 × 4-cell blocks spans two or three a side).
+const HEAD_BOX_BLOCKS: u64 = 16;
+
+/// The cover blocks a pre-walk read last: the short pieces of a turn mostly lie in one block,
+/// and each piece starts in the block the one before ended in.
+#[derive(Debug, Default)]
+struct CoverReads {
+    /// The block read last and its cover (the allowance added on a coarse source).
+    last: Option<(Cell, Option<(f64, f64)>)>,
+    /// The block of the last piece's end.
+    end_block: Option<(Vec2, Cell)>,
+}
+
+impl CoverReads {
+    /// The cover of `block` (method §14.11, eq 98): its top, the coarse allowance added on a
+    /// coarse source, and its source cell size; `None` when unknown or of mixed sources.
+    fn read<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        block: Cell,
+        quality: &QualitySettings,
+    ) -> Result<Option<(f64, f64)>, G::Error> {
+        if let Some((at, c)) = self.last {
+            if at == block {
+                return Ok(c);
+            }
+        }
+        let c = grid.pooled_cover_m(block)?.map(|(z, source_m)| {
+            let coarse = source_m > quality.coarse_cell_m;
+            let allowance_m = if coarse {
+                quality.coarse_allowance_m
+            } else {
+                0.0
+            };
+            (z + allowance_m, source_m)
+        });
+        self.last = Some((block, c));
+        Ok(c)
+    }
+
+    /// The cover's bound on the piece `a → b` over the blocks of `blocks` it crosses: their
+    /// highest top, largest source cell and count; `None` once one of them is unknown or mixes
+    /// sources.
+    fn piece<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        blocks: &GridGeometry,
+        a: Vec2,
+        b: Vec2,
+        quality: &QualitySettings,
+    ) -> Result<Option<(f64, f64, u64)>, G::Error> {
+        let first = match self.end_block {
+            Some((p, block)) if p == a => block,
+            _ => blocks.cell_of(a),
+        };
+        let end = blocks.cell_of(b);
+        self.end_block = Some((b, end));
+        let mut cover: Option<(f64, f64, u64)> = Some((f64::NEG_INFINITY, 0.0, 0));
+        let mut visit = |block: Cell, _: f64, _: f64| -> Result<(), G::Error> {
+            let Some((top, cell_m, count)) = cover else {
+                return Ok(());
+            };
+            cover = self
+                .read(grid, block, quality)?
+                .map(|(z, source_m)| (top.max(z), cell_m.max(source_m), count + 1));
+            Ok(())
+        };
+        if first == end {
+            visit(first, 0.0, 1.0)?;
+        } else {
+            traverse_lattice(blocks, a, b, &mut visit)?;
+        }
+        Ok(cover)
+    }
+
+    /// The cover's bound on every piece of the polyline through `positions` at once (method
+    /// §14.11, eq 98 over the box around them: each piece's blocks lie in it): the highest top
+    /// of the box's blocks, their source cell and count; `None` when the box holds more than
+    /// [`HEAD_BOX_BLOCKS`] or one of them is unknown or of another source cell size.
+    fn boxed<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        blocks: &GridGeometry,
+        positions: &[Vec2],
+        quality: &QualitySettings,
+    ) -> Result<Option<(f64, f64, u64)>, G::Error> {
+        let (lo, hi) = positions.iter().fold(
+            (
+                Vec2::new(f64::INFINITY, f64::INFINITY),
+                Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+            ),
+            |(lo, hi), p| {
+                (
+                    Vec2::new(lo.x.min(p.x), lo.y.min(p.y)),
+                    Vec2::new(hi.x.max(p.x), hi.y.max(p.y)),
+                )
+            },
+        );
+        // A block's column depends on x alone and its row on y alone.
+        let (c0, c1) = (blocks.cell_of(lo), blocks.cell_of(hi));
+        let cols = c0.col.min(c1.col)..=c0.col.max(c1.col);
+        let rows = c0.row.min(c1.row)..=c0.row.max(c1.row);
+        let count = (c0.col.abs_diff(c1.col) + 1) * (c0.row.abs_diff(c1.row) + 1);
+        if count > HEAD_BOX_BLOCKS {
+            return Ok(None);
+        }
+        let mut top = f64::NEG_INFINITY;
+        let mut source: Option<f64> = None;
+        for row in rows {
+            for col in cols.clone() {
+                match self.read(grid, Cell { col, row }, quality)? {
+                    Some((z, source_m)) if source.is_none_or(|s| s == source_m) => {
+                        top = top.max(z);
+                        source = Some(source_m);
+                    }
+                    _ => return Ok(None),
+                }
+            }
+        }
+        Ok(source.map(|source_m| (top, source_m, count)))
+    }
 }
 
 impl CellWalk {
@@ -227,7 +363,8 @@ impl CellWalk {
     ///
     /// With [`WalkCells::WhenAsked`] a piece whose blocks of the grid's cover
     /// ([`TerrainGrid::pooled_cover_m`]) are all known and of one source cell each is bounded by
-    /// their highest top until its cells are asked for (method §14.11, eq 98). The statement
+    /// their highest top until its cells are asked for (method §14.11, eq 98), and the head by
+    /// the blocks of its box when they are all known and of one source cell. The statement
     /// (unknown terrain, cell size, allowance) is the full walk's either way: the cells such a
     /// piece crosses lie in its blocks' covers.
     pub fn new<G: TerrainGrid>(
@@ -237,9 +374,9 @@ impl CellWalk {
         when: WalkCells,
     ) -> Result<Self, ClearanceError<G::Error>> {
         let most = validate_positions(grid, positions)?;
-        let blocks = match (when, grid.pool_cells()) {
-            (WalkCells::WhenAsked, Some(n)) => Some(grid.geometry().pooled(n, n)?),
-            _ => None,
+        let (blocks, head) = match (when, grid.pool_cells()) {
+            (WalkCells::WhenAsked { head }, Some(n)) => (Some(grid.geometry().pooled(n, n)?), head),
+            _ => (None, 0),
         };
         // Cells are kept only for the pieces walked: all of them without a cover.
         let cells = if blocks.is_some() { 0 } else { most };
@@ -251,80 +388,117 @@ impl CellWalk {
             allowance_m: 0.0,
             quality: *quality,
             visited: 0,
+            blocks,
+            outside: grid.known_cells().zip(grid.unknown_cell_m()),
+            head: 0,
         };
-        // The block of the last piece's end, which the next piece starts from.
-        let mut end_block: Option<(Vec2, Cell)> = None;
-        // The block read last and its cover (the allowance added on a coarse source): the short
-        // pieces of a turn mostly lie in one block.
-        let mut last: Option<(Cell, Option<(f64, f64)>)> = None;
-        for (a, b) in pieces(positions) {
-            let Some(blocks) = &blocks else {
-                walk.push_walked(grid, a, b)?;
-                continue;
-            };
-            // Per block crossed: its cover's top and source cell; `None` once a block is unknown
-            // or mixes sources.
-            let mut cover: Option<(f64, f64, u64)> = Some((f64::NEG_INFINITY, 0.0, 0));
-            let mut read = |block: Cell| -> Result<Option<(f64, f64)>, G::Error> {
-                if let Some((at, c)) = last {
-                    if at == block {
-                        return Ok(c);
-                    }
-                }
-                let c = grid.pooled_cover_m(block)?.map(|(z, source_m)| {
-                    let coarse = source_m > quality.coarse_cell_m;
-                    (
-                        z + if coarse {
-                            quality.coarse_allowance_m
-                        } else {
-                            0.0
-                        },
-                        source_m,
-                    )
-                });
-                last = Some((block, c));
-                Ok(c)
-            };
-            let first = match end_block {
-                Some((p, block)) if p == a => block,
-                _ => blocks.cell_of(a),
-            };
-            let end = blocks.cell_of(b);
-            end_block = Some((b, end));
-            let mut visit = |block: Cell, _: f64, _: f64| -> Result<(), G::Error> {
-                let Some((top, cell_m, count)) = cover else {
-                    return Ok(());
-                };
-                cover =
-                    read(block)?.map(|(z, source_m)| (top.max(z), cell_m.max(source_m), count + 1));
-                Ok(())
-            };
-            if first == end {
-                visit(first, 0.0, 1.0)
-            } else {
-                traverse_lattice(blocks, a, b, &mut visit)
-            }
-            .map_err(ClearanceError::Grid)?;
-            let cover = cover
-                .map(|(top, cell_m, count)| (top, cell_m, cell_m > quality.coarse_cell_m, count));
-            match cover {
-                Some((top_m, cell_m, coarse, count)) => {
-                    walk.visited += count;
-                    walk.cell_m = walk.cell_m.max(cell_m);
-                    if coarse {
-                        walk.allowance_m = quality.coarse_allowance_m;
-                    }
-                    walk.pieces.push(Piece {
+        let mut reads = CoverReads::default();
+        let head = head.min(positions.len().saturating_sub(1));
+        if let (Some(blocks), true) = (&blocks, head > 1) {
+            let boxed = reads
+                .boxed(grid, blocks, &positions[..=head], quality)
+                .map_err(ClearanceError::Grid)?;
+            if let Some((top_m, cell_m, count)) = boxed {
+                walk.note_cover(cell_m, count);
+                walk.pieces
+                    .extend(pieces(&positions[..=head]).map(|(a, b)| Piece {
                         a,
                         b,
                         cells: None,
                         top_m,
-                    });
-                }
-                None => walk.push_walked(grid, a, b)?,
+                    }));
+                walk.head = head;
             }
         }
+        for (a, b) in pieces(positions).skip(walk.head) {
+            walk.push_piece(grid, a, b, &mut reads)?;
+        }
         Ok(walk)
+    }
+
+    /// Add the piece `a → b`: bounded from its blocks' cover where they serve, else walked.
+    fn push_piece<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        a: Vec2,
+        b: Vec2,
+        reads: &mut CoverReads,
+    ) -> Result<(), ClearanceError<G::Error>> {
+        let Some(blocks) = self.blocks else {
+            return self.push_walked(grid, a, b);
+        };
+        // A piece wholly past the known cells is passed over by its walk at once.
+        let geometry = grid.geometry();
+        if self
+            .past_known(geometry.cell_of(a), geometry.cell_of(b))
+            .is_some()
+        {
+            return self.push_walked(grid, a, b);
+        }
+        let cover = reads
+            .piece(grid, &blocks, a, b, &self.quality)
+            .map_err(ClearanceError::Grid)?;
+        match cover {
+            Some((top_m, cell_m, count)) => {
+                self.note_cover(cell_m, count);
+                self.pieces.push(Piece {
+                    a,
+                    b,
+                    cells: None,
+                    top_m,
+                });
+                Ok(())
+            }
+            None => self.push_walked(grid, a, b),
+        }
+    }
+
+    /// Count `blocks` of the cover read, of source cells of `cell_m`, in the statement.
+    fn note_cover(&mut self, cell_m: f64, blocks: u64) {
+        self.visited += blocks;
+        self.cell_m = self.cell_m.max(cell_m);
+        if cell_m > self.quality.coarse_cell_m {
+            self.allowance_m = self.quality.coarse_allowance_m;
+        }
+    }
+
+    /// The leading pieces still bounded together and the cover's bound on them (m AMSL), if any.
+    pub fn head(&self) -> Option<(std::ops::Range<usize>, f64)> {
+        (self.head > 0).then(|| (0..self.head, self.pieces[0].top_m))
+    }
+
+    /// Bound each piece of the head from its own blocks' cover (method §14.11, eq 98): the
+    /// pieces, each with its own top now ([`Self::piece_top_m`]).
+    pub fn open_head<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+    ) -> Result<std::ops::Range<usize>, ClearanceError<G::Error>> {
+        let head = std::mem::take(&mut self.head);
+        let Some(blocks) = self.blocks else {
+            return Ok(0..head);
+        };
+        let mut reads = CoverReads::default();
+        for k in 0..head {
+            let Piece {
+                a, b, ref cells, ..
+            } = self.pieces[k];
+            if cells.is_some() {
+                continue;
+            }
+            let cover = reads
+                .piece(grid, &blocks, a, b, &self.quality)
+                .map_err(ClearanceError::Grid)?;
+            match cover {
+                Some((top_m, cell_m, count)) => {
+                    self.note_cover(cell_m, count);
+                    self.pieces[k].top_m = top_m;
+                }
+                None => {
+                    self.walk_piece(grid, k)?;
+                }
+            }
+        }
+        Ok(0..head)
     }
 
     /// Walk the piece `a → b` cell by cell and add it.
@@ -344,6 +518,16 @@ impl CellWalk {
         Ok(())
     }
 
+    /// The source cell size of the cells past the known ones when every cell of the rectangle
+    /// from `from` to `to` lies past them: a walk from `from` toward `to` meets only those.
+    fn past_known(&self, from: Cell, to: Cell) -> Option<f64> {
+        let ((lo, hi), source_m) = self.outside?;
+        let (c0, c1) = (from.col.min(to.col), from.col.max(to.col));
+        let (r0, r1) = (from.row.min(to.row), from.row.max(to.row));
+        let away = c1 < lo.col || c0 > hi.col || r1 < lo.row || r0 > hi.row;
+        away.then_some(source_m)
+    }
+
     /// Walk `a → b` cell by cell: its known cells appended to `cells`, their range and highest
     /// top, and the statement updated.
     fn walk_cells<G: TerrainGrid>(
@@ -359,21 +543,15 @@ impl CellWalk {
         // rest of the piece is passed over once its first unknown point is stated: it stays out
         // of the box if the rectangle from its cell to the last one does.
         let geometry = grid.geometry();
-        let end = geometry.cell_of(b);
-        let outside = grid.known_cells().zip(grid.unknown_cell_m());
+        let (start, end) = (geometry.cell_of(a), geometry.cell_of(b));
+        if let Some(source_m) = self.past_known(start, end) {
+            self.pass_over(lerp(a, b, 0.0), start, end, source_m);
+            return Ok((first..first, top));
+        }
         let mut visit = |cell: Cell, t0: f64, t1: f64| -> Result<bool, G::Error> {
-            if let Some(((lo, hi), source_m)) = outside {
-                let (c0, c1) = (cell.col.min(end.col), cell.col.max(end.col));
-                let (r0, r1) = (cell.row.min(end.row), cell.row.max(end.row));
-                let away = c1 < lo.col || c0 > hi.col || r1 < lo.row || r0 > hi.row;
-                if away {
-                    if self.first_unknown.is_none() {
-                        self.first_unknown = Some(lerp(a, b, t0));
-                    }
-                    self.visited += cell.col.abs_diff(end.col) + cell.row.abs_diff(end.row) + 1;
-                    self.cell_m = self.cell_m.max(source_m);
-                    return Ok(false);
-                }
+            if let Some(source_m) = self.past_known(cell, end) {
+                self.pass_over(lerp(a, b, t0), cell, end, source_m);
+                return Ok(false);
             }
             self.visited += 1;
             let source_m = grid.source_cell_m(cell);
@@ -398,6 +576,16 @@ impl CellWalk {
         };
         traverse_lattice_while(&geometry, a, b, &mut visit).map_err(ClearanceError::Grid)?;
         Ok((first..self.cells.len(), top))
+    }
+
+    /// State the cells from `from` to `to`, all past the known ones and of `source_m`, as
+    /// visited: unknown from `at` on.
+    fn pass_over(&mut self, at: Vec2, from: Cell, to: Cell, source_m: f64) {
+        if self.first_unknown.is_none() {
+            self.first_unknown = Some(at);
+        }
+        self.visited += from.col.abs_diff(to.col) + from.row.abs_diff(to.row) + 1;
+        self.cell_m = self.cell_m.max(source_m);
     }
 
     /// Pieces walked.
@@ -1166,7 +1354,8 @@ mod tests {
         };
         let positions = [Vec2::new(-8000.0, 6000.0), Vec2::new(5000.0, -9000.0)];
         let q = QualitySettings::default();
-        let mut pre = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked).unwrap();
+        let mut pre =
+            CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked { head: 0 }).unwrap();
         let mut full = CellWalk::new(&grid, &positions, &q, WalkCells::AtOnce).unwrap();
         let (before, all) = (pre.clearance(None).cells, full.clearance(None).cells);
         assert!(before * 3 < all, "{before} blocks against {all} cells");
@@ -1197,7 +1386,7 @@ mod tests {
             let grid = Covered { posts: &posts, n, coarse_from };
             let positions: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
             let q = QualitySettings::new(1000.0, 40.0).unwrap();
-            let mut pre = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked).unwrap();
+            let mut pre = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked { head: 0 }).unwrap();
             let mut full = CellWalk::new(&grid, &positions, &q, WalkCells::AtOnce).unwrap();
             let (p, f) = (pre.clearance(None), full.clearance(None));
             prop_assert_eq!(
@@ -1216,6 +1405,107 @@ mod tests {
                     full.piece_critical(&grid, k, a, b).unwrap()
                 );
             }
+        }
+    }
+
+    /// The chords of a turn of `radius_m` about `centre` through `sweep_rad` from `from_rad`,
+    /// `chords` of them: the short pieces a head bounds together.
+    fn turn(
+        centre: Vec2,
+        radius_m: f64,
+        from_rad: f64,
+        sweep_rad: f64,
+        chords: usize,
+    ) -> Vec<Vec2> {
+        (0..=chords)
+            .map(|i| {
+                let a = from_rad + sweep_rad * i as f64 / chords as f64;
+                centre + Vec2::new(a.cos(), a.sin()) * radius_m
+            })
+            .collect()
+    }
+
+    /// A turn's chords and the glide after it: the head is bounded as one, never below its
+    /// pieces' own covers, and opened gives each piece the cover's bound of the walk without a
+    /// head.
+    #[test]
+    fn a_turn_is_bounded_as_one_head_until_opened() {
+        let posts = rough(11, false);
+        let grid = Covered {
+            posts: &posts,
+            n: 4,
+            coarse_from: i64::MAX,
+        };
+        let mut positions = turn(Vec2::new(-2000.0, 1000.0), 150.0, 0.3, 2.5, 72);
+        positions.push(Vec2::new(3000.0, -6000.0));
+        let q = QualitySettings::default();
+        let mut pre =
+            CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked { head: 72 }).unwrap();
+        let plain = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked { head: 0 }).unwrap();
+        let (pieces, top) = pre.head().unwrap();
+        assert_eq!(pieces, 0..72);
+        let own = pieces
+            .clone()
+            .filter_map(|k| plain.piece_top_m(k))
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(top >= own, "head {top} against its pieces' {own}");
+        assert_eq!(pre.open_head(&grid).unwrap(), pieces);
+        assert_eq!(pre.head(), None);
+        for k in 0..plain.piece_count() {
+            assert_eq!(pre.piece_top_m(k), plain.piece_top_m(k), "piece {k}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// A head over random turns in and out of rough terrain with nodata holes and a coarse
+        /// source: the same statement as the walk without a head and the full walk, a bound never
+        /// below its pieces' own, and once opened each piece's top and critical point theirs.
+        #[test]
+        fn a_head_states_and_checks_what_its_pieces_do(
+            seed in any::<u64>(),
+            n in 3i64..9,
+            holes in proptest::bool::weighted(0.25),
+            coarse_from in prop_oneof![Just(i64::MAX), 60i64..180],
+            (cx, cy) in (-9500.0f64..6500.0, -11000.0f64..8000.0),
+            radius_m in prop_oneof![20.0f64..200.0, 200.0f64..600.0],
+            (from_rad, sweep_rad) in (0.0f64..6.3, -6.3f64..6.3),
+            chords in 1usize..60,
+            head in 0usize..70,
+            alts in proptest::collection::vec(0.0f64..1500.0, 6),
+        ) {
+            let posts = rough(seed, holes);
+            let grid = Covered { posts: &posts, n, coarse_from };
+            let mut positions = turn(Vec2::new(cx, cy), radius_m, from_rad, sweep_rad, chords);
+            positions.push(positions[chords] + Vec2::new(2000.0, -1500.0));
+            let q = QualitySettings::new(1000.0, 40.0).unwrap();
+            let mut pre = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked { head }).unwrap();
+            let mut plain = CellWalk::new(&grid, &positions, &q, WalkCells::WhenAsked { head: 0 }).unwrap();
+            let mut full = CellWalk::new(&grid, &positions, &q, WalkCells::AtOnce).unwrap();
+            let statement = |w: &CellWalk| {
+                let c = w.clearance(None);
+                (c.first_unknown, c.cell_m, c.coarse, c.allowance_m)
+            };
+            prop_assert_eq!(statement(&pre), statement(&plain));
+            prop_assert_eq!(statement(&pre), statement(&full));
+            prop_assert_eq!(pre.piece_count(), plain.piece_count());
+            if let Some((pieces, top)) = pre.head() {
+                prop_assert!(pieces.end >= 2 && pieces.end <= head.min(chords + 1));
+                for k in pieces.clone() {
+                    let own = plain.piece_top_m(k);
+                    prop_assert!(own.is_some_and(|own| top >= own), "{:?} above the head's {}", own, top);
+                }
+                prop_assert_eq!(pre.open_head(&grid).unwrap(), pieces);
+            }
+            for k in (0..full.piece_count()).rev() {
+                prop_assert_eq!(pre.piece_top_m(k), plain.piece_top_m(k));
+                let (a, b) = (alts[k % 6], alts[(k + 1) % 6]);
+                let want = full.piece_critical(&grid, k, a, b).unwrap();
+                prop_assert_eq!(pre.piece_critical(&grid, k, a, b).unwrap(), want);
+                prop_assert_eq!(plain.piece_critical(&grid, k, a, b).unwrap(), want);
+            }
+            prop_assert_eq!(statement(&pre), statement(&full));
         }
     }
 
