@@ -140,10 +140,12 @@ pub enum ClearanceError<E: std::error::Error + 'static> {
     /// A path vertex is not finite.
     #[error(transparent)]
     OutOfRange(#[from] OutOfRange),
-    /// The path crosses more than [`MAX_CELLS`] cells.
-    #[error("the path crosses {cells} grid cells, more than the {MAX_CELLS} one check may visit")]
+    /// The path may cross more than [`MAX_CELLS`] cells.
+    #[error(
+        "the path may cross {cells} grid cells, more than the {MAX_CELLS} one check may visit"
+    )]
     TooManyCells {
-        /// Cells the path would cross.
+        /// The bound on the cells the path crosses.
         cells: u64,
     },
     /// The grid failed to read.
@@ -674,8 +676,10 @@ fn validate<G: TerrainGrid>(grid: &G, path: &[PathPoint]) -> Result<(), Clearanc
     }
 }
 
-/// Refuse a polyline with a non-finite position or more than [`MAX_CELLS`] cells to cross; the
-/// most cells it can cross.
+/// Refuse a polyline with a non-finite position or that may cross more than [`MAX_CELLS`]
+/// cells; a bound on the cells it crosses. A piece crosses one cell more than the lattice lines
+/// it crosses, at most |Δu| + 1 column lines and |Δv| + 1 row lines for its extents Δu, Δv in
+/// lattice units, so at most |Δu| + |Δv| + 3 cells.
 fn validate_positions<G: TerrainGrid>(
     grid: &G,
     positions: &[Vec2],
@@ -693,15 +697,13 @@ fn validate_positions<G: TerrainGrid>(
         }
     }
     let geometry = grid.geometry();
-    let mut cells: u64 = u64::from(positions.len() == 1);
-    let mut before: Option<Cell> = None;
-    for p in positions {
-        let c = geometry.cell_of(*p);
-        if let Some(b) = before {
-            cells += b.col.abs_diff(c.col) + b.row.abs_diff(c.row) + 1;
-        }
-        before = Some(c);
-    }
+    let (dx, dy) = positions.windows(2).fold((0.0, 0.0), |(dx, dy), w| {
+        (dx + (w[1].x - w[0].x).abs(), dy + (w[1].y - w[0].y).abs())
+    });
+    let pieces = positions.len().saturating_sub(1) as f64;
+    let bound = dx / geometry.col_step_m().abs() + dy / geometry.row_step_m().abs() + 3.0 * pieces;
+    // A lone vertex is the one cell under it; the float-to-int cast saturates.
+    let cells = (bound.ceil() as u64).max(u64::from(!positions.is_empty()));
     if cells > MAX_CELLS {
         return Err(ClearanceError::TooManyCells { cells });
     }
@@ -1063,6 +1065,38 @@ mod tests {
     /// 90 m × 75 m cells, north-up (rows run south), 200 × 200 posts around the origin.
     fn lattice() -> GridGeometry {
         GridGeometry::new(Vec2::new(-9000.0, 7500.0), 75.0, -90.0).unwrap()
+    }
+
+    /// A runaway path is refused by its bound, which is never below the cells it crosses: a
+    /// 10 000 km leg crosses 10¹⁰/75 ≈ 1.3 × 10⁸ columns of 75 m, more than one check visits.
+    #[test]
+    fn a_path_past_the_cell_limit_is_refused_and_its_bound_holds() {
+        let grid = Posts::from_fn(lattice(), 4, 4, |_| Some(0.0));
+        let q = QualitySettings::default();
+        let point = |x: f64, y: f64| PathPoint {
+            position: Vec2::new(x, y),
+            alt_m: 1000.0,
+        };
+        match path_clearance(&grid, &[point(0.0, 0.0), point(1e10, 0.0)], &q) {
+            Err(ClearanceError::TooManyCells { cells }) => {
+                assert!(cells > MAX_CELLS && cells as f64 >= 1e10 / 75.0, "{cells}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let path = [
+            point(-8000.0, 6000.0),
+            point(5000.0, -9000.0),
+            point(5010.0, -9000.0),
+        ];
+        let walked = path_clearance(&grid, &path, &q).unwrap().cells;
+        let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
+        let bound = validate_positions(&grid, &positions).unwrap();
+        // Each piece's bound is at most 4 above its count (|Δcol| ≥ |Δu| − 1), one more for the
+        // ceiling.
+        assert!(
+            walked <= bound && bound <= walked + 4 * 2 + 1,
+            "{walked} cells, bound {bound}"
+        );
     }
 
     #[test]
