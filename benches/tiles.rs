@@ -231,24 +231,29 @@ fn thread_cpu_ns() -> Option<u64> {
         .ok()
 }
 
-/// Median and minimum over 7 batches of the mean on-CPU milliseconds per call of `f`, 40 calls a
-/// batch (the kernel updates the counter about every 4 ms, so single calls cannot be timed):
-/// unlike wall time, not inflated when other processes share the cores (docs/performance.md).
-fn cpu_ms(mut f: impl FnMut()) -> Option<(f64, f64)> {
+/// Tiles a batch of [`cpu_ms`]: 40 of 3 ms or more.
+const TILE_CALLS: u32 = 40;
+/// Reach queries a batch of [`cpu_ms`]: 4 000 of 40 µs or more, 160 ms.
+const QUERY_CALLS: u32 = 4_000;
+
+/// Median and minimum over 7 batches of the mean on-CPU milliseconds per call of `f`, `calls`
+/// calls a batch (the kernel updates the counter about every 4 ms, so a batch must take far
+/// longer: 40 tiles of milliseconds, thousands of queries of microseconds): unlike wall time, not
+/// inflated when other processes share the cores (docs/performance.md).
+fn cpu_ms(calls: u32, mut f: impl FnMut()) -> Option<(f64, f64)> {
     // `cargo test` runs this file once as a test (no `--bench`): the figures are for benchmarks
     // only, and 280 tiles of a debug build would add a minute to every test run.
     if !std::env::args().any(|a| a == "--bench") {
         return None;
     }
     const BATCHES: usize = 7;
-    const CALLS: u32 = 40;
     let mut ms = Vec::with_capacity(BATCHES);
     for _ in 0..BATCHES {
         let t0 = thread_cpu_ns()?;
-        for _ in 0..CALLS {
+        for _ in 0..calls {
             f();
         }
-        ms.push((thread_cpu_ns()? - t0) as f64 * 1e-6 / f64::from(CALLS));
+        ms.push((thread_cpu_ns()? - t0) as f64 * 1e-6 / f64::from(calls));
     }
     ms.sort_by(f64::total_cmp);
     Some((ms[BATCHES / 2], ms[0]))
@@ -265,7 +270,7 @@ fn bench_tile(c: &mut Criterion) {
         let (grid, targets) = map.tile(tile, 256).unwrap();
         let reachable = grid.cells.iter().filter(|c| c.is_some()).count();
         let pairs = (targets.len() * grid.cells.len()) as f64;
-        if let Some((median, min)) = cpu_ms(|| {
+        if let Some((median, min)) = cpu_ms(TILE_CALLS, || {
             black_box(map.tile(tile, 256).unwrap());
         }) {
             eprintln!(
@@ -322,9 +327,9 @@ fn bench_terrain(c: &mut Criterion) {
     drop(terrain_tile(&warm));
     let cold_tile = || terrain_tile(&SweepCache::new(DEFAULT_SWEEP_CACHE_BYTES));
     if let (Some((flat, _)), Some((on, on_min)), Some((first, first_min))) = (
-        cpu_ms(|| drop(flat_tile())),
-        cpu_ms(|| drop(terrain_tile(&warm))),
-        cpu_ms(|| drop(cold_tile())),
+        cpu_ms(TILE_CALLS, || drop(flat_tile())),
+        cpu_ms(TILE_CALLS, || drop(terrain_tile(&warm))),
+        cpu_ms(TILE_CALLS, || drop(cold_tile())),
     ) {
         let s = warm.stats();
         eprintln!(
@@ -366,15 +371,17 @@ fn bench_terrain(c: &mut Criterion) {
         .iter()
         .filter(|r| r.terrain.is_some_and(|t| t.blocked))
         .count();
-    if let (Some((flat, _)), Some((on, _))) = (
-        cpu_ms(|| drop(flat_reach())),
-        cpu_ms(|| drop(terrain_reach())),
+    if let (Some((flat, flat_min)), Some((on, on_min))) = (
+        cpu_ms(QUERY_CALLS, || drop(flat_reach())),
+        cpu_ms(QUERY_CALLS, || drop(terrain_reach())),
     ) {
         eprintln!(
-            "terrain reach over Cumberland ({} options, {blocked} blocked): flat on-CPU median {:.1} µs, terrain-aware {:.1} µs = {:.2} × flat",
+            "terrain reach over Cumberland ({} options, {blocked} blocked): flat on-CPU median {:.1} µs (min {:.1}), terrain-aware {:.1} µs (min {:.1}) = {:.2} × flat",
             options.len(),
             flat * 1e3,
+            flat_min * 1e3,
             on * 1e3,
+            on_min * 1e3,
             on / flat
         );
     }
