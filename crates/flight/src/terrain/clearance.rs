@@ -437,12 +437,8 @@ impl CellWalk {
         {
             return self.push_walked(grid, a, b);
         }
-        let cover = reads
-            .piece(grid, &blocks, a, b, &self.quality)
-            .map_err(ClearanceError::Grid)?;
-        match cover {
-            Some((top_m, cell_m, count)) => {
-                self.note_cover(cell_m, count);
+        match self.cover_top(grid, &blocks, reads, a, b)? {
+            Some(top_m) => {
                 self.pieces.push(Piece {
                     a,
                     b,
@@ -453,6 +449,25 @@ impl CellWalk {
             }
             None => self.push_walked(grid, a, b),
         }
+    }
+
+    /// The cover's bound on the piece `a → b` (method §14.11, eq 98), its blocks counted in the
+    /// statement; `None` when one of its blocks does not serve (it must be walked).
+    fn cover_top<G: TerrainGrid>(
+        &mut self,
+        grid: &G,
+        blocks: &GridGeometry,
+        reads: &mut CoverReads,
+        a: Vec2,
+        b: Vec2,
+    ) -> Result<Option<f64>, ClearanceError<G::Error>> {
+        let cover = reads
+            .piece(grid, blocks, a, b, &self.quality)
+            .map_err(ClearanceError::Grid)?;
+        Ok(cover.map(|(top_m, cell_m, count)| {
+            self.note_cover(cell_m, count);
+            top_m
+        }))
     }
 
     /// Count `blocks` of the cover read, of source cells of `cell_m`, in the statement.
@@ -487,14 +502,8 @@ impl CellWalk {
             if cells.is_some() {
                 continue;
             }
-            let cover = reads
-                .piece(grid, &blocks, a, b, &self.quality)
-                .map_err(ClearanceError::Grid)?;
-            match cover {
-                Some((top_m, cell_m, count)) => {
-                    self.note_cover(cell_m, count);
-                    self.pieces[k].top_m = top_m;
-                }
+            match self.cover_top(grid, &blocks, &mut reads, a, b)? {
+                Some(top_m) => self.pieces[k].top_m = top_m,
                 None => {
                     self.walk_piece(grid, k)?;
                 }
@@ -1307,6 +1316,15 @@ mod tests {
         }
     }
 
+    /// `posts` with a cover of 4 × 4-cell blocks, all of one source cell size.
+    fn covered(posts: &Posts) -> Covered<'_> {
+        Covered {
+            posts,
+            n: 4,
+            coarse_from: i64::MAX,
+        }
+    }
+
     /// `posts` saying where its known cells end and that every cell past them is of the
     /// lattice's size, so walks pass over those cells instead of visiting them.
     struct Boxed<'a>(&'a Posts);
@@ -1359,6 +1377,20 @@ mod tests {
         }
     }
 
+    /// Cases of rough terrain for the pre-walk tests: the posts' seed, the cover's block size
+    /// from `n`, nodata holes with probability `holes`, and the column a coarse source starts at.
+    fn rough_cases(
+        n: std::ops::Range<i64>,
+        holes: f64,
+    ) -> impl Strategy<Value = (u64, i64, bool, i64)> {
+        (
+            any::<u64>(),
+            n,
+            proptest::bool::weighted(holes),
+            prop_oneof![Just(i64::MAX), 60i64..180],
+        )
+    }
+
     /// Rough posts on `lattice()`, 3 % of them nodata when `holes`.
     fn rough(seed: u64, holes: bool) -> Posts {
         let mut grid = Posts::from_fn(lattice(), 200, 200, |_| Some(0.0));
@@ -1381,11 +1413,7 @@ mod tests {
     #[test]
     fn the_pre_walk_reads_blocks_and_walks_cells_only_when_asked() {
         let posts = rough(7, false);
-        let grid = Covered {
-            posts: &posts,
-            n: 4,
-            coarse_from: i64::MAX,
-        };
+        let grid = covered(&posts);
         let positions = [Vec2::new(-8000.0, 6000.0), Vec2::new(5000.0, -9000.0)];
         let q = QualitySettings::default();
         let mut pre =
@@ -1409,10 +1437,7 @@ mod tests {
         /// below the cells', and each piece's critical point to the bit once asked for.
         #[test]
         fn the_pre_walk_states_and_checks_what_the_full_walk_does(
-            seed in any::<u64>(),
-            n in 2i64..9,
-            holes in any::<bool>(),
-            coarse_from in prop_oneof![Just(i64::MAX), 60i64..180],
+            (seed, n, holes, coarse_from) in rough_cases(2..9, 0.5),
             pts in proptest::collection::vec((-9500.0f64..6500.0, -7000.0f64..8000.0), 1..6),
             alts in proptest::collection::vec(0.0f64..1500.0, 6),
         ) {
@@ -1465,11 +1490,7 @@ mod tests {
     #[test]
     fn a_turn_is_bounded_as_one_head_until_opened() {
         let posts = rough(11, false);
-        let grid = Covered {
-            posts: &posts,
-            n: 4,
-            coarse_from: i64::MAX,
-        };
+        let grid = covered(&posts);
         let mut positions = turn(Vec2::new(-2000.0, 1000.0), 150.0, 0.3, 2.5, 72);
         positions.push(Vec2::new(3000.0, -6000.0));
         let q = QualitySettings::default();
@@ -1498,10 +1519,7 @@ mod tests {
         /// below its pieces' own, and once opened each piece's top and critical point theirs.
         #[test]
         fn a_head_states_and_checks_what_its_pieces_do(
-            seed in any::<u64>(),
-            n in 3i64..9,
-            holes in proptest::bool::weighted(0.25),
-            coarse_from in prop_oneof![Just(i64::MAX), 60i64..180],
+            (seed, n, holes, coarse_from) in rough_cases(3..9, 0.25),
             (cx, cy) in (-9500.0f64..6500.0, -11000.0f64..8000.0),
             radius_m in prop_oneof![20.0f64..200.0, 200.0f64..600.0],
             (from_rad, sweep_rad) in (0.0f64..6.3, -6.3f64..6.3),
