@@ -13,6 +13,7 @@ use plotters::prelude::*;
 use super::flight_args::FlightArgs;
 use super::CliError;
 use crate::flight::manoeuvre::descent::DescentError;
+use crate::flight::manoeuvre::glide::Hold;
 use crate::flight::manoeuvre::turn::Side;
 use crate::flight::numeric::stop::NeverStop;
 use crate::flight::reach::footprint::heading_fan;
@@ -84,10 +85,14 @@ fn flown_path(
         pts.push(xy(t.state.position));
     }
     let t = path.at(turn_rad.abs())?;
-    let end = d.roll_out(&t, d.heading_motion(&t.state)?.v_eas_mps);
+    let end = d.roll_out(
+        &t,
+        d.motion(Hold::Heading(t.state.heading_rad), t.state.alt_m)?
+            .v_eas_mps,
+    );
     for k in 1..=8 {
         let to = end.alt_m - (end.alt_m - floor_m) * f64::from(k) / 8.0;
-        let g = d.glide_heading_from(&end, to)?;
+        let g = d.glide(Hold::Heading(end.heading_rad), end.alt_m, to)?;
         pts.push(xy(end.position + g.ground));
     }
     Ok(pts)

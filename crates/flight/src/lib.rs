@@ -27,7 +27,7 @@ pub use aero::polar_error::PolarError;
 pub use aero::speed_to_fly::{speed_to_fly, SpeedPolicy, SpeedToFly, SpeedToFlyError};
 pub use aero::wind::{from_met, Hemisphere, Wind, WindError, WindKnot, WindProfile};
 pub use manoeuvre::glide::{
-    glide_heading, glide_track, height_for_track_distance, GlideError, GlideSettings, LegMotion,
+    glide, height_for_track_distance, motion, GlideError, GlideSettings, Hold, LegMotion,
     StraightGlide,
 };
 pub use manoeuvre::integrate::{

@@ -11,7 +11,7 @@ use crate::aero::speed_to_fly::SpeedPolicy;
 use crate::aero::wind::{Wind, WindKnot, WindProfile};
 use crate::manoeuvre::circuit::Circuit;
 use crate::manoeuvre::descent::Descent;
-use crate::manoeuvre::glide::{glide_track, GlideSettings};
+use crate::manoeuvre::glide::{glide, GlideSettings, Hold};
 use crate::manoeuvre::turn::TurnModel;
 use crate::reach::terrain::{check_path, PathPlan, TerrainSettings};
 use crate::reach::{ReachQuery, ReachResult, TerrainCheck, CIRCUIT_SIGMA_HEIGHT_M};
@@ -87,7 +87,7 @@ pub fn profile(knots: &[(f64, f64, f64)]) -> WindProfile {
 
 /// The exact start altitude (m) of the flat glide that covers `distance_m` along `track_rad` and
 /// arrives at `alt_to_m` (ISA, optimal speeds, `physics`): bisection on altitude with the exact
-/// straight glide [`glide_track`] (method §14.2), the oracle the tables are tested against.
+/// straight glide [`glide`] on the track (method §14.2), the oracle the tables are tested against.
 pub fn exact_start_alt_m(
     polar: &Polar,
     wind: &Wind,
@@ -102,7 +102,8 @@ pub fn exact_start_alt_m(
         physics,
     };
     let covered = |h: f64| {
-        glide_track(polar, wind, track_rad, h, alt_to_m, &settings).map_or(0.0, |g| g.ground.norm())
+        glide(polar, wind, Hold::Track(track_rad), h, alt_to_m, &settings)
+            .map_or(0.0, |g| g.ground.norm())
     };
     let (mut lo, mut hi) = (alt_to_m, alt_to_m + 1.0);
     while covered(hi) < distance_m {

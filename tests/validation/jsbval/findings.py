@@ -95,7 +95,7 @@ def findings(rows: list[Row], sched: SpeedSchedule, turns: list[TurnSink]) -> st
       f"horizontal speed is V cos γ, not the airspeed V. At best glide (L/D {sched.glide_ratio:.2f}, "
       f"γ = {math.degrees(gamma):.2f}°) 1 − cos γ = **{cos_loss:.2f} %**, growing as V⁴ on the fast side "
       "(L/D 5 at 80 m/s: 2 %). **Done:** the straight legs fly √(V_T² − Vs_T²) (`glide.rs` "
-      "`heading_motion`/`track_motion`, `integrate.rs`; method §6/§9 take the small-angle limit).")
+      "`motion`, `integrate.rs`; method §6/§9 take the small-angle limit).")
     e = _med(rows, BAR_MODEL, calm_turn)
     i = _med(rows, "instant", calm_turn)
     a(f"3. **Turns in still air** ({e[2]} flights): roll-rate model median {e[0]:.2f} % / max {e[1]:.2f} %, "

@@ -24,8 +24,8 @@ use crate::aero::polar::Polar;
 use crate::aero::speed_to_fly::{speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError};
 use crate::aero::wind::Wind;
 use crate::manoeuvre::glide::{
-    glide_heading, glide_track, heading_motion, height_for_track_distance, track_glide_profile,
-    track_motion, GlideError, GlideSettings, LegMotion, StraightGlide, TrackGlideProfile,
+    glide, height_for_track_distance, motion, track_glide_profile, GlideError, GlideSettings, Hold,
+    LegMotion, StraightGlide, TrackGlideProfile,
 };
 use crate::manoeuvre::turn::{turn, Side, TurnError, TurnModel};
 use crate::numeric::out_of_range::OutOfRange;
@@ -145,7 +145,9 @@ impl Descent {
                     }))
                 }
             }
-            _ => Ok(self.heading_motion(s)?.v_eas_mps),
+            _ => Ok(self
+                .motion(Hold::Heading(s.heading_rad), s.alt_m)?
+                .v_eas_mps),
         }
     }
 
@@ -413,25 +415,13 @@ impl Descent {
         self.paths(start, [Side::Right, Side::Left])
     }
 
-    /// The straight-leg motion at constant heading from `s` (method §4/§6 with the physics, at
-    /// `s`).
-    pub fn heading_motion(&self, s: &State) -> Result<LegMotion, DescentError> {
-        Ok(heading_motion(
+    /// The straight-leg motion holding `hold` at `alt_m` (method §4/§6 at a heading; method
+    /// §14.2 on a track: crab, ground speed; the physics' effective sink).
+    pub fn motion(&self, hold: Hold, alt_m: f64) -> Result<LegMotion, DescentError> {
+        Ok(motion(
             &self.polar,
             &self.wind,
-            s.heading_rad.rem_euclid(TAU),
-            s.alt_m,
-            &self.settings(),
-        )?)
-    }
-
-    /// The straight-leg motion holding ground track `track_rad` at `alt_m` (method §14.2 with the
-    /// physics: crab, ground speed, effective sink).
-    pub fn track_motion(&self, track_rad: f64, alt_m: f64) -> Result<LegMotion, DescentError> {
-        Ok(track_motion(
-            &self.polar,
-            &self.wind,
-            track_rad.rem_euclid(TAU),
+            hold.wrapped(),
             alt_m,
             &self.settings(),
         )?)
@@ -469,36 +459,20 @@ impl Descent {
         )?)
     }
 
-    /// Straight glide at constant heading from `s` down to `floor_alt_m`, drifting (method §6).
-    pub fn glide_heading_from(
+    /// Straight glide holding `hold` from `alt_from_m` down to `alt_to_m`, drifting at a heading
+    /// (method §6) or crabbing on a track (method §14.2).
+    pub fn glide(
         &self,
-        s: &State,
-        floor_alt_m: f64,
+        hold: Hold,
+        alt_from_m: f64,
+        alt_to_m: f64,
     ) -> Result<StraightGlide, DescentError> {
-        Ok(glide_heading(
+        Ok(glide(
             &self.polar,
             &self.wind,
-            s.heading_rad.rem_euclid(TAU),
-            s.alt_m,
-            floor_alt_m,
-            &self.settings(),
-        )?)
-    }
-
-    /// Straight glide holding ground track `track_rad` from `s` down to `floor_alt_m`
-    /// (method §14.2).
-    pub fn glide_track_from(
-        &self,
-        s: &State,
-        track_rad: f64,
-        floor_alt_m: f64,
-    ) -> Result<StraightGlide, DescentError> {
-        Ok(glide_track(
-            &self.polar,
-            &self.wind,
-            track_rad.rem_euclid(TAU),
-            s.alt_m,
-            floor_alt_m,
+            hold.wrapped(),
+            alt_from_m,
+            alt_to_m,
             &self.settings(),
         )?)
     }

@@ -14,12 +14,13 @@ use crate::aero::atmosphere::Atmosphere;
 use crate::aero::physics::Physics;
 use crate::aero::polar::Polar;
 use crate::aero::speed_to_fly::{
-    speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFly, SpeedToFlyError,
+    speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFlyError,
 };
 use crate::aero::wind::Wind;
 use crate::numeric::gauss_legendre::{nodes, GL8};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::Vec2;
+use std::f64::consts::TAU;
 use thiserror::Error;
 
 /// Longest altitude piece integrated by one Gauss–Legendre rule (m).
@@ -144,116 +145,130 @@ pub fn shear_sink_factor(
     Ok(settings.physics.sink_factor(v_tas_mps, q)?)
 }
 
-/// The motion at `alt_m` gliding at constant heading `heading_rad`: speed to fly for
-/// w_t = w·ĥ(ψ) (method §4), ground velocity V_h ĥ(ψ) + w, with the physics' terms.
-pub fn heading_motion(
-    polar: &Polar,
-    wind: &Wind,
-    heading_rad: f64,
-    alt_m: f64,
-    settings: &GlideSettings,
-) -> Result<LegMotion, GlideError> {
-    let along = Vec2::heading(heading_rad);
-    let sigma = settings.atmosphere.sigma(alt_m);
-    let w = wind.at(alt_m);
-    let stf = speed_to_fly(polar, sigma, w.dot(along), 0.0, settings.policy)?;
-    let factor = shear_sink_factor(wind, settings, alt_m, along, stf.v_tas_mps, |w| {
-        Ok(speed_to_fly(polar, sigma, w.dot(along), 0.0, settings.policy)?.v_eas_mps)
-    })?;
-    let physics = settings.physics;
-    Ok(LegMotion {
-        v_eas_mps: stf.v_eas_mps,
-        v_tas_mps: stf.v_tas_mps,
-        crab_rad: 0.0,
-        ground_mps: along * physics.horizontal_tas_mps(stf.v_tas_mps, stf.sink_tas_mps) + w,
-        sink_mps: stf.sink_tas_mps * factor,
-    })
+/// The direction a straight glide holds (rad, clockwise from true north).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Hold {
+    /// A constant heading ψ, drifting with the wind (method §6).
+    Heading(f64),
+    /// A constant ground track χ, crabbing into the crosswind (method §14.2).
+    Track(f64),
 }
 
-/// The motion at `alt_m` holding ground track `track_rad` (method §14.2: crosswind speed to fly,
-/// crab ψ = χ − asin(w_c/V_h), ground speed w_t + √(V_h² − w_c²)), with the physics' terms; the
-/// shear is taken along the heading flown. Fails if the ground speed is not positive.
-pub fn track_motion(
+impl Hold {
+    /// The angle held (rad).
+    pub fn rad(self) -> f64 {
+        match self {
+            Hold::Heading(rad) | Hold::Track(rad) => rad,
+        }
+    }
+
+    /// The same hold with its angle in [0, 2π).
+    pub fn wrapped(self) -> Hold {
+        match self {
+            Hold::Heading(rad) => Hold::Heading(rad.rem_euclid(TAU)),
+            Hold::Track(rad) => Hold::Track(rad.rem_euclid(TAU)),
+        }
+    }
+
+    /// The input an error about the angle names.
+    fn field(self) -> &'static str {
+        match self {
+            Hold::Heading(_) => "heading_rad",
+            Hold::Track(_) => "track_rad",
+        }
+    }
+}
+
+/// The motion at `alt_m` holding `hold`, with the physics' terms. At a heading ψ: the speed to
+/// fly for w_t = w·ĥ(ψ) (method §4), ground velocity V_h ĥ(ψ) + w. On a track χ (method §14.2):
+/// the crosswind speed to fly, crab ψ − χ = −asin(w_c/V_h), ground speed w_t + √(V_h² − w_c²),
+/// failing if that is not positive. The shear is taken along the heading flown.
+pub fn motion(
     polar: &Polar,
     wind: &Wind,
-    track_rad: f64,
+    hold: Hold,
     alt_m: f64,
     settings: &GlideSettings,
 ) -> Result<LegMotion, GlideError> {
-    let stf = track_speed(polar, wind, track_rad, alt_m, settings)?;
-    let w = wind.at(alt_m);
-    let (tail, cross) = (
-        w.dot(Vec2::heading(track_rad)),
-        w.dot(Vec2::right_of(track_rad)),
-    );
-    let physics = settings.physics;
-    let v_h = physics.horizontal_tas_mps(stf.v_tas_mps, stf.sink_tas_mps);
-    let ground_speed = tail + (v_h * v_h - cross * cross).max(0.0).sqrt();
-    if !(v_h > cross.abs() && ground_speed > 0.0) {
-        return Err(no_ground_speed(track_rad));
-    }
-    let crab_rad = -(cross / v_h).asin();
     let sigma = settings.atmosphere.sigma(alt_m);
-    let heading = Vec2::heading(track_rad + crab_rad);
+    let speed_in = |w: Vec2| match hold {
+        Hold::Heading(psi) => speed_to_fly(
+            polar,
+            sigma,
+            w.dot(Vec2::heading(psi)),
+            0.0,
+            settings.policy,
+        ),
+        Hold::Track(chi) => speed_to_fly_on_track(polar, sigma, w, chi, settings.policy),
+    };
+    let w = wind.at(alt_m);
+    let stf = speed_in(w)?;
+    let along = Vec2::heading(hold.rad());
+    let v_h = settings
+        .physics
+        .horizontal_tas_mps(stf.v_tas_mps, stf.sink_tas_mps);
+    let (heading, crab_rad, ground_mps) = match hold {
+        Hold::Heading(_) => (along, 0.0, along * v_h + w),
+        Hold::Track(chi) => {
+            let (tail, cross) = (w.dot(along), w.dot(Vec2::right_of(chi)));
+            let ground_speed = tail + (v_h * v_h - cross * cross).max(0.0).sqrt();
+            if !(stf.ground_speed_mps > 0.0 && v_h > cross.abs() && ground_speed > 0.0) {
+                return Err(no_ground_speed(chi));
+            }
+            let crab_rad = -(cross / v_h).asin();
+            (
+                Vec2::heading(chi + crab_rad),
+                crab_rad,
+                along * ground_speed,
+            )
+        }
+    };
     let factor = shear_sink_factor(wind, settings, alt_m, heading, stf.v_tas_mps, |w| {
-        Ok(speed_to_fly_on_track(polar, sigma, w, track_rad, settings.policy)?.v_eas_mps)
+        Ok(speed_in(w)?.v_eas_mps)
     })?;
     Ok(LegMotion {
         v_eas_mps: stf.v_eas_mps,
         v_tas_mps: stf.v_tas_mps,
         crab_rad,
-        ground_mps: Vec2::heading(track_rad) * ground_speed,
+        ground_mps,
         sink_mps: stf.sink_tas_mps * factor,
     })
 }
 
-/// Glide at constant heading `heading_rad` from `alt_from_m` down to `alt_to_m`, drifting with the
-/// wind (method §6: V* from method §4 with w_t = w(h)·ĥ(ψ), ground velocity V_T ĥ(ψ) + w(h); the
-/// physics of `settings`, [`heading_motion`]).
-pub fn glide_heading(
+/// Glide holding `hold` from `alt_from_m` down to `alt_to_m` with the physics of `settings`:
+/// ∫ V_g/Vs dh and ∫ 1/Vs dh of [`motion`], drifting at a heading (method §6: V* from method §4
+/// with w_t = w(h)·ĥ(ψ), ground velocity V_T ĥ(ψ) + w(h)) or crabbing on a track (method §14.2:
+/// ground speed w_t + √(V² − w_c²), speed to fly with crosswind).
+pub fn glide(
     polar: &Polar,
     wind: &Wind,
-    heading_rad: f64,
+    hold: Hold,
     alt_from_m: f64,
     alt_to_m: f64,
     settings: &GlideSettings,
 ) -> Result<StraightGlide, GlideError> {
-    check_inputs(wind, "heading_rad", heading_rad, alt_from_m, alt_to_m)?;
-    let motion = |h: f64| heading_motion(polar, wind, heading_rad, h, settings);
-    let ([x, y], time_s) = integrate_motion(wind, settings, alt_from_m, alt_to_m, motion, |m| {
-        [m.ground_mps.x, m.ground_mps.y]
-    })?;
-    Ok(StraightGlide {
-        ground: Vec2::new(x, y),
-        time_s,
-    })
-}
-
-/// Glide holding ground track `track_rad` from `alt_from_m` down to `alt_to_m`, crabbing into the
-/// crosswind (method §14.2: ground speed w_t + √(V² − w_c²), speed to fly with crosswind; the
-/// physics of `settings`, [`track_motion`]).
-pub fn glide_track(
-    polar: &Polar,
-    wind: &Wind,
-    track_rad: f64,
-    alt_from_m: f64,
-    alt_to_m: f64,
-    settings: &GlideSettings,
-) -> Result<StraightGlide, GlideError> {
-    check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_to_m)?;
-    let motion = |h: f64| track_motion(polar, wind, track_rad, h, settings);
-    let ([distance, _], time_s) =
-        integrate_motion(wind, settings, alt_from_m, alt_to_m, motion, |m| {
-            [m.ground_mps.norm(), 0.0]
-        })?;
-    Ok(StraightGlide {
-        ground: Vec2::heading(track_rad) * distance,
-        time_s,
-    })
+    check_inputs(wind, hold.field(), hold.rad(), alt_from_m, alt_to_m)?;
+    // Per metre of height: the ground velocity (on a track, whose direction is fixed, the ground
+    // speed alone) and time.
+    let rates = |h: f64| -> Result<[f64; 3], GlideError> {
+        let m = motion(polar, wind, hold, h, settings)?;
+        let per_m = 1.0 / m.sink_mps;
+        let [a, b] = match hold {
+            Hold::Heading(_) => [m.ground_mps.x, m.ground_mps.y],
+            Hold::Track(_) => [m.ground_mps.norm(), 0.0],
+        };
+        Ok([a * per_m, b * per_m, per_m])
+    };
+    let [a, b, time_s] = integrate(wind, settings.atmosphere, alt_to_m, alt_from_m, rates)?;
+    let ground = match hold {
+        Hold::Heading(_) => Vec2::new(a, b),
+        Hold::Track(chi) => Vec2::heading(chi) * a,
+    };
+    Ok(StraightGlide { ground, time_s })
 }
 
 /// Height (m) lost gliding `distance_m` along ground track `track_rad` starting at `alt_from_m`
-/// (the inverse of [`glide_track`], method §14.2): the h with
+/// (the inverse of [`glide`] on a track, method §14.2): the h with
 /// ∫_{alt_from − h}^{alt_from} V_g/Vs dh' = distance.
 pub fn height_for_track_distance(
     polar: &Polar,
@@ -266,7 +281,7 @@ pub fn height_for_track_distance(
     check_inputs(wind, "track_rad", track_rad, alt_from_m, alt_from_m)?;
     check_distance(distance_m)?;
     let ratio = |h: f64| -> Result<f64, GlideError> {
-        Ok(track_motion(polar, wind, track_rad, h, settings)?.ground_glide_ratio())
+        Ok(motion(polar, wind, Hold::Track(track_rad), h, settings)?.ground_glide_ratio())
     };
     if wind.is_uniform() && settings.atmosphere == Atmosphere::SeaLevel {
         return Ok(distance_m / ratio(alt_from_m)?);
@@ -477,7 +492,7 @@ pub fn track_glide_profile<'a>(
 ) -> Result<TrackGlideProfile<'a>, GlideError> {
     check_inputs(wind, "track_rad", track_rad, 0.0, 0.0)?;
     let uniform_ratio = if wind.is_uniform() && settings.atmosphere == Atmosphere::SeaLevel {
-        Some(track_motion(polar, wind, track_rad, 0.0, settings)?.ground_glide_ratio())
+        Some(motion(polar, wind, Hold::Track(track_rad), 0.0, settings)?.ground_glide_ratio())
     } else {
         None
     };
@@ -537,7 +552,7 @@ impl TrackGlideProfile<'_> {
         let (polar, wind, track, settings) =
             (self.polar, self.wind, self.track_rad, &self.settings);
         let piece = ProfilePiece::sample(lo, hi, |h| {
-            Ok(track_motion(polar, wind, track, h, settings)?.ground_glide_ratio())
+            Ok(motion(polar, wind, Hold::Track(track), h, settings)?.ground_glide_ratio())
         })?;
         self.pieces.push(piece);
         Ok(piece)
@@ -563,28 +578,6 @@ fn no_ground_speed(track_rad: f64) -> GlideError {
         value: track_rad,
         allowed: "a track with positive ground speed in this wind",
     })
-}
-
-/// Speed to fly holding `track_rad` at altitude `alt_m`, with a positive ground speed.
-fn track_speed(
-    polar: &Polar,
-    wind: &Wind,
-    track_rad: f64,
-    alt_m: f64,
-    settings: &GlideSettings,
-) -> Result<SpeedToFly, GlideError> {
-    let stf = speed_to_fly_on_track(
-        polar,
-        settings.atmosphere.sigma(alt_m),
-        wind.at(alt_m),
-        track_rad,
-        settings.policy,
-    )?;
-    if stf.ground_speed_mps > 0.0 {
-        Ok(stf)
-    } else {
-        Err(no_ground_speed(track_rad))
-    }
 }
 
 fn check_inputs(
@@ -625,27 +618,6 @@ fn check_inputs(
         }));
     }
     Ok(())
-}
-
-/// The two ground-velocity components `ground` picks of `motion`, and time, run up per metre of
-/// height from `alt_to_m` to `alt_from_m`: ∫ V_g/Vs dh and ∫ 1/Vs dh (method §6, §14.2), the one
-/// integral both straight glides are.
-fn integrate_motion(
-    wind: &Wind,
-    settings: &GlideSettings,
-    alt_from_m: f64,
-    alt_to_m: f64,
-    motion: impl Fn(f64) -> Result<LegMotion, GlideError>,
-    ground: impl Fn(&LegMotion) -> [f64; 2],
-) -> Result<([f64; 2], f64), GlideError> {
-    let rates = |h: f64| -> Result<[f64; 3], GlideError> {
-        let m = motion(h)?;
-        let per_m = 1.0 / m.sink_mps;
-        let [a, b] = ground(&m);
-        Ok([a * per_m, b * per_m, per_m])
-    };
-    let [a, b, time_s] = integrate(wind, settings.atmosphere, alt_to_m, alt_from_m, rates)?;
-    Ok(([a, b], time_s))
 }
 
 /// ∫_{lo}^{hi} rates(h) dh: one evaluation when the integrand is constant (uniform wind, σ ≡ 1),
@@ -715,10 +687,10 @@ mod tests {
         let h0 = 800.0;
         let h1 = h0 - tr.height_loss_m;
         let drift = wind.drift_constant_sink(h0, h1, tr.mean_sink_tas_mps());
-        let g = glide_heading(
+        let g = glide(
             &p,
             wind,
-            dpsi_rad,
+            Hold::Heading(dpsi_rad),
             h1,
             152.4,
             &GlideSettings::small_angle(policy, Atmosphere::SeaLevel),
@@ -774,10 +746,10 @@ mod tests {
         let p = c182();
         let w = from_met(200f64.to_radians(), 9.0);
         let psi = 1.1;
-        let g = glide_heading(
+        let g = glide(
             &p,
             &Wind::Constant(w),
-            psi,
+            Hold::Heading(psi),
             900.0,
             100.0,
             &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::SeaLevel),
@@ -806,10 +778,10 @@ mod tests {
         // method §6: still-air straight distance is G·Δh at any density; time scales with √σ.
         let p = c182();
         let bg = p.best_glide();
-        let isa = glide_heading(
+        let isa = glide(
             &p,
             &Wind::Calm,
-            0.3,
+            Hold::Heading(0.3),
             3000.0,
             0.0,
             &GlideSettings::small_angle(SpeedPolicy::BestGlide, Atmosphere::Isa),
@@ -843,10 +815,10 @@ mod tests {
         let p = c182();
         let wind = shear_profile();
         let psi = 2.0;
-        let g = glide_heading(
+        let g = glide(
             &p,
             &wind,
-            psi,
+            Hold::Heading(psi),
             2500.0,
             50.0,
             &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa),
@@ -885,10 +857,10 @@ mod tests {
             (shear_profile(), Atmosphere::Isa),
         ] {
             let chi = 0.4;
-            let g = glide_track(
+            let g = glide(
                 &p,
                 &wind,
-                chi,
+                Hold::Track(chi),
                 1800.0,
                 200.0,
                 &GlideSettings::small_angle(SpeedPolicy::Optimal, atm),
@@ -939,7 +911,7 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(seeded(48, 11))]
-        /// `height_for_track_distance` inverts `glide_track` for any track, start and wind profile.
+        /// `height_for_track_distance` inverts `glide` on a track for any track, start and wind profile.
         #[test]
         fn height_for_distance_inverts_track_glide(
             chi in 0.0f64..std::f64::consts::TAU,
@@ -953,7 +925,7 @@ mod tests {
             let p = c182();
             let wind = two_knots(from_lo, speed_lo, from_hi, speed_hi);
             let h1 = h0 * (1.0 - frac);
-            let g = glide_track(&p, &wind, chi, h0, h1, &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa)).unwrap();
+            let g = glide(&p, &wind, Hold::Track(chi), h0, h1, &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa)).unwrap();
             let lost = height_for_track_distance(&p, &wind, chi, h0, g.ground.norm(), &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa))
                 .unwrap();
             proptest::prop_assert!((lost - (h0 - h1)).abs() < 1e-6, "lost {} want {}", lost, h0 - h1);
@@ -963,7 +935,7 @@ mod tests {
     proptest::proptest! {
         #![proptest_config(seeded(64, 12))]
         /// One profile serves every start and distance: the heights it gives are those of the
-        /// forward glide to each height (`glide_track`) and of a fresh integration
+        /// forward glide to each height (`glide` on the track) and of a fresh integration
         /// (`height_for_track_distance`) to a micrometre, for any track, start, wind profile,
         /// policy, density model and physics, across knots and pieces; and a profile that
         /// sampled nothing before gives the same, to the bit.
@@ -993,7 +965,7 @@ mod tests {
             for (frac, start) in [(0.9, 1.0), (0.02, 0.97), (0.5, 1.0), (0.31, 0.61), (0.77, 0.999), (0.0, 0.5)] {
                 let from = h0 * start;
                 let h1 = from * (1.0 - frac);
-                let d = glide_track(&p, &wind, chi, from, h1, &settings).unwrap().ground.norm();
+                let d = glide(&p, &wind, Hold::Track(chi), from, h1, &settings).unwrap().ground.norm();
                 let lost = profile.height_lost_m(from, d).unwrap();
                 let fresh = height_for_track_distance(&p, &wind, chi, from, d, &settings).unwrap();
                 proptest::prop_assert!((lost - (from - h1)).abs() < 1e-6, "lost {} want {}", lost, from - h1);
@@ -1031,7 +1003,18 @@ mod tests {
             atmosphere: Atmosphere::SeaLevel,
             physics: Physics::ENERGY,
         };
-        let g = glide_heading(&p, &linear_tail_shear(), 0.0, 1500.0, 100.0, &settings).unwrap();
+        let fly = |settings: &GlideSettings| {
+            glide(
+                &p,
+                &linear_tail_shear(),
+                Hold::Heading(0.0),
+                1500.0,
+                100.0,
+                settings,
+            )
+            .unwrap()
+        };
+        let g = fly(&settings);
         let k = 1.0 + v / crate::numeric::units::G0 * 0.005;
         let want_t = k * 1400.0 / vs;
         let want_y = k / vs * ((v * v - vs * vs).sqrt() * 1400.0 + 8400.0);
@@ -1048,15 +1031,10 @@ mod tests {
         assert!(g.ground.x.abs() < 1e-9);
         // Descending out of the tailwind raises the airspeed: k > 1 buys 2.35 % of range,
         // cos γ costs 0.28 %.
-        let small = glide_heading(
-            &p,
-            &linear_tail_shear(),
-            0.0,
-            1500.0,
-            100.0,
-            &GlideSettings::small_angle(SpeedPolicy::BestGlide, Atmosphere::SeaLevel),
-        )
-        .unwrap();
+        let small = fly(&GlideSettings::small_angle(
+            SpeedPolicy::BestGlide,
+            Atmosphere::SeaLevel,
+        ));
         assert!((small.ground.y - (v * 1400.0 + 8400.0) / vs).abs() < 1e-6);
     }
 
@@ -1074,7 +1052,7 @@ mod tests {
         let wind = linear_tail_shear();
         let c = 0.005;
         for h in [150.0, 900.0, 1800.0] {
-            let m = heading_motion(&p, &wind, 0.0, h, &settings).unwrap();
+            let m = motion(&p, &wind, Hold::Heading(0.0), h, &settings).unwrap();
             let w_t = 2.0 + c * h;
             let stf = speed_to_fly(&p, 1.0, w_t, 0.0, SpeedPolicy::Optimal).unwrap();
             let v_io = p.best_glide().v_eas_mps;
@@ -1096,10 +1074,10 @@ mod tests {
         // Crosswind only: ground speed √(V² − w_c²) at the crosswind speed to fly.
         let p = c182();
         let wind = Wind::Constant(Vec2::new(8.0, 0.0));
-        let g = glide_track(
+        let g = glide(
             &p,
             &wind,
-            0.0,
+            Hold::Track(0.0),
             1000.0,
             0.0,
             &GlideSettings::small_angle(SpeedPolicy::BestGlide, Atmosphere::SeaLevel),
@@ -1120,11 +1098,12 @@ mod tests {
             GlideError::OutOfRange(OutOfRange { field, .. }) => field,
             other => panic!("{other:?}"),
         };
-        let heading = |wind: &Wind, from: f64| glide_heading(&p, wind, 0.0, from, 0.0, &settings);
+        let heading =
+            |wind: &Wind, from: f64| glide(&p, wind, Hold::Heading(0.0), from, 0.0, &settings);
         let height =
             |distance: f64| height_for_track_distance(&p, &calm, 0.0, 100.0, distance, &settings);
-        let nan_heading = glide_heading(&p, &calm, f64::NAN, 900.0, 0.0, &settings);
-        let upward = glide_track(&p, &calm, 0.0, 100.0, 200.0, &settings);
+        let nan_heading = glide(&p, &calm, Hold::Heading(f64::NAN), 900.0, 0.0, &settings);
+        let upward = glide(&p, &calm, Hold::Track(0.0), 100.0, 200.0, &settings);
         assert_eq!(field(nan_heading.unwrap_err()), "heading_rad");
         assert_eq!(
             field(heading(&calm, f64::INFINITY).unwrap_err()),

@@ -21,6 +21,7 @@ use crate::aero::speed_to_fly::{
     speed_to_fly, speed_to_fly_on_track, SpeedPolicy, SpeedToFlyError,
 };
 use crate::aero::wind::{Wind, WindError};
+use crate::manoeuvre::glide::Hold;
 use crate::manoeuvre::turn::{Side, TurnError, TurnModel};
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::units::G0;
@@ -58,6 +59,17 @@ pub enum StraightMode {
     ConstantHeading,
     /// Constant ground track = the heading at the end of the turn, crabbing (method §14.2).
     HoldTrack,
+}
+
+impl StraightMode {
+    /// What the straight phase holds when it starts on `heading_rad`: that heading, or that
+    /// direction as ground track.
+    pub fn hold(self, heading_rad: f64) -> Hold {
+        match self {
+            StraightMode::ConstantHeading => Hold::Heading(heading_rad),
+            StraightMode::HoldTrack => Hold::Track(heading_rad),
+        }
+    }
 }
 
 /// The manoeuvre flown: a turn of `angle_rad` to `side`, then a straight glide to the floor.
@@ -557,7 +569,7 @@ mod tests {
     use super::*;
     use crate::aero::atmosphere::sigma;
     use crate::aero::wind::{from_met, WindKnot, WindProfile};
-    use crate::manoeuvre::glide::{glide_heading, GlideSettings};
+    use crate::manoeuvre::glide::{glide, GlideSettings};
     use crate::manoeuvre::turn::turn;
     use crate::test_support::c182;
     use std::f64::consts::{FRAC_PI_2, PI};
@@ -715,13 +727,12 @@ mod tests {
                 (
                     StraightMode::ConstantHeading,
                     heading_speed.unwrap().v_eas_mps,
-                    glide_heading(&p, &wind, psi, 2500.0, 50.0, &settings).unwrap(),
+                    glide(&p, &wind, Hold::Heading(psi), 2500.0, 50.0, &settings).unwrap(),
                 ),
                 (
                     StraightMode::HoldTrack,
                     track_speed.unwrap().v_eas_mps,
-                    crate::manoeuvre::glide::glide_track(&p, &wind, psi, 2500.0, 50.0, &settings)
-                        .unwrap(),
+                    glide(&p, &wind, Hold::Track(psi), 2500.0, 50.0, &settings).unwrap(),
                 ),
             ];
             for (mode, v0, glide) in legs {
@@ -780,7 +791,7 @@ mod tests {
 
     #[test]
     fn sea_level_speed_to_fly_matches_closed_form_composition() {
-        // method §6 with V* (the default policy): turn + drift + glide_heading, all closed form at
+        // method §6 with V* (the default policy): turn + drift + glide at a heading, all closed form at
         // σ = 1.
         let p = c182();
         let wind = Wind::Constant(from_met(250f64.to_radians(), 12.0));
@@ -797,10 +808,10 @@ mod tests {
             .unwrap();
             let t = turn(&p, &m.turn_model, 1.0, m.angle_rad, m.side).unwrap();
             let h1 = 800.0 - t.height_loss_m;
-            let g = glide_heading(
+            let g = glide(
                 &p,
                 &wind,
-                dpsi,
+                Hold::Heading(dpsi),
                 h1,
                 100.0,
                 &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::SeaLevel),
@@ -889,7 +900,7 @@ mod tests {
                 let opts = options(policy, Atmosphere::Isa);
                 let settings = GlideSettings::small_angle(policy, Atmosphere::Isa);
                 let tr = fly(&p, &wind, start, &m, 50.0, &opts).unwrap();
-                let g = glide_heading(&p, &wind, psi, 2500.0, 50.0, &settings).unwrap();
+                let g = glide(&p, &wind, Hold::Heading(psi), 2500.0, 50.0, &settings).unwrap();
                 let range = tr.end.position.norm();
                 assert!(
                     (tr.end.position - g.ground).norm() < 1e-4 * range,
@@ -898,15 +909,13 @@ mod tests {
                     g.ground
                 );
                 assert!((tr.time_s - g.time_s).abs() < 1e-3);
-                // Hold-track mode against glide_track.
+                // Hold-track mode against the glide on the track.
                 let mt = Manoeuvre {
                     straight: StraightMode::HoldTrack,
                     ..m
                 };
                 let trk = fly(&p, &wind, start, &mt, 50.0, &opts).unwrap();
-                let gt =
-                    crate::manoeuvre::glide::glide_track(&p, &wind, psi, 2500.0, 50.0, &settings)
-                        .unwrap();
+                let gt = glide(&p, &wind, Hold::Track(psi), 2500.0, 50.0, &settings).unwrap();
                 assert!((trk.end.position - gt.ground).norm() < 1e-4 * range);
             }
         }
@@ -933,10 +942,10 @@ mod tests {
                 let t = turn(&p, &m.turn_model, sigma(h0), m.angle_rad, m.side).unwrap();
                 let h1 = h0 - t.height_loss_m;
                 let drift = wind.drift_constant_sink(h0, h1, t.mean_sink_tas_mps());
-                let g = glide_heading(
+                let g = glide(
                     &p,
                     &wind,
-                    dpsi,
+                    Hold::Heading(dpsi),
                     h1,
                     50.0,
                     &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa),

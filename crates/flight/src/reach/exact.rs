@@ -17,6 +17,7 @@ use super::query::{
 use super::rank::rank;
 use crate::manoeuvre::circuit::{Circuit, CircuitError};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
+use crate::manoeuvre::glide::Hold;
 use crate::manoeuvre::integrate::StraightMode;
 use crate::manoeuvre::speeds::SpeedSchedule;
 use crate::numeric::out_of_range::OutOfRange;
@@ -92,7 +93,7 @@ impl<'a> ExactSolver<'a> {
             let t = path.at(a)?;
             let v = p - t.state.position;
             let track = v.bearing();
-            let m = descent.track_motion(track, t.state.alt_m)?;
+            let m = descent.motion(Hold::Track(track), t.state.alt_m)?;
             let f = wrap_pi(heading0 + sign * a - (track + m.crab_rad));
             Ok((f, track, v.norm()))
         };
@@ -114,7 +115,7 @@ impl<'a> ExactSolver<'a> {
                 let t = path.at(a)?;
                 let (_, track, dist) = mismatch(a)?;
                 // The exit speed change (energy physics), then the straight glide.
-                let leg_eas_mps = descent.track_motion(track, t.state.alt_m)?.v_eas_mps;
+                let leg_eas_mps = descent.motion(Hold::Track(track), t.state.alt_m)?.v_eas_mps;
                 let s = descent.roll_out(&t, leg_eas_mps);
                 let straight = descent.height_for_track_distance(track, s.alt_m, dist);
                 // A glide that cannot be covered within the glide model's height range is no path.
@@ -154,12 +155,15 @@ impl PathSolver for ExactSolver<'_> {
     fn ground_glide_ratio(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
         Ok(self
             .descent
-            .track_motion(track_rad, alt_m)?
+            .motion(Hold::Track(track_rad), alt_m)?
             .ground_glide_ratio())
     }
 
     fn leg_eas_mps(&self, track_rad: f64, alt_m: f64) -> Result<f64, DescentError> {
-        Ok(self.descent.track_motion(track_rad, alt_m)?.v_eas_mps)
+        Ok(self
+            .descent
+            .motion(Hold::Track(track_rad), alt_m)?
+            .v_eas_mps)
     }
 }
 

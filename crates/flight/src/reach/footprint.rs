@@ -125,22 +125,9 @@ struct PathEnd {
 impl PathEnd {
     /// The footprint sample, its speed schedule completed with the leg's speed at the floor.
     fn sample(&self, descent: &Descent, floor_alt_m: f64) -> Result<FanSample, DescentError> {
-        let leg_end_eas_mps = match self.leg {
-            StraightMode::ConstantHeading => {
-                let at_floor = State {
-                    position: self.end,
-                    alt_m: floor_alt_m,
-                    heading_rad: self.final_heading_rad,
-                    time_s: self.time_s,
-                };
-                descent.heading_motion(&at_floor)?.v_eas_mps
-            }
-            StraightMode::HoldTrack => {
-                descent
-                    .track_motion(self.final_heading_rad, floor_alt_m)?
-                    .v_eas_mps
-            }
-        };
+        let leg_end_eas_mps = descent
+            .motion(self.leg.hold(self.final_heading_rad), floor_alt_m)?
+            .v_eas_mps;
         Ok(FanSample {
             turn_rad: self.turn_rad,
             final_heading_rad: self.final_heading_rad,
@@ -175,19 +162,13 @@ fn path_end(
     if t.state.alt_m <= floor_alt_m {
         return Ok(None);
     }
-    let track = t.state.heading_rad;
-    let leg_eas_mps = match leg {
-        StraightMode::ConstantHeading => descent.heading_motion(&t.state)?.v_eas_mps,
-        StraightMode::HoldTrack => descent.track_motion(track, t.state.alt_m)?.v_eas_mps,
-    };
+    let hold = leg.hold(t.state.heading_rad);
+    let leg_eas_mps = descent.motion(hold, t.state.alt_m)?.v_eas_mps;
     let s = descent.roll_out(&t, leg_eas_mps);
     if s.alt_m <= floor_alt_m {
         return Ok(None);
     }
-    let g = match leg {
-        StraightMode::ConstantHeading => descent.glide_heading_from(&s, floor_alt_m)?,
-        StraightMode::HoldTrack => descent.glide_track_from(&s, track, floor_alt_m)?,
-    };
+    let g = descent.glide(hold, s.alt_m, floor_alt_m)?;
     Ok(Some(PathEnd {
         turn_rad: path.side().sign() * angle_rad,
         final_heading_rad: t.state.heading_rad.rem_euclid(TAU),
@@ -382,6 +363,7 @@ mod tests {
     use crate::aero::physics::Physics;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::{from_met, Wind};
+    use crate::manoeuvre::glide::Hold;
     use crate::manoeuvre::turn::{Side, TurnModel};
     use crate::test_support::{c182, c182_small_angle};
 
@@ -622,7 +604,7 @@ mod tests {
         let w = Wind::Constant(from_met(270f64.to_radians(), 20.0 * KT));
         let d = fig14(Atmosphere::Isa, SpeedPolicy::Optimal, w);
         let s = start();
-        let straight = d.glide_track_from(&s, 0.0, 152.4).unwrap().ground;
+        let straight = d.glide(Hold::Track(0.0), s.alt_m, 152.4).unwrap().ground;
         assert!(straight.x.abs() < 1e-9);
         let env = BearingEnvelope::new(&d, s, 0.0, 152.4, &NeverStop).unwrap();
         let e = env.along(0.0).unwrap().unwrap();

@@ -29,7 +29,7 @@ use std::borrow::Cow;
 use std::f64::consts::TAU;
 
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
-use crate::manoeuvre::glide::MIN_ALT_M;
+use crate::manoeuvre::glide::{Hold, MIN_ALT_M};
 use crate::numeric::root::brent_root;
 use crate::numeric::stop::{NeverStop, Stop};
 use crate::reach::exact::{check_margins, evaluate, reach_until, wrap_pi, Path, PathSolver};
@@ -335,7 +335,7 @@ impl<T: TrackGlides + ?Sized> PathSolver for TableSolver<'_, T> {
         if near_knot {
             Ok(self
                 .descent
-                .track_motion(track_rad, alt_m)?
+                .motion(Hold::Track(track_rad), alt_m)?
                 .ground_glide_ratio())
         } else {
             Ok(self.table.ground_glide_ratio(track_rad, alt_m))

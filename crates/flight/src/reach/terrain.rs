@@ -26,8 +26,7 @@ use super::rank::rank;
 use crate::aero::wind::Wind;
 use crate::manoeuvre::circuit::{to_world, Circuit, CircuitDirection, CircuitError, KeyPoint};
 use crate::manoeuvre::descent::{Descent, DescentError, State, TurnPath};
-use crate::manoeuvre::glide::TrackGlideProfile;
-use crate::manoeuvre::glide::MIN_ALT_M;
+use crate::manoeuvre::glide::{Hold, TrackGlideProfile, MIN_ALT_M};
 use crate::manoeuvre::turn::Side;
 use crate::numeric::out_of_range::OutOfRange;
 use crate::table::glide_table::GlideTable;
@@ -271,7 +270,9 @@ impl PathPlan {
         }
         let to_join = result.join.point - end.state.position;
         let track_rad = to_join.bearing();
-        let leg_eas_mps = descent.track_motion(track_rad, end.state.alt_m)?.v_eas_mps;
+        let leg_eas_mps = descent
+            .motion(Hold::Track(track_rad), end.state.alt_m)?
+            .v_eas_mps;
         let s = descent.roll_out(&end, leg_eas_mps);
         head.push(s);
         let glide_m = to_join.norm();

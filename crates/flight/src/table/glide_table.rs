@@ -23,7 +23,7 @@ use std::f64::consts::TAU;
 
 use crate::aero::wind::WindError;
 use crate::manoeuvre::descent::Descent;
-use crate::manoeuvre::glide::{track_motion, GlideSettings};
+use crate::manoeuvre::glide::{motion, GlideSettings, Hold};
 use crate::manoeuvre::turn::{turn, Side};
 use crate::table::fingerprint::{TableFingerprint, TableMismatch};
 
@@ -128,7 +128,7 @@ pub struct TrackGlide {
 }
 
 /// The integrand of `descent`'s table: the straight glide holding track χ at altitude h, flown
-/// at its speed policy in its wind, atmosphere and physics (method §14.2, `glide::track_motion`).
+/// at its speed policy in its wind, atmosphere and physics (method §14.2, `glide::motion` on the track).
 fn integrand(descent: &Descent) -> impl Fn(f64, f64) -> Option<TrackGlide> + '_ {
     let settings = GlideSettings {
         policy: descent.policy,
@@ -136,13 +136,19 @@ fn integrand(descent: &Descent) -> impl Fn(f64, f64) -> Option<TrackGlide> + '_ 
         physics: descent.physics,
     };
     move |chi, h| {
-        track_motion(&descent.polar, &descent.wind, chi, h, &settings)
-            .ok()
-            .map(|m| TrackGlide {
-                ground_glide_ratio: m.ground_glide_ratio(),
-                crab_rad: m.crab_rad,
-                v_eas_mps: m.v_eas_mps,
-            })
+        motion(
+            &descent.polar,
+            &descent.wind,
+            Hold::Track(chi),
+            h,
+            &settings,
+        )
+        .ok()
+        .map(|m| TrackGlide {
+            ground_glide_ratio: m.ground_glide_ratio(),
+            crab_rad: m.crab_rad,
+            v_eas_mps: m.v_eas_mps,
+        })
     }
 }
 
@@ -293,8 +299,8 @@ impl GlideTable {
 
     /// The table of `descent`: g(χ, h) is the ground glide ratio of the crab-to-track speed to
     /// fly of its polar in its wind, atmosphere, speed policy and physics (method §14.2,
-    /// w_t = w(h)·ĥ(χ), w_c = w(h)·r̂(χ); `glide::track_motion`), the integrand of
-    /// `glide::glide_track`; the turn table holds the height lost per radian of a turn of its turn
+    /// w_t = w(h)·ĥ(χ), w_c = w(h)·r̂(χ); `glide::motion` on the track), the integrand of
+    /// `glide::glide`; the turn table holds the height lost per radian of a turn of its turn
     /// model (method §5/§7) at each altitude node. The table keeps the descent's [`TableFingerprint`].
     /// In still air ([`Wind::is_still`](crate::aero::wind::Wind::is_still)) g does not depend on
     /// χ: one column is evaluated for all (a service's start-up waits for these tables).

@@ -21,7 +21,7 @@ use crate::aero::atmosphere::Atmosphere;
 use crate::aero::wind::Wind;
 use crate::manoeuvre::descent::Descent;
 use crate::manoeuvre::glide::{
-    shear_sink_factor, track_motion, GlideError, GlideSettings, MIN_ALT_M,
+    motion, shear_sink_factor, GlideError, GlideSettings, Hold, MIN_ALT_M,
 };
 use crate::numeric::out_of_range::OutOfRange;
 use crate::numeric::vec2::Vec2;
@@ -68,7 +68,7 @@ impl SigmaTable {
     /// The table of `descent`'s polar, speed policy and physics (its wind is not used) for
     /// every constant wind up to `max_wind_mps` at every altitude down to [`MIN_ALT_M`] in its
     /// atmosphere (normalised components up to `max_wind_mps`·√σ(MIN_ALT_M)): one sea-level
-    /// crab-to-track speed to fly per node (`glide::track_motion`). Only the nodes of a cell a
+    /// crab-to-track speed to fly per node (`glide::motion` on the track). Only the nodes of a cell a
     /// wind of that strength can fall in are solved (the rest are read exactly, see
     /// [`Self::at`]), and a crosswind from the right mirrors one from the left (the same glide
     /// ratio and airspeed, the opposite crab).
@@ -104,7 +104,7 @@ impl SigmaTable {
     }
 
     /// The sea-level crab-to-track speed to fly in the normalised wind (τ, κ), solved
-    /// (`glide::track_motion`); `None` where the track cannot be held.
+    /// (`glide::motion` on the track); `None` where the track cannot be held.
     fn solve(&self, tau_mps: f64, kappa_mps: f64) -> Option<TrackGlide> {
         let settings = GlideSettings {
             policy: self.descent.policy,
@@ -114,7 +114,7 @@ impl SigmaTable {
         // Track north: the tailwind is the wind's north component, the crosswind (from the
         // left, toward the right) its east one.
         let wind = Wind::Constant(Vec2::new(kappa_mps, tau_mps));
-        track_motion(&self.descent.polar, &wind, 0.0, 0.0, &settings)
+        motion(&self.descent.polar, &wind, Hold::Track(0.0), 0.0, &settings)
             .ok()
             .filter(|m| m.sink_mps > 0.0)
             .map(|m| TrackGlide {
@@ -431,7 +431,7 @@ mod tests {
     use crate::aero::physics::Physics;
     use crate::aero::speed_to_fly::SpeedPolicy;
     use crate::aero::wind::from_met;
-    use crate::manoeuvre::glide::glide_track;
+    use crate::manoeuvre::glide::glide;
     use crate::manoeuvre::turn::TurnModel;
     use crate::test_support::{c182, c182_descent};
 
@@ -467,11 +467,16 @@ mod tests {
                             atmosphere: Atmosphere::SeaLevel,
                             ..aloft
                         };
-                        let a =
-                            track_motion(&c182(), &Wind::Constant(w), chi, alt, &aloft).unwrap();
-                        let s =
-                            track_motion(&c182(), &Wind::Constant(w * root_sigma), chi, 0.0, &sea)
-                                .unwrap();
+                        let a = motion(&c182(), &Wind::Constant(w), Hold::Track(chi), alt, &aloft)
+                            .unwrap();
+                        let s = motion(
+                            &c182(),
+                            &Wind::Constant(w * root_sigma),
+                            Hold::Track(chi),
+                            0.0,
+                            &sea,
+                        )
+                        .unwrap();
                         let rel = (a.ground_glide_ratio() / s.ground_glide_ratio() - 1.0).abs();
                         assert!(rel < 1e-9, "{from_deg}/{kt} {alt} m {track_deg}°: {rel}");
                         assert!((a.crab_rad - s.crab_rad).abs() < 1e-9);
@@ -506,7 +511,7 @@ mod tests {
     }
 
     /// Distances from 2300 m down to 310 m along four tracks read off `glides` against the exact
-    /// straight glide of `d` (`glide::glide_track`): within 0.1 %. Returns (track, from, got).
+    /// straight glide of `d` (`glide::glide` on the track): within 0.1 %. Returns (track, from, got).
     fn distances_match_the_exact_track_glide(
         glides: &impl TrackGlides,
         d: &Descent,
@@ -516,7 +521,7 @@ mod tests {
         [0.0, 45.0, 181.0, 275.0]
             .map(|track_deg: f64| {
                 let chi = track_deg.to_radians();
-                let exact = glide_track(&d.polar, &d.wind, chi, from, to, &d.settings())
+                let exact = glide(&d.polar, &d.wind, Hold::Track(chi), from, to, &d.settings())
                     .unwrap()
                     .ground
                     .norm();
@@ -531,7 +536,7 @@ mod tests {
     }
 
     /// A profile's glide table read off the σ table (method §14.18, eq 96) against the exact
-    /// straight glide through the same sheared profile (`glide::glide_track`, the altitude
+    /// straight glide through the same sheared profile (`glide::glide` on the track, the altitude
     /// integral of the solved speed to fly with the shear term): distances within 0.1 %, as the
     /// constant-wind reads; with the speed to fly (whose slope the shear term carries) and at a
     /// fixed speed; and in a constant wind the reads are those of [`ConstantWindGlides`].
@@ -580,7 +585,7 @@ mod tests {
         ));
     }
 
-    /// The table read under a wind against the exact straight glide (`glide::glide_track`):
+    /// The table read under a wind against the exact straight glide (`glide::glide` on the track):
     /// distances within 0.1 % and the inverse consistent with them.
     #[test]
     fn glides_read_off_the_table_match_the_exact_track_glide() {
