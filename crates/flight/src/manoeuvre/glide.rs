@@ -815,15 +815,8 @@ mod tests {
         let p = c182();
         let wind = shear_profile();
         let psi = 2.0;
-        let g = glide(
-            &p,
-            &wind,
-            Hold::Heading(psi),
-            2500.0,
-            50.0,
-            &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa),
-        )
-        .unwrap();
+        let settings = GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa);
+        let g = glide(&p, &wind, Hold::Heading(psi), 2500.0, 50.0, &settings).unwrap();
         let n = 20_000;
         let dh = 2450.0 / f64::from(n);
         let mut sum = Vec2::ZERO;
@@ -857,25 +850,11 @@ mod tests {
             (shear_profile(), Atmosphere::Isa),
         ] {
             let chi = 0.4;
-            let g = glide(
-                &p,
-                &wind,
-                Hold::Track(chi),
-                1800.0,
-                200.0,
-                &GlideSettings::small_angle(SpeedPolicy::Optimal, atm),
-            )
-            .unwrap();
+            let settings = GlideSettings::small_angle(SpeedPolicy::Optimal, atm);
+            let g = glide(&p, &wind, Hold::Track(chi), 1800.0, 200.0, &settings).unwrap();
             assert!(g.ground.bearing() - chi < 1e-12);
-            let h = height_for_track_distance(
-                &p,
-                &wind,
-                chi,
-                1800.0,
-                g.ground.norm(),
-                &GlideSettings::small_angle(SpeedPolicy::Optimal, atm),
-            )
-            .unwrap();
+            let h = height_for_track_distance(&p, &wind, chi, 1800.0, g.ground.norm(), &settings)
+                .unwrap();
             assert!((h - 1600.0).abs() < 1e-6, "{atm:?}: {h}");
         }
     }
@@ -911,7 +890,7 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(seeded(48, 11))]
-        /// `height_for_track_distance` inverts `glide` on a track for any track, start and wind profile.
+        /// `height_for_track_distance` inverts `glide` for any track, start and wind profile.
         #[test]
         fn height_for_distance_inverts_track_glide(
             chi in 0.0f64..std::f64::consts::TAU,

@@ -791,8 +791,8 @@ mod tests {
 
     #[test]
     fn sea_level_speed_to_fly_matches_closed_form_composition() {
-        // method §6 with V* (the default policy): turn + drift + glide at a heading, all closed form at
-        // σ = 1.
+        // method §6 with V* (the default policy): turn + drift + glide at a heading, all closed
+        // form at σ = 1.
         let p = c182();
         let wind = Wind::Constant(from_met(250f64.to_radians(), 12.0));
         for dpsi in [0.0, 1.0, -2.0, PI, -1.5 * PI] {
@@ -808,15 +808,8 @@ mod tests {
             .unwrap();
             let t = turn(&p, &m.turn_model, 1.0, m.angle_rad, m.side).unwrap();
             let h1 = 800.0 - t.height_loss_m;
-            let g = glide(
-                &p,
-                &wind,
-                Hold::Heading(dpsi),
-                h1,
-                100.0,
-                &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::SeaLevel),
-            )
-            .unwrap();
+            let settings = GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::SeaLevel);
+            let g = glide(&p, &wind, Hold::Heading(dpsi), h1, 100.0, &settings).unwrap();
             let closed = t.end_body + wind.at(0.0) * t.time_s + g.ground;
             assert!(
                 (tr.end.position - closed).norm() < 0.5,
@@ -942,15 +935,8 @@ mod tests {
                 let t = turn(&p, &m.turn_model, sigma(h0), m.angle_rad, m.side).unwrap();
                 let h1 = h0 - t.height_loss_m;
                 let drift = wind.drift_constant_sink(h0, h1, t.mean_sink_tas_mps());
-                let g = glide(
-                    &p,
-                    &wind,
-                    Hold::Heading(dpsi),
-                    h1,
-                    50.0,
-                    &GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa),
-                )
-                .unwrap();
+                let settings = GlideSettings::small_angle(SpeedPolicy::Optimal, Atmosphere::Isa);
+                let g = glide(&p, &wind, Hold::Heading(dpsi), h1, 50.0, &settings).unwrap();
                 let fast = t.end_body + drift + g.ground;
                 let range = tr.end.position.norm();
                 let err = (tr.end.position - fast).norm();

@@ -128,7 +128,7 @@ pub struct TrackGlide {
 }
 
 /// The integrand of `descent`'s table: the straight glide holding track χ at altitude h, flown
-/// at its speed policy in its wind, atmosphere and physics (method §14.2, `glide::motion` on the track).
+/// at its speed policy in its wind, atmosphere and physics (method §14.2, `glide::motion`).
 fn integrand(descent: &Descent) -> impl Fn(f64, f64) -> Option<TrackGlide> + '_ {
     let settings = GlideSettings {
         policy: descent.policy,
@@ -299,7 +299,7 @@ impl GlideTable {
 
     /// The table of `descent`: g(χ, h) is the ground glide ratio of the crab-to-track speed to
     /// fly of its polar in its wind, atmosphere, speed policy and physics (method §14.2,
-    /// w_t = w(h)·ĥ(χ), w_c = w(h)·r̂(χ); `glide::motion` on the track), the integrand of
+    /// w_t = w(h)·ĥ(χ), w_c = w(h)·r̂(χ); `glide::motion`), the integrand of
     /// `glide::glide`; the turn table holds the height lost per radian of a turn of its turn
     /// model (method §5/§7) at each altitude node. The table keeps the descent's [`TableFingerprint`].
     /// In still air ([`Wind::is_still`](crate::aero::wind::Wind::is_still)) g does not depend on

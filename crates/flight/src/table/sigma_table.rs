@@ -68,7 +68,7 @@ impl SigmaTable {
     /// The table of `descent`'s polar, speed policy and physics (its wind is not used) for
     /// every constant wind up to `max_wind_mps` at every altitude down to [`MIN_ALT_M`] in its
     /// atmosphere (normalised components up to `max_wind_mps`·√σ(MIN_ALT_M)): one sea-level
-    /// crab-to-track speed to fly per node (`glide::motion` on the track). Only the nodes of a cell a
+    /// crab-to-track speed to fly per node (`glide::motion`). Only the nodes of a cell a
     /// wind of that strength can fall in are solved (the rest are read exactly, see
     /// [`Self::at`]), and a crosswind from the right mirrors one from the left (the same glide
     /// ratio and airspeed, the opposite crab).
@@ -104,7 +104,7 @@ impl SigmaTable {
     }
 
     /// The sea-level crab-to-track speed to fly in the normalised wind (τ, κ), solved
-    /// (`glide::motion` on the track); `None` where the track cannot be held.
+    /// (`glide::motion`); `None` where the track cannot be held.
     fn solve(&self, tau_mps: f64, kappa_mps: f64) -> Option<TrackGlide> {
         let settings = GlideSettings {
             policy: self.descent.policy,
@@ -511,7 +511,7 @@ mod tests {
     }
 
     /// Distances from 2300 m down to 310 m along four tracks read off `glides` against the exact
-    /// straight glide of `d` (`glide::glide` on the track): within 0.1 %. Returns (track, from, got).
+    /// straight glide of `d` (`glide::glide`): within 0.1 %. Returns (track, from, got).
     fn distances_match_the_exact_track_glide(
         glides: &impl TrackGlides,
         d: &Descent,
@@ -536,7 +536,7 @@ mod tests {
     }
 
     /// A profile's glide table read off the σ table (method §14.18, eq 96) against the exact
-    /// straight glide through the same sheared profile (`glide::glide` on the track, the altitude
+    /// straight glide through the same sheared profile (`glide::glide`, the altitude
     /// integral of the solved speed to fly with the shear term): distances within 0.1 %, as the
     /// constant-wind reads; with the speed to fly (whose slope the shear term carries) and at a
     /// fixed speed; and in a constant wind the reads are those of [`ConstantWindGlides`].
@@ -585,7 +585,7 @@ mod tests {
         ));
     }
 
-    /// The table read under a wind against the exact straight glide (`glide::glide` on the track):
+    /// The table read under a wind against the exact straight glide (`glide::glide`):
     /// distances within 0.1 % and the inverse consistent with them.
     #[test]
     fn glides_read_off_the_table_match_the_exact_track_glide() {
