@@ -24,18 +24,19 @@ use super::tiles::{cached_response, map_speeds};
 use crate::tiles::encode::contours::{isolines, levels, ContourError};
 
 /// The query parameters of the contour route.
-pub const CONTOUR_PARAMS: &[Param] = &[BBOX, INTERVAL, RES_M];
-
-const INTERVAL: Param = Param::query(
-    "interval_m",
-    closed(10.0, 5000.0, "m", Some(100.0)),
-    "altitude between isolines (levels are its multiples; too many levels over the box is a 422)",
-);
-const RES_M: Param = Param::query(
-    "res_m",
-    closed(10.0, 100_000.0, "m", Some(250.0)),
-    "cell size of the field the lines are traced on (a grid above the HTTP cell limit is refused, 422)",
-);
+pub const CONTOUR_PARAMS: &[Param] = &[
+    BBOX,
+    Param::query(
+        "interval_m",
+        closed(10.0, 5000.0, "m", Some(100.0)),
+        "altitude between isolines (levels are its multiples; too many levels over the box is a 422)",
+    ),
+    Param::query(
+        "res_m",
+        closed(10.0, 100_000.0, "m", Some(250.0)),
+        "cell size of the field the lines are traced on (a grid above the HTTP cell limit is refused, 422)",
+    ),
+];
 
 /// The routes of this resource.
 pub fn router() -> Router<Arc<AppState>> {
@@ -56,9 +57,9 @@ pub async fn contours(
         })?
         .to_string();
     let mut q = QueryParams::of(pairs, &[CONTOUR_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]);
-    let bbox = q.list(&BBOX);
-    let interval_m = q.number(&INTERVAL);
-    let res_m = q.number(&RES_M);
+    let bbox = q.list("bbox");
+    let interval_m = q.number("interval_m");
+    let res_m = q.number("res_m");
     let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     let speeds = map_speeds(&mut q, &state, &aircraft);
     q.finish()?;

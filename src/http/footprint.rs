@@ -24,26 +24,26 @@ use std::sync::Arc;
 use std::time::Instant;
 
 /// The parameters of `GET /v1/footprint` besides the flight's.
-pub const FOOTPRINT_PARAMS: &[Param] = &[FLOOR, STEP, FAN];
-
-const FLOOR: Param = Param::query(
-    "floor_m",
-    number(ALT_M, "m AMSL", Some(0.0)),
-    "altitude the footprint is drawn at (below alt_m)",
-);
-const STEP: Param = Param::query(
-    "step_deg",
-    closed(1.0, 90.0, "degrees", Some(5.0)),
-    "sample spacing",
-);
-const FAN: Param = Param::query(
-    "fan",
-    Kind::OneOf {
-        values: &["bearing", "heading"],
-        default: Some("bearing"),
-    },
-    "bearing: the longest range along each ground bearing, turns up to 360°; heading: the paper's fan",
-);
+pub const FOOTPRINT_PARAMS: &[Param] = &[
+    Param::query(
+        "floor_m",
+        number(ALT_M, "m AMSL", Some(0.0)),
+        "altitude the footprint is drawn at (below alt_m)",
+    ),
+    Param::query(
+        "step_deg",
+        closed(1.0, 90.0, "degrees", Some(5.0)),
+        "sample spacing",
+    ),
+    Param::query(
+        "fan",
+        Kind::OneOf {
+            values: &["bearing", "heading"],
+            default: Some("bearing"),
+        },
+        "bearing: the longest range along each ground bearing, turns up to 360°; heading: the paper's fan",
+    ),
+];
 
 /// Compute the footprint polygon and its samples.
 #[utoipa::path(get, path = "/v1/footprint", tag = "reach", operation_id = "getFootprint",
@@ -57,9 +57,9 @@ pub async fn get_footprint(
     let mut q = QueryParams::of(pairs, &[FLIGHT_PARAMS, FOOTPRINT_PARAMS, TERRAIN_PARAMS]);
     let flight = FlightQuery::parse(&mut q, state.all_aircraft(), &state.wind_cases());
     // A value that failed its check is replaced here; `finish` refuses the request.
-    let floor_m = q.number(&FLOOR).unwrap_or_default();
-    let step_deg = q.number(&STEP).unwrap_or(1.0);
-    let fan = q.one_of(&FAN).unwrap_or_default();
+    let floor_m = q.number("floor_m").unwrap_or_default();
+    let step_deg = q.number("step_deg").unwrap_or(1.0);
+    let fan = q.one_of("fan").unwrap_or_default();
     let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     if let Some(f) = &flight {
         if floor_m >= f.situation.start.alt_m {

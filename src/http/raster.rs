@@ -33,7 +33,25 @@ pub const MAX_HTTP_PIXELS: u64 = 1 << 20;
 pub const MAX_HTTP_TERRAIN_PIXELS: u64 = 1 << 16;
 
 /// The query parameters of `GET /v1/raster`.
-pub const RASTER_PARAMS: &[Param] = &[MAP_AIRCRAFT, MAP_WIND_CASE, BBOX, RES_M, FORMAT];
+pub const RASTER_PARAMS: &[Param] = &[
+    MAP_AIRCRAFT,
+    MAP_WIND_CASE,
+    BBOX,
+    Param::required(
+        "res_m",
+        closed(10.0, 100_000.0, "m", None),
+        "cell size at the box's mid latitude (a grid above the HTTP cell limit is refused, 422)",
+    ),
+    Param::query(
+        "format",
+        Kind::OneOf {
+            values: Layout::NAMES,
+            default: Some("gtiff"),
+        },
+        "gtiff: a tiled GeoTIFF; cog: a Cloud-Optimized GeoTIFF (256-pixel tiles, overviews) for \
+         HTTP range reads",
+    ),
+];
 
 /// The terrain-aware products' grid: the reachable height on each cell and how it was found.
 pub struct GridField {
@@ -56,21 +74,6 @@ pub const BBOX: Param = Param::required(
         unit: "degrees",
     },
     "box W,S,E,N",
-);
-const RES_M: Param = Param::required(
-    "res_m",
-    closed(10.0, 100_000.0, "m", None),
-    "cell size at the box's mid latitude (a grid above the HTTP cell limit is refused, 422)",
-);
-
-const FORMAT: Param = Param::query(
-    "format",
-    Kind::OneOf {
-        values: Layout::NAMES,
-        default: Some("gtiff"),
-    },
-    "gtiff: a tiled GeoTIFF; cog: a Cloud-Optimized GeoTIFF (256-pixel tiles, overviews) for \
-     HTTP range reads",
 );
 
 /// The grid of `bbox` (`W,S,E,N`) at `res_m` that an HTTP map product may be computed on: at
@@ -163,12 +166,12 @@ pub async fn raster(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let mut q = QueryParams::of(pairs, &[RASTER_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]);
-    let bbox = q.list(&BBOX);
-    let res_m = q.number(&RES_M);
-    let aircraft = q.text(&MAP_AIRCRAFT);
-    let wind_case = q.text(&MAP_WIND_CASE);
+    let bbox = q.list("bbox");
+    let res_m = q.number("res_m");
+    let aircraft = q.text("aircraft");
+    let wind_case = q.text("wind_case");
     let layout = q
-        .one_of(&FORMAT)
+        .one_of("format")
         .and_then(Layout::named)
         .unwrap_or_default();
     let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());

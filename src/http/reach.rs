@@ -73,68 +73,58 @@ const EXACT_OPTION_US: u64 = 5_000;
 
 /// The parameters of `GET /v1/reach` besides the flight's.
 pub const REACH_PARAMS: &[Param] = &[
-    CIRCUIT_BANK,
-    MARGIN_M,
-    MARGIN_FRACTION,
-    GLIDE_FACTOR,
-    LIMIT,
-    RADIUS,
-    EXACT,
-    INCLUDE_UNREACHABLE,
+    Param::query(
+        "circuit_bank_deg",
+        closed(0.0, 90.0, "degrees", None),
+        "circuit bank (default: the profile's default bank; checked against the banks valid at every candidate site)",
+    ),
+    Param::query(
+        "margin_m",
+        closed(0.0, 10_000.0, "m", Some(0.0)),
+        "height to spare on arrival at the join point",
+    ),
+    Param::query(
+        "margin_fraction",
+        closed(0.0, 1.0, "fraction", Some(0.0)),
+        "extra distance to spare, as a fraction of the distance to the join point",
+    ),
+    Param::query(
+        "glide_factor",
+        left_open(0.0, 1.0, "fraction", Some(1.0)),
+        "plan with this fraction of the polar's L/D",
+    ),
+    Param::query(
+        "limit",
+        Kind::Integer {
+            min: 1,
+            max: MAX_LIMIT as u64,
+            default: Some(10),
+        },
+        "landing options to return",
+    ),
+    Param::query(
+        "radius_km",
+        closed(0.0, MAX_RADIUS_KM, "km", None),
+        "cap on the search radius (default: the glide-range bound)",
+    ),
+    Param::query(
+        "exact",
+        Kind::Boolean { default: false },
+        "solve every option exactly instead of from a glide table (the wind case's, or for an ad-hoc \
+         wind= the aircraft's σ-normalised one)",
+    ),
+    Param::query(
+        "include_unreachable",
+        Kind::Integer {
+            min: 0,
+            max: MAX_LIMIT as u64,
+            default: Some(0),
+        },
+        "also list the N best landing options that are not reachable, with their deficit_m, under \
+         `unreachable`: the sites within twice the glide-range bound (capped by radius_km) are all \
+         solved",
+    ),
 ];
-
-const CIRCUIT_BANK: Param = Param::query(
-    "circuit_bank_deg",
-    closed(0.0, 90.0, "degrees", None),
-    "circuit bank (default: the profile's default bank; checked against the banks valid at every candidate site)",
-);
-const MARGIN_M: Param = Param::query(
-    "margin_m",
-    closed(0.0, 10_000.0, "m", Some(0.0)),
-    "height to spare on arrival at the join point",
-);
-const MARGIN_FRACTION: Param = Param::query(
-    "margin_fraction",
-    closed(0.0, 1.0, "fraction", Some(0.0)),
-    "extra distance to spare, as a fraction of the distance to the join point",
-);
-const GLIDE_FACTOR: Param = Param::query(
-    "glide_factor",
-    left_open(0.0, 1.0, "fraction", Some(1.0)),
-    "plan with this fraction of the polar's L/D",
-);
-const LIMIT: Param = Param::query(
-    "limit",
-    Kind::Integer {
-        min: 1,
-        max: MAX_LIMIT as u64,
-        default: Some(10),
-    },
-    "landing options to return",
-);
-const RADIUS: Param = Param::query(
-    "radius_km",
-    closed(0.0, MAX_RADIUS_KM, "km", None),
-    "cap on the search radius (default: the glide-range bound)",
-);
-const EXACT: Param = Param::query(
-    "exact",
-    Kind::Boolean { default: false },
-    "solve every option exactly instead of from a glide table (the wind case's, or for an ad-hoc \
-     wind= the aircraft's σ-normalised one)",
-);
-
-const INCLUDE_UNREACHABLE: Param = Param::query(
-    "include_unreachable",
-    Kind::Integer {
-        min: 0,
-        max: MAX_LIMIT as u64,
-        default: Some(0),
-    },
-    "also list the N best landing options that are not reachable, with their deficit_m, under \
-     `unreachable`: the sites within twice the glide-range bound (capped by radius_km) are all \
-     solved",
-);
 
 /// A validated reach query.
 struct Parsed {
@@ -151,17 +141,17 @@ struct Parsed {
 fn parse(pairs: Vec<(String, String)>, state: &AppState) -> Result<Parsed, ApiError> {
     let mut q = QueryParams::of(pairs, &[FLIGHT_PARAMS, REACH_PARAMS, TERRAIN_PARAMS]);
     let flight = FlightQuery::parse(&mut q, state.all_aircraft(), &state.wind_cases());
-    let circuit_bank_deg = q.number(&CIRCUIT_BANK);
+    let circuit_bank_deg = q.number("circuit_bank_deg");
     // A value that failed its check is replaced by 0 here; `finish` refuses the request.
     let margins = Margins {
-        arrival_height_m: q.number(&MARGIN_M).unwrap_or_default(),
-        distance_fraction: q.number(&MARGIN_FRACTION).unwrap_or_default(),
-        glide_ratio_factor: q.number(&GLIDE_FACTOR).unwrap_or_default(),
+        arrival_height_m: q.number("margin_m").unwrap_or_default(),
+        distance_fraction: q.number("margin_fraction").unwrap_or_default(),
+        glide_ratio_factor: q.number("glide_factor").unwrap_or_default(),
     };
-    let limit = q.integer(&LIMIT).unwrap_or_default() as usize;
-    let include_unreachable = q.integer(&INCLUDE_UNREACHABLE).unwrap_or_default() as usize;
-    let radius_km = q.number(&RADIUS);
-    let exact = q.boolean(&EXACT);
+    let limit = q.integer("limit").unwrap_or_default() as usize;
+    let include_unreachable = q.integer("include_unreachable").unwrap_or_default() as usize;
+    let radius_km = q.number("radius_km");
+    let exact = q.boolean("exact");
     let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     q.finish()?;
     let flight = flight.ok_or_else(|| ApiError::internal("flight parse without error"))?;
@@ -460,15 +450,7 @@ fn solve(
     stop: &dyn Stop,
 ) -> Result<ReachResponse, ApiError> {
     let f = &p.flight.situation;
-    let Prepared {
-        started,
-        catalogue,
-        bank_deg,
-        radius_m,
-        options,
-        query,
-        ..
-    } = prep;
+    let (options, query) = (prep.options, prep.query);
     // The table is fetched here, on a solver thread: a miss builds it (tens of milliseconds).
     let wind_table = |cache: &GlideTables, key: &TableKey| {
         cache
@@ -557,7 +539,7 @@ fn solve(
     let row = |r: &ReachResult| {
         ReachSite::new(
             r,
-            &catalogue.index.sites()[r.option.site_index],
+            &prep.catalogue.index.sites()[r.option.site_index],
             &f.frame,
             circuit,
             dem,
@@ -575,9 +557,9 @@ fn solve(
     Ok(ReachResponse {
         query: ReachEcho {
             flight: p.flight.echo.clone(),
-            circuit_bank_deg: bank_deg,
+            circuit_bank_deg: prep.bank_deg,
             limit: p.limit,
-            radius_km: radius_m / 1000.0,
+            radius_km: prep.radius_m / 1000.0,
             terrain: p.terrain.echo(),
         },
         sites,
@@ -590,7 +572,7 @@ fn solve(
         candidates,
         solved,
         solver: solver.name(),
-        computation_ms: started.elapsed().as_secs_f64() * 1000.0,
+        computation_ms: prep.started.elapsed().as_secs_f64() * 1000.0,
     })
 }
 

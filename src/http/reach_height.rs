@@ -29,10 +29,12 @@ pub fn router() -> Router<Arc<AppState>> {
 }
 
 /// The query parameters of `GET /v1/reach/height`.
-pub const HEIGHT_PARAMS: &[Param] = &[LAT, LON, MAP_AIRCRAFT, MAP_WIND_CASE];
-
-const LAT: Param = Param::required("lat", number(LAT_DEG, "degrees", None), "point latitude");
-const LON: Param = Param::required("lon", number(LON_DEG, "degrees", None), "point longitude");
+pub const HEIGHT_PARAMS: &[Param] = &[
+    Param::required("lat", number(LAT_DEG, "degrees", None), "point latitude"),
+    Param::required("lon", number(LON_DEG, "degrees", None), "point longitude"),
+    MAP_AIRCRAFT,
+    MAP_WIND_CASE,
+];
 
 /// The answer; the landing fields are `null` when nothing is reachable at or below the cap.
 #[derive(Debug, Serialize, ToSchema)]
@@ -108,10 +110,10 @@ pub async fn reach_height(
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Json<ReachHeightDto>, ApiError> {
     let mut q = QueryParams::of(pairs, &[HEIGHT_PARAMS, TERRAIN_PARAMS, SPEED_PARAMS]);
-    let lat = q.number(&LAT);
-    let lon = q.number(&LON);
-    let aircraft = q.text(&MAP_AIRCRAFT);
-    let wind_case = q.text(&MAP_WIND_CASE);
+    let lat = q.number("lat");
+    let lon = q.number("lon");
+    let aircraft = q.text("aircraft");
+    let wind_case = q.text("wind_case");
     let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());
     let speeds = map_speeds(&mut q, &state, aircraft.as_deref().unwrap_or_default());
     q.finish()?;

@@ -36,71 +36,69 @@ pub const MAX_RADIUS_KM: f64 = 1000.0;
 
 /// The query parameters of `GET /v1/sites`.
 pub const LIST_PARAMS: &[Param] = &[
-    BBOX, NEAR, IDENT, NAME_QUERY, RADIUS, LIMIT, OFFSET, WATER, CLOSED,
+    Param::query(
+        "bbox",
+        Kind::List {
+            parts: BBOX_PARTS,
+            unit: "degrees",
+        },
+        "box W,S,E,N (W > E crosses the antimeridian); exactly one of bbox, near, ident, q",
+    ),
+    Param::query(
+        "near",
+        Kind::List {
+            parts: POINT_PARTS,
+            unit: "degrees",
+        },
+        "point lat,lon; results nearest first",
+    ),
+    Param::query(
+        "ident",
+        Kind::Text { default: None },
+        "aerodrome code, ICAO or local, any case (EGNX): its runways, by id; an unknown code is 422",
+    ),
+    Param::query(
+        "q",
+        Kind::Text { default: None },
+        "part of the site name, any case (`midlands`): the matching sites, by id",
+    ),
+    Param::query(
+        "radius_km",
+        closed(0.0, MAX_RADIUS_KM, "km", Some(50.0)),
+        "radius around `near`",
+    ),
+    Param::query(
+        "limit",
+        Kind::Integer {
+            min: 1,
+            max: MAX_LIMIT as u64,
+            default: Some(100),
+        },
+        "page size",
+    ),
+    Param::query(
+        "offset",
+        Kind::Integer {
+            min: 0,
+            max: u64::MAX,
+            default: Some(0),
+        },
+        "index of the first result",
+    ),
+    Param::query(
+        "include_water",
+        Kind::Boolean { default: false },
+        "include water landing areas",
+    ),
+    Param::query(
+        "include_closed",
+        Kind::Boolean { default: false },
+        "include closed aerodromes",
+    ),
 ];
 
 /// Longest `ident` and `q` (bytes).
 const MAX_SEARCH_BYTES: usize = 100;
-
-const BBOX: Param = Param::query(
-    "bbox",
-    Kind::List {
-        parts: BBOX_PARTS,
-        unit: "degrees",
-    },
-    "box W,S,E,N (W > E crosses the antimeridian); exactly one of bbox, near, ident, q",
-);
-const IDENT: Param = Param::query(
-    "ident",
-    Kind::Text { default: None },
-    "aerodrome code, ICAO or local, any case (EGNX): its runways, by id; an unknown code is 422",
-);
-const NAME_QUERY: Param = Param::query(
-    "q",
-    Kind::Text { default: None },
-    "part of the site name, any case (`midlands`): the matching sites, by id",
-);
-const NEAR: Param = Param::query(
-    "near",
-    Kind::List {
-        parts: POINT_PARTS,
-        unit: "degrees",
-    },
-    "point lat,lon; results nearest first",
-);
-const RADIUS: Param = Param::query(
-    "radius_km",
-    closed(0.0, MAX_RADIUS_KM, "km", Some(50.0)),
-    "radius around `near`",
-);
-const LIMIT: Param = Param::query(
-    "limit",
-    Kind::Integer {
-        min: 1,
-        max: MAX_LIMIT as u64,
-        default: Some(100),
-    },
-    "page size",
-);
-const OFFSET: Param = Param::query(
-    "offset",
-    Kind::Integer {
-        min: 0,
-        max: u64::MAX,
-        default: Some(0),
-    },
-    "index of the first result",
-);
-const WATER: Param = Param::query(
-    "include_water",
-    Kind::Boolean { default: false },
-    "include water landing areas",
-);
-const CLOSED: Param = Param::query(
-    "include_closed",
-    Kind::Boolean { default: false },
-    "include closed aerodromes",
-);
 
 /// List sites in a bounding box, near a point, of an aerodrome code or by name, paged.
 #[utoipa::path(get, path = "/v1/sites", tag = "sites", operation_id = "listSites",
@@ -113,18 +111,18 @@ pub async fn list(
     Query(pairs): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
     let mut q = QueryParams::of(pairs, &[LIST_PARAMS]);
-    let bbox = q.list(&BBOX);
-    let near = q.list(&NEAR);
+    let bbox = q.list("bbox");
+    let near = q.list("near");
     // A value that failed its check is replaced here; `finish` refuses the request.
-    let radius_km = q.number(&RADIUS).unwrap_or_default();
-    let limit = usize::try_from(q.integer(&LIMIT).unwrap_or_default()).unwrap_or(MAX_LIMIT);
-    let offset = usize::try_from(q.integer(&OFFSET).unwrap_or_default()).unwrap_or(usize::MAX);
+    let radius_km = q.number("radius_km").unwrap_or_default();
+    let limit = usize::try_from(q.integer("limit").unwrap_or_default()).unwrap_or(MAX_LIMIT);
+    let offset = usize::try_from(q.integer("offset").unwrap_or_default()).unwrap_or(usize::MAX);
     let filter = SiteFilter {
-        include_water: q.boolean(&WATER),
-        include_closed: q.boolean(&CLOSED),
+        include_water: q.boolean("include_water"),
+        include_closed: q.boolean("include_closed"),
     };
-    let ident = q.text(&IDENT);
-    let name_query = q.text(&NAME_QUERY);
+    let ident = q.text("ident");
+    let name_query = q.text("q");
     let ways = ["bbox", "near", "ident", "q"];
     let given: Vec<&str> = ways.into_iter().filter(|w| q.raw(w).is_some()).collect();
     if given.len() != 1 {

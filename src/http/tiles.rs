@@ -101,19 +101,16 @@ pub const TILE_PATH: &[Param] = &[
          <row>[@2x].terrarium.png (Terrarium) or <row>[@2x].terrainrgb.png (Mapbox terrain-RGB)",
     ),
 ];
-/// `encoding=` of the TileJSON route.
-pub const ENCODING: Param = Param::query(
+/// The query parameters of the TileJSON route (with the terrain and speed parameters, which its
+/// tile URLs then carry).
+pub const TILEJSON_QUERY: &[Param] = &[Param::query(
     "encoding",
     Kind::OneOf {
         values: Layer::NAMES,
         default: Some("colour"),
     },
     "which tiles the TileJSON points at",
-);
-
-/// The query parameters of the TileJSON route (with the terrain and speed parameters, which its
-/// tile URLs then carry).
-pub const TILEJSON_QUERY: &[Param] = &[ENCODING];
+)];
 
 /// `Server-Timing` of a tile (W3C Server Timing): milliseconds waiting for a solver thread,
 /// sampling the field and encoding the PNG when it was rendered, or `cache;desc=hit` when it
@@ -490,7 +487,7 @@ pub async fn tilejson(
 ) -> Result<Response, ApiError> {
     let mut q = QueryParams::of(pairs, &[TILEJSON_QUERY, TERRAIN_PARAMS, SPEED_PARAMS]);
     let layer = q
-        .one_of(&ENCODING)
+        .one_of("encoding")
         .and_then(Layer::named)
         .unwrap_or(Layer::Colour);
     let terrain = TerrainQuery::parse(&mut q, state.config.clearances, state.terrain.as_ref());

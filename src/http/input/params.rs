@@ -22,13 +22,18 @@ pub struct QueryParams {
     pairs: Vec<(String, String)>,
     malformed: Vec<InvalidParam>,
     out_of_range: Vec<InvalidParam>,
+    /// The route's parameter specs the typed readers look names up in ([`Self::of`]).
+    specs: Vec<&'static Param>,
 }
 
 impl QueryParams {
     /// [`QueryParams::new`] allowing the query parameters of `groups` (a route's parameter
-    /// lists, e.g. its own and [`super::flight_query::FLIGHT_PARAMS`]).
-    pub fn of(pairs: Vec<(String, String)>, groups: &[&[Param]]) -> Self {
-        Self::new(pairs, &query_names(groups))
+    /// lists, e.g. its own and [`super::flight_query::FLIGHT_PARAMS`]), whose specs the typed
+    /// readers ([`Self::number`] and friends) check the values against.
+    pub fn of(pairs: Vec<(String, String)>, groups: &[&'static [Param]]) -> Self {
+        let mut q = Self::new(pairs, &query_names(groups));
+        q.specs = groups.iter().flat_map(|g| g.iter()).collect();
+        q
     }
 
     /// Start validating the decoded `pairs` (axum's `Query<Vec<(String, String)>>`), rejecting
@@ -53,6 +58,7 @@ impl QueryParams {
             pairs,
             malformed,
             out_of_range: Vec::new(),
+            specs: Vec::new(),
         }
     }
 
@@ -96,10 +102,21 @@ impl QueryParams {
         self.opt_number(name, what)
     }
 
-    /// The number `p` (a [`Kind::Number`]): the value given if it is finite and inside the
+    /// The spec of the route's parameter `name`; a name the route does not declare is recorded
+    /// and gives `None`.
+    fn spec(&mut self, name: &str) -> Option<&'static Param> {
+        let found = self.specs.iter().copied().find(|p| p.name == name);
+        if found.is_none() {
+            self.reject(name, "not a parameter of this route");
+        }
+        found
+    }
+
+    /// The number `name` (a [`Kind::Number`]): the value given if it is finite and inside the
     /// spec's range, else the spec's default when absent; a missing required, malformed or
     /// out-of-range value is recorded and gives `None`.
-    pub fn number(&mut self, p: &Param) -> Option<f64> {
+    pub fn number(&mut self, name: &str) -> Option<f64> {
+        let p = self.spec(name)?;
         let Kind::Number { range, default, .. } = &p.kind else {
             self.reject(p.name, "not a number parameter");
             return None;
@@ -120,8 +137,10 @@ impl QueryParams {
         }
     }
 
-    /// The integer `p` (a [`Kind::Integer`]), or its default when absent (see [`Self::number`]).
-    pub fn integer(&mut self, p: &Param) -> Option<u64> {
+    /// The integer `name` (a [`Kind::Integer`]), or its default when absent (see
+    /// [`Self::number`]).
+    pub fn integer(&mut self, name: &str) -> Option<u64> {
+        let p = self.spec(name)?;
         let Kind::Integer { min, max, default } = p.kind else {
             self.reject(p.name, "not an integer parameter");
             return None;
@@ -146,9 +165,12 @@ impl QueryParams {
         }
     }
 
-    /// The boolean `p` (`true` / `false`, a [`Kind::Boolean`]), its default when absent or
+    /// The boolean `name` (`true` / `false`, a [`Kind::Boolean`]), its default when absent or
     /// malformed (recorded).
-    pub fn boolean(&mut self, p: &Param) -> bool {
+    pub fn boolean(&mut self, name: &str) -> bool {
+        let Some(p) = self.spec(name) else {
+            return false;
+        };
         let default = matches!(p.kind, Kind::Boolean { default: true });
         match self.raw(p.name).map(str::trim) {
             None => default,
@@ -162,9 +184,10 @@ impl QueryParams {
         }
     }
 
-    /// The word `p` (a [`Kind::OneOf`]) if it is one of the spec's words, else its default
+    /// The word `name` (a [`Kind::OneOf`]) if it is one of the spec's words, else its default
     /// when absent; anything else is recorded and gives `None`.
-    pub fn one_of(&mut self, p: &Param) -> Option<&'static str> {
+    pub fn one_of(&mut self, name: &str) -> Option<&'static str> {
+        let p = self.spec(name)?;
         let Kind::OneOf { values, default } = p.kind else {
             self.reject(p.name, "not a word parameter");
             return None;
@@ -183,8 +206,9 @@ impl QueryParams {
         found
     }
 
-    /// The text `p` (a [`Kind::Text`]) as given, else its default.
-    pub fn text(&mut self, p: &Param) -> Option<String> {
+    /// The text `name` (a [`Kind::Text`]) as given, else its default.
+    pub fn text(&mut self, name: &str) -> Option<String> {
+        let p = self.spec(name)?;
         let default = match p.kind {
             Kind::Text { default } => default,
             _ => None,
@@ -200,9 +224,10 @@ impl QueryParams {
         }
     }
 
-    /// The comma-separated list `p` (a [`Kind::List`] of exactly `N` parts, e.g.
+    /// The comma-separated list `name` (a [`Kind::List`] of exactly `N` parts, e.g.
     /// `bbox=W,S,E,N`), each part checked against its own range; `None` when absent.
-    pub fn list<const N: usize>(&mut self, p: &Param) -> Option<[f64; N]> {
+    pub fn list<const N: usize>(&mut self, name: &str) -> Option<[f64; N]> {
+        let p = self.spec(name)?;
         let Kind::List { parts: specs, .. } = p.kind else {
             self.reject(p.name, "not a list parameter");
             return None;
@@ -277,48 +302,48 @@ mod tests {
         }
     }
 
-    fn parse(raw: &str, allowed: &[&str]) -> QueryParams {
+    /// The specs of the tests' route.
+    const SPECS: &[Param] = &[
+        Param::required("lat", closed(-90.0, 90.0, "degrees", None), "latitude"),
+        Param::required("lon", closed(-180.0, 180.0, "degrees", None), "longitude"),
+        Param::required("alt_m", closed(-500.0, 15_000.0, "m", None), "altitude"),
+        Param::required("heading_deg", closed(0.0, 360.0, "deg", None), "heading"),
+        Param::query(
+            "bbox",
+            Kind::List {
+                parts: BBOX_PARTS,
+                unit: "degrees",
+            },
+            "box",
+        ),
+        Param::query(
+            "limit",
+            Kind::Integer {
+                min: 1,
+                max: 100,
+                default: Some(10),
+            },
+            "page size",
+        ),
+        Param::query("f", left_open(0.0, 1.0, "", Some(1.0)), "factor"),
+    ];
+
+    fn parse(raw: &str) -> QueryParams {
         let pairs = raw
             .split('&')
             .filter_map(|kv| kv.split_once('='))
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect();
-        QueryParams::new(pairs, allowed)
+        QueryParams::of(pairs, &[SPECS])
     }
-
-    const LAT: Param = Param::required("lat", closed(-90.0, 90.0, "degrees", None), "latitude");
-    const LON: Param = Param::required("lon", closed(-180.0, 180.0, "degrees", None), "longitude");
-    const ALT: Param = Param::required("alt_m", closed(-500.0, 15_000.0, "m", None), "altitude");
-    const HEADING: Param =
-        Param::required("heading_deg", closed(0.0, 360.0, "deg", None), "heading");
-    const BBOX: Param = Param::query(
-        "bbox",
-        Kind::List {
-            parts: BBOX_PARTS,
-            unit: "degrees",
-        },
-        "box",
-    );
-    const LIMIT: Param = Param::query(
-        "limit",
-        Kind::Integer {
-            min: 1,
-            max: 100,
-            default: Some(10),
-        },
-        "page size",
-    );
 
     #[test]
     fn every_bad_parameter_is_reported_at_once() {
-        let mut q = parse(
-            "lat=NaN&lon=1e999&alt_m=abc&bogus=1",
-            &["lat", "lon", "alt_m", "heading_deg"],
-        );
-        assert_eq!(q.number(&LAT), None);
-        assert_eq!(q.number(&LON), None);
-        assert_eq!(q.number(&ALT), None);
-        assert_eq!(q.number(&HEADING), None);
+        let mut q = parse("lat=NaN&lon=1e999&alt_m=abc&bogus=1");
+        assert_eq!(q.number("lat"), None);
+        assert_eq!(q.number("lon"), None);
+        assert_eq!(q.number("alt_m"), None);
+        assert_eq!(q.number("heading_deg"), None);
         let e = q.finish().unwrap_err();
         assert!(matches!(e, ApiError::BadRequest(_)));
         let mut n = names(&e);
@@ -328,8 +353,8 @@ mod tests {
 
     #[test]
     fn out_of_range_is_422_with_the_range() {
-        let mut q = parse("lat=91", &["lat"]);
-        assert_eq!(q.number(&LAT), None);
+        let mut q = parse("lat=91");
+        assert_eq!(q.number("lat"), None);
         match q.finish().unwrap_err() {
             ApiError::Unprocessable(p) => {
                 assert_eq!(p[0].name, "lat");
@@ -341,33 +366,42 @@ mod tests {
 
     #[test]
     fn defaults_apply_only_when_absent() {
-        let mut q = parse("", &["limit"]);
-        assert_eq!(q.integer(&LIMIT), Some(10));
+        let mut q = parse("");
+        assert_eq!(q.integer("limit"), Some(10));
         assert!(q.finish().is_ok());
-        let mut q = parse("limit=0", &["limit"]);
-        assert_eq!(q.integer(&LIMIT), None);
+        let mut q = parse("limit=0");
+        assert_eq!(q.integer("limit"), None);
         assert!(matches!(q.finish(), Err(ApiError::Unprocessable(_))));
-        let open = Param::query("f", left_open(0.0, 1.0, "", Some(1.0)), "factor");
-        let mut q = parse("f=0", &["f"]);
-        assert_eq!(q.number(&open), None);
+        let mut q = parse("f=0");
+        assert_eq!(q.number("f"), None);
         assert!(matches!(q.finish(), Err(ApiError::Unprocessable(_))));
     }
 
     #[test]
     fn lists_and_repeats() {
-        let mut q = parse("bbox=-2,52,-1,53&limit=5&limit=6", &["bbox", "limit"]);
-        assert_eq!(q.list(&BBOX), Some([-2.0, 52.0, -1.0, 53.0]));
+        let mut q = parse("bbox=-2,52,-1,53&limit=5&limit=6");
+        assert_eq!(q.list("bbox"), Some([-2.0, 52.0, -1.0, 53.0]));
         assert_eq!(names(&q.finish().unwrap_err()), ["limit"]);
-        let mut q = parse("bbox=1,2,3", &["bbox"]);
-        assert_eq!(q.list::<4>(&BBOX), None);
+        let mut q = parse("bbox=1,2,3");
+        assert_eq!(q.list::<4>("bbox"), None);
         assert!(matches!(q.finish(), Err(ApiError::BadRequest(_))));
-        let mut q = parse("bbox=1,95,3,4", &["bbox"]);
-        assert_eq!(q.list::<4>(&BBOX), None);
+        let mut q = parse("bbox=1,95,3,4");
+        assert_eq!(q.list::<4>("bbox"), None);
         match q.finish().unwrap_err() {
             ApiError::Unprocessable(p) => assert_eq!(
                 p[0].reason,
                 "component 2 of W,S,E,N = 95 is out of range -90 ..= 90"
             ),
+            e => panic!("{e:?}"),
+        }
+    }
+
+    #[test]
+    fn a_name_the_route_does_not_declare_is_refused() {
+        let mut q = parse("");
+        assert_eq!(q.number("alt_ft"), None);
+        match q.finish().unwrap_err() {
+            ApiError::BadRequest(p) => assert_eq!(p[0].reason, "not a parameter of this route"),
             e => panic!("{e:?}"),
         }
     }

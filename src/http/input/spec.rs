@@ -1,7 +1,8 @@
-//! What each query and path parameter accepts — name, type, unit, range, default — as data:
-//! the handlers validate with these specs ([`super::params::QueryParams::number`] and friends)
-//! and the OpenAPI document describes the parameters from the very same specs, so the two
-//! cannot disagree.
+//! What each query and path parameter accepts — name, type, unit, range, default — as data, in
+//! one table per route (its `…_PARAMS`, a parameter several routes share a named const): the
+//! handlers read each parameter by its name, validated against its spec in the route's tables
+//! ([`super::params::QueryParams::number`] and friends), and the OpenAPI document describes the
+//! parameters from the very same tables, so the two cannot disagree.
 
 use crate::situation::{Interval, LAT_DEG, LON_DEG};
 

@@ -18,27 +18,25 @@ use crate::terrain::DemCache;
 /// Largest clearance a query may ask for (m).
 pub const MAX_CLEARANCE_M: f64 = 3000.0;
 
-/// `terrain`: check against the server's DEM.
-pub const TERRAIN: Param = Param::query(
-    "terrain",
-    Kind::Boolean { default: true },
-    "check the flown paths against the server's DEM (when it has one; true without one is refused); false gives the flat-earth answer",
-);
-/// `terrain_clearance_m`: the en-route clearance.
-pub const TERRAIN_CLEARANCE: Param = Param::query(
-    "terrain_clearance_m",
-    closed(0.0, MAX_CLEARANCE_M, "m", None),
-    "height kept above the terrain until the circuit area (default: the server's terrain_clearance_m, 150)",
-);
-/// `circuit_clearance_m`: the clearance inside the circuit area.
-pub const CIRCUIT_CLEARANCE: Param = Param::query(
-    "circuit_clearance_m",
-    closed(0.0, MAX_CLEARANCE_M, "m", None),
-    "height kept above the terrain inside the circuit area and at its key points, at most terrain_clearance_m (default: the server's circuit_clearance_m, 50)",
-);
-
-/// The terrain parameters of every route that checks paths.
-pub const TERRAIN_PARAMS: &[Param] = &[TERRAIN, TERRAIN_CLEARANCE, CIRCUIT_CLEARANCE];
+/// The terrain parameters of every route that checks paths: whether to check against the
+/// server's DEM, the en-route clearance and the clearance inside the circuit area.
+pub const TERRAIN_PARAMS: &[Param] = &[
+    Param::query(
+        "terrain",
+        Kind::Boolean { default: true },
+        "check the flown paths against the server's DEM (when it has one; true without one is refused); false gives the flat-earth answer",
+    ),
+    Param::query(
+        "terrain_clearance_m",
+        closed(0.0, MAX_CLEARANCE_M, "m", None),
+        "height kept above the terrain until the circuit area (default: the server's terrain_clearance_m, 150)",
+    ),
+    Param::query(
+        "circuit_clearance_m",
+        closed(0.0, MAX_CLEARANCE_M, "m", None),
+        "height kept above the terrain inside the circuit area and at its key points, at most terrain_clearance_m (default: the server's circuit_clearance_m, 50)",
+    ),
+];
 
 /// The terrain a query is checked against.
 #[derive(Debug, Clone)]
@@ -74,13 +72,13 @@ impl TerrainQuery {
         defaults: Clearances,
         server_dem: Option<&Arc<DemCache>>,
     ) -> TerrainQuery {
-        let asked = q.raw(TERRAIN.name).map(|v| v.trim() == "true");
-        let wanted = q.boolean(&TERRAIN);
+        let asked = q.raw("terrain").map(|v| v.trim() == "true");
+        let wanted = q.boolean("terrain");
         let en_route = q
-            .number(&TERRAIN_CLEARANCE)
+            .number("terrain_clearance_m")
             .unwrap_or(defaults.en_route_m());
         let circuit = q
-            .number(&CIRCUIT_CLEARANCE)
+            .number("circuit_clearance_m")
             .unwrap_or(defaults.circuit_m().min(en_route));
         let clearances = match Clearances::new(en_route, circuit) {
             Ok(c) => c,
@@ -90,7 +88,7 @@ impl TerrainQuery {
             }
         };
         if asked == Some(true) && server_dem.is_none() {
-            q.reject_range(TERRAIN.name, "this server has no DEM (serve --dem)");
+            q.reject_range("terrain", "this server has no DEM (serve --dem)");
         }
         TerrainQuery {
             dem: server_dem.cloned().filter(|_| wanted),
