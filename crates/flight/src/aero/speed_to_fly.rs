@@ -132,15 +132,7 @@ pub fn speed_to_fly(
             allowed: "finite and > 0",
         }));
     }
-    for (field, value) in [("tail_mps", tail_mps), ("cross_mps", cross_mps)] {
-        if !value.is_finite() {
-            return Err(SpeedToFlyError::OutOfRange(OutOfRange {
-                field,
-                value,
-                allowed: "finite",
-            }));
-        }
-    }
+    OutOfRange::all_finite([("tail_mps", tail_mps), ("cross_mps", cross_mps)])?;
     let root_sigma = sigma.sqrt();
     let best = polar.best_glide();
     let limit_mps = MAX_WIND_FRACTION * best.v_eas_mps / root_sigma;

@@ -588,19 +588,11 @@ fn check_inputs(
     alt_to_m: f64,
 ) -> Result<(), GlideError> {
     wind.validated()?;
-    for (field, value) in [
+    OutOfRange::all_finite([
         (direction_field, direction_rad),
         ("alt_from_m", alt_from_m),
         ("alt_to_m", alt_to_m),
-    ] {
-        if !value.is_finite() {
-            return Err(GlideError::OutOfRange(OutOfRange {
-                field,
-                value,
-                allowed: "finite",
-            }));
-        }
-    }
+    ])?;
     for (field, value) in [("alt_from_m", alt_from_m), ("alt_to_m", alt_to_m)] {
         if !(MIN_ALT_M..=MAX_ALT_M).contains(&value) {
             return Err(GlideError::OutOfRange(OutOfRange {

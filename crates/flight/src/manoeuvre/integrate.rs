@@ -522,22 +522,13 @@ fn check_inputs(
     floor_alt_m: f64,
     options: &IntegratorOptions,
 ) -> Result<(), IntegrateError> {
-    let finite = [
+    OutOfRange::all_finite([
         ("start.position.x", start.position.x),
         ("start.position.y", start.position.y),
         ("start.alt_m", start.alt_m),
         ("start.heading_rad", start.heading_rad),
         ("floor_alt_m", floor_alt_m),
-    ];
-    for (field, value) in finite {
-        if !value.is_finite() {
-            return Err(IntegrateError::OutOfRange(OutOfRange {
-                field,
-                value,
-                allowed: "finite",
-            }));
-        }
-    }
+    ])?;
     if floor_alt_m > start.alt_m {
         return Err(IntegrateError::OutOfRange(OutOfRange {
             field: "floor_alt_m",

@@ -13,6 +13,20 @@ pub struct OutOfRange {
     pub allowed: &'static str,
 }
 
+impl OutOfRange {
+    /// Ok if every one of the `named` values is finite, else the first that is not.
+    pub fn all_finite<const N: usize>(named: [(&'static str, f64); N]) -> Result<(), OutOfRange> {
+        match named.into_iter().find(|(_, value)| !value.is_finite()) {
+            Some((field, value)) => Err(OutOfRange {
+                field,
+                value,
+                allowed: "finite",
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::OutOfRange;
@@ -28,5 +42,19 @@ mod tests {
         let want = "bank_rad = 2 is out of range: must be in (0, π/2)";
         assert_eq!(e.to_string(), want);
         assert_eq!(TurnError::from(e).to_string(), want);
+    }
+
+    #[test]
+    fn the_first_value_that_is_not_finite_is_named() {
+        assert_eq!(OutOfRange::all_finite([("a", 1.0), ("b", -2.5)]), Ok(()));
+        let e = OutOfRange::all_finite([("a", 1.0), ("b", f64::INFINITY), ("c", f64::NAN)]);
+        assert_eq!(
+            e,
+            Err(OutOfRange {
+                field: "b",
+                value: f64::INFINITY,
+                allowed: "finite",
+            })
+        );
     }
 }

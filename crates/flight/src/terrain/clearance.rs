@@ -694,16 +694,7 @@ fn validate_positions<G: TerrainGrid>(
     positions: &[Vec2],
 ) -> Result<u64, ClearanceError<G::Error>> {
     for p in positions {
-        for (field, value) in [("path.x", p.x), ("path.y", p.y)] {
-            if !value.is_finite() {
-                return Err(OutOfRange {
-                    field,
-                    value,
-                    allowed: "finite",
-                }
-                .into());
-            }
-        }
+        OutOfRange::all_finite([("path.x", p.x), ("path.y", p.y)])?;
     }
     let geometry = grid.geometry();
     let (dx, dy) = positions.windows(2).fold((0.0, 0.0), |(dx, dy), w| {

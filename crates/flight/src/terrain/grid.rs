@@ -34,15 +34,7 @@ impl GridGeometry {
     /// A lattice with post `(0, 0)` at `origin`, `col_step_m` metres east per column and
     /// `row_step_m` metres north per row (negative for a north-up raster whose rows run south).
     pub fn new(origin: Vec2, col_step_m: f64, row_step_m: f64) -> Result<Self, OutOfRange> {
-        for (field, value) in [("origin.x", origin.x), ("origin.y", origin.y)] {
-            if !value.is_finite() {
-                return Err(OutOfRange {
-                    field,
-                    value,
-                    allowed: "finite",
-                });
-            }
-        }
+        OutOfRange::all_finite([("origin.x", origin.x), ("origin.y", origin.y)])?;
         for (field, value) in [("col_step_m", col_step_m), ("row_step_m", row_step_m)] {
             if !(value.is_finite() && value != 0.0) {
                 return Err(OutOfRange {
