@@ -30,20 +30,8 @@ impl MeasuredPolar {
             }));
         }
         for &(v, s) in points {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(PolarError::OutOfRange(OutOfRange {
-                    field: "points v_eas_mps",
-                    value: v,
-                    allowed: "finite and > 0",
-                }));
-            }
-            if !(s.is_finite() && s > 0.0) {
-                return Err(PolarError::OutOfRange(OutOfRange {
-                    field: "points sink_mps",
-                    value: s,
-                    allowed: "finite and > 0",
-                }));
-            }
+            OutOfRange::positive("points v_eas_mps", v)?;
+            OutOfRange::positive("points sink_mps", s)?;
         }
         let mut sorted = points.to_vec();
         sorted.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -19,19 +19,6 @@ pub const RHO0_KG_M3: f64 = 1.225;
 /// the speed-to-fly search runs on [1.05 V_stall, V_NE]).
 pub const STALL_MARGIN: f64 = 1.05;
 
-/// Return `value` if it is finite and strictly positive, else an [`PolarError::OutOfRange`].
-fn positive(field: &'static str, value: f64) -> Result<f64, PolarError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(PolarError::OutOfRange(OutOfRange {
-            field,
-            value,
-            allowed: "finite and > 0",
-        }))
-    }
-}
-
 /// Stall and never-exceed equivalent airspeeds (m/s) at the polar's weight, clean configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpeedLimits {
@@ -44,8 +31,8 @@ pub struct SpeedLimits {
 impl SpeedLimits {
     /// Check both speeds are finite, positive and that stall < V_NE / [`STALL_MARGIN`].
     pub fn validated(self) -> Result<SpeedLimits, PolarError> {
-        positive("stall_eas_mps", self.stall_eas_mps)?;
-        positive("never_exceed_eas_mps", self.never_exceed_eas_mps)?;
+        OutOfRange::positive("stall_eas_mps", self.stall_eas_mps)?;
+        OutOfRange::positive("never_exceed_eas_mps", self.never_exceed_eas_mps)?;
         if STALL_MARGIN * self.stall_eas_mps >= self.never_exceed_eas_mps {
             return Err(PolarError::OutOfRange(OutOfRange {
                 field: "never_exceed_eas_mps",
@@ -88,11 +75,11 @@ impl PolarGeometry {
     /// The parabolic coefficients (A, B) of method §2, eqs 4–5:
     /// A = ρ0 S C_D0/(2W) (s²/m²), B = 2kW/(π Ar ρ0 S) (m²/s²).
     pub fn coefficients(&self) -> Result<(f64, f64), PolarError> {
-        let cd0 = positive("cd0", self.cd0)?;
-        let s = positive("wing_area_m2", self.wing_area_m2)?;
-        let ar = positive("aspect_ratio", self.aspect_ratio)?;
-        let k = positive("k", self.k)?;
-        let w = positive("weight_n", self.weight_n)?;
+        let cd0 = OutOfRange::positive("cd0", self.cd0)?;
+        let s = OutOfRange::positive("wing_area_m2", self.wing_area_m2)?;
+        let ar = OutOfRange::positive("aspect_ratio", self.aspect_ratio)?;
+        let k = OutOfRange::positive("k", self.k)?;
+        let w = OutOfRange::positive("weight_n", self.weight_n)?;
         let a = RHO0_KG_M3 * s * cd0 / (2.0 * w);
         let b = 2.0 * k * w / (std::f64::consts::PI * ar * RHO0_KG_M3 * s);
         Ok((a, b))
@@ -140,8 +127,8 @@ pub struct Polar {
 impl Polar {
     /// Parabolic polar Vs_E = a V_E³ + b n²/V_E (method §2) with `a`, `b` > 0.
     pub fn parabolic(a: f64, b: f64, limits: SpeedLimits) -> Result<Polar, PolarError> {
-        let a = positive("a", a)?;
-        let b = positive("b", b)?;
+        let a = OutOfRange::positive("a", a)?;
+        let b = OutOfRange::positive("b", b)?;
         let limits = limits.validated()?;
         let shape = Shape::Parabolic { a, b };
         // V_io = (B/A)^{1/4} (method §3), clamped into the limits.

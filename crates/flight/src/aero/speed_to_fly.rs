@@ -125,13 +125,7 @@ pub fn speed_to_fly(
     cross_mps: f64,
     policy: SpeedPolicy,
 ) -> Result<SpeedToFly, SpeedToFlyError> {
-    if !(sigma.is_finite() && sigma > 0.0) {
-        return Err(SpeedToFlyError::OutOfRange(OutOfRange {
-            field: "sigma",
-            value: sigma,
-            allowed: "finite and > 0",
-        }));
-    }
+    OutOfRange::positive("sigma", sigma)?;
     OutOfRange::all_finite([("tail_mps", tail_mps), ("cross_mps", cross_mps)])?;
     let root_sigma = sigma.sqrt();
     let best = polar.best_glide();

@@ -116,14 +116,7 @@ impl TurnSinkCorrection {
                     .into());
                 }
             }
-            if !(k.is_finite() && k > 0.0) {
-                return Err(OutOfRange {
-                    field: "turn_sink factor",
-                    value: k,
-                    allowed: "finite and > 0",
-                }
-                .into());
-            }
+            OutOfRange::positive("turn_sink factor", k)?;
         }
         let mut pts = points.to_vec();
         pts.sort_by(|a, b| {

@@ -47,14 +47,7 @@ pub fn fit_turn_sink(polar: &Polar, samples: &[TurnSample]) -> Result<TurnSinkFi
             }
             .into());
         }
-        if !(s.sink_mps.is_finite() && s.sink_mps > 0.0) {
-            return Err(OutOfRange {
-                field: "sink_mps",
-                value: s.sink_mps,
-                allowed: "finite and > 0",
-            }
-            .into());
-        }
+        OutOfRange::positive("sink_mps", s.sink_mps)?;
         let n = 1.0 / s.bank_rad.cos();
         let (lo, hi) = plain.speed_range_eas(n);
         if !(lo..=hi).contains(&s.v_eas_mps) {

@@ -325,13 +325,7 @@ pub fn turn_at_tas(
             roll: None,
         });
     };
-    if !(rate.is_finite() && rate > 0.0) {
-        return Err(TurnError::OutOfRange(OutOfRange {
-            field: "roll_rate_rad_s",
-            value: rate,
-            allowed: "finite and > 0",
-        }));
-    }
+    OutOfRange::positive("roll_rate_rad_s", rate)?;
     let k = G0 / (v * rate);
     let psi_dot_ss = G0 * bank.tan() / v;
     let f1_full = -k * bank.cos().ln();
@@ -395,15 +389,8 @@ fn check_bank(bank_rad: f64) -> Result<(), TurnError> {
 }
 
 fn check_sigma(sigma: f64) -> Result<(), TurnError> {
-    if sigma.is_finite() && sigma > 0.0 {
-        Ok(())
-    } else {
-        Err(TurnError::OutOfRange(OutOfRange {
-            field: "sigma",
-            value: sigma,
-            allowed: "finite and > 0",
-        }))
-    }
+    OutOfRange::positive("sigma", sigma)?;
+    Ok(())
 }
 
 #[cfg(test)]

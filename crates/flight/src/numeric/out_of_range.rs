@@ -14,6 +14,19 @@ pub struct OutOfRange {
 }
 
 impl OutOfRange {
+    /// `value` if it is finite and strictly positive, else the refusal naming `field`.
+    pub fn positive(field: &'static str, value: f64) -> Result<f64, OutOfRange> {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(OutOfRange {
+                field,
+                value,
+                allowed: "finite and > 0",
+            })
+        }
+    }
+
     /// Ok if every one of the `named` values is finite, else the first that is not.
     pub fn all_finite<const N: usize>(named: [(&'static str, f64); N]) -> Result<(), OutOfRange> {
         match named.into_iter().find(|(_, value)| !value.is_finite()) {
@@ -42,6 +55,15 @@ mod tests {
         let want = "bank_rad = 2 is out of range: must be in (0, π/2)";
         assert_eq!(e.to_string(), want);
         assert_eq!(TurnError::from(e).to_string(), want);
+    }
+
+    #[test]
+    fn positive_refuses_zero_negative_and_non_finite() {
+        assert_eq!(OutOfRange::positive("k", 0.5), Ok(0.5));
+        for bad in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            let e = OutOfRange::positive("k", bad).unwrap_err();
+            assert_eq!((e.field, e.allowed), ("k", "finite and > 0"));
+        }
     }
 
     #[test]

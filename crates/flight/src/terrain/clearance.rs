@@ -65,13 +65,7 @@ impl Default for QualitySettings {
 impl QualitySettings {
     /// The settings, checked: a positive finite threshold and a finite allowance ≥ 0.
     pub fn new(coarse_cell_m: f64, coarse_allowance_m: f64) -> Result<Self, OutOfRange> {
-        if !(coarse_cell_m.is_finite() && coarse_cell_m > 0.0) {
-            return Err(OutOfRange {
-                field: "coarse_cell_m",
-                value: coarse_cell_m,
-                allowed: "finite and > 0",
-            });
-        }
+        OutOfRange::positive("coarse_cell_m", coarse_cell_m)?;
         if !(coarse_allowance_m.is_finite() && coarse_allowance_m >= 0.0) {
             return Err(OutOfRange {
                 field: "coarse_allowance_m",
