@@ -92,16 +92,13 @@ impl Physics {
 
     /// Check the start airspeed: finite and positive when given.
     pub fn validated(self) -> Result<Physics, OutOfRange> {
-        match self {
-            Physics::Energy {
-                start_eas_mps: Some(v),
-            } if !(v.is_finite() && v > 0.0) => Err(OutOfRange {
-                field: "start_eas_mps",
-                value: v,
-                allowed: "finite and > 0",
-            }),
-            other => Ok(other),
+        if let Physics::Energy {
+            start_eas_mps: Some(v),
+        } = self
+        {
+            OutOfRange::positive("start_eas_mps", v)?;
         }
+        Ok(self)
     }
 }
 

@@ -181,16 +181,11 @@ pub fn fly(
     check_inputs(start, manoeuvre, floor_alt_m, options)?;
     let bank = manoeuvre.turn_model.bank_rad;
     let v_turn_eas = manoeuvre.turn_model.speed_eas_mps(polar)?;
-    let roll_rate = match manoeuvre.turn_model.roll_rate_rad_s {
-        Some(rate) if !(rate.is_finite() && rate > 0.0) => {
-            return Err(IntegrateError::OutOfRange(OutOfRange {
-                field: "roll_rate_rad_s",
-                value: rate,
-                allowed: "finite and > 0",
-            }))
-        }
-        other => other,
-    };
+    let roll_rate = manoeuvre
+        .turn_model
+        .roll_rate_rad_s
+        .map(|rate| OutOfRange::positive("roll_rate_rad_s", rate))
+        .transpose()?;
     let s = manoeuvre.side.sign();
     let atm = options.atmosphere;
     let physics = options.physics.validated()?;
